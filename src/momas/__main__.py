@@ -1,0 +1,3 @@
+from momas.cli.main import main
+
+raise SystemExit(main())

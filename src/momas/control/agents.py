@@ -1,0 +1,115 @@
+"""The control agents (Contract-Net contractors): one per arm joint, one for the mobile base.
+
+An agent keeps the last state the supervisor sent (INFORM) and the standing call for proposals
+(CFP, which carries the target). For each round it evaluates its virtual moves with the forward
+model, all other parts of the robot considered stationary, and answers PROPOSE with its best move
+if that improves on the supervisor's current f_obj, REFUSE otherwise. A failed agent always
+REFUSEs (reason "failed"). No I/O, no clock: the same objects run under every runtime.
+"""
+
+from __future__ import annotations
+
+from momas.acl.message import ACLMessage, Performative
+from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
+                                 base_target, joint_agent_name, joint_target_rad)
+from momas.robot.incremental import ChainPass, IncrementalKinematics
+from momas.robot.model import JointSpec
+
+# A move improves only when it lowers f_obj by more than this (mm); below it, two values are a tie
+# broken by the order of SYSTEM.md section 8, whatever the floating-point noise.
+IMPROVEMENT_MM = 1e-9
+# Limit checks allow this much rounding (rad) so that a joint can step exactly onto its limit.
+LIMIT_SLACK_RAD = 1e-9
+
+_INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
+
+
+class ContractorAgent:
+    """What every control agent shares: the Contract-Net responder side."""
+
+    def __init__(self, name: str, kinematics: IncrementalKinematics, steps: Footsteps, failed: bool):
+        self.name = name
+        self.kinematics = kinematics
+        self.steps = steps
+        self.failed = failed
+        self.ended = False
+        self._inform: ACLMessage | None = None
+        self._cfp: ACLMessage | None = None
+
+    def handle(self, message: ACLMessage) -> list[ACLMessage]:
+        """React to one message from the supervisor; returns the messages to send."""
+        performative = message.performative
+        if performative is _INFORM:
+            self._inform = message
+            cfp = self._cfp
+            if cfp is not None and (cfp.content["standing"] or cfp.content["round"] == message.content["round"]):
+                return [self._answer()]
+        elif performative is _CFP:
+            self._cfp = message
+            inform = self._inform
+            if inform is not None and inform.content["round"] == message.content["round"]:
+                return [self._answer()]
+        elif performative is _CANCEL:
+            self.ended = True
+        return []
+
+    def _answer(self) -> ACLMessage:
+        inform = self._inform.content  # type: ignore[union-attr]
+        round_no = inform["round"]
+        call = self._inform.reply_with  # type: ignore[union-attr]
+        conversation = self._inform.conversation_id  # type: ignore[union-attr]
+        if self.failed:
+            return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
+                              {"round": round_no, "reason": "failed"}, in_reply_to=call)
+        key = tuple(inform["state"])
+        chain = self.kinematics.chain_pass(key, tuple(self._cfp.content["target_mm"]))  # type: ignore[union-attr]
+        best = self.best_move(chain, key, inform["f_obj_mm"])
+        if best is None:
+            return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
+                              {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
+        move, f_obj = best
+        return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
+                          {"round": round_no, "move": move, "f_obj_mm": f_obj}, in_reply_to=call)
+
+    def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple[str, float] | None:
+        """The agent's best improving move and its f_obj (mm), or None to stay."""
+        raise NotImplementedError
+
+
+class JointAgent(ContractorAgent):
+    """A reactive joint agent: MoveUp / MoveDown by the joint footstep, within the joint's limits."""
+
+    def __init__(self, joint: int, spec: JointSpec, kinematics: IncrementalKinematics,
+                 steps: Footsteps, failed: bool = False):
+        super().__init__(joint_agent_name(joint), kinematics, steps, failed)
+        self.joint = joint
+        self.min_rad = spec.min_rad - LIMIT_SLACK_RAD
+        self.max_rad = spec.max_rad + LIMIT_SLACK_RAD
+
+    def best_move(self, chain, key, f_obj_mm):
+        angle = key[3 + self.joint]
+        best = None
+        bar = f_obj_mm - IMPROVEMENT_MM
+        for move in JOINT_MOVES:
+            new_angle = joint_target_rad(angle, move, self.steps.joint_rad)
+            if self.min_rad <= new_angle <= self.max_rad:
+                f = chain.joint_distance_mm(self.joint, new_angle)
+                if f < bar:
+                    best, bar = (move, f), f - IMPROVEMENT_MM
+        return best
+
+
+class BaseAgent(ContractorAgent):
+    """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place."""
+
+    def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps, failed: bool = False):
+        super().__init__(BASE_AGENT, kinematics, steps, failed)
+
+    def best_move(self, chain, key, f_obj_mm):
+        best = None
+        bar = f_obj_mm - IMPROVEMENT_MM
+        for move in BASE_MOVES:
+            f = chain.base_distance_mm(*base_target(key[0], key[1], key[2], move, self.steps))
+            if f < bar:
+                best, bar = (move, f), f - IMPROVEMENT_MM
+        return best

@@ -1,0 +1,61 @@
+"""The virtual moves of the control agents, and how a move changes the robot's state.
+
+State keys are flat tuples (x_mm, y_mm, theta_rad, q1_rad, ..., qn_rad) (see RobotState.key).
+Orders matter: they are the tie-breaking order of SYSTEM.md section 8.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+JOINT_MOVES = ("MoveUp", "MoveDown")
+BASE_MOVES = ("Forward", "Backward", "TurnRight", "TurnLeft")
+
+BASE_AGENT = "base"
+SUPERVISOR = "supervisor"
+
+
+def joint_agent_name(joint: int) -> str:
+    """The name of the agent of joint `joint` (0-based): joint1, joint2, ..."""
+    return f"joint{joint + 1}"
+
+
+@dataclass(frozen=True, slots=True)
+class Footsteps:
+    """The fixed move sizes: joint (rad), base translation (mm), base rotation (rad)."""
+
+    joint_rad: float
+    base_translation_mm: float
+    base_rotation_rad: float
+
+
+def joint_target_rad(angle_rad: float, move: str, step_rad: float) -> float:
+    """The joint angle after MoveUp (+step) or MoveDown (-step)."""
+    return angle_rad + step_rad if move == "MoveUp" else angle_rad - step_rad
+
+
+def base_target(x_mm: float, y_mm: float, theta_rad: float, move: str,
+                steps: Footsteps) -> tuple[float, float, float]:
+    """The base pose after a base move: along the heading, or turning in place."""
+    if move == "Forward":
+        t = steps.base_translation_mm
+        return x_mm + t * math.cos(theta_rad), y_mm + t * math.sin(theta_rad), theta_rad
+    if move == "Backward":
+        t = steps.base_translation_mm
+        return x_mm - t * math.cos(theta_rad), y_mm - t * math.sin(theta_rad), theta_rad
+    if move == "TurnRight":
+        return x_mm, y_mm, theta_rad - steps.base_rotation_rad
+    if move == "TurnLeft":
+        return x_mm, y_mm, theta_rad + steps.base_rotation_rad
+    raise ValueError(f"unknown base move {move!r}")
+
+
+def apply_move(key: tuple[float, ...], agent: str, move: str, steps: Footsteps) -> tuple[float, ...]:
+    """The state key after `agent` performs `move`."""
+    if agent == BASE_AGENT:
+        return (*base_target(key[0], key[1], key[2], move, steps), *key[3:])
+    joint = int(agent.removeprefix("joint")) - 1
+    new = list(key)
+    new[3 + joint] = joint_target_rad(key[3 + joint], move, steps.joint_rad)
+    return tuple(new)

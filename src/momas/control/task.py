@@ -1,0 +1,71 @@
+"""A task in internal units (mm, rad, 0-based joints) and what running it produced."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from momas.control.modes import Mode
+from momas.control.moves import Footsteps
+from momas.robot.model import RobotModel
+from momas.robot.state import RobotState
+
+STATUSES = ("reached", "stalled", "unreachable", "max_iterations")
+
+
+@dataclass(frozen=True)
+class Task:
+    """Everything the supervisor needs, resolved and validated.
+
+    model: the robot as the mode sees it; target_mm: the target in the world frame;
+    steps_given: the footsteps (J, T, R) as typed on the surfaces (deg, mm, deg or thesis units).
+    """
+
+    model: RobotModel
+    target_mm: tuple[float, float, float]
+    initial: RobotState
+    steps: Footsteps
+    steps_given: tuple[float, float, float]
+    failed_joints: frozenset[int]
+    base_failed: bool
+    tolerance_mm: float
+    max_rounds: int
+    mode: Mode
+    scenario: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class TraceRow:
+    """One row of the trace: the state after the move accepted in round `iteration` (0: initial)."""
+
+    iteration: int
+    state_key: tuple[float, ...]
+    effector_mm: tuple[float, float, float]
+    error_mm: float
+
+
+@dataclass
+class TaskResult:
+    """The outcome of a task: status, counts and the full trace (row 0 is the initial state)."""
+
+    task: Task
+    status: str
+    rounds: int
+    trace: list[TraceRow]
+    runtime: str = "direct"
+    lost_agents: list[str] = field(default_factory=list)
+
+    @property
+    def moves(self) -> int:
+        return len(self.trace) - 1
+
+    @property
+    def iterations(self) -> int:
+        return self.task.mode.iterations(self.rounds, self.moves)
+
+    @property
+    def final(self) -> TraceRow:
+        return self.trace[-1]
+
+    @property
+    def initial_error_mm(self) -> float:
+        return self.trace[0].error_mm

@@ -1,0 +1,117 @@
+"""Incremental kinematics: the distance to a target after moving one coordinate, in O(1) per move.
+
+One pass over the chain for a state (target carried forwards, effector carried backwards) gives,
+for every joint k, three numbers (A_k, B_k, C_k) with
+
+    ||effector(q with q_k := t) - target||^2 = A_k - 2 (B_k cos t' + C_k sin t'),   t' = t + offset_k
+
+and for the base the effector position in the base frame. A virtual move then costs a cos, a sin and
+a square root instead of a whole chain. Lengths in mm, angles in rad. Pure functions, no I/O.
+The result of the last pass is cached: every agent in a process that evaluates the same
+(state, target) shares one pass, so the cost of a round grows linearly with the number of joints.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from momas.robot.model import RobotModel
+
+
+@dataclass(frozen=True, slots=True)
+class ChainPass:
+    """The decomposition of one (state, target).
+
+    joint_terms[k] = (A_k, B_k, C_k, offset_k) for joint k (0-based).
+    effector_base_mm: effector in the base frame R_B; effector_mm: in the world frame R_A.
+    """
+
+    state_key: tuple[float, ...]
+    target_mm: tuple[float, float, float]
+    joint_terms: tuple[tuple[float, float, float, float], ...]
+    effector_base_mm: tuple[float, float, float]
+    effector_mm: tuple[float, float, float]
+    distance_mm: float
+
+    def joint_distance_mm(self, joint: int, angle_rad: float) -> float:
+        """Distance to the target with joint `joint` at `angle_rad`, all else unchanged."""
+        a, b, c, offset = self.joint_terms[joint]
+        t = angle_rad + offset
+        return math.sqrt(max(a - 2.0 * (b * math.cos(t) + c * math.sin(t)), 0.0))
+
+    def base_distance_mm(self, x_mm: float, y_mm: float, theta_rad: float) -> float:
+        """Distance to the target with the base at (x_mm, y_mm, theta_rad), the arm unchanged."""
+        px, py, pz = self.effector_base_mm
+        c, s = math.cos(theta_rad), math.sin(theta_rad)
+        tx, ty, tz = self.target_mm
+        dx = x_mm + c * px - s * py - tx
+        dy = y_mm + s * px + c * py - ty
+        dz = pz - tz
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+class IncrementalKinematics:
+    """Computes `ChainPass`es for one robot model, remembering the last one."""
+
+    def __init__(self, model: RobotModel):
+        self.model = model
+        self._frames = tuple(
+            (math.cos(f.alpha_rad), math.sin(f.alpha_rad), f.a_mm, f.d_mm, f.theta_offset_rad, f.joint)
+            for f in model.frames
+        )
+        self._last: ChainPass | None = None
+
+    def chain_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
+        """The decomposition for `state_key` = (x_mm, y_mm, theta_rad, q1_rad, ..., qn_rad)."""
+        last = self._last
+        if last is not None and last.state_key == state_key and last.target_mm == target_mm:
+            return last
+        last = self._last = self._compute(state_key, target_mm)
+        return last
+
+    def _compute(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
+        bx, by, bt = key[0], key[1], key[2]
+        cb, sb = math.cos(bt), math.sin(bt)
+        tx, ty, tz = target_mm
+        # Target in the base frame, then in the arm base frame R_M.
+        rx, ry = tx - bx, ty - by
+        mx, my, mz = self.model.mount_mm
+        px, py, pz = cb * rx + sb * ry - mx, -sb * rx + cb * ry - my, tz - mz
+        # Forward: target in each frame's "pre-rotation" frame (after RotX(alpha) TransX(a)).
+        frames = self._frames
+        cos_sin = []
+        targets_pre = []
+        for ca, sa, a, d, offset, joint in frames:
+            x = px - a
+            y = ca * py + sa * pz
+            z = -sa * py + ca * pz
+            targets_pre.append((x, y, z))
+            theta = offset + (key[3 + joint] if joint is not None else 0.0)
+            ct, st = math.cos(theta), math.sin(theta)
+            cos_sin.append((ct, st))
+            px, py, pz = ct * x + st * y, -st * x + ct * y, z - d
+        # Backward: effector in each frame after RotZ(theta) (the effector is frame n's origin).
+        vx = vy = vz = 0.0
+        terms: list[tuple[float, float, float, float] | None] = [None] * self.model.n_joints
+        for (ca, sa, a, d, offset, joint), (ct, st), (wx, wy, wz) in zip(
+            reversed(frames), reversed(cos_sin), reversed(targets_pre)
+        ):
+            ux, uy, uz = vx, vy, vz + d
+            if joint is not None:
+                big_a = ux * ux + uy * uy + uz * uz + wx * wx + wy * wy + wz * wz - 2.0 * uz * wz
+                terms[joint] = (big_a, ux * wx + uy * wy, ux * wy - uy * wx, offset)
+            # Into the parent frame: RotZ(theta), then RotX(alpha) TransX(a).
+            x, y = ct * ux - st * uy, st * ux + ct * uy
+            vx, vy, vz = x + a, ca * y - sa * uz, sa * y + ca * uz
+        ebx, eby, ebz = vx + mx, vy + my, vz + mz
+        ex, ey = bx + cb * ebx - sb * eby, by + sb * ebx + cb * eby
+        dx, dy, dz = ex - tx, ey - ty, ebz - tz
+        return ChainPass(
+            state_key=key,
+            target_mm=target_mm,
+            joint_terms=tuple(terms),  # type: ignore[arg-type]
+            effector_base_mm=(ebx, eby, ebz),
+            effector_mm=(ex, ey, ebz),
+            distance_mm=math.sqrt(dx * dx + dy * dy + dz * dz),
+        )

@@ -1,0 +1,108 @@
+"""Forward kinematics of the mobile manipulator: A_T_E = A_T_B * B_T_M * M_T_E.
+
+Frames (SYSTEM.md section 1): R_A world, R_B base, R_M arm base, R_E effector. Lengths in mm,
+angles in rad. `effector_pose` evaluates one state with plain 4x4 products (the reference);
+`effector_poses` evaluates a batch of candidate states in one vectorised call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from momas.robot.model import RobotModel
+from momas.robot.state import RobotState
+
+
+def mdh_transform(alpha_rad: float, a_mm: float, theta_rad: float, d_mm: float) -> np.ndarray:
+    """T(k-1,k) = RotX(alpha) TransX(a) RotZ(theta) TransZ(d) as a 4x4 matrix (mm)."""
+    ca, sa = math.cos(alpha_rad), math.sin(alpha_rad)
+    ct, st = math.cos(theta_rad), math.sin(theta_rad)
+    return np.array(
+        [
+            [ct, -st, 0.0, a_mm],
+            [ca * st, ca * ct, -sa, -d_mm * sa],
+            [sa * st, sa * ct, ca, d_mm * ca],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def arm_transform(model: RobotModel, joints_rad: tuple[float, ...] | list[float]) -> np.ndarray:
+    """M_T_E: the effector frame in the arm base frame R_M (4x4, mm)."""
+    t = np.eye(4)
+    for frame in model.frames:
+        theta = frame.theta_offset_rad + (joints_rad[frame.joint] if frame.joint is not None else 0.0)
+        t = t @ mdh_transform(frame.alpha_rad, frame.a_mm, theta, frame.d_mm)
+    return t
+
+
+def base_transform(model: RobotModel, state: RobotState) -> np.ndarray:
+    """A_T_B * B_T_M: the arm base frame R_M in the world frame R_A (4x4, mm)."""
+    c, s = math.cos(state.base_theta_rad), math.sin(state.base_theta_rad)
+    mx, my, mz = model.mount_mm
+    return np.array(
+        [
+            [c, -s, 0.0, state.base_x_mm + c * mx - s * my],
+            [s, c, 0.0, state.base_y_mm + s * mx + c * my],
+            [0.0, 0.0, 1.0, mz],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def effector_pose(model: RobotModel, state: RobotState) -> np.ndarray:
+    """A_T_E: the effector frame in the world frame (4x4, mm)."""
+    return base_transform(model, state) @ arm_transform(model, state.joints_rad)
+
+
+def effector_position(model: RobotModel, state: RobotState) -> np.ndarray:
+    """The effector position in the world frame, shape (3,), mm."""
+    return effector_pose(model, state)[:3, 3]
+
+
+def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
+    """A_T_E for a batch: `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n).
+
+    Returns an (N, 4, 4) array. One vectorised pass over the chain, whatever N.
+    """
+    bases = np.asarray(bases, dtype=float).reshape(-1, 3)
+    joints_rad = np.asarray(joints_rad, dtype=float).reshape(len(bases), model.n_joints)
+    n = len(bases)
+    c, s = np.cos(bases[:, 2]), np.sin(bases[:, 2])
+    mx, my, mz = model.mount_mm
+    t = np.zeros((n, 4, 4))
+    t[:, 0, 0], t[:, 0, 1] = c, -s
+    t[:, 1, 0], t[:, 1, 1] = s, c
+    t[:, 2, 2] = t[:, 3, 3] = 1.0
+    t[:, 0, 3] = bases[:, 0] + c * mx - s * my
+    t[:, 1, 3] = bases[:, 1] + s * mx + c * my
+    t[:, 2, 3] = mz
+    for frame in model.frames:
+        theta = np.full(n, frame.theta_offset_rad)
+        if frame.joint is not None:
+            theta = theta + joints_rad[:, frame.joint]
+        ca, sa = math.cos(frame.alpha_rad), math.sin(frame.alpha_rad)
+        ct, st = np.cos(theta), np.sin(theta)
+        step = np.zeros((n, 4, 4))
+        step[:, 0, 0], step[:, 0, 1], step[:, 0, 3] = ct, -st, frame.a_mm
+        step[:, 1, 0], step[:, 1, 1], step[:, 1, 2], step[:, 1, 3] = ca * st, ca * ct, -sa, -frame.d_mm * sa
+        step[:, 2, 0], step[:, 2, 1], step[:, 2, 2], step[:, 2, 3] = sa * st, sa * ct, ca, frame.d_mm * ca
+        step[:, 3, 3] = 1.0
+        t = t @ step
+    return t
+
+
+def euler_angles_rad(arm_pose: np.ndarray) -> tuple[float, float, float]:
+    """Classical Euler angles (psi, theta, phi) in rad of a 4x4 M_T_E (SYSTEM.md section 1).
+
+    psi = atan2(-t13, t23); theta = atan2(sin psi t13 - cos psi t23, t33);
+    phi = atan2(-cos psi t12 - sin psi t22, cos psi t11 + sin psi t21). Indices are 1-based there.
+    """
+    t = arm_pose
+    psi = math.atan2(-t[0, 2], t[1, 2])
+    cp, sp = math.cos(psi), math.sin(psi)
+    theta = math.atan2(sp * t[0, 2] - cp * t[1, 2], t[2, 2])
+    phi = math.atan2(-cp * t[0, 1] - sp * t[1, 1], cp * t[0, 0] + sp * t[1, 0])
+    return psi, theta, phi

@@ -1,0 +1,3 @@
+"""How agents are executed: `direct` (in-process, deterministic)."""
+
+RUNTIMES = ("direct",)

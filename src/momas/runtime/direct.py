@@ -1,0 +1,47 @@
+"""The direct runtime: a deterministic in-process scheduler for the ACL messages.
+
+Messages are delivered in FIFO order to the agent objects, one receiver at a time; there is no
+network and no clock. When no message is left in flight while a round is open, the round's
+reply-by deadline has passed: the supervisor decides with the answers it has (a contractor that
+did not answer counts as having no proposal).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Iterable
+from typing import Protocol
+
+from momas.acl.message import ACLMessage
+from momas.control.supervisor import Supervisor
+
+
+class Agent(Protocol):
+    name: str
+
+    def handle(self, message: ACLMessage) -> list[ACLMessage]: ...
+
+
+def run_direct(supervisor: Supervisor, contractors: Iterable[Agent],
+               observer: Callable[[ACLMessage], None] | None = None) -> None:
+    """Run the task to its end; `observer` (a sniffer) sees every message once, before delivery."""
+    agents: dict[str, Agent] = {agent.name: agent for agent in contractors}
+    agents[supervisor.name] = supervisor
+    queue = deque(supervisor.start())
+    pop, extend = queue.popleft, queue.extend
+    while True:
+        while queue:
+            message = pop()
+            if observer is not None:
+                observer(message)
+            for receiver in message.receivers:
+                agent = agents.get(receiver)
+                if agent is not None:
+                    replies = agent.handle(message)
+                    if replies:
+                        extend(replies)
+        if supervisor.finished:
+            return
+        if not supervisor.round_open:
+            raise RuntimeError("the supervisor neither finished nor opened a round")
+        extend(supervisor.on_deadline())

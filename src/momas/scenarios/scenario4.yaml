@@ -1,0 +1,5 @@
+# Thesis validation scenario 4 (SYSTEM.md section 5): precision: first of two very close targets.
+scenario: 4
+target_mm: [-2400, -63, 1325]
+base: {x_mm: 0, y_mm: 0, theta: 0}   # theta in deg (thesis units with --compat thesis)
+joints_deg: [0, 87, 0, 0, 5, 0]

@@ -1,0 +1,37 @@
+"""Shared fixtures: the published vectors in ../shared/vectors (read-only, beside the clone)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("MOMAS_SHARED", ROOT.parent / "shared"))
+VECTORS = SHARED / "vectors"
+
+
+@pytest.fixture(scope="session")
+def table1() -> dict:
+    return json.loads((VECTORS / "table1_scenarios.json").read_text())
+
+
+def read_published_trace(path: Path) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of a published trace (comment lines start with '#')."""
+    lines = [line for line in path.read_text().splitlines() if line and not line.startswith("#")]
+    return lines[0].split("\t"), [line.split("\t") for line in lines[1:]]
+
+
+@pytest.fixture(scope="session")
+def annex_b() -> tuple[list[str], list[list[str]]]:
+    return read_published_trace(VECTORS / "annexB_scenario1.tsv")
+
+
+def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
+    """Run the installed `momas` command line in a subprocess."""
+    exe = Path(sys.executable).with_name("momas")
+    return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
