@@ -16,8 +16,9 @@ MODEL = load_robot()
 STEPS = Footsteps(math.radians(1.0), 5.0, math.radians(1.0))
 
 
-def inform(state, f_obj, round_no=1):
-    return ACLMessage(Performative.INFORM, "supervisor", ("x",), "c", {"round": round_no, "state": state, "f_obj_mm": f_obj},
+def inform(state, f_obj, round_no=1, failed=()):
+    return ACLMessage(Performative.INFORM, "supervisor", ("x",), "c",
+                      {"round": round_no, "state": state, "f_obj_mm": f_obj, "failed": failed},
                       reply_with=f"round-{round_no}")
 
 
@@ -26,8 +27,8 @@ def cfp(target):
                       reply_with="round-1")
 
 
-def answer(agent, state, target, f_obj):
-    assert agent.handle(inform(state, f_obj)) == []
+def answer(agent, state, target, f_obj, failed=()):
+    assert agent.handle(inform(state, f_obj, failed=failed)) == []
     (reply,) = agent.handle(cfp(target))
     return reply
 
@@ -64,8 +65,10 @@ def test_failed_joints_and_base_never_move():
 def test_failed_agent_refuses():
     state = (0.0,) * 9
     target = (-330.0, -630.0, 1080.0)
-    agent = JointAgent(0, MODEL.joints[0], IncrementalKinematics(MODEL), STEPS, failed=True)
-    reply = answer(agent, state, target, distance(state, target))
+    agent = JointAgent(0, MODEL.joints[0], IncrementalKinematics(MODEL), STEPS)
+    assert answer(agent, state, target, distance(state, target)).performative is Performative.PROPOSE
+    agent = JointAgent(0, MODEL.joints[0], IncrementalKinematics(MODEL), STEPS)
+    reply = answer(agent, state, target, distance(state, target), failed=("joint1", "base"))
     assert reply.performative is Performative.REFUSE and reply.content["reason"] == "failed"
 
 
@@ -161,3 +164,31 @@ def test_message_sequence_of_a_round():
     assert kinds.count(Performative.ACCEPT_PROPOSAL) == 2
     assert kinds[-1] is Performative.CANCEL and seen[-1].receivers == supervisor.roster
     assert len({m.conversation_id for m in seen}) == 1
+
+
+def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
+    task = resolve(TaskRequest(scenario=2, compat="thesis"))
+    supervisor, contractors = build_agents(task)
+    seen = []
+
+    def observer(message):
+        seen.append(message)
+        if message.performative is Performative.INFORM and message.content["round"] == 40:
+            supervisor.inject_fault("base")
+
+    run_direct(supervisor, contractors, observer)
+    trace = supervisor.result("direct").trace
+    assert trace[40].state_key[:3] != trace[0].state_key[:3]  # the base moved before
+    assert {row.state_key[:3] for row in trace[41:]} == {trace[41].state_key[:3]}
+    informs = [m for m in seen if m.performative is Performative.INFORM]
+    assert informs[40].content["failed"] == ("base",) and informs[39].content["failed"] == ()
+
+
+def test_silent_fault_is_not_reported_but_the_part_does_not_move():
+    task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=3))
+    supervisor, contractors = build_agents(task)
+    supervisor.inject_fault("base", silent=True)
+    seen = []
+    run_direct(supervisor, contractors, seen.append)
+    assert all(m.content["failed"] == () for m in seen if m.performative is Performative.INFORM)
+    assert supervisor.robot.key[:3] == (0.0, 0.0, 0.0)

@@ -134,11 +134,8 @@ def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
 def build_agents(task: Task) -> tuple[Supervisor, list]:
     """The supervisor and the contractors (joint1..jointn, base) of `task`, sharing one kinematics."""
     kinematics = IncrementalKinematics(task.model)
-    contractors: list = [
-        JointAgent(j, spec, kinematics, task.steps, failed=j in task.failed_joints)
-        for j, spec in enumerate(task.model.joints)
-    ]
-    contractors.append(BaseAgent(kinematics, task.steps, failed=task.base_failed))
+    contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
+    contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
     supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
     return supervisor, contractors

@@ -3,8 +3,9 @@
 An agent keeps the last state the supervisor sent (INFORM) and the standing call for proposals
 (CFP, which carries the target). For each round it evaluates its virtual moves with the forward
 model, all other parts of the robot considered stationary, and answers PROPOSE with its best move
-if that improves on the supervisor's current f_obj, REFUSE otherwise. A failed agent always
-REFUSEs (reason "failed"). No I/O, no clock: the same objects run under every runtime.
+if that improves on the supervisor's current f_obj, REFUSE otherwise. An agent whose part the
+INFORM lists as failed always REFUSEs (reason "failed"). No I/O, no clock: the same objects run
+under every runtime.
 """
 
 from __future__ import annotations
@@ -27,11 +28,10 @@ _INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CAN
 class ContractorAgent:
     """What every control agent shares: the Contract-Net responder side."""
 
-    def __init__(self, name: str, kinematics: IncrementalKinematics, steps: Footsteps, failed: bool):
+    def __init__(self, name: str, kinematics: IncrementalKinematics, steps: Footsteps):
         self.name = name
         self.kinematics = kinematics
         self.steps = steps
-        self.failed = failed
         self.ended = False
         self._inform: ACLMessage | None = None
         self._cfp: ACLMessage | None = None
@@ -58,7 +58,7 @@ class ContractorAgent:
         round_no = inform["round"]
         call = self._inform.reply_with  # type: ignore[union-attr]
         conversation = self._inform.conversation_id  # type: ignore[union-attr]
-        if self.failed:
+        if self.name in inform["failed"]:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "failed"}, in_reply_to=call)
         key = tuple(inform["state"])
@@ -79,9 +79,8 @@ class ContractorAgent:
 class JointAgent(ContractorAgent):
     """A reactive joint agent: MoveUp / MoveDown by the joint footstep, within the joint's limits."""
 
-    def __init__(self, joint: int, spec: JointSpec, kinematics: IncrementalKinematics,
-                 steps: Footsteps, failed: bool = False):
-        super().__init__(joint_agent_name(joint), kinematics, steps, failed)
+    def __init__(self, joint: int, spec: JointSpec, kinematics: IncrementalKinematics, steps: Footsteps):
+        super().__init__(joint_agent_name(joint), kinematics, steps)
         self.joint = joint
         self.min_rad = spec.min_rad - LIMIT_SLACK_RAD
         self.max_rad = spec.max_rad + LIMIT_SLACK_RAD
@@ -102,8 +101,8 @@ class JointAgent(ContractorAgent):
 class BaseAgent(ContractorAgent):
     """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place."""
 
-    def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps, failed: bool = False):
-        super().__init__(BASE_AGENT, kinematics, steps, failed)
+    def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps):
+        super().__init__(BASE_AGENT, kinematics, steps)
 
     def best_move(self, chain, key, f_obj_mm):
         best = None

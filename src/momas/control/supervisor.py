@@ -1,6 +1,7 @@
 """The supervisor agent: the Contract-Net manager of a task.
 
-Per round r it sends INFORM (the current state and f_obj) to every contractor; in round 1 it also
+Per round r it sends INFORM (the current state, f_obj and the parts known to be broken) to every
+contractor; in round 1 it also
 sends the CFP carrying the target, which stands for the whole task when the target is static
 (SYSTEM.md section 2). It waits for a PROPOSE or REFUSE from each contractor, or for the deadline
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
@@ -8,13 +9,20 @@ proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base
 others, has the virtual robot execute the move, and starts the next round, until the error is
 below the tolerance ("reached"), no agent improves ("stalled") or the round limit
 ("max_iterations"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
+
+Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
+`inject_fault` (applied when the next round opens; safe to call from another thread), stops
+moving on the virtual robot. Unless the fault is silent, the robot reports it: the part is listed
+in the INFORM's "failed" field and its agent REFUSEs from then on.
 """
 
 from __future__ import annotations
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
-from momas.control.moves import SUPERVISOR
+from collections import deque
+
+from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
@@ -36,7 +44,11 @@ class Supervisor:
         self.kinematics = kinematics
         self.conversation_id = conversation_id
         self.deadline_s = deadline_s
-        self.robot = VirtualRobot(task.initial.key(), task.steps, task.failed_joints, task.base_failed)
+        initially_broken = frozenset(
+            {joint_agent_name(j) for j in task.failed_joints} | ({BASE_AGENT} if task.base_failed else set()))
+        self.robot = VirtualRobot(task.initial.key(), task.steps, initially_broken)
+        self.known_failed: tuple[str, ...] = tuple(n for n in roster if n in initially_broken)
+        self._pending_faults: deque[tuple[str, bool]] = deque()
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -69,6 +81,19 @@ class Supervisor:
         """A working base can go anywhere on the floor: the height decides (see workspace.py)."""
         low, high = vertical_reach_mm(self.task.model)
         return max(low, 0.0) <= self.task.target_mm[2] <= high
+
+    def inject_fault(self, part: str, silent: bool = False) -> None:
+        """Break `part` (an agent name of the roster) from the next round on."""
+        if part not in self._roster_set:
+            raise ValueError(f"part: must be one of {', '.join(self.roster)}, got {part!r}")
+        self._pending_faults.append((part, silent))
+
+    def _apply_pending_faults(self) -> None:
+        while self._pending_faults:
+            part, silent = self._pending_faults.popleft()
+            self.robot.break_part(part)
+            if not silent and part not in self.known_failed:
+                self.known_failed = tuple(n for n in self.roster if n in self.known_failed or n == part)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """Collect one contractor's answer; close the round when everyone has answered."""
@@ -128,10 +153,12 @@ class Supervisor:
             return self._finish("reached")
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
+        self._apply_pending_faults()
         self.rounds += 1
         self._call_id = call = f"round-{self.rounds}"
         out = [ACLMessage(Performative.INFORM, SUPERVISOR, self.roster, self.conversation_id,
-                          {"round": self.rounds, "state": self.robot.key, "f_obj_mm": self._f_obj_mm},
+                          {"round": self.rounds, "state": self.robot.key, "f_obj_mm": self._f_obj_mm,
+                           "failed": self.known_failed},
                           reply_with=call, reply_by_s=self.deadline_s)]
         if self.rounds == 1:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,

@@ -2,20 +2,26 @@
 
 from __future__ import annotations
 
-from momas.control.moves import BASE_AGENT, Footsteps, apply_move, joint_agent_name
+from momas.control.moves import Footsteps, apply_move
 
 
 class VirtualRobot:
-    """Holds the actual state (key: x_mm, y_mm, theta_rad, q_rad...); broken parts do not move."""
+    """Holds the actual state (key: x_mm, y_mm, theta_rad, q_rad...); broken parts do not move.
 
-    def __init__(self, key: tuple[float, ...], steps: Footsteps, failed_joints: frozenset[int],
-                 base_failed: bool):
+    Parts are named as their agents: joint1..jointn, base.
+    """
+
+    def __init__(self, key: tuple[float, ...], steps: Footsteps, broken: frozenset[str] = frozenset()):
         self.key = key
         self.steps = steps
-        self._broken = {joint_agent_name(j) for j in failed_joints} | ({BASE_AGENT} if base_failed else set())
+        self.broken = set(broken)
+
+    def break_part(self, part: str) -> None:
+        """From now on `part` does not move (it keeps its angle, or the base its pose)."""
+        self.broken.add(part)
 
     def execute(self, agent: str, move: str) -> tuple[float, ...]:
         """Perform `agent`'s `move` and return the new state key."""
-        if agent not in self._broken:
+        if agent not in self.broken:
             self.key = apply_move(self.key, agent, move, self.steps)
         return self.key
