@@ -3,6 +3,7 @@
 import math
 from importlib import resources
 
+import numpy as np
 import pytest
 import yaml
 
@@ -13,11 +14,12 @@ from momas.robot.workspace import vertical_reach_mm
 
 def test_builtin_robot():
     model = load_robot("robuter_ulm")
-    assert model.n_joints == 6 and len(model.frames) == 7
+    assert model.n_joints == 6 and len(model.source.rows) == 7
+    assert len(model.frames) == 7  # the fixed elbow frame merged, plus the tool frame
     assert model.mount_mm == (30.0, 0.0, 640.0)
     assert [round(math.degrees(j.max_rad)) for j in model.joints] == [96, 88, 160, 107, 40, 91]
     assert [round(math.degrees(j.min_rad)) for j in model.joints] == [-95, -24, -2, -50, -73, -91]
-    assert model.frames[2].joint is None and model.frames[2].a_mm == 402.0
+    assert model.source.rows[2].joint is None and model.source.rows[2].a_mm == 402.0
     with pytest.raises(Exception):
         model.name = "other"  # immutable
 
@@ -43,9 +45,11 @@ def test_user_file_in_metres_and_radians(tmp_path):
             row["limits"] = [math.radians(v) for v in row["limits"]]
     model = load_robot(write(tmp_path, data))
     reference = load_robot()
-    for ours, theirs in zip(model.frames, reference.frames):
+    for ours, theirs in zip(model.source.rows, reference.source.rows):
         assert ours.a_mm == pytest.approx(theirs.a_mm) and ours.d_mm == pytest.approx(theirs.d_mm)
         assert ours.alpha_rad == pytest.approx(theirs.alpha_rad)
+    for ours, theirs in zip(model.frames, reference.frames):
+        np.testing.assert_allclose(ours.matrix(), theirs.matrix(), atol=1e-9)
 
 
 @pytest.mark.parametrize("mutate, key", [

@@ -24,7 +24,8 @@ from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.kinematics import arm_transform, euler_angles_rad
-from momas.robot.model import RobotModel, load_robot
+from momas.robot.catalog import DEFAULT_ROBOT, load_robot
+from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime.direct import run_direct
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
@@ -55,7 +56,7 @@ class TaskRequest:
     compat: str | None = None
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
     max_iterations: int = DEFAULT_MAX_ITERATIONS
-    robot: str = "robuter_ulm"
+    robot: str = DEFAULT_ROBOT
 
 
 def resolve(request: TaskRequest) -> Task:
@@ -75,7 +76,7 @@ def resolve(request: TaskRequest) -> Task:
         scenario = thesis_scenario(request.scenario)
         target = scenario.target_mm
         base = base if base is not None else scenario.base
-        joints = joints if joints is not None else scenario.joints_deg
+        joints = joints if joints is not None else _scenario_joints(scenario, model)
     elif target is None:
         raise InvalidInput("target: give a scenario (1..5) or a target X,Y,Z in mm")
     target = _numbers("target", target, 3)
@@ -86,9 +87,11 @@ def resolve(request: TaskRequest) -> Task:
         if value <= 0:
             raise InvalidInput(f"steps: the {name} step must be > 0, got {value:g}")
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
-        lo, hi = math.degrees(spec.min_rad), math.degrees(spec.max_rad)
+        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints: q{k + 1} = {q:g} deg is outside its limits [{lo:g}, {hi:g}] deg")
+            raise InvalidInput(f"joints: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    if request.fail_base and not model.base.mobile:
+        raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
     failed = set()
     for j in request.fail_joints:
         if isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= n:
@@ -104,8 +107,9 @@ def resolve(request: TaskRequest) -> Task:
         model=model,
         target_mm=target,
         initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
-                           tuple(math.radians(q) for q in joints)),
-        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2])),
+                           tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
+        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]),
+                        frozenset(k for k, spec in enumerate(model.joints) if spec.prismatic)),
         steps_given=steps,
         failed_joints=frozenset(failed),
         base_failed=bool(request.fail_base),
@@ -114,6 +118,19 @@ def resolve(request: TaskRequest) -> Task:
         mode=mode,
         scenario=request.scenario,
     )
+
+
+def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
+    """A thesis scenario's initial joints (written for the 6-joint RobuTER/ULM) on `model`.
+
+    The home configuration (all zero) carries over to any robot; other configurations only to a
+    robot with as many joints."""
+    if len(scenario.joints_deg) == model.n_joints:
+        return scenario.joints_deg
+    if not any(scenario.joints_deg):
+        return (0.0,) * model.n_joints
+    raise InvalidInput(f"joints: scenario {scenario.number}'s initial joints are for 6 joints; robot "
+                       f"{model.name} has {model.n_joints}: give --joints")
 
 
 def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
@@ -131,13 +148,16 @@ def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
     return tuple(out)
 
 
-def build_agents(task: Task) -> tuple[Supervisor, list]:
-    """The supervisor and the contractors (joint1..jointn, base) of `task`, sharing one kinematics."""
+def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
+    """The supervisor and the contractors (joint1..jointn, and base unless the base is fixed) of
+    `task`, sharing one kinematics. `robot`: the robot that executes the accepted moves (default:
+    the kinematic virtual robot; see momas.sim for simulator backends)."""
     kinematics = IncrementalKinematics(task.model)
     contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
-    contractors.append(BaseAgent(kinematics, task.steps))
+    if task.model.base.mobile:
+        contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
-    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
+    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot)
     return supervisor, contractors
 
 
@@ -163,7 +183,8 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "rounds": result.rounds,
         "moves": result.moves,
         "error_mm": final.error_mm,
-        "joints_deg": [math.degrees(q) for q in key[3:]],
+        "joints_deg": [spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)],
+        "joint_units": [spec.surface_unit for spec in task.model.joints],
         "base": {"x_mm": key[0], "y_mm": key[1], "theta": task.mode.heading_from_rad(key[2]),
                  "theta_unit": task.mode.theta_unit},
         "effector_mm": list(final.effector_mm),

@@ -19,7 +19,7 @@ from momas.robot.model import JointSpec
 # A move improves only when it lowers f_obj by more than this (mm); below it, two values are a tie
 # broken by the order of SYSTEM.md section 8, whatever the floating-point noise.
 IMPROVEMENT_MM = 1e-9
-# Limit checks allow this much rounding (rad) so that a joint can step exactly onto its limit.
+# Limit checks allow this much rounding (rad or mm) so that a joint can step exactly onto its limit.
 LIMIT_SLACK_RAD = 1e-9
 
 _INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
@@ -77,21 +77,24 @@ class ContractorAgent:
 
 
 class JointAgent(ContractorAgent):
-    """A reactive joint agent: MoveUp / MoveDown by the joint footstep, within the joint's limits."""
+    """A reactive joint agent: MoveUp / MoveDown by the joint footstep, within the joint's limits.
+
+    A prismatic joint moves by the translation footstep (mm) along its axis."""
 
     def __init__(self, joint: int, spec: JointSpec, kinematics: IncrementalKinematics, steps: Footsteps):
         super().__init__(joint_agent_name(joint), kinematics, steps)
         self.joint = joint
-        self.min_rad = spec.min_rad - LIMIT_SLACK_RAD
-        self.max_rad = spec.max_rad + LIMIT_SLACK_RAD
+        self.lower = spec.lower - LIMIT_SLACK_RAD
+        self.upper = spec.upper + LIMIT_SLACK_RAD
+        self.step = steps.joint_step(joint)
 
     def best_move(self, chain, key, f_obj_mm):
         angle = key[3 + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
         for move in JOINT_MOVES:
-            new_angle = joint_target_rad(angle, move, self.steps.joint_rad)
-            if self.min_rad <= new_angle <= self.max_rad:
+            new_angle = joint_target_rad(angle, move, self.step)
+            if self.lower <= new_angle <= self.upper:
                 f = chain.joint_distance_mm(self.joint, new_angle)
                 if f < bar:
                     best, bar = (move, f), f - IMPROVEMENT_MM

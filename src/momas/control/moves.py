@@ -23,15 +23,23 @@ def joint_agent_name(joint: int) -> str:
 
 @dataclass(frozen=True, slots=True)
 class Footsteps:
-    """The fixed move sizes: joint (rad), base translation (mm), base rotation (rad)."""
+    """The fixed move sizes: joint (rad), base translation (mm), base rotation (rad).
+
+    Prismatic joints (0-based indices in `prismatic_joints`) move by the translation step (mm).
+    """
 
     joint_rad: float
     base_translation_mm: float
     base_rotation_rad: float
+    prismatic_joints: frozenset[int] = frozenset()
+
+    def joint_step(self, joint: int) -> float:
+        """The step of joint `joint` (0-based): rad, or mm for a prismatic joint."""
+        return self.base_translation_mm if joint in self.prismatic_joints else self.joint_rad
 
 
 def joint_target_rad(angle_rad: float, move: str, step_rad: float) -> float:
-    """The joint angle after MoveUp (+step) or MoveDown (-step)."""
+    """The joint value after MoveUp (+step) or MoveDown (-step) (rad, or mm for a prismatic joint)."""
     return angle_rad + step_rad if move == "MoveUp" else angle_rad - step_rad
 
 
@@ -57,5 +65,5 @@ def apply_move(key: tuple[float, ...], agent: str, move: str, steps: Footsteps) 
         return (*base_target(key[0], key[1], key[2], move, steps), *key[3:])
     joint = int(agent.removeprefix("joint")) - 1
     new = list(key)
-    new[3 + joint] = joint_target_rad(key[3 + joint], move, steps.joint_rad)
+    new[3 + joint] = joint_target_rad(key[3 + joint], move, steps.joint_step(joint))
     return tuple(new)

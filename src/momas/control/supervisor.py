@@ -18,6 +18,8 @@ in the INFORM's "failed" field and its agent REFUSEs from then on.
 
 from __future__ import annotations
 
+import math
+
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
 from collections import deque
@@ -26,7 +28,7 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.workspace import vertical_reach_mm
+from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 
@@ -37,7 +39,7 @@ class Supervisor:
     name = SUPERVISOR
 
     def __init__(self, task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
-                 conversation_id: str, deadline_s: float | None = None):
+                 conversation_id: str, deadline_s: float | None = None, robot=None):
         self.task = task
         self.roster = roster
         self._roster_set = frozenset(roster)
@@ -46,7 +48,11 @@ class Supervisor:
         self.deadline_s = deadline_s
         initially_broken = frozenset(
             {joint_agent_name(j) for j in task.failed_joints} | ({BASE_AGENT} if task.base_failed else set()))
-        self.robot = VirtualRobot(task.initial.key(), task.steps, initially_broken)
+        # The robot that executes accepted moves: anything with key, execute(agent, move) and
+        # break_part(part) (a simulator backend, say); the kinematic virtual robot by default.
+        self.robot = robot if robot is not None else VirtualRobot(task.initial.key(), task.steps)
+        for part in initially_broken:
+            self.robot.break_part(part)
         self.known_failed: tuple[str, ...] = tuple(n for n in roster if n in initially_broken)
         self._pending_faults: deque[tuple[str, bool]] = deque()
         self.rounds = 0
@@ -78,9 +84,16 @@ class Supervisor:
         return self._next_round()
 
     def target_reachable(self) -> bool:
-        """A working base can go anywhere on the floor: the height decides (see workspace.py)."""
-        low, high = vertical_reach_mm(self.task.model)
-        return max(low, 0.0) <= self.task.target_mm[2] <= high
+        """A working base can go anywhere on the floor: the height decides (see workspace.py).
+        A fixed base also bounds the distance from the base origin."""
+        model, (x, y, z) = self.task.model, self.task.target_mm
+        low, high = vertical_reach_mm(model)
+        if not max(low, 0.0) <= z <= high:
+            return False
+        if model.base.mobile:
+            return True
+        initial = self.task.initial
+        return math.hypot(x - initial.base_x_mm, y - initial.base_y_mm, z) <= reach_radius_mm(model)
 
     def inject_fault(self, part: str, silent: bool = False) -> None:
         """Break `part` (an agent name of the roster) from the next round on."""

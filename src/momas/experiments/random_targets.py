@@ -20,8 +20,7 @@ def random_reachable_targets(model: RobotModel, n: int, seed: int,
     The same (model, n, seed, base_radius_mm) always gives the same targets.
     """
     rng = np.random.default_rng(seed)
-    lows = np.array([j.min_rad for j in model.joints])
-    highs = np.array([j.max_rad for j in model.joints])
+    lows, highs = model.lower_limits, model.upper_limits
     joints = rng.uniform(lows, highs, size=(n, model.n_joints))
     radius = base_radius_mm * np.sqrt(rng.uniform(0.0, 1.0, n))  # uniform over the disc's area
     angle = rng.uniform(-np.pi, np.pi, n)

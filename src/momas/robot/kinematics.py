@@ -1,7 +1,8 @@
 """Forward kinematics of the mobile manipulator: A_T_E = A_T_B * B_T_M * M_T_E.
 
 Frames (SYSTEM.md section 1): R_A world, R_B base, R_M arm base, R_E effector. Lengths in mm,
-angles in rad. `effector_pose` evaluates one state with plain 4x4 products (the reference);
+angles in rad (prismatic joint values in mm). The arm is the model's normal-form chain (fixed
+transform, then the joint's motion along local z, per frame; see momas.robot.model). `effector_pose` evaluates one state with plain 4x4 products (the reference);
 `effector_poses` evaluates a batch of candidate states in one vectorised call.
 """
 
@@ -15,26 +16,23 @@ from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
 
-def mdh_transform(alpha_rad: float, a_mm: float, theta_rad: float, d_mm: float) -> np.ndarray:
-    """T(k-1,k) = RotX(alpha) TransX(a) RotZ(theta) TransZ(d) as a 4x4 matrix (mm)."""
-    ca, sa = math.cos(alpha_rad), math.sin(alpha_rad)
-    ct, st = math.cos(theta_rad), math.sin(theta_rad)
-    return np.array(
-        [
-            [ct, -st, 0.0, a_mm],
-            [ca * st, ca * ct, -sa, -d_mm * sa],
-            [sa * st, sa * ct, ca, d_mm * ca],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
+def joint_motion(prismatic: bool, value: float) -> np.ndarray:
+    """The motion of one joint along its local z: RotZ(q rad), or TransZ(q mm) if prismatic."""
+    if prismatic:
+        t = np.eye(4)
+        t[2, 3] = value
+        return t
+    c, s = math.cos(value), math.sin(value)
+    return np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
-def arm_transform(model: RobotModel, joints_rad: tuple[float, ...] | list[float]) -> np.ndarray:
-    """M_T_E: the effector frame in the arm base frame R_M (4x4, mm)."""
+def arm_transform(model: RobotModel, joints: tuple[float, ...] | list[float]) -> np.ndarray:
+    """M_T_E: the effector frame in the arm base frame R_M (4x4, mm); joints in rad or mm."""
     t = np.eye(4)
     for frame in model.frames:
-        theta = frame.theta_offset_rad + (joints_rad[frame.joint] if frame.joint is not None else 0.0)
-        t = t @ mdh_transform(frame.alpha_rad, frame.a_mm, theta, frame.d_mm)
+        t = t @ frame.matrix()
+        if frame.joint is not None:
+            t = t @ joint_motion(model.joints[frame.joint].prismatic, joints[frame.joint])
     return t
 
 
@@ -63,7 +61,8 @@ def effector_position(model: RobotModel, state: RobotState) -> np.ndarray:
 
 
 def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
-    """A_T_E for a batch: `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n).
+    """A_T_E for a batch: `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n) in the
+    joints' internal units (rad; mm for prismatic joints).
 
     Returns an (N, 4, 4) array. One vectorised pass over the chain, whatever N.
     """
@@ -80,17 +79,17 @@ def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray)
     t[:, 1, 3] = bases[:, 1] + s * mx + c * my
     t[:, 2, 3] = mz
     for frame in model.frames:
-        theta = np.full(n, frame.theta_offset_rad)
+        t = t @ frame.matrix()
         if frame.joint is not None:
-            theta = theta + joints_rad[:, frame.joint]
-        ca, sa = math.cos(frame.alpha_rad), math.sin(frame.alpha_rad)
-        ct, st = np.cos(theta), np.sin(theta)
-        step = np.zeros((n, 4, 4))
-        step[:, 0, 0], step[:, 0, 1], step[:, 0, 3] = ct, -st, frame.a_mm
-        step[:, 1, 0], step[:, 1, 1], step[:, 1, 2], step[:, 1, 3] = ca * st, ca * ct, -sa, -frame.d_mm * sa
-        step[:, 2, 0], step[:, 2, 1], step[:, 2, 2], step[:, 2, 3] = sa * st, sa * ct, ca, frame.d_mm * ca
-        step[:, 3, 3] = 1.0
-        t = t @ step
+            q = joints_rad[:, frame.joint]
+            step = np.zeros((n, 4, 4))
+            step[:, 0, 0] = step[:, 1, 1] = step[:, 2, 2] = step[:, 3, 3] = 1.0
+            if model.joints[frame.joint].prismatic:
+                step[:, 2, 3] = q
+            else:
+                c, s = np.cos(q), np.sin(q)
+                step[:, 0, 0], step[:, 0, 1], step[:, 1, 0], step[:, 1, 1] = c, -s, s, c
+            t = t @ step
     return t
 
 

@@ -1,62 +1,133 @@
 """The robot description: an immutable model loaded from a data file.
 
 Internal units: lengths in millimetres, angles in radians. A data file declares the units of its
-chain (`units.length`, `units.angle`); keys ending in `_mm` are always millimetres. The model holds no state; a configuration is a `RobotState`.
+chain (`units.length`, `units.angle`); keys ending in `_mm` are always millimetres. The model holds
+no state; a configuration is a `RobotState`.
+
+The arm is stored in one normal form whatever the source (MDH or standard DH rows, or URDF): a
+sequence of `ChainFrame`s, each a fixed rigid transform followed by the motion of one actuated joint
+about (revolute) or along (prismatic) its local z axis, and a last frame (the tool) with no joint
+whose origin is the effector. Fixed frames of the source are merged into their neighbours, so the
+chain has exactly n_joints + 1 frames. The source rows are kept (`RobotModel.source`) so that
+independent libraries can rebuild the robot from them (`momas validate-fk`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from importlib import resources
-from pathlib import Path
 from typing import Any
 
-import yaml
+import numpy as np
 
 from momas.errors import RobotFileError
+from momas.robot.transforms import rot_x, rot_z, translation
 
-BUILTIN_ROBOTS = ("robuter_ulm",)
+JOINT_KINDS = ("revolute", "prismatic")
+BASE_KINDS = ("differential_drive", "fixed")
+CONVENTIONS = ("mdh", "dh")
 
 
 @dataclass(frozen=True, slots=True)
 class ChainFrame:
-    """One modified-DH step T(k-1,k) = RotX(alpha) TransX(a) RotZ(theta) TransZ(d).
+    """One step of the arm chain: `fixed_mm` (4x4, rows; translation in mm), then joint `joint`'s
+    motion along the local z axis (RotZ(q) for a revolute joint, TransZ(q) for a prismatic one).
 
-    `joint` is the index (0-based) of the actuated joint driving theta (theta = q + theta_offset_rad),
-    or None for a fixed frame (theta = theta_offset_rad).
+    `joint` is the index (0-based) of the actuated joint, or None for the tool frame (the last one).
+    """
+
+    name: str
+    fixed_mm: tuple[tuple[float, float, float, float], ...]
+    joint: int | None
+
+    def matrix(self) -> np.ndarray:
+        return np.array(self.fixed_mm)
+
+
+@dataclass(frozen=True, slots=True)
+class JointSpec:
+    """An actuated joint and its limits in internal units: rad (revolute) or mm (prismatic)."""
+
+    name: str
+    lower: float
+    upper: float
+    kind: str = "revolute"
+
+    @property
+    def prismatic(self) -> bool:
+        return self.kind == "prismatic"
+
+    @property
+    def surface_unit(self) -> str:
+        """The unit of this joint on the surfaces (CLI, JSON, traces): "deg" or "mm"."""
+        return "mm" if self.prismatic else "deg"
+
+    def to_surface(self, value: float) -> float:
+        """An internal value (rad or mm) in the surface unit (deg or mm)."""
+        return value if self.prismatic else math.degrees(value)
+
+    def from_surface(self, value: float) -> float:
+        """A surface value (deg or mm) in the internal unit (rad or mm)."""
+        return float(value) if self.prismatic else math.radians(value)
+
+    @property
+    def min_rad(self) -> float:
+        return self._angle(self.lower)
+
+    @property
+    def max_rad(self) -> float:
+        return self._angle(self.upper)
+
+    def _angle(self, value: float) -> float:
+        if self.prismatic:
+            raise ValueError(f"joint {self.name} is prismatic: its limits are lengths (lower/upper, mm)")
+        return value
+
+
+@dataclass(frozen=True, slots=True)
+class BaseSpec:
+    """The base: a differential drive (moves along its heading, turns in place) or fixed."""
+
+    kind: str
+    footprint_mm: tuple[float, float] = (0.0, 0.0)
+    wheel_radius_mm: float = 0.0
+    track_mm: float = 0.0
+
+    @property
+    def mobile(self) -> bool:
+        return self.kind == "differential_drive"
+
+
+@dataclass(frozen=True, slots=True)
+class DHRow:
+    """A row of a DH or MDH table as written in the source (internal units).
+
+    theta_rad and d_mm are the constant parts; for an actuated row the joint variable adds to
+    theta (revolute) or to d (prismatic).
     """
 
     name: str
     alpha_rad: float
     a_mm: float
+    theta_rad: float
     d_mm: float
-    theta_offset_rad: float
     joint: int | None
+    kind: str = "revolute"
 
 
 @dataclass(frozen=True, slots=True)
-class JointSpec:
-    """An actuated revolute joint and its limits (radians)."""
+class RobotSource:
+    """Where the chain came from: "mdh"/"dh" rows, or a URDF file and its tip link."""
 
-    name: str
-    min_rad: float
-    max_rad: float
-
-
-@dataclass(frozen=True, slots=True)
-class BaseSpec:
-    """The mobile base: a differential drive (moves along its heading, turns in place)."""
-
-    kind: str
-    footprint_mm: tuple[float, float]
-    wheel_radius_mm: float
-    track_mm: float
+    convention: str
+    rows: tuple[DHRow, ...] = ()
+    urdf_path: str | None = None
+    tip_link: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
 class RobotModel:
-    """Immutable description of a mobile manipulator: base, mount offset B_T_M, arm chain."""
+    """Immutable description of a manipulator on a base: base, mount offset B_T_M, arm chain."""
 
     name: str
     description: str
@@ -64,133 +135,192 @@ class RobotModel:
     joints: tuple[JointSpec, ...]
     mount_mm: tuple[float, float, float]
     base: BaseSpec
+    source: RobotSource | None = None
 
     @property
     def n_joints(self) -> int:
         return len(self.joints)
 
+    @property
+    def lower_limits(self) -> np.ndarray:
+        """Lower joint limits in internal units (rad or mm), shape (n,)."""
+        return np.array([j.lower for j in self.joints])
+
+    @property
+    def upper_limits(self) -> np.ndarray:
+        """Upper joint limits in internal units (rad or mm), shape (n,)."""
+        return np.array([j.upper for j in self.joints])
+
     def with_joint_max(self, joint: int, max_rad: float) -> "RobotModel":
         """A copy with joint `joint` (0-based)'s upper limit replaced."""
         joints = list(self.joints)
-        joints[joint] = replace(joints[joint], max_rad=max_rad)
+        joints[joint] = replace(joints[joint], upper=max_rad)
         return replace(self, joints=tuple(joints))
 
 
-def load_robot(name_or_path: str | Path = "robuter_ulm") -> RobotModel:
-    """Load a built-in robot by name, or a robot YAML file by path."""
-    if str(name_or_path) in BUILTIN_ROBOTS:
-        text = resources.files("momas.robots").joinpath(f"{name_or_path}.yaml").read_text()
-        source = f"built-in robot {name_or_path}"
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise RobotFileError(
-                f"robot: no built-in robot or file named {str(name_or_path)!r} "
-                f"(built-ins: {', '.join(BUILTIN_ROBOTS)})"
-            )
-        text = path.read_text()
-        source = str(path)
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise RobotFileError(f"{source}: not valid YAML ({exc.__class__.__name__})") from None
-    return parse_robot(data, source)
+def compile_chain(steps: list[tuple[str, np.ndarray, int | None]]) -> tuple[ChainFrame, ...]:
+    """The normal form of a chain given as (name, fixed transform, joint or None) steps in order.
+
+    A step's joint moves after its fixed transform; fixed steps are merged into the next one, and
+    whatever follows the last joint becomes the tool frame.
+    """
+    frames = []
+    pending = np.eye(4)
+    for name, fixed, joint in steps:
+        pending = pending @ fixed
+        if joint is not None:
+            frames.append(ChainFrame(name, _rows(pending), joint))
+            pending = np.eye(4)
+    frames.append(ChainFrame("tool", _rows(pending), None))
+    return tuple(frames)
+
+
+def _rows(t: np.ndarray) -> tuple[tuple[float, float, float, float], ...]:
+    return tuple(tuple(float(v) for v in row) for row in t)  # type: ignore[return-value]
+
+
+def dh_steps(rows: tuple[DHRow, ...], convention: str) -> list[tuple[str, np.ndarray, int | None]]:
+    """The chain steps of DH rows.
+
+    MDH (Khalil-Kleinfinger / Craig): T = RotX(alpha) TransX(a) RotZ(theta) TransZ(d); the joint
+    moves at the end of its row (RotZ and TransZ commute).
+    Standard DH: T = RotZ(theta) TransZ(d) TransX(a) RotX(alpha); the joint moves first.
+    """
+    steps = []
+    for row in rows:
+        if convention == "mdh":
+            fixed = rot_x(row.alpha_rad) @ translation(row.a_mm, 0, 0) @ rot_z(row.theta_rad) @ translation(0, 0, row.d_mm)
+            steps.append((row.name, fixed, row.joint))
+        else:
+            after = rot_z(row.theta_rad) @ translation(0, 0, row.d_mm) @ translation(row.a_mm, 0, 0) @ rot_x(row.alpha_rad)
+            if row.joint is not None:
+                steps.append((row.name, np.eye(4), row.joint))
+            steps.append((f"{row.name}_link", after, None))
+    return steps
 
 
 _LENGTH_TO_MM = {"mm": 1.0, "m": 1000.0}
 _ANGLE_TO_RAD = {"deg": math.pi / 180.0, "rad": 1.0}
 
 
-def parse_robot(data: Any, source: str = "robot file") -> RobotModel:
-    """Build a `RobotModel` from the parsed YAML mapping; errors name the offending key."""
+def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> RobotModel:
+    """Build a `RobotModel` from the parsed YAML mapping; errors name the offending key.
+
+    The arm is either `chain` (DH/MDH rows) or `urdf` (a URDF file: {file: PATH} relative to the
+    YAML file, or {package: NAME, path: PATH} inside an installed Python package; optional `tip`
+    link), read by `urdf_loader(spec, fail)` -> (frames, joints, RobotSource).
+    """
 
     def fail(key: str, why: str) -> RobotFileError:
         return RobotFileError(f"{source}: {key}: {why}")
 
     if not isinstance(data, dict):
         raise fail("<top>", "must be a mapping")
+    base = _parse_base(data, fail)
+    mount = data.get("mount_mm", [0, 0, 0]) if base.kind == "fixed" else _require(data, "mount_mm", list, fail)
+    if not isinstance(mount, list) or len(mount) != 3 or not all(_is_number(v) for v in mount):
+        raise fail("mount_mm", "must be three numbers [x, y, z]")
+
+    if "urdf" in data:
+        if "chain" in data:
+            raise fail("urdf", "give either chain (DH rows) or urdf, not both")
+        spec = _require(data, "urdf", dict, fail)
+        if urdf_loader is None:
+            raise fail("urdf", "not allowed here")
+        frames, joints, robot_source = urdf_loader(spec, fail)
+    else:
+        frames, joints, robot_source = _parse_chain(data, fail)
+    return RobotModel(
+        name=str(data.get("name", source)),
+        description=str(data.get("description", "")),
+        frames=frames,
+        joints=joints,
+        mount_mm=(float(mount[0]), float(mount[1]), float(mount[2])),
+        base=base,
+        source=robot_source,
+    )
+
+
+def _parse_base(data: dict, fail) -> BaseSpec:
+    base_data = _require(data, "base", dict, fail)
+    kind = base_data.get("type")
+    if kind not in BASE_KINDS:
+        raise fail("base.type", f"must be one of {', '.join(BASE_KINDS)}, got {kind!r}")
+    footprint = base_data.get("footprint_mm", [0, 0])
+    if not isinstance(footprint, list) or len(footprint) != 2 or not all(map(_is_number, footprint)):
+        raise fail("base.footprint_mm", "must be two numbers [length, width]")
+    numbers = {}
+    for key in ("wheel_radius_mm", "track_mm"):
+        value = base_data.get(key, 0.0)
+        if not _is_number(value) or value < 0:
+            raise fail(f"base.{key}", f"must be a number >= 0, got {value!r}")
+        numbers[key] = float(value)
+    return BaseSpec(kind, (float(footprint[0]), float(footprint[1])), **numbers)
+
+
+def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointSpec, ...], RobotSource]:
     units = _require(data, "units", dict, fail)
-    length_unit = units.get("length")
-    angle_unit = units.get("angle")
+    length_unit, angle_unit = units.get("length"), units.get("angle")
     if length_unit not in _LENGTH_TO_MM:
         raise fail("units.length", f"must be one of {sorted(_LENGTH_TO_MM)}, got {length_unit!r}")
     if angle_unit not in _ANGLE_TO_RAD:
         raise fail("units.angle", f"must be one of {sorted(_ANGLE_TO_RAD)}, got {angle_unit!r}")
-    to_mm = _LENGTH_TO_MM[length_unit]
-    to_rad = _ANGLE_TO_RAD[angle_unit]
+    to_mm, to_rad = _LENGTH_TO_MM[length_unit], _ANGLE_TO_RAD[angle_unit]
     convention = data.get("convention", "mdh")
-    if convention != "mdh":
-        raise fail("convention", f"must be 'mdh', got {convention!r}")
-
-    mount = _require(data, "mount_mm", list, fail)
-    if len(mount) != 3 or not all(_is_number(v) for v in mount):
-        raise fail("mount_mm", "must be three numbers [x, y, z]")
-
-    base_data = _require(data, "base", dict, fail)
-    base_kind = base_data.get("type")
-    if base_kind != "differential_drive":
-        raise fail("base.type", f"must be 'differential_drive', got {base_kind!r}")
-    footprint = base_data.get("footprint_mm", [0, 0])
-    base = BaseSpec(
-        kind=base_kind,
-        footprint_mm=(float(footprint[0]), float(footprint[1])),
-        wheel_radius_mm=float(base_data.get("wheel_radius_mm", 0.0)),
-        track_mm=float(base_data.get("track_mm", 0.0)),
-    )
+    if convention not in CONVENTIONS:
+        raise fail("convention", f"must be one of {', '.join(CONVENTIONS)}, got {convention!r}")
 
     chain = _require(data, "chain", list, fail)
     if not chain:
         raise fail("chain", "must list at least one frame")
-    frames: list[ChainFrame] = []
+    rows: list[DHRow] = []
     joints: list[JointSpec] = []
     for i, row in enumerate(chain):
         key = f"chain[{i}]"
         if not isinstance(row, dict):
             raise fail(key, "must be a mapping")
         name = str(row.get("name", f"frame{i + 1}"))
-        values = {}
         for field in ("alpha", "a", "d"):
             if field not in row:
                 raise fail(f"{key}.{field}", "missing")
-            if not _is_number(row[field]):
-                raise fail(f"{key}.{field}", f"must be a number, got {row[field]!r}")
-            values[field] = float(row[field])
-        theta = row.get("theta", "q")
-        if theta == "q":
+        theta, d = row.get("theta", "q"), row["d"]
+        if theta == "q" and d == "q":
+            raise fail(key, "only one of theta and d can be the joint variable q")
+        kind = "prismatic" if d == "q" else "revolute" if theta == "q" else None
+        for field in ("alpha", "a", "d", "theta"):
+            value = row.get(field, 0.0)
+            if value != "q" and not _is_number(value):
+                raise fail(f"{key}.{field}", f"must be a number (or q for the joint variable), got {value!r}")
+        joint_index = None
+        if kind is not None:
             limits = row.get("limits")
             if not (isinstance(limits, list) and len(limits) == 2 and all(map(_is_number, limits))):
                 raise fail(f"{key}.limits", "an actuated joint needs limits [min, max]")
             lo, hi = float(limits[0]), float(limits[1])
             if lo > hi:
                 raise fail(f"{key}.limits", f"min {lo:g} > max {hi:g}")
+            scale = to_mm if kind == "prismatic" else to_rad
             joint_index = len(joints)
-            joints.append(JointSpec(name, lo * to_rad, hi * to_rad))
-            offset = float(row.get("theta_offset", 0.0)) * to_rad
-        elif _is_number(theta):
-            joint_index = None
-            offset = float(theta) * to_rad
-        else:
-            raise fail(f"{key}.theta", f"must be 'q' (actuated) or a number (fixed), got {theta!r}")
-        frames.append(
-            ChainFrame(
-                name=name,
-                alpha_rad=values["alpha"] * to_rad,
-                a_mm=values["a"] * to_mm,
-                d_mm=values["d"] * to_mm,
-                theta_offset_rad=offset,
-                joint=joint_index,
-            )
-        )
+            joints.append(JointSpec(name, lo * scale, hi * scale, kind))
+            offset_key = "d_offset" if kind == "prismatic" else "theta_offset"
+            offset = row.get(offset_key, 0.0)
+            if not _is_number(offset):
+                raise fail(f"{key}.{offset_key}", f"must be a number, got {offset!r}")
+        theta_rad = float(row.get("theta_offset", 0.0) if theta == "q" else theta) * to_rad
+        d_mm = float(row.get("d_offset", 0.0) if d == "q" else d) * to_mm
+        rows.append(DHRow(name, float(row["alpha"]) * to_rad, float(row["a"]) * to_mm, theta_rad, d_mm,
+                          joint_index, kind or "revolute"))
     if not joints:
-        raise fail("chain", "has no actuated joint (theta: q)")
-    return RobotModel(
-        name=str(data.get("name", source)),
-        description=str(data.get("description", "")),
-        frames=tuple(frames),
-        joints=tuple(joints),
-        mount_mm=(float(mount[0]), float(mount[1]), float(mount[2])),
-        base=base,
-    )
+        raise fail("chain", "has no actuated joint (theta: q or d: q)")
+    frames = compile_chain(dh_steps(tuple(rows), convention))
+    return frames, tuple(joints), RobotSource(convention, tuple(rows))
+
+
+def load_robot(name_or_path="robuter_ulm") -> RobotModel:
+    """Load a robot by name or path (see momas.robot.catalog.load_robot)."""
+    from momas.robot.catalog import load_robot as catalog_load_robot
+
+    return catalog_load_robot(name_or_path)
 
 
 def _is_number(value: Any) -> bool:

@@ -1,9 +1,12 @@
-"""The arm's vertical reach: the band of heights the effector can reach, for the reachability check.
+"""The arm's reach, for the reachability check: the band of heights, and the distance from the base.
 
 The height of the effector in the world does not depend on the base pose (the base moves on the
-floor), so with a working base a target is reachable when its height is inside this band and above
-the floor. The band's ends are found numerically: a coarse grid over the joint limits, refined by a
-bounded quasi-Newton search (scipy L-BFGS-B) from the best grid points. Heights in mm.
+floor), so with a working mobile base a target is reachable when its height is inside this band and
+above the floor. A fixed base also bounds the distance from the base origin (`reach_radius_mm`).
+The extremes are found numerically: a coarse grid over the joint limits (a seeded random sample of
+the same size when the grid would be too large), refined by a bounded quasi-Newton search (scipy
+L-BFGS-B, central-difference gradients evaluated in one batched call) from the best points.
+Lengths in mm.
 """
 
 from __future__ import annotations
@@ -13,36 +16,67 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from momas.robot.kinematics import effector_poses
 from momas.robot.model import RobotModel
 
 _GRID_POINTS_PER_JOINT = 5
+_MAX_SAMPLES = _GRID_POINTS_PER_JOINT ** 6  # the full grid up to six joints
 _REFINE_STARTS = 8
+_GRADIENT_STEP = 1e-6
+_SEED = 0
 
 
 @lru_cache(maxsize=16)
 def vertical_reach_mm(model: RobotModel) -> tuple[float, float]:
     """(lowest, highest) world height of the effector over all joint configurations within limits."""
-    lows = np.array([j.min_rad for j in model.joints])
-    highs = np.array([j.max_rad for j in model.joints])
-    axes = [np.linspace(lo, hi, _GRID_POINTS_PER_JOINT) for lo, hi in zip(lows, highs)]
-    grid = np.array(list(itertools.product(*axes)))
-    heights = _heights(model, grid)
-
-    def extreme(sign: float) -> float:
-        starts = grid[np.argsort(sign * heights)[:_REFINE_STARTS]]
-        best = sign * heights.min() if sign > 0 else heights.max()
-        for start in starts:
-            res = minimize(lambda q: sign * _heights(model, q[None, :])[0], start,
-                           method="L-BFGS-B", bounds=list(zip(lows, highs)))
-            value = sign * float(res.fun)
-            best = min(best, value) if sign > 0 else max(best, value)
-        return best
-
-    return extreme(+1.0), extreme(-1.0)
+    return _extreme(model, _height, +1.0), _extreme(model, _height, -1.0)
 
 
-def _heights(model: RobotModel, joints_rad: np.ndarray) -> np.ndarray:
-    bases = np.zeros((len(joints_rad), 3))
-    return effector_poses(model, bases, joints_rad)[:, 2, 3]
+@lru_cache(maxsize=16)
+def reach_radius_mm(model: RobotModel) -> float:
+    """The largest distance of the effector from the base origin over all configurations."""
+    return _extreme(model, _radius, -1.0)
+
+
+def _extreme(model: RobotModel, measure, sign: float) -> float:
+    """min (sign +1) or max (sign -1) of `measure` over the joint limits."""
+    lows, highs = model.lower_limits, model.upper_limits
+    starts = _samples(lows, highs)
+    values = measure(model, starts)
+    best_starts = starts[np.argsort(sign * values)[:_REFINE_STARTS]]
+    best = float(np.min(sign * values))
+    n = model.n_joints
+    steps = np.eye(n) * _GRADIENT_STEP
+
+    def objective(q):
+        up, down = np.clip(q + steps, lows, highs), np.clip(q - steps, lows, highs)
+        f = sign * measure(model, np.vstack([q[None, :], up, down]))
+        span = np.diag(up - down)
+        return f[0], (f[1:n + 1] - f[n + 1:]) / np.where(span > 0, span, 1.0)
+
+    with threadpool_limits(limits=1):  # small problems: BLAS threads only contend for the cores
+        for start in best_starts:
+            res = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=list(zip(lows, highs)))
+            best = min(best, float(res.fun))
+    return sign * best
+
+
+def _samples(lows: np.ndarray, highs: np.ndarray) -> np.ndarray:
+    if _GRID_POINTS_PER_JOINT ** len(lows) <= _MAX_SAMPLES:
+        axes = [np.linspace(lo, hi, _GRID_POINTS_PER_JOINT) for lo, hi in zip(lows, highs)]
+        return np.array(list(itertools.product(*axes)))
+    return np.random.default_rng(_SEED).uniform(lows, highs, size=(_MAX_SAMPLES, len(lows)))
+
+
+def _positions(model: RobotModel, joints: np.ndarray) -> np.ndarray:
+    return effector_poses(model, np.zeros((len(joints), 3)), joints)[:, :3, 3]
+
+
+def _height(model: RobotModel, joints: np.ndarray) -> np.ndarray:
+    return _positions(model, joints)[:, 2]
+
+
+def _radius(model: RobotModel, joints: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(_positions(model, joints), axis=1)

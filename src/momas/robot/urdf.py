@@ -1,0 +1,118 @@
+"""Reading a serial arm from a URDF file (parsed with yourdfpy).
+
+URDF speaks metres and radians; the chain is converted to mm here. A joint with origin T_o and unit
+axis a moves as T_o R_a Motion_z(q) R_a^T, with R_a a rotation taking z onto a: each joint becomes
+one `ChainFrame` (see momas.robot.model) and R_a^T is carried into the next frame. The arm is the
+path of joints from the root link to the tip link (given, or the leaf with the most actuated
+joints). Revolute, continuous, prismatic and fixed joints are accepted; continuous joints get the
+limits [-180, 180] deg.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+
+from momas.errors import RobotFileError
+from momas.robot.model import JointSpec, RobotSource, compile_chain
+from momas.robot.transforms import z_to_axis
+
+M_TO_MM = 1000.0
+_ACTUATED = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+
+
+def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
+    """(frames, joints, RobotSource) of the arm in the URDF at `path`; `fail(key, why)` makes errors."""
+    import yourdfpy
+
+    path = Path(path)
+    if not path.is_file():
+        raise fail("urdf", f"no URDF file at {path}")
+    logging.getLogger("yourdfpy").setLevel(logging.ERROR)
+    try:
+        urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False,
+                                  build_collision_scene_graph=False, load_collision_meshes=False)
+    except Exception as exc:  # yourdfpy raises lxml, Value and Key errors on malformed files
+        raise fail("urdf", f"cannot parse {path.name}: {exc.__class__.__name__}: {exc}") from None
+    robot = urdf.robot
+    by_child = {j.child: j for j in robot.joints}
+    links = {link.name for link in robot.links}
+    for joint in robot.joints:
+        for end in (joint.parent, joint.child):
+            if end not in links:
+                raise fail(f"joint {joint.name}", f"refers to a missing link {end!r}")
+    path_joints = _path_to_tip(robot, by_child, links, tip_link, fail)
+
+    steps = []
+    joints: list[JointSpec] = []
+    carry = np.eye(4)
+    for joint in path_joints:
+        origin = np.array(joint.origin, dtype=float) if joint.origin is not None else np.eye(4)
+        origin[:3, 3] *= M_TO_MM
+        kind = _ACTUATED.get(joint.type)
+        if joint.type != "fixed" and kind is None:
+            raise fail(f"joint {joint.name}", f"type {joint.type!r} is not supported (revolute, continuous, prismatic, fixed)")
+        if kind is None:
+            steps.append((joint.name, carry @ origin, None))
+            carry = np.eye(4)
+            continue
+        if joint.mimic is not None:
+            raise fail(f"joint {joint.name}", "mimic joints are not supported")
+        axis = np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
+        if not np.all(np.isfinite(axis)) or np.linalg.norm(axis) < 1e-12:
+            raise fail(f"joint {joint.name}.axis", f"must be a non-zero vector, got {axis.tolist()}")
+        joints.append(_limits(joint, kind, fail))
+        align = z_to_axis(axis)
+        steps.append((joint.name, carry @ origin @ align, len(joints) - 1))
+        carry = align.T.copy()
+    if not joints:
+        raise fail("urdf", f"no actuated joint between the root link and {tip_link or 'the tip'}")
+    steps.append(("tool", carry, None))
+    tip = path_joints[-1].child if path_joints else tip_link
+    return compile_chain(steps), tuple(joints), RobotSource("urdf", urdf_path=str(path.resolve()), tip_link=tip)
+
+
+def _path_to_tip(robot, by_child, links, tip_link, fail):
+    def path_to(link):
+        chain = []
+        while link in by_child:
+            joint = by_child[link]
+            chain.append(joint)
+            link = joint.parent
+            if len(chain) > len(links):
+                raise fail("urdf", "the kinematic tree has a loop")
+        return chain[::-1]
+
+    if tip_link is not None:
+        if tip_link not in links:
+            raise fail("urdf.tip", f"no link named {tip_link!r} (links: {', '.join(sorted(links))})")
+        return path_to(tip_link)
+    parents = {j.parent for j in robot.joints}
+    leaves = sorted(links - parents)
+    scored = sorted(((sum(j.type in _ACTUATED for j in path_to(leaf)), leaf) for leaf in leaves), reverse=True)
+    if len(scored) > 1 and scored[0][0] == scored[1][0]:
+        raise fail("urdf.tip", f"several tips have {scored[0][0]} joints ({scored[0][1]}, {scored[1][1]}): name one")
+    return path_to(scored[0][1])
+
+
+def _limits(joint, kind: str, fail) -> JointSpec:
+    if joint.type == "continuous":
+        return JointSpec(joint.name, -math.pi, math.pi, kind)
+    limit = joint.limit
+    if limit is None or limit.lower is None or limit.upper is None:
+        raise fail(f"joint {joint.name}.limit", "a revolute or prismatic joint needs lower and upper limits")
+    lower, upper = float(limit.lower), float(limit.upper)
+    if not (math.isfinite(lower) and math.isfinite(upper)):
+        raise fail(f"joint {joint.name}.limit", "limits must be finite numbers")
+    if lower > upper:
+        raise fail(f"joint {joint.name}.limit", f"lower {lower:g} > upper {upper:g}")
+    scale = M_TO_MM if kind == "prismatic" else 1.0
+    return JointSpec(joint.name, lower * scale, upper * scale, kind)
+
+
+def urdf_file_error(path: Path):
+    """The `fail` function for a bare URDF file given on the command line."""
+    return lambda key, why: RobotFileError(f"{path}: {key}: {why}")

@@ -1,0 +1,22 @@
+# A planar 3-joint arm on a differential-drive base: the thesis's illustration of one agent per
+# axis of a 3-axis arm. Standard DH rows (RotZ(theta) TransZ(d) TransX(a) RotX(alpha)): a fixed first
+# row turns the joint axes horizontal, so the arm moves in the vertical plane x-z of the base; the
+# base puts that plane anywhere on the floor. Closed form (base frame, mount at the origin):
+#   x = L1 cos q1 + L2 cos(q1+q2) + L3 cos(q1+q2+q3),  z = L1 sin q1 + L2 sin(q1+q2) + L3 sin(q1+q2+q3).
+name: planar3
+description: planar 3-joint arm (450, 400, 250 mm links, vertical plane) on a differential-drive base
+units:
+  length: mm
+  angle: deg
+convention: dh
+mount_mm: [200, 0, 450]
+base:
+  type: differential_drive
+  footprint_mm: [700, 500]
+  wheel_radius_mm: 80
+  track_mm: 420
+chain:
+  - {name: vertical_plane, theta: 0, d: 0, a: 0, alpha: 90}        # fixed: z1 = -y of the mount
+  - {name: shoulder, theta: q, d: 0, a: 450, alpha: 0, limits: [-90, 180]}
+  - {name: elbow,    theta: q, d: 0, a: 400, alpha: 0, limits: [-150, 150]}
+  - {name: wrist,    theta: q, d: 0, a: 250, alpha: 0, limits: [-150, 150]}
