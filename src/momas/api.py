@@ -29,6 +29,7 @@ from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime.direct import run_direct
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
+from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
 DEFAULT_STEPS = (1.0, 5.0, 1.0)
 DEFAULT_TOLERANCE_MM = 1.0
@@ -161,14 +162,22 @@ def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
     return supervisor, contractors
 
 
-def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None) -> TaskResult:
-    """Run one task to its end on the given runtime and return its result."""
+def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
+             robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+    """Run one task to its end on the given runtime and return its result.
+
+    robot_backend: who executes the accepted moves: "kinematic" (exact), "mujoco" or "pybullet"
+    (a physics simulator; see momas.sim)."""
     task = resolve(request) if isinstance(request, TaskRequest) else request
     if runtime != "direct":
         raise InvalidInput(f"runtime: must be 'direct', got {runtime!r}")
-    supervisor, contractors = build_agents(task)
+    robot = make_robot(robot_backend, task)
+    supervisor, contractors = build_agents(task, robot)
     run_direct(supervisor, contractors, observer)
-    return supervisor.result(runtime)
+    result = supervisor.result(runtime)
+    if robot is not None:
+        result.robot_backend, result.simulator = robot_backend, robot.report()
+    return result
 
 
 def result_json(result: TaskResult) -> dict[str, Any]:
@@ -197,4 +206,6 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "runtime": result.runtime,
         "compat": task.mode.compat,
         "robot": task.model.name,
+        "robot_backend": result.robot_backend,
+        "simulator": result.simulator,
     }

@@ -53,6 +53,8 @@ class TaskResult:
     trace: list[TraceRow]
     runtime: str = "direct"
     lost_agents: list[str] = field(default_factory=list)
+    robot_backend: str = "kinematic"
+    simulator: dict | None = None  # what a simulator backend measured (see momas.sim)
 
     @property
     def moves(self) -> int:

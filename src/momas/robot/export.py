@@ -11,6 +11,7 @@ files load in physics engines; they are not the robots' real inertias.
 
 from __future__ import annotations
 
+import math
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -97,9 +98,11 @@ def to_urdf(model: RobotModel) -> str:
     return "\n".join(lines) + "\n"
 
 
-def to_mjcf(model: RobotModel, timestep_s: float = 0.002) -> str:
+def to_mjcf(model: RobotModel, timestep_s: float = 0.002,
+            fixed_base_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> str:
     """The model as an MJCF document (metres, radians), with a position servo on every joint.
 
+    A fixed base stands at `fixed_base_pose` (x_mm, y_mm, theta_rad) in the world.
     Gravity is on and compensated on every body (gravcomp), collisions are off: the servos see only
     the robot's inertia. Servos: kp per unit of joint value, critically damped (dampratio 1).
     """
@@ -112,7 +115,9 @@ def to_mjcf(model: RobotModel, timestep_s: float = 0.002) -> str:
     indent = "    "
     length, width = (v * MM_TO_M / 2 for v in model.base.footprint_mm)
     base_size = f"{max(length, 0.05)!r} {max(width, 0.05)!r} 0.05"
-    lines.append(f'{indent}<body name="base_link" gravcomp="1">')
+    x_mm, y_mm, theta_rad = (0.0, 0.0, 0.0) if model.base.mobile else fixed_base_pose
+    lines.append(f'{indent}<body name="base_link" pos="{_m((x_mm, y_mm, 0.0))}" '
+                 f'quat="{_numbers((math.cos(theta_rad / 2), 0.0, 0.0, math.sin(theta_rad / 2)))}" gravcomp="1">')
     if model.base.mobile:
         for name, kind, axis in (("base_x", "slide", "1 0 0"), ("base_y", "slide", "0 1 0"),
                                  ("base_yaw", "hinge", "0 0 1")):

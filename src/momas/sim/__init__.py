@@ -1,0 +1,31 @@
+"""Robot backends: who executes the moves the supervisor accepts.
+
+`kinematic` (default): the virtual robot of momas.control.virtual_robot, which applies a move
+exactly. `mujoco` / `pybullet`: a physics simulator, stepped headless; an accepted move becomes
+position targets for the servos of the joints and of the base (a planar x/y/yaw chain: the
+commanded base motion of a differential drive moving along its heading or turning in place), the
+simulator runs until the robot settles or a timeout, and the state read back from the simulator is
+what the supervisor's next INFORM carries.
+"""
+
+from __future__ import annotations
+
+from momas.errors import InvalidInput
+
+ROBOT_BACKENDS = ("kinematic", "mujoco", "pybullet")
+DEFAULT_ROBOT_BACKEND = "kinematic"
+
+
+def make_robot(backend: str, task):
+    """The robot that executes `task`'s moves: None for the kinematic virtual robot."""
+    if backend == "kinematic":
+        return None
+    if backend == "mujoco":
+        from momas.sim.mujoco_robot import MujocoRobot
+
+        return MujocoRobot(task)
+    if backend == "pybullet":
+        from momas.sim.pybullet_robot import PyBulletRobot
+
+        return PyBulletRobot(task)
+    raise InvalidInput(f"robot_backend: must be one of {', '.join(ROBOT_BACKENDS)}, got {backend!r}")
