@@ -172,11 +172,15 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     if runtime != "direct":
         raise InvalidInput(f"runtime: must be 'direct', got {runtime!r}")
     robot = make_robot(robot_backend, task)
-    supervisor, contractors = build_agents(task, robot)
-    run_direct(supervisor, contractors, observer)
-    result = supervisor.result(runtime)
-    if robot is not None:
-        result.robot_backend, result.simulator = robot_backend, robot.report()
+    try:
+        supervisor, contractors = build_agents(task, robot)
+        run_direct(supervisor, contractors, observer)
+        result = supervisor.result(runtime)
+        if robot is not None:
+            result.robot_backend, result.simulator = robot_backend, robot.report()
+    finally:
+        if robot is not None:
+            robot.close()
     return result
 
 

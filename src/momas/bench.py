@@ -10,15 +10,20 @@ import platform
 import time
 from typing import Any
 
+from dataclasses import replace
+
 from momas.api import TaskRequest, build_agents, resolve
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
 
 BENCH_REQUEST = TaskRequest(scenario=2, steps=(1.0, 5.0, 1.0), compat="thesis")
 
 
-def bench_direct(repeats: int = 20) -> dict[str, Any]:
-    """Time `repeats` full runs of the benchmark task; report the best."""
-    task = resolve(BENCH_REQUEST)
+def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any]:
+    """Time `repeats` full runs of the benchmark task (scenario 2; on another robot than the
+    RobuTER/ULM in normal mode); report the best."""
+    request = BENCH_REQUEST if robot == DEFAULT_ROBOT else replace(BENCH_REQUEST, robot=robot, compat=None)
+    task = resolve(request)
     counts = {"messages": 0, "deliveries": 0}
 
     def count(message) -> None:
@@ -35,7 +40,8 @@ def bench_direct(repeats: int = 20) -> dict[str, Any]:
         run_direct(supervisor, contractors)
         best = min(best, time.perf_counter() - start)
     return {
-        "benchmark": "direct runtime, scenario 2, steps (1,5,1), compat thesis",
+        "benchmark": "direct runtime, scenario 2, steps (1,5,1), compat thesis" if robot == DEFAULT_ROBOT
+                     else f"direct runtime, {task.model.name}, scenario 2, steps (1,5,1)",
         "rounds": rounds,
         "agents": len(contractors) + 1,
         "messages": counts["messages"],
@@ -48,3 +54,61 @@ def bench_direct(repeats: int = 20) -> dict[str, Any]:
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
+
+
+DOF_STEPS = (1.0, 5.0, 1.0)
+DOF_TARGET_SEED = 4
+DOF_TARGET_JOINT_DEG = 45.0
+DOF_TARGET_BASE_MM = 1000.0
+DOF_TARGET_MIN_Z_MM = 300.0
+
+
+def dof_request(n_joints: int) -> TaskRequest:
+    """The scaling task for `synthetic:n`: from the home pose to a target reachable by construction
+    (the effector of a seeded random configuration: joints uniform in +-45 deg, base within 1 m;
+    the first drawn whose height is at least DOF_TARGET_MIN_Z_MM, above the floor)."""
+    import numpy as np
+
+    from momas.robot.catalog import load_robot
+    from momas.robot.kinematics import effector_poses
+
+    model = load_robot(f"synthetic:{n_joints}")
+    rng = np.random.default_rng(DOF_TARGET_SEED)
+    draws = 100
+    joints = rng.uniform(-1, 1, (draws, n_joints)) * np.radians(DOF_TARGET_JOINT_DEG)
+    bases = np.column_stack([rng.uniform(-DOF_TARGET_BASE_MM, DOF_TARGET_BASE_MM, (draws, 2)),
+                             rng.uniform(-np.pi, np.pi, draws)])
+    targets = effector_poses(model, bases, joints)[:, :3, 3]
+    target = targets[np.argmax(targets[:, 2] >= DOF_TARGET_MIN_Z_MM)]
+    return TaskRequest(target_mm=tuple(float(v) for v in target), steps=DOF_STEPS, robot=model.name)
+
+
+def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:
+    """Rounds per second and time to target on `synthetic:n` for each n, and the measured exponent
+    of the cost of a round against n (a least-squares slope of log(us per round) on log(n))."""
+    import numpy as np
+
+    rows = []
+    for n in dofs:
+        task = resolve(dof_request(n))
+        supervisor, contractors = build_agents(task)
+        run_direct(supervisor, contractors)  # warms the caches (vertical reach)
+        best = float("inf")
+        for _ in range(repeats):
+            supervisor, contractors = build_agents(task)
+            start = time.perf_counter()
+            run_direct(supervisor, contractors)
+            best = min(best, time.perf_counter() - start)
+        result = supervisor.result("direct")
+        rows.append({"joints": n, "agents": len(contractors) + 1, "rounds": result.rounds, "moves": result.moves,
+                     "status": result.status, "error_mm": result.final.error_mm,
+                     "initial_error_mm": result.initial_error_mm, "time_to_target_s": best,
+                     "rounds_per_s": result.rounds / best, "us_per_round": best / result.rounds * 1e6})
+    exponent = None
+    if len(rows) >= 2:
+        x = np.log([r["joints"] for r in rows])
+        y = np.log([r["us_per_round"] for r in rows])
+        exponent = float(np.polyfit(x, y, 1)[0])
+    return {"benchmark": "direct runtime, synthetic:n snakes, steps (1,5,1), normal mode", "repeats": repeats,
+            "dof": rows, "round_cost_exponent": exponent,
+            "python": platform.python_version(), "machine": platform.machine()}

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from momas.errors import InvalidInput
+from momas.optional import require
 from momas.robot.export import EFFECTOR, to_mjcf, to_urdf
 from momas.robot.kinematics import effector_poses
 from momas.robot.model import RobotModel
@@ -49,6 +50,7 @@ def validate_fk(model: RobotModel, against: str, samples: int = 200, seed: int =
         raise InvalidInput(f"against: must be one of {', '.join(AGAINST)}, got {against!r}")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise InvalidInput(f"samples: must be an integer >= 1, got {samples!r}")
+    require({"rtb": "roboticstoolbox"}.get(against, against), "against")
     bases, joints = random_configurations(model, samples, seed)
     ours_mm = effector_poses(model, bases, joints)[:, :3, 3]
     theirs_mm, version = _LIBRARIES[against](model, bases, joints)

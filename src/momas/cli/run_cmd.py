@@ -7,7 +7,9 @@ import json
 from pathlib import Path
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.cli.args import finite, floats, ints
+from momas.cli.robot_options import add_robot_backend_option, add_robot_option
 from momas.errors import InvalidInput
 from momas.trace import write_trace
 
@@ -24,6 +26,7 @@ def register(commands) -> None:
     add_task_options(run)
     run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+    add_robot_backend_option(run)
     run.set_defaults(handler=cmd_run)
 
 
@@ -31,7 +34,8 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
     """The options that describe a task (shared by the commands that run tasks)."""
     parser.add_argument("--base", type=floats(3), metavar="X,Y,THETA",
                         help="initial base: x, y (mm), heading (deg; thesis units with --compat thesis); default 0,0,0")
-    parser.add_argument("--joints", type=floats(None), metavar="Q1,...,Q6", help="initial joints (deg); default all 0")
+    parser.add_argument("--joints", type=floats(None), metavar="Q1,...,Qn",
+                        help="initial joints (deg; mm for prismatic joints); default all 0")
     parser.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
                         help="footsteps: joint (deg), base translation (mm), base rotation (deg); default 1,5,1")
     parser.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
@@ -42,6 +46,7 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
                         help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
     parser.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
                         help=f"round limit; default {DEFAULT_MAX_ITERATIONS}")
+    add_robot_option(parser)
 
 
 def request_from_args(args: argparse.Namespace) -> TaskRequest:
@@ -56,6 +61,7 @@ def request_from_args(args: argparse.Namespace) -> TaskRequest:
         compat=args.compat,
         tolerance_mm=args.tolerance,
         max_iterations=args.max_iterations,
+        robot=args.robot,
     )
 
 
@@ -65,7 +71,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         folder = Path(args.trace).resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"trace: the folder {folder} does not exist")
-    result = run_task(request)
+    result = run_task(request, robot_backend=args.robot_backend)
     if args.trace:
         try:
             write_trace(result, args.trace)
@@ -97,4 +103,10 @@ def summary_text(data: dict) -> str:
         f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
         f"  faults     {', '.join(faults) if faults else 'none'}",
     ]
+    if data.get("robot") not in (None, DEFAULT_ROBOT):
+        lines.insert(1, f"  robot      {data['robot']}")
+    sim = data.get("simulator")
+    if sim:
+        lines.append(f"  simulator  {sim['backend']}: error {sim['error_mm']:.4f} mm measured in the simulator, "
+                     f"{sim['moves_executed']} moves, {sim['settle_timeouts']} settle timeouts")
     return "\n".join(lines)

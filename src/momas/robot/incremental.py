@@ -80,7 +80,9 @@ class IncrementalKinematics:
     def chain_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
         """The decomposition for `state_key` = (x_mm, y_mm, theta_rad, q1, ..., qn) (rad or mm)."""
         last = self._last
-        if last is not None and last.state_key == state_key and last.target_mm == target_mm:
+        # Every agent of a round is sent the same key object: `is` saves an O(n) comparison each.
+        if last is not None and (last.state_key is state_key or last.state_key == state_key) \
+                and last.target_mm == target_mm:
             return last
         last = self._last = self._compute(state_key, target_mm)
         return last

@@ -11,6 +11,7 @@ what the supervisor's next INFORM carries.
 from __future__ import annotations
 
 from momas.errors import InvalidInput
+from momas.optional import require
 
 ROBOT_BACKENDS = ("kinematic", "mujoco", "pybullet")
 DEFAULT_ROBOT_BACKEND = "kinematic"
@@ -20,6 +21,8 @@ def make_robot(backend: str, task):
     """The robot that executes `task`'s moves: None for the kinematic virtual robot."""
     if backend == "kinematic":
         return None
+    if backend in ROBOT_BACKENDS:
+        require(backend, "robot_backend")
     if backend == "mujoco":
         from momas.sim.mujoco_robot import MujocoRobot
 

@@ -96,6 +96,9 @@ class SimulatedRobot:
             "max_final_residual": self.max_residual,
         }
 
+    def close(self) -> None:
+        """Release the simulator (nothing to do unless the engine holds a connection)."""
+
     # -----------------------------------------------------------------------------------------
     def _settle(self) -> None:
         self.moves += 1

@@ -1,0 +1,23 @@
+"""Command-line options that choose the robot and its backend (reusable by every command)."""
+
+from __future__ import annotations
+
+import argparse
+
+from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
+from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
+
+
+def add_robot_option(parser: argparse.ArgumentParser) -> None:
+    """--robot NAME|PATH: a built-in robot, synthetic:N, or a robot file (.yaml or .urdf)."""
+    parser.add_argument("--robot", default=DEFAULT_ROBOT, metavar="NAME|PATH",
+                        help=f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), "
+                             f"or a robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
+                             f"default {DEFAULT_ROBOT}; `momas robots` lists them")
+
+
+def add_robot_backend_option(parser: argparse.ArgumentParser) -> None:
+    """--robot-backend kinematic|mujoco|pybullet: who executes the accepted moves."""
+    parser.add_argument("--robot-backend", choices=ROBOT_BACKENDS, default=DEFAULT_ROBOT_BACKEND,
+                        help="who executes the accepted moves: the exact kinematic virtual robot (default) "
+                             "or a physics simulator, stepped headless until the robot settles")
