@@ -1,0 +1,61 @@
+"""Simulator backends: the supervisor's INFORMs carry the state read back from the simulator."""
+
+import numpy as np
+import pytest
+
+from momas.api import TaskRequest, result_json, run_task
+from momas.robot.kinematics import effector_position
+from momas.robot.state import RobotState
+
+
+@pytest.fixture(scope="module")
+def kinematic():
+    return run_task(TaskRequest(scenario=1))
+
+
+def within_settle_tolerance(model, key_a, key_b, tolerance):
+    """Both states agree to the settle tolerance (rad for angles, m for lengths)."""
+    scale = np.array([1e-3, 1e-3, 1.0] + [1e-3 if j.prismatic else 1.0 for j in model.joints])
+    return np.abs((np.array(key_a) - np.array(key_b)) * scale).max() < tolerance
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
+def test_scenario_1_in_the_simulator_reaches_the_kinematic_result(kinematic, backend):
+    result = run_task(TaskRequest(scenario=1), robot_backend=backend)
+    data, sim = result_json(result), result_json(result)["simulator"]
+    tolerance = sim["settle_tolerance"]["position"]
+    assert data["robot_backend"] == backend and sim["backend"] == backend
+    assert result.moves == kinematic.moves and sim["settle_timeouts"] == 0
+    assert within_settle_tolerance(result.task.model, result.final.state_key, kinematic.final.state_key, tolerance)
+    # The error the simulator measures (its own effector frame) is the kinematic result's, to the
+    # effect of the settle tolerance (at most ~2 m of arm times the tolerance).
+    assert abs(sim["error_mm"] - kinematic.final.error_mm) < 2000 * tolerance + 1e-6
+    # The INFORMed states were read back from the simulator: close to, but not exactly, the commands.
+    differences = [np.abs(np.array(a.state_key) - np.array(b.state_key)).max()
+                   for a, b in zip(result.trace[1:], kinematic.trace[1:])]
+    assert max(differences) > 0
+
+
+def test_fixed_base_arm_in_mujoco():
+    request = TaskRequest(target_mm=(150.0, 250.0, 450.0), robot="tests/robots/user_arm.urdf",
+                          base=(100.0, -50.0, 30.0), steps=(1.0, 2.0, 1.0), max_iterations=400)
+    kin, sim = run_task(request), run_task(request, robot_backend="mujoco")
+    assert sim.moves == kin.moves > 0
+    report = sim.simulator
+    measured = np.array(report["effector_mm"])
+    ours = effector_position(sim.task.model, RobotState.from_key(sim.final.state_key))
+    assert np.abs(measured - ours).max() < 1e-6  # the fixed base stands where --base put it
+    assert within_settle_tolerance(sim.task.model, sim.final.state_key, kin.final.state_key,
+                                   report["settle_tolerance"]["position"])
+
+
+def test_cli_backend_option():
+    import json
+
+    from conftest import momas
+
+    proc = momas("run", "--scenario", "1", "--robot", "planar3", "--robot-backend", "mujoco", "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["robot_backend"] == "mujoco" and data["simulator"]["moves_executed"] == data["moves"]
+    assert momas("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
