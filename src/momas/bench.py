@@ -33,12 +33,7 @@ def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, count)  # also warms the caches (vertical reach)
     rounds = supervisor.rounds
-    best = float("inf")
-    for _ in range(repeats):
-        supervisor, contractors = build_agents(task)
-        start = time.perf_counter()
-        run_direct(supervisor, contractors)
-        best = min(best, time.perf_counter() - start)
+    best, supervisor, contractors = _best_time(task, repeats)
     return {
         "benchmark": "direct runtime, scenario 2, steps (1,5,1), compat thesis" if robot == DEFAULT_ROBOT
                      else f"direct runtime, {task.model.name}, scenario 2, steps (1,5,1)",
@@ -54,6 +49,17 @@ def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
+
+
+def _best_time(task, repeats: int):
+    """(best wall time in s of `repeats` runs of `task`, the last run's supervisor and contractors)."""
+    best = float("inf")
+    for _ in range(repeats):
+        supervisor, contractors = build_agents(task)
+        start = time.perf_counter()
+        run_direct(supervisor, contractors)
+        best = min(best, time.perf_counter() - start)
+    return best, supervisor, contractors
 
 
 DOF_STEPS = (1.0, 5.0, 1.0)
@@ -91,14 +97,8 @@ def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:
     rows = []
     for n in dofs:
         task = resolve(dof_request(n))
-        supervisor, contractors = build_agents(task)
-        run_direct(supervisor, contractors)  # warms the caches (vertical reach)
-        best = float("inf")
-        for _ in range(repeats):
-            supervisor, contractors = build_agents(task)
-            start = time.perf_counter()
-            run_direct(supervisor, contractors)
-            best = min(best, time.perf_counter() - start)
+        run_direct(*build_agents(task))  # warms the caches (vertical reach)
+        best, supervisor, contractors = _best_time(task, repeats)
         result = supervisor.result("direct")
         rows.append({"joints": n, "agents": len(contractors) + 1, "rounds": result.rounds, "moves": result.moves,
                      "status": result.status, "error_mm": result.final.error_mm,

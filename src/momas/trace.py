@@ -1,6 +1,6 @@
 """Trace files: one tab-separated row per accepted move (row 0: the initial state).
 
-Columns: iteration, Q1..Qn (deg), X_Base, Y_Base (mm), Theta_Base (deg, or the original program's
+Columns: iteration, Q1..Qn (deg; mm for prismatic joints), X_Base, Y_Base (mm), Theta_Base (deg, or the original program's
 units in thesis-compatible mode), X_E, Y_E, Z_E (mm, world frame), Error_mm. Normal mode writes
 full-precision numbers; thesis-compatible mode prints them as the thesis did: 4 decimals (2 for the
 base coordinates), trailing zeros dropped. SYSTEM.md section 8 says "truncated", but the published
@@ -10,7 +10,6 @@ Annex B trace is rounded: of its 286 numbers, 41 match rounding only and none tr
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from momas.control.task import TaskResult
@@ -32,11 +31,11 @@ def thesis_number(value: float, decimals: int) -> str:
 
 def trace_rows(result: TaskResult) -> list[list[str]]:
     """The trace as rows of strings (without the header)."""
-    mode = result.task.mode
+    mode, joints = result.task.mode, result.task.model.joints
     rows = []
     for row in result.trace:
         key = row.state_key
-        values = [*(math.degrees(q) for q in key[3:]), key[0], key[1], mode.heading_from_rad(key[2]),
+        values = [*(spec.to_surface(q) for q, spec in zip(key[3:], joints)), key[0], key[1], mode.heading_from_rad(key[2]),
                   *row.effector_mm, row.error_mm]
         if mode.thesis:
             n = len(key) - 3
