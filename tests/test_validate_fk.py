@@ -28,6 +28,12 @@ def test_user_urdf_with_general_axes(against):
     assert data["max_error_mm"] < TOLERANCE_MM
 
 
+def test_rtb_refuses_a_urdf_with_a_skew_axis():
+    proc = momas("validate-fk", "--against", "rtb", "--robot", str(ROBOTS / "user_arm.urdf"))
+    assert proc.returncode == 2 and "--against: rtb's URDF import handles joint axes along x, y or z only; " \
+        "joint j2" in proc.stderr
+
+
 def test_the_check_can_fail():
     # A robot whose exported file disagrees with our chain must be caught: move the mount in the
     # model used by the library but not in ours.

@@ -75,6 +75,7 @@ def _rtb(model: RobotModel, bases: np.ndarray, joints: np.ndarray):
     if source is not None and source.convention == "urdf":
         from roboticstoolbox.models.URDF.URDFRobot import URDF_file
 
+        _check_rtb_urdf_axes(source.urdf_path)
         # Meshes do not matter for kinematics; rtb would insist on finding them.
         elinks, name, _ = URDF_file(source.urdf_path, patch=lambda text: re.sub(
             r"<(visual|collision)\b.*?</\1>", "", text, flags=re.S))
@@ -101,6 +102,19 @@ def _rtb(model: RobotModel, bases: np.ndarray, joints: np.ndarray):
     robot = rtb.Robot(ets, name=model.name)
     out = [robot.fkine(_planar_values(model, base, q)).t / MM_TO_M for base, q in zip(bases, joints)]
     return np.array(out), rtb.__version__
+
+
+def _check_rtb_urdf_axes(path: str) -> None:
+    """rtb 1.5's URDF import handles only joint axes along x, y or z (others give wrong poses)."""
+    import yourdfpy
+
+    urdf = yourdfpy.URDF.load(path, load_meshes=False, build_scene_graph=False,
+                              build_collision_scene_graph=False, load_collision_meshes=False)
+    for joint in urdf.robot.joints:
+        axis = np.abs(np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float))
+        if joint.type != "fixed" and np.count_nonzero(axis > 1e-12) != 1:
+            raise InvalidInput(f"against: rtb's URDF import handles joint axes along x, y or z only; joint "
+                               f"{joint.name} has axis {joint.axis.tolist()}: use --against mujoco or pybullet")
 
 
 def _rtb_joint_order(robot, tip_link: str) -> list[int]:
