@@ -146,3 +146,9 @@ def test_bench_json():
     assert data["rounds"] == 810 and data["rounds_per_s"] > 0
     assert data["deliveries"] >= 21 * 810  # INFORM x7, PROPOSE/REFUSE x7, ACCEPT + REJECT x6 per round
     assert math.isclose(data["rounds_per_s"], data["rounds"] / data["best_s"])
+
+
+def test_unreachable_summary_names_the_reachable_band():
+    proc = momas("run", "--target", "0,0,5000")
+    assert proc.returncode == 3
+    assert "the target is at 5000 mm" in proc.stdout and "spans [" in proc.stdout

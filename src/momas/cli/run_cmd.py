@@ -9,6 +9,7 @@ from pathlib import Path
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
 from momas.cli.args import finite, floats, ints
 from momas.errors import InvalidInput
+from momas.robot.workspace import vertical_reach_mm
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -72,7 +73,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
     data = result_json(result)
-    print(json.dumps(data) if args.json else summary_text(data))
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(summary_text(data))
+        if result.status == "unreachable":
+            low, high = vertical_reach_mm(result.task.model)
+            print(f"  reach      the effector's height spans [{max(low, 0.0):.2f}, {high:.2f}] mm; "
+                  f"the target is at {data['target_mm'][2]:g} mm")
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0
 
 
