@@ -1,0 +1,82 @@
+"""`momas sweep`: the footstep study (targets x step triples x fault cases), parallel and resumable."""
+
+from __future__ import annotations
+
+import argparse
+
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM
+from momas.cli.args import finite, floats
+from momas.errors import InvalidInput
+from momas.experiments.runs import FAULTS
+
+VALUE_OPTIONS: set[str] = set()
+
+
+def register(commands) -> None:
+    sweep = commands.add_parser("sweep", help="run the footstep study (27 step triples x 5 scenarios x 3 faults)")
+    sweep.add_argument("--out", required=True, metavar="DIR", help="output folder (results.csv, traces/); re-use it to resume")
+    sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
+    sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
+    sweep.add_argument("--steps-set", type=floats(None), default=(1.0, 5.0, 10.0), metavar="A,B,...",
+                       help="values tried for each footstep (joint deg, translation mm, rotation deg); default 1,5,10")
+    sweep.add_argument("--scenarios", type=scenario_list, default=(1, 2, 3, 4, 5), metavar="LIST",
+                       help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
+    sweep.add_argument("--faults", type=fault_list, default=tuple(FAULTS), metavar="LIST",
+                       help="fault cases among none, joints34, base; default all three")
+    sweep.add_argument("--random-targets", type=int, metavar="N",
+                       help="instead of the scenarios: N random reachable targets (arm and base start at zero)")
+    sweep.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random targets; default 0")
+    sweep.add_argument("--base-radius", type=finite, default=5000.0, metavar="MM",
+                       help="random targets: base positions drawn within this radius (mm); default 5000")
+    sweep.add_argument("--no-baselines", action="store_true",
+                       help="random targets: do not run the classical IK baselines on them")
+    sweep.add_argument("--tolerance", type=finite, default=DEFAULT_TOLERANCE_MM, metavar="MM",
+                       help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
+    sweep.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
+                       help=f"round limit per run; default {DEFAULT_MAX_ITERATIONS}")
+    sweep.add_argument("--executor", choices=["process", "dask"], default="process",
+                       help="local processes (default) or a Dask distributed cluster")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="with --executor dask: the scheduler, e.g. tcp://host:8786")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sweep.set_defaults(handler=cmd_sweep)
+
+
+def scenario_list(text: str) -> tuple[int, ...]:
+    """An argparse type: "1-5", "1,3", "2-3,5"."""
+    out: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.partition("-")
+            out.extend(range(int(lo), int(hi or lo) + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected scenario numbers like 1-5 or 1,3, got {text!r}") from None
+    if not out:
+        raise argparse.ArgumentTypeError(f"expected at least one scenario, got {text!r}")
+    return tuple(out)
+
+
+def fault_list(text: str) -> tuple[str, ...]:
+    faults = tuple(f.strip() for f in text.split(",") if f.strip())
+    bad = [f for f in faults if f not in FAULTS]
+    if bad or not faults:
+        raise argparse.ArgumentTypeError(f"expected fault cases among {', '.join(FAULTS)}, got {text!r}")
+    return faults
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
+
+    if args.random_targets is not None and args.scenarios != (1, 2, 3, 4, 5):
+        raise InvalidInput("random_targets: give either --scenarios or --random-targets, not both")
+    settings = SweepSettings(
+        compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
+        random_targets=args.random_targets,
+        seed=args.seed if args.random_targets is not None else None,
+        base_radius_mm=args.base_radius,
+    )
+    plan = plan_sweep(settings, args.steps_set, args.scenarios, args.faults, baselines=not args.no_baselines)
+    outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)
+    print(f"sweep {outcome.out_dir}: {outcome.total} runs ({outcome.skipped} already done, {outcome.ran} run now, "
+          f"{outcome.rounds:,} Contract-Net rounds) in {outcome.wall_s:.2f} s")
+    print(f"  {outcome.out_dir / 'results.csv'}, traces in {outcome.out_dir / 'traces'}")
+    return 0

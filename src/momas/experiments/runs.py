@@ -1,0 +1,116 @@
+"""One run of an experiment: what it is (`RunSpec`), how it runs, and the row it gives.
+
+A run is one target (a thesis scenario or a random reachable target) solved by one method under
+one fault case: the Contract-Net agents with one footstep triple, or a classical IK baseline
+(momas.experiments.classical). Runs are plain frozen dataclasses so that they pickle to worker
+processes and Dask workers; `execute_run` is the worker function and returns the result row
+(surface units: mm, deg) with the trace text, so that only the coordinating process writes files.
+
+To add a dimension (for example an adaptive step policy), add a field to `RunSpec`, give it a
+part in `run_id`, pass it on in `request`, and list its column in `RESULT_COLUMNS`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
+from momas.trace import trace_text
+
+# The fault cases of the thesis (SYSTEM.md section 3) as TaskRequest fields.
+FAULTS: dict[str, dict] = {
+    "none": {},
+    "joints34": {"fail_joints": (3, 4)},
+    "base": {"fail_base": True},
+}
+AGENTS = "agents"
+
+RESULT_COLUMNS = (
+    "run_id", "method", "target_id", "scenario", "joint_step", "base_translation_step", "base_rotation_step",
+    "fault", "status", "iterations", "rounds", "moves", "initial_error_mm", "error_mm",
+    "q1", "q2", "q3", "q4", "q5", "q6", "base_x_mm", "base_y_mm", "base_theta", "theta_unit",
+    "target_x_mm", "target_y_mm", "target_z_mm", "compat", "runtime_s",
+)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run in surface units.
+
+    target_id: "s1".."s5" for a thesis scenario, "r<k>" for the k-th random target; scenario: the
+    scenario number or None; target_mm: the target (world frame, mm) when it is not a scenario
+    (base and arm then start at zero); steps: (joint deg, base translation mm, base rotation deg or
+    thesis units), None for classical methods; fault: a key of FAULTS; method: AGENTS or a
+    classical method name.
+    """
+
+    target_id: str
+    scenario: int | None
+    target_mm: tuple[float, float, float] | None
+    steps: tuple[float, float, float] | None
+    fault: str
+    compat: str | None = None
+    method: str = AGENTS
+    tolerance_mm: float = DEFAULT_TOLERANCE_MM
+    max_iterations: int = DEFAULT_MAX_ITERATIONS
+
+    @property
+    def run_id(self) -> str:
+        """A file-name-safe identifier, unique within a sweep."""
+        if self.method == AGENTS:
+            j, t, r = self.steps  # type: ignore[misc]
+            return f"{self.target_id}_j{j:g}_t{t:g}_r{r:g}_{self.fault}"
+        return f"{self.target_id}_{self.method}_{self.fault}"
+
+    def request(self) -> TaskRequest:
+        """The task this run solves (for classical methods the steps are irrelevant)."""
+        return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
+                           steps=self.steps or (1.0, 5.0, 1.0), compat=self.compat,
+                           tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
+                           **FAULTS[self.fault])
+
+
+def execute_run(spec: RunSpec) -> tuple[dict[str, object], str | None]:
+    """Run `spec`; return its result row (RESULT_COLUMNS) and its trace text (None for classical)."""
+    start = time.perf_counter()
+    if spec.method == AGENTS:
+        result = run_task(spec.request())
+        data = result_json(result)
+        text = trace_text(result)
+    else:
+        from momas.experiments.classical import solve_classical
+
+        data = solve_classical(spec.method, spec.request()).as_json()
+        text = None
+    return result_row(spec, data, time.perf_counter() - start), text
+
+
+def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]:
+    """A CSV row from a result JSON (the shape of `momas run --json`)."""
+    steps = spec.steps or (None, None, None)
+    row: dict[str, object] = {
+        "run_id": spec.run_id, "method": spec.method, "target_id": spec.target_id,
+        "scenario": spec.scenario, "joint_step": steps[0], "base_translation_step": steps[1],
+        "base_rotation_step": steps[2], "fault": spec.fault, "status": data["status"],
+        "iterations": data["iterations"], "rounds": data.get("rounds"), "moves": data.get("moves"),
+        "initial_error_mm": data["initial_error_mm"], "error_mm": data["error_mm"],
+    }
+    for k, q in enumerate(data["joints_deg"]):
+        row[f"q{k + 1}"] = q
+    base = data["base"]
+    row.update(base_x_mm=base["x_mm"], base_y_mm=base["y_mm"], base_theta=base["theta"],
+               theta_unit=base["theta_unit"])
+    row.update(zip(("target_x_mm", "target_y_mm", "target_z_mm"), data["target_mm"]))
+    row.update(compat=spec.compat or "", runtime_s=runtime_s)
+    return row
+
+
+def format_cell(value: object) -> str:
+    """CSV text of a cell: full-precision floats, empty for None."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else str(value)
+    return str(value)

@@ -1,0 +1,292 @@
+"""The footstep study (SYSTEM.md section 6) as a resumable, parallel sweep.
+
+`plan_sweep` lists the runs (targets x step triples x fault cases, plus classical baselines on
+random targets); `run_sweep` executes the missing ones on local processes or a Dask cluster and
+keeps three files in the output folder up to date, each replaced atomically (an interrupted sweep
+leaves no half-written file):
+
+- `results.csv`: one row per completed run (momas.experiments.runs.RESULT_COLUMNS), in plan order;
+- `traces/<run_id>.tsv`: the trace of each agents run (the format of `momas run --trace`);
+- `progress.json`: {"done": k, "total": n, "state": "running" | "done" | "interrupted"};
+- `sweep.json`: the settings that every run of the folder shares (mode, tolerance, targets).
+
+Re-running into the same folder skips the runs already in results.csv (whose trace exists).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import json
+import os
+import sys
+import time
+from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
+from momas.errors import InvalidInput, MomasError
+from momas.experiments.random_targets import random_reachable_targets
+from momas.experiments.runs import AGENTS, FAULTS, RESULT_COLUMNS, RunSpec, execute_run, format_cell
+from momas.io_atomic import write_text_atomic
+from momas.scenarios import THESIS_SCENARIOS
+
+DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
+DEFAULT_BASE_RADIUS_MM = 5000.0
+CLASSICAL_METHODS = ("base_then_arm", "whole_body")
+_FLUSH_EVERY_S = 0.5
+
+
+class SweepInterrupted(MomasError):
+    """The sweep stopped before its end (a worker died, or Ctrl-C); re-running resumes it."""
+
+    exit_code = 1
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """What every run of a sweep folder shares; stored in sweep.json."""
+
+    compat: str | None = None
+    tolerance_mm: float = DEFAULT_TOLERANCE_MM
+    max_iterations: int = DEFAULT_MAX_ITERATIONS
+    random_targets: int | None = None
+    seed: int | None = None
+    base_radius_mm: float = DEFAULT_BASE_RADIUS_MM
+
+    def to_json(self) -> dict:
+        return {"compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_iterations": self.max_iterations,
+                "random_targets": self.random_targets, "seed": self.seed, "base_radius_mm": self.base_radius_mm}
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    settings: SweepSettings
+    runs: tuple[RunSpec, ...]
+
+
+@dataclass
+class SweepOutcome:
+    out_dir: Path
+    total: int
+    skipped: int
+    ran: int
+    rounds: int
+    wall_s: float
+    rows: list[dict] = field(default_factory=list)
+
+
+def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_STEP_VALUES,
+               scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS),
+               baselines: bool = True) -> SweepPlan:
+    """The runs of a sweep: every target x (joint, translation, rotation) triple x fault case.
+
+    Targets are the thesis scenarios, or `settings.random_targets` random reachable targets (arm and
+    base started at zero); on random targets the classical baselines run too unless `baselines`
+    is False. Raises InvalidInput naming the option for bad values.
+    """
+    step_values = tuple(float(v) for v in step_values)
+    if not step_values or any(v <= 0 for v in step_values):
+        raise InvalidInput("steps_set: step values must be > 0")
+    faults = tuple(dict.fromkeys(faults))
+    for fault in faults:
+        if fault not in FAULTS:
+            raise InvalidInput(f"faults: must be among {', '.join(FAULTS)}, got {fault!r}")
+    if not faults:
+        raise InvalidInput("faults: give at least one of none, joints34, base")
+    common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
+              "max_iterations": settings.max_iterations}
+    if settings.random_targets is None:
+        scenarios = tuple(dict.fromkeys(scenarios))
+        for s in scenarios:
+            if s not in THESIS_SCENARIOS:
+                raise InvalidInput(f"scenarios: must be within 1..5, got {s}")
+        targets = [(f"s{s}", s, None) for s in scenarios]
+    else:
+        targets = [(f"r{k}", None, t) for k, t in enumerate(draw_random_targets(settings))]
+    triples = list(itertools.product(step_values, repeat=3))
+    runs = [RunSpec(tid, s, t, steps, fault, **common)
+            for (tid, s, t), fault, steps in itertools.product(targets, faults, triples)]
+    if settings.random_targets is not None and baselines:
+        runs += [RunSpec(tid, s, t, None, fault, method=method, **common)
+                 for (tid, s, t), fault, method in itertools.product(targets, faults, CLASSICAL_METHODS)]
+    # Validate once here (bad tolerance, ...) rather than in every worker.
+    resolve(runs[0].request())
+    return SweepPlan(settings, tuple(runs))
+
+
+def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, float]]:
+    """The sweep's random reachable targets (mm), reproducible from (n, seed, radius, mode)."""
+    n, seed = settings.random_targets, settings.seed
+    if not isinstance(n, int) or n < 1:
+        raise InvalidInput(f"random_targets: must be an integer >= 1, got {n!r}")
+    if not isinstance(seed, int) or seed < 0:
+        raise InvalidInput(f"seed: must be an integer >= 0, got {seed!r}")
+    if not settings.base_radius_mm > 0:
+        raise InvalidInput(f"base_radius: must be > 0 mm, got {settings.base_radius_mm:g}")
+    model = resolve(TaskRequest(scenario=1, compat=settings.compat)).model
+    targets, _, _ = random_reachable_targets(model, n, seed, settings.base_radius_mm)
+    return [tuple(float(v) for v in t) for t in targets]
+
+
+# ---------------------------------------------------------------------------------------------
+# Files of a sweep folder
+
+
+def results_text(rows: Iterable[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(RESULT_COLUMNS)
+    for row in rows:
+        writer.writerow([format_cell(row.get(c)) for c in RESULT_COLUMNS])
+    return buffer.getvalue()
+
+
+def read_results(out_dir: str | Path) -> list[dict[str, str]]:
+    """The rows of DIR/results.csv as dicts of strings ([] when there is none)."""
+    path = Path(out_dir) / "results.csv"
+    if not path.is_file():
+        return []
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def write_progress(out_dir: Path, done: int, total: int, state: str) -> None:
+    write_text_atomic(out_dir / "progress.json", json.dumps({"done": done, "total": total, "state": state}) + "\n")
+
+
+def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
+    path = out_dir / "sweep.json"
+    wanted = settings.to_json()
+    if path.is_file():
+        stored = json.loads(path.read_text())
+        for key, value in wanted.items():
+            if stored.get(key) != value:
+                raise InvalidInput(f"out: {out_dir} holds a sweep with {key}={stored.get(key)!r}, "
+                                   f"not {value!r}; use another folder")
+    else:
+        write_text_atomic(path, json.dumps(wanted, indent=2) + "\n")
+
+
+# ---------------------------------------------------------------------------------------------
+# Running
+
+
+def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, executor: str = "process",
+              scheduler: str | None = None, progress: bool = True) -> SweepOutcome:
+    """Run the plan's missing runs into `out_dir` (created if needed) and return what happened."""
+    out_dir = Path(out_dir)
+    if jobs is not None and jobs < 1:
+        raise InvalidInput(f"jobs: must be an integer >= 1, got {jobs}")
+    if executor not in ("process", "dask"):
+        raise InvalidInput(f"executor: must be process or dask, got {executor!r}")
+    if executor == "dask" and not scheduler:
+        raise InvalidInput("scheduler: --executor dask needs the address of a Dask scheduler")
+    try:
+        (out_dir / "traces").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInput(f"out: cannot create {out_dir}: {exc.strerror or exc}") from None
+    _check_settings(out_dir, plan.settings)
+
+    order = {spec.run_id: i for i, spec in enumerate(plan.runs)}
+    rows = {row["run_id"]: row for row in read_results(out_dir)
+            if row["method"] != AGENTS or (out_dir / "traces" / f"{row['run_id']}.tsv").is_file()}
+    todo = [spec for spec in plan.runs if spec.run_id not in rows]
+    total = len(plan.runs)
+    skipped = total - len(todo)
+    start = time.perf_counter()
+    new_rows: list[dict] = []
+    last_flush = 0.0
+
+    def flush(state: str) -> None:
+        ordered = sorted(rows.values(), key=lambda r: (order.get(r["run_id"], total), r["run_id"]))
+        write_text_atomic(out_dir / "results.csv", results_text(ordered))
+        write_progress(out_dir, sum(1 for r in rows if r in order), total, state)
+
+    bar = _progress_bar(total, skipped, progress)
+    flush("running")
+    state = "interrupted"
+    try:
+        for spec, row, text in _execute(todo, jobs, executor, scheduler):
+            if text is not None:
+                write_text_atomic(out_dir / "traces" / f"{spec.run_id}.tsv", text)
+            rows[spec.run_id] = row
+            new_rows.append(row)
+            bar.update(1)
+            now = time.perf_counter()
+            if now - last_flush >= _FLUSH_EVERY_S:
+                flush("running")
+                last_flush = now
+        state = "done"
+    except KeyboardInterrupt:
+        raise SweepInterrupted(f"out: interrupted after {len(new_rows)} new runs; re-run to resume") from None
+    except MomasError:
+        raise
+    except Exception as exc:  # a worker died (BrokenProcessPool), the cluster went away, ...
+        raise SweepInterrupted(f"out: the sweep stopped after {len(new_rows)} new runs "
+                               f"({type(exc).__name__}: {exc}); re-run to resume") from None
+    finally:
+        bar.close()
+        flush(state)
+    rounds = sum(int(r["rounds"]) for r in new_rows if r["rounds"] not in (None, ""))
+    return SweepOutcome(out_dir, total, skipped, len(new_rows), rounds, time.perf_counter() - start, new_rows)
+
+
+def _progress_bar(total: int, initial: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="run", desc="sweep", file=sys.stderr,
+                disable=not enabled, dynamic_ncols=True)
+
+
+def _execute(specs: list[RunSpec], jobs: int | None, executor: str,
+             scheduler: str | None) -> Iterator[tuple[RunSpec, dict, str | None]]:
+    """Yield (spec, row, trace text) as runs complete, in completion order."""
+    if not specs:
+        return
+    if executor == "dask":
+        yield from _execute_dask(specs, scheduler)  # type: ignore[arg-type]
+        return
+    jobs = jobs or os.cpu_count() or 1
+    if jobs == 1:
+        for spec in specs:
+            yield (spec, *execute_run(spec))
+        return
+    # Long runs first (base translation step 1 needs the most rounds), so the cores stay busy
+    # to the end.
+    specs = sorted(specs, key=_expected_cost, reverse=True)
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pending = {pool.submit(execute_run, spec): spec for spec in specs}
+        try:
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    spec = pending.pop(future)
+                    yield (spec, *future.result())
+        finally:
+            for future in pending:
+                future.cancel()
+
+
+def _expected_cost(spec: RunSpec) -> float:
+    if spec.steps is None:
+        return 0.0
+    joint, translation, _ = spec.steps
+    return (0.0 if spec.fault == "base" else 1.0 / translation) + 0.1 / joint
+
+
+def _execute_dask(specs: list[RunSpec], scheduler: str) -> Iterator[tuple[RunSpec, dict, str | None]]:
+    from distributed import Client, as_completed
+
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise InvalidInput(f"scheduler: cannot reach a Dask scheduler at {scheduler} ({exc})") from None
+    with client:
+        futures = client.map(execute_run, specs, key=[f"momas-run-{s.run_id}-{id(s)}" for s in specs], pure=False)
+        spec_of = {future.key: spec for future, spec in zip(futures, specs)}
+        for future in as_completed(futures):
+            yield (spec_of[future.key], *future.result())
