@@ -1,0 +1,231 @@
+"""Classical inverse-kinematics baselines, run (not quoted) beside the agents.
+
+Two methods, both position-only and within the joint limits:
+
+- `base_then_arm`, the thesis's classical scheme (SYSTEM.md section 6): turn the base towards the
+  target and drive it along that line until the target is inside the arm's reach (the first stop,
+  100 mm apart from the arm's full reach inwards, at which the arm alone reaches the target), then
+  solve the arm's 6-joint inverse kinematics numerically;
+- `whole_body`: numerical IK of the whole 9-coordinate chain (base x, y, heading + 6 joints).
+
+The chain (forward kinematics and Jacobian) is the robot file's modified-DH table built as a
+Robotics Toolbox for Python `ETS` robot; the solver is SciPy's bounded trust-region least squares
+(`scipy.optimize.least_squares(method="trf")`, a Levenberg-Marquardt-family method that keeps every
+iterate within the joint limits and returns the closest point when the target is out of reach).
+Robotics Toolbox's own `ik_LM` was tried first: it enforces limits only by rejecting a converged
+solution and restarting from a random configuration drawn within `qlim`, which with an unbounded
+base failed on the thesis targets, and it gives no closest point for out-of-reach targets.
+
+Locked parts (fault cases) are *told* to these methods: a broken joint or base becomes a constant
+of the chain. The error reported is recomputed with momas's own forward kinematics, never taken
+from the solver. Lengths: the solver works in metres (the toolbox's unit); the result speaks mm, deg.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from momas.api import TaskRequest, resolve
+from momas.control.task import Task
+from momas.robot.kinematics import effector_position
+from momas.robot.model import RobotModel
+from momas.robot.state import RobotState
+
+METHODS = ("base_then_arm", "whole_body")
+METHOD_TITLES = {
+    "base_then_arm": "classical: base towards target, then arm IK",
+    "whole_body": "classical: whole-body 9-coordinate IK",
+}
+SOLVE_TOLERANCE_MM = 1e-4  # stop restarting once the solver is this close
+RESTARTS = 8  # further starts (seeded, within limits) when the first one does not reach
+APPROACH_STEP_MM = 100.0  # spacing of the base stops tried by base_then_arm
+_SEED = 20140601
+
+
+@dataclass(frozen=True)
+class ClassicalResult:
+    """A classical solve: final coordinates (mm, rad), error by momas's FK (mm), solver effort."""
+
+    method: str
+    task: Task
+    final: RobotState
+    error_mm: float
+    initial_error_mm: float
+    iterations: int
+    solve_s: float
+    locked: tuple[str, ...]
+
+    @property
+    def status(self) -> str:
+        return "reached" if self.error_mm < self.task.tolerance_mm else "closest"
+
+    def as_json(self) -> dict:
+        """The shape of `momas run --json` where it applies (rounds/moves are None)."""
+        mode = self.task.mode
+        return {
+            "method": self.method, "status": self.status, "iterations": self.iterations,
+            "rounds": None, "moves": None, "error_mm": self.error_mm, "initial_error_mm": self.initial_error_mm,
+            "joints_deg": [math.degrees(q) for q in self.final.joints_rad],
+            "base": {"x_mm": self.final.base_x_mm, "y_mm": self.final.base_y_mm,
+                     "theta": mode.heading_from_rad(self.final.base_theta_rad), "theta_unit": mode.theta_unit},
+            "target_mm": list(self.task.target_mm), "solve_s": self.solve_s, "locked": list(self.locked),
+            "compat": mode.compat,
+        }
+
+
+def solve_classical(method: str, request: TaskRequest | Task) -> ClassicalResult:
+    """Solve `request`'s target with a classical method (the task's faults are known to it)."""
+    task = resolve(request) if isinstance(request, TaskRequest) else request
+    if method not in METHODS:
+        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    start = time.perf_counter()
+    if method == "whole_body":
+        final, iterations = _solve(task, task.initial, free_base=not task.base_failed)
+    else:
+        final, iterations = _base_then_arm(task)
+    solve_s = time.perf_counter() - start
+    locked = tuple(f"q{j + 1}" for j in sorted(task.failed_joints)) + (("base",) if task.base_failed else ())
+    return ClassicalResult(method, task, final, _error_mm(task, final), _error_mm(task, task.initial),
+                           iterations, solve_s, locked)
+
+
+def _error_mm(task: Task, state: RobotState) -> float:
+    return float(np.linalg.norm(effector_position(task.model, state) - np.asarray(task.target_mm)))
+
+
+def _base_then_arm(task: Task) -> tuple[RobotState, int]:
+    """Drive towards the target until the arm reaches it, then solve the arm alone."""
+    if task.base_failed:
+        return _solve(task, task.initial, free_base=False)
+    x0, y0 = task.initial.base_x_mm, task.initial.base_y_mm
+    tx, ty = task.target_mm[0], task.target_mm[1]
+    heading = math.atan2(ty - y0, tx - x0) if (tx, ty) != (x0, y0) else task.initial.base_theta_rad
+    mount_x = task.model.mount_mm[0]
+    # Arm base (joint 1 axis) at horizontal distance d before the target, along the heading.
+    start_d = math.hypot(tx - x0, ty - y0) - mount_x
+    reach = min(horizontal_reach_mm(task.model), max(start_d, 0.0))
+    iterations = 0
+    best: tuple[float, RobotState] | None = None
+    d = reach
+    while True:
+        bx = tx - (d + mount_x) * math.cos(heading)
+        by = ty - (d + mount_x) * math.sin(heading)
+        stop = RobotState(bx, by, heading, task.initial.joints_rad)
+        state, its = _solve(task, stop, free_base=False)
+        iterations += its
+        error = _error_mm(task, state)
+        if best is None or error < best[0]:
+            best = (error, state)
+        if error < SOLVE_TOLERANCE_MM or d <= 0.0:
+            return best[1], iterations
+        d = max(d - APPROACH_STEP_MM, 0.0)
+
+
+@lru_cache(maxsize=8)
+def horizontal_reach_mm(model: RobotModel) -> float:
+    """The largest horizontal distance from joint 1's axis to the effector within the limits (mm)."""
+    lows = np.array([j.min_rad for j in model.joints])
+    highs = np.array([j.max_rad for j in model.joints])
+    mount = np.asarray(model.mount_mm)
+
+    def minus_reach(q: np.ndarray) -> float:
+        p = effector_position(model, RobotState(0.0, 0.0, 0.0, tuple(q))) - mount
+        return -math.hypot(p[0], p[1])
+
+    from scipy.optimize import minimize
+
+    starts = [np.clip(np.zeros(len(lows)), lows, highs), (lows + highs) / 2]
+    return max(-minimize(minus_reach, s, method="L-BFGS-B", bounds=list(zip(lows, highs))).fun for s in starts)
+
+
+def _solve(task: Task, initial: RobotState, free_base: bool) -> tuple[RobotState, int]:
+    """Bounded least squares of the effector position from `initial` and seeded restarts.
+
+    The coordinates solved are the base (x, y in m, heading in rad) when `free_base`, and the
+    joints not in task.failed_joints; everything else stays at its value in `initial`.
+    Returns the best state found and the solver iterations (Jacobian evaluations) spent.
+    """
+    key = np.array(initial.key(), dtype=float)
+    key[:2] /= 1000.0  # base x, y in m
+    free = np.array([free_base] * 3 + [j not in task.failed_joints for j in range(task.model.n_joints)])
+    chain = _chain(task.model, tuple(free), tuple(np.where(free, 0.0, key)))
+    target_m = np.asarray(task.target_mm) / 1000.0
+    lows = np.array([-np.inf, -np.inf, -np.inf] + [j.min_rad for j in task.model.joints])[free]
+    highs = np.array([np.inf, np.inf, np.inf] + [j.max_rad for j in task.model.joints])[free]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        return chain.fkine(x).A[:3, 3] - target_m
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        return chain.jacob0(x)[:3]
+
+    rng = np.random.default_rng(_SEED)
+    x = np.clip(key[free], lows, highs)
+    best_x, best_cost, iterations = x, math.inf, 0
+    for attempt in range(RESTARTS + 1):
+        fit = least_squares(residual, x, jac=jacobian, bounds=(lows, highs), method="trf",
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
+        iterations += fit.njev or fit.nfev
+        if fit.cost < best_cost:
+            best_x, best_cost = fit.x, fit.cost
+        if math.sqrt(2 * best_cost) * 1000.0 < SOLVE_TOLERANCE_MM:
+            break
+        x = _random_start(rng, lows, highs, target_m)
+    full = key.copy()
+    full[free] = best_x
+    full[:2] *= 1000.0
+    full[2] = math.remainder(full[2], 2 * math.pi)  # the heading in (-pi, pi]
+    return RobotState.from_key(tuple(float(v) for v in full)), iterations
+
+
+def _random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray, target_m: np.ndarray) -> np.ndarray:
+    """A start within the limits; unbounded base coordinates near the target (x, y) or any heading."""
+    x = np.empty(len(lows))
+    for i, (lo, hi) in enumerate(zip(lows, highs)):
+        if np.isfinite(lo) and np.isfinite(hi):
+            x[i] = rng.uniform(lo, hi)
+        elif i < 2:
+            x[i] = target_m[i] + rng.uniform(-1.0, 1.0)
+        else:
+            x[i] = rng.uniform(-math.pi, math.pi)
+    return x
+
+
+@lru_cache(maxsize=64)
+def _chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, ...]):
+    """The mobile manipulator as a Robotics Toolbox robot whose joints are the `free` coordinates.
+
+    Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad); a coordinate that is not free
+    is the constant `fixed[i]`. Chain: tx ty Rz (base) . mount . [Rx(alpha) tx(a) Rz(theta) tz(d)]...
+    """
+    import roboticstoolbox as rtb
+    from roboticstoolbox import ET
+
+    index = iter(range(len(free)))
+    jindex = [next(index) if f else None for f in free]
+
+    def coordinate(kind, i: int, offset: float = 0.0):
+        if free[i]:
+            return kind(jindex=jindex[i])
+        return kind(fixed[i] + offset)
+
+    ets = coordinate(ET.tx, 0) * coordinate(ET.ty, 1) * coordinate(ET.Rz, 2)
+    mx, my, mz = (v / 1000.0 for v in model.mount_mm)
+    ets = ets * ET.tx(mx) * ET.ty(my) * ET.tz(mz)
+    for frame in model.frames:
+        ets = ets * ET.Rx(frame.alpha_rad) * ET.tx(frame.a_mm / 1000.0)
+        if frame.joint is None:
+            ets = ets * ET.Rz(frame.theta_offset_rad)
+        elif free[3 + frame.joint] and frame.theta_offset_rad != 0.0:
+            # A constant Rz before the joint's Rz adds the offset (the toolbox's fast path has no offsets).
+            ets = ets * ET.Rz(frame.theta_offset_rad) * coordinate(ET.Rz, 3 + frame.joint)
+        else:
+            ets = ets * coordinate(ET.Rz, 3 + frame.joint, frame.theta_offset_rad)
+        ets = ets * ET.tz(frame.d_mm / 1000.0)
+    return rtb.Robot(ets, name=f"{model.name}-classical")

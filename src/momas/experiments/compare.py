@@ -1,0 +1,78 @@
+"""Agents vs classical inverse kinematics on the thesis's five scenarios x three fault cases.
+
+Every method is run here (nothing quoted): the Contract-Net agents with one footstep triple, and
+the two classical baselines of momas.experiments.classical. The classical methods are told which
+parts are locked; the agents are not told anything beyond what the robot reports. Wall time per
+solve is the median of `repeats` runs. Errors are distances effector-target by momas's forward
+kinematics (mm).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Iterable
+
+from momas.api import DEFAULT_STEPS, TaskRequest, result_json, run_task
+from momas.errors import InvalidInput
+from momas.experiments.classical import METHOD_TITLES, METHODS, solve_classical
+from momas.experiments.runs import AGENTS, FAULTS
+from momas.scenarios import THESIS_SCENARIOS
+
+FAULT_TITLES = {"none": "no fault", "joints34": "joints 3-4 locked", "base": "base locked"}
+
+
+def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAULT_STEPS, repeats: int = 3,
+            scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS)) -> dict:
+    """The comparison as a JSON-ready dict: {"compat", "steps", "repeats", "rows": [...]}."""
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+        raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
+    rows = []
+    for scenario in scenarios:
+        for fault in faults:
+            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, **FAULTS[fault])
+            rows.append(_row(scenario, fault, AGENTS, lambda: result_json(run_task(request)), repeats))
+            for method in METHODS:
+                rows.append(_row(scenario, fault, method,
+                                 lambda method=method: solve_classical(method, request).as_json(), repeats))
+    return {"compat": compat, "steps": list(steps), "repeats": repeats, "rows": rows}
+
+
+def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        data = solve()
+        times.append(time.perf_counter() - start)
+    faults = data.get("locked") if method != AGENTS else []
+    knowledge = ("told: " + ", ".join(faults) + " locked") if faults else ("none needed" if method == AGENTS else "-")
+    if method == AGENTS and fault != "none":
+        knowledge = "not told (the robot reports the broken part)"
+    return {
+        "scenario": scenario, "fault": fault, "method": method, "fault_knowledge": knowledge,
+        "status": data["status"], "error_mm": data["error_mm"], "iterations": data["iterations"],
+        "median_solve_s": statistics.median(times),
+        "base": data["base"], "joints_deg": data["joints_deg"],
+    }
+
+
+def markdown_table(comparison: dict) -> str:
+    """The comparison as a Markdown table for people (errors in mm, times in ms)."""
+    unit = "rad (thesis units)" if comparison["compat"] == "thesis" else "deg"
+    lines = [
+        "| scenario | fault | method | fault knowledge | status | error (mm) | iterations | median time (ms) "
+        f"| base x, y (mm), theta ({unit}) | joints q1..q6 (deg) |",
+        "|---|---|---|---|---|---:|---:|---:|---|---|",
+    ]
+    for row in comparison["rows"]:
+        base = row["base"]
+        lines.append(
+            f"| {row['scenario']} | {FAULT_TITLES[row['fault']]} | {method_title(row['method'])} | "
+            f"{row['fault_knowledge']} | {row['status']} | {row['error_mm']:.4f} | {row['iterations']} | "
+            f"{row['median_solve_s'] * 1000:.2f} | {base['x_mm']:.2f}, {base['y_mm']:.2f}, {base['theta']:.4f} | "
+            f"{', '.join(f'{q:.2f}' for q in row['joints_deg'])} |")
+    return "\n".join(lines) + "\n"
+
+
+def method_title(method: str) -> str:
+    return "Contract-Net agents" if method == AGENTS else METHOD_TITLES[method]
