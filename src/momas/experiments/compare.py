@@ -27,6 +27,12 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     """The comparison as a JSON-ready dict: {"compat", "steps", "repeats", "rows": [...]}."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
+    scenarios, faults = tuple(scenarios), tuple(faults)
+    # One untimed solve of each method first, so that no timing includes a one-off cache fill.
+    warm_up = TaskRequest(scenario=1, steps=steps, compat=compat)
+    run_task(warm_up)
+    for method in METHODS:
+        solve_classical(method, warm_up)
     rows = []
     for scenario in scenarios:
         for fault in faults:

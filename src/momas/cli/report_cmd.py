@@ -1,0 +1,30 @@
+"""`momas report DIR`: figures, tables and one self-contained HTML page from a sweep folder."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from momas.errors import InvalidInput
+
+VALUE_OPTIONS: set[str] = set()
+
+
+def register(commands) -> None:
+    report = commands.add_parser("report", help="build DIR/report.html, DIR/figures/*.png, DIR/tables/* from a sweep")
+    report.add_argument("dir", metavar="DIR", help="a folder written by momas sweep")
+    report.add_argument("--repeats", type=int, default=3, metavar="N",
+                        help="solves per case in the classical comparison (median wall time); default 3")
+    report.set_defaults(handler=cmd_report)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from momas.experiments.report import build_report
+
+    if not Path(args.dir).is_dir():
+        raise InvalidInput(f"dir: no folder {args.dir}")
+    if args.repeats < 1:
+        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
+    path = build_report(args.dir, args.repeats)
+    print(f"report: {path} (figures in {path.parent / 'figures'}, tables in {path.parent / 'tables'})")
+    return 0

@@ -1,0 +1,211 @@
+"""`momas report DIR`: chapter 4 of the thesis from a sweep folder.
+
+Writes DIR/figures/*.png, DIR/tables/*.md and *.csv, and DIR/report.html, one self-contained file
+(figures embedded as base64 PNG, no external URL). Sections: the footstep study (bar charts per
+scenario and per fault case, means per combination), the step selection and the retained triple,
+per-scenario plots with the retained steps, the final-results tables for the three fault cases,
+normal vs thesis-compatible mode side by side (run here), the comparison with classical inverse
+kinematics (run here), and, for random targets, solve rates and distributions.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from momas import __version__
+from momas.api import TaskRequest, result_json, run_task
+from momas.errors import InvalidInput
+from momas.experiments import figures
+from momas.experiments.compare import FAULT_TITLES, compare, markdown_table, method_title
+from momas.experiments.runs import AGENTS, FAULTS
+from momas.experiments.sweep import read_results
+from momas.experiments.tables import (Run, Table, Triple, combination_means, final_results, parse_rows,
+                                      solve_rates, step_selection, triple_label)
+from momas.io_atomic import write_text_atomic
+
+THETA_EXPLANATION = (
+    "Why the two modes differ: the original program stored the base heading as a plain number that "
+    "TurnLeft / TurnRight change by the rotation footstep, and its kinematics read that number as radians. "
+    "So the thesis's \"1 deg\" rotation step turns the base by 1 rad (57.3 deg) per move, and its "
+    "Theta_Base column is in those units (rad, not deg). Thesis-compatible mode copies this (and joint 2's "
+    "upper limit of 87 deg, and the iteration count as Contract-Net rounds including the last "
+    "non-improving one); normal mode turns by the stated degrees, uses the robot file's limits and counts "
+    "the moves made. Coarse 1-rad turns let the base face the target in a few moves, fine 1-deg turns "
+    "take longer but can settle closer: the error and iteration columns differ for that reason.")
+
+
+@dataclass
+class Report:
+    """The report under construction: HTML sections, and the files written so far."""
+
+    out_dir: Path
+    sections: list[str] = field(default_factory=list)
+    figures: list[Path] = field(default_factory=list)
+    tables: list[Path] = field(default_factory=list)
+
+    def heading(self, text: str, level: int = 2) -> None:
+        self.sections.append(f"<h{level}>{html.escape(text)}</h{level}>")
+
+    def paragraph(self, text: str) -> None:
+        self.sections.append(f"<p>{html.escape(text)}</p>")
+
+    def table(self, table: Table) -> None:
+        for suffix, text in (("md", table.markdown()), ("csv", table.csv())):
+            path = self.out_dir / "tables" / f"{table.name}.{suffix}"
+            write_text_atomic(path, text)
+            self.tables.append(path)
+        self.sections.append(table.html())
+
+    def figure(self, path: Path, caption: str) -> None:
+        self.figures.append(path)
+        data = base64.b64encode(path.read_bytes()).decode("ascii")
+        self.sections.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+                             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+    def html(self, title: str) -> str:
+        style = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+                 "table{border-collapse:collapse;margin:1em 0;font-size:0.85em}"
+                 "td,th{border:1px solid #bbb;padding:3px 6px;text-align:right}th{background:#eee}"
+                 "img{max-width:100%}figure{margin:1em 0}figcaption{font-size:0.85em;color:#555}")
+        body = "\n".join(self.sections)
+        return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{html.escape(title)}</title>"
+                f"<style>{style}</style></head><body>\n<h1>{html.escape(title)}</h1>\n{body}\n</body></html>\n")
+
+
+def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
+    """Build the report of the sweep in `out_dir`; return the path of report.html."""
+    out_dir = Path(out_dir)
+    rows = read_results(out_dir)
+    if not rows:
+        raise InvalidInput(f"dir: no results.csv with runs in {out_dir} (run momas sweep --out {out_dir} first)")
+    settings = json.loads((out_dir / "sweep.json").read_text()) if (out_dir / "sweep.json").is_file() else {}
+    compat = settings.get("compat")
+    runs = parse_rows(rows)
+    (out_dir / "figures").mkdir(exist_ok=True)
+    (out_dir / "tables").mkdir(exist_ok=True)
+    report = Report(out_dir)
+    iterations_label = ("iterations (Contract-Net rounds)" if compat == "thesis" else "iterations (moves)")
+    mode = "thesis-compatible mode (--compat thesis)" if compat == "thesis" else "normal mode"
+    report.paragraph(f"momas {__version__}; {len(runs)} runs in {mode}; tolerance "
+                     f"{settings.get('tolerance_mm', 1.0):g} mm. Errors are distances effector-target (mm); "
+                     f"{iterations_label}.")
+
+    scenario_runs = [r for r in runs if r.scenario is not None and r.method == AGENTS]
+    faults = [f for f in FAULTS if any(r.fault == f for r in runs)]
+    if scenario_runs:
+        retained = _footstep_study(report, scenario_runs, faults, iterations_label)
+        _retained_plots(report, scenario_runs, retained, out_dir)
+        report.heading("Final results with the retained steps")
+        for fault in faults:
+            report.table(final_results(scenario_runs, retained, fault, FAULT_TITLES[fault]))
+        _modes_side_by_side(report, sorted({r.scenario for r in scenario_runs}), faults, retained)
+        _classical(report, compat, retained, compare_repeats, sorted({r.scenario for r in scenario_runs}), faults)
+    random_runs = [r for r in runs if r.scenario is None]
+    if random_runs:
+        report.heading("Random reachable targets")
+        report.paragraph(f"{settings.get('random_targets')} targets drawn with seed {settings.get('seed')} "
+                         f"(effector positions of random configurations within the limits, base within "
+                         f"{settings.get('base_radius_mm', 5000.0):g} mm of the origin); every method starts "
+                         "from the base at (0, 0, 0) and the arm at zero.")
+        report.table(solve_rates(random_runs, float(settings.get("tolerance_mm", 1.0))))
+        path = figures.random_distributions(random_runs, faults, iterations_label,
+                                            out_dir / "figures" / "random_distributions.png")
+        report.figure(path, "Final error and iterations over the random targets, per method / steps and fault case.")
+    path = out_dir / "report.html"
+    write_text_atomic(path, report.html("momas: the thesis's experiments (chapter 4)"))
+    return path
+
+
+def _footstep_study(report: Report, runs: list[Run], faults: list[str], iterations_label: str) -> Triple:
+    triples = sorted({r.steps for r in runs})
+    scenarios = sorted({r.scenario for r in runs})
+    figs = report.out_dir / "figures"
+    report.heading("Footstep study")
+    for s in scenarios:
+        path = figures.combination_bars(
+            [r for r in runs if r.scenario == s], triples, f"Scenario {s}: final error and iterations per footstep triple",
+            lambda r: r.fault, faults, figures.FAULT_LABELS, iterations_label, figs / f"scenario{s}_combinations.png")
+        report.figure(path, f"Scenario {s}: the {len(triples)} combinations under the fault cases.")
+    for fault in faults:
+        path = figures.combination_bars(
+            [r for r in runs if r.fault == fault], triples,
+            f"{figures.FAULT_LABELS[fault].capitalize()}: final error and iterations across the scenarios",
+            lambda r: r.scenario, scenarios, {s: f"scenario {s}" for s in scenarios}, iterations_label,
+            figs / f"fault_{fault}_scenarios.png")
+        report.figure(path, f"{figures.FAULT_LABELS[fault].capitalize()}: the combinations across the scenarios.")
+    path = figures.combination_means_figure(runs, triples, faults, iterations_label, figs / "combination_means.png")
+    report.figure(path, "Mean final error and mean iterations per combination.")
+    report.table(combination_means(runs, faults))
+
+    report.heading("Choosing the footsteps")
+    tables, retained, choice = step_selection(runs)
+    for table in tables:
+        report.table(table)
+    if retained is None:  # no "none"/"joints34" runs: keep the thesis's retained triple if swept
+        retained = (1.0, 5.0, 1.0) if (1.0, 5.0, 1.0) in triples else triples[0]
+        report.paragraph(f"No fault-free or joints 3-4 runs to rank; using steps ({triple_label(retained)}).")
+    else:
+        report.table(choice)  # type: ignore[arg-type]
+        report.paragraph(f"Retained footsteps: ({triple_label(retained)}) (the thesis retained (1, 5, 1)).")
+    return retained
+
+
+def _retained_plots(report: Report, runs: list[Run], retained: Triple, out_dir: Path) -> None:
+    report.heading(f"Per-scenario plots with the retained steps ({triple_label(retained)}), no fault")
+    for r in sorted((r for r in runs if r.steps == retained and r.fault == "none"), key=lambda r: r.scenario):
+        trace_path = out_dir / "traces" / f"{r.run_id}.tsv"
+        if not trace_path.is_file():
+            continue
+        target = run_target(r.scenario)
+        paths = figures.trace_figures(figures.read_trace(trace_path), f"Scenario {r.scenario}", r.theta_unit, target,
+                                      out_dir / "figures" / f"scenario{r.scenario}_retained")
+        for path, what in zip(paths, ("joint angles", "base x, y, theta", "error", "3-D path of the effector")):
+            report.figure(path, f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} vs iteration."
+                          if what != "3-D path of the effector" else
+                          f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} (target marked x).")
+
+
+def run_target(scenario: int) -> list[float]:
+    return result_json(run_task(TaskRequest(scenario=scenario, max_iterations=0)))["target_mm"]
+
+
+def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str], steps: Triple) -> None:
+    report.heading("Normal mode and thesis-compatible mode side by side")
+    rows = []
+    for s in scenarios:
+        for fault in faults:
+            cells = [str(s), FAULT_TITLES[fault]]
+            for compat in (None, "thesis"):
+                data = result_json(run_task(TaskRequest(scenario=s, steps=steps, compat=compat, **FAULTS[fault])))
+                cells += [str(data["iterations"]), f"{data['error_mm']:.4f}", f"{data['base']['theta']:.4f}"]
+            rows.append(tuple(cells))
+    report.table(Table(
+        "modes_side_by_side", f"Steps ({triple_label(steps)}) in both modes (run by the report)",
+        ("scenario", "fault", "normal: iterations (moves)", "normal: error (mm)", "normal: final theta (deg)",
+         "thesis: iterations (rounds)", "thesis: error (mm)", "thesis: final theta (thesis units = rad)"),
+        tuple(rows)))
+    report.paragraph(THETA_EXPLANATION)
+
+
+def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, scenarios: list[int],
+               faults: list[str]) -> None:
+    report.heading("Comparison with classical inverse kinematics (run, not quoted)")
+    data = compare(compat, steps, repeats, scenarios, faults)
+    report.paragraph(
+        "Classical methods, computed here: (a) the thesis's scheme, base driven towards the target until "
+        "the arm reaches it, then the arm's IK solved numerically; (b) whole-body IK of the 9 coordinates. "
+        "Both solve the position only, within the joint limits (SciPy bounded least squares on a Robotics "
+        "Toolbox chain), and are told which parts are locked; the agents are not. Errors are checked with "
+        f"momas's forward kinematics. Wall time: median of {repeats} solves. The thesis quoted 4.8689, 5.4928, "
+        "6.67, 12.3714 and 33.762 mm for a classical method on scenarios 1-5 (no fault).")
+    rows = tuple(
+        (str(r["scenario"]), FAULT_TITLES[r["fault"]], method_title(r["method"]), r["fault_knowledge"], r["status"],
+         f"{r['error_mm']:.4f}", str(r["iterations"]), f"{r['median_solve_s'] * 1000:.2f}",
+         f"{r['base']['x_mm']:.2f}, {r['base']['y_mm']:.2f}, {r['base']['theta']:.4f}",
+         ", ".join(f"{q:.2f}" for q in r["joints_deg"])) for r in data["rows"])
+    columns = tuple(markdown_table(data).splitlines()[0].strip("| ").split(" | "))
+    report.table(Table("compare", "Agents vs classical inverse kinematics", columns, rows))
