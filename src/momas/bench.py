@@ -48,3 +48,31 @@ def bench_direct(repeats: int = 20) -> dict[str, Any]:
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
+
+
+def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[str, Any]:
+    """Time the full default sweep (27 step triples x 5 scenarios x 3 fault cases) into a fresh folder.
+
+    Wall time covers everything `momas sweep` does: planning, worker processes, traces, results.csv.
+    """
+    import os
+    import tempfile
+
+    from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
+
+    plan = plan_sweep(SweepSettings(compat=compat))
+    with tempfile.TemporaryDirectory(prefix="momas-bench-sweep-") as folder:
+        start = time.perf_counter()
+        outcome = run_sweep(plan, folder, jobs=jobs, progress=False)
+        wall_s = time.perf_counter() - start
+    return {
+        "benchmark": f"full default sweep, compat {compat or 'none'}",
+        "runs": outcome.ran,
+        "rounds": outcome.rounds,
+        "jobs": jobs or os.cpu_count(),
+        "wall_s": wall_s,
+        "rounds_per_s": outcome.rounds / wall_s,
+        "cpus": os.cpu_count(),
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+    }

@@ -24,6 +24,11 @@ FAULT_LABELS = {"none": "no fault", "joints34": "joints 3-4 failed", "base": "ba
 DPI = 110
 
 
+def steps_axis_label(theta_unit: str) -> str:
+    rotation = "thesis units: rad" if theta_unit == "thesis" else "deg"
+    return f"footsteps J,T,R (joint deg, base translation mm, base rotation {rotation})"
+
+
 def save(fig: Figure, path: Path) -> Path:
     """Render `fig` to PNG and write it to `path` atomically."""
     FigureCanvasAgg(fig)
@@ -61,7 +66,7 @@ def combination_bars(runs: list[Run], triples: list[Triple], title: str, key, gr
     iterations = _matrix(runs, triples, key, groups, lambda r: r.iterations)
     _grouped_bars(ax_error, categories, {labels[g]: v for g, v in errors.items()}, "final error (mm, log scale)", True)
     _grouped_bars(ax_iter, categories, {labels[g]: v for g, v in iterations.items()}, iterations_label, False)
-    ax_iter.set_xlabel("footsteps J,T,R (joint deg, base translation mm, base rotation deg)")
+    ax_iter.set_xlabel(steps_axis_label(runs[0].theta_unit if runs else "deg"))
     ax_error.set_title(title)
     return save(fig, path)
 
@@ -82,7 +87,7 @@ def combination_means_figure(runs: list[Run], triples: list[Triple], faults: Seq
     categories = [triple_label(t) for t in triples]
     _grouped_bars(ax_error, categories, mean_of(lambda r: r.error_mm), "mean final error (mm, log scale)", True)
     _grouped_bars(ax_iter, categories, mean_of(lambda r: r.iterations), f"mean {iterations_label}", False)
-    ax_iter.set_xlabel("footsteps J,T,R (joint deg, base translation mm, base rotation deg)")
+    ax_iter.set_xlabel(steps_axis_label(runs[0].theta_unit if runs else "deg"))
     ax_error.set_title("Mean final error and mean iterations per step combination (over the scenarios)")
     return save(fig, path)
 
@@ -121,7 +126,7 @@ def trace_figures(trace: dict[str, np.ndarray], title: str, theta_unit: str, tar
     twin.plot(it, trace["Theta_Base"], color="tab:green", linestyle="--", label=f"theta ({unit})")
     twin.set_ylabel(f"base heading theta ({unit})")
     lines = ax.get_lines() + twin.get_lines()
-    ax.legend(lines, [line.get_label() for line in lines], fontsize=8)
+    ax.legend(lines, [line.get_label() for line in lines], fontsize=8, loc="center right")
     paths.append(save(fig, stem.with_name(stem.name + "_base.png")))
 
     fig = Figure(figsize=(8, 4.5), layout="constrained")

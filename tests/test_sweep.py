@@ -1,0 +1,228 @@
+"""`momas sweep`: the rows it writes, resume, interruption, Dask, random targets, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import momas
+from sweep_helpers import FAULT_OPTIONS, SMALL_SWEEP, SMALL_SWEEP_RUNS, read_csv, without_runtime
+
+REQUIRED_COLUMNS = ("scenario,joint_step,base_translation_step,base_rotation_step,fault,status,iterations,error_mm,"
+                    "q1,q2,q3,q4,q5,q6,base_x_mm,base_y_mm,base_theta").split(",")
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("sweep") / "small"
+    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def test_small_sweep_has_one_row_per_combination(small_sweep):
+    rows = read_csv(small_sweep / "results.csv")
+    assert len(rows) == SMALL_SWEEP_RUNS
+    assert set(REQUIRED_COLUMNS) <= set(rows[0])
+    combos = {(r["scenario"], r["joint_step"], r["base_translation_step"], r["base_rotation_step"], r["fault"])
+              for r in rows}
+    assert len(combos) == SMALL_SWEEP_RUNS
+    assert {r["scenario"] for r in rows} == {"1", "4"}
+    assert {r["fault"] for r in rows} == {"none", "joints34", "base"}
+    assert {float(r["joint_step"]) for r in rows} == {1.0, 5.0}
+    for r in rows:
+        assert r["status"] in ("reached", "stalled", "max_iterations")
+        assert math.isfinite(float(r["error_mm"])) and int(r["iterations"]) > 0
+        assert (small_sweep / "traces" / f"{r['run_id']}.tsv").is_file()
+        if r["fault"] == "joints34":
+            assert float(r["q3"]) == 0.0 and float(r["q4"]) == 0.0
+        if r["fault"] == "base":
+            assert float(r["base_x_mm"]) == float(r["base_y_mm"]) == float(r["base_theta"]) == 0.0
+    assert json.loads((small_sweep / "progress.json").read_text()) == {
+        "done": SMALL_SWEEP_RUNS, "total": SMALL_SWEEP_RUNS, "state": "done"}
+
+
+@pytest.mark.parametrize("scenario", ["1", "4"])
+@pytest.mark.parametrize("fault", ["none", "joints34", "base"])
+def test_thesis_rows_for_151_equal_momas_run(small_sweep, scenario, fault, tmp_path):
+    row = next(r for r in read_csv(small_sweep / "results.csv")
+               if r["scenario"] == scenario and r["fault"] == fault
+               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == ("1.0", "5.0", "1.0"))
+    trace = tmp_path / "run.tsv"
+    proc = momas("run", "--scenario", scenario, "--compat", "thesis", "--steps", "1,5,1", *FAULT_OPTIONS[fault],
+                 "--json", "--trace", str(trace))
+    data = json.loads(proc.stdout)
+    assert row["status"] == data["status"]
+    assert int(row["iterations"]) == data["iterations"] and int(row["rounds"]) == data["rounds"]
+    assert float(row["error_mm"]) == data["error_mm"]
+    assert [float(row[f"q{k}"]) for k in range(1, 7)] == data["joints_deg"]
+    assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
+        data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
+    assert (small_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
+
+
+def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_path):
+    out = tmp_path / "resume"
+    subprocess.run(["cp", "-r", str(small_sweep), str(out)], check=True)
+    before = (out / "results.csv").read_text()
+    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+    assert proc.returncode == 0 and f"{SMALL_SWEEP_RUNS} already done, 0 run now" in proc.stdout
+    assert (out / "results.csv").read_text() == before  # nothing re-run: even the wall times are kept
+
+    # Lose some rows and one trace: exactly those runs are redone.
+    lines = before.splitlines(keepends=True)
+    (out / "results.csv").write_text("".join(lines[:11]))
+    first_kept = read_csv(out / "results.csv")[0]["run_id"]
+    (out / "traces" / f"{first_kept}.tsv").unlink()
+    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+    assert proc.returncode == 0 and f"{SMALL_SWEEP_RUNS - 9} run now" in proc.stdout, proc.stdout
+    assert without_runtime(read_csv(out / "results.csv")) == without_runtime(read_csv(small_sweep / "results.csv"))
+
+
+def test_a_different_mode_in_the_same_folder_is_refused(small_sweep):
+    proc = momas("sweep", "--out", str(small_sweep), "--steps-set", "1,5", "--scenarios", "1,4", "--no-progress")
+    assert proc.returncode == 2 and "--out" in proc.stderr and "compat" in proc.stderr
+
+
+INTERRUPTIBLE = ("--scenarios", "2", "--steps-set", "1,5", "--faults", "none", "--no-progress")
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def _start_and_wait_for_first_run(out: Path, jobs: str) -> subprocess.Popen:
+    exe = Path(sys.executable).with_name("momas")
+    proc = subprocess.Popen([str(exe), "sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", jobs],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        progress = out / "progress.json"
+        if progress.is_file() and json.loads(progress.read_text())["done"] >= 1:
+            return proc
+        time.sleep(0.01)
+    proc.kill()
+    raise AssertionError("the sweep never completed a run")
+
+
+def _assert_consistent(out: Path) -> list[dict[str, str]]:
+    """results.csv parses, every row is complete and has its trace; no temporary file is left."""
+    rows = read_csv(out / "results.csv")
+    for row in rows:
+        assert None not in row.values() and float(row["error_mm"]) >= 0
+        assert (out / "traces" / f"{row['run_id']}.tsv").is_file()
+    json.loads((out / "progress.json").read_text())
+    return rows
+
+
+def test_a_killed_worker_stops_the_sweep_cleanly_and_a_rerun_finishes_it(tmp_path):
+    out = tmp_path / "killed-worker"
+    proc = _start_and_wait_for_first_run(out, "2")
+    workers = _children(proc.pid)
+    assert workers
+    os.kill(workers[0], signal.SIGKILL)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 1
+    assert len(stderr.strip().splitlines()) == 1 and "re-run to resume" in stderr
+    rows = _assert_consistent(out)
+    assert 1 <= len(rows) < 8
+    assert json.loads((out / "progress.json").read_text())["state"] == "interrupted"
+    again = momas("sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", "2")
+    assert again.returncode == 0, again.stderr
+    final = _assert_consistent(out)
+    assert len(final) == 8 and len({r["run_id"] for r in final}) == 8
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_a_killed_sweep_leaves_whole_files(tmp_path):
+    out = tmp_path / "killed-sweep"
+    proc = _start_and_wait_for_first_run(out, "1")
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    rows = _assert_consistent(out)
+    assert 1 <= len(rows) < 8
+    assert momas("sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", "2").returncode == 0
+    assert len(_assert_consistent(out)) == 8
+
+
+def test_dask_executor_gives_the_same_rows(tmp_path):
+    from distributed import LocalCluster
+
+    plan = ("--compat", "thesis", "--scenarios", "1", "--steps-set", "1,5", "--faults", "none,joints34",
+            "--no-progress")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        proc = momas("sweep", "--out", str(tmp_path / "dask"), *plan, "--executor", "dask",
+                     "--scheduler", cluster.scheduler_address)
+    assert proc.returncode == 0, proc.stderr
+    assert momas("sweep", "--out", str(tmp_path / "local"), *plan, "--jobs", "2").returncode == 0
+    dask_rows = read_csv(tmp_path / "dask" / "results.csv")
+    assert len(dask_rows) == 16
+    assert without_runtime(dask_rows) == without_runtime(read_csv(tmp_path / "local" / "results.csv"))
+    for row in dask_rows:
+        name = f"{row['run_id']}.tsv"
+        assert (tmp_path / "dask" / "traces" / name).read_text() == (tmp_path / "local" / "traces" / name).read_text()
+
+
+def test_random_targets_with_classical_baselines(tmp_path):
+    from momas.experiments.random_targets import random_reachable_targets
+    from momas.robot.kinematics import effector_position
+    from momas.robot.model import load_robot
+    from momas.robot.state import RobotState
+
+    out = tmp_path / "random"
+    proc = momas("sweep", "--out", str(out), "--random-targets", "3", "--seed", "11", "--base-radius", "2000",
+                 "--steps-set", "5", "--faults", "none", "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    rows = read_csv(out / "results.csv")
+    assert sorted(r["method"] for r in rows) == ["agents"] * 3 + ["base_then_arm"] * 3 + ["whole_body"] * 3
+    model = load_robot()
+    targets, _, _ = random_reachable_targets(model, 3, 11, 2000.0)
+    for r in rows:
+        k = int(r["target_id"].removeprefix("r"))
+        target = [float(r[f"target_{c}_mm"]) for c in "xyz"]
+        np.testing.assert_allclose(target, targets[k])
+        assert r["scenario"] == ""
+        # The reported error is the distance of the reported final state, by forward kinematics.
+        state = RobotState(float(r["base_x_mm"]), float(r["base_y_mm"]), math.radians(float(r["base_theta"])),
+                           tuple(math.radians(float(r[f"q{j}"])) for j in range(1, 7)))
+        error = np.linalg.norm(effector_position(model, state) - target)
+        assert error == pytest.approx(float(r["error_mm"]), abs=1e-6)
+        if r["method"] != "agents":
+            assert error < 0.1
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--scenarios", "7"], "--scenarios"),
+    (["--scenarios", "one"], "--scenarios"),
+    (["--faults", "none,arm"], "--faults"),
+    (["--steps-set", "1,0"], "--steps-set"),
+    (["--jobs", "0"], "--jobs"),
+    (["--executor", "dask"], "--scheduler"),
+    (["--random-targets", "0"], "--random-targets"),
+    (["--random-targets", "2", "--scenarios", "1"], "--random-targets"),
+    (["--tolerance", "-1"], "--tolerance"),
+])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(args, field, tmp_path):
+    out = tmp_path / "never"
+    proc = momas("sweep", "--out", str(out), "--no-progress", *args)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0], proc.stderr
+    assert not out.exists()
