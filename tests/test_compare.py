@@ -1,0 +1,78 @@
+"""`momas compare`: classical IK baselines, checked with forward kinematics, beside the agents."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import momas
+from momas.robot.kinematics import effector_position
+from momas.robot.model import load_robot
+from momas.robot.state import RobotState
+
+
+@pytest.fixture(scope="module")
+def comparison(table1) -> dict:
+    proc = momas("compare", "--compat", "thesis", "--json", "--repeats", "1")
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def _state(row: dict) -> RobotState:
+    # Thesis-compatible mode: headings are in the original program's units (rad).
+    base = row["base"]
+    assert base["theta_unit"] == "thesis"
+    return RobotState(base["x_mm"], base["y_mm"], base["theta"], tuple(math.radians(q) for q in row["joints_deg"]))
+
+
+def test_every_case_and_method_is_there(comparison):
+    keys = {(r["scenario"], r["fault"], r["method"]) for r in comparison["rows"]}
+    assert len(keys) == len(comparison["rows"]) == 5 * 3 * 3
+    assert {r["method"] for r in comparison["rows"]} == {"agents", "base_then_arm", "whole_body"}
+
+
+def test_classical_methods_reach_the_fault_free_targets_by_forward_kinematics(comparison, table1):
+    model = load_robot()
+    for row in comparison["rows"]:
+        target = table1["scenarios"][row["scenario"] - 1]["target_mm"]
+        error = float(np.linalg.norm(effector_position(model, _state(row)) - target))
+        assert error == pytest.approx(row["error_mm"], abs=1e-6)  # the reported error is the real one
+        if row["method"] != "agents" and row["fault"] == "none":
+            assert error < 0.1, row
+
+
+def test_classical_methods_respect_limits_and_locked_parts(comparison):
+    model = load_robot()
+    limits = [(math.degrees(j.min_rad), math.degrees(j.max_rad)) for j in model.joints]
+    limits[1] = (limits[1][0], 87.0)  # thesis-compatible mode: joint 2's upper limit
+    for row in comparison["rows"]:
+        for q, (lo, hi) in zip(row["joints_deg"], limits):
+            assert lo - 1e-6 <= q <= hi + 1e-6, row
+        if row["fault"] == "joints34":
+            assert row["joints_deg"][2] == 0.0 and row["joints_deg"][3] == 0.0
+            if row["method"] != "agents":
+                assert "told: q3, q4 locked" == row["fault_knowledge"]
+        if row["fault"] == "base":
+            assert (row["base"]["x_mm"], row["base"]["y_mm"], row["base"]["theta"]) == (0.0, 0.0, 0.0)
+
+
+def test_agents_rows_equal_momas_run(comparison):
+    row = next(r for r in comparison["rows"] if r["method"] == "agents" and r["scenario"] == 2 and r["fault"] == "base")
+    data = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--fail-base", "--json").stdout)
+    assert (row["iterations"], row["error_mm"], row["joints_deg"]) == (data["iterations"], data["error_mm"],
+                                                                        data["joints_deg"])
+
+
+def test_markdown_table():
+    proc = momas("compare", "--repeats", "1")
+    lines = proc.stdout.strip().splitlines()
+    assert proc.returncode == 0 and lines[0].startswith("| scenario | fault | method |")
+    assert len(lines) == 2 + 45 and "told: base locked" in proc.stdout
+
+
+def test_bad_repeats():
+    proc = momas("compare", "--repeats", "0")
+    assert proc.returncode == 2 and "--repeats" in proc.stderr

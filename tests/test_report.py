@@ -1,0 +1,105 @@
+"""`momas report`: every figure is a valid PNG, the HTML is self-contained, the tables add up."""
+
+from __future__ import annotations
+
+import base64
+import re
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from conftest import momas
+from sweep_helpers import SMALL_SWEEP, read_csv
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("report") / "sweep"
+    assert momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2").returncode == 0
+    proc = momas("report", str(out), "--repeats", "1")
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def _valid_png(data: bytes) -> tuple[int, int]:
+    assert data.startswith(PNG_SIGNATURE) and len(data) > 1000
+    from io import BytesIO
+
+    image = Image.open(BytesIO(data))
+    image.verify()
+    return image.size
+
+
+def test_every_figure_is_a_valid_png(report_dir):
+    figures = sorted((report_dir / "figures").glob("*.png"))
+    names = {p.name for p in figures}
+    expected = {"combination_means.png", "fault_none_scenarios.png", "fault_joints34_scenarios.png",
+                "fault_base_scenarios.png"}
+    for s in (1, 4):
+        expected.add(f"scenario{s}_combinations.png")
+        expected |= {f"scenario{s}_retained_{kind}.png" for kind in ("joints", "base", "error_vs_iteration", "path3d")}
+    assert expected <= names
+    for path in figures:
+        width, height = _valid_png(path.read_bytes())
+        assert width >= 400 and height >= 300
+
+
+def test_html_is_self_contained(report_dir):
+    text = (report_dir / "report.html").read_text()
+    assert not re.search(r"(?i)(https?:)?//[a-z0-9]", re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", text))
+    references = re.findall(r'(?:src|href)="([^"]*)"', text)
+    embedded = [r for r in references if r.startswith("data:image/png;base64,")]
+    assert len(embedded) == len(list((report_dir / "figures").glob("*.png")))
+    for ref in references:
+        if ref.startswith("data:"):
+            _valid_png(base64.b64decode(ref.split(",", 1)[1]))
+        else:
+            assert (report_dir / ref).is_file(), ref
+    for section in ("Footstep study", "Choosing the footsteps", "Per-scenario plots", "Final results",
+                    "side by side", "classical inverse kinematics"):
+        assert section in text
+    assert "radians" in text  # the heading unit is explained
+
+
+def test_tables_exist_in_markdown_and_csv(report_dir):
+    for name in ("combination_means", "selection_joint_step", "selection_base_translation_step",
+                 "selection_base_rotation_step", "selection_final_choice", "final_none", "final_joints34",
+                 "final_base", "modes_side_by_side", "compare"):
+        assert (report_dir / "tables" / f"{name}.md").read_text().count("|") > 10
+        assert len(read_csv(report_dir / "tables" / f"{name}.csv")) >= 1
+
+
+def test_step_selection_counts_match_the_results(report_dir):
+    rows = [r for r in read_csv(report_dir / "results.csv") if r["fault"] in ("none", "joints34")]
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["scenario"], r["fault"])].append(r)
+    counts = Counter()
+    for group in groups.values():
+        best = sorted(group, key=lambda r: (float(r["error_mm"]), int(r["iterations"])))[:5]
+        counts.update(float(r["joint_step"]) for r in best)
+    table = {float(r["value"]): int(r["times among the best five"])
+             for r in read_csv(report_dir / "tables" / "selection_joint_step.csv")}
+    assert table == {v: counts[v] for v in table} and sum(table.values()) == 5 * len(groups)
+
+
+def test_side_by_side_thesis_column_equals_momas_run(report_dir):
+    import json
+
+    rows = read_csv(report_dir / "tables" / "modes_side_by_side.csv")
+    retained = read_csv(report_dir / "tables" / "selection_final_choice.csv")
+    steps = next(r["steps J,T,R"] for r in retained if r["retained"] == "yes")
+    row = next(r for r in rows if r["scenario"] == "1" and r["fault"] == "no fault")
+    for compat, prefix in ((("--compat", "thesis"), "thesis"), ((), "normal")):
+        data = json.loads(momas("run", "--scenario", "1", "--steps", steps, *compat, "--json").stdout)
+        assert int(row[next(c for c in row if c.startswith(f"{prefix}: iterations"))]) == data["iterations"]
+        assert float(row[f"{prefix}: error (mm)"]) == pytest.approx(data["error_mm"], abs=5e-5)
+
+
+def test_report_of_a_missing_sweep_is_an_error(tmp_path):
+    proc = momas("report", str(tmp_path))
+    assert proc.returncode == 2 and "results.csv" in proc.stderr and not (tmp_path / "report.html").exists()
