@@ -44,6 +44,7 @@ METHOD_TITLES = {
 }
 SOLVE_TOLERANCE_MM = 1e-4  # stop restarting once the solver is this close
 RESTARTS = 8  # further starts (seeded, within limits) when the first one does not reach
+RESTARTS_PER_STOP = 1  # base_then_arm: further starts at each base stop before driving closer
 APPROACH_STEP_MM = 100.0  # spacing of the base stops tried by base_then_arm
 _SEED = 20140601
 
@@ -117,7 +118,7 @@ def _base_then_arm(task: Task) -> tuple[RobotState, int]:
         bx = tx - (d + mount_x) * math.cos(heading)
         by = ty - (d + mount_x) * math.sin(heading)
         stop = RobotState(bx, by, heading, task.initial.joints_rad)
-        state, its = _solve(task, stop, free_base=False)
+        state, its = _solve(task, stop, free_base=False, restarts=RESTARTS_PER_STOP if d > 0.0 else RESTARTS)
         iterations += its
         error = _error_mm(task, state)
         if best is None or error < best[0]:
@@ -144,7 +145,7 @@ def horizontal_reach_mm(model: RobotModel) -> float:
     return max(-minimize(minus_reach, s, method="L-BFGS-B", bounds=list(zip(lows, highs))).fun for s in starts)
 
 
-def _solve(task: Task, initial: RobotState, free_base: bool) -> tuple[RobotState, int]:
+def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RESTARTS) -> tuple[RobotState, int]:
     """Bounded least squares of the effector position from `initial` and seeded restarts.
 
     The coordinates solved are the base (x, y in m, heading in rad) when `free_base`, and the
@@ -168,7 +169,7 @@ def _solve(task: Task, initial: RobotState, free_base: bool) -> tuple[RobotState
     rng = np.random.default_rng(_SEED)
     x = np.clip(key[free], lows, highs)
     best_x, best_cost, iterations = x, math.inf, 0
-    for attempt in range(RESTARTS + 1):
+    for _ in range(restarts + 1):
         fit = least_squares(residual, x, jac=jacobian, bounds=(lows, highs), method="trf",
                             xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
         iterations += fit.njev or fit.nfev

@@ -155,8 +155,10 @@ def random_distributions(runs: list[Run], faults: Sequence[str], iterations_labe
     keys = sorted({method_key(r) for r in runs if r.scenario is None})
     fig = Figure(figsize=(12, 4 + 0.25 * len(keys)), layout="constrained")
     ax_error, ax_iter = fig.subplots(1, 2)
-    for ax, value, label, log in ((ax_error, lambda r: max(r.error_mm, 1e-6), "final error (mm, log scale)", True),
-                                  (ax_iter, lambda r: r.iterations, iterations_label, False)):
+    for ax, value, label, log in ((ax_error, lambda r: max(r.error_mm, 1e-6),
+                                   "final error (mm, log scale; below 1e-6 shown at 1e-6)", True),
+                                  (ax_iter, lambda r: r.iterations,
+                                   f"{iterations_label}; classical: solver iterations", False)):
         width = 0.8 / max(len(faults), 1)
         for i, fault in enumerate(faults):
             data = [[value(r) for r in runs if r.scenario is None and method_key(r) == k and r.fault == fault] or [np.nan]
