@@ -19,33 +19,31 @@ def register(commands) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from momas.bench import bench_direct
-
-    if args.sweep:
-        return _bench_sweep(args)
-    if args.repeats < 1:
-        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
-    data = bench_direct(args.repeats)
-    if args.json:
-        print(json.dumps(data))
-    else:
-        print(f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: "
-              f"{data['best_s'] * 1000:.2f} ms")
-        print(f"  {data['rounds_per_s']:,.0f} rounds/s ({data['us_per_round']:.1f} us per round), "
-              f"{data['deliveries_per_s']:,.0f} message deliveries/s, {data['agents']} agents")
+    data, lines = _bench_sweep(args) if args.sweep else _bench_rounds(args)
+    print(json.dumps(data) if args.json else "\n".join(lines))
     return 0
 
 
-def _bench_sweep(args: argparse.Namespace) -> int:
+def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
+    from momas.bench import bench_direct
+
+    if args.repeats < 1:
+        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
+    data = bench_direct(args.repeats)
+    return data, [
+        f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
+        f"  {data['rounds_per_s']:,.0f} rounds/s ({data['us_per_round']:.1f} us per round), "
+        f"{data['deliveries_per_s']:,.0f} message deliveries/s, {data['agents']} agents",
+    ]
+
+
+def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_sweep
 
     if args.jobs is not None and args.jobs < 1:
         raise InvalidInput(f"jobs: must be an integer >= 1, got {args.jobs}")
     data = bench_sweep(args.jobs)
-    if args.json:
-        print(json.dumps(data))
-    else:
-        print(f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
-              f"{data['jobs']} workers on {data['cpus']} CPUs: {data['wall_s']:.2f} s wall "
-              f"({data['rounds_per_s']:,.0f} rounds/s)")
-    return 0
+    return data, [
+        f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
+        f"{data['jobs']} workers on {data['cpus']} CPUs: {data['wall_s']:.2f} s wall ({data['rounds_per_s']:,.0f} rounds/s)",
+    ]
