@@ -66,11 +66,12 @@ def test_agents_rows_equal_momas_run(comparison):
                                                                         data["joints_deg"])
 
 
-def test_markdown_table():
-    proc = momas("compare", "--repeats", "1")
-    lines = proc.stdout.strip().splitlines()
-    assert proc.returncode == 0 and lines[0].startswith("| scenario | fault | method |")
-    assert len(lines) == 2 + 45 and "told: base locked" in proc.stdout
+def test_markdown_table(comparison):
+    from momas.experiments.compare import markdown_table
+
+    lines = markdown_table(comparison).strip().splitlines()
+    assert lines[0].startswith("| scenario | fault | method |") and "theta (rad (thesis units))" in lines[0]
+    assert len(lines) == 2 + 45 and sum("told: base locked" in line for line in lines) == 10
 
 
 def test_bad_repeats():
