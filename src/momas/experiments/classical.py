@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, minimize
 
 from momas.api import TaskRequest, resolve
 from momas.control.task import Task
@@ -138,8 +138,6 @@ def horizontal_reach_mm(model: RobotModel) -> float:
     def minus_reach(q: np.ndarray) -> float:
         p = effector_position(model, RobotState(0.0, 0.0, 0.0, tuple(q))) - mount
         return -math.hypot(p[0], p[1])
-
-    from scipy.optimize import minimize
 
     starts = [np.clip(np.zeros(len(lows)), lows, highs), (lows + highs) / 2]
     return max(-minimize(minus_reach, s, method="L-BFGS-B", bounds=list(zip(lows, highs))).fun for s in starts)

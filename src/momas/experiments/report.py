@@ -26,6 +26,7 @@ from momas.experiments.sweep import read_results
 from momas.experiments.tables import (Run, Table, Triple, combination_means, final_results, parse_rows,
                                       solve_rates, step_selection, triple_label)
 from momas.io_atomic import write_text_atomic
+from momas.scenarios import thesis_scenario
 
 THETA_EXPLANATION = (
     "Why the two modes differ: the original program stored the base heading as a plain number that "
@@ -160,17 +161,13 @@ def _retained_plots(report: Report, runs: list[Run], retained: Triple, out_dir: 
         trace_path = out_dir / "traces" / f"{r.run_id}.tsv"
         if not trace_path.is_file():
             continue
-        target = run_target(r.scenario)
+        target = thesis_scenario(r.scenario).target_mm
         paths = figures.trace_figures(figures.read_trace(trace_path), f"Scenario {r.scenario}", r.theta_unit, target,
                                       out_dir / "figures" / f"scenario{r.scenario}_retained")
         for path, what in zip(paths, ("joint angles", "base x, y, theta", "error", "3-D path of the effector")):
             report.figure(path, f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} vs iteration."
                           if what != "3-D path of the effector" else
                           f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} (target marked x).")
-
-
-def run_target(scenario: int) -> list[float]:
-    return result_json(run_task(TaskRequest(scenario=scenario, max_iterations=0)))["target_mm"]
 
 
 def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str], steps: Triple) -> None:

@@ -22,6 +22,7 @@ import json
 import os
 import sys
 import time
+import uuid
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -88,7 +89,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     base started at zero); on random targets the classical baselines run too unless `baselines`
     is False. Raises InvalidInput naming the option for bad values.
     """
-    step_values = tuple(float(v) for v in step_values)
+    step_values = tuple(dict.fromkeys(float(v) for v in step_values))
     if not step_values or any(v <= 0 for v in step_values):
         raise InvalidInput("steps_set: step values must be > 0")
     faults = tuple(dict.fromkeys(faults))
@@ -286,7 +287,8 @@ def _execute_dask(specs: list[RunSpec], scheduler: str) -> Iterator[tuple[RunSpe
     except (OSError, TimeoutError) as exc:
         raise InvalidInput(f"scheduler: cannot reach a Dask scheduler at {scheduler} ({exc})") from None
     with client:
-        futures = client.map(execute_run, specs, key=[f"momas-run-{s.run_id}-{id(s)}" for s in specs], pure=False)
+        sweep_token = uuid.uuid4().hex[:12]
+        futures = client.map(execute_run, specs, key=[f"momas-{sweep_token}-{s.run_id}" for s in specs], pure=False)
         spec_of = {future.key: spec for future, spec in zip(futures, specs)}
         for future in as_completed(futures):
             yield (spec_of[future.key], *future.result())

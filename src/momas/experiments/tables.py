@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from momas.experiments.runs import AGENTS
 
 STEP_KINDS = (("joint_step", "joint step (deg)"), ("base_translation_step", "base translation step (mm)"),
-              ("base_rotation_step", "base rotation step (deg)"))
+              ("base_rotation_step", "base rotation step (deg; rad in thesis mode)"))
 SELECTION_FAULTS = ("none", "joints34")  # the cases the thesis ranked the footsteps on
 TOP_N = 5
 
