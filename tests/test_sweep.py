@@ -226,3 +226,11 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(args, field, tmp_pat
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0], proc.stderr
     assert not out.exists()
+
+
+def test_progress_bar_on_stderr(tmp_path):
+    proc = momas("sweep", "--out", str(tmp_path / "bar"), "--scenarios", "1", "--steps-set", "10", "--faults", "none,base",
+                 "--jobs", "1")
+    assert proc.returncode == 0
+    assert "sweep" in proc.stderr and "2/2" in proc.stderr and "run" in proc.stderr
+    assert "2 runs (0 already done, 2 run now" in proc.stdout

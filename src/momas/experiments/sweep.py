@@ -201,6 +201,7 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     start = time.perf_counter()
     new_rows: list[dict] = []
     last_flush = 0.0
+    flush_every_s = _FLUSH_EVERY_S
 
     def flush(state: str) -> None:
         ordered = sorted(rows.values(), key=lambda r: (order.get(r["run_id"], total), r["run_id"]))
@@ -218,9 +219,11 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
             new_rows.append(row)
             bar.update(1)
             now = time.perf_counter()
-            if now - last_flush >= _FLUSH_EVERY_S:
+            if now - last_flush >= flush_every_s:
                 flush("running")
-                last_flush = now
+                last_flush = time.perf_counter()
+                # Large sweeps: rewriting results.csv must not dominate; keep it under ~5% of the time.
+                flush_every_s = max(_FLUSH_EVERY_S, 20 * (last_flush - now))
         state = "done"
     except KeyboardInterrupt:
         raise SweepInterrupted(f"out: interrupted after {len(new_rows)} new runs; re-run to resume") from None
