@@ -12,9 +12,13 @@ The chain (forward kinematics and Jacobian) is the robot file's modified-DH tabl
 Robotics Toolbox for Python `ETS` robot; the solver is SciPy's bounded trust-region least squares
 (`scipy.optimize.least_squares(method="trf")`, a Levenberg-Marquardt-family method that keeps every
 iterate within the joint limits and returns the closest point when the target is out of reach).
-Robotics Toolbox's own `ik_LM` was tried first: it enforces limits only by rejecting a converged
-solution and restarting from a random configuration drawn within `qlim`, which with an unbounded
-base failed on the thesis targets, and it gives no closest point for out-of-reach targets.
+Robotics Toolbox's own `ik_LM` (1.5.0) was tried first, with the joint limits set on the links and
+the base bounded to a window around the target: it is fast (0.2-6 ms) and solved scenarios 1, 3, 4
+and 5, but not scenario 2 (100 restarts); it enforces the limits only by rejecting a converged
+solution and restarting from a random configuration, drawn from a process-wide random state, so a
+solve's result depends on the solves made before it in the process (a sweep's rows would depend on
+how runs were spread over workers); and it returns no closest point for out-of-reach targets, which
+the fault cases need. The bounded least squares here is deterministic (seeded restarts per solve).
 
 Locked parts (fault cases) are *told* to these methods: a broken joint or base becomes a constant
 of the chain. The error reported is recomputed with momas's own forward kinematics, never taken
