@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import platform
 import time
-from typing import Any
-
 from dataclasses import replace
+from typing import Any
 
 from momas.api import TaskRequest, build_agents, resolve
 from momas.robot.catalog import DEFAULT_ROBOT
@@ -46,6 +45,34 @@ def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any
         "rounds_per_s": rounds / best,
         "us_per_round": best / rounds * 1e6,
         "deliveries_per_s": counts["deliveries"] / best,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+    }
+
+
+def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[str, Any]:
+    """Time the full default sweep (27 step triples x 5 scenarios x 3 fault cases) into a fresh folder.
+
+    Wall time covers everything `momas sweep` does: planning, worker processes, traces, results.csv.
+    """
+    import os
+    import tempfile
+
+    from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
+
+    plan = plan_sweep(SweepSettings(compat=compat))
+    with tempfile.TemporaryDirectory(prefix="momas-bench-sweep-") as folder:
+        start = time.perf_counter()
+        outcome = run_sweep(plan, folder, jobs=jobs, progress=False)
+        wall_s = time.perf_counter() - start
+    return {
+        "benchmark": f"full default sweep, compat {compat or 'none'}",
+        "runs": outcome.ran,
+        "rounds": outcome.rounds,
+        "jobs": jobs or os.cpu_count(),
+        "wall_s": wall_s,
+        "rounds_per_s": outcome.rounds / wall_s,
+        "cpus": os.cpu_count(),
         "python": platform.python_version(),
         "machine": platform.machine(),
     }

@@ -6,7 +6,7 @@ import importlib
 
 from momas.errors import InvalidInput
 
-PIP_NAMES = {"roboticstoolbox": "roboticstoolbox-python", "mujoco": "mujoco", "pybullet": "pybullet"}
+PIP_NAMES = {"mujoco": "mujoco", "pybullet": "pybullet"}
 
 
 def require(module: str, field: str) -> None:

@@ -7,10 +7,11 @@ import json
 from pathlib import Path
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
-from momas.robot.catalog import DEFAULT_ROBOT
 from momas.cli.args import finite, floats, ints
 from momas.cli.robot_options import add_robot_backend_option, add_robot_option
 from momas.errors import InvalidInput
+from momas.robot.catalog import DEFAULT_ROBOT
+from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -78,7 +79,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
     data = result_json(result)
-    print(json.dumps(data) if args.json else summary_text(data))
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(summary_text(data))
+        if result.status == "unreachable":
+            low, high = vertical_reach_mm(result.task.model)
+            print(f"  reach      the effector's height spans [{max(low, 0.0):.2f}, {high:.2f}] mm; "
+                  f"the target is at {data['target_mm'][2]:g} mm")
+            if not result.task.model.base.mobile:
+                print(f"  reach      the fixed base reaches {reach_radius_mm(result.task.model):.2f} mm from its origin")
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0
 
 
