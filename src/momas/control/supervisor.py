@@ -7,8 +7,8 @@ sends the CFP carrying the target, which stands for the whole task when the targ
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
 proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base), rejects the
 others, has the virtual robot execute the move, and starts the next round, until the error is
-below the tolerance ("reached"), no agent improves ("stalled") or the round limit
-("max_iterations"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
+below the tolerance ("reached"), no agent improves ("stalled"), the round limit
+("max_iterations") or a stop requested by the operator (`request_stop`: "stopped"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
 
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
@@ -49,6 +49,7 @@ class Supervisor:
         self.robot = VirtualRobot(task.initial.key(), task.steps, initially_broken)
         self.known_failed: tuple[str, ...] = tuple(n for n in roster if n in initially_broken)
         self._pending_faults: deque[tuple[str, bool]] = deque()
+        self._stop_requested = False
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -87,6 +88,10 @@ class Supervisor:
         if part not in self._roster_set:
             raise ValueError(f"part: must be one of {', '.join(self.roster)}, got {part!r}")
         self._pending_faults.append((part, silent))
+
+    def request_stop(self) -> None:
+        """Stop the task when the next round would open (status "stopped"); safe from another thread."""
+        self._stop_requested = True
 
     def _apply_pending_faults(self) -> None:
         while self._pending_faults:
@@ -153,6 +158,8 @@ class Supervisor:
             return self._finish("reached")
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
+        if self._stop_requested:
+            return self._finish("stopped")
         self._apply_pending_faults()
         self.rounds += 1
         self._call_id = call = f"round-{self.rounds}"

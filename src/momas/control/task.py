@@ -9,7 +9,7 @@ from momas.control.moves import Footsteps
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
-STATUSES = ("reached", "stalled", "unreachable", "max_iterations")
+STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "stopped")
 
 
 @dataclass(frozen=True)
