@@ -67,6 +67,22 @@ def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray)
 
     Returns an (N, 4, 4) array. One vectorised pass over the chain, whatever N.
     """
+    for t in _chain_poses(model, bases, joints_rad):
+        pass
+    return t
+
+
+def chain_frame_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
+    """World poses of the arm base R_M and of every chain frame, for a batch of states.
+
+    `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n). Returns (N, len(frames) + 1, 4, 4)
+    in mm: index 0 is R_M (A_T_B * B_T_M), index k the frame after the k-th MDH step; the last is R_E.
+    """
+    return np.stack(list(_chain_poses(model, bases, joints_rad)), axis=1)
+
+
+def _chain_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray):
+    """Yield the (N, 4, 4) world pose of R_M, then of each chain frame in turn."""
     bases = np.asarray(bases, dtype=float).reshape(-1, 3)
     joints_rad = np.asarray(joints_rad, dtype=float).reshape(len(bases), model.n_joints)
     n = len(bases)
@@ -79,6 +95,7 @@ def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray)
     t[:, 0, 3] = bases[:, 0] + c * mx - s * my
     t[:, 1, 3] = bases[:, 1] + s * mx + c * my
     t[:, 2, 3] = mz
+    yield t
     for frame in model.frames:
         theta = np.full(n, frame.theta_offset_rad)
         if frame.joint is not None:
@@ -91,7 +108,7 @@ def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray)
         step[:, 2, 0], step[:, 2, 1], step[:, 2, 2], step[:, 2, 3] = sa * st, sa * ct, ca, frame.d_mm * ca
         step[:, 3, 3] = 1.0
         t = t @ step
-    return t
+        yield t
 
 
 def euler_angles_rad(arm_pose: np.ndarray) -> tuple[float, float, float]:

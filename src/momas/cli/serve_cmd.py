@@ -1,0 +1,55 @@
+"""`momas serve`: the web app (scenarios, live 3-D robot, plots, agents, sniffer, faults, sweeps)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from momas.errors import InvalidInput
+
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
+def default_data_dir() -> Path:
+    """$XDG_DATA_HOME/momas (default ~/.local/share/momas): the only folder the app writes to."""
+    return Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share") / "momas"
+
+
+def register(commands) -> None:
+    serve = commands.add_parser("serve", help="serve the web app (open http://127.0.0.1:8000)")
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="address to bind; default 127.0.0.1 (this machine only). Another host is reachable "
+                            "by anyone on the network: there is no authentication")
+    serve.add_argument("--port", type=int, default=8000, help="port; default 8000")
+    serve.add_argument("--data", type=Path, default=None, metavar="DIR",
+                       help=f"the app's data folder (sweeps); default {default_data_dir()}")
+    serve.add_argument("--max-tasks", type=int, default=None, metavar="N",
+                       help="tasks running at once; more get HTTP 429 (default 6)")
+    serve.set_defaults(handler=cmd_serve)
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from momas.web.app import create_app
+    from momas.web.tasks import DEFAULT_MAX_RUNNING
+
+    if not 0 < args.port < 65536:
+        raise InvalidInput(f"port: must be in 1..65535, got {args.port}")
+    max_tasks = DEFAULT_MAX_RUNNING if args.max_tasks is None else args.max_tasks
+    if max_tasks < 1:
+        raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
+    if args.host not in LOOPBACK_HOSTS:
+        print(f"momas serve: warning: listening on {args.host}: anyone who can reach this address can run "
+              "tasks (there is no authentication)", file=sys.stderr)
+    data_dir = args.data or default_data_dir()
+    try:
+        app = create_app(data_dir, max_tasks)
+    except OSError as exc:
+        raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
+    print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "
+          f"(API docs at /docs, data in {data_dir})", file=sys.stderr)
+    uvicorn.run(app, host=args.host, port=args.port, log_level="warning")
+    return 0

@@ -1,0 +1,259 @@
+"""The FastAPI application of `momas serve`: the JSON API (OpenAPI at /docs) and the page.
+
+Every file the API sends is found by a task or sweep id (and a name from a fixed list or from the
+sweep folder's own listing); no request names a path. The page and its libraries (three.js, uPlot)
+are served from the package (static/, static/vendor/ built from npm by the Makefile): no CDN.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import re
+from contextlib import asynccontextmanager
+from importlib import resources
+from pathlib import Path
+
+from fastapi import FastAPI, HTTPException, Query, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+from fastapi.staticfiles import StaticFiles
+
+from momas import __version__
+from momas.errors import InvalidInput
+from momas.robot.model import load_robot
+from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
+from momas.trace import trace_text
+from momas.web.figures import FIGURES, figure_png
+from momas.web.scene import robot_geometry, states_payload, thin_indices
+from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
+from momas.web.sweeps import SweepManager
+from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
+
+STATIC = Path(str(resources.files("momas.web").joinpath("static")))
+UPDATE_PERIOD_S = 0.1      # live updates: at most 10 a second per client
+LIVE_ROWS_PER_UPDATE = 300  # states per live update (thinned beyond); the full path comes at the end
+TRAJECTORY_ROWS = 5000      # states in a trajectory download for the 3-D replay and plots (thinned beyond)
+SNIFFER_WINDOW_ROUNDS = 50
+_FIELD = re.compile(r"^([a-z_]+): ")
+
+
+def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
+    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task limit."""
+    data_dir = Path(data_dir)
+    data_dir.mkdir(parents=True, exist_ok=True)
+    tasks = TaskManager(max_tasks)
+    sweeps = SweepManager(data_dir)
+
+    @asynccontextmanager
+    async def lifespan(_app):
+        yield
+        tasks.stop_all()
+        sweeps.terminate_all()
+
+    app = FastAPI(title="momas", version=__version__, lifespan=lifespan,
+                  description="Multi-agent Contract-Net controller for mobile manipulators: run tasks, watch them "
+                              "live, inject faults, sniff the ACL messages, run the footstep sweep.")
+    app.state.tasks, app.state.sweeps = tasks, sweeps
+
+    @app.exception_handler(InvalidInput)
+    async def invalid_input(_request: Request, exc: InvalidInput):
+        match = _FIELD.match(str(exc))
+        loc = ["body", match.group(1)] if match else ["body"]
+        return JSONResponse(status_code=422, content={"detail": [{"loc": loc, "msg": str(exc), "type": "value_error"}]})
+
+    @app.exception_handler(RequestValidationError)
+    async def bad_body(_request: Request, exc: RequestValidationError):
+        errors = []
+        for error in exc.errors():
+            loc = [str(part) for part in error["loc"]]
+            field = ".".join(loc[1:]) or "body"
+            errors.append({"loc": loc, "msg": f"{field}: {error['msg']}", "type": error["type"]})
+        return JSONResponse(status_code=422, content={"detail": errors})
+
+    def find_task(task_id: str):
+        try:
+            return tasks.get(task_id)
+        except KeyError:
+            raise HTTPException(404, f"no task {task_id!r}") from None
+
+    def find_sweep(sweep_id: str):
+        try:
+            return sweeps.get(sweep_id)
+        except KeyError:
+            raise HTTPException(404, f"no sweep {sweep_id!r}") from None
+
+    def finished_result(task):
+        if task.result is None:
+            raise HTTPException(409, f"task {task.id} is {task.state}: no result yet")
+        return task.result
+
+    @app.get("/", include_in_schema=False)
+    async def index():
+        return FileResponse(STATIC / "index.html")
+
+    @app.get("/api/health", tags=["app"])
+    async def health():
+        return {"status": "ok"}
+
+    @app.get("/api/robot", tags=["app"], summary="The robot model for the 3-D view")
+    async def robot():
+        return robot_geometry(load_robot())
+
+    @app.get("/api/scenarios", tags=["app"], summary="The five thesis scenarios")
+    async def scenarios():
+        return [{"scenario": s.number, "target": list(s.target_mm), "base": list(s.base), "joints": list(s.joints_deg)}
+                for s in map(thesis_scenario, THESIS_SCENARIOS)]
+
+    @app.post("/api/tasks", status_code=201, response_model=TaskCreated, tags=["tasks"],
+              responses={422: {"description": "invalid body (the message names the field)"},
+                         429: {"description": "too many tasks running"}})
+    async def create_task(body: TaskBody):
+        """Start a task (the names of `momas run`); it runs in the background."""
+        try:
+            task = tasks.create(body)
+        except TooManyTasks as exc:
+            raise HTTPException(429, str(exc)) from None
+        return {"id": task.id}
+
+    @app.get("/api/tasks", tags=["tasks"], summary="All tasks, oldest first")
+    async def list_tasks():
+        return [{"id": t.id, "state": t.state, "status": t.result.status if t.result else None,
+                 "round": t.recorder.round, "request": t.body.model_dump()} for t in tasks.all()]
+
+    @app.get("/api/tasks/{task_id}", response_model=TaskStatus, tags=["tasks"])
+    async def get_task(task_id: str):
+        """The task's state, and the JSON of `momas run --json` when done."""
+        return find_task(task_id).status()
+
+    @app.post("/api/tasks/{task_id}/stop", tags=["tasks"], responses={409: {"description": "the task has ended"}})
+    async def stop_task(task_id: str):
+        """End the task when the next round opens (status "stopped")."""
+        task = find_task(task_id)
+        try:
+            task.stop()
+        except TaskFinished as exc:
+            raise HTTPException(409, str(exc)) from None
+        return {"id": task.id, "stopping": True}
+
+    @app.post("/api/tasks/{task_id}/faults", tags=["tasks"], responses={409: {"description": "the task has ended"}})
+    async def break_part(task_id: str, body: FaultBody):
+        """Break a joint or the base in the middle of the run (from the next round on)."""
+        task = find_task(task_id)
+        try:
+            task.break_part(body.part, body.silent)
+        except TaskFinished as exc:
+            raise HTTPException(409, str(exc)) from None
+        return {"id": task.id, "part": body.part}
+
+    @app.get("/api/tasks/{task_id}/agents", tags=["tasks"], summary="The agents panel")
+    async def agents(task_id: str):
+        return find_task(task_id).recorder.agents_snapshot()
+
+    @app.get("/api/tasks/{task_id}/messages", tags=["tasks"], summary="The sniffer: ACL messages of a window of rounds")
+    async def messages(task_id: str, first_round: int = Query(1, ge=0),
+                       last_round: int | None = Query(None, ge=0)):
+        task = find_task(task_id)
+        last = first_round + SNIFFER_WINDOW_ROUNDS - 1 if last_round is None else last_round
+        if last < first_round or last - first_round >= SNIFFER_WINDOW_ROUNDS:
+            raise HTTPException(422, f"last_round: must be within first_round..first_round + {SNIFFER_WINDOW_ROUNDS - 1}")
+        first_kept, last_kept = task.recorder.rounds_logged()
+        return {"first_round": first_round, "last_round": last, "rounds_logged": [first_kept, last_kept],
+                "messages": task.recorder.messages(first_round, last)}
+
+    @app.get("/api/tasks/{task_id}/trajectory", tags=["tasks"],
+             summary=f"States for the 3-D view and the plots (at most {TRAJECTORY_ROWS}, evenly thinned)")
+    async def trajectory(task_id: str):
+        task = find_task(task_id)
+        return await asyncio.to_thread(rows_payload, task, 0, TRAJECTORY_ROWS)
+
+    @app.get("/api/tasks/{task_id}/events", tags=["tasks"], summary="Live updates (server-sent events)")
+    async def events(task_id: str):
+        """`update` events at most 10 a second (new states, agents, console), then one `done` event."""
+        task = find_task(task_id)
+        return StreamingResponse(event_stream(task), media_type="text/event-stream",
+                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
+
+    @app.get("/api/tasks/{task_id}/trace.tsv", tags=["downloads"], summary="The trace (TSV) of a finished task")
+    async def trace(task_id: str):
+        task = find_task(task_id)
+        return Response(trace_text(finished_result(task)), media_type="text/tab-separated-values",
+                        headers={"Content-Disposition": f'attachment; filename="momas-{task.id}.tsv"'})
+
+    @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
+             summary=f"A figure of a finished task: {', '.join(FIGURES)}")
+    async def figure(task_id: str, name: str):
+        task = find_task(task_id)
+        if name not in FIGURES:
+            raise HTTPException(404, f"name: must be one of {', '.join(FIGURES)}")
+        png = await asyncio.to_thread(figure_png, finished_result(task), name)
+        return Response(png, media_type="image/png",
+                        headers={"Content-Disposition": f'attachment; filename="momas-{task.id}-{name}.png"'})
+
+    @app.post("/api/sweeps", status_code=201, response_model=SweepCreated, tags=["sweeps"],
+              responses={429: {"description": "a sweep is already running"}})
+    async def create_sweep():
+        """Run `momas sweep` then `momas report` in a folder of the app's data folder."""
+        try:
+            return {"id": sweeps.create().id}
+        except RuntimeError as exc:
+            raise HTTPException(429, str(exc)) from None
+
+    @app.get("/api/sweeps", tags=["sweeps"])
+    async def list_sweeps():
+        return [s.status() for s in sweeps.all()]
+
+    @app.get("/api/sweeps/{sweep_id}", response_model=SweepStatus, tags=["sweeps"])
+    async def get_sweep(sweep_id: str):
+        return find_sweep(sweep_id).status()
+
+    @app.get("/api/sweeps/{sweep_id}/report.html", tags=["sweeps"])
+    async def sweep_report(sweep_id: str):
+        path = find_sweep(sweep_id).report_path()
+        if path is None:
+            raise HTTPException(404, "the report is not written yet")
+        return FileResponse(path, media_type="text/html")
+
+    @app.get("/api/sweeps/{sweep_id}/figures/{name}", tags=["sweeps"])
+    async def sweep_figure(sweep_id: str, name: str):
+        path = find_sweep(sweep_id).figure_path(name)
+        if path is None:
+            raise HTTPException(404, f"no figure {name!r} in this sweep")
+        return FileResponse(path, media_type="image/png")
+
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    return app
+
+
+def rows_payload(task, start: int, limit: int) -> dict:
+    """The states of `task` from index `start`, at most `limit` (evenly thinned), for the browser."""
+    iterations, keys, errors = task.rows(start)
+    picked = thin_indices(len(keys), limit)
+    payload = states_payload(task.task.model, task.task.mode, [iterations[i] for i in picked],
+                             [keys[i] for i in picked], [errors[i] for i in picked])
+    payload["next"] = start + len(keys)  # where the next batch starts
+    return payload
+
+
+async def event_stream(task):
+    """Server-sent events for one client: throttled updates; the final state is always sent."""
+    sent_rows = sent_console = 0
+    target = list(task.task.target_mm)
+    while True:
+        finished = task.finished.is_set()
+        if finished:
+            break
+        rows = await asyncio.to_thread(rows_payload, task, sent_rows, LIVE_ROWS_PER_UPDATE)
+        console = task.recorder.console_since(sent_console)
+        sent_rows, sent_console = rows["next"], sent_console + len(console)
+        yield _event("update", {"state": task.state, "round": task.recorder.round, "target_mm": target,
+                                "rows": rows, "agents": task.recorder.agents_snapshot(), "console": console,
+                                "rounds_logged": task.recorder.rounds_logged()})
+        await asyncio.sleep(UPDATE_PERIOD_S)
+    yield _event("done", {**task.status(), "target_mm": target, "agents": task.recorder.agents_snapshot(),
+                          "console": task.recorder.console_since(sent_console),
+                          "rounds_logged": task.recorder.rounds_logged()})
+
+
+def _event(name: str, data: dict) -> str:
+    return f"event: {name}\ndata: {json.dumps(data, separators=(',', ':'))}\n\n"

@@ -1,0 +1,67 @@
+"""What the browser draws: the robot's geometry and, per state, the world positions of its frames.
+
+Lengths in mm (world frame R_A, z up), angles in deg on the surfaces; `theta_rad` is the heading as
+the kinematics use it (in thesis-compatible mode the surface heading is in the original program's
+units, see momas.control.modes).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from momas.control.modes import Mode
+from momas.robot.kinematics import chain_frame_poses
+from momas.robot.model import RobotModel
+
+
+def robot_geometry(model: RobotModel) -> dict[str, Any]:
+    """The static description the 3-D view needs (base box, wheels, joint names and limits)."""
+    return {
+        "name": model.name,
+        "description": model.description,
+        "mount_mm": list(model.mount_mm),
+        "base": {"footprint_mm": list(model.base.footprint_mm), "wheel_radius_mm": model.base.wheel_radius_mm,
+                 "track_mm": model.base.track_mm},
+        "frames": [{"name": f.name, "joint": None if f.joint is None else f.joint + 1} for f in model.frames],
+        "joints": [{"name": j.name, "min_deg": math.degrees(j.min_rad), "max_deg": math.degrees(j.max_rad)}
+                   for j in model.joints],
+    }
+
+
+def states_payload(model: RobotModel, mode: Mode, iterations: list[int], keys: list[tuple[float, ...]],
+                   errors_mm: list[float]) -> dict[str, Any]:
+    """Column arrays for a list of states (x_mm, y_mm, theta_rad, q_rad...), rounded for transfer.
+
+    points_mm[i]: R_M then every chain frame origin (the last is the effector); gripper[i]: the
+    effector frame's z axis (approach) then x axis, unit vectors in the world frame.
+    """
+    if not keys:
+        return {"iteration": [], "joints_deg": [], "base": [], "theta_rad": [], "effector_mm": [],
+                "error_mm": [], "points_mm": [], "gripper": []}
+    array = np.asarray(keys, dtype=float)
+    poses = chain_frame_poses(model, array[:, :3], array[:, 3:])
+    points = np.round(poses[:, :, :3, 3], 1)
+    effector = poses[:, -1]
+    gripper = np.round(np.concatenate([effector[:, :3, 2], effector[:, :3, 0]], axis=1), 4)
+    surface_theta = [mode.heading_from_rad(t) for t in array[:, 2]]
+    return {
+        "iteration": list(iterations),
+        "joints_deg": np.round(np.degrees(array[:, 3:]), 4).tolist(),
+        "base": np.round(np.column_stack([array[:, 0], array[:, 1], surface_theta]), 4).tolist(),
+        "theta_rad": np.round(array[:, 2], 6).tolist(),
+        "effector_mm": np.round(poses[:, -1, :3, 3], 4).tolist(),
+        "error_mm": [round(e, 4) for e in errors_mm],
+        "points_mm": points.tolist(),
+        "gripper": gripper.tolist(),
+    }
+
+
+def thin_indices(count: int, limit: int) -> list[int]:
+    """At most `limit` indices spread evenly over range(count), always with the first and last."""
+    if count <= limit:
+        return list(range(count))
+    step = (count - 1) / (limit - 1)
+    return sorted({round(i * step) for i in range(limit)})

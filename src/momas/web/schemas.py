@@ -1,0 +1,81 @@
+"""The JSON bodies of the web API, with the command line's names and units (mm, deg, joints from 1)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest
+
+RUNTIMES = ("direct", "spade")
+
+
+class TaskBody(BaseModel):
+    """A task, as `momas run` takes it: a thesis scenario, or a target with an initial situation."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    scenario: int | None = Field(None, description="thesis scenario 1..5 (fills target, base and joints)")
+    target: list[float] | None = Field(None, description="target X, Y, Z in the world frame (mm)")
+    base: list[float] | None = Field(None, description="initial base x, y (mm), heading (deg; thesis units with compat)")
+    joints: list[float] | None = Field(None, description="initial joint angles q1..q6 (deg)")
+    steps: list[float] = Field(list(DEFAULT_STEPS), description="footsteps: joint (deg), base translation (mm), base rotation (deg)")
+    fail_joints: list[int] = Field([], description="joints (numbered from 1) broken from the start")
+    fail_base: bool = Field(False, description="the mobile base is broken from the start")
+    compat: Literal["thesis"] | None = Field(None, description='"thesis": reproduce the original program')
+    tolerance: float = Field(DEFAULT_TOLERANCE_MM, description="the task is reached below this error (mm)")
+    max_iterations: int = Field(DEFAULT_MAX_ITERATIONS, description="round limit")
+    runtime: Literal["direct", "spade"] = Field("direct", description="how the agents are executed")
+    pace_rounds_per_s: float | None = Field(
+        None, gt=0, le=100_000, description="slow the run down to this many rounds per second to watch it (null: full speed)")
+
+    def request(self) -> TaskRequest:
+        """The API request (validated further by momas.api.resolve)."""
+        return TaskRequest(
+            scenario=self.scenario,
+            target_mm=None if self.target is None else tuple(self.target),
+            base=None if self.base is None else tuple(self.base),
+            joints_deg=None if self.joints is None else tuple(self.joints),
+            steps=tuple(self.steps),
+            fail_joints=tuple(self.fail_joints),
+            fail_base=self.fail_base,
+            compat=self.compat,
+            tolerance_mm=self.tolerance,
+            max_iterations=self.max_iterations,
+        )
+
+
+class TaskCreated(BaseModel):
+    id: str
+
+
+class TaskStatus(BaseModel):
+    id: str
+    state: Literal["running", "done", "failed"]
+    status: str | None = Field(None, description="the supervisor's status once done (reached, stalled, stopped...)")
+    error: str | None = Field(None, description="why the task failed (state failed)")
+    round: int = Field(0, description="the Contract-Net round in progress")
+    result: dict | None = Field(None, description="the JSON of `momas run --json`, when done")
+    summary: str | None = Field(None, description="the summary `momas run` prints, when done")
+
+
+class FaultBody(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    part: str = Field(..., description="the part to break: joint1..joint6 or base")
+    silent: bool = Field(False, description="the robot does not report the fault (the agent keeps proposing)")
+
+
+class SweepCreated(BaseModel):
+    id: str
+
+
+class SweepStatus(BaseModel):
+    id: str
+    state: Literal["running", "reporting", "done", "failed"]
+    done: int = 0
+    total: int = 0
+    figures: list[str] = []
+    report: bool = False
+    error: str | None = None

@@ -1,0 +1,203 @@
+"""Tasks of the web app: each runs in a worker thread, observed by a TaskRecorder.
+
+The direct runtime is driven here (momas.api.build_agents + runtime.direct.run_direct) so that the
+web app keeps the supervisor's handle: faults (`Supervisor.inject_fault`) and stops
+(`Supervisor.request_stop`) requested from the browser apply when the next round opens. Other
+runtimes go through momas.api.run_task when they are installed. A task may be paced (rounds per
+second) so that a person can watch it; pacing never changes the result.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import threading
+import time
+import uuid
+from collections import OrderedDict
+from typing import Any
+
+from momas.acl.message import Performative
+from momas.api import build_agents, resolve, result_json, run_task
+from momas.cli.run_cmd import summary_text
+from momas.control.moves import BASE_AGENT, joint_agent_name
+from momas.control.task import Task, TaskResult
+from momas.errors import InvalidInput
+from momas.runtime.direct import run_direct
+from momas.web.recorder import TaskRecorder
+from momas.web.schemas import TaskBody
+
+DEFAULT_MAX_RUNNING = 6
+KEEP_FINISHED = 100  # finished tasks kept in memory; the oldest are forgotten first
+
+
+class TooManyTasks(Exception):
+    """The concurrent task limit is reached (HTTP 429)."""
+
+
+class TaskFinished(Exception):
+    """The task has ended: it can no longer be stopped or broken (HTTP 409)."""
+
+
+class Pacer:
+    """Sleeps so that rounds open at most `rounds_per_s` times a second."""
+
+    def __init__(self, rounds_per_s: float):
+        self.period_s = 1.0 / rounds_per_s
+        self._next_s: float | None = None
+
+    def wait(self) -> None:
+        now_s = time.monotonic()
+        self._next_s = now_s if self._next_s is None else max(self._next_s + self.period_s, now_s)
+        if self._next_s > now_s:
+            time.sleep(self._next_s - now_s)
+
+
+class WebTask:
+    """One task: its request, its live views, and its result when done."""
+
+    def __init__(self, task_id: str, body: TaskBody, task: Task):
+        self.id = task_id
+        self.body = body
+        self.task = task
+        self.runtime = body.runtime
+        self.created_s = time.time()
+        self.state = "running"
+        self.error: str | None = None
+        self.result: TaskResult | None = None
+        self.result_json: dict[str, Any] | None = None
+        self.summary: str | None = None
+        self.finished = threading.Event()
+        if self.runtime == "direct":
+            self.supervisor, self._contractors = build_agents(task)
+            roster = self.supervisor.roster
+        else:
+            self.supervisor, self._contractors = None, []
+            roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
+        self.recorder = TaskRecorder(roster)
+        self._pacer = Pacer(body.pace_rounds_per_s) if body.pace_rounds_per_s else None
+        self.recorder.log(f"started: {describe(body)}")
+
+    def run(self) -> None:
+        """The worker thread's body: run to the end, keep the result or the error."""
+        try:
+            if self.supervisor is not None:
+                run_direct(self.supervisor, self._contractors, self._observe)
+                result = self.supervisor.result("direct")
+            else:
+                result = run_task(self.task, runtime=self.runtime, observer=self._observe)
+            data = result_json(result)
+            self.result, self.result_json, self.summary = result, data, summary_text(data)
+            self.recorder.log(self.summary.splitlines()[0])
+            self.state = "done"
+        except Exception as exc:  # a runtime error must reach the browser, not kill the server
+            self.error = f"{exc.__class__.__name__}: {exc}"
+            self.recorder.log(f"failed: {self.error}")
+            self.state = "failed"
+        finally:
+            self.finished.set()
+
+    def _observe(self, message) -> None:
+        self.recorder.observe(message)
+        if self._pacer is not None and message.performative is Performative.INFORM:
+            self._pacer.wait()
+
+    def break_part(self, part: str, silent: bool = False) -> None:
+        """Break `part` (joint1..jointn, base) from the next round on."""
+        supervisor = self._live_supervisor("fault injection")
+        try:
+            supervisor.inject_fault(part, silent)
+        except ValueError as exc:
+            raise InvalidInput(str(exc)) from None
+        self.recorder.log(f"round {self.recorder.round}: {part} broken by the operator"
+                          f"{' (silently)' if silent else ''}, from the next round")
+
+    def stop(self) -> None:
+        self._live_supervisor("stop").request_stop()
+        self.recorder.log(f"round {self.recorder.round}: stop requested")
+
+    def _live_supervisor(self, what: str):
+        if self.finished.is_set():
+            raise TaskFinished(f"task {self.id} has ended")
+        if self.supervisor is None:
+            raise InvalidInput(f"runtime: {what} is available with the direct runtime only")
+        return self.supervisor
+
+    def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float]]:
+        """Iterations, state keys and errors of the states from index `start` (row i is iteration i).
+
+        While running: the states the supervisor sent in its INFORMs; once done: the trace.
+        """
+        if self.result is not None:
+            trace = self.result.trace[start:]
+            return [r.iteration for r in trace], [r.state_key for r in trace], [r.error_mm for r in trace]
+        states, errors = self.recorder.states[start:], self.recorder.errors_mm[start:]
+        count = min(len(states), len(errors))
+        return list(range(start, start + count)), states[:count], errors[:count]
+
+    def status(self) -> dict[str, Any]:
+        return {"id": self.id, "state": self.state, "status": self.result.status if self.result else None,
+                "error": self.error, "round": self.recorder.round, "result": self.result_json,
+                "summary": self.summary}
+
+
+def describe(body: TaskBody) -> str:
+    """A one-line description of a task for the console."""
+    what = f"scenario {body.scenario}" if body.scenario is not None else f"target {tuple(body.target or ())}"
+    parts = [what, "steps (" + ", ".join(f"{v:g}" for v in body.steps) + ")"]
+    if body.fail_joints:
+        parts.append("joints " + ",".join(map(str, body.fail_joints)) + " broken")
+    if body.fail_base:
+        parts.append("base broken")
+    parts.append("thesis-compatible" if body.compat else "normal mode")
+    parts.append(f"{body.runtime} runtime")
+    if body.pace_rounds_per_s:
+        parts.append(f"{body.pace_rounds_per_s:g} rounds/s")
+    return ", ".join(parts)
+
+
+def check_runtime(name: str) -> None:
+    """InvalidInput unless runtime `name` is installed (direct always is)."""
+    if name != "direct" and importlib.util.find_spec(f"momas.runtime.{name}") is None:
+        raise InvalidInput(f"runtime: {name!r} is not available in this installation; use 'direct'")
+
+
+class TaskManager:
+    """Creates tasks, enforces the concurrent task limit, finds tasks by id."""
+
+    def __init__(self, max_running: int = DEFAULT_MAX_RUNNING):
+        self.max_running = max_running
+        self._tasks: OrderedDict[str, WebTask] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def create(self, body: TaskBody) -> WebTask:
+        """Validate `body` (InvalidInput naming the field) and start the task in a worker thread."""
+        check_runtime(body.runtime)
+        task = resolve(body.request())
+        with self._lock:
+            running = sum(1 for t in self._tasks.values() if not t.finished.is_set())
+            if running >= self.max_running:
+                raise TooManyTasks(f"{running} tasks are running (the limit is {self.max_running}); "
+                                   "wait for one to end or stop one")
+            web_task = WebTask(uuid.uuid4().hex[:12], body, task)
+            self._tasks[web_task.id] = web_task
+            self._forget_old()
+        threading.Thread(target=web_task.run, name=f"momas-task-{web_task.id}", daemon=True).start()
+        return web_task
+
+    def _forget_old(self) -> None:
+        finished = [tid for tid, t in self._tasks.items() if t.finished.is_set()]
+        for tid in finished[:max(0, len(finished) - KEEP_FINISHED)]:
+            del self._tasks[tid]
+
+    def get(self, task_id: str) -> WebTask:
+        with self._lock:
+            return self._tasks[task_id]
+
+    def all(self) -> list[WebTask]:
+        with self._lock:
+            return list(self._tasks.values())
+
+    def stop_all(self) -> None:
+        for task in self.all():
+            if task.supervisor is not None and not task.finished.is_set():
+                task.supervisor.request_stop()
