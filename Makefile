@@ -4,7 +4,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test bench install clean
+VENDOR := src/momas/web/static/vendor
+
+.PHONY: run test bench install clean serve deps browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -14,16 +16,40 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-install: $(STAMP)
+install: $(STAMP) $(VENDOR)/.built
+
+# The web app's browser libraries (three.js, uPlot) from npm, copied into a gitignored folder of the
+# package that the app serves (no CDN).
+node_modules/.package-lock.json: package.json package-lock.json
+	npm ci --no-audit --no-fund --loglevel=error
+
+$(VENDOR)/.built: node_modules/.package-lock.json
+	mkdir -p $(VENDOR)
+	cp node_modules/three/build/three.module.js node_modules/three/build/three.core.js \
+	   node_modules/three/examples/jsm/controls/OrbitControls.js \
+	   node_modules/uplot/dist/uPlot.esm.js node_modules/uplot/dist/uPlot.min.css $(VENDOR)/
+	cp node_modules/three/LICENSE $(VENDOR)/three.LICENSE
+	cp node_modules/uplot/LICENSE $(VENDOR)/uPlot.LICENSE
+	touch $@
+
+# Headless Chromium for the end-to-end tests of the web app (Debian packages).
+browser: /usr/bin/chromium /usr/bin/chromedriver
+/usr/bin/chromium /usr/bin/chromedriver:
+	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
+
+deps: $(STAMP) $(VENDOR)/.built browser
+
+serve: $(STAMP) $(VENDOR)/.built
+	$(BIN)/momas serve
 
 run: $(STAMP)
 	$(BIN)/momas run --scenario 1
 
-test: $(STAMP)
+test: deps
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/momas bench
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts

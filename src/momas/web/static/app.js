@@ -1,0 +1,354 @@
+// The page: the task form, the task list with a console each, and the views of the selected task
+// (3-D, plots, agents, sniffer), fed by each task's server-sent events.
+import { RobotView } from './scene3d.js';
+import { Plots } from './plots.js';
+import { drawSniffer } from './sniffer.js';
+
+const $ = (sel, root = document) => root.querySelector(sel);
+const tasks = new Map();   // id -> task view model
+let selected = null, robot = null, scenarios = [], view = null, plots = null, playing = null, sniffedAt = 0;
+
+const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [], gripper: [] });
+
+async function api(path, options = {}) {
+  const response = await fetch(path, { headers: { 'Content-Type': 'application/json' }, ...options });
+  const data = await response.json().catch(() => ({}));
+  if (!response.ok) {
+    const detail = Array.isArray(data.detail) ? data.detail.map((d) => d.msg).join('; ') : data.detail;
+    throw new Error(detail || `${response.status} ${response.statusText}`);
+  }
+  return data;
+}
+
+// ---- the form -------------------------------------------------------------------------------
+function fillScenario() {
+  const form = $('#task-form'), value = form.scenario.value;
+  const custom = value === 'custom';
+  for (const n of ['tx', 'ty', 'tz']) form[n].disabled = !custom;
+  if (custom) return;
+  const s = scenarios.find((x) => String(x.scenario) === value);
+  ['tx', 'ty', 'tz'].forEach((n, k) => { form[n].value = s.target[k]; });
+  ['bx', 'by', 'bt'].forEach((n, k) => { form[n].value = s.base[k]; });
+  s.joints.forEach((q, k) => { form[`q${k + 1}`].value = q; });
+}
+
+function formBody() {
+  const f = $('#task-form');
+  const num = (n) => (f[n].value.trim() === '' ? NaN : Number(f[n].value));
+  const body = {
+    base: ['bx', 'by', 'bt'].map(num), joints: [1, 2, 3, 4, 5, 6].map((k) => num(`q${k}`)),
+    steps: ['sj', 'st', 'sr'].map(num),
+    fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
+    fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
+    tolerance: num('tolerance'), max_iterations: num('max_iterations'),
+    pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
+  };
+  if (f.scenario.value === 'custom') body.target = ['tx', 'ty', 'tz'].map(num);
+  else body.scenario = Number(f.scenario.value);
+  for (const [k, v] of Object.entries(body)) {  // NaN is not JSON: name the empty field
+    if ((Array.isArray(v) && v.some(Number.isNaN)) || Number.isNaN(v)) throw new Error(`${k}: every value is needed`);
+  }
+  return body;
+}
+
+async function startTask(ev) {
+  ev.preventDefault();
+  const error = $('#form-error');
+  error.textContent = '';
+  try {
+    const body = formBody();
+    const { id } = await api('/api/tasks', { method: 'POST', body: JSON.stringify(body) });
+    addTask(id, body);
+    select(id);
+  } catch (e) {
+    error.textContent = e.message;
+  }
+}
+
+// ---- tasks ----------------------------------------------------------------------------------
+function taskTitle(t) {
+  const what = t.body.scenario != null ? `scenario ${t.body.scenario}` : `target (${t.body.target.join(', ')})`;
+  return `#${t.number} ${what}`;
+}
+
+function addTask(id, body) {
+  const t = { id, body, number: tasks.size + 1, state: 'running', status: null, round: 0, rows: emptyRows(),
+    agents: [], console: [], result: null, summary: null, target: null };
+  tasks.set(id, t);
+  const card = document.createElement('div');
+  card.className = 'task-card';
+  card.dataset.task = id;
+  card.innerHTML = `<div class="head"><span class="name"></span><span class="badge running">running</span></div>
+    <div class="line"></div><div class="progress"><div></div></div><pre class="console"></pre>`;
+  $('.name', card).textContent = taskTitle(t);
+  card.addEventListener('click', () => select(id));
+  $('#task-list').prepend(card);
+  t.card = card;
+  const source = new EventSource(`/api/tasks/${id}/events`);
+  source.addEventListener('update', (e) => onUpdate(t, JSON.parse(e.data)));
+  source.addEventListener('done', async (e) => {
+    source.close();
+    const data = JSON.parse(e.data);
+    onUpdate(t, data);
+    Object.assign(t, { state: data.state, status: data.status, result: data.result, summary: data.summary, error: data.error });
+    if (data.state === 'done') t.rows = await api(`/api/tasks/${id}/trajectory`);
+    t.final = true;
+    renderCard(t);
+    if (selected === id) renderSelected(true);
+  });
+}
+
+function appendRows(t, rows) {
+  for (const k of Object.keys(t.rows)) t.rows[k].push(...rows[k]);
+}
+
+function onUpdate(t, data) {
+  t.target = data.target_mm;
+  t.round = data.round;
+  t.agents = data.agents;
+  t.roundsLogged = data.rounds_logged;
+  if (data.rows) appendRows(t, data.rows);
+  t.console.push(...data.console);
+  renderCard(t);
+  if (selected === t.id) renderSelected(false);
+}
+
+function lastError(t) {
+  const e = t.rows.error_mm;
+  return e.length ? e[e.length - 1] : null;
+}
+
+function renderCard(t) {
+  const card = t.card;
+  const badge = $('.badge', card);
+  const label = t.state === 'running' ? 'running' : t.state === 'failed' ? 'failed' : t.status;
+  badge.className = `badge ${label}`;
+  badge.textContent = label;
+  const err = t.result ? t.result.error_mm : lastError(t);
+  $('.line', card).textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '');
+  const initial = t.rows.error_mm[0];
+  $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
+  const pre = $('.console', card);
+  if (pre.childNodes.length !== t.console.length) {
+    pre.textContent = t.console.join('\n');
+    pre.scrollTop = pre.scrollHeight;
+  }
+}
+
+function select(id) {
+  selected = id;
+  document.querySelectorAll('.task-card').forEach((c) => c.classList.toggle('selected', c.dataset.task === id));
+  const t = tasks.get(id);
+  stopPlaying();
+  view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+  $('#sn-first').value = 1; $('#sn-last').value = 2;
+  renderSelected(true);
+}
+
+function failedParts(t) {
+  return t.agents.filter((a) => a.state === 'failed').map((a) => a.name);
+}
+
+// ---- the selected task's views --------------------------------------------------------------
+function renderSelected(full) {
+  const t = tasks.get(selected);
+  if (!t) return;
+  const running = t.state === 'running';
+  $('#sel-title').textContent = `${taskTitle(t)} · ${t.body.compat ? 'thesis-compatible' : 'normal mode'} · ${t.body.runtime}`;
+  const badge = $('#sel-state');
+  const label = running ? 'running' : t.state === 'failed' ? 'failed' : t.status;
+  badge.className = `badge ${label}`;
+  badge.textContent = label;
+  const err = t.result ? t.result.error_mm : lastError(t);
+  $('#sel-metrics').textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
+    (t.result ? ` · ${t.result.iterations} iterations` : '');
+  $('#stop').disabled = !running;
+  const done = t.state === 'done';
+  const link = $('#dl-trace');
+  link.classList.toggle('disabled', !done);
+  link.href = done ? `/api/tasks/${t.id}/trace.tsv` : '#';
+  document.querySelectorAll('[data-fig]').forEach((a) => {
+    a.classList.toggle('disabled', !done);
+    a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.png` : '#';
+  });
+  $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : 'running…');
+  renderAgents(t);
+  view.setRows(t.rows, failedParts(t));
+  if (full) view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+  plots.setRows(t.rows);
+  const slider = $('#slider');
+  slider.max = Math.max(0, t.rows.iteration.length - 1);
+  if ($('#follow').checked || full) slider.value = slider.max;
+  showFrame(Number(slider.value));
+  const sniffEmpty = !$('#sniffer .msg');
+  if (full || (($('#sn-follow').checked || sniffEmpty) && Date.now() - sniffedAt > 1000)) refreshSniffer();
+}
+
+function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }
+
+function renderAgents(t) {
+  const body = $('#agents-table tbody');
+  const running = t.state === 'running';
+  const n = t.rows.iteration.length;
+  if (body.children.length !== t.agents.length) {
+    body.innerHTML = '';
+    for (const a of t.agents) {
+      const tr = document.createElement('tr');
+      tr.dataset.agent = a.name;
+      tr.innerHTML = `<td class="name">${a.name}</td><td><span class="st"></span></td><td class="pos"></td><td class="move"></td>
+        <td class="fobj"></td><td class="won"></td><td><button class="small danger break">break</button></td>`;
+      $('.break', tr).addEventListener('click', () => breakPart(a.name));
+      body.appendChild(tr);
+    }
+  }
+  t.agents.forEach((a, k) => {
+    const tr = body.children[k];
+    const st = $('.st', tr);
+    st.className = `st ${a.state}`;
+    st.textContent = a.state;
+    let pos = '–';
+    if (n) {
+      const i = n - 1;
+      pos = a.name === 'base' ? `${fmt(t.rows.base[i][0], 0)}, ${fmt(t.rows.base[i][1], 0)}, ${fmt(t.rows.base[i][2], 1)}`
+        : `${fmt(t.rows.joints_deg[i][Number(a.name.slice(5)) - 1], 1)}°`;
+    }
+    $('.pos', tr).textContent = pos;
+    $('.move', tr).textContent = a.last_move || '–';
+    $('.fobj', tr).textContent = fmt(a.last_f_obj_mm, 3);
+    $('.won', tr).textContent = `${a.won}/${a.proposals}`;
+    $('.break', tr).disabled = !running || a.state === 'failed' || t.body.runtime !== 'direct';
+  });
+}
+
+async function breakPart(part) {
+  try {
+    await api(`/api/tasks/${selected}/faults`, { method: 'POST', body: JSON.stringify({ part }) });
+  } catch (e) {
+    $('#form-error').textContent = e.message;
+  }
+}
+
+function showFrame(i) {
+  const t = tasks.get(selected);
+  if (!t) return;
+  view.show(i);
+  const n = t.rows.iteration.length;
+  if (!n) { $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
+  i = Math.min(i, n - 1);
+  const it = t.rows.iteration[i], e = t.rows.error_mm[i], q = t.rows.joints_deg[i], b = t.rows.base[i];
+  $('#slider-label').textContent = `iteration ${it} / ${t.rows.iteration[n - 1]}`;
+  $('#overlay').textContent = `iteration ${it}\nerror  ${e.toFixed(4)} mm\nbase   ${b[0].toFixed(1)}, ${b[1].toFixed(1)} mm, θ ${b[2].toFixed(2)}\n` +
+    `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${(t.target || []).join(', ')} mm`;
+  plots.setMarker(it);
+}
+
+function stopPlaying() {
+  if (playing) { clearInterval(playing); playing = null; $('#play').textContent = '▶'; }
+}
+
+function togglePlay() {
+  if (playing) return stopPlaying();
+  const slider = $('#slider');
+  $('#follow').checked = false;
+  if (Number(slider.value) >= Number(slider.max)) slider.value = 0;
+  $('#play').textContent = '❚❚';
+  const step = Math.max(1, Math.round(Number(slider.max) / 300));
+  playing = setInterval(() => {
+    const next = Math.min(Number(slider.value) + step, Number(slider.max));
+    slider.value = next;
+    showFrame(next);
+    if (next >= Number(slider.max)) stopPlaying();
+  }, 33);
+}
+
+// ---- sniffer --------------------------------------------------------------------------------
+async function refreshSniffer() {
+  const t = tasks.get(selected);
+  if (!t) return;
+  sniffedAt = Date.now();
+  let first = Math.max(0, Number($('#sn-first').value) || 1), last = Math.max(first, Number($('#sn-last').value) || first);
+  if ($('#sn-follow').checked && t.round) { last = t.round; first = Math.max(1, last - 1); }
+  last = Math.min(last, first + 49);
+  $('#sn-first').value = first; $('#sn-last').value = last;
+  const id = t.id;
+  const data = await api(`/api/tasks/${id}/messages?first_round=${first}&last_round=${last}`);
+  if (id !== selected) return;
+  const names = t.agents.length ? t.agents.map((a) => a.name) : ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6', 'base'];
+  drawSniffer($('#sniffer'), $('#tooltip'), names, data.messages);
+}
+
+function shiftSniffer(delta) {
+  const first = Math.max(1, Number($('#sn-first').value) + delta), width = Number($('#sn-last').value) - Number($('#sn-first').value);
+  $('#sn-first').value = first; $('#sn-last').value = first + width;
+  $('#sn-follow').checked = false;
+  refreshSniffer();
+}
+
+// ---- sweep page -----------------------------------------------------------------------------
+async function startSweep() {
+  try {
+    const { id } = await api('/api/sweeps', { method: 'POST' });
+    pollSweep(id);
+  } catch (e) { $('#sweep-status').textContent = e.message; }
+}
+
+async function pollSweep(id) {
+  const s = await api(`/api/sweeps/${id}`);
+  $('#sweep-bar').style.width = `${s.total ? (100 * s.done) / s.total : 0}%`;
+  $('#sweep-status').textContent = `${s.state} · ${s.done} / ${s.total} runs` + (s.error ? ` · ${s.error}` : '');
+  $('#sweep-start').disabled = s.state === 'running' || s.state === 'reporting';
+  $('#sweep-report').innerHTML = s.report ? `<a class="button" target="_blank" href="/api/sweeps/${id}/report.html">open the report</a>` : '';
+  const figs = $('#sweep-figures');
+  if (figs.children.length !== s.figures.length) {
+    figs.innerHTML = '';
+    for (const name of s.figures) {
+      const fig = document.createElement('figure');
+      fig.innerHTML = `<a target="_blank"><img alt=""></a><figcaption></figcaption>`;
+      $('a', fig).href = $('img', fig).src = `/api/sweeps/${id}/figures/${encodeURIComponent(name)}`;
+      $('figcaption', fig).textContent = name;
+      figs.appendChild(fig);
+    }
+  }
+  if (s.state === 'running' || s.state === 'reporting') setTimeout(() => pollSweep(id), 1000);
+}
+
+// ---- start ----------------------------------------------------------------------------------
+async function main() {
+  [robot, scenarios] = await Promise.all([api('/api/robot'), api('/api/scenarios')]);
+  $('#health').classList.add('ok');
+  const checks = $('#fail-joints');
+  robot.joints.forEach((j, k) => {
+    const label = document.createElement('label');
+    label.className = 'check';
+    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}"> ${k + 1}`;
+    checks.appendChild(label);
+  });
+  view = new RobotView($('#scene'), robot);
+  view.setTask([-330, -630, 1080], emptyRows(), []);
+  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') });
+  const form = $('#task-form');
+  form.scenario.addEventListener('change', fillScenario);
+  fillScenario();
+  form.addEventListener('submit', startTask);
+  $('#stop').addEventListener('click', () => api(`/api/tasks/${selected}/stop`, { method: 'POST' }).catch(() => {}));
+  $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });
+  $('#play').addEventListener('click', togglePlay);
+  $('#reframe').addEventListener('click', () => view.frame());
+  for (const idn of ['#sn-first', '#sn-last']) $(idn).addEventListener('change', () => { $('#sn-follow').checked = false; refreshSniffer(); });
+  $('#sn-prev').addEventListener('click', () => shiftSniffer(-1));
+  $('#sn-next').addEventListener('click', () => shiftSniffer(1));
+  $('#sn-follow').addEventListener('change', refreshSniffer);
+  document.querySelectorAll('.tab[data-page]').forEach((tab) => tab.addEventListener('click', () => {
+    document.querySelectorAll('.tab[data-page]').forEach((x) => x.classList.toggle('active', x === tab));
+    document.querySelectorAll('.page').forEach((p) => p.classList.toggle('hidden', p.id !== tab.dataset.page));
+    if (tab.dataset.page === 'tasks-page') { view.resize(); plots.resize(); }
+  }));
+  $('#sweep-start').addEventListener('click', startSweep);
+  for (const s of await api('/api/sweeps')) pollSweep(s.id);
+  for (const t of await api('/api/tasks')) addTask(t.id, t.request);
+  const last = [...tasks.keys()].pop();
+  if (last) select(last);
+  document.body.dataset.ready = 'true';
+}
+
+main().catch((e) => { $('#health').classList.add('down'); $('#form-error').textContent = `cannot reach the server: ${e.message}`; });

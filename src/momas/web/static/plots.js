@@ -1,0 +1,69 @@
+// Live plots (uPlot): error, joint angles, base x / y / heading vs iteration, with a marker at the
+// iteration the 3-D view shows.
+import uPlot from 'uplot';
+
+const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee'];
+const AXIS = { stroke: '#8d99b3', grid: { stroke: '#222b40' }, ticks: { stroke: '#2a3550' } };
+
+function markerPlugin(plots) {
+  return {
+    hooks: {
+      draw: (u) => {
+        if (plots.marker == null) return;
+        const x = u.valToPos(plots.marker, 'x', true);
+        const ctx = u.ctx;
+        ctx.save();
+        ctx.strokeStyle = '#e6ebf5aa';
+        ctx.setLineDash([4, 4]);
+        ctx.beginPath();
+        ctx.moveTo(x, u.bbox.top);
+        ctx.lineTo(x, u.bbox.top + u.bbox.height);
+        ctx.stroke();
+        ctx.restore();
+      },
+    },
+  };
+}
+
+export class Plots {
+  constructor(elements) {
+    this.marker = null;
+    const plugin = markerPlugin(this);
+    const common = (el, series, extra = {}) => new uPlot({
+      width: el.clientWidth || 300, height: 200, plugins: [plugin],
+      legend: { live: false }, cursor: { drag: { x: true, y: false } },
+      scales: { x: { time: false }, ...extra.scales },
+      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: 50 }])],
+      series: [{ label: 'iteration' }, ...series],
+    }, [[], ...series.map(() => [])], el);
+    this.error = common(elements.error, [{ label: 'error (mm)', stroke: '#ef5b5b', width: 2 }],
+      { scales: { y: { distr: 3 } } });
+    this.joints = common(elements.joints, JOINT_COLORS.map((c, k) => ({ label: `q${k + 1}`, stroke: c, width: 1.5 })));
+    this.base = common(elements.base, [
+      { label: 'x (mm)', stroke: '#4f8cff', width: 1.5 }, { label: 'y (mm)', stroke: '#f39c3d', width: 1.5 },
+      { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
+      { scales: { h: {} }, axes: [{ ...AXIS, size: 55 }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
+    this.charts = [this.error, this.joints, this.base];
+    this.elements = elements;
+    new ResizeObserver(() => this.resize()).observe(elements.error);
+  }
+
+  resize() {
+    const w = this.elements.error.clientWidth;
+    if (w) this.charts.forEach((c) => c.setSize({ width: w, height: 200 }));
+  }
+
+  /** Show the column arrays `rows` (from the server), or nothing. */
+  setRows(rows) {
+    const x = rows ? rows.iteration : [];
+    const col = (arr, k) => arr.map((r) => r[k]);
+    this.error.setData([x, rows ? rows.error_mm.map((e) => Math.max(e, 1e-4)) : []]);
+    this.joints.setData([x, ...[0, 1, 2, 3, 4, 5].map((k) => (rows ? col(rows.joints_deg, k) : []))]);
+    this.base.setData([x, ...[0, 1, 2].map((k) => (rows ? col(rows.base, k) : []))]);
+  }
+
+  setMarker(iteration) {
+    this.marker = iteration;
+    this.charts.forEach((c) => c.redraw(false, false));
+  }
+}

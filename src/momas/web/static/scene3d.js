@@ -1,0 +1,225 @@
+// The 3-D view: the robot drawn from the model's frames (links between joint frames, a base box with
+// two wheels, the gripper), the target, the effector's path. World frame R_A, z up; the server sends
+// mm, the scene is in metres. Renders on demand (orbit, new state), not in a busy loop.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const MM = 0.001;
+const Z = new THREE.Vector3(0, 0, 1);
+const Y = new THREE.Vector3(0, 1, 0);
+
+export class RobotView {
+  constructor(container, robot) {
+    this.container = container;
+    this.robot = robot;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.setClearColor(0x0b0f18);
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.fog = new THREE.Fog(0x0b0f18, 14, 40);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 200);
+    this.camera.up.copy(Z);
+    this.camera.position.set(2.5, -3.5, 2.2);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.enableDamping = false;
+    this.controls.addEventListener('change', () => this.render());
+
+    this.scene.add(new THREE.HemisphereLight(0xdde6ff, 0x1a2030, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+    sun.position.set(3, -4, 6);
+    this.scene.add(sun);
+    const grid = new THREE.GridHelper(30, 60, 0x3a4766, 0x222b40);
+    grid.rotation.x = Math.PI / 2;
+    this.scene.add(grid);
+    this.scene.add(new THREE.AxesHelper(0.5));
+
+    this._buildRobot();
+    this._buildTarget();
+    this.effectorPath = this._line(0x4f8cff);
+    this.basePath = this._line(0x8d99b3);
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  _line(color) {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3), 3));
+    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color }));
+    line.frustumCulled = false;
+    this.scene.add(line);
+    return line;
+  }
+
+  _buildRobot() {
+    const base = this.robot.base;
+    const [length, width] = base.footprint_mm.map((v) => v * MM);
+    const wheel = base.wheel_radius_mm * MM, track = base.track_mm * MM;
+    const mountZ = this.robot.mount_mm[2] * MM;
+    const bodyHeight = mountZ - wheel * 0.6;
+    this.base = new THREE.Group();
+    const body = new THREE.Mesh(new THREE.BoxGeometry(length, width, bodyHeight),
+      new THREE.MeshStandardMaterial({ color: 0xd9dde6, roughness: 0.55, metalness: 0.1 }));
+    body.position.z = wheel * 0.6 + bodyHeight / 2;
+    this.base.add(body);
+    const stripe = new THREE.Mesh(new THREE.BoxGeometry(length * 1.002, width * 1.002, 0.05),
+      new THREE.MeshStandardMaterial({ color: 0x4f8cff }));
+    stripe.position.z = mountZ - 0.06;
+    this.base.add(stripe);
+    const front = new THREE.Mesh(new THREE.BoxGeometry(0.04, width * 0.5, 0.08),
+      new THREE.MeshStandardMaterial({ color: 0x222831 }));
+    front.position.set(length / 2, 0, wheel * 0.6 + bodyHeight * 0.45);  // the laser scanner at the front
+    this.base.add(front);
+    const tyre = new THREE.MeshStandardMaterial({ color: 0x1b1f27, roughness: 0.9 });
+    for (const side of [1, -1]) {
+      const w = new THREE.Mesh(new THREE.CylinderGeometry(wheel, wheel, 0.06, 32), tyre);
+      w.position.set(0, side * (track / 2 + 0.04), wheel);  // the cylinder's axis (y) is the wheel axle
+      this.base.add(w);
+    }
+    for (const x of [length * 0.38, -length * 0.38]) {
+      const caster = new THREE.Mesh(new THREE.SphereGeometry(wheel * 0.35, 16, 12), tyre);
+      caster.position.set(x, 0, wheel * 0.35);
+      this.base.add(caster);
+    }
+    this.scene.add(this.base);
+
+    const linkMaterial = new THREE.MeshStandardMaterial({ color: 0xf39c3d, roughness: 0.4, metalness: 0.2 });
+    const jointMaterial = new THREE.MeshStandardMaterial({ color: 0x2b3445, roughness: 0.5 });
+    this.failedMaterial = new THREE.MeshStandardMaterial({ color: 0xef5b5b, emissive: 0x5a1010 });
+    this.jointMaterial = jointMaterial;
+    const frames = this.robot.frames;
+    this.links = [];
+    for (let k = 0; k < frames.length; k++) {
+      const link = new THREE.Mesh(new THREE.CylinderGeometry(0.045, 0.045, 1, 20), linkMaterial);
+      this.scene.add(link);
+      this.links.push(link);
+    }
+    this.joints = [];  // one sphere per actuated joint, at its frame's origin
+    frames.forEach((frame, k) => {
+      if (frame.joint === null) return;
+      const sphere = new THREE.Mesh(new THREE.SphereGeometry(0.065, 24, 16), jointMaterial);
+      sphere.userData = { frameIndex: k + 1, joint: frame.joint };
+      this.scene.add(sphere);
+      this.joints.push(sphere);
+    });
+    const gripMaterial = new THREE.MeshStandardMaterial({ color: 0x9aa5b8, metalness: 0.6, roughness: 0.3 });
+    this.gripper = new THREE.Group();
+    const palm = new THREE.Mesh(new THREE.BoxGeometry(0.12, 0.04, 0.03), gripMaterial);
+    this.gripper.add(palm);
+    for (const side of [1, -1]) {
+      const finger = new THREE.Mesh(new THREE.BoxGeometry(0.018, 0.03, 0.09), gripMaterial);
+      finger.position.set(side * 0.05, 0, 0.05);
+      this.gripper.add(finger);
+    }
+    this.scene.add(this.gripper);
+  }
+
+  _buildTarget() {
+    this.target = new THREE.Group();
+    const ball = new THREE.Mesh(new THREE.SphereGeometry(0.05, 24, 16),
+      new THREE.MeshStandardMaterial({ color: 0xef4444, emissive: 0x661111 }));
+    this.target.add(ball);
+    const ring = new THREE.Mesh(new THREE.TorusGeometry(0.1, 0.008, 8, 48),
+      new THREE.MeshBasicMaterial({ color: 0xef4444 }));
+    this.target.add(ring);
+    this.targetPole = new THREE.Line(new THREE.BufferGeometry(),
+      new THREE.LineDashedMaterial({ color: 0xef4444, dashSize: 0.05, gapSize: 0.04 }));
+    this.scene.add(this.target, this.targetPole);
+  }
+
+  /** A new task: its target (mm) and its states (column arrays from the server). */
+  setTask(targetMm, rows, failed) {
+    const t = new THREE.Vector3(...targetMm).multiplyScalar(MM);
+    this.target.position.copy(t);
+    this.targetPole.geometry.setFromPoints([t, new THREE.Vector3(t.x, t.y, 0)]);
+    this.targetPole.computeLineDistances();
+    this.rows = rows;
+    this.failed = failed || [];
+    this._setPaths();
+    this.frame();
+  }
+
+  setRows(rows, failed) {
+    this.rows = rows;
+    this.failed = failed || this.failed;
+    this._setPaths();
+  }
+
+  _setPaths() {
+    const n = this.rows.iteration.length;
+    const eff = new Float32Array(Math.max(n, 1) * 3), base = new Float32Array(Math.max(n, 1) * 3);
+    for (let i = 0; i < n; i++) {
+      const e = this.rows.effector_mm[i], b = this.rows.base[i];
+      eff.set([e[0] * MM, e[1] * MM, e[2] * MM], i * 3);
+      base.set([b[0] * MM, b[1] * MM, 0.002], i * 3);
+    }
+    for (const [line, data] of [[this.effectorPath, eff], [this.basePath, base]]) {
+      line.geometry.setAttribute('position', new THREE.BufferAttribute(data, 3));
+      line.geometry.setDrawRange(0, n);
+    }
+  }
+
+  /** Put the robot in state `i` of the rows; the paths are drawn up to it. */
+  show(i) {
+    const rows = this.rows;
+    if (!rows || !rows.iteration.length) return this.render();
+    i = Math.max(0, Math.min(i, rows.iteration.length - 1));
+    const pts = rows.points_mm[i].map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
+    this.base.position.set(rows.base[i][0] * MM, rows.base[i][1] * MM, 0);
+    this.base.rotation.set(0, 0, rows.theta_rad[i]);
+    this.links.forEach((link, k) => {
+      const a = pts[k], b = pts[k + 1];
+      const d = b.clone().sub(a), len = d.length();
+      link.visible = len > 0.001;
+      if (!link.visible) return;
+      link.position.copy(a).addScaledVector(d, 0.5);
+      link.quaternion.setFromUnitVectors(Y, d.normalize());
+      link.scale.set(1, len, 1);
+    });
+    this.joints.forEach((sphere) => {
+      sphere.position.copy(pts[sphere.userData.frameIndex]);
+      sphere.material = this.failed.includes(`joint${sphere.userData.joint}`) ? this.failedMaterial : this.jointMaterial;
+    });
+    const g = rows.gripper[i];
+    const approach = new THREE.Vector3(g[0], g[1], g[2]), xAxis = new THREE.Vector3(g[3], g[4], g[5]);
+    const yAxis = approach.clone().cross(xAxis);
+    this.gripper.matrix.makeBasis(xAxis, yAxis, approach).setPosition(pts[pts.length - 1]);
+    this.gripper.matrix.decompose(this.gripper.position, this.gripper.quaternion, this.gripper.scale);
+    this.effectorPath.geometry.setDrawRange(0, i + 1);
+    this.basePath.geometry.setDrawRange(0, i + 1);
+    this.render();
+  }
+
+  /** Aim the camera at the whole task: the robot's start, its current pose and the target. */
+  frame() {
+    const box = new THREE.Box3().setFromObject(this.target);
+    if (this.rows && this.rows.iteration.length) {
+      for (const i of [0, this.rows.iteration.length - 1]) {
+        for (const p of this.rows.points_mm[i]) box.expandByPoint(new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
+        const b = this.rows.base[i];
+        box.expandByPoint(new THREE.Vector3(b[0] * MM, b[1] * MM, 0));
+      }
+    } else {
+      box.expandByPoint(new THREE.Vector3(0, 0, 0));
+    }
+    const center = box.getCenter(new THREE.Vector3());
+    const size = Math.max(box.getSize(new THREE.Vector3()).length(), 1.5);
+    this.controls.target.copy(center);
+    this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(size * 1.15));
+    this.controls.update();
+    this.render();
+  }
+
+  resize() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    if (!w || !h) return;
+    this.renderer.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.render();
+  }
+
+  render() {
+    this.renderer.render(this.scene, this.camera);
+  }
+}

@@ -1,0 +1,184 @@
+"""The web API (FastAPI, in-process through an HTTP client): tasks, results, faults, limits, safety."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from fastapi.testclient import TestClient
+
+from momas.web.app import LIVE_ROWS_PER_UPDATE, create_app
+from web_helpers import cli_json, wait_done, wait_round
+
+
+@pytest.fixture()
+def client(tmp_path):
+    with TestClient(create_app(tmp_path / "data", max_tasks=6)) as c:
+        yield c
+
+
+def start(client, **body) -> str:
+    response = client.post("/api/tasks", json=body)
+    assert response.status_code == 201, response.text
+    return response.json()["id"]
+
+
+def test_health(client):
+    assert client.get("/api/health").json() == {"status": "ok"}
+    assert "/api/tasks" in client.get("/openapi.json").json()["paths"]
+
+
+def test_scenario_result_equals_the_command_line(client):
+    task_id = start(client, scenario=2, steps=[1, 5, 1], compat="thesis", fail_joints=[3, 4], fail_base=False,
+                    runtime="direct")
+    status = wait_done(client, task_id)
+    assert status["state"] == "done" and status["status"] == status["result"]["status"]
+    assert status["result"] == cli_json("--scenario", "2", "--steps", "1,5,1", "--compat", "thesis", "--fail-joints", "3,4")
+
+
+def test_target_form_equals_the_command_line(client):
+    body = dict(target=[-330, -630, 1080], base=[10, -20, 5], joints=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
+                tolerance=2.5, max_iterations=300)
+    status = wait_done(client, start(client, **body))
+    assert status["result"] == cli_json("--target", "-330,-630,1080", "--base", "10,-20,5", "--joints", "0,10,20,0,0,0",
+                                        "--steps", "2,5,2", "--tolerance", "2.5", "--max-iterations", "300")
+
+
+def test_trace_download_equals_the_command_line_trace(client, tmp_path):
+    status = wait_done(client, start(client, scenario=1, compat="thesis"))
+    response = client.get(f"/api/tasks/{status['id']}/trace.tsv")
+    assert response.status_code == 200 and response.headers["content-type"].startswith("text/tab-separated-values")
+    path = tmp_path / "cli.tsv"
+    cli_json("--scenario", "1", "--compat", "thesis", "--trace", str(path))
+    assert response.text == path.read_text()
+
+
+def test_figures_are_png_and_named_from_a_fixed_list(client):
+    task_id = wait_done(client, start(client, scenario=1, max_iterations=40))["id"]
+    for name in ("error", "joints", "base", "path3d"):
+        response = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
+        assert response.status_code == 200 and response.content[:8] == b"\x89PNG\r\n\x1a\n"
+    assert client.get(f"/api/tasks/{task_id}/figures/secrets.png").status_code == 404
+
+
+@pytest.mark.parametrize("body, field", [
+    ({"scenario": 9}, "scenario"),
+    ({"scenario": 1, "steps": [1, -5, 1]}, "steps"),
+    ({"scenario": 1, "steps": [1, 5]}, "steps"),
+    ({"scenario": 1, "joints": [0, 0, 170, 0, 0, 0]}, "joints"),
+    ({"scenario": 1, "fail_joints": [7]}, "fail_joints"),
+    ({"scenario": 1, "tolerance": 0}, "tolerance"),
+    ({"scenario": 1, "max_iterations": -1}, "max_iterations"),
+    ({"scenario": 1, "compat": "jade"}, "compat"),
+    ({"scenario": 1, "runtime": "threads"}, "runtime"),
+    ({"scenario": 1, "pace_rounds_per_s": 0}, "pace_rounds_per_s"),
+    ({"scenario": 1, "target": [0, 0, 500]}, "scenario"),
+    ({"target": [0, 0]}, "target"),
+    ({}, "target"),
+    ({"scenario": 1, "colour": "red"}, "colour"),
+])
+def test_bad_bodies_get_422_naming_the_field(client, body, field):
+    response = client.post("/api/tasks", json=body)
+    assert response.status_code == 422
+    detail = response.json()["detail"]
+    assert detail[0]["loc"][:2] == ["body", field] and detail[0]["msg"].startswith(f"{field}: ")
+    assert client.get("/api/tasks").json() == []  # nothing started
+
+
+def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
+    with TestClient(create_app(tmp_path, max_tasks=1)) as client:
+        slow = start(client, scenario=2, compat="thesis", pace_rounds_per_s=20)
+        response = client.post("/api/tasks", json={"scenario": 1})
+        assert response.status_code == 429 and "limit is 1" in response.json()["detail"]
+        wait_round(client, slow, 3)
+        assert client.post(f"/api/tasks/{slow}/stop").status_code == 200
+        status = wait_done(client, slow)
+        assert status["status"] == "stopped" and 3 <= status["result"]["rounds"] < 810
+        assert client.post(f"/api/tasks/{slow}/stop").status_code == 409
+        wait_done(client, start(client, scenario=1))  # a slot is free again
+
+
+def test_breaking_joint3_mid_run_freezes_it_and_the_agents_panel_shows_it(client):
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=200)
+    wait_round(client, task_id, 15)
+    assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint9"}).status_code == 422
+    assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3"}).status_code == 200
+    status = wait_done(client, task_id)
+    agents = {a["name"]: a for a in client.get(f"/api/tasks/{task_id}/agents").json()}
+    assert agents["joint3"]["state"] == "failed" and agents["base"]["won"] > 0
+    rows = client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]
+    q3 = [r[2] for r in rows]
+    broken_at = next(i for i in range(len(q3)) if q3[i:] == [q3[i]] * (len(q3) - i))
+    assert 10 <= broken_at < 60 and 0 < q3[-1] < 61  # joint 3 reaches 61 deg without the fault
+    assert status["result"] != cli_json("--scenario", "2", "--compat", "thesis")
+
+
+def test_agents_and_sniffer_views_follow_the_messages(client):
+    task_id = wait_done(client, start(client, scenario=1, compat="thesis"))["id"]
+    agents = client.get(f"/api/tasks/{task_id}/agents").json()
+    assert [a["name"] for a in agents] == ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base"]
+    assert sum(a["won"] for a in agents) == 75  # reached after 75 published iterations, one move each
+    window = client.get(f"/api/tasks/{task_id}/messages", params={"first_round": 1, "last_round": 1}).json()
+    labels = [m["label"] for m in window["messages"]]
+    assert labels[:2] == ["INFORM", "CFP"] and labels.count("PROPOSE") + labels.count("REFUSE") == 7
+    assert labels[-2:] == ["ACCEPT", "REJECT"] and window["rounds_logged"] == [1, 75]
+    last = client.get(f"/api/tasks/{task_id}/messages", params={"first_round": 75, "last_round": 75}).json()
+    assert [m["label"] for m in last["messages"]][-1] == "End"
+    assert client.get(f"/api/tasks/{task_id}/messages", params={"first_round": 1, "last_round": 100}).status_code == 422
+
+
+def test_trajectory_points_are_the_mdh_frames(client, table1):
+    task_id = wait_done(client, start(client, scenario=2, max_iterations=5))["id"]
+    rows = client.get(f"/api/tasks/{task_id}/trajectory").json()
+    assert rows["points_mm"][0][0] == [30.0, 0.0, 640.0]  # R_M: the mount offset (SYSTEM.md section 1)
+    assert rows["points_mm"][0][-1] == pytest.approx([432, -108.49, 434], abs=0.06)  # all joints at 0
+    assert rows["error_mm"][0] == pytest.approx(table1["scenarios"][1]["initial_distance_mm"], abs=1e-4)
+    final = client.get(f"/api/tasks/{task_id}").json()["result"]
+    assert rows["points_mm"][-1][-1] == pytest.approx(final["effector_mm"], abs=0.06)
+    assert rows["iteration"] == list(range(6))
+
+
+def test_event_stream_is_thinned_and_ends_with_the_final_state(client):
+    task_id = start(client, scenario=2, pace_rounds_per_s=2000)
+    events = []
+    with client.stream("GET", f"/api/tasks/{task_id}/events") as response:
+        name = None
+        for line in response.iter_lines():
+            if line.startswith("event: "):
+                name = line[7:]
+            elif line.startswith("data: "):
+                events.append((name, json.loads(line[6:])))
+    assert events[-1][0] == "done" and [n for n, _ in events].count("done") == 1
+    final = events[-1][1]
+    assert final["state"] == "done" and final["result"] == client.get(f"/api/tasks/{task_id}").json()["result"]
+    updates = [data for n, data in events if n == "update"]
+    assert all(len(u["rows"]["iteration"]) <= LIVE_ROWS_PER_UPDATE for u in updates)
+    seen = [i for u in updates for i in u["rows"]["iteration"]]
+    assert seen == sorted(seen) and len(set(seen)) == len(seen)  # each state at most once, in order
+    assert any("started: scenario 2" in line for u in updates for line in u["console"]) or \
+        any("started: scenario 2" in line for line in final["console"])
+
+
+def test_four_tasks_at_once_stay_independent(client):
+    requests = {1: ["--fail-base"], 3: [], 4: ["--fail-joints", "3,4"], 5: []}
+    ids = {}
+    for scenario, extra in requests.items():
+        ids[scenario] = start(client, scenario=scenario, compat="thesis", fail_base="--fail-base" in extra,
+                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=1000)
+    assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) >= 2
+    for scenario, extra in requests.items():
+        result = wait_done(client, ids[scenario])["result"]
+        assert result == cli_json("--scenario", str(scenario), "--compat", "thesis", *extra)
+
+
+def test_no_request_reaches_a_path(client):
+    for path in ("/api/tasks/..%2F..%2Fetc%2Fpasswd/trace.tsv", "/api/tasks/nope/trace.tsv",
+                 "/api/sweeps/nope/figures/..%2F..%2Fetc%2Fpasswd", "/static/..%2F..%2Fapi.py"):
+        assert client.get(path).status_code == 404, path
+
+
+def test_running_task_has_no_trace_yet(client):
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=50)
+    assert client.get(f"/api/tasks/{task_id}/trace.tsv").status_code == 409
+    client.post(f"/api/tasks/{task_id}/stop")
+    assert wait_done(client, task_id)["status"] == "stopped"

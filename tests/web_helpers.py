@@ -1,0 +1,44 @@
+"""Helpers of the web app tests: an in-process client, polling, the CLI's answer for a request."""
+
+from __future__ import annotations
+
+import json
+import time
+
+from conftest import momas
+
+POLL_S = 0.05
+
+
+def wait_done(client, task_id: str, timeout_s: float = 120.0) -> dict:
+    """Poll GET /api/tasks/{id} until the task is no longer running."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        status = client.get(f"/api/tasks/{task_id}").json()
+        if status["state"] != "running":
+            return status
+        time.sleep(POLL_S)
+    raise AssertionError(f"task {task_id} still running after {timeout_s} s")
+
+
+def wait_round(client, task_id: str, round_no: int, timeout_s: float = 60.0) -> dict:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        status = client.get(f"/api/tasks/{task_id}").json()
+        if status["round"] >= round_no or status["state"] != "running":
+            return status
+        time.sleep(POLL_S)
+    raise AssertionError(f"task {task_id} did not reach round {round_no}")
+
+
+def cli_json(*args: str) -> dict:
+    """The JSON of `momas run ... --json` (a subprocess: the real command line)."""
+    proc = momas("run", *args, "--json")
+    assert proc.returncode in (0, 3), proc.stderr
+    return json.loads(proc.stdout)
+
+
+def cli_summary(*args: str) -> str:
+    proc = momas("run", *args)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.strip()
