@@ -1,0 +1,149 @@
+"""End-to-end: `momas serve` in a subprocess, the page in real headless Chromium (Playwright).
+
+Screenshots are saved under artifacts/ (gitignored) for a person to look at.
+"""
+
+from __future__ import annotations
+
+import io
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+from PIL import Image
+from playwright.sync_api import expect, sync_playwright
+
+from conftest import ROOT
+from web_helpers import cli_json, cli_summary
+
+ARTIFACTS = ROOT / "artifacts"
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update"]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    exe = Path(sys.executable).with_name("momas")
+    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(tmp_path_factory.mktemp("data"))],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 30
+    while True:
+        try:
+            urllib.request.urlopen(url + "/api/health", timeout=1)
+            break
+        except OSError:
+            if time.monotonic() > deadline or proc.poll() is not None:
+                proc.kill()
+                raise AssertionError(f"momas serve did not start: {proc.stderr.read().decode()}")
+            time.sleep(0.1)
+    yield url
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield chromium
+        chromium.close()
+
+
+@pytest.fixture()
+def page(browser, server):
+    context = browser.new_context(viewport={"width": 1600, "height": 1200})
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server + "/")
+    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+    yield page
+    context.close()
+    assert errors == []
+
+
+def start_from_form(page, scenario: int, compat: str = "thesis", pace: str = "200") -> None:
+    page.select_option("#f-scenario", str(scenario))
+    page.select_option("select[name=compat]", compat)
+    page.select_option("select[name=pace]", pace)
+    count = page.locator(".task-card").count()
+    page.click("#start")
+    expect(page.locator(".task-card")).to_have_count(count + 1)
+
+
+def wait_finished(page, timeout_ms: int = 120_000) -> None:
+    expect(page.locator("#sel-state")).not_to_have_text("running", timeout=timeout_ms)
+    expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
+
+
+def lit_fraction(png: bytes) -> float:
+    """The share of pixels that differ clearly from the 3-D view's background colour (0x0b0f18)."""
+    data = Image.open(io.BytesIO(png)).convert("RGB").tobytes()
+    pixels = [data[i:i + 3] for i in range(0, len(data), 3)]
+    lit = sum(1 for r, g, b in pixels if abs(r - 0x0b) + abs(g - 0x0f) + abs(b - 0x18) > 60)
+    return lit / len(pixels)
+
+
+def test_scenario2_runs_to_the_end_like_the_command_line(page):
+    start_from_form(page, 2)
+    page.wait_for_timeout(1500)
+    page.screenshot(path=str(ARTIFACTS / "e2e_scenario2_live.png"), full_page=True)
+    wait_finished(page)
+    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "2", "--compat", "thesis")
+    expect(page.locator("#sel-state")).to_have_text("stalled")
+    scene = page.locator("#scene canvas").screenshot()
+    (ARTIFACTS / "e2e_scenario2_scene.png").write_bytes(scene)
+    assert lit_fraction(scene) > 0.05  # the robot, the grid, the paths, the target
+    for label in ("CFP", "PROPOSE", "ACCEPT", "INFORM", "REJECT"):
+        assert page.locator(f"#sniffer g.msg[data-label={label}]").count() > 0, label
+    page.locator("#sniffer g.msg[data-label=PROPOSE]").first.hover()
+    expect(page.locator("#tooltip")).to_contain_text("f_obj_mm")
+    expect(page.locator("#slider")).to_have_attribute("max", "809")
+    page.locator("#slider").fill("100")
+    expect(page.locator("#slider-label")).to_have_text("iteration 100 / 809")
+    assert page.locator("#dl-trace").get_attribute("href").endswith("/trace.tsv")
+    page.screenshot(path=str(ARTIFACTS / "e2e_scenario2_done.png"), full_page=True)
+
+
+def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
+    start_from_form(page, 2, pace="50")
+    row = page.locator("#agents-table tr[data-agent=joint3]")
+    expect(page.locator("#sel-metrics")).to_contain_text("round 1", timeout=20_000)
+    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 12", timeout=30_000)
+    row.locator("button.break").click()
+    expect(row.locator(".st")).to_have_text("failed", timeout=10_000)
+    frozen = row.locator(".pos").inner_text()
+    page.wait_for_timeout(1500)  # 75 more rounds at 50 rounds/s
+    assert row.locator(".pos").inner_text() == frozen
+    assert 0 < float(frozen.rstrip("°")) < 61  # without the fault joint 3 goes on to 61 deg
+    page.screenshot(path=str(ARTIFACTS / "e2e_joint3_broken.png"), full_page=True)
+    page.click("#stop")
+    expect(page.locator("#sel-state")).to_have_text("stopped", timeout=10_000)
+    assert row.locator(".pos").inner_text() == frozen
+    expect(row.locator(".st")).to_have_text("failed")
+
+
+def test_four_tasks_at_once_complete_and_stay_independent(page):
+    scenarios = (1, 3, 4, 5)
+    for scenario in scenarios:
+        start_from_form(page, scenario, pace="1000")
+    cards = page.locator(".task-card")
+    for k in range(len(scenarios)):
+        expect(cards.nth(k).locator(".badge")).not_to_have_text("running", timeout=120_000)
+    page.screenshot(path=str(ARTIFACTS / "e2e_four_tasks.png"), full_page=True)
+    for scenario in scenarios:
+        card = page.locator(".task-card", has_text=f"scenario {scenario}").first
+        card.click()
+        expect(page.locator("#sel-title")).to_contain_text(f"scenario {scenario}")
+        expected = cli_summary("--scenario", str(scenario), "--compat", "thesis")
+        expect(page.locator("#summary")).to_have_text(expected)
+        assert expected.split(":")[1].split()[0] == cli_json("--scenario", str(scenario), "--compat", "thesis")["status"]
