@@ -97,9 +97,10 @@ class WebTask:
             self.finished.set()
 
     def _observe(self, message) -> None:
-        self.recorder.observe(message)
+        # Pause before a round opens, so that meanwhile the agents panel shows the last round's outcome.
         if self._pacer is not None and message.performative is Performative.INFORM:
             self._pacer.wait()
+        self.recorder.observe(message)
 
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""

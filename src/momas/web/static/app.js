@@ -174,7 +174,10 @@ function renderSelected(full) {
   $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : 'running…');
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
-  if (full) view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+  if (full || (!t.framed && t.target && t.rows.iteration.length)) {
+    view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+    t.framed = Boolean(t.target && t.rows.iteration.length);
+  }
   plots.setRows(t.rows);
   const slider = $('#slider');
   slider.max = Math.max(0, t.rows.iteration.length - 1);

@@ -33,7 +33,7 @@ export class Plots {
       width: el.clientWidth || 300, height: 200, plugins: [plugin],
       legend: { live: false }, cursor: { drag: { x: true, y: false } },
       scales: { x: { time: false }, ...extra.scales },
-      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: 50 }])],
+      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: 58 }])],
       series: [{ label: 'iteration' }, ...series],
     }, [[], ...series.map(() => [])], el);
     this.error = common(elements.error, [{ label: 'error (mm)', stroke: '#ef5b5b', width: 2 }],
@@ -42,7 +42,7 @@ export class Plots {
     this.base = common(elements.base, [
       { label: 'x (mm)', stroke: '#4f8cff', width: 1.5 }, { label: 'y (mm)', stroke: '#f39c3d', width: 1.5 },
       { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
-      { scales: { h: {} }, axes: [{ ...AXIS, size: 55 }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
+      { scales: { h: {} }, axes: [{ ...AXIS, size: 58 }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
     this.charts = [this.error, this.joints, this.base];
     this.elements = elements;
     new ResizeObserver(() => this.resize()).observe(elements.error);

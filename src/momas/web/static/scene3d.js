@@ -17,7 +17,7 @@ export class RobotView {
     this.renderer.setClearColor(0x0b0f18);
     container.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
-    this.scene.fog = new THREE.Fog(0x0b0f18, 14, 40);
+    this.scene.fog = new THREE.Fog(0x0b0f18, 25, 60);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 200);
     this.camera.up.copy(Z);
     this.camera.position.set(2.5, -3.5, 2.2);
@@ -29,7 +29,7 @@ export class RobotView {
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
     sun.position.set(3, -4, 6);
     this.scene.add(sun);
-    const grid = new THREE.GridHelper(30, 60, 0x3a4766, 0x222b40);
+    const grid = new THREE.GridHelper(30, 60, 0x5a6a8f, 0x2c3852);
     grid.rotation.x = Math.PI / 2;
     this.scene.add(grid);
     this.scene.add(new THREE.AxesHelper(0.5));
@@ -203,7 +203,7 @@ export class RobotView {
       box.expandByPoint(new THREE.Vector3(0, 0, 0));
     }
     const center = box.getCenter(new THREE.Vector3());
-    const size = Math.max(box.getSize(new THREE.Vector3()).length(), 1.5);
+    const size = Math.max(box.getSize(new THREE.Vector3()).length(), 2.5);
     this.controls.target.copy(center);
     this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(size * 1.15));
     this.controls.update();

@@ -1,0 +1,42 @@
+"""The sweep page's API: `momas sweep --out DIR` then `momas report DIR`, run by the app as subprocesses.
+
+Needs the `momas sweep` and `momas report` commands (built in another branch): it passes once they
+are merged.
+"""
+
+from __future__ import annotations
+
+import time
+
+from fastapi.testclient import TestClient
+
+from momas.web.app import create_app
+
+SWEEP_TIMEOUT_S = 900
+
+
+def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
+    data = tmp_path / "data"
+    with TestClient(create_app(data)) as client:
+        response = client.post("/api/sweeps")
+        assert response.status_code == 201
+        sweep_id = response.json()["id"]
+        assert client.post("/api/sweeps").status_code == 429  # one sweep at a time
+        deadline = time.monotonic() + SWEEP_TIMEOUT_S
+        seen_done = set()
+        while True:
+            status = client.get(f"/api/sweeps/{sweep_id}").json()
+            seen_done.add(status["done"])
+            if status["state"] in ("done", "failed") or time.monotonic() > deadline:
+                break
+            time.sleep(0.5)
+        assert status["state"] == "done", status
+        assert status["total"] > 0 and status["done"] == status["total"]
+        assert (data / "sweeps" / sweep_id / "results.csv").is_file()
+        assert status["figures"] and status["report"]
+        for name in status["figures"]:
+            png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")
+            assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+        report = client.get(f"/api/sweeps/{sweep_id}/report.html")
+        assert report.status_code == 200 and "<html" in report.text.lower()
+        assert client.get(f"/api/sweeps/{sweep_id}/figures/results.csv").status_code == 404
