@@ -182,3 +182,28 @@ def test_running_task_has_no_trace_yet(client):
     assert client.get(f"/api/tasks/{task_id}/trace.tsv").status_code == 409
     client.post(f"/api/tasks/{task_id}/stop")
     assert wait_done(client, task_id)["status"] == "stopped"
+
+
+def test_a_reconnecting_stream_resumes_where_it_stopped(client):
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=500)
+    wait_round(client, task_id, 20)
+    with client.stream("GET", f"/api/tasks/{task_id}/events", headers={"Last-Event-ID": "10:1"}) as response:
+        lines = response.iter_lines()
+        first = next(line for line in lines if line.startswith("data: "))
+    update = json.loads(first[6:])
+    assert update["rows"]["iteration"][0] == 10 and not any(line.startswith("started") for line in update["console"])
+    client.post(f"/api/tasks/{task_id}/stop")
+    wait_done(client, task_id)
+
+
+def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
+    from conftest import momas
+    from momas.cli.serve_cmd import exposure_warning
+
+    assert exposure_warning("127.0.0.1") is None and exposure_warning("::1") is None
+    assert exposure_warning("localhost") is None and exposure_warning("127.0.0.2") is None
+    assert "warning" in exposure_warning("0.0.0.0") and "warning" in exposure_warning("my-host.example")
+    proc = momas("serve", "--port", "70000", "--data", str(tmp_path))
+    assert proc.returncode == 2 and proc.stderr.strip() == "momas serve: error: --port: must be in 1..65535, got 70000"
+    proc = momas("serve", "--max-tasks", "0", "--data", str(tmp_path))
+    assert proc.returncode == 2 and "--max-tasks: must be an integer >= 1" in proc.stderr

@@ -3,13 +3,25 @@
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import os
 import sys
 from pathlib import Path
 
 from momas.errors import InvalidInput
 
-LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
+def exposure_warning(host: str) -> str | None:
+    """The warning to print when `host` is reachable from other machines (None for loopback)."""
+    try:
+        loopback = host == "localhost" or ipaddress.ip_address(host).is_loopback
+    except ValueError:  # a host name
+        loopback = False
+    if loopback:
+        return None
+    return (f"momas serve: warning: listening on {host}: anyone who can reach this address can run tasks "
+            "(there is no authentication)")
 
 
 def default_data_dir() -> Path:
@@ -41,9 +53,9 @@ def cmd_serve(args: argparse.Namespace) -> int:
     max_tasks = DEFAULT_MAX_RUNNING if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
         raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
-    if args.host not in LOOPBACK_HOSTS:
-        print(f"momas serve: warning: listening on {args.host}: anyone who can reach this address can run "
-              "tasks (there is no authentication)", file=sys.stderr)
+    warning = exposure_warning(args.host)
+    if warning:
+        print(warning, file=sys.stderr)
     data_dir = args.data or default_data_dir()
     try:
         app = create_app(data_dir, max_tasks)

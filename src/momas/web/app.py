@@ -14,7 +14,7 @@ from contextlib import asynccontextmanager
 from importlib import resources
 from pathlib import Path
 
-from fastapi import FastAPI, HTTPException, Query, Request
+from fastapi import FastAPI, Header, HTTPException, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
 from fastapi.staticfiles import StaticFiles
@@ -168,10 +168,14 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
         return await asyncio.to_thread(rows_payload, task, 0, TRAJECTORY_ROWS)
 
     @app.get("/api/tasks/{task_id}/events", tags=["tasks"], summary="Live updates (server-sent events)")
-    async def events(task_id: str):
-        """`update` events at most 10 a second (new states, agents, console), then one `done` event."""
+    async def events(task_id: str, last_event_id: str | None = Header(None)):
+        """`update` events at most 10 a second (new states, agents, console), then one `done` event.
+
+        Each event's id says how many states and console lines were sent; a client that reconnects
+        (Last-Event-ID) resumes from there.
+        """
         task = find_task(task_id)
-        return StreamingResponse(event_stream(task), media_type="text/event-stream",
+        return StreamingResponse(event_stream(task, *resume_point(last_event_id)), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
     @app.get("/api/tasks/{task_id}/trace.tsv", tags=["downloads"], summary="The trace (TSV) of a finished task")
@@ -235,9 +239,17 @@ def rows_payload(task, start: int, limit: int) -> dict:
     return payload
 
 
-async def event_stream(task):
+def resume_point(last_event_id: str | None) -> tuple[int, int]:
+    """(states, console lines) already sent, from a Last-Event-ID "rows:console" (0, 0 if none)."""
+    try:
+        rows, console = (int(v) for v in (last_event_id or "").split(":"))
+        return max(rows, 0), max(console, 0)
+    except ValueError:
+        return 0, 0
+
+
+async def event_stream(task, sent_rows: int = 0, sent_console: int = 0):
     """Server-sent events for one client: throttled updates; the final state is always sent."""
-    sent_rows = sent_console = 0
     target = list(task.task.target_mm)
     while True:
         finished = task.finished.is_set()
@@ -246,14 +258,14 @@ async def event_stream(task):
         rows = await asyncio.to_thread(rows_payload, task, sent_rows, LIVE_ROWS_PER_UPDATE)
         console = task.recorder.console_since(sent_console)
         sent_rows, sent_console = rows["next"], sent_console + len(console)
-        yield _event("update", {"state": task.state, "round": task.recorder.round, "target_mm": target,
-                                "rows": rows, "agents": task.recorder.agents_snapshot(), "console": console,
-                                "rounds_logged": task.recorder.rounds_logged()})
+        yield _event("update", f"{sent_rows}:{sent_console}", {
+            "state": task.state, "round": task.recorder.round, "target_mm": target, "rows": rows,
+            "agents": task.recorder.agents_snapshot(), "console": console, "rounds_logged": task.recorder.rounds_logged()})
         await asyncio.sleep(UPDATE_PERIOD_S)
-    yield _event("done", {**task.status(), "target_mm": target, "agents": task.recorder.agents_snapshot(),
-                          "console": task.recorder.console_since(sent_console),
-                          "rounds_logged": task.recorder.rounds_logged()})
+    yield _event("done", f"{sent_rows}:{sent_console}", {
+        **task.status(), "target_mm": target, "agents": task.recorder.agents_snapshot(),
+        "console": task.recorder.console_since(sent_console), "rounds_logged": task.recorder.rounds_logged()})
 
 
-def _event(name: str, data: dict) -> str:
-    return f"event: {name}\ndata: {json.dumps(data, separators=(',', ':'))}\n\n"
+def _event(name: str, event_id: str, data: dict) -> str:
+    return f"event: {name}\nid: {event_id}\ndata: {json.dumps(data, separators=(',', ':'))}\n\n"

@@ -23,7 +23,7 @@ MESSAGE_LABELS = {
     Performative.REFUSE: "REFUSE", Performative.ACCEPT_PROPOSAL: "ACCEPT", Performative.REJECT_PROPOSAL: "REJECT",
     Performative.CANCEL: "End",
 }
-SNIFFER_ROUNDS = 20_000  # rounds of messages kept for the sniffer (the oldest are dropped)
+SNIFFER_ROUNDS = 5_000  # rounds of messages kept for the sniffer (the oldest are dropped): ~25 MB
 LOG_EVERY_ROUNDS = 100
 
 

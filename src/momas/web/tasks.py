@@ -27,7 +27,7 @@ from momas.web.recorder import TaskRecorder
 from momas.web.schemas import TaskBody
 
 DEFAULT_MAX_RUNNING = 6
-KEEP_FINISHED = 100  # finished tasks kept in memory; the oldest are forgotten first
+KEEP_FINISHED = 50  # finished tasks kept in memory; the oldest are forgotten first
 
 
 class TooManyTasks(Exception):
@@ -87,7 +87,8 @@ class WebTask:
                 result = run_task(self.task, runtime=self.runtime, observer=self._observe)
             data = result_json(result)
             self.result, self.result_json, self.summary = result, data, summary_text(data)
-            self.recorder.log(self.summary.splitlines()[0])
+            for line in self.summary.splitlines():
+                self.recorder.log(line)
             self.state = "done"
         except Exception as exc:  # a runtime error must reach the browser, not kill the server
             self.error = f"{exc.__class__.__name__}: {exc}"

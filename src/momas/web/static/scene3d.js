@@ -8,6 +8,26 @@ const MM = 0.001;
 const Z = new THREE.Vector3(0, 0, 1);
 const Y = new THREE.Vector3(0, 1, 0);
 
+/** The floor (z = 0) as a grid of short segments, metre lines brighter. Short segments because some
+ * software renderers drop a whole line that crosses the camera plane. */
+function floorGrid(halfSize_m, cell_m) {
+  const positions = [], colors = [];
+  const minor = new THREE.Color(0x1f283b), major = new THREE.Color(0x34405c);
+  const n = Math.round(halfSize_m / cell_m);
+  for (let i = -n; i <= n; i++) {
+    const c = i % 2 === 0 ? major : minor, u = i * cell_m;
+    for (let j = -n; j < n; j++) {
+      const a = j * cell_m, b = a + cell_m;
+      positions.push(u, a, 0, u, b, 0, a, u, 0, b, u, 0);
+      for (let k = 0; k < 4; k++) colors.push(c.r, c.g, c.b);
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  geometry.setAttribute('color', new THREE.Float32BufferAttribute(colors, 3));
+  return new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ vertexColors: true }));
+}
+
 export class RobotView {
   constructor(container, robot) {
     this.container = container;
@@ -17,7 +37,7 @@ export class RobotView {
     this.renderer.setClearColor(0x0b0f18);
     container.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
-    this.scene.fog = new THREE.Fog(0x0b0f18, 25, 60);
+    this.scene.fog = new THREE.Fog(0x0b0f18, 12, 30);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 200);
     this.camera.up.copy(Z);
     this.camera.position.set(2.5, -3.5, 2.2);
@@ -29,9 +49,7 @@ export class RobotView {
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
     sun.position.set(3, -4, 6);
     this.scene.add(sun);
-    const grid = new THREE.GridHelper(30, 60, 0x5a6a8f, 0x2c3852);
-    grid.rotation.x = Math.PI / 2;
-    this.scene.add(grid);
+    this.scene.add(floorGrid(15, 0.5));
     this.scene.add(new THREE.AxesHelper(0.5));
 
     this._buildRobot();
