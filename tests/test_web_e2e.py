@@ -12,6 +12,7 @@ import sys
 import time
 import urllib.request
 from pathlib import Path
+from urllib.parse import urljoin
 
 import pytest
 from PIL import Image
@@ -85,12 +86,11 @@ def wait_finished(page, timeout_ms: int = 120_000) -> None:
     expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
 
 
-def lit_fraction(png: bytes) -> float:
-    """The share of pixels that differ clearly from the 3-D view's background colour (0x0b0f18)."""
+def pixel_share(png: bytes, rgb: tuple[int, int, int], within: int) -> float:
+    """The share of pixels within `within` (sum of channel differences) of the colour `rgb`."""
     data = Image.open(io.BytesIO(png)).convert("RGB").tobytes()
     pixels = [data[i:i + 3] for i in range(0, len(data), 3)]
-    lit = sum(1 for r, g, b in pixels if abs(r - 0x0b) + abs(g - 0x0f) + abs(b - 0x18) > 60)
-    return lit / len(pixels)
+    return sum(1 for r, g, b in pixels if abs(r - rgb[0]) + abs(g - rgb[1]) + abs(b - rgb[2]) <= within) / len(pixels)
 
 
 def test_scenario2_runs_to_the_end_like_the_command_line(page):
@@ -102,7 +102,9 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
     expect(page.locator("#sel-state")).to_have_text("stalled")
     scene = page.locator("#scene canvas").screenshot()
     (ARTIFACTS / "e2e_scenario2_scene.png").write_bytes(scene)
-    assert lit_fraction(scene) > 0.05  # the robot, the grid, the paths, the target
+    assert pixel_share(scene, (0x0b, 0x0f, 0x18), 60) < 0.95  # not blank: the floor, the robot, the paths
+    assert pixel_share(scene, (0xd9, 0xdd, 0xe6), 90) > 0.001  # the base box (light grey)
+    assert pixel_share(scene, (0xf3, 0x9c, 0x3d), 120) > 0.0001  # the arm's links (orange)
     for label in ("CFP", "PROPOSE", "ACCEPT", "INFORM", "REJECT"):
         assert page.locator(f"#sniffer g.msg[data-label={label}]").count() > 0, label
     page.locator("#sniffer g.msg[data-label=PROPOSE]").first.hover()
@@ -110,7 +112,12 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
     expect(page.locator("#slider")).to_have_attribute("max", "809")
     page.locator("#slider").fill("100")
     expect(page.locator("#slider-label")).to_have_text("iteration 100 / 809")
-    assert page.locator("#dl-trace").get_attribute("href").endswith("/trace.tsv")
+    page.locator("#plot-error .u-over").click(position={"x": 60, "y": 50})  # a plot picks the iteration shown
+    expect(page.locator("#slider-label")).not_to_have_text("iteration 100 / 809")
+    trace = page.request.get(urljoin(page.url, page.locator("#dl-trace").get_attribute("href")))
+    assert trace.ok and trace.text().splitlines()[0].startswith("iteration\tQ1") and len(trace.text().splitlines()) == 811
+    figure = page.request.get(urljoin(page.url, page.locator("[data-fig=path3d]").get_attribute("href")))
+    assert figure.ok and figure.body()[:4] == b"\x89PNG"
     page.screenshot(path=str(ARTIFACTS / "e2e_scenario2_done.png"), full_page=True)
 
 

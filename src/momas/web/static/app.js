@@ -71,6 +71,15 @@ function taskTitle(t) {
   return `#${t.number} ${what}`;
 }
 
+function taskTags(body) {
+  const tags = [body.compat ? 'thesis' : 'normal', `steps ${body.steps.join(',')}`];
+  if (body.fail_joints && body.fail_joints.length) tags.push(`joints ${body.fail_joints.join(',')} broken`);
+  if (body.fail_base) tags.push('base broken');
+  if (body.runtime !== 'direct') tags.push(body.runtime);
+  tags.push(body.pace_rounds_per_s ? `${body.pace_rounds_per_s} rounds/s` : 'full speed');
+  return tags.join(' · ');
+}
+
 function addTask(id, body) {
   const t = { id, body, number: tasks.size + 1, state: 'running', status: null, round: 0, rows: emptyRows(),
     agents: [], console: [], result: null, summary: null, target: null };
@@ -79,8 +88,9 @@ function addTask(id, body) {
   card.className = 'task-card';
   card.dataset.task = id;
   card.innerHTML = `<div class="head"><span class="name"></span><span class="badge running">running</span></div>
-    <div class="line"></div><div class="progress"><div></div></div><pre class="console"></pre>`;
+    <div class="tags"></div><div class="line"></div><div class="progress"><div></div></div><pre class="console"></pre>`;
   $('.name', card).textContent = taskTitle(t);
+  $('.tags', card).textContent = taskTags(body);
   card.addEventListener('click', () => select(id));
   $('#task-list').prepend(card);
   t.card = card;
@@ -245,6 +255,20 @@ function showFrame(i) {
   plots.setMarker(it);
 }
 
+/** Show the state of `iteration` (the nearest one kept) in the 3-D view. */
+function pickIteration(iteration) {
+  const t = tasks.get(selected);
+  if (!t || !t.rows.iteration.length) return;
+  const its = t.rows.iteration;
+  let lo = 0, hi = its.length - 1;
+  while (lo < hi) { const mid = (lo + hi) >> 1; if (its[mid] < iteration) lo = mid + 1; else hi = mid; }
+  if (lo > 0 && iteration - its[lo - 1] < its[lo] - iteration) lo -= 1;
+  $('#follow').checked = false;
+  stopPlaying();
+  $('#slider').value = lo;
+  showFrame(lo);
+}
+
 function stopPlaying() {
   if (playing) { clearInterval(playing); playing = null; $('#play').textContent = '▶'; }
 }
@@ -298,7 +322,8 @@ async function startSweep() {
 async function pollSweep(id) {
   const s = await api(`/api/sweeps/${id}`);
   $('#sweep-bar').style.width = `${s.total ? (100 * s.done) / s.total : 0}%`;
-  $('#sweep-status').textContent = `${s.state} · ${s.done} / ${s.total} runs` + (s.error ? ` · ${s.error}` : '');
+  const counts = s.total ? `${s.done} / ${s.total} runs` : 'starting…';
+  $('#sweep-status').textContent = `${s.state} · ${counts}` + (s.error ? ` · ${s.error}` : '');
   $('#sweep-start').disabled = s.state === 'running' || s.state === 'reporting';
   $('#sweep-report').innerHTML = s.report ? `<a class="button" target="_blank" href="/api/sweeps/${id}/report.html">open the report</a>` : '';
   const figs = $('#sweep-figures');
@@ -328,9 +353,12 @@ async function main() {
   });
   view = new RobotView($('#scene'), robot);
   view.setTask([-330, -630, 1080], emptyRows(), []);
-  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') });
+  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
   const form = $('#task-form');
   form.scenario.addEventListener('change', fillScenario);
+  const thetaUnit = () => { $('#theta-unit').textContent = form.compat.value ? '(thesis units: rad)' : '(deg)'; };
+  form.compat.addEventListener('change', thetaUnit);
+  thetaUnit();
   fillScenario();
   form.addEventListener('submit', startTask);
   $('#stop').addEventListener('click', () => api(`/api/tasks/${selected}/stop`, { method: 'POST' }).catch(() => {}));

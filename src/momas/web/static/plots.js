@@ -25,13 +25,24 @@ function markerPlugin(plots) {
   };
 }
 
+function pickPlugin(onPick) {
+  return {
+    hooks: {
+      ready: (u) => u.over.addEventListener('click', () => {
+        if (u.cursor.idx != null) onPick(u.data[0][u.cursor.idx]);
+      }),
+    },
+  };
+}
+
 export class Plots {
-  constructor(elements) {
+  /** `onPick(iteration)` is called when a plot is clicked. */
+  constructor(elements, onPick) {
     this.marker = null;
-    const plugin = markerPlugin(this);
+    const plugins = [markerPlugin(this), pickPlugin(onPick)];
     const common = (el, series, extra = {}) => new uPlot({
-      width: el.clientWidth || 300, height: 200, plugins: [plugin],
-      legend: { live: false }, cursor: { drag: { x: true, y: false } },
+      width: el.clientWidth || 300, height: 200, plugins,
+      legend: { live: false }, cursor: { drag: { x: false, y: false }, sync: { key: 'momas' } },
       scales: { x: { time: false }, ...extra.scales },
       axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: 58 }])],
       series: [{ label: 'iteration' }, ...series],
