@@ -63,5 +63,6 @@ def cmd_serve(args: argparse.Namespace) -> int:
         raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
     print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "
           f"(API docs at /docs, data in {data_dir})", file=sys.stderr)
-    uvicorn.run(app, host=args.host, port=args.port, log_level="warning")
+    # Open event streams must not hold a shutdown (Ctrl-C) until their tasks end.
+    uvicorn.run(app, host=args.host, port=args.port, log_level="warning", timeout_graceful_shutdown=2)
     return 0

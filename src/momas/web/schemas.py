@@ -28,7 +28,8 @@ class TaskBody(BaseModel):
     max_iterations: int = Field(DEFAULT_MAX_ITERATIONS, description="round limit")
     runtime: Literal["direct", "spade"] = Field("direct", description="how the agents are executed")
     pace_rounds_per_s: float | None = Field(
-        None, gt=0, le=100_000, description="slow the run down to this many rounds per second to watch it (null: full speed)")
+        None, gt=0, le=100_000,
+        description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")
 
     def request(self) -> TaskRequest:
         """The API request (validated further by momas.api.resolve)."""

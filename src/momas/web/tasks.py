@@ -74,7 +74,9 @@ class WebTask:
             self.supervisor, self._contractors = None, []
             roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
         self.recorder = TaskRecorder(roster)
-        self._pacer = Pacer(body.pace_rounds_per_s) if body.pace_rounds_per_s else None
+        # Pacing sleeps in the observer: only the direct runtime, whose observer runs on this task's thread.
+        paced = body.pace_rounds_per_s and self.runtime == "direct"
+        self._pacer = Pacer(body.pace_rounds_per_s) if paced else None
         self.recorder.log(f"started: {describe(body)}")
 
     def run(self) -> None:
