@@ -60,7 +60,6 @@ class WebTask:
         self.body = body
         self.task = task
         self.runtime = body.runtime
-        self.created_s = time.time()
         self.state = "running"
         self.error: str | None = None
         self.result: TaskResult | None = None

@@ -194,7 +194,8 @@ function renderSelected(full) {
   if ($('#follow').checked || full) slider.value = slider.max;
   showFrame(Number(slider.value));
   const sniffEmpty = !$('#sniffer .msg');
-  if (full || (($('#sn-follow').checked || sniffEmpty) && Date.now() - sniffedAt > 1000)) refreshSniffer();
+  const since = Date.now() - sniffedAt;
+  if (full || ($('#sn-follow').checked && since > 1000) || (sniffEmpty && since > 300)) refreshSniffer();
 }
 
 function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }

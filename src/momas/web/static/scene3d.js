@@ -180,7 +180,9 @@ export class RobotView {
   /** Put the robot in state `i` of the rows; the paths are drawn up to it. */
   show(i) {
     const rows = this.rows;
-    if (!rows || !rows.iteration.length) return this.render();
+    const drawn = Boolean(rows && rows.iteration.length);  // nothing to draw before the first state
+    for (const part of [this.base, this.gripper, ...this.links, ...this.joints]) part.visible = drawn;
+    if (!drawn) return this.render();
     i = Math.max(0, Math.min(i, rows.iteration.length - 1));
     const pts = rows.points_mm[i].map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
     this.base.position.set(rows.base[i][0] * MM, rows.base[i][1] * MM, 0);
