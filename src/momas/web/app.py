@@ -255,12 +255,14 @@ async def event_stream(task, sent_rows: int = 0, sent_console: int = 0):
         finished = task.finished.is_set()
         if finished:
             break
+        # Agents first, then states: the states sent are never older than the agents panel's view.
+        round_no, agents = task.recorder.round, task.recorder.agents_snapshot()
         rows = await asyncio.to_thread(rows_payload, task, sent_rows, LIVE_ROWS_PER_UPDATE)
         console = task.recorder.console_since(sent_console)
         sent_rows, sent_console = rows["next"], sent_console + len(console)
         yield _event("update", f"{sent_rows}:{sent_console}", {
-            "state": task.state, "round": task.recorder.round, "target_mm": target, "rows": rows,
-            "agents": task.recorder.agents_snapshot(), "console": console, "rounds_logged": task.recorder.rounds_logged()})
+            "state": task.state, "round": round_no, "target_mm": target, "rows": rows, "agents": agents,
+            "console": console, "rounds_logged": task.recorder.rounds_logged()})
         await asyncio.sleep(UPDATE_PERIOD_S)
     yield _event("done", f"{sent_rows}:{sent_console}", {
         **task.status(), "target_mm": target, "agents": task.recorder.agents_snapshot(),
