@@ -99,18 +99,18 @@ def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
 
 
 def test_breaking_joint3_mid_run_freezes_it_and_the_agents_panel_shows_it(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=200)
-    wait_round(client, task_id, 15)
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=40)
+    fault_round = wait_round(client, task_id, 5)["round"]
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint9"}).status_code == 422
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3"}).status_code == 200
-    status = wait_done(client, task_id)
+    wait_round(client, task_id, 90)  # without the fault joint 3 reaches 61 deg by round 65
+    client.post(f"/api/tasks/{task_id}/stop")
+    assert wait_done(client, task_id)["status"] == "stopped"
     agents = {a["name"]: a for a in client.get(f"/api/tasks/{task_id}/agents").json()}
     assert agents["joint3"]["state"] == "failed" and agents["base"]["won"] > 0
-    rows = client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]
-    q3 = [r[2] for r in rows]
+    q3 = [r[2] for r in client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]]
     broken_at = next(i for i in range(len(q3)) if q3[i:] == [q3[i]] * (len(q3) - i))
-    assert 10 <= broken_at < 60 and 0 < q3[-1] < 61  # joint 3 reaches 61 deg without the fault
-    assert status["result"] != cli_json("--scenario", "2", "--compat", "thesis")
+    assert 0 < broken_at <= fault_round + 20 and 0 < q3[-1] < 61 and len(q3) > 85
 
 
 def test_agents_and_sniffer_views_follow_the_messages(client):

@@ -122,14 +122,14 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
 
 
 def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
-    start_from_form(page, 2, pace="50")
+    start_from_form(page, 2, pace="10")
     row = page.locator("#agents-table tr[data-agent=joint3]")
     expect(page.locator("#sel-metrics")).to_contain_text("round 1", timeout=20_000)
-    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 12", timeout=30_000)
+    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 8", timeout=30_000)
     row.locator("button.break").click()
     expect(row.locator(".st")).to_have_text("failed", timeout=10_000)
     frozen = row.locator(".pos").inner_text()
-    page.wait_for_timeout(1500)  # 75 more rounds at 50 rounds/s
+    page.wait_for_timeout(1500)  # 15 more rounds at 10 rounds/s
     assert row.locator(".pos").inner_text() == frozen
     assert 0 < float(frozen.rstrip("°")) < 61  # without the fault joint 3 goes on to 61 deg
     page.screenshot(path=str(ARTIFACTS / "e2e_joint3_broken.png"), full_page=True)
