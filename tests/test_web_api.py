@@ -164,7 +164,7 @@ def test_four_tasks_at_once_stay_independent(client):
     ids = {}
     for scenario, extra in requests.items():
         ids[scenario] = start(client, scenario=scenario, compat="thesis", fail_base="--fail-base" in extra,
-                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=1000)
+                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=300)
     assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) >= 2
     for scenario, extra in requests.items():
         result = wait_done(client, ids[scenario])["result"]
@@ -185,7 +185,7 @@ def test_running_task_has_no_trace_yet(client):
 
 
 def test_a_reconnecting_stream_resumes_where_it_stopped(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=500)
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=100)
     wait_round(client, task_id, 20)
     with client.stream("GET", f"/api/tasks/{task_id}/events", headers={"Last-Event-ID": "10:1"}) as response:
         lines = response.iter_lines()
