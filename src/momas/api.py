@@ -26,7 +26,9 @@ from momas.robot.incremental import IncrementalKinematics
 from momas.robot.kinematics import arm_transform, euler_angles_rad
 from momas.robot.model import RobotModel, load_robot
 from momas.robot.state import RobotState
+from momas.runtime import runner
 from momas.runtime.direct import run_direct
+from momas.runtime.options import RuntimeOptions, check_deadline_ms
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 
 DEFAULT_STEPS = (1.0, 5.0, 1.0)
@@ -141,11 +143,20 @@ def build_agents(task: Task) -> tuple[Supervisor, list]:
     return supervisor, contractors
 
 
-def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None) -> TaskResult:
-    """Run one task to its end on the given runtime and return its result."""
+def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
+             options: RuntimeOptions | None = None) -> TaskResult:
+    """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
+
+    observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
+    server of the spade runtime (momas.runtime.options.RuntimeOptions).
+    """
     task = resolve(request) if isinstance(request, TaskRequest) else request
+    options = options or RuntimeOptions()
+    check_deadline_ms(options.deadline_ms)
     if runtime != "direct":
-        raise InvalidInput(f"runtime: must be 'direct', got {runtime!r}")
+        return runner(runtime)(task, observer, options)
+    if options.xmpp is not None or options.remote_agents:
+        raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, observer)
     return supervisor.result(runtime)

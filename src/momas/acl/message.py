@@ -20,6 +20,8 @@ class Performative(str, Enum):
     ACCEPT_PROPOSAL = "accept-proposal"
     REJECT_PROPOSAL = "reject-proposal"
     CANCEL = "cancel"  # the End message: the supervisor ends the task
+    NOT_UNDERSTOOD = "not-understood"  # a contractor got a round of a task it does not know
+    QUERY_REF = "query-ref"  # asks an agent what it is doing (`momas agents --list`)
 
 
 END = Performative.CANCEL

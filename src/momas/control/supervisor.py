@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
+from momas.control.contract_terms import contract_terms
 from collections import deque
 
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
@@ -162,7 +163,8 @@ class Supervisor:
                           reply_with=call, reply_by_s=self.deadline_s)]
         if self.rounds == 1:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,
-                                  {"round": 1, "target_mm": self.task.target_mm, "standing": True},
+                                  {"round": 1, "target_mm": self.task.target_mm, "standing": True,
+                                   "task": contract_terms(self.task)},
                                   reply_with=call, reply_by_s=self.deadline_s))
         return out
 

@@ -1,3 +1,21 @@
-"""How agents are executed: `direct` (in-process, deterministic)."""
+"""How agents are executed: `direct` (in-process, deterministic) or `spade` (SPADE agents over XMPP).
 
-RUNTIMES = ("direct",)
+Every runtime runs the same agent objects (control.agents, control.supervisor); a runtime only
+delivers their ACL messages. `runner(name)` gives the function that runs a task on a runtime other
+than direct: run(task, observer, options) -> TaskResult.
+"""
+
+from __future__ import annotations
+
+RUNTIMES = ("direct", "spade")
+
+
+def runner(name: str):
+    """The task runner of runtime `name` (imported on demand: SPADE is only loaded when used)."""
+    if name == "spade":
+        from momas.runtime.spade.platform import run_spade_task
+
+        return run_spade_task
+    from momas.errors import InvalidInput
+
+    raise InvalidInput(f"runtime: must be one of {', '.join(RUNTIMES)}, got {name!r}")

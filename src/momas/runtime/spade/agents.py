@@ -1,0 +1,288 @@
+"""The SPADE agents of momas: contractor hosts and the supervisor, wrapping the control objects.
+
+A contractor host is the SPADE agent of one contractor name (joint1..jointn, base). It serves any
+number of tasks over time, one `ContractorAgent` per conversation, built from the terms carried
+by the task's round-1 CFP (`control.contract_terms`): an agent in another process needs nothing
+else. It obeys only the deployment's supervisor account, answers QUERY_REF with what it is doing,
+and answers NOT_UNDERSTOOD to a later round of a task it does not know (it was restarted): the
+supervisor then sends it the task's CFP again.
+
+The supervisor agent runs a `Supervisor` per task (one behaviour per conversation) like JADE's
+ContractNetInitiator: it sends the round's messages, collects the answers until every contractor
+has answered or the reply-by deadline passes, then calls `on_deadline`. A contractor that misses a
+deadline is lost (logged once): the supervisor invites it every round but no longer waits for it,
+until a message from it shows it is back. Senders are named from their authenticated XMPP
+address: an answer from outside the task's roster is ignored and logged.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import os
+import socket
+from collections.abc import Callable
+
+from spade.agent import Agent
+from spade.behaviour import CyclicBehaviour, OneShotBehaviour
+from spade.template import Template
+
+from momas.acl.message import ACLMessage, Performative
+from momas.control.contract_terms import KinematicsPool, contractor_from_terms
+from momas.control.moves import SUPERVISOR
+from momas.control.supervisor import Supervisor
+from momas.runtime.spade.bridge import encode_content, from_spade, to_spade
+from momas.runtime.spade.deployment import Deployment
+
+log = logging.getLogger("momas.runtime.spade")
+
+_INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
+_ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
+IDLE_RECEIVE_S = 3600.0
+
+
+def set_tcp_nodelay(agent: Agent) -> None:
+    """Send small XMPP stanzas at once: Nagle's algorithm meeting delayed ACKs costs ~40 ms a round."""
+    transport = getattr(agent.client, "transport", None)
+    sock = transport.get_extra_info("socket") if transport is not None else None
+    if sock is not None:
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+
+class AclAgent(Agent):
+    """A SPADE agent named NAME@DOMAIN of a deployment, sending momas ACL messages."""
+
+    def __init__(self, name: str, deployment: Deployment):
+        super().__init__(deployment.jid(name), deployment.password(name), port=deployment.port,
+                         verify_security=False)
+        self.agent_name = name
+        self.deployment = deployment
+
+    async def connect(self) -> None:
+        await self.start(auto_register=self.deployment.register)
+        set_tcp_nodelay(self)
+
+    async def send_acl(self, behaviour, message: ACLMessage, jids: Callable[[str], str | None]) -> None:
+        """Send `message` to each of its receivers (XMPP address from `jids`); the JSON body is
+        made only when a receiver lives outside this process."""
+        body = None
+        container = self.container
+        for receiver in message.receivers:
+            jid = jids(receiver)
+            if jid is None:
+                continue
+            if body is None and not container.has_agent(jid):
+                body = encode_content(message)
+            await behaviour.send(to_spade(message, jid, body or ""))
+
+
+class ContractorDesk:
+    """The contractor `name` of this process for every task it serves (no I/O: testable alone)."""
+
+    def __init__(self, name: str, pool: KinematicsPool):
+        self.name = name
+        self.pool = pool
+        self.tasks: dict = {}  # conversation id -> ContractorAgent
+        self.rounds: dict[str, int] = {}  # conversation id -> last round informed
+        self._early: dict[str, ACLMessage] = {}  # INFORM of a task whose CFP has not come yet
+
+    def deliver(self, message: ACLMessage) -> list[ACLMessage]:
+        conversation = message.conversation_id
+        agent = self.tasks.get(conversation)
+        if agent is None:
+            agent = self._open(message)
+            if agent is None:
+                return self._unknown(message)
+        if message.performative is _INFORM:
+            self.rounds[conversation] = message.content["round"]
+        replies = agent.handle(message)
+        if agent.ended:
+            del self.tasks[conversation]
+            self.rounds.pop(conversation, None)
+        return replies
+
+    def _open(self, message: ACLMessage):
+        if message.performative is not _CFP or "task" not in message.content:
+            return None
+        try:
+            agent = contractor_from_terms(self.name, message.content["task"], self.pool)
+        except (ValueError, KeyError, TypeError) as exc:
+            log.warning("%s: cannot serve task %s: %s", self.name, message.conversation_id, exc)
+            return None
+        conversation = message.conversation_id
+        self.tasks[conversation] = agent
+        early = self._early.pop(conversation, None)
+        if early is not None:
+            self.rounds[conversation] = early.content["round"]
+            agent.handle(early)
+        return agent
+
+    def _unknown(self, message: ACLMessage) -> list[ACLMessage]:
+        conversation = message.conversation_id
+        if message.performative is _CANCEL:
+            self._early.pop(conversation, None)
+        elif message.performative is _INFORM:
+            self._early[conversation] = message
+            round_no = message.content.get("round", 1)
+            if round_no > 1:  # the round-1 CFP went to an earlier life of this agent
+                return [ACLMessage(Performative.NOT_UNDERSTOOD, self.name, (SUPERVISOR,), conversation,
+                                   {"round": round_no, "reason": "unknown-task"}, in_reply_to=message.reply_with)]
+        return []
+
+    def status(self) -> dict:
+        """What this contractor is doing: idle, or the tasks it serves and their rounds."""
+        doing = ", ".join(f"serving task {c} round {r}" for c, r in self.rounds.items()) or "idle"
+        return {"agent": self.name, "host": socket.gethostname(), "pid": os.getpid(),
+                "tasks": dict(self.rounds), "doing": doing}
+
+
+class ContractorHost(AclAgent):
+    """The SPADE agent of one contractor name."""
+
+    def __init__(self, name: str, deployment: Deployment, pool: KinematicsPool):
+        super().__init__(name, deployment)
+        self.desk = ContractorDesk(name, pool)
+        self.supervisor_jid = deployment.jid(SUPERVISOR)
+        self._warned: set[str] = set()
+
+    async def setup(self) -> None:
+        self.add_behaviour(ServeTasks())
+
+
+class ServeTasks(CyclicBehaviour):
+    """Receive the supervisor's messages, let the contractor answer, send its replies."""
+
+    async def run(self) -> None:
+        message = await self.receive(timeout=IDLE_RECEIVE_S)
+        if message is None:
+            return
+        host: ContractorHost = self.agent
+        sender = message.sender
+        if sender.bare != host.supervisor_jid:
+            if sender.bare not in host._warned:
+                host._warned.add(sender.bare)
+                log.warning("%s: ignoring messages from %s (not the supervisor)", host.agent_name, sender.bare)
+            return
+        acl = from_spade(message, SUPERVISOR, host.agent_name)
+        if acl is None:
+            return
+        reply_to = str(sender)
+        if acl.performative is Performative.QUERY_REF:
+            replies = [ACLMessage(Performative.INFORM, host.agent_name, (SUPERVISOR,), acl.conversation_id,
+                                  host.desk.status(), in_reply_to=acl.reply_with)]
+        else:
+            replies = host.desk.deliver(acl)
+        for reply in replies:
+            await host.send_acl(self, reply, lambda _name: reply_to)
+
+
+class SupervisorHost(AclAgent):
+    """The SPADE agent of the supervisor: one `RunTask` behaviour per task."""
+
+    def __init__(self, deployment: Deployment):
+        super().__init__(SUPERVISOR, deployment)
+
+    async def run_task(self, supervisor: Supervisor, deadline_s: float,
+                       observer: Callable[[ACLMessage], None] | None) -> None:
+        behaviour = RunTask(supervisor, deadline_s, observer)
+        self.add_behaviour(behaviour, Template(thread=supervisor.conversation_id))
+        await behaviour.join()
+        if behaviour.error is not None:
+            raise behaviour.error
+
+
+class RunTask(OneShotBehaviour):
+    """JADE's ContractNetInitiator for one task: rounds until the supervisor finishes."""
+
+    def __init__(self, supervisor: Supervisor, deadline_s: float, observer):
+        super().__init__()
+        self.supervisor = supervisor
+        self.deadline_s = deadline_s
+        self.observer = observer
+        self.error: BaseException | None = None
+        self.lost: set[str] = set()
+        self._call: str | None = None
+        self._answered: set[str] = set()
+        self._deadline = 0.0
+        self._cfp: ACLMessage | None = None
+
+    async def run(self) -> None:
+        try:
+            await self._run_task()
+        except Exception as exc:  # reported to the caller by SupervisorHost.run_task
+            self.error = exc
+
+    async def _run_task(self) -> None:
+        supervisor, host = self.supervisor, self.agent
+        loop = asyncio.get_running_loop()
+        names = {host.deployment.jid(name): name for name in supervisor.roster}
+        roster = frozenset(supervisor.roster)
+        observer = self.observer
+        await self._send(supervisor.start())
+        while not supervisor.finished:
+            if not supervisor.round_open:
+                raise RuntimeError("the supervisor neither finished nor opened a round")
+            remaining = self._deadline - loop.time()
+            message = await self.receive(timeout=remaining) if remaining > 0 else None
+            if message is None:
+                if loop.time() >= self._deadline:
+                    await self._deadline_passed()
+                continue
+            sender = message.sender.bare
+            acl = from_spade(message, names.get(sender, sender), SUPERVISOR)
+            if acl is None:
+                continue
+            if observer is not None:
+                observer(acl)
+            name = acl.sender
+            if name not in roster:
+                log.warning("%s: ignored a %s from %s: not in the task's roster",
+                            supervisor.conversation_id, acl.performative.value.upper(), sender)
+                supervisor.handle(acl)  # the supervisor records it as ignored
+                continue
+            if name in self.lost:
+                self.lost.discard(name)
+                log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
+            if acl.performative is Performative.NOT_UNDERSTOOD:
+                await self._send_cfp_again(name)
+                continue
+            if acl.performative in _ANSWERS and acl.in_reply_to == self._call:
+                self._answered.add(name)
+            call = self._call
+            out = supervisor.handle(acl)
+            if out:
+                await self._send(out)
+            elif self.lost and call == self._call and roster - self.lost <= self._answered:
+                await self._send(supervisor.on_deadline())  # only the lost ones are missing
+
+    async def _deadline_passed(self) -> None:
+        supervisor = self.supervisor
+        missing = [name for name in supervisor.roster if name not in self._answered and name not in self.lost]
+        for name in missing:
+            log.warning("%s: %s did not answer round %d within %g ms; carrying on without it",
+                        supervisor.conversation_id, name, supervisor.rounds, self.deadline_s * 1000)
+        self.lost.update(missing)
+        await self._send(supervisor.on_deadline())
+
+    async def _send_cfp_again(self, name: str) -> None:
+        """A restarted contractor missed the task's CFP: send it again, for the current round."""
+        cfp, supervisor = self._cfp, self.supervisor
+        if cfp is None or supervisor.finished:
+            return
+        await self._send([ACLMessage(_CFP, SUPERVISOR, (name,), cfp.conversation_id,
+                                     {**cfp.content, "round": supervisor.rounds}, reply_with=self._call,
+                                     reply_by_s=cfp.reply_by_s)])
+
+    async def _send(self, messages: list[ACLMessage]) -> None:
+        host, observer = self.agent, self.observer
+        jid = host.deployment.jid
+        for message in messages:
+            if message.performative is _INFORM:
+                self._call = message.reply_with
+                self._answered = set()
+                self._deadline = asyncio.get_running_loop().time() + self.deadline_s
+            elif message.performative is _CFP and "task" in message.content and self._cfp is None:
+                self._cfp = message
+            if observer is not None:
+                observer(message)
+            await host.send_acl(self, message, jid)

@@ -1,0 +1,199 @@
+"""The SPADE agents of one process, and `run_spade_task` (the runner of `--runtime spade`).
+
+Without an XMPP server given, the process starts its own: a private Prosody on a free loopback
+port, in a temporary folder, with in-band registration and random passwords (nothing to set up,
+no configuration file; as root it runs as the `prosody` user). All agents then live in this
+process and SPADE's container hands the messages over without the network. With `--xmpp
+HOST:PORT` the agents log in to that server with the accounts of the deployment file, and the
+contractors named in `--remote-agents` are expected to be served by other processes (`momas agents`).
+
+SPADE runs on one asyncio event loop per process (its container's); the platform drives it with
+run_until_complete, so callers stay synchronous. Platforms are kept for the life of the process
+(one server session for many tasks) and stopped at exit.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import atexit
+import logging
+import secrets
+import tempfile
+import uuid
+from pathlib import Path
+
+from spade.container import Container
+
+from momas.control.contract_terms import KinematicsPool, contractor_roster
+from momas.control.moves import SUPERVISOR
+from momas.control.supervisor import Supervisor
+from momas.control.task import Task, TaskResult
+from momas.errors import InvalidInput, MomasError
+from momas.robot.incremental import IncrementalKinematics
+from momas.runtime.options import RuntimeOptions
+from momas.runtime.spade.agents import ContractorHost, SupervisorHost
+from momas.runtime.spade.deployment import Deployment, load_deployment
+from momas.runtime.spade.prosody import ProsodyError, ProsodyServer, free_port
+
+log = logging.getLogger("momas.runtime.spade")
+CONNECT_TIMEOUT_S = 30.0
+STOP_TIMEOUT_S = 5.0
+
+
+class PlatformError(MomasError):
+    """The agent platform could not run (XMPP server unreachable, login refused, ...)."""
+
+    exit_code = 4
+
+
+def event_loop() -> asyncio.AbstractEventLoop:
+    """SPADE's event loop for this process (its container's)."""
+    return Container().loop
+
+
+def run_on_loop(coroutine):
+    return event_loop().run_until_complete(coroutine)
+
+
+class SpadePlatform:
+    """The agents of this process on one XMPP server: optionally the supervisor, and contractors."""
+
+    def __init__(self, deployment: Deployment, contractors: tuple[str, ...] = (), supervisor: bool = True):
+        self.deployment = deployment
+        self.pool = KinematicsPool()
+        self.contractors: dict[str, ContractorHost] = {}
+        self._wanted = contractors
+        self.supervisor: SupervisorHost | None = None
+        self._with_supervisor = supervisor
+
+    def start(self) -> None:
+        run_on_loop(self.start_async())
+
+    async def start_async(self) -> None:
+        agents = [ContractorHost(name, self.deployment, self.pool) for name in self._wanted]
+        if self._with_supervisor:
+            self.supervisor = SupervisorHost(self.deployment)
+            agents.append(self.supervisor)
+        await self._connect(agents)
+        self.contractors.update({agent.agent_name: agent for agent in agents if isinstance(agent, ContractorHost)})
+
+    async def _connect(self, agents) -> None:
+        try:
+            await asyncio.wait_for(asyncio.gather(*(agent.connect() for agent in agents)), CONNECT_TIMEOUT_S)
+        except Exception as exc:  # slixmpp/SPADE raise many kinds; say where it failed
+            d = self.deployment
+            await self._stop_agents(agents)
+            raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.domain}:{d.port} "
+                                f"({exc.__class__.__name__}: {exc or 'timed out'})") from None
+
+    def ensure_contractors(self, names) -> None:
+        """Start the contractors among `names` that this process does not run yet."""
+        missing = tuple(n for n in names if n not in self.contractors)
+        if missing:
+            agents = [ContractorHost(name, self.deployment, self.pool) for name in missing]
+            run_on_loop(self._connect(agents))
+            self.contractors.update({agent.agent_name: agent for agent in agents})
+
+    def run_task(self, task: Task, deadline_s: float, observer=None) -> TaskResult:
+        if self.supervisor is None:
+            raise RuntimeError("this platform has no supervisor")
+        roster = contractor_roster(task.model)
+        supervisor = Supervisor(task, roster, IncrementalKinematics(task.model),
+                                conversation_id=f"task-{uuid.uuid4().hex[:12]}", deadline_s=deadline_s)
+        run_on_loop(self.supervisor.run_task(supervisor, deadline_s, observer))
+        return supervisor.result("spade")
+
+    def stop(self) -> None:
+        agents = [*self.contractors.values(), *([self.supervisor] if self.supervisor else [])]
+        run_on_loop(self._stop_agents(agents))
+        self.contractors.clear()
+        self.supervisor = None
+
+    @staticmethod
+    async def _stop_agents(agents) -> None:
+        for agent in agents:
+            try:
+                await asyncio.wait_for(agent.stop(), STOP_TIMEOUT_S)
+            except Exception:  # the server may be gone already
+                pass
+            agent.container.unregister(agent.jid)
+
+
+class EmbeddedServer:
+    """A private Prosody for this process: loopback, free port, temporary folder, in-band accounts."""
+
+    def __init__(self):
+        self.folder = Path(tempfile.mkdtemp(prefix="momas-xmpp-"))
+        self.server = ProsodyServer(self.folder, free_port(), allow_registration=True)
+        try:
+            self.server.start()
+        except ProsodyError as exc:
+            raise PlatformError(f"runtime: cannot start the embedded XMPP server: {exc}") from None
+
+    def deployment(self) -> Deployment:
+        deployment = self.server.deployment()
+        deployment.register = True
+        return deployment
+
+    def stop(self) -> None:
+        import shutil
+
+        self.server.stop()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+class _Accounts(dict):
+    """In-band registration: every agent name gets a fresh random password on first use."""
+
+    def __missing__(self, name: str) -> str:
+        password = self[name] = secrets.token_urlsafe(18)
+        return password
+
+
+_platforms: dict[tuple, SpadePlatform] = {}
+_embedded: list[EmbeddedServer] = []
+
+
+def platform_for(options: RuntimeOptions, roster: tuple[str, ...]) -> SpadePlatform:
+    """The platform of this process for these options (started on first use, kept until exit)."""
+    remote = tuple(options.remote_agents)
+    unknown = [name for name in remote if name not in roster]
+    if unknown:
+        raise InvalidInput(f"remote_agents: {', '.join(unknown)} not in the task's roster ({', '.join(roster)})")
+    if remote and options.xmpp is None:
+        raise InvalidInput("remote_agents: needs --xmpp HOST:PORT (the server the remote agents use)")
+    key = (options.xmpp, options.deployment, remote)
+    platform = _platforms.get(key)
+    if platform is None:
+        if options.xmpp is None:
+            if not _embedded:
+                _embedded.append(EmbeddedServer())
+            deployment = _embedded[0].deployment()
+            deployment.accounts = _Accounts()
+        else:
+            deployment = load_deployment(options.deployment, options.xmpp)
+            for name in (SUPERVISOR, *roster):
+                deployment.password(name)  # every account must exist: say which is missing
+        platform = SpadePlatform(deployment)
+        platform.start()
+        _platforms[key] = platform
+    platform.ensure_contractors(name for name in roster if name not in remote)
+    return platform
+
+
+def shutdown() -> None:
+    """Stop every platform and the embedded server of this process."""
+    while _platforms:
+        _, platform = _platforms.popitem()
+        platform.stop()
+    while _embedded:
+        _embedded.pop().stop()
+
+
+atexit.register(shutdown)
+
+
+def run_spade_task(task: Task, observer, options: RuntimeOptions) -> TaskResult:
+    """Run `task` with SPADE agents (the runner of `--runtime spade`)."""
+    platform = platform_for(options, contractor_roster(task.model))
+    return platform.run_task(task, options.deadline_s, observer)
