@@ -8,7 +8,9 @@ from pathlib import Path
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
 from momas.cli.args import finite, floats, ints
+from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.errors import InvalidInput
+from momas.sniffer import SniffLog
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -24,6 +26,8 @@ def register(commands) -> None:
     add_task_options(run)
     run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+    add_runtime_options(run)
+    run.add_argument("--sniff", metavar="PATH", help="record every ACL message here (JSON lines; see momas sniff)")
     run.set_defaults(handler=cmd_run)
 
 
@@ -65,7 +69,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         folder = Path(args.trace).resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"trace: the folder {folder} does not exist")
-    result = run_task(request)
+    setup_logging()
+    sniff = SniffLog(args.sniff) if args.sniff else None
+    try:
+        result = run_task(request, args.runtime, sniff, runtime_options(args))
+    except BaseException:
+        if sniff is not None:
+            sniff.discard()
+        raise
+    if sniff is not None:
+        sniff.close()
     if args.trace:
         try:
             write_trace(result, args.trace)

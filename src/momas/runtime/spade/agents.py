@@ -38,6 +38,7 @@ log = logging.getLogger("momas.runtime.spade")
 
 _INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
+_SIGNS_OF_LIFE = (*_ANSWERS, Performative.NOT_UNDERSTOOD)
 IDLE_RECEIVE_S = 3600.0
 
 
@@ -240,7 +241,7 @@ class RunTask(OneShotBehaviour):
                             supervisor.conversation_id, acl.performative.value.upper(), sender)
                 supervisor.handle(acl)  # the supervisor records it as ignored
                 continue
-            if name in self.lost:
+            if name in self.lost and acl.performative in _SIGNS_OF_LIFE:
                 self.lost.discard(name)
                 log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
             if acl.performative is Performative.NOT_UNDERSTOOD:
@@ -277,12 +278,12 @@ class RunTask(OneShotBehaviour):
         host, observer = self.agent, self.observer
         jid = host.deployment.jid
         for message in messages:
+            if observer is not None:
+                observer(message)
             if message.performative is _INFORM:
                 self._call = message.reply_with
                 self._answered = set()
                 self._deadline = asyncio.get_running_loop().time() + self.deadline_s
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message
-            if observer is not None:
-                observer(message)
             await host.send_acl(self, message, jid)

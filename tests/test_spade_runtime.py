@@ -1,0 +1,96 @@
+"""The spade runtime in one process (its own XMPP server, SPADE's container): same results as direct."""
+
+import json
+
+import pytest
+
+from conftest import momas
+from momas.api import TaskRequest, result_json, run_task
+from momas.runtime.options import RuntimeOptions
+from momas.trace import trace_text
+
+# Generous: a machine shared by many jobs must not turn a slow answer into a lost agent here.
+PATIENT = RuntimeOptions(deadline_ms=20_000)
+FAULTS = {"none": {}, "joints 3-4": {"fail_joints": (3, 4)}, "base": {"fail_base": True}}
+
+
+def without_runtime(result):
+    data = result_json(result)
+    return data.pop("runtime"), data
+
+
+@pytest.mark.parametrize("compat", [None, "thesis"])
+def test_the_15_thesis_cases_give_the_direct_results(compat):
+    for scenario in (1, 2, 3, 4, 5):
+        for fault, extra in FAULTS.items():
+            request = TaskRequest(scenario=scenario, compat=compat, **extra)
+            direct = run_task(request)
+            spade = run_task(request, "spade", options=PATIENT)
+            case = f"scenario {scenario}, fault {fault}, compat {compat}"
+            assert without_runtime(direct) == ("direct", without_runtime(spade)[1]), case
+            assert without_runtime(spade)[0] == "spade"
+            assert trace_text(spade) == trace_text(direct), case
+            assert spade.lost_agents == []
+
+
+def test_cfp_carries_the_task_terms_and_messages_match_direct():
+    request = TaskRequest(scenario=3, compat="thesis", max_iterations=4)
+    seen = {"direct": [], "spade": []}
+    run_task(request, observer=seen["direct"].append)
+    run_task(request, "spade", seen["spade"].append, PATIENT)
+
+    def exchange(messages):
+        return sorted((m.content.get("round", 0), m.performative.value, m.sender, tuple(m.receivers),
+                       json.dumps(m.content, sort_keys=True)) for m in messages)
+
+    assert exchange(seen["spade"]) == exchange(seen["direct"])
+    (cfp,) = [m for m in seen["spade"] if m.performative.value == "cfp"]
+    assert cfp.content["task"]["compat"] == "thesis"
+    assert cfp.content["task"]["robot"]["name"] == "robuter_ulm"
+
+
+def test_bad_runtime_options_exit_2(tmp_path):
+    for args, field in [(["--runtime", "jade"], "--runtime"), (["--deadline-ms", "0"], "--deadline-ms"),
+                        (["--runtime", "spade", "--xmpp", "nohost"], "--xmpp"),
+                        (["--xmpp", "localhost:5222"], "--xmpp"),
+                        (["--runtime", "spade", "--remote-agents", "joint1"], "--remote-agents")]:
+        sniff = tmp_path / "s.jsonl"
+        proc = momas("run", "--scenario", "1", *args, "--sniff", str(sniff))
+        assert proc.returncode == 2, (args, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and field in lines[0], proc.stderr
+        assert list(tmp_path.iterdir()) == []
+
+
+def test_sniffer_with_both_runtimes(tmp_path):
+    records = {}
+    for runtime in ("direct", "spade"):
+        path = tmp_path / f"{runtime}.jsonl"
+        proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-iterations", "5", "--runtime", runtime,
+                     "--sniff", str(path), "--json")
+        assert proc.returncode == 0, proc.stderr
+        assert json.loads(proc.stdout)["runtime"] == runtime
+        records[runtime] = [json.loads(line) for line in path.read_text().splitlines()]
+    for runtime, rows in records.items():
+        # Per round: INFORM (+ CFP in round 1), 7 answers, ACCEPT, REJECT; then the End (CANCEL).
+        assert len(rows) == 1 + 5 * 10 + 1, runtime
+        assert {r["conversation_id"] for r in rows} == {rows[0]["conversation_id"]}
+        assert rows[0]["performative"] == "inform" and rows[0]["receivers"][0] == "joint1"
+        assert rows[-1]["performative"] == "cancel" and rows[-1]["round"] == 5
+        assert all(set(r) >= {"t_s", "sender", "receivers", "performative", "content"} for r in rows)
+        times = [r["t_s"] for r in rows]
+        assert times == sorted(times)
+
+    def per_round(rows):
+        return sorted((r["round"], r["performative"], r["sender"], json.dumps(r["content"], sort_keys=True))
+                      for r in rows)
+
+    assert per_round(records["spade"]) == per_round(records["direct"])
+    view = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "2-3")
+    assert view.returncode == 0, view.stderr
+    text = view.stdout
+    assert "--- round 2" in text and "--- round 3" in text and "round 4" not in text and "round 1 " not in text
+    assert text.count("PROPOSE") + text.count("REFUSE") == 14 and text.count("ACCEPT-PROPOSAL") == 2
+    assert text.splitlines()[0].split()[:2] == ["supervisor", "joint1"]
+    bad = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "3-2")
+    assert bad.returncode == 2 and "--rounds" in bad.stderr
