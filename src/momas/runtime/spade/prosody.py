@@ -107,6 +107,8 @@ VirtualHost "{self.domain}"
             service = pwd.getpwnam(SERVICE_USER)
             for path in [f, *f.rglob("*")]:
                 os.chown(path, service.pw_uid, service.pw_gid)
+            if subprocess.run(self._as_service_user(["test", "-r", str(self.config)])).returncode != 0:
+                raise ProsodyError(f"the {SERVICE_USER} user cannot reach {f}: use a folder outside private ones")
 
     def _as_service_user(self, command: list[str]) -> list[str]:
         """Prosody refuses root: as root, run it as the prosody user."""

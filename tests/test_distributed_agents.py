@@ -1,0 +1,176 @@
+"""Agents spread over processes through the project's Prosody server: same results as direct,
+crash tolerance with SIGKILL, who may speak, agent status."""
+
+import json
+import logging
+import math
+import os
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from conftest import momas
+from momas.acl.message import Performative
+from momas.api import TaskRequest, result_json, run_task
+from momas.runtime.options import RuntimeOptions
+from momas.runtime.spade.prosody import DEFAULT_ACCOUNTS, ProsodyServer, free_port
+
+CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
+GROUPS = (("joint1", "joint2", "joint3"), ("joint4", "joint5", "joint6"), ("base",))
+MOMAS = Path(sys.executable).with_name("momas")
+
+
+@pytest.fixture(scope="module")
+def xmpp():
+    """A Prosody started for these tests (as scripts/xmpp-server does), with a rogue account too.
+    Its folder is not under pytest's private tmp (the prosody user must reach it)."""
+    folder = Path(tempfile.mkdtemp(prefix="momas-test-xmpp-"))
+    server = ProsodyServer(folder, free_port())
+    server.start()
+    try:
+        deployment = server.deployment()
+        for name in (*DEFAULT_ACCOUNTS, "rogue"):
+            server.register(name, deployment)
+        deployment.save(server.deployment_file)
+        yield {"deployment": str(server.deployment_file), "xmpp": f"localhost:{server.port}"}
+    finally:
+        server.stop()
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+class AgentsProcess:
+    """`momas agents --agents ...` in its own process, waited for until it serves."""
+
+    def __init__(self, xmpp, names):
+        self.names = names
+        self.proc = subprocess.Popen([str(MOMAS), "agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
+                                      "--agents", ",".join(names)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True)
+        ready, _, _ = select.select([self.proc.stdout], [], [], 60)
+        line = self.proc.stdout.readline() if ready else ""
+        assert "serving" in line, (line, self.proc.poll())
+        self.pid = self.proc.pid
+
+    def kill(self):
+        os.kill(self.pid, signal.SIGKILL)
+        self.proc.wait(timeout=10)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            os.kill(self.pid, signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.kill()
+
+
+@pytest.fixture(scope="module")
+def agents(xmpp):
+    processes = [AgentsProcess(xmpp, group) for group in GROUPS]
+    yield processes
+    for process in processes:
+        process.stop()
+
+
+def remote_options(xmpp, deadline_ms=20_000):
+    return RuntimeOptions(deadline_ms=deadline_ms, xmpp=xmpp["xmpp"], remote_agents=CONTRACTORS,
+                          deployment=xmpp["deployment"])
+
+
+def agent_list(xmpp):
+    proc = momas("agents", "--list", "--json", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"])
+    assert proc.returncode == 0, proc.stderr
+    return {row["agent"]: row for row in json.loads(proc.stdout)["agents"]}
+
+
+def test_supervisor_and_agents_in_four_processes_give_the_direct_result(xmpp, agents, tmp_path):
+    listed = agent_list(xmpp)
+    for process in agents:
+        for name in process.names:
+            assert listed[name]["up"] and listed[name]["pid"] == process.pid and listed[name]["doing"] == "idle"
+    assert not listed["rogue"]["up"]
+    task = ["--scenario", "4", "--fail-joints", "3,4", "--compat", "thesis"]
+    direct = momas("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
+    spade = momas("run", *task, "--json", "--trace", str(tmp_path / "spade.tsv"), "--runtime", "spade",
+                  "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--deadline-ms", "20000",
+                  "--remote-agents", ",".join(CONTRACTORS))
+    assert spade.returncode == 0, spade.stderr
+    a, b = json.loads(direct.stdout), json.loads(spade.stdout)
+    assert (a.pop("runtime"), b.pop("runtime")) == ("direct", "spade")
+    assert a == b
+    assert (tmp_path / "spade.tsv").read_text() == (tmp_path / "direct.tsv").read_text()
+
+
+def test_a_rogue_agent_is_not_heard(xmpp, agents, caplog):
+    request = TaskRequest(scenario=1, compat="thesis")
+    seen = []
+
+    def observer(message):
+        seen.append(message)
+        if message.performative is Performative.INFORM and message.content["round"] == 10:
+            subprocess.run([sys.executable, str(Path(__file__).with_name("rogue_agent.py")), xmpp["deployment"],
+                            message.conversation_id, "10", "40"], check=True, timeout=60, capture_output=True)
+
+    with caplog.at_level(logging.WARNING, logger="momas"):
+        result = run_task(request, "spade", observer, remote_options(xmpp))
+    rogue = [m for m in seen if m.sender == "rogue@localhost"]
+    assert len(rogue) == 31 and all(m.performative is Performative.PROPOSE for m in rogue)
+    direct = run_task(request)
+    a, b = result_json(result), result_json(direct)
+    a.pop("runtime"), b.pop("runtime")
+    assert a == b  # its f_obj 0 proposals never won
+    assert sum("ignored a PROPOSE from rogue@localhost" in r.getMessage() for r in caplog.records) == 31
+
+
+def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(xmpp, agents, caplog):
+    first = agents[0]
+    assert first.names == ("joint1", "joint2", "joint3")
+    status_during_task = {}
+
+    def observer(message):
+        if message.performative is not Performative.INFORM:
+            return
+        round_no = message.content["round"]
+        if round_no == 8:
+            status_during_task.update(agent_list(xmpp))
+        elif round_no == 20:
+            first.kill()
+        elif round_no == 60:
+            agents[0] = AgentsProcess(xmpp, first.names)
+
+    with caplog.at_level(logging.INFO, logger="momas"):
+        result = run_task(TaskRequest(scenario=2, compat="thesis"), "spade", observer,
+                          remote_options(xmpp, deadline_ms=1500))
+    conversation = None
+    for name in CONTRACTORS:
+        assert status_during_task[name]["up"]
+        (conversation, round_no), = status_during_task[name]["tasks"].items()
+        assert round_no == 7 and status_during_task[name]["doing"] == f"serving task {conversation} round 7"
+    assert result.status in ("reached", "stalled")
+    # The trace is complete and consistent: one row per move, each a single agent's move.
+    trace = result.trace
+    assert [row.iteration for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
+    for before, after in zip(trace, trace[1:]):
+        changed = {i for i in range(9) if before.state_key[i] != after.state_key[i]}
+        assert changed and (len(changed) == 1 or changed <= {0, 1, 2}) and after.error_mm < before.error_mm
+    by_round = {row.iteration: row.state_key for row in trace}
+    # Lost from round 20 (logged once each), joints 1-3 stuck until the agents came back ...
+    for name in first.names:
+        assert name in result.lost_agents
+        assert sum(f"{name} did not answer round 20" in r.getMessage() for r in caplog.records) == 1
+        assert sum(f"{name} did not answer" in r.getMessage() for r in caplog.records) == 1
+        assert sum(f"{name} is back" in r.getMessage() for r in caplog.records) == 1
+    stuck = {by_round[i][3:6] for i in range(19, 60) if i in by_round}
+    assert len(stuck) == 1
+    # ... and used again after (joint 3 goes on rising towards the target, as in the direct run).
+    later = {key[3:6] for i, key in by_round.items() if i > 60}
+    assert later - stuck
+    direct = run_task(TaskRequest(scenario=2, compat="thesis"))
+    assert {r.state_key[5] for r in direct.trace[19:60]} != {by_round[19][5]}
+    assert math.isfinite(result.final.error_mm)
