@@ -95,7 +95,7 @@ def test_supervisor_and_agents_in_four_processes_give_the_direct_result(xmpp, ag
         for name in process.names:
             assert listed[name]["up"] and listed[name]["pid"] == process.pid and listed[name]["doing"] == "idle"
     assert not listed["rogue"]["up"]
-    task = ["--scenario", "4", "--fail-joints", "3,4", "--compat", "thesis"]
+    task = ["--scenario", "1", "--fail-joints", "3,4", "--compat", "thesis"]
     direct = momas("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
     spade = momas("run", *task, "--json", "--trace", str(tmp_path / "spade.tsv"), "--runtime", "spade",
                   "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--deadline-ms", "20000",
@@ -145,14 +145,14 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
             agents[0] = AgentsProcess(xmpp, first.names)
 
     with caplog.at_level(logging.INFO, logger="momas"):
-        result = run_task(TaskRequest(scenario=2, compat="thesis"), "spade", observer,
+        result = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150), "spade", observer,
                           remote_options(xmpp, deadline_ms=1500))
     conversation = None
     for name in CONTRACTORS:
         assert status_during_task[name]["up"]
         (conversation, round_no), = status_during_task[name]["tasks"].items()
         assert round_no == 7 and status_during_task[name]["doing"] == f"serving task {conversation} round 7"
-    assert result.status in ("reached", "stalled")
+    assert result.status == "max_iterations" and result.rounds == 150
     # The trace is complete and consistent: one row per move, each a single agent's move.
     trace = result.trace
     assert [row.iteration for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
@@ -171,6 +171,6 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     # ... and used again after (joint 3 goes on rising towards the target, as in the direct run).
     later = {key[3:6] for i, key in by_round.items() if i > 60}
     assert later - stuck
-    direct = run_task(TaskRequest(scenario=2, compat="thesis"))
+    direct = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150))
     assert {r.state_key[5] for r in direct.trace[19:60]} != {by_round[19][5]}
     assert math.isfinite(result.final.error_mm)

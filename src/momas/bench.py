@@ -48,3 +48,87 @@ def bench_direct(repeats: int = 20) -> dict[str, Any]:
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
+
+
+def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats: int = 3,
+                floor_rounds: int = 400) -> dict[str, Any]:
+    """The benchmark task on the spade runtime, and SPADE's own floor (21 messages, no work).
+
+    Without `xmpp`: everything in this process (its own XMPP server, SPADE's container). With
+    `xmpp` ("HOST:PORT" of scripts/xmpp-server): the 7 contractors in a child process (`momas
+    agents`), the supervisor here, every message through the server; the floor's echo agents
+    likewise in a child process. The deployment's contractor accounts must not be in use.
+    """
+    import subprocess
+    import sys
+
+    from momas.api import run_task
+    from momas.control.contract_terms import contractor_roster
+    from momas.runtime.options import RuntimeOptions
+    from momas.runtime.spade import floor
+    from momas.runtime.spade.platform import platform_for
+
+    task = resolve(BENCH_REQUEST)
+    roster = contractor_roster(task.model)
+    options = RuntimeOptions(deadline_ms=20_000, xmpp=xmpp, deployment=deployment,
+                             remote_agents=roster if xmpp else ())
+
+    def child(*command: str) -> subprocess.Popen:
+        proc = subprocess.Popen([sys.executable, *command], stdout=subprocess.PIPE, text=True)
+        if not proc.stdout.readline():
+            raise RuntimeError(f"could not start {' '.join(command)}")
+        return proc
+
+    xmpp_args = ["--xmpp", xmpp, *(["--deployment", deployment] if deployment else [])] if xmpp else []
+    helper = child("-m", "momas", "agents", "--agents", ",".join(roster), *xmpp_args) if xmpp else None
+    try:
+        counts = {"deliveries": 0}
+
+        def count(message) -> None:
+            counts["deliveries"] += len(message.receivers)
+
+        result = run_task(task, "spade", count, options)  # also starts the platform
+        rounds, deliveries = result.rounds, counts["deliveries"]
+        best = float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            run_task(task, "spade", None, options)
+            best = min(best, time.perf_counter() - start)
+    finally:
+        if helper is not None:
+            helper.terminate()
+            helper.wait(timeout=20)
+    deployment_used = platform_for(options, roster).deployment
+    echo_names = [f"floor{k}" for k in range(1, 8)] if xmpp is None else list(roster)
+    echo = None
+    if xmpp is None:
+        echo = floor.start_echo_agents(deployment_used, echo_names)
+    else:
+        echo_proc = child("-m", "momas.runtime.spade.floor", "--agents", ",".join(echo_names), *xmpp_args)
+    try:
+        floor_s = floor.measure_floor(deployment_used, "floor0" if xmpp is None else "supervisor",
+                                      echo_names, floor_rounds)
+    finally:
+        if echo is not None:
+            from momas.runtime.spade.platform import SpadePlatform, run_on_loop
+
+            run_on_loop(SpadePlatform._stop_agents(echo))
+        else:
+            echo_proc.terminate()
+            echo_proc.wait(timeout=20)
+    where = f"across processes through {xmpp}" if xmpp else "one process (SPADE container)"
+    return {
+        "benchmark": f"spade runtime, {where}, scenario 2, steps (1,5,1), compat thesis",
+        "rounds": rounds,
+        "agents": len(roster) + 1,
+        "deliveries": deliveries,
+        "repeats": repeats,
+        "best_s": best,
+        "rounds_per_s": rounds / best,
+        "us_per_round": best / rounds * 1e6,
+        "messages_per_s": deliveries / best,
+        "floor_us_per_round": floor_s * 1e6,
+        "floor_rounds": floor_rounds,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+    }
