@@ -5,7 +5,7 @@ import json
 import pytest
 
 from conftest import momas
-from momas.api import TaskRequest, result_json, run_task
+from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
 from momas.trace import trace_text
 
@@ -94,3 +94,38 @@ def test_sniffer_with_both_runtimes(tmp_path):
     assert text.splitlines()[0].split()[:2] == ["supervisor", "joint1"]
     bad = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "3-2")
     assert bad.returncode == 2 and "--rounds" in bad.stderr
+
+
+def test_a_robot_document_rebuilds_the_same_model_through_json():
+    from momas.robot.document import robot_document
+    from momas.robot.model import load_robot, parse_robot
+
+    for model in (load_robot(), resolve(TaskRequest(scenario=1, compat="thesis")).model):
+        assert parse_robot(json.loads(json.dumps(robot_document(model)))) == model
+
+
+def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
+    from momas.acl.message import Performative
+    from momas.control.contract_terms import KinematicsPool
+    from momas.runtime.spade.agents import ContractorDesk
+
+    task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=3))
+    supervisor, _ = build_agents(task)
+    inform, cfp = supervisor.start()
+    desk = ContractorDesk("joint2", KinematicsPool())
+    assert desk.deliver(inform) == [] and desk.status()["doing"] == "idle"  # round 1: the CFP follows
+    (answer,) = desk.deliver(cfp)
+    assert answer.sender == "joint2" and answer.in_reply_to == "round-1"
+    assert desk.status()["doing"] == f"serving task {cfp.conversation_id} round 1"
+    # A new life of the agent (restarted) gets round 2 of a task it does not know.
+    reborn = ContractorDesk("joint2", KinematicsPool())
+    later = type(inform)(inform.performative, "supervisor", inform.receivers, inform.conversation_id,
+                         {**inform.content, "round": 2}, reply_with="round-2")
+    (reply,) = reborn.deliver(later)
+    assert reply.performative is Performative.NOT_UNDERSTOOD and reply.in_reply_to == "round-2"
+    again = type(cfp)(cfp.performative, "supervisor", ("joint2",), cfp.conversation_id,
+                      {**cfp.content, "round": 2}, reply_with="round-2")
+    (answer,) = reborn.deliver(again)
+    assert answer.performative in (Performative.PROPOSE, Performative.REFUSE) and answer.in_reply_to == "round-2"
+    end = type(cfp)(Performative.CANCEL, "supervisor", ("joint2",), cfp.conversation_id, {"status": "stalled"})
+    assert reborn.deliver(end) == [] and reborn.status()["doing"] == "idle"
