@@ -2,7 +2,7 @@
 
 Per round r it sends INFORM (the current state, f_obj and the parts known to be broken) to every
 contractor; in round 1 it also
-sends the CFP carrying the target, which stands for the whole task when the target is static
+sends the CFP carrying the target and the task's terms (control/contract_terms.py), which stands for the whole task when the target is static
 (SYSTEM.md section 2). It waits for a PROPOSE or REFUSE from each contractor, or for the deadline
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
 proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base), rejects the

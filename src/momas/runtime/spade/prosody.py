@@ -4,13 +4,14 @@ Everything lives under one folder (`var/xmpp/` for scripts/xmpp-server, a tempor
 server a process starts for itself): prosody.cfg.lua, a self-signed certificate made locally with
 openssl, the data, the log, the pid file and the deployment file with the generated passwords.
 Prosody refuses to run as root: as root it runs as the `prosody` user (Debian's package creates
-it). It listens on loopback only, with TLS required (the agents do not verify the self-signed
+it). It listens on loopback only unless told otherwise (--interface), with TLS required (the agents do not verify the self-signed
 certificate), no server-to-server links, no offline storage (a message to an agent that is down is
 dropped, not replayed when it comes back). Needs the Debian package `prosody` (the Makefile
 installs it).
 
 Command line (used by scripts/xmpp-server):
     python -m momas.runtime.spade.prosody start|stop|status|register NAME [--folder var/xmpp] [--port N]
+                                          [--interface ADDR] [--domain NAME]
 """
 
 from __future__ import annotations
@@ -59,10 +60,11 @@ class ProsodyServer:
     """One Prosody instance whose files are all under `folder`."""
 
     def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
-                 allow_registration: bool = False):
+                 allow_registration: bool = False, interface: str = "127.0.0.1"):
         self.folder = Path(folder).resolve()
         self.port = port
         self.domain = domain
+        self.interface = interface
         self.allow_registration = allow_registration
         self.config = self.folder / "prosody.cfg.lua"
         self.pidfile = self.folder / "prosody.pid"
@@ -86,7 +88,7 @@ pidfile = "{self.pidfile}"
 data_path = "{f / 'data'}"
 certificates = "{f}"
 log = {{ info = "{f / 'prosody.log'}" }}
-interfaces = {{ "127.0.0.1" }}
+interfaces = {{ "{self.interface}" }}
 c2s_ports = {{ {self.port} }}
 c2s_direct_tls_ports = {{ }}
 legacy_ssl_ports = {{ }}
@@ -134,7 +136,7 @@ VirtualHost "{self.domain}"
                                          stdin=subprocess.DEVNULL, stdout=log, stderr=log, start_new_session=True)
         log.close()
         deadline = time.monotonic() + START_TIMEOUT_S
-        while not port_open("127.0.0.1", self.port):
+        while not port_open(self.interface, self.port):
             if self._process.poll() is not None or time.monotonic() > deadline:
                 self.stop()
                 raise ProsodyError(f"prosody did not start on port {self.port} (see {self.folder / 'prosody.log'})")
@@ -169,7 +171,7 @@ VirtualHost "{self.domain}"
         return password
 
     def deployment(self) -> Deployment:
-        return Deployment(self.domain, "127.0.0.1", self.port)
+        return Deployment(self.domain, self.interface, self.port)
 
 
 def _alive(pid: int) -> bool:
@@ -191,9 +193,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("action", choices=["start", "stop", "status", "register"])
     parser.add_argument("name", nargs="?", help="register: the agent name of the new account")
     parser.add_argument("--folder", type=Path, default=DEFAULT_FOLDER, help="where its files live (default var/xmpp)")
-    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="c2s port on 127.0.0.1 (default 5222)")
+    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="c2s port (default 5222)")
+    parser.add_argument("--interface", default="127.0.0.1",
+                        help="address to listen on (default loopback only; another host's agents need a reachable one)")
+    parser.add_argument("--domain", default="localhost",
+                        help="XMPP domain: the HOST of --xmpp HOST:PORT, a name the agents' hosts resolve to the server")
     args = parser.parse_args(argv)
-    server = ProsodyServer(args.folder, args.port)
+    server = ProsodyServer(args.folder, args.port, args.domain, interface=args.interface)
     try:
         if args.action == "start":
             server.start()
@@ -201,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
             for name in DEFAULT_ACCOUNTS:
                 server.register(name, deployment)
             deployment.save(server.deployment_file)
-            print(f"prosody running on 127.0.0.1:{args.port} (pid {server.pid()}); accounts "
+            print(f"prosody running on {args.interface}:{args.port} (pid {server.pid()}); accounts "
                   f"{', '.join(DEFAULT_ACCOUNTS)} @{server.domain}; deployment file {server.deployment_file}")
         elif args.action == "stop":
             was = server.pid()
@@ -218,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
             from momas.runtime.spade.deployment import load_deployment
 
             deployment = load_deployment(str(server.deployment_file))
-            server.port = deployment.port
+            server.port, server.domain = deployment.port, deployment.domain
             server.register(args.name, deployment)
             deployment.save(server.deployment_file)
             print(f"account {args.name}@{server.domain} created")
