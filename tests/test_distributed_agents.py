@@ -174,3 +174,11 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     direct = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150))
     assert {r.state_key[5] for r in direct.trace[19:60]} != {by_round[19][5]}
     assert math.isfinite(result.final.error_mm)
+
+
+def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
+    proc = momas("run", "--scenario", "1", "--runtime", "spade", "--xmpp", f"localhost:{free_port()}",
+                 "--deployment", xmpp["deployment"])
+    assert proc.returncode == 4 and proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--xmpp" in lines[0] and "no XMPP server" in lines[0], proc.stderr

@@ -33,7 +33,7 @@ from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.agents import ContractorHost, SupervisorHost
 from momas.runtime.spade.deployment import Deployment, load_deployment
-from momas.runtime.spade.prosody import ProsodyError, ProsodyServer, free_port
+from momas.runtime.spade.prosody import ProsodyError, ProsodyServer, free_port, port_open
 
 log = logging.getLogger("momas.runtime.spade")
 CONNECT_TIMEOUT_S = 30.0
@@ -78,13 +78,16 @@ class SpadePlatform:
         self.contractors.update({agent.agent_name: agent for agent in agents if isinstance(agent, ContractorHost)})
 
     async def _connect(self, agents) -> None:
+        d = self.deployment
+        if not port_open(d.domain, d.port):
+            raise PlatformError(f"xmpp: no XMPP server listening at {d.domain}:{d.port} "
+                                f"(start one with scripts/xmpp-server start)")
         try:
             await asyncio.wait_for(asyncio.gather(*(agent.connect() for agent in agents)), CONNECT_TIMEOUT_S)
         except Exception as exc:  # slixmpp/SPADE raise many kinds; say where it failed
-            d = self.deployment
             await self._stop_agents(agents)
             raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.domain}:{d.port} "
-                                f"({exc.__class__.__name__}: {exc or 'timed out'})") from None
+                                f"({exc.__class__.__name__}: {str(exc) or 'timed out'})") from None
 
     def ensure_contractors(self, names) -> None:
         """Start the contractors among `names` that this process does not run yet."""
