@@ -16,35 +16,56 @@ def register(commands) -> None:
     bench.add_argument("--runtime", choices=["direct", "spade"], default="direct", help="the runtime to measure")
     add_xmpp_options(bench)
     bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument("--sweep", action="store_true",
+                       help="time the full default sweep (405 runs, --compat thesis) instead")
+    bench.add_argument("--jobs", type=int, metavar="N", help="with --sweep: worker processes; default one per core")
     bench.set_defaults(handler=cmd_bench)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    data, lines = _bench_sweep(args) if args.sweep else _bench_rounds(args)
+    print(json.dumps(data) if args.json else "\n".join(lines))
+    return 0
+
+
+def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_direct
 
     repeats = args.repeats if args.repeats is not None else (20 if args.runtime == "direct" else 3)
     if repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats}")
-    if args.runtime == "direct":
-        if args.xmpp:
-            raise InvalidInput("xmpp: an XMPP server is only used with --runtime spade")
-        data = bench_direct(repeats)
-    else:
-        from momas.bench import bench_spade
+    if args.runtime == "spade":
+        return _bench_spade(args, repeats)
+    if args.xmpp:
+        raise InvalidInput("xmpp: an XMPP server is only used with --runtime spade")
+    data = bench_direct(repeats)
+    return data, [
+        f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
+        f"  {data['rounds_per_s']:,.0f} rounds/s ({data['us_per_round']:.1f} us per round), "
+        f"{data['deliveries_per_s']:,.0f} message deliveries/s, {data['agents']} agents",
+    ]
 
-        setup_logging()
-        data = bench_spade(args.xmpp, args.deployment, repeats)
-    if args.json:
-        print(json.dumps(data))
-        return 0
-    print(f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: "
-          f"{data['best_s'] * 1000:.2f} ms")
-    if args.runtime == "direct":
-        print(f"  {data['rounds_per_s']:,.0f} rounds/s ({data['us_per_round']:.1f} us per round), "
-              f"{data['deliveries_per_s']:,.0f} message deliveries/s, {data['agents']} agents")
-    else:
-        print(f"  {data['us_per_round']:.0f} us per round, {data['messages_per_s']:,.0f} messages/s, "
-              f"{data['agents']} agents")
-        print(f"  SPADE's own floor (21 messages a round, no work, {data['floor_rounds']} rounds): "
-              f"{data['floor_us_per_round']:.0f} us per round")
-    return 0
+
+def _bench_spade(args: argparse.Namespace, repeats: int) -> tuple[dict, list[str]]:
+    from momas.bench import bench_spade
+
+    setup_logging()
+    data = bench_spade(args.xmpp, args.deployment, repeats)
+    return data, [
+        f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
+        f"  {data['us_per_round']:.0f} us per round, {data['messages_per_s']:,.0f} messages/s, {data['agents']} agents",
+        f"  SPADE's own floor (21 messages a round, no work, {data['floor_rounds']} rounds): "
+        f"{data['floor_us_per_round']:.0f} us per round",
+    ]
+
+
+def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
+    from momas.bench import bench_sweep
+
+    if args.jobs is not None and args.jobs < 1:
+        raise InvalidInput(f"jobs: must be an integer >= 1, got {args.jobs}")
+    data = bench_sweep(args.jobs)
+    return data, [
+        f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
+        f"{data['jobs']} workers on {data['cpus']} CPUs: {data['wall_s']:.2f} s wall ({data['rounds_per_s']:,.0f} rounds/s)",
+    ]

@@ -11,6 +11,7 @@ from momas.cli.args import finite, floats, ints
 from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.errors import InvalidInput
 from momas.sniffer import SniffLog
+from momas.robot.workspace import vertical_reach_mm
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -85,7 +86,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
     data = result_json(result)
-    print(json.dumps(data) if args.json else summary_text(data))
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(summary_text(data))
+        if result.status == "unreachable":
+            low, high = vertical_reach_mm(result.task.model)
+            print(f"  reach      the effector's height spans [{max(low, 0.0):.2f}, {high:.2f}] mm; "
+                  f"the target is at {data['target_mm'][2]:g} mm")
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0
 
 
