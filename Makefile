@@ -18,7 +18,7 @@ install: $(STAMP)
 
 # System packages: Prosody (the XMPP server of the spade runtime). Idempotent, fast when present.
 deps:
-	@command -v prosody >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq prosody >/dev/null; }
+	@command -v prosody >/dev/null && command -v openssl >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq prosody openssl >/dev/null; }
 
 run: $(STAMP) deps
 	$(BIN)/momas run --scenario 1
