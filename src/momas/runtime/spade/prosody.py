@@ -95,7 +95,7 @@ legacy_ssl_ports = {{ }}
 s2s_ports = {{ }}
 http_ports = {{ }}
 -- Small stanzas go out at once (Nagle's algorithm meeting delayed ACKs costs ~40 ms a round).
-network_settings = {{ nagle = false; opportunistic_writes = true }}
+network_settings = {{ nagle = false }}
 https_ports = {{ }}
 modules_enabled = {{ "roster"; "saslauth"; "tls"; "disco"; "ping"; "posix"{'; "register"' if self.allow_registration else ''} }}
 modules_disabled = {{ "offline"; "s2s" }}
