@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test bench install clean serve deps browser
+.PHONY: run test bench install clean serve deps browser xmpp
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -37,10 +37,15 @@ browser: /usr/bin/chromium /usr/bin/chromedriver
 /usr/bin/chromium /usr/bin/chromedriver:
 	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
 
-deps: $(STAMP) $(VENDOR)/.built browser
-
 serve: $(STAMP) $(VENDOR)/.built
 	$(BIN)/momas serve
+
+# System packages of the spade runtime: Prosody (the XMPP server) and openssl (its certificate).
+xmpp:
+	@command -v prosody >/dev/null && command -v openssl >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq prosody openssl >/dev/null; }
+
+# Everything the tests need.
+deps: $(STAMP) $(VENDOR)/.built browser xmpp
 
 run: $(STAMP)
 	$(BIN)/momas run --scenario 1

@@ -7,12 +7,16 @@ import json
 
 from momas.cli.args import ints
 from momas.cli.robot_options import add_robot_option
+from momas.cli.runtime_args import add_xmpp_options, setup_logging
 from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
-    bench = commands.add_parser("bench", help="measure Contract-Net rounds per second (direct runtime)")
-    bench.add_argument("--repeats", type=int, default=20, metavar="N", help="timed repeats; the best counts")
+    bench = commands.add_parser("bench", help="measure Contract-Net rounds per second (direct or spade runtime)")
+    bench.add_argument("--repeats", type=int, default=None, metavar="N",
+                       help="timed repeats; the best counts (default 20 direct, 3 spade, 5 per n with --dof)")
+    bench.add_argument("--runtime", choices=["direct", "spade"], default="direct", help="the runtime to measure")
+    add_xmpp_options(bench)
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--sweep", action="store_true",
                        help="time the full default sweep (405 runs, --compat thesis) instead")
@@ -35,16 +39,40 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _repeats(args: argparse.Namespace, default: int) -> int:
+    """--repeats, or this benchmark's default; at least 1."""
+    repeats = args.repeats if args.repeats is not None else default
+    if repeats < 1:
+        raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats}")
+    return repeats
+
+
 def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_direct
 
-    if args.repeats < 1:
-        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
-    data = bench_direct(args.repeats, args.robot)
+    repeats = _repeats(args, 20 if args.runtime == "direct" else 3)
+    if args.runtime == "spade":
+        return _bench_spade(args, repeats)
+    if args.xmpp:
+        raise InvalidInput("xmpp: an XMPP server is only used with --runtime spade")
+    data = bench_direct(repeats, args.robot)
     return data, [
         f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
         f"  {data['rounds_per_s']:,.0f} rounds/s ({data['us_per_round']:.1f} us per round), "
         f"{data['deliveries_per_s']:,.0f} message deliveries/s, {data['agents']} agents",
+    ]
+
+
+def _bench_spade(args: argparse.Namespace, repeats: int) -> tuple[dict, list[str]]:
+    from momas.bench import bench_spade
+
+    setup_logging()
+    data = bench_spade(args.xmpp, args.deployment, repeats)
+    return data, [
+        f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
+        f"  {data['us_per_round']:.0f} us per round, {data['messages_per_s']:,.0f} messages/s, {data['agents']} agents",
+        f"  SPADE's own floor (21 messages a round, no work, {data['floor_rounds']} rounds): "
+        f"{data['floor_us_per_round']:.0f} us per round",
     ]
 
 
@@ -63,11 +91,10 @@ def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
 def _bench_dof(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_dof
 
-    if args.repeats < 1:
-        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
+    repeats = _repeats(args, 5)
     if not args.dof or any(n < 1 or n > 512 for n in args.dof):
         raise InvalidInput(f"dof: joint counts must be integers in 1..512, got {','.join(map(str, args.dof))}")
-    data = bench_dof(tuple(args.dof), args.repeats)
+    data = bench_dof(tuple(args.dof), repeats)
     lines = [f"{data['benchmark']}, best of {data['repeats']}:",
              f"  {'joints':>6} {'agents':>6} {'rounds':>7} {'status':>10} {'error mm':>9} {'to target s':>11} "
              f"{'rounds/s':>9} {'us/round':>9}"]

@@ -2,7 +2,7 @@
 
 Per round r it sends INFORM (the current state, f_obj and the parts known to be broken) to every
 contractor; in round 1 it also
-sends the CFP carrying the target, which stands for the whole task when the target is static
+sends the CFP carrying the target and the task's terms (control/contract_terms.py), which stands for the whole task when the target is static
 (SYSTEM.md section 2). It waits for a PROPOSE or REFUSE from each contractor, or for the deadline
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
 proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base), rejects the
@@ -22,6 +22,7 @@ import math
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
+from momas.control.contract_terms import contract_terms
 from collections import deque
 
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
@@ -182,7 +183,8 @@ class Supervisor:
                           reply_with=call, reply_by_s=self.deadline_s)]
         if self.rounds == 1:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,
-                                  {"round": 1, "target_mm": self.task.target_mm, "standing": True},
+                                  {"round": 1, "target_mm": self.task.target_mm, "standing": True,
+                                   "task": contract_terms(self.task)},
                                   reply_with=call, reply_by_s=self.deadline_s))
         return out
 
