@@ -185,10 +185,17 @@ def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
 
 
 def test_silent_fault_is_not_reported_but_the_part_does_not_move():
-    task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=3))
+    task = resolve(TaskRequest(scenario=2, compat="thesis", max_iterations=30))
     supervisor, contractors = build_agents(task)
     supervisor.inject_fault("base", silent=True)
     seen = []
     run_direct(supervisor, contractors, seen.append)
-    assert all(m.content["failed"] == () for m in seen if m.performative is Performative.INFORM)
     assert supervisor.robot.key[:3] == (0.0, 0.0, 0.0)
+    # The robot does not report it; the supervisor notices the first accepted base move that had
+    # no effect and lists the base from the next round on.
+    (part, round_no), = supervisor.detected_faults
+    informs = [m for m in seen if m.performative is Performative.INFORM]
+    accepted = [m for m in seen if m.performative is Performative.ACCEPT_PROPOSAL]
+    assert part == "base" and accepted[round_no - 1].receivers == ("base",)
+    assert all(m.content["failed"] == () for m in informs[:round_no])
+    assert all(m.content["failed"] == ("base",) for m in informs[round_no:])

@@ -20,6 +20,7 @@ class Performative(str, Enum):
     ACCEPT_PROPOSAL = "accept-proposal"
     REJECT_PROPOSAL = "reject-proposal"
     CANCEL = "cancel"  # the End message: the supervisor ends the task
+    REQUEST = "request"  # the supervisor asks a system agent (target localisation) for its reading
 
 
 END = Performative.CANCEL

@@ -6,6 +6,11 @@ model, all other parts of the robot considered stationary, and answers PROPOSE w
 if that improves on the supervisor's current f_obj, REFUSE otherwise. An agent whose part the
 INFORM lists as failed always REFUSEs (reason "failed"). No I/O, no clock: the same objects run
 under every runtime.
+
+Optional content (absent in the thesis's protocol): an INFORM may carry `"steps"` (the current
+footsteps per agent, see control/step_policy.py); a CFP may carry `"target_rotation"` (3x3, world
+frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into position + weighted orientation
+error (robot/incremental.py PosePass).
 """
 
 from __future__ import annotations
@@ -35,17 +40,28 @@ class ContractorAgent:
         self.ended = False
         self._inform: ACLMessage | None = None
         self._cfp: ACLMessage | None = None
+        self._target_mm: tuple[float, float, float] | None = None
+        self._target_rotation: tuple[tuple[float, ...], ...] | None = None
+        self._orientation_weight = 0.0
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """React to one message from the supervisor; returns the messages to send."""
         performative = message.performative
         if performative is _INFORM:
             self._inform = message
+            steps = message.content.get("steps")
+            if steps is not None:
+                self.steps = Footsteps(*steps[self.name])
             cfp = self._cfp
             if cfp is not None and (cfp.content["standing"] or cfp.content["round"] == message.content["round"]):
                 return [self._answer()]
         elif performative is _CFP:
             self._cfp = message
+            content = message.content
+            self._target_mm = tuple(content["target_mm"])
+            rotation = content.get("target_rotation")
+            self._target_rotation = None if rotation is None else tuple(tuple(row) for row in rotation)
+            self._orientation_weight = content.get("orientation_weight_mm_per_deg", 0.0)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
                 return [self._answer()]
@@ -62,7 +78,11 @@ class ContractorAgent:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "failed"}, in_reply_to=call)
         key = tuple(inform["state"])
-        chain = self.kinematics.chain_pass(key, tuple(self._cfp.content["target_mm"]))  # type: ignore[union-attr]
+        if self._target_rotation is None:
+            chain = self.kinematics.chain_pass(key, self._target_mm)  # type: ignore[arg-type]
+        else:
+            chain = self.kinematics.pose_pass(key, self._target_mm, self._target_rotation,  # type: ignore[arg-type]
+                                              self._orientation_weight)
         best = self.best_move(chain, key, inform["f_obj_mm"])
         if best is None:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,

@@ -13,16 +13,30 @@ below the tolerance ("reached"), no agent improves ("stalled") or the round limi
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
 moving on the virtual robot. Unless the fault is silent, the robot reports it: the part is listed
-in the INFORM's "failed" field and its agent REFUSEs from then on.
+in the INFORM's "failed" field and its agent REFUSEs from then on. A silent fault is noticed from
+the state feedback: when an accepted move leaves the state unchanged, the supervisor marks that
+part as failed (listed in the next INFORM, recorded in `detected_faults`), so that its agent stops
+proposing. Faults can be scheduled for a round (Task.fault_round).
+
+Beyond the thesis (off by default): adaptive footsteps (control/step_policy.py: the INFORM then
+carries the steps, and a round without improvement may be repeated with smaller steps), escapes
+from local minima (control/escape.py), a moving target (the supervisor REQUESTs the round's target
+from the target-localisation agent, then sends INFORM and a non-standing CFP every round; the task
+ends after the trajectory's rounds with status "tracked"), and orientation targets (the CFP carries
+the target rotation; f_obj becomes position + weighted orientation error).
 """
 
 from __future__ import annotations
 
-from momas.acl.message import END, ACLMessage, Performative
-from momas.control.agents import IMPROVEMENT_MM
+import random
 from collections import deque
 
+from momas.acl.message import END, ACLMessage, Performative
+from momas.control.agents import IMPROVEMENT_MM
+from momas.control.escape import perturbed_key
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
+from momas.control.step_policy import step_policy
+from momas.control.system_agents import TARGET_LOCALISATION
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
@@ -44,11 +58,26 @@ class Supervisor:
         self.kinematics = kinematics
         self.conversation_id = conversation_id
         self.deadline_s = deadline_s
-        initially_broken = frozenset(
+        faulty = frozenset(
             {joint_agent_name(j) for j in task.failed_joints} | ({BASE_AGENT} if task.base_failed else set()))
+        self._scheduled_faults = tuple(n for n in roster if n in faulty) if task.fault_round is not None else ()
+        initially_broken = faulty if task.fault_round is None else frozenset()
         self.robot = VirtualRobot(task.initial.key(), task.steps, initially_broken)
-        self.known_failed: tuple[str, ...] = tuple(n for n in roster if n in initially_broken)
+        self.known_failed: tuple[str, ...] = tuple(
+            n for n in roster if n in initially_broken and not task.silent_fault)
         self._pending_faults: deque[tuple[str, bool]] = deque()
+        self.detected_faults: list[tuple[str, int]] = []
+        self.policy = step_policy(task.step_policy, task.steps, task.min_steps or task.steps, roster)
+        self.target_mm = task.target_mm
+        self._moving = task.trajectory is not None
+        self.tracking_errors_mm: list[float] = []
+        self._escapes_left = task.escapes
+        self._rng = random.Random(task.seed)
+        self._best: tuple[float, tuple[float, ...]] | None = None  # (f_obj, state) of the best minimum
+        self.escapes = {"tried": 0, "improved": 0, "backtracked": 0} if task.escapes else None
+        self._cfp_extra = {} if task.target_rotation is None else {
+            "target_rotation": task.target_rotation,
+            "orientation_weight_mm_per_deg": task.orientation_weight_mm_per_deg}
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -67,11 +96,17 @@ class Supervisor:
         return self._call_id is not None
 
     def result(self, runtime: str) -> TaskResult:
+        orientation = None
+        if self.task.target_rotation is not None:
+            orientation = self._evaluate(self.robot.key).orientation_error_deg
         return TaskResult(self.task, self.status or "running", self.rounds, self.trace, runtime,
-                          list(self.silent_agents))
+                          list(self.silent_agents), list(self.detected_faults), list(self.tracking_errors_mm),
+                          dict(self.escapes) if self.escapes is not None else None, orientation)
 
     def start(self) -> list[ACLMessage]:
         """Check reachability, record the initial state and open the first round."""
+        if self._moving:
+            self.target_mm = self.task.trajectory.target_mm(0)
         self._record(0)
         if not self.task.base_failed and not self.target_reachable():
             return self._finish("unreachable")
@@ -80,7 +115,7 @@ class Supervisor:
     def target_reachable(self) -> bool:
         """A working base can go anywhere on the floor: the height decides (see workspace.py)."""
         low, high = vertical_reach_mm(self.task.model)
-        return max(low, 0.0) <= self.task.target_mm[2] <= high
+        return max(low, 0.0) <= self.target_mm[2] <= high
 
     def inject_fault(self, part: str, silent: bool = False) -> None:
         """Break `part` (an agent name of the roster) from the next round on."""
@@ -98,6 +133,11 @@ class Supervisor:
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """Collect one contractor's answer; close the round when everyone has answered."""
         if message.performative not in _ANSWERS:
+            if message.performative is Performative.INFORM and message.sender == TARGET_LOCALISATION \
+                    and message.in_reply_to == self._call_id and self.round_open:
+                self.target_mm = tuple(message.content["target_mm"])
+                self._f_obj_mm = self._evaluate(self.robot.key).distance_mm
+                return self._call_for_proposals()
             return []
         if message.sender not in self._roster_set or message.in_reply_to != self._call_id:
             self.ignored.append(message)
@@ -128,9 +168,16 @@ class Supervisor:
                 f = answer.content["f_obj_mm"]
                 if f < bar:
                     best, bar = answer, f - IMPROVEMENT_MM
-        self._answers = {}
+        answers, self._answers = self._answers, {}
         if best is None:
+            if self.policy.after_round(answers, self._f_obj_mm, False) or self._moving:
+                self._track()
+                return self._next_round()
+            if self._escape():
+                return self._next_round()
             return self._finish("stalled")
+        if self.policy.adaptive:
+            self.policy.after_round(answers, best.content["f_obj_mm"], True)
         move = best.content["move"]
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (best.sender,), self.conversation_id,
                           {"round": round_no, "move": move}, in_reply_to=call)]
@@ -138,34 +185,103 @@ class Supervisor:
         if others:
             out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, others, self.conversation_id,
                                   {"round": round_no}, in_reply_to=call))
-        self.robot.execute(best.sender, move)
-        self._record(round_no)
+        before = self.robot.key
+        if self.robot.execute(best.sender, move, self.policy.steps_of(best.sender)) == before:
+            self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
+        else:
+            self._record(round_no)
+        if self._moving:
+            self._track()
         out.extend(self._next_round())
         return out
 
+    def _evaluate(self, key: tuple[float, ...]):
+        """The chain pass of `key` for the current target (with the orientation term if any)."""
+        task = self.task
+        if task.target_rotation is None:
+            return self.kinematics.chain_pass(key, self.target_mm)
+        return self.kinematics.pose_pass(key, self.target_mm, task.target_rotation, task.orientation_weight_mm_per_deg)
+
     def _record(self, iteration: int) -> None:
-        chain = self.kinematics.chain_pass(self.robot.key, self.task.target_mm)
+        chain = self._evaluate(self.robot.key)
         self._f_obj_mm = chain.distance_mm
-        self.trace.append(TraceRow(iteration, self.robot.key, chain.effector_mm, chain.distance_mm))
+        self.trace.append(TraceRow(iteration, self.robot.key, chain.effector_mm, chain.position_error_mm,
+                                   self.target_mm if self._moving else None))
+
+    def _track(self) -> None:
+        """Record the round's tracking error (moving target): the position error after the round."""
+        self.tracking_errors_mm.append(self._evaluate(self.robot.key).position_error_mm)
+
+    def _mark_failed(self, part: str, round_no: int) -> None:
+        """A part that did not execute its accepted move is broken: list it and stop accepting it."""
+        if part not in self.known_failed:
+            self.known_failed = tuple(n for n in self.roster if n in self.known_failed or n == part)
+            self.detected_faults.append((part, round_no))
+
+    def _escape(self) -> bool:
+        """At a local minimum: remember it, restart from a perturbed configuration (see escape.py)."""
+        if self._escapes_left <= 0 or self._f_obj_mm < self.task.tolerance_mm:
+            return False
+        if self._best is None or self._f_obj_mm < self._best[0] - IMPROVEMENT_MM:
+            if self._best is not None:
+                self.escapes["improved"] += 1  # type: ignore[index]
+            self._best = (self._f_obj_mm, self.robot.key)
+        self._escapes_left -= 1
+        self.escapes["tried"] += 1  # type: ignore[index]
+        self.robot.jump(perturbed_key(self.robot.key, self.task.model, self.robot.broken, self._rng))
+        self.policy.reset()
+        self._record(self.rounds)
+        return True
+
+    def _backtrack(self) -> None:
+        """At the end of the escapes: go back to the best minimum if the last one is worse."""
+        if self._best is None:
+            return
+        if self._f_obj_mm < self._best[0] - IMPROVEMENT_MM:
+            self.escapes["improved"] += 1  # type: ignore[index]
+        elif self._f_obj_mm > self._best[0]:
+            self.robot.jump(self._best[1])
+            self.escapes["backtracked"] += 1  # type: ignore[index]
+            self._record(self.rounds)
 
     def _next_round(self) -> list[ACLMessage]:
-        if self._f_obj_mm < self.task.tolerance_mm:
+        if self._moving:
+            if self.rounds >= min(self.task.trajectory.rounds, self.task.max_rounds):
+                return self._finish("tracked" if self.rounds >= self.task.trajectory.rounds else "max_iterations")
+        elif self._f_obj_mm < self.task.tolerance_mm:
             return self._finish("reached")
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
+        if self.rounds + 1 == self.task.fault_round:
+            for part in self._scheduled_faults:
+                self.inject_fault(part, self.task.silent_fault)
         self._apply_pending_faults()
         self.rounds += 1
         self._call_id = call = f"round-{self.rounds}"
-        out = [ACLMessage(Performative.INFORM, SUPERVISOR, self.roster, self.conversation_id,
-                          {"round": self.rounds, "state": self.robot.key, "f_obj_mm": self._f_obj_mm,
-                           "failed": self.known_failed},
+        if self._moving:
+            return [ACLMessage(Performative.REQUEST, SUPERVISOR, (TARGET_LOCALISATION,), self.conversation_id,
+                               {"round": self.rounds, "query": "target_mm"}, reply_with=call)]
+        return self._call_for_proposals()
+
+    def _call_for_proposals(self) -> list[ACLMessage]:
+        """The round's INFORM, and the CFP (once if it stands for the task, every round if the target moves)."""
+        call = self._call_id
+        content = {"round": self.rounds, "state": self.robot.key, "f_obj_mm": self._f_obj_mm,
+                   "failed": self.known_failed}
+        steps = self.policy.content()
+        if steps is not None:
+            content["steps"] = steps
+        out = [ACLMessage(Performative.INFORM, SUPERVISOR, self.roster, self.conversation_id, content,
                           reply_with=call, reply_by_s=self.deadline_s)]
-        if self.rounds == 1:
+        if self.rounds == 1 or self._moving:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,
-                                  {"round": 1, "target_mm": self.task.target_mm, "standing": True},
+                                  {"round": self.rounds, "target_mm": self.target_mm, "standing": not self._moving,
+                                   **self._cfp_extra},
                                   reply_with=call, reply_by_s=self.deadline_s))
         return out
 
     def _finish(self, status: str) -> list[ACLMessage]:
+        if status in ("stalled", "max_iterations"):
+            self._backtrack()
         self.status = status
         return [ACLMessage(END, SUPERVISOR, self.roster, self.conversation_id, {"status": status})]

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from momas.control.modes import Mode
 from momas.control.moves import Footsteps
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
-STATUSES = ("reached", "stalled", "unreachable", "max_iterations")
+STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "tracked")
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,18 @@ class Task:
     max_rounds: int
     mode: Mode
     scenario: int | None = None
+    # Beyond the thesis (all off by default): see control/step_policy.py, control/escape.py,
+    # control/trajectory.py and the README.
+    step_policy: str = "fixed"
+    min_steps: Footsteps | None = None
+    escapes: int = 0
+    seed: int = 0
+    fault_round: int | None = None  # the faults above happen when this round opens (None: from the start)
+    silent_fault: bool = False      # the broken parts are not reported; the supervisor must notice
+    target_orientation_deg: tuple[float, float, float] | None = None  # world frame, Euler z-x-z
+    target_rotation: tuple[tuple[float, ...], ...] | None = None
+    orientation_weight_mm_per_deg: float = 0.0
+    trajectory: Any = None          # a momas.control.trajectory.Trajectory, or None for a static target
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +54,7 @@ class TraceRow:
     state_key: tuple[float, ...]
     effector_mm: tuple[float, float, float]
     error_mm: float
+    target_mm: tuple[float, float, float] | None = None  # the round's target, for a moving target
 
 
 @dataclass
@@ -53,6 +67,10 @@ class TaskResult:
     trace: list[TraceRow]
     runtime: str = "direct"
     lost_agents: list[str] = field(default_factory=list)
+    detected_faults: list[tuple[str, int]] = field(default_factory=list)  # (part, round) seen not moving
+    tracking_errors_mm: list[float] = field(default_factory=list)  # per round, moving target only
+    escapes: dict[str, int] | None = None
+    orientation_error_deg: float | None = None
 
     @property
     def moves(self) -> int:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from momas.control.moves import Footsteps, apply_move
+from momas.control.moves import BASE_AGENT, Footsteps, apply_move, joint_agent_name
 
 
 class VirtualRobot:
@@ -20,8 +20,19 @@ class VirtualRobot:
         """From now on `part` does not move (it keeps its angle, or the base its pose)."""
         self.broken.add(part)
 
-    def execute(self, agent: str, move: str) -> tuple[float, ...]:
-        """Perform `agent`'s `move` and return the new state key."""
+    def execute(self, agent: str, move: str, steps: Footsteps | None = None) -> tuple[float, ...]:
+        """Perform `agent`'s `move` (with `steps`, default the robot's) and return the new state key."""
         if agent not in self.broken:
-            self.key = apply_move(self.key, agent, move, self.steps)
+            self.key = apply_move(self.key, agent, move, self.steps if steps is None else steps)
+        return self.key
+
+    def jump(self, key: tuple[float, ...]) -> tuple[float, ...]:
+        """Go to the configuration `key`, broken parts keeping their values (an escape or a backtrack)."""
+        new = list(key)
+        if BASE_AGENT in self.broken:
+            new[:3] = self.key[:3]
+        for j in range(len(key) - 3):
+            if joint_agent_name(j) in self.broken:
+                new[3 + j] = self.key[3 + j]
+        self.key = tuple(new)
         return self.key

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from momas.robot.model import RobotModel
 
 
@@ -50,6 +52,11 @@ class ChainPass:
         dz = pz - tz
         return math.sqrt(dx * dx + dy * dy + dz * dz)
 
+    @property
+    def position_error_mm(self) -> float:
+        """The distance effector-target (mm); f_obj is the same for a position-only target."""
+        return self.distance_mm
+
 
 class IncrementalKinematics:
     """Computes `ChainPass`es for one robot model, remembering the last one."""
@@ -61,6 +68,7 @@ class IncrementalKinematics:
             for f in model.frames
         )
         self._last: ChainPass | None = None
+        self._last_pose: PosePass | None = None
 
     def chain_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
         """The decomposition for `state_key` = (x_mm, y_mm, theta_rad, q1_rad, ..., qn_rad)."""
@@ -68,6 +76,16 @@ class IncrementalKinematics:
         if last is not None and last.state_key == state_key and last.target_mm == target_mm:
             return last
         last = self._last = self._compute(state_key, target_mm)
+        return last
+
+    def pose_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float],
+                  target_rotation: tuple[tuple[float, ...], ...], weight_mm_per_deg: float) -> "PosePass":
+        """The decomposition for a 6-D target (rotation matrix in the world frame), remembered."""
+        last = self._last_pose
+        if last is not None and last.state_key == state_key and last.position.target_mm == target_mm \
+                and last.target_rotation == target_rotation and last.weight_mm_per_deg == weight_mm_per_deg:
+            return last
+        last = self._last_pose = _pose_pass(self, state_key, target_mm, target_rotation, weight_mm_per_deg)
         return last
 
     def _compute(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
@@ -115,3 +133,99 @@ class IncrementalKinematics:
             effector_mm=(ex, ey, ebz),
             distance_mm=math.sqrt(dx * dx + dy * dy + dz * dz),
         )
+
+
+def rotation_from_euler_rad(psi_rad: float, theta_rad: float, phi_rad: float) -> tuple[tuple[float, ...], ...]:
+    """The rotation Rz(psi) Rx(theta) Rz(phi) of the classical Euler angles (SYSTEM.md section 1)."""
+    r = _rot_z(psi_rad) @ _rot_x(math.cos(theta_rad), math.sin(theta_rad)) @ _rot_z(phi_rad)
+    return tuple(tuple(float(v) for v in row) for row in r)
+
+
+def _rot_x(ca: float, sa: float) -> np.ndarray:
+    return np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
+
+
+def _rot_z(angle_rad: float) -> np.ndarray:
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True, slots=True)
+class PosePass:
+    """A (state, target position, target orientation) decomposition: f_obj = position + weighted angle.
+
+    f_obj (mm) = ||p - target|| + weight_mm_per_deg * angle(R, R_target) in deg, with R the
+    effector's orientation in the world frame R_A. For every joint k,
+    trace(R_target^T R(q_k := t)) = D_k cos t' + E_k sin t' + F_k (and the same in the base heading),
+    so an orientation error also costs O(1) per virtual move.
+    """
+
+    position: ChainPass
+    target_rotation: tuple[tuple[float, ...], ...]
+    rotation_terms: tuple[tuple[float, float, float], ...]
+    base_rotation_terms: tuple[float, float, float]
+    weight_mm_per_deg: float
+    orientation_error_deg: float
+    distance_mm: float
+
+    @property
+    def state_key(self) -> tuple[float, ...]:
+        return self.position.state_key
+
+    @property
+    def effector_mm(self) -> tuple[float, float, float]:
+        return self.position.effector_mm
+
+    @property
+    def position_error_mm(self) -> float:
+        return self.position.distance_mm
+
+    def joint_distance_mm(self, joint: int, angle_rad: float) -> float:
+        """f_obj with joint `joint` at `angle_rad`, all else unchanged (mm)."""
+        d, e, f = self.rotation_terms[joint]
+        t = angle_rad + self.position.joint_terms[joint][3]
+        return self.position.joint_distance_mm(joint, angle_rad) + \
+            self.weight_mm_per_deg * _angle_deg(d * math.cos(t) + e * math.sin(t) + f)
+
+    def base_distance_mm(self, x_mm: float, y_mm: float, theta_rad: float) -> float:
+        """f_obj with the base at (x_mm, y_mm, theta_rad), the arm unchanged (mm)."""
+        d, e, f = self.base_rotation_terms
+        return self.position.base_distance_mm(x_mm, y_mm, theta_rad) + \
+            self.weight_mm_per_deg * _angle_deg(d * math.cos(theta_rad) + e * math.sin(theta_rad) + f)
+
+
+def _angle_deg(trace: float) -> float:
+    """The rotation angle (deg) of a rotation matrix with this trace."""
+    return math.degrees(math.acos(min(max((trace - 1.0) * 0.5, -1.0), 1.0)))
+
+
+def _trace_terms(m: np.ndarray) -> tuple[float, float, float]:
+    """(D, E, F) with trace(m RotZ(t)) = D cos t + E sin t + F."""
+    return float(m[0, 0] + m[1, 1]), float(m[0, 1] - m[1, 0]), float(m[2, 2])
+
+
+def _pose_pass(kinematics: IncrementalKinematics, state_key: tuple[float, ...], target_mm: tuple[float, float, float],
+              target_rotation: tuple[tuple[float, ...], ...], weight_mm_per_deg: float) -> PosePass:
+    """The `PosePass` of a state for a 6-D target (rotation in the world frame R_A)."""
+    position = kinematics.chain_pass(state_key, target_mm)
+    model = kinematics.model
+    r_target_t = np.array(target_rotation).T
+    prefix = _rot_z(state_key[2])  # B_T_M is a pure translation
+    pre, turns = [], []
+    for frame in model.frames:
+        theta = frame.theta_offset_rad + (state_key[3 + frame.joint] if frame.joint is not None else 0.0)
+        pre.append(prefix @ _rot_x(math.cos(frame.alpha_rad), math.sin(frame.alpha_rad)))
+        turns.append(_rot_z(theta))
+        prefix = pre[-1] @ turns[-1]
+    effector_rotation = prefix
+    suffix = np.eye(3)
+    terms: list = [None] * model.n_joints
+    for frame, before, turn in zip(reversed(model.frames), reversed(pre), reversed(turns)):
+        if frame.joint is not None:
+            terms[frame.joint] = _trace_terms(suffix @ r_target_t @ before)
+        rot_x = _rot_x(math.cos(frame.alpha_rad), math.sin(frame.alpha_rad))
+        suffix = rot_x @ turn @ suffix
+    arm_rotation = _rot_z(-state_key[2]) @ effector_rotation
+    orientation_deg = _angle_deg(float(np.trace(r_target_t @ effector_rotation)))
+    return PosePass(position, target_rotation, tuple(terms), _trace_terms(arm_rotation @ r_target_t), weight_mm_per_deg,
+                    orientation_deg, position.distance_mm + weight_mm_per_deg * orientation_deg)

@@ -1,0 +1,26 @@
+"""Escaping local minima: random restarts of the working parts, keeping the best state seen.
+
+When the smallest footsteps cannot improve and the target is not reached, the supervisor (with
+`escapes` > 0) records the state as a candidate minimum and restarts the descent from a perturbed
+configuration: every working joint drawn uniformly within its limits and, if the base works, a
+random heading (the base keeps its position). Broken parts keep their values. When the escapes are
+used up, the supervisor backtracks to the best minimum it found. The perturbation is drawn from a
+seeded generator: the same task and seed give the same run.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from momas.control.moves import BASE_AGENT, joint_agent_name
+from momas.robot.model import RobotModel
+
+
+def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: set[str],
+                  rng: random.Random) -> tuple[float, ...]:
+    """A restart configuration (state key; see module docstring) from `key`."""
+    theta = key[2] if BASE_AGENT in broken else rng.uniform(-math.pi, math.pi)
+    joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.min_rad, spec.max_rad)
+              for j, (q, spec) in enumerate(zip(key[3:], model.joints))]
+    return (key[0], key[1], theta, *joints)

@@ -1,0 +1,171 @@
+"""Footstep policies: how the supervisor sizes the agents' virtual moves, round by round.
+
+- `fixed` (the thesis): the footsteps given at the start, for the whole task. The INFORM carries no
+  steps; each agent uses the ones it was built with.
+- `halving`: when no agent can improve, every footstep is halved (down to the minimum steps) and a
+  new round starts; the task stalls only when the smallest steps cannot improve.
+- `fuzzy`: a fuzzy rule base (simpful, Mamdani inference) chooses each agent's step every round
+  from the current error and that agent's recent progress (how much its last proposal would have
+  lowered f_obj); a round in which nobody improves shrinks every step, as halving does.
+
+An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
+base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
+message. Units: joint and rotation steps in rad, translation in mm.
+"""
+
+from __future__ import annotations
+
+import math
+
+from momas.acl.message import ACLMessage, Performative
+from momas.control.moves import Footsteps
+
+STEP_POLICIES = ("fixed", "halving", "fuzzy")
+
+
+def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+    """`steps` times `factor`, each step clamped to [low, high]."""
+    return Footsteps(min(max(steps.joint_rad * factor, low.joint_rad), high.joint_rad),
+                     min(max(steps.base_translation_mm * factor, low.base_translation_mm), high.base_translation_mm),
+                     min(max(steps.base_rotation_rad * factor, low.base_rotation_rad), high.base_rotation_rad))
+
+
+def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
+    return (steps.joint_rad <= minimum.joint_rad and steps.base_translation_mm <= minimum.base_translation_mm
+            and steps.base_rotation_rad <= minimum.base_rotation_rad)
+
+
+class StepPolicy:
+    """The fixed policy, and the interface of the adaptive ones.
+
+    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps);
+    `steps_of(agent)` the steps the virtual robot executes an accepted move with;
+    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
+    returns True when a round without improvement is worth repeating with the new steps.
+    """
+
+    name = "fixed"
+    adaptive = False
+
+    def __init__(self, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]):
+        self.initial = initial
+        self.minimum = minimum
+        self.roster = roster
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial steps (after an escape)."""
+        self._steps = {name: self.initial for name in self.roster}
+        self._content = None
+
+    def content(self) -> dict[str, list[float]] | None:
+        if self.adaptive and self._content is None:
+            self._content = {name: [s.joint_rad, s.base_translation_mm, s.base_rotation_rad]
+                             for name, s in self._steps.items()}
+        return self._content
+
+    def steps_of(self, agent: str) -> Footsteps:
+        return self._steps[agent]
+
+    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
+        return False
+
+
+class HalvingPolicy(StepPolicy):
+    """Halve every step when no agent can improve, down to the minimum steps."""
+
+    name = "halving"
+    adaptive = True
+
+    def after_round(self, answers, f_obj_mm, improved):
+        if improved:
+            return False
+        current = self._steps[self.roster[0]]
+        if _at_minimum(current, self.minimum):
+            return False
+        halved = _scaled(current, 0.5, self.minimum, self.initial)
+        self._steps = {name: halved for name in self.roster}
+        self._content = None
+        return True
+
+
+class FuzzyPolicy(StepPolicy):
+    """Each agent's step scaled every round by a fuzzy rule base (simpful).
+
+    Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the relative gain
+    (f_obj - proposed f_obj) / f_obj of the agent's last answer (0 for a REFUSE), in [0, 1].
+    Output: `scale`, the factor applied to the agent's step, in [0.25, 2]; steps stay within
+    [minimum, initial].
+    """
+
+    name = "fuzzy"
+    adaptive = True
+
+    def __init__(self, initial, minimum, roster):
+        super().__init__(initial, minimum, roster)
+        self._system = _fuzzy_system()
+        self._cache: dict[tuple[float, float], float] = {}
+
+    def scale(self, error_mm: float, progress: float) -> float:
+        """The rule base's step factor for an error (mm) and a relative progress in [0, 1]."""
+        error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
+        progress = min(max(progress, 0.0), 1.0)
+        key = (round(error, 2), round(progress, 3))  # the inference is smooth: memoise on a fine grid
+        factor = self._cache.get(key)
+        if factor is None:
+            self._system.set_variable("error", key[0])
+            self._system.set_variable("progress", key[1])
+            factor = self._cache[key] = float(self._system.Mamdani_inference(["scale"])["scale"])
+        return factor
+
+    def after_round(self, answers, f_obj_mm, improved):
+        if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
+            return False
+        initial, minimum = self.initial, self.minimum
+        new = {}
+        for name, steps in self._steps.items():
+            answer = answers.get(name)
+            progress = 0.0
+            if improved and answer is not None and answer.performative is Performative.PROPOSE and f_obj_mm > 0:
+                progress = (f_obj_mm - answer.content["f_obj_mm"]) / f_obj_mm
+            factor = self.scale(f_obj_mm, progress) if improved else 0.5
+            new[name] = _scaled(steps, factor, minimum, initial)
+        self._steps = new
+        self._content = None
+        return not improved
+
+
+def _fuzzy_system():
+    import simpful as sf
+
+    system = sf.FuzzySystem(show_banner=False, verbose=False)
+    system.add_linguistic_variable("error", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Trapezoidal_MF(-3, -3, -2, 0), term="small"),
+        sf.FuzzySet(function=sf.Triangular_MF(-1, 0.5, 2), term="medium"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(1, 2.5, 4, 4), term="large"),
+    ], universe_of_discourse=[-3, 4]))
+    system.add_linguistic_variable("progress", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0, 0, 0.0005, 0.002), term="none"),
+        sf.FuzzySet(function=sf.Triangular_MF(0.0005, 0.005, 0.02), term="some"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0.01, 0.05, 1, 1), term="good"),
+    ], universe_of_discourse=[0, 1]))
+    system.add_linguistic_variable("scale", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Triangular_MF(0.25, 0.25, 0.6), term="shrink"),
+        sf.FuzzySet(function=sf.Triangular_MF(0.6, 1.0, 1.4), term="keep"),
+        sf.FuzzySet(function=sf.Triangular_MF(1.2, 2.0, 2.0), term="grow"),
+    ], universe_of_discourse=[0.25, 2.0]))
+    system.add_rules([
+        "IF (progress IS none) THEN (scale IS shrink)",
+        "IF (progress IS some) AND (error IS small) THEN (scale IS shrink)",
+        "IF (progress IS some) AND (error IS medium) THEN (scale IS keep)",
+        "IF (progress IS some) AND (error IS large) THEN (scale IS grow)",
+        "IF (progress IS good) AND (error IS small) THEN (scale IS keep)",
+        "IF (progress IS good) AND (NOT (error IS small)) THEN (scale IS grow)",
+    ])
+    return system
+
+
+def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
+    """The policy called `name` (one of STEP_POLICIES)."""
+    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy}
+    return kinds[name](initial, minimum, roster)
