@@ -13,16 +13,20 @@ from __future__ import annotations
 
 import math
 import uuid
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from momas.control.agents import BaseAgent, JointAgent
 from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
+from momas.control.step_policy import STEP_POLICIES
 from momas.control.supervisor import Supervisor
+from momas.control.system_agents import TargetLocalisationAgent
+from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
-from momas.robot.incremental import IncrementalKinematics
+from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.kinematics import arm_transform, euler_angles_rad
 from momas.robot.model import RobotModel, load_robot
 from momas.robot.state import RobotState
@@ -33,6 +37,8 @@ DEFAULT_STEPS = (1.0, 5.0, 1.0)
 DEFAULT_TOLERANCE_MM = 1.0
 DEFAULT_MAX_ITERATIONS = 100_000
 COMPAT_MODES = ("thesis",)
+DEFAULT_MIN_STEPS = (1e-4, 1e-3, 1e-4)  # joint deg, translation mm, rotation deg: ~2 um at the effector
+DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,14 @@ class TaskRequest:
     target_mm: (x, y, z) world frame; base: (x_mm, y_mm, theta) with theta in deg (thesis units in
     compat mode); joints_deg: one angle per joint; steps: (joint deg, base translation mm, base
     rotation deg or thesis units); fail_joints: joint numbers from 1; compat: None or "thesis".
+
+    Beyond the thesis (all off by default): step_policy "fixed" | "halving" | "fuzzy" with
+    min_steps (J deg, T mm, R deg); escapes (restarts from local minima, seeded by seed);
+    fault_at_round (the faults above happen when that round opens) and silent_fault (not reported:
+    the supervisor must notice); target_orientation_deg (psi, theta, phi: world frame, Euler z-x-z
+    of SYSTEM.md section 1) with orientation_weight_mm_per_deg; trajectory (one of line, zigzag,
+    circle, sine) with trajectory_params (control/trajectory.py: centre, radius, amplitude,
+    period, speed, direction, rounds).
     """
 
     scenario: int | None = None
@@ -56,6 +70,16 @@ class TaskRequest:
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
     max_iterations: int = DEFAULT_MAX_ITERATIONS
     robot: str = "robuter_ulm"
+    step_policy: str = "fixed"
+    min_steps: tuple[float, ...] | None = None
+    escapes: int = 0
+    seed: int = 0
+    fault_at_round: int | None = None
+    silent_fault: bool = False
+    target_orientation_deg: tuple[float, ...] | None = None
+    orientation_weight_mm_per_deg: float = DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG
+    trajectory: str | None = None
+    trajectory_params: Mapping[str, Any] | None = None
 
 
 def resolve(request: TaskRequest) -> Task:
@@ -100,6 +124,7 @@ def resolve(request: TaskRequest) -> Task:
     if isinstance(request.max_iterations, bool) or not isinstance(request.max_iterations, int) \
             or request.max_iterations < 0:
         raise InvalidInput(f"max_iterations: must be an integer >= 0, got {request.max_iterations!r}")
+    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target)
     return Task(
         model=model,
         target_mm=target,
@@ -113,7 +138,48 @@ def resolve(request: TaskRequest) -> Task:
         max_rounds=request.max_iterations,
         mode=mode,
         scenario=request.scenario,
+        **extras,
     )
+
+
+def _integer(field_name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise InvalidInput(f"{field_name}: must be an integer >= {low}, got {value!r}")
+    return value
+
+
+def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_faults: bool,
+                    target: tuple[float, ...]) -> dict[str, Any]:
+    """The Task fields of the features beyond the thesis, validated (InvalidInput names the field)."""
+    if request.step_policy not in STEP_POLICIES:
+        raise InvalidInput(f"step_policy: must be one of {', '.join(STEP_POLICIES)}, got {request.step_policy!r}")
+    extras: dict[str, Any] = {"step_policy": request.step_policy,
+                              "escapes": _integer("escapes", request.escapes, 0),
+                              "seed": _integer("seed", request.seed, 0)}
+    if request.step_policy != "fixed" or request.min_steps is not None:
+        minimum = _numbers("min_steps", request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS, 3)
+        for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
+            if not 0 < low <= high:
+                raise InvalidInput(f"min_steps: the {name} step must be in (0, {high:g}] (the step), got {low:g}")
+        extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]))
+    if request.fault_at_round is not None or request.silent_fault:
+        if not has_faults:
+            raise InvalidInput("fault_at_round: name the broken parts with fail_joints and/or fail_base")
+        if request.fault_at_round is not None:
+            extras["fault_round"] = _integer("fault_at_round", request.fault_at_round, 1)
+        extras["silent_fault"] = bool(request.silent_fault)
+    if request.target_orientation_deg is not None:
+        orientation = _numbers("target_orientation", request.target_orientation_deg, 3)
+        weight = _numbers("orientation_weight", (request.orientation_weight_mm_per_deg,), 1)[0]
+        if weight <= 0:
+            raise InvalidInput(f"orientation_weight: must be > 0 mm per deg, got {weight:g}")
+        extras.update(target_orientation_deg=orientation, orientation_weight_mm_per_deg=weight,
+                      target_rotation=rotation_from_euler_rad(*(math.radians(a) for a in orientation)))
+    if request.trajectory is not None:
+        extras["trajectory"] = parse_trajectory(request.trajectory, dict(request.trajectory_params or {}), target)
+    elif request.trajectory_params:
+        raise InvalidInput("trajectory_params: give a trajectory (line, zigzag, circle, sine) too")
+    return extras
 
 
 def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
@@ -138,6 +204,8 @@ def build_agents(task: Task) -> tuple[Supervisor, list]:
     contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
     supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
+    if task.trajectory is not None:  # system agents: not contractors, outside the roster
+        contractors.append(TargetLocalisationAgent(task.trajectory))
     return supervisor, contractors
 
 
@@ -176,4 +244,29 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "runtime": result.runtime,
         "compat": task.mode.compat,
         "robot": task.model.name,
+        **_extras_json(result),
     }
+
+
+def _extras_json(result: TaskResult) -> dict[str, Any]:
+    """The keys of the features beyond the thesis, present only when the feature is on."""
+    task, out = result.task, {}
+    if task.step_policy != "fixed":
+        m = task.min_steps
+        out["step_policy"] = task.step_policy
+        out["min_steps"] = [math.degrees(m.joint_rad), m.base_translation_mm, task.mode.heading_from_rad(m.base_rotation_rad)]
+    if task.escapes:
+        out["escapes"] = result.escapes
+    if task.fault_round is not None or task.silent_fault:
+        out["fault_timing"] = {"at_round": task.fault_round, "silent": task.silent_fault,
+                               "detected": [{"part": part, "round": r} for part, r in result.detected_faults]}
+    if task.target_orientation_deg is not None:
+        out["target_orientation_deg"] = list(task.target_orientation_deg)
+        out["orientation_weight_mm_per_deg"] = task.orientation_weight_mm_per_deg
+        out["orientation_error_deg"] = result.orientation_error_deg
+    if task.trajectory is not None:
+        errors = result.tracking_errors_mm
+        out["trajectory"] = task.trajectory.kind
+        out["tracking"] = {"rms_mm": math.sqrt(sum(e * e for e in errors) / len(errors)) if errors else None,
+                           "max_mm": max(errors) if errors else None, "rounds": len(errors)}
+    return out

@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import fields, replace
 from pathlib import Path
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
+from momas.api import DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG
+from momas.control.step_policy import STEP_POLICIES
+from momas.control.trajectory import TRAJECTORY_KINDS, parse_params_text
+from momas.scenarios.files import load_scenario_file
 from momas.cli.args import finite, floats, ints
 from momas.errors import InvalidInput
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
 # Options whose value may start with a minus sign ("--target -330,-630,1080").
-VALUE_OPTIONS = {"--target", "--base", "--joints", "--steps"}
+VALUE_OPTIONS = {"--target", "--base", "--joints", "--steps", "--target-orientation"}
 
 
 def register(commands) -> None:
@@ -21,6 +26,8 @@ def register(commands) -> None:
     where = run.add_mutually_exclusive_group(required=True)
     where.add_argument("--scenario", type=int, metavar="N", help="thesis scenario 1..5")
     where.add_argument("--target", type=floats(3), metavar="X,Y,Z", help="target in the world frame (mm)")
+    where.add_argument("--scenario-file", metavar="PATH.yaml",
+                       help="a scenario file (target, pose, steps, policy, faults, trajectory...); options given override it")
     add_task_options(run)
     run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
@@ -42,9 +49,44 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
                         help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
     parser.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
                         help=f"round limit; default {DEFAULT_MAX_ITERATIONS}")
+    add_beyond_thesis_options(parser)
+
+
+def add_beyond_thesis_options(parser: argparse.ArgumentParser) -> None:
+    """Options of the features beyond the thesis (all off by default)."""
+    parser.add_argument("--step-policy", choices=STEP_POLICIES, default="fixed",
+                        help="footsteps: fixed (the thesis), halving when no agent improves, or fuzzy per agent")
+    parser.add_argument("--min-steps", type=floats(3), metavar="J,T,R",
+                        help="smallest footsteps of halving/fuzzy (deg, mm, deg); default 0.0001,0.001,0.0001")
+    parser.add_argument("--escapes", type=int, default=0, metavar="N",
+                        help="restarts from local minima (perturbation, then back to the best minimum); default 0")
+    parser.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the escapes' perturbations")
+    parser.add_argument("--fault-at", type=int, dest="fault_at_round", metavar="ROUND",
+                        help="the parts of --fail-joints/--fail-base break when this round opens")
+    parser.add_argument("--silent-fault", action="store_true",
+                        help="the broken parts are not reported; the supervisor detects them from the state feedback")
+    parser.add_argument("--target-orientation", type=floats(3), metavar="PSI,THETA,PHI",
+                        help="effector orientation target (deg; world frame, Euler z-x-z of SYSTEM.md section 1)")
+    parser.add_argument("--orientation-weight", type=finite, default=DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG,
+                        metavar="MM_PER_DEG", help="f_obj = position error + this x orientation error; "
+                        f"default {DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG:g}")
+    parser.add_argument("--trajectory", choices=TRAJECTORY_KINDS, help="a moving target, starting from --target")
+    parser.add_argument("--trajectory-params", nargs="+", default=None, metavar="KEY=VALUE",
+                        help="centre=X,Y,Z radius= amplitude= period= speed= (mm per round) direction=X,Y,Z rounds=")
 
 
 def request_from_args(args: argparse.Namespace) -> TaskRequest:
+    """The task of the options; with --scenario-file, the file's task with the options given on top."""
+    request = _request_of_options(args)
+    if getattr(args, "scenario_file", None) is None:
+        return request
+    defaults = TaskRequest()
+    given = {f.name: getattr(request, f.name) for f in fields(TaskRequest)
+             if getattr(request, f.name) != getattr(defaults, f.name)}
+    return replace(load_scenario_file(args.scenario_file), **given)
+
+
+def _request_of_options(args: argparse.Namespace) -> TaskRequest:
     return TaskRequest(
         scenario=args.scenario,
         target_mm=args.target,
@@ -56,6 +98,16 @@ def request_from_args(args: argparse.Namespace) -> TaskRequest:
         compat=args.compat,
         tolerance_mm=args.tolerance,
         max_iterations=args.max_iterations,
+        step_policy=args.step_policy,
+        min_steps=args.min_steps,
+        escapes=args.escapes,
+        seed=args.seed,
+        fault_at_round=args.fault_at_round,
+        silent_fault=args.silent_fault,
+        target_orientation_deg=args.target_orientation,
+        orientation_weight_mm_per_deg=args.orientation_weight,
+        trajectory=args.trajectory,
+        trajectory_params=parse_params_text(args.trajectory_params) if args.trajectory_params else None,
     )
 
 

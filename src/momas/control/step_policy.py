@@ -90,12 +90,14 @@ class HalvingPolicy(StepPolicy):
 
 
 class FuzzyPolicy(StepPolicy):
-    """Each agent's step scaled every round by a fuzzy rule base (simpful).
+    """Each agent's step scaled every round by a fuzzy rule base (simpful, Mamdani inference).
 
-    Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the relative gain
-    (f_obj - proposed f_obj) / f_obj of the agent's last answer (0 for a REFUSE), in [0, 1].
-    Output: `scale`, the factor applied to the agent's step, in [0.25, 2]; steps stay within
-    [minimum, initial].
+    Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the agent's recent
+    success, an exponential average (weight 1/2 per round) of 1 for an improving PROPOSE and 0 for
+    a REFUSE, in [0, 1]. Output: `scale`, the factor applied to the agent's step, in [0.25, 2];
+    steps stay within [minimum, initial]. An agent that keeps finding improving moves takes longer
+    steps; one that keeps refusing takes shorter ones (the idea of Rprop's step adaptation, with
+    fuzzy rules instead of fixed factors).
     """
 
     name = "fuzzy"
@@ -106,11 +108,14 @@ class FuzzyPolicy(StepPolicy):
         self._system = _fuzzy_system()
         self._cache: dict[tuple[float, float], float] = {}
 
+    def reset(self) -> None:
+        super().reset()
+        self._progress = {name: 0.5 for name in self.roster}
+
     def scale(self, error_mm: float, progress: float) -> float:
-        """The rule base's step factor for an error (mm) and a relative progress in [0, 1]."""
+        """The rule base's step factor for an error (mm) and a recent success rate in [0, 1]."""
         error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
-        progress = min(max(progress, 0.0), 1.0)
-        key = (round(error, 2), round(progress, 3))  # the inference is smooth: memoise on a fine grid
+        key = (round(error, 2), round(min(max(progress, 0.0), 1.0), 3))  # smooth: memoise on a fine grid
         factor = self._cache.get(key)
         if factor is None:
             self._system.set_variable("error", key[0])
@@ -121,15 +126,13 @@ class FuzzyPolicy(StepPolicy):
     def after_round(self, answers, f_obj_mm, improved):
         if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
             return False
-        initial, minimum = self.initial, self.minimum
         new = {}
         for name, steps in self._steps.items():
             answer = answers.get(name)
-            progress = 0.0
-            if improved and answer is not None and answer.performative is Performative.PROPOSE and f_obj_mm > 0:
-                progress = (f_obj_mm - answer.content["f_obj_mm"]) / f_obj_mm
+            success = 1.0 if answer is not None and answer.performative is Performative.PROPOSE else 0.0
+            progress = self._progress[name] = 0.5 * self._progress[name] + 0.5 * success
             factor = self.scale(f_obj_mm, progress) if improved else 0.5
-            new[name] = _scaled(steps, factor, minimum, initial)
+            new[name] = _scaled(steps, factor, self.minimum, self.initial)
         self._steps = new
         self._content = None
         return not improved
@@ -145,9 +148,9 @@ def _fuzzy_system():
         sf.FuzzySet(function=sf.Trapezoidal_MF(1, 2.5, 4, 4), term="large"),
     ], universe_of_discourse=[-3, 4]))
     system.add_linguistic_variable("progress", sf.LinguisticVariable([
-        sf.FuzzySet(function=sf.Trapezoidal_MF(0, 0, 0.0005, 0.002), term="none"),
-        sf.FuzzySet(function=sf.Triangular_MF(0.0005, 0.005, 0.02), term="some"),
-        sf.FuzzySet(function=sf.Trapezoidal_MF(0.01, 0.05, 1, 1), term="good"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0, 0, 0.2, 0.45), term="none"),
+        sf.FuzzySet(function=sf.Triangular_MF(0.25, 0.5, 0.75), term="some"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0.55, 0.8, 1, 1), term="good"),
     ], universe_of_discourse=[0, 1]))
     system.add_linguistic_variable("scale", sf.LinguisticVariable([
         sf.FuzzySet(function=sf.Triangular_MF(0.25, 0.25, 0.6), term="shrink"),
@@ -156,9 +159,7 @@ def _fuzzy_system():
     ], universe_of_discourse=[0.25, 2.0]))
     system.add_rules([
         "IF (progress IS none) THEN (scale IS shrink)",
-        "IF (progress IS some) AND (error IS small) THEN (scale IS shrink)",
-        "IF (progress IS some) AND (error IS medium) THEN (scale IS keep)",
-        "IF (progress IS some) AND (error IS large) THEN (scale IS grow)",
+        "IF (progress IS some) THEN (scale IS keep)",
         "IF (progress IS good) AND (error IS small) THEN (scale IS keep)",
         "IF (progress IS good) AND (NOT (error IS small)) THEN (scale IS grow)",
     ])

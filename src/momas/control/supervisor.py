@@ -176,8 +176,6 @@ class Supervisor:
             if self._escape():
                 return self._next_round()
             return self._finish("stalled")
-        if self.policy.adaptive:
-            self.policy.after_round(answers, best.content["f_obj_mm"], True)
         move = best.content["move"]
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (best.sender,), self.conversation_id,
                           {"round": round_no, "move": move}, in_reply_to=call)]
@@ -185,11 +183,13 @@ class Supervisor:
         if others:
             out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, others, self.conversation_id,
                                   {"round": round_no}, in_reply_to=call))
-        before = self.robot.key
+        before, f_before_mm = self.robot.key, self._f_obj_mm
         if self.robot.execute(best.sender, move, self.policy.steps_of(best.sender)) == before:
             self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
         else:
             self._record(round_no)
+        if self.policy.adaptive:
+            self.policy.after_round(answers, f_before_mm, True)
         if self._moving:
             self._track()
         out.extend(self._next_round())
