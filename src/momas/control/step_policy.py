@@ -21,6 +21,8 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 
 STEP_POLICIES = ("fixed", "halving", "fuzzy")
+FUZZY_SUBDIVISIONS = 200  # samples of the output universe for the centroid
+_SCALE_CACHE: dict[tuple[float, float], float] = {}
 
 
 def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
@@ -106,7 +108,6 @@ class FuzzyPolicy(StepPolicy):
     def __init__(self, initial, minimum, roster):
         super().__init__(initial, minimum, roster)
         self._system = _fuzzy_system()
-        self._cache: dict[tuple[float, float], float] = {}
 
     def reset(self) -> None:
         super().reset()
@@ -115,12 +116,15 @@ class FuzzyPolicy(StepPolicy):
     def scale(self, error_mm: float, progress: float) -> float:
         """The rule base's step factor for an error (mm) and a recent success rate in [0, 1]."""
         error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
-        key = (round(error, 2), round(min(max(progress, 0.0), 1.0), 3))  # smooth: memoise on a fine grid
-        factor = self._cache.get(key)
+        # The inference is smooth and costs ~1 ms: memoise it (for the process) on a grid of
+        # 0.05 decade x 1/32 of progress.
+        key = (round(error * 20.0) / 20.0, round(min(max(progress, 0.0), 1.0) * 32.0) / 32.0)
+        factor = _SCALE_CACHE.get(key)
         if factor is None:
             self._system.set_variable("error", key[0])
             self._system.set_variable("progress", key[1])
-            factor = self._cache[key] = float(self._system.Mamdani_inference(["scale"])["scale"])
+            factor = _SCALE_CACHE[key] = float(
+                self._system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
         return factor
 
     def after_round(self, answers, f_obj_mm, improved):

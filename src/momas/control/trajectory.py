@@ -47,7 +47,8 @@ class Trajectory:
         phase = round_no / self.period_rounds
         if self.kind == "sine":
             return cx + travel, cy, cz + self.amplitude_mm * math.sin(2.0 * math.pi * phase)
-        triangle = 4.0 * abs(phase - math.floor(phase + 0.5)) - 1.0  # -1 .. 1, period 1
+        shifted = phase + 0.25  # so that the zigzag starts at 0, going up
+        triangle = 4.0 * abs(shifted - math.floor(shifted + 0.5)) - 1.0  # -1 .. 1, period 1
         return cx + travel, cy + self.amplitude_mm * triangle, cz
 
 
