@@ -11,11 +11,11 @@ import sys
 from collections.abc import Sequence
 
 from momas import __version__
-from momas.cli import bench_cmd, run_cmd
+from momas.cli import bench_cmd, evaluate_cmd, run_cmd
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.errors import MomasError
 
-COMMANDS = (run_cmd, bench_cmd)
+COMMANDS = (run_cmd, bench_cmd, evaluate_cmd)
 
 
 def build_parser() -> Parser:

@@ -67,7 +67,7 @@ def plot_tracking(kind: str, results: dict[str, TaskResult], path: str | Path) -
         error.plot(range(1, len(result.tracking_errors_mm) + 1), result.tracking_errors_mm,
                    label=f"{policy} (RMS {stats['rms_mm']:.2f} mm)")
     top.set(title=f"{kind}: from above", xlabel="x (mm)", ylabel="y (mm)", aspect="equal")
-    side.set(title=f"{kind}: from the side", xlabel="x (mm)", ylabel="z (mm)", aspect="equal")
+    side.set(title=f"{kind}: from the side", xlabel="x (mm)", ylabel="z (mm)")
     error.set(title="tracking error", xlabel="round", ylabel="error (mm)")
     for axes in (top, side, error):
         axes.grid(True, alpha=0.3)

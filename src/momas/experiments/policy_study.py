@@ -1,0 +1,90 @@
+"""Footstep-policy study: the five thesis scenarios x three fault cases x three step policies.
+
+Policies: fixed (1, 5, 1) (the thesis's retained steps), halving and fuzzy from (8, 100, 8), all in
+normal mode with a 0.01 mm tolerance. Where halving stays above it, a whole-body numerical IK with
+the same parts locked (experiments/reachability.py) tells whether the target is out of reach
+or the controller stopped in a local minimum, and halving with escapes (random restarts, then back
+to the best minimum) is run. A random-target study measures halving on reachable targets.
+"""
+
+from __future__ import annotations
+
+import statistics
+from typing import Any
+
+from momas.api import TaskRequest, resolve, run_task
+from momas.experiments.random_targets import random_reachable_targets
+from momas.experiments.reachability import best_reachable_error_mm
+from momas.scenarios import THESIS_SCENARIOS
+
+GOAL_MM = 0.01
+ADAPTIVE_STEPS = (8.0, 100.0, 8.0)
+FIXED_STEPS = (1.0, 5.0, 1.0)
+FAULT_CASES = {"none": {}, "joints 3-4": {"fail_joints": (3, 4)}, "base": {"fail_base": True}}
+STUDY_ESCAPES = 10
+# The IK's reachable distance is a local optimum too: a controller within this of it is "at the best".
+REACHABLE_SLACK_MM = 0.05
+
+
+def _outcome(request: TaskRequest) -> dict[str, Any]:
+    result = run_task(request)
+    return {"status": result.status, "rounds": result.rounds, "moves": result.moves, "error_mm": result.final.error_mm,
+            **({"escapes": result.escapes} if result.escapes is not None else {})}
+
+
+def policy_study(scenarios=THESIS_SCENARIOS, ik_starts: int = 48) -> list[dict[str, Any]]:
+    """One row per (scenario, fault case): the outcome of every policy and, where needed, the analysis."""
+    rows = []
+    for number in scenarios:
+        for case, faults in FAULT_CASES.items():
+            common = {"scenario": number, "tolerance_mm": GOAL_MM, **faults}
+            row: dict[str, Any] = {
+                "scenario": number, "fault": case,
+                "fixed": _outcome(TaskRequest(steps=FIXED_STEPS, **common)),
+                "halving": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving", **common)),
+                "fuzzy": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="fuzzy", **common)),
+            }
+            if row["halving"]["error_mm"] >= GOAL_MM:
+                task = resolve(TaskRequest(**common))
+                reachable = best_reachable_error_mm(task.model, task.target_mm, task.initial.key(), task.failed_joints,
+                                                    task.base_failed, starts=ik_starts)
+                row["best_reachable_mm"] = reachable
+                row["halving_escapes"] = _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving",
+                                                              escapes=STUDY_ESCAPES, **common))
+                local = row["halving"]["error_mm"] > reachable + REACHABLE_SLACK_MM
+                row["diagnosis"] = "local minimum" if local else ("unreachable" if reachable >= GOAL_MM else "reached")
+            rows.append(row)
+    return rows
+
+
+def _cell(outcome: dict[str, Any]) -> str:
+    return f"{outcome['rounds']} / {outcome['error_mm']:.4f}"
+
+
+def policy_table_markdown(rows: list[dict[str, Any]]) -> str:
+    """The study as a Markdown table (rounds / final error in mm)."""
+    lines = ["| scenario | fault | fixed (1,5,1) | halving | fuzzy | best reachable (IK) | diagnosis | "
+             f"halving + {STUDY_ESCAPES} escapes |",
+             "|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        extra = (f"{row['best_reachable_mm']:.4f} | {row['diagnosis']} | {_cell(row['halving_escapes'])}"
+                 if "best_reachable_mm" in row else "– | reached | –")
+        lines.append(f"| {row['scenario']} | {row['fault']} | {_cell(row['fixed'])} | {_cell(row['halving'])} | "
+                     f"{_cell(row['fuzzy'])} | {extra} |")
+    return "\n".join(lines)
+
+
+def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halving",
+                        max_iterations: int = 5000, progress=None) -> dict[str, Any]:
+    """`policy` from (8, 100, 8) on `n` random reachable targets, arm and base starting at zero."""
+    targets, _, _ = random_reachable_targets(model, n, seed)
+    rounds, solved = [], 0
+    for target in targets:
+        result = run_task(TaskRequest(target_mm=tuple(float(v) for v in target), steps=ADAPTIVE_STEPS,
+                                      step_policy=policy, tolerance_mm=GOAL_MM, max_iterations=max_iterations))
+        rounds.append(result.rounds)
+        solved += result.final.error_mm < GOAL_MM
+        if progress is not None:
+            progress()
+    return {"policy": policy, "targets": n, "seed": seed, "solved": solved, "solved_fraction": solved / n,
+            "median_rounds": statistics.median(rounds), "max_rounds": max(rounds), "goal_mm": GOAL_MM}
