@@ -22,7 +22,8 @@ from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.supervisor import Supervisor
-from momas.control.system_agents import TargetLocalisationAgent
+from momas.control.obstacles import ObstacleMap, parse_obstacles
+from momas.control.system_agents import PerceptionAgent, TargetLocalisationAgent
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
@@ -80,6 +81,7 @@ class TaskRequest:
     orientation_weight_mm_per_deg: float = DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG
     trajectory: str | None = None
     trajectory_params: Mapping[str, Any] | None = None
+    obstacles: tuple[Mapping[str, Any], ...] = ()
 
 
 def resolve(request: TaskRequest) -> Task:
@@ -179,6 +181,8 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
         extras["trajectory"] = parse_trajectory(request.trajectory, dict(request.trajectory_params or {}), target)
     elif request.trajectory_params:
         raise InvalidInput("trajectory_params: give a trajectory (line, zigzag, circle, sine) too")
+    if request.obstacles:
+        extras["obstacles"] = parse_obstacles(list(request.obstacles))
     return extras
 
 
@@ -206,6 +210,8 @@ def build_agents(task: Task) -> tuple[Supervisor, list]:
     supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
     if task.trajectory is not None:  # system agents: not contractors, outside the roster
         contractors.append(TargetLocalisationAgent(task.trajectory))
+    if task.obstacles:
+        contractors.append(PerceptionAgent(ObstacleMap(task.obstacles, task.model.base.footprint_mm)))
     return supervisor, contractors
 
 
@@ -264,6 +270,10 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         out["target_orientation_deg"] = list(task.target_orientation_deg)
         out["orientation_weight_mm_per_deg"] = task.orientation_weight_mm_per_deg
         out["orientation_error_deg"] = result.orientation_error_deg
+    if task.obstacles:
+        obstacle_map = ObstacleMap(task.obstacles, task.model.base.footprint_mm)
+        out["obstacles"] = {"count": len(task.obstacles),
+                            "collisions": sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)}
     if task.trajectory is not None:
         errors = result.tracking_errors_mm
         out["trajectory"] = task.trajectory.kind

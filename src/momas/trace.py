@@ -3,7 +3,8 @@
 Columns: iteration, Q1..Qn (deg), X_Base, Y_Base (mm), Theta_Base (deg, or the original program's
 units in thesis-compatible mode), X_E, Y_E, Z_E (mm, world frame), Error_mm. Normal mode writes
 full-precision numbers; thesis-compatible mode prints them as the thesis did: 4 decimals (2 for the
-base coordinates), trailing zeros dropped. SYSTEM.md section 8 says "truncated", but the published
+base coordinates), trailing zeros dropped. With a moving target, three more columns X_T, Y_T, Z_T
+give the round's target (mm). SYSTEM.md section 8 says "truncated", but the published
 Annex B trace is rounded: of its 286 numbers, 41 match rounding only and none truncation only
 (tests/test_trace.py checks every published cell), so this rounds.
 """
@@ -17,9 +18,12 @@ from momas.control.task import TaskResult
 from momas.io_atomic import write_text_atomic
 
 
-def trace_header(n_joints: int) -> list[str]:
+TARGET_COLUMNS = ["X_T", "Y_T", "Z_T"]  # the round's target (mm), only when the target moves
+
+
+def trace_header(n_joints: int, moving_target: bool = False) -> list[str]:
     return ["iteration", *(f"Q{k + 1}" for k in range(n_joints)), "X_Base", "Y_Base", "Theta_Base",
-            "X_E", "Y_E", "Z_E", "Error_mm"]
+            "X_E", "Y_E", "Z_E", "Error_mm", *(TARGET_COLUMNS if moving_target else [])]
 
 
 def thesis_number(value: float, decimals: int) -> str:
@@ -37,10 +41,10 @@ def trace_rows(result: TaskResult) -> list[list[str]]:
     for row in result.trace:
         key = row.state_key
         values = [*(math.degrees(q) for q in key[3:]), key[0], key[1], mode.heading_from_rad(key[2]),
-                  *row.effector_mm, row.error_mm]
+                  *row.effector_mm, row.error_mm, *(row.target_mm or ())]
         if mode.thesis:
             n = len(key) - 3
-            decimals = [4] * n + [2, 2] + [4] * 5
+            decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)
             cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
         else:
             cells = [repr(float(v)) for v in values]
@@ -49,7 +53,7 @@ def trace_rows(result: TaskResult) -> list[list[str]]:
 
 
 def trace_text(result: TaskResult) -> str:
-    lines = ["\t".join(trace_header(result.task.model.n_joints))]
+    lines = ["\t".join(trace_header(result.task.model.n_joints, result.task.trajectory is not None))]
     lines.extend("\t".join(cells) for cells in trace_rows(result))
     return "\n".join(lines) + "\n"
 

@@ -15,7 +15,11 @@ error (robot/incremental.py PosePass).
 
 from __future__ import annotations
 
+import numpy as np
+
 from momas.acl.message import ACLMessage, Performative
+from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
+from momas.control.system_agents import PERCEPTION
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
                                  base_target, joint_agent_name, joint_target_rad)
 from momas.robot.incremental import ChainPass, IncrementalKinematics
@@ -62,6 +66,7 @@ class ContractorAgent:
             rotation = content.get("target_rotation")
             self._target_rotation = None if rotation is None else tuple(tuple(row) for row in rotation)
             self._orientation_weight = content.get("orientation_weight_mm_per_deg", 0.0)
+            self._handle_cfp_extra(content)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
                 return [self._answer()]
@@ -83,13 +88,19 @@ class ContractorAgent:
         else:
             chain = self.kinematics.pose_pass(key, self._target_mm, self._target_rotation,  # type: ignore[arg-type]
                                               self._orientation_weight)
-        best = self.best_move(chain, key, inform["f_obj_mm"])
+        detour = inform.get("detour_mm", 0.0)  # with obstacles: f_obj = distance + the base's detour
+        best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
         if best is None:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best
-        return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
-                          {"round": round_no, "move": move, "f_obj_mm": f_obj}, in_reply_to=call)
+        content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour}
+        if self.name == BASE_AGENT and self._footprint_mm is not None:  # type: ignore[attr-defined]
+            content["detour_mm"] = self._proposed_detour_mm  # type: ignore[attr-defined]
+        return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
+
+    def _handle_cfp_extra(self, content: dict) -> None:
+        """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
     def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple[str, float] | None:
         """The agent's best improving move and its f_obj (mm), or None to stay."""
@@ -119,16 +130,67 @@ class JointAgent(ContractorAgent):
 
 
 class BaseAgent(ContractorAgent):
-    """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place."""
+    """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place.
+
+    With obstacles (the CFP's "footprint_mm"), it waits each round for the perception agent's
+    INFORM, keeps every sensed point as its local obstacle estimate, and rejects a virtual move
+    whose footprint (grown by a safety margin), at the end or half-way, would contain one. It also
+    plans on that estimate (obstacles.DetourField): f_obj becomes the distance plus the detour the
+    base would have to make around what it has seen; the INFORM carries the current detour
+    ("detour_mm") and its PROPOSE the detour after its move, so that a way around an obstacle
+    counts as progress.
+    """
 
     def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps):
         super().__init__(BASE_AGENT, kinematics, steps)
+        self._footprint_mm: tuple[float, float] | None = None
+        self._points: dict[tuple[int, int], tuple[float, float]] = {}
+        self._obstacles_mm = np.zeros((0, 2))
+        self._percept_round = 0
+        self._detour: DetourField | None = None
+        self._proposed_detour_mm = 0.0
+
+    def handle(self, message):
+        if message.sender == PERCEPTION:
+            before = len(self._points)
+            for x, y in message.content["obstacle_points_mm"]:
+                self._points.setdefault((round(x / 10.0), round(y / 10.0)), (x, y))  # 10 mm grid: no duplicates
+            self._percept_round = message.content["round"]
+            if len(self._points) != before or self._detour is None:
+                self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
+                state = self._inform.content["state"] if self._inform is not None else (0.0, 0.0)
+                self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (state[0], state[1]),  # type: ignore[index]
+                                           self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
+            if self._inform is None or self._cfp is None or self._inform.content["round"] != self._percept_round:
+                return []
+            return [self._answer()]
+        out = super().handle(message)
+        if out and self._footprint_mm is not None and self._percept_round != self._inform.content["round"]:
+            return []  # wait for this round's sensor reading
+        return out
+
+    def _handle_cfp_extra(self, content) -> None:
+        footprint = content.get("footprint_mm")
+        self._footprint_mm = None if footprint is None else tuple(footprint)
 
     def best_move(self, chain, key, f_obj_mm):
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
+        detour = self._detour
+        current = detour.detour_ahead_mm(key[0], key[1], key[2]) if detour is not None else 0.0
         for move in BASE_MOVES:
-            f = chain.base_distance_mm(*base_target(key[0], key[1], key[2], move, self.steps))
-            if f < bar:
+            pose = base_target(key[0], key[1], key[2], move, self.steps)
+            f = chain.base_distance_mm(*pose)
+            if detour is not None:
+                extra = detour.detour_ahead_mm(*pose)
+                f += extra - current  # relative to the current detour, which the caller adds back
+            if f < bar and (self._footprint_mm is None or self._free(key, pose)):
                 best, bar = (move, f), f - IMPROVEMENT_MM
+                if detour is not None:
+                    self._proposed_detour_mm = extra
         return best
+
+    def _free(self, key, pose) -> bool:
+        """No sensed point in the footprint at `pose` nor half-way there."""
+        half = ((key[0] + pose[0]) / 2, (key[1] + pose[1]) / 2, (key[2] + pose[2]) / 2)
+        return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))

@@ -36,7 +36,7 @@ from momas.control.agents import IMPROVEMENT_MM
 from momas.control.escape import perturbed_key
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.step_policy import step_policy
-from momas.control.system_agents import TARGET_LOCALISATION
+from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
@@ -78,6 +78,11 @@ class Supervisor:
         self._cfp_extra = {} if task.target_rotation is None else {
             "target_rotation": task.target_rotation,
             "orientation_weight_mm_per_deg": task.orientation_weight_mm_per_deg}
+        self._inform_receivers = roster
+        self._detour_mm = 0.0  # with obstacles: the base's detour around what it has sensed
+        if task.obstacles:  # the perception agent reads the state from the round's INFORM
+            self._inform_receivers = (*roster, PERCEPTION)
+            self._cfp_extra["footprint_mm"] = task.model.base.footprint_mm
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -184,6 +189,8 @@ class Supervisor:
             out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, others, self.conversation_id,
                                   {"round": round_no}, in_reply_to=call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
+        if "detour_mm" in best.content:
+            self._detour_mm = best.content["detour_mm"]
         if self.robot.execute(best.sender, move, self.policy.steps_of(best.sender)) == before:
             self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
         else:
@@ -204,7 +211,7 @@ class Supervisor:
 
     def _record(self, iteration: int) -> None:
         chain = self._evaluate(self.robot.key)
-        self._f_obj_mm = chain.distance_mm
+        self._f_obj_mm = chain.distance_mm + self._detour_mm
         self.trace.append(TraceRow(iteration, self.robot.key, chain.effector_mm, chain.position_error_mm,
                                    self.target_mm if self._moving else None))
 
@@ -271,7 +278,9 @@ class Supervisor:
         steps = self.policy.content()
         if steps is not None:
             content["steps"] = steps
-        out = [ACLMessage(Performative.INFORM, SUPERVISOR, self.roster, self.conversation_id, content,
+        if self.task.obstacles:
+            content["detour_mm"] = self._detour_mm
+        out = [ACLMessage(Performative.INFORM, SUPERVISOR, self._inform_receivers, self.conversation_id, content,
                           reply_with=call, reply_by_s=self.deadline_s)]
         if self.rounds == 1 or self._moving:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,

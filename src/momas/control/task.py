@@ -44,6 +44,7 @@ class Task:
     target_rotation: tuple[tuple[float, ...], ...] | None = None
     orientation_weight_mm_per_deg: float = 0.0
     trajectory: Any = None          # a momas.control.trajectory.Trajectory, or None for a static target
+    obstacles: tuple[dict, ...] = ()  # floor obstacles (control/obstacles.py), world frame
 
 
 @dataclass(frozen=True, slots=True)

@@ -152,10 +152,12 @@ def _rot_z(angle_rad: float) -> np.ndarray:
 
 @dataclass(frozen=True, slots=True)
 class PosePass:
-    """A (state, target position, target orientation) decomposition: f_obj = position + weighted angle.
+    """A (state, target position, target orientation) decomposition: the pose error f_obj.
 
-    f_obj (mm) = ||p - target|| + weight_mm_per_deg * angle(R, R_target) in deg, with R the
-    effector's orientation in the world frame R_A. For every joint k,
+    f_obj (mm) = sqrt(||p - target||^2 + (weight_mm_per_deg * angle(R, R_target) in deg)^2), with R
+    the effector's orientation in the world frame R_A: the norm of the weighted pose error. (A plain
+    sum has a kink at zero position error, where every single-joint move raises the position term at
+    first order and no agent can trade position for orientation; the norm is smooth there.) For every joint k,
     trace(R_target^T R(q_k := t)) = D_k cos t' + E_k sin t' + F_k (and the same in the base heading),
     so an orientation error also costs O(1) per virtual move.
     """
@@ -184,14 +186,14 @@ class PosePass:
         """f_obj with joint `joint` at `angle_rad`, all else unchanged (mm)."""
         d, e, f = self.rotation_terms[joint]
         t = angle_rad + self.position.joint_terms[joint][3]
-        return self.position.joint_distance_mm(joint, angle_rad) + \
-            self.weight_mm_per_deg * _angle_deg(d * math.cos(t) + e * math.sin(t) + f)
+        return math.hypot(self.position.joint_distance_mm(joint, angle_rad),
+                          self.weight_mm_per_deg * _angle_deg(d * math.cos(t) + e * math.sin(t) + f))
 
     def base_distance_mm(self, x_mm: float, y_mm: float, theta_rad: float) -> float:
         """f_obj with the base at (x_mm, y_mm, theta_rad), the arm unchanged (mm)."""
         d, e, f = self.base_rotation_terms
-        return self.position.base_distance_mm(x_mm, y_mm, theta_rad) + \
-            self.weight_mm_per_deg * _angle_deg(d * math.cos(theta_rad) + e * math.sin(theta_rad) + f)
+        return math.hypot(self.position.base_distance_mm(x_mm, y_mm, theta_rad),
+                          self.weight_mm_per_deg * _angle_deg(d * math.cos(theta_rad) + e * math.sin(theta_rad) + f))
 
 
 def _angle_deg(trace: float) -> float:
@@ -228,4 +230,4 @@ def _pose_pass(kinematics: IncrementalKinematics, state_key: tuple[float, ...], 
     arm_rotation = _rot_z(-state_key[2]) @ effector_rotation
     orientation_deg = _angle_deg(float(np.trace(r_target_t @ effector_rotation)))
     return PosePass(position, target_rotation, tuple(terms), _trace_terms(arm_rotation @ r_target_t), weight_mm_per_deg,
-                    orientation_deg, position.distance_mm + weight_mm_per_deg * orientation_deg)
+                    orientation_deg, math.hypot(position.distance_mm, weight_mm_per_deg * orientation_deg))

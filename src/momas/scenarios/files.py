@@ -19,6 +19,9 @@ is optional except a target (`target_mm`, or `scenario: N` for a thesis scenario
     target_orientation_deg: [0, 90, 0]   # psi, theta, phi (world frame, Euler z-x-z)
     orientation_weight_mm_per_deg: 5
     trajectory: {type: circle, centre: [600, 0, 900], radius: 200, speed: 2, rounds: 300}
+    obstacles:                           # on the floor, world frame (mm)
+      - circle: {centre_mm: [2000, 0], radius_mm: 300}
+      - polygon: {points_mm: [[1000, 500], [1500, 500], [1500, 900]]}
 
 A bad file gets one error naming the file and the key.
 """
@@ -36,7 +39,7 @@ from momas.scenarios import thesis_scenario
 
 KEYS = ("scenario", "target_mm", "base", "joints_deg", "steps", "step_policy", "min_steps", "escapes", "seed",
         "tolerance_mm", "max_iterations", "compat", "faults", "target_orientation_deg",
-        "orientation_weight_mm_per_deg", "trajectory")
+        "orientation_weight_mm_per_deg", "trajectory", "obstacles")
 FAULT_KEYS = ("joints", "base", "at_round", "silent")
 BASE_KEYS = ("x_mm", "y_mm", "theta")
 
@@ -106,6 +109,8 @@ def load_scenario_file(path: str | Path):
             raise fail("trajectory", "must be a mapping with a type (line, zigzag, circle, sine) and parameters")
         fields["trajectory"] = trajectory["type"]
         fields["trajectory_params"] = {k: v for k, v in trajectory.items() if k != "type"}
+    if "obstacles" in data:
+        fields["obstacles"] = tuple(data["obstacles"]) if isinstance(data["obstacles"], list) else data["obstacles"]
     try:
         request = TaskRequest(**fields)
         from momas.api import resolve

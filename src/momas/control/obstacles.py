@@ -1,0 +1,192 @@
+"""Obstacles on the floor: the map, the base footprint, and the simulated range sensors.
+
+Obstacles are 2-D shapes in the world frame R_A (mm): circles (`{"circle": {"centre_mm": [x, y],
+"radius_mm": r}}`) and polygons (`{"polygon": {"points_mm": [[x, y], ...]}}`); shapely holds the
+geometry. The base footprint is a rectangle (robot file `base.footprint_mm`: length along the
+heading, width) centred on the base frame's origin. The sensors of the RobuTER: a belt of 24
+ultrasonic sensors (every 15 deg around the base, range 3 m) and a laser scanner at the front
+(180 deg, one ray per deg, range 8 m); each ray reports the nearest hit point.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+import shapely.ops
+from shapely.geometry import Point, Polygon, box
+from shapely.affinity import rotate, translate
+
+from momas.errors import InvalidInput
+
+SONAR_COUNT = 24
+SONAR_RANGE_MM = 3000.0
+LASER_RAYS = 181
+LASER_RANGE_MM = 8000.0
+SAFETY_MARGIN_MM = 50.0  # the base agent keeps its footprint this far from every sensed point
+
+
+def parse_obstacles(items: Any) -> tuple[dict, ...]:
+    """Validate the obstacle list of a scenario file (errors name the item and key)."""
+    if not isinstance(items, list):
+        raise InvalidInput("obstacles: must be a list of {circle: ...} or {polygon: ...}")
+    out = []
+    for i, item in enumerate(items):
+        where = f"obstacles[{i}]"
+        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon"):
+            raise InvalidInput(f"{where}: must be {{circle: {{centre_mm, radius_mm}}}} or {{polygon: {{points_mm}}}}")
+        kind, spec = next(iter(item.items()))
+        if not isinstance(spec, dict):
+            raise InvalidInput(f"{where}.{kind}: must be a mapping")
+        if kind == "circle":
+            centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
+            if not _points([centre]) or not _finite(radius) or radius <= 0:
+                raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] and radius_mm > 0")
+            out.append({"circle": {"centre_mm": [float(v) for v in centre], "radius_mm": float(radius)}})
+        else:
+            points = spec.get("points_mm")
+            if not isinstance(points, list) or len(points) < 3 or not _points(points):
+                raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y]")
+            if not Polygon(points).is_valid:
+                raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
+            out.append({"polygon": {"points_mm": [[float(x), float(y)] for x, y in points]}})
+    return tuple(out)
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _points(points: list) -> bool:
+    return all(isinstance(p, list) and len(p) == 2 and all(map(_finite, p)) for p in points)
+
+
+class ObstacleMap:
+    """The true obstacles (the world, as the simulator knows it)."""
+
+    def __init__(self, obstacles: tuple[dict, ...], footprint_mm: tuple[float, float]):
+        shapes = []
+        for item in obstacles:
+            if "circle" in item:
+                c = item["circle"]
+                shapes.append(Point(c["centre_mm"]).buffer(c["radius_mm"], quad_segs=32))
+            else:
+                shapes.append(Polygon(item["polygon"]["points_mm"]))
+        self.geometry = shapely.union_all(shapes)
+        shapely.prepare(self.geometry)
+        self.footprint_mm = footprint_mm
+        sonar = np.radians(np.arange(SONAR_COUNT) * 360.0 / SONAR_COUNT)
+        laser = np.radians(np.linspace(-90.0, 90.0, LASER_RAYS))
+        self._rays = np.concatenate([np.column_stack([sonar, np.full(SONAR_COUNT, SONAR_RANGE_MM)]),
+                                     np.column_stack([laser, np.full(LASER_RAYS, LASER_RANGE_MM)])])
+
+    def footprint(self, x_mm: float, y_mm: float, theta_rad: float, margin_mm: float = 0.0) -> Polygon:
+        """The base rectangle at a pose (world frame), grown by `margin_mm`."""
+        length, width = self.footprint_mm
+        rect = box(-length / 2 - margin_mm, -width / 2 - margin_mm, length / 2 + margin_mm, width / 2 + margin_mm)
+        return translate(rotate(rect, theta_rad, origin=(0, 0), use_radians=True), x_mm, y_mm)
+
+    def collides(self, x_mm: float, y_mm: float, theta_rad: float) -> bool:
+        """True if the base footprint at this pose overlaps an obstacle."""
+        return bool(self.geometry.intersects(self.footprint(x_mm, y_mm, theta_rad)))
+
+    def sense(self, x_mm: float, y_mm: float, theta_rad: float) -> list[list[float]]:
+        """The hit points (world frame, mm) of the 24 sonars and the front laser at a base pose."""
+        angles = self._rays[:, 0] + theta_rad
+        ranges = self._rays[:, 1]
+        ends = np.column_stack([x_mm + ranges * np.cos(angles), y_mm + ranges * np.sin(angles)])
+        rays = shapely.linestrings([[[x_mm, y_mm], [ex, ey]] for ex, ey in ends])
+        hits = shapely.intersection(rays, self.geometry)
+        origin = Point(x_mm, y_mm)
+        points = []
+        for hit in hits:
+            if hit.is_empty:
+                continue
+            nearest = shapely.ops.nearest_points(origin, hit)[1] if not isinstance(hit, Point) else hit
+            points.append([nearest.x, nearest.y])
+        return points
+
+
+def footprint_hits(points_mm: np.ndarray, x_mm: float, y_mm: float, theta_rad: float,
+                   footprint_mm: tuple[float, float], margin_mm: float = SAFETY_MARGIN_MM) -> bool:
+    """True if any sensed point (N x 2, world frame) lies in the footprint at this pose, grown by the margin."""
+    if len(points_mm) == 0:
+        return False
+    c, s = math.cos(theta_rad), math.sin(theta_rad)
+    dx, dy = points_mm[:, 0] - x_mm, points_mm[:, 1] - y_mm
+    along, across = c * dx + s * dy, -s * dx + c * dy
+    return bool(np.any((np.abs(along) <= footprint_mm[0] / 2 + margin_mm)
+                       & (np.abs(across) <= footprint_mm[1] / 2 + margin_mm)))
+
+
+
+
+
+GRID_MM = 100.0
+GRID_PAD_MM = 1500.0
+LOOK_AHEAD_MM = 600.0  # a little beyond the front of the footprint
+
+
+class DetourField:
+    """How much longer than the straight line the way from a floor point to the target is (mm).
+
+    The base agent's local planner: a grid (100 mm) over the base and the target with every sensed
+    point grown by the base's half width plus the margin; geodesic distances to the target by
+    Dijkstra (scipy.sparse.csgraph, 8-connected). detour(x, y) = geodesic - the same grid's
+    distance with no obstacle (the octile distance), so that it is 0 where nothing is in the way.
+    """
+
+    def __init__(self, points_mm: np.ndarray, target_xy_mm: tuple[float, float], base_xy_mm: tuple[float, float],
+                 clearance_mm: float):
+        from scipy.ndimage import distance_transform_edt
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
+
+        xs = [target_xy_mm[0], base_xy_mm[0], *points_mm[:, 0]]
+        ys = [target_xy_mm[1], base_xy_mm[1], *points_mm[:, 1]]
+        self.x0, self.y0 = min(xs) - GRID_PAD_MM, min(ys) - GRID_PAD_MM
+        nx = int((max(xs) + GRID_PAD_MM - self.x0) / GRID_MM) + 1
+        ny = int((max(ys) + GRID_PAD_MM - self.y0) / GRID_MM) + 1
+        occupied = np.zeros((nx, ny), dtype=bool)
+        ix = ((points_mm[:, 0] - self.x0) / GRID_MM).round().astype(int)
+        iy = ((points_mm[:, 1] - self.y0) / GRID_MM).round().astype(int)
+        occupied[ix, iy] = True
+        blocked = distance_transform_edt(~occupied) * GRID_MM <= clearance_mm if occupied.any() else occupied
+        index = np.arange(nx * ny).reshape(nx, ny)
+        rows, cols, weights = [], [], []
+        for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
+            a = index[max(0, -dx):nx - max(0, dx), max(0, -dy):ny - max(0, dy)]
+            b = index[max(0, dx):nx - max(0, -dx) or None, max(0, dy):ny - max(0, -dy) or None]
+            free = ~blocked.ravel()[a.ravel()] & ~blocked.ravel()[b.ravel()]
+            rows.append(a.ravel()[free])
+            cols.append(b.ravel()[free])
+            weights.append(np.full(free.sum(), GRID_MM * math.hypot(dx, dy)))
+        graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                           shape=(nx * ny, nx * ny)).tocsr()
+        target_cell = self._cell(*target_xy_mm, nx, ny)
+        geodesic = dijkstra(graph, directed=False, indices=index[target_cell]).reshape(nx, ny)
+        if blocked.any():  # a point inside the grown obstacles: the way from its nearest free cell
+            gap, (fx, fy) = distance_transform_edt(blocked, return_indices=True)
+            geodesic = np.where(blocked, geodesic[fx, fy] + gap * GRID_MM, geodesic)
+        self._geodesic = geodesic
+        self.nx, self.ny, self.target_cell = nx, ny, target_cell
+
+    def _cell(self, x_mm: float, y_mm: float, nx: int, ny: int) -> tuple[int, int]:
+        return (min(max(int(round((x_mm - self.x0) / GRID_MM)), 0), nx - 1),
+                min(max(int(round((y_mm - self.y0) / GRID_MM)), 0), ny - 1))
+
+    def detour_ahead_mm(self, x_mm: float, y_mm: float, theta_rad: float) -> float:
+        """The detour from the point LOOK_AHEAD_MM ahead of a base pose: turning towards a way round counts."""
+        return self.detour_mm(x_mm + LOOK_AHEAD_MM * math.cos(theta_rad), y_mm + LOOK_AHEAD_MM * math.sin(theta_rad))
+
+    def detour_mm(self, x_mm: float, y_mm: float) -> float:
+        """Geodesic minus straight distance to the target from (x, y); 0 when no way is known."""
+        cell = self._cell(x_mm, y_mm, self.nx, self.ny)
+        geodesic = self._geodesic[cell]
+        if not math.isfinite(geodesic):
+            return 0.0
+        dx, dy = sorted((abs(cell[0] - self.target_cell[0]), abs(cell[1] - self.target_cell[1])))
+        octile = GRID_MM * (dy + (math.sqrt(2.0) - 1.0) * dx)
+        return max(geodesic - octile, 0.0)
