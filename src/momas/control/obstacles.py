@@ -170,8 +170,12 @@ class DetourField:
         if blocked.any():  # a point inside the grown obstacles: the way from its nearest free cell
             gap, (fx, fy) = distance_transform_edt(blocked, return_indices=True)
             geodesic = np.where(blocked, geodesic[fx, fy] + gap * GRID_MM, geodesic)
-        self._geodesic = geodesic
-        self.nx, self.ny, self.target_cell = nx, ny, target_cell
+        # The same grid's distance with no obstacle (octile), so that the detour is 0 in free space.
+        dx = np.abs(np.arange(nx) - target_cell[0])[:, None] * np.ones((1, ny))
+        dy = np.abs(np.arange(ny) - target_cell[1])[None, :] * np.ones((nx, 1))
+        octile = GRID_MM * (np.maximum(dx, dy) + (math.sqrt(2.0) - 1.0) * np.minimum(dx, dy))
+        self._detour = np.maximum(geodesic - octile, 0.0)
+        self.nx, self.ny = nx, ny
 
     def _cell(self, x_mm: float, y_mm: float, nx: int, ny: int) -> tuple[int, int]:
         return (min(max(int(round((x_mm - self.x0) / GRID_MM)), 0), nx - 1),
@@ -182,11 +186,12 @@ class DetourField:
         return self.detour_mm(x_mm + LOOK_AHEAD_MM * math.cos(theta_rad), y_mm + LOOK_AHEAD_MM * math.sin(theta_rad))
 
     def detour_mm(self, x_mm: float, y_mm: float) -> float:
-        """Geodesic minus straight distance to the target from (x, y); 0 when no way is known."""
-        cell = self._cell(x_mm, y_mm, self.nx, self.ny)
-        geodesic = self._geodesic[cell]
-        if not math.isfinite(geodesic):
-            return 0.0
-        dx, dy = sorted((abs(cell[0] - self.target_cell[0]), abs(cell[1] - self.target_cell[1])))
-        octile = GRID_MM * (dy + (math.sqrt(2.0) - 1.0) * dx)
-        return max(geodesic - octile, 0.0)
+        """Geodesic minus obstacle-free grid distance to the target from (x, y), bilinear between cells (mm)."""
+        gx = min(max((x_mm - self.x0) / GRID_MM, 0.0), self.nx - 1.000001)
+        gy = min(max((y_mm - self.y0) / GRID_MM, 0.0), self.ny - 1.000001)
+        ix, iy = int(gx), int(gy)
+        fx, fy = gx - ix, gy - iy
+        cells = self._detour[ix:ix + 2, iy:iy + 2]
+        value = (cells[0, 0] * (1 - fx) * (1 - fy) + cells[1, 0] * fx * (1 - fy)
+                 + cells[0, 1] * (1 - fx) * fy + cells[1, 1] * fx * fy)
+        return float(value) if math.isfinite(value) else 0.0

@@ -21,7 +21,7 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 
 STEP_POLICIES = ("fixed", "halving", "fuzzy")
-FUZZY_SUBDIVISIONS = 200  # samples of the output universe for the centroid
+FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 
 
@@ -116,9 +116,9 @@ class FuzzyPolicy(StepPolicy):
     def scale(self, error_mm: float, progress: float) -> float:
         """The rule base's step factor for an error (mm) and a recent success rate in [0, 1]."""
         error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
-        # The inference is smooth and costs ~1 ms: memoise it (for the process) on a grid of
-        # 0.05 decade x 1/32 of progress.
-        key = (round(error * 20.0) / 20.0, round(min(max(progress, 0.0), 1.0) * 32.0) / 32.0)
+        # The inference is smooth and costs a few ms: memoise it (for the process) on a grid of
+        # 0.1 decade x 1/16 of progress.
+        key = (round(error * 10.0) / 10.0, round(min(max(progress, 0.0), 1.0) * 16.0) / 16.0)
         factor = _SCALE_CACHE.get(key)
         if factor is None:
             self._system.set_variable("error", key[0])

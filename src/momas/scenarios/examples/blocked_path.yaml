@@ -6,4 +6,4 @@ steps: [8, 100, 8]
 step_policy: halving
 tolerance_mm: 0.01
 obstacles:
-  - circle: {centre_mm: [2000, 250], radius_mm: 300}
+  - circle: {centre_mm: [2000, 0], radius_mm: 300}

@@ -1,0 +1,67 @@
+"""Obstacles: sensors, the base agent's collision check, a scenario whose direct path is blocked."""
+
+import math
+from importlib import resources
+
+import pytest
+from shapely.affinity import rotate, translate
+from shapely.geometry import Point, box
+
+from momas.acl.message import Performative
+from momas.api import build_agents, resolve, result_json, run_task
+from momas.control.obstacles import ObstacleMap
+from momas.scenarios.files import load_scenario_file
+
+BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
+FOOTPRINT_MM = (1000.0, 700.0)  # robots/robuter_ulm.yaml base.footprint_mm
+
+
+def footprint(x, y, theta):
+    length, width = FOOTPRINT_MM
+    return translate(rotate(box(-length / 2, -width / 2, length / 2, width / 2), theta, origin=(0, 0),
+                            use_radians=True), x, y)
+
+
+def test_the_blocked_path_scenario_reaches_the_target_without_any_collision():
+    request = load_scenario_file(BLOCKED)
+    (circle,) = [o["circle"] for o in request.obstacles]
+    pillar = Point(circle["centre_mm"]).buffer(circle["radius_mm"], quad_segs=64)
+    # The direct path is blocked: the footprint sliding straight to the target would hit the pillar.
+    assert any(footprint(x, 0.0, 0.0).intersects(pillar) for x in range(0, 4001, 50))
+    result = run_task(request)
+    assert result.status == "reached" and result.final.error_mm < 0.01
+    for row in result.trace:
+        assert not footprint(*row.state_key[:3]).intersects(pillar), row.iteration
+    assert result_json(result)["obstacles"] == {"count": 1, "collisions": 0}
+
+
+def test_without_obstacles_the_same_target_drives_through_the_pillar():
+    request = load_scenario_file(BLOCKED)
+    from dataclasses import replace
+
+    result = run_task(replace(request, obstacles=()))
+    (circle,) = [o["circle"] for o in request.obstacles]
+    pillar = Point(circle["centre_mm"]).buffer(circle["radius_mm"])
+    assert any(footprint(*row.state_key[:3]).intersects(pillar) for row in result.trace)
+
+
+def test_the_sensors_see_the_pillar_and_feed_the_base_agent():
+    task = resolve(load_scenario_file(BLOCKED))
+    obstacle_map = ObstacleMap(task.obstacles, FOOTPRINT_MM)
+    (circle,) = [o["circle"] for o in task.obstacles]
+    points = obstacle_map.sense(0.0, 0.0, 0.0)
+    assert points
+    for x, y in points:  # every hit lies on the pillar's edge
+        assert math.hypot(x - circle["centre_mm"][0], y - circle["centre_mm"][1]) == pytest.approx(circle["radius_mm"], abs=2)
+    # The laser ray straight ahead hits the pillar's near side.
+    cx, cy = circle["centre_mm"]
+    ahead = min((x for x, y in points if abs(y) < 1e-6), default=None)
+    assert ahead == pytest.approx(cx - math.sqrt(circle["radius_mm"] ** 2 - cy ** 2), abs=1)
+    seen = []
+    supervisor, contractors = build_agents(task)
+    from momas.runtime.direct import run_direct
+
+    run_direct(supervisor, contractors, seen.append)
+    percepts = [m for m in seen if m.sender == "perception"]
+    assert percepts and all(m.receivers == ("base",) and m.performative is Performative.INFORM for m in percepts)
+    assert len(percepts) == supervisor.rounds

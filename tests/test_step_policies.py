@@ -1,0 +1,85 @@
+"""Adaptive footsteps (halving, fuzzy), escapes from local minima, the steps carried by INFORM."""
+
+import math
+
+import pytest
+
+from momas.acl.message import Performative
+from momas.api import TaskRequest, build_agents, resolve, run_task
+from momas.experiments.random_targets import random_reachable_targets
+from momas.experiments.reachability import best_reachable_error_mm
+from momas.robot.model import load_robot
+from momas.runtime.direct import run_direct
+
+ADAPTIVE = dict(steps=(8, 100, 8), tolerance_mm=0.01)
+
+
+@pytest.mark.parametrize("policy", ["halving", "fuzzy"])
+def test_adaptive_steps_reach_a_hundredth_of_a_mm_on_the_five_scenarios(policy):
+    for scenario in (1, 2, 3, 4, 5):
+        result = run_task(TaskRequest(scenario=scenario, step_policy=policy, **ADAPTIVE))
+        assert result.status == "reached" and result.final.error_mm < 0.01, scenario
+        assert result.rounds <= 150, scenario
+        fixed = run_task(TaskRequest(scenario=scenario, tolerance_mm=0.01))
+        assert fixed.final.error_mm > 0.1  # the thesis's fixed steps stall far above
+
+
+def test_with_joints_3_4_failed_halving_reaches_or_stops_at_what_is_reachable():
+    model = load_robot()
+    for scenario in (1, 2, 3, 4, 5):
+        result = run_task(TaskRequest(scenario=scenario, step_policy="halving", fail_joints=(3, 4), **ADAPTIVE))
+        assert {row.state_key[5:7] for row in result.trace} == {(0.0, 0.0)}
+        if result.final.error_mm >= 0.01:
+            task = result.task
+            reachable = best_reachable_error_mm(model, task.target_mm, task.initial.key(), task.failed_joints,
+                                                starts=12)
+            assert reachable > 0.01 and result.final.error_mm < reachable + 0.01  # out of reach, not stuck
+
+
+def test_escape_finds_the_better_minimum_with_the_base_failed():
+    # Scenario 1, base failed: the thesis stops at 54.06 mm; scipy's bounded IK finds 34.07 mm.
+    plain = run_task(TaskRequest(scenario=1, fail_base=True, step_policy="halving", **ADAPTIVE))
+    assert plain.final.error_mm > 50
+    escaped = run_task(TaskRequest(scenario=1, fail_base=True, step_policy="halving", escapes=10, **ADAPTIVE))
+    task = escaped.task
+    reachable = best_reachable_error_mm(task.model, task.target_mm, task.initial.key(), base_failed=True, starts=16)
+    assert reachable < 35
+    assert escaped.final.error_mm < reachable + 0.05
+    assert escaped.escapes["tried"] == 10 and escaped.final.state_key[:3] == (0.0, 0.0, 0.0)
+
+
+def test_halving_on_a_sample_of_random_reachable_targets():
+    targets, _, _ = random_reachable_targets(load_robot(), 60, seed=3)
+    solved = sum(run_task(TaskRequest(target_mm=tuple(map(float, t)), step_policy="halving", max_iterations=3000,
+                                      **ADAPTIVE)).final.error_mm < 0.01 for t in targets)
+    assert solved >= 58
+
+
+def test_fixed_policy_sends_no_steps_and_halving_sends_the_halved_steps():
+    seen = []
+    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1, max_iterations=3)))
+    run_direct(supervisor, contractors, seen.append)
+    assert all("steps" not in m.content for m in seen if m.performative is Performative.INFORM)
+
+    seen = []
+    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1, step_policy="halving", **ADAPTIVE)))
+    run_direct(supervisor, contractors, seen.append)
+    joint_steps = sorted({m.content["steps"]["joint1"][0] for m in seen if m.performative is Performative.INFORM},
+                         reverse=True)
+    assert joint_steps[0] == pytest.approx(math.radians(8))
+    assert all(b == pytest.approx(a / 2) or b == pytest.approx(math.radians(1e-4))
+               for a, b in zip(joint_steps, joint_steps[1:]))
+    # The agents moved by the steps of the INFORM: every joint change is one of those steps.
+    trace = supervisor.result("direct").trace
+    for before, after in zip(trace, trace[1:]):
+        changes = [abs(b - a) for a, b in zip(before.state_key[3:], after.state_key[3:]) if a != b]
+        assert all(any(abs(c - s) < 1e-12 for s in joint_steps) for c in changes)
+
+
+def test_bad_step_policy_input():
+    from momas.errors import InvalidInput
+
+    with pytest.raises(InvalidInput, match="step_policy"):
+        resolve(TaskRequest(scenario=1, step_policy="bisect"))
+    with pytest.raises(InvalidInput, match="min_steps"):
+        resolve(TaskRequest(scenario=1, step_policy="halving", min_steps=(2, 1, 1)))
