@@ -21,6 +21,9 @@ def register(commands) -> None:
     random.add_argument("--policy", choices=("fixed", "halving", "fuzzy"), default="halving")
     random.add_argument("--json", action="store_true", help="print one JSON object")
     random.set_defaults(handler=cmd_random)
+    orientation = studies.add_parser("orientation", help="full 6-D poses on the five targets (Markdown table)")
+    orientation.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
+    orientation.set_defaults(handler=cmd_orientation)
     tracking = studies.add_parser("tracking", help="moving targets: RMS table and tracking_<kind>.png figures")
     tracking.add_argument("--out", metavar="DIR", required=True, help="folder for the figures")
     tracking.add_argument("--json", action="store_true", help="print the RMS figures as JSON")
@@ -32,6 +35,14 @@ def cmd_policies(args: argparse.Namespace) -> int:
 
     rows = policy_study()
     print(json.dumps(rows) if args.json else policy_table_markdown(rows))
+    return 0
+
+
+def cmd_orientation(args: argparse.Namespace) -> int:
+    from momas.experiments.policy_study import orientation_study, orientation_table_markdown
+
+    rows = orientation_study()
+    print(json.dumps(rows) if args.json else orientation_table_markdown(rows))
     return 0
 
 

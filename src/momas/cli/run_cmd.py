@@ -149,4 +149,27 @@ def summary_text(data: dict) -> str:
         f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
         f"  faults     {', '.join(faults) if faults else 'none'}",
     ]
+    lines.extend(_beyond_thesis_lines(data))
     return "\n".join(lines)
+
+
+def _beyond_thesis_lines(data: dict) -> list[str]:
+    """Summary lines of the features beyond the thesis, when they are on."""
+    lines = []
+    if "step_policy" in data:
+        lines.append(f"  policy     {data['step_policy']} (min steps {', '.join(f'{v:g}' for v in data['min_steps'])})")
+    if "escapes" in data:
+        e = data["escapes"]
+        lines.append(f"  escapes    {e['tried']} tried, {e['improved']} improved, {e['backtracked']} backtracked")
+    if "fault_timing" in data:
+        t = data["fault_timing"]
+        detected = ", ".join(f"{d['part']} in round {d['round']}" for d in t["detected"]) or "none"
+        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; detected: {detected}")
+    if "orientation_error_deg" in data:
+        lines.append(f"  orientation error {data['orientation_error_deg']:.4f} deg")
+    if "tracking" in data:
+        t = data["tracking"]
+        lines.append(f"  tracking   {data['trajectory']}: RMS {t['rms_mm']:.3f} mm, max {t['max_mm']:.3f} mm over {t['rounds']} rounds")
+    if "obstacles" in data:
+        lines.append(f"  obstacles  {data['obstacles']['count']}, collisions {data['obstacles']['collisions']}")
+    return lines

@@ -88,16 +88,25 @@ class ContractorAgent:
         else:
             chain = self.kinematics.pose_pass(key, self._target_mm, self._target_rotation,  # type: ignore[arg-type]
                                               self._orientation_weight)
-        detour = inform.get("detour_mm", 0.0)  # with obstacles: f_obj = distance + the base's detour
-        best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
+        if "detour_mm" not in inform:
+            best = self.best_move(chain, key, inform["f_obj_mm"])
+            detour = None
+        else:  # with obstacles: f_obj = distance + the base's detour
+            detour = inform["detour_mm"]
+            best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
         if best is None:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best
-        content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour}
-        if self.name == BASE_AGENT and self._footprint_mm is not None:  # type: ignore[attr-defined]
-            content["detour_mm"] = self._proposed_detour_mm  # type: ignore[attr-defined]
+        if detour is None:
+            content = {"round": round_no, "move": move, "f_obj_mm": f_obj}
+        else:
+            content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
         return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
+
+    def proposal_extra(self) -> dict:
+        """Agent-specific PROPOSE content with obstacles (the base agent: its detour after the move)."""
+        return {}
 
     def _handle_cfp_extra(self, content: dict) -> None:
         """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
@@ -151,6 +160,8 @@ class BaseAgent(ContractorAgent):
         self._proposed_detour_mm = 0.0
 
     def handle(self, message):
+        if self._footprint_mm is None and message.sender != PERCEPTION:
+            return ContractorAgent.handle(self, message)
         if message.sender == PERCEPTION:
             before = len(self._points)
             for x, y in message.content["obstacle_points_mm"]:
@@ -172,6 +183,9 @@ class BaseAgent(ContractorAgent):
     def _handle_cfp_extra(self, content) -> None:
         footprint = content.get("footprint_mm")
         self._footprint_mm = None if footprint is None else tuple(footprint)
+
+    def proposal_extra(self) -> dict:
+        return {"detour_mm": self._proposed_detour_mm}
 
     def best_move(self, chain, key, f_obj_mm):
         best = None

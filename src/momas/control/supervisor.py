@@ -68,6 +68,9 @@ class Supervisor:
         self._pending_faults: deque[tuple[str, bool]] = deque()
         self.detected_faults: list[tuple[str, int]] = []
         self.policy = step_policy(task.step_policy, task.steps, task.min_steps or task.steps, roster)
+        self._adaptive = self.policy.adaptive
+        self._fault_round = task.fault_round
+        self._obstacles = bool(task.obstacles)
         self.target_mm = task.target_mm
         self._moving = task.trajectory is not None
         self.tracking_errors_mm: list[float] = []
@@ -189,13 +192,14 @@ class Supervisor:
             out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, others, self.conversation_id,
                                   {"round": round_no}, in_reply_to=call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
-        if "detour_mm" in best.content:
+        if self._obstacles and "detour_mm" in best.content:
             self._detour_mm = best.content["detour_mm"]
-        if self.robot.execute(best.sender, move, self.policy.steps_of(best.sender)) == before:
+        steps = self.policy.steps_of(best.sender) if self._adaptive else None
+        if self.robot.execute(best.sender, move, steps) == before:
             self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
         else:
             self._record(round_no)
-        if self.policy.adaptive:
+        if self._adaptive:
             self.policy.after_round(answers, f_before_mm, True)
         if self._moving:
             self._track()
@@ -210,9 +214,15 @@ class Supervisor:
         return self.kinematics.pose_pass(key, self.target_mm, task.target_rotation, task.orientation_weight_mm_per_deg)
 
     def _record(self, iteration: int) -> None:
-        chain = self._evaluate(self.robot.key)
+        key = self.robot.key
+        if self.task.target_rotation is None:
+            chain = self.kinematics.chain_pass(key, self.target_mm)
+            error_mm = chain.distance_mm
+        else:
+            chain = self._evaluate(key)
+            error_mm = chain.position_error_mm
         self._f_obj_mm = chain.distance_mm + self._detour_mm
-        self.trace.append(TraceRow(iteration, self.robot.key, chain.effector_mm, chain.position_error_mm,
+        self.trace.append(TraceRow(iteration, key, chain.effector_mm, error_mm,
                                    self.target_mm if self._moving else None))
 
     def _track(self) -> None:
@@ -259,7 +269,7 @@ class Supervisor:
             return self._finish("reached")
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
-        if self.rounds + 1 == self.task.fault_round:
+        if self.rounds + 1 == self._fault_round:
             for part in self._scheduled_faults:
                 self.inject_fault(part, self.task.silent_fault)
         self._apply_pending_faults()
@@ -278,7 +288,7 @@ class Supervisor:
         steps = self.policy.content()
         if steps is not None:
             content["steps"] = steps
-        if self.task.obstacles:
+        if self._obstacles:
             content["detour_mm"] = self._detour_mm
         out = [ACLMessage(Performative.INFORM, SUPERVISOR, self._inform_receivers, self.conversation_id, content,
                           reply_with=call, reply_by_s=self.deadline_s)]

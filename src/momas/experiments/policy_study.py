@@ -88,3 +88,35 @@ def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halv
             progress()
     return {"policy": policy, "targets": n, "seed": seed, "solved": solved, "solved_fraction": solved / n,
             "median_rounds": statistics.median(rounds), "max_rounds": max(rounds), "goal_mm": GOAL_MM}
+
+
+ORIENTATION_DEG = (90.0, 90.0, 90.0)  # the gripper horizontal, pointing along +x of the world
+ORIENTATION_ROUNDS = 4000
+
+
+def orientation_study(scenarios=THESIS_SCENARIOS, escapes=(0, 4)) -> list[dict[str, Any]]:
+    """Full 6-D poses: each scenario's target with ORIENTATION_DEG, fuzzy from (8, 100, 8)."""
+    rows = []
+    for number in scenarios:
+        row: dict[str, Any] = {"scenario": number}
+        for count in escapes:
+            result = run_task(TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy="fuzzy", tolerance_mm=GOAL_MM,
+                                          target_orientation_deg=ORIENTATION_DEG, escapes=count,
+                                          max_iterations=ORIENTATION_ROUNDS))
+            row[f"escapes_{count}"] = {"status": result.status, "rounds": result.rounds,
+                                       "error_mm": result.final.error_mm,
+                                       "orientation_error_deg": result.orientation_error_deg}
+        rows.append(row)
+    return rows
+
+
+def orientation_table_markdown(rows: list[dict[str, Any]]) -> str:
+    """The orientation study as a Markdown table (rounds / position error mm / orientation error deg)."""
+    keys = [k for k in rows[0] if k.startswith("escapes_")]
+    lines = ["| scenario | " + " | ".join(f"fuzzy, {k.split('_')[1]} escapes" for k in keys) + " |",
+             "|---|" + "---|" * len(keys)]
+    for row in rows:
+        cells = [f"{row[k]['rounds']} / {row[k]['error_mm']:.4f} mm / {row[k]['orientation_error_deg']:.4f} deg"
+                 for k in keys]
+        lines.append(f"| {row['scenario']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
