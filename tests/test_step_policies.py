@@ -7,7 +7,7 @@ import pytest
 from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.experiments.random_targets import random_reachable_targets
-from momas.experiments.reachability import best_reachable_error_mm
+from momas.experiments.classical import solve_classical
 from momas.robot.model import load_robot
 from momas.runtime.direct import run_direct
 
@@ -25,24 +25,23 @@ def test_adaptive_steps_reach_a_hundredth_of_a_mm_on_the_five_scenarios(policy):
 
 
 def test_with_joints_3_4_failed_halving_reaches_or_stops_at_what_is_reachable():
-    model = load_robot()
     for scenario in (1, 2, 3, 4, 5):
-        result = run_task(TaskRequest(scenario=scenario, step_policy="halving", fail_joints=(3, 4), **ADAPTIVE))
+        request = TaskRequest(scenario=scenario, step_policy="halving", fail_joints=(3, 4), **ADAPTIVE)
+        result = run_task(request)
         assert {row.state_key[5:7] for row in result.trace} == {(0.0, 0.0)}
         if result.final.error_mm >= 0.01:
-            task = result.task
-            reachable = best_reachable_error_mm(model, task.target_mm, task.initial.key(), task.failed_joints,
-                                                starts=12)
-            assert reachable > 0.01 and result.final.error_mm < reachable + 0.01  # out of reach, not stuck
+            # The classical whole-body IK (scipy, same joints locked) finds no better: out of reach.
+            reachable = solve_classical("whole_body", request).error_mm
+            assert reachable > 0.01 and result.final.error_mm < reachable + 0.01
 
 
 def test_escape_finds_the_better_minimum_with_the_base_failed():
     # Scenario 1, base failed: the thesis stops at 54.06 mm; scipy's bounded IK finds 34.07 mm.
     plain = run_task(TaskRequest(scenario=1, fail_base=True, step_policy="halving", **ADAPTIVE))
     assert plain.final.error_mm > 50
-    escaped = run_task(TaskRequest(scenario=1, fail_base=True, step_policy="halving", escapes=10, **ADAPTIVE))
-    task = escaped.task
-    reachable = best_reachable_error_mm(task.model, task.target_mm, task.initial.key(), base_failed=True, starts=16)
+    request = TaskRequest(scenario=1, fail_base=True, step_policy="halving", escapes=10, **ADAPTIVE)
+    escaped = run_task(request)
+    reachable = solve_classical("whole_body", request).error_mm
     assert reachable < 35
     assert escaped.final.error_mm < reachable + 0.05
     assert escaped.escapes["tried"] == 10 and escaped.final.state_key[:3] == (0.0, 0.0, 0.0)

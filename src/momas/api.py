@@ -29,10 +29,12 @@ from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.kinematics import arm_transform, euler_angles_rad
-from momas.robot.model import RobotModel, load_robot
+from momas.robot.catalog import DEFAULT_ROBOT, load_robot
+from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime.direct import run_direct
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
+from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
 DEFAULT_STEPS = (1.0, 5.0, 1.0)
 DEFAULT_TOLERANCE_MM = 1.0
@@ -70,7 +72,7 @@ class TaskRequest:
     compat: str | None = None
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
     max_iterations: int = DEFAULT_MAX_ITERATIONS
-    robot: str = "robuter_ulm"
+    robot: str = DEFAULT_ROBOT
     step_policy: str = "fixed"
     min_steps: tuple[float, ...] | None = None
     escapes: int = 0
@@ -101,7 +103,7 @@ def resolve(request: TaskRequest) -> Task:
         scenario = thesis_scenario(request.scenario)
         target = scenario.target_mm
         base = base if base is not None else scenario.base
-        joints = joints if joints is not None else scenario.joints_deg
+        joints = joints if joints is not None else _scenario_joints(scenario, model)
     elif target is None:
         raise InvalidInput("target: give a scenario (1..5) or a target X,Y,Z in mm")
     target = _numbers("target", target, 3)
@@ -112,9 +114,11 @@ def resolve(request: TaskRequest) -> Task:
         if value <= 0:
             raise InvalidInput(f"steps: the {name} step must be > 0, got {value:g}")
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
-        lo, hi = math.degrees(spec.min_rad), math.degrees(spec.max_rad)
+        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints: q{k + 1} = {q:g} deg is outside its limits [{lo:g}, {hi:g}] deg")
+            raise InvalidInput(f"joints: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    if request.fail_base and not model.base.mobile:
+        raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
     failed = set()
     for j in request.fail_joints:
         if isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= n:
@@ -126,13 +130,15 @@ def resolve(request: TaskRequest) -> Task:
     if isinstance(request.max_iterations, bool) or not isinstance(request.max_iterations, int) \
             or request.max_iterations < 0:
         raise InvalidInput(f"max_iterations: must be an integer >= 0, got {request.max_iterations!r}")
-    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target)
+    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
+                             frozenset(j for j, spec in enumerate(model.joints) if spec.prismatic))
     return Task(
         model=model,
         target_mm=target,
         initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
-                           tuple(math.radians(q) for q in joints)),
-        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2])),
+                           tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
+        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]),
+                        frozenset(k for k, spec in enumerate(model.joints) if spec.prismatic)),
         steps_given=steps,
         failed_joints=frozenset(failed),
         base_failed=bool(request.fail_base),
@@ -144,6 +150,19 @@ def resolve(request: TaskRequest) -> Task:
     )
 
 
+def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
+    """A thesis scenario's initial joints (written for the 6-joint RobuTER/ULM) on `model`.
+
+    The home configuration (all zero) carries over to any robot; other configurations only to a
+    robot with as many joints."""
+    if len(scenario.joints_deg) == model.n_joints:
+        return scenario.joints_deg
+    if not any(scenario.joints_deg):
+        return (0.0,) * model.n_joints
+    raise InvalidInput(f"joints: scenario {scenario.number}'s initial joints are for 6 joints; robot "
+                       f"{model.name} has {model.n_joints}: give --joints")
+
+
 def _integer(field_name: str, value: Any, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise InvalidInput(f"{field_name}: must be an integer >= {low}, got {value!r}")
@@ -151,7 +170,7 @@ def _integer(field_name: str, value: Any, low: int) -> int:
 
 
 def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_faults: bool,
-                    target: tuple[float, ...]) -> dict[str, Any]:
+                    target: tuple[float, ...], prismatic: frozenset[int]) -> dict[str, Any]:
     """The Task fields of the features beyond the thesis, validated (InvalidInput names the field)."""
     if request.step_policy not in STEP_POLICIES:
         raise InvalidInput(f"step_policy: must be one of {', '.join(STEP_POLICIES)}, got {request.step_policy!r}")
@@ -163,7 +182,8 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
         for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
             if not 0 < low <= high:
                 raise InvalidInput(f"min_steps: the {name} step must be in (0, {high:g}] (the step), got {low:g}")
-        extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]))
+        extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]),
+                                        prismatic)
     if request.fault_at_round is not None or request.silent_fault:
         if not has_faults:
             raise InvalidInput("fault_at_round: name the broken parts with fail_joints and/or fail_base")
@@ -201,13 +221,16 @@ def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
     return tuple(out)
 
 
-def build_agents(task: Task) -> tuple[Supervisor, list]:
-    """The supervisor and the contractors (joint1..jointn, base) of `task`, sharing one kinematics."""
+def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
+    """The supervisor and the contractors (joint1..jointn, and base unless the base is fixed) of
+    `task`, sharing one kinematics. `robot`: the robot that executes the accepted moves (default:
+    the kinematic virtual robot; see momas.sim for simulator backends)."""
     kinematics = IncrementalKinematics(task.model)
     contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
-    contractors.append(BaseAgent(kinematics, task.steps))
+    if task.model.base.mobile:
+        contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
-    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
+    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot)
     if task.trajectory is not None:  # system agents: not contractors, outside the roster
         contractors.append(TargetLocalisationAgent(task.trajectory))
     if task.obstacles:
@@ -215,14 +238,26 @@ def build_agents(task: Task) -> tuple[Supervisor, list]:
     return supervisor, contractors
 
 
-def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None) -> TaskResult:
-    """Run one task to its end on the given runtime and return its result."""
+def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
+             robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+    """Run one task to its end on the given runtime and return its result.
+
+    robot_backend: who executes the accepted moves: "kinematic" (exact), "mujoco" or "pybullet"
+    (a physics simulator; see momas.sim)."""
     task = resolve(request) if isinstance(request, TaskRequest) else request
     if runtime != "direct":
         raise InvalidInput(f"runtime: must be 'direct', got {runtime!r}")
-    supervisor, contractors = build_agents(task)
-    run_direct(supervisor, contractors, observer)
-    return supervisor.result(runtime)
+    robot = make_robot(robot_backend, task)
+    try:
+        supervisor, contractors = build_agents(task, robot)
+        run_direct(supervisor, contractors, observer)
+        result = supervisor.result(runtime)
+        if robot is not None:
+            result.robot_backend, result.simulator = robot_backend, robot.report()
+    finally:
+        if robot is not None:
+            robot.close()
+    return result
 
 
 def result_json(result: TaskResult) -> dict[str, Any]:
@@ -237,7 +272,8 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "rounds": result.rounds,
         "moves": result.moves,
         "error_mm": final.error_mm,
-        "joints_deg": [math.degrees(q) for q in key[3:]],
+        "joints_deg": [spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)],
+        "joint_units": [spec.surface_unit for spec in task.model.joints],
         "base": {"x_mm": key[0], "y_mm": key[1], "theta": task.mode.heading_from_rad(key[2]),
                  "theta_unit": task.mode.theta_unit},
         "effector_mm": list(final.effector_mm),
@@ -250,6 +286,8 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "runtime": result.runtime,
         "compat": task.mode.compat,
         "robot": task.model.name,
+        "robot_backend": result.robot_backend,
+        "simulator": result.simulator,
         **_extras_json(result),
     }
 

@@ -13,7 +13,10 @@ from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS, parse_params_text
 from momas.scenarios.files import load_scenario_file
 from momas.cli.args import finite, floats, ints
+from momas.cli.robot_options import add_robot_backend_option, add_robot_option
 from momas.errors import InvalidInput
+from momas.robot.catalog import DEFAULT_ROBOT
+from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -31,6 +34,7 @@ def register(commands) -> None:
     add_task_options(run)
     run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+    add_robot_backend_option(run)
     run.set_defaults(handler=cmd_run)
 
 
@@ -38,7 +42,8 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
     """The options that describe a task (shared by the commands that run tasks)."""
     parser.add_argument("--base", type=floats(3), metavar="X,Y,THETA",
                         help="initial base: x, y (mm), heading (deg; thesis units with --compat thesis); default 0,0,0")
-    parser.add_argument("--joints", type=floats(None), metavar="Q1,...,Q6", help="initial joints (deg); default all 0")
+    parser.add_argument("--joints", type=floats(None), metavar="Q1,...,Qn",
+                        help="initial joints (deg; mm for prismatic joints); default all 0")
     parser.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
                         help="footsteps: joint (deg), base translation (mm), base rotation (deg); default 1,5,1")
     parser.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
@@ -49,6 +54,7 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
                         help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
     parser.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
                         help=f"round limit; default {DEFAULT_MAX_ITERATIONS}")
+    add_robot_option(parser)
     add_beyond_thesis_options(parser)
 
 
@@ -68,7 +74,7 @@ def add_beyond_thesis_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--target-orientation", type=floats(3), metavar="PSI,THETA,PHI",
                         help="effector orientation target (deg; world frame, Euler z-x-z of SYSTEM.md section 1)")
     parser.add_argument("--orientation-weight", type=finite, default=DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG,
-                        metavar="MM_PER_DEG", help="f_obj = position error + this x orientation error; "
+                        metavar="MM_PER_DEG", help="f_obj = norm of (position error, this x orientation error); "
                         f"default {DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG:g}")
     parser.add_argument("--trajectory", choices=TRAJECTORY_KINDS, help="a moving target, starting from --target")
     parser.add_argument("--trajectory-params", nargs="+", default=None, metavar="KEY=VALUE",
@@ -98,6 +104,7 @@ def _request_of_options(args: argparse.Namespace) -> TaskRequest:
         compat=args.compat,
         tolerance_mm=args.tolerance,
         max_iterations=args.max_iterations,
+        robot=args.robot,
         step_policy=args.step_policy,
         min_steps=args.min_steps,
         escapes=args.escapes,
@@ -117,14 +124,23 @@ def cmd_run(args: argparse.Namespace) -> int:
         folder = Path(args.trace).resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"trace: the folder {folder} does not exist")
-    result = run_task(request)
+    result = run_task(request, robot_backend=args.robot_backend)
     if args.trace:
         try:
             write_trace(result, args.trace)
         except OSError as exc:
             raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
     data = result_json(result)
-    print(json.dumps(data) if args.json else summary_text(data))
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(summary_text(data))
+        if result.status == "unreachable":
+            low, high = vertical_reach_mm(result.task.model)
+            print(f"  reach      the effector's height spans [{max(low, 0.0):.2f}, {high:.2f}] mm; "
+                  f"the target is at {data['target_mm'][2]:g} mm")
+            if not result.task.model.base.mobile:
+                print(f"  reach      the fixed base reaches {reach_radius_mm(result.task.model):.2f} mm from its origin")
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0
 
 
@@ -144,11 +160,18 @@ def summary_text(data: dict) -> str:
         f"  error      {data['error_mm']:.4f} mm (initial {data['initial_error_mm']:.4f} mm, tolerance {data['tolerance_mm']:g} mm)",
         f"  target     ({', '.join(f'{v:g}' for v in data['target_mm'])}) mm",
         f"  effector   ({', '.join(f'{v:.4f}' for v in data['effector_mm'])}) mm",
-        f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_deg'])}) deg",
+        f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_deg'])}) "
+        f"{'deg' if set(data.get('joint_units', ['deg'])) == {'deg'} else '(' + ', '.join(data['joint_units']) + ')'}",
         f"  base       x {data['base']['x_mm']:.2f} mm, y {data['base']['y_mm']:.2f} mm, theta {data['base']['theta']:.4g} {unit}",
         f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
         f"  faults     {', '.join(faults) if faults else 'none'}",
     ]
+    if data.get("robot") not in (None, DEFAULT_ROBOT):
+        lines.insert(1, f"  robot      {data['robot']}")
+    sim = data.get("simulator")
+    if sim:
+        lines.append(f"  simulator  {sim['backend']}: error {sim['error_mm']:.4f} mm measured in the simulator, "
+                     f"{sim['moves_executed']} moves, {sim['settle_timeouts']} settle timeouts")
     lines.extend(_beyond_thesis_lines(data))
     return "\n".join(lines)
 

@@ -21,6 +21,6 @@ def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: set[str],
                   rng: random.Random) -> tuple[float, ...]:
     """A restart configuration (state key; see module docstring) from `key`."""
     theta = key[2] if BASE_AGENT in broken else rng.uniform(-math.pi, math.pi)
-    joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.min_rad, spec.max_rad)
+    joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.lower, spec.upper)
               for j, (q, spec) in enumerate(zip(key[3:], model.joints))]
     return (key[0], key[1], theta, *joints)

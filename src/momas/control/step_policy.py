@@ -29,7 +29,8 @@ def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) ->
     """`steps` times `factor`, each step clamped to [low, high]."""
     return Footsteps(min(max(steps.joint_rad * factor, low.joint_rad), high.joint_rad),
                      min(max(steps.base_translation_mm * factor, low.base_translation_mm), high.base_translation_mm),
-                     min(max(steps.base_rotation_rad * factor, low.base_rotation_rad), high.base_rotation_rad))
+                     min(max(steps.base_rotation_rad * factor, low.base_rotation_rad), high.base_rotation_rad),
+                     steps.prismatic_joints)
 
 
 def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:

@@ -28,6 +28,7 @@ the target rotation; f_obj becomes position + weighted orientation error).
 
 from __future__ import annotations
 
+import math
 import random
 from collections import deque
 
@@ -40,7 +41,7 @@ from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.workspace import vertical_reach_mm
+from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 
@@ -51,7 +52,7 @@ class Supervisor:
     name = SUPERVISOR
 
     def __init__(self, task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
-                 conversation_id: str, deadline_s: float | None = None):
+                 conversation_id: str, deadline_s: float | None = None, robot=None):
         self.task = task
         self.roster = roster
         self._roster_set = frozenset(roster)
@@ -62,7 +63,11 @@ class Supervisor:
             {joint_agent_name(j) for j in task.failed_joints} | ({BASE_AGENT} if task.base_failed else set()))
         self._scheduled_faults = tuple(n for n in roster if n in faulty) if task.fault_round is not None else ()
         initially_broken = faulty if task.fault_round is None else frozenset()
-        self.robot = VirtualRobot(task.initial.key(), task.steps, initially_broken)
+        # The robot that executes accepted moves: anything with key, execute(agent, move) and
+        # break_part(part) (a simulator backend, say); the kinematic virtual robot by default.
+        self.robot = robot if robot is not None else VirtualRobot(task.initial.key(), task.steps)
+        for part in initially_broken:
+            self.robot.break_part(part)
         self.known_failed: tuple[str, ...] = tuple(
             n for n in roster if n in initially_broken and not task.silent_fault)
         self._pending_faults: deque[tuple[str, bool]] = deque()
@@ -108,8 +113,10 @@ class Supervisor:
         if self.task.target_rotation is not None:
             orientation = self._evaluate(self.robot.key).orientation_error_deg
         return TaskResult(self.task, self.status or "running", self.rounds, self.trace, runtime,
-                          list(self.silent_agents), list(self.detected_faults), list(self.tracking_errors_mm),
-                          dict(self.escapes) if self.escapes is not None else None, orientation)
+                          list(self.silent_agents), detected_faults=list(self.detected_faults),
+                          tracking_errors_mm=list(self.tracking_errors_mm),
+                          escapes=dict(self.escapes) if self.escapes is not None else None,
+                          orientation_error_deg=orientation)
 
     def start(self) -> list[ACLMessage]:
         """Check reachability, record the initial state and open the first round."""
@@ -121,9 +128,16 @@ class Supervisor:
         return self._next_round()
 
     def target_reachable(self) -> bool:
-        """A working base can go anywhere on the floor: the height decides (see workspace.py)."""
-        low, high = vertical_reach_mm(self.task.model)
-        return max(low, 0.0) <= self.target_mm[2] <= high
+        """A working base can go anywhere on the floor: the height decides (see workspace.py).
+        A fixed base also bounds the distance from the base origin."""
+        model, (x, y, z) = self.task.model, self.target_mm
+        low, high = vertical_reach_mm(model)
+        if not max(low, 0.0) <= z <= high:
+            return False
+        if model.base.mobile:
+            return True
+        initial = self.task.initial
+        return math.hypot(x - initial.base_x_mm, y - initial.base_y_mm, z) <= reach_radius_mm(model)
 
     def inject_fault(self, part: str, silent: bool = False) -> None:
         """Break `part` (an agent name of the roster) from the next round on."""
@@ -194,8 +208,11 @@ class Supervisor:
         before, f_before_mm = self.robot.key, self._f_obj_mm
         if self._obstacles and "detour_mm" in best.content:
             self._detour_mm = best.content["detour_mm"]
-        steps = self.policy.steps_of(best.sender) if self._adaptive else None
-        if self.robot.execute(best.sender, move, steps) == before:
+        if self._adaptive:  # the move is executed with the steps the agent was sent
+            after = self.robot.execute(best.sender, move, self.policy.steps_of(best.sender))
+        else:
+            after = self.robot.execute(best.sender, move)
+        if after == before:
             self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
         else:
             self._record(round_no)
@@ -237,8 +254,8 @@ class Supervisor:
 
     def _escape(self) -> bool:
         """At a local minimum: remember it, restart from a perturbed configuration (see escape.py)."""
-        if self._escapes_left <= 0 or self._f_obj_mm < self.task.tolerance_mm:
-            return False
+        if self._escapes_left <= 0 or self._f_obj_mm < self.task.tolerance_mm or not hasattr(self.robot, "jump"):
+            return False  # (a simulator backend cannot be set to a configuration)
         if self._best is None or self._f_obj_mm < self._best[0] - IMPROVEMENT_MM:
             if self._best is not None:
                 self.escapes["improved"] += 1  # type: ignore[index]

@@ -68,6 +68,8 @@ class TaskResult:
     trace: list[TraceRow]
     runtime: str = "direct"
     lost_agents: list[str] = field(default_factory=list)
+    robot_backend: str = "kinematic"
+    simulator: dict | None = None  # what a simulator backend measured (see momas.sim)
     detected_faults: list[tuple[str, int]] = field(default_factory=list)  # (part, round) seen not moving
     tracking_errors_mm: list[float] = field(default_factory=list)  # per round, moving target only
     escapes: dict[str, int] | None = None

@@ -1,9 +1,9 @@
 """Footstep-policy study: the five thesis scenarios x three fault cases x three step policies.
 
 Policies: fixed (1, 5, 1) (the thesis's retained steps), halving and fuzzy from (8, 100, 8), all in
-normal mode with a 0.01 mm tolerance. Where halving stays above it, a whole-body numerical IK with
-the same parts locked (experiments/reachability.py) tells whether the target is out of reach
-or the controller stopped in a local minimum, and halving with escapes (random restarts, then back
+normal mode with a 0.01 mm tolerance. Where halving stays above it, the classical whole-body
+numerical IK with the same parts locked (experiments/classical.py, "whole_body") tells whether the
+target is out of reach or the controller stopped in a local minimum, and halving with escapes (random restarts, then back
 to the best minimum) is run. A random-target study measures halving on reachable targets.
 """
 
@@ -12,9 +12,9 @@ from __future__ import annotations
 import statistics
 from typing import Any
 
-from momas.api import TaskRequest, resolve, run_task
+from momas.api import TaskRequest, run_task
 from momas.experiments.random_targets import random_reachable_targets
-from momas.experiments.reachability import best_reachable_error_mm
+from momas.experiments.classical import solve_classical
 from momas.scenarios import THESIS_SCENARIOS
 
 GOAL_MM = 0.01
@@ -32,7 +32,7 @@ def _outcome(request: TaskRequest) -> dict[str, Any]:
             **({"escapes": result.escapes} if result.escapes is not None else {})}
 
 
-def policy_study(scenarios=THESIS_SCENARIOS, ik_starts: int = 48) -> list[dict[str, Any]]:
+def policy_study(scenarios=THESIS_SCENARIOS) -> list[dict[str, Any]]:
     """One row per (scenario, fault case): the outcome of every policy and, where needed, the analysis."""
     rows = []
     for number in scenarios:
@@ -45,9 +45,7 @@ def policy_study(scenarios=THESIS_SCENARIOS, ik_starts: int = 48) -> list[dict[s
                 "fuzzy": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="fuzzy", **common)),
             }
             if row["halving"]["error_mm"] >= GOAL_MM:
-                task = resolve(TaskRequest(**common))
-                reachable = best_reachable_error_mm(task.model, task.target_mm, task.initial.key(), task.failed_joints,
-                                                    task.base_failed, starts=ik_starts)
+                reachable = solve_classical("whole_body", TaskRequest(**common)).error_mm
                 row["best_reachable_mm"] = reachable
                 row["halving_escapes"] = _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving",
                                                               escapes=STUDY_ESCAPES, **common))
