@@ -302,9 +302,8 @@ class Supervisor:
         call = self._call_id
         content = {"round": self.rounds, "state": self.robot.key, "f_obj_mm": self._f_obj_mm,
                    "failed": self.known_failed}
-        steps = self.policy.content()
-        if steps is not None:
-            content["steps"] = steps
+        if self._adaptive:
+            content["steps"] = self.policy.content()
         if self._obstacles:
             content["detour_mm"] = self._detour_mm
         out = [ACLMessage(Performative.INFORM, SUPERVISOR, self._inform_receivers, self.conversation_id, content,
