@@ -32,7 +32,9 @@ from momas.robot.kinematics import arm_transform, euler_angles_rad
 from momas.robot.catalog import DEFAULT_ROBOT, load_robot
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
+from momas.runtime import runner
 from momas.runtime.direct import run_direct
+from momas.runtime.options import RuntimeOptions, check_deadline_ms
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
@@ -239,25 +241,38 @@ def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
 
 
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
-             robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
-    """Run one task to its end on the given runtime and return its result.
+             options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+    """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
 
-    robot_backend: who executes the accepted moves: "kinematic" (exact), "mujoco" or "pybullet"
-    (a physics simulator; see momas.sim)."""
+    observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
+    server of the spade runtime (momas.runtime.options.RuntimeOptions); robot_backend: who executes
+    the accepted moves: "kinematic" (exact), "mujoco" or "pybullet" (a physics simulator; see
+    momas.sim).
+    """
     task = resolve(request) if isinstance(request, TaskRequest) else request
-    if runtime != "direct":
-        raise InvalidInput(f"runtime: must be 'direct', got {runtime!r}")
+    options = options or RuntimeOptions()
+    check_deadline_ms(options.deadline_ms)
+    if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
+        raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
+    if runtime != "direct" and (task.trajectory is not None or task.obstacles):
+        raise InvalidInput("runtime: moving targets and obstacles run on the direct runtime only "
+                           "(the spade runtime does not host the target-localisation and perception agents yet)")
+    run_on_runtime = _run_direct if runtime == "direct" else runner(runtime)
     robot = make_robot(robot_backend, task)
     try:
-        supervisor, contractors = build_agents(task, robot)
-        run_direct(supervisor, contractors, observer)
-        result = supervisor.result(runtime)
+        result = run_on_runtime(task, observer, options, robot)
         if robot is not None:
             result.robot_backend, result.simulator = robot_backend, robot.report()
     finally:
         if robot is not None:
             robot.close()
     return result
+
+
+def _run_direct(task: Task, observer, options: RuntimeOptions, robot) -> TaskResult:
+    supervisor, contractors = build_agents(task, robot)
+    run_direct(supervisor, contractors, observer)
+    return supervisor.result("direct")
 
 
 def result_json(result: TaskResult) -> dict[str, Any]:

@@ -14,9 +14,11 @@ from momas.control.trajectory import TRAJECTORY_KINDS, parse_params_text
 from momas.scenarios.files import load_scenario_file
 from momas.cli.args import finite, floats, ints
 from momas.cli.robot_options import add_robot_backend_option, add_robot_option
+from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.errors import InvalidInput
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
+from momas.sniffer import SniffLog
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
@@ -35,6 +37,8 @@ def register(commands) -> None:
     run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     add_robot_backend_option(run)
+    add_runtime_options(run)
+    run.add_argument("--sniff", metavar="PATH", help="record every ACL message here (JSON lines; see momas sniff)")
     run.set_defaults(handler=cmd_run)
 
 
@@ -124,7 +128,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         folder = Path(args.trace).resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"trace: the folder {folder} does not exist")
-    result = run_task(request, robot_backend=args.robot_backend)
+    setup_logging()
+    sniff = SniffLog(args.sniff) if args.sniff else None
+    try:
+        result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend)
+    except BaseException:
+        if sniff is not None:
+            sniff.discard()
+        raise
+    if sniff is not None:
+        sniff.close()
     if args.trace:
         try:
             write_trace(result, args.trace)

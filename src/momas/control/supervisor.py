@@ -2,13 +2,13 @@
 
 Per round r it sends INFORM (the current state, f_obj and the parts known to be broken) to every
 contractor; in round 1 it also
-sends the CFP carrying the target, which stands for the whole task when the target is static
+sends the CFP carrying the target and the task's terms (control/contract_terms.py), which stands for the whole task when the target is static
 (SYSTEM.md section 2). It waits for a PROPOSE or REFUSE from each contractor, or for the deadline
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
 proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base), rejects the
 others, has the virtual robot execute the move, and starts the next round, until the error is
-below the tolerance ("reached"), no agent improves ("stalled") or the round limit
-("max_iterations"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
+below the tolerance ("reached"), no agent improves ("stalled"), the round limit
+("max_iterations") or a stop requested by the operator (`request_stop`: "stopped"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
 
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
@@ -23,7 +23,7 @@ carries the steps, and a round without improvement may be repeated with smaller 
 from local minima (control/escape.py), a moving target (the supervisor REQUESTs the round's target
 from the target-localisation agent, then sends INFORM and a non-standing CFP every round; the task
 ends after the trajectory's rounds with status "tracked"), and orientation targets (the CFP carries
-the target rotation; f_obj becomes position + weighted orientation error).
+the target rotation; f_obj becomes the weighted pose error).
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from collections import deque
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
+from momas.control.contract_terms import contract_terms
 from momas.control.escape import perturbed_key
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.step_policy import step_policy
@@ -91,6 +92,7 @@ class Supervisor:
         if task.obstacles:  # the perception agent reads the state from the round's INFORM
             self._inform_receivers = (*roster, PERCEPTION)
             self._cfp_extra["footprint_mm"] = task.model.base.footprint_mm
+        self._stop_requested = False
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -144,6 +146,10 @@ class Supervisor:
         if part not in self._roster_set:
             raise ValueError(f"part: must be one of {', '.join(self.roster)}, got {part!r}")
         self._pending_faults.append((part, silent))
+
+    def request_stop(self) -> None:
+        """Stop the task when the next round would open (status "stopped"); safe from another thread."""
+        self._stop_requested = True
 
     def _apply_pending_faults(self) -> None:
         while self._pending_faults:
@@ -286,6 +292,8 @@ class Supervisor:
             return self._finish("reached")
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
+        if self._stop_requested:
+            return self._finish("stopped")
         if self.rounds + 1 == self._fault_round:
             for part in self._scheduled_faults:
                 self.inject_fault(part, self.task.silent_fault)
@@ -311,7 +319,7 @@ class Supervisor:
         if self.rounds == 1 or self._moving:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,
                                   {"round": self.rounds, "target_mm": self.target_mm, "standing": not self._moving,
-                                   **self._cfp_extra},
+                                   **self._cfp_extra, **({"task": contract_terms(self.task)} if self.rounds == 1 else {})},
                                   reply_with=call, reply_by_s=self.deadline_s))
         return out
 

@@ -10,7 +10,7 @@ from momas.control.moves import Footsteps
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
-STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "tracked")
+STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "stopped", "tracked")
 
 
 @dataclass(frozen=True)
