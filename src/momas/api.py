@@ -34,7 +34,7 @@ from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime import runner
 from momas.runtime.direct import run_direct
-from momas.runtime.options import RuntimeOptions, check_deadline_ms
+from momas.runtime.options import RuntimeOptions, check_options
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
@@ -251,7 +251,7 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     options = options or RuntimeOptions()
-    check_deadline_ms(options.deadline_ms)
+    check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
         raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
     if runtime != "direct" and (task.trajectory is not None or task.obstacles):

@@ -44,3 +44,10 @@ def parse_host_port(text: str) -> tuple[str, int]:
     if not sep or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
         raise InvalidInput(f"xmpp: expected HOST:PORT with a port in 1..65535, got {text!r}")
     return host, int(port)
+
+
+def check_options(options: RuntimeOptions) -> None:
+    """Validate the options before anything starts (InvalidInput naming the field)."""
+    check_deadline_ms(options.deadline_ms)
+    if options.xmpp is not None:
+        parse_host_port(options.xmpp)
