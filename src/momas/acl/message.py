@@ -22,6 +22,7 @@ class Performative(str, Enum):
     CANCEL = "cancel"  # the End message: the supervisor ends the task
     NOT_UNDERSTOOD = "not-understood"  # a contractor got a round of a task it does not know
     QUERY_REF = "query-ref"  # asks an agent what it is doing (`momas agents --list`)
+    REQUEST = "request"  # the supervisor asks a system agent (target localisation) for its reading
 
 
 END = Performative.CANCEL

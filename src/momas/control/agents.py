@@ -6,11 +6,20 @@ model, all other parts of the robot considered stationary, and answers PROPOSE w
 if that improves on the supervisor's current f_obj, REFUSE otherwise. An agent whose part the
 INFORM lists as failed always REFUSEs (reason "failed"). No I/O, no clock: the same objects run
 under every runtime.
+
+Optional content (absent in the thesis's protocol): an INFORM may carry `"steps"` (the current
+footsteps per agent, see control/step_policy.py); a CFP may carry `"target_rotation"` (3x3, world
+frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into position + weighted orientation
+error (robot/incremental.py PosePass).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from momas.acl.message import ACLMessage, Performative
+from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
+from momas.control.system_agents import PERCEPTION
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
                                  base_target, joint_agent_name, joint_target_rad)
 from momas.robot.incremental import ChainPass, IncrementalKinematics
@@ -35,17 +44,29 @@ class ContractorAgent:
         self.ended = False
         self._inform: ACLMessage | None = None
         self._cfp: ACLMessage | None = None
+        self._target_mm: tuple[float, float, float] | None = None
+        self._target_rotation: tuple[tuple[float, ...], ...] | None = None
+        self._orientation_weight = 0.0
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """React to one message from the supervisor; returns the messages to send."""
         performative = message.performative
         if performative is _INFORM:
             self._inform = message
+            steps = message.content.get("steps")
+            if steps is not None:
+                self.use_steps(Footsteps(*steps[self.name], self.steps.prismatic_joints))
             cfp = self._cfp
             if cfp is not None and (cfp.content["standing"] or cfp.content["round"] == message.content["round"]):
                 return [self._answer()]
         elif performative is _CFP:
             self._cfp = message
+            content = message.content
+            self._target_mm = tuple(content["target_mm"])
+            rotation = content.get("target_rotation")
+            self._target_rotation = None if rotation is None else tuple(tuple(row) for row in rotation)
+            self._orientation_weight = content.get("orientation_weight_mm_per_deg", 0.0)
+            self._handle_cfp_extra(content)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
                 return [self._answer()]
@@ -62,14 +83,37 @@ class ContractorAgent:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "failed"}, in_reply_to=call)
         key = tuple(inform["state"])
-        chain = self.kinematics.chain_pass(key, tuple(self._cfp.content["target_mm"]))  # type: ignore[union-attr]
-        best = self.best_move(chain, key, inform["f_obj_mm"])
+        if self._target_rotation is None:
+            chain = self.kinematics.chain_pass(key, self._target_mm)  # type: ignore[arg-type]
+        else:
+            chain = self.kinematics.pose_pass(key, self._target_mm, self._target_rotation,  # type: ignore[arg-type]
+                                              self._orientation_weight)
+        if "detour_mm" not in inform:
+            best = self.best_move(chain, key, inform["f_obj_mm"])
+            detour = None
+        else:  # with obstacles: f_obj = distance + the base's detour
+            detour = inform["detour_mm"]
+            best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
         if best is None:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best
-        return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
-                          {"round": round_no, "move": move, "f_obj_mm": f_obj}, in_reply_to=call)
+        if detour is None:
+            content = {"round": round_no, "move": move, "f_obj_mm": f_obj}
+        else:
+            content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
+        return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
+
+    def proposal_extra(self) -> dict:
+        """Agent-specific PROPOSE content with obstacles (the base agent: its detour after the move)."""
+        return {}
+
+    def use_steps(self, steps: Footsteps) -> None:
+        """Move by `steps` from now on (an adaptive step policy's INFORM)."""
+        self.steps = steps
+
+    def _handle_cfp_extra(self, content: dict) -> None:
+        """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
     def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple[str, float] | None:
         """The agent's best improving move and its f_obj (mm), or None to stay."""
@@ -88,6 +132,10 @@ class JointAgent(ContractorAgent):
         self.upper = spec.upper + LIMIT_SLACK_RAD
         self.step = steps.joint_step(joint)
 
+    def use_steps(self, steps: Footsteps) -> None:
+        super().use_steps(steps)
+        self.step = steps.joint_step(self.joint)
+
     def best_move(self, chain, key, f_obj_mm):
         angle = key[3 + self.joint]
         best = None
@@ -102,16 +150,72 @@ class JointAgent(ContractorAgent):
 
 
 class BaseAgent(ContractorAgent):
-    """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place."""
+    """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place.
+
+    With obstacles (the CFP's "footprint_mm"), it waits each round for the perception agent's
+    INFORM, keeps every sensed point as its local obstacle estimate, and rejects a virtual move
+    whose footprint (grown by a safety margin), at the end or half-way, would contain one. It also
+    plans on that estimate (obstacles.DetourField): f_obj becomes the distance plus the detour the
+    base would have to make around what it has seen; the INFORM carries the current detour
+    ("detour_mm") and its PROPOSE the detour after its move, so that a way around an obstacle
+    counts as progress.
+    """
 
     def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps):
         super().__init__(BASE_AGENT, kinematics, steps)
+        self._footprint_mm: tuple[float, float] | None = None
+        self._points: dict[tuple[int, int], tuple[float, float]] = {}
+        self._obstacles_mm = np.zeros((0, 2))
+        self._percept_round = 0
+        self._detour: DetourField | None = None
+        self._proposed_detour_mm = 0.0
+
+    def handle(self, message):
+        if self._footprint_mm is None and message.sender != PERCEPTION:
+            return ContractorAgent.handle(self, message)
+        if message.sender == PERCEPTION:
+            before = len(self._points)
+            for x, y in message.content["obstacle_points_mm"]:
+                self._points.setdefault((round(x / 10.0), round(y / 10.0)), (x, y))  # 10 mm grid: no duplicates
+            self._percept_round = message.content["round"]
+            if len(self._points) != before or self._detour is None:
+                self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
+                state = self._inform.content["state"] if self._inform is not None else (0.0, 0.0)
+                self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (state[0], state[1]),  # type: ignore[index]
+                                           self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
+            if self._inform is None or self._cfp is None or self._inform.content["round"] != self._percept_round:
+                return []
+            return [self._answer()]
+        out = super().handle(message)
+        if out and self._footprint_mm is not None and self._percept_round != self._inform.content["round"]:
+            return []  # wait for this round's sensor reading
+        return out
+
+    def _handle_cfp_extra(self, content) -> None:
+        footprint = content.get("footprint_mm")
+        self._footprint_mm = None if footprint is None else tuple(footprint)
+
+    def proposal_extra(self) -> dict:
+        return {"detour_mm": self._proposed_detour_mm}
 
     def best_move(self, chain, key, f_obj_mm):
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
+        detour = self._detour
+        current = detour.detour_ahead_mm(key[0], key[1], key[2]) if detour is not None else 0.0
         for move in BASE_MOVES:
-            f = chain.base_distance_mm(*base_target(key[0], key[1], key[2], move, self.steps))
-            if f < bar:
+            pose = base_target(key[0], key[1], key[2], move, self.steps)
+            f = chain.base_distance_mm(*pose)
+            if detour is not None:
+                extra = detour.detour_ahead_mm(*pose)
+                f += extra - current  # relative to the current detour, which the caller adds back
+            if f < bar and (self._footprint_mm is None or self._free(key, pose)):
                 best, bar = (move, f), f - IMPROVEMENT_MM
+                if detour is not None:
+                    self._proposed_detour_mm = extra
         return best
+
+    def _free(self, key, pose) -> bool:
+        """No sensed point in the footprint at `pose` nor half-way there."""
+        half = ((key[0] + pose[0]) / 2, (key[1] + pose[1]) / 2, (key[2] + pose[2]) / 2)
+        return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))

@@ -1,0 +1,177 @@
+"""Footstep policies: how the supervisor sizes the agents' virtual moves, round by round.
+
+- `fixed` (the thesis): the footsteps given at the start, for the whole task. The INFORM carries no
+  steps; each agent uses the ones it was built with.
+- `halving`: when no agent can improve, every footstep is halved (down to the minimum steps) and a
+  new round starts; the task stalls only when the smallest steps cannot improve.
+- `fuzzy`: a fuzzy rule base (simpful, Mamdani inference) chooses each agent's step every round
+  from the current error and that agent's recent progress (how much its last proposal would have
+  lowered f_obj); a round in which nobody improves shrinks every step, as halving does.
+
+An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
+base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
+message. Units: joint and rotation steps in rad, translation in mm.
+"""
+
+from __future__ import annotations
+
+import math
+
+from momas.acl.message import ACLMessage, Performative
+from momas.control.moves import Footsteps
+
+STEP_POLICIES = ("fixed", "halving", "fuzzy")
+FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
+_SCALE_CACHE: dict[tuple[float, float], float] = {}
+
+
+def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+    """`steps` times `factor`, each step clamped to [low, high]."""
+    return Footsteps(min(max(steps.joint_rad * factor, low.joint_rad), high.joint_rad),
+                     min(max(steps.base_translation_mm * factor, low.base_translation_mm), high.base_translation_mm),
+                     min(max(steps.base_rotation_rad * factor, low.base_rotation_rad), high.base_rotation_rad),
+                     steps.prismatic_joints)
+
+
+def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
+    return (steps.joint_rad <= minimum.joint_rad and steps.base_translation_mm <= minimum.base_translation_mm
+            and steps.base_rotation_rad <= minimum.base_rotation_rad)
+
+
+class StepPolicy:
+    """The fixed policy, and the interface of the adaptive ones.
+
+    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps);
+    `steps_of(agent)` the steps the virtual robot executes an accepted move with;
+    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
+    returns True when a round without improvement is worth repeating with the new steps.
+    """
+
+    name = "fixed"
+    adaptive = False
+
+    def __init__(self, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]):
+        self.initial = initial
+        self.minimum = minimum
+        self.roster = roster
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial steps (after an escape)."""
+        self._steps = {name: self.initial for name in self.roster}
+        self._content = None
+
+    def content(self) -> dict[str, list[float]] | None:
+        if self.adaptive and self._content is None:
+            self._content = {name: [s.joint_rad, s.base_translation_mm, s.base_rotation_rad]
+                             for name, s in self._steps.items()}
+        return self._content
+
+    def steps_of(self, agent: str) -> Footsteps:
+        return self._steps[agent]
+
+    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
+        return False
+
+
+class HalvingPolicy(StepPolicy):
+    """Halve every step when no agent can improve, down to the minimum steps."""
+
+    name = "halving"
+    adaptive = True
+
+    def after_round(self, answers, f_obj_mm, improved):
+        if improved:
+            return False
+        current = self._steps[self.roster[0]]
+        if _at_minimum(current, self.minimum):
+            return False
+        halved = _scaled(current, 0.5, self.minimum, self.initial)
+        self._steps = {name: halved for name in self.roster}
+        self._content = None
+        return True
+
+
+class FuzzyPolicy(StepPolicy):
+    """Each agent's step scaled every round by a fuzzy rule base (simpful, Mamdani inference).
+
+    Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the agent's recent
+    success, an exponential average (weight 1/2 per round) of 1 for an improving PROPOSE and 0 for
+    a REFUSE, in [0, 1]. Output: `scale`, the factor applied to the agent's step, in [0.25, 2];
+    steps stay within [minimum, initial]. An agent that keeps finding improving moves takes longer
+    steps; one that keeps refusing takes shorter ones (the idea of Rprop's step adaptation, with
+    fuzzy rules instead of fixed factors).
+    """
+
+    name = "fuzzy"
+    adaptive = True
+
+    def __init__(self, initial, minimum, roster):
+        super().__init__(initial, minimum, roster)
+        self._system = _fuzzy_system()
+
+    def reset(self) -> None:
+        super().reset()
+        self._progress = {name: 0.5 for name in self.roster}
+
+    def scale(self, error_mm: float, progress: float) -> float:
+        """The rule base's step factor for an error (mm) and a recent success rate in [0, 1]."""
+        error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
+        # The inference is smooth and costs a few ms: memoise it (for the process) on a grid of
+        # 0.1 decade x 1/16 of progress.
+        key = (round(error * 10.0) / 10.0, round(min(max(progress, 0.0), 1.0) * 16.0) / 16.0)
+        factor = _SCALE_CACHE.get(key)
+        if factor is None:
+            self._system.set_variable("error", key[0])
+            self._system.set_variable("progress", key[1])
+            factor = _SCALE_CACHE[key] = float(
+                self._system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
+        return factor
+
+    def after_round(self, answers, f_obj_mm, improved):
+        if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
+            return False
+        new = {}
+        for name, steps in self._steps.items():
+            answer = answers.get(name)
+            success = 1.0 if answer is not None and answer.performative is Performative.PROPOSE else 0.0
+            progress = self._progress[name] = 0.5 * self._progress[name] + 0.5 * success
+            factor = self.scale(f_obj_mm, progress) if improved else 0.5
+            new[name] = _scaled(steps, factor, self.minimum, self.initial)
+        self._steps = new
+        self._content = None
+        return not improved
+
+
+def _fuzzy_system():
+    import simpful as sf
+
+    system = sf.FuzzySystem(show_banner=False, verbose=False)
+    system.add_linguistic_variable("error", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Trapezoidal_MF(-3, -3, -2, 0), term="small"),
+        sf.FuzzySet(function=sf.Triangular_MF(-1, 0.5, 2), term="medium"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(1, 2.5, 4, 4), term="large"),
+    ], universe_of_discourse=[-3, 4]))
+    system.add_linguistic_variable("progress", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0, 0, 0.2, 0.45), term="none"),
+        sf.FuzzySet(function=sf.Triangular_MF(0.25, 0.5, 0.75), term="some"),
+        sf.FuzzySet(function=sf.Trapezoidal_MF(0.55, 0.8, 1, 1), term="good"),
+    ], universe_of_discourse=[0, 1]))
+    system.add_linguistic_variable("scale", sf.LinguisticVariable([
+        sf.FuzzySet(function=sf.Triangular_MF(0.25, 0.25, 0.6), term="shrink"),
+        sf.FuzzySet(function=sf.Triangular_MF(0.6, 1.0, 1.4), term="keep"),
+        sf.FuzzySet(function=sf.Triangular_MF(1.2, 2.0, 2.0), term="grow"),
+    ], universe_of_discourse=[0.25, 2.0]))
+    system.add_rules([
+        "IF (progress IS none) THEN (scale IS shrink)",
+        "IF (progress IS some) THEN (scale IS keep)",
+        "IF (progress IS good) AND (error IS small) THEN (scale IS keep)",
+        "IF (progress IS good) AND (NOT (error IS small)) THEN (scale IS grow)",
+    ])
+    return system
+
+
+def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
+    """The policy called `name` (one of STEP_POLICIES)."""
+    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy}
+    return kinds[name](initial, minimum, roster)
