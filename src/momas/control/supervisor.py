@@ -1,14 +1,15 @@
 """The supervisor agent: the Contract-Net manager of a task.
 
 Per round r it sends INFORM (the current state, f_obj and the parts known to be broken) to every
-contractor; in round 1 it also
-sends the CFP carrying the target and the task's terms (control/contract_terms.py), which stands for the whole task when the target is static
+contractor; in round 1 it also sends the CFP carrying the target and the task's terms
+(control/contract_terms.py), which stands for the whole task when the target is static
 (SYSTEM.md section 2). It waits for a PROPOSE or REFUSE from each contractor, or for the deadline
 (the runtime calls `on_deadline`; a missing answer counts as no proposal), accepts the single best
 proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base), rejects the
 others, has the virtual robot execute the move, and starts the next round, until the error is
 below the tolerance ("reached"), no agent improves ("stalled"), the round limit
-("max_iterations") or a stop requested by the operator (`request_stop`: "stopped"). It then sends End (CANCEL) to every contractor. No I/O, no clock.
+("max_iterations") or a stop requested by the operator (`request_stop`: "stopped"). It then sends
+End (CANCEL) to every contractor. No I/O, no clock.
 
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
