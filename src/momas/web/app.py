@@ -21,7 +21,7 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
-from momas.robot.model import load_robot
+from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 from momas.web.figures import FIGURES, figure_png
@@ -96,9 +96,15 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
     async def health():
         return {"status": "ok"}
 
-    @app.get("/api/robot", tags=["app"], summary="The robot model for the 3-D view")
-    async def robot():
-        return robot_geometry(load_robot())
+    @app.get("/api/robot", tags=["app"], summary="A built-in robot's model for the 3-D view")
+    async def robot(name: str = Query(DEFAULT_ROBOT, description=f"one of {', '.join(BUILTIN_ROBOTS)}")):
+        if name not in BUILTIN_ROBOTS:
+            raise HTTPException(404, f"name: must be one of {', '.join(BUILTIN_ROBOTS)}")
+        return robot_geometry(load_robot(name))
+
+    @app.get("/api/robots", tags=["app"], summary="The built-in robots (the names of `momas robots`)")
+    async def robots():
+        return [{"name": name, "description": load_robot(name).description} for name in BUILTIN_ROBOTS]
 
     @app.get("/api/scenarios", tags=["app"], summary="The five thesis scenarios")
     async def scenarios():

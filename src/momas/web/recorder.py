@@ -16,6 +16,7 @@ from collections import deque
 from typing import Any
 
 from momas.acl.message import ACLMessage, Performative
+from momas.control.moves import SUPERVISOR
 
 # End is a FIPA CANCEL; the sniffer names it as the thesis did.
 MESSAGE_LABELS = {
@@ -68,8 +69,8 @@ class TaskRecorder:
         content = message.content
         with self._lock:
             round_no = content.get("round", self.round)
-            if performative is Performative.INFORM:
-                self._open_round(round_no, content)
+            if performative is Performative.INFORM and message.sender == SUPERVISOR:
+                self._open_round(round_no, content)  # not the system agents' INFORMs (target, obstacles)
             if not self._rounds or self._rounds[-1][0] != round_no:
                 self._rounds.append((round_no, []))
             self._rounds[-1][1].append(message)

@@ -7,7 +7,6 @@ units, see momas.control.modes).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -18,7 +17,7 @@ from momas.robot.model import RobotModel
 
 
 def robot_geometry(model: RobotModel) -> dict[str, Any]:
-    """The static description the 3-D view needs (base box, wheels, joint names and limits)."""
+    """The static description the 3-D view needs (base box, wheels, joint names and limits in deg or mm)."""
     return {
         "name": model.name,
         "description": model.description,
@@ -26,7 +25,7 @@ def robot_geometry(model: RobotModel) -> dict[str, Any]:
         "base": {"footprint_mm": list(model.base.footprint_mm), "wheel_radius_mm": model.base.wheel_radius_mm,
                  "track_mm": model.base.track_mm},
         "frames": [{"name": f.name, "joint": None if f.joint is None else f.joint + 1} for f in model.frames],
-        "joints": [{"name": j.name, "min_deg": math.degrees(j.min_rad), "max_deg": math.degrees(j.max_rad)}
+        "joints": [{"name": j.name, "unit": j.surface_unit, "min": j.to_surface(j.lower), "max": j.to_surface(j.upper)}
                    for j in model.joints],
     }
 

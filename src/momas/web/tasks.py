@@ -22,6 +22,7 @@ from momas.cli.run_cmd import summary_text
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
 from momas.web.recorder import TaskRecorder
 from momas.web.schemas import TaskBody
@@ -147,6 +148,10 @@ def describe(body: TaskBody) -> str:
     """A one-line description of a task for the console."""
     what = f"scenario {body.scenario}" if body.scenario is not None else f"target {tuple(body.target or ())}"
     parts = [what, "steps (" + ", ".join(f"{v:g}" for v in body.steps) + ")"]
+    if body.robot != DEFAULT_ROBOT:
+        parts.insert(0, f"robot {body.robot}")
+    if body.step_policy != "fixed":
+        parts.append(f"{body.step_policy} footsteps")
     if body.fail_joints:
         parts.append("joints " + ",".join(map(str, body.fail_joints)) + " broken")
     if body.fail_base:

@@ -6,7 +6,7 @@ import { drawSniffer } from './sniffer.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
-let selected = null, robot = null, scenarios = [], view = null, plots = null, playing = null, sniffedAt = 0;
+let selected = null, robots = {}, scenarios = [], view = null, plots = null, playing = null, sniffedAt = 0;
 
 const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [], gripper: [] });
 
@@ -29,20 +29,65 @@ function fillScenario() {
   const s = scenarios.find((x) => String(x.scenario) === value);
   ['tx', 'ty', 'tz'].forEach((n, k) => { form[n].value = s.target[k]; });
   ['bx', 'by', 'bt'].forEach((n, k) => { form[n].value = s.base[k]; });
-  s.joints.forEach((q, k) => { form[`q${k + 1}`].value = q; });
+  const joints = form.querySelectorAll('input[name=joint]');
+  // A scenario's joints are for the 6-joint RobuTER/ULM; the home configuration (zero) fits any robot.
+  joints.forEach((input, k) => { input.value = s.joints.length === joints.length ? s.joints[k] : 0; });
+}
+
+/** The joint inputs and the fail-joint checkboxes of the robot chosen in the form. */
+function fillRobot() {
+  const form = $('#task-form'), robot = robots[form.robot.value];
+  const inputs = $('#joint-inputs'), checks = $('#fail-joints');
+  inputs.querySelectorAll('input').forEach((i) => i.remove());
+  checks.innerHTML = '';
+  const units = new Set(robot.joints.map((j) => j.unit));
+  $('#joints-label').textContent = `Joints q1…q${robot.joints.length} (${[...units].join(', ')})`;
+  robot.joints.forEach((j, k) => {
+    const input = document.createElement('input');
+    Object.assign(input, { name: 'joint', type: 'number', step: 'any', title: `${j.name}: [${j.min}, ${j.max}] ${j.unit}` });
+    inputs.appendChild(input);
+    const label = document.createElement('label');
+    label.className = 'check';
+    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}"> ${k + 1}`;
+    checks.appendChild(label);
+  });
+  fillScenario();
+}
+
+/** "radius=200 centre=0,0,900" -> {radius: 200, centre: "0,0,900"} (the CLI's --trajectory-params). */
+function trajectoryParams(text) {
+  const params = {};
+  for (const item of text.trim().split(/\s+/).filter(Boolean)) {
+    const [key, ...rest] = item.split('='), value = rest.join('=');
+    if (!key || !rest.length) throw new Error(`trajectory_params: expected key=value, got ${JSON.stringify(item)}`);
+    params[key] = value.trim() !== '' && Number.isFinite(Number(value)) ? Number(value) : value;
+  }
+  return params;
 }
 
 function formBody() {
   const f = $('#task-form');
   const num = (n) => (f[n].value.trim() === '' ? NaN : Number(f[n].value));
   const body = {
-    base: ['bx', 'by', 'bt'].map(num), joints: [1, 2, 3, 4, 5, 6].map((k) => num(`q${k}`)),
+    robot: f.robot.value,
+    base: ['bx', 'by', 'bt'].map(num),
+    joints: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
     steps: ['sj', 'st', 'sr'].map(num),
     fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
     fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
     tolerance: num('tolerance'), max_iterations: num('max_iterations'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
+    step_policy: f.step_policy.value, escapes: num('escapes'), seed: num('seed'),
+    silent_fault: f.silent_fault.checked, orientation_weight: num('orientation_weight'),
   };
+  // Optional triples: all empty means "not given" (the default); partly filled is an error below.
+  const triple = (names) => (names.every((n) => f[n].value.trim() === '') ? null : names.map(num));
+  const minSteps = triple(['mj', 'mt', 'mr']), orientation = triple(['op', 'ot', 'of']);
+  if (minSteps) body.min_steps = minSteps;
+  if (orientation) body.target_orientation = orientation;
+  if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
+  if (f.trajectory.value) body.trajectory = f.trajectory.value;
+  if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
   if (f.scenario.value === 'custom') body.target = ['tx', 'ty', 'tz'].map(num);
   else body.scenario = Number(f.scenario.value);
   for (const [k, v] of Object.entries(body)) {  // NaN is not JSON: name the empty field
@@ -73,6 +118,13 @@ function taskTitle(t) {
 
 function taskTags(body) {
   const tags = [body.compat ? 'thesis' : 'normal', `steps ${body.steps.join(',')}`];
+  if (body.robot && body.robot !== 'robuter_ulm') tags.unshift(body.robot);
+  if (body.step_policy && body.step_policy !== 'fixed') tags.push(body.step_policy);
+  if (body.escapes) tags.push(`${body.escapes} escapes`);
+  if (body.target_orientation) tags.push(`orientation ${body.target_orientation.join(',')}`);
+  if (body.fault_at_round != null) tags.push(`faults at round ${body.fault_at_round}`);
+  if (body.silent_fault) tags.push('silent fault');
+  if (body.trajectory) tags.push(`${body.trajectory} trajectory`);
   if (body.fail_joints && body.fail_joints.length) tags.push(`joints ${body.fail_joints.join(',')} broken`);
   if (body.fail_base) tags.push('base broken');
   if (body.runtime !== 'direct') tags.push(body.runtime);
@@ -150,6 +202,7 @@ function select(id) {
   document.querySelectorAll('.task-card').forEach((c) => c.classList.toggle('selected', c.dataset.task === id));
   const t = tasks.get(id);
   stopPlaying();
+  view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
   view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
   $('#sn-first').value = 1; $('#sn-last').value = 2;
   renderSelected(true);
@@ -343,24 +396,23 @@ async function pollSweep(id) {
 
 // ---- start ----------------------------------------------------------------------------------
 async function main() {
-  [robot, scenarios] = await Promise.all([api('/api/robot'), api('/api/scenarios')]);
+  const names = await api('/api/robots');
+  const geometries = await Promise.all(names.map((r) => api(`/api/robot?name=${encodeURIComponent(r.name)}`)));
+  geometries.forEach((g) => { robots[g.name] = g; });
+  scenarios = await api('/api/scenarios');
   $('#health').classList.add('ok');
-  const checks = $('#fail-joints');
-  robot.joints.forEach((j, k) => {
-    const label = document.createElement('label');
-    label.className = 'check';
-    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}"> ${k + 1}`;
-    checks.appendChild(label);
-  });
-  view = new RobotView($('#scene'), robot);
+  const robotSelect = $('#f-robot');
+  for (const r of names) robotSelect.add(new Option(`${r.name} · ${r.description}`, r.name, r.name === 'robuter_ulm', r.name === 'robuter_ulm'));
+  view = new RobotView($('#scene'), robots.robuter_ulm);
   view.setTask([-330, -630, 1080], emptyRows(), []);
   plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
   const form = $('#task-form');
   form.scenario.addEventListener('change', fillScenario);
+  form.robot.addEventListener('change', fillRobot);
   const thetaUnit = () => { $('#theta-unit').textContent = form.compat.value ? '(thesis units: rad)' : '(deg)'; };
   form.compat.addEventListener('change', thetaUnit);
   thetaUnit();
-  fillScenario();
+  fillRobot();
   form.addEventListener('submit', startTask);
   $('#stop').addEventListener('click', () => api(`/api/tasks/${selected}/stop`, { method: 'POST' }).catch(() => {}));
   $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });

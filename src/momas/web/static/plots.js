@@ -2,7 +2,8 @@
 // iteration the 3-D view shows.
 import uPlot from 'uplot';
 
-const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee'];
+const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee', '#facc15'];
+const jointSeries = (k) => ({ label: `q${k + 1}`, stroke: JOINT_COLORS[k % JOINT_COLORS.length], width: 1.5 });
 const AXIS = { stroke: '#8d99b3', grid: { stroke: '#222b40' }, ticks: { stroke: '#2a3550' } };
 
 function markerPlugin(plots) {
@@ -49,7 +50,7 @@ export class Plots {
     }, [[], ...series.map(() => [])], el);
     this.error = common(elements.error, [{ label: 'error (mm)', stroke: '#ef5b5b', width: 2 }],
       { scales: { y: { distr: 3 } } });
-    this.joints = common(elements.joints, JOINT_COLORS.map((c, k) => ({ label: `q${k + 1}`, stroke: c, width: 1.5 })));
+    this.joints = common(elements.joints, [0, 1, 2, 3, 4, 5].map(jointSeries));
     this.base = common(elements.base, [
       { label: 'x (mm)', stroke: '#4f8cff', width: 1.5 }, { label: 'y (mm)', stroke: '#f39c3d', width: 1.5 },
       { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
@@ -69,7 +70,11 @@ export class Plots {
     const x = rows ? rows.iteration : [];
     const col = (arr, k) => arr.map((r) => r[k]);
     this.error.setData([x, rows ? rows.error_mm.map((e) => Math.max(e, 1e-4)) : []]);
-    this.joints.setData([x, ...[0, 1, 2, 3, 4, 5].map((k) => (rows ? col(rows.joints_deg, k) : []))]);
+    const count = rows && rows.joints_deg.length ? rows.joints_deg[0].length : this.joints.series.length - 1;
+    // One series per joint of the task's robot (uPlot redraws on the setData below).
+    while (this.joints.series.length - 1 > count) this.joints.delSeries(this.joints.series.length - 1);
+    while (this.joints.series.length - 1 < count) this.joints.addSeries(jointSeries(this.joints.series.length - 1));
+    this.joints.setData([x, ...[...Array(count).keys()].map((k) => (rows ? col(rows.joints_deg, k) : []))]);
     this.base.setData([x, ...[0, 1, 2].map((k) => (rows ? col(rows.base, k) : []))]);
   }
 

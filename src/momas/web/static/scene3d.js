@@ -69,6 +69,14 @@ export class RobotView {
     return line;
   }
 
+  /** Draw `robot` (a /api/robot geometry) instead of the current one, if it is another robot. */
+  setRobot(robot) {
+    if (robot.name === this.robot.name) return;
+    for (const part of [this.base, this.gripper, ...this.links, ...this.joints]) this.scene.remove(part);
+    this.robot = robot;
+    this._buildRobot();
+  }
+
   _buildRobot() {
     const base = this.robot.base;
     const [length, width] = base.footprint_mm.map((v) => v * MM);
