@@ -154,3 +154,26 @@ def test_four_tasks_at_once_complete_and_stay_independent(page):
         expected = cli_summary("--scenario", str(scenario), "--compat", "thesis")
         expect(page.locator("#summary")).to_have_text(expected)
         assert expected.split(":")[1].split()[0] == cli_json("--scenario", str(scenario), "--compat", "thesis")["status"]
+
+
+def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line(page):
+    page.select_option("#f-robot", "planar3")
+    expect(page.locator("#joint-inputs input")).to_have_count(3)
+    expect(page.locator("#fail-joints input")).to_have_count(3)
+    page.locator("#beyond summary").click()
+    page.select_option("select[name=step_policy]", "halving")
+    start_from_form(page, 1, compat="", pace="")
+    wait_finished(page)
+    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "1", "--robot", "planar3",
+                                                                        "--step-policy", "halving")
+    expect(page.locator("#agents-table tbody tr")).to_have_count(4)  # 3 joints and the base
+    scene = page.locator("#scene canvas").screenshot()
+    (ARTIFACTS / "e2e_planar3_scene.png").write_bytes(scene)
+    assert pixel_share(scene, (0xf3, 0x9c, 0x3d), 120) > 0.0001  # the planar arm's links (orange)
+    page.select_option("#f-robot", "robuter_ulm")  # back to the 6-joint robot: the view follows the selected task
+    page.select_option("select[name=step_policy]", "fixed")
+    start_from_form(page, 1, pace="")
+    wait_finished(page)
+    expect(page.locator("#agents-table tbody tr")).to_have_count(7)
+    page.locator(".task-card", has_text="planar3").click()
+    expect(page.locator("#agents-table tbody tr")).to_have_count(4)

@@ -94,7 +94,7 @@ class TaskStatus(BaseModel):
 class FaultBody(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    part: str = Field(..., description="the part to break: joint1..joint6 or base")
+    part: str = Field(..., description="the part to break: joint1..jointn or base")
     silent: bool = Field(False, description="the robot does not report the fault (the agent keeps proposing)")
 
 

@@ -402,7 +402,11 @@ async function main() {
   scenarios = await api('/api/scenarios');
   $('#health').classList.add('ok');
   const robotSelect = $('#f-robot');
-  for (const r of names) robotSelect.add(new Option(`${r.name} · ${r.description}`, r.name, r.name === 'robuter_ulm', r.name === 'robuter_ulm'));
+  for (const r of names) {
+    const option = new Option(r.name, r.name, r.name === 'robuter_ulm', r.name === 'robuter_ulm');
+    option.title = r.description;
+    robotSelect.add(option);
+  }
   view = new RobotView($('#scene'), robots.robuter_ulm);
   view.setTask([-330, -630, 1080], emptyRows(), []);
   plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
