@@ -8,13 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from momas.web.app import LIVE_ROWS_PER_UPDATE, create_app
-from web_helpers import cli_json, wait_done, wait_round
-
-
-@pytest.fixture()
-def client(tmp_path):
-    with TestClient(create_app(tmp_path / "data", max_tasks=6)) as c:
-        yield c
+from web_helpers import cli_json, client, wait_done, wait_round  # noqa: F401 (client: a fixture)
 
 
 def start(client, **body) -> str:

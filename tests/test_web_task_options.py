@@ -3,16 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from fastapi.testclient import TestClient
-
-from momas.web.app import create_app
-from web_helpers import cli_json, wait_done
-
-
-@pytest.fixture()
-def client(tmp_path):
-    with TestClient(create_app(tmp_path / "data", max_tasks=6)) as c:
-        yield c
+from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
 
 def run(client, **body) -> dict:

@@ -5,9 +5,20 @@ from __future__ import annotations
 import json
 import time
 
+import pytest
+from fastapi.testclient import TestClient
+
 from conftest import momas
+from momas.web.app import create_app
 
 POLL_S = 0.05
+
+
+@pytest.fixture()
+def client(tmp_path):
+    """The web app in process, behind an HTTP client (a fixture: import it into the test module)."""
+    with TestClient(create_app(tmp_path / "data", max_tasks=6)) as c:
+        yield c
 
 
 def wait_done(client, task_id: str, timeout_s: float = 120.0) -> dict:
