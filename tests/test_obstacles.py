@@ -65,3 +65,34 @@ def test_the_sensors_see_the_pillar_and_feed_the_base_agent():
     percepts = [m for m in seen if m.sender == "perception"]
     assert percepts and all(m.receivers == ("base",) and m.performative is Performative.INFORM for m in percepts)
     assert len(percepts) == supervisor.rounds
+
+
+def test_the_base_agent_answers_once_a_round_whatever_the_order_of_the_reading():
+    """Over a network the perception agent's reading of round r may come before the supervisor's
+    INFORM (and round-1 CFP) of round r: the base agent must answer as in the direct runtime's order."""
+    from dataclasses import replace
+
+    from momas.runtime.direct import run_direct
+
+    task = resolve(replace(load_scenario_file(BLOCKED), max_iterations=25))
+    seen = []
+    supervisor, contractors = build_agents(task)
+    run_direct(supervisor, contractors, seen.append)
+    in_order = [m for m in seen if "base" in m.receivers]
+    reading_first = []
+    for message in in_order:
+        if message.sender == "perception":
+            r = message.content["round"]
+            at = next(k for k, m in enumerate(reading_first) if m.sender == "supervisor" and m.content.get("round") == r)
+            reading_first.insert(at, message)
+        else:
+            reading_first.append(message)
+    assert reading_first != in_order
+
+    def answers(messages):
+        (base,) = [agent for agent in build_agents(task)[1] if agent.name == "base"]
+        return [(reply.performative, reply.content) for message in messages for reply in base.handle(message)]
+
+    expected = answers(in_order)
+    assert [content["round"] for _, content in expected] == list(range(1, supervisor.rounds + 1))
+    assert answers(reading_first) == expected

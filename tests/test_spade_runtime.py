@@ -1,16 +1,19 @@
 """The spade runtime in one process (its own XMPP server, SPADE's container): same results as direct."""
 
 import json
+from importlib import resources
 
 import pytest
 
 from conftest import momas
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
+from momas.scenarios.files import load_scenario_file
 from momas.trace import trace_text
 
 # Generous: a machine shared by many jobs must not turn a slow answer into a lost agent here.
 PATIENT = RuntimeOptions(deadline_ms=20_000)
+BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 FAULTS = {"none": {}, "joints 3-4": {"fail_joints": (3, 4)}, "base": {"fail_base": True}}
 
 
@@ -132,3 +135,17 @@ def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
     assert answer.performative in (Performative.PROPOSE, Performative.REFUSE) and answer.in_reply_to == "round-2"
     end = type(cfp)(Performative.CANCEL, "supervisor", ("joint2",), cfp.conversation_id, {"status": "stalled"})
     assert reborn.deliver(end) == [] and reborn.status()["doing"] == "idle"
+
+
+def test_moving_target_and_obstacles_give_the_direct_results():
+    """The system agents (target localisation, perception) run on the spade runtime too."""
+    cases = {"circle": TaskRequest(target_mm=(700, 0, 900), joints_deg=(0, 45, 45, 0, 0, 0), trajectory="circle",
+                                   trajectory_params={"radius": 200, "speed": 5, "rounds": 30}),
+             "blocked path": load_scenario_file(BLOCKED)}
+    for case, request in cases.items():
+        direct = run_task(request)
+        spade = run_task(request, "spade", options=PATIENT)
+        assert without_runtime(direct) == ("direct", without_runtime(spade)[1]), case
+        assert trace_text(spade) == trace_text(direct), case
+        assert spade.lost_agents == []
+    assert result_json(spade)["obstacles"] == {"count": 1, "collisions": 0}

@@ -23,7 +23,7 @@ from momas.control.moves import Footsteps
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.supervisor import Supervisor
 from momas.control.obstacles import ObstacleMap, parse_obstacles
-from momas.control.system_agents import PerceptionAgent, TargetLocalisationAgent
+from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
@@ -233,10 +233,7 @@ def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
         contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
     supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot)
-    if task.trajectory is not None:  # system agents: not contractors, outside the roster
-        contractors.append(TargetLocalisationAgent(task.trajectory))
-    if task.obstacles:
-        contractors.append(PerceptionAgent(ObstacleMap(task.obstacles, task.model.base.footprint_mm)))
+    contractors.extend(system_agents(task))  # not contractors: outside the roster
     return supervisor, contractors
 
 
@@ -254,9 +251,6 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
         raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
-    if runtime != "direct" and (task.trajectory is not None or task.obstacles):
-        raise InvalidInput("runtime: moving targets and obstacles run on the direct runtime only "
-                           "(the spade runtime does not host the target-localisation and perception agents yet)")
     run_on_runtime = _run_direct if runtime == "direct" else runner(runtime)
     robot = make_robot(robot_backend, task)
     try:

@@ -167,29 +167,47 @@ class BaseAgent(ContractorAgent):
         self._points: dict[tuple[int, int], tuple[float, float]] = {}
         self._obstacles_mm = np.zeros((0, 2))
         self._percept_round = 0
+        self._percept: ACLMessage | None = None  # a reading that came before its round's INFORM/CFP
+        self._withheld_round = 0  # the round whose answer waits for the reading
         self._detour: DetourField | None = None
         self._proposed_detour_mm = 0.0
 
     def handle(self, message):
-        if self._footprint_mm is None and message.sender != PERCEPTION:
+        if self._footprint_mm is None and self._percept is None and message.sender != PERCEPTION:
             return ContractorAgent.handle(self, message)
         if message.sender == PERCEPTION:
-            before = len(self._points)
-            for x, y in message.content["obstacle_points_mm"]:
-                self._points.setdefault((round(x / 10.0), round(y / 10.0)), (x, y))  # 10 mm grid: no duplicates
-            self._percept_round = message.content["round"]
-            if len(self._points) != before or self._detour is None:
-                self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
-                state = self._inform.content["state"] if self._inform is not None else (0.0, 0.0)
-                self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (state[0], state[1]),  # type: ignore[index]
-                                           self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
-            if self._inform is None or self._cfp is None or self._inform.content["round"] != self._percept_round:
-                return []
-            return [self._answer()]
-        out = super().handle(message)
-        if out and self._footprint_mm is not None and self._percept_round != self._inform.content["round"]:
-            return []  # wait for this round's sensor reading
+            self._percept, out = message, []
+        else:
+            waits = self._footprint_mm is not None  # known from the round-1 CFP on
+            out = super().handle(message)
+            if out and waits and self._percept_round != self._inform.content["round"]:  # type: ignore[union-attr]
+                self._withheld_round, out = self._inform.content["round"], []  # wait for the sensor reading
+        percept = self._percept
+        if percept is not None and self._has_round(percept.content["round"]):
+            self._percept = None
+            self._sense(percept)
+            if self._withheld_round == self._percept_round:
+                out = [self._answer()]
         return out
+
+    def _has_round(self, round_no: int) -> bool:
+        """The supervisor's INFORM and CFP of round `round_no` are in: a reading of that round can be
+        used (a runtime over a network may deliver the perception agent's INFORM before them)."""
+        inform, cfp = self._inform, self._cfp
+        return inform is not None and cfp is not None and inform.content["round"] == round_no \
+            and (cfp.content["standing"] or cfp.content["round"] == round_no)
+
+    def _sense(self, percept: ACLMessage) -> None:
+        """Add the sensed points to the local obstacle estimate (10 mm grid: no duplicates)."""
+        before = len(self._points)
+        for x, y in percept.content["obstacle_points_mm"]:
+            self._points.setdefault((round(x / 10.0), round(y / 10.0)), (x, y))
+        self._percept_round = percept.content["round"]
+        if len(self._points) != before or self._detour is None:
+            self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
+            state = self._inform.content["state"]  # type: ignore[union-attr]
+            self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (state[0], state[1]),  # type: ignore[index]
+                                       self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
 
     def _handle_cfp_extra(self, content) -> None:
         footprint = content.get("footprint_mm")

@@ -11,10 +11,23 @@ from __future__ import annotations
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import BASE_AGENT, SUPERVISOR
+from momas.control.obstacles import ObstacleMap
 from momas.control.trajectory import Trajectory
 
 TARGET_LOCALISATION = "target-localisation"
 PERCEPTION = "perception"
+SYSTEM_AGENTS = (TARGET_LOCALISATION, PERCEPTION)
+
+
+def system_agents(task) -> list:
+    """The system agents a task needs (outside its roster; none for a thesis task): target
+    localisation for a moving target, perception with obstacles. Every runtime hosts these."""
+    agents: list = []
+    if task.trajectory is not None:
+        agents.append(TargetLocalisationAgent(task.trajectory))
+    if task.obstacles:
+        agents.append(PerceptionAgent(ObstacleMap(task.obstacles, task.model.base.footprint_mm)))
+    return agents
 
 
 class TargetLocalisationAgent:

@@ -29,14 +29,15 @@ from spade.template import Template
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.contract_terms import KinematicsPool, contractor_from_terms
-from momas.control.moves import SUPERVISOR
+from momas.control.moves import BASE_AGENT, SUPERVISOR
+from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.control.supervisor import Supervisor
 from momas.runtime.spade.bridge import encode_content, from_spade, to_spade
 from momas.runtime.spade.deployment import Deployment
 
 log = logging.getLogger("momas.runtime.spade")
 
-_INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
+_INFORM, _CFP, _CANCEL, _REQUEST = Performative.INFORM, Performative.CFP, Performative.CANCEL, Performative.REQUEST
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 _SIGNS_OF_LIFE = (*_ANSWERS, Performative.NOT_UNDERSTOOD)
 IDLE_RECEIVE_S = 3600.0
@@ -85,7 +86,7 @@ class ContractorDesk:
         self.pool = pool
         self.tasks: dict = {}  # conversation id -> ContractorAgent
         self.rounds: dict[str, int] = {}  # conversation id -> last round informed
-        self._early: dict[str, ACLMessage] = {}  # INFORM of a task whose CFP has not come yet
+        self._early: dict[str, list[ACLMessage]] = {}  # INFORMs of a task whose CFP has not come yet
 
     def deliver(self, message: ACLMessage) -> list[ACLMessage]:
         conversation = message.conversation_id
@@ -112,8 +113,7 @@ class ContractorDesk:
             return None
         conversation = message.conversation_id
         self.tasks[conversation] = agent
-        early = self._early.pop(conversation, None)
-        if early is not None:
+        for early in self._early.pop(conversation, ()):
             self.rounds[conversation] = early.content["round"]
             agent.handle(early)
         return agent
@@ -123,9 +123,10 @@ class ContractorDesk:
         if message.performative is _CANCEL:
             self._early.pop(conversation, None)
         elif message.performative is _INFORM:
-            self._early[conversation] = message
             round_no = message.content.get("round", 1)
-            if round_no > 1:  # the round-1 CFP went to an earlier life of this agent
+            early = [m for m in self._early.get(conversation, ()) if m.content.get("round", 1) >= round_no]
+            self._early[conversation] = [*early, message]  # the latest round's (supervisor, perception)
+            if round_no > 1 and message.sender == SUPERVISOR:  # the round-1 CFP went to an earlier life of this agent
                 return [ACLMessage(Performative.NOT_UNDERSTOOD, self.name, (SUPERVISOR,), conversation,
                                    {"round": round_no, "reason": "unknown-task"}, in_reply_to=message.reply_with)]
         return []
@@ -137,14 +138,45 @@ class ContractorDesk:
                 "tasks": dict(self.rounds), "doing": doing}
 
 
-class ContractorHost(AclAgent):
-    """The SPADE agent of one contractor name."""
+class SystemDesk:
+    """The system agent `name` (target localisation, perception) of this process: the agent object
+    of each task, given by the platform of the supervisor that runs the task (`control.system_agents`)."""
 
-    def __init__(self, name: str, deployment: Deployment, pool: KinematicsPool):
+    def __init__(self, name: str):
+        self.name = name
+        self.tasks: dict = {}  # conversation id -> TargetLocalisationAgent | PerceptionAgent
+
+    def deliver(self, message: ACLMessage) -> list[ACLMessage]:
+        agent = self.tasks.get(message.conversation_id)
+        return agent.handle(message) if agent is not None else []
+
+    def status(self) -> dict:
+        doing = ", ".join(f"serving task {c}" for c in self.tasks) or "idle"
+        return {"agent": self.name, "host": socket.gethostname(), "pid": os.getpid(),
+                "tasks": {c: None for c in self.tasks}, "doing": doing}
+
+
+class ContractorHost(AclAgent):
+    """The SPADE agent of one contractor name, or of a system agent (`desk`: a SystemDesk).
+
+    It obeys the deployment's supervisor; the base also listens to the perception agent."""
+
+    def __init__(self, name: str, deployment: Deployment, pool: KinematicsPool,
+                 desk: SystemDesk | None = None):
         super().__init__(name, deployment)
-        self.desk = ContractorDesk(name, pool)
+        self.desk = desk or ContractorDesk(name, pool)
         self.supervisor_jid = deployment.jid(SUPERVISOR)
+        self.peers = {self.supervisor_jid: SUPERVISOR}  # bare address -> agent name
+        if name == BASE_AGENT:
+            self.peers[deployment.jid(PERCEPTION)] = PERCEPTION
+        self.supervisor_of: dict[str, str] = {}  # conversation id -> the supervisor's full address
         self._warned: set[str] = set()
+
+    def address(self, conversation: str, name: str) -> str:
+        """Where to send to agent `name` in `conversation`: the task's supervisor (its full address,
+        as several may share the account), or NAME@DOMAIN."""
+        return self.supervisor_of.get(conversation, self.supervisor_jid) if name == SUPERVISOR \
+            else self.deployment.jid(name)
 
     async def setup(self) -> None:
         self.add_behaviour(ServeTasks())
@@ -159,22 +191,27 @@ class ServeTasks(CyclicBehaviour):
             return
         host: ContractorHost = self.agent
         sender = message.sender
-        if sender.bare != host.supervisor_jid:
+        peer = host.peers.get(sender.bare)
+        if peer is None:
             if sender.bare not in host._warned:
                 host._warned.add(sender.bare)
                 log.warning("%s: ignoring messages from %s (not the supervisor)", host.agent_name, sender.bare)
             return
-        acl = from_spade(message, SUPERVISOR, host.agent_name)
+        acl = from_spade(message, peer, host.agent_name)
         if acl is None:
             return
-        reply_to = str(sender)
+        conversation = acl.conversation_id
+        if peer == SUPERVISOR:
+            host.supervisor_of[conversation] = str(sender)
         if acl.performative is Performative.QUERY_REF:
-            replies = [ACLMessage(Performative.INFORM, host.agent_name, (SUPERVISOR,), acl.conversation_id,
+            replies = [ACLMessage(Performative.INFORM, host.agent_name, (SUPERVISOR,), conversation,
                                   host.desk.status(), in_reply_to=acl.reply_with)]
         else:
             replies = host.desk.deliver(acl)
         for reply in replies:
-            await host.send_acl(self, reply, lambda _name: reply_to)
+            await host.send_acl(self, reply, lambda name: host.address(conversation, name))
+        if acl.performative is _CANCEL:
+            host.supervisor_of.pop(conversation, None)
 
 
 class SupervisorHost(AclAgent):
@@ -206,6 +243,7 @@ class RunTask(OneShotBehaviour):
         self._answered: set[str] = set()
         self._deadline = 0.0
         self._cfp: ACLMessage | None = None
+        self._requested = False  # the round's target is asked for, the call not yet sent
 
     async def run(self) -> None:
         try:
@@ -216,7 +254,7 @@ class RunTask(OneShotBehaviour):
     async def _run_task(self) -> None:
         supervisor, host = self.supervisor, self.agent
         loop = asyncio.get_running_loop()
-        names = {host.deployment.jid(name): name for name in supervisor.roster}
+        names = {host.deployment.jid(name): name for name in (*supervisor.roster, TARGET_LOCALISATION)}
         roster = frozenset(supervisor.roster)
         observer = self.observer
         await self._send(supervisor.start())
@@ -236,6 +274,9 @@ class RunTask(OneShotBehaviour):
             if observer is not None:
                 observer(acl)
             name = acl.sender
+            if name == TARGET_LOCALISATION:  # the round's target: the supervisor opens the call
+                await self._send(supervisor.handle(acl))
+                continue
             if name not in roster:
                 log.warning("%s: ignored a %s from %s: not in the task's roster",
                             supervisor.conversation_id, acl.performative.value.upper(), sender)
@@ -258,6 +299,11 @@ class RunTask(OneShotBehaviour):
 
     async def _deadline_passed(self) -> None:
         supervisor = self.supervisor
+        if self._requested:
+            log.warning("%s: %s did not answer round %d within %g ms; the round goes without a target",
+                        supervisor.conversation_id, TARGET_LOCALISATION, supervisor.rounds, self.deadline_s * 1000)
+            await self._send(supervisor.on_deadline())
+            return
         missing = [name for name in supervisor.roster if name not in self._answered and name not in self.lost]
         for name in missing:
             log.warning("%s: %s did not answer round %d within %g ms; carrying on without it",
@@ -280,10 +326,11 @@ class RunTask(OneShotBehaviour):
         for message in messages:
             if observer is not None:
                 observer(message)
-            if message.performative is _INFORM:
+            if message.performative is _INFORM or message.performative is _REQUEST:
                 self._call = message.reply_with
                 self._answered = set()
                 self._deadline = asyncio.get_running_loop().time() + self.deadline_s
+                self._requested = message.performative is _REQUEST
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message
             await host.send_acl(self, message, jid)

@@ -27,11 +27,12 @@ from spade.container import Container
 from momas.control.contract_terms import KinematicsPool, contractor_roster
 from momas.control.moves import SUPERVISOR
 from momas.control.supervisor import Supervisor
+from momas.control.system_agents import system_agents
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput, MomasError
 from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.agents import ContractorHost, SupervisorHost
+from momas.runtime.spade.agents import ContractorHost, SupervisorHost, SystemDesk
 from momas.runtime.spade.deployment import Deployment, load_deployment
 from momas.runtime.spade.prosody import ProsodyError, ProsodyServer, free_port, port_open
 
@@ -89,11 +90,13 @@ class SpadePlatform:
             raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.domain}:{d.port} "
                                 f"({exc.__class__.__name__}: {str(exc) or 'timed out'})") from None
 
-    def ensure_contractors(self, names) -> None:
-        """Start the contractors among `names` that this process does not run yet."""
+    def ensure_contractors(self, names, system: bool = False) -> None:
+        """Start the contractors (system: the system agents) among `names` that this process does
+        not run yet."""
         missing = tuple(n for n in names if n not in self.contractors)
         if missing:
-            agents = [ContractorHost(name, self.deployment, self.pool) for name in missing]
+            agents = [ContractorHost(name, self.deployment, self.pool, SystemDesk(name) if system else None)
+                      for name in missing]
             run_on_loop(self._connect(agents))
             self.contractors.update({agent.agent_name: agent for agent in agents})
 
@@ -104,7 +107,17 @@ class SpadePlatform:
         supervisor = Supervisor(task, roster, IncrementalKinematics(task.model),
                                 conversation_id=f"task-{uuid.uuid4().hex[:12]}", deadline_s=deadline_s,
                                 robot=robot)
-        run_on_loop(self.supervisor.run_task(supervisor, deadline_s, observer))
+        systems = system_agents(task)  # hosted in this process, beside the supervisor
+        self.ensure_contractors([agent.name for agent in systems], system=True)
+        for agent in systems:
+            self.contractors[agent.name].desk.tasks[supervisor.conversation_id] = agent
+        try:
+            run_on_loop(self.supervisor.run_task(supervisor, deadline_s, observer))
+        finally:
+            for agent in systems:
+                host = self.contractors[agent.name]
+                host.desk.tasks.pop(supervisor.conversation_id, None)
+                host.supervisor_of.pop(supervisor.conversation_id, None)
         return supervisor.result("spade")
 
     def stop(self) -> None:

@@ -29,11 +29,12 @@ import time
 from pathlib import Path
 
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
+from momas.control.system_agents import SYSTEM_AGENTS
 from momas.runtime.spade.deployment import Deployment
 
 DEFAULT_FOLDER = Path("var/xmpp")
 DEFAULT_PORT = 5222
-DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT)
+DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
 SERVICE_USER = "prosody"
 START_TIMEOUT_S = 15.0
 

@@ -18,6 +18,7 @@ from spade.template import Template
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
+from momas.control.system_agents import SYSTEM_AGENTS
 from momas.errors import InvalidInput
 from momas.runtime.spade.agents import AclAgent
 from momas.runtime.spade.bridge import from_spade
@@ -31,6 +32,9 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
     """Run the contractors `names` until SIGTERM/SIGINT; `ready()` once they are logged in."""
     if SUPERVISOR in names:
         raise InvalidInput("agents: the supervisor is not a contractor (it runs in momas run)")
+    system = [name for name in names if name in SYSTEM_AGENTS]
+    if system:
+        raise InvalidInput(f"agents: {', '.join(system)} is a system agent (it runs beside the supervisor in momas run)")
     for name in names:
         deployment.password(name)
     platform = SpadePlatform(deployment, contractors=names, supervisor=False)
