@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,8 @@ from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.prosody import DEFAULT_ACCOUNTS, ProsodyServer, free_port
+from momas.scenarios.files import load_scenario_file
+from momas.trace import trace_text
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 GROUPS = (("joint1", "joint2", "joint3"), ("joint4", "joint5", "joint6"), ("base",))
@@ -182,3 +185,15 @@ def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
     assert proc.returncode == 4 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--xmpp" in lines[0] and "no XMPP server" in lines[0], proc.stderr
+
+
+def test_the_perception_agent_feeds_a_base_agent_in_another_process(xmpp, agents):
+    """Obstacles with every contractor remote: the perception agent (beside the supervisor) sends
+    its readings over XMPP to the base agent's process; the result is that of the direct run."""
+    request = load_scenario_file(resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml"))
+    spade, direct = run_task(request, "spade", options=remote_options(xmpp)), run_task(request)
+    a, b = result_json(spade), result_json(direct)
+    assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")
+    assert a == b and a["obstacles"]["collisions"] == 0
+    assert trace_text(spade) == trace_text(direct)
+    assert spade.lost_agents == []

@@ -5,13 +5,16 @@ number of tasks over time, one `ContractorAgent` per conversation, built from th
 by the task's round-1 CFP (`control.contract_terms`): an agent in another process needs nothing
 else. It obeys only the deployment's supervisor account, answers QUERY_REF with what it is doing,
 and answers NOT_UNDERSTOOD to a later round of a task it does not know (it was restarted): the
-supervisor then sends it the task's CFP again.
+supervisor then sends it the task's CFP again. A system agent (target localisation, perception) is
+hosted the same way, with a `SystemDesk` holding the agent object that the supervisor's platform
+gives it for each task; the base host also accepts the perception agent's INFORMs.
 
 The supervisor agent runs a `Supervisor` per task (one behaviour per conversation) like JADE's
 ContractNetInitiator: it sends the round's messages, collects the answers until every contractor
-has answered or the reply-by deadline passes, then calls `on_deadline`. A contractor that misses a
-deadline is lost (logged once): the supervisor invites it every round but no longer waits for it,
-until a message from it shows it is back. Senders are named from their authenticated XMPP
+has answered or the reply-by deadline passes, then calls `on_deadline`; with a moving target it
+first waits (within the same deadline) for the target-localisation agent's INFORM. A contractor
+that misses a deadline is lost (logged once): the supervisor invites it every round but no longer
+waits for it, until a message from it shows it is back. Senders are named from their authenticated XMPP
 address: an answer from outside the task's roster is ignored and logged.
 """
 
