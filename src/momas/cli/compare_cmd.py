@@ -7,6 +7,10 @@ import json
 
 from momas.api import DEFAULT_STEPS
 from momas.cli.args import floats
+from momas.cli.robot_options import add_robot_option
+from momas.cli.sweep_cmd import fault_list, scenario_list
+from momas.experiments.runs import FAULTS
+from momas.scenarios import THESIS_SCENARIOS
 
 VALUE_OPTIONS = {"--steps"}
 
@@ -14,6 +18,11 @@ VALUE_OPTIONS = {"--steps"}
 def register(commands) -> None:
     compare = commands.add_parser("compare", help="agents vs classical inverse kinematics (5 scenarios x 3 faults)")
     compare.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
+    add_robot_option(compare)
+    compare.add_argument("--scenarios", type=scenario_list, default=THESIS_SCENARIOS, metavar="LIST",
+                         help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
+    compare.add_argument("--faults", type=fault_list, default=tuple(FAULTS), metavar="LIST",
+                         help="fault cases among none, joints34, base; default all three")
     compare.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
                          help="the agents' footsteps; default 1,5,1 (the thesis's retained triple)")
     compare.add_argument("--repeats", type=int, default=3, metavar="N",
@@ -25,6 +34,6 @@ def register(commands) -> None:
 def cmd_compare(args: argparse.Namespace) -> int:
     from momas.experiments.compare import compare, markdown_table
 
-    data = compare(args.compat, tuple(args.steps), args.repeats)
+    data = compare(args.compat, tuple(args.steps), args.repeats, args.scenarios, args.faults, args.robot)
     print(json.dumps(data) if args.json else markdown_table(data), end="\n" if args.json else "")
     return 0

@@ -6,6 +6,7 @@ import argparse
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM
 from momas.cli.args import finite, floats
+from momas.cli.robot_options import add_robot_option
 from momas.errors import InvalidInput
 from momas.experiments.runs import FAULTS
 
@@ -16,6 +17,7 @@ def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run the footstep study (27 step triples x 5 scenarios x 3 faults)")
     sweep.add_argument("--out", required=True, metavar="DIR", help="output folder (results.csv, traces/); re-use it to resume")
     sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
+    add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
     sweep.add_argument("--steps-set", type=floats(None), default=(1.0, 5.0, 10.0), metavar="A,B,...",
                        help="values tried for each footstep (joint deg, translation mm, rotation deg); default 1,5,10")
@@ -72,7 +74,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,
         seed=args.seed if args.random_targets is not None else None,
-        base_radius_mm=args.base_radius,
+        base_radius_mm=args.base_radius, robot=args.robot,
     )
     plan = plan_sweep(settings, args.steps_set, args.scenarios, args.faults, baselines=not args.no_baselines)
     outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)

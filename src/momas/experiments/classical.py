@@ -6,10 +6,12 @@ Two methods, both position-only and within the joint limits:
   target and drive it along that line until the target is inside the arm's reach (the first stop,
   100 mm apart from the arm's full reach inwards, at which the arm alone reaches the target), then
   solve the arm's 6-joint inverse kinematics numerically;
-- `whole_body`: numerical IK of the whole 9-coordinate chain (base x, y, heading + 6 joints).
+- `whole_body`: numerical IK of the whole chain (base x, y, heading + the n joints; the RobuTER/ULM's
+  9 coordinates).
 
-The chain (forward kinematics and Jacobian) is the robot file's modified-DH table built as a
-Robotics Toolbox for Python `ETS` robot; the solver is SciPy's bounded trust-region least squares
+Any robot: the chain (forward kinematics and Jacobian) is the model's normal-form chain (momas.robot.model:
+a fixed transform, then the joint's motion, per frame; from DH/MDH rows or a URDF) built as a
+Robotics Toolbox for Python `ETS` robot; a fixed-base robot solves its joints only; the solver is SciPy's bounded trust-region least squares
 (`scipy.optimize.least_squares(method="trf")`, a Levenberg-Marquardt-family method that keeps every
 iterate within the joint limits and returns the closest point when the target is out of reach).
 Robotics Toolbox's own `ik_LM` (1.5.0) was tried first, with the joint limits set on the links and
@@ -22,7 +24,8 @@ the fault cases need. The bounded least squares here is deterministic (seeded re
 
 Locked parts (fault cases) are *told* to these methods: a broken joint or base becomes a constant
 of the chain. The error reported is recomputed with momas's own forward kinematics, never taken
-from the solver. Lengths: the solver works in metres (the toolbox's unit); the result speaks mm, deg.
+from the solver. Lengths (base x, y, prismatic joints): the solver works in metres (the toolbox's
+unit); the result speaks mm, deg.
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ from momas.robot.state import RobotState
 METHODS = ("base_then_arm", "whole_body")
 METHOD_TITLES = {
     "base_then_arm": "classical: base towards target, then arm IK",
-    "whole_body": "classical: whole-body 9-coordinate IK",
+    "whole_body": "classical: whole-body IK (base and every joint)",
 }
 SOLVE_TOLERANCE_MM = 1e-4  # stop restarting once the solver is this close
 RESTARTS = 8  # further starts (seeded, within limits) when the first one does not reach
@@ -76,7 +79,7 @@ class ClassicalResult:
         return {
             "method": self.method, "status": self.status, "iterations": self.iterations,
             "rounds": None, "moves": None, "error_mm": self.error_mm, "initial_error_mm": self.initial_error_mm,
-            "joints_deg": [math.degrees(q) for q in self.final.joints_rad],
+            "joints_deg": [spec.to_surface(q) for q, spec in zip(self.final.joints_rad, self.task.model.joints)],
             "base": {"x_mm": self.final.base_x_mm, "y_mm": self.final.base_y_mm,
                      "theta": mode.heading_from_rad(self.final.base_theta_rad), "theta_unit": mode.theta_unit},
             "target_mm": list(self.task.target_mm), "solve_s": self.solve_s, "locked": list(self.locked),
@@ -91,7 +94,7 @@ def solve_classical(method: str, request: TaskRequest | Task) -> ClassicalResult
         raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
     start = time.perf_counter()
     if method == "whole_body":
-        final, iterations = _solve(task, task.initial, free_base=not task.base_failed)
+        final, iterations = _solve(task, task.initial, free_base=_base_moves(task))
     else:
         final, iterations = _base_then_arm(task)
     solve_s = time.perf_counter() - start
@@ -104,9 +107,13 @@ def _error_mm(task: Task, state: RobotState) -> float:
     return float(np.linalg.norm(effector_position(task.model, state) - np.asarray(task.target_mm)))
 
 
+def _base_moves(task: Task) -> bool:
+    return task.model.base.mobile and not task.base_failed
+
+
 def _base_then_arm(task: Task) -> tuple[RobotState, int]:
     """Drive towards the target until the arm reaches it, then solve the arm alone."""
-    if task.base_failed:
+    if not _base_moves(task):
         return _solve(task, task.initial, free_base=False)
     x0, y0 = task.initial.base_x_mm, task.initial.base_y_mm
     tx, ty = task.target_mm[0], task.target_mm[1]
@@ -135,8 +142,7 @@ def _base_then_arm(task: Task) -> tuple[RobotState, int]:
 @lru_cache(maxsize=8)
 def horizontal_reach_mm(model: RobotModel) -> float:
     """The largest horizontal distance from joint 1's axis to the effector within the limits (mm)."""
-    lows = np.array([j.min_rad for j in model.joints])
-    highs = np.array([j.max_rad for j in model.joints])
+    lows, highs = model.lower_limits, model.upper_limits
     mount = np.asarray(model.mount_mm)
 
     def minus_reach(q: np.ndarray) -> float:
@@ -151,16 +157,17 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
     """Bounded least squares of the effector position from `initial` and seeded restarts.
 
     The coordinates solved are the base (x, y in m, heading in rad) when `free_base`, and the
-    joints not in task.failed_joints; everything else stays at its value in `initial`.
-    Returns the best state found and the solver iterations (Jacobian evaluations) spent.
+    joints not in task.failed_joints (rad, or m if prismatic); everything else stays at its value
+    in `initial`. Returns the best state found and the solver iterations (Jacobian evaluations) spent.
     """
-    key = np.array(initial.key(), dtype=float)
-    key[:2] /= 1000.0  # base x, y in m
-    free = np.array([free_base] * 3 + [j not in task.failed_joints for j in range(task.model.n_joints)])
-    chain = _chain(task.model, tuple(free), tuple(np.where(free, 0.0, key)))
+    model = task.model
+    to_solver = np.array([1e-3, 1e-3, 1.0] + [1e-3 if j.prismatic else 1.0 for j in model.joints])  # mm -> m
+    key = np.array(initial.key(), dtype=float) * to_solver
+    free = np.array([free_base] * 3 + [j not in task.failed_joints for j in range(model.n_joints)])
+    chain = _chain(model, tuple(free), tuple(np.where(free, 0.0, key)))
     target_m = np.asarray(task.target_mm) / 1000.0
-    lows = np.array([-np.inf, -np.inf, -np.inf] + [j.min_rad for j in task.model.joints])[free]
-    highs = np.array([np.inf, np.inf, np.inf] + [j.max_rad for j in task.model.joints])[free]
+    lows = (np.concatenate([[-np.inf] * 3, model.lower_limits]) * to_solver)[free]
+    highs = (np.concatenate([[np.inf] * 3, model.upper_limits]) * to_solver)[free]
 
     def residual(x: np.ndarray) -> np.ndarray:
         return chain.fkine(x).A[:3, 3] - target_m
@@ -180,9 +187,8 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
         if math.sqrt(2 * best_cost) * 1000.0 < SOLVE_TOLERANCE_MM:
             break
         x = _random_start(rng, lows, highs, target_m)
-    full = key.copy()
-    full[free] = best_x
-    full[:2] *= 1000.0
+    full = np.array(initial.key(), dtype=float)
+    full[free] = best_x / to_solver[free]
     full[2] = math.remainder(full[2], 2 * math.pi)  # the heading in (-pi, pi]
     return RobotState.from_key(tuple(float(v) for v in full)), iterations
 
@@ -204,7 +210,7 @@ def _random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray,
 def _chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, ...]):
     """The mobile manipulator as a Robotics Toolbox robot whose joints are the `free` coordinates.
 
-    Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad); a coordinate that is not free
+    Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad, or m if prismatic); a coordinate that is not free
     is the constant `fixed[i]`. Chain: tx ty Rz (base) . mount . [fixed SE3 . Rz(q) or tz(q)]... (momas.robot.model's normal form)
     """
     import roboticstoolbox as rtb

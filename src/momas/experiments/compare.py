@@ -1,5 +1,10 @@
 """Agents vs classical inverse kinematics on the thesis's five scenarios x three fault cases.
 
+On any robot (`robot`: a built-in name, synthetic:N or a robot file): the classical methods build
+their chain from that robot's model, and the thesis scenarios start there as `momas run --scenario
+N --robot R` does (a scenario whose initial joints do not carry over is refused, naming the ones
+that do).
+
 Every method is run here (nothing quoted): the Contract-Net agents with one footstep triple, and
 the two classical baselines of momas.experiments.classical. The classical methods are told which
 parts are locked; the agents are not told anything beyond what the robot reports. Wall time per
@@ -16,32 +21,39 @@ from collections.abc import Iterable
 from momas.api import DEFAULT_STEPS, TaskRequest, result_json, run_task
 from momas.errors import InvalidInput
 from momas.experiments.classical import METHOD_TITLES, METHODS, solve_classical
-from momas.experiments.runs import AGENTS, FAULTS
+from momas.experiments.runs import AGENTS, FAULTS, check_cases
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 
 FAULT_TITLES = {"none": "no fault", "joints34": "joints 3-4 locked", "base": "base locked"}
 
 
 def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAULT_STEPS, repeats: int = 3,
-            scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS)) -> dict:
-    """The comparison as a JSON-ready dict: {"compat", "steps", "repeats", "rows": [...]}."""
+            scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS),
+            robot: str = DEFAULT_ROBOT) -> dict:
+    """The comparison as a JSON-ready dict: {"robot", "compat", "steps", "repeats", "rows": [...]}."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
-    scenarios, faults = tuple(scenarios), tuple(faults)
+    scenarios, faults = tuple(dict.fromkeys(scenarios)), tuple(dict.fromkeys(faults))
+    if not scenarios or any(s not in THESIS_SCENARIOS for s in scenarios):
+        raise InvalidInput(f"scenarios: must be within 1..5, got {', '.join(map(str, scenarios)) or 'none'}")
+    if not faults or any(f not in FAULTS for f in faults):
+        raise InvalidInput(f"faults: must be among {', '.join(FAULTS)}, got {', '.join(faults) or 'none'}")
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
-    warm_up = TaskRequest(scenario=1, steps=steps, compat=compat)
+    warm_up = TaskRequest(scenario=scenarios[0], steps=steps, compat=compat, robot=robot)
+    check_cases(warm_up, scenarios, faults)
     run_task(warm_up)
     for method in METHODS:
         solve_classical(method, warm_up)
     rows = []
     for scenario in scenarios:
         for fault in faults:
-            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, **FAULTS[fault])
+            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, robot=robot, **FAULTS[fault])
             rows.append(_row(scenario, fault, AGENTS, lambda: result_json(run_task(request)), repeats))
             for method in METHODS:
                 rows.append(_row(scenario, fault, method,
                                  lambda method=method: solve_classical(method, request).as_json(), repeats))
-    return {"compat": compat, "steps": list(steps), "repeats": repeats, "rows": rows}
+    return {"robot": robot, "compat": compat, "steps": list(steps), "repeats": repeats, "rows": rows}
 
 
 def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
@@ -65,9 +77,10 @@ def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
 def markdown_table(comparison: dict) -> str:
     """The comparison as a Markdown table for people (errors in mm, times in ms)."""
     unit = "rad (thesis units)" if comparison["compat"] == "thesis" else "deg"
+    n_joints = len(comparison["rows"][0]["joints_deg"]) if comparison["rows"] else 6
     lines = [
         "| scenario | fault | method | fault knowledge | status | error (mm) | iterations | median time (ms) "
-        f"| base x, y (mm), theta ({unit}) | joints q1..q6 (deg) |",
+        f"| base x, y (mm), theta ({unit}) | joints q1..q{n_joints} (deg) |",
         "|---|---|---|---|---|---:|---:|---:|---|---|",
     ]
     for row in comparison["rows"]:

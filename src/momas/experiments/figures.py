@@ -108,8 +108,8 @@ def trace_figures(trace: dict[str, np.ndarray], title: str, theta_unit: str, tar
 
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
-    for k in range(1, 7):
-        ax.plot(it, trace[f"Q{k}"], label=f"q{k}")
+    for name in (column for column in trace if column[:1] == "Q" and column[1:].isdigit()):
+        ax.plot(it, trace[name], label=name.lower())
     ax.set(title=f"{title}: joint angles", xlabel="iteration (accepted move)", ylabel="joint angle (deg)")
     ax.grid(alpha=0.3)
     ax.legend(ncol=3, fontsize=8)

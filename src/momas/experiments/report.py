@@ -5,7 +5,9 @@ Writes DIR/figures/*.png, DIR/tables/*.md and *.csv, and DIR/report.html, one se
 scenario and per fault case, means per combination), the step selection and the retained triple,
 per-scenario plots with the retained steps, the final-results tables for the three fault cases,
 normal vs thesis-compatible mode side by side (run here), the comparison with classical inverse
-kinematics (run here), and, for random targets, solve rates and distributions.
+kinematics (run here), for random targets, solve rates and distributions, and the tracking of
+moving targets (momas.experiments.tracking, run here). Runs made by the report use the sweep's
+robot (sweep.json), except the tracking study, which is the RobuTER/ULM's.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from momas.experiments.sweep import read_results
 from momas.experiments.tables import (Run, Table, Triple, combination_means, final_results, parse_rows,
                                       solve_rates, step_selection, triple_label)
 from momas.io_atomic import write_text_atomic
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.scenarios import thesis_scenario
 
 THETA_EXPLANATION = (
@@ -84,14 +87,14 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     if not rows:
         raise InvalidInput(f"dir: no results.csv with runs in {out_dir} (run momas sweep --out {out_dir} first)")
     settings = json.loads((out_dir / "sweep.json").read_text()) if (out_dir / "sweep.json").is_file() else {}
-    compat = settings.get("compat")
+    compat, robot = settings.get("compat"), settings.get("robot", DEFAULT_ROBOT)
     runs = parse_rows(rows)
     (out_dir / "figures").mkdir(exist_ok=True)
     (out_dir / "tables").mkdir(exist_ok=True)
     report = Report(out_dir)
     iterations_label = ("iterations (Contract-Net rounds)" if compat == "thesis" else "iterations (moves)")
     mode = "thesis-compatible mode (--compat thesis)" if compat == "thesis" else "normal mode"
-    report.paragraph(f"momas {__version__}; {len(runs)} runs in {mode}; tolerance "
+    report.paragraph(f"momas {__version__}; {len(runs)} runs of robot {robot} in {mode}; tolerance "
                      f"{settings.get('tolerance_mm', 1.0):g} mm. Errors are distances effector-target (mm); "
                      f"{iterations_label}.")
 
@@ -103,8 +106,9 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
         report.heading("Final results with the retained steps")
         for fault in faults:
             report.table(final_results(scenario_runs, retained, fault, FAULT_TITLES[fault]))
-        _modes_side_by_side(report, sorted({r.scenario for r in scenario_runs}), faults, retained)
-        _classical(report, compat, retained, compare_repeats, sorted({r.scenario for r in scenario_runs}), faults)
+        _modes_side_by_side(report, sorted({r.scenario for r in scenario_runs}), faults, retained, robot)
+        _classical(report, compat, retained, compare_repeats, sorted({r.scenario for r in scenario_runs}), faults,
+                   robot)
     random_runs = [r for r in runs if r.scenario is None]
     if random_runs:
         report.heading("Random reachable targets")
@@ -116,6 +120,7 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
         path = figures.random_distributions(random_runs, faults, iterations_label,
                                             out_dir / "figures" / "random_distributions.png")
         report.figure(path, "Final error and iterations over the random targets, per method / steps and fault case.")
+    _tracking(report)
     path = out_dir / "report.html"
     write_text_atomic(path, report.html("momas: the thesis's experiments (chapter 4)"))
     return path
@@ -170,14 +175,15 @@ def _retained_plots(report: Report, runs: list[Run], retained: Triple, out_dir: 
                           f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} (target marked x).")
 
 
-def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str], steps: Triple) -> None:
+def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str], steps: Triple, robot: str) -> None:
     report.heading("Normal mode and thesis-compatible mode side by side")
     rows = []
     for s in scenarios:
         for fault in faults:
             cells = [str(s), FAULT_TITLES[fault]]
             for compat in (None, "thesis"):
-                data = result_json(run_task(TaskRequest(scenario=s, steps=steps, compat=compat, **FAULTS[fault])))
+                data = result_json(run_task(TaskRequest(scenario=s, steps=steps, compat=compat, robot=robot,
+                                                        **FAULTS[fault])))
                 cells += [str(data["iterations"]), f"{data['error_mm']:.4f}", f"{data['base']['theta']:.4f}"]
             rows.append(tuple(cells))
     report.table(Table(
@@ -189,12 +195,12 @@ def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str],
 
 
 def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, scenarios: list[int],
-               faults: list[str]) -> None:
+               faults: list[str], robot: str) -> None:
     report.heading("Comparison with classical inverse kinematics (run, not quoted)")
-    data = compare(compat, steps, repeats, scenarios, faults)
+    data = compare(compat, steps, repeats, scenarios, faults, robot)
     report.paragraph(
         "Classical methods, computed here: (a) the thesis's scheme, base driven towards the target until "
-        "the arm reaches it, then the arm's IK solved numerically; (b) whole-body IK of the 9 coordinates. "
+        "the arm reaches it, then the arm's IK solved numerically; (b) whole-body IK of the base and every joint. "
         "Both solve the position only, within the joint limits (SciPy bounded least squares on a Robotics "
         "Toolbox chain), and are told which parts are locked; the agents are not. Errors are checked with "
         f"momas's forward kinematics. Wall time: median of {repeats} solves. The thesis quoted 4.8689, 5.4928, "
@@ -206,3 +212,27 @@ def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, 
          ", ".join(f"{q:.2f}" for q in r["joints_deg"])) for r in data["rows"])
     columns = tuple(markdown_table(data).splitlines()[0].strip("| ").split(" | "))
     report.table(Table("compare", "Agents vs classical inverse kinematics", columns, rows))
+
+
+def _tracking(report: Report) -> None:
+    """The tracking study (momas evaluate tracking): RMS / max error table and one figure per trajectory."""
+    from momas.experiments.tracking import (TRACKING_JOINTS_DEG, TRACKING_PARAMS, TRACKING_STEPS, run_tracking_study,
+                                            tracking_stats, write_tracking_figures)
+
+    report.heading("Tracking moving targets (beyond the thesis)")
+    studies = run_tracking_study()
+    params = ", ".join(f"{k} {v:g}" for k, v in TRACKING_PARAMS.items())
+    report.paragraph(
+        "The RobuTER/ULM in normal mode follows a moving target that the target-localisation agent publishes "
+        f"every round ({params}; speed in mm per round, lengths in mm), starting on the trajectory (joints "
+        f"{', '.join(f'{q:g}' for q in TRACKING_JOINTS_DEG)} deg, base at the origin), footsteps "
+        f"({triple_label(TRACKING_STEPS)}), under each step policy. Tracking error: distance effector-target "
+        "after each round (mm). Same runs as momas evaluate tracking.")
+    rows = tuple((kind, policy, f"{stats['rms_mm']:.2f}", f"{stats['max_mm']:.2f}", str(stats["rounds"]))
+                 for kind, results in studies.items() for policy, result in results.items()
+                 for stats in (tracking_stats(result),))
+    report.table(Table("tracking", "Tracking error per trajectory and step policy",
+                       ("trajectory", "step policy", "RMS error (mm)", "max error (mm)", "rounds"), rows))
+    for path, kind in zip(write_tracking_figures(report.out_dir / "figures", studies), studies):
+        report.figure(path, f"{kind.capitalize()} trajectory: target and effector paths from above and from the "
+                            "side, and the tracking error per round, per step policy.")

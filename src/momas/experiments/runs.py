@@ -7,16 +7,20 @@ processes and Dask workers; `execute_run` is the worker function and returns the
 (surface units: mm, deg) with the trace text, so that only the coordinating process writes files.
 
 To add a dimension (for example an adaptive step policy), add a field to `RunSpec`, give it a
-part in `run_id`, pass it on in `request`, and list its column in `RESULT_COLUMNS`.
+part in `run_id`, pass it on in `request`, and list its column in `result_columns`.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve, result_json, run_task
+from momas.errors import InvalidInput
+from momas.robot.catalog import DEFAULT_ROBOT
+from momas.robot.model import RobotModel
+from momas.scenarios import THESIS_SCENARIOS
 from momas.trace import trace_text
 
 # The fault cases of the thesis (SYSTEM.md section 3) as TaskRequest fields.
@@ -27,12 +31,16 @@ FAULTS: dict[str, dict] = {
 }
 AGENTS = "agents"
 
-RESULT_COLUMNS = (
-    "run_id", "method", "target_id", "scenario", "joint_step", "base_translation_step", "base_rotation_step",
-    "fault", "status", "iterations", "rounds", "moves", "initial_error_mm", "error_mm",
-    "q1", "q2", "q3", "q4", "q5", "q6", "base_x_mm", "base_y_mm", "base_theta", "theta_unit",
-    "target_x_mm", "target_y_mm", "target_z_mm", "compat", "runtime_s",
-)
+
+
+def result_columns(n_joints: int) -> tuple[str, ...]:
+    """The columns of a result row for a robot of `n_joints` joints (q1..qn: deg, mm if prismatic)."""
+    return (
+        "run_id", "method", "target_id", "scenario", "joint_step", "base_translation_step", "base_rotation_step",
+        "fault", "status", "iterations", "rounds", "moves", "initial_error_mm", "error_mm",
+        *(f"q{k}" for k in range(1, n_joints + 1)), "base_x_mm", "base_y_mm", "base_theta", "theta_unit",
+        "target_x_mm", "target_y_mm", "target_z_mm", "robot", "compat", "runtime_s",
+    )
 
 
 @dataclass(frozen=True)
@@ -43,7 +51,7 @@ class RunSpec:
     scenario number or None; target_mm: the target (world frame, mm) when it is not a scenario
     (base and arm then start at zero); steps: (joint deg, base translation mm, base rotation deg or
     thesis units), None for classical methods; fault: a key of FAULTS; method: AGENTS or a
-    classical method name.
+    classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot).
     """
 
     target_id: str
@@ -55,6 +63,7 @@ class RunSpec:
     method: str = AGENTS
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
     max_iterations: int = DEFAULT_MAX_ITERATIONS
+    robot: str = DEFAULT_ROBOT
 
     @property
     def run_id(self) -> str:
@@ -69,11 +78,44 @@ class RunSpec:
         return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
                            steps=self.steps or (1.0, 5.0, 1.0), compat=self.compat,
                            tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
-                           **FAULTS[self.fault])
+                           robot=self.robot, **FAULTS[self.fault])
+
+
+def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[str, ...]) -> RobotModel:
+    """Validate the settings of a set of runs before any of them runs; return their robot model.
+
+    `request`: any one of the runs (its robot, mode, tolerance... are shared by all). Then each
+    thesis scenario must apply to the robot (its initial joints carry over, momas.api) and each
+    fault case (its parts exist). Raises InvalidInput naming the field, for a case that does not
+    apply the option (scenarios, faults) and the cases that do.
+    """
+    shared = replace(request, scenario=None, target_mm=request.target_mm or (0.0, 0.0, 0.0))
+    model = resolve(shared).model
+
+    def applies(**fields) -> str | None:
+        try:
+            resolve(replace(shared, **fields))
+        except InvalidInput as exc:
+            return str(exc)
+        return None
+
+    for scenario in scenarios:
+        why = applies(scenario=scenario, target_mm=None)
+        if why is not None:
+            fitting = [str(s) for s in THESIS_SCENARIOS if applies(scenario=s, target_mm=None) is None]
+            raise InvalidInput(f"scenarios: scenario {scenario} does not apply to robot {request.robot} ({why}); "
+                               f"scenarios that do: {', '.join(fitting) or 'none'}")
+    for fault in faults:
+        why = applies(**FAULTS[fault])
+        if why is not None:
+            fitting = [f for f in FAULTS if applies(**FAULTS[f]) is None]
+            raise InvalidInput(f"faults: {fault} does not apply to robot {request.robot} ({why}); "
+                               f"fault cases that do: {', '.join(fitting)}")
+    return model
 
 
 def execute_run(spec: RunSpec) -> tuple[dict[str, object], str | None]:
-    """Run `spec`; return its result row (RESULT_COLUMNS) and its trace text (None for classical)."""
+    """Run `spec`; return its result row (result_columns) and its trace text (None for classical)."""
     start = time.perf_counter()
     if spec.method == AGENTS:
         result = run_task(spec.request())
@@ -103,7 +145,7 @@ def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]
     row.update(base_x_mm=base["x_mm"], base_y_mm=base["y_mm"], base_theta=base["theta"],
                theta_unit=base["theta_unit"])
     row.update(zip(("target_x_mm", "target_y_mm", "target_z_mm"), data["target_mm"]))
-    row.update(compat=spec.compat or "", runtime_s=runtime_s)
+    row.update(robot=spec.robot, compat=spec.compat or "", runtime_s=runtime_s)
     return row
 
 

@@ -5,10 +5,11 @@ random targets); `run_sweep` executes the missing ones on local processes or a D
 keeps three files in the output folder up to date, each replaced atomically (an interrupted sweep
 leaves no half-written file):
 
-- `results.csv`: one row per completed run (momas.experiments.runs.RESULT_COLUMNS), in plan order;
+- `results.csv`: one row per completed run (momas.experiments.runs.result_columns: q1..qn for the
+  robot's n joints, and the robot), in plan order;
 - `traces/<run_id>.tsv`: the trace of each agents run (the format of `momas run --trace`);
 - `progress.json`: {"done": k, "total": n, "state": "running" | "done" | "interrupted"};
-- `sweep.json`: the settings that every run of the folder shares (mode, tolerance, targets).
+- `sweep.json`: the settings that every run of the folder shares (robot, mode, tolerance, targets).
 
 Re-running into the same folder skips the runs already in results.csv (whose trace exists).
 """
@@ -31,8 +32,9 @@ from pathlib import Path
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
 from momas.errors import InvalidInput, MomasError
 from momas.experiments.random_targets import random_reachable_targets
-from momas.experiments.runs import AGENTS, FAULTS, RESULT_COLUMNS, RunSpec, execute_run, format_cell
+from momas.experiments.runs import AGENTS, FAULTS, RunSpec, check_cases, execute_run, format_cell, result_columns
 from momas.io_atomic import write_text_atomic
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 
 DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
@@ -57,16 +59,19 @@ class SweepSettings:
     random_targets: int | None = None
     seed: int | None = None
     base_radius_mm: float = DEFAULT_BASE_RADIUS_MM
+    robot: str = DEFAULT_ROBOT
 
     def to_json(self) -> dict:
-        return {"compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_iterations": self.max_iterations,
-                "random_targets": self.random_targets, "seed": self.seed, "base_radius_mm": self.base_radius_mm}
+        return {"robot": self.robot, "compat": self.compat, "tolerance_mm": self.tolerance_mm,
+                "max_iterations": self.max_iterations, "random_targets": self.random_targets, "seed": self.seed,
+                "base_radius_mm": self.base_radius_mm}
 
 
 @dataclass(frozen=True)
 class SweepPlan:
     settings: SweepSettings
     runs: tuple[RunSpec, ...]
+    columns: tuple[str, ...]  # of results.csv
 
 
 @dataclass
@@ -87,7 +92,8 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
 
     Targets are the thesis scenarios, or `settings.random_targets` random reachable targets (arm and
     base started at zero); on random targets the classical baselines run too unless `baselines`
-    is False. Raises InvalidInput naming the option for bad values.
+    is False. Every run is on `settings.robot`. Raises InvalidInput naming the option for bad
+    values, and for scenarios or fault cases that do not apply to the robot.
     """
     step_values = tuple(dict.fromkeys(float(v) for v in step_values))
     if not step_values or any(v <= 0 for v in step_values):
@@ -99,7 +105,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     if not faults:
         raise InvalidInput("faults: give at least one of none, joints34, base")
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
-              "max_iterations": settings.max_iterations}
+              "max_iterations": settings.max_iterations, "robot": settings.robot}
     if settings.random_targets is None:
         scenarios = tuple(dict.fromkeys(scenarios))
         for s in scenarios:
@@ -114,9 +120,9 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     if settings.random_targets is not None and baselines:
         runs += [RunSpec(tid, s, t, None, fault, method=method, **common)
                  for (tid, s, t), fault, method in itertools.product(targets, faults, CLASSICAL_METHODS)]
-    # Validate once here (bad tolerance, ...) rather than in every worker.
-    resolve(runs[0].request())
-    return SweepPlan(settings, tuple(runs))
+    # Validate once here (bad tolerance, robot, scenario or fault for the robot...) rather than in every worker.
+    model = check_cases(runs[0].request(), tuple(s for _, s, _ in targets if s is not None), faults)
+    return SweepPlan(settings, tuple(runs), result_columns(model.n_joints))
 
 
 def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, float]]:
@@ -128,7 +134,7 @@ def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, flo
         raise InvalidInput(f"seed: must be an integer >= 0, got {seed!r}")
     if not settings.base_radius_mm > 0:
         raise InvalidInput(f"base_radius: must be > 0 mm, got {settings.base_radius_mm:g}")
-    model = resolve(TaskRequest(scenario=1, compat=settings.compat)).model
+    model = resolve(TaskRequest(scenario=1, compat=settings.compat, robot=settings.robot)).model
     targets, _, _ = random_reachable_targets(model, n, seed, settings.base_radius_mm)
     return [tuple(float(v) for v in t) for t in targets]
 
@@ -137,12 +143,12 @@ def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, flo
 # Files of a sweep folder
 
 
-def results_text(rows: Iterable[dict]) -> str:
+def results_text(rows: Iterable[dict], columns: tuple[str, ...]) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(RESULT_COLUMNS)
+    writer.writerow(columns)
     for row in rows:
-        writer.writerow([format_cell(row.get(c)) for c in RESULT_COLUMNS])
+        writer.writerow([format_cell(row.get(c)) for c in columns])
     return buffer.getvalue()
 
 
@@ -163,7 +169,7 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
     path = out_dir / "sweep.json"
     wanted = settings.to_json()
     if path.is_file():
-        stored = json.loads(path.read_text())
+        stored = {"robot": DEFAULT_ROBOT, **json.loads(path.read_text())}  # folders from before --robot
         for key, value in wanted.items():
             if stored.get(key) != value:
                 raise InvalidInput(f"out: {out_dir} holds a sweep with {key}={stored.get(key)!r}, "
@@ -205,7 +211,7 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
 
     def flush(state: str) -> None:
         ordered = sorted(rows.values(), key=lambda r: (order.get(r["run_id"], total), r["run_id"]))
-        write_text_atomic(out_dir / "results.csv", results_text(ordered))
+        write_text_atomic(out_dir / "results.csv", results_text(ordered, plan.columns))
         write_progress(out_dir, sum(1 for r in rows if r in order), total, state)
 
     bar = _progress_bar(total, skipped, progress)

@@ -88,10 +88,15 @@ def parse_rows(rows: list[dict[str, str]]) -> list[Run]:
             run_id=r["run_id"], method=r["method"], target_id=r["target_id"],
             scenario=int(r["scenario"]) if r["scenario"] else None, steps=steps, fault=r["fault"],
             status=r["status"], iterations=int(r["iterations"]), rounds=int(r["rounds"]) if r["rounds"] else None,
-            error_mm=float(r["error_mm"]), joints_deg=tuple(float(r[f"q{k}"]) for k in range(1, 7)),
+            error_mm=float(r["error_mm"]), joints_deg=tuple(float(r[f"q{k}"]) for k in range(1, _joint_count(r) + 1)),
             base=(float(r["base_x_mm"]), float(r["base_y_mm"]), float(r["base_theta"])),
             theta_unit=r["theta_unit"], compat=r["compat"] or None))
     return out
+
+
+def _joint_count(row: dict[str, str]) -> int:
+    """The number of joint columns q1..qn of a results.csv row (6 for the RobuTER/ULM)."""
+    return sum(1 for column in row if column[:1] == "q" and column[1:].isdigit())
 
 
 def triple_label(steps: Triple) -> str:

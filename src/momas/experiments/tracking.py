@@ -48,15 +48,15 @@ def tracking_stats(result: TaskResult) -> dict[str, float]:
 
 
 def plot_tracking(kind: str, results: dict[str, TaskResult], path: str | Path) -> None:
-    """One figure for a trajectory: paths from above and from the side, error per round (PNG)."""
-    import matplotlib
+    """One figure for a trajectory: paths from above and from the side, error per round (PNG, written atomically)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from momas.experiments.figures import save
 
     trajectory = next(iter(results.values())).task.trajectory
     targets = [trajectory.target_mm(r) for r in range(trajectory.rounds + 1)]
-    fig, (top, side, error) = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig = Figure(figsize=(15, 4.5), layout="tight")
+    top, side, error = fig.subplots(1, 3)
     top.plot([t[0] for t in targets], [t[1] for t in targets], "k--", label="target")
     side.plot([t[0] for t in targets], [t[2] for t in targets], "k--", label="target")
     for policy, result in results.items():
@@ -72,9 +72,7 @@ def plot_tracking(kind: str, results: dict[str, TaskResult], path: str | Path) -
     for axes in (top, side, error):
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save(fig, Path(path))
 
 
 def write_tracking_figures(folder: str | Path, studies: dict[str, dict[str, TaskResult]]) -> list[Path]:
