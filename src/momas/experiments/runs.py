@@ -20,7 +20,7 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest,
 from momas.errors import InvalidInput
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.model import RobotModel
-from momas.scenarios import THESIS_SCENARIOS
+from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 
 # The fault cases of the thesis (SYSTEM.md section 3) as TaskRequest fields.
@@ -100,11 +100,12 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
         return None
 
     for scenario in scenarios:
-        why = applies(scenario=scenario, target_mm=None)
-        if why is not None:
+        if applies(scenario=scenario, target_mm=None) is not None:
+            joints = ",".join(f"{q:g}" for q in thesis_scenario(scenario).joints_deg)
             fitting = [str(s) for s in THESIS_SCENARIOS if applies(scenario=s, target_mm=None) is None]
-            raise InvalidInput(f"scenarios: scenario {scenario} does not apply to robot {request.robot} ({why}); "
-                               f"scenarios that do: {', '.join(fitting) or 'none'}")
+            raise InvalidInput(f"scenarios: scenario {scenario} starts from joints {joints} (deg), which robot "
+                               f"{request.robot} ({model.n_joints} joints) cannot take; scenarios that can: "
+                               f"{', '.join(fitting) or 'none'}")
     for fault in faults:
         why = applies(**FAULTS[fault])
         if why is not None:
