@@ -77,3 +77,50 @@ def test_markdown_table(comparison):
 def test_bad_repeats():
     proc = momas("compare", "--repeats", "0")
     assert proc.returncode == 2 and "--repeats" in proc.stderr
+
+
+PLANAR_LINKS_MM = (450.0, 400.0, 250.0)  # robots/planar3.yaml
+PLANAR_MOUNT_MM = (200.0, 0.0, 450.0)
+PLANAR_LIMITS_DEG = ((-90.0, 180.0), (-150.0, 150.0), (-150.0, 150.0))
+
+
+def _planar_effector_mm(row: dict) -> np.ndarray:
+    """The planar arm's closed form: the arm in the base's vertical x-z plane, the base on the floor."""
+    q = np.radians(np.cumsum(row["joints_deg"]))
+    reach = sum(l * math.cos(a) for l, a in zip(PLANAR_LINKS_MM, q))
+    height = sum(l * math.sin(a) for l, a in zip(PLANAR_LINKS_MM, q))
+    base = row["base"]
+    heading = math.radians(base["theta"])
+    forward = PLANAR_MOUNT_MM[0] + reach
+    return np.array([base["x_mm"] + math.cos(heading) * forward, base["y_mm"] + math.sin(heading) * forward,
+                     PLANAR_MOUNT_MM[2] + height])
+
+
+def test_compare_on_the_planar_robot_checked_by_its_closed_form(table1):
+    proc = momas("compare", "--robot", "planar3", "--scenarios", "1", "--faults", "none,base", "--repeats", "1",
+                 "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["robot"] == "planar3"
+    assert {(r["fault"], r["method"]) for r in data["rows"]} == {
+        (f, m) for f in ("none", "base") for m in ("agents", "base_then_arm", "whole_body")}
+    target = table1["scenarios"][0]["target_mm"]
+    for row in data["rows"]:
+        assert len(row["joints_deg"]) == 3
+        for q, (lo, hi) in zip(row["joints_deg"], PLANAR_LIMITS_DEG):
+            assert lo - 1e-6 <= q <= hi + 1e-6, row
+        error = float(np.linalg.norm(_planar_effector_mm(row) - target))
+        assert error == pytest.approx(row["error_mm"], abs=1e-6)  # the reported error is the planar arm's
+        if row["method"] != "agents" and row["fault"] == "none":
+            assert error < 0.1, row
+        if row["fault"] == "base":
+            assert (row["base"]["x_mm"], row["base"]["y_mm"], row["base"]["theta"]) == (0.0, 0.0, 0.0)
+    agents = next(r for r in data["rows"] if r["method"] == "agents" and r["fault"] == "none")
+    run = json.loads(momas("run", "--scenario", "1", "--robot", "planar3", "--json").stdout)
+    assert (agents["iterations"], agents["error_mm"], agents["joints_deg"]) == (
+        run["iterations"], run["error_mm"], run["joints_deg"])
+
+
+def test_compare_refuses_scenarios_that_do_not_fit_the_robot():
+    proc = momas("compare", "--robot", "planar3", "--faults", "none", "--repeats", "1")
+    assert proc.returncode == 2 and "--scenarios" in proc.stderr and "1, 2" in proc.stderr, proc.stderr

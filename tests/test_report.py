@@ -14,6 +14,8 @@ from conftest import momas
 from sweep_helpers import SMALL_SWEEP, read_csv
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+TRAJECTORIES = ("line", "zigzag", "circle", "sine")
+POLICIES = ("fixed", "halving", "fuzzy")
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +44,7 @@ def test_every_figure_is_a_valid_png(report_dir):
     for s in (1, 4):
         expected.add(f"scenario{s}_combinations.png")
         expected |= {f"scenario{s}_retained_{kind}.png" for kind in ("joints", "base", "error_vs_iteration", "path3d")}
+    expected |= {f"tracking_{kind}.png" for kind in TRAJECTORIES}
     assert expected <= names
     for path in figures:
         width, height = _valid_png(path.read_bytes())
@@ -60,7 +63,7 @@ def test_html_is_self_contained(report_dir):
         else:
             assert (report_dir / ref).is_file(), ref
     for section in ("Footstep study", "Choosing the footsteps", "Per-scenario plots", "Final results",
-                    "side by side", "classical inverse kinematics"):
+                    "side by side", "classical inverse kinematics", "Tracking moving targets"):
         assert section in text
     assert "radians" in text  # the heading unit is explained
 
@@ -68,7 +71,7 @@ def test_html_is_self_contained(report_dir):
 def test_tables_exist_in_markdown_and_csv(report_dir):
     for name in ("combination_means", "selection_joint_step", "selection_base_translation_step",
                  "selection_base_rotation_step", "selection_final_choice", "final_none", "final_joints34",
-                 "final_base", "modes_side_by_side", "compare"):
+                 "final_base", "modes_side_by_side", "compare", "tracking"):
         assert (report_dir / "tables" / f"{name}.md").read_text().count("|") > 10
         assert len(read_csv(report_dir / "tables" / f"{name}.csv")) >= 1
 
@@ -103,3 +106,24 @@ def test_side_by_side_thesis_column_equals_momas_run(report_dir):
 def test_report_of_a_missing_sweep_is_an_error(tmp_path):
     proc = momas("report", str(tmp_path))
     assert proc.returncode == 2 and "results.csv" in proc.stderr and not (tmp_path / "report.html").exists()
+
+
+def test_tracking_section_embeds_its_figures_and_table(report_dir, tmp_path):
+    import json
+
+    text = (report_dir / "report.html").read_text()
+    section = text[text.index("Tracking moving targets"):]
+    for kind in TRAJECTORIES:
+        data = base64.b64encode((report_dir / "figures" / f"tracking_{kind}.png").read_bytes()).decode("ascii")
+        assert f"data:image/png;base64,{data}" in section, kind
+    rows = read_csv(report_dir / "tables" / "tracking.csv")
+    assert [(r["trajectory"], r["step policy"]) for r in rows] == [(k, p) for k in TRAJECTORIES for p in POLICIES]
+    assert "<td>circle</td><td>fuzzy</td>" in section
+    # The same study as `momas evaluate tracking` (RMS and max to the table's 2 decimals).
+    proc = momas("evaluate", "tracking", "--out", str(tmp_path), "--json")
+    study = json.loads(proc.stdout)
+    for r in rows:
+        stats = study[r["trajectory"]][r["step policy"]]
+        assert float(r["RMS error (mm)"]) == pytest.approx(stats["rms_mm"], abs=0.005)
+        assert float(r["max error (mm)"]) == pytest.approx(stats["max_mm"], abs=0.005)
+        assert int(r["rounds"]) == stats["rounds"] > 0

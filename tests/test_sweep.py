@@ -234,3 +234,61 @@ def test_progress_bar_on_stderr(tmp_path):
     assert proc.returncode == 0
     assert "sweep" in proc.stderr and "2/2" in proc.stderr and "run" in proc.stderr
     assert "2 runs (0 already done, 2 run now" in proc.stdout
+
+
+PLANAR_SWEEP = ("--robot", "planar3", "--scenarios", "1,2", "--steps-set", "5,10", "--faults", "none,base",
+                "--no-progress")
+
+
+@pytest.fixture(scope="module")
+def planar_sweep(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("sweep") / "planar3"
+    proc = momas("sweep", "--out", str(out), *PLANAR_SWEEP, "--jobs", "2")
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def test_a_sweep_on_another_robot_carries_it_in_every_row(planar_sweep):
+    rows = read_csv(planar_sweep / "results.csv")
+    assert len(rows) == 2 * 8 * 2
+    assert {r["robot"] for r in rows} == {"planar3"}
+    assert {"q1", "q2", "q3"} <= set(rows[0]) and "q4" not in rows[0]  # one column per joint of the robot
+    assert json.loads((planar_sweep / "sweep.json").read_text())["robot"] == "planar3"
+
+
+@pytest.mark.parametrize("scenario, fault", [("1", "none"), ("2", "base")])
+def test_planar_rows_equal_momas_run_on_the_same_robot(planar_sweep, scenario, fault, tmp_path):
+    row = next(r for r in read_csv(planar_sweep / "results.csv")
+               if r["scenario"] == scenario and r["fault"] == fault
+               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == ("5.0", "10.0", "5.0"))
+    trace = tmp_path / "run.tsv"
+    proc = momas("run", "--scenario", scenario, "--robot", "planar3", "--steps", "5,10,5", *FAULT_OPTIONS[fault],
+                 "--json", "--trace", str(trace))
+    data = json.loads(proc.stdout)
+    assert data["robot"] == "planar3"
+    assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
+        data["status"], data["iterations"], data["error_mm"])
+    assert [float(row[f"q{k}"]) for k in range(1, 4)] == data["joints_deg"]
+    assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
+        data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
+    assert (planar_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
+
+
+def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):
+    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP[2:])  # the same sweep on the default robot
+    assert proc.returncode == 2 and "--out" in proc.stderr and "robot='planar3'" in proc.stderr, proc.stderr
+    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP)
+    assert proc.returncode == 0 and "32 already done, 0 run now" in proc.stdout
+
+
+@pytest.mark.parametrize("args, field, fitting", [
+    (["--scenarios", "1,3"], "--scenarios", "1, 2"),  # scenario 3 starts from 6 joint angles
+    (["--scenarios", "1", "--faults", "joints34"], "--faults", "none, base"),  # planar3 has no joint 4
+])
+def test_cases_that_do_not_apply_to_the_robot_are_refused(args, field, fitting, tmp_path):
+    out = tmp_path / "never"
+    proc = momas("sweep", "--out", str(out), "--robot", "planar3", "--no-progress", *args)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and fitting in lines[0], proc.stderr
+    assert not out.exists()
