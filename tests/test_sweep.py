@@ -21,12 +21,16 @@ REQUIRED_COLUMNS = ("scenario,joint_step,base_translation_step,base_rotation_ste
                     "q1,q2,q3,q4,q5,q6,base_x_mm,base_y_mm,base_theta").split(",")
 
 
-@pytest.fixture(scope="module")
-def small_sweep(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("sweep") / "small"
-    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+def _sweep(tmp_path_factory, name: str, options: tuple[str, ...]) -> Path:
+    out = tmp_path_factory.mktemp("sweep") / name
+    proc = momas("sweep", "--out", str(out), *options, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tmp_path_factory) -> Path:
+    return _sweep(tmp_path_factory, "small", SMALL_SWEEP)
 
 
 def test_small_sweep_has_one_row_per_combination(small_sweep):
@@ -54,20 +58,27 @@ def test_small_sweep_has_one_row_per_combination(small_sweep):
 @pytest.mark.parametrize("scenario", ["1", "4"])
 @pytest.mark.parametrize("fault", ["none", "joints34", "base"])
 def test_thesis_rows_for_151_equal_momas_run(small_sweep, scenario, fault, tmp_path):
-    row = next(r for r in read_csv(small_sweep / "results.csv")
+    _assert_row_equals_momas_run(small_sweep, scenario, fault, ("1", "5", "1"), ("--compat", "thesis"), tmp_path)
+
+
+def _assert_row_equals_momas_run(sweep: Path, scenario: str, fault: str, steps: tuple[str, str, str],
+                                 options: tuple[str, ...], tmp_path: Path) -> None:
+    """The sweep's row and trace for (scenario, fault, steps) are those of `momas run` with `options`."""
+    cells = tuple(str(float(v)) for v in steps)
+    row = next(r for r in read_csv(sweep / "results.csv")
                if r["scenario"] == scenario and r["fault"] == fault
-               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == ("1.0", "5.0", "1.0"))
+               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == cells)
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", scenario, "--compat", "thesis", "--steps", "1,5,1", *FAULT_OPTIONS[fault],
+    proc = momas("run", "--scenario", scenario, *options, "--steps", ",".join(steps), *FAULT_OPTIONS[fault],
                  "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
-    assert row["status"] == data["status"]
+    assert row["status"] == data["status"] and row["robot"] == data["robot"]
     assert int(row["iterations"]) == data["iterations"] and int(row["rounds"]) == data["rounds"]
     assert float(row["error_mm"]) == data["error_mm"]
-    assert [float(row[f"q{k}"]) for k in range(1, 7)] == data["joints_deg"]
+    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_deg"]) + 1)] == data["joints_deg"]
     assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
         data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
-    assert (small_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
+    assert (sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
 
 
 def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_path):
@@ -242,10 +253,7 @@ PLANAR_SWEEP = ("--robot", "planar3", "--scenarios", "1,2", "--steps-set", "5,10
 
 @pytest.fixture(scope="module")
 def planar_sweep(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("sweep") / "planar3"
-    proc = momas("sweep", "--out", str(out), *PLANAR_SWEEP, "--jobs", "2")
-    assert proc.returncode == 0, proc.stderr
-    return out
+    return _sweep(tmp_path_factory, "planar3", PLANAR_SWEEP)
 
 
 def test_a_sweep_on_another_robot_carries_it_in_every_row(planar_sweep):
@@ -258,20 +266,7 @@ def test_a_sweep_on_another_robot_carries_it_in_every_row(planar_sweep):
 
 @pytest.mark.parametrize("scenario, fault", [("1", "none"), ("2", "base")])
 def test_planar_rows_equal_momas_run_on_the_same_robot(planar_sweep, scenario, fault, tmp_path):
-    row = next(r for r in read_csv(planar_sweep / "results.csv")
-               if r["scenario"] == scenario and r["fault"] == fault
-               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == ("5.0", "10.0", "5.0"))
-    trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", scenario, "--robot", "planar3", "--steps", "5,10,5", *FAULT_OPTIONS[fault],
-                 "--json", "--trace", str(trace))
-    data = json.loads(proc.stdout)
-    assert data["robot"] == "planar3"
-    assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
-        data["status"], data["iterations"], data["error_mm"])
-    assert [float(row[f"q{k}"]) for k in range(1, 4)] == data["joints_deg"]
-    assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
-        data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
-    assert (planar_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
+    _assert_row_equals_momas_run(planar_sweep, scenario, fault, ("5", "10", "5"), ("--robot", "planar3"), tmp_path)
 
 
 def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):

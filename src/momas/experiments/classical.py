@@ -5,13 +5,14 @@ Two methods, both position-only and within the joint limits:
 - `base_then_arm`, the thesis's classical scheme (SYSTEM.md section 6): turn the base towards the
   target and drive it along that line until the target is inside the arm's reach (the first stop,
   100 mm apart from the arm's full reach inwards, at which the arm alone reaches the target), then
-  solve the arm's 6-joint inverse kinematics numerically;
+  solve the arm's inverse kinematics numerically;
 - `whole_body`: numerical IK of the whole chain (base x, y, heading + the n joints; the RobuTER/ULM's
   9 coordinates).
 
-Any robot: the chain (forward kinematics and Jacobian) is the model's normal-form chain (momas.robot.model:
-a fixed transform, then the joint's motion, per frame; from DH/MDH rows or a URDF) built as a
-Robotics Toolbox for Python `ETS` robot; a fixed-base robot solves its joints only; the solver is SciPy's bounded trust-region least squares
+Any robot: the chain (forward kinematics and Jacobian) is the model's normal-form chain
+(momas.robot.model: a fixed transform, then the joint's motion, per frame; from DH/MDH rows or a
+URDF) built as a Robotics Toolbox for Python `ETS` robot; a fixed-base robot solves its joints
+only; the solver is SciPy's bounded trust-region least squares
 (`scipy.optimize.least_squares(method="trf")`, a Levenberg-Marquardt-family method that keeps every
 iterate within the joint limits and returns the closest point when the target is out of reach).
 Robotics Toolbox's own `ik_LM` (1.5.0) was tried first, with the joint limits set on the links and
@@ -210,8 +211,8 @@ def _random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray,
 def _chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, ...]):
     """The mobile manipulator as a Robotics Toolbox robot whose joints are the `free` coordinates.
 
-    Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad, or m if prismatic); a coordinate that is not free
-    is the constant `fixed[i]`. Chain: tx ty Rz (base) . mount . [fixed SE3 . Rz(q) or tz(q)]... (momas.robot.model's normal form)
+    Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad, or m if prismatic); a coordinate
+    that is not free is the constant `fixed[i]`. Chain: tx ty Rz (base) . mount . [fixed SE3 . Rz(q) or tz(q)]... (momas.robot.model's normal form)
     """
     import roboticstoolbox as rtb
     from roboticstoolbox import ET
