@@ -21,12 +21,16 @@ REQUIRED_COLUMNS = ("scenario,joint_step,base_translation_step,base_rotation_ste
                     "q1,q2,q3,q4,q5,q6,base_x_mm,base_y_mm,base_theta").split(",")
 
 
-@pytest.fixture(scope="module")
-def small_sweep(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("sweep") / "small"
-    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+def _sweep(tmp_path_factory, name: str, options: tuple[str, ...]) -> Path:
+    out = tmp_path_factory.mktemp("sweep") / name
+    proc = momas("sweep", "--out", str(out), *options, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tmp_path_factory) -> Path:
+    return _sweep(tmp_path_factory, "small", SMALL_SWEEP)
 
 
 def test_small_sweep_has_one_row_per_combination(small_sweep):
@@ -54,20 +58,27 @@ def test_small_sweep_has_one_row_per_combination(small_sweep):
 @pytest.mark.parametrize("scenario", ["1", "4"])
 @pytest.mark.parametrize("fault", ["none", "joints34", "base"])
 def test_thesis_rows_for_151_equal_momas_run(small_sweep, scenario, fault, tmp_path):
-    row = next(r for r in read_csv(small_sweep / "results.csv")
+    _assert_row_equals_momas_run(small_sweep, scenario, fault, ("1", "5", "1"), ("--compat", "thesis"), tmp_path)
+
+
+def _assert_row_equals_momas_run(sweep: Path, scenario: str, fault: str, steps: tuple[str, str, str],
+                                 options: tuple[str, ...], tmp_path: Path) -> None:
+    """The sweep's row and trace for (scenario, fault, steps) are those of `momas run` with `options`."""
+    cells = tuple(str(float(v)) for v in steps)
+    row = next(r for r in read_csv(sweep / "results.csv")
                if r["scenario"] == scenario and r["fault"] == fault
-               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == ("1.0", "5.0", "1.0"))
+               and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == cells)
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", scenario, "--compat", "thesis", "--steps", "1,5,1", *FAULT_OPTIONS[fault],
+    proc = momas("run", "--scenario", scenario, *options, "--steps", ",".join(steps), *FAULT_OPTIONS[fault],
                  "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
-    assert row["status"] == data["status"]
+    assert row["status"] == data["status"] and row["robot"] == data["robot"]
     assert int(row["iterations"]) == data["iterations"] and int(row["rounds"]) == data["rounds"]
     assert float(row["error_mm"]) == data["error_mm"]
-    assert [float(row[f"q{k}"]) for k in range(1, 7)] == data["joints_deg"]
+    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_deg"]) + 1)] == data["joints_deg"]
     assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
         data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
-    assert (small_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
+    assert (sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
 
 
 def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_path):
@@ -234,3 +245,45 @@ def test_progress_bar_on_stderr(tmp_path):
     assert proc.returncode == 0
     assert "sweep" in proc.stderr and "2/2" in proc.stderr and "run" in proc.stderr
     assert "2 runs (0 already done, 2 run now" in proc.stdout
+
+
+PLANAR_SWEEP = ("--robot", "planar3", "--scenarios", "1,2", "--steps-set", "5,10", "--faults", "none,base",
+                "--no-progress")
+
+
+@pytest.fixture(scope="module")
+def planar_sweep(tmp_path_factory) -> Path:
+    return _sweep(tmp_path_factory, "planar3", PLANAR_SWEEP)
+
+
+def test_a_sweep_on_another_robot_carries_it_in_every_row(planar_sweep):
+    rows = read_csv(planar_sweep / "results.csv")
+    assert len(rows) == 2 * 8 * 2
+    assert {r["robot"] for r in rows} == {"planar3"}
+    assert {"q1", "q2", "q3"} <= set(rows[0]) and "q4" not in rows[0]  # one column per joint of the robot
+    assert json.loads((planar_sweep / "sweep.json").read_text())["robot"] == "planar3"
+
+
+@pytest.mark.parametrize("scenario, fault", [("1", "none"), ("2", "base")])
+def test_planar_rows_equal_momas_run_on_the_same_robot(planar_sweep, scenario, fault, tmp_path):
+    _assert_row_equals_momas_run(planar_sweep, scenario, fault, ("5", "10", "5"), ("--robot", "planar3"), tmp_path)
+
+
+def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):
+    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP[2:])  # the same sweep on the default robot
+    assert proc.returncode == 2 and "--out" in proc.stderr and "robot='planar3'" in proc.stderr, proc.stderr
+    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP)
+    assert proc.returncode == 0 and "32 already done, 0 run now" in proc.stdout
+
+
+@pytest.mark.parametrize("args, field, fitting", [
+    (["--scenarios", "1,3"], "--scenarios", "1, 2"),  # scenario 3 starts from 6 joint angles
+    (["--scenarios", "1", "--faults", "joints34"], "--faults", "none, base"),  # planar3 has no joint 4
+])
+def test_cases_that_do_not_apply_to_the_robot_are_refused(args, field, fitting, tmp_path):
+    out = tmp_path / "never"
+    proc = momas("sweep", "--out", str(out), "--robot", "planar3", "--no-progress", *args)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and fitting in lines[0], proc.stderr
+    assert not out.exists()
