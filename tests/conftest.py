@@ -35,3 +35,23 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     """Run the installed `momas` command line in a subprocess."""
     exe = Path(sys.executable).with_name("momas")
     return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
+
+
+def run_acting_at_round(request, round_no: int, action):
+    """Run `request` on the direct runtime, calling action(supervisor) when round `round_no`'s INFORM
+    goes out (before delivery); returns the supervisor and every message seen, in order."""
+    from momas.acl.message import Performative
+    from momas.api import build_agents, resolve
+    from momas.runtime.direct import run_direct
+
+    supervisor, contractors = build_agents(resolve(request))
+    seen = []
+
+    def observer(message):
+        seen.append(message)
+        if message.performative is Performative.INFORM and message.sender == supervisor.name \
+                and message.content["round"] == round_no:
+            action(supervisor)
+
+    run_direct(supervisor, contractors, observer)
+    return supervisor, seen

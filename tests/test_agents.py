@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from conftest import run_acting_at_round
 from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.control.agents import BaseAgent, JointAgent
@@ -167,16 +168,8 @@ def test_message_sequence_of_a_round():
 
 
 def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
-    task = resolve(TaskRequest(scenario=2, compat="thesis"))
-    supervisor, contractors = build_agents(task)
-    seen = []
-
-    def observer(message):
-        seen.append(message)
-        if message.performative is Performative.INFORM and message.content["round"] == 40:
-            supervisor.inject_fault("base")
-
-    run_direct(supervisor, contractors, observer)
+    supervisor, seen = run_acting_at_round(TaskRequest(scenario=2, compat="thesis"), 40,
+                                           lambda supervisor: supervisor.inject_fault("base"))
     trace = supervisor.result("direct").trace
     assert trace[40].state_key[:3] != trace[0].state_key[:3]  # the base moved before
     assert {row.state_key[:3] for row in trace[41:]} == {trace[41].state_key[:3]}

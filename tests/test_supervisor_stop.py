@@ -1,21 +1,14 @@
 """Stopping a task from outside the round loop (Supervisor.request_stop)."""
 
+from conftest import run_acting_at_round
 from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, result_json
 from momas.runtime.direct import run_direct
 
 
 def test_stop_requested_mid_run_ends_the_task_before_the_next_round():
-    task = resolve(TaskRequest(scenario=2, compat="thesis"))
-    supervisor, contractors = build_agents(task)
-    seen = []
-
-    def observer(message):
-        seen.append(message)
-        if message.performative is Performative.INFORM and message.content["round"] == 25:
-            supervisor.request_stop()
-
-    run_direct(supervisor, contractors, observer)
+    supervisor, seen = run_acting_at_round(TaskRequest(scenario=2, compat="thesis"), 25,
+                                           lambda supervisor: supervisor.request_stop())
     result = supervisor.result("direct")
     assert result.status == "stopped" and result.rounds == 25 and result.moves == 25
     assert seen[-1].performative is Performative.CANCEL and seen[-1].content == {"status": "stopped"}
