@@ -23,11 +23,14 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
+import secrets
 import socket
 from collections.abc import Callable
+from xml.etree.ElementTree import Element
 
 from spade.agent import Agent
 from spade.behaviour import CyclicBehaviour, OneShotBehaviour
+from spade.message import Message
 from spade.template import Template
 
 from momas.acl.message import ACLMessage, Performative
@@ -35,8 +38,9 @@ from momas.control.contract_terms import KinematicsPool, contractor_from_terms
 from momas.control.moves import BASE_AGENT, SUPERVISOR
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.control.supervisor import Supervisor
-from momas.runtime.spade.bridge import encode_content, from_spade, to_spade
+from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
 from momas.runtime.spade.deployment import Deployment
+from momas.runtime.spade.wire import read_stanza, stanza_text
 
 log = logging.getLogger("momas.runtime.spade")
 
@@ -54,8 +58,11 @@ def set_tcp_nodelay(agent: Agent) -> None:
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
 
-class AclAgent(Agent):
-    """A SPADE agent named NAME@DOMAIN of a deployment, sending momas ACL messages."""
+_XMPP_MESSAGE, _XMPP_BODY = "{jabber:client}message", "{jabber:client}body"
+
+
+class XmppAgent(Agent):
+    """A stock SPADE agent named NAME@DOMAIN of a deployment (SPADE's own floor is measured with these)."""
 
     def __init__(self, name: str, deployment: Deployment):
         super().__init__(deployment.jid(name), deployment.password(name), port=deployment.port,
@@ -67,18 +74,119 @@ class AclAgent(Agent):
         await self.start(auto_register=self.deployment.register)
         set_tcp_nodelay(self)
 
+
+class AclAgent(XmppAgent):
+    """A SPADE agent of momas, sending momas ACL messages, with a lean message path.
+
+    SPADE's stock path costs, per message, two asyncio tasks (dispatch, then enqueue), a debug line
+    formatted whether or not debug logging is on, two entries in the agent's trace store (what
+    SPADE's web view shows; momas has its sniffer instead) and, over XMPP, slixmpp's stanza
+    plugins (`wire`). Here a received message goes straight into the mailbox of each behaviour whose
+    template matches, and a message to another process is written in SPADE's wire format directly:
+    same routing (SPADE's container), same templates, same wire format.
+    """
+
+    def __init__(self, name: str, deployment: Deployment):
+        super().__init__(name, deployment)
+        self._stanza_ids = f"{name}-{secrets.token_hex(4)}-"
+        self._outbox: list[str] = []  # stanzas written at the end of this turn of the event loop
+
+    def dispatch(self, msg: Message) -> list:
+        matched = False
+        for behaviour in self.behaviours:
+            if behaviour.match(msg):
+                behaviour.queue.put_nowait(msg)
+                matched = True
+        if not matched:
+            log.warning("%s: no behaviour takes a message from %s (thread %s)", self.agent_name, msg.sender, msg.thread)
+        return []
+
+    async def connect(self) -> None:
+        await super().connect()
+        self.client.incoming_filter = self._take_message  # slixmpp's hook for incoming XML
+
+    def _take_message(self, xml: Element) -> Element:
+        """Deliver a received message from its XML; slixmpp gets an empty one (no stanza objects)."""
+        if xml.tag == _XMPP_MESSAGE and xml.get("type") != "error" and xml.find(_XMPP_BODY) is not None:
+            self.dispatch(read_stanza(xml, Message()))
+            return Element(_XMPP_MESSAGE)
+        return xml
+
+    def _message_received(self, stanza) -> list:
+        """What slixmpp still hands over: bounces (type error) of messages sent to an agent that has
+        gone, not answers. A contractor that has gone is found by its deadline."""
+        return []
+
+    def xmpp_send(self, msg: Message) -> None:
+        """Send `msg` to another process: its SPADE wire format, written to the XMPP stream.
+
+        The messages an agent sends in one turn of the event loop (a round's ACCEPT, REJECTs and
+        next INFORMs) go out in one write: one TCP segment, one wake-up of the server."""
+        client = self.client
+        if not client.is_connected() or not isinstance(msg, AclSpadeMessage):
+            msg.prepare(client).send()  # slixmpp queues it until the session is up again
+            return
+        if not self._outbox:
+            asyncio.get_running_loop().call_soon(self._flush)
+        self._outbox.append(stanza_text(str(msg.to), self._bare_jid, msg.body or "", msg.thread, msg.fields,
+                                        self._stanza_ids))
+
+    def _flush(self) -> None:
+        stanzas, self._outbox = self._outbox, []
+        if self.client.is_connected():
+            self.client.send_raw("".join(stanzas))
+
+    @property
+    def _bare_jid(self) -> str:
+        return str(self.jid.bare)
+
+    def local_peer(self, jid: str) -> AclAgent | None:
+        """The agent at `jid` if it lives in this process on the same deployment (SPADE's container
+        keys agents by address alone: two platforms of a process on servers of the same domain share
+        names)."""
+        container = self.container
+        if not container.has_agent(jid):
+            return None
+        peer = container.get_agent(jid)
+        return peer if getattr(peer, "deployment", None) is self.deployment else None
+
     async def send_acl(self, behaviour, message: ACLMessage, jids: Callable[[str], str | None]) -> None:
         """Send `message` to each of its receivers (XMPP address from `jids`); the JSON body is
         made only when a receiver lives outside this process."""
         body = None
-        container = self.container
         for receiver in message.receivers:
             jid = jids(receiver)
             if jid is None:
                 continue
-            if body is None and not container.has_agent(jid):
+            if body is None and self.local_peer(jid) is None:
                 body = encode_content(message)
             await behaviour.send(to_spade(message, jid, body or ""))
+
+
+class LeanMessaging:
+    """Behaviour mix-in of `AclAgent`'s lean path: send through SPADE's container (or `xmpp_send`),
+    without trace entries; receive without an extra task when a message is waiting."""
+
+    async def send(self, msg: Message) -> None:
+        agent = self.agent
+        if msg.empty_sender():
+            msg.sender = agent.jid
+        peer = agent.local_peer(str(msg.to))
+        if peer is not None:
+            peer.dispatch(msg)
+        else:
+            agent.xmpp_send(msg)
+        msg.sent = True
+
+    async def receive(self, timeout: float | None = None) -> Message | None:
+        queue = self.queue
+        if not queue.empty() or not timeout:
+            return queue.get_nowait() if not queue.empty() else None
+        try:
+            async with asyncio.timeout(timeout):
+                return await queue.get()
+        except TimeoutError:
+            return None
 
 
 class ContractorDesk:
@@ -185,7 +293,7 @@ class ContractorHost(AclAgent):
         self.add_behaviour(ServeTasks())
 
 
-class ServeTasks(CyclicBehaviour):
+class ServeTasks(LeanMessaging, CyclicBehaviour):
     """Receive the supervisor's messages, let the contractor answer, send its replies."""
 
     async def run(self) -> None:
@@ -232,7 +340,7 @@ class SupervisorHost(AclAgent):
             raise behaviour.error
 
 
-class RunTask(OneShotBehaviour):
+class RunTask(LeanMessaging, OneShotBehaviour):
     """JADE's ContractNetInitiator for one task: rounds until the supervisor finishes."""
 
     def __init__(self, supervisor: Supervisor, deadline_s: float, observer):
@@ -242,6 +350,7 @@ class RunTask(OneShotBehaviour):
         self.observer = observer
         self.error: BaseException | None = None
         self.lost: set[str] = set()
+        self._full_jids: dict[str, str] = {}  # contractor in another process -> its full XMPP address
         self._call: str | None = None
         self._answered: set[str] = set()
         self._deadline = 0.0
@@ -285,6 +394,8 @@ class RunTask(OneShotBehaviour):
                             supervisor.conversation_id, acl.performative.value.upper(), sender)
                 supervisor.handle(acl)  # the supervisor records it as ignored
                 continue
+            if host.local_peer(sender) is None:
+                self._full_jids[name] = str(message.sender)
             if name in self.lost and acl.performative in _SIGNS_OF_LIFE:
                 self.lost.discard(name)
                 log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
@@ -312,6 +423,8 @@ class RunTask(OneShotBehaviour):
             log.warning("%s: %s did not answer round %d within %g ms; carrying on without it",
                         supervisor.conversation_id, name, supervisor.rounds, self.deadline_s * 1000)
         self.lost.update(missing)
+        for name in missing:  # it may come back under another resource: its bare address finds it
+            self._full_jids.pop(name, None)
         await self._send(supervisor.on_deadline())
 
     async def _send_cfp_again(self, name: str) -> None:
@@ -325,7 +438,10 @@ class RunTask(OneShotBehaviour):
 
     async def _send(self, messages: list[ACLMessage]) -> None:
         host, observer = self.agent, self.observer
-        jid = host.deployment.jid
+        full_jids, bare_jid = self._full_jids, host.deployment.jid
+
+        def jid(name: str) -> str:
+            return full_jids.get(name) or bare_jid(name)
         for message in messages:
             if observer is not None:
                 observer(message)

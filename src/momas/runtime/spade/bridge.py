@@ -1,9 +1,9 @@
 """momas ACL messages <-> SPADE messages.
 
 A SPADE (XMPP) message has one receiver: an ACL message to n receivers becomes n SPADE messages.
-The mapping: performative, protocol, reply-with, in-reply-to and reply-by (seconds) in the metadata
-(XEP-0004 form fields), the conversation id in the XMPP thread, the content as the JSON body
-(momas.acl codec conventions). The sender of a received message is named from its authenticated
+The mapping: performative, protocol (unless fipa-contract-net), reply-with, in-reply-to and reply-by
+(seconds) in the metadata (XEP-0004 form fields), the conversation id in the XMPP thread, the
+content as the JSON body (momas.acl codec conventions). The sender of a received message is named from its authenticated
 XMPP address by the caller, never from the body.
 """
 
@@ -13,7 +13,7 @@ import json
 
 from spade.message import Message
 
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import PROTOCOL, ACLMessage, Performative
 
 _PERFORMATIVES = {p.value: p for p in Performative}
 
@@ -28,7 +28,9 @@ class AclSpadeMessage(Message):
 
 def to_spade(message: ACLMessage, to_jid: str, body: str) -> AclSpadeMessage:
     """One SPADE message of `message` for the receiver at `to_jid`; `body` is the JSON content."""
-    metadata = {"performative": message.performative.value, "protocol": message.protocol}
+    metadata = {"performative": message.performative.value}
+    if message.protocol != PROTOCOL:  # a message without one is fipa-contract-net
+        metadata["protocol"] = message.protocol
     if message.reply_with is not None:
         metadata["reply_with"] = message.reply_with
     if message.in_reply_to is not None:
@@ -37,6 +39,7 @@ def to_spade(message: ACLMessage, to_jid: str, body: str) -> AclSpadeMessage:
         metadata["reply_by_s"] = repr(message.reply_by_s)
     spade_message = AclSpadeMessage(to=to_jid, body=body, thread=message.conversation_id, metadata=metadata)
     spade_message.acl = message
+    spade_message.fields = metadata
     return spade_message
 
 
@@ -67,4 +70,4 @@ def from_spade(message: Message, sender: str, receiver: str) -> ACLMessage | Non
                       reply_with=message.get_metadata("reply_with"),
                       in_reply_to=message.get_metadata("in_reply_to"),
                       reply_by_s=float(reply_by) if reply_by is not None else None,
-                      protocol=message.get_metadata("protocol") or "fipa-contract-net")
+                      protocol=message.get_metadata("protocol") or PROTOCOL)

@@ -17,7 +17,7 @@ import time
 from spade.behaviour import CyclicBehaviour, OneShotBehaviour
 from spade.message import Message
 
-from momas.runtime.spade.agents import AclAgent
+from momas.runtime.spade.agents import XmppAgent
 from momas.runtime.spade.deployment import Deployment, load_deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
 
@@ -32,7 +32,7 @@ class Echo(CyclicBehaviour):
                                     metadata={"performative": "propose"}))
 
 
-class EchoAgent(AclAgent):
+class EchoAgent(XmppAgent):
     async def setup(self) -> None:
         self.add_behaviour(Echo())
 
@@ -65,7 +65,7 @@ def start_echo_agents(deployment: Deployment, names) -> list[EchoAgent]:
 
 def measure_floor(deployment: Deployment, initiator: str, peers, rounds: int) -> float:
     """Seconds per round of `rounds` floor rounds from `initiator` to the echo agents `peers`."""
-    agent = AclAgent(initiator, deployment)
+    agent = XmppAgent(initiator, deployment)
     platform = SpadePlatform(deployment, supervisor=False)
     run_on_loop(platform._connect([agent]))
     behaviour = Rounds([deployment.jid(p) for p in peers], rounds)

@@ -95,8 +95,9 @@ c2s_direct_tls_ports = {{ }}
 legacy_ssl_ports = {{ }}
 s2s_ports = {{ }}
 http_ports = {{ }}
--- Small stanzas go out at once (Nagle's algorithm meeting delayed ACKs costs ~40 ms a round).
-network_settings = {{ nagle = false }}
+-- Small stanzas go out at once: no Nagle (meeting delayed ACKs it costs ~40 ms a round), and a
+-- stanza is written when it is routed, not on the next turn of the event loop.
+network_settings = {{ nagle = false; opportunistic_writes = true }}
 https_ports = {{ }}
 modules_enabled = {{ "roster"; "saslauth"; "tls"; "disco"; "ping"; "posix"{'; "register"' if self.allow_registration else ''} }}
 modules_disabled = {{ "offline"; "s2s" }}

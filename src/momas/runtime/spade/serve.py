@@ -20,7 +20,7 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
 from momas.control.system_agents import SYSTEM_AGENTS
 from momas.errors import InvalidInput
-from momas.runtime.spade.agents import AclAgent
+from momas.runtime.spade.agents import AclAgent, LeanMessaging
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
@@ -52,7 +52,7 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
         platform.stop()
 
 
-class QueryAll(OneShotBehaviour):
+class QueryAll(LeanMessaging, OneShotBehaviour):
     """Send QUERY_REF to each name, collect the INFORM answers for `wait_s`."""
 
     def __init__(self, names: tuple[str, ...], conversation: str, wait_s: float):
