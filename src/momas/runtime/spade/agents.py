@@ -59,6 +59,7 @@ def set_tcp_nodelay(agent: Agent) -> None:
 
 
 _XMPP_MESSAGE, _XMPP_BODY = "{jabber:client}message", "{jabber:client}body"
+_TAKEN = "{urn:momas}taken"  # what slixmpp sees of a message read here: no handler matches it
 
 
 class XmppAgent(Agent):
@@ -106,10 +107,10 @@ class AclAgent(XmppAgent):
         self.client.incoming_filter = self._take_message  # slixmpp's hook for incoming XML
 
     def _take_message(self, xml: Element) -> Element:
-        """Deliver a received message from its XML; slixmpp gets an empty one (no stanza objects)."""
+        """Deliver a received message from its XML; slixmpp gets an element nothing handles."""
         if xml.tag == _XMPP_MESSAGE and xml.get("type") != "error" and xml.find(_XMPP_BODY) is not None:
             self.dispatch(read_stanza(xml, Message()))
-            return Element(_XMPP_MESSAGE)
+            return Element(_TAKEN)
         return xml
 
     def _message_received(self, stanza) -> list:
