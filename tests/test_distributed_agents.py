@@ -20,7 +20,8 @@ from conftest import momas
 from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.prosody import DEFAULT_ACCOUNTS, ProsodyServer, free_port
+from momas.runtime.spade.prosody import ProsodyServer
+from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
 from momas.scenarios.files import load_scenario_file
 from momas.trace import trace_text
 

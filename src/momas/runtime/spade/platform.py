@@ -34,7 +34,8 @@ from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.agents import ContractorHost, SupervisorHost, SystemDesk
 from momas.runtime.spade.deployment import Deployment, load_deployment
-from momas.runtime.spade.prosody import ProsodyError, ProsodyServer, free_port, port_open
+from momas.runtime.spade.prosody import ProsodyServer
+from momas.runtime.spade.xmpp_server import XmppServerError, free_port, port_open
 
 log = logging.getLogger("momas.runtime.spade")
 CONNECT_TIMEOUT_S = 30.0
@@ -144,7 +145,7 @@ class EmbeddedServer:
         self.server = ProsodyServer(self.folder, free_port(), allow_registration=True)
         try:
             self.server.start()
-        except ProsodyError as exc:
+        except XmppServerError as exc:
             raise PlatformError(f"runtime: cannot start the embedded XMPP server: {exc}") from None
 
     def deployment(self) -> Deployment:

@@ -1,0 +1,77 @@
+"""ejabberd, the faster of the project's XMPP servers (`xmpp_server` runs it): configuration, accounts.
+
+ejabberd.yml under the server's folder: one c2s listener with STARTTLS required and no traffic
+shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage. Its Erlang node is named after
+the port (`momas<port>@localhost`, so several can run) and, like epmd, listens on loopback only.
+ejabberd routes a stanza with about 60 % of Prosody's CPU on this machine class and on both cores
+(`momas bench --runtime spade --xmpp ...` shows the round time for either). Needs the Debian
+package `ejabberd` (`make xmpp-ejabberd`); Debian's ejabberdctl runs it as the `ejabberd` user and
+is run by root or that user only.
+"""
+
+from __future__ import annotations
+
+from momas.runtime.spade.xmpp_server import XmppServer
+
+
+class EjabberdServer(XmppServer):
+    kind = service_user = "ejabberd"
+    program = "ejabberdctl"
+    pid_name = "ejabberd.pid"
+
+    @property
+    def node(self) -> str:
+        return f"momas{self.port}@localhost"
+
+    def _ctl(self, *command: str) -> list[str]:
+        f = self.folder
+        return ["ejabberdctl", "--config-dir", str(f), "--ctl-config", str(f / "ejabberdctl.cfg"),
+                "--spool", str(f / "data"), "--logs", str(f), "--node", self.node, *command]
+
+    def _write_config(self) -> None:
+        f = self.folder
+        pem = f / f"{self.domain}.pem"
+        pem.write_text(self.key.read_text() + self.cert.read_text())
+        pem.chmod(0o600)
+        (f / "ejabberdctl.cfg").write_text(f"""# Written by momas (momas.runtime.spade.ejabberd); rewritten at every start.
+ERL_OPTIONS="-env ERL_CRASH_DUMP_BYTES 0"
+EJABBERD_PID_PATH={self.pidfile}
+ERL_EPMD_ADDRESS=127.0.0.1
+INET_DIST_INTERFACE=127.0.0.1
+""")
+        registration = "\n  mod_register:\n    access: register\n    ip_access: all" if self.allow_registration else ""
+        (f / "ejabberd.yml").write_text(f"""# Written by momas (momas.runtime.spade.ejabberd); rewritten at every start.
+hosts:
+  - "{self.domain}"
+loglevel: warning
+certfiles:
+  - "{pem}"
+listen:
+  -
+    port: {self.port}
+    ip: "{self.interface}"
+    module: ejabberd_c2s
+    starttls_required: true
+    shaper: none
+auth_method: internal
+access_rules:
+  register:
+    allow: all
+  c2s:
+    allow: all
+shaper_rules:
+  c2s_shaper: none
+modules:
+  mod_roster: {{}}
+  mod_disco: {{}}
+  mod_ping: {{}}{registration}
+""")
+
+    def _command(self) -> list[str]:
+        return self._ctl("foreground")  # ejabberdctl itself changes to the ejabberd user when root
+
+    def _as_service_user(self, command: list[str]) -> list[str]:
+        return command  # ejabberdctl does it
+
+    def _register_command(self, name: str, password: str) -> list[str]:
+        return self._ctl("register", name, self.domain, password)

@@ -1,0 +1,258 @@
+"""An XMPP server run by the project (Prosody or ejabberd): certificate, accounts, start and stop.
+
+Everything lives under one folder (`var/xmpp/` for scripts/xmpp-server, a temporary folder for the
+server a process starts for itself): the server's configuration, a self-signed certificate made
+locally with openssl, the data, the log, the pid file and the deployment file with the generated
+passwords. Neither server runs as root: as root the server runs as its Debian service user. It
+listens on loopback only unless told otherwise (--interface), with TLS required (the agents do not
+verify the self-signed certificate), no server-to-server links and no offline storage (a message
+to an agent that is down is dropped, not replayed when it comes back). `prosody` (the default) and
+`ejabberd` need their Debian packages (`make deps` installs Prosody, `make xmpp-ejabberd` ejabberd).
+
+Command line (used by scripts/xmpp-server):
+    python -m momas.runtime.spade.xmpp_server start|stop|status|register NAME [--server prosody|ejabberd]
+        [--folder var/xmpp] [--port N] [--interface ADDR] [--domain NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import pwd
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
+from momas.control.system_agents import SYSTEM_AGENTS
+from momas.runtime.spade.deployment import Deployment
+
+DEFAULT_FOLDER = Path("var/xmpp")
+DEFAULT_PORT = 5222
+DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
+START_TIMEOUT_S = 30.0
+STOP_TIMEOUT_S = 10.0
+
+
+class XmppServerError(RuntimeError):
+    pass
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def port_open(host: str, port: int) -> bool:
+    try:
+        with socket.create_connection((host, port), timeout=0.5):
+            return True
+    except OSError:
+        return False
+
+
+class XmppServer:
+    """One server instance whose files are all under `folder`. Subclasses say how to configure,
+    run and add accounts to their server."""
+
+    kind = ""  # prosody | ejabberd
+    program = ""  # the executable that must be installed
+    service_user = ""  # the Debian service user it runs as when started by root
+    pid_name = ""  # the pid file's name in the folder
+
+    def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
+                 allow_registration: bool = False, interface: str = "127.0.0.1"):
+        self.folder = Path(folder).resolve()
+        self.port = port
+        self.domain = domain
+        self.interface = interface
+        self.allow_registration = allow_registration
+        self.pidfile = self.folder / self.pid_name
+        self.deployment_file = self.folder / "deployment.json"
+        self.key = self.folder / f"{self.domain}.key"
+        self.cert = self.folder / f"{self.domain}.crt"
+        self._process: subprocess.Popen | None = None
+
+    # --- to be provided by the server's class ---------------------------------------------------
+    def _write_config(self) -> None:
+        raise NotImplementedError
+
+    def _command(self) -> list[str]:
+        raise NotImplementedError
+
+    def _register_command(self, name: str, password: str) -> list[str]:
+        raise NotImplementedError
+
+    # --- files -------------------------------------------------------------------------------
+    def _write_files(self) -> None:
+        if shutil.which(self.program) is None:
+            raise XmppServerError(f"{self.kind} is not installed (the Debian package {self.kind}; see `make deps`)")
+        (self.folder / "data").mkdir(parents=True, exist_ok=True)
+        if not self.cert.exists():
+            subprocess.run(["openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1",
+                            "-nodes", "-days", "3650", "-subj", f"/CN={self.domain}",
+                            "-addext", f"subjectAltName=DNS:{self.domain}",
+                            "-keyout", str(self.key), "-out", str(self.cert)], check=True, capture_output=True)
+        self._write_config()
+        if os.geteuid() == 0:
+            service = pwd.getpwnam(self.service_user)
+            for path in [self.folder, *self.folder.rglob("*")]:
+                os.chown(path, service.pw_uid, service.pw_gid)
+            if subprocess.run(self._as_service_user(["test", "-r", str(self.pidfile.parent)])).returncode != 0:
+                raise XmppServerError(f"the {self.service_user} user cannot reach {self.folder}: "
+                                      f"use a folder outside private ones")
+
+    def _as_service_user(self, command: list[str]) -> list[str]:
+        """Neither server runs as root: as root, run it as its service user."""
+        return ["runuser", "-u", self.service_user, "--", *command] if os.geteuid() == 0 else command
+
+    # --- life cycle ----------------------------------------------------------------------------
+    def pid(self) -> int | None:
+        """The pid of the running server of this folder, or None."""
+        try:
+            pid = int(self.pidfile.read_text().strip())
+            os.kill(pid, 0)
+            return pid
+        except (OSError, ValueError):
+            return None
+
+    def start(self) -> None:
+        """Start the server in the background and wait until it accepts connections."""
+        running = running_server(self.folder)
+        if running is not None:
+            raise XmppServerError(f"a {running.kind} server is already running from {self.folder} (pid {running.pid()})")
+        self._write_files()
+        log = open(self.folder / f"{self.kind}.out", "ab")
+        self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
+                                         start_new_session=True, cwd=self.folder)
+        log.close()
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not (port_open(self.interface, self.port) and self.pid() is not None):
+            if self._process.poll() is not None or time.monotonic() > deadline:
+                self.stop()
+                raise XmppServerError(f"{self.kind} did not start on port {self.port} (see {self.folder}/{self.kind}.*)")
+            time.sleep(0.05)
+
+    def stop(self) -> None:
+        """Stop the server of this folder (SIGTERM, then SIGKILL after STOP_TIMEOUT_S)."""
+        pid = self.pid() or (self._process.pid if self._process and self._process.poll() is None else None)
+        if pid is not None:
+            os.kill(pid, signal.SIGTERM)
+            deadline = time.monotonic() + STOP_TIMEOUT_S
+            while time.monotonic() < deadline and _alive(pid):
+                time.sleep(0.05)
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        if self._process is not None:
+            try:
+                self._process.wait(timeout=STOP_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                os.killpg(self._process.pid, signal.SIGKILL)
+                self._process.wait()
+            self._process = None
+        self.pidfile.unlink(missing_ok=True)
+
+    def register(self, name: str, deployment: Deployment | None = None) -> str:
+        """Create the account NAME@domain with a new random password; returns the password."""
+        password = secrets.token_urlsafe(24)
+        subprocess.run(self._as_service_user(self._register_command(name, password)),
+                       check=True, capture_output=True, stdin=subprocess.DEVNULL, cwd=self.folder)
+        if deployment is not None:
+            deployment.accounts[name] = password
+        return password
+
+    def deployment(self) -> Deployment:
+        return Deployment(self.domain, self.interface, self.port)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        waited, _ = os.waitpid(pid, os.WNOHANG)
+        if waited == pid:
+            return False
+    except ChildProcessError:
+        pass
+    try:
+        os.kill(pid, 0)
+        return True
+    except OSError:
+        return False
+
+
+def server_classes() -> dict[str, type[XmppServer]]:
+    from momas.runtime.spade.ejabberd import EjabberdServer
+    from momas.runtime.spade.prosody import ProsodyServer
+
+    return {"prosody": ProsodyServer, "ejabberd": EjabberdServer}
+
+
+def running_server(folder: Path) -> XmppServer | None:
+    """The server (of any kind) running from `folder`, or None."""
+    for server_class in server_classes().values():
+        server = server_class(folder)
+        if server.pid() is not None:
+            return server
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="scripts/xmpp-server", description="The project's XMPP server.")
+    parser.add_argument("action", choices=["start", "stop", "status", "register"])
+    parser.add_argument("name", nargs="?", help="register: the agent name of the new account")
+    parser.add_argument("--server", choices=sorted(server_classes()), default="prosody",
+                        help="start: which server (default prosody; ejabberd routes stanzas with less CPU)")
+    parser.add_argument("--folder", type=Path, default=DEFAULT_FOLDER, help="where its files live (default var/xmpp)")
+    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="c2s port (default 5222)")
+    parser.add_argument("--interface", default="127.0.0.1",
+                        help="address to listen on (default loopback only; another host's agents need a reachable one)")
+    parser.add_argument("--domain", default="localhost",
+                        help="XMPP domain: the HOST of --xmpp HOST:PORT, a name the agents' hosts resolve to the server")
+    args = parser.parse_args(argv)
+    if not 1 <= args.port <= 65535:
+        parser.error("--port: must be within 1..65535")
+    try:
+        if args.action == "start":
+            server = server_classes()[args.server](args.folder, args.port, args.domain, interface=args.interface)
+            server.start()
+            deployment = server.deployment()
+            for name in DEFAULT_ACCOUNTS:
+                server.register(name, deployment)
+            deployment.save(server.deployment_file)
+            print(f"{server.kind} running on {args.interface}:{args.port} (pid {server.pid()}); accounts "
+                  f"{', '.join(DEFAULT_ACCOUNTS)} @{server.domain}; deployment file {server.deployment_file}")
+            return 0
+        server = running_server(args.folder)
+        if args.action == "stop":
+            if server is not None:
+                server.stop()
+            print(f"{server.kind} stopped" if server else "no server was running")
+        elif args.action == "status":
+            print(f"{server.kind} running (pid {server.pid()}), deployment file {server.deployment_file}" if server
+                  else "no server running")
+            return 0 if server else 1
+        elif args.action == "register":
+            if not args.name:
+                parser.error("register needs the agent name")
+            if server is None:
+                raise XmppServerError(f"no server is running from {args.folder}")
+            from momas.runtime.spade.deployment import load_deployment
+
+            deployment = load_deployment(str(server.deployment_file))
+            server.port, server.domain = deployment.port, deployment.domain
+            server.register(args.name, deployment)
+            deployment.save(server.deployment_file)
+            print(f"account {args.name}@{server.domain} created")
+    except (XmppServerError, subprocess.CalledProcessError) as exc:
+        print(f"xmpp-server: error: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
