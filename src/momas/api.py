@@ -55,7 +55,7 @@ class TaskRequest:
     compat mode); joints_deg: one angle per joint; steps: (joint deg, base translation mm, base
     rotation deg or thesis units); fail_joints: joint numbers from 1; compat: None or "thesis".
 
-    Beyond the thesis (all off by default): step_policy "fixed" | "halving" | "fuzzy" with
+    Beyond the thesis (all off by default): step_policy "fixed" | "halving" | "fuzzy" | "adaptive" with
     min_steps (J deg, T mm, R deg); escapes (restarts from local minima, seeded by seed);
     fault_at_round (the faults above happen when that round opens) and silent_fault (not reported:
     the supervisor must notice); target_orientation_deg (psi, theta, phi: world frame, Euler z-x-z

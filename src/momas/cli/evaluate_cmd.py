@@ -6,19 +6,20 @@ import argparse
 import json
 import sys
 
+from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
     evaluate = commands.add_parser("evaluate", help="studies beyond the thesis: step policies, random targets, tracking")
     studies = evaluate.add_subparsers(dest="study", required=True, parser_class=type(evaluate))
-    policies = studies.add_parser("policies", help="5 scenarios x 3 fault cases x fixed/halving/fuzzy (Markdown table)")
+    policies = studies.add_parser("policies", help="5 scenarios x 3 fault cases x fixed/halving/fuzzy/adaptive (Markdown table)")
     policies.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     policies.set_defaults(handler=cmd_policies)
     random = studies.add_parser("random", help="a step policy on random reachable targets (base within 5 m)")
     random.add_argument("--n", type=int, default=1000, help="number of targets; default 1000")
     random.add_argument("--seed", type=int, default=0, help="seed of the targets; default 0")
-    random.add_argument("--policy", choices=("fixed", "halving", "fuzzy"), default="halving")
+    random.add_argument("--policy", choices=STEP_POLICIES, default="halving")
     random.add_argument("--json", action="store_true", help="print one JSON object")
     random.set_defaults(handler=cmd_random)
     orientation = studies.add_parser("orientation", help="full 6-D poses on the five targets (Markdown table)")

@@ -65,9 +65,10 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
 def add_beyond_thesis_options(parser: argparse.ArgumentParser) -> None:
     """Options of the features beyond the thesis (all off by default)."""
     parser.add_argument("--step-policy", choices=STEP_POLICIES, default="fixed",
-                        help="footsteps: fixed (the thesis), halving when no agent improves, or fuzzy per agent")
+                        help="footsteps: fixed (the thesis), halving when no agent improves, fuzzy per agent, "
+                             "or adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals)")
     parser.add_argument("--min-steps", type=floats(3), metavar="J,T,R",
-                        help="smallest footsteps of halving/fuzzy (deg, mm, deg); default 0.0001,0.001,0.0001")
+                        help="smallest footsteps of halving/fuzzy/adaptive (deg, mm, deg); default 0.0001,0.001,0.0001")
     parser.add_argument("--escapes", type=int, default=0, metavar="N",
                         help="restarts from local minima (perturbation, then back to the best minimum); default 0")
     parser.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the escapes' perturbations")

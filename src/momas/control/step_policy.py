@@ -7,6 +7,11 @@
 - `fuzzy`: a fuzzy rule base (simpful, Mamdani inference) chooses each agent's step every round
   from the current error and that agent's recent progress (how much its last proposal would have
   lowered f_obj); a round in which nobody improves shrinks every step, as halving does.
+- `adaptive`: Rprop-like step adaptation per agent and per kind of move (joint, base translation,
+  base rotation): an agent whose accepted move repeats its previous accepted move of that kind
+  grows that step (x GROW_FACTOR), one that reverses it halves it, one that REFUSEs for lack of an
+  improving move halves its steps; a round in which nobody improves halves every step, as halving
+  does. The steps grow back after a target moves away, which halving cannot do.
 
 An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
 base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
@@ -16,11 +21,12 @@ message. Units: joint and rotation steps in rad, translation in mm.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 
-STEP_POLICIES = ("fixed", "halving", "fuzzy")
+STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 
@@ -43,7 +49,8 @@ class StepPolicy:
 
     `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps);
     `steps_of(agent)` the steps the virtual robot executes an accepted move with;
-    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
+    `after_round(answers, f_obj_mm, improved, accepted)` updates the steps once a round is decided
+    (`accepted`: the agent whose proposal was executed, None in a round without improvement) and
     returns True when a round without improvement is worth repeating with the new steps.
     """
 
@@ -70,7 +77,8 @@ class StepPolicy:
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]
 
-    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
+    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool,
+                    accepted: str | None = None) -> bool:
         return False
 
 
@@ -80,7 +88,7 @@ class HalvingPolicy(StepPolicy):
     name = "halving"
     adaptive = True
 
-    def after_round(self, answers, f_obj_mm, improved):
+    def after_round(self, answers, f_obj_mm, improved, accepted=None):
         if improved:
             return False
         current = self._steps[self.roster[0]]
@@ -128,7 +136,7 @@ class FuzzyPolicy(StepPolicy):
                 self._system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
         return factor
 
-    def after_round(self, answers, f_obj_mm, improved):
+    def after_round(self, answers, f_obj_mm, improved, accepted=None):
         if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
             return False
         new = {}
@@ -141,6 +149,63 @@ class FuzzyPolicy(StepPolicy):
         self._steps = new
         self._content = None
         return not improved
+
+
+GROW_FACTOR = 1.5  # Rprop's eta+ is 1.2; 1.5 regains a factor of 100 in about 11 wins
+SHRINK_FACTOR = 0.5  # Rprop's eta-
+# The Footsteps field a move is made with (a joint agent's moves: its joint step, scaled whole).
+_MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm", "Backward": "base_translation_mm",
+              "TurnRight": "base_rotation_rad", "TurnLeft": "base_rotation_rad"}
+
+
+class AdaptivePolicy(StepPolicy):
+    """Rprop-like steps: grow on a repeated winning move, halve on a reversal or a refusal.
+
+    Per agent and per step (a joint agent's step; the base's translation and rotation steps apart),
+    the last accepted move is remembered: the same move accepted again multiplies that step by
+    GROW_FACTOR, the opposite one by SHRINK_FACTOR. An agent that REFUSEs for lack of an improving
+    move has all its steps multiplied by SHRINK_FACTOR (its step overshoots the best value of its
+    coordinate); one that proposed but lost keeps them. A round without improvement halves every
+    step and is repeated, until all are at the minimum. Steps stay within [minimum, initial].
+    """
+
+    name = "adaptive"
+    adaptive = True
+
+    def reset(self) -> None:
+        super().reset()
+        self._last_move: dict[tuple[str, str | None], str] = {}
+
+    def after_round(self, answers, f_obj_mm, improved, accepted=None):
+        steps, low, high = self._steps, self.minimum, self.initial
+        if not improved:
+            if all(_at_minimum(s, low) for s in steps.values()):
+                return False
+            self._steps = {name: _scaled(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
+            self._content = None
+            return True
+        new = dict(steps)
+        for name, answer in answers.items():
+            if name == accepted:
+                move = answer.content["move"]
+                field = _MOVE_STEP[move]
+                last = self._last_move.get((name, field))
+                if last is not None:
+                    factor = GROW_FACTOR if last == move else SHRINK_FACTOR
+                    new[name] = (_scaled(steps[name], factor, low, high) if field is None
+                                 else _scaled_field(steps[name], field, factor, low, high))
+                self._last_move[(name, field)] = move
+            elif answer.performative is Performative.REFUSE and answer.content.get("reason") == "no-improvement":
+                new[name] = _scaled(steps[name], SHRINK_FACTOR, low, high)
+        self._steps = new
+        self._content = None
+        return False
+
+
+def _scaled_field(steps: Footsteps, field: str, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+    """`steps` with the one step `field` times `factor`, clamped to [low, high]."""
+    value = min(max(getattr(steps, field) * factor, getattr(low, field)), getattr(high, field))
+    return replace(steps, **{field: value})
 
 
 def _fuzzy_system():
@@ -173,5 +238,5 @@ def _fuzzy_system():
 
 def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
     """The policy called `name` (one of STEP_POLICIES)."""
-    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy}
+    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy}
     return kinds[name](initial, minimum, roster)

@@ -224,7 +224,7 @@ class Supervisor:
         else:
             self._record(round_no)
         if self._adaptive:
-            self.policy.after_round(answers, f_before_mm, True)
+            self.policy.after_round(answers, f_before_mm, True, best.sender)
         if self._moving:
             self._track()
         out.extend(self._next_round())

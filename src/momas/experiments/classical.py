@@ -1,6 +1,7 @@
 """Classical inverse-kinematics baselines, run (not quoted) beside the agents.
 
-Two methods, both position-only and within the joint limits:
+Two methods, both within the joint limits, for the task's position target (and its orientation
+target when it has one, `--target-orientation`):
 
 - `base_then_arm`, the thesis's classical scheme (SYSTEM.md section 6): turn the base towards the
   target and drive it along that line until the target is inside the arm's reach (the first stop,
@@ -8,6 +9,11 @@ Two methods, both position-only and within the joint limits:
   solve the arm's inverse kinematics numerically;
 - `whole_body`: numerical IK of the whole chain (base x, y, heading + the n joints; the RobuTER/ULM's
   9 coordinates).
+
+With an orientation target the residual is the agents' weighted pose error: position (mm) and the
+rotation vector of R_target^T R (deg) times the orientation weight (mm per deg), so that
+`error_mm` / `orientation_error_deg` say whether the 6-D pose is reachable within the limits. (The
+base is holonomic here: the IK proves reachability, not a path.)
 
 Any robot: the chain (forward kinematics and Jacobian) is the model's normal-form chain
 (momas.robot.model: a fixed transform, then the joint's motion, per frame; from DH/MDH rows or a
@@ -38,10 +44,11 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
+from scipy.spatial.transform import Rotation
 
 from momas.api import TaskRequest, resolve
 from momas.control.task import Task
-from momas.robot.kinematics import effector_position
+from momas.robot.kinematics import effector_pose, effector_position
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
@@ -69,6 +76,7 @@ class ClassicalResult:
     iterations: int
     solve_s: float
     locked: tuple[str, ...]
+    orientation_error_deg: float | None = None  # with an orientation target: the angle left (deg)
 
     @property
     def status(self) -> str:
@@ -101,11 +109,20 @@ def solve_classical(method: str, request: TaskRequest | Task) -> ClassicalResult
     solve_s = time.perf_counter() - start
     locked = tuple(f"q{j + 1}" for j in sorted(task.failed_joints)) + (("base",) if task.base_failed else ())
     return ClassicalResult(method, task, final, _error_mm(task, final), _error_mm(task, task.initial),
-                           iterations, solve_s, locked)
+                           iterations, solve_s, locked, _orientation_error_deg(task, final))
 
 
 def _error_mm(task: Task, state: RobotState) -> float:
     return float(np.linalg.norm(effector_position(task.model, state) - np.asarray(task.target_mm)))
+
+
+def _orientation_error_deg(task: Task, state: RobotState) -> float | None:
+    """The rotation angle between the effector's and the target's orientation (deg), by momas's FK."""
+    if task.target_rotation is None:
+        return None
+    rotation = effector_pose(task.model, state)[:3, :3]
+    cos_angle = (np.trace(np.asarray(task.target_rotation).T @ rotation) - 1.0) / 2.0
+    return math.degrees(math.acos(min(max(cos_angle, -1.0), 1.0)))
 
 
 def _base_moves(task: Task) -> bool:
@@ -155,7 +172,8 @@ def horizontal_reach_mm(model: RobotModel) -> float:
 
 
 def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RESTARTS) -> tuple[RobotState, int]:
-    """Bounded least squares of the effector position from `initial` and seeded restarts.
+    """Bounded least squares of the effector position (pose, with an orientation target) from
+    `initial` and seeded restarts.
 
     The coordinates solved are the base (x, y in m, heading in rad) when `free_base`, and the
     joints not in task.failed_joints (rad, or m if prismatic); everything else stays at its value
@@ -175,6 +193,17 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
 
     def jacobian(x: np.ndarray) -> np.ndarray:
         return chain.jacob0(x)[:3]
+
+    if task.target_rotation is not None:  # the weighted pose error, in m like the position
+        r_target_t = np.asarray(task.target_rotation).T
+        weight_m_per_rad = task.orientation_weight_mm_per_deg * math.degrees(1.0) / 1000.0
+
+        def residual(x: np.ndarray) -> np.ndarray:
+            pose = chain.fkine(x).A
+            rotvec = Rotation.from_matrix(r_target_t @ pose[:3, :3]).as_rotvec()
+            return np.concatenate([pose[:3, 3] - target_m, weight_m_per_rad * rotvec])
+
+        jacobian = "2-point"  # type: ignore[assignment]
 
     rng = np.random.default_rng(_SEED)
     x = np.clip(key[free], lows, highs)

@@ -1,6 +1,6 @@
-"""Footstep-policy study: the five thesis scenarios x three fault cases x three step policies.
+"""Footstep-policy study: the five thesis scenarios x three fault cases x four step policies.
 
-Policies: fixed (1, 5, 1) (the thesis's retained steps), halving and fuzzy from (8, 100, 8), all in
+Policies: fixed (1, 5, 1) (the thesis's retained steps), halving, fuzzy and adaptive from (8, 100, 8), all in
 normal mode with a 0.01 mm tolerance. Where halving stays above it, the classical whole-body
 numerical IK with the same parts locked (experiments/classical.py, "whole_body") tells whether the
 target is out of reach or the controller stopped in a local minimum, and halving with escapes (random restarts, then back
@@ -43,6 +43,7 @@ def policy_study(scenarios=THESIS_SCENARIOS) -> list[dict[str, Any]]:
                 "fixed": _outcome(TaskRequest(steps=FIXED_STEPS, **common)),
                 "halving": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving", **common)),
                 "fuzzy": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="fuzzy", **common)),
+                "adaptive": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="adaptive", **common)),
             }
             if row["halving"]["error_mm"] >= GOAL_MM:
                 reachable = solve_classical("whole_body", TaskRequest(**common)).error_mm
@@ -61,14 +62,14 @@ def _cell(outcome: dict[str, Any]) -> str:
 
 def policy_table_markdown(rows: list[dict[str, Any]]) -> str:
     """The study as a Markdown table (rounds / final error in mm)."""
-    lines = ["| scenario | fault | fixed (1,5,1) | halving | fuzzy | best reachable (IK) | diagnosis | "
+    lines = ["| scenario | fault | fixed (1,5,1) | halving | fuzzy | adaptive | best reachable (IK) | diagnosis | "
              f"halving + {STUDY_ESCAPES} escapes |",
-             "|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         extra = (f"{row['best_reachable_mm']:.4f} | {row['diagnosis']} | {_cell(row['halving_escapes'])}"
                  if "best_reachable_mm" in row else "– | reached | –")
         lines.append(f"| {row['scenario']} | {row['fault']} | {_cell(row['fixed'])} | {_cell(row['halving'])} | "
-                     f"{_cell(row['fuzzy'])} | {extra} |")
+                     f"{_cell(row['fuzzy'])} | {_cell(row['adaptive'])} | {extra} |")
     return "\n".join(lines)
 
 
@@ -88,33 +89,46 @@ def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halv
             "median_rounds": statistics.median(rounds), "max_rounds": max(rounds), "goal_mm": GOAL_MM}
 
 
-ORIENTATION_DEG = (90.0, 90.0, 90.0)  # the gripper horizontal, pointing along +x of the world
-ORIENTATION_ROUNDS = 4000
+# The gripper horizontal, pointing along +x of the world, at every target: the classical whole-body
+# pose IK (experiments/classical.py) reaches it within the joint limits at all five.
+ORIENTATION_DEG = (90.0, 90.0, 90.0)
+ORIENTATION_ROUNDS = 20000
+ORIENTATION_RUNS = (("fuzzy", 0), ("adaptive", 0), ("adaptive", 4))  # (step policy, escapes), seed 0
 
 
-def orientation_study(scenarios=THESIS_SCENARIOS, escapes=(0, 4)) -> list[dict[str, Any]]:
-    """Full 6-D poses: each scenario's target with ORIENTATION_DEG, fuzzy from (8, 100, 8)."""
+def orientation_request(number: int, policy: str = "adaptive", escapes: int = 4) -> TaskRequest:
+    """Scenario `number`'s target with ORIENTATION_DEG, `policy` from (8, 100, 8), tolerance 0.01."""
+    return TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy=policy, tolerance_mm=GOAL_MM,
+                       target_orientation_deg=ORIENTATION_DEG, escapes=escapes, max_iterations=ORIENTATION_ROUNDS)
+
+
+def orientation_study(scenarios=THESIS_SCENARIOS, runs=ORIENTATION_RUNS) -> list[dict[str, Any]]:
+    """Full 6-D poses: each scenario's target with ORIENTATION_DEG, every (policy, escapes) of `runs`,
+    and the classical whole-body pose IK's error (is the pose reachable within the limits?)."""
     rows = []
     for number in scenarios:
         row: dict[str, Any] = {"scenario": number}
-        for count in escapes:
-            result = run_task(TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy="fuzzy", tolerance_mm=GOAL_MM,
-                                          target_orientation_deg=ORIENTATION_DEG, escapes=count,
-                                          max_iterations=ORIENTATION_ROUNDS))
-            row[f"escapes_{count}"] = {"status": result.status, "rounds": result.rounds,
-                                       "error_mm": result.final.error_mm,
-                                       "orientation_error_deg": result.orientation_error_deg}
+        for policy, count in runs:
+            result = run_task(orientation_request(number, policy, count))
+            row[f"{policy}_{count}"] = {"status": result.status, "rounds": result.rounds,
+                                        "error_mm": result.final.error_mm,
+                                        "orientation_error_deg": result.orientation_error_deg}
+        classical = solve_classical("whole_body", orientation_request(number))
+        row["classical"] = {"error_mm": classical.error_mm, "orientation_error_deg": classical.orientation_error_deg}
         rows.append(row)
     return rows
 
 
 def orientation_table_markdown(rows: list[dict[str, Any]]) -> str:
     """The orientation study as a Markdown table (rounds / position error mm / orientation error deg)."""
-    keys = [k for k in rows[0] if k.startswith("escapes_")]
-    lines = ["| scenario | " + " | ".join(f"fuzzy, {k.split('_')[1]} escapes" for k in keys) + " |",
-             "|---|" + "---|" * len(keys)]
+    keys = [k for k in rows[0] if k not in ("scenario", "classical")]
+    lines = ["| scenario | " + " | ".join(f"{k.split('_')[0]}, {k.split('_')[1]} escapes" for k in keys)
+             + " | classical whole-body pose IK |",
+             "|---|" + "---|" * (len(keys) + 1)]
     for row in rows:
         cells = [f"{row[k]['rounds']} / {row[k]['error_mm']:.4f} mm / {row[k]['orientation_error_deg']:.4f} deg"
                  for k in keys]
+        classical = row["classical"]
+        cells.append(f"{classical['error_mm']:.1e} mm / {classical['orientation_error_deg']:.1e} deg")
         lines.append(f"| {row['scenario']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

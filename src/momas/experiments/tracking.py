@@ -34,7 +34,7 @@ def tracking_request(kind: str, policy: str = "fuzzy") -> TaskRequest:
                        step_policy=policy, trajectory=kind, trajectory_params=dict(TRACKING_PARAMS))
 
 
-def run_tracking_study(policies=("fixed", "halving", "fuzzy")) -> dict[str, dict[str, TaskResult]]:
+def run_tracking_study(policies=("fixed", "halving", "fuzzy", "adaptive")) -> dict[str, dict[str, TaskResult]]:
     """{kind: {policy: result}} for every trajectory kind and policy."""
     return {kind: {policy: run_task(tracking_request(kind, policy)) for policy in policies}
             for kind in TRAJECTORY_KINDS}
