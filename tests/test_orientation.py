@@ -9,6 +9,8 @@ from scipy.spatial.transform import Rotation
 
 from conftest import momas
 from momas.api import TaskRequest, result_json, run_task
+from momas.experiments.classical import solve_classical
+from momas.experiments.policy_study import orientation_request
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.kinematics import effector_pose
 from momas.robot.model import load_robot
@@ -59,3 +61,26 @@ def test_orientation_error_is_in_the_json_only_with_an_orientation_target():
                                 "--tolerance", "0.01", "--target-orientation", "90,90,90", "--json", check=True).stdout)
     assert oriented["orientation_error_deg"] < 0.01 and oriented["target_orientation_deg"] == [90, 90, 90]
     assert oriented["orientation_weight_mm_per_deg"] == 5
+
+
+@pytest.mark.parametrize("scenario", [1, 2, 3, 4, 5])
+def test_the_classical_pose_ik_reaches_every_thesis_target_with_the_study_orientation_within_the_limits(scenario):
+    # The independent check that the study's orientation (gripper horizontal along +x) is reachable.
+    solved = solve_classical("whole_body", orientation_request(scenario))
+    pose = effector_pose(MODEL, solved.final)
+    angle_deg = math.degrees((Rotation.from_matrix(np.array(solved.task.target_rotation)).inv()
+                              * Rotation.from_matrix(pose[:3, :3])).magnitude())
+    assert np.linalg.norm(pose[:3, 3] - solved.task.target_mm) < 1e-6 and angle_deg < 1e-6
+    assert solved.orientation_error_deg == pytest.approx(angle_deg, abs=1e-6)
+    joints = np.array(solved.final.joints_rad)
+    assert np.all(joints >= MODEL.lower_limits - 1e-12) and np.all(joints <= MODEL.upper_limits + 1e-12)
+
+
+def test_the_agents_reach_the_full_pose_on_the_five_thesis_targets():
+    # Adaptive steps from (8, 100, 8) with escapes (seed 0), tolerance 0.01 on the weighted pose error.
+    for scenario in (1, 2, 3, 4, 5):
+        result = run_task(orientation_request(scenario))
+        assert result.status == "reached", scenario
+        assert result.final.error_mm < 0.01 and result.orientation_error_deg < 0.002, scenario
+        task = result.task
+        assert reference_f_obj(result.final.state_key, task.target_mm, task.target_rotation, 5.0) < 0.01

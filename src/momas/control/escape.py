@@ -6,6 +6,11 @@ configuration: every working joint drawn uniformly within its limits and, if the
 random heading (the base keeps its position). Broken parts keep their values. When the escapes are
 used up, the supervisor backtracks to the best minimum it found. The perturbation is drawn from a
 seeded generator: the same task and seed give the same run.
+
+A descent that crawls counts as stopped too: when f_obj has fallen by less than
+(1 - STAGNATION_RATIO) over the last STAGNATION_ROUNDS rounds (a narrow valley or the slope of a
+joint limit, where every accepted move gains almost nothing), the supervisor escapes as from a
+stall. (At 5 % per 1,000 rounds, a descent would need some 90,000 rounds per factor 100.)
 """
 
 from __future__ import annotations
@@ -15,6 +20,9 @@ import random
 
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.robot.model import RobotModel
+
+STAGNATION_ROUNDS = 1000
+STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAGNATION_ROUNDS rounds earlier
 
 
 def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: set[str],

@@ -8,10 +8,10 @@
   from the current error and that agent's recent progress (how much its last proposal would have
   lowered f_obj); a round in which nobody improves shrinks every step, as halving does.
 - `adaptive`: Rprop-like step adaptation per agent and per kind of move (joint, base translation,
-  base rotation): an agent whose accepted move repeats its previous accepted move of that kind
-  grows that step (x GROW_FACTOR), one that reverses it halves it, one that REFUSEs for lack of an
-  improving move halves its steps; a round in which nobody improves halves every step, as halving
-  does. The steps grow back after a target moves away, which halving cannot do.
+  base rotation): an agent that proposes the same move as in its previous proposal of that kind
+  grows that step (x GROW_FACTOR), one that proposes the opposite move halves it, one that REFUSEs
+  for lack of an improving move halves its steps; a round in which nobody improves halves every
+  step, as halving does. The steps grow back after a target moves away, which halving cannot do.
 
 An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
 base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
@@ -49,8 +49,7 @@ class StepPolicy:
 
     `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps);
     `steps_of(agent)` the steps the virtual robot executes an accepted move with;
-    `after_round(answers, f_obj_mm, improved, accepted)` updates the steps once a round is decided
-    (`accepted`: the agent whose proposal was executed, None in a round without improvement) and
+    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
     returns True when a round without improvement is worth repeating with the new steps.
     """
 
@@ -77,8 +76,7 @@ class StepPolicy:
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]
 
-    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool,
-                    accepted: str | None = None) -> bool:
+    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
         return False
 
 
@@ -88,7 +86,7 @@ class HalvingPolicy(StepPolicy):
     name = "halving"
     adaptive = True
 
-    def after_round(self, answers, f_obj_mm, improved, accepted=None):
+    def after_round(self, answers, f_obj_mm, improved):
         if improved:
             return False
         current = self._steps[self.roster[0]]
@@ -136,7 +134,7 @@ class FuzzyPolicy(StepPolicy):
                 self._system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
         return factor
 
-    def after_round(self, answers, f_obj_mm, improved, accepted=None):
+    def after_round(self, answers, f_obj_mm, improved):
         if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
             return False
         new = {}
@@ -151,7 +149,7 @@ class FuzzyPolicy(StepPolicy):
         return not improved
 
 
-GROW_FACTOR = 1.5  # Rprop's eta+ is 1.2; 1.5 regains a factor of 100 in about 11 wins
+GROW_FACTOR = 1.5  # Rprop's eta+ is 1.2; 1.5 regains a factor of 100 in about 11 proposals
 SHRINK_FACTOR = 0.5  # Rprop's eta-
 # The Footsteps field a move is made with (a joint agent's moves: its joint step, scaled whole).
 _MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm", "Backward": "base_translation_mm",
@@ -159,14 +157,17 @@ _MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm"
 
 
 class AdaptivePolicy(StepPolicy):
-    """Rprop-like steps: grow on a repeated winning move, halve on a reversal or a refusal.
+    """Rprop-like steps: grow on a repeated proposal, halve on a reversal or a refusal.
 
-    Per agent and per step (a joint agent's step; the base's translation and rotation steps apart),
-    the last accepted move is remembered: the same move accepted again multiplies that step by
-    GROW_FACTOR, the opposite one by SHRINK_FACTOR. An agent that REFUSEs for lack of an improving
-    move has all its steps multiplied by SHRINK_FACTOR (its step overshoots the best value of its
-    coordinate); one that proposed but lost keeps them. A round without improvement halves every
-    step and is repeated, until all are at the minimum. Steps stay within [minimum, initial].
+    Rprop (Riedmiller and Braun, 1993) adapts each coordinate's step from the sign of its partial
+    derivative: the same sign as last time grows the step, a change of sign shrinks it. Here an
+    agent's proposed move is that sign for its coordinate: per agent and per step (a joint agent's
+    step; the base's translation and rotation steps apart), the last proposed move is remembered,
+    and the same move proposed again (accepted or not) multiplies that step by GROW_FACTOR, the
+    opposite one by SHRINK_FACTOR. An agent that REFUSEs for lack of an improving move has all its
+    steps multiplied by SHRINK_FACTOR (its step overshoots the best value of its coordinate). A
+    round without improvement halves every step and is repeated, until all are at the minimum.
+    Steps stay within [minimum, initial].
     """
 
     name = "adaptive"
@@ -174,9 +175,9 @@ class AdaptivePolicy(StepPolicy):
 
     def reset(self) -> None:
         super().reset()
-        self._last_move: dict[tuple[str, str | None], str] = {}
+        self._last_move: dict[tuple[str, str | None], str] = {}  # (agent, step field): its last proposed move
 
-    def after_round(self, answers, f_obj_mm, improved, accepted=None):
+    def after_round(self, answers, f_obj_mm, improved):
         steps, low, high = self._steps, self.minimum, self.initial
         if not improved:
             if all(_at_minimum(s, low) for s in steps.values()):
@@ -186,7 +187,7 @@ class AdaptivePolicy(StepPolicy):
             return True
         new = dict(steps)
         for name, answer in answers.items():
-            if name == accepted:
+            if answer.performative is Performative.PROPOSE:  # accepted or not
                 move = answer.content["move"]
                 field = _MOVE_STEP[move]
                 last = self._last_move.get((name, field))

@@ -36,7 +36,7 @@ from collections import deque
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
 from momas.control.contract_terms import contract_terms
-from momas.control.escape import perturbed_key
+from momas.control.escape import STAGNATION_RATIO, STAGNATION_ROUNDS, perturbed_key
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.step_policy import step_policy
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
@@ -84,6 +84,7 @@ class Supervisor:
         self._escapes_left = task.escapes
         self._rng = random.Random(task.seed)
         self._best: tuple[float, tuple[float, ...]] | None = None  # (f_obj, state) of the best minimum
+        self._watch: tuple[int, float] = (STAGNATION_ROUNDS, math.inf)  # (round of the next check, f_obj)
         self.escapes = {"tried": 0, "improved": 0, "backtracked": 0} if task.escapes else None
         self._cfp_extra = {} if task.target_rotation is None else {
             "target_rotation": task.target_rotation,
@@ -224,11 +225,19 @@ class Supervisor:
         else:
             self._record(round_no)
         if self._adaptive:
-            self.policy.after_round(answers, f_before_mm, True, best.sender)
+            self.policy.after_round(answers, f_before_mm, True)
         if self._moving:
             self._track()
+        elif self._escapes_left and self.rounds >= self._watch[0] and self._stagnating():
+            self._escape()
         out.extend(self._next_round())
         return out
+
+    def _stagnating(self) -> bool:
+        """f_obj fell by less than 1 - STAGNATION_RATIO since the last check (see escape.py)."""
+        stagnant = self._f_obj_mm > STAGNATION_RATIO * self._watch[1]
+        self._watch = (self.rounds + STAGNATION_ROUNDS, self._f_obj_mm)
+        return stagnant
 
     def _evaluate(self, key: tuple[float, ...]):
         """The chain pass of `key` for the current target (with the orientation term if any)."""
@@ -272,6 +281,7 @@ class Supervisor:
         self.robot.jump(perturbed_key(self.robot.key, self.task.model, self.robot.broken, self._rng))
         self.policy.reset()
         self._record(self.rounds)
+        self._watch = (self.rounds + STAGNATION_ROUNDS, self._f_obj_mm)
         return True
 
     def _backtrack(self) -> None:

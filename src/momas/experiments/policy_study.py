@@ -93,10 +93,11 @@ def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halv
 # pose IK (experiments/classical.py) reaches it within the joint limits at all five.
 ORIENTATION_DEG = (90.0, 90.0, 90.0)
 ORIENTATION_ROUNDS = 20000
-ORIENTATION_RUNS = (("fuzzy", 0), ("adaptive", 0), ("adaptive", 4))  # (step policy, escapes), seed 0
+ORIENTATION_ESCAPES = 8
+ORIENTATION_RUNS = (("fuzzy", 0), ("fuzzy", ORIENTATION_ESCAPES), ("adaptive", 0), ("adaptive", ORIENTATION_ESCAPES))  # (step policy, escapes), seed 0
 
 
-def orientation_request(number: int, policy: str = "adaptive", escapes: int = 4) -> TaskRequest:
+def orientation_request(number: int, policy: str = "adaptive", escapes: int = ORIENTATION_ESCAPES) -> TaskRequest:
     """Scenario `number`'s target with ORIENTATION_DEG, `policy` from (8, 100, 8), tolerance 0.01."""
     return TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy=policy, tolerance_mm=GOAL_MM,
                        target_orientation_deg=ORIENTATION_DEG, escapes=escapes, max_iterations=ORIENTATION_ROUNDS)
