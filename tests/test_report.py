@@ -15,7 +15,7 @@ from sweep_helpers import SMALL_SWEEP, read_csv
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TRAJECTORIES = ("line", "zigzag", "circle", "sine")
-POLICIES = ("fixed", "halving", "fuzzy")
+POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
 
 
 @pytest.fixture(scope="module")

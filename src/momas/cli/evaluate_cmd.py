@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from momas.cli.args import floats
 from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
 
@@ -23,6 +24,9 @@ def register(commands) -> None:
     random.add_argument("--json", action="store_true", help="print one JSON object")
     random.set_defaults(handler=cmd_random)
     orientation = studies.add_parser("orientation", help="full 6-D poses on the five targets (Markdown table)")
+    orientation.add_argument("--orientation", type=floats(3), default=(90.0, 90.0, 90.0), metavar="PSI,THETA,PHI",
+                             help="the orientation asked at every target (deg; world frame, Euler z-x-z); "
+                                  "default 90,90,90 (the gripper horizontal along +x)")
     orientation.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     orientation.set_defaults(handler=cmd_orientation)
     tracking = studies.add_parser("tracking", help="moving targets: RMS table and tracking_<kind>.png figures")
@@ -42,7 +46,7 @@ def cmd_policies(args: argparse.Namespace) -> int:
 def cmd_orientation(args: argparse.Namespace) -> int:
     from momas.experiments.policy_study import orientation_study, orientation_table_markdown
 
-    rows = orientation_study()
+    rows = orientation_study(orientation_deg=args.orientation)
     print(json.dumps(rows) if args.json else orientation_table_markdown(rows))
     return 0
 

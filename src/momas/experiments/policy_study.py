@@ -97,24 +97,28 @@ ORIENTATION_ESCAPES = 8
 ORIENTATION_RUNS = (("fuzzy", 0), ("fuzzy", ORIENTATION_ESCAPES), ("adaptive", 0), ("adaptive", ORIENTATION_ESCAPES))  # (step policy, escapes), seed 0
 
 
-def orientation_request(number: int, policy: str = "adaptive", escapes: int = ORIENTATION_ESCAPES) -> TaskRequest:
-    """Scenario `number`'s target with ORIENTATION_DEG, `policy` from (8, 100, 8), tolerance 0.01."""
+def orientation_request(number: int, policy: str = "adaptive", escapes: int = ORIENTATION_ESCAPES,
+                        orientation_deg=ORIENTATION_DEG) -> TaskRequest:
+    """Scenario `number`'s target with `orientation_deg` (psi, theta, phi), `policy` from (8, 100, 8),
+    tolerance 0.01, seed 0."""
     return TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy=policy, tolerance_mm=GOAL_MM,
-                       target_orientation_deg=ORIENTATION_DEG, escapes=escapes, max_iterations=ORIENTATION_ROUNDS)
+                       target_orientation_deg=tuple(orientation_deg), escapes=escapes,
+                       max_iterations=ORIENTATION_ROUNDS)
 
 
-def orientation_study(scenarios=THESIS_SCENARIOS, runs=ORIENTATION_RUNS) -> list[dict[str, Any]]:
-    """Full 6-D poses: each scenario's target with ORIENTATION_DEG, every (policy, escapes) of `runs`,
-    and the classical whole-body pose IK's error (is the pose reachable within the limits?)."""
+def orientation_study(scenarios=THESIS_SCENARIOS, runs=ORIENTATION_RUNS,
+                      orientation_deg=ORIENTATION_DEG) -> list[dict[str, Any]]:
+    """Full 6-D poses: each scenario's target with `orientation_deg`, every (policy, escapes) of
+    `runs`, and the classical whole-body pose IK's error (is the pose reachable within the limits?)."""
     rows = []
     for number in scenarios:
         row: dict[str, Any] = {"scenario": number}
         for policy, count in runs:
-            result = run_task(orientation_request(number, policy, count))
+            result = run_task(orientation_request(number, policy, count, orientation_deg))
             row[f"{policy}_{count}"] = {"status": result.status, "rounds": result.rounds,
                                         "error_mm": result.final.error_mm,
                                         "orientation_error_deg": result.orientation_error_deg}
-        classical = solve_classical("whole_body", orientation_request(number))
+        classical = solve_classical("whole_body", orientation_request(number, orientation_deg=orientation_deg))
         row["classical"] = {"error_mm": classical.error_mm, "orientation_error_deg": classical.orientation_error_deg}
         rows.append(row)
     return rows
