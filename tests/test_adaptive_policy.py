@@ -43,7 +43,8 @@ def test_a_repeated_proposal_grows_its_step_a_reversal_or_a_refusal_halves_it():
     assert (base.base_translation_mm, base.base_rotation_rad) == (pytest.approx(25.0), 0.05)
     # The INFORM carries each agent's own steps.
     content = policy.content()
-    assert content["base"] == [0.05, pytest.approx(25.0), 0.05] and content["joint1"][0] == policy.steps_of("joint1").joint_rad
+    assert content["base"] == [0.05, pytest.approx(25.0), 0.05]
+    assert content["joint1"][0] == policy.steps_of("joint1").joint_rad
 
 
 def test_steps_stay_within_the_minimum_and_the_initial_steps_and_an_escape_resets_them():

@@ -55,6 +55,9 @@ def test_a_file_with_everything(tmp_path):
     # Options given on the command line override the file.
     code, data = run_json("--scenario-file", str(path), "--step-policy", "fuzzy", "--max-iterations", "7")
     assert data["step_policy"] == "fuzzy" and data["rounds"] == 7
+    path.write_text(EVERYTHING.replace("step_policy: halving", "step_policy: adaptive"))
+    code, data = run_json("--scenario-file", str(path), "--max-iterations", "7")
+    assert code == 0 and data["step_policy"] == "adaptive" and data["rounds"] == 7
 
 
 def test_a_trajectory_file(tmp_path):

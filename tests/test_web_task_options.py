@@ -14,10 +14,11 @@ def run(client, **body) -> dict:
     return status
 
 
-def test_halving_footsteps_equal_the_command_line(client):
-    status = run(client, scenario=1, step_policy="halving")
-    assert status["result"]["step_policy"] == "halving"
-    assert status["result"] == cli_json("--scenario", "1", "--step-policy", "halving")
+@pytest.mark.parametrize("policy", ["halving", "adaptive"])
+def test_adaptive_footsteps_equal_the_command_line(client, policy):
+    status = run(client, scenario=1, step_policy=policy)
+    assert status["result"]["step_policy"] == policy
+    assert status["result"] == cli_json("--scenario", "1", "--step-policy", policy)
 
 
 def test_policy_escapes_timed_silent_fault_and_orientation_equal_the_command_line(client):

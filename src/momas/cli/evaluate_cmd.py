@@ -14,7 +14,8 @@ from momas.errors import InvalidInput
 def register(commands) -> None:
     evaluate = commands.add_parser("evaluate", help="studies beyond the thesis: step policies, random targets, tracking")
     studies = evaluate.add_subparsers(dest="study", required=True, parser_class=type(evaluate))
-    policies = studies.add_parser("policies", help="5 scenarios x 3 fault cases x fixed/halving/fuzzy/adaptive (Markdown table)")
+    policies = studies.add_parser("policies",
+                                  help="5 scenarios x 3 fault cases x fixed/halving/fuzzy/adaptive (Markdown table)")
     policies.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     policies.set_defaults(handler=cmd_policies)
     random = studies.add_parser("random", help="a step policy on random reachable targets (base within 5 m)")

@@ -21,10 +21,11 @@ proposing. Faults can be scheduled for a round (Task.fault_round).
 
 Beyond the thesis (off by default): adaptive footsteps (control/step_policy.py: the INFORM then
 carries the steps, and a round without improvement may be repeated with smaller steps), escapes
-from local minima (control/escape.py), a moving target (the supervisor REQUESTs the round's target
-from the target-localisation agent, then sends INFORM and a non-standing CFP every round; the task
-ends after the trajectory's rounds with status "tracked"), and orientation targets (the CFP carries
-the target rotation; f_obj becomes the weighted pose error).
+from local minima and from descents that crawl (control/escape.py), a moving target (the
+supervisor REQUESTs the round's target from the target-localisation agent, then sends INFORM and
+a non-standing CFP every round; the task ends after the trajectory's rounds with status
+"tracked"), and orientation targets (the CFP carries the target rotation; f_obj becomes the
+weighted pose error).
 """
 
 from __future__ import annotations

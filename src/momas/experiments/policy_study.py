@@ -134,6 +134,6 @@ def orientation_table_markdown(rows: list[dict[str, Any]]) -> str:
         cells = [f"{row[k]['rounds']} / {row[k]['error_mm']:.4f} mm / {row[k]['orientation_error_deg']:.4f} deg"
                  for k in keys]
         classical = row["classical"]
-        cells.append(f"{classical['error_mm']:.1e} mm / {classical['orientation_error_deg']:.1e} deg")
+        cells.append(f"{classical['error_mm']:.3g} mm / {classical['orientation_error_deg']:.3g} deg")
         lines.append(f"| {row['scenario']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

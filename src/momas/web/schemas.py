@@ -36,7 +36,8 @@ class TaskBody(BaseModel):
     robot: Literal[BUILTIN_ROBOTS] = Field(DEFAULT_ROBOT, description="a built-in robot (`momas robots` lists them)")
     # Beyond the thesis (all off by default); validated by momas.api.resolve, errors name the field.
     step_policy: str = Field("fixed", description="footsteps: fixed (the thesis), halving, fuzzy or adaptive")
-    min_steps: list[float] | None = Field(None, description="smallest footsteps of halving/fuzzy/adaptive: J (deg), T (mm), R (deg)")
+    min_steps: list[float] | None = Field(
+        None, description="smallest footsteps of halving/fuzzy/adaptive: J (deg), T (mm), R (deg)")
     escapes: int = Field(0, description="restarts from local minima")
     seed: int = Field(0, description="seed of the escapes' perturbations")
     fault_at_round: int | None = Field(None, description="the parts of fail_joints/fail_base break when this round opens")
