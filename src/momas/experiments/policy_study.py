@@ -1,7 +1,7 @@
 """Footstep-policy study: the five thesis scenarios x three fault cases x four step policies.
 
-Policies: fixed (1, 5, 1) (the thesis's retained steps), halving, fuzzy and adaptive from (8, 100, 8), all in
-normal mode with a 0.01 mm tolerance. Where halving stays above it, the classical whole-body
+Policies: fixed (1, 5, 1) (the thesis's retained steps), halving, fuzzy and adaptive from
+(8, 100, 8), all in normal mode with a 0.01 mm tolerance. Where halving stays above it, the classical whole-body
 numerical IK with the same parts locked (experiments/classical.py, "whole_body") tells whether the
 target is out of reach or the controller stopped in a local minimum, and halving with escapes (random restarts, then back
 to the best minimum) is run. A random-target study measures halving on reachable targets.
@@ -94,7 +94,8 @@ def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halv
 ORIENTATION_DEG = (90.0, 90.0, 90.0)
 ORIENTATION_ROUNDS = 20000
 ORIENTATION_ESCAPES = 8
-ORIENTATION_RUNS = (("fuzzy", 0), ("fuzzy", ORIENTATION_ESCAPES), ("adaptive", 0), ("adaptive", ORIENTATION_ESCAPES))  # (step policy, escapes), seed 0
+# The study's columns: (step policy, escapes), seed 0.
+ORIENTATION_RUNS = (("fuzzy", 0), ("fuzzy", ORIENTATION_ESCAPES), ("adaptive", 0), ("adaptive", ORIENTATION_ESCAPES))
 
 
 def orientation_request(number: int, policy: str = "adaptive", escapes: int = ORIENTATION_ESCAPES,
