@@ -6,22 +6,28 @@ import argparse
 import json
 import sys
 
+from momas.cli.args import floats
+from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
     evaluate = commands.add_parser("evaluate", help="studies beyond the thesis: step policies, random targets, tracking")
     studies = evaluate.add_subparsers(dest="study", required=True, parser_class=type(evaluate))
-    policies = studies.add_parser("policies", help="5 scenarios x 3 fault cases x fixed/halving/fuzzy (Markdown table)")
+    policies = studies.add_parser("policies",
+                                  help="5 scenarios x 3 fault cases x fixed/halving/fuzzy/adaptive (Markdown table)")
     policies.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     policies.set_defaults(handler=cmd_policies)
     random = studies.add_parser("random", help="a step policy on random reachable targets (base within 5 m)")
     random.add_argument("--n", type=int, default=1000, help="number of targets; default 1000")
     random.add_argument("--seed", type=int, default=0, help="seed of the targets; default 0")
-    random.add_argument("--policy", choices=("fixed", "halving", "fuzzy"), default="halving")
+    random.add_argument("--policy", choices=STEP_POLICIES, default="halving")
     random.add_argument("--json", action="store_true", help="print one JSON object")
     random.set_defaults(handler=cmd_random)
     orientation = studies.add_parser("orientation", help="full 6-D poses on the five targets (Markdown table)")
+    orientation.add_argument("--orientation", type=floats(3), default=(90.0, 90.0, 90.0), metavar="PSI,THETA,PHI",
+                             help="the orientation asked at every target (deg; world frame, Euler z-x-z); "
+                                  "default 90,90,90 (the gripper horizontal along +x)")
     orientation.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     orientation.set_defaults(handler=cmd_orientation)
     tracking = studies.add_parser("tracking", help="moving targets: RMS table and tracking_<kind>.png figures")
@@ -41,7 +47,7 @@ def cmd_policies(args: argparse.Namespace) -> int:
 def cmd_orientation(args: argparse.Namespace) -> int:
     from momas.experiments.policy_study import orientation_study, orientation_table_markdown
 
-    rows = orientation_study()
+    rows = orientation_study(orientation_deg=args.orientation)
     print(json.dumps(rows) if args.json else orientation_table_markdown(rows))
     return 0
 

@@ -7,6 +7,11 @@
 - `fuzzy`: a fuzzy rule base (simpful, Mamdani inference) chooses each agent's step every round
   from the current error and that agent's recent progress (how much its last proposal would have
   lowered f_obj); a round in which nobody improves shrinks every step, as halving does.
+- `adaptive`: Rprop-like step adaptation per agent and per kind of move (joint, base translation,
+  base rotation): an agent that proposes the same move as in its previous proposal of that kind
+  grows that step (x GROW_FACTOR), one that proposes the opposite move halves it, one that REFUSEs
+  for lack of an improving move halves its steps; a round in which nobody improves halves every
+  step, as halving does. The steps grow back after a target moves away, which halving cannot do.
 
 An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
 base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
@@ -16,11 +21,12 @@ message. Units: joint and rotation steps in rad, translation in mm.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 
-STEP_POLICIES = ("fixed", "halving", "fuzzy")
+STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 
@@ -143,6 +149,66 @@ class FuzzyPolicy(StepPolicy):
         return not improved
 
 
+GROW_FACTOR = 1.5  # Rprop's eta+ is 1.2; 1.5 regains a factor of 100 in about 11 proposals
+SHRINK_FACTOR = 0.5  # Rprop's eta-
+# The Footsteps field a move is made with (a joint agent's moves: its joint step, scaled whole).
+_MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm", "Backward": "base_translation_mm",
+              "TurnRight": "base_rotation_rad", "TurnLeft": "base_rotation_rad"}
+
+
+class AdaptivePolicy(StepPolicy):
+    """Rprop-like steps: grow on a repeated proposal, halve on a reversal or a refusal.
+
+    Rprop (Riedmiller and Braun, 1993) adapts each coordinate's step from the sign of its partial
+    derivative: the same sign as last time grows the step, a change of sign shrinks it. Here an
+    agent's proposed move is that sign for its coordinate: per agent and per step (a joint agent's
+    step; the base's translation and rotation steps apart), the last proposed move is remembered,
+    and the same move proposed again (accepted or not) multiplies that step by GROW_FACTOR, the
+    opposite one by SHRINK_FACTOR. An agent that REFUSEs for lack of an improving move has all its
+    steps multiplied by SHRINK_FACTOR (its step overshoots the best value of its coordinate). A
+    round without improvement halves every step and is repeated, until all are at the minimum.
+    Steps stay within [minimum, initial].
+    """
+
+    name = "adaptive"
+    adaptive = True
+
+    def reset(self) -> None:
+        super().reset()
+        self._last_move: dict[tuple[str, str | None], str] = {}  # (agent, step field): its last proposed move
+
+    def after_round(self, answers, f_obj_mm, improved):
+        steps, low, high = self._steps, self.minimum, self.initial
+        if not improved:
+            if all(_at_minimum(s, low) for s in steps.values()):
+                return False
+            self._steps = {name: _scaled(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
+            self._content = None
+            return True
+        new = dict(steps)
+        for name, answer in answers.items():
+            if answer.performative is Performative.PROPOSE:  # accepted or not
+                move = answer.content["move"]
+                field = _MOVE_STEP[move]
+                last = self._last_move.get((name, field))
+                if last is not None:
+                    factor = GROW_FACTOR if last == move else SHRINK_FACTOR
+                    new[name] = (_scaled(steps[name], factor, low, high) if field is None
+                                 else _scaled_field(steps[name], field, factor, low, high))
+                self._last_move[(name, field)] = move
+            elif answer.performative is Performative.REFUSE and answer.content.get("reason") == "no-improvement":
+                new[name] = _scaled(steps[name], SHRINK_FACTOR, low, high)
+        self._steps = new
+        self._content = None
+        return False
+
+
+def _scaled_field(steps: Footsteps, field: str, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+    """`steps` with the one step `field` times `factor`, clamped to [low, high]."""
+    value = min(max(getattr(steps, field) * factor, getattr(low, field)), getattr(high, field))
+    return replace(steps, **{field: value})
+
+
 def _fuzzy_system():
     import simpful as sf
 
@@ -173,5 +239,5 @@ def _fuzzy_system():
 
 def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
     """The policy called `name` (one of STEP_POLICIES)."""
-    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy}
+    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy}
     return kinds[name](initial, minimum, roster)
