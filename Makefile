@@ -40,9 +40,11 @@ browser: /usr/bin/chromium /usr/bin/chromedriver
 serve: $(STAMP) $(VENDOR)/.built
 	$(BIN)/momas serve
 
-# System packages of the spade runtime: Prosody (the XMPP server) and openssl (its certificate).
+# System packages of the spade runtime: the XMPP servers (Prosody, the default; ejabberd, the faster)
+# and openssl (their certificate).
 xmpp:
 	@command -v prosody >/dev/null && command -v openssl >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq prosody openssl >/dev/null; }
+	@command -v ejabberdctl >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends ejabberd >/dev/null; }
 
 # Everything the tests need.
 deps: $(STAMP) $(VENDOR)/.built browser xmpp

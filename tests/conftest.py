@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import select
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -35,6 +37,32 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     """Run the installed `momas` command line in a subprocess."""
     exe = Path(sys.executable).with_name("momas")
     return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
+
+
+class AgentsProcess:
+    """`momas agents --agents ...` in its own process, waited for until it serves."""
+
+    def __init__(self, xmpp, names):
+        self.names = names
+        self.proc = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
+                                      "--agents", ",".join(names)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True)
+        ready, _, _ = select.select([self.proc.stdout], [], [], 60)
+        line = self.proc.stdout.readline() if ready else ""
+        assert "serving" in line, (line, self.proc.poll())
+        self.pid = self.proc.pid
+
+    def kill(self):
+        os.kill(self.pid, signal.SIGKILL)
+        self.proc.wait(timeout=10)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            os.kill(self.pid, signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.kill()
 
 
 def run_acting_at_round(request, round_no: int, action):

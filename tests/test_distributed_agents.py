@@ -4,10 +4,7 @@ crash tolerance with SIGKILL, who may speak, agent status."""
 import json
 import logging
 import math
-import os
-import select
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -16,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
+from conftest import AgentsProcess, momas
 from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
 from momas.runtime.options import RuntimeOptions
@@ -27,7 +24,6 @@ from momas.trace import trace_text
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 GROUPS = (("joint1", "joint2", "joint3"), ("joint4", "joint5", "joint6"), ("base",))
-MOMAS = Path(sys.executable).with_name("momas")
 
 
 @pytest.fixture(scope="module")
@@ -46,32 +42,6 @@ def xmpp():
     finally:
         server.stop()
         shutil.rmtree(folder, ignore_errors=True)
-
-
-class AgentsProcess:
-    """`momas agents --agents ...` in its own process, waited for until it serves."""
-
-    def __init__(self, xmpp, names):
-        self.names = names
-        self.proc = subprocess.Popen([str(MOMAS), "agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
-                                      "--agents", ",".join(names)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     text=True)
-        ready, _, _ = select.select([self.proc.stdout], [], [], 60)
-        line = self.proc.stdout.readline() if ready else ""
-        assert "serving" in line, (line, self.proc.poll())
-        self.pid = self.proc.pid
-
-    def kill(self):
-        os.kill(self.pid, signal.SIGKILL)
-        self.proc.wait(timeout=10)
-
-    def stop(self):
-        if self.proc.poll() is None:
-            os.kill(self.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.kill()
 
 
 @pytest.fixture(scope="module")
@@ -198,3 +168,10 @@ def test_the_perception_agent_feeds_a_base_agent_in_another_process(xmpp, agents
     assert a == b and a["obstacles"]["collisions"] == 0
     assert trace_text(spade) == trace_text(direct)
     assert spade.lost_agents == []
+
+
+def test_a_contractor_already_served_elsewhere_is_refused(xmpp, agents):
+    proc = momas("agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--agents", "joint6,base")
+    assert proc.returncode == 2 and proc.stdout == ""
+    line, = proc.stderr.strip().splitlines()
+    assert f"joint6 is already served (pid {agents[1].pid}" in line and f"base is already served (pid {agents[2].pid}" in line

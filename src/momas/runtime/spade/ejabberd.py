@@ -5,7 +5,7 @@ shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage. Its Erlang nod
 the port (`momas<port>@localhost`, so several can run) and, like epmd, listens on loopback only.
 ejabberd routes a stanza with about 60 % of Prosody's CPU on this machine class and on both cores
 (`momas bench --runtime spade --xmpp ...` shows the round time for either). Needs the Debian
-package `ejabberd` (`make xmpp-ejabberd`); Debian's ejabberdctl runs it as the `ejabberd` user and
+package `ejabberd` (`make deps`); Debian's ejabberdctl runs it as the `ejabberd` user and
 is run by root or that user only.
 """
 

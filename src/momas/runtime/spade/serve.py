@@ -26,6 +26,7 @@ from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
 
 LIST_WAIT_S = 2.0
+ALREADY_SERVED_WAIT_S = 0.5  # an agent that is up answers a status query within milliseconds
 
 
 def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], None]) -> None:
@@ -37,6 +38,10 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
         raise InvalidInput(f"agents: {', '.join(system)} is a system agent (it runs beside the supervisor in momas run)")
     for name in names:
         deployment.password(name)
+    served = [row for row in agent_status(deployment, names, ALREADY_SERVED_WAIT_S) if row["up"]]
+    if served:  # both would get the messages sent to the name
+        raise InvalidInput("agents: " + "; ".join(f"{row['agent']} is already served (pid {row['pid']} on {row['host']})"
+                                                  for row in served))
     platform = SpadePlatform(deployment, contractors=names, supervisor=False)
     platform.start()
     stop = asyncio.Event()
@@ -78,9 +83,11 @@ class QueryAll(LeanMessaging, OneShotBehaviour):
                 self.answers[name] = acl.content
 
 
-def agent_status(deployment: Deployment, wait_s: float = LIST_WAIT_S) -> list[dict]:
-    """One row per contractor account of the deployment: up or down, host, pid, what it does."""
-    names = tuple(n for n in deployment.accounts if n != SUPERVISOR)
+def agent_status(deployment: Deployment, names: tuple[str, ...] | None = None,
+                 wait_s: float = LIST_WAIT_S) -> list[dict]:
+    """One row per agent account of the deployment (or of `names`): up or down, host, pid, what it
+    does. A system agent is up only while a supervisor's process runs a task that needs it."""
+    names = names or tuple(n for n in deployment.accounts if n != SUPERVISOR)
     asker = AclAgent(SUPERVISOR, deployment)
     platform = SpadePlatform(deployment, supervisor=False)
     run_on_loop(platform._connect([asker]))
@@ -96,7 +103,9 @@ def agent_status(deployment: Deployment, wait_s: float = LIST_WAIT_S) -> list[di
     rows = []
     for name in names:
         status = behaviour.answers.get(name)
+        doing = status.get("doing") if status else ("beside a supervisor when a task needs it"
+                                                     if name in SYSTEM_AGENTS else None)
         rows.append({"agent": name, "up": status is not None, "host": status and status.get("host"),
-                     "pid": status and status.get("pid"), "doing": status.get("doing") if status else None,
+                     "pid": status and status.get("pid"), "doing": doing,
                      "tasks": status.get("tasks", {}) if status else {}})
     return rows

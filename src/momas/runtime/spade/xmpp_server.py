@@ -7,7 +7,7 @@ passwords. Neither server runs as root: as root the server runs as its Debian se
 listens on loopback only unless told otherwise (--interface), with TLS required (the agents do not
 verify the self-signed certificate), no server-to-server links and no offline storage (a message
 to an agent that is down is dropped, not replayed when it comes back). `prosody` (the default) and
-`ejabberd` need their Debian packages (`make deps` installs Prosody, `make xmpp-ejabberd` ejabberd).
+`ejabberd` need their Debian packages (`make deps` installs both).
 
 Command line (used by scripts/xmpp-server):
     python -m momas.runtime.spade.xmpp_server start|stop|status|register NAME [--server prosody|ejabberd]
