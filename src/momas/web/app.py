@@ -24,8 +24,9 @@ from momas.errors import InvalidInput
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
+from momas.web.examples import example_files
 from momas.web.figures import FIGURES, figure_png
-from momas.web.scene import robot_geometry, states_payload, thin_indices
+from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
 from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
 from momas.web.sweeps import SweepManager
 from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
@@ -35,7 +36,7 @@ UPDATE_PERIOD_S = 0.1      # live updates: at most 10 a second per client
 LIVE_ROWS_PER_UPDATE = 300  # states per live update (thinned beyond); the full path comes at the end
 TRAJECTORY_ROWS = 5000      # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 SNIFFER_WINDOW_ROUNDS = 50
-_FIELD = re.compile(r"^([a-z_]+): ")
+_FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
 def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
@@ -59,7 +60,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
         match = _FIELD.match(str(exc))
-        loc = ["body", match.group(1)] if match else ["body"]
+        loc = ["body", match.group(1), *re.findall(r"\w+", match.group(2))] if match else ["body"]
         return JSONResponse(status_code=422, content={"detail": [{"loc": loc, "msg": str(exc), "type": "value_error"}]})
 
     @app.exception_handler(RequestValidationError)
@@ -110,6 +111,11 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
     async def scenarios():
         return [{"scenario": s.number, "target": list(s.target_mm), "base": list(s.base), "joints": list(s.joints_deg)}
                 for s in map(thesis_scenario, THESIS_SCENARIOS)]
+
+    @app.get("/api/examples", tags=["app"],
+             summary="The scenario files shipped with momas (scenarios/examples), as task bodies for POST /api/tasks")
+    async def examples():
+        return example_files()
 
     @app.post("/api/tasks", status_code=201, response_model=TaskCreated, tags=["tasks"],
               responses={422: {"description": "invalid body (the message names the field)"},
@@ -172,6 +178,11 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
     async def trajectory(task_id: str):
         task = find_task(task_id)
         return await asyncio.to_thread(rows_payload, task, 0, TRAJECTORY_ROWS)
+
+    @app.get("/api/tasks/{task_id}/world", tags=["tasks"],
+             summary="What the 3-D view draws besides the robot: obstacles, base footprint, a moving target's path")
+    async def world(task_id: str):
+        return task_world(find_task(task_id).task)
 
     @app.get("/api/tasks/{task_id}/events", tags=["tasks"], summary="Live updates (server-sent events)")
     async def events(task_id: str, last_event_id: str | None = Header(None)):
@@ -237,10 +248,10 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
 
 def rows_payload(task, start: int, limit: int) -> dict:
     """The states of `task` from index `start`, at most `limit` (evenly thinned), for the browser."""
-    iterations, keys, errors = task.rows(start)
+    iterations, keys, errors, targets = task.rows(start)
     picked = thin_indices(len(keys), limit)
     payload = states_payload(task.task.model, task.task.mode, [iterations[i] for i in picked],
-                             [keys[i] for i in picked], [errors[i] for i in picked])
+                             [keys[i] for i in picked], [errors[i] for i in picked], [targets[i] for i in picked])
     payload["next"] = start + len(keys)  # where the next batch starts
     return payload
 

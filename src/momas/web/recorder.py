@@ -22,7 +22,8 @@ from momas.control.moves import SUPERVISOR
 MESSAGE_LABELS = {
     Performative.INFORM: "INFORM", Performative.CFP: "CFP", Performative.PROPOSE: "PROPOSE",
     Performative.REFUSE: "REFUSE", Performative.ACCEPT_PROPOSAL: "ACCEPT", Performative.REJECT_PROPOSAL: "REJECT",
-    Performative.CANCEL: "End",
+    Performative.CANCEL: "End", Performative.REQUEST: "REQUEST", Performative.NOT_UNDERSTOOD: "NOT-UNDERSTOOD",
+    Performative.QUERY_REF: "QUERY-REF",
 }
 SNIFFER_ROUNDS = 5_000  # rounds of messages kept for the sniffer (the oldest are dropped): ~25 MB
 LOG_EVERY_ROUNDS = 100
@@ -47,14 +48,18 @@ class AgentView:
 
 
 class TaskRecorder:
-    """Agent states, the message log by round, the states sent in INFORMs, and console lines."""
+    """Agent states, the message log by round, the states sent in INFORMs (with the round's target), and
+    console lines. `target_mm`: the task's target until a CFP says otherwise (a moving target's CFPs
+    carry the round's target)."""
 
-    def __init__(self, roster: tuple[str, ...]):
+    def __init__(self, roster: tuple[str, ...], target_mm: tuple[float, ...]):
         self._lock = threading.Lock()
         self.agents = {name: AgentView(name) for name in roster}
         self.round = 0
         self.states: list[tuple[float, ...]] = []  # state of each INFORM, in round order (round r at r - 1)
         self.errors_mm: list[float] = []
+        self.targets_mm: list[tuple[float, ...]] = []  # the target of each INFORM's round (world frame)
+        self._target_mm = tuple(target_mm)
         self.console: list[str] = []
         self._rounds: deque[tuple[int, list[ACLMessage]]] = deque(maxlen=SNIFFER_ROUNDS)
         self._known_failed: tuple[str, ...] = ()
@@ -71,6 +76,10 @@ class TaskRecorder:
             round_no = content.get("round", self.round)
             if performative is Performative.INFORM and message.sender == SUPERVISOR:
                 self._open_round(round_no, content)  # not the system agents' INFORMs (target, obstacles)
+            elif performative is Performative.CFP and "target_mm" in content:
+                self._target_mm = tuple(content["target_mm"])  # the CFP follows its round's INFORM
+                if self.targets_mm:
+                    self.targets_mm[-1] = self._target_mm
             if not self._rounds or self._rounds[-1][0] != round_no:
                 self._rounds.append((round_no, []))
             self._rounds[-1][1].append(message)
@@ -94,6 +103,7 @@ class TaskRecorder:
         self.round = round_no
         self.states.append(tuple(content["state"]))
         self.errors_mm.append(content["f_obj_mm"])
+        self.targets_mm.append(self._target_mm)
         failed = tuple(content.get("failed", ()))
         for name in failed:
             if name not in self._known_failed:

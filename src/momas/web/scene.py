@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from momas.control.modes import Mode
+from momas.control.task import Task
 from momas.robot.kinematics import chain_frame_poses
 from momas.robot.model import RobotModel
 
@@ -30,16 +31,32 @@ def robot_geometry(model: RobotModel) -> dict[str, Any]:
     }
 
 
+TARGET_PATH_POINTS = 600  # points of a moving target's whole path (thinned beyond)
+
+
+def task_world(task: Task) -> dict[str, Any]:
+    """What a task puts in the world besides the robot: the obstacles on the floor (as the scenario
+    file gives them, mm), the base footprint (length, width in mm) and, for a moving target, the
+    target's whole path (world frame, mm; null for a static target)."""
+    path = None
+    if task.trajectory is not None:
+        rounds = min(task.trajectory.rounds, task.max_rounds)
+        path = [[round(v, 2) for v in task.trajectory.target_mm(r)] for r in thin_indices(rounds + 1, TARGET_PATH_POINTS)]
+    return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": list(task.obstacles),
+            "footprint_mm": list(task.model.base.footprint_mm)}
+
+
 def states_payload(model: RobotModel, mode: Mode, iterations: list[int], keys: list[tuple[float, ...]],
-                   errors_mm: list[float]) -> dict[str, Any]:
+                   errors_mm: list[float], targets_mm: list[tuple[float, ...]]) -> dict[str, Any]:
     """Column arrays for a list of states (x_mm, y_mm, theta_rad, q_rad...), rounded for transfer.
 
     points_mm[i]: R_M then every chain frame origin (the last is the effector); gripper[i]: the
-    effector frame's z axis (approach) then x axis, unit vectors in the world frame.
+    effector frame's z axis (approach) then x axis, unit vectors in the world frame; target_mm[i]:
+    the target of that state's round (it moves with a trajectory).
     """
     if not keys:
         return {"iteration": [], "joints_deg": [], "base": [], "theta_rad": [], "effector_mm": [],
-                "error_mm": [], "points_mm": [], "gripper": []}
+                "error_mm": [], "points_mm": [], "gripper": [], "target_mm": []}
     array = np.asarray(keys, dtype=float)
     poses = chain_frame_poses(model, array[:, :3], array[:, 3:])
     points = np.round(poses[:, :, :3, 3], 1)
@@ -55,6 +72,7 @@ def states_payload(model: RobotModel, mode: Mode, iterations: list[int], keys: l
         "error_mm": [round(e, 4) for e in errors_mm],
         "points_mm": points.tolist(),
         "gripper": gripper.tolist(),
+        "target_mm": np.round(np.asarray(targets_mm, dtype=float), 2).tolist(),
     }
 
 

@@ -49,6 +49,10 @@ class TaskBody(BaseModel):
     trajectory_params: dict[str, Any] | None = Field(
         None, description='e.g. {"radius": 200, "centre": [0, 0, 900]}: centre, radius, amplitude, period, speed '
                           '(mm per round), direction, rounds')
+    obstacles: list[dict[str, Any]] | None = Field(
+        None, description='2-D obstacles on the floor (world frame, mm), as a scenario file\'s `obstacles`: '
+                          '[{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}, '
+                          '{"polygon": {"points_mm": [[1000, 500], [1500, 500], [1500, 900]]}}]')
 
     def request(self) -> TaskRequest:
         """The API request (validated further by momas.api.resolve)."""
@@ -74,6 +78,7 @@ class TaskBody(BaseModel):
             orientation_weight_mm_per_deg=self.orientation_weight,
             trajectory=self.trajectory,
             trajectory_params=self.trajectory_params,
+            obstacles=tuple(self.obstacles or ()),
         )
 
 

@@ -73,7 +73,7 @@ class WebTask:
         else:
             self.supervisor, self._contractors = None, []
             roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
-        self.recorder = TaskRecorder(roster)
+        self.recorder = TaskRecorder(roster, task.target_mm)
         # Pacing sleeps in the observer: only the direct runtime, whose observer runs on this task's thread.
         paced = body.pace_rounds_per_s and self.runtime == "direct"
         self._pacer = Pacer(body.pace_rounds_per_s) if paced else None
@@ -126,17 +126,20 @@ class WebTask:
             raise InvalidInput(f"runtime: {what} is available with the direct runtime only")
         return self.supervisor
 
-    def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float]]:
-        """Iterations, state keys and errors of the states from index `start` (row i is iteration i).
+    def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float], list[tuple[float, ...]]]:
+        """Iterations, state keys, errors and targets (mm) of the states from index `start`.
 
-        While running: the states the supervisor sent in its INFORMs; once done: the trace.
+        While running: the states the supervisor sent in its INFORMs (row i is iteration i) with
+        their round's target; once done: the trace (a static target's rows carry the task's target).
         """
         if self.result is not None:
-            trace = self.result.trace[start:]
-            return [r.iteration for r in trace], [r.state_key for r in trace], [r.error_mm for r in trace]
-        states, errors = self.recorder.states[start:], self.recorder.errors_mm[start:]
-        count = min(len(states), len(errors))
-        return list(range(start, start + count)), states[:count], errors[:count]
+            trace, static = self.result.trace[start:], self.task.target_mm
+            return ([r.iteration for r in trace], [r.state_key for r in trace], [r.error_mm for r in trace],
+                    [r.target_mm or static for r in trace])
+        recorder = self.recorder
+        states, errors, targets = recorder.states[start:], recorder.errors_mm[start:], recorder.targets_mm[start:]
+        count = min(len(states), len(errors), len(targets))
+        return list(range(start, start + count)), states[:count], errors[:count], targets[:count]
 
     def status(self) -> dict[str, Any]:
         return {"id": self.id, "state": self.state, "status": self.result.status if self.result else None,

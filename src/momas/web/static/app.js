@@ -3,12 +3,15 @@
 import { RobotView } from './scene3d.js';
 import { Plots } from './plots.js';
 import { drawSniffer } from './sniffer.js';
+import { FloorMap } from './floormap.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
-let selected = null, robots = {}, scenarios = [], view = null, plots = null, playing = null, sniffedAt = 0;
+let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
+let floorMap = null;
 
-const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [], gripper: [] });
+const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
+  gripper: [], target_mm: [] });
 
 async function api(path, options = {}) {
   const response = await fetch(path, { headers: { 'Content-Type': 'application/json' }, ...options });
@@ -65,6 +68,65 @@ function trajectoryParams(text) {
   return params;
 }
 
+/** The obstacles textarea: a JSON list in the scenario file's form ([] when empty). */
+function formObstacles() {
+  const text = $('#f-obstacles').value.trim();
+  if (!text) return [];
+  let obstacles;
+  try { obstacles = JSON.parse(text); } catch (e) { throw new Error(`obstacles: not valid JSON (${e.message})`); }
+  if (!Array.isArray(obstacles)) throw new Error('obstacles: must be a JSON list of {"circle": ...} or {"polygon": ...}');
+  return obstacles;
+}
+
+/** Redraw the form's floor map from its fields (an unreadable field keeps the last drawing). */
+function drawFloorMap() {
+  const f = $('#task-form');
+  try {
+    const n = (name) => Number(f[name].value) || 0;
+    const heading = f.compat.value ? n('bt') : (n('bt') * Math.PI) / 180;
+    const footprint = robots[f.robot.value].base.footprint_mm;
+    const drawable = formObstacles().filter((o) => (o && o.circle && o.circle.centre_mm && o.circle.radius_mm > 0) ||
+      (o && o.polygon && Array.isArray(o.polygon.points_mm)));
+    floorMap.draw({ obstacles: drawable, base: [n('bx'), n('by'), heading], footprint, target: [n('tx'), n('ty'), n('tz')] });
+  } catch (e) { /* the form shows the error when the task is started */ }
+}
+
+function addObstacle(obstacle) {
+  let list;
+  try { list = formObstacles(); } catch (e) { $('#form-error').textContent = e.message; return; }
+  $('#f-obstacles').value = JSON.stringify([...list, obstacle]);
+  drawFloorMap();
+}
+
+/** Fill the form from a task body (a shipped scenario file's, from /api/examples). */
+function fillFromBody(body) {
+  const f = $('#task-form'), example = f.example.value, pace = f.pace.value;
+  f.reset();
+  f.example.value = example;
+  f.pace.value = pace;
+  f.compat.value = body.compat || '';
+  f.robot.value = body.robot || 'robuter_ulm';
+  f.scenario.value = body.scenario != null ? String(body.scenario) : 'custom';
+  fillRobot();  // the joint inputs of the robot, and the scenario's fields
+  const put = (names, values) => { if (values) names.forEach((n, k) => { f[n].value = values[k]; }); };
+  put(['tx', 'ty', 'tz'], body.target);
+  put(['bx', 'by', 'bt'], body.base);
+  put(['sj', 'st', 'sr'], body.steps);
+  put(['mj', 'mt', 'mr'], body.min_steps);
+  put(['op', 'ot', 'of'], body.target_orientation);
+  if (body.joints) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints[k]; });
+  f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
+  for (const name of ['fail_base', 'silent_fault']) f[name].checked = Boolean(body[name]);
+  for (const name of ['tolerance', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight', 'fault_at_round',
+    'trajectory']) if (body[name] != null) f[name].value = body[name];
+  f.trajectory_params.value = Object.entries(body.trajectory_params || {})
+    .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
+  f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
+  $('#theta-unit').textContent = f.compat.value ? '(thesis units: rad)' : '(deg)';
+  $('#beyond').open = true;
+  drawFloorMap();
+}
+
 function formBody() {
   const f = $('#task-form');
   const num = (n) => (f[n].value.trim() === '' ? NaN : Number(f[n].value));
@@ -88,6 +150,8 @@ function formBody() {
   if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
+  const obstacles = formObstacles();
+  if (obstacles.length) body.obstacles = obstacles;
   if (f.scenario.value === 'custom') body.target = ['tx', 'ty', 'tz'].map(num);
   else body.scenario = Number(f.scenario.value);
   for (const [k, v] of Object.entries(body)) {  // NaN is not JSON: name the empty field
@@ -125,6 +189,7 @@ function taskTags(body) {
   if (body.fault_at_round != null) tags.push(`faults at round ${body.fault_at_round}`);
   if (body.silent_fault) tags.push('silent fault');
   if (body.trajectory) tags.push(`${body.trajectory} trajectory`);
+  if (body.obstacles && body.obstacles.length) tags.push(`${body.obstacles.length} obstacle${body.obstacles.length > 1 ? 's' : ''}`);
   if (body.fail_joints && body.fail_joints.length) tags.push(`joints ${body.fail_joints.join(',')} broken`);
   if (body.fail_base) tags.push('base broken');
   if (body.runtime !== 'direct') tags.push(body.runtime);
@@ -146,6 +211,10 @@ function addTask(id, body) {
   card.addEventListener('click', () => select(id));
   $('#task-list').prepend(card);
   t.card = card;
+  api(`/api/tasks/${id}/world`).then((world) => {
+    t.world = world;
+    if (selected === id) { view.setWorld(world); view.frame(); }
+  }).catch(() => {});
   const source = new EventSource(`/api/tasks/${id}/events`);
   source.addEventListener('update', (e) => onUpdate(t, JSON.parse(e.data)));
   source.addEventListener('done', async (e) => {
@@ -203,6 +272,7 @@ function select(id) {
   const t = tasks.get(id);
   stopPlaying();
   view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
+  view.setWorld(t.world || null);
   view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
   $('#sn-first').value = 1; $('#sn-last').value = 2;
   renderSelected(true);
@@ -303,9 +373,10 @@ function showFrame(i) {
   if (!n) { $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
   i = Math.min(i, n - 1);
   const it = t.rows.iteration[i], e = t.rows.error_mm[i], q = t.rows.joints_deg[i], b = t.rows.base[i];
+  const target = t.rows.target_mm[i] || t.target || [];
   $('#slider-label').textContent = `iteration ${it} / ${t.rows.iteration[n - 1]}`;
   $('#overlay').textContent = `iteration ${it}\nerror  ${e.toFixed(4)} mm\nbase   ${b[0].toFixed(1)}, ${b[1].toFixed(1)} mm, θ ${b[2].toFixed(2)}\n` +
-    `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${(t.target || []).join(', ')} mm`;
+    `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${target.map((v) => v.toFixed(1)).join(', ')} mm`;
   plots.setMarker(it);
 }
 
@@ -400,6 +471,7 @@ async function main() {
   const geometries = await Promise.all(names.map((r) => api(`/api/robot?name=${encodeURIComponent(r.name)}`)));
   geometries.forEach((g) => { robots[g.name] = g; });
   scenarios = await api('/api/scenarios');
+  examples = await api('/api/examples');
   $('#health').classList.add('ok');
   const robotSelect = $('#f-robot');
   for (const r of names) {
@@ -409,10 +481,25 @@ async function main() {
   }
   view = new RobotView($('#scene'), robots.robuter_ulm);
   view.setTask([-330, -630, 1080], emptyRows(), []);
+  window.momasView = view;  // for the end-to-end tests: the marker's position, screen points
   plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
   const form = $('#task-form');
   form.scenario.addEventListener('change', fillScenario);
   form.robot.addEventListener('change', fillRobot);
+  for (const e of examples) {
+    const option = new Option(e.name, e.name);
+    option.title = e.description;
+    form.example.add(option);
+  }
+  form.example.addEventListener('change', () => {
+    const e = examples.find((x) => x.name === form.example.value);
+    if (e) fillFromBody(e.body);
+  });
+  floorMap = new FloorMap($('#floor-map'), addObstacle);
+  form.addEventListener('input', drawFloorMap);
+  form.addEventListener('change', drawFloorMap);
+  $('#beyond').addEventListener('toggle', drawFloorMap);
+  $('#clear-obstacles').addEventListener('click', () => { form.obstacles.value = ''; drawFloorMap(); });
   const thetaUnit = () => { $('#theta-unit').textContent = form.compat.value ? '(thesis units: rad)' : '(deg)'; };
   form.compat.addEventListener('change', thetaUnit);
   thetaUnit();

@@ -1,12 +1,38 @@
 // The 3-D view: the robot drawn from the model's frames (links between joint frames, a base box with
-// two wheels, the gripper), the target, the effector's path. World frame R_A, z up; the server sends
-// mm, the scene is in metres. Renders on demand (orbit, new state), not in a busy loop.
+// two wheels, the gripper, its footprint on the floor), the target (it follows a moving target
+// round by round, its whole path dashed), the effector's path, the obstacles on the floor (circles
+// as cylinders, polygons extruded). World frame R_A, z up; the server sends mm, the scene is in
+// metres. Renders on demand (orbit, new state), not in a busy loop.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const MM = 0.001;
 const Z = new THREE.Vector3(0, 0, 1);
 const Y = new THREE.Vector3(0, 1, 0);
+const OBSTACLE_HEIGHT_M = 0.6;  // obstacles are 2-D (floor plan): drawn as 0.6 m tall blocks
+export const OBSTACLE_COLOR = 0xb07cf7;
+
+/** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded. */
+function obstacleMeshes(obstacles) {
+  const group = new THREE.Group();
+  const material = new THREE.MeshStandardMaterial({ color: OBSTACLE_COLOR, roughness: 0.7, transparent: true, opacity: 0.9 });
+  const edges = new THREE.LineBasicMaterial({ color: 0xe2d1ff });
+  for (const item of obstacles) {
+    let geometry;
+    if (item.circle) {
+      const r = item.circle.radius_mm * MM;
+      geometry = new THREE.CylinderGeometry(r, r, OBSTACLE_HEIGHT_M, 48);
+      geometry.rotateX(Math.PI / 2);  // the cylinder's axis (y) becomes z
+      geometry.translate(item.circle.centre_mm[0] * MM, item.circle.centre_mm[1] * MM, OBSTACLE_HEIGHT_M / 2);
+    } else {
+      const shape = new THREE.Shape(item.polygon.points_mm.map(([x, y]) => new THREE.Vector2(x * MM, y * MM)));
+      geometry = new THREE.ExtrudeGeometry(shape, { depth: OBSTACLE_HEIGHT_M, bevelEnabled: false });  // along +z
+    }
+    group.add(new THREE.Mesh(geometry, material));
+    group.add(new THREE.LineSegments(new THREE.EdgesGeometry(geometry, 30), edges));
+  }
+  return group;
+}
 
 /** The floor (z = 0) as a grid of short segments, metre lines brighter. Short segments because some
  * software renderers drop a whole line that crosses the camera plane. */
@@ -54,6 +80,12 @@ export class RobotView {
 
     this._buildRobot();
     this._buildTarget();
+    this.obstacles = new THREE.Group();
+    this.scene.add(this.obstacles);
+    this.targetPath = new THREE.Line(new THREE.BufferGeometry(),
+      new THREE.LineDashedMaterial({ color: 0xf87171, dashSize: 0.04, gapSize: 0.03 }));
+    this.targetPath.frustumCulled = false;
+    this.scene.add(this.targetPath);
     this.effectorPath = this._line(0x4f8cff);
     this.basePath = this._line(0x8d99b3);
     new ResizeObserver(() => this.resize()).observe(container);
@@ -102,6 +134,10 @@ export class RobotView {
       w.position.set(0, side * (track / 2 + 0.04), wheel);  // the cylinder's axis (y) is the wheel axle
       this.base.add(w);
     }
+    const footprint = new THREE.LineLoop(new THREE.BufferGeometry().setFromPoints(
+      [[1, 1], [-1, 1], [-1, -1], [1, -1]].map(([a, b]) => new THREE.Vector3(a * length / 2, b * width / 2, 0.004))),
+    new THREE.LineBasicMaterial({ color: 0x22d3ee }));  // the footprint the obstacle checks use
+    this.base.add(footprint);
     for (const x of [length * 0.38, -length * 0.38]) {
       const caster = new THREE.Mesh(new THREE.SphereGeometry(wheel * 0.35, 16, 12), tyre);
       caster.position.set(x, 0, wheel * 0.35);
@@ -153,12 +189,42 @@ export class RobotView {
     this.scene.add(this.target, this.targetPole);
   }
 
-  /** A new task: its target (mm) and its states (column arrays from the server). */
-  setTask(targetMm, rows, failed) {
+  /** What the task puts in the world (a /api/tasks/{id}/world payload, or null): obstacles, the target's path. */
+  setWorld(world) {
+    this.scene.remove(this.obstacles);
+    this.obstacles.traverse((o) => o.geometry && o.geometry.dispose());
+    this.obstacles = obstacleMeshes(world ? world.obstacles : []);
+    this.scene.add(this.obstacles);
+    const path = (world && world.target_path_mm) || [];
+    this.targetPath.geometry.setFromPoints(path.map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM)));
+    this.targetPath.computeLineDistances();
+    this.targetPath.visible = path.length > 1;
+    this.render();
+  }
+
+  /** Put the target marker (and its pole to the floor) at `targetMm`. */
+  _placeTarget(targetMm) {
     const t = new THREE.Vector3(...targetMm).multiplyScalar(MM);
     this.target.position.copy(t);
     this.targetPole.geometry.setFromPoints([t, new THREE.Vector3(t.x, t.y, 0)]);
     this.targetPole.computeLineDistances();
+  }
+
+  /** The target marker's position (world frame, mm): read by the tests. */
+  targetMm() {
+    return this.target.position.toArray().map((v) => v / MM);
+  }
+
+  /** Where the world point `pointMm` appears on the canvas (CSS pixels from its top left): for the tests. */
+  screenPoint(pointMm) {
+    const v = new THREE.Vector3(...pointMm).multiplyScalar(MM).project(this.camera);
+    const canvas = this.renderer.domElement;
+    return [(v.x + 1) / 2 * canvas.clientWidth, (1 - v.y) / 2 * canvas.clientHeight];
+  }
+
+  /** A new task: its target (mm) and its states (column arrays from the server). */
+  setTask(targetMm, rows, failed) {
+    this._placeTarget(targetMm);
     this.rows = rows;
     this.failed = failed || [];
     this._setPaths();
@@ -192,6 +258,7 @@ export class RobotView {
     for (const part of [this.base, this.gripper, ...this.links, ...this.joints]) part.visible = drawn;
     if (!drawn) return this.render();
     i = Math.max(0, Math.min(i, rows.iteration.length - 1));
+    if (rows.target_mm && rows.target_mm[i]) this._placeTarget(rows.target_mm[i]);  // a moving target moves
     const pts = rows.points_mm[i].map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
     this.base.position.set(rows.base[i][0] * MM, rows.base[i][1] * MM, 0);
     this.base.rotation.set(0, 0, rows.theta_rad[i]);
@@ -220,7 +287,8 @@ export class RobotView {
 
   /** Aim the camera at the whole task: the robot's start, its current pose and the target. */
   frame() {
-    const box = new THREE.Box3().setFromObject(this.target);
+    const box = new THREE.Box3().setFromObject(this.target).union(new THREE.Box3().setFromObject(this.obstacles));
+    if (this.targetPath.visible) box.union(new THREE.Box3().setFromObject(this.targetPath));
     if (this.rows && this.rows.iteration.length) {
       for (const i of [0, this.rows.iteration.length - 1]) {
         for (const p of this.rows.points_mm[i]) box.expandByPoint(new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));

@@ -1,7 +1,8 @@
 // The sniffer (JADE's Sniffer): a sequence diagram of the ACL messages of a window of rounds.
-// One lifeline per agent; a message to several receivers is one arrow with a head at each.
+// One lifeline per agent (the system agents, target localisation and perception, after the
+// contractors when they speak); a message to several receivers is one arrow with a head at each.
 const COLORS = { INFORM: '#8d99b3', CFP: '#a78bfa', PROPOSE: '#4f8cff', REFUSE: '#64748b',
-  ACCEPT: '#34c47c', REJECT: '#f0b429', End: '#ef5b5b' };
+  ACCEPT: '#34c47c', REJECT: '#f0b429', End: '#ef5b5b', REQUEST: '#22d3ee' };
 const SVGNS = 'http://www.w3.org/2000/svg';
 const COL_W = 120, ROW_H = 22, HEAD_H = 34, LEFT = 70;
 
@@ -26,6 +27,7 @@ function describe(m) {
 export function drawSniffer(container, tooltip, agents, messages) {
   container.innerHTML = '';
   const names = ['supervisor', ...agents];
+  for (const m of messages) for (const name of [m.sender, ...m.receivers]) if (!names.includes(name)) names.push(name);
   const x = (name) => LEFT + names.indexOf(name) * COL_W;
   let rows = 0, lastRound = null;
   for (const m of messages) { if (m.round !== lastRound) { rows += 1; lastRound = m.round; } rows += 1; }

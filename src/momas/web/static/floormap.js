@@ -1,0 +1,90 @@
+// The form's floor map: a top view (world frame R_A, x right, y up, mm) of the obstacles being typed,
+// the base footprint at the initial pose and the target, before the task starts. A click adds a
+// circular obstacle there.
+const PAD_MM = 800, MIN_HALF_MM = 2500, CLICK_RADIUS_MM = 300;
+
+export class FloorMap {
+  /** `onAdd(obstacle)` is called with a {circle: ...} when the map is clicked. */
+  constructor(canvas, onAdd) {
+    this.canvas = canvas;
+    this.world = { obstacles: [], base: [0, 0, 0], footprint: [1000, 700], target: [0, 0, 0] };
+    canvas.addEventListener('click', (ev) => {
+      const rect = canvas.getBoundingClientRect();
+      const [x, y] = this.toWorld(ev.clientX - rect.left, ev.clientY - rect.top);
+      onAdd({ circle: { centre_mm: [Math.round(x / 10) * 10, Math.round(y / 10) * 10], radius_mm: CLICK_RADIUS_MM } });
+    });
+  }
+
+  /** Draw `world`: {obstacles (scenario-file form), base [x_mm, y_mm, theta_rad], footprint [length, width] mm, target [x, y, z] mm}. */
+  draw(world) {
+    this.world = world;
+    const c = this.canvas, ctx = c.getContext('2d');
+    const w = c.clientWidth, h = c.clientHeight, ratio = window.devicePixelRatio || 1;
+    if (!w || !h) return;  // hidden (the form's section is closed)
+    c.width = w * ratio; c.height = h * ratio;
+    ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+    this._fit(w, h);
+    ctx.fillStyle = '#0b0f18';
+    ctx.fillRect(0, 0, w, h);
+    ctx.strokeStyle = '#1f283b';
+    ctx.lineWidth = 1;
+    const [x0, y1] = this.toWorld(0, 0), [x1, y0] = this.toWorld(w, h);
+    for (let g = Math.ceil(x0 / 1000) * 1000; g <= x1; g += 1000) this._segment(ctx, [g, y0], [g, y1]);
+    for (let g = Math.ceil(y0 / 1000) * 1000; g <= y1; g += 1000) this._segment(ctx, [x0, g], [x1, g]);
+    ctx.fillStyle = '#b07cf7cc';
+    for (const item of world.obstacles) {
+      ctx.beginPath();
+      if (item.circle) {
+        const [cx, cy] = this.toScreen(...item.circle.centre_mm);
+        ctx.arc(cx, cy, item.circle.radius_mm * this.scale, 0, 2 * Math.PI);
+      } else {
+        item.polygon.points_mm.forEach((p, k) => { const [sx, sy] = this.toScreen(...p); k ? ctx.lineTo(sx, sy) : ctx.moveTo(sx, sy); });
+        ctx.closePath();
+      }
+      ctx.fill();
+    }
+    const [bx, by, th] = world.base, [len, wid] = world.footprint;
+    ctx.strokeStyle = '#22d3ee';
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    [[1, 1], [-1, 1], [-1, -1], [1, -1]].forEach(([a, b], k) => {
+      const u = a * len / 2, v = b * wid / 2;
+      const [sx, sy] = this.toScreen(bx + u * Math.cos(th) - v * Math.sin(th), by + u * Math.sin(th) + v * Math.cos(th));
+      k ? ctx.lineTo(sx, sy) : ctx.moveTo(sx, sy);
+    });
+    ctx.closePath();
+    ctx.stroke();
+    this._segment(ctx, [bx, by], [bx + len / 2 * Math.cos(th), by + len / 2 * Math.sin(th)]);  // heading
+    const [tx, ty] = this.toScreen(world.target[0], world.target[1]);
+    ctx.fillStyle = '#ef4444';
+    ctx.beginPath();
+    ctx.arc(tx, ty, 4, 0, 2 * Math.PI);
+    ctx.fill();
+  }
+
+  _fit(w, h) {
+    const xs = [this.world.base[0], this.world.target[0]], ys = [this.world.base[1], this.world.target[1]];
+    for (const item of this.world.obstacles) {
+      const pts = item.circle ? [[item.circle.centre_mm[0] - item.circle.radius_mm, item.circle.centre_mm[1] - item.circle.radius_mm],
+        [item.circle.centre_mm[0] + item.circle.radius_mm, item.circle.centre_mm[1] + item.circle.radius_mm]] : item.polygon.points_mm;
+      for (const [x, y] of pts) { xs.push(x); ys.push(y); }
+    }
+    const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cy = (Math.min(...ys) + Math.max(...ys)) / 2;
+    const half = Math.max(MIN_HALF_MM, (Math.max(...xs) - Math.min(...xs)) / 2 + PAD_MM,
+      ((Math.max(...ys) - Math.min(...ys)) / 2 + PAD_MM) * w / h);
+    this.scale = w / (2 * half);  // px per mm
+    this.origin = [w / 2 - cx * this.scale, h / 2 + cy * this.scale];
+  }
+
+  toScreen(x, y) { return [this.origin[0] + x * this.scale, this.origin[1] - y * this.scale]; }
+
+  toWorld(sx, sy) { return [(sx - this.origin[0]) / this.scale, (this.origin[1] - sy) / this.scale]; }
+
+  _segment(ctx, a, b) {
+    const [ax, ay] = this.toScreen(...a), [bx, by] = this.toScreen(...b);
+    ctx.beginPath();
+    ctx.moveTo(ax, ay);
+    ctx.lineTo(bx, by);
+    ctx.stroke();
+  }
+}
