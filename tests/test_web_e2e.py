@@ -6,11 +6,13 @@ Screenshots are saved under artifacts/ (gitignored) for a person to look at.
 from __future__ import annotations
 
 import io
+import math
 import socket
 import subprocess
 import sys
 import time
 import urllib.request
+from importlib import resources
 from pathlib import Path
 from urllib.parse import urljoin
 
@@ -177,3 +179,53 @@ def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line
     expect(page.locator("#agents-table tbody tr")).to_have_count(7)
     page.locator(".task-card", has_text="planar3").click()
     expect(page.locator("#agents-table tbody tr")).to_have_count(4)
+
+
+def violet_share(png: bytes, box: tuple[int, int, int, int]) -> float:
+    """The share of violet pixels (the obstacles' colour, lit: blue and red well above green) in a box."""
+    data = Image.open(io.BytesIO(png)).convert("RGB").crop(box).tobytes()
+    pixels = [data[i:i + 3] for i in range(0, len(data), 3)]
+    return sum(1 for r, g, b in pixels if b > g + 60 and r > g + 30) / len(pixels)
+
+
+def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves(page):
+    examples = resources.files("momas.scenarios").joinpath("examples")
+    # The blocked path: the pillar is drawn on the floor where the file puts it, the base goes round it.
+    page.select_option("#f-example", "blocked_path")
+    expect(page.locator("#f-obstacles")).to_have_value('[{"circle":{"centre_mm":[2000,0],"radius_mm":300}}]')
+    page.select_option("select[name=pace]", "")
+    page.click("#start")
+    wait_finished(page)
+    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario-file", str(examples / "blocked_path.yaml"))
+    page.wait_for_function("() => window.momasView.obstacles.children.length > 0")
+    canvas = page.locator("#scene canvas")
+    x, y = page.evaluate("window.momasView.screenPoint([2000, 0, 300])")  # the pillar's axis, half way up
+    box = (int(x) - 6, int(y) - 6, int(x) + 6, int(y) + 6)
+    drawn = canvas.screenshot()
+    (ARTIFACTS / "e2e_blocked_path_scene.png").write_bytes(drawn)
+    page.evaluate("window.momasView.obstacles.visible = false; window.momasView.render()")
+    hidden = canvas.screenshot()
+    page.evaluate("window.momasView.obstacles.visible = true; window.momasView.render()")
+    assert violet_share(drawn, box) > 0.5 and violet_share(hidden, box) < 0.1
+    assert pixel_share(drawn, (0x22, 0xd3, 0xee), 120) > 0.0001  # the base footprint on the floor (cyan)
+    # The circling target: the marker follows the round's target live and in the replay.
+    centre, radius = (900, -108, 800), 150  # circle_tracking.yaml
+    on_circle = lambda p: abs(math.hypot(p[0] - centre[0], p[1] - centre[1]) - radius) < 0.1 and p[2] == centre[2]  # noqa: E731
+    page.select_option("#f-example", "circle_tracking")
+    page.select_option("select[name=pace]", "200")
+    page.click("#start")
+    expect(page.locator("#sel-title")).to_contain_text("#2 target (900, -108, 800)")
+    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 20", timeout=20_000)
+    first = page.evaluate("window.momasView.targetMm()")
+    page.wait_for_timeout(400)
+    second = page.evaluate("window.momasView.targetMm()")
+    assert on_circle(first) and on_circle(second) and math.dist(first, second) > 20
+    page.screenshot(path=str(ARTIFACTS / "e2e_circle_tracking_live.png"), full_page=True)
+    wait_finished(page)
+    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
+    assert page.evaluate("window.momasView.targetPath.geometry.attributes.position.count") == 401  # rounds 0..400
+    page.locator("#slider").fill("0")
+    assert page.evaluate("window.momasView.targetMm()") == pytest.approx([centre[0] + radius, centre[1], centre[2]], abs=0.01)
+    page.locator("#slider").fill("200")
+    halfway = page.evaluate("window.momasView.targetMm()")
+    assert on_circle(halfway) and math.dist(halfway, [centre[0] + radius, centre[1], centre[2]]) > 20

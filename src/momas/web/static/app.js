@@ -273,7 +273,7 @@ function select(id) {
   stopPlaying();
   view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
   view.setWorld(t.world || null);
-  view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+  view.setTask(t.target || t.body.target || [0, 0, 0], t.rows, failedParts(t));
   $('#sn-first').value = 1; $('#sn-last').value = 2;
   renderSelected(true);
 }
@@ -308,7 +308,7 @@ function renderSelected(full) {
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
   if (full || (!t.framed && t.target && t.rows.iteration.length)) {
-    view.setTask(t.target || [0, 0, 0], t.rows, failedParts(t));
+    view.setTask(t.target || t.body.target || [0, 0, 0], t.rows, failedParts(t));
     t.framed = Boolean(t.target && t.rows.iteration.length);
   }
   plots.setRows(t.rows);

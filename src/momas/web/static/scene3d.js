@@ -196,7 +196,8 @@ export class RobotView {
     this.obstacles = obstacleMeshes(world ? world.obstacles : []);
     this.scene.add(this.obstacles);
     const path = (world && world.target_path_mm) || [];
-    this.targetPath.geometry.setFromPoints(path.map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM)));
+    this.targetPath.geometry.dispose();  // a new geometry: setFromPoints cannot grow an existing one
+    this.targetPath.geometry = new THREE.BufferGeometry().setFromPoints(path.map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM)));
     this.targetPath.computeLineDistances();
     this.targetPath.visible = path.length > 1;
     this.render();
