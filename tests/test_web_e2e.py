@@ -6,6 +6,7 @@ Screenshots are saved under artifacts/ (gitignored) for a person to look at.
 from __future__ import annotations
 
 import io
+import json
 import math
 import socket
 import subprocess
@@ -190,6 +191,16 @@ def violet_share(png: bytes, box: tuple[int, int, int, int]) -> float:
 
 def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves(page):
     examples = resources.files("momas.scenarios").joinpath("examples")
+    # Obstacles drawn on the form's floor map land in its JSON list.
+    page.locator("#beyond summary").click()
+    page.locator("#floor-map").click(position={"x": 40, "y": 40})
+    page.select_option("#map-tool", "polygon")
+    for x, y in ((60, 100), (120, 100), (90, 140)):
+        page.locator("#floor-map").click(position={"x": x, "y": y})
+    page.click("#close-polygon")
+    drawn_obstacles = json.loads(page.locator("#f-obstacles").input_value())
+    assert [next(iter(o)) for o in drawn_obstacles] == ["circle", "polygon"]
+    assert drawn_obstacles[0]["circle"]["radius_mm"] == 300 and len(drawn_obstacles[1]["polygon"]["points_mm"]) == 3
     # The blocked path: the pillar is drawn on the floor where the file puts it, the base goes round it.
     page.select_option("#f-example", "blocked_path")
     expect(page.locator("#f-obstacles")).to_have_value('[{"circle":{"centre_mm":[2000,0],"radius_mm":300}}]')

@@ -104,6 +104,7 @@ function fillFromBody(body) {
   f.reset();
   f.example.value = example;
   f.pace.value = pace;
+  floorMap.tool = $('#map-tool').value;  // reset too
   f.compat.value = body.compat || '';
   f.robot.value = body.robot || 'robuter_ulm';
   f.scenario.value = body.scenario != null ? String(body.scenario) : 'custom';
@@ -500,6 +501,8 @@ async function main() {
   form.addEventListener('change', drawFloorMap);
   $('#beyond').addEventListener('toggle', drawFloorMap);
   $('#clear-obstacles').addEventListener('click', () => { form.obstacles.value = ''; drawFloorMap(); });
+  $('#map-tool').addEventListener('change', (e) => { floorMap.tool = e.target.value; });
+  $('#close-polygon').addEventListener('click', () => floorMap.closePolygon());
   const thetaUnit = () => { $('#theta-unit').textContent = form.compat.value ? '(thesis units: rad)' : '(deg)'; };
   form.compat.addEventListener('change', thetaUnit);
   thetaUnit();

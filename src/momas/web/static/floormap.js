@@ -1,18 +1,35 @@
 // The form's floor map: a top view (world frame R_A, x right, y up, mm) of the obstacles being typed,
-// the base footprint at the initial pose and the target, before the task starts. A click adds a
-// circular obstacle there.
+// the base footprint at the initial pose and the target, before the task starts. With the "pillar"
+// tool a click adds a circular obstacle there; with the "polygon" tool clicks add corners (drawn
+// dashed) until closePolygon().
 const PAD_MM = 800, MIN_HALF_MM = 2500, CLICK_RADIUS_MM = 300;
 
 export class FloorMap {
-  /** `onAdd(obstacle)` is called with a {circle: ...} when the map is clicked. */
+  /** `onAdd(obstacle)` is called with a {circle: ...} or {polygon: ...} the user drew. */
   constructor(canvas, onAdd) {
     this.canvas = canvas;
+    this.onAdd = onAdd;
+    this.tool = 'pillar';
+    this.corners = [];  // the polygon being drawn (mm)
     this.world = { obstacles: [], base: [0, 0, 0], footprint: [1000, 700], target: [0, 0, 0] };
     canvas.addEventListener('click', (ev) => {
       const rect = canvas.getBoundingClientRect();
-      const [x, y] = this.toWorld(ev.clientX - rect.left, ev.clientY - rect.top);
-      onAdd({ circle: { centre_mm: [Math.round(x / 10) * 10, Math.round(y / 10) * 10], radius_mm: CLICK_RADIUS_MM } });
+      const point = this.toWorld(ev.clientX - rect.left, ev.clientY - rect.top).map((v) => Math.round(v / 10) * 10);
+      if (this.tool === 'polygon') {
+        this.corners.push(point);
+        this.draw(this.world);
+      } else {
+        onAdd({ circle: { centre_mm: point, radius_mm: CLICK_RADIUS_MM } });
+      }
     });
+  }
+
+  /** End the polygon being drawn: added if it has at least 3 corners, dropped otherwise. */
+  closePolygon() {
+    const corners = this.corners;
+    this.corners = [];
+    if (corners.length >= 3) this.onAdd({ polygon: { points_mm: corners } });
+    else this.draw(this.world);
   }
 
   /** Draw `world`: {obstacles (scenario-file form), base [x_mm, y_mm, theta_rad], footprint [length, width] mm, target [x, y, z] mm}. */
@@ -55,6 +72,14 @@ export class FloorMap {
     ctx.closePath();
     ctx.stroke();
     this._segment(ctx, [bx, by], [bx + len / 2 * Math.cos(th), by + len / 2 * Math.sin(th)]);  // heading
+    if (this.corners.length) {
+      ctx.strokeStyle = '#e2d1ff';
+      ctx.setLineDash([4, 3]);
+      ctx.beginPath();
+      this.corners.forEach((p, k) => { const [sx, sy] = this.toScreen(...p); k ? ctx.lineTo(sx, sy) : ctx.moveTo(sx, sy); });
+      ctx.stroke();
+      ctx.setLineDash([]);
+    }
     const [tx, ty] = this.toScreen(world.target[0], world.target[1]);
     ctx.fillStyle = '#ef4444';
     ctx.beginPath();

@@ -302,7 +302,7 @@ export class RobotView {
     const center = box.getCenter(new THREE.Vector3());
     const size = Math.max(box.getSize(new THREE.Vector3()).length(), 2.5);
     this.controls.target.copy(center);
-    this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(size * 0.9));
+    this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(size * 1.1));
     this.controls.update();
     this.render();
   }
