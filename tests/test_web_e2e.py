@@ -208,7 +208,8 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     page.click("#start")
     expect(page.locator("#sel-title")).to_contain_text("target (4000, 0, 900)")
     wait_finished(page)
-    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario-file", str(examples / "blocked_path.yaml"))
+    summary = page.locator("#summary").inner_text().strip()
+    assert summary == cli_summary("--scenario-file", str(examples / "blocked_path.yaml"))
     page.wait_for_function("() => window.momasView.obstacles.children.length > 0")
     canvas = page.locator("#scene canvas")
     x, y = page.evaluate("window.momasView.screenPoint([2000, 0, 300])")  # the pillar's axis, half way up
@@ -222,22 +223,29 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     assert pixel_share(drawn, (0x22, 0xd3, 0xee), 120) > 0.0001  # the base footprint on the floor (cyan)
     # The circling target: the marker follows the round's target live and in the replay.
     centre, radius = (900, -108, 800), 150  # circle_tracking.yaml
-    on_circle = lambda p: abs(math.hypot(p[0] - centre[0], p[1] - centre[1]) - radius) < 0.1 and p[2] == centre[2]  # noqa: E731
+
+    def on_circle(p):
+        return abs(math.hypot(p[0] - centre[0], p[1] - centre[1]) - radius) < 0.1 and p[2] == centre[2]
+
     page.select_option("#f-example", "circle_tracking")
     page.select_option("select[name=pace]", "200")
     page.click("#start")
     expect(page.locator("#sel-title")).to_contain_text("target (900, -108, 800)")
     page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 20", timeout=20_000)
     first = page.evaluate("window.momasView.targetMm()")
-    page.wait_for_timeout(400)
+    page.wait_for_function("""([x, y, z]) => {  // the marker moves on as the rounds go by
+        const p = window.momasView.targetMm(); return Math.hypot(p[0] - x, p[1] - y, p[2] - z) > 20; }""",
+                           arg=first, timeout=20_000)
     second = page.evaluate("window.momasView.targetMm()")
-    assert on_circle(first) and on_circle(second) and math.dist(first, second) > 20
+    assert on_circle(first) and on_circle(second)
     page.screenshot(path=str(ARTIFACTS / "e2e_circle_tracking_live.png"), full_page=True)
     wait_finished(page)
-    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
+    summary = page.locator("#summary").inner_text().strip()
+    assert summary == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
     assert page.evaluate("window.momasView.targetPath.geometry.attributes.position.count") == 401  # rounds 0..400
     page.locator("#slider").fill("0")
-    assert page.evaluate("window.momasView.targetMm()") == pytest.approx([centre[0] + radius, centre[1], centre[2]], abs=0.01)
+    start = [centre[0] + radius, centre[1], centre[2]]  # round 0: the circle's angle 0
+    assert page.evaluate("window.momasView.targetMm()") == pytest.approx(start, abs=0.01)
     page.locator("#slider").fill("200")
     halfway = page.evaluate("window.momasView.targetMm()")
-    assert on_circle(halfway) and math.dist(halfway, [centre[0] + radius, centre[1], centre[2]]) > 20
+    assert on_circle(halfway) and math.dist(halfway, start) > 20

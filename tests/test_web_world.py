@@ -61,7 +61,8 @@ def test_obstacles_in_the_body_are_avoided_on_every_row(client):
     ([PILLAR, {"circle": {"centre_mm": [0], "radius_mm": 100}}], ["body", "obstacles", "1", "circle"]),
     ([{"square": {"side_mm": 3}}], ["body", "obstacles", "0"]),
     ([{"polygon": {"points_mm": [[0, 0], [1, 0]]}}], ["body", "obstacles", "0", "polygon", "points_mm"]),
-    ([{"polygon": {"points_mm": [[0, 0], [1, 1], [1, 0], [0, 1]]}}], ["body", "obstacles", "0", "polygon", "points_mm"]),
+    ([{"polygon": {"points_mm": [[0, 0], [1, 1], [1, 0], [0, 1]]}}],  # crosses itself
+     ["body", "obstacles", "0", "polygon", "points_mm"]),
 ])
 def test_bad_obstacles_get_422_naming_the_field(client, obstacles, loc):
     response = client.post("/api/tasks", json={**BLOCKED, "obstacles": obstacles})

@@ -41,7 +41,8 @@ def task_world(task: Task) -> dict[str, Any]:
     path = None
     if task.trajectory is not None:
         rounds = min(task.trajectory.rounds, task.max_rounds)
-        path = [[round(v, 2) for v in task.trajectory.target_mm(r)] for r in thin_indices(rounds + 1, TARGET_PATH_POINTS)]
+        picked = thin_indices(rounds + 1, TARGET_PATH_POINTS)
+        path = [[round(v, 2) for v in task.trajectory.target_mm(r)] for r in picked]
     return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": list(task.obstacles),
             "footprint_mm": list(task.model.base.footprint_mm)}
 
