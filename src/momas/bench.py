@@ -6,6 +6,7 @@ delivered between the agent objects; the best of several repeats (the machine is
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import replace
@@ -57,7 +58,9 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
     Without `xmpp`: everything in this process (its own XMPP server, SPADE's container). With
     `xmpp` ("HOST:PORT" of scripts/xmpp-server): the 7 contractors in a child process (`momas
     agents`), the supervisor here, every message through the server; the floor's echo agents
-    likewise in a child process. The deployment's contractor accounts must not be in use.
+    likewise in a child process. The deployment's contractor accounts must not be in use. With
+    `xmpp`, also the CPU time per round of each process (this one, the agents' child, and the
+    server when it runs here from the deployment file's folder) in the best repeat.
     """
     import subprocess
     import sys
@@ -89,11 +92,17 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
 
         result = run_task(task, "spade", count, options)  # also starts the platform
         rounds, deliveries = result.rounds, counts["deliveries"]
-        best = float("inf")
+        server = _local_server(deployment) if xmpp else None
+        processes = {"supervisor process": None, **({"agents process": helper.pid} if helper else {}),
+                     **({server.kind: server.pid()} if server else {})}
+        best, cpu_s = float("inf"), {}
         for _ in range(repeats):
+            before = {name: _cpu_s(pid) for name, pid in processes.items()}
             start = time.perf_counter()
             run_task(task, "spade", None, options)
-            best = min(best, time.perf_counter() - start)
+            elapsed = time.perf_counter() - start
+            if elapsed < best:
+                best, cpu_s = elapsed, {name: _cpu_s(pid) - before[name] for name, pid in processes.items()}
     finally:
         if helper is not None:
             helper.terminate()
@@ -127,11 +136,28 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
         "rounds_per_s": rounds / best,
         "us_per_round": best / rounds * 1e6,
         "messages_per_s": deliveries / best,
+        "cpu_us_per_round": {name: s / rounds * 1e6 for name, s in cpu_s.items()},
         "floor_us_per_round": floor_s * 1e6,
         "floor_rounds": floor_rounds,
         "python": platform.python_version(),
         "machine": platform.machine(),
     }
+
+
+def _cpu_s(pid: int | None) -> float:
+    """CPU seconds (user + system) used so far by process `pid` (None: this process; Linux /proc)."""
+    if pid is None:
+        return time.process_time()
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _local_server(deployment: str | None):
+    """The project's XMPP server running on this machine from the deployment file's folder, or None."""
+    from momas.runtime.spade.deployment import deployment_path
+    from momas.runtime.spade.xmpp_server import running_server
+
+    return running_server(deployment_path(deployment).resolve().parent)
 
 
 def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[str, Any]:

@@ -71,6 +71,8 @@ def _bench_spade(args: argparse.Namespace, repeats: int) -> tuple[dict, list[str
     return data, [
         f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
         f"  {data['us_per_round']:.0f} us per round, {data['messages_per_s']:,.0f} messages/s, {data['agents']} agents",
+        *([f"  CPU per round: " + ", ".join(f"{name} {us:,.0f} us" for name, us in data["cpu_us_per_round"].items())]
+          if args.xmpp else []),
         f"  SPADE's own floor (21 messages a round, no work, {data['floor_rounds']} rounds): "
         f"{data['floor_us_per_round']:.0f} us per round",
     ]

@@ -3,8 +3,8 @@
 ejabberd.yml under the server's folder: one c2s listener with STARTTLS required and no traffic
 shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage. Its Erlang node is named after
 the port (`momas<port>@localhost`, so several can run) and, like epmd, listens on loopback only.
-ejabberd routes a stanza with about 60 % of Prosody's CPU on this machine class and on both cores
-(`momas bench --runtime spade --xmpp ...` shows the round time for either). Needs the Debian
+ejabberd routes a round's stanzas with about half of Prosody's CPU on this machine class, and on
+both cores (`momas bench --runtime spade --xmpp ...` prints the round time and each process's CPU). Needs the Debian
 package `ejabberd` (`make deps`); Debian's ejabberdctl runs it as the `ejabberd` user and
 is run by root or that user only.
 """
