@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -189,6 +190,23 @@ def test_dask_executor_gives_the_same_rows(tmp_path):
     for row in dask_rows:
         name = f"{row['run_id']}.tsv"
         assert (tmp_path / "dask" / "traces" / name).read_text() == (tmp_path / "local" / "traces" / name).read_text()
+
+
+def test_a_sweep_on_the_spade_runtime_gives_the_direct_rows_and_leaves_no_server(tmp_path):
+    plan = ("--compat", "thesis", "--scenarios", "1,2", "--steps-set", "5", "--faults", "none,base", "--no-progress")
+    servers_before = set(Path(tempfile.gettempdir()).glob("momas-xmpp-*"))
+    spade = momas("sweep", "--out", str(tmp_path / "spade"), *plan, "--jobs", "2", "--runtime", "spade")
+    assert spade.returncode == 0, spade.stderr
+    assert set(Path(tempfile.gettempdir()).glob("momas-xmpp-*")) == servers_before  # each worker's server stopped
+    assert momas("sweep", "--out", str(tmp_path / "direct"), *plan, "--jobs", "2").returncode == 0
+    rows, direct = read_csv(tmp_path / "spade" / "results.csv"), read_csv(tmp_path / "direct" / "results.csv")
+    assert len(rows) == 4 and {row["runtime"] for row in rows} == {"spade"} and {row["runtime"] for row in direct} == {"direct"}
+    same = [{k: v for k, v in row.items() if k != "runtime"} for row in without_runtime(rows)]
+    assert same == [{k: v for k, v in row.items() if k != "runtime"} for row in without_runtime(direct)]
+    for row in rows:
+        name = f"{row['run_id']}.tsv"
+        assert (tmp_path / "spade" / "traces" / name).read_text() == (tmp_path / "direct" / "traces" / name).read_text()
+    assert json.loads((tmp_path / "spade" / "sweep.json").read_text())["runtime"] == "spade"
 
 
 def test_random_targets_with_classical_baselines(tmp_path):

@@ -7,6 +7,7 @@ import argparse
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM
 from momas.cli.args import finite, floats
 from momas.cli.robot_options import add_robot_option
+from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.errors import InvalidInput
 from momas.experiments.runs import FAULTS
 
@@ -40,6 +41,7 @@ def register(commands) -> None:
                        help="local processes (default) or a Dask distributed cluster")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="with --executor dask: the scheduler, e.g. tcp://host:8786")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_runtime_options(sweep)
     sweep.set_defaults(handler=cmd_sweep)
 
 
@@ -75,6 +77,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         random_targets=args.random_targets,
         seed=args.seed if args.random_targets is not None else None,
         base_radius_mm=args.base_radius, robot=args.robot,
+        runtime=args.runtime, runtime_options=runtime_options(args),
     )
     plan = plan_sweep(settings, args.steps_set, args.scenarios, args.faults, baselines=not args.no_baselines)
     outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)

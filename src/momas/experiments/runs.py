@@ -20,6 +20,7 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest,
 from momas.errors import InvalidInput
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.model import RobotModel
+from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 
@@ -39,7 +40,7 @@ def result_columns(n_joints: int) -> tuple[str, ...]:
         "run_id", "method", "target_id", "scenario", "joint_step", "base_translation_step", "base_rotation_step",
         "fault", "status", "iterations", "rounds", "moves", "initial_error_mm", "error_mm",
         *(f"q{k}" for k in range(1, n_joints + 1)), "base_x_mm", "base_y_mm", "base_theta", "theta_unit",
-        "target_x_mm", "target_y_mm", "target_z_mm", "robot", "compat", "runtime_s",
+        "target_x_mm", "target_y_mm", "target_z_mm", "robot", "compat", "runtime", "runtime_s",
     )
 
 
@@ -51,7 +52,8 @@ class RunSpec:
     scenario number or None; target_mm: the target (world frame, mm) when it is not a scenario
     (base and arm then start at zero); steps: (joint deg, base translation mm, base rotation deg or
     thesis units), None for classical methods; fault: a key of FAULTS; method: AGENTS or a
-    classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot).
+    classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot);
+    runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them).
     """
 
     target_id: str
@@ -64,6 +66,8 @@ class RunSpec:
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
     max_iterations: int = DEFAULT_MAX_ITERATIONS
     robot: str = DEFAULT_ROBOT
+    runtime: str = "direct"
+    runtime_options: RuntimeOptions | None = None
 
     @property
     def run_id(self) -> str:
@@ -120,7 +124,7 @@ def execute_run(spec: RunSpec) -> tuple[dict[str, object], str | None]:
     """Run `spec`; return its result row (result_columns) and its trace text (None for classical)."""
     start = time.perf_counter()
     if spec.method == AGENTS:
-        result = run_task(spec.request())
+        result = run_task(spec.request(), spec.runtime, None, spec.runtime_options)
         data = result_json(result)
         text = trace_text(result)
     else:
@@ -147,7 +151,7 @@ def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]
     row.update(base_x_mm=base["x_mm"], base_y_mm=base["y_mm"], base_theta=base["theta"],
                theta_unit=base["theta_unit"])
     row.update(zip(("target_x_mm", "target_y_mm", "target_z_mm"), data["target_mm"]))
-    row.update(robot=spec.robot, compat=spec.compat or "", runtime_s=runtime_s)
+    row.update(robot=spec.robot, compat=spec.compat or "", runtime=data.get("runtime", ""), runtime_s=runtime_s)
     return row
 
 

@@ -35,6 +35,7 @@ from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.runs import AGENTS, FAULTS, RunSpec, check_cases, execute_run, format_cell, result_columns
 from momas.io_atomic import write_text_atomic
 from momas.robot.catalog import DEFAULT_ROBOT
+from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS
 
 DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
@@ -60,9 +61,11 @@ class SweepSettings:
     seed: int | None = None
     base_radius_mm: float = DEFAULT_BASE_RADIUS_MM
     robot: str = DEFAULT_ROBOT
+    runtime: str = "direct"  # where the agents run; runtime_options: how (not stored: a deployment detail)
+    runtime_options: RuntimeOptions | None = None
 
     def to_json(self) -> dict:
-        return {"robot": self.robot, "compat": self.compat, "tolerance_mm": self.tolerance_mm,
+        return {"robot": self.robot, "runtime": self.runtime, "compat": self.compat, "tolerance_mm": self.tolerance_mm,
                 "max_iterations": self.max_iterations, "random_targets": self.random_targets, "seed": self.seed,
                 "base_radius_mm": self.base_radius_mm}
 
@@ -106,6 +109,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
         raise InvalidInput("faults: give at least one of none, joints34, base")
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
               "max_iterations": settings.max_iterations, "robot": settings.robot}
+    agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options}
     if settings.random_targets is None:
         scenarios = tuple(dict.fromkeys(scenarios))
         for s in scenarios:
@@ -115,7 +119,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     else:
         targets = [(f"r{k}", None, t) for k, t in enumerate(draw_random_targets(settings))]
     triples = list(itertools.product(step_values, repeat=3))
-    runs = [RunSpec(tid, s, t, steps, fault, **common)
+    runs = [RunSpec(tid, s, t, steps, fault, **common, **agents)
             for (tid, s, t), fault, steps in itertools.product(targets, faults, triples)]
     if settings.random_targets is not None and baselines:
         runs += [RunSpec(tid, s, t, None, fault, method=method, **common)
@@ -169,7 +173,7 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
     path = out_dir / "sweep.json"
     wanted = settings.to_json()
     if path.is_file():
-        stored = {"robot": DEFAULT_ROBOT, **json.loads(path.read_text())}  # folders from before --robot
+        stored = {"robot": DEFAULT_ROBOT, "runtime": "direct", **json.loads(path.read_text())}  # from before --robot/--runtime
         for key, value in wanted.items():
             if stored.get(key) != value:
                 raise InvalidInput(f"out: {out_dir} holds a sweep with {key}={stored.get(key)!r}, "

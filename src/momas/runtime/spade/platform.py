@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import atexit
 import logging
+import multiprocessing.util
 import secrets
 import tempfile
 import uuid
@@ -186,6 +187,8 @@ def platform_for(options: RuntimeOptions, roster: tuple[str, ...]) -> SpadePlatf
         if options.xmpp is None:
             if not _embedded:
                 _embedded.append(EmbeddedServer())
+                # A worker process of a pool (momas sweep) ends without atexit: stop the server then too.
+                multiprocessing.util.Finalize(None, shutdown, exitpriority=10)
             deployment = _embedded[0].deployment()
             deployment.accounts = _Accounts()
         else:
