@@ -74,6 +74,15 @@ def test_markdown_table(comparison):
     assert len(lines) == 2 + 45 and sum("told: base locked" in line for line in lines) == 10
 
 
+def test_markdown_header_says_which_joints_are_in_mm(comparison):
+    from momas.experiments.compare import markdown_table
+
+    assert comparison["joint_units"] == ["deg"] * 6
+    assert "| joints q1..q6 (deg) |" in markdown_table(comparison).splitlines()[0]
+    header = markdown_table({"compat": None, "joint_units": ["deg", "mm", "deg"], "rows": []}).splitlines()[0]
+    assert header.endswith("| joints q1..q3 (deg; q2 in mm) |")
+
+
 def test_bad_repeats():
     proc = momas("compare", "--repeats", "0")
     assert proc.returncode == 2 and "--repeats" in proc.stderr

@@ -31,7 +31,8 @@ FAULT_TITLES = {"none": "no fault", "joints34": "joints 3-4 locked", "base": "ba
 def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAULT_STEPS, repeats: int = 3,
             scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS),
             robot: str = DEFAULT_ROBOT) -> dict:
-    """The comparison as a JSON-ready dict: {"robot", "compat", "steps", "repeats", "rows": [...]}."""
+    """The comparison as a JSON-ready dict: {"robot", "compat", "steps", "repeats", "joint_units"
+    (deg or mm per joint), "rows": [...]}."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
     scenarios, faults = tuple(dict.fromkeys(scenarios)), tuple(dict.fromkeys(faults))
@@ -41,7 +42,7 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
         raise InvalidInput(f"faults: must be among {', '.join(FAULTS)}, got {', '.join(faults) or 'none'}")
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
     warm_up = TaskRequest(scenario=scenarios[0], steps=steps, compat=compat, robot=robot)
-    check_cases(warm_up, scenarios, faults)
+    model = check_cases(warm_up, scenarios, faults)
     run_task(warm_up)
     for method in METHODS:
         solve_classical(method, warm_up)
@@ -53,7 +54,8 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
             for method in METHODS:
                 rows.append(_row(scenario, fault, method,
                                  lambda method=method: solve_classical(method, request).as_json(), repeats))
-    return {"robot": robot, "compat": compat, "steps": list(steps), "repeats": repeats, "rows": rows}
+    return {"robot": robot, "compat": compat, "steps": list(steps), "repeats": repeats,
+            "joint_units": [spec.surface_unit for spec in model.joints], "rows": rows}
 
 
 def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
@@ -77,10 +79,12 @@ def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
 def markdown_table(comparison: dict) -> str:
     """The comparison as a Markdown table for people (errors in mm, times in ms)."""
     unit = "rad (thesis units)" if comparison["compat"] == "thesis" else "deg"
-    n_joints = len(comparison["rows"][0]["joints_deg"]) if comparison["rows"] else 6
+    units = comparison["joint_units"]
+    prismatic = [f"q{k}" for k, u in enumerate(units, 1) if u == "mm"]
+    joint_unit = "deg" + (f"; {', '.join(prismatic)} in mm" if prismatic else "")
     lines = [
         "| scenario | fault | method | fault knowledge | status | error (mm) | iterations | median time (ms) "
-        f"| base x, y (mm), theta ({unit}) | joints q1..q{n_joints} (deg) |",
+        f"| base x, y (mm), theta ({unit}) | joints q1..q{len(units)} ({joint_unit}) |",
         "|---|---|---|---|---|---:|---:|---:|---|---|",
     ]
     for row in comparison["rows"]:
