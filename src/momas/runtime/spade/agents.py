@@ -136,6 +136,8 @@ class AclAgent(XmppAgent):
         stanzas, self._outbox = self._outbox, []
         if self.client.is_connected():
             self.client.send_raw("".join(stanzas))
+        else:  # the receivers miss their deadline, as for any message lost with a connection
+            log.warning("%s: the XMPP connection is gone; %d messages not sent", self.agent_name, len(stanzas))
 
     @property
     def _bare_jid(self) -> str:
