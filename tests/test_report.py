@@ -63,7 +63,7 @@ def test_html_is_self_contained(report_dir):
         else:
             assert (report_dir / ref).is_file(), ref
     for section in ("Footstep study", "Choosing the footsteps", "Per-scenario plots", "Final results",
-                    "side by side", "classical inverse kinematics", "Tracking moving targets"):
+                    "side by side", "classical inverse kinematics", "Adaptive footsteps", "Tracking moving targets"):
         assert section in text
     assert "radians" in text  # the heading unit is explained
 
@@ -71,7 +71,7 @@ def test_html_is_self_contained(report_dir):
 def test_tables_exist_in_markdown_and_csv(report_dir):
     for name in ("combination_means", "selection_joint_step", "selection_base_translation_step",
                  "selection_base_rotation_step", "selection_final_choice", "final_none", "final_joints34",
-                 "final_base", "modes_side_by_side", "compare", "tracking"):
+                 "final_base", "modes_side_by_side", "compare", "step_policies", "tracking"):
         assert (report_dir / "tables" / f"{name}.md").read_text().count("|") > 10
         assert len(read_csv(report_dir / "tables" / f"{name}.csv")) >= 1
 
@@ -127,3 +127,18 @@ def test_tracking_section_embeds_its_figures_and_table(report_dir, tmp_path):
         assert float(r["RMS error (mm)"]) == pytest.approx(stats["rms_mm"], abs=0.005)
         assert float(r["max error (mm)"]) == pytest.approx(stats["max_mm"], abs=0.005)
         assert int(r["rounds"]) == stats["rounds"] > 0
+
+
+def test_step_policy_table_is_the_study_of_momas_evaluate_policies(report_dir):
+    import json
+
+    rows = read_csv(report_dir / "tables" / "step_policies.csv")
+    study = json.loads(momas("evaluate", "policies", "--json", check=True).stdout)
+    assert [(r["scenario"], r["fault"]) for r in rows] == [(str(s["scenario"]), s["fault"]) for s in study]
+    assert len(rows) == 15  # 5 scenarios x 3 fault cases
+    for r, s in zip(rows, study):
+        for policy, column in (("fixed", "fixed (1,5,1)"), ("halving", "halving"), ("fuzzy", "fuzzy"),
+                               ("adaptive", "adaptive")):
+            rounds, error = r[column].split(" / ")
+            assert int(rounds) == s[policy]["rounds"] and float(error) == pytest.approx(s[policy]["error_mm"], abs=5e-5)
+    assert {r["diagnosis"] for r in rows} >= {"reached", "local minimum", "unreachable"}

@@ -60,16 +60,25 @@ def _cell(outcome: dict[str, Any]) -> str:
     return f"{outcome['rounds']} / {outcome['error_mm']:.4f}"
 
 
+POLICY_COLUMNS = ("scenario", "fault", "fixed (1,5,1)", "halving", "fuzzy", "adaptive", "best reachable (IK)",
+                  "diagnosis", f"halving + {STUDY_ESCAPES} escapes")
+
+
+def policy_table_cells(rows: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """The study's table (POLICY_COLUMNS; rounds / final error in mm), one tuple of cells per row."""
+    cells = []
+    for row in rows:
+        extra = ((f"{row['best_reachable_mm']:.4f}", row["diagnosis"], _cell(row["halving_escapes"]))
+                 if "best_reachable_mm" in row else ("–", "reached", "–"))
+        cells.append((str(row["scenario"]), row["fault"], _cell(row["fixed"]), _cell(row["halving"]),
+                      _cell(row["fuzzy"]), _cell(row["adaptive"]), *extra))
+    return cells
+
+
 def policy_table_markdown(rows: list[dict[str, Any]]) -> str:
     """The study as a Markdown table (rounds / final error in mm)."""
-    lines = ["| scenario | fault | fixed (1,5,1) | halving | fuzzy | adaptive | best reachable (IK) | diagnosis | "
-             f"halving + {STUDY_ESCAPES} escapes |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    for row in rows:
-        extra = (f"{row['best_reachable_mm']:.4f} | {row['diagnosis']} | {_cell(row['halving_escapes'])}"
-                 if "best_reachable_mm" in row else "– | reached | –")
-        lines.append(f"| {row['scenario']} | {row['fault']} | {_cell(row['fixed'])} | {_cell(row['halving'])} | "
-                     f"{_cell(row['fuzzy'])} | {_cell(row['adaptive'])} | {extra} |")
+    lines = ["| " + " | ".join(POLICY_COLUMNS) + " |", "|" + "---|" * len(POLICY_COLUMNS)]
+    lines += ["| " + " | ".join(cells) + " |" for cells in policy_table_cells(rows)]
     return "\n".join(lines)
 
 

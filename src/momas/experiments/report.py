@@ -120,6 +120,7 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
         path = figures.random_distributions(random_runs, faults, iterations_label,
                                             out_dir / "figures" / "random_distributions.png")
         report.figure(path, "Final error and iterations over the random targets, per method / steps and fault case.")
+    _policies(report)
     _tracking(report)
     path = out_dir / "report.html"
     write_text_atomic(path, report.html("momas: the thesis's experiments (chapter 4)"))
@@ -212,6 +213,22 @@ def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, 
          ", ".join(f"{q:.2f}" for q in r["joints_deg"])) for r in data["rows"])
     columns = tuple(markdown_table(data).splitlines()[0].strip("| ").split(" | "))
     report.table(Table("compare", "Agents vs classical inverse kinematics", columns, rows))
+
+
+def _policies(report: Report) -> None:
+    """The step-policy study (momas evaluate policies): rounds and final error per scenario and fault case."""
+    from momas.experiments.policy_study import (ADAPTIVE_STEPS, GOAL_MM, POLICY_COLUMNS, STUDY_ESCAPES,
+                                                policy_study, policy_table_cells)
+
+    report.heading("Adaptive footsteps (beyond the thesis)")
+    report.paragraph(
+        f"The five thesis scenarios on the RobuTER/ULM under each fault case, tolerance {GOAL_MM:g} mm: fixed "
+        f"footsteps (1,5,1) against the adaptive step policies from ({triple_label(ADAPTIVE_STEPS)}). Cells: "
+        "rounds / final error (mm). Where halving stops above the tolerance, the classical whole-body IK with "
+        f"the same parts locked gives the best reachable error, and halving with {STUDY_ESCAPES} escapes from "
+        "local minima runs too. Same runs as momas evaluate policies.")
+    report.table(Table("step_policies", "Rounds / final error per scenario, fault case and step policy",
+                       POLICY_COLUMNS, tuple(policy_table_cells(policy_study()))))
 
 
 def _tracking(report: Report) -> None:
