@@ -1,5 +1,5 @@
 """Agents spread over processes through the project's Prosody server: same results as direct,
-crash tolerance with SIGKILL, who may speak, agent status."""
+crash tolerance with SIGKILL, who may speak, agent status; the system agents served remotely too."""
 
 import json
 import logging
@@ -15,8 +15,9 @@ import pytest
 
 from conftest import AgentsProcess, momas
 from momas.acl.message import Performative
-from momas.api import TaskRequest, result_json, run_task
+from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
+from momas.runtime.spade.platform import shutdown
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
 from momas.scenarios.files import load_scenario_file
@@ -24,6 +25,8 @@ from momas.trace import trace_text
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 GROUPS = (("joint1", "joint2", "joint3"), ("joint4", "joint5", "joint6"), ("base",))
+SYSTEM = ("target-localisation", "perception")
+BLOCKED_PATH = str(resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml"))
 
 
 @pytest.fixture(scope="module")
@@ -52,9 +55,22 @@ def agents(xmpp):
         process.stop()
 
 
-def remote_options(xmpp, deadline_ms=20_000):
-    return RuntimeOptions(deadline_ms=deadline_ms, xmpp=xmpp["xmpp"], remote_agents=CONTRACTORS,
+def remote_options(xmpp, deadline_ms=20_000, remote=CONTRACTORS):
+    return RuntimeOptions(deadline_ms=deadline_ms, xmpp=xmpp["xmpp"], remote_agents=remote,
                           deployment=xmpp["deployment"])
+
+
+def run_direct_and_remote(xmpp, task, remote, folder):
+    """`momas run` of `task` on the direct runtime and on spade with `remote` in other processes:
+    both JSON results (without "runtime") and the two trace files' text."""
+    direct = momas("run", *task, "--json", "--trace", str(folder / "direct.tsv"), check=True)
+    spade = momas("run", *task, "--json", "--trace", str(folder / "spade.tsv"), "--runtime", "spade",
+                  "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--deadline-ms", "20000",
+                  "--remote-agents", ",".join(remote))
+    assert spade.returncode == 0, spade.stderr
+    a, b = json.loads(direct.stdout), json.loads(spade.stdout)
+    assert (a.pop("runtime"), b.pop("runtime")) == ("direct", "spade")
+    return a, b, (folder / "direct.tsv").read_text(), (folder / "spade.tsv").read_text()
 
 
 def agent_list(xmpp):
@@ -70,15 +86,9 @@ def test_supervisor_and_agents_in_four_processes_give_the_direct_result(xmpp, ag
             assert listed[name]["up"] and listed[name]["pid"] == process.pid and listed[name]["doing"] == "idle"
     assert not listed["rogue"]["up"]
     task = ["--scenario", "1", "--fail-joints", "3,4", "--compat", "thesis"]
-    direct = momas("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
-    spade = momas("run", *task, "--json", "--trace", str(tmp_path / "spade.tsv"), "--runtime", "spade",
-                  "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--deadline-ms", "20000",
-                  "--remote-agents", ",".join(CONTRACTORS))
-    assert spade.returncode == 0, spade.stderr
-    a, b = json.loads(direct.stdout), json.loads(spade.stdout)
-    assert (a.pop("runtime"), b.pop("runtime")) == ("direct", "spade")
+    a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, CONTRACTORS, tmp_path)
     assert a == b
-    assert (tmp_path / "spade.tsv").read_text() == (tmp_path / "direct.tsv").read_text()
+    assert spade_trace == direct_trace
 
 
 def test_a_rogue_agent_is_not_heard(xmpp, agents, caplog):
@@ -161,7 +171,7 @@ def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
 def test_the_perception_agent_feeds_a_base_agent_in_another_process(xmpp, agents):
     """Obstacles with every contractor remote: the perception agent (beside the supervisor) sends
     its readings over XMPP to the base agent's process; the result is that of the direct run."""
-    request = load_scenario_file(resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml"))
+    request = load_scenario_file(BLOCKED_PATH)
     spade, direct = run_task(request, "spade", options=remote_options(xmpp)), run_task(request)
     a, b = result_json(spade), result_json(direct)
     assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")
@@ -175,3 +185,90 @@ def test_a_contractor_already_served_elsewhere_is_refused(xmpp, agents):
     assert proc.returncode == 2 and proc.stdout == ""
     line, = proc.stderr.strip().splitlines()
     assert f"joint6 is already served (pid {agents[1].pid}" in line and f"base is already served (pid {agents[2].pid}" in line
+
+
+# The system agents in another process (these tests come last: a system agent served remotely and
+# one beside an in-process supervisor would share an account).
+
+@pytest.fixture(scope="module")
+def system_agents(xmpp, agents):
+    shutdown()  # the in-process platforms of the tests above host the system agents beside their supervisor
+    processes = [AgentsProcess(xmpp, SYSTEM)]
+    yield processes
+    for process in processes:
+        process.stop()
+
+
+def test_a_moving_target_from_a_target_localisation_agent_in_another_process(xmpp, agents, system_agents, tmp_path):
+    task = ["--scenario", "1", "--trajectory", "circle", "--trajectory-param", "radius=150",
+            "--trajectory-param", "speed=6", "--trajectory-param", "rounds=25"]
+    a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, (*CONTRACTORS, "target-localisation"), tmp_path)
+    assert a == b and a["status"] == "tracked" and a["rounds"] == 25
+    assert spade_trace == direct_trace
+    listed = agent_list(xmpp)
+    for name in SYSTEM:  # served by that process, which End has made forget the task
+        assert listed[name]["up"] and listed[name]["pid"] == system_agents[0].pid and listed[name]["doing"] == "idle"
+
+
+def test_the_blocked_path_with_a_perception_agent_in_another_process(xmpp, agents, system_agents, tmp_path):
+    task = ["--scenario-file", BLOCKED_PATH]
+    a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, (*CONTRACTORS, "perception"), tmp_path)
+    assert a == b and a["status"] == "reached" and a["obstacles"]["collisions"] == 0
+    assert spade_trace == direct_trace
+
+
+def test_remote_agents_that_the_task_does_not_have_are_one_line_and_exit_2(xmpp, system_agents):
+    for task, bad in [(["--scenario", "1", "--trajectory", "line"], "perception"),
+                      (["--scenario-file", BLOCKED_PATH], "target-localisation")]:
+        proc = momas("run", *task, "--runtime", "spade", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
+                     "--remote-agents", f"joint1,{bad}")
+        assert proc.returncode == 2 and proc.stdout == ""
+        line, = proc.stderr.strip().splitlines()
+        assert "--remote-agents" in line and f"{bad} not in the task's roster" in line, line
+
+
+def restart_at(xmpp, processes, performative, kill_round, start_round):
+    """An observer that kills the system agents' process when the supervisor sends round
+    `kill_round`'s `performative` and serves them again from a new one at `start_round`."""
+    def observer(message):
+        if message.sender == "supervisor" and message.performative is performative:
+            if message.content["round"] == kill_round and message.receivers[0] != "perception":
+                processes[0].kill()
+            if message.content["round"] == start_round and message.receivers[0] != "perception":
+                processes[0] = AgentsProcess(xmpp, SYSTEM)
+    return observer
+
+
+def test_a_restarted_target_localisation_agent_answers_the_next_request(xmpp, agents, system_agents, caplog):
+    request = TaskRequest(scenario=1, trajectory="circle", trajectory_params={"radius": 150, "speed": 6, "rounds": 20})
+    observer = restart_at(xmpp, system_agents, Performative.REQUEST, 8, 9)
+    with caplog.at_level(logging.WARNING, logger="momas"):
+        result = run_task(request, "spade", observer, remote_options(xmpp, 1500, (*CONTRACTORS, "target-localisation")))
+    assert result.status == "tracked" and result.rounds == 20
+    missed = [r.getMessage() for r in caplog.records if "target-localisation did not answer" in r.getMessage()]
+    assert len(missed) == 1 and "round 8" in missed[0] and "goes without a target" in missed[0]
+    trajectory = resolve(request).trajectory
+    later = [row for row in result.trace if row.iteration >= 9]
+    assert later and all(row.target_mm == trajectory.target_mm(row.iteration) for row in later)
+
+
+def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_agents):
+    """Restarted between rounds 9 and 10: round 10's INFORM (without the terms) is not understood,
+    the supervisor sends it again with them, and the run is the direct one."""
+    seen = []
+    restart = restart_at(xmpp, system_agents, Performative.INFORM, 10, 10)
+
+    def observer(message):
+        seen.append(message)
+        restart(message)
+
+    request = load_scenario_file(BLOCKED_PATH)
+    result = run_task(request, "spade", observer, remote_options(xmpp, 20_000, (*CONTRACTORS, "perception")))
+    asked = [m for m in seen if m.sender == "perception" and m.performative is Performative.NOT_UNDERSTOOD]
+    briefed = [m for m in seen if m.receivers == ("perception",) and "task" in m.content]
+    assert [m.content for m in asked] == [{"round": 10, "reason": "unknown-task"}]
+    assert [m.content["round"] for m in briefed] == [10]
+    direct = run_task(request)
+    a, b = result_json(result), result_json(direct)
+    assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")
+    assert a == b and trace_text(result) == trace_text(direct)

@@ -1,4 +1,4 @@
-"""`momas agents`: serve contractor agents over XMPP, or list the agents that are up (JADE's RMA)."""
+"""`momas agents`: serve contractor and system agents over XMPP, or list the agents that are up (JADE's RMA)."""
 
 from __future__ import annotations
 
@@ -12,10 +12,11 @@ from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
-    agents = commands.add_parser("agents", help="serve contractor agents over XMPP, or --list the agents that are up")
+    agents = commands.add_parser("agents", help="serve contractor and system agents over XMPP, or --list the agents that are up")
     what = agents.add_mutually_exclusive_group(required=True)
     what.add_argument("--agents", type=names, metavar="NAME[,NAME...]",
-                      help="contractors to serve from this process (joint1..joint6, base)")
+                      help="contractors and system agents to serve from this process (joint1..joint6, base, "
+                           "target-localisation, perception)")
     what.add_argument("--list", action="store_true", help="show the agents that are up, where, and what they do")
     add_xmpp_options(agents)
     agents.add_argument("--json", action="store_true", help="--list: print one JSON object")
@@ -35,13 +36,13 @@ def cmd_agents(args: argparse.Namespace) -> int:
             print(json.dumps({"server": where, "agents": rows}))
         else:
             print(f"agents of the deployment on {where}")
-            print(f"  {'agent':<10} {'state':<6} {'host':<20} {'pid':>8}  doing")
+            print(f"  {'agent':<19} {'state':<6} {'host':<20} {'pid':>8}  doing")
             for row in rows:
-                print(f"  {row['agent']:<10} {'up' if row['up'] else 'down':<6} {row['host'] or '-':<20} "
+                print(f"  {row['agent']:<19} {'up' if row['up'] else 'down':<6} {row['host'] or '-':<20} "
                       f"{row['pid'] or '-':>8}  {row['doing'] or '-'}")
         return 0
     if not args.agents:
-        raise InvalidInput("agents: give the contractors to serve, e.g. joint1,joint2")
+        raise InvalidInput("agents: give the agents to serve, e.g. joint1,joint2 or target-localisation")
 
     def ready() -> None:
         print(f"momas agents: serving {', '.join(args.agents)} on {where} "

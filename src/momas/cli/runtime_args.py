@@ -32,7 +32,7 @@ def add_runtime_options(parser: argparse.ArgumentParser) -> None:
                         help=f"spade: the reply-by deadline of a round (ms); default {DEFAULT_DEADLINE_MS:g}")
     add_xmpp_options(parser)
     parser.add_argument("--remote-agents", type=names, default=(), metavar="NAME[,NAME...]",
-                        help="spade with --xmpp: contractors served by other processes (momas agents)")
+                        help="spade with --xmpp: contractors and system agents served by other processes (momas agents)")
 
 
 def runtime_options(args: argparse.Namespace) -> RuntimeOptions:

@@ -9,7 +9,7 @@ proposal (smallest f_obj; ties to the first in roster order joint1..jointn, base
 others, has the virtual robot execute the move, and starts the next round, until the error is
 below the tolerance ("reached"), no agent improves ("stalled"), the round limit
 ("max_iterations") or a stop requested by the operator (`request_stop`: "stopped"). It then sends
-End (CANCEL) to every contractor. No I/O, no clock.
+End (CANCEL) to every contractor and system agent. No I/O, no clock.
 
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
@@ -40,7 +40,7 @@ from momas.control.contract_terms import contract_terms
 from momas.control.escape import STAGNATION_RATIO, STAGNATION_ROUNDS, perturbed_key
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.step_policy import step_policy
-from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
+from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_terms
 from momas.control.task import Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
@@ -91,6 +91,10 @@ class Supervisor:
             "target_rotation": task.target_rotation,
             "orientation_weight_mm_per_deg": task.orientation_weight_mm_per_deg}
         self._inform_receivers = roster
+        # The system agents' terms (they may run in another process): in every REQUEST to target
+        # localisation (a restarted one answers at once), in the round-1 INFORM for perception.
+        self.system_terms = system_terms(task)
+        self._end_receivers = (*roster, *self.system_terms)
         self._detour_mm = 0.0  # with obstacles: the base's detour around what it has sensed
         if task.obstacles:  # the perception agent reads the state from the round's INFORM
             self._inform_receivers = (*roster, PERCEPTION)
@@ -314,7 +318,8 @@ class Supervisor:
         self._call_id = call = f"round-{self.rounds}"
         if self._moving:
             return [ACLMessage(Performative.REQUEST, SUPERVISOR, (TARGET_LOCALISATION,), self.conversation_id,
-                               {"round": self.rounds, "query": "target_mm"}, reply_with=call)]
+                               {"round": self.rounds, "query": "target_mm",
+                                "task": self.system_terms[TARGET_LOCALISATION]}, reply_with=call)]
         return self._call_for_proposals()
 
     def _call_for_proposals(self) -> list[ACLMessage]:
@@ -326,6 +331,8 @@ class Supervisor:
             content["steps"] = self.policy.content()
         if self._obstacles:
             content["detour_mm"] = self._detour_mm
+            if self.rounds == 1:
+                content["task"] = self.system_terms[PERCEPTION]
         out = [ACLMessage(Performative.INFORM, SUPERVISOR, self._inform_receivers, self.conversation_id, content,
                           reply_with=call, reply_by_s=self.deadline_s)]
         if self.rounds == 1 or self._moving:
@@ -339,4 +346,4 @@ class Supervisor:
         if status in ("stalled", "max_iterations"):
             self._backtrack()
         self.status = status
-        return [ACLMessage(END, SUPERVISOR, self.roster, self.conversation_id, {"status": status})]
+        return [ACLMessage(END, SUPERVISOR, self._end_receivers, self.conversation_id, {"status": status})]

@@ -5,29 +5,67 @@
   robot, from vision).
 - `PerceptionAgent` ("perception"): the range sensors, feeding the base agent's local obstacle
   estimate.
+
+Like a contractor (control/contract_terms.py), a system agent learns its task from the
+supervisor's messages, so that it can run in another process: `system_terms` gives what each needs
+(JSON-ready), carried by the supervisor ("task" in every REQUEST to target localisation, in the
+round-1 INFORM for perception), and `system_agent_from_terms` builds the agent object from them.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import BASE_AGENT, SUPERVISOR
-from momas.control.obstacles import ObstacleMap
-from momas.control.trajectory import Trajectory
+from momas.control.obstacles import ObstacleMap, parse_obstacles
+from momas.control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 TARGET_LOCALISATION = "target-localisation"
 PERCEPTION = "perception"
 SYSTEM_AGENTS = (TARGET_LOCALISATION, PERCEPTION)
 
 
-def system_agents(task) -> list:
-    """The system agents a task needs (outside its roster; none for a thesis task): target
-    localisation for a moving target, perception with obstacles. Every runtime hosts these."""
-    agents: list = []
+def system_terms(task) -> dict[str, dict[str, Any]]:
+    """The system agents a task needs (outside its roster; none for a thesis task), each with the
+    terms it needs (JSON-ready): target localisation for a moving target ("trajectory": the
+    `Trajectory` fields, mm and rounds), perception with obstacles ("obstacles": the scenario-file
+    list, world frame, mm; "footprint_mm": the base's length and width)."""
+    terms: dict[str, dict[str, Any]] = {}
     if task.trajectory is not None:
-        agents.append(TargetLocalisationAgent(task.trajectory))
+        terms[TARGET_LOCALISATION] = {"trajectory": {key: list(value) if isinstance(value, tuple) else value
+                                                     for key, value in dataclasses.asdict(task.trajectory).items()}}
     if task.obstacles:
-        agents.append(PerceptionAgent(ObstacleMap(task.obstacles, task.model.base.footprint_mm)))
-    return agents
+        terms[PERCEPTION] = {"obstacles": list(task.obstacles), "footprint_mm": list(task.model.base.footprint_mm)}
+    return terms
+
+
+def system_agent_from_terms(name: str, terms: dict[str, Any]) -> TargetLocalisationAgent | PerceptionAgent:
+    """The system agent `name` for a task with these terms (its entry of `system_terms`); raises
+    ValueError, KeyError, TypeError or InvalidInput (obstacles) on terms it cannot use."""
+    if name == TARGET_LOCALISATION:
+        t = terms["trajectory"]
+        if t["kind"] not in TRAJECTORY_KINDS:
+            raise ValueError(f"trajectory: unknown kind {t['kind']!r}")
+        return TargetLocalisationAgent(Trajectory(
+            t["kind"], _triple(t["centre_mm"]), float(t["radius_mm"]), float(t["amplitude_mm"]),
+            float(t["period_rounds"]), float(t["speed_mm_per_round"]), _triple(t["direction"]), int(t["rounds"])))
+    if name == PERCEPTION:
+        length_mm, width_mm = terms["footprint_mm"]
+        return PerceptionAgent(ObstacleMap(parse_obstacles(list(terms["obstacles"])), (float(length_mm), float(width_mm))))
+    raise ValueError(f"agent: {name!r} is not a system agent ({', '.join(SYSTEM_AGENTS)})")
+
+
+def _triple(values) -> tuple[float, float, float]:
+    x, y, z = values
+    return float(x), float(y), float(z)
+
+
+def system_agents(task) -> list:
+    """The system agent objects a task needs (see `system_terms`), for a runtime that hosts them
+    beside the supervisor."""
+    return [system_agent_from_terms(name, terms) for name, terms in system_terms(task).items()]
 
 
 class TargetLocalisationAgent:

@@ -12,7 +12,7 @@ DEFAULT_DEADLINE_MS = 250.0
 class RuntimeOptions:
     """deadline_ms: the reply-by deadline of a Contract-Net round (ms);
     xmpp: "HOST:PORT" of an XMPP server started with scripts/xmpp-server (None: the process starts
-    its own on loopback); remote_agents: contractor names served by other processes (`momas agents`);
+    its own on loopback); remote_agents: contractor and system agent names served by other processes (`momas agents`);
     deployment: the deployment file with the accounts (None: $MOMAS_XMPP_DEPLOYMENT or
     var/xmpp/deployment.json).
     """

@@ -6,8 +6,9 @@ by the task's round-1 CFP (`control.contract_terms`): an agent in another proces
 else. It obeys only the deployment's supervisor account, answers QUERY_REF with what it is doing,
 and answers NOT_UNDERSTOOD to a later round of a task it does not know (it was restarted): the
 supervisor then sends it the task's CFP again. A system agent (target localisation, perception) is
-hosted the same way, with a `SystemDesk` holding the agent object that the supervisor's platform
-gives it for each task; the base host also accepts the perception agent's INFORMs.
+hosted the same way, in the supervisor's process or in another one, with a `SystemDesk` that builds
+its agent object from the terms of the supervisor's messages (`control.system_agents`); the base
+host also accepts the perception agent's INFORMs.
 
 The supervisor agent runs a `Supervisor` per task (one behaviour per conversation) like JADE's
 ContractNetInitiator: it sends the round's messages, collects the answers until every contractor
@@ -36,9 +37,10 @@ from spade.template import Template
 from momas.acl.message import ACLMessage, Performative
 from momas.control.contract_terms import KinematicsPool, contractor_from_terms
 from momas.control.moves import BASE_AGENT, SUPERVISOR
-from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
+from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_agent_from_terms
 from momas.control.supervisor import Supervisor
 from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
+from momas.errors import InvalidInput
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.wire import read_stanza, stanza_text
 
@@ -253,16 +255,46 @@ class ContractorDesk:
 
 
 class SystemDesk:
-    """The system agent `name` (target localisation, perception) of this process: the agent object
-    of each task, given by the platform of the supervisor that runs the task (`control.system_agents`)."""
+    """The system agent `name` (target localisation, perception) of this process for every task it
+    serves: one agent object per conversation, built from the terms ("task") of the supervisor's
+    first message to it (`control.system_agents`), forgotten at End (no I/O: testable alone)."""
 
     def __init__(self, name: str):
         self.name = name
         self.tasks: dict = {}  # conversation id -> TargetLocalisationAgent | PerceptionAgent
 
     def deliver(self, message: ACLMessage) -> list[ACLMessage]:
-        agent = self.tasks.get(message.conversation_id)
-        return agent.handle(message) if agent is not None else []
+        conversation = message.conversation_id
+        agent = self.tasks.get(conversation)
+        if agent is None:
+            agent = self._open(message)
+            if agent is None:
+                return self._unknown(message)
+        replies = agent.handle(message)
+        if agent.ended:
+            del self.tasks[conversation]
+        return replies
+
+    def _open(self, message: ACLMessage):
+        terms = message.content.get("task")
+        if terms is None or message.performative is _CANCEL:
+            return None
+        try:
+            agent = system_agent_from_terms(self.name, terms)
+        except (ValueError, KeyError, TypeError, InvalidInput) as exc:
+            log.warning("%s: cannot serve task %s: %s", self.name, message.conversation_id, exc)
+            return None
+        self.tasks[message.conversation_id] = agent
+        return agent
+
+    def _unknown(self, message: ACLMessage) -> list[ACLMessage]:
+        """A later round of a task this agent does not know (it was restarted): say so, and the
+        supervisor sends the terms again (only perception has them in round 1 alone)."""
+        if message.performative is _INFORM and message.content.get("round", 1) > 1:
+            return [ACLMessage(Performative.NOT_UNDERSTOOD, self.name, (SUPERVISOR,), message.conversation_id,
+                               {"round": message.content["round"], "reason": "unknown-task"},
+                               in_reply_to=message.reply_with)]
+        return []
 
     def status(self) -> dict:
         doing = ", ".join(f"serving task {c}" for c in self.tasks) or "idle"
@@ -358,6 +390,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         self._answered: set[str] = set()
         self._deadline = 0.0
         self._cfp: ACLMessage | None = None
+        self._inform: ACLMessage | None = None  # the current round's INFORM
+        self._briefed: ACLMessage | None = None  # the INFORM last sent again to perception with its terms
         self._requested = False  # the round's target is asked for, the call not yet sent
 
     async def run(self) -> None:
@@ -369,7 +403,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
     async def _run_task(self) -> None:
         supervisor, host = self.supervisor, self.agent
         loop = asyncio.get_running_loop()
-        names = {host.deployment.jid(name): name for name in (*supervisor.roster, TARGET_LOCALISATION)}
+        names = {host.deployment.jid(name): name for name in (*supervisor.roster, TARGET_LOCALISATION, PERCEPTION)}
         roster = frozenset(supervisor.roster)
         observer = self.observer
         await self._send(supervisor.start())
@@ -391,6 +425,10 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             name = acl.sender
             if name == TARGET_LOCALISATION:  # the round's target: the supervisor opens the call
                 await self._send(supervisor.handle(acl))
+                continue
+            if name == PERCEPTION:
+                if acl.performative is Performative.NOT_UNDERSTOOD:
+                    await self._brief_perception_again()
                 continue
             if name not in roster:
                 log.warning("%s: ignored a %s from %s: not in the task's roster",
@@ -439,6 +477,21 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                                      {**cfp.content, "round": supervisor.rounds}, reply_with=self._call,
                                      reply_by_s=cfp.reply_by_s)])
 
+    async def _brief_perception_again(self) -> None:
+        """A restarted perception agent missed the round-1 INFORM and its terms: send it the current
+        round's INFORM with them."""
+        inform, supervisor = self._inform, self.supervisor
+        if inform is None or supervisor.finished or PERCEPTION not in supervisor.system_terms \
+                or inform is self._briefed:
+            return
+        self._briefed = inform  # once a round (it may have missed several)
+        message = ACLMessage(_INFORM, SUPERVISOR, (PERCEPTION,), inform.conversation_id,
+                             {**inform.content, "task": supervisor.system_terms[PERCEPTION]},
+                             reply_with=inform.reply_with, reply_by_s=inform.reply_by_s)
+        if self.observer is not None:
+            self.observer(message)
+        await self.agent.send_acl(self, message, self.agent.deployment.jid)
+
     async def _send(self, messages: list[ACLMessage]) -> None:
         host, observer = self.agent, self.observer
         full_jids, bare_jid = self._full_jids, host.deployment.jid
@@ -453,6 +506,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                 self._answered = set()
                 self._deadline = asyncio.get_running_loop().time() + self.deadline_s
                 self._requested = message.performative is _REQUEST
+                if not self._requested:
+                    self._inform = message
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message
             await host.send_acl(self, message, jid)

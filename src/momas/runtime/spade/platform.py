@@ -5,7 +5,8 @@ port, in a temporary folder, with in-band registration and random passwords (not
 no configuration file; as root it runs as the `prosody` user). All agents then live in this
 process and SPADE's container hands the messages over without the network. With `--xmpp
 HOST:PORT` the agents log in to that server with the accounts of the deployment file, and the
-contractors named in `--remote-agents` are expected to be served by other processes (`momas agents`).
+contractors and system agents named in `--remote-agents` are expected to be served by other
+processes (`momas agents`); the system agents a task needs and that are not remote run here.
 
 SPADE runs on one asyncio event loop per process (its container's); the platform drives it with
 run_until_complete, so callers stay synchronous. Platforms are kept for the life of the process
@@ -28,7 +29,7 @@ from spade.container import Container
 from momas.control.contract_terms import KinematicsPool, contractor_roster
 from momas.control.moves import SUPERVISOR
 from momas.control.supervisor import Supervisor
-from momas.control.system_agents import system_agents
+from momas.control.system_agents import SYSTEM_AGENTS, system_terms
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput, MomasError
 from momas.robot.incremental import IncrementalKinematics
@@ -59,12 +60,15 @@ def run_on_loop(coroutine):
 
 
 class SpadePlatform:
-    """The agents of this process on one XMPP server: optionally the supervisor, and contractors."""
+    """The agents of this process on one XMPP server: optionally the supervisor, and contractors and
+    system agents (`remote`: the names that other processes serve)."""
 
-    def __init__(self, deployment: Deployment, contractors: tuple[str, ...] = (), supervisor: bool = True):
+    def __init__(self, deployment: Deployment, contractors: tuple[str, ...] = (), supervisor: bool = True,
+                 remote: tuple[str, ...] = ()):
         self.deployment = deployment
         self.pool = KinematicsPool()
         self.contractors: dict[str, ContractorHost] = {}
+        self.remote = frozenset(remote)
         self._wanted = contractors
         self.supervisor: SupervisorHost | None = None
         self._with_supervisor = supervisor
@@ -73,7 +77,7 @@ class SpadePlatform:
         run_on_loop(self.start_async())
 
     async def start_async(self) -> None:
-        agents = [ContractorHost(name, self.deployment, self.pool) for name in self._wanted]
+        agents = [self._host(name) for name in self._wanted]
         if self._with_supervisor:
             self.supervisor = SupervisorHost(self.deployment)
             agents.append(self.supervisor)
@@ -92,13 +96,14 @@ class SpadePlatform:
             raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.domain}:{d.port} "
                                 f"({exc.__class__.__name__}: {str(exc) or 'timed out'})") from None
 
-    def ensure_contractors(self, names, system: bool = False) -> None:
-        """Start the contractors (system: the system agents) among `names` that this process does
-        not run yet."""
+    def _host(self, name: str) -> ContractorHost:
+        return ContractorHost(name, self.deployment, self.pool, SystemDesk(name) if name in SYSTEM_AGENTS else None)
+
+    def ensure_contractors(self, names) -> None:
+        """Start the contractors and system agents among `names` that this process does not run yet."""
         missing = tuple(n for n in names if n not in self.contractors)
         if missing:
-            agents = [ContractorHost(name, self.deployment, self.pool, SystemDesk(name) if system else None)
-                      for name in missing]
+            agents = [self._host(name) for name in missing]
             run_on_loop(self._connect(agents))
             self.contractors.update({agent.agent_name: agent for agent in agents})
 
@@ -109,15 +114,13 @@ class SpadePlatform:
         supervisor = Supervisor(task, roster, IncrementalKinematics(task.model),
                                 conversation_id=f"task-{uuid.uuid4().hex[:12]}", deadline_s=deadline_s,
                                 robot=robot)
-        systems = system_agents(task)  # hosted in this process, beside the supervisor
-        self.ensure_contractors([agent.name for agent in systems], system=True)
-        for agent in systems:
-            self.contractors[agent.name].desk.tasks[supervisor.conversation_id] = agent
+        systems = [name for name in supervisor.system_terms if name not in self.remote]  # beside the supervisor
+        self.ensure_contractors(systems)
         try:
             run_on_loop(self.supervisor.run_task(supervisor, deadline_s, observer))
-        finally:
-            for agent in systems:
-                host = self.contractors[agent.name]
+        finally:  # End has made them forget the task, unless the run broke off
+            for name in systems:
+                host = self.contractors[name]
                 host.desk.tasks.pop(supervisor.conversation_id, None)
                 host.supervisor_of.pop(supervisor.conversation_id, None)
         return supervisor.result("spade")
@@ -173,12 +176,14 @@ _platforms: dict[tuple, SpadePlatform] = {}
 _embedded: list[EmbeddedServer] = []
 
 
-def platform_for(options: RuntimeOptions, roster: tuple[str, ...]) -> SpadePlatform:
-    """The platform of this process for these options (started on first use, kept until exit)."""
+def platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple[str, ...] = ()) -> SpadePlatform:
+    """The platform of this process for these options (started on first use, kept until exit), for
+    a task with these contractors and system agents."""
     remote = tuple(options.remote_agents)
-    unknown = [name for name in remote if name not in roster]
+    unknown = [name for name in remote if name not in roster and name not in system]
     if unknown:
-        raise InvalidInput(f"remote_agents: {', '.join(unknown)} not in the task's roster ({', '.join(roster)})")
+        also = f"; system agents: {', '.join(system)}" if system else ""
+        raise InvalidInput(f"remote_agents: {', '.join(unknown)} not in the task's roster ({', '.join(roster)}{also})")
     if remote and options.xmpp is None:
         raise InvalidInput("remote_agents: needs --xmpp HOST:PORT (the server the remote agents use)")
     key = (options.xmpp, options.deployment, remote)
@@ -193,9 +198,9 @@ def platform_for(options: RuntimeOptions, roster: tuple[str, ...]) -> SpadePlatf
             deployment.accounts = _Accounts()
         else:
             deployment = load_deployment(options.deployment, options.xmpp)
-            for name in (SUPERVISOR, *roster):
+            for name in (SUPERVISOR, *roster, *(n for n in system if n in remote)):
                 deployment.password(name)  # every account must exist: say which is missing
-        platform = SpadePlatform(deployment)
+        platform = SpadePlatform(deployment, remote=remote)
         platform.start()
         _platforms[key] = platform
     platform.ensure_contractors(name for name in roster if name not in remote)
@@ -217,5 +222,5 @@ atexit.register(shutdown)
 def run_spade_task(task: Task, observer, options: RuntimeOptions, robot=None) -> TaskResult:
     """Run `task` with SPADE agents (the runner of `--runtime spade`); `robot` executes the accepted
     moves (None: the kinematic virtual robot)."""
-    platform = platform_for(options, contractor_roster(task.model))
+    platform = platform_for(options, contractor_roster(task.model), tuple(system_terms(task)))
     return platform.run_task(task, options.deadline_s, observer, robot)

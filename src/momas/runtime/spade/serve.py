@@ -1,6 +1,6 @@
-"""`momas agents`: serve contractors from this process, or list the agents that are up.
+"""`momas agents`: serve contractors and system agents from this process, or list the agents that are up.
 
-Serving: the contractor hosts log in to the deployment's XMPP server and serve every task any
+Serving: the contractor and system agent hosts log in to the deployment's XMPP server and serve every task any
 supervisor of the deployment runs, until SIGTERM or SIGINT. Listing: like JADE's RMA, ask every
 account of the deployment (QUERY_REF) what it is doing; an agent that does not answer within the
 wait is down.
@@ -30,12 +30,10 @@ ALREADY_SERVED_WAIT_S = 0.5  # an agent that is up answers a status query within
 
 
 def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], None]) -> None:
-    """Run the contractors `names` until SIGTERM/SIGINT; `ready()` once they are logged in."""
+    """Run the contractors and system agents `names` until SIGTERM/SIGINT; `ready()` once they are
+    logged in."""
     if SUPERVISOR in names:
         raise InvalidInput("agents: the supervisor is not a contractor (it runs in momas run)")
-    system = [name for name in names if name in SYSTEM_AGENTS]
-    if system:
-        raise InvalidInput(f"agents: {', '.join(system)} is a system agent (it runs beside the supervisor in momas run)")
     for name in names:
         deployment.password(name)
     served = [row for row in agent_status(deployment, names, ALREADY_SERVED_WAIT_S) if row["up"]]
