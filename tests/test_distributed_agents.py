@@ -200,8 +200,7 @@ def system_agents(xmpp, agents):
 
 
 def test_a_moving_target_from_a_target_localisation_agent_in_another_process(xmpp, agents, system_agents, tmp_path):
-    task = ["--scenario", "1", "--trajectory", "circle", "--trajectory-param", "radius=150",
-            "--trajectory-param", "speed=6", "--trajectory-param", "rounds=25"]
+    task = ["--scenario", "1", "--trajectory", "circle", "--trajectory-params", "radius=150", "speed=6", "rounds=25"]
     a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, (*CONTRACTORS, "target-localisation"), tmp_path)
     assert a == b and a["status"] == "tracked" and a["rounds"] == 25
     assert spade_trace == direct_trace
