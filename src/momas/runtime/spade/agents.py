@@ -194,15 +194,19 @@ class LeanMessaging:
             return None
 
 
-class ContractorDesk:
-    """The contractor `name` of this process for every task it serves (no I/O: testable alone)."""
+def unknown_task(name: str, message: ACLMessage) -> ACLMessage:
+    """`name`'s NOT_UNDERSTOOD to the supervisor's `message` of a later round of a task it does not
+    know (it was restarted): the supervisor then sends it the task's terms again."""
+    return ACLMessage(Performative.NOT_UNDERSTOOD, name, (SUPERVISOR,), message.conversation_id,
+                      {"round": message.content["round"], "reason": "unknown-task"}, in_reply_to=message.reply_with)
 
-    def __init__(self, name: str, pool: KinematicsPool):
+
+class TaskDesk:
+    """One agent object per conversation: opened from a message's terms (`_open`), forgotten at End."""
+
+    def __init__(self, name: str):
         self.name = name
-        self.pool = pool
-        self.tasks: dict = {}  # conversation id -> ContractorAgent
-        self.rounds: dict[str, int] = {}  # conversation id -> last round informed
-        self._early: dict[str, list[ACLMessage]] = {}  # INFORMs of a task whose CFP has not come yet
+        self.tasks: dict = {}  # conversation id -> the agent object
 
     def deliver(self, message: ACLMessage) -> list[ACLMessage]:
         conversation = message.conversation_id
@@ -211,13 +215,35 @@ class ContractorDesk:
             agent = self._open(message)
             if agent is None:
                 return self._unknown(message)
-        if message.performative is _INFORM:
-            self.rounds[conversation] = message.content["round"]
+        self._seen(message)
         replies = agent.handle(message)
         if agent.ended:
-            del self.tasks[conversation]
-            self.rounds.pop(conversation, None)
+            self._forget(conversation)
         return replies
+
+    def _seen(self, message: ACLMessage) -> None:
+        """A message of a task being served, before the agent handles it."""
+
+    def _forget(self, conversation: str) -> None:
+        del self.tasks[conversation]
+
+
+class ContractorDesk(TaskDesk):
+    """The contractor `name` of this process for every task it serves (no I/O: testable alone)."""
+
+    def __init__(self, name: str, pool: KinematicsPool):
+        super().__init__(name)
+        self.pool = pool
+        self.rounds: dict[str, int] = {}  # conversation id -> last round informed
+        self._early: dict[str, list[ACLMessage]] = {}  # INFORMs of a task whose CFP has not come yet
+
+    def _seen(self, message: ACLMessage) -> None:
+        if message.performative is _INFORM:
+            self.rounds[message.conversation_id] = message.content["round"]
+
+    def _forget(self, conversation: str) -> None:
+        super()._forget(conversation)
+        self.rounds.pop(conversation, None)
 
     def _open(self, message: ACLMessage):
         if message.performative is not _CFP or "task" not in message.content:
@@ -243,8 +269,7 @@ class ContractorDesk:
             early = [m for m in self._early.get(conversation, ()) if m.content.get("round", 1) >= round_no]
             self._early[conversation] = [*early, message]  # the latest round's (supervisor, perception)
             if round_no > 1 and message.sender == SUPERVISOR:  # the round-1 CFP went to an earlier life of this agent
-                return [ACLMessage(Performative.NOT_UNDERSTOOD, self.name, (SUPERVISOR,), conversation,
-                                   {"round": round_no, "reason": "unknown-task"}, in_reply_to=message.reply_with)]
+                return [unknown_task(self.name, message)]
         return []
 
     def status(self) -> dict:
@@ -254,26 +279,11 @@ class ContractorDesk:
                 "tasks": dict(self.rounds), "doing": doing}
 
 
-class SystemDesk:
+class SystemDesk(TaskDesk):
     """The system agent `name` (target localisation, perception) of this process for every task it
-    serves: one agent object per conversation, built from the terms ("task") of the supervisor's
-    first message to it (`control.system_agents`), forgotten at End (no I/O: testable alone)."""
-
-    def __init__(self, name: str):
-        self.name = name
-        self.tasks: dict = {}  # conversation id -> TargetLocalisationAgent | PerceptionAgent
-
-    def deliver(self, message: ACLMessage) -> list[ACLMessage]:
-        conversation = message.conversation_id
-        agent = self.tasks.get(conversation)
-        if agent is None:
-            agent = self._open(message)
-            if agent is None:
-                return self._unknown(message)
-        replies = agent.handle(message)
-        if agent.ended:
-            del self.tasks[conversation]
-        return replies
+    serves: one agent object per conversation (TargetLocalisationAgent, PerceptionAgent), built from
+    the terms ("task") of the supervisor's first message to it (`control.system_agents`), forgotten
+    at End (no I/O: testable alone)."""
 
     def _open(self, message: ACLMessage):
         terms = message.content.get("task")
@@ -291,9 +301,7 @@ class SystemDesk:
         """A later round of a task this agent does not know (it was restarted): say so, and the
         supervisor sends the terms again (only perception has them in round 1 alone)."""
         if message.performative is _INFORM and message.content.get("round", 1) > 1:
-            return [ACLMessage(Performative.NOT_UNDERSTOOD, self.name, (SUPERVISOR,), message.conversation_id,
-                               {"round": message.content["round"], "reason": "unknown-task"},
-                               in_reply_to=message.reply_with)]
+            return [unknown_task(self.name, message)]
         return []
 
     def status(self) -> dict:
