@@ -39,8 +39,8 @@ from momas.control.contract_terms import KinematicsPool, contractor_from_terms
 from momas.control.moves import BASE_AGENT, SUPERVISOR
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_agent_from_terms
 from momas.control.supervisor import Supervisor
-from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
 from momas.errors import InvalidInput
+from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.wire import read_stanza, stanza_text
 
