@@ -61,7 +61,11 @@ def set_tcp_nodelay(agent: Agent) -> None:
 
 
 _XMPP_MESSAGE, _XMPP_BODY = "{jabber:client}message", "{jabber:client}body"
-_TAKEN = "{urn:momas}taken"  # what slixmpp sees of a message read here: no handler matches it
+_TAKEN = "{urn:momas}taken"  # what slixmpp sees of a message read here; its "in" filter drops it
+
+
+def _drop_taken(stanza):
+    return None if stanza.xml.tag == _TAKEN else stanza
 
 
 class XmppAgent(Agent):
@@ -107,9 +111,10 @@ class AclAgent(XmppAgent):
     async def connect(self) -> None:
         await super().connect()
         self.client.incoming_filter = self._take_message  # slixmpp's hook for incoming XML
+        self.client.add_filter("in", _drop_taken)  # before slixmpp matches its handlers
 
     def _take_message(self, xml: Element) -> Element:
-        """Deliver a received message from its XML; slixmpp gets an element nothing handles."""
+        """Deliver a received message from its XML; slixmpp gets an element that it then drops."""
         if xml.tag == _XMPP_MESSAGE and xml.get("type") != "error" and xml.find(_XMPP_BODY) is not None:
             self.dispatch(read_stanza(xml, Message()))
             return Element(_TAKEN)
