@@ -97,6 +97,7 @@ class AclAgent(XmppAgent):
         super().__init__(name, deployment)
         self._stanza_ids = f"{name}-{secrets.token_hex(4)}-"
         self._outbox: list[str] = []  # stanzas written at the end of this turn of the event loop
+        self._bare_jid = str(self.jid.bare)
 
     def dispatch(self, msg: Message) -> list:
         matched = False
@@ -145,10 +146,6 @@ class AclAgent(XmppAgent):
             self.client.send_raw("".join(stanzas))
         else:  # the receivers miss their deadline, as for any message lost with a connection
             log.warning("%s: the XMPP connection is gone; %d messages not sent", self.agent_name, len(stanzas))
-
-    @property
-    def _bare_jid(self) -> str:
-        return str(self.jid.bare)
 
     def local_peer(self, jid: str) -> AclAgent | None:
         """The agent at `jid` if it lives in this process on the same deployment (SPADE's container
@@ -449,7 +446,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                 supervisor.handle(acl)  # the supervisor records it as ignored
                 continue
             if host.local_peer(sender) is None:
-                self._full_jids[name] = str(message.sender)
+                self._full_jids[name] = str(message.sender)  # its latest resource
             if name in self.lost and acl.performative in _SIGNS_OF_LIFE:
                 self.lost.discard(name)
                 log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
@@ -505,12 +502,12 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             self.observer(message)
         await self.agent.send_acl(self, message, self.agent.deployment.jid)
 
+    def _address(self, name: str) -> str:
+        """A contractor's full address in another process once known, else NAME@DOMAIN."""
+        return self._full_jids.get(name) or self.agent.deployment.jid(name)
+
     async def _send(self, messages: list[ACLMessage]) -> None:
         host, observer = self.agent, self.observer
-        full_jids, bare_jid = self._full_jids, host.deployment.jid
-
-        def jid(name: str) -> str:
-            return full_jids.get(name) or bare_jid(name)
         for message in messages:
             if observer is not None:
                 observer(message)
@@ -523,4 +520,4 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                     self._inform = message
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message
-            await host.send_acl(self, message, jid)
+            await host.send_acl(self, message, self._address)

@@ -70,8 +70,5 @@ modules:
     def _command(self) -> list[str]:
         return self._ctl("foreground")  # ejabberdctl itself changes to the ejabberd user when root
 
-    def _as_service_user(self, command: list[str]) -> list[str]:
-        return command  # ejabberdctl does it
-
     def _register_command(self, name: str, password: str) -> list[str]:
-        return self._ctl("register", name, self.domain, password)
+        return self._ctl("register", name, self.domain, password)  # ejabberdctl changes user, as above

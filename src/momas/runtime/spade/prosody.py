@@ -51,4 +51,5 @@ VirtualHost "{self.domain}"
         return self._as_service_user(["prosody", "-F", "--config", str(self.config)])
 
     def _register_command(self, name: str, password: str) -> list[str]:
-        return ["prosodyctl", "--config", str(self.config), "register", name, self.domain, password]
+        return self._as_service_user(["prosodyctl", "--config", str(self.config), "register", name, self.domain,
+                                      password])

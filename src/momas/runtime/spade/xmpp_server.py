@@ -84,9 +84,11 @@ class XmppServer:
         raise NotImplementedError
 
     def _command(self) -> list[str]:
+        """The command that runs the server in the foreground (as the service user when started by root)."""
         raise NotImplementedError
 
     def _register_command(self, name: str, password: str) -> list[str]:
+        """The command that creates an account (as the service user when started by root)."""
         raise NotImplementedError
 
     # --- files -------------------------------------------------------------------------------
@@ -161,8 +163,7 @@ class XmppServer:
     def register(self, name: str, deployment: Deployment | None = None) -> str:
         """Create the account NAME@domain with a new random password; returns the password."""
         password = secrets.token_urlsafe(24)
-        subprocess.run(self._as_service_user(self._register_command(name, password)),
-                       check=True, capture_output=True, stdin=subprocess.DEVNULL, cwd=self.folder)
+        subprocess.run(self._register_command(name, password), check=True, capture_output=True, stdin=subprocess.DEVNULL, cwd=self.folder)
         if deployment is not None:
             deployment.accounts[name] = password
         return password
