@@ -86,3 +86,15 @@ def test_bad_files_name_the_key(tmp_path, text, key):
     proc = momas("run", "--scenario-file", str(path))
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and key in proc.stderr and str(path) in proc.stderr
+
+
+def test_options_given_override_the_file_even_at_their_default_values(tmp_path):
+    path = tmp_path / "everything.yaml"
+    path.write_text(EVERYTHING)
+    rc, data = run_json("--scenario-file", str(path), "--steps", "1,5,1", "--step-policy", "fixed",
+                        "--tolerance", "1", "--escapes", "0", "--seed", "0", "--max-iterations", "50")
+    assert rc == 0, data
+    assert data["steps"] == [1.0, 5.0, 1.0] and "step_policy" not in data and "escapes" not in data
+    assert data["tolerance_mm"] == 1.0 and data["rounds"] <= 50
+    rc, untouched = run_json("--scenario-file", str(path))
+    assert rc == 0 and untouched["steps"] == [8.0, 100.0, 8.0] and untouched["step_policy"] == "halving"

@@ -8,9 +8,10 @@ from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
 
 
-def add_robot_option(parser: argparse.ArgumentParser) -> None:
-    """--robot NAME|PATH: a built-in robot, synthetic:N, or a robot file (.yaml or .urdf)."""
-    parser.add_argument("--robot", default=DEFAULT_ROBOT, metavar="NAME|PATH",
+def add_robot_option(parser: argparse.ArgumentParser, default: str | None = DEFAULT_ROBOT) -> None:
+    """--robot NAME|PATH: a built-in robot, synthetic:N, or a robot file (.yaml or .urdf); `default`
+    None: not given (the task's default, or its scenario file's robot)."""
+    parser.add_argument("--robot", default=default, metavar="NAME|PATH",
                         help=f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), "
                              f"or a robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
                              f"default {DEFAULT_ROBOT}; `momas robots` lists them")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import fields, replace
+from dataclasses import replace
 from pathlib import Path
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, result_json, run_task
 from momas.api import DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS, parse_params_text
@@ -48,79 +48,61 @@ def add_task_options(parser: argparse.ArgumentParser) -> None:
                         help="initial base: x, y (mm), heading (deg; thesis units with --compat thesis); default 0,0,0")
     parser.add_argument("--joints", type=floats(None), metavar="Q1,...,Qn",
                         help="initial joints (deg; mm for prismatic joints); default all 0")
-    parser.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
+    parser.add_argument("--steps", type=floats(3), metavar="J,T,R",
                         help="footsteps: joint (deg), base translation (mm), base rotation (deg); default 1,5,1")
-    parser.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
+    parser.add_argument("--fail-joints", type=ints, metavar="I[,J...]",
                         help="joints (numbered from 1) broken from the start: stuck at their angle")
-    parser.add_argument("--fail-base", action="store_true", help="the mobile base is broken: it stays where it is")
+    parser.add_argument("--fail-base", action="store_true", default=None, help="the mobile base is broken: it stays where it is")
     parser.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
-    parser.add_argument("--tolerance", type=finite, default=DEFAULT_TOLERANCE_MM, metavar="MM",
+    parser.add_argument("--tolerance", type=finite, dest="tolerance_mm", metavar="MM",
                         help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
-    parser.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
+    parser.add_argument("--max-iterations", type=int, metavar="N",
                         help=f"round limit; default {DEFAULT_MAX_ITERATIONS}")
-    add_robot_option(parser)
+    add_robot_option(parser, default=None)
     add_beyond_thesis_options(parser)
 
 
 def add_beyond_thesis_options(parser: argparse.ArgumentParser) -> None:
     """Options of the features beyond the thesis (all off by default)."""
-    parser.add_argument("--step-policy", choices=STEP_POLICIES, default="fixed",
+    parser.add_argument("--step-policy", choices=STEP_POLICIES,
                         help="footsteps: fixed (the thesis), halving when no agent improves, fuzzy per agent, "
-                             "or adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals)")
+                             "or adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals); default fixed")
     parser.add_argument("--min-steps", type=floats(3), metavar="J,T,R",
                         help="smallest footsteps of halving/fuzzy/adaptive (deg, mm, deg); default 0.0001,0.001,0.0001")
-    parser.add_argument("--escapes", type=int, default=0, metavar="N",
+    parser.add_argument("--escapes", type=int, metavar="N",
                         help="restarts from local minima (perturbation, then back to the best minimum); default 0")
-    parser.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the escapes' perturbations")
+    parser.add_argument("--seed", type=int, metavar="N", help="seed of the escapes' perturbations; default 0")
     parser.add_argument("--fault-at", type=int, dest="fault_at_round", metavar="ROUND",
                         help="the parts of --fail-joints/--fail-base break when this round opens")
-    parser.add_argument("--silent-fault", action="store_true",
+    parser.add_argument("--silent-fault", action="store_true", default=None,
                         help="the broken parts are not reported; the supervisor detects them from the state feedback")
-    parser.add_argument("--target-orientation", type=floats(3), metavar="PSI,THETA,PHI",
+    parser.add_argument("--target-orientation", type=floats(3), dest="target_orientation_deg", metavar="PSI,THETA,PHI",
                         help="effector orientation target (deg; world frame, Euler z-x-z of SYSTEM.md section 1)")
-    parser.add_argument("--orientation-weight", type=finite, default=DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG,
+    parser.add_argument("--orientation-weight", type=finite, dest="orientation_weight_mm_per_deg",
                         metavar="MM_PER_DEG", help="f_obj = norm of (position error, this x orientation error); "
                         f"default {DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG:g}")
     parser.add_argument("--trajectory", choices=TRAJECTORY_KINDS, help="a moving target, starting from --target")
-    parser.add_argument("--trajectory-params", nargs="+", default=None, metavar="KEY=VALUE",
+    parser.add_argument("--trajectory-params", nargs="+", metavar="KEY=VALUE",
                         help="centre=X,Y,Z radius= amplitude= period= speed= (mm per round) direction=X,Y,Z rounds=")
+
+
+# The options that set a TaskRequest field of the same name (the others: --target, --joints,
+# --trajectory-params); an option not given is None and leaves the field to the request's default or
+# the scenario file.
+_TASK_FIELDS = ("scenario", "base", "steps", "fail_joints", "fail_base", "compat", "tolerance_mm",
+                "max_iterations", "robot", "step_policy", "min_steps", "escapes", "seed", "fault_at_round",
+                "silent_fault", "target_orientation_deg", "orientation_weight_mm_per_deg", "trajectory")
 
 
 def request_from_args(args: argparse.Namespace) -> TaskRequest:
     """The task of the options; with --scenario-file, the file's task with the options given on top."""
-    request = _request_of_options(args)
+    given = {name: getattr(args, name) for name in _TASK_FIELDS}
+    given.update(target_mm=args.target, joints_deg=args.joints,
+                 trajectory_params=parse_params_text(args.trajectory_params) if args.trajectory_params else None)
+    given = {name: value for name, value in given.items() if value is not None}
     if getattr(args, "scenario_file", None) is None:
-        return request
-    defaults = TaskRequest()
-    given = {f.name: getattr(request, f.name) for f in fields(TaskRequest)
-             if getattr(request, f.name) != getattr(defaults, f.name)}
+        return TaskRequest(**given)
     return replace(load_scenario_file(args.scenario_file), **given)
-
-
-def _request_of_options(args: argparse.Namespace) -> TaskRequest:
-    return TaskRequest(
-        scenario=args.scenario,
-        target_mm=args.target,
-        base=args.base,
-        joints_deg=args.joints,
-        steps=args.steps,
-        fail_joints=args.fail_joints,
-        fail_base=args.fail_base,
-        compat=args.compat,
-        tolerance_mm=args.tolerance,
-        max_iterations=args.max_iterations,
-        robot=args.robot,
-        step_policy=args.step_policy,
-        min_steps=args.min_steps,
-        escapes=args.escapes,
-        seed=args.seed,
-        fault_at_round=args.fault_at_round,
-        silent_fault=args.silent_fault,
-        target_orientation_deg=args.target_orientation,
-        orientation_weight_mm_per_deg=args.orientation_weight,
-        trajectory=args.trajectory,
-        trajectory_params=parse_params_text(args.trajectory_params) if args.trajectory_params else None,
-    )
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -11,6 +11,8 @@ is run by root or that user only.
 
 from __future__ import annotations
 
+import shutil
+
 from momas.runtime.spade.xmpp_server import XmppServer
 
 
@@ -30,6 +32,8 @@ class EjabberdServer(XmppServer):
 
     def _write_config(self) -> None:
         f = self.folder
+        shutil.rmtree(f / "data", ignore_errors=True)  # the accounts are made anew, with new passwords, at every start
+        (f / "data").mkdir()
         pem = f / f"{self.domain}.pem"
         pem.write_text(self.key.read_text() + self.cert.read_text())
         pem.chmod(0o600)

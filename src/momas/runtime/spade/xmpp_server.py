@@ -222,8 +222,12 @@ def main(argv: list[str] | None = None) -> int:
             server = server_classes()[args.server](args.folder, args.port, args.domain, interface=args.interface)
             server.start()
             deployment = server.deployment()
-            for name in DEFAULT_ACCOUNTS:
-                server.register(name, deployment)
+            try:
+                for name in DEFAULT_ACCOUNTS:
+                    server.register(name, deployment)
+            except subprocess.CalledProcessError:
+                server.stop()  # not left running with accounts nobody knows
+                raise
             deployment.save(server.deployment_file)
             print(f"{server.kind} running on {args.interface}:{args.port} (pid {server.pid()}); accounts "
                   f"{', '.join(DEFAULT_ACCOUNTS)} @{server.domain}; deployment file {server.deployment_file}")
