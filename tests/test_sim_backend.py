@@ -59,3 +59,15 @@ def test_cli_backend_option():
     data = json.loads(proc.stdout)
     assert data["robot_backend"] == "mujoco" and data["simulator"]["moves_executed"] == data["moves"]
     assert momas("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
+def test_an_adaptive_policy_drives_the_simulator_with_the_steps_it_sends(backend):
+    request = TaskRequest(scenario=1, steps=(8, 100, 8), step_policy="halving", tolerance_mm=0.01)
+    result = run_task(request, robot_backend=backend)
+    sim = result_json(result)["simulator"]
+    assert result.status == "reached" and sim["error_mm"] < 0.01 and sim["moves_executed"] == result.moves
+    # Halving shrinks the steps: the last moves are far below the initial 8 deg / 100 mm.
+    moved = [max(abs(a - b) for a, b in zip(before.state_key, after.state_key))
+             for before, after in zip(result.trace, result.trace[1:])]
+    assert min(moved) < 0.01 * max(moved)

@@ -221,10 +221,8 @@ class Supervisor:
         before, f_before_mm = self.robot.key, self._f_obj_mm
         if self._obstacles and "detour_mm" in best.content:
             self._detour_mm = best.content["detour_mm"]
-        if self._adaptive:  # the move is executed with the steps the agent was sent
-            after = self.robot.execute(best.sender, move, self.policy.steps_of(best.sender))
-        else:
-            after = self.robot.execute(best.sender, move)
+        # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
+        after = self.robot.execute(best.sender, move, self.policy.steps_of(best.sender))
         if after == before:
             self._mark_failed(best.sender, round_no)  # the state feedback shows that nothing moved
         else:

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from momas.control.moves import apply_move
+from momas.control.moves import Footsteps, apply_move
 from momas.control.task import Task
 
 MM_TO_M = 1e-3
@@ -72,10 +72,11 @@ class SimulatedRobot:
     def break_part(self, part: str) -> None:
         self.broken.add(part)
 
-    def execute(self, agent: str, move: str) -> tuple[float, ...]:
-        """Command `agent`'s `move`, run the simulator until it settles, return the state read back."""
+    def execute(self, agent: str, move: str, steps: Footsteps | None = None) -> tuple[float, ...]:
+        """Command `agent`'s `move` (with `steps`, default the robot's), run the simulator until it
+        settles, return the state read back."""
         if agent not in self.broken:
-            self.commanded_key = apply_move(self.commanded_key, agent, move, self.steps)
+            self.commanded_key = apply_move(self.commanded_key, agent, move, self.steps if steps is None else steps)
             self._set_targets(self._to_sim(self.commanded_key))
         self._settle()
         self.key = self._read_key()
