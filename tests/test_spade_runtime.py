@@ -149,3 +149,20 @@ def test_moving_target_and_obstacles_give_the_direct_results():
         assert trace_text(spade) == trace_text(direct), case
         assert spade.lost_agents == []
     assert result_json(spade)["obstacles"] == {"count": 1, "collisions": 0}
+
+
+def test_contractors_rebuilt_from_the_terms_move_a_prismatic_joint_by_the_translation_step():
+    from pathlib import Path
+
+    from momas.control.contract_terms import KinematicsPool, contract_terms, contractor_from_terms
+
+    robot = str(Path(__file__).with_name("robots") / "user_dh_prismatic.yaml")
+    task = resolve(TaskRequest(target_mm=(300.0, 100.0, 700.0), robot=robot, steps=(2.0, 5.0, 1.0)))
+    assert task.model.prismatic_joints == {1}
+    terms = json.loads(json.dumps(contract_terms(task)))  # as it travels in the round-1 CFP
+    _, in_process = build_agents(task)
+    for agent in in_process:
+        remote = contractor_from_terms(agent.name, terms, KinematicsPool())
+        assert remote.steps == agent.steps, agent.name
+    lift = contractor_from_terms("joint2", terms, KinematicsPool())
+    assert lift.steps.joint_step(1) == 5.0  # mm, not 2 deg in radians

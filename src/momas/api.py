@@ -133,14 +133,13 @@ def resolve(request: TaskRequest) -> Task:
             or request.max_iterations < 0:
         raise InvalidInput(f"max_iterations: must be an integer >= 0, got {request.max_iterations!r}")
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
-                             frozenset(j for j, spec in enumerate(model.joints) if spec.prismatic))
+                             model.prismatic_joints)
     return Task(
         model=model,
         target_mm=target,
         initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
                            tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
-        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]),
-                        frozenset(k for k, spec in enumerate(model.joints) if spec.prismatic)),
+        steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
         failed_joints=frozenset(failed),
         base_failed=bool(request.fail_base),

@@ -54,7 +54,8 @@ def contractor_from_terms(name: str, terms: dict[str, Any], pool: KinematicsPool
     """The contractor `name` (joint1..jointn or base) for a task with these terms."""
     model, kinematics = pool.get(terms["robot"])
     s = terms["steps"]
-    steps = Footsteps(float(s["joint_rad"]), float(s["base_translation_mm"]), float(s["base_rotation_rad"]))
+    steps = Footsteps(float(s["joint_rad"]), float(s["base_translation_mm"]), float(s["base_rotation_rad"]),
+                      model.prismatic_joints)
     if name == BASE_AGENT:
         return BaseAgent(kinematics, steps)
     roster = contractor_roster(model)

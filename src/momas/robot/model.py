@@ -142,6 +142,11 @@ class RobotModel:
         return len(self.joints)
 
     @property
+    def prismatic_joints(self) -> frozenset[int]:
+        """0-based indices of the prismatic joints (they move by the base translation step, mm)."""
+        return frozenset(k for k, spec in enumerate(self.joints) if spec.prismatic)
+
+    @property
     def lower_limits(self) -> np.ndarray:
         """Lower joint limits in internal units (rad or mm), shape (n,)."""
         return np.array([j.lower for j in self.joints])
