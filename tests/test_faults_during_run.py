@@ -58,4 +58,4 @@ def test_silent_joint_fault_from_the_start():
 
 def test_fault_options_need_a_part():
     proc = momas("run", "--scenario", "1", "--fault-at", "5")
-    assert proc.returncode == 2 and "--fault-at-round" in proc.stderr or "fault_at_round" in proc.stderr
+    assert proc.returncode == 2 and proc.stderr.startswith("momas run: error: --fault-at: name the broken parts")

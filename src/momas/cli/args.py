@@ -72,6 +72,10 @@ def join_negative_values(argv: Sequence[str], value_options: set[str]) -> list[s
 _FIELD = re.compile(r"^([a-z_]+): ")
 
 
+_OPTION_OF_FIELD = {"fault_at_round": "fault-at"}  # the fields whose option is not their name
+
+
 def option_name(message: str) -> str:
     """Name fields as the CLI options they come from ("fail_joints: ..." -> "--fail-joints: ...")."""
-    return _FIELD.sub(lambda m: "--" + m.group(1).replace("_", "-") + ": ", message, count=1)
+    return _FIELD.sub(lambda m: "--" + _OPTION_OF_FIELD.get(m.group(1), m.group(1).replace("_", "-")) + ": ",
+                      message, count=1)
