@@ -7,7 +7,8 @@ from importlib import resources
 
 from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, resolve
-from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_agent_from_terms, system_terms
+from momas.control.obstacles import ObstacleMap
+from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
 from momas.runtime.spade.agents import SystemDesk
 from momas.scenarios.files import load_scenario_file
 
@@ -37,7 +38,7 @@ def test_the_obstacle_terms_rebuild_the_same_readings():
     assert list(terms) == [PERCEPTION]
     assert terms[PERCEPTION]["footprint_mm"] == list(task.model.base.footprint_mm)
     remote = system_agent_from_terms(PERCEPTION, through_json(terms[PERCEPTION]))
-    local = system_agent_from_terms(PERCEPTION, terms[PERCEPTION])
+    local = PerceptionAgent(ObstacleMap(task.obstacles, task.model.base.footprint_mm))  # the task's own, no terms
     for pose in [(0.0, 0.0, 0.0), (1500.0, -300.0, 0.4), (2500.0, 200.0, -1.2)]:
         assert remote.obstacle_map.sense(*pose) == local.obstacle_map.sense(*pose)
     assert any(local.obstacle_map.sense(*pose) for pose in [(1500.0, -300.0, 0.4), (2500.0, 200.0, -1.2)])
