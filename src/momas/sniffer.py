@@ -16,14 +16,13 @@ JADE's Sniffer: one lifeline per agent, one arrow per message.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 from momas.acl.message import ACLMessage
 from momas.errors import InvalidInput
+from momas.io_atomic import AtomicFile
 
 
 class SniffLog:
@@ -35,8 +34,7 @@ class SniffLog:
         folder = self.path.resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"sniff: the folder {folder} does not exist")
-        fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=folder)
-        self._file = os.fdopen(fd, "w")
+        self._out = AtomicFile(self.path)
         self._round = 0
         self.count = 0
 
@@ -48,16 +46,14 @@ class SniffLog:
                   "performative": message.performative.value, "conversation_id": message.conversation_id,
                   "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
                   "round": round_no, "content": content}
-        self._file.write(json.dumps(record, separators=(",", ":")) + "\n")
+        self._out.file.write(json.dumps(record, separators=(",", ":")) + "\n")
         self.count += 1
 
     def close(self) -> None:
-        self._file.close()
-        os.replace(self._tmp, self.path)
+        self._out.commit()
 
     def discard(self) -> None:
-        self._file.close()
-        Path(self._tmp).unlink(missing_ok=True)
+        self._out.discard()
 
 
 def read_sniff(path: str | Path) -> list[dict[str, Any]]:
