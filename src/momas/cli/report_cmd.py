@@ -7,8 +7,6 @@ from pathlib import Path
 
 from momas.errors import InvalidInput
 
-VALUE_OPTIONS: set[str] = set()
-
 
 def register(commands) -> None:
     report = commands.add_parser("report", help="build DIR/report.html, DIR/figures/*.png, DIR/tables/* from a sweep")

@@ -11,8 +11,6 @@ from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.errors import InvalidInput
 from momas.experiments.runs import FAULTS
 
-VALUE_OPTIONS: set[str] = set()
-
 
 def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run the footstep study (27 step triples x 5 scenarios x 3 faults)")

@@ -6,16 +6,11 @@ import argparse
 import json
 
 from momas.cli.robot_options import add_robot_option
-from momas.errors import MomasError
 from momas.fk_check import AGAINST, validate_fk
 from momas.robot.catalog import load_robot
 
 TOLERANCE_MM = 0.001
 EXIT_MISMATCH = 1
-
-
-class FKMismatch(MomasError):
-    exit_code = EXIT_MISMATCH
 
 
 def register(commands) -> None:

@@ -128,7 +128,6 @@ def step_selection(runs: list[Run]) -> tuple[list[Table], Triple | None, Table |
             triple_counts[r.steps] += 1
             for i, (kind, _) in enumerate(STEP_KINDS):
                 counts[kind][r.steps[i]] += 1
-    values = sorted({v for r in runs if r.steps for v in r.steps})
     tables = []
     sets = len(groups)
     for i, (kind, title) in enumerate(STEP_KINDS):
@@ -136,7 +135,7 @@ def step_selection(runs: list[Run]) -> tuple[list[Table], Triple | None, Table |
         tables.append(Table(
             f"selection_{kind}", f"How often each {title} is among the best {TOP_N} results",
             ("value", "times among the best five", f"out of {sets} (scenario, case) rankings"),
-            tuple((f"{v:g}", str(counts[kind][v]), str(sets)) for v in tried if v in values),
+            tuple((f"{v:g}", str(counts[kind][v]), str(sets)) for v in tried),
             note=f"Cases: {' + '.join(SELECTION_FAULTS)}; ranked by final error, then iterations."))
     total_error = defaultdict(float)
     total_iterations = defaultdict(int)

@@ -20,7 +20,6 @@ from momas.robot.model import RobotModel
 from momas.robot.transforms import quaternion_wxyz, rpy_from_matrix
 
 MM_TO_M = 1e-3
-BASE_JOINTS = ("base_x", "base_y", "base_yaw")
 EFFECTOR = "effector"
 LINK_MASS_KG = 1.0
 BASE_MASS_KG = 20.0

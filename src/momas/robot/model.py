@@ -23,7 +23,6 @@ import numpy as np
 from momas.errors import RobotFileError
 from momas.robot.transforms import rot_x, rot_z, translation
 
-JOINT_KINDS = ("revolute", "prismatic")
 BASE_KINDS = ("differential_drive", "fixed")
 CONVENTIONS = ("mdh", "dh")
 

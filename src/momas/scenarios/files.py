@@ -85,11 +85,10 @@ def load_scenario_file(path: str | Path):
                 raise fail(f"base.{bad[0]}", f"unknown key (allowed: {', '.join(BASE_KEYS)})")
             base = [base.get(k, 0.0) for k in BASE_KEYS]
         fields["base"] = _vector({"base": base}, "base", 3, fail)
-    for key, count, field in (("joints_deg", None, "joints_deg"), ("steps", 3, "steps"),
-                              ("min_steps", 3, "min_steps"), ("target_orientation_deg", 3, "target_orientation_deg")):
+    for key, count in (("joints_deg", None), ("steps", 3), ("min_steps", 3), ("target_orientation_deg", 3)):
         value = _vector(data, key, count, fail)
         if value is not None:
-            fields[field] = value
+            fields[key] = value
     for key in ("tolerance_mm", "orientation_weight_mm_per_deg"):
         if key in data:
             fields[key] = _vector({key: [data[key]]}, key, 1, fail)[0]

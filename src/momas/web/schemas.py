@@ -10,9 +10,6 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_ORIENTATION_WEIGHT_MM_PER_
 from momas.api import TaskRequest
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 
-RUNTIMES = ("direct", "spade")
-
-
 class TaskBody(BaseModel):
     """A task, as `momas run` takes it: a thesis scenario, or a target with an initial situation."""
 

@@ -9,7 +9,6 @@ second) so that a person can watch it; pacing never changes the result.
 
 from __future__ import annotations
 
-import importlib.util
 import threading
 import time
 import uuid
@@ -166,12 +165,6 @@ def describe(body: TaskBody) -> str:
     return ", ".join(parts)
 
 
-def check_runtime(name: str) -> None:
-    """InvalidInput unless runtime `name` is installed (direct always is)."""
-    if name != "direct" and importlib.util.find_spec(f"momas.runtime.{name}") is None:
-        raise InvalidInput(f"runtime: {name!r} is not available in this installation; use 'direct'")
-
-
 class TaskManager:
     """Creates tasks, enforces the concurrent task limit, finds tasks by id."""
 
@@ -182,7 +175,6 @@ class TaskManager:
 
     def create(self, body: TaskBody) -> WebTask:
         """Validate `body` (InvalidInput naming the field) and start the task in a worker thread."""
-        check_runtime(body.runtime)
         task = resolve(body.request())
         with self._lock:
             running = sum(1 for t in self._tasks.values() if not t.finished.is_set())
