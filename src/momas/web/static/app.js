@@ -261,8 +261,9 @@ function renderCard(t) {
   const initial = t.rows.error_mm[0];
   $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
   const pre = $('.console', card);
-  if (pre.childNodes.length !== t.console.length) {
+  if (pre.dataset.lines !== String(t.console.length)) {  // rewrite (and scroll) only when a line was added
     pre.textContent = t.console.join('\n');
+    pre.dataset.lines = String(t.console.length);
     pre.scrollTop = pre.scrollHeight;
   }
 }
