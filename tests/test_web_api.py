@@ -166,7 +166,11 @@ def test_four_tasks_at_once_stay_independent(client):
 
 
 def test_no_request_reaches_a_path(client):
+    task_id = start(client, scenario=1, compat="thesis")
+    wait_done(client, task_id)
+    assert client.get(f"/api/tasks/{task_id}/figures/error.png").status_code == 200  # the route itself serves
     for path in ("/api/tasks/..%2F..%2Fetc%2Fpasswd/trace.tsv", "/api/tasks/nope/trace.tsv",
+                 f"/api/tasks/{task_id}/figures/..%2F..%2Fetc%2Fpasswd.png", f"/api/tasks/{task_id}/figures/passwd.png",
                  "/api/sweeps/nope/figures/..%2F..%2Fetc%2Fpasswd", "/static/..%2F..%2Fapi.py"):
         assert client.get(path).status_code == 404, path
 

@@ -156,7 +156,8 @@ def test_four_tasks_at_once_complete_and_stay_independent(page):
         expect(page.locator("#sel-title")).to_contain_text(f"scenario {scenario}")
         expected = cli_summary("--scenario", str(scenario), "--compat", "thesis")
         expect(page.locator("#summary")).to_have_text(expected)
-        assert expected.split(":")[1].split()[0] == cli_json("--scenario", str(scenario), "--compat", "thesis")["status"]
+        status = cli_json("--scenario", str(scenario), "--compat", "thesis")["status"]
+        expect(card.locator(".badge")).to_have_text(status)
 
 
 def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line(page):
