@@ -20,7 +20,9 @@ message. Units: joint and rotation steps in rad, translation in mm.
 
 from __future__ import annotations
 
+import functools
 import math
+import threading
 from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
@@ -29,6 +31,7 @@ from momas.control.moves import Footsteps
 STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
+_INFERENCE_LOCK = threading.Lock()
 
 
 def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
@@ -112,10 +115,6 @@ class FuzzyPolicy(StepPolicy):
     name = "fuzzy"
     adaptive = True
 
-    def __init__(self, initial, minimum, roster):
-        super().__init__(initial, minimum, roster)
-        self._system = _fuzzy_system()
-
     def reset(self) -> None:
         super().reset()
         self._progress = {name: 0.5 for name in self.roster}
@@ -128,10 +127,12 @@ class FuzzyPolicy(StepPolicy):
         key = (round(error * 10.0) / 10.0, round(min(max(progress, 0.0), 1.0) * 16.0) / 16.0)
         factor = _SCALE_CACHE.get(key)
         if factor is None:
-            self._system.set_variable("error", key[0])
-            self._system.set_variable("progress", key[1])
-            factor = _SCALE_CACHE[key] = float(
-                self._system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
+            with _INFERENCE_LOCK:  # one rule base for the process; tasks may run in threads (web app)
+                system = _fuzzy_system()
+                system.set_variable("error", key[0])
+                system.set_variable("progress", key[1])
+                factor = _SCALE_CACHE[key] = float(
+                    system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
         return factor
 
     def after_round(self, answers, f_obj_mm, improved):
@@ -209,7 +210,9 @@ def _scaled_field(steps: Footsteps, field: str, factor: float, low: Footsteps, h
     return replace(steps, **{field: value})
 
 
+@functools.cache
 def _fuzzy_system():
+    """The rule base, built once per process on the first inference (it takes longer than a run)."""
     import simpful as sf
 
     system = sf.FuzzySystem(show_banner=False, verbose=False)
