@@ -84,6 +84,8 @@ class IncrementalKinematics:
         self._n_joints = model.n_joints
         self._last: ChainPass | None = None
         self._last_pose: PosePass | None = None
+        self.fixed_rotations = tuple(np.array(frame.fixed_mm)[:3, :3] for frame in model.frames)
+        self._target_transposed: tuple[tuple, np.ndarray] | None = None  # (R_A as given, R_A^T)
 
     def chain_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
         """The decomposition for `state_key` = (x_mm, y_mm, theta_rad, q1, ..., qn) (rad or mm)."""
@@ -99,11 +101,19 @@ class IncrementalKinematics:
                   target_rotation: tuple[tuple[float, ...], ...], weight_mm_per_deg: float) -> "PosePass":
         """The decomposition for a 6-D target (rotation matrix in the world frame), remembered."""
         last = self._last_pose
-        if last is not None and last.state_key == state_key and last.position.target_mm == target_mm \
+        if last is not None and (last.state_key is state_key or last.state_key == state_key) \
+                and last.position.target_mm == target_mm \
                 and last.target_rotation == target_rotation and last.weight_mm_per_deg == weight_mm_per_deg:
             return last
         last = self._last_pose = _pose_pass(self, state_key, target_mm, target_rotation, weight_mm_per_deg)
         return last
+
+    def transposed(self, target_rotation: tuple[tuple[float, ...], ...]) -> np.ndarray:
+        """R_A^T of a target rotation, computed once per target."""
+        cached = self._target_transposed
+        if cached is None or cached[0] != target_rotation:
+            cached = self._target_transposed = (target_rotation, np.array(target_rotation).T)
+        return cached[1]
 
     def _compute(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
         bx, by, bt = key[0], key[1], key[2]
@@ -238,8 +248,8 @@ def _pose_pass(kinematics: IncrementalKinematics, state_key: tuple[float, ...], 
     """
     position = kinematics.chain_pass(state_key, target_mm)
     model = kinematics.model
-    r_target_t = np.array(target_rotation).T
-    fixed = [np.array(frame.fixed_mm)[:3, :3] for frame in model.frames]
+    r_target_t = kinematics.transposed(target_rotation)
+    fixed = kinematics.fixed_rotations
     turns = [np.eye(3) if model.joints[frame.joint].prismatic else _rot_z(state_key[3 + frame.joint])
              for frame in model.frames[:-1]]
     prefix = _rot_z(state_key[2])  # B_T_M is a pure translation
