@@ -10,6 +10,8 @@ from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.errors import InvalidInput
 from momas.experiments.runs import FAULTS
+from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM, DEFAULT_STEP_VALUES
+from momas.scenarios import THESIS_SCENARIOS
 
 
 def register(commands) -> None:
@@ -18,16 +20,16 @@ def register(commands) -> None:
     sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
     add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
-    sweep.add_argument("--steps-set", type=floats(None), default=(1.0, 5.0, 10.0), metavar="A,B,...",
+    sweep.add_argument("--steps-set", type=floats(None), default=DEFAULT_STEP_VALUES, metavar="A,B,...",
                        help="values tried for each footstep (joint deg, translation mm, rotation deg); default 1,5,10")
-    sweep.add_argument("--scenarios", type=scenario_list, default=(1, 2, 3, 4, 5), metavar="LIST",
+    sweep.add_argument("--scenarios", type=scenario_list, metavar="LIST",
                        help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
     sweep.add_argument("--faults", type=fault_list, default=tuple(FAULTS), metavar="LIST",
                        help="fault cases among none, joints34, base; default all three")
     sweep.add_argument("--random-targets", type=int, metavar="N",
                        help="instead of the scenarios: N random reachable targets (arm and base start at zero)")
     sweep.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random targets; default 0")
-    sweep.add_argument("--base-radius", type=finite, default=5000.0, metavar="MM",
+    sweep.add_argument("--base-radius", type=finite, default=DEFAULT_BASE_RADIUS_MM, metavar="MM",
                        help="random targets: base positions drawn within this radius (mm); default 5000")
     sweep.add_argument("--no-baselines", action="store_true",
                        help="random targets: do not run the classical IK baselines on them")
@@ -68,7 +70,7 @@ def fault_list(text: str) -> tuple[str, ...]:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
 
-    if args.random_targets is not None and args.scenarios != (1, 2, 3, 4, 5):
+    if args.random_targets is not None and args.scenarios is not None:
         raise InvalidInput("random_targets: give either --scenarios or --random-targets, not both")
     settings = SweepSettings(
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
@@ -77,7 +79,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         base_radius_mm=args.base_radius, robot=args.robot,
         runtime=args.runtime, runtime_options=runtime_options(args),
     )
-    plan = plan_sweep(settings, args.steps_set, args.scenarios, args.faults, baselines=not args.no_baselines)
+    plan = plan_sweep(settings, args.steps_set, args.scenarios or THESIS_SCENARIOS, args.faults,
+                      baselines=not args.no_baselines)
     outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)
     print(f"sweep {outcome.out_dir}: {outcome.total} runs ({outcome.skipped} already done, {outcome.ran} run now, "
           f"{outcome.rounds:,} Contract-Net rounds) in {outcome.wall_s:.2f} s")
