@@ -41,7 +41,7 @@ from momas.control.escape import STAGNATION_RATIO, STAGNATION_ROUNDS, perturbed_
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.step_policy import step_policy
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_terms
-from momas.control.task import Task, TaskResult, TraceRow
+from momas.control.task import FaultEvent, Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
@@ -73,8 +73,10 @@ class Supervisor:
             self.robot.break_part(part)
         self.known_failed: tuple[str, ...] = tuple(
             n for n in roster if n in initially_broken and not task.silent_fault)
-        self._pending_faults: deque[tuple[str, bool]] = deque()
+        self._pending_faults: deque[tuple[str, bool, str]] = deque()  # (part, silent, source)
         self.detected_faults: list[tuple[str, int]] = []
+        self.fault_events: list[FaultEvent] = [
+            FaultEvent(n, 0, task.silent_fault, "start") for n in roster if n in initially_broken]
         self.policy = step_policy(task.step_policy, task.steps, task.min_steps or task.steps, roster)
         self._adaptive = self.policy.adaptive
         self._fault_round = task.fault_round
@@ -123,6 +125,7 @@ class Supervisor:
             orientation = self._evaluate(self.robot.key).orientation_error_deg
         return TaskResult(self.task, self.status or "running", self.rounds, self.trace, runtime,
                           list(self.silent_agents), detected_faults=list(self.detected_faults),
+                          fault_events=list(self.fault_events),
                           tracking_errors_mm=list(self.tracking_errors_mm),
                           escapes=dict(self.escapes) if self.escapes is not None else None,
                           orientation_error_deg=orientation)
@@ -152,7 +155,7 @@ class Supervisor:
         """Break `part` (an agent name of the roster) from the next round on."""
         if part not in self._roster_set:
             raise ValueError(f"part: must be one of {', '.join(self.roster)}, got {part!r}")
-        self._pending_faults.append((part, silent))
+        self._pending_faults.append((part, silent, "operator"))
 
     def request_stop(self) -> None:
         """Stop the task when the next round would open (status "stopped"); safe from another thread."""
@@ -160,7 +163,9 @@ class Supervisor:
 
     def _apply_pending_faults(self) -> None:
         while self._pending_faults:
-            part, silent = self._pending_faults.popleft()
+            part, silent, source = self._pending_faults.popleft()
+            if part not in self.robot.broken:
+                self.fault_events.append(FaultEvent(part, self.rounds + 1, silent, source))
             self.robot.break_part(part)
             if not silent and part not in self.known_failed:
                 self.known_failed = tuple(n for n in self.roster if n in self.known_failed or n == part)
@@ -309,8 +314,7 @@ class Supervisor:
         if self._stop_requested:
             return self._finish("stopped")
         if self.rounds + 1 == self._fault_round:
-            for part in self._scheduled_faults:
-                self.inject_fault(part, self.task.silent_fault)
+            self._pending_faults.extend((part, self.task.silent_fault, "scheduled") for part in self._scheduled_faults)
         self._apply_pending_faults()
         self.rounds += 1
         self._call_id = call = f"round-{self.rounds}"

@@ -58,6 +58,25 @@ class TraceRow:
     target_mm: tuple[float, float, float] | None = None  # the round's target, for a moving target
 
 
+FAULT_SOURCES = ("start", "scheduled", "operator")
+
+
+@dataclass(frozen=True, slots=True)
+class FaultEvent:
+    """A part that broke during a task, whatever broke it.
+
+    part: an agent name of the roster (joint1..jointn, base); round: the Contract-Net round from
+    which the part is broken (0: from the start, before round 1); silent: the robot did not report
+    it (the supervisor had to notice); source: "start" (broken from the start), "scheduled"
+    (Task.fault_round) or "operator" (Supervisor.inject_fault during the run: the web panel, the API).
+    """
+
+    part: str
+    round: int
+    silent: bool
+    source: str
+
+
 @dataclass
 class TaskResult:
     """The outcome of a task: status, counts and the full trace (row 0 is the initial state)."""
@@ -71,6 +90,7 @@ class TaskResult:
     robot_backend: str = "kinematic"
     simulator: dict | None = None  # what a simulator backend measured (see momas.sim)
     detected_faults: list[tuple[str, int]] = field(default_factory=list)  # (part, round) seen not moving
+    fault_events: list[FaultEvent] = field(default_factory=list)  # every fault applied, in order
     tracking_errors_mm: list[float] = field(default_factory=list)  # per round, moving target only
     escapes: dict[str, int] | None = None
     orientation_error_deg: float | None = None
