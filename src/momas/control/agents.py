@@ -9,8 +9,8 @@ under every runtime.
 
 Optional content (absent in the thesis's protocol): an INFORM may carry `"steps"` (the current
 footsteps per agent, see control/step_policy.py); a CFP may carry `"target_rotation"` (3x3, world
-frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into position + weighted orientation
-error (robot/incremental.py PosePass).
+frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into the weighted pose error (the
+objective, control/objective.py, the same code as the supervisor's).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from momas.acl.message import ACLMessage, Performative
+from momas.control.objective import Objective, PositionObjective, objective_from_cfp
 from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
 from momas.control.system_agents import PERCEPTION
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
@@ -45,8 +46,8 @@ class ContractorAgent:
         self._inform: ACLMessage | None = None
         self._cfp: ACLMessage | None = None
         self._target_mm: tuple[float, float, float] | None = None
-        self._target_rotation: tuple[tuple[float, ...], ...] | None = None
-        self._orientation_weight = 0.0
+        self._position = PositionObjective(kinematics)
+        self._objective: Objective = self._position  # what the CFP states (control/objective.py)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """React to one message from the supervisor; returns the messages to send."""
@@ -63,9 +64,7 @@ class ContractorAgent:
             self._cfp = message
             content = message.content
             self._target_mm = tuple(content["target_mm"])
-            rotation = content.get("target_rotation")
-            self._target_rotation = None if rotation is None else tuple(tuple(row) for row in rotation)
-            self._orientation_weight = content.get("orientation_weight_mm_per_deg", 0.0)
+            self._objective = objective_from_cfp(content, self.kinematics, self._position)
             self._handle_cfp_extra(content)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
@@ -83,11 +82,7 @@ class ContractorAgent:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "failed"}, in_reply_to=call)
         key = tuple(inform["state"])
-        if self._target_rotation is None:
-            chain = self.kinematics.chain_pass(key, self._target_mm)  # type: ignore[arg-type]
-        else:
-            chain = self.kinematics.pose_pass(key, self._target_mm, self._target_rotation,  # type: ignore[arg-type]
-                                              self._orientation_weight)
+        chain = self._objective.evaluate(key, self._target_mm)  # type: ignore[arg-type]
         if "detour_mm" not in inform:
             best = self.best_move(chain, key, inform["f_obj_mm"])
             detour = None

@@ -5,7 +5,8 @@ When the smallest footsteps cannot improve and the target is not reached, the su
 configuration: every working joint drawn uniformly within its limits and, if the base works, a
 random heading (the base keeps its position). Broken parts keep their values. When the escapes are
 used up, the supervisor backtracks to the best minimum it found. The perturbation is drawn from a
-seeded generator: the same task and seed give the same run.
+seeded generator: the same task and seed give the same run. `Escapes` keeps the budget, the best
+minimum and the counters of one task: a round extension of the supervisor.
 
 A descent that crawls counts as stopped too: when f_obj has fallen by less than
 (1 - STAGNATION_RATIO) over the last STAGNATION_ROUNDS rounds (a narrow valley or the slope of a
@@ -18,17 +19,92 @@ from __future__ import annotations
 import math
 import random
 
+from collections.abc import Collection
+
+from momas.control.agents import IMPROVEMENT_MM
 from momas.control.moves import BASE_AGENT, joint_agent_name
+from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
 from momas.robot.model import RobotModel
 
 STAGNATION_ROUNDS = 1000
 STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAGNATION_ROUNDS rounds earlier
 
 
-def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: set[str],
+def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: Collection[str],
                   rng: random.Random) -> tuple[float, ...]:
     """A restart configuration (state key; see module docstring) from `key`."""
     theta = key[2] if BASE_AGENT in broken else rng.uniform(-math.pi, math.pi)
     joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.lower, spec.upper)
               for j, (q, spec) in enumerate(zip(key[3:], model.joints))]
     return (key[0], key[1], theta, *joints)
+
+
+class Escapes:
+    """The escapes of one task: their budget, the best minimum seen, and the counters.
+
+    `budget` restarts; the perturbations drawn from `seed` (see `perturbed_key`). counts: "tried"
+    (restarts), "improved" (a minimum better than the best one before it), "backtracked" (the end
+    went back to the best minimum). `robot`: the backend to set to a configuration; None for one
+    that cannot (control/robot_backend.py `can_jump`): then no escape is ever tried.
+    """
+
+    def __init__(self, budget: int, model: RobotModel, tolerance_mm: float, seed: int, robot: JumpingRobot | None):
+        self.left = budget if robot is not None else 0
+        self.counts = {"tried": 0, "improved": 0, "backtracked": 0}
+        self._model = model
+        self._tolerance_mm = tolerance_mm
+        self._rng = random.Random(seed)
+        self._robot = robot
+        self._best: tuple[float, tuple[float, ...]] | None = None  # (f_obj, state) of the best minimum
+        self._next_check_round = STAGNATION_ROUNDS
+        self._f_obj_at_check_mm = math.inf
+
+    def crawling(self, rounds: int, f_obj_mm: float) -> bool:
+        """After an accepted move: the descent crawls (checked every STAGNATION_ROUNDS rounds while
+        escapes are left): f_obj fell by less than 1 - STAGNATION_RATIO since the last check."""
+        if self.left <= 0 or rounds < self._next_check_round:
+            return False
+        stagnant = f_obj_mm > STAGNATION_RATIO * self._f_obj_at_check_mm
+        self.watch(rounds, f_obj_mm)
+        return stagnant
+
+    def watch(self, rounds: int, f_obj_mm: float) -> None:
+        """Check the descent STAGNATION_ROUNDS rounds from now, against `f_obj_mm`."""
+        self._next_check_round, self._f_obj_at_check_mm = rounds + STAGNATION_ROUNDS, f_obj_mm
+
+    def restart(self, f_obj_mm: float) -> bool:
+        """At a local minimum (f_obj_mm, the robot's state): remember it if it is the best one, and
+        set the robot to a perturbed configuration. False when no escape is left or the target is
+        reached (the robot is untouched)."""
+        robot = self._robot
+        if self.left <= 0 or robot is None or f_obj_mm < self._tolerance_mm:
+            return False
+        if self._best is None or f_obj_mm < self._best[0] - IMPROVEMENT_MM:
+            if self._best is not None:
+                self.counts["improved"] += 1
+            self._best = (f_obj_mm, robot.key)
+        self.left -= 1
+        self.counts["tried"] += 1
+        robot.jump(perturbed_key(robot.key, self._model, robot.broken, self._rng))
+        return True
+
+    def backtrack(self, f_obj_mm: float) -> bool:
+        """At the end of the task: go back to the best minimum if the last one is worse; True if the
+        robot was moved."""
+        best, robot = self._best, self._robot
+        if best is None or robot is None:
+            return False
+        if f_obj_mm < best[0] - IMPROVEMENT_MM:
+            self.counts["improved"] += 1
+        elif f_obj_mm > best[0]:
+            robot.jump(best[1])
+            self.counts["backtracked"] += 1
+            return True
+        return False
+
+
+def escapes_for(task, robot: RobotBackend) -> Escapes | None:
+    """The escapes of `task` (a Task) on `robot`, or None when the task asks for none."""
+    if not task.escapes:
+        return None
+    return Escapes(task.escapes, task.model, task.tolerance_mm, task.seed, robot if can_jump(robot) else None)

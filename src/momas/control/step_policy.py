@@ -50,7 +50,8 @@ def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
 class StepPolicy:
     """The fixed policy, and the interface of the adaptive ones.
 
-    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps);
+    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps;
+    `add_inform_terms` puts it there: the supervisor calls it only for an adaptive policy);
     `steps_of(agent)` the steps the virtual robot executes an accepted move with;
     `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
     returns True when a round without improvement is worth repeating with the new steps.
@@ -75,6 +76,10 @@ class StepPolicy:
             self._content = {name: [s.joint_rad, s.base_translation_mm, s.base_rotation_rad]
                              for name, s in self._steps.items()}
         return self._content
+
+    def add_inform_terms(self, content: dict, round_no: int) -> None:
+        """An adaptive policy's part of the INFORM: the current steps (see the module docstring)."""
+        content["steps"] = self.content()
 
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]

@@ -8,8 +8,11 @@ from momas.control.moves import BASE_AGENT, Footsteps, apply_move, joint_agent_n
 class VirtualRobot:
     """Holds the actual state (key: x_mm, y_mm, theta_rad, q_rad...); broken parts do not move.
 
-    Parts are named as their agents: joint1..jointn, base.
+    Parts are named as their agents: joint1..jointn, base. A `JumpingRobot`
+    (control/robot_backend.py): it can be set to any configuration (escapes, backtracks).
     """
+
+    can_jump = True
 
     def __init__(self, key: tuple[float, ...], steps: Footsteps, broken: frozenset[str] = frozenset()):
         self.key = key

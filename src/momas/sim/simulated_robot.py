@@ -27,6 +27,7 @@ class SimulatedRobot:
     """The robot of a task in a simulator; `key` is the state read back (x_mm, y_mm, theta_rad, q...)."""
 
     backend = "simulator"
+    can_jump = False  # a simulated robot is driven by its servos, never set to a configuration
     settle_position_tol = 1e-6  # rad for revolute joints and the heading, m for lengths
 
     def __init__(self, task: Task):
