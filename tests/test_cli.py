@@ -7,6 +7,10 @@ import pytest
 
 from conftest import momas
 
+from momas.acl.message import Performative
+from momas.api import run_task
+from momas.bench import BENCH_REQUEST
+
 JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_deg", "base", "effector_mm",
              "initial_error_mm", "steps", "faults", "runtime", "compat"}
 
@@ -144,8 +148,23 @@ def test_bench_json():
     assert proc.returncode == 0
     data = json.loads(proc.stdout)
     assert data["rounds"] == 810 and data["rounds_per_s"] > 0
-    assert data["deliveries"] >= 21 * 810  # INFORM x7, PROPOSE/REFUSE x7, ACCEPT + REJECT x6 per round
     assert math.isclose(data["rounds_per_s"], data["rounds"] / data["best_s"])
+    # FIPA Contract-Net, from the contractors' answers of the benchmark task: per round an INFORM to
+    # the 7 contractors and their 7 answers; per accepted round (every round but the last, which
+    # stalls) an ACCEPT to the winner and one REJECT delivery per other proposer; the round-1 CFP and
+    # the End to the 7.
+    proposers: dict[int, int] = {}
+
+    def count(message):
+        if message.performative is Performative.PROPOSE:
+            proposers[message.content["round"]] = proposers.get(message.content["round"], 0) + 1
+
+    result = run_task(BENCH_REQUEST, observer=count)
+    assert result.status == "stalled" and result.moves == result.rounds - 1 == 809
+    rejected = sum(proposers[r] - 1 for r in range(1, result.rounds))
+    assert rejected < 6 * 809  # some contractors refuse: fewer than the n-1 others of every round
+    assert data["deliveries"] == 810 * (7 + 7) + 809 * 1 + rejected + 7 + 7
+    assert data["messages"] == 810 * (1 + 7) + 809 + sum(proposers[r] > 1 for r in range(1, 810)) + 1 + 1
 
 
 def test_unreachable_summary_names_the_reachable_band():

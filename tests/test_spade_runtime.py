@@ -75,8 +75,16 @@ def test_sniffer_with_both_runtimes(tmp_path):
         assert json.loads(proc.stdout)["runtime"] == runtime
         records[runtime] = [json.loads(line) for line in path.read_text().splitlines()]
     for runtime, rows in records.items():
-        # Per round: INFORM (+ CFP in round 1), 7 answers, ACCEPT, REJECT; then the End (CANCEL).
-        assert len(rows) == 1 + 5 * 10 + 1, runtime
+        # Per round: INFORM (+ CFP in round 1), 7 answers, ACCEPT to the winner and, if others
+        # proposed, one REJECT to them (FIPA: not to those that refused); then the End (CANCEL).
+        proposers = {r: {row["sender"] for row in rows if row["performative"] == "propose" and row["round"] == r}
+                     for r in range(1, 6)}
+        for r in range(1, 6):
+            (accept,) = [row for row in rows if row["performative"] == "accept-proposal" and row["round"] == r]
+            rejects = [row for row in rows if row["performative"] == "reject-proposal" and row["round"] == r]
+            assert [set(row["receivers"]) for row in rejects] == \
+                ([proposers[r] - set(accept["receivers"])] if len(proposers[r]) > 1 else []), (runtime, r)
+        assert len(rows) == 1 + 5 * (1 + 7 + 1) + sum(len(p) > 1 for p in proposers.values()) + 1, runtime
         assert {r["conversation_id"] for r in rows} == {rows[0]["conversation_id"]}
         assert rows[0]["performative"] == "inform" and rows[0]["receivers"][0] == "joint1"
         assert rows[-1]["performative"] == "cancel" and rows[-1]["round"] == 5
@@ -85,8 +93,8 @@ def test_sniffer_with_both_runtimes(tmp_path):
         assert times == sorted(times)
 
     def per_round(rows):
-        return sorted((r["round"], r["performative"], r["sender"], json.dumps(r["content"], sort_keys=True))
-                      for r in rows)
+        return sorted((r["round"], r["performative"], r["sender"], r["receivers"],
+                       json.dumps(r["content"], sort_keys=True)) for r in rows)
 
     assert per_round(records["spade"]) == per_round(records["direct"])
     view = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "2-3")

@@ -21,6 +21,7 @@ from momas.control.agents import BaseAgent, JointAgent
 from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.step_policy import STEP_POLICIES
+from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
 from momas.control.obstacles import ObstacleMap, parse_obstacles
 from momas.control.system_agents import system_agents
@@ -222,7 +223,7 @@ def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
     return tuple(out)
 
 
-def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:
+def build_agents(task: Task, robot: RobotBackend | None = None) -> tuple[Supervisor, list]:
     """The supervisor and the contractors (joint1..jointn, and base unless the base is fixed) of
     `task`, sharing one kinematics. `robot`: the robot that executes the accepted moves (default:
     the kinematic virtual robot; see momas.sim for simulator backends)."""

@@ -125,10 +125,6 @@ class Supervisor:
         return self._phase is _FINISHED
 
     @property
-    def round_open(self) -> bool:
-        return self._phase.open
-
-    @property
     def call_id(self) -> str | None:
         """The open round's call id (the reply-with of its messages, `round-r`), else None."""
         return self._call_id if self._phase.open else None

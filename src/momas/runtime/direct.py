@@ -1,9 +1,10 @@
 """The direct runtime: a deterministic in-process scheduler for the ACL messages.
 
 Messages are delivered in FIFO order to the agent objects, one receiver at a time; there is no
-network and no clock. When no message is left in flight while a round is open, the round's
-reply-by deadline has passed: the supervisor decides with the answers it has (a contractor that
-did not answer counts as having no proposal).
+network and no clock. When no message is left in flight while a round is open (the supervisor's
+`phase`: awaiting the target or the proposals), the round's reply-by deadline has passed: the
+supervisor decides with what it has (a contractor that did not answer counts as having no
+proposal; a round whose target did not come goes without one).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from collections.abc import Callable, Iterable
 from typing import Protocol
 
 from momas.acl.message import ACLMessage
+from momas.control.round_phase import RoundPhase
 from momas.control.supervisor import Supervisor
 
 
@@ -40,8 +42,9 @@ def run_direct(supervisor: Supervisor, contractors: Iterable[Agent],
                     replies = agent.handle(message)
                     if replies:
                         extend(replies)
-        if supervisor.finished:
+        phase = supervisor.phase
+        if phase is RoundPhase.FINISHED:
             return
-        if not supervisor.round_open:
-            raise RuntimeError("the supervisor neither finished nor opened a round")
+        if not phase.open:
+            raise RuntimeError(f"the supervisor neither finished nor opened a round (phase {phase.value})")
         extend(supervisor.on_deadline())

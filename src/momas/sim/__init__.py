@@ -10,6 +10,9 @@ what the supervisor's next INFORM carries.
 
 from __future__ import annotations
 
+from typing import Protocol, runtime_checkable
+
+from momas.control.robot_backend import RobotBackend
 from momas.errors import InvalidInput
 from momas.optional import require
 
@@ -17,7 +20,17 @@ ROBOT_BACKENDS = ("kinematic", "mujoco", "pybullet")
 DEFAULT_ROBOT_BACKEND = "kinematic"
 
 
-def make_robot(backend: str, task):
+@runtime_checkable
+class SimulatorBackend(RobotBackend, Protocol):
+    """A simulator backend: a `RobotBackend` (it cannot jump) that also reports what it measured
+    (`report()`: the result's "simulator" object) and holds resources (`close()`)."""
+
+    def report(self) -> dict: ...
+
+    def close(self) -> None: ...
+
+
+def make_robot(backend: str, task) -> SimulatorBackend | None:
     """The robot that executes `task`'s moves: None for the kinematic virtual robot."""
     if backend == "kinematic":
         return None

@@ -13,7 +13,8 @@ host also accepts the perception agent's INFORMs.
 The supervisor agent runs a `Supervisor` per task (one behaviour per conversation) like JADE's
 ContractNetInitiator: it sends the round's messages, collects the answers until every contractor
 has answered or the reply-by deadline passes, then calls `on_deadline`; with a moving target it
-first waits (within the same deadline) for the target-localisation agent's INFORM. A contractor
+first waits for the target-localisation agent's INFORM (the supervisor's phase AWAITING_TARGET,
+with a deadline of its own). The round's state is the supervisor's `phase`. A contractor
 that misses a deadline is lost (logged once): the supervisor invites it every round but no longer
 waits for it, until a message from it shows it is back. Senders are named from their authenticated XMPP
 address: an answer from outside the task's roster is ignored and logged.
@@ -38,6 +39,7 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.contract_terms import KinematicsPool, contractor_from_terms
 from momas.control.moves import BASE_AGENT, SUPERVISOR
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_agent_from_terms
+from momas.control.round_phase import RoundPhase
 from momas.control.supervisor import Supervisor
 from momas.errors import InvalidInput
 from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
@@ -46,7 +48,7 @@ from momas.runtime.spade.wire import read_stanza, stanza_text
 
 log = logging.getLogger("momas.runtime.spade")
 
-_INFORM, _CFP, _CANCEL, _REQUEST = Performative.INFORM, Performative.CFP, Performative.CANCEL, Performative.REQUEST
+_INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 _SIGNS_OF_LIFE = (*_ANSWERS, Performative.NOT_UNDERSTOOD)
 IDLE_RECEIVE_S = 3600.0
@@ -386,7 +388,11 @@ class SupervisorHost(AclAgent):
 
 
 class RunTask(LeanMessaging, OneShotBehaviour):
-    """JADE's ContractNetInitiator for one task: rounds until the supervisor finishes."""
+    """JADE's ContractNetInitiator for one task: rounds until the supervisor finishes.
+
+    The round's state is the supervisor's (`phase`, `call_id`, `answered`): this behaviour only
+    adds the clock (the reply-by deadline of each phase) and the network (lost and restarted
+    agents)."""
 
     def __init__(self, supervisor: Supervisor, deadline_s: float, observer):
         super().__init__()
@@ -396,13 +402,11 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         self.error: BaseException | None = None
         self.lost: set[str] = set()
         self._full_jids: dict[str, str] = {}  # contractor in another process -> its full XMPP address
-        self._call: str | None = None
-        self._answered: set[str] = set()
         self._deadline = 0.0
+        self._timed: tuple[int, RoundPhase] = (0, RoundPhase.IDLE)  # the (round, phase) the deadline is for
         self._cfp: ACLMessage | None = None
         self._inform: ACLMessage | None = None  # the current round's INFORM
         self._briefed: ACLMessage | None = None  # the INFORM last sent again to perception with its terms
-        self._requested = False  # the round's target is asked for, the call not yet sent
 
     async def run(self) -> None:
         try:
@@ -418,8 +422,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         observer = self.observer
         await self._send(supervisor.start())
         while not supervisor.finished:
-            if not supervisor.round_open:
-                raise RuntimeError("the supervisor neither finished nor opened a round")
+            if not supervisor.phase.open:
+                raise RuntimeError(f"the supervisor neither finished nor opened a round (phase {supervisor.phase.value})")
             remaining = self._deadline - loop.time()
             message = await self.receive(timeout=remaining) if remaining > 0 else None
             if message is None:
@@ -453,23 +457,22 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             if acl.performative is Performative.NOT_UNDERSTOOD:
                 await self._send_cfp_again(name)
                 continue
-            if acl.performative in _ANSWERS and acl.in_reply_to == self._call:
-                self._answered.add(name)
-            call = self._call
             out = supervisor.handle(acl)
-            if out:
+            if out:  # the round closed (and the next one opened, or End)
                 await self._send(out)
-            elif self.lost and call == self._call and roster - self.lost <= self._answered:
+            elif self.lost and supervisor.phase is RoundPhase.AWAITING_PROPOSALS \
+                    and supervisor.answered >= roster - self.lost:
                 await self._send(supervisor.on_deadline())  # only the lost ones are missing
 
     async def _deadline_passed(self) -> None:
         supervisor = self.supervisor
-        if self._requested:
+        if supervisor.phase is RoundPhase.AWAITING_TARGET:
             log.warning("%s: %s did not answer round %d within %g ms; the round goes without a target",
                         supervisor.conversation_id, TARGET_LOCALISATION, supervisor.rounds, self.deadline_s * 1000)
             await self._send(supervisor.on_deadline())
             return
-        missing = [name for name in supervisor.roster if name not in self._answered and name not in self.lost]
+        answered = supervisor.answered
+        missing = [name for name in supervisor.roster if name not in answered and name not in self.lost]
         for name in missing:
             log.warning("%s: %s did not answer round %d within %g ms; carrying on without it",
                         supervisor.conversation_id, name, supervisor.rounds, self.deadline_s * 1000)
@@ -484,7 +487,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         if cfp is None or supervisor.finished:
             return
         await self._send([ACLMessage(_CFP, SUPERVISOR, (name,), cfp.conversation_id,
-                                     {**cfp.content, "round": supervisor.rounds}, reply_with=self._call,
+                                     {**cfp.content, "round": supervisor.rounds}, reply_with=supervisor.call_id,
                                      reply_by_s=cfp.reply_by_s)])
 
     async def _brief_perception_again(self) -> None:
@@ -507,17 +510,18 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         return self._full_jids.get(name) or self.agent.deployment.jid(name)
 
     async def _send(self, messages: list[ACLMessage]) -> None:
-        host, observer = self.agent, self.observer
+        """Send the supervisor's messages; the reply-by deadline starts when its phase changes (a
+        round opens, or its target came: the call for proposals goes out)."""
+        host, observer, supervisor = self.agent, self.observer, self.supervisor
+        timed = (supervisor.rounds, supervisor.phase)
+        if timed != self._timed and timed[1].open:
+            self._timed = timed
+            self._deadline = asyncio.get_running_loop().time() + self.deadline_s
         for message in messages:
             if observer is not None:
                 observer(message)
-            if message.performative is _INFORM or message.performative is _REQUEST:
-                self._call = message.reply_with
-                self._answered = set()
-                self._deadline = asyncio.get_running_loop().time() + self.deadline_s
-                self._requested = message.performative is _REQUEST
-                if not self._requested:
-                    self._inform = message
+            if message.performative is _INFORM:
+                self._inform = message  # kept to brief a restarted perception agent again
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
-                self._cfp = message
+                self._cfp = message  # kept for a restarted contractor
             await host.send_acl(self, message, self._address)

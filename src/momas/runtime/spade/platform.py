@@ -28,6 +28,7 @@ from spade.container import Container
 
 from momas.control.contract_terms import KinematicsPool, contractor_roster
 from momas.control.moves import SUPERVISOR
+from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import SYSTEM_AGENTS, system_terms
 from momas.control.task import Task, TaskResult
@@ -107,7 +108,7 @@ class SpadePlatform:
             run_on_loop(self._connect(agents))
             self.contractors.update({agent.agent_name: agent for agent in agents})
 
-    def run_task(self, task: Task, deadline_s: float, observer=None, robot=None) -> TaskResult:
+    def run_task(self, task: Task, deadline_s: float, observer=None, robot: RobotBackend | None = None) -> TaskResult:
         if self.supervisor is None:
             raise RuntimeError("this platform has no supervisor")
         roster = contractor_roster(task.model)
@@ -219,7 +220,7 @@ def shutdown() -> None:
 atexit.register(shutdown)
 
 
-def run_spade_task(task: Task, observer, options: RuntimeOptions, robot=None) -> TaskResult:
+def run_spade_task(task: Task, observer, options: RuntimeOptions, robot: RobotBackend | None = None) -> TaskResult:
     """Run `task` with SPADE agents (the runner of `--runtime spade`); `robot` executes the accepted
     moves (None: the kinematic virtual robot)."""
     platform = platform_for(options, contractor_roster(task.model), tuple(system_terms(task)))
