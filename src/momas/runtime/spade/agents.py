@@ -510,13 +510,9 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         return self._full_jids.get(name) or self.agent.deployment.jid(name)
 
     async def _send(self, messages: list[ACLMessage]) -> None:
-        """Send the supervisor's messages; the reply-by deadline starts when its phase changes (a
-        round opens, or its target came: the call for proposals goes out)."""
+        """Send the supervisor's messages; when its phase changed (a round opened, or its target
+        came: the call for proposals went out), the reply-by deadline starts once they are sent."""
         host, observer, supervisor = self.agent, self.observer, self.supervisor
-        timed = (supervisor.rounds, supervisor.phase)
-        if timed != self._timed and timed[1].open:
-            self._timed = timed
-            self._deadline = asyncio.get_running_loop().time() + self.deadline_s
         for message in messages:
             if observer is not None:
                 observer(message)
@@ -525,3 +521,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message  # kept for a restarted contractor
             await host.send_acl(self, message, self._address)
+        timed = (supervisor.rounds, supervisor.phase)
+        if timed != self._timed and timed[1].open:
+            self._timed = timed
+            self._deadline = asyncio.get_running_loop().time() + self.deadline_s
