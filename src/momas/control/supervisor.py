@@ -224,11 +224,11 @@ class Supervisor:
             if f < bar:
                 best, bar = answer, f - IMPROVEMENT_MM
         if best is None:
-            if self.policy.after_round(answers, self._f_obj_mm, False) or self.target.tracks:
-                if self.target.tracks:
-                    self._track()
+            repeat = self.policy.after_round(answers, self._f_obj_mm, False)  # smaller steps may improve
+            if self.target.tracks:  # the target moves: a round without improvement does not stall
+                self._track()
                 return self._next_round()
-            if self._escape():
+            if repeat or self._escape():
                 return self._next_round()
             return self._finish("stalled")
         winner, move = best.sender, best.content["move"]
