@@ -9,8 +9,8 @@ from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.control.agents import BaseAgent, JointAgent
 from momas.control.moves import Footsteps
+from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.model import load_robot
 from momas.runtime.direct import run_direct
 
 MODEL = load_robot()

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import momas
+from momas.robot.catalog import load_robot
 from momas.robot.kinematics import effector_position
-from momas.robot.model import load_robot
 from momas.robot.state import RobotState
 
 

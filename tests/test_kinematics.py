@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.kinematics import arm_transform, effector_pose, effector_poses, effector_position, euler_angles_rad
-from momas.robot.model import load_robot
 from momas.robot.state import RobotState
 
 MODEL = load_robot("robuter_ulm")

@@ -11,9 +11,9 @@ from conftest import momas
 from momas.api import TaskRequest, result_json, run_task
 from momas.experiments.classical import solve_classical
 from momas.experiments.policy_study import orientation_request
+from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.kinematics import effector_pose
-from momas.robot.model import load_robot
 from momas.robot.state import RobotState
 
 MODEL = load_robot()

@@ -1,8 +1,8 @@
 import numpy as np
 
 from momas.experiments.random_targets import random_reachable_targets
+from momas.robot.catalog import load_robot
 from momas.robot.kinematics import effector_position
-from momas.robot.model import load_robot
 from momas.robot.state import RobotState
 
 

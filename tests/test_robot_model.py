@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from momas.errors import RobotFileError
-from momas.robot.model import load_robot
+from momas.robot.catalog import load_robot
 from momas.robot.workspace import vertical_reach_mm
 
 

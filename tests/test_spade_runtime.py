@@ -103,7 +103,7 @@ def test_a_robot_document_rebuilds_the_same_model_through_json():
     from dataclasses import replace
 
     from momas.robot.document import model_from_document, robot_document
-    from momas.robot.model import load_robot
+    from momas.robot.catalog import load_robot
 
     for model in (load_robot(), load_robot("planar3"), load_robot("kuka_iiwa14"), load_robot("synthetic:12"),
                   resolve(TaskRequest(scenario=1, compat="thesis")).model):

@@ -8,7 +8,7 @@ from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.classical import solve_classical
-from momas.robot.model import load_robot
+from momas.robot.catalog import load_robot
 from momas.runtime.direct import run_direct
 
 ADAPTIVE = dict(steps=(8, 100, 8), tolerance_mm=0.01)

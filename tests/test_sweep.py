@@ -212,7 +212,7 @@ def test_a_sweep_on_the_spade_runtime_gives_the_direct_rows_and_leaves_no_server
 def test_random_targets_with_classical_baselines(tmp_path):
     from momas.experiments.random_targets import random_reachable_targets
     from momas.robot.kinematics import effector_position
-    from momas.robot.model import load_robot
+    from momas.robot.catalog import load_robot
     from momas.robot.state import RobotState
 
     out = tmp_path / "random"

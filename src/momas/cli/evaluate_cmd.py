@@ -54,7 +54,7 @@ def cmd_orientation(args: argparse.Namespace) -> int:
 
 def cmd_random(args: argparse.Namespace) -> int:
     from momas.experiments.policy_study import random_target_study
-    from momas.robot.model import load_robot
+    from momas.robot.catalog import load_robot
 
     if args.n < 1:
         raise InvalidInput(f"n: must be an integer >= 1, got {args.n}")

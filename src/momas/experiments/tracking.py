@@ -14,8 +14,8 @@ from pathlib import Path
 from momas.api import TaskRequest, run_task
 from momas.control.task import TaskResult
 from momas.control.trajectory import TRAJECTORY_KINDS
+from momas.robot.catalog import load_robot
 from momas.robot.kinematics import effector_position
-from momas.robot.model import load_robot
 from momas.robot.state import RobotState
 
 TRACKING_JOINTS_DEG = (0.0, 45.0, 45.0, 0.0, 0.0, 0.0)

@@ -320,13 +320,6 @@ def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointS
     return frames, tuple(joints), RobotSource(convention, tuple(rows))
 
 
-def load_robot(name_or_path="robuter_ulm") -> RobotModel:
-    """Load a robot by name or path (see momas.robot.catalog.load_robot)."""
-    from momas.robot.catalog import load_robot as catalog_load_robot
-
-    return catalog_load_robot(name_or_path)
-
-
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
