@@ -155,7 +155,7 @@ def _cpu_s(pid: int | None) -> float:
 def _local_server(deployment: str | None):
     """The project's XMPP server running on this machine from the deployment file's folder, or None."""
     from momas.runtime.spade.deployment import deployment_path
-    from momas.runtime.spade.xmpp_server import running_server
+    from momas.runtime.spade.servers import running_server
 
     return running_server(deployment_path(deployment).resolve().parent)
 

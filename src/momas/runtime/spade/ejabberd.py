@@ -1,4 +1,4 @@
-"""ejabberd, the faster of the project's XMPP servers (`xmpp_server` runs it): configuration, accounts.
+"""ejabberd, the faster of the project's XMPP servers (an `xmpp_server.XmppServer`): configuration, accounts.
 
 ejabberd.yml under the server's folder: one c2s listener with STARTTLS required and no traffic
 shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage. Its Erlang node is named after
@@ -19,7 +19,6 @@ from momas.runtime.spade.xmpp_server import XmppServer
 class EjabberdServer(XmppServer):
     kind = service_user = "ejabberd"
     program = "ejabberdctl"
-    pid_name = "ejabberd.pid"
 
     @property
     def node(self) -> str:

@@ -1,4 +1,4 @@
-"""Prosody, the project's default XMPP server (`xmpp_server` runs it): its configuration and accounts.
+"""Prosody, the project's default XMPP server (an `xmpp_server.XmppServer`): its configuration and accounts.
 
 prosody.cfg.lua under the server's folder: c2s on one port with TLS required, no s2s, no HTTP, no
 offline storage; small stanzas written at once (no Nagle; a routed stanza goes out before the next
@@ -13,7 +13,6 @@ from momas.runtime.spade.xmpp_server import XmppServer
 
 class ProsodyServer(XmppServer):
     kind = program = service_user = "prosody"
-    pid_name = "prosody.pid"
 
     @property
     def config(self):

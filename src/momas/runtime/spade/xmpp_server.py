@@ -9,14 +9,12 @@ verify the self-signed certificate), no server-to-server links and no offline st
 to an agent that is down is dropped, not replayed when it comes back). `prosody` (the default) and
 `ejabberd` need their Debian packages (`make deps` installs both).
 
-Command line (used by scripts/xmpp-server):
-    python -m momas.runtime.spade.xmpp_server start|stop|status|register NAME [--server prosody|ejabberd]
-        [--folder var/xmpp] [--port N] [--interface ADDR] [--domain NAME]
+This module is the part both kinds share (`XmppServer`; `prosody.py` and `ejabberd.py` subclass it);
+`servers.py` picks a kind by name and is the command line of scripts/xmpp-server.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import pwd
 import secrets
@@ -24,7 +22,6 @@ import shutil
 import signal
 import socket
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -61,10 +58,9 @@ class XmppServer:
     """One server instance whose files are all under `folder`. Subclasses say how to configure,
     run and add accounts to their server."""
 
-    kind = ""  # prosody | ejabberd
+    kind = ""  # prosody | ejabberd; the pid file is KIND.pid in the folder
     program = ""  # the executable that must be installed
     service_user = ""  # the Debian service user it runs as when started by root
-    pid_name = ""  # the pid file's name in the folder
 
     def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
                  allow_registration: bool = False, interface: str = "127.0.0.1"):
@@ -73,7 +69,7 @@ class XmppServer:
         self.domain = domain
         self.interface = interface
         self.allow_registration = allow_registration
-        self.pidfile = self.folder / self.pid_name
+        self.pidfile = self.folder / f"{self.kind}.pid"
         self.deployment_file = self.folder / "deployment.json"
         self.key = self.folder / f"{self.domain}.key"
         self.cert = self.folder / f"{self.domain}.crt"
@@ -117,18 +113,13 @@ class XmppServer:
     # --- life cycle ----------------------------------------------------------------------------
     def pid(self) -> int | None:
         """The pid of the running server of this folder, or None."""
-        try:
-            pid = int(self.pidfile.read_text().strip())
-            os.kill(pid, 0)
-            return pid
-        except (OSError, ValueError):
-            return None
+        return _running_pid(self.pidfile)
 
     def start(self) -> None:
         """Start the server in the background and wait until it accepts connections."""
-        running = running_server(self.folder)
-        if running is not None:
-            raise XmppServerError(f"a {running.kind} server is already running from {self.folder} (pid {running.pid()})")
+        for pidfile in sorted(self.folder.glob("*.pid")):  # a server of any kind: KIND.pid
+            if (pid := _running_pid(pidfile)) is not None:
+                raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
         self._write_files()
         log = open(self.folder / f"{self.kind}.out", "ab")
         self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
@@ -172,6 +163,16 @@ class XmppServer:
         return Deployment(self.domain, self.interface, self.port)
 
 
+def _running_pid(pidfile: Path) -> int | None:
+    """The pid in `pidfile` if that process runs, else None."""
+    try:
+        pid = int(pidfile.read_text().strip())
+        os.kill(pid, 0)
+        return pid
+    except (OSError, ValueError):
+        return None
+
+
 def _alive(pid: int) -> bool:
     try:
         waited, _ = os.waitpid(pid, os.WNOHANG)
@@ -184,80 +185,3 @@ def _alive(pid: int) -> bool:
         return True
     except OSError:
         return False
-
-
-def server_classes() -> dict[str, type[XmppServer]]:
-    from momas.runtime.spade.ejabberd import EjabberdServer
-    from momas.runtime.spade.prosody import ProsodyServer
-
-    return {"prosody": ProsodyServer, "ejabberd": EjabberdServer}
-
-
-def running_server(folder: Path) -> XmppServer | None:
-    """The server (of any kind) running from `folder`, or None."""
-    for server_class in server_classes().values():
-        server = server_class(folder)
-        if server.pid() is not None:
-            return server
-    return None
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="scripts/xmpp-server", description="The project's XMPP server.")
-    parser.add_argument("action", choices=["start", "stop", "status", "register"])
-    parser.add_argument("name", nargs="?", help="register: the agent name of the new account")
-    parser.add_argument("--server", choices=sorted(server_classes()), default="prosody",
-                        help="start: which server (default prosody; ejabberd routes stanzas with less CPU)")
-    parser.add_argument("--folder", type=Path, default=DEFAULT_FOLDER, help="where its files live (default var/xmpp)")
-    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="c2s port (default 5222)")
-    parser.add_argument("--interface", default="127.0.0.1",
-                        help="address to listen on (default loopback only; another host's agents need a reachable one)")
-    parser.add_argument("--domain", default="localhost",
-                        help="XMPP domain: the HOST of --xmpp HOST:PORT, a name the agents' hosts resolve to the server")
-    args = parser.parse_args(argv)
-    if not 1 <= args.port <= 65535:
-        parser.error("--port: must be within 1..65535")
-    try:
-        if args.action == "start":
-            server = server_classes()[args.server](args.folder, args.port, args.domain, interface=args.interface)
-            server.start()
-            deployment = server.deployment()
-            try:
-                for name in DEFAULT_ACCOUNTS:
-                    server.register(name, deployment)
-            except subprocess.CalledProcessError:
-                server.stop()  # not left running with accounts nobody knows
-                raise
-            deployment.save(server.deployment_file)
-            print(f"{server.kind} running on {args.interface}:{args.port} (pid {server.pid()}); accounts "
-                  f"{', '.join(DEFAULT_ACCOUNTS)} @{server.domain}; deployment file {server.deployment_file}")
-            return 0
-        server = running_server(args.folder)
-        if args.action == "stop":
-            if server is not None:
-                server.stop()
-            print(f"{server.kind} stopped" if server else "no server was running")
-        elif args.action == "status":
-            print(f"{server.kind} running (pid {server.pid()}), deployment file {server.deployment_file}" if server
-                  else "no server running")
-            return 0 if server else 1
-        elif args.action == "register":
-            if not args.name:
-                parser.error("register needs the agent name")
-            if server is None:
-                raise XmppServerError(f"no server is running from {args.folder}")
-            from momas.runtime.spade.deployment import load_deployment
-
-            deployment = load_deployment(str(server.deployment_file))
-            server.port, server.domain = deployment.port, deployment.domain
-            server.register(args.name, deployment)
-            deployment.save(server.deployment_file)
-            print(f"account {args.name}@{server.domain} created")
-    except (XmppServerError, subprocess.CalledProcessError) as exc:
-        print(f"xmpp-server: error: {exc}", file=sys.stderr)
-        return 1
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
