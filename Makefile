@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test bench install clean serve deps browser xmpp
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -52,8 +52,18 @@ deps: $(STAMP) $(VENDOR)/.built browser xmpp
 run: $(STAMP)
 	$(BIN)/momas run --scenario 1
 
-test: deps
+# Everything: the import contracts (pyproject.toml [tool.importlinter]), then every test.
+test: deps lint-imports
 	$(BIN)/python -m pytest -q
+
+# The tests that need no XMPP server, no browser and no long run (markers in pyproject.toml): the
+# venv only, no apt-get, no npm; under a minute.
+FAST := not slow and not spade and not web and not xmpp
+test-fast: $(STAMP) lint-imports
+	$(BIN)/python -m pytest -q -m "$(FAST)"
+
+lint-imports: $(STAMP)
+	PYTHONPATH=src $(BIN)/lint-imports --no-cache
 
 bench: $(STAMP)
 	$(BIN)/momas bench

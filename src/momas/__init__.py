@@ -1,6 +1,6 @@
 """momas: a multi-agent Contract-Net controller for mobile manipulators.
 
-Layers (dependencies point downwards only): cli -> experiments -> runtime -> control -> acl -> robot.
+Layers (dependencies point downwards only): CONTRIBUTING.md, checked by `lint-imports` (pyproject.toml).
 """
 
 __version__ = "0.1.0"
