@@ -57,10 +57,10 @@ test: deps lint-imports
 	$(BIN)/python -m pytest -q
 
 # The tests that need no XMPP server, no browser and no long run (markers in pyproject.toml): the
-# venv only, no apt-get, no npm; under a minute.
+# venv only, no apt-get, no npm; two pytest processes (one per core); under a minute.
 FAST := not slow and not spade and not web and not xmpp
 test-fast: $(STAMP) lint-imports
-	$(BIN)/python -m pytest -q -m "$(FAST)"
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
 
 lint-imports: $(STAMP)
 	PYTHONPATH=src $(BIN)/lint-imports --no-cache

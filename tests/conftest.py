@@ -1,4 +1,5 @@
-"""Shared fixtures: the published vectors in ../shared/vectors (read-only, beside the clone)."""
+"""Shared fixtures: the published vectors in ../shared/vectors (read-only, beside the clone); the
+markers a test gets from the fixtures it uses (registered in pyproject.toml, `make test-fast`)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,44 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("MOMAS_SHARED", ROOT.parent / "shared"))
 VECTORS = SHARED / "vectors"
+
+# A test that uses one of these fixtures (directly or through another) needs what the markers say:
+# xmpp = an XMPP server (Prosody, ejabberd), spade = SPADE agents, web = the browser (Chromium),
+# slow = a long run (seconds, on a 2-core machine).
+FIXTURE_MARKERS = {
+    "xmpp": ("xmpp", "spade"),  # test_distributed_agents: a Prosody for the module
+    "ejabberd": ("xmpp", "spade"),  # test_ejabberd
+    "browser": ("web",),  # test_web_e2e: Chromium through Playwright
+    "report_dir": ("slow",),  # test_report: a sweep and its report, built once for the module
+    "comparison": ("slow",),  # test_compare: momas compare over the thesis cases
+    "planar_sweep": ("slow",),  # test_sweep: a sweep on the planar robot
+}
+
+
+def pytest_collection_modifyitems(items):
+    """Mark every test by the fixtures it uses; SPADE agents always need an XMPP server (the spade
+    runtime starts its own Prosody), so `spade` implies `xmpp`."""
+    for item in items:
+        names = {name for fixture in item.fixturenames for name in FIXTURE_MARKERS.get(fixture, ())}
+        if item.get_closest_marker("spade"):
+            names.add("xmpp")
+        for name in sorted(names - {mark.name for mark in item.iter_markers()}):
+            item.add_marker(name)
+
+
+@pytest.fixture(autouse=True)
+def _an_xmpp_server_needs_the_marker(request, monkeypatch):
+    """A test not marked `xmpp` (nor `spade`) fails if it starts an XMPP server in this process, so
+    that `make test-fast` (no servers) never runs it."""
+    if request.node.get_closest_marker("xmpp"):
+        return
+    from momas.runtime.spade.xmpp_server import XmppServer
+
+    def refuse(server):
+        pytest.fail(f"{request.node.nodeid} starts {server.kind}: mark it @pytest.mark.spade (SPADE agents) "
+                    "or @pytest.mark.xmpp (a server only)", pytrace=False)
+
+    monkeypatch.setattr(XmppServer, "start", refuse)
 
 
 @pytest.fixture(scope="session")

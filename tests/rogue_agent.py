@@ -23,7 +23,10 @@ class Propose(OneShotBehaviour):
             await self.send(Message(to=deployment.jid("supervisor"), body=body, thread=conversation,
                                     metadata={"performative": "propose", "in_reply_to": f"round-{round_no}",
                                               "protocol": "fipa-contract-net"}))
-        await asyncio.sleep(0.5)
+        # The server handles a client's stanzas in order: once a message to itself comes back, the
+        # proposals have been routed to the supervisor (no fixed wait before logging out).
+        await self.send(Message(to=str(self.agent.jid), body="flushed", thread=conversation))
+        assert await self.receive(timeout=60) is not None, "the server never routed the rogue's messages"
 
 
 async def main():

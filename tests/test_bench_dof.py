@@ -2,9 +2,12 @@
 
 import json
 
+import pytest
+
 from conftest import momas
 
 
+@pytest.mark.slow
 def test_bench_dof_json():
     proc = momas("bench", "--dof", "3,6", "--repeats", "1", "--json")
     assert proc.returncode == 0, proc.stderr

@@ -32,6 +32,7 @@ def test_json_schema():
     assert data["joints_deg"][2] == 0.0 and data["joints_deg"][3] == 0.0
 
 
+@pytest.mark.slow
 def test_target_form_and_defaults_equal_the_scenario_form():
     _, by_scenario = run_json("--scenario", "1")
     _, by_target = run_json("--target", "-330,-630,1080", "--base", "0,0,0", "--joints", "0,0,0,0,0,0")
@@ -57,6 +58,7 @@ def test_tolerance_stops_earlier():
     assert loose["status"] == "reached" and loose["error_mm"] < 50 and loose["iterations"] < 75
 
 
+@pytest.mark.slow
 def test_unreachable_exits_3():
     code, data = run_json("--target", "0,0,5000")
     assert code == 3 and data["status"] == "unreachable" and data["iterations"] == 0
@@ -99,6 +101,7 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(args, field, tmp_path)
     assert not trace.exists()
 
 
+@pytest.mark.slow
 def test_joint_limits_depend_on_the_mode():
     # Joint 2 may start at 88 deg in normal mode but not in thesis-compatible mode (max 87).
     assert momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-iterations", "0").returncode == 0

@@ -105,6 +105,7 @@ def _planar_effector_mm(row: dict) -> np.ndarray:
                      PLANAR_MOUNT_MM[2] + height])
 
 
+@pytest.mark.slow
 def test_compare_on_the_planar_robot_checked_by_its_closed_form(table1):
     proc = momas("compare", "--robot", "planar3", "--scenarios", "1", "--faults", "none,base", "--repeats", "1",
                  "--json")

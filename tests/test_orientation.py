@@ -54,6 +54,7 @@ def test_a_full_pose_is_reached():
     assert reference_f_obj(key, result.task.target_mm, result.task.target_rotation, 5.0) < 0.01
 
 
+@pytest.mark.slow
 def test_orientation_error_is_in_the_json_only_with_an_orientation_target():
     plain = result_json(run_task(TaskRequest(scenario=1)))
     assert "orientation_error_deg" not in plain and "target_orientation_deg" not in plain
@@ -76,6 +77,7 @@ def test_the_classical_pose_ik_reaches_every_thesis_target_with_the_study_orient
     assert np.all(joints >= MODEL.lower_limits - 1e-12) and np.all(joints <= MODEL.upper_limits + 1e-12)
 
 
+@pytest.mark.slow
 def test_the_agents_reach_the_full_pose_on_the_five_thesis_targets():
     # Adaptive steps from (8, 100, 8) with escapes (seed 0), tolerance 0.01 on the weighted pose error.
     for scenario in (1, 2, 3, 4, 5):

@@ -103,6 +103,7 @@ def test_side_by_side_thesis_column_equals_momas_run(report_dir):
         assert float(row[f"{prefix}: error (mm)"]) == pytest.approx(data["error_mm"], abs=5e-5)
 
 
+@pytest.mark.slow
 def test_report_of_a_missing_sweep_is_an_error(tmp_path):
     proc = momas("report", str(tmp_path))
     assert proc.returncode == 2 and "results.csv" in proc.stderr and not (tmp_path / "report.html").exists()

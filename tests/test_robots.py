@@ -215,6 +215,7 @@ def test_prismatic_joint_moves_by_the_translation_step():
     assert sorted({float(cells[2]) for cells in trace_rows(result)}) == pytest.approx(lifts)  # Q2 in mm
 
 
+@pytest.mark.slow
 def test_cli_robot_option_and_robots_command():
     proc = momas("run", "--target", "-330,-630,1080", "--robot", "planar3", "--joints", "0,0,0,0", "--json")
     assert proc.returncode == 2 and "--joints: expected 3 numbers" in proc.stderr

@@ -42,6 +42,7 @@ def test_the_thesis_files_are_scenario_files():
     assert data["scenario"] == 1 and data["iterations"] == 75
 
 
+@pytest.mark.slow
 def test_a_file_with_everything(tmp_path):
     path = tmp_path / "s.yaml"
     path.write_text(EVERYTHING)
@@ -88,6 +89,7 @@ def test_bad_files_name_the_key(tmp_path, text, key):
     assert proc.stderr.count("\n") == 1 and key in proc.stderr and str(path) in proc.stderr
 
 
+@pytest.mark.slow
 def test_options_given_override_the_file_even_at_their_default_values(tmp_path):
     path = tmp_path / "everything.yaml"
     path.write_text(EVERYTHING)

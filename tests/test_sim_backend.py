@@ -19,6 +19,7 @@ def within_settle_tolerance(model, key_a, key_b, tolerance):
     return np.abs((np.array(key_a) - np.array(key_b)) * scale).max() < tolerance
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
 def test_scenario_1_in_the_simulator_reaches_the_kinematic_result(kinematic, backend):
     result = run_task(TaskRequest(scenario=1), robot_backend=backend)
@@ -49,6 +50,7 @@ def test_fixed_base_arm_in_mujoco():
                                    report["settle_tolerance"]["position"])
 
 
+@pytest.mark.slow
 def test_cli_backend_option():
     import json
 
@@ -61,6 +63,7 @@ def test_cli_backend_option():
     assert momas("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
 def test_an_adaptive_policy_drives_the_simulator_with_the_steps_it_sends(backend):
     request = TaskRequest(scenario=1, steps=(8, 100, 8), step_policy="halving", tolerance_mm=0.01)

@@ -22,6 +22,7 @@ def without_runtime(result):
     return data.pop("runtime"), data
 
 
+@pytest.mark.spade
 @pytest.mark.parametrize("compat", [None, "thesis"])
 def test_the_15_thesis_cases_give_the_direct_results(compat):
     for scenario in (1, 2, 3, 4, 5):
@@ -36,6 +37,7 @@ def test_the_15_thesis_cases_give_the_direct_results(compat):
             assert spade.lost_agents == []
 
 
+@pytest.mark.spade
 def test_cfp_carries_the_task_terms_and_messages_match_direct():
     request = TaskRequest(scenario=3, compat="thesis", max_iterations=4)
     seen = {"direct": [], "spade": []}
@@ -52,6 +54,7 @@ def test_cfp_carries_the_task_terms_and_messages_match_direct():
     assert cfp.content["task"]["robot"]["name"] == "robuter_ulm"
 
 
+@pytest.mark.slow
 def test_bad_runtime_options_exit_2(tmp_path):
     for args, field in [(["--runtime", "jade"], "--runtime"), (["--deadline-ms", "0"], "--deadline-ms"),
                         (["--runtime", "spade", "--xmpp", "nohost"], "--xmpp"),
@@ -65,6 +68,7 @@ def test_bad_runtime_options_exit_2(tmp_path):
         assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.spade
 def test_sniffer_with_both_runtimes(tmp_path):
     records = {}
     for runtime in ("direct", "spade"):
@@ -137,6 +141,7 @@ def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
     assert reborn.deliver(end) == [] and reborn.status()["doing"] == "idle"
 
 
+@pytest.mark.spade
 def test_moving_target_and_obstacles_give_the_direct_results():
     """The system agents (target localisation, perception) run on the spade runtime too."""
     cases = {"circle": TaskRequest(target_mm=(700, 0, 900), joints_deg=(0, 45, 45, 0, 0, 0), trajectory="circle",

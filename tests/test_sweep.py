@@ -82,6 +82,7 @@ def _assert_row_equals_momas_run(sweep: Path, scenario: str, fault: str, steps: 
     assert (sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
 
 
+@pytest.mark.slow
 def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_path):
     out = tmp_path / "resume"
     subprocess.run(["cp", "-r", str(small_sweep), str(out)], check=True)
@@ -144,6 +145,7 @@ def _assert_consistent(out: Path) -> list[dict[str, str]]:
     return rows
 
 
+@pytest.mark.slow
 def test_a_killed_worker_stops_the_sweep_cleanly_and_a_rerun_finishes_it(tmp_path):
     out = tmp_path / "killed-worker"
     proc = _start_and_wait_for_first_run(out, "2")
@@ -163,6 +165,7 @@ def test_a_killed_worker_stops_the_sweep_cleanly_and_a_rerun_finishes_it(tmp_pat
     assert not list(out.rglob("*.tmp"))
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_leaves_whole_files(tmp_path):
     out = tmp_path / "killed-sweep"
     proc = _start_and_wait_for_first_run(out, "1")
@@ -174,6 +177,7 @@ def test_a_killed_sweep_leaves_whole_files(tmp_path):
     assert len(_assert_consistent(out)) == 8
 
 
+@pytest.mark.slow
 def test_dask_executor_gives_the_same_rows(tmp_path):
     from distributed import LocalCluster
 
@@ -192,6 +196,7 @@ def test_dask_executor_gives_the_same_rows(tmp_path):
         assert (tmp_path / "dask" / "traces" / name).read_text() == (tmp_path / "local" / "traces" / name).read_text()
 
 
+@pytest.mark.spade
 def test_a_sweep_on_the_spade_runtime_gives_the_direct_rows_and_leaves_no_server(tmp_path):
     plan = ("--compat", "thesis", "--scenarios", "1,2", "--steps-set", "5", "--faults", "none,base", "--no-progress")
     servers_before = set(Path(tempfile.gettempdir()).glob("momas-xmpp-*"))
@@ -209,6 +214,7 @@ def test_a_sweep_on_the_spade_runtime_gives_the_direct_rows_and_leaves_no_server
     assert json.loads((tmp_path / "spade" / "sweep.json").read_text())["runtime"] == "spade"
 
 
+@pytest.mark.slow
 def test_random_targets_with_classical_baselines(tmp_path):
     from momas.experiments.random_targets import random_reachable_targets
     from momas.robot.kinematics import effector_position

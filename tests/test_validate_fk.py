@@ -28,6 +28,7 @@ def test_user_urdf_with_general_axes(against):
     assert data["max_error_mm"] < TOLERANCE_MM
 
 
+@pytest.mark.slow
 def test_rtb_refuses_a_urdf_with_a_skew_axis():
     proc = momas("validate-fk", "--against", "rtb", "--robot", str(ROBOTS / "user_arm.urdf"))
     assert proc.returncode == 2 and "--against: rtb's URDF import handles joint axes along x, y or z only; " \
@@ -51,6 +52,7 @@ def test_the_check_can_fail():
         fk._LIBRARIES["mujoco"] = original
 
 
+@pytest.mark.slow
 def test_cli_json():
     proc = momas("validate-fk", "--against", "rtb", "--robot", "planar3", "--samples", "50", "--json")
     assert proc.returncode == 0, proc.stderr
@@ -61,6 +63,7 @@ def test_cli_json():
     assert proc.returncode == 2 and "--samples" in proc.stderr
 
 
+@pytest.mark.slow
 def test_exports_write_files_that_the_libraries_load(tmp_path):
     import mujoco
     import pybullet

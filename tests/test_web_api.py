@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from momas.web.app import LIVE_ROWS_PER_UPDATE, create_app
-from web_helpers import cli_json, client, wait_done, wait_round  # noqa: F401 (client: a fixture)
+from web_helpers import cli_json, client, wait_done, wait_for, wait_round  # noqa: F401 (client: a fixture)
 
 
 def start(client, **body) -> str:
@@ -92,19 +92,24 @@ def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
         wait_done(client, start(client, scenario=1))  # a slot is free again
 
 
+@pytest.mark.slow
 def test_breaking_joint3_mid_run_freezes_it_and_the_agents_panel_shows_it(client):
     task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=40)
-    fault_round = wait_round(client, task_id, 5)["round"]
+    asked_at = wait_round(client, task_id, 5)["round"]
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint9"}).status_code == 422
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3"}).status_code == 200
-    wait_round(client, task_id, 90)  # without the fault joint 3 reaches 61 deg by round 65
+    # The round it takes effect in depends on the machine's speed: the supervisor records it.
+    supervisor = client.app.state.tasks.get(task_id).supervisor
+    applied = wait_for(lambda: [e.round for e in supervisor.fault_events if e.part == "joint3"], "the fault applied")
+    (fault_round,) = applied
+    wait_round(client, task_id, fault_round + 20)
     client.post(f"/api/tasks/{task_id}/stop")
     assert wait_done(client, task_id)["status"] == "stopped"
     agents = {a["name"]: a for a in client.get(f"/api/tasks/{task_id}/agents").json()}
     assert agents["joint3"]["state"] == "failed" and agents["base"]["won"] > 0
     q3 = [r[2] for r in client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]]
-    broken_at = next(i for i in range(len(q3)) if q3[i:] == [q3[i]] * (len(q3) - i))
-    assert 0 < broken_at <= fault_round + 20 and 0 < q3[-1] < 61 and len(q3) > 85
+    # q3[i]: after round i; from the round of the fault on, joint 3 does not move
+    assert fault_round > asked_at and len(q3) >= fault_round + 20 and len(set(q3[fault_round - 1:])) == 1
 
 
 def test_agents_and_sniffer_views_follow_the_messages(client):
@@ -153,6 +158,7 @@ def test_event_stream_is_thinned_and_ends_with_the_final_state(client):
         any("started: scenario 2" in line for line in final["console"])
 
 
+@pytest.mark.slow
 def test_four_tasks_at_once_stay_independent(client):
     requests = {1: ["--fail-base"], 3: [], 4: ["--fail-joints", "3,4"], 5: []}
     ids = {}
@@ -194,6 +200,7 @@ def test_a_reconnecting_stream_resumes_where_it_stopped(client):
     wait_done(client, task_id)
 
 
+@pytest.mark.slow
 def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
     from conftest import momas
     from momas.cli.serve_cmd import exposure_warning

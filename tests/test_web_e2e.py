@@ -89,6 +89,15 @@ def wait_finished(page, timeout_ms: int = 120_000) -> None:
     expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
 
 
+def shown_iterations(page) -> int:
+    return page.evaluate("Number(document.querySelector('#slider').max)")
+
+
+def wait_iterations(page, count: int, timeout_ms: int = 60_000) -> None:
+    """Wait until the page has received the states of `count` iterations (the slider's range)."""
+    page.wait_for_function("n => Number(document.querySelector('#slider').max) >= n", arg=count, timeout=timeout_ms)
+
+
 def pixel_share(png: bytes, rgb: tuple[int, int, int], within: int) -> float:
     """The share of pixels within `within` (sum of channel differences) of the colour `rgb`."""
     data = Image.open(io.BytesIO(png)).convert("RGB").tobytes()
@@ -98,7 +107,7 @@ def pixel_share(png: bytes, rgb: tuple[int, int, int], within: int) -> float:
 
 def test_scenario2_runs_to_the_end_like_the_command_line(page):
     start_from_form(page, 2)
-    page.wait_for_timeout(1500)
+    wait_iterations(page, 50)  # the live view, some way into the run
     page.screenshot(path=str(ARTIFACTS / "e2e_scenario2_live.png"), full_page=True)
     wait_finished(page)
     assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "2", "--compat", "thesis")
@@ -128,11 +137,11 @@ def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
     start_from_form(page, 2, pace="10")
     row = page.locator("#agents-table tr[data-agent=joint3]")
     expect(page.locator("#sel-metrics")).to_contain_text("round 1", timeout=20_000)
-    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 8", timeout=30_000)
+    wait_iterations(page, 8)
     row.locator("button.break").click()
     expect(row.locator(".st")).to_have_text("failed", timeout=10_000)
     frozen = row.locator(".pos").inner_text()
-    page.wait_for_timeout(1500)  # 15 more rounds at 10 rounds/s
+    wait_iterations(page, shown_iterations(page) + 15)  # 15 more rounds
     assert row.locator(".pos").inner_text() == frozen
     assert 0 < float(frozen.rstrip("°")) < 61  # without the fault joint 3 goes on to 61 deg
     page.screenshot(path=str(ARTIFACTS / "e2e_joint3_broken.png"), full_page=True)
@@ -232,7 +241,7 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     page.select_option("select[name=pace]", "200")
     page.click("#start")
     expect(page.locator("#sel-title")).to_contain_text("target (900, -108, 800)")
-    page.wait_for_function("() => Number(document.querySelector('#slider').max) >= 20", timeout=20_000)
+    wait_iterations(page, 20)
     first = page.evaluate("window.momasView.targetMm()")
     page.wait_for_function("""([x, y, z]) => {  // the marker moves on as the rounds go by
         const p = window.momasView.targetMm(); return Math.hypot(p[0] - x, p[1] - y, p[2] - z) > 20; }""",

@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import time
 
+import pytest
 from fastapi.testclient import TestClient
 
 from momas.web.app import create_app
+
+pytestmark = pytest.mark.slow  # the full default sweep and its report: about a minute and more
 
 SWEEP_TIMEOUT_S = 900
 

@@ -14,6 +14,7 @@ def run(client, **body) -> dict:
     return status
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("policy", ["halving", "adaptive"])
 def test_adaptive_footsteps_equal_the_command_line(client, policy):
     status = run(client, scenario=1, step_policy=policy)
@@ -21,6 +22,7 @@ def test_adaptive_footsteps_equal_the_command_line(client, policy):
     assert status["result"] == cli_json("--scenario", "1", "--step-policy", policy)
 
 
+@pytest.mark.slow
 def test_policy_escapes_timed_silent_fault_and_orientation_equal_the_command_line(client):
     status = run(client, scenario=1, step_policy="halving", min_steps=[0.01, 0.1, 0.01], escapes=2, seed=3,
                  fail_joints=[3], fault_at_round=20, silent_fault=True, target_orientation=[0, 90, 0],
@@ -33,6 +35,7 @@ def test_policy_escapes_timed_silent_fault_and_orientation_equal_the_command_lin
                               "--silent-fault", "--target-orientation", "0,90,0", "--orientation-weight", "2")
 
 
+@pytest.mark.slow
 def test_moving_target_equals_the_command_line(client):
     status = run(client, target=[-330, -630, 1080], trajectory="circle",
                  trajectory_params={"radius": 100, "rounds": 60, "centre": [-330, -630, 980]})
@@ -41,6 +44,7 @@ def test_moving_target_equals_the_command_line(client):
                                         "--trajectory-params", "radius=100", "rounds=60", "centre=-330,-630,980")
 
 
+@pytest.mark.slow
 def test_planar3_result_and_3d_states_are_those_of_the_planar_robot(client):
     status = run(client, scenario=1, robot="planar3", step_policy="halving")
     assert status["result"]["robot"] == "planar3" and len(status["result"]["joints_deg"]) == 3

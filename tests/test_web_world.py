@@ -72,6 +72,7 @@ def test_bad_obstacles_get_422_naming_the_field(client, obstacles, loc):
     assert client.get("/api/tasks").json() == []  # nothing started
 
 
+@pytest.mark.slow
 def test_the_shipped_scenario_files_run_as_the_command_line_runs_them(client):
     examples = {e["name"]: e for e in client.get("/api/examples").json()}
     assert set(examples) == {p.name.removesuffix(".yaml") for p in EXAMPLES.iterdir() if p.name.endswith(".yaml")}

@@ -42,6 +42,16 @@ def wait_round(client, task_id: str, round_no: int, timeout_s: float = 60.0) -> 
     raise AssertionError(f"task {task_id} did not reach round {round_no}")
 
 
+def wait_for(condition, what: str, timeout_s: float = 60.0):
+    """Poll `condition()` until it returns something true, and return that."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if value := condition():
+            return value
+        time.sleep(POLL_S)
+    raise AssertionError(f"{what}: not within {timeout_s} s")
+
+
 def cli_json(*args: str) -> dict:
     """The JSON of `momas run ... --json` (a subprocess: the real command line)."""
     proc = momas("run", *args, "--json")
