@@ -26,7 +26,7 @@ FIXTURE_MARKERS = {
     "browser": ("web",),  # test_web_e2e: Chromium through Playwright
     "report_dir": ("slow",),  # test_report: a sweep and its report, built once for the module
     "comparison": ("slow",),  # test_compare: momas compare over the thesis cases
-    "planar_sweep": ("slow",),  # test_sweep: a sweep on the planar robot
+    "small_sweep": ("slow",), "planar_sweep": ("slow",),  # test_sweep: sweeps built once for the module
 }
 
 
