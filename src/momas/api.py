@@ -13,14 +13,11 @@ from __future__ import annotations
 
 import math
 import uuid
-from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any
 
 from momas.control.agents import BaseAgent, JointAgent
 from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
-from momas.control.step_policy import STEP_POLICIES
 from momas.control.supervisor import Supervisor
 from momas.control.obstacles import ObstacleMap, parse_obstacles
 from momas.control.system_agents import system_agents
@@ -29,69 +26,23 @@ from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.kinematics import arm_transform, euler_angles_rad
-from momas.robot.catalog import DEFAULT_ROBOT, load_robot
+from momas.robot.catalog import load_robot
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime import runner
 from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions, check_options
-from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
+from momas.scenarios import thesis_scenario
+from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
+                          DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest)
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
-
-DEFAULT_STEPS = (1.0, 5.0, 1.0)
-DEFAULT_TOLERANCE_MM = 1.0
-DEFAULT_MAX_ITERATIONS = 100_000
-COMPAT_MODES = ("thesis",)
-DEFAULT_MIN_STEPS = (1e-4, 1e-3, 1e-4)  # joint deg, translation mm, rotation deg: ~2 um at the effector
-DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
-
-
-@dataclass(frozen=True)
-class TaskRequest:
-    """A task as the user states it (the CLI's and the web API's names and units).
-
-    scenario: a thesis scenario 1..5 (fills target, base and joints unless those are given);
-    target_mm: (x, y, z) world frame; base: (x_mm, y_mm, theta) with theta in deg (thesis units in
-    compat mode); joints_deg: one angle per joint; steps: (joint deg, base translation mm, base
-    rotation deg or thesis units); fail_joints: joint numbers from 1; compat: None or "thesis".
-
-    Beyond the thesis (all off by default): step_policy "fixed" | "halving" | "fuzzy" | "adaptive" with
-    min_steps (J deg, T mm, R deg); escapes (restarts from local minima, seeded by seed);
-    fault_at_round (the faults above happen when that round opens) and silent_fault (not reported:
-    the supervisor must notice); target_orientation_deg (psi, theta, phi: world frame, Euler z-x-z
-    of SYSTEM.md section 1) with orientation_weight_mm_per_deg; trajectory (one of line, zigzag,
-    circle, sine) with trajectory_params (control/trajectory.py: centre, radius, amplitude,
-    period, speed, direction, rounds).
-    """
-
-    scenario: int | None = None
-    target_mm: tuple[float, ...] | None = None
-    base: tuple[float, ...] | None = None
-    joints_deg: tuple[float, ...] | None = None
-    steps: tuple[float, ...] = DEFAULT_STEPS
-    fail_joints: tuple[int, ...] = ()
-    fail_base: bool = False
-    compat: str | None = None
-    tolerance_mm: float = DEFAULT_TOLERANCE_MM
-    max_iterations: int = DEFAULT_MAX_ITERATIONS
-    robot: str = DEFAULT_ROBOT
-    step_policy: str = "fixed"
-    min_steps: tuple[float, ...] | None = None
-    escapes: int = 0
-    seed: int = 0
-    fault_at_round: int | None = None
-    silent_fault: bool = False
-    target_orientation_deg: tuple[float, ...] | None = None
-    orientation_weight_mm_per_deg: float = DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG
-    trajectory: str | None = None
-    trajectory_params: Mapping[str, Any] | None = None
-    obstacles: tuple[Mapping[str, Any], ...] = ()
 
 
 def resolve(request: TaskRequest) -> Task:
-    """Validate `request` and convert it to internal units; raises InvalidInput naming the field."""
-    if request.compat not in (None, *COMPAT_MODES):
-        raise InvalidInput(f"compat: must be one of {', '.join(COMPAT_MODES)}, got {request.compat!r}")
+    """Check what `request`'s fields say together and convert it to internal units.
+
+    Each field alone was checked when the request was made (momas.schema); the checks here need
+    several fields or the robot. Raises InvalidInput naming the field."""
     mode = mode_named(request.compat)
     model = mode.robot(load_robot(request.robot))
     n = model.n_joints
@@ -100,50 +51,39 @@ def resolve(request: TaskRequest) -> Task:
     if request.scenario is not None:
         if request.target_mm is not None:
             raise InvalidInput("scenario: give either a scenario or a target, not both")
-        if not isinstance(request.scenario, int) or request.scenario not in THESIS_SCENARIOS:
-            raise InvalidInput(f"scenario: must be one of 1..5, got {request.scenario!r}")
         scenario = thesis_scenario(request.scenario)
         target = scenario.target_mm
         base = base if base is not None else scenario.base
         joints = joints if joints is not None else _scenario_joints(scenario, model)
     elif target is None:
-        raise InvalidInput("target: give a scenario (1..5) or a target X,Y,Z in mm")
-    target = _numbers("target", target, 3)
-    base = _numbers("base", base if base is not None else (0.0, 0.0, 0.0), 3)
-    joints = _numbers("joints", joints if joints is not None else (0.0,) * n, n)
-    steps = _numbers("steps", request.steps, 3)
-    for name, value in zip(("joint", "base translation", "base rotation"), steps):
-        if value <= 0:
-            raise InvalidInput(f"steps: the {name} step must be > 0, got {value:g}")
+        raise InvalidInput("target_mm: give a scenario (1..5) or a target X,Y,Z in mm")
+    base = base if base is not None else (0.0, 0.0, 0.0)
+    joints = tuple(joints) if joints is not None else (0.0,) * n
+    if len(joints) != n:
+        raise InvalidInput(f"joints_deg: expected {n} numbers (robot {model.name}), got {len(joints)}")
+    steps = request.steps
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
         lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
     if request.fail_base and not model.base.mobile:
         raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
-    failed = set()
     for j in request.fail_joints:
-        if isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= n:
+        if j > n:
             raise InvalidInput(f"fail_joints: joint numbers must be integers in 1..{n}, got {j!r}")
-        failed.add(j - 1)
-    tolerance = _numbers("tolerance", (request.tolerance_mm,), 1)[0]
-    if tolerance <= 0:
-        raise InvalidInput(f"tolerance: must be > 0 mm, got {tolerance:g}")
-    if isinstance(request.max_iterations, bool) or not isinstance(request.max_iterations, int) \
-            or request.max_iterations < 0:
-        raise InvalidInput(f"max_iterations: must be an integer >= 0, got {request.max_iterations!r}")
+    failed = {j - 1 for j in request.fail_joints}
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
     return Task(
         model=model,
-        target_mm=target,
+        target_mm=tuple(target),
         initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
                            tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
         steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
         failed_joints=frozenset(failed),
         base_failed=bool(request.fail_base),
-        tolerance_mm=tolerance,
+        tolerance_mm=request.tolerance_mm,
         max_rounds=request.max_iterations,
         mode=mode,
         scenario=request.scenario,
@@ -160,26 +100,16 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
         return scenario.joints_deg
     if not any(scenario.joints_deg):
         return (0.0,) * model.n_joints
-    raise InvalidInput(f"joints: scenario {scenario.number}'s initial joints are for 6 joints; robot "
+    raise InvalidInput(f"joints_deg: scenario {scenario.number}'s initial joints are for 6 joints; robot "
                        f"{model.name} has {model.n_joints}: give --joints")
-
-
-def _integer(field_name: str, value: Any, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise InvalidInput(f"{field_name}: must be an integer >= {low}, got {value!r}")
-    return value
 
 
 def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_faults: bool,
                     target: tuple[float, ...], prismatic: frozenset[int]) -> dict[str, Any]:
-    """The Task fields of the features beyond the thesis, validated (InvalidInput names the field)."""
-    if request.step_policy not in STEP_POLICIES:
-        raise InvalidInput(f"step_policy: must be one of {', '.join(STEP_POLICIES)}, got {request.step_policy!r}")
-    extras: dict[str, Any] = {"step_policy": request.step_policy,
-                              "escapes": _integer("escapes", request.escapes, 0),
-                              "seed": _integer("seed", request.seed, 0)}
+    """The Task fields of the features beyond the thesis, checked together (InvalidInput names the field)."""
+    extras: dict[str, Any] = {"step_policy": request.step_policy, "escapes": request.escapes, "seed": request.seed}
     if request.step_policy != "fixed" or request.min_steps is not None:
-        minimum = _numbers("min_steps", request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS, 3)
+        minimum = request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS
         for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
             if not 0 < low <= high:
                 raise InvalidInput(f"min_steps: the {name} step must be in (0, {high:g}] (the step), got {low:g}")
@@ -189,14 +119,12 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
         if not has_faults:
             raise InvalidInput("fault_at_round: name the broken parts with fail_joints and/or fail_base")
         if request.fault_at_round is not None:
-            extras["fault_round"] = _integer("fault_at_round", request.fault_at_round, 1)
-        extras["silent_fault"] = bool(request.silent_fault)
+            extras["fault_round"] = request.fault_at_round
+        extras["silent_fault"] = request.silent_fault
     if request.target_orientation_deg is not None:
-        orientation = _numbers("target_orientation", request.target_orientation_deg, 3)
-        weight = _numbers("orientation_weight", (request.orientation_weight_mm_per_deg,), 1)[0]
-        if weight <= 0:
-            raise InvalidInput(f"orientation_weight: must be > 0 mm per deg, got {weight:g}")
-        extras.update(target_orientation_deg=orientation, orientation_weight_mm_per_deg=weight,
+        orientation = request.target_orientation_deg
+        extras.update(target_orientation_deg=orientation,
+                      orientation_weight_mm_per_deg=request.orientation_weight_mm_per_deg,
                       target_rotation=rotation_from_euler_rad(*(math.radians(a) for a in orientation)))
     if request.trajectory is not None:
         extras["trajectory"] = parse_trajectory(request.trajectory, dict(request.trajectory_params or {}), target)
@@ -205,21 +133,6 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
     if request.obstacles:
         extras["obstacles"] = parse_obstacles(list(request.obstacles))
     return extras
-
-
-def _numbers(field_name: str, values: Any, count: int) -> tuple[float, ...]:
-    try:
-        values = tuple(values)
-    except TypeError:
-        raise InvalidInput(f"{field_name}: expected {count} numbers") from None
-    if len(values) != count:
-        raise InvalidInput(f"{field_name}: expected {count} numbers, got {len(values)}")
-    out = []
-    for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InvalidInput(f"{field_name}: values must be finite numbers, got {v!r}")
-        out.append(float(v))
-    return tuple(out)
 
 
 def build_agents(task: Task, robot=None) -> tuple[Supervisor, list]:

@@ -7,6 +7,8 @@ import math
 import re
 from collections.abc import Sequence
 
+from momas.schema import cli_option
+
 
 class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line on stderr and exit code 2."""
@@ -72,10 +74,8 @@ def join_negative_values(argv: Sequence[str], value_options: set[str]) -> list[s
 _FIELD = re.compile(r"^([a-z_]+): ")
 
 
-_OPTION_OF_FIELD = {"fault_at_round": "fault-at"}  # the fields whose option is not their name
-
-
 def option_name(message: str) -> str:
-    """Name fields as the CLI options they come from ("fail_joints: ..." -> "--fail-joints: ...")."""
-    return _FIELD.sub(lambda m: "--" + _OPTION_OF_FIELD.get(m.group(1), m.group(1).replace("_", "-")) + ": ",
+    """Name fields as the CLI options they come from: a task field by its schema option
+    ("fault_at_round: ..." -> "--fault-at: ..."), any other by its name ("fail_joints" -> "--fail-joints")."""
+    return _FIELD.sub(lambda m: (cli_option(m.group(1)) or "--" + m.group(1).replace("_", "-")) + ": ",
                       message, count=1)

@@ -4,17 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
+from momas.cli.task_options import add_field_option
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
 
 
 def add_robot_option(parser: argparse.ArgumentParser, default: str | None = DEFAULT_ROBOT) -> None:
     """--robot NAME|PATH: a built-in robot, synthetic:N, or a robot file (.yaml or .urdf); `default`
     None: not given (the task's default, or its scenario file's robot)."""
-    parser.add_argument("--robot", default=default, metavar="NAME|PATH",
-                        help=f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), "
-                             f"or a robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
-                             f"default {DEFAULT_ROBOT}; `momas robots` lists them")
+    add_field_option(parser, "robot", default)
 
 
 def add_robot_backend_option(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,245 @@
+"""The task schema: every field of a task declared once, with its type, unit, default, range, help and example.
+
+`TaskRequest` is the one declaration. The other surfaces are derived from it or validated by it:
+the CLI options of `momas run` (cli/task_options.py: option names, help, types), the web API body
+(web/schemas.py `TaskBody` extends it with the web-only fields) and the form (it reads
+GET /api/schema/task for its defaults), the scenario-file keys (scenarios/files.py) and the sweep's
+run specs (experiments/runs.py). `task_json_schema()` is the JSON Schema (draft 2020-12) printed by
+`momas schema --json` and served by GET /api/schema/task.
+
+Why a pydantic dataclass: the task stays what it was, a frozen dataclass (dataclasses.replace and
+fields work, it pickles to sweep workers), while pydantic reads the same field declarations to
+validate every construction and to write the JSON Schema, so the ranges exist once. Validation
+here covers what one field says alone (types, finite numbers, counts, ranges, choices); the checks
+that need several fields or the robot (joint limits and count, min_steps <= steps, fault timing
+needs broken parts, trajectories, obstacles) stay in momas.api.resolve. Both raise InvalidInput
+"field: why", with the field's name of this schema; each surface renames it (CLI: `--fault-at`,
+web: 422 with `loc`, scenario file: `faults.at_round`).
+
+Surface units: lengths in mm, angles in deg, joints numbered from 1, headings in deg (the original
+program's units with compat "thesis").
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
+
+from annotated_types import Len
+from pydantic import AliasChoices, ConfigDict, Field, Strict, TypeAdapter, ValidationError, model_validator
+from pydantic.dataclasses import dataclass
+
+from momas.control.step_policy import STEP_POLICIES
+from momas.control.trajectory import TRAJECTORY_KINDS
+from momas.errors import InvalidInput
+from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
+from momas.scenarios import THESIS_SCENARIOS
+
+JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
+DEFAULT_STEPS = (1.0, 5.0, 1.0)
+DEFAULT_TOLERANCE_MM = 1.0
+DEFAULT_MAX_ITERATIONS = 100_000
+COMPAT_MODES = ("thesis",)
+DEFAULT_MIN_STEPS = (1e-4, 1e-3, 1e-4)  # joint deg, translation mm, rotation deg: ~2 um at the effector
+DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
+
+# Value types: numbers are finite (ints accepted), integers and booleans strict (no "1", no True for 1).
+Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Positive = Annotated[float, Strict(), Field(allow_inf_nan=False, gt=0)]
+Integer = Annotated[int, Strict()]
+Flag = Annotated[bool, Strict()]
+Triple = Annotated[tuple[Number, ...], Len(3, 3)]
+PositiveTriple = Annotated[tuple[Positive, ...], Len(3, 3)]
+
+
+def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
+           metavar: str | None = None, old_name: str | None = None) -> Any:
+    """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
+    option) with `metavar`, and `old_name`, a deprecated web name still accepted."""
+    extra: dict[str, Any] = {}
+    if unit:
+        extra["x-unit"] = unit
+    if cli:
+        extra["x-cli-option"] = cli
+    if metavar:
+        extra["x-cli-metavar"] = metavar
+    if old_name:
+        extra["x-deprecated-names"] = [old_name]
+    return Field(default, description=help, examples=[example], json_schema_extra=extra or None,
+                 validation_alias=None if old_name is None else _aliases(old_name))
+
+
+def _aliases(old_name: str) -> AliasChoices:
+    return AliasChoices(_NEW_NAME_OF[old_name], old_name)
+
+
+_NEW_NAME_OF = {"target": "target_mm", "joints": "joints_deg", "tolerance": "tolerance_mm",
+                "target_orientation": "target_orientation_deg", "orientation_weight": "orientation_weight_mm_per_deg"}
+
+
+@dataclass(frozen=True, config=ConfigDict(extra="forbid"))
+class TaskRequest:
+    """A task as the user states it, in surface units (mm, deg, joints from 1); the features beyond
+    the thesis are all off by default. Example: TaskRequest(scenario=1, compat="thesis").
+
+    Deprecated names, still accepted (the web API's before they carried their unit): target,
+    joints, tolerance, target_orientation, orientation_weight (each property's x-deprecated-names)."""
+
+    scenario: Annotated[Integer, Field(ge=min(THESIS_SCENARIOS), le=max(THESIS_SCENARIOS))] | None = _field(
+        None, "a thesis scenario: fills target, base and joints unless those are given", 2, cli="--scenario",
+        metavar="N")
+    target_mm: Triple | None = _field(
+        None, "target X, Y, Z in the world frame (mm); give a scenario or a target", [-330, -630, 1080],
+        unit="mm", cli="--target", metavar="X,Y,Z", old_name="target")
+    base: Triple | None = _field(
+        None, "initial base x, y (mm) and heading theta (deg; the thesis units with compat thesis); "
+              "default 0,0,0 or the scenario's", [0, 0, 0], unit="mm, mm, deg", cli="--base", metavar="X,Y,THETA")
+    joints_deg: tuple[Number, ...] | None = _field(
+        None, "initial joints q1..qn, one per joint within its limits (deg; mm for prismatic joints); "
+              "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
+        cli="--joints", metavar="Q1,...,Qn", old_name="joints")
+    steps: PositiveTriple = _field(
+        DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg)", [1, 5, 1],
+        unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
+    fail_joints: tuple[Annotated[Integer, Field(ge=1)], ...] = _field(
+        (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--fail-joints",
+        metavar="I[,J...]")
+    fail_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--fail-base")
+    compat: Literal[COMPAT_MODES] | None = _field(
+        None, "thesis: reproduce the original program, its unit slip included (SYSTEM.md section 8); "
+              "not given: normal mode", "thesis", cli="--compat")
+    tolerance_mm: Positive = _field(
+        DEFAULT_TOLERANCE_MM, "the task is reached when the error is below this (mm)", 0.01, unit="mm",
+        cli="--tolerance", metavar="MM", old_name="tolerance")
+    max_iterations: Annotated[Integer, Field(ge=0)] = _field(
+        DEFAULT_MAX_ITERATIONS, "round limit", 2000, unit="rounds", cli="--max-iterations", metavar="N")
+    robot: str = _field(
+        DEFAULT_ROBOT, f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), or a "
+                       "robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
+                       "`momas robots` lists them", "planar3", cli="--robot", metavar="NAME|PATH")
+    step_policy: Literal[STEP_POLICIES] = _field(
+        "fixed", "footsteps: fixed (the thesis), halving when no agent improves, fuzzy per agent, or adaptive "
+                 "(Rprop-like per agent: grow on repeated wins, halve on reversals)", "halving",
+        cli="--step-policy")
+    min_steps: PositiveTriple | None = _field(
+        None, "smallest footsteps of halving/fuzzy/adaptive, each at most its step: joint (deg), translation "
+              f"(mm), rotation (deg); default {','.join(f'{v:g}' for v in DEFAULT_MIN_STEPS)}",
+        [0.001, 0.01, 0.001], unit="deg, mm, deg", cli="--min-steps", metavar="J,T,R")
+    escapes: Annotated[Integer, Field(ge=0)] = _field(
+        0, "restarts from local minima (a perturbation, then back to the best minimum)", 4, cli="--escapes",
+        metavar="N")
+    seed: Annotated[Integer, Field(ge=0)] = _field(0, "seed of the escapes' perturbations", 7, cli="--seed",
+                                                   metavar="N")
+    fault_at_round: Annotated[Integer, Field(ge=1)] | None = _field(
+        None, "the parts of fail_joints/fail_base break when this round opens (not given: from the start)", 20,
+        unit="round", cli="--fault-at", metavar="ROUND")
+    silent_fault: Flag = _field(
+        False, "the broken parts are not reported: the supervisor detects them from the state feedback", True,
+        cli="--silent-fault")
+    target_orientation_deg: Triple | None = _field(
+        None, "effector orientation target psi, theta, phi (deg; world frame, Euler z-x-z of SYSTEM.md "
+              "section 1); not given: position only", [0, 90, 0], unit="deg", cli="--target-orientation",
+        metavar="PSI,THETA,PHI", old_name="target_orientation")
+    orientation_weight_mm_per_deg: Positive = _field(
+        DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, "f_obj = norm of (position error, this x orientation error)", 2.5,
+        unit="mm/deg", cli="--orientation-weight", metavar="MM_PER_DEG", old_name="orientation_weight")
+    trajectory: Literal[TRAJECTORY_KINDS] | None = _field(
+        None, "a moving target, starting from the target", "circle", cli="--trajectory")
+    trajectory_params: dict[str, Any] | None = _field(
+        None, "parameters of the trajectory: centre (X,Y,Z mm), radius, amplitude (mm), period (rounds), "
+              "speed (mm per round), direction (X,Y,Z), rounds", {"centre": [600, 0, 900], "radius": 200},
+        unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE")
+    obstacles: tuple[Any, ...] = _field(
+        (), "2-D obstacles on the floor (world frame, mm): circles {centre_mm, radius_mm} and polygons "
+            "{points_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _one_line_errors(cls, values: Any, handler: Any) -> Any:
+        """Every construction is validated; the first problem becomes InvalidInput("field: why")."""
+        try:
+            return handler(values)
+        except ValidationError as exc:
+            raise InvalidInput(error_message(exc.errors()[0], cls)) from None
+
+
+FIELDS: tuple[str, ...] = tuple(TaskRequest.__dataclass_fields__)
+
+
+def default_of(name: str) -> Any:
+    """The default of field `name`."""
+    return TaskRequest.__dataclass_fields__[name].default
+
+
+def task_json_schema() -> dict[str, Any]:
+    """The task schema as JSON Schema draft 2020-12 (`momas schema --json`, GET /api/schema/task)."""
+    return copy.deepcopy(_json_schema(TaskRequest))
+
+
+@functools.cache
+def _json_schema(model: type) -> dict[str, Any]:
+    schema = TypeAdapter(model).json_schema()
+    schema["title"] = "momas task"
+    return {"$schema": JSON_SCHEMA_DIALECT, **schema}
+
+
+def properties() -> dict[str, dict[str, Any]]:
+    """The JSON Schema property of each field, by field name (do not modify)."""
+    return _json_schema(TaskRequest)["properties"]
+
+
+def cli_option(name: str) -> str | None:
+    """The `momas run` option of field `name` ("fault_at_round" -> "--fault-at"), None if it has none."""
+    return properties().get(name, {}).get("x-cli-option")
+
+
+def value_schema(prop: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The schema of a property's value without its null alternative."""
+    choices = [s for s in prop.get("anyOf", ()) if s.get("type") != "null"]
+    return choices[0] if len(choices) == 1 else prop
+
+
+def allowed_text(prop: Mapping[str, Any]) -> str:
+    """The allowed values of a JSON Schema property in words: "an integer in 1..5", "3 numbers > 0"."""
+    value = value_schema(prop)
+    choices = value.get("enum") or ([value["const"]] if "const" in value else None)
+    if choices:
+        return "one of " + ", ".join(map(str, choices))
+    kind = value.get("type")
+    if kind == "array":
+        items = value.get("items", {})
+        count = value.get("minItems") if value.get("minItems") == value.get("maxItems") else None
+        noun = {"number": "finite numbers", "integer": "integers"}.get(items.get("type"), "values")
+        return f"{count or 'a list of'} {noun}{_bounds(items)}"
+    if kind in ("integer", "number"):
+        low, high = value.get("minimum"), value.get("maximum")
+        noun = "an integer" if kind == "integer" else "a finite number"
+        return f"{noun} in {low}..{high}" if low is not None and high is not None else noun + _bounds(value)
+    return {"boolean": "true or false", "object": "a mapping", "string": "a string"}.get(kind, "a value")
+
+
+def _bounds(value: Mapping[str, Any]) -> str:
+    marks = (("exclusiveMinimum", ">"), ("minimum", ">="), ("exclusiveMaximum", "<"), ("maximum", "<="))
+    return "".join(f" {mark} {value[key]:g}" for key, mark in marks if key in value)
+
+
+def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
+    """One line "field: why" from a pydantic error on `model` (TaskRequest or an extension of it)."""
+    props = _json_schema(model)["properties"]
+    loc = error.get("loc") or ("<body>",)
+    name = _NEW_NAME_OF.get(str(loc[0]), str(loc[0]))
+    got = error.get("input")
+    if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
+        return f"{name}: unknown field (allowed: {', '.join(props)})"
+    prop = props.get(name)
+    if prop is None:
+        return f"{name}: {error['msg']}"
+    why = f"must be {allowed_text(prop)}"
+    if "x-unit" in prop:
+        why += f" ({prop['x-unit']})"
+    if error["type"] in ("too_short", "too_long") and hasattr(got, "__len__"):
+        return f"{name}: {why}, got {len(got)}"
+    place = f" (value {int(loc[1]) + 1})" if len(loc) > 1 and isinstance(loc[1], int) else ""
+    return f"{name}: {why}, got {got!r}{place}"
