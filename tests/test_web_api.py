@@ -31,8 +31,8 @@ def test_scenario_result_equals_the_command_line(client):
 
 
 def test_target_form_equals_the_command_line(client):
-    body = dict(target=[-330, -630, 1080], base=[10, -20, 5], joints=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
-                tolerance=2.5, max_iterations=300)
+    body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_deg=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
+                tolerance_mm=2.5, max_iterations=300)
     status = wait_done(client, start(client, **body))
     assert status["result"] == cli_json("--target", "-330,-630,1080", "--base", "10,-20,5", "--joints", "0,10,20,0,0,0",
                                         "--steps", "2,5,2", "--tolerance", "2.5", "--max-iterations", "300")
@@ -59,16 +59,16 @@ def test_figures_are_png_and_named_from_a_fixed_list(client):
     ({"scenario": 9}, "scenario"),
     ({"scenario": 1, "steps": [1, -5, 1]}, "steps"),
     ({"scenario": 1, "steps": [1, 5]}, "steps"),
-    ({"scenario": 1, "joints": [0, 0, 170, 0, 0, 0]}, "joints"),
+    ({"scenario": 1, "joints_deg": [0, 0, 170, 0, 0, 0]}, "joints_deg"),
     ({"scenario": 1, "fail_joints": [7]}, "fail_joints"),
-    ({"scenario": 1, "tolerance": 0}, "tolerance"),
+    ({"scenario": 1, "tolerance_mm": 0}, "tolerance_mm"),
     ({"scenario": 1, "max_iterations": -1}, "max_iterations"),
     ({"scenario": 1, "compat": "jade"}, "compat"),
     ({"scenario": 1, "runtime": "threads"}, "runtime"),
     ({"scenario": 1, "pace_rounds_per_s": 0}, "pace_rounds_per_s"),
-    ({"scenario": 1, "target": [0, 0, 500]}, "scenario"),
-    ({"target": [0, 0]}, "target"),
-    ({}, "target"),
+    ({"scenario": 1, "target_mm": [0, 0, 500]}, "scenario"),
+    ({"target_mm": [0, 0]}, "target_mm"),
+    ({}, "target_mm"),
     ({"scenario": 1, "colour": "red"}, "colour"),
 ])
 def test_bad_bodies_get_422_naming_the_field(client, body, field):

@@ -23,8 +23,8 @@ def test_adaptive_footsteps_equal_the_command_line(client, policy):
 
 def test_policy_escapes_timed_silent_fault_and_orientation_equal_the_command_line(client):
     status = run(client, scenario=1, step_policy="halving", min_steps=[0.01, 0.1, 0.01], escapes=2, seed=3,
-                 fail_joints=[3], fault_at_round=20, silent_fault=True, target_orientation=[0, 90, 0],
-                 orientation_weight=2)
+                 fail_joints=[3], fault_at_round=20, silent_fault=True, target_orientation_deg=[0, 90, 0],
+                 orientation_weight_mm_per_deg=2)
     result = status["result"]
     assert result["fault_timing"]["silent"] and result["fault_timing"]["at_round"] == 20
     assert result["target_orientation_deg"] == [0, 90, 0] and result["escapes"]["tried"] == 2
@@ -67,13 +67,14 @@ def test_robot_list_names_the_built_ins(client):
     ({"scenario": 1, "escapes": -1}, "escapes"),
     ({"scenario": 1, "fault_at_round": 10}, "fault_at_round"),
     ({"scenario": 1, "fail_joints": [2], "fault_at_round": 0}, "fault_at_round"),
-    ({"scenario": 1, "target_orientation": [0, 90]}, "target_orientation"),
-    ({"scenario": 1, "target_orientation": [0, 90, 0], "orientation_weight": 0}, "orientation_weight"),
+    ({"scenario": 1, "target_orientation_deg": [0, 90]}, "target_orientation_deg"),
+    ({"scenario": 1, "target_orientation_deg": [0, 90, 0], "orientation_weight_mm_per_deg": 0},
+     "orientation_weight_mm_per_deg"),
     ({"scenario": 1, "trajectory": "spiral"}, "trajectory"),
     ({"scenario": 1, "trajectory_params": {"radius": 100}}, "trajectory_params"),
     ({"scenario": 1, "trajectory": "circle", "trajectory_params": {"radius": -1}}, "trajectory_params"),
     ({"scenario": 1, "robot": "/etc/passwd"}, "robot"),
-    ({"scenario": 3, "robot": "planar3"}, "joints"),
+    ({"scenario": 3, "robot": "planar3"}, "joints_deg"),
     ({"scenario": 1, "robot": "planar3", "fail_joints": [4]}, "fail_joints"),
 ])
 def test_bad_options_are_422_naming_the_field(client, body, field):

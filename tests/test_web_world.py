@@ -16,7 +16,7 @@ from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fix
 EXAMPLES = resources.files("momas.scenarios").joinpath("examples")
 FOOTPRINT_MM = (1000.0, 700.0)  # robots/robuter_ulm.yaml base.footprint_mm
 PILLAR = {"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}
-BLOCKED = {"target": [4000, 0, 900], "steps": [8, 100, 8], "step_policy": "halving", "tolerance": 0.01}
+BLOCKED = {"target_mm": [4000, 0, 900], "steps": [8, 100, 8], "step_policy": "halving", "tolerance_mm": 0.01}
 
 
 def run(client, body) -> dict:
@@ -84,7 +84,7 @@ def test_the_shipped_scenario_files_run_as_the_command_line_runs_them(client):
 
 def test_a_moving_target_is_in_the_rows_live_and_after_the_end(client):
     centre, radius = [-330, -630, 980], 100
-    body = {"target": [-330, -630, 1080], "trajectory": "circle", "pace_rounds_per_s": 200,
+    body = {"target_mm": [-330, -630, 1080], "trajectory": "circle", "pace_rounds_per_s": 200,
             "trajectory_params": {"radius": radius, "rounds": 60, "centre": centre}}
     response = client.post("/api/tasks", json=body)
     task_id = response.json()["id"]
@@ -104,7 +104,7 @@ def test_a_moving_target_is_in_the_rows_live_and_after_the_end(client):
 
 
 def test_the_sniffer_shows_the_system_agents_messages(client):
-    status = run(client, {"target": [-330, -630, 1080], "trajectory": "line", "trajectory_params": {"rounds": 5}})
+    status = run(client, {"target_mm": [-330, -630, 1080], "trajectory": "line", "trajectory_params": {"rounds": 5}})
     messages = client.get(f"/api/tasks/{status['id']}/messages", params={"first_round": 2, "last_round": 2}).json()
     labels = [(m["label"], m["sender"]) for m in messages["messages"]]
     assert labels[:2] == [("REQUEST", "supervisor"), ("INFORM", "target-localisation")]

@@ -24,10 +24,11 @@ from momas.errors import InvalidInput
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
+from momas.schema import task_json_schema
 from momas.web.examples import example_files
 from momas.web.figures import FIGURES, figure_png
 from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
-from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
+from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus, body_json
 from momas.web.sweeps import SweepManager
 from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
 
@@ -112,6 +113,11 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
         return [{"scenario": s.number, "target": list(s.target_mm), "base": list(s.base), "joints": list(s.joints_deg)}
                 for s in map(thesis_scenario, THESIS_SCENARIOS)]
 
+    @app.get("/api/schema/task", tags=["app"],
+             summary="The task schema (JSON Schema draft 2020-12): the fields of a task, as `momas schema --json`")
+    async def task_schema():
+        return task_json_schema()
+
     @app.get("/api/examples", tags=["app"],
              summary="The scenario files shipped with momas (scenarios/examples), as task bodies for POST /api/tasks")
     async def examples():
@@ -131,7 +137,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
     @app.get("/api/tasks", tags=["tasks"], summary="All tasks, oldest first")
     async def list_tasks():
         return [{"id": t.id, "state": t.state, "status": t.result.status if t.result else None,
-                 "round": t.recorder.round, "request": t.body.model_dump()} for t in tasks.all()]
+                 "round": t.recorder.round, "request": body_json(t.body)} for t in tasks.all()]
 
     @app.get("/api/tasks/{task_id}", response_model=TaskStatus, tags=["tasks"])
     async def get_task(task_id: str):

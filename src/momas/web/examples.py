@@ -11,12 +11,10 @@ from importlib import resources
 from typing import Any
 
 from momas.scenarios.files import load_scenario_file
-from momas.web.schemas import TaskBody
+from momas.schema import TaskRequest
+from momas.web.schemas import TaskBody, body_json
 
 EXAMPLES = resources.files("momas.scenarios").joinpath("examples")
-# TaskRequest field -> TaskBody field, where the web API uses the command line's shorter name.
-BODY_NAMES = {"target_mm": "target", "joints_deg": "joints", "tolerance_mm": "tolerance",
-              "target_orientation_deg": "target_orientation", "orientation_weight_mm_per_deg": "orientation_weight"}
 
 
 def example_files() -> list[dict[str, Any]]:
@@ -31,12 +29,6 @@ def example_files() -> list[dict[str, Any]]:
     return out
 
 
-def request_body(request) -> dict[str, Any]:
-    """The TaskBody JSON (defaults left out) of a momas.api.TaskRequest."""
-    fields = {}
-    for field in dataclasses.fields(request):
-        value = getattr(request, field.name)
-        if isinstance(value, tuple):
-            value = [list(v) if isinstance(v, tuple) else v for v in value]
-        fields[BODY_NAMES.get(field.name, field.name)] = value
-    return TaskBody(**fields).model_dump(mode="json", exclude_defaults=True)
+def request_body(request: TaskRequest) -> dict[str, Any]:
+    """The TaskBody JSON (defaults left out) of a task."""
+    return body_json(TaskBody(**dataclasses.asdict(request)), exclude_defaults=True)

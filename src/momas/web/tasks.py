@@ -148,7 +148,7 @@ class WebTask:
 
 def describe(body: TaskBody) -> str:
     """A one-line description of a task for the console."""
-    what = f"scenario {body.scenario}" if body.scenario is not None else f"target {tuple(body.target or ())}"
+    what = f"scenario {body.scenario}" if body.scenario is not None else f"target {tuple(body.target_mm or ())}"
     parts = [what, "steps (" + ", ".join(f"{v:g}" for v in body.steps) + ")"]
     if body.robot != DEFAULT_ROBOT:
         parts.insert(0, f"robot {body.robot}")

@@ -8,7 +8,18 @@ import { FloorMap } from './floormap.js';
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
-let floorMap = null;
+let floorMap = null, taskSchema = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
+
+// The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
+// defaults, help and choices come from the schema, so that the form's defaults are the command line's.
+const SCHEMA_INPUTS = {
+  sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
+  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], step_policy: ['step_policy'], escapes: ['escapes'],
+  mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
+  op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
+  orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
+  silent_fault: ['silent_fault'], trajectory: ['trajectory'], trajectory_params: ['trajectory_params'], obstacles: ['obstacles'],
+};
 
 const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
   gripper: [], target_mm: [] });
@@ -24,6 +35,26 @@ async function api(path, options = {}) {
 }
 
 // ---- the form -------------------------------------------------------------------------------
+/** The choices of a select from the schema's enum (after its fixed options, e.g. "none"). */
+function schemaChoices(select, property) {
+  const p = taskSchema.properties[property], value = (p.anyOf || [p]).find((s) => s.enum);
+  for (const choice of value.enum) select.add(new Option(choice, choice));
+}
+
+/** Put the schema's defaults and help into the form's task inputs. */
+function schemaDefaults() {
+  const f = $('#task-form');
+  for (const [name, [property, k]] of Object.entries(SCHEMA_INPUTS)) {
+    const p = taskSchema.properties[property], input = f[name];
+    input.title = p.description + (p['x-unit'] ? ` (${p['x-unit']})` : '');
+    let value = p.default;
+    if (k !== undefined) value = value == null ? null : value[k];
+    if (input.type === 'checkbox') input.checked = Boolean(value);
+    else if (Array.isArray(value) || (value !== null && typeof value === 'object')) input.value = '';  // empty lists
+    else input.value = value == null ? '' : value;
+  }
+}
+
 function fillScenario() {
   const form = $('#task-form'), value = form.scenario.value;
   const custom = value === 'custom';
@@ -102,6 +133,7 @@ function addObstacle(obstacle) {
 function fillFromBody(body) {
   const f = $('#task-form'), example = f.example.value, pace = f.pace.value;
   f.reset();
+  schemaDefaults();
   f.example.value = example;
   f.pace.value = pace;
   floorMap.tool = $('#map-tool').value;  // reset too
@@ -110,16 +142,16 @@ function fillFromBody(body) {
   f.scenario.value = body.scenario != null ? String(body.scenario) : 'custom';
   fillRobot();  // the joint inputs of the robot, and the scenario's fields
   const put = (names, values) => { if (values) names.forEach((n, k) => { f[n].value = values[k]; }); };
-  put(['tx', 'ty', 'tz'], body.target);
+  put(['tx', 'ty', 'tz'], body.target_mm);
   put(['bx', 'by', 'bt'], body.base);
   put(['sj', 'st', 'sr'], body.steps);
   put(['mj', 'mt', 'mr'], body.min_steps);
-  put(['op', 'ot', 'of'], body.target_orientation);
-  if (body.joints) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints[k]; });
+  put(['op', 'ot', 'of'], body.target_orientation_deg);
+  if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
   f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
   for (const name of ['fail_base', 'silent_fault']) f[name].checked = Boolean(body[name]);
-  for (const name of ['tolerance', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight', 'fault_at_round',
-    'trajectory']) if (body[name] != null) f[name].value = body[name];
+  for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
+    'fault_at_round', 'trajectory']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -134,26 +166,26 @@ function formBody() {
   const body = {
     robot: f.robot.value,
     base: ['bx', 'by', 'bt'].map(num),
-    joints: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
+    joints_deg: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
     steps: ['sj', 'st', 'sr'].map(num),
     fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
     fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
-    tolerance: num('tolerance'), max_iterations: num('max_iterations'),
+    tolerance_mm: num('tolerance_mm'), max_iterations: num('max_iterations'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value, escapes: num('escapes'), seed: num('seed'),
-    silent_fault: f.silent_fault.checked, orientation_weight: num('orientation_weight'),
+    silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
   };
   // Optional triples: all empty means "not given" (the default); partly filled is an error below.
   const triple = (names) => (names.every((n) => f[n].value.trim() === '') ? null : names.map(num));
   const minSteps = triple(['mj', 'mt', 'mr']), orientation = triple(['op', 'ot', 'of']);
   if (minSteps) body.min_steps = minSteps;
-  if (orientation) body.target_orientation = orientation;
+  if (orientation) body.target_orientation_deg = orientation;
   if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
   const obstacles = formObstacles();
   if (obstacles.length) body.obstacles = obstacles;
-  if (f.scenario.value === 'custom') body.target = ['tx', 'ty', 'tz'].map(num);
+  if (f.scenario.value === 'custom') body.target_mm = ['tx', 'ty', 'tz'].map(num);
   else body.scenario = Number(f.scenario.value);
   for (const [k, v] of Object.entries(body)) {  // NaN is not JSON: name the empty field
     if ((Array.isArray(v) && v.some(Number.isNaN)) || Number.isNaN(v)) throw new Error(`${k}: every value is needed`);
@@ -177,7 +209,7 @@ async function startTask(ev) {
 
 // ---- tasks ----------------------------------------------------------------------------------
 function taskTitle(t) {
-  const what = t.body.scenario != null ? `scenario ${t.body.scenario}` : `target (${t.body.target.join(', ')})`;
+  const what = t.body.scenario != null ? `scenario ${t.body.scenario}` : `target (${t.body.target_mm.join(', ')})`;
   return `#${t.number} ${what}`;
 }
 
@@ -186,7 +218,7 @@ function taskTags(body) {
   if (body.robot && body.robot !== 'robuter_ulm') tags.unshift(body.robot);
   if (body.step_policy && body.step_policy !== 'fixed') tags.push(body.step_policy);
   if (body.escapes) tags.push(`${body.escapes} escapes`);
-  if (body.target_orientation) tags.push(`orientation ${body.target_orientation.join(',')}`);
+  if (body.target_orientation_deg) tags.push(`orientation ${body.target_orientation_deg.join(',')}`);
   if (body.fault_at_round != null) tags.push(`faults at round ${body.fault_at_round}`);
   if (body.silent_fault) tags.push('silent fault');
   if (body.trajectory) tags.push(`${body.trajectory} trajectory`);
@@ -275,7 +307,7 @@ function select(id) {
   stopPlaying();
   view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
   view.setWorld(t.world || null);
-  view.setTask(t.target || t.body.target || [0, 0, 0], t.rows, failedParts(t));
+  view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
   $('#sn-first').value = 1; $('#sn-last').value = 2;
   renderSelected(true);
 }
@@ -310,7 +342,7 @@ function renderSelected(full) {
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
   if (full || (!t.framed && t.target && t.rows.iteration.length)) {
-    view.setTask(t.target || t.body.target || [0, 0, 0], t.rows, failedParts(t));
+    view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
     t.framed = Boolean(t.target && t.rows.iteration.length);
   }
   plots.setRows(t.rows);
@@ -474,6 +506,7 @@ async function main() {
   geometries.forEach((g) => { robots[g.name] = g; });
   scenarios = await api('/api/scenarios');
   examples = await api('/api/examples');
+  taskSchema = await api('/api/schema/task');
   $('#health').classList.add('ok');
   const robotSelect = $('#f-robot');
   for (const r of names) {
@@ -486,6 +519,9 @@ async function main() {
   window.momasView = view;  // for the end-to-end tests: the marker's position, screen points
   plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
   const form = $('#task-form');
+  schemaChoices(form.step_policy, 'step_policy');
+  schemaChoices(form.trajectory, 'trajectory');
+  schemaDefaults();
   form.scenario.addEventListener('change', fillScenario);
   form.robot.addEventListener('change', fillRobot);
   for (const e of examples) {
