@@ -11,13 +11,13 @@ import sys
 from collections.abc import Sequence
 
 from momas import __version__
-from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd, serve_cmd,
-                       sniff_cmd, sweep_cmd, validate_fk_cmd)
+from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd,
+                       schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.errors import MomasError
 
 COMMANDS = (run_cmd, bench_cmd, sweep_cmd, report_cmd, compare_cmd, robots_cmd, validate_fk_cmd, export_cmd,
-            sniff_cmd, agents_cmd, serve_cmd, evaluate_cmd)
+            sniff_cmd, agents_cmd, serve_cmd, evaluate_cmd, schema_cmd)
 
 
 def build_parser() -> Parser:

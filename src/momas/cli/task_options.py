@@ -47,7 +47,9 @@ def add_field_option(parser, name: str, default: Any = None) -> None:
 
 
 def shown(value: Any) -> str:
-    """A value as the command line writes it: 1,5,1 for a vector, 1 for 1.0."""
+    """A value as the command line writes it: 1,5,1 for a vector, 1 for 1.0, false for False."""
+    if isinstance(value, bool):
+        return str(value).lower()
     if isinstance(value, list):
         return ",".join(map(shown, value))
     return f"{value:g}" if isinstance(value, float) else str(value)

@@ -16,12 +16,12 @@ import math
 import time
 from dataclasses import dataclass, replace
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve, result_json, run_task
+from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.errors import InvalidInput
-from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.model import RobotModel
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
+from momas.schema import DEFAULT_STEPS, default_of
 from momas.trace import trace_text
 
 # The fault cases of the thesis (SYSTEM.md section 3) as TaskRequest fields.
@@ -54,6 +54,7 @@ class RunSpec:
     thesis units), None for classical methods; fault: a key of FAULTS; method: AGENTS or a
     classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot);
     runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them).
+    The task fields' defaults and ranges are the task schema's (momas.schema).
     """
 
     target_id: str
@@ -63,9 +64,9 @@ class RunSpec:
     fault: str
     compat: str | None = None
     method: str = AGENTS
-    tolerance_mm: float = DEFAULT_TOLERANCE_MM
-    max_iterations: int = DEFAULT_MAX_ITERATIONS
-    robot: str = DEFAULT_ROBOT
+    tolerance_mm: float = default_of("tolerance_mm")
+    max_iterations: int = default_of("max_iterations")
+    robot: str = default_of("robot")
     runtime: str = "direct"
     runtime_options: RuntimeOptions | None = None
 
@@ -78,9 +79,10 @@ class RunSpec:
         return f"{self.target_id}_{self.method}_{self.fault}"
 
     def request(self) -> TaskRequest:
-        """The task this run solves (for classical methods the steps are irrelevant)."""
+        """The task this run solves, checked by the task schema (for classical methods the steps are
+        irrelevant: the schema's default)."""
         return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
-                           steps=self.steps or (1.0, 5.0, 1.0), compat=self.compat,
+                           steps=self.steps or DEFAULT_STEPS, compat=self.compat,
                            tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
                            robot=self.robot, **FAULTS[self.fault])
 

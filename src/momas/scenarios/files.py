@@ -120,7 +120,12 @@ def _unnest(nest: str, value: Any, fail) -> dict[str, Any]:
     return out
 
 
+def file_key(field: str) -> str:
+    """The key of schema field `field` in a scenario file ("fault_at_round" -> "faults.at_round")."""
+    return _FILE_KEY.get(field, field)
+
+
 def scenario_file_error(source: str | Path, exc: InvalidInput) -> InvalidInput:
     """An error about a file's task ("field: why") as one naming the file and the file's key."""
-    message = _FIELD.sub(lambda m: _FILE_KEY.get(m.group(1), m.group(1)), str(exc), count=1)
+    message = _FIELD.sub(lambda m: file_key(m.group(1)), str(exc), count=1)
     return InvalidInput(f"scenario_file: {source}: {message}")
