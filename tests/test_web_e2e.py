@@ -124,6 +124,24 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
     page.screenshot(path=str(ARTIFACTS / "e2e_scenario2_done.png"), full_page=True)
 
 
+def test_the_forms_default_run_is_the_command_lines(page):
+    # Nothing chosen but the speed (pacing never changes the result): the form's defaults come from the
+    # task schema, so the page runs scenario 2 as `momas run --scenario 2` does (normal mode).
+    schema = page.request.get(urljoin(page.url, "/api/schema/task")).json()["properties"]
+    form = page.locator("#task-form")
+    assert form.locator("select[name=compat]").input_value() == ""
+    assert form.locator("input[name=tolerance_mm]").input_value() == f"{schema['tolerance_mm']['default']:g}"
+    assert [form.locator(f"input[name={n}]").input_value() for n in ("sj", "st", "sr")] == \
+        [f"{v:g}" for v in schema["steps"]["default"]]
+    page.locator("#beyond").evaluate("d => { d.open = true; }")
+    page.screenshot(path=str(ARTIFACTS / "e2e_form_defaults.png"), full_page=True)
+    page.select_option("select[name=pace]", "")
+    page.click("#start")
+    wait_finished(page)
+    assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "2")
+    expect(page.locator("#sel-state")).to_have_text("stalled")
+
+
 def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
     start_from_form(page, 2, pace="10")
     row = page.locator("#agents-table tr[data-agent=joint3]")
