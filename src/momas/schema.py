@@ -55,9 +55,9 @@ PositiveTriple = Annotated[tuple[Positive, ...], Len(3, 3)]
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
-           metavar: str | None = None, old_name: str | None = None) -> Any:
+           metavar: str | None = None, renamed: tuple[str, str] | None = None) -> Any:
     """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
-    option) with `metavar`, and `old_name`, a deprecated web name still accepted."""
+    option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted)."""
     extra: dict[str, Any] = {}
     if unit:
         extra["x-unit"] = unit
@@ -65,18 +65,10 @@ def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cl
         extra["x-cli-option"] = cli
     if metavar:
         extra["x-cli-metavar"] = metavar
-    if old_name:
-        extra["x-deprecated-names"] = [old_name]
+    if renamed:
+        extra["x-deprecated-names"] = [renamed[1]]
     return Field(default, description=help, examples=[example], json_schema_extra=extra or None,
-                 validation_alias=None if old_name is None else _aliases(old_name))
-
-
-def _aliases(old_name: str) -> AliasChoices:
-    return AliasChoices(_NEW_NAME_OF[old_name], old_name)
-
-
-_NEW_NAME_OF = {"target": "target_mm", "joints": "joints_deg", "tolerance": "tolerance_mm",
-                "target_orientation": "target_orientation_deg", "orientation_weight": "orientation_weight_mm_per_deg"}
+                 validation_alias=None if renamed is None else AliasChoices(*renamed))
 
 
 @dataclass(frozen=True, config=ConfigDict(extra="forbid"))
@@ -92,14 +84,14 @@ class TaskRequest:
         metavar="N")
     target_mm: Triple | None = _field(
         None, "target X, Y, Z in the world frame (mm); give a scenario or a target", [-330, -630, 1080],
-        unit="mm", cli="--target", metavar="X,Y,Z", old_name="target")
+        unit="mm", cli="--target", metavar="X,Y,Z", renamed=("target_mm", "target"))
     base: Triple | None = _field(
         None, "initial base x, y (mm) and heading theta (deg; the thesis units with compat thesis); "
               "default 0,0,0 or the scenario's", [0, 0, 0], unit="mm, mm, deg", cli="--base", metavar="X,Y,THETA")
     joints_deg: tuple[Number, ...] | None = _field(
         None, "initial joints q1..qn, one per joint within its limits (deg; mm for prismatic joints); "
               "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
-        cli="--joints", metavar="Q1,...,Qn", old_name="joints")
+        cli="--joints", metavar="Q1,...,Qn", renamed=("joints_deg", "joints"))
     steps: PositiveTriple = _field(
         DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg)", [1, 5, 1],
         unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
@@ -112,7 +104,7 @@ class TaskRequest:
               "not given: normal mode", "thesis", cli="--compat")
     tolerance_mm: Positive = _field(
         DEFAULT_TOLERANCE_MM, "the task is reached when the error is below this (mm)", 0.01, unit="mm",
-        cli="--tolerance", metavar="MM", old_name="tolerance")
+        cli="--tolerance", metavar="MM", renamed=("tolerance_mm", "tolerance"))
     max_iterations: Annotated[Integer, Field(ge=0)] = _field(
         DEFAULT_MAX_ITERATIONS, "round limit", 2000, unit="rounds", cli="--max-iterations", metavar="N")
     robot: str = _field(
@@ -141,10 +133,11 @@ class TaskRequest:
     target_orientation_deg: Triple | None = _field(
         None, "effector orientation target psi, theta, phi (deg; world frame, Euler z-x-z of SYSTEM.md "
               "section 1); not given: position only", [0, 90, 0], unit="deg", cli="--target-orientation",
-        metavar="PSI,THETA,PHI", old_name="target_orientation")
+        metavar="PSI,THETA,PHI", renamed=("target_orientation_deg", "target_orientation"))
     orientation_weight_mm_per_deg: Positive = _field(
         DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, "f_obj = norm of (position error, this x orientation error)", 2.5,
-        unit="mm/deg", cli="--orientation-weight", metavar="MM_PER_DEG", old_name="orientation_weight")
+        unit="mm/deg", cli="--orientation-weight", metavar="MM_PER_DEG",
+        renamed=("orientation_weight_mm_per_deg", "orientation_weight"))
     trajectory: Literal[TRAJECTORY_KINDS] | None = _field(
         None, "a moving target, starting from the target", "circle", cli="--trajectory")
     trajectory_params: dict[str, Any] | None = _field(
@@ -211,8 +204,8 @@ def allowed_text(prop: Mapping[str, Any]) -> str:
     if kind == "array":
         items = value.get("items", {})
         count = value.get("minItems") if value.get("minItems") == value.get("maxItems") else None
-        noun = {"number": "finite numbers", "integer": "integers"}.get(items.get("type"), "values")
-        return f"{count or 'a list of'} {noun}{_bounds(items)}"
+        noun = {"number": " finite numbers", "integer": " integers"}.get(items.get("type"), "")
+        return f"{count or 'a list'}{' of' if not count and noun else ''}{noun}{_bounds(items)}"
     if kind in ("integer", "number"):
         low, high = value.get("minimum"), value.get("maximum")
         noun = "an integer" if kind == "integer" else "a finite number"
@@ -222,14 +215,15 @@ def allowed_text(prop: Mapping[str, Any]) -> str:
 
 def _bounds(value: Mapping[str, Any]) -> str:
     marks = (("exclusiveMinimum", ">"), ("minimum", ">="), ("exclusiveMaximum", "<"), ("maximum", "<="))
-    return "".join(f" {mark} {value[key]:g}" for key, mark in marks if key in value)
+    return " and".join(f" {mark} {value[key]:g}" for key, mark in marks if key in value)
 
 
 def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
     """One line "field: why" from a pydantic error on `model` (TaskRequest or an extension of it)."""
     props = _json_schema(model)["properties"]
+    new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
     loc = error.get("loc") or ("<body>",)
-    name = _NEW_NAME_OF.get(str(loc[0]), str(loc[0]))
+    name = new_name.get(str(loc[0]), str(loc[0]))
     got = error.get("input")
     if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
         return f"{name}: unknown field (allowed: {', '.join(props)})"
