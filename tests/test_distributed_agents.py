@@ -21,7 +21,7 @@ from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.platform import shutdown
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 from momas.trace import trace_text
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")

@@ -10,7 +10,7 @@ from shapely.geometry import Point, box
 from momas.acl.message import Performative
 from momas.api import build_agents, resolve, result_json, run_task
 from momas.control.obstacles import ObstacleMap
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 
 BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 FOOTPRINT_MM = (1000.0, 700.0)  # robots/robuter_ulm.yaml base.footprint_mm

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import momas
 from momas.api import TaskRequest, result_json, run_task
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 
 EVERYTHING = """
 target_mm: [-330, -630, 1080]

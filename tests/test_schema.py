@@ -12,7 +12,7 @@ from jsonschema import Draft202012Validator
 from conftest import momas
 from momas.api import resolve
 from momas.errors import InvalidInput
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 from momas.schema import TaskRequest, task_json_schema
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 

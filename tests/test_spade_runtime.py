@@ -8,7 +8,7 @@ import pytest
 from conftest import momas
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 from momas.trace import trace_text
 
 # Generous: a machine shared by many jobs must not turn a slow answer into a lost agent here.

@@ -10,7 +10,7 @@ from momas.api import TaskRequest, resolve
 from momas.control.obstacles import ObstacleMap
 from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
 from momas.runtime.spade.agents import SystemDesk
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 
 BLOCKED_PATH = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 

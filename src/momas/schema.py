@@ -3,7 +3,7 @@
 `TaskRequest` is the one declaration. The other surfaces are derived from it or validated by it:
 the CLI options of `momas run` (cli/task_options.py: option names, help, types), the web API body
 (web/schemas.py `TaskBody` extends it with the web-only fields) and the form (it reads
-GET /api/schema/task for its defaults), the scenario-file keys (scenarios/files.py) and the sweep's
+GET /api/schema/task for its defaults), the scenario-file keys (scenario_files.py) and the sweep's
 run specs (experiments/runs.py). `task_json_schema()` is the JSON Schema (draft 2020-12) printed by
 `momas schema --json` and served by GET /api/schema/task.
 

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from momas.cli.task_options import shown
-from momas.scenarios.files import file_key
+from momas.scenario_files import file_key
 from momas.schema import allowed_text, task_json_schema
 
 COLUMNS = ("field (web API)", "CLI option", "scenario file", "unit", "default", "allowed")

@@ -16,7 +16,7 @@ from momas.api import resolve
 from momas.cli.args import finite, floats, ints
 from momas.control.trajectory import parse_params_text
 from momas.errors import InvalidInput
-from momas.scenarios.files import load_scenario_file, scenario_file_error
+from momas.scenario_files import load_scenario_file, scenario_file_error
 from momas.schema import FIELDS, TaskRequest, properties, value_schema
 
 # Given separately by the commands (momas run: one of --scenario, --target, --scenario-file).

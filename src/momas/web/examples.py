@@ -10,7 +10,7 @@ import dataclasses
 from importlib import resources
 from typing import Any
 
-from momas.scenarios.files import load_scenario_file
+from momas.scenario_files import load_scenario_file
 from momas.schema import TaskRequest
 from momas.web.schemas import TaskBody, body_json
 
