@@ -27,7 +27,10 @@ def test_json_schema():
     assert set(data["base"]) == {"x_mm", "y_mm", "theta", "theta_unit"} and data["base"]["theta_unit"] == "deg"
     assert len(data["effector_mm"]) == 3
     assert data["steps"] == [1, 5, 1]
-    assert data["faults"] == {"joints": [3, 4], "base": False}
+    assert data["faults"] == {"joints": [3, 4], "base": False, "detected": [],
+                              "events": [{"part": f"joint{j}", "round": 0, "silent": False, "source": "start"}
+                                         for j in (3, 4)]}
+    assert data["lost_agents"] == []
     assert data["runtime"] == "direct" and data["compat"] is None
     assert data["joints_deg"][2] == 0.0 and data["joints_deg"][3] == 0.0
 

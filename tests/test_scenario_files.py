@@ -49,7 +49,9 @@ def test_a_file_with_everything(tmp_path):
     assert code == 0, data
     assert data["step_policy"] == "halving" and data["min_steps"] == [0.001, 0.01, 0.001]
     assert data["fault_timing"]["at_round"] == 5 and data["fault_timing"]["silent"] is True
-    assert data["faults"] == {"joints": [2], "base": False}
+    assert data["faults"]["joints"] == [2] and data["faults"]["base"] is False
+    assert data["faults"]["events"] == [{"part": "joint2", "round": 5, "silent": True, "source": "scheduled"}]
+    assert data["faults"]["detected"] == data["fault_timing"]["detected"]
     assert "orientation_error_deg" not in data and data["escapes"]["tried"] <= 1
     assert data["rounds"] <= 400
     # Options given on the command line override the file.

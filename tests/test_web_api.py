@@ -205,3 +205,24 @@ def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
     assert proc.returncode == 2 and proc.stderr.strip() == "momas serve: error: --port: must be in 1..65535, got 70000"
     proc = momas("serve", "--max-tasks", "0", "--data", str(tmp_path))
     assert proc.returncode == 2 and "--max-tasks: must be an integer >= 1" in proc.stderr
+
+
+def test_a_fault_injected_through_the_api_is_in_the_result_like_a_scheduled_one(client):
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=40)
+    wait_round(client, task_id, 5)
+    assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3", "silent": True}).status_code == 200
+    wait_round(client, task_id, 30)
+    client.post(f"/api/tasks/{task_id}/stop")
+    status = wait_done(client, task_id)
+    faults = status["result"]["faults"]
+    assert faults["joints"] == [3] and faults["base"] is False
+    (event,) = faults["events"]
+    assert event["part"] == "joint3" and event["silent"] is True and event["source"] == "operator"
+    assert 5 < event["round"] <= status["result"]["rounds"]  # from the round after the request
+    # Silent: the supervisor noticed it from the state feedback, at or after the round it broke.
+    assert [d["part"] for d in faults["detected"]] == ["joint3"] and faults["detected"][0]["round"] >= event["round"]
+    # The trace agrees: joint 3 does not move from the event's round on.
+    q3 = [r[2] for r in client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]]
+    assert len(set(q3[event["round"] - 1:])) == 1
+    assert "joint3 broken from round" in status["summary"]
+    assert status["result"]["lost_agents"] == []

@@ -22,13 +22,13 @@ from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.supervisor import Supervisor
-from momas.control.obstacles import ObstacleMap, parse_obstacles
+from momas.control.obstacles import parse_obstacles
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
+from momas.result import result_json  # noqa: F401 (momas.api.result_json: the public API)
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
-from momas.robot.kinematics import arm_transform, euler_angles_rad
 from momas.robot.catalog import DEFAULT_ROBOT, load_robot
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
@@ -266,63 +266,3 @@ def _run_direct(task: Task, observer, options: RuntimeOptions, robot) -> TaskRes
     supervisor, contractors = build_agents(task, robot)
     run_direct(supervisor, contractors, observer)
     return supervisor.result("direct")
-
-
-def result_json(result: TaskResult) -> dict[str, Any]:
-    """The result as the JSON object of `momas run --json` (floats unrounded)."""
-    task, final = result.task, result.final
-    key = final.state_key
-    psi, theta, phi = euler_angles_rad(arm_transform(task.model, key[3:]))
-    return {
-        "scenario": task.scenario,
-        "status": result.status,
-        "iterations": result.iterations,
-        "rounds": result.rounds,
-        "moves": result.moves,
-        "error_mm": final.error_mm,
-        "joints_deg": [spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)],
-        "joint_units": [spec.surface_unit for spec in task.model.joints],
-        "base": {"x_mm": key[0], "y_mm": key[1], "theta": task.mode.heading_from_rad(key[2]),
-                 "theta_unit": task.mode.theta_unit},
-        "effector_mm": list(final.effector_mm),
-        "effector_orientation_deg": [math.degrees(psi), math.degrees(theta), math.degrees(phi)],
-        "target_mm": list(task.target_mm),
-        "initial_error_mm": result.initial_error_mm,
-        "steps": list(task.steps_given),
-        "tolerance_mm": task.tolerance_mm,
-        "faults": {"joints": sorted(j + 1 for j in task.failed_joints), "base": task.base_failed},
-        "runtime": result.runtime,
-        "compat": task.mode.compat,
-        "robot": task.model.name,
-        "robot_backend": result.robot_backend,
-        "simulator": result.simulator,
-        **_extras_json(result),
-    }
-
-
-def _extras_json(result: TaskResult) -> dict[str, Any]:
-    """The keys of the features beyond the thesis, present only when the feature is on."""
-    task, out = result.task, {}
-    if task.step_policy != "fixed":
-        m = task.min_steps
-        out["step_policy"] = task.step_policy
-        out["min_steps"] = [math.degrees(m.joint_rad), m.base_translation_mm, task.mode.heading_from_rad(m.base_rotation_rad)]
-    if task.escapes:
-        out["escapes"] = result.escapes
-    if task.fault_round is not None or task.silent_fault:
-        out["fault_timing"] = {"at_round": task.fault_round, "silent": task.silent_fault,
-                               "detected": [{"part": part, "round": r} for part, r in result.detected_faults]}
-    if task.target_orientation_deg is not None:
-        out["target_orientation_deg"] = list(task.target_orientation_deg)
-        out["orientation_weight_mm_per_deg"] = task.orientation_weight_mm_per_deg
-        out["orientation_error_deg"] = result.orientation_error_deg
-    if task.obstacles:
-        obstacle_map = ObstacleMap(task.obstacles, task.model.base.footprint_mm)
-        out["obstacles"] = {"count": len(task.obstacles),
-                            "collisions": sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)}
-    if task.trajectory is not None:
-        errors = result.tracking_errors_mm
-        out["trajectory"] = task.trajectory.kind
-        out["tracking"] = {"rms_mm": math.sqrt(sum(e * e for e in errors) / len(errors)) if errors else None,
-                           "max_mm": max(errors) if errors else None, "rounds": len(errors)}
-    return out

@@ -18,8 +18,9 @@ import statistics
 import time
 from collections.abc import Iterable
 
-from momas.api import DEFAULT_STEPS, TaskRequest, result_json, run_task
+from momas.api import DEFAULT_STEPS, TaskRequest, run_task
 from momas.errors import InvalidInput
+from momas.result import result_json
 from momas.experiments.classical import METHOD_TITLES, METHODS, solve_classical
 from momas.experiments.runs import AGENTS, FAULTS, check_cases
 from momas.robot.catalog import DEFAULT_ROBOT

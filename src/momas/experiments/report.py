@@ -19,8 +19,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from momas import __version__
-from momas.api import TaskRequest, result_json, run_task
+from momas.api import TaskRequest, run_task
 from momas.errors import InvalidInput
+from momas.result import result_json
 from momas.experiments import figures
 from momas.experiments.compare import FAULT_TITLES, compare, markdown_table, method_title
 from momas.experiments.runs import AGENTS, FAULTS

@@ -16,8 +16,9 @@ import math
 import time
 from dataclasses import dataclass, replace
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve, result_json, run_task
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve, run_task
 from momas.errors import InvalidInput
+from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.model import RobotModel
 from momas.runtime.options import RuntimeOptions

@@ -16,11 +16,12 @@ from collections import OrderedDict
 from typing import Any
 
 from momas.acl.message import Performative
-from momas.api import build_agents, resolve, result_json, run_task
-from momas.cli.run_cmd import summary_text
+from momas.api import build_agents, resolve, run_task
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
+from momas.present.summary import result_summary
+from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
 from momas.web.recorder import TaskRecorder
@@ -87,7 +88,7 @@ class WebTask:
             else:
                 result = run_task(self.task, runtime=self.runtime, observer=self._observe)
             data = result_json(result)
-            self.result, self.result_json, self.summary = result, data, summary_text(data)
+            self.result, self.result_json, self.summary = result, data, result_summary(result, data)
             for line in self.summary.splitlines():
                 self.recorder.log(line)
             self.state = "done"

@@ -1,0 +1,89 @@
+"""Text summaries of a task's result, as `momas run` prints them and the web console logs them."""
+
+from __future__ import annotations
+
+from momas.control.task import TaskResult
+from momas.result import result_json
+from momas.robot.catalog import DEFAULT_ROBOT
+from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
+
+
+def result_summary(result: TaskResult, data: dict | None = None) -> str:
+    """The summary of `result` (its JSON `data` if already built), with the reason when unreachable."""
+    return "\n".join([summary_text(data if data is not None else result_json(result)), *reach_lines(result)])
+
+
+def reach_lines(result: TaskResult) -> list[str]:
+    """Why the target is out of reach (momas.robot.workspace), or nothing when it is not."""
+    if result.status != "unreachable":
+        return []
+    model = result.task.model
+    low, high = vertical_reach_mm(model)
+    lines = [f"  reach      the effector's height spans [{max(low, 0.0):.2f}, {high:.2f}] mm; "
+             f"the target is at {result.task.target_mm[2]:g} mm"]
+    if not model.base.mobile:
+        lines.append(f"  reach      the fixed base reaches {reach_radius_mm(model):.2f} mm from its origin")
+    return lines
+
+
+def summary_text(data: dict) -> str:
+    """A short readable summary of a result JSON (momas.result.result_json)."""
+    title = f"scenario {data['scenario']}" if data["scenario"] is not None else "target"
+    mode = " (thesis-compatible)" if data["compat"] else ""
+    unit = "deg" if data["base"]["theta_unit"] == "deg" else "(thesis units)"
+    faults = []
+    if data["faults"]["joints"]:
+        faults.append("joints " + ", ".join(map(str, data["faults"]["joints"])))
+    if data["faults"]["base"]:
+        faults.append("base")
+    j, t, r = data["steps"]
+    lines = [
+        f"{title}{mode}: {data['status']} after {data['iterations']} iterations",
+        f"  error      {data['error_mm']:.4f} mm (initial {data['initial_error_mm']:.4f} mm, tolerance {data['tolerance_mm']:g} mm)",
+        f"  target     ({', '.join(f'{v:g}' for v in data['target_mm'])}) mm",
+        f"  effector   ({', '.join(f'{v:.4f}' for v in data['effector_mm'])}) mm",
+        f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_deg'])}) "
+        f"{'deg' if set(data.get('joint_units', ['deg'])) == {'deg'} else '(' + ', '.join(data['joint_units']) + ')'}",
+        f"  base       x {data['base']['x_mm']:.2f} mm, y {data['base']['y_mm']:.2f} mm, theta {data['base']['theta']:.4g} {unit}",
+        f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
+        f"  faults     {', '.join(faults) if faults else 'none'}",
+    ]
+    operator = [e for e in data["faults"].get("events", ()) if e["source"] == "operator"]
+    if operator:
+        lines.append("  operator   " + ", ".join(f"{e['part']} broken from round {e['round']}"
+                                                 f"{' (silent)' if e['silent'] else ''}" for e in operator))
+    if data.get("lost_agents"):
+        lines.append(f"  lost       {', '.join(data['lost_agents'])} (missed a deadline; carried on without)")
+    if data.get("robot") not in (None, DEFAULT_ROBOT):
+        lines.insert(1, f"  robot      {data['robot']}")
+    sim = data.get("simulator")
+    if sim:
+        lines.append(f"  simulator  {sim['backend']}: error {sim['error_mm']:.4f} mm measured in the simulator, "
+                     f"{sim['moves_executed']} moves, {sim['settle_timeouts']} settle timeouts")
+    lines.extend(_beyond_thesis_lines(data))
+    return "\n".join(lines)
+
+
+def _beyond_thesis_lines(data: dict) -> list[str]:
+    """Summary lines of the features beyond the thesis, when they are on."""
+    lines = []
+    if "step_policy" in data:
+        lines.append(f"  policy     {data['step_policy']} (min steps {', '.join(f'{v:g}' for v in data['min_steps'])})")
+    if "escapes" in data:
+        e = data["escapes"]
+        lines.append(f"  escapes    {e['tried']} tried, {e['improved']} improved, {e['backtracked']} backtracked")
+    if "fault_timing" in data:
+        t = data["fault_timing"]
+        detected = ", ".join(f"{d['part']} in round {d['round']}" for d in t["detected"]) or "none"
+        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; detected: {detected}")
+    elif data["faults"].get("detected"):
+        detected = ", ".join(f"{d['part']} in round {d['round']}" for d in data["faults"]["detected"])
+        lines.append(f"  detected   {detected}")
+    if "orientation_error_deg" in data:
+        lines.append(f"  orientation error {data['orientation_error_deg']:.4f} deg")
+    if "tracking" in data:
+        t = data["tracking"]
+        lines.append(f"  tracking   {data['trajectory']}: RMS {t['rms_mm']:.3f} mm, max {t['max_mm']:.3f} mm over {t['rounds']} rounds")
+    if "obstacles" in data:
+        lines.append(f"  obstacles  {data['obstacles']['count']}, collisions {data['obstacles']['collisions']}")
+    return lines
