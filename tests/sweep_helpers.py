@@ -5,9 +5,11 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from momas.experiments.fault_cases import FAULTS
+
 SMALL_SWEEP = ("--compat", "thesis", "--steps-set", "1,5", "--scenarios", "1,4", "--no-progress")
 SMALL_SWEEP_RUNS = 2 * 8 * 3  # scenarios x step triples ({1,5}^3) x fault cases
-FAULT_OPTIONS = {"none": (), "joints34": ("--fail-joints", "3,4"), "base": ("--fail-base",)}
+FAULT_OPTIONS = {key: case.cli_options for key, case in FAULTS.items()}  # the `momas run` options of each case
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:

@@ -11,6 +11,7 @@ import pytest
 from PIL import Image
 
 from conftest import momas
+from momas.experiments.fault_cases import FAULTS
 from sweep_helpers import SMALL_SWEEP, read_csv
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -134,7 +135,7 @@ def test_step_policy_table_is_the_study_of_momas_evaluate_policies(report_dir):
 
     rows = read_csv(report_dir / "tables" / "step_policies.csv")
     study = json.loads(momas("evaluate", "policies", "--json", check=True).stdout)
-    assert [(r["scenario"], r["fault"]) for r in rows] == [(str(s["scenario"]), s["fault"]) for s in study]
+    assert [(r["scenario"], r["fault"]) for r in rows] == [(str(s["scenario"]), FAULTS[s["fault"]].title) for s in study]
     assert len(rows) == 15  # 5 scenarios x 3 fault cases
     for r, s in zip(rows, study):
         for policy, column in (("fixed", "fixed (1,5,1)"), ("halving", "halving"), ("fuzzy", "fuzzy"),

@@ -7,6 +7,7 @@ import pytest
 
 from conftest import momas
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
+from momas.experiments.fault_cases import FAULT_CASES
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios.files import load_scenario_file
 from momas.trace import trace_text
@@ -14,7 +15,6 @@ from momas.trace import trace_text
 # Generous: a machine shared by many jobs must not turn a slow answer into a lost agent here.
 PATIENT = RuntimeOptions(deadline_ms=20_000)
 BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
-FAULTS = {"none": {}, "joints 3-4": {"fail_joints": (3, 4)}, "base": {"fail_base": True}}
 
 
 def without_runtime(result):
@@ -25,11 +25,11 @@ def without_runtime(result):
 @pytest.mark.parametrize("compat", [None, "thesis"])
 def test_the_15_thesis_cases_give_the_direct_results(compat):
     for scenario in (1, 2, 3, 4, 5):
-        for fault, extra in FAULTS.items():
-            request = TaskRequest(scenario=scenario, compat=compat, **extra)
+        for fault in FAULT_CASES:
+            request = TaskRequest(scenario=scenario, compat=compat, **fault.request_fields)
             direct = run_task(request)
             spade = run_task(request, "spade", options=PATIENT)
-            case = f"scenario {scenario}, fault {fault}, compat {compat}"
+            case = f"scenario {scenario}, fault {fault.key}, compat {compat}"
             assert without_runtime(direct) == ("direct", without_runtime(spade)[1]), case
             assert without_runtime(spade)[0] == "spade"
             assert trace_text(spade) == trace_text(direct), case

@@ -9,7 +9,7 @@ from momas.api import DEFAULT_STEPS
 from momas.cli.args import floats
 from momas.cli.robot_options import add_robot_option
 from momas.cli.sweep_cmd import fault_list, scenario_list
-from momas.experiments.runs import FAULTS
+from momas.experiments.fault_cases import FAULT_KEYS, fault_keys_help
 from momas.scenarios import THESIS_SCENARIOS
 
 VALUE_OPTIONS = {"--steps"}
@@ -21,8 +21,8 @@ def register(commands) -> None:
     add_robot_option(compare)
     compare.add_argument("--scenarios", type=scenario_list, default=THESIS_SCENARIOS, metavar="LIST",
                          help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
-    compare.add_argument("--faults", type=fault_list, default=tuple(FAULTS), metavar="LIST",
-                         help="fault cases among none, joints34, base; default all three")
+    compare.add_argument("--faults", type=fault_list, default=FAULT_KEYS, metavar="LIST",
+                         help=f"fault cases among {fault_keys_help()}; default all three")
     compare.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
                          help="the agents' footsteps; default 1,5,1 (the thesis's retained triple)")
     compare.add_argument("--repeats", type=int, default=3, metavar="N",

@@ -9,7 +9,7 @@ from momas.cli.args import finite, floats
 from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.errors import InvalidInput
-from momas.experiments.runs import FAULTS
+from momas.experiments.fault_cases import FAULT_KEYS, fault_keys_help
 from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM, DEFAULT_STEP_VALUES
 from momas.scenarios import THESIS_SCENARIOS
 
@@ -24,8 +24,8 @@ def register(commands) -> None:
                        help="values tried for each footstep (joint deg, translation mm, rotation deg); default 1,5,10")
     sweep.add_argument("--scenarios", type=scenario_list, metavar="LIST",
                        help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
-    sweep.add_argument("--faults", type=fault_list, default=tuple(FAULTS), metavar="LIST",
-                       help="fault cases among none, joints34, base; default all three")
+    sweep.add_argument("--faults", type=fault_list, default=FAULT_KEYS, metavar="LIST",
+                       help=f"fault cases among {fault_keys_help()}; default all three")
     sweep.add_argument("--random-targets", type=int, metavar="N",
                        help="instead of the scenarios: N random reachable targets (arm and base start at zero)")
     sweep.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random targets; default 0")
@@ -60,10 +60,10 @@ def scenario_list(text: str) -> tuple[int, ...]:
 
 
 def fault_list(text: str) -> tuple[str, ...]:
+    """An argparse type: fault case keys (momas.experiments.fault_cases), e.g. "none,base"."""
     faults = tuple(f.strip() for f in text.split(",") if f.strip())
-    bad = [f for f in faults if f not in FAULTS]
-    if bad or not faults:
-        raise argparse.ArgumentTypeError(f"expected fault cases among {', '.join(FAULTS)}, got {text!r}")
+    if not faults or any(f not in FAULT_KEYS for f in faults):
+        raise argparse.ArgumentTypeError(f"expected fault cases among {', '.join(FAULT_KEYS)}, got {text!r}")
     return faults
 
 

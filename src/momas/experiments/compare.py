@@ -22,25 +22,21 @@ from momas.api import DEFAULT_STEPS, TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import result_json
 from momas.experiments.classical import METHOD_TITLES, METHODS, solve_classical
-from momas.experiments.runs import AGENTS, FAULTS, check_cases
+from momas.experiments.fault_cases import FAULT_KEYS, FAULTS, check_fault_keys
+from momas.experiments.runs import AGENTS, check_cases
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 
-FAULT_TITLES = {"none": "no fault", "joints34": "joints 3-4 locked", "base": "base locked"}
-
-
 def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAULT_STEPS, repeats: int = 3,
-            scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS),
+            scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = FAULT_KEYS,
             robot: str = DEFAULT_ROBOT) -> dict:
     """The comparison as a JSON-ready dict: {"robot", "compat", "steps", "repeats", "joint_units"
     (deg or mm per joint), "rows": [...]}."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
-    scenarios, faults = tuple(dict.fromkeys(scenarios)), tuple(dict.fromkeys(faults))
+    scenarios, faults = tuple(dict.fromkeys(scenarios)), check_fault_keys(faults)
     if not scenarios or any(s not in THESIS_SCENARIOS for s in scenarios):
         raise InvalidInput(f"scenarios: must be within 1..5, got {', '.join(map(str, scenarios)) or 'none'}")
-    if not faults or any(f not in FAULTS for f in faults):
-        raise InvalidInput(f"faults: must be among {', '.join(FAULTS)}, got {', '.join(faults) or 'none'}")
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
     warm_up = TaskRequest(scenario=scenarios[0], steps=steps, compat=compat, robot=robot)
     model = check_cases(warm_up, scenarios, faults)
@@ -50,7 +46,7 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     rows = []
     for scenario in scenarios:
         for fault in faults:
-            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, robot=robot, **FAULTS[fault])
+            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, robot=robot, **FAULTS[fault].request_fields)
             rows.append(_row(scenario, fault, AGENTS, lambda: result_json(run_task(request)), repeats))
             for method in METHODS:
                 rows.append(_row(scenario, fault, method,
@@ -91,7 +87,7 @@ def markdown_table(comparison: dict) -> str:
     for row in comparison["rows"]:
         base = row["base"]
         lines.append(
-            f"| {row['scenario']} | {FAULT_TITLES[row['fault']]} | {method_title(row['method'])} | "
+            f"| {row['scenario']} | {FAULTS[row['fault']].title} | {method_title(row['method'])} | "
             f"{row['fault_knowledge']} | {row['status']} | {row['error_mm']:.4f} | {row['iterations']} | "
             f"{row['median_solve_s'] * 1000:.2f} | {base['x_mm']:.2f}, {base['y_mm']:.2f}, {base['theta']:.4f} | "
             f"{', '.join(f'{q:.2f}' for q in row['joints_deg'])} |")

@@ -16,11 +16,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from momas.experiments.fault_cases import FAULTS
 from momas.experiments.runs import AGENTS
 from momas.io_atomic import write_bytes_atomic
 from momas.experiments.tables import Run, Triple, method_key, triple_label
 
-FAULT_LABELS = {"none": "no fault", "joints34": "joints 3-4 failed", "base": "base failed"}
 DPI = 110
 
 
@@ -77,7 +77,7 @@ def combination_means_figure(runs: list[Run], triples: list[Triple], faults: Seq
     def mean_of(value):
         out = {}
         for f in faults:
-            out[FAULT_LABELS[f]] = [
+            out[FAULTS[f].title] = [
                 np.mean([value(r) for r in runs if r.method == AGENTS and r.steps == t and r.fault == f] or [np.nan])
                 for t in triples]
         return out
@@ -168,7 +168,7 @@ def random_distributions(runs: list[Run], faults: Sequence[str], iterations_labe
                                manage_ticks=False)
             for box in parts["boxes"]:
                 box.set_facecolor(f"C{i}")
-            ax.plot([], [], color=f"C{i}", linewidth=6, label=FAULT_LABELS[fault])
+            ax.plot([], [], color=f"C{i}", linewidth=6, label=FAULTS[fault].title)
         ax.set_yticks(np.arange(len(keys)), keys, fontsize=8)
         ax.set_xlabel(label)
         if log:

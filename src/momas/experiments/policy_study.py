@@ -15,12 +15,12 @@ from typing import Any
 from momas.api import TaskRequest, run_task
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.classical import solve_classical
+from momas.experiments.fault_cases import FAULT_CASES, FAULTS
 from momas.scenarios import THESIS_SCENARIOS
 
 GOAL_MM = 0.01
 ADAPTIVE_STEPS = (8.0, 100.0, 8.0)
 FIXED_STEPS = (1.0, 5.0, 1.0)
-FAULT_CASES = {"none": {}, "joints 3-4": {"fail_joints": (3, 4)}, "base": {"fail_base": True}}
 STUDY_ESCAPES = 10
 # The IK's reachable distance is a local optimum too: a controller within this of it is "at the best".
 REACHABLE_SLACK_MM = 0.05
@@ -36,10 +36,10 @@ def policy_study(scenarios=THESIS_SCENARIOS) -> list[dict[str, Any]]:
     """One row per (scenario, fault case): the outcome of every policy and, where needed, the analysis."""
     rows = []
     for number in scenarios:
-        for case, faults in FAULT_CASES.items():
-            common = {"scenario": number, "tolerance_mm": GOAL_MM, **faults}
+        for case in FAULT_CASES:
+            common = {"scenario": number, "tolerance_mm": GOAL_MM, **case.request_fields}
             row: dict[str, Any] = {
-                "scenario": number, "fault": case,
+                "scenario": number, "fault": case.key,
                 "fixed": _outcome(TaskRequest(steps=FIXED_STEPS, **common)),
                 "halving": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving", **common)),
                 "fuzzy": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="fuzzy", **common)),
@@ -70,7 +70,7 @@ def policy_table_cells(rows: list[dict[str, Any]]) -> list[tuple[str, ...]]:
     for row in rows:
         extra = ((f"{row['best_reachable_mm']:.4f}", row["diagnosis"], _cell(row["halving_escapes"]))
                  if "best_reachable_mm" in row else ("–", "reached", "–"))
-        cells.append((str(row["scenario"]), row["fault"], _cell(row["fixed"]), _cell(row["halving"]),
+        cells.append((str(row["scenario"]), FAULTS[row["fault"]].title, _cell(row["fixed"]), _cell(row["halving"]),
                       _cell(row["fuzzy"]), _cell(row["adaptive"]), *extra))
     return cells
 

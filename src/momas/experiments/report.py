@@ -23,8 +23,9 @@ from momas.api import TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import result_json
 from momas.experiments import figures
-from momas.experiments.compare import FAULT_TITLES, compare, markdown_table, method_title
-from momas.experiments.runs import AGENTS, FAULTS
+from momas.experiments.compare import compare, markdown_table, method_title
+from momas.experiments.fault_cases import FAULTS
+from momas.experiments.runs import AGENTS
 from momas.experiments.sweep import read_results
 from momas.experiments.tables import (Run, Table, Triple, combination_means, final_results, parse_rows,
                                       solve_rates, step_selection, triple_label)
@@ -106,7 +107,7 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
         _retained_plots(report, scenario_runs, retained, out_dir)
         report.heading("Final results with the retained steps")
         for fault in faults:
-            report.table(final_results(scenario_runs, retained, fault, FAULT_TITLES[fault]))
+            report.table(final_results(scenario_runs, retained, fault, FAULTS[fault].title))
         _modes_side_by_side(report, sorted({r.scenario for r in scenario_runs}), faults, retained, robot)
         _classical(report, compat, retained, compare_repeats, sorted({r.scenario for r in scenario_runs}), faults,
                    robot)
@@ -136,15 +137,15 @@ def _footstep_study(report: Report, runs: list[Run], faults: list[str], iteratio
     for s in scenarios:
         path = figures.combination_bars(
             [r for r in runs if r.scenario == s], triples, f"Scenario {s}: final error and iterations per footstep triple",
-            lambda r: r.fault, faults, figures.FAULT_LABELS, iterations_label, figs / f"scenario{s}_combinations.png")
+            lambda r: r.fault, faults, {f: FAULTS[f].title for f in faults}, iterations_label, figs / f"scenario{s}_combinations.png")
         report.figure(path, f"Scenario {s}: the {len(triples)} combinations under the fault cases.")
     for fault in faults:
         path = figures.combination_bars(
             [r for r in runs if r.fault == fault], triples,
-            f"{figures.FAULT_LABELS[fault].capitalize()}: final error and iterations across the scenarios",
+            f"{FAULTS[fault].title.capitalize()}: final error and iterations across the scenarios",
             lambda r: r.scenario, scenarios, {s: f"scenario {s}" for s in scenarios}, iterations_label,
             figs / f"fault_{fault}_scenarios.png")
-        report.figure(path, f"{figures.FAULT_LABELS[fault].capitalize()}: the combinations across the scenarios.")
+        report.figure(path, f"{FAULTS[fault].title.capitalize()}: the combinations across the scenarios.")
     path = figures.combination_means_figure(runs, triples, faults, iterations_label, figs / "combination_means.png")
     report.figure(path, "Mean final error and mean iterations per combination.")
     report.table(combination_means(runs, faults))
@@ -182,10 +183,10 @@ def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str],
     rows = []
     for s in scenarios:
         for fault in faults:
-            cells = [str(s), FAULT_TITLES[fault]]
+            cells = [str(s), FAULTS[fault].title]
             for compat in (None, "thesis"):
                 data = result_json(run_task(TaskRequest(scenario=s, steps=steps, compat=compat, robot=robot,
-                                                        **FAULTS[fault])))
+                                                        **FAULTS[fault].request_fields)))
                 cells += [str(data["iterations"]), f"{data['error_mm']:.4f}", f"{data['base']['theta']:.4f}"]
             rows.append(tuple(cells))
     report.table(Table(
@@ -208,7 +209,7 @@ def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, 
         f"momas's forward kinematics. Wall time: median of {repeats} solves. The thesis quoted 4.8689, 5.4928, "
         "6.67, 12.3714 and 33.762 mm for a classical method on scenarios 1-5 (no fault).")
     rows = tuple(
-        (str(r["scenario"]), FAULT_TITLES[r["fault"]], method_title(r["method"]), r["fault_knowledge"], r["status"],
+        (str(r["scenario"]), FAULTS[r["fault"]].title, method_title(r["method"]), r["fault_knowledge"], r["status"],
          f"{r['error_mm']:.4f}", str(r["iterations"]), f"{r['median_solve_s'] * 1000:.2f}",
          f"{r['base']['x_mm']:.2f}, {r['base']['y_mm']:.2f}, {r['base']['theta']:.4f}",
          ", ".join(f"{q:.2f}" for q in r["joints_deg"])) for r in data["rows"])

@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve, run_task
 from momas.errors import InvalidInput
+from momas.experiments.fault_cases import FAULTS
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.robot.model import RobotModel
@@ -25,14 +26,7 @@ from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 
-# The fault cases of the thesis (SYSTEM.md section 3) as TaskRequest fields.
-FAULTS: dict[str, dict] = {
-    "none": {},
-    "joints34": {"fail_joints": (3, 4)},
-    "base": {"fail_base": True},
-}
 AGENTS = "agents"
-
 
 
 def result_columns(n_joints: int) -> tuple[str, ...]:
@@ -52,7 +46,7 @@ class RunSpec:
     target_id: "s1".."s5" for a thesis scenario, "r<k>" for the k-th random target; scenario: the
     scenario number or None; target_mm: the target (world frame, mm) when it is not a scenario
     (base and arm then start at zero); steps: (joint deg, base translation mm, base rotation deg or
-    thesis units), None for classical methods; fault: a key of FAULTS; method: AGENTS or a
+    thesis units), None for classical methods; fault: a key of momas.experiments.fault_cases.FAULTS; method: AGENTS or a
     classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot);
     runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them).
     """
@@ -83,7 +77,7 @@ class RunSpec:
         return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
                            steps=self.steps or (1.0, 5.0, 1.0), compat=self.compat,
                            tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
-                           robot=self.robot, **FAULTS[self.fault])
+                           robot=self.robot, **FAULTS[self.fault].request_fields)
 
 
 def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[str, ...]) -> RobotModel:
@@ -113,9 +107,9 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
                                f"{request.robot} ({model.n_joints} joints) cannot take; scenarios that can: "
                                f"{', '.join(fitting) or 'none'}")
     for fault in faults:
-        why = applies(**FAULTS[fault])
+        why = applies(**FAULTS[fault].request_fields)
         if why is not None:
-            fitting = [f for f in FAULTS if applies(**FAULTS[f]) is None]
+            fitting = [key for key, case in FAULTS.items() if applies(**case.request_fields) is None]
             raise InvalidInput(f"faults: {fault} does not apply to robot {request.robot} ({why}); "
                                f"fault cases that do: {', '.join(fitting)}")
     return model

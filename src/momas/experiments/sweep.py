@@ -32,7 +32,8 @@ from pathlib import Path
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
 from momas.errors import InvalidInput, MomasError
 from momas.experiments.random_targets import random_reachable_targets
-from momas.experiments.runs import AGENTS, FAULTS, RunSpec, check_cases, execute_run, format_cell, result_columns
+from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
+from momas.experiments.runs import AGENTS, RunSpec, check_cases, execute_run, format_cell, result_columns
 from momas.io_atomic import write_text_atomic
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.options import RuntimeOptions
@@ -89,7 +90,7 @@ class SweepOutcome:
 
 
 def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_STEP_VALUES,
-               scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = tuple(FAULTS),
+               scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = FAULT_KEYS,
                baselines: bool = True) -> SweepPlan:
     """The runs of a sweep: every target x (joint, translation, rotation) triple x fault case.
 
@@ -101,12 +102,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     step_values = tuple(dict.fromkeys(float(v) for v in step_values))
     if not step_values or any(v <= 0 for v in step_values):
         raise InvalidInput("steps_set: step values must be > 0")
-    faults = tuple(dict.fromkeys(faults))
-    for fault in faults:
-        if fault not in FAULTS:
-            raise InvalidInput(f"faults: must be among {', '.join(FAULTS)}, got {fault!r}")
-    if not faults:
-        raise InvalidInput("faults: give at least one of none, joints34, base")
+    faults = check_fault_keys(faults)
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
               "max_iterations": settings.max_iterations, "robot": settings.robot}
     agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options}
