@@ -33,14 +33,21 @@ def thesis_number(value: float, decimals: int) -> str:
     return "0" if text == "-0" else text
 
 
+def surface_values(result: TaskResult) -> list[list[float]]:
+    """The trace's numbers in surface units, one list per row: the columns of trace_header after
+    `iteration` (each joint in its unit: deg, mm if prismatic; the heading in the mode's unit)."""
+    mode, joints = result.task.mode, result.task.model.joints
+    return [[*(spec.to_surface(q) for q, spec in zip(row.state_key[3:], joints)), row.state_key[0], row.state_key[1],
+             mode.heading_from_rad(row.state_key[2]), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
+            for row in result.trace]
+
+
 def trace_rows(result: TaskResult) -> list[list[str]]:
     """The trace as rows of strings (without the header)."""
-    mode, joints = result.task.mode, result.task.model.joints
+    mode = result.task.mode
     rows = []
-    for row in result.trace:
+    for row, values in zip(result.trace, surface_values(result)):
         key = row.state_key
-        values = [*(spec.to_surface(q) for q, spec in zip(key[3:], joints)), key[0], key[1], mode.heading_from_rad(key[2]),
-                  *row.effector_mm, row.error_mm, *(row.target_mm or ())]
         if mode.thesis:
             n = len(key) - 3
             decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 
 from momas.api import DEFAULT_STEPS, TaskRequest, run_task
 from momas.errors import InvalidInput
@@ -29,9 +29,13 @@ from momas.scenarios import THESIS_SCENARIOS
 
 def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAULT_STEPS, repeats: int = 3,
             scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = FAULT_KEYS,
-            robot: str = DEFAULT_ROBOT) -> dict:
+            robot: str = DEFAULT_ROBOT, agent_results: Mapping[tuple[int, str], dict] | None = None) -> dict:
     """The comparison as a JSON-ready dict: {"robot", "compat", "steps", "repeats", "joint_units"
-    (deg or mm per joint), "rows": [...]}."""
+    (deg or mm per joint), "rows": [...]}.
+
+    agent_results: the agents' outcomes already known, by (scenario, fault key), each a dict with the
+    result JSON's status, error_mm, iterations, base and joints_deg, and solve_s (its wall time, s):
+    the rows of a sweep (momas report). The agents run here only for the cases it lacks."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats!r}")
     scenarios, faults = tuple(dict.fromkeys(scenarios)), check_fault_keys(faults)
@@ -40,27 +44,38 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
     warm_up = TaskRequest(scenario=scenarios[0], steps=steps, compat=compat, robot=robot)
     model = check_cases(warm_up, scenarios, faults)
-    run_task(warm_up)
+    known = agent_results or {}
+    if any((s, f) not in known for s in scenarios for f in faults):
+        run_task(warm_up)
     for method in METHODS:
         solve_classical(method, warm_up)
     rows = []
     for scenario in scenarios:
         for fault in faults:
             request = TaskRequest(scenario=scenario, steps=steps, compat=compat, robot=robot, **FAULTS[fault].request_fields)
-            rows.append(_row(scenario, fault, AGENTS, lambda: result_json(run_task(request)), repeats))
+            if (scenario, fault) in known:
+                data = known[(scenario, fault)]
+                rows.append(_row(scenario, fault, AGENTS, data, [data["solve_s"]]))
+            else:
+                rows.append(_row(scenario, fault, AGENTS, *_timed(lambda: result_json(run_task(request)), repeats)))
             for method in METHODS:
                 rows.append(_row(scenario, fault, method,
-                                 lambda method=method: solve_classical(method, request).as_json(), repeats))
+                                 *_timed(lambda method=method: solve_classical(method, request).as_json(), repeats)))
     return {"robot": robot, "compat": compat, "steps": list(steps), "repeats": repeats,
             "joint_units": [spec.surface_unit for spec in model.joints], "rows": rows}
 
 
-def _row(scenario: int, fault: str, method: str, solve, repeats: int) -> dict:
+def _timed(solve, repeats: int) -> tuple[dict, list[float]]:
+    """The last answer of `repeats` calls of solve(), and the wall time of each (s)."""
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         data = solve()
         times.append(time.perf_counter() - start)
+    return data, times
+
+
+def _row(scenario: int, fault: str, method: str, data: dict, times: list[float]) -> dict:
     faults = data.get("locked") if method != AGENTS else []
     knowledge = ("told: " + ", ".join(faults) + " locked") if faults else ("none needed" if method == AGENTS else "-")
     if method == AGENTS and fault != "none":

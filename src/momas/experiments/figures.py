@@ -1,13 +1,13 @@
-"""The report's figures (matplotlib, Agg; no display needed), each saved as a PNG.
+"""The report's figures of a whole sweep (matplotlib, Agg; no display needed), each saved as a PNG;
+the figures of one run are momas.present.run_figures.
 
 Every figure has a title, axis labels with units and a legend. Errors are in mm (log scale where
-the fault cases span several decades), iterations as the sweep's mode counts them, joint angles
-in deg, base coordinates in mm (heading in deg, or thesis units in thesis-compatible mode).
+the fault cases span several decades), iterations as the sweep's mode counts them, footsteps in
+deg and mm (base rotation in deg, or thesis units in thesis-compatible mode).
 """
 
 from __future__ import annotations
 
-import csv
 import io
 from collections.abc import Sequence
 from pathlib import Path
@@ -90,64 +90,6 @@ def combination_means_figure(runs: list[Run], triples: list[Triple], faults: Seq
     ax_iter.set_xlabel(steps_axis_label(runs[0].theta_unit if runs else "deg"))
     ax_error.set_title("Mean final error and mean iterations per step combination (over the scenarios)")
     return save(fig, path)
-
-
-def read_trace(path: Path) -> dict[str, np.ndarray]:
-    """A trace TSV as columns of floats keyed by the header names."""
-    with path.open(newline="") as handle:
-        rows = list(csv.reader(handle, delimiter="\t"))
-    data = np.array(rows[1:], dtype=float)
-    return {name: data[:, i] for i, name in enumerate(rows[0])}
-
-
-def trace_figures(trace: dict[str, np.ndarray], title: str, theta_unit: str, target_mm: Sequence[float],
-                  stem: Path) -> list[Path]:
-    """Joint angles, base coordinates and error vs iteration, and the effector's 3-D path."""
-    it = trace["iteration"]
-    paths = []
-
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.subplots()
-    for name in (column for column in trace if column[:1] == "Q" and column[1:].isdigit()):
-        ax.plot(it, trace[name], label=name.lower())
-    ax.set(title=f"{title}: joint angles", xlabel="iteration (accepted move)", ylabel="joint angle (deg)")
-    ax.grid(alpha=0.3)
-    ax.legend(ncol=3, fontsize=8)
-    paths.append(save(fig, stem.with_name(stem.name + "_joints.png")))
-
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.subplots()
-    ax.plot(it, trace["X_Base"], label="x (mm)")
-    ax.plot(it, trace["Y_Base"], label="y (mm)")
-    ax.set(title=f"{title}: base situation", xlabel="iteration (accepted move)", ylabel="base position (mm)")
-    ax.grid(alpha=0.3)
-    twin = ax.twinx()
-    unit = "thesis units: rad" if theta_unit == "thesis" else "deg"
-    twin.plot(it, trace["Theta_Base"], color="tab:green", linestyle="--", label=f"theta ({unit})")
-    twin.set_ylabel(f"base heading theta ({unit})")
-    lines = ax.get_lines() + twin.get_lines()
-    ax.legend(lines, [line.get_label() for line in lines], fontsize=8, loc="center right")
-    paths.append(save(fig, stem.with_name(stem.name + "_base.png")))
-
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.subplots()
-    ax.plot(it, trace["Error_mm"], label="distance effector-target")
-    ax.set_yscale("log")
-    ax.set(title=f"{title}: error", xlabel="iteration (accepted move)", ylabel="error (mm, log scale)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    paths.append(save(fig, stem.with_name(stem.name + "_error_vs_iteration.png")))
-
-    fig = Figure(figsize=(7, 6), layout="constrained")
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(trace["X_E"], trace["Y_E"], trace["Z_E"], label="effector path")
-    ax.scatter(*[[v] for v in (trace["X_E"][0], trace["Y_E"][0], trace["Z_E"][0])], color="tab:blue", marker="o",
-               label="start")
-    ax.scatter(*[[v] for v in target_mm], color="tab:red", marker="x", s=80, label="target")
-    ax.set(title=f"{title}: 3-D path of the effector", xlabel="x (mm)", ylabel="y (mm)", zlabel="z (mm)")
-    ax.legend(fontsize=8)
-    paths.append(save(fig, stem.with_name(stem.name + "_path3d.png")))
-    return paths
 
 
 def random_distributions(runs: list[Run], faults: Sequence[str], iterations_label: str, path: Path) -> Path:

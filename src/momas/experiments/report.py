@@ -4,10 +4,17 @@ Writes DIR/figures/*.png, DIR/tables/*.md and *.csv, and DIR/report.html, one se
 (figures embedded as base64 PNG, no external URL). Sections: the footstep study (bar charts per
 scenario and per fault case, means per combination), the step selection and the retained triple,
 per-scenario plots with the retained steps, the final-results tables for the three fault cases,
-normal vs thesis-compatible mode side by side (run here), the comparison with classical inverse
-kinematics (run here), for random targets, solve rates and distributions, and the tracking of
-moving targets (momas.experiments.tracking, run here). Runs made by the report use the sweep's
-robot (sweep.json), except the tracking study, which is the RobuTER/ULM's.
+normal vs thesis-compatible mode side by side, the comparison with classical inverse kinematics,
+for random targets, solve rates and distributions, and the tracking of moving targets
+(momas.experiments.tracking, run here).
+
+What the sweep ran is read, never run again: the agents' outcomes come from results.csv, the
+per-scenario plots from the traces the sweep wrote (traces/<run_id>.tsv). The report runs only what
+the sweep did not: the other mode of the side-by-side table, the classical methods, the step-policy
+and tracking studies, and a sweep run missing from results.csv (an interrupted sweep; the report
+says which). A missing trace gives no plots and a paragraph saying so (re-running the sweep into
+the folder writes it). Runs made by the report use the sweep's robot, tolerance and round limit
+(sweep.json), except the studies, which are the RobuTER/ULM's.
 """
 
 from __future__ import annotations
@@ -15,11 +22,12 @@ from __future__ import annotations
 import base64
 import html
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from momas import __version__
-from momas.api import TaskRequest, run_task
+from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import result_json
 from momas.experiments import figures
@@ -30,8 +38,8 @@ from momas.experiments.sweep import read_results
 from momas.experiments.tables import (Run, Table, Triple, combination_means, final_results, parse_rows,
                                       solve_rates, step_selection, triple_label)
 from momas.io_atomic import write_text_atomic
-from momas.robot.catalog import DEFAULT_ROBOT
-from momas.scenarios import thesis_scenario
+from momas.present import run_figures
+from momas.robot.catalog import DEFAULT_ROBOT, load_robot
 
 THETA_EXPLANATION = (
     "Why the two modes differ: the original program stored the base heading as a plain number that "
@@ -104,13 +112,13 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     faults = [f for f in FAULTS if any(r.fault == f for r in runs)]
     if scenario_runs:
         retained = _footstep_study(report, scenario_runs, faults, iterations_label)
-        _retained_plots(report, scenario_runs, retained, out_dir)
+        _retained_plots(report, scenario_runs, retained, out_dir, robot)
         report.heading("Final results with the retained steps")
         for fault in faults:
             report.table(final_results(scenario_runs, retained, fault, FAULTS[fault].title))
-        _modes_side_by_side(report, sorted({r.scenario for r in scenario_runs}), faults, retained, robot)
-        _classical(report, compat, retained, compare_repeats, sorted({r.scenario for r in scenario_runs}), faults,
-                   robot)
+        swept = SweptRuns(scenario_runs, retained, compat, robot, settings)
+        _modes_side_by_side(report, swept, faults)
+        _classical(report, swept, compare_repeats, faults)
     random_runs = [r for r in runs if r.scenario is None]
     if random_runs:
         report.heading("Random reachable targets")
@@ -163,50 +171,100 @@ def _footstep_study(report: Report, runs: list[Run], faults: list[str], iteratio
     return retained
 
 
-def _retained_plots(report: Report, runs: list[Run], retained: Triple, out_dir: Path) -> None:
+@dataclass
+class SweptRuns:
+    """The sweep's agents runs at the retained steps, read by (scenario, fault key); a case the sweep
+    did not run (the other mode, an interrupted sweep) is run here with the sweep's settings."""
+
+    runs: list[Run]
+    steps: Triple
+    compat: str | None
+    robot: str
+    settings: dict
+    made_here: list[str] = field(default_factory=list)  # sweep runs missing from results.csv, run by the report
+
+    def __post_init__(self) -> None:
+        self._rows = {(r.scenario, r.fault): r for r in self.runs if r.method == AGENTS and r.steps == self.steps}
+
+    @property
+    def scenarios(self) -> list[int]:
+        return sorted({r.scenario for r in self.runs})
+
+    def outcome(self, scenario: int, fault: str, compat: str | None) -> dict:
+        """status, iterations, error_mm, base {x_mm, y_mm, theta}, joints_deg and solve_s (wall time, s)."""
+        row = self._rows.get((scenario, fault)) if compat == self.compat else None
+        if row is not None:
+            return {"status": row.status, "iterations": row.iterations, "error_mm": row.error_mm,
+                    "base": dict(zip(("x_mm", "y_mm", "theta"), row.base)), "joints_deg": list(row.joints_deg),
+                    "solve_s": row.runtime_s}
+        if compat == self.compat:
+            self.made_here.append(f"scenario {scenario}, {FAULTS[fault].title}")
+        request = TaskRequest(scenario=scenario, steps=self.steps, compat=compat, robot=self.robot,
+                              tolerance_mm=self.settings.get("tolerance_mm", DEFAULT_TOLERANCE_MM),
+                              max_iterations=self.settings.get("max_iterations", DEFAULT_MAX_ITERATIONS),
+                              **FAULTS[fault].request_fields)
+        start = time.perf_counter()
+        data = result_json(run_task(request))
+        return {**data, "solve_s": time.perf_counter() - start}
+
+
+RETAINED_FIGURES = (("joints", "joints", "joint values vs iteration"), ("base", "base", "base x, y, theta vs iteration"),
+                    ("error", "error_vs_iteration", "error vs iteration"),
+                    ("path3d", "path3d", "3-D path of the effector (target marked x)"))
+
+
+def _retained_plots(report: Report, runs: list[Run], retained: Triple, out_dir: Path, robot: str) -> None:
+    """The plots of the sweep's fault-free runs with the retained steps, from the traces it wrote."""
     report.heading(f"Per-scenario plots with the retained steps ({triple_label(retained)}), no fault")
+    joint_units = tuple(spec.surface_unit for spec in load_robot(robot).joints)
+    missing = []
     for r in sorted((r for r in runs if r.steps == retained and r.fault == "none"), key=lambda r: r.scenario):
         trace_path = out_dir / "traces" / f"{r.run_id}.tsv"
         if not trace_path.is_file():
+            missing.append(f"traces/{r.run_id}.tsv")
             continue
-        target = thesis_scenario(r.scenario).target_mm
-        paths = figures.trace_figures(figures.read_trace(trace_path), f"Scenario {r.scenario}", r.theta_unit, target,
-                                      out_dir / "figures" / f"scenario{r.scenario}_retained")
-        for path, what in zip(paths, ("joint angles", "base x, y, theta", "error", "3-D path of the effector")):
-            report.figure(path, f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} vs iteration."
-                          if what != "3-D path of the effector" else
-                          f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what} (target marked x).")
+        trace = run_figures.read_trace(trace_path, joint_units, r.theta_unit, r.target_mm)
+        for name, suffix, what in RETAINED_FIGURES:
+            path = out_dir / "figures" / f"scenario{r.scenario}_retained_{suffix}.png"
+            figures.save(run_figures.run_figure(trace, name, f"Scenario {r.scenario}"), path)
+            report.figure(path, f"Scenario {r.scenario}, steps ({triple_label(retained)}): {what}.")
+    if missing:
+        report.paragraph(f"No plots for {len(missing)} run(s) of results.csv whose trace is missing "
+                         f"({', '.join(missing)}); running the sweep again into this folder writes them.")
 
 
-def _modes_side_by_side(report: Report, scenarios: list[int], faults: list[str], steps: Triple, robot: str) -> None:
+def _modes_side_by_side(report: Report, swept: SweptRuns, faults: list[str]) -> None:
     report.heading("Normal mode and thesis-compatible mode side by side")
     rows = []
-    for s in scenarios:
+    for s in swept.scenarios:
         for fault in faults:
             cells = [str(s), FAULTS[fault].title]
             for compat in (None, "thesis"):
-                data = result_json(run_task(TaskRequest(scenario=s, steps=steps, compat=compat, robot=robot,
-                                                        **FAULTS[fault].request_fields)))
+                data = swept.outcome(s, fault, compat)
                 cells += [str(data["iterations"]), f"{data['error_mm']:.4f}", f"{data['base']['theta']:.4f}"]
             rows.append(tuple(cells))
+    mode = "thesis-compatible" if swept.compat == "thesis" else "normal"
+    other = "normal" if swept.compat == "thesis" else "thesis-compatible"
     report.table(Table(
-        "modes_side_by_side", f"Steps ({triple_label(steps)}) in both modes (run by the report)",
+        "modes_side_by_side", f"Steps ({triple_label(swept.steps)}) in both modes "
+                              f"({mode} mode: the sweep's runs; {other} mode: run by the report)",
         ("scenario", "fault", "normal: iterations (moves)", "normal: error (mm)", "normal: final theta (deg)",
          "thesis: iterations (rounds)", "thesis: error (mm)", "thesis: final theta (thesis units = rad)"),
         tuple(rows)))
     report.paragraph(THETA_EXPLANATION)
 
 
-def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, scenarios: list[int],
-               faults: list[str], robot: str) -> None:
+def _classical(report: Report, swept: SweptRuns, repeats: int, faults: list[str]) -> None:
     report.heading("Comparison with classical inverse kinematics (run, not quoted)")
-    data = compare(compat, steps, repeats, scenarios, faults, robot)
+    agents = {(s, f): swept.outcome(s, f, swept.compat) for s in swept.scenarios for f in faults}
+    data = compare(swept.compat, swept.steps, repeats, swept.scenarios, faults, swept.robot, agent_results=agents)
     report.paragraph(
         "Classical methods, computed here: (a) the thesis's scheme, base driven towards the target until "
         "the arm reaches it, then the arm's IK solved numerically; (b) whole-body IK of the base and every joint. "
         "Both solve the position only, within the joint limits (SciPy bounded least squares on a Robotics "
-        "Toolbox chain), and are told which parts are locked; the agents are not. Errors are checked with "
-        f"momas's forward kinematics. Wall time: median of {repeats} solves. The thesis quoted 4.8689, 5.4928, "
+        "Toolbox chain), and are told which parts are broken (they lock them); the agents are not. Errors are "
+        f"checked with momas's forward kinematics. Wall time: median of {repeats} solves for the classical "
+        "methods; for the agents, the sweep's run (results.csv runtime_s). The thesis quoted 4.8689, 5.4928, "
         "6.67, 12.3714 and 33.762 mm for a classical method on scenarios 1-5 (no fault).")
     rows = tuple(
         (str(r["scenario"]), FAULTS[r["fault"]].title, method_title(r["method"]), r["fault_knowledge"], r["status"],
@@ -215,6 +273,9 @@ def _classical(report: Report, compat: str | None, steps: Triple, repeats: int, 
          ", ".join(f"{q:.2f}" for q in r["joints_deg"])) for r in data["rows"])
     columns = tuple(markdown_table(data).splitlines()[0].strip("| ").split(" | "))
     report.table(Table("compare", "Agents vs classical inverse kinematics", columns, rows))
+    if swept.made_here:
+        report.paragraph("Not in results.csv (an interrupted sweep?), so run by the report: "
+                         + "; ".join(dict.fromkeys(swept.made_here)) + ".")
 
 
 def _policies(report: Report) -> None:

@@ -77,6 +77,8 @@ class Run:
     base: tuple[float, float, float]
     theta_unit: str
     compat: str | None
+    target_mm: tuple[float, float, float] | None = None
+    runtime_s: float | None = None  # wall time of the run in the sweep
 
 
 def parse_rows(rows: list[dict[str, str]]) -> list[Run]:
@@ -90,7 +92,9 @@ def parse_rows(rows: list[dict[str, str]]) -> list[Run]:
             status=r["status"], iterations=int(r["iterations"]), rounds=int(r["rounds"]) if r["rounds"] else None,
             error_mm=float(r["error_mm"]), joints_deg=tuple(float(r[f"q{k}"]) for k in range(1, _joint_count(r) + 1)),
             base=(float(r["base_x_mm"]), float(r["base_y_mm"]), float(r["base_theta"])),
-            theta_unit=r["theta_unit"], compat=r["compat"] or None))
+            theta_unit=r["theta_unit"], compat=r["compat"] or None,
+            target_mm=tuple(float(r[f"target_{axis}_mm"]) for axis in "xyz") if r.get("target_x_mm") else None,
+            runtime_s=float(r["runtime_s"]) if r.get("runtime_s") else None))
     return out
 
 

@@ -21,11 +21,11 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
+from momas.present.run_figures import RUN_FIGURES, result_figure_png
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 from momas.web.examples import example_files
-from momas.web.figures import FIGURES, figure_png
 from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
 from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
 from momas.web.sweeps import SweepManager
@@ -202,12 +202,12 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
                         headers={"Content-Disposition": f'attachment; filename="momas-{task.id}.tsv"'})
 
     @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
-             summary=f"A figure of a finished task: {', '.join(FIGURES)}")
+             summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}")
     async def figure(task_id: str, name: str):
         task = find_task(task_id)
-        if name not in FIGURES:
-            raise HTTPException(404, f"name: must be one of {', '.join(FIGURES)}")
-        png = await asyncio.to_thread(figure_png, finished_result(task), name)
+        if name not in RUN_FIGURES:
+            raise HTTPException(404, f"name: must be one of {', '.join(RUN_FIGURES)}")
+        png = await asyncio.to_thread(result_figure_png, finished_result(task), name)
         return Response(png, media_type="image/png",
                         headers={"Content-Disposition": f'attachment; filename="momas-{task.id}-{name}.png"'})
 
