@@ -143,3 +143,43 @@ def test_step_policy_table_is_the_study_of_momas_evaluate_policies(report_dir):
             rounds, error = r[column].split(" / ")
             assert int(rounds) == s[policy]["rounds"] and float(error) == pytest.approx(s[policy]["error_mm"], abs=5e-5)
     assert {r["diagnosis"] for r in rows} >= {"reached", "local minimum", "unreachable"}
+
+
+def test_the_report_reads_the_sweeps_runs_and_traces_instead_of_running_them(report_dir, tmp_path, monkeypatch):
+    import json
+    import shutil
+
+    import momas.api
+    from momas.experiments.report import build_report
+
+    folder = tmp_path / "sweep"
+    shutil.copytree(report_dir, folder)
+    settings = json.loads((folder / "sweep.json").read_text())
+    rows = [r for r in read_csv(folder / "results.csv") if r["method"] == "agents"]
+    swept = {(int(r["scenario"]), (float(r["joint_step"]), float(r["base_translation_step"]),
+                                   float(r["base_rotation_step"])),
+              tuple(FAULTS[r["fault"]].request_fields.get("fail_joints", ())),
+              bool(FAULTS[r["fault"]].request_fields.get("fail_base", False)), settings["compat"],
+              settings["tolerance_mm"], settings["max_iterations"]) for r in rows}
+    ran = []
+    run_direct = momas.api._run_direct  # every direct run of momas.api.run_task goes through it
+
+    def counting(task, *args):
+        ran.append((task.scenario, tuple(task.steps_given), tuple(sorted(j + 1 for j in task.failed_joints)),
+                    task.base_failed, task.mode.compat, task.tolerance_mm, task.max_rounds))
+        return run_direct(task, *args)
+
+    monkeypatch.setattr(momas.api, "_run_direct", counting)
+    choice = read_csv(folder / "tables" / "selection_final_choice.csv")
+    steps = next(r["steps J,T,R"] for r in choice if r["retained"] == "yes")
+    retained = next(r for r in rows if r["scenario"] == "4" and r["fault"] == "none" and ",".join(
+        f"{float(r[k]):g}" for k in ("joint_step", "base_translation_step", "base_rotation_step")) == steps)
+    (folder / "traces" / f"{retained['run_id']}.tsv").unlink()
+    for old in (folder / "figures").glob("scenario*_retained_*.png"):
+        old.unlink()
+    text = build_report(folder, compare_repeats=1).read_text()
+    assert ran and not [task for task in ran if task in swept]  # it ran other things, none of the sweep's runs
+    assert f"traces/{retained['run_id']}.tsv" in text and "trace is missing" in text
+    assert not list((folder / "figures").glob("scenario4_retained_*.png"))
+    assert len(list((folder / "figures").glob("scenario1_retained_*.png"))) == 4  # from its trace file
+
