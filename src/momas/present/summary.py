@@ -74,11 +74,10 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
         lines.append(f"  escapes    {e['tried']} tried, {e['improved']} improved, {e['backtracked']} backtracked")
     if "fault_timing" in data:
         t = data["fault_timing"]
-        detected = ", ".join(f"{d['part']} in round {d['round']}" for d in t["detected"]) or "none"
-        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; detected: {detected}")
-    elif data["faults"].get("detected"):
-        detected = ", ".join(f"{d['part']} in round {d['round']}" for d in data["faults"]["detected"])
-        lines.append(f"  detected   {detected}")
+        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; "
+                     f"detected: {_detected_text(t['detected'])}")
+    elif data["faults"].get("detected"):  # silent faults injected by the operator
+        lines.append(f"  detected   {_detected_text(data['faults']['detected'])}")
     if "orientation_error_deg" in data:
         lines.append(f"  orientation error {data['orientation_error_deg']:.4f} deg")
     if "tracking" in data:
@@ -87,3 +86,7 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
     if "obstacles" in data:
         lines.append(f"  obstacles  {data['obstacles']['count']}, collisions {data['obstacles']['collisions']}")
     return lines
+
+
+def _detected_text(detected: list[dict]) -> str:
+    return ", ".join(f"{d['part']} in round {d['round']}" for d in detected) or "none"
