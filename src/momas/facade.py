@@ -1,0 +1,107 @@
+"""The facade behind `momas.run`: one call from keyword arguments to a result a notebook can read.
+
+`run(scenario=1, compat="thesis")` takes the fields of the task schema (momas.schema.TaskRequest,
+surface units: mm, deg, joints from 1) as keywords and returns a `RunResult`: the task's
+`momas.control.task.TaskResult` (status, iterations, trace...) with helpers to look at it:
+`to_json()` (momas.result.result_json), `to_pandas()` (the trace as a DataFrame; needs pandas, the
+`notebook` extra) and `plot(name)` (the figures of momas.present.run_figures; needs matplotlib).
+
+Stability, as Mesa labels its features: the thesis's task (STABLE_FIELDS) is stable; the features
+beyond the thesis (EXPERIMENTAL_FIELDS) are experimental: their fields, results and defaults may
+still change between versions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING, Any
+
+from momas.api import run_task
+from momas.control.task import TaskResult
+from momas.errors import InvalidInput
+from momas.optional import require
+from momas.result import result_json
+from momas.runtime.options import RuntimeOptions
+from momas.schema import FIELDS, TaskRequest
+from momas.sim import DEFAULT_ROBOT_BACKEND
+from momas.trace import TARGET_COLUMNS, surface_values, trace_header
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.figure import Figure
+
+STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "fail_joints", "fail_base", "compat",
+                 "tolerance_mm", "max_iterations", "robot")
+EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
+
+# Trace columns (momas.trace) -> DataFrame columns; the joints' and the heading's names take their unit.
+_FRAME_NAMES = {"X_Base": "base_x_mm", "Y_Base": "base_y_mm", "X_E": "effector_x_mm", "Y_E": "effector_y_mm",
+                "Z_E": "effector_z_mm", "Error_mm": "error_mm",
+                **{name: f"target_{name[0].lower()}_mm" for name in TARGET_COLUMNS}}
+
+
+@dataclasses.dataclass
+class RunResult(TaskResult):
+    """A finished task (every field and property of TaskResult) with helpers for a notebook.
+
+    Units: the surface units of momas.result (mm; each joint in deg, or mm if prismatic; the base
+    heading in deg, or in the original program's units, rad, with compat="thesis")."""
+
+    @classmethod
+    def of(cls, result: TaskResult) -> "RunResult":
+        """`result` as a RunResult (a shallow copy: the trace and the task are shared)."""
+        return cls(**{f.name: getattr(result, f.name) for f in dataclasses.fields(TaskResult)})
+
+    def to_json(self) -> dict[str, Any]:
+        """The result as the JSON object of `momas run --json` (momas.result.result_json)."""
+        return result_json(self)
+
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The trace as a DataFrame, one row per accepted move (row 0: the initial state).
+
+        Columns: iteration; q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
+        base_theta_deg (base_theta_rad with compat="thesis"); effector_x_mm, effector_y_mm,
+        effector_z_mm (world frame); error_mm; and target_x_mm.. with a moving target."""
+        require("pandas", "to_pandas", extra="notebook")
+        import pandas
+
+        header = trace_header(self.task.model.n_joints, self.task.trajectory is not None)
+        rows = [[row.iteration, *values] for row, values in zip(self.trace, surface_values(self))]
+        return pandas.DataFrame(rows, columns=[self._column(name) for name in header])
+
+    def _column(self, trace_name: str) -> str:
+        if trace_name.startswith("Q"):
+            return f"q{trace_name[1:]}_{self.task.model.joints[int(trace_name[1:]) - 1].surface_unit}"
+        if trace_name == "Theta_Base":
+            return "base_theta_rad" if self.task.mode.thesis else "base_theta_deg"
+        return _FRAME_NAMES.get(trace_name, trace_name)
+
+    def plot(self, name: str = "error", title: str | None = None) -> "Figure":
+        """The figure `name` of this run: "error", "joints", "base" or "path3d" (RUN_FIGURES of
+        momas.present.run_figures), a matplotlib Figure titled by the scenario or the target."""
+        require("matplotlib", "plot", extra="notebook")
+        from momas.present.run_figures import RUN_FIGURES, result_title, run_figure, trace_columns
+
+        if name not in RUN_FIGURES:
+            raise InvalidInput(f"name: must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
+        return run_figure(trace_columns(self), name, title or result_title(self))
+
+
+def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, observer=None,
+        options: RuntimeOptions | None = None, **fields: Any) -> RunResult:
+    """Run one task to its end and return its RunResult.
+
+    fields: the task, as the keywords of momas.schema.TaskRequest (`momas schema` lists them with
+    their units and ranges), e.g. run(scenario=1, compat="thesis") or
+    run(target_mm=(600, 0, 900), robot="planar3"). Bad input raises momas.errors.InvalidInput
+    "field: why". runtime, robot_backend, observer, options: as momas.api.run_task.
+
+    Stable: scenario, target_mm, base, joints_deg, steps, fail_joints, fail_base, compat,
+    tolerance_mm, max_iterations, robot.
+    Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
+    fault_at_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
+    trajectory, trajectory_params, obstacles; runtime "spade" and the simulator robot backends.
+    """
+    result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
+                      robot_backend=robot_backend)
+    return RunResult.of(result)
