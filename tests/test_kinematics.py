@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.kinematics import arm_transform, effector_pose, effector_poses, effector_position, euler_angles_rad
+from momas.robot.kinematics import effector_pose, effector_poses, effector_position, euler_angles_rad
 from momas.robot.state import RobotState
 
 MODEL = load_robot("robuter_ulm")
@@ -85,7 +85,7 @@ def test_euler_angles_rebuild_the_rotation_with_scipy():
     # SYSTEM.md's classical Euler angles are intrinsic z-x-z: M_R_E = Rz(psi) Rx(theta) Rz(phi).
     _, joints = random_states(np.random.default_rng(3), 100)
     for q in joints:
-        pose = arm_transform(MODEL, q)
+        pose = MODEL.fkine(q)
         rebuilt = Rotation.from_euler("ZXZ", euler_angles_rad(pose)).as_matrix()
         np.testing.assert_allclose(rebuilt, pose[:3, :3], atol=1e-12)
 

@@ -3,10 +3,8 @@
 Random configurations (joints uniform within their limits; for a mobile base, x and y uniform in
 +-5 m and the heading in [-pi, pi)) go through `momas.robot.kinematics.effector_poses` and through
 one of:
-  rtb       Robotics Toolbox for Python: the robot rebuilt from the *source* rows (an ETS of
-            RotX/TransX/RotZ/TransZ for MDH, RotZ/TransZ/TransX/RotX for standard DH, with the base
-            as tx(x) ty(y) Rz(theta) variables and the mount as constants), or the URDF file read by
-            rtb's own parser;
+  rtb       Robotics Toolbox for Python: the robot rebuilt by RTB from the *source* rows or the
+            URDF file (momas.robot.rtb_bridge, RobotModel.to_rtb), its base placed by spatialmath;
   pybullet  PyBullet loading the URDF that `momas export-urdf` writes (base: a planar x/y/yaw chain);
   mujoco    MuJoCo loading the MJCF that `momas export-mjcf` writes.
 The result is the largest effector position difference in mm.
@@ -14,7 +12,6 @@ The result is the largest effector position difference in mm.
 
 from __future__ import annotations
 
-import re
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -26,10 +23,10 @@ from momas.optional import require
 from momas.robot.export import EFFECTOR, to_mjcf, to_urdf
 from momas.robot.kinematics import effector_poses
 from momas.robot.model import RobotModel
+from momas.robot.rtb_bridge import MM_TO_M, check_urdf_axes, place_base, rtb_robot
 
 AGAINST = ("rtb", "pybullet", "mujoco")
 BASE_RANGE_MM = 5000.0
-MM_TO_M = 1e-3
 
 
 def random_configurations(model: RobotModel, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -68,64 +65,15 @@ def _planar_values(model: RobotModel, base: np.ndarray, q: np.ndarray) -> list[f
 
 def _rtb(model: RobotModel, bases: np.ndarray, joints: np.ndarray):
     import roboticstoolbox as rtb
-    from spatialmath import SE3
 
-    source = model.source
-    mx, my, mz = (v * MM_TO_M for v in model.mount_mm)
-    if source is not None and source.convention == "urdf":
-        from roboticstoolbox.models.URDF.URDFRobot import URDF_file
-
-        _check_rtb_urdf_axes(source.urdf_path)
-        # Meshes do not matter for kinematics; rtb would insist on finding them.
-        elinks, name, _ = URDF_file(source.urdf_path, patch=lambda text: re.sub(
-            r"<(visual|collision)\b.*?</\1>", "", text, flags=re.S))
-        robot = rtb.Robot(elinks, name=name)
-        order = _rtb_joint_order(robot, source.tip_link)
-        out = []
-        for base, q in zip(bases, joints):
-            robot.base = SE3(base[0] * MM_TO_M, base[1] * MM_TO_M, 0) * SE3.Rz(base[2]) * SE3(mx, my, mz)
-            values = np.zeros(robot.n)
-            values[order] = [v * MM_TO_M if s.prismatic else v for v, s in zip(q, model.joints)]
-            out.append(robot.fkine(values, end=source.tip_link).t / MM_TO_M)
-        return np.array(out), rtb.__version__
-    ets = rtb.ETS()
-    if model.base.mobile:
-        ets = ets * rtb.ET.tx() * rtb.ET.ty() * rtb.ET.Rz()
-    ets = ets * rtb.ET.tx(mx) * rtb.ET.ty(my) * rtb.ET.tz(mz)
-    for row in source.rows:
-        revolute, prismatic = row.joint is not None and row.kind == "revolute", row.joint is not None and row.kind == "prismatic"
-        rz = [rtb.ET.Rz(row.theta_rad)] + ([rtb.ET.Rz()] if revolute else [])
-        tz = [rtb.ET.tz(row.d_mm * MM_TO_M)] + ([rtb.ET.tz()] if prismatic else [])
-        rx, tx = [rtb.ET.Rx(row.alpha_rad)], [rtb.ET.tx(row.a_mm * MM_TO_M)]
-        for et in (rx + tx + rz + tz if source.convention == "mdh" else rz + tz + tx + rx):
-            ets = ets * et
-    robot = rtb.Robot(ets, name=model.name)
-    out = [robot.fkine(_planar_values(model, base, q)).t / MM_TO_M for base, q in zip(bases, joints)]
+    if model.source is not None and model.source.convention == "urdf":
+        check_urdf_axes(model.source.urdf_path, "against", ": use --against mujoco or pybullet")
+    robot = rtb_robot(model, field="against")
+    out = []
+    for base, q in zip(bases, joints):
+        place_base(robot, model, base)
+        out.append(robot.fkine([v * MM_TO_M if s.prismatic else v for v, s in zip(q, model.joints)]).t / MM_TO_M)
     return np.array(out), rtb.__version__
-
-
-def _check_rtb_urdf_axes(path: str) -> None:
-    """rtb 1.5's URDF import handles only joint axes along x, y or z (others give wrong poses)."""
-    import yourdfpy
-
-    urdf = yourdfpy.URDF.load(path, load_meshes=False, build_scene_graph=False,
-                              build_collision_scene_graph=False, load_collision_meshes=False)
-    for joint in urdf.robot.joints:
-        axis = np.abs(np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float))
-        if joint.type != "fixed" and np.count_nonzero(axis > 1e-12) != 1:
-            raise InvalidInput(f"against: rtb's URDF import handles joint axes along x, y or z only; joint "
-                               f"{joint.name} has axis {joint.axis.tolist()}: use --against mujoco or pybullet")
-
-
-def _rtb_joint_order(robot, tip_link: str) -> list[int]:
-    """rtb's joint indices of the joints from the root to `tip_link`, in chain order."""
-    link = next(link for link in robot.links if link.name == tip_link)
-    order = []
-    while link is not None:
-        if link.isjoint:
-            order.append(link.jindex)
-        link = link.parent
-    return order[::-1]
 
 
 def _pybullet(model: RobotModel, bases: np.ndarray, joints: np.ndarray):

@@ -25,14 +25,14 @@ from typing import Any
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.obstacles import ObstacleMap
 from momas.control.task import TaskResult
-from momas.robot.kinematics import arm_transform, euler_angles_rad
+from momas.robot.kinematics import euler_angles_rad
 
 
 def result_json(result: TaskResult) -> dict[str, Any]:
     """The result as the JSON object of `momas run --json` (floats unrounded)."""
     task, final = result.task, result.final
     key = final.state_key
-    psi, theta, phi = euler_angles_rad(arm_transform(task.model, key[3:]))
+    psi, theta, phi = euler_angles_rad(task.model.fkine(key[3:]))
     return {
         "scenario": task.scenario,
         "status": result.status,

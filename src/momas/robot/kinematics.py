@@ -2,8 +2,9 @@
 
 Frames (SYSTEM.md section 1): R_A world, R_B base, R_M arm base, R_E effector. Lengths in mm,
 angles in rad (prismatic joint values in mm). The arm is the model's normal-form chain (fixed
-transform, then the joint's motion along local z, per frame; see momas.robot.model). `effector_pose` evaluates one state with plain 4x4 products (the reference);
-`effector_poses` evaluates a batch of candidate states in one vectorised call.
+transform, then the joint's motion along local z, per frame; see momas.robot.model). `effector_pose`
+evaluates one state with plain 4x4 products (the reference: RobotModel.fkine); `effector_poses`
+evaluates a batch of candidate states in one vectorised call.
 """
 
 from __future__ import annotations
@@ -16,43 +17,9 @@ from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
 
-def joint_motion(prismatic: bool, value: float) -> np.ndarray:
-    """The motion of one joint along its local z: RotZ(q rad), or TransZ(q mm) if prismatic."""
-    if prismatic:
-        t = np.eye(4)
-        t[2, 3] = value
-        return t
-    c, s = math.cos(value), math.sin(value)
-    return np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-
-
-def arm_transform(model: RobotModel, joints: tuple[float, ...] | list[float]) -> np.ndarray:
-    """M_T_E: the effector frame in the arm base frame R_M (4x4, mm); joints in rad or mm."""
-    t = np.eye(4)
-    for frame in model.frames:
-        t = t @ frame.matrix()
-        if frame.joint is not None:
-            t = t @ joint_motion(model.joints[frame.joint].prismatic, joints[frame.joint])
-    return t
-
-
-def base_transform(model: RobotModel, state: RobotState) -> np.ndarray:
-    """A_T_B * B_T_M: the arm base frame R_M in the world frame R_A (4x4, mm)."""
-    c, s = math.cos(state.base_theta_rad), math.sin(state.base_theta_rad)
-    mx, my, mz = model.mount_mm
-    return np.array(
-        [
-            [c, -s, 0.0, state.base_x_mm + c * mx - s * my],
-            [s, c, 0.0, state.base_y_mm + s * mx + c * my],
-            [0.0, 0.0, 1.0, mz],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
-
-
 def effector_pose(model: RobotModel, state: RobotState) -> np.ndarray:
     """A_T_E: the effector frame in the world frame (4x4, mm)."""
-    return base_transform(model, state) @ arm_transform(model, state.joints_rad)
+    return model.fkine(state.joints_rad, base=(state.base_x_mm, state.base_y_mm, state.base_theta_rad))
 
 
 def effector_position(model: RobotModel, state: RobotState) -> np.ndarray:

@@ -20,10 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from momas.errors import RobotFileError
-from momas.robot.transforms import rot_x, rot_z, translation
+from momas.errors import InvalidInput, RobotFileError
+from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
+ANGLE_UNITS = ("rad", "deg")
 CONVENTIONS = ("mdh", "dh")
 
 
@@ -154,6 +155,55 @@ class RobotModel:
     def upper_limits(self) -> np.ndarray:
         """Upper joint limits in internal units (rad or mm), shape (n,)."""
         return np.array([j.upper for j in self.joints])
+
+    def fkine(self, q, unit: str = "rad", base=None) -> np.ndarray:
+        """Forward kinematics, as the Robotics Toolbox's `fkine`: the effector pose for joint values
+        `q`, a 4x4 homogeneous transform (numpy array; translation in mm).
+
+        q: q1..qn in internal units: rad for a revolute joint, mm for a prismatic one; with
+        unit="deg", revolute values (and the base heading) in deg, prismatic values still in mm.
+        base: None gives M_T_E, the effector frame R_E in the arm base frame R_M; the base pose
+        (x_mm, y_mm, theta) in the world frame R_A gives A_T_E = A_T_B * B_T_M * M_T_E, the
+        effector in the world (frames of SYSTEM.md section 1)."""
+        if unit not in ANGLE_UNITS:
+            raise InvalidInput(f"unit: must be one of {', '.join(ANGLE_UNITS)}, got {unit!r}")
+        if len(q) != self.n_joints:
+            raise InvalidInput(f"q: expected {self.n_joints} joint values (robot {self.name}), got {len(q)}")
+        if unit == "deg":
+            q = [spec.from_surface(v) for v, spec in zip(q, self.joints)]
+        t = np.eye(4)
+        for frame in self.frames:
+            t = t @ frame.matrix()
+            if frame.joint is not None:
+                t = t @ joint_motion(self.joints[frame.joint].prismatic, q[frame.joint])
+        return t if base is None else self.arm_base_pose(base, unit) @ t
+
+    def arm_base_pose(self, base, unit: str = "rad") -> np.ndarray:
+        """A_T_M = A_T_B * B_T_M: the arm base frame R_M in the world frame R_A (4x4, mm) for the
+        base pose (x_mm, y_mm, theta) (theta in rad, or deg with unit="deg")."""
+        x_mm, y_mm, theta = base
+        theta_rad = math.radians(theta) if unit == "deg" else theta
+        c, s = math.cos(theta_rad), math.sin(theta_rad)
+        mx, my, mz = self.mount_mm
+        return np.array([[c, -s, 0.0, x_mm + c * mx - s * my], [s, c, 0.0, y_mm + s * mx + c * my],
+                         [0.0, 0.0, 1.0, mz], [0.0, 0.0, 0.0, 1.0]])
+
+    def to_rtb(self, base=None, unit: str = "rad"):
+        """This robot as a Robotics Toolbox for Python robot (an ERobot, `roboticstoolbox.Robot`),
+        built by RTB from the source rows or URDF (momas.robot.rtb_bridge). Experimental.
+
+        RTB works in SI: its q is rad (revolute) and m (prismatic; ours: mm), its poses in m.
+        base: None puts the RTB robot's base at the arm base frame R_M (its fkine is M_T_E in m);
+        a base pose (x_mm, y_mm, theta), as in `fkine`, puts it at A_T_M composed by spatialmath (its
+        fkine is A_T_E in m).
+        Needs roboticstoolbox-python (the sim extra)."""
+        from momas.robot.rtb_bridge import place_base, rtb_robot
+
+        robot = rtb_robot(self)
+        if base is not None:
+            x_mm, y_mm, theta = base
+            place_base(robot, self, (x_mm, y_mm, math.radians(theta) if unit == "deg" else theta))
+        return robot
 
     def with_joint_max(self, joint: int, max_rad: float) -> "RobotModel":
         """A copy with joint `joint` (0-based)'s upper limit replaced."""

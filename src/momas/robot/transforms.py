@@ -29,6 +29,16 @@ def translation(x_mm: float, y_mm: float, z_mm: float) -> np.ndarray:
     return t
 
 
+def joint_motion(prismatic: bool, value: float) -> np.ndarray:
+    """The motion of one joint along its local z: RotZ(q rad), or TransZ(q mm) if prismatic."""
+    if prismatic:
+        t = np.eye(4)
+        t[2, 3] = value
+        return t
+    c, s = math.cos(value), math.sin(value)
+    return np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
 def z_to_axis(axis: np.ndarray) -> np.ndarray:
     """A rotation (4x4) that maps the z axis onto the unit vector `axis` (Rodrigues' formula)."""
     a = np.asarray(axis, dtype=float)
