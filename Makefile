@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp docs docs-images
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -68,5 +68,18 @@ lint-imports: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/momas bench
 
+# The documentation site (mkdocs.yml, docs/): every warning is an error; the pages go to site/.
+DOCS_STAMP := $(VENV)/.docs-installed
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $@
+
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
+# The docs' pictures, made by the project (scripts/docs-images: the web app in headless Chromium).
+docs-images: $(STAMP) $(VENDOR)/.built browser
+	$(BIN)/python scripts/docs-images
+
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts site

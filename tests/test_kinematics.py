@@ -82,7 +82,7 @@ def test_incremental_kinematics_equals_full_chain():
 
 
 def test_euler_angles_rebuild_the_rotation_with_scipy():
-    # SYSTEM.md's classical Euler angles are intrinsic z-x-z: M_R_E = Rz(psi) Rx(theta) Rz(phi).
+    # docs/spec.md's classical Euler angles are intrinsic z-x-z: M_R_E = Rz(psi) Rx(theta) Rz(phi).
     _, joints = random_states(np.random.default_rng(3), 100)
     for q in joints:
         pose = arm_transform(MODEL, q)

@@ -22,7 +22,7 @@ from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_r
 from momas.runtime.direct import run_direct
 
 ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
-ZERO_EFFECTOR_MM = (432.0, -108.49, 434.0)  # SYSTEM.md section 1: all joints at 0, base at (0, 0, 0)
+ZERO_EFFECTOR_MM = (432.0, -108.49, 434.0)  # docs/spec.md section 1: all joints at 0, base at (0, 0, 0)
 
 
 def sniffed_run(request, robot=None):

@@ -30,7 +30,7 @@ def test_annex_b_trace_is_reproduced(tmp_path, annex_b):
 
 def test_published_iteration_counts_of_the_thesis_runs():
     # Scenario 2 with the retained steps runs 810 Contract-Net rounds in the original program,
-    # the last one finding no improving move (SYSTEM.md section 8; the benchmark figure).
+    # the last one finding no improving move (docs/spec.md section 8; the benchmark figure).
     result = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--json", check=True).stdout)
     assert result["status"] == "stalled"
     assert result["iterations"] == 810

@@ -100,7 +100,7 @@ class TaskRequest:
         metavar="I[,J...]")
     fail_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--fail-base")
     compat: Literal[COMPAT_MODES] | None = _field(
-        None, "thesis: reproduce the original program, its unit slip included (SYSTEM.md section 8); "
+        None, "thesis: reproduce the original program, its unit slip included (docs/spec.md section 8); "
               "not given: normal mode", "thesis", cli="--compat")
     tolerance_mm: Positive = _field(
         DEFAULT_TOLERANCE_MM, "the task is reached when the error is below this (mm)", 0.01, unit="mm",
@@ -131,7 +131,7 @@ class TaskRequest:
         False, "the broken parts are not reported: the supervisor detects them from the state feedback", True,
         cli="--silent-fault")
     target_orientation_deg: Triple | None = _field(
-        None, "effector orientation target psi, theta, phi (deg; world frame, Euler z-x-z of SYSTEM.md "
+        None, "effector orientation target psi, theta, phi (deg; world frame, Euler z-x-z of docs/spec.md "
               "section 1); not given: position only", [0, 90, 0], unit="deg", cli="--target-orientation",
         metavar="PSI,THETA,PHI", renamed=("target_orientation_deg", "target_orientation"))
     orientation_weight_mm_per_deg: Positive = _field(

@@ -4,7 +4,7 @@ Columns: iteration, Q1..Qn (deg; mm for prismatic joints), X_Base, Y_Base (mm), 
 units in thesis-compatible mode), X_E, Y_E, Z_E (mm, world frame), Error_mm. Normal mode writes
 full-precision numbers; thesis-compatible mode prints them as the thesis did: 4 decimals (2 for the
 base coordinates), trailing zeros dropped. With a moving target, three more columns X_T, Y_T, Z_T
-give the round's target (mm). SYSTEM.md section 8 says "truncated", but the published
+give the round's target (mm). docs/spec.md section 8 says "truncated", but the published
 Annex B trace is rounded: of its 286 numbers, 41 match rounding only and none truncation only
 (tests/test_trace.py checks every published cell), so this rounds.
 """

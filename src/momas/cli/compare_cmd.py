@@ -17,7 +17,7 @@ VALUE_OPTIONS = {"--steps"}
 
 def register(commands) -> None:
     compare = commands.add_parser("compare", help="agents vs classical inverse kinematics (5 scenarios x 3 faults)")
-    compare.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
+    compare.add_argument("--compat", choices=["thesis"], help="reproduce the original program (docs/spec.md section 8)")
     add_robot_option(compare)
     compare.add_argument("--scenarios", type=scenario_list, default=THESIS_SCENARIOS, metavar="LIST",
                          help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")

@@ -17,7 +17,7 @@ from momas.scenarios import THESIS_SCENARIOS
 def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run the footstep study (27 step triples x 5 scenarios x 3 faults)")
     sweep.add_argument("--out", required=True, metavar="DIR", help="output folder (results.csv, traces/); re-use it to resume")
-    sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (SYSTEM.md section 8)")
+    sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (docs/spec.md section 8)")
     add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
     sweep.add_argument("--steps-set", type=floats(None), default=DEFAULT_STEP_VALUES, metavar="A,B,...",

@@ -27,7 +27,7 @@ from momas.robot.incremental import ChainPass, IncrementalKinematics
 from momas.robot.model import JointSpec
 
 # A move improves only when it lowers f_obj by more than this (mm); below it, two values are a tie
-# broken by the order of SYSTEM.md section 8, whatever the floating-point noise.
+# broken by the order of docs/spec.md section 8, whatever the floating-point noise.
 IMPROVEMENT_MM = 1e-9
 # Limit checks allow this much rounding (rad or mm) so that a joint can step exactly onto its limit.
 LIMIT_SLACK_RAD = 1e-9

@@ -1,4 +1,4 @@
-"""Normal mode and the thesis-compatible mode (`--compat thesis`, SYSTEM.md section 8).
+"""Normal mode and the thesis-compatible mode (`--compat thesis`, docs/spec.md section 8).
 
 The compatibility mode copies the original program's quirks, each named here and nowhere else:
   1. the base rotation footstep and the initial heading are plain numbers used as radians

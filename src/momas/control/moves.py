@@ -1,7 +1,7 @@
 """The virtual moves of the control agents, and how a move changes the robot's state.
 
 State keys are flat tuples (x_mm, y_mm, theta_rad, q1_rad, ..., qn_rad) (see RobotState.key).
-Orders matter: they are the tie-breaking order of SYSTEM.md section 8.
+Orders matter: they are the tie-breaking order of docs/spec.md section 8.
 """
 
 from __future__ import annotations

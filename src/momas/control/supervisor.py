@@ -3,7 +3,7 @@
 The core is JADE's ContractNetInitiator: `start` opens round 1; per round r it sends INFORM (the
 current state, f_obj and the parts known to be broken) to every contractor, and in round 1 the CFP
 carrying the target and the task's terms (control/contract_terms.py), which stands for the whole
-task when the target is static (SYSTEM.md section 2). `handle` collects a PROPOSE or REFUSE from
+task when the target is static (docs/spec.md section 2). `handle` collects a PROPOSE or REFUSE from
 each contractor; when all have answered, or the reply-by deadline passed (the runtime calls
 `on_deadline`; a missing answer counts as no proposal), the round closes: the single best proposal
 (smallest f_obj; ties to the first in roster order joint1..jointn, base) gets ACCEPT_PROPOSAL, the

@@ -1,4 +1,4 @@
-"""System agents (SYSTEM.md section 2: the sensor side): they inform, they never move the robot.
+"""System agents (docs/spec.md section 2: the sensor side): they inform, they never move the robot.
 
 - `TargetLocalisationAgent` ("target-localisation"): answers the supervisor's REQUEST of round r
   with an INFORM of the target's position at that round (here read from a `Trajectory`; on a real

@@ -1,7 +1,7 @@
 """Where the supervisor's target comes from, round by round: a round extension of the supervisor.
 
 - `StaticTarget` (the thesis): the operator's target, sent once; the round-1 CFP stands for the
-  whole task (SYSTEM.md section 2). The task ends "reached" when f_obj is below the tolerance,
+  whole task (docs/spec.md section 2). The task ends "reached" when f_obj is below the tolerance,
   "stalled" when no agent can improve.
 - `MovingTarget` (beyond the thesis): each round opens with a REQUEST to the target-localisation
   agent (control/system_agents.py), whose INFORM gives the round's target; the supervisor then

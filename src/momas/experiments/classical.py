@@ -3,7 +3,7 @@
 Two methods, both within the joint limits, for the task's position target (and its orientation
 target when it has one, `--target-orientation`):
 
-- `base_then_arm`, the thesis's classical scheme (SYSTEM.md section 6): turn the base towards the
+- `base_then_arm`, the thesis's classical scheme (docs/spec.md section 6): turn the base towards the
   target and drive it along that line until the target is inside the arm's reach (the first stop,
   100 mm apart from the arm's full reach inwards, at which the arm alone reaches the target), then
   solve the arm's inverse kinematics numerically;

@@ -1,8 +1,8 @@
-"""The fault cases of the experiments (SYSTEM.md section 3): one registry for the sweep, compare,
+"""The fault cases of the experiments (docs/spec.md section 3): one registry for the sweep, compare,
 the studies, the report, the figures, the CLI's options and the tests.
 
 A case's `key` is what results.csv, the JSON outputs and the `--faults` option use; `title` is how
-tables and figures name it (the word is "broken", as in SYSTEM.md); `request_fields` are the
+tables and figures name it (the word is "broken", as in docs/spec.md); `request_fields` are the
 momas.api.TaskRequest fields that break its parts; `cli_options` are the `momas run` options that
 do the same.
 """

@@ -1,4 +1,4 @@
-"""The footstep study (SYSTEM.md section 6) as a resumable, parallel sweep.
+"""The footstep study (docs/spec.md section 6) as a resumable, parallel sweep.
 
 `plan_sweep` lists the runs (targets x step triples x fault cases, plus classical baselines on
 random targets); `run_sweep` executes the missing ones on local processes or a Dask cluster and

@@ -169,7 +169,7 @@ class IncrementalKinematics:
 
 
 def rotation_from_euler_rad(psi_rad: float, theta_rad: float, phi_rad: float) -> tuple[tuple[float, ...], ...]:
-    """The rotation Rz(psi) Rx(theta) Rz(phi) of the classical Euler angles (SYSTEM.md section 1)."""
+    """The rotation Rz(psi) Rx(theta) Rz(phi) of the classical Euler angles (docs/spec.md section 1)."""
     r = _rot_z(psi_rad) @ _rot_x(math.cos(theta_rad), math.sin(theta_rad)) @ _rot_z(phi_rad)
     return tuple(tuple(float(v) for v in row) for row in r)
 

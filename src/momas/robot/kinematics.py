@@ -1,6 +1,6 @@
 """Forward kinematics of the mobile manipulator: A_T_E = A_T_B * B_T_M * M_T_E.
 
-Frames (SYSTEM.md section 1): R_A world, R_B base, R_M arm base, R_E effector. Lengths in mm,
+Frames (docs/spec.md section 1): R_A world, R_B base, R_M arm base, R_E effector. Lengths in mm,
 angles in rad (prismatic joint values in mm). The arm is the model's normal-form chain (fixed
 transform, then the joint's motion along local z, per frame; see momas.robot.model). `effector_pose` evaluates one state with plain 4x4 products (the reference);
 `effector_poses` evaluates a batch of candidate states in one vectorised call.
@@ -112,7 +112,7 @@ def _chain_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray):
 
 
 def euler_angles_rad(arm_pose: np.ndarray) -> tuple[float, float, float]:
-    """Classical Euler angles (psi, theta, phi) in rad of a 4x4 M_T_E (SYSTEM.md section 1).
+    """Classical Euler angles (psi, theta, phi) in rad of a 4x4 M_T_E (docs/spec.md section 1).
 
     psi = atan2(-t13, t23); theta = atan2(sin psi t13 - cos psi t23, t33);
     phi = atan2(-cos psi t12 - sin psi t22, cos psi t11 + sin psi t21). Indices are 1-based there.

@@ -1,5 +1,5 @@
 # RobuTER/ULM: a differential-drive mobile base carrying the 6-joint ULM arm.
-# Source: SYSTEM.md section 1 (the 2014 thesis's MDH table; the mount offset is the one that
+# Source: docs/spec.md section 1 (the 2014 thesis's MDH table; the mount offset is the one that
 # reproduces every published effector position).
 name: robuter_ulm
 description: RobuTER mobile base (differential drive) with the 6-joint ULM arm

@@ -1,4 +1,4 @@
-"""The five validation scenarios of the thesis (SYSTEM.md section 5), shipped as YAML files."""
+"""The five validation scenarios of the thesis (docs/spec.md section 5), shipped as YAML files."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-# Thesis validation scenario 3 (SYSTEM.md section 5): starts from another arm configuration.
+# Thesis validation scenario 3 (docs/spec.md section 5): starts from another arm configuration.
 scenario: 3
 target_mm: [-2408, -108, 1472]
 base: {x_mm: 0, y_mm: 0, theta: 0}   # theta in deg (thesis units with --compat thesis)
