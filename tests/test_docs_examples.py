@@ -1,6 +1,7 @@
-"""Every shell example of the docs marked runnable is run, and its printed output checked.
+"""Every shell example of the docs (and of README.md) marked runnable is run, and its printed
+output checked; so is every Python session (a pycon block, run as a doctest).
 
-A runnable example in docs/**/*.md is an HTML comment, then a console block:
+A runnable example in docs/**/*.md or README.md is an HTML comment, then a console block:
 
     <!-- runnable -->              (or <!-- runnable slow -->, <!-- runnable exit=3 -->)
     ```console
@@ -9,13 +10,16 @@ A runnable example in docs/**/*.md is an HTML comment, then a console block:
     ...                            a line of its own: any number of lines
     ```
 
-Inside a line, `...` stands for any text. Words after `runnable` are pytest markers (`slow`,
+or a ```pycon block (`>>> ` lines and their output, as in a doctest). Inside a line of a console
+block, `...` stands for any text. Words after `runnable` are pytest markers (`slow`,
 `spade`, `xmpp`, `web`) or `exit=N`, the exit code of every command of the block (default 0). The
-commands run in a fresh folder in which `src` and `tests` are the repository's.
+commands run in a fresh folder in which `src` and `tests` are the repository's; `momas` (or
+`.venv/bin/momas`) is this tree's package run by this Python.
 """
 
 from __future__ import annotations
 
+import doctest
 import os
 import re
 import shlex
@@ -39,9 +43,10 @@ COMMAND_TIMEOUT_S = 600  # a guard against a hung command, not a timing assertio
 class Example:
     """One runnable console block: where it is, its commands with their expected output lines."""
     where: str
-    commands: tuple[tuple[str, tuple[str, ...]], ...]
+    commands: tuple[tuple[str, tuple[str, ...]], ...]  # console: (command, expected lines)
     marks: tuple[str, ...]
     exit_code: int
+    python: str | None = None  # pycon: the session's text
 
 
 def parse_examples(path: Path) -> list[Example]:
@@ -53,8 +58,9 @@ def parse_examples(path: Path) -> list[Example]:
         if not found:
             continue
         where = f"{path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name}:{number + 1}"
-        if number + 1 >= len(lines) or lines[number + 1].strip() != "```console":
-            raise AssertionError(f"{where}: a runnable marker must be followed by a ```console block")
+        fence = lines[number + 1].strip() if number + 1 < len(lines) else ""
+        if fence not in ("```console", "```pycon"):
+            raise AssertionError(f"{where}: a runnable marker must be followed by a ```console or ```pycon block")
         words = found.group(1).split()
         marks = tuple(word for word in words if word in MARKS)
         exits = [int(word.removeprefix("exit=")) for word in words if word.startswith("exit=")]
@@ -68,7 +74,10 @@ def parse_examples(path: Path) -> list[Example]:
             body.append(inner)
         else:
             raise AssertionError(f"{where}: the console block is not closed")
-        examples.append(Example(where, _commands(body, where), marks, exits[0] if exits else 0))
+        if fence == "```pycon":
+            examples.append(Example(where, (), marks, 0, python="\n".join(body) + "\n"))
+        else:
+            examples.append(Example(where, _commands(body, where), marks, exits[0] if exits else 0))
     return examples
 
 
@@ -106,7 +115,8 @@ def _line_pattern(line: str) -> re.Pattern:
 
 
 def all_examples() -> list[Example]:
-    return [example for path in sorted(DOCS.rglob("*.md")) for example in parse_examples(path)]
+    pages = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+    return [example for path in pages for example in parse_examples(path)]
 
 
 def _param(example: Example):
@@ -116,7 +126,7 @@ def _param(example: Example):
 def run_command(command: str, folder: Path) -> subprocess.CompletedProcess:
     """Run one documented command line: `momas` is this tree's package, run by this Python."""
     argv = shlex.split(command)
-    if argv[0] == "momas":
+    if argv[0] in ("momas", ".venv/bin/momas"):
         argv = [sys.executable, "-m", "momas", *argv[1:]]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT / "src"), os.environ.get("PYTHONPATH")])),
            "COLUMNS": "200"}
@@ -125,7 +135,14 @@ def run_command(command: str, folder: Path) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize("example", [_param(example) for example in all_examples()])
-def test_a_runnable_example_of_the_docs_prints_what_the_docs_show(example, tmp_path):
+def test_a_runnable_example_of_the_docs_prints_what_the_docs_show(example, tmp_path, monkeypatch):
+    if example.python is not None:
+        monkeypatch.chdir(tmp_path)
+        test = doctest.DocTestParser().get_doctest(example.python, {}, example.where, example.where, 0)
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+        runner.run(test)
+        assert runner.summarize(verbose=False).failed == 0, f"{example.where}: the Python session differs (above)"
+        return
     for name in ("src", "tests"):
         (tmp_path / name).symlink_to(ROOT / name)
     for command, expected in example.commands:
@@ -138,6 +155,7 @@ def test_a_runnable_example_of_the_docs_prints_what_the_docs_show(example, tmp_p
 def test_the_docs_have_runnable_examples_of_the_main_commands():
     commands = {shlex.split(command)[:2][-1] for example in all_examples() for command, _ in example.commands}
     assert {"run", "schema", "robots", "sniff"} <= commands
+    assert any(example.python and example.where.startswith("README.md") for example in all_examples())
 
 
 def test_the_matcher_elides_lines_and_text_and_nothing_else():
@@ -155,5 +173,5 @@ def test_the_matcher_elides_lines_and_text_and_nothing_else():
 def test_a_marker_without_a_console_block_is_an_error(tmp_path):
     page = tmp_path / "page.md"
     page.write_text("<!-- runnable -->\n```sh\nmomas run --scenario 1\n```\n")
-    with pytest.raises(AssertionError, match="followed by a ```console block"):
+    with pytest.raises(AssertionError, match="followed by a ```console or ```pycon block"):
         parse_examples(page)
