@@ -82,4 +82,4 @@ docs-images: $(STAMP) $(VENDOR)/.built browser
 	$(BIN)/python scripts/docs-images
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts site
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts site .cache
