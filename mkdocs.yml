@@ -54,11 +54,21 @@ plugins:
       include: ["notebooks/*.ipynb"]
       execute: false
 
+# The pages of the other branches (nav below), built but not listed until the lead switches them on.
+not_in_nav: |
+  /install.md
+  /python-api.md
+  /limits.md
+  /failures.md
+  /security.md
+  /interrupts.md
+  /notebooks/*.ipynb
+
 nav:
   - Home: index.md
   - Getting started: getting-started.md
   # Pages written in other branches; the lead switches them on after the merge (uncomment them,
-  # and remove their names from not_in_nav below):
+  # and remove their names from not_in_nav above; notebooks are rendered by mkdocs-jupyter):
   # - Installing: install.md
   # - The Python API: python-api.md
   # - Notebooks:
