@@ -1,10 +1,24 @@
-"""Atomic file output: a file appears whole under its final name, or not at all."""
+"""Atomic file output: a file appears whole under its final name, or not at all.
+
+A file is written to a temporary file beside it (`.NAME.XXXXXXXX.tmp`), flushed to the disk
+(fsync), renamed over NAME, and the folder is fsynced so that the rename itself survives a power
+loss. The temporary file is removed on every exit path the process controls (an error, an
+exception, a signal turned into one); a process killed outright (SIGKILL, a power loss) can leave
+one behind, and `sweep_stale_temp_files` removes them at the next start.
+"""
 
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from pathlib import Path
+
+from momas.errors import InvalidInput
+
+TEMP_SUFFIX = ".tmp"
+# mkstemp's names: "." + the final name + "." + 8 random characters + ".tmp"
+_TEMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:
@@ -29,21 +43,85 @@ class AtomicFile:
 
     def __init__(self, path: str | Path, mode: str = "w"):
         self.path = Path(path)
-        fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or ".")
+        fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=TEMP_SUFFIX, dir=self.path.parent or ".")
         self.file = os.fdopen(fd, mode)
 
     def commit(self) -> None:
+        """Flush and fsync the file, give it the usual mode, rename it over `path`, fsync the folder."""
         try:
+            self.file.flush()
+            os.fsync(self.file.fileno())
             self.file.close()
             os.chmod(self._tmp, _FILE_MODE)  # mkstemp makes the file private; give it the usual mode
             os.replace(self._tmp, self.path)
         except BaseException:
             self.discard()
             raise
+        _fsync_folder(self.path.parent)
 
     def discard(self) -> None:
-        self.file.close()
-        Path(self._tmp).unlink(missing_ok=True)
+        """Close and remove the temporary file (a failing close, a full disk say, is not raised again)."""
+        try:
+            self.file.close()
+        except OSError:
+            pass
+        finally:
+            Path(self._tmp).unlink(missing_ok=True)
+
+
+def _fsync_folder(folder: Path) -> None:
+    """fsync a folder so that a rename in it is on the disk (a no-op where folders cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # some file systems refuse fsync on a folder; the rename is done all the same
+    finally:
+        os.close(fd)
+
+
+def check_output_path(field: str, path: str | Path) -> None:
+    """Refuse, before any work, an output path that cannot be written: empty, not a regular file
+    (a folder, a device), in a missing folder or in one this process cannot write.
+    InvalidInput("field: why")."""
+    text = str(path)
+    if not text:
+        raise InvalidInput(f"{field}: the path is empty")
+    target = Path(text)
+    if target.exists() and not target.is_file():
+        raise InvalidInput(f"{field}: {text} is {'a folder' if target.is_dir() else 'not a regular file'}")
+    folder = target.resolve().parent
+    if not folder.is_dir():
+        raise InvalidInput(f"{field}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InvalidInput(f"{field}: cannot write in the folder {folder}: permission denied")
+
+
+def output_error(field: str, path: str | Path, exc: OSError) -> InvalidInput:
+    """An OSError met writing output file `path` as one line naming the field ("trace: cannot write
+    t.tsv: No space left on device")."""
+    return InvalidInput(f"{field}: cannot write {path}: {exc.strerror or exc}")
+
+
+def sweep_stale_temp_files(folder: str | Path, name: str | None = None) -> list[Path]:
+    """Remove the temporary files killed writers left in `folder` (all of them, or only those of
+    final name `name`); returns what was removed. Call it at the start, before writing there."""
+    removed = []
+    try:
+        entries = list(Path(folder).iterdir())
+    except OSError:
+        return removed
+    for entry in entries:
+        if _TEMP_NAME.match(entry.name) and (name is None or entry.name.startswith(f".{name}.")) and entry.is_file():
+            try:
+                entry.unlink()
+                removed.append(entry)
+            except OSError:
+                pass
+    return removed
 
 
 def _file_mode() -> int:

@@ -39,6 +39,7 @@ from typing import Any
 import yaml
 
 from momas.errors import InvalidInput
+from momas.input_files import read_text_file
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import FIELDS, TaskRequest
 
@@ -61,10 +62,9 @@ def load_scenario_file(path: str | Path) -> TaskRequest:
     """The task of a scenario file, each key checked against the task schema; InvalidInput names the
     file and the key."""
     source = str(path)
+    text = read_text_file(path, "scenario_file")
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise InvalidInput(f"scenario_file: cannot read {source}: {exc.strerror or exc}") from None
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise InvalidInput(f"scenario_file: {source}: not valid YAML ({exc.__class__.__name__})") from None
 

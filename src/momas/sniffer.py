@@ -22,19 +22,23 @@ from typing import Any
 
 from momas.acl.message import ACLMessage
 from momas.errors import InvalidInput
-from momas.io_atomic import AtomicFile
+from momas.input_files import read_text_file
+from momas.io_atomic import AtomicFile, check_output_path, output_error, sweep_stale_temp_files
 
 
 class SniffLog:
     """An observer that appends each message to a JSON-lines file; the file appears at `close()`
-    (written whole through a temporary file), or not at all if the run fails (`discard()`)."""
+    (written whole through a temporary file), or not at all if the run fails (`discard()`). A path
+    that cannot be written, or a write that fails (a full disk), is InvalidInput("sniff: ...")."""
 
     def __init__(self, path: str | Path):
+        check_output_path("sniff", path)
         self.path = Path(path)
-        folder = self.path.resolve().parent
-        if not folder.is_dir():
-            raise InvalidInput(f"sniff: the folder {folder} does not exist")
-        self._out = AtomicFile(self.path)
+        sweep_stale_temp_files(self.path.resolve().parent, self.path.name)
+        try:
+            self._out = AtomicFile(self.path)
+        except OSError as exc:
+            raise output_error("sniff", path, exc) from None
         self._round = 0
         self.count = 0
 
@@ -46,11 +50,17 @@ class SniffLog:
                   "performative": message.performative.value, "conversation_id": message.conversation_id,
                   "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
                   "round": round_no, "content": content}
-        self._out.file.write(json.dumps(record, separators=(",", ":")) + "\n")
+        try:
+            self._out.file.write(json.dumps(record, separators=(",", ":")) + "\n")
+        except OSError as exc:
+            raise output_error("sniff", self.path, exc) from None
         self.count += 1
 
     def close(self) -> None:
-        self._out.commit()
+        try:
+            self._out.commit()
+        except OSError as exc:
+            raise output_error("sniff", self.path, exc) from None
 
     def discard(self) -> None:
         self._out.discard()
@@ -58,10 +68,7 @@ class SniffLog:
 
 def read_sniff(path: str | Path) -> list[dict[str, Any]]:
     """The records of a sniff file; InvalidInput("sniff: ...") names the bad line."""
-    try:
-        lines = Path(path).read_text().splitlines()
-    except OSError as exc:
-        raise InvalidInput(f"sniff: cannot read {path}: {exc.strerror or exc}") from None
+    lines = read_text_file(path, "sniff").splitlines()
     records = []
     for number, line in enumerate(lines, 1):
         if not line.strip():

@@ -2,11 +2,14 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option), 3 unreachable target.
+(one line on stderr naming the option), 3 unreachable target, 141 stdout closed by its reader
+(128 + SIGPIPE, as a shell reports a tool SIGPIPE ended; docs/interrupts.md).
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -16,6 +19,7 @@ from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.errors import MomasError
 
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE
 COMMANDS = (run_cmd, bench_cmd, sweep_cmd, report_cmd, compare_cmd, robots_cmd, validate_fk_cmd, export_cmd,
             sniff_cmd, agents_cmd, serve_cmd, evaluate_cmd, schema_cmd)
 
@@ -33,7 +37,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
     try:
-        return args.handler(args)
+        code = args.handler(args)
+        sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
+        return code
     except MomasError as exc:
         print(f"momas {args.command}: error: {option_name(str(exc))}", file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
+
+
+def _quiet_broken_pipe() -> int:
+    """The reader of stdout went away (`momas run ... | head -2`): stop without a word, as Unix
+    tools do, with the shell's status of a process SIGPIPE ended. stdout goes to /dev/null so that
+    the interpreter's last flush at exit does not fail again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return EXIT_BROKEN_PIPE

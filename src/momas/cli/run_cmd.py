@@ -10,7 +10,7 @@ from momas.api import run_task
 from momas.cli.robot_options import add_robot_backend_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
-from momas.errors import InvalidInput
+from momas.io_atomic import check_output_path, output_error, sweep_stale_temp_files
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.sniffer import SniffLog
@@ -39,12 +39,11 @@ def register(commands) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     request = request_from_args(args)
-    if args.trace:
-        folder = Path(args.trace).resolve().parent
-        if not folder.is_dir():
-            raise InvalidInput(f"trace: the folder {folder} does not exist")
+    if args.trace is not None:
+        check_output_path("trace", args.trace)
+        sweep_stale_temp_files(Path(args.trace).resolve().parent, Path(args.trace).name)
     setup_logging()
-    sniff = SniffLog(args.sniff) if args.sniff else None
+    sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
         result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend)
     except BaseException:
@@ -53,11 +52,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise
     if sniff is not None:
         sniff.close()
-    if args.trace:
+    if args.trace is not None:
         try:
             write_trace(result, args.trace)
         except OSError as exc:
-            raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
+            raise output_error("trace", args.trace, exc) from None
     data = result_json(result)
     print(json.dumps(data) if args.json else result_summary(result, data))
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0

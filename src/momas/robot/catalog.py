@@ -15,6 +15,7 @@ from pathlib import Path
 import yaml
 
 from momas.errors import RobotFileError
+from momas.input_files import read_text_file
 from momas.robot.model import BaseSpec, DHRow, JointSpec, RobotModel, RobotSource, compile_chain, dh_steps, parse_robot
 from momas.robot.urdf import load_urdf_chain, urdf_file_error
 
@@ -41,7 +42,7 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
         frames, joints, source = load_urdf_chain(path, None, urdf_file_error(path))
         return RobotModel(path.stem, f"fixed-base arm from {path.name}", frames, joints, (0.0, 0.0, 0.0),
                           BaseSpec("fixed"), source)
-    return _parse_yaml(path.read_text(), str(path), folder=path.resolve().parent)
+    return _parse_yaml(read_text_file(path, "robot", RobotFileError), str(path), folder=path.resolve().parent)
 
 
 @lru_cache(maxsize=64)

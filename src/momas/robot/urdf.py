@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -31,6 +32,7 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
     path = Path(path)
     if not path.is_file():
         raise fail("urdf", f"no URDF file at {path}")
+    _check_xml(path, fail)
     logging.getLogger("yourdfpy").setLevel(logging.ERROR)
     try:
         urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False,
@@ -92,10 +94,21 @@ def _path_to_tip(robot, by_child, links, tip_link, fail):
         return path_to(tip_link)
     parents = {j.parent for j in robot.joints}
     leaves = sorted(links - parents)
+    if not leaves:
+        raise fail("urdf", "the kinematic tree has a loop (every link is some joint's parent)")
     scored = sorted(((sum(j.type in _ACTUATED for j in path_to(leaf)), leaf) for leaf in leaves), reverse=True)
     if len(scored) > 1 and scored[0][0] == scored[1][0]:
         raise fail("urdf.tip", f"several tips have {scored[0][0]} joints ({scored[0][1]}, {scored[1][1]}): name one")
     return path_to(scored[0][1])
+
+
+def _check_xml(path: Path, fail) -> None:
+    """Refuse a file that is not well-formed XML in one line (yourdfpy would log the parser's error
+    on stderr and try again)."""
+    try:
+        ElementTree.parse(path)
+    except ElementTree.ParseError as exc:
+        raise fail("urdf", f"{path.name} is not well-formed XML: {exc}") from None
 
 
 def _limits(joint, kind: str, fail) -> JointSpec:

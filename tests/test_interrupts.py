@@ -1,0 +1,112 @@
+"""The CLI and its files under careless use and interruption (issue 16, "CLI and files"): one line
+and exit 2 for every unusable path or file, nothing half-written, SIGINT/SIGTERM ending a run with
+what it did, temporary files never left behind. docs/interrupts.md."""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import momas
+
+MOMAS = str(Path(sys.executable).with_name("momas"))
+CYCLIC_URDF = """<robot name="cycle"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="a"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>
+"""
+
+
+def assert_one_line_error(proc, field: str, code: int = 2) -> str:
+    assert proc.returncode == code, (proc.returncode, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in proc.stderr, proc.stderr
+    return lines[0]
+
+
+def no_temp_files(folder: Path) -> bool:
+    return not [p for p in folder.iterdir() if p.name.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("option", ["--sniff", "--trace"])
+def test_an_output_path_that_is_a_folder_is_one_line(option, tmp_path):
+    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(tmp_path))
+    assert "folder" in assert_one_line_error(proc, option)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("option", ["--sniff", "--trace"])
+def test_an_output_path_in_an_unwritable_folder_is_one_line(option, tmp_path):
+    # /proc refuses new files even to root (a chmod-ed folder would not stop root).
+    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, "/proc/momas-test.out")
+    assert_one_line_error(proc, option)
+
+
+@pytest.mark.parametrize("option", ["--sniff", "--trace"])
+def test_an_output_path_that_is_a_device_is_refused(option):
+    # Written through a rename, /dev/full would be replaced, not written.
+    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, "/dev/full")
+    assert "not a regular file" in assert_one_line_error(proc, option)
+    assert Path("/dev/full").is_char_device()
+
+
+def _small_file_size_limit():
+    """In the child: files may not grow beyond 4 KiB (a write past it fails with EFBIG, as on a
+    full disk), SIGXFSZ ignored so that the write fails instead of killing the process."""
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+
+@pytest.mark.parametrize("option", ["--sniff", "--trace"])
+def test_a_full_disk_is_one_line_and_leaves_nothing(option, tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.run([MOMAS, "run", "--scenario", "1", option, str(out)], capture_output=True, text=True,
+                          timeout=300, preexec_fn=_small_file_size_limit)
+    assert "cannot write" in assert_one_line_error(proc, option)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("option", ["--sniff", "--trace"])
+def test_an_empty_output_path_is_refused(option):
+    assert "empty" in assert_one_line_error(momas("run", "--scenario", "1", option, ""), option)
+
+
+def test_a_scenario_file_not_in_utf8_is_one_line(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_bytes(b"target_mm: [100, 0, 900]\n# caf\xe9\n")
+    assert "UTF-8" in assert_one_line_error(momas("run", "--scenario-file", str(path)), "--scenario-file")
+
+
+def test_a_robot_file_not_in_utf8_is_one_line(tmp_path):
+    path = tmp_path / "r.yaml"
+    path.write_bytes(b"name: caf\xe9\n")
+    assert "UTF-8" in assert_one_line_error(momas("run", "--scenario", "1", "--robot", str(path)), "--robot")
+
+
+def test_a_urdf_whose_joints_form_a_cycle_is_one_line(tmp_path):
+    path = tmp_path / "cycle.urdf"
+    path.write_text(CYCLIC_URDF)
+    assert "loop" in assert_one_line_error(momas("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
+
+
+def test_a_malformed_urdf_is_one_line(tmp_path):
+    path = tmp_path / "bad.urdf"
+    path.write_text('<robot name="x"><link')
+    assert "XML" in assert_one_line_error(momas("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
+
+
+def test_a_reader_closing_stdout_ends_the_run_quietly():
+    # `momas run ... | head -2` once printed a BrokenPipeError traceback: the reader is gone before
+    # the summary is written; the shell's status of a tool SIGPIPE ended, and nothing on stderr.
+    proc = subprocess.Popen([MOMAS, "run", "--scenario", "1", "--max-iterations", "5"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    assert proc.wait(timeout=300) == 128 + signal.SIGPIPE
+    assert proc.stderr.read() == b""
