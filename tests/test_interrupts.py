@@ -110,3 +110,33 @@ def test_a_reader_closing_stdout_ends_the_run_quietly():
     proc.stdout.close()
     assert proc.wait(timeout=300) == 128 + signal.SIGPIPE
     assert proc.stderr.read() == b""
+
+
+@pytest.mark.parametrize("args, option", [
+    (["--target", "١٢٣,0,900"], "--target"),  # Arabic-Indic digits: float() reads them as 123
+    (["--scenario", "٢"], "--scenario"),
+    (["--scenario", "1", "--max-iterations", "٥"], "--max-iterations"),
+    (["--scenario", "1", "--steps", "１,5,1"], "--steps"),  # a full-width digit one
+    (["--scenario", "1", "--fail-joints", "٣"], "--fail-joints"),
+    (["--target", "100,0,900", "--trajectory", "circle", "--trajectory-params", "radius=٢٠٠"], "--trajectory-params"),
+    (["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints"),
+])
+def test_values_accepted_once_although_invalid_are_refused(args, option):
+    proc = momas("run", *args, "--max-iterations", "2") if "--max-iterations" not in args else momas("run", *args)
+    assert_one_line_error(proc, option)
+    assert proc.stdout == ""
+
+
+def test_duplicate_broken_joints_are_refused_on_every_surface(tmp_path):
+    from momas.errors import InvalidInput
+    from momas.scenario_files import load_scenario_file
+    from momas.schema import TaskRequest, task_json_schema
+
+    with pytest.raises(InvalidInput, match=r"^fail_joints: .*at most once"):
+        TaskRequest(scenario=1, fail_joints=(3, 3))
+    path = tmp_path / "s.yaml"
+    path.write_text("scenario: 1\nfaults: {joints: [4, 3, 4]}\n")
+    with pytest.raises(InvalidInput, match=r"faults\.joints: .*at most once"):
+        load_scenario_file(path)
+    assert task_json_schema()["properties"]["fail_joints"]["uniqueItems"] is True
+    assert TaskRequest(scenario=1, fail_joints=(4, 3)).fail_joints == (4, 3)

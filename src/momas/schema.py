@@ -28,7 +28,7 @@ from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
 from annotated_types import Len
-from pydantic import AliasChoices, ConfigDict, Field, Strict, TypeAdapter, ValidationError, model_validator
+from pydantic import AfterValidator, AliasChoices, ConfigDict, Field, Strict, TypeAdapter, ValidationError, model_validator
 from pydantic.dataclasses import dataclass
 
 from momas.control.step_policy import STEP_POLICIES
@@ -52,6 +52,16 @@ Integer = Annotated[int, Strict()]
 Flag = Annotated[bool, Strict()]
 Triple = Annotated[tuple[Number, ...], Len(3, 3)]
 PositiveTriple = Annotated[tuple[Positive, ...], Len(3, 3)]
+
+
+def _distinct(values: tuple) -> tuple:
+    if len(set(values)) != len(values):
+        raise ValueError("values must be distinct")
+    return values
+
+
+# A set written as a list: each value at most once (JSON Schema uniqueItems).
+Distinct = (AfterValidator(_distinct), Field(json_schema_extra={"uniqueItems": True}))
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
@@ -95,7 +105,7 @@ class TaskRequest:
     steps: PositiveTriple = _field(
         DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg)", [1, 5, 1],
         unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
-    fail_joints: tuple[Annotated[Integer, Field(ge=1)], ...] = _field(
+    fail_joints: Annotated[tuple[Annotated[Integer, Field(ge=1)], ...], *Distinct] = _field(
         (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--fail-joints",
         metavar="I[,J...]")
     fail_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--fail-base")
@@ -205,7 +215,8 @@ def allowed_text(prop: Mapping[str, Any]) -> str:
         items = value.get("items", {})
         count = value.get("minItems") if value.get("minItems") == value.get("maxItems") else None
         noun = {"number": " finite numbers", "integer": " integers"}.get(items.get("type"), "")
-        return f"{count or 'a list'}{' of' if not count and noun else ''}{noun}{_bounds(items)}"
+        distinct = ", each at most once" if value.get("uniqueItems") else ""
+        return f"{count or 'a list'}{' of' if not count and noun else ''}{noun}{_bounds(items)}{distinct}"
     if kind in ("integer", "number"):
         low, high = value.get("minimum"), value.get("maximum")
         noun = "an integer" if kind == "integer" else "a finite number"

@@ -17,12 +17,20 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _ascii(text: str, what: str) -> str:
+    """`text` if it is ASCII: Python's float() and int() also read other scripts' digits
+    ("١٢٣" is 123), which the command line refuses (a value is written as the docs write it)."""
+    if not text.isascii():
+        raise argparse.ArgumentTypeError(f"expected {what} in ASCII digits (0-9), got {text!r}")
+    return text
+
+
 def floats(count: int | None):
     """An argparse type: `count` comma-separated finite numbers (any number if None)."""
 
     def parse(text: str) -> tuple[float, ...]:
         try:
-            values = tuple(float(v) for v in text.split(","))
+            values = tuple(float(v) for v in _ascii(text, "comma-separated numbers").split(","))
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
         if any(not math.isfinite(v) for v in values):
@@ -37,15 +45,23 @@ def floats(count: int | None):
 def ints(text: str) -> tuple[int, ...]:
     """An argparse type: comma-separated integers."""
     try:
-        return tuple(int(v) for v in text.split(","))
+        return tuple(int(v) for v in _ascii(text, "comma-separated integers").split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+
+
+def integer(text: str) -> int:
+    """An argparse type: one integer."""
+    try:
+        return int(_ascii(text, "an integer"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
 def finite(text: str) -> float:
     """An argparse type: one finite number."""
     try:
-        value = float(text)
+        value = float(_ascii(text, "a number"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(value):

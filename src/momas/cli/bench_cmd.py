@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from momas.cli.args import ints
+from momas.cli.args import integer, ints
 from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_xmpp_options, setup_logging
 from momas.errors import InvalidInput
@@ -13,14 +13,14 @@ from momas.errors import InvalidInput
 
 def register(commands) -> None:
     bench = commands.add_parser("bench", help="measure Contract-Net rounds per second (direct or spade runtime)")
-    bench.add_argument("--repeats", type=int, default=None, metavar="N",
+    bench.add_argument("--repeats", type=integer, default=None, metavar="N",
                        help="timed repeats; the best counts (default 20 direct, 3 spade, 5 per n with --dof)")
     bench.add_argument("--runtime", choices=["direct", "spade"], default="direct", help="the runtime to measure")
     add_xmpp_options(bench)
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--sweep", action="store_true",
                        help="time the full default sweep (405 runs, --compat thesis) instead")
-    bench.add_argument("--jobs", type=int, metavar="N", help="with --sweep: worker processes; default one per core")
+    bench.add_argument("--jobs", type=integer, metavar="N", help="with --sweep: worker processes; default one per core")
     add_robot_option(bench)
     bench.add_argument("--dof", type=ints, metavar="N[,N...]",
                        help="scaling: time tasks on synthetic:N snakes for each N (e.g. 6,12,24,48) "

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from momas.api import DEFAULT_STEPS
-from momas.cli.args import floats
+from momas.cli.args import floats, integer
 from momas.cli.robot_options import add_robot_option
 from momas.cli.sweep_cmd import fault_list, scenario_list
 from momas.experiments.fault_cases import FAULT_KEYS, fault_keys_help
@@ -25,7 +25,7 @@ def register(commands) -> None:
                          help=f"fault cases among {fault_keys_help()}; default all three")
     compare.add_argument("--steps", type=floats(3), default=DEFAULT_STEPS, metavar="J,T,R",
                          help="the agents' footsteps; default 1,5,1 (the thesis's retained triple)")
-    compare.add_argument("--repeats", type=int, default=3, metavar="N",
+    compare.add_argument("--repeats", type=integer, default=3, metavar="N",
                          help="solves per case; the median wall time is reported; default 3")
     compare.add_argument("--json", action="store_true", help="print one JSON object instead of the Markdown table")
     compare.set_defaults(handler=cmd_compare)

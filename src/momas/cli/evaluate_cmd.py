@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from momas.cli.args import floats
+from momas.cli.args import floats, integer
 from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
 
@@ -19,8 +19,8 @@ def register(commands) -> None:
     policies.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     policies.set_defaults(handler=cmd_policies)
     random = studies.add_parser("random", help="a step policy on random reachable targets (base within 5 m)")
-    random.add_argument("--n", type=int, default=1000, help="number of targets; default 1000")
-    random.add_argument("--seed", type=int, default=0, help="seed of the targets; default 0")
+    random.add_argument("--n", type=integer, default=1000, help="number of targets; default 1000")
+    random.add_argument("--seed", type=integer, default=0, help="seed of the targets; default 0")
     random.add_argument("--policy", choices=STEP_POLICIES, default="halving")
     random.add_argument("--json", action="store_true", help="print one JSON object")
     random.set_defaults(handler=cmd_random)

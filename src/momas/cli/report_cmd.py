@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from momas.cli.args import integer
 from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
     report = commands.add_parser("report", help="build DIR/report.html, DIR/figures/*.png, DIR/tables/* from a sweep")
     report.add_argument("dir", metavar="DIR", help="a folder written by momas sweep")
-    report.add_argument("--repeats", type=int, default=3, metavar="N",
+    report.add_argument("--repeats", type=integer, default=3, metavar="N",
                         help="solves per case in the classical comparison (median wall time); default 3")
     report.set_defaults(handler=cmd_report)
 

@@ -13,7 +13,7 @@ from dataclasses import replace
 from typing import Any
 
 from momas.api import resolve
-from momas.cli.args import finite, floats, ints
+from momas.cli.args import finite, floats, integer, ints
 from momas.control.trajectory import parse_params_text
 from momas.errors import InvalidInput
 from momas.scenario_files import load_scenario_file, scenario_file_error
@@ -63,7 +63,7 @@ def _parser_of(value: dict[str, Any]):
             return ints
         count = value.get("minItems") if value.get("minItems") == value.get("maxItems") else None
         return floats(count)
-    return {"integer": int, "number": finite}.get(kind, str)
+    return {"integer": integer, "number": finite}.get(kind, str)
 
 
 def add_task_options(parser: argparse.ArgumentParser) -> None:

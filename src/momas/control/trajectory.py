@@ -106,7 +106,7 @@ def parse_params_text(items: list[str]) -> dict:
         if not sep or not key:
             raise InvalidInput(f"trajectory_params: expected key=value, got {item!r}")
         try:
-            params[key] = float(value)
+            params[key] = float(value) if value.isascii() else value  # float() reads any script's digits
         except ValueError:
             params[key] = value
     return params
