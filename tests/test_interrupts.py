@@ -140,3 +140,58 @@ def test_duplicate_broken_joints_are_refused_on_every_surface(tmp_path):
         load_scenario_file(path)
     assert task_json_schema()["properties"]["fail_joints"]["uniqueItems"] is True
     assert TaskRequest(scenario=1, fail_joints=(4, 3)).fail_joints == (4, 3)
+
+
+# A run that lasts: a far target in tiny footsteps (hundreds of thousands of rounds).
+LONG_RUN = ["--target", "2000,0,900", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
+            "--max-iterations", "10000000"]
+
+
+def wait_for(condition, proc, what: str, timeout_s: float = 120.0):
+    """Poll `condition()` until true; fail if `proc` ends first or after `timeout_s` (a bound on a
+    broken test, not a timing the test depends on)."""
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert proc.poll() is None, f"the run ended before {what}: {proc.stderr.read()}"
+        assert time.monotonic() < deadline, f"no {what} after {timeout_s} s"
+        time.sleep(0.05)
+
+
+def sniff_temp_lines(folder: Path) -> int:
+    temps = [p for p in folder.iterdir() if p.name.startswith(".s.jsonl.") and p.name.endswith(".tmp")]
+    return temps[0].read_bytes().count(b"\n") if temps else 0
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_ends_a_run_between_rounds_and_writes_what_it_did(signum, tmp_path):
+    import json
+
+    trace, sniff = tmp_path / "t.tsv", tmp_path / "s.jsonl"
+    proc = subprocess.Popen([MOMAS, "run", *LONG_RUN, "--json", "--trace", str(trace), "--sniff", str(sniff)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: sniff_temp_lines(tmp_path) >= 50, proc, "sniff lines")
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signum
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and signal.Signals(signum).name in lines[0] and "interrupted" in lines[0], err
+    data = json.loads(out)
+    assert data["status"] == "interrupted" and data["iterations"] > 0
+    rows = trace.read_text().splitlines()[1:]
+    assert len(rows) == data["moves"] + 1
+    assert float(rows[-1].split("\t")[-1]) == data["error_mm"]
+    records = [json.loads(line) for line in sniff.read_text().splitlines()]
+    assert records[-1]["performative"] == "cancel" and records[-1]["content"] == {"status": "interrupted"}
+    assert no_temp_files(tmp_path)
+
+
+def test_an_interrupted_run_prints_its_summary(tmp_path):
+    proc = subprocess.Popen([MOMAS, "run", *LONG_RUN, "--sniff", str(tmp_path / "s.jsonl")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: sniff_temp_lines(tmp_path) >= 50, proc, "sniff lines")
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert ": interrupted after " in out.splitlines()[0], out

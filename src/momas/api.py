@@ -151,13 +151,16 @@ def build_agents(task: Task, robot: RobotBackend | None = None) -> tuple[Supervi
 
 
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
-             options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+             options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND,
+             on_supervisor=None) -> TaskResult:
     """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
 
     observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
     server of the spade runtime (momas.runtime.options.RuntimeOptions); robot_backend: who executes
     the accepted moves: "kinematic" (exact), "mujoco" or "pybullet" (a physics simulator; see
-    momas.sim).
+    momas.sim). on_supervisor(supervisor), if given, is called with the task's supervisor before its
+    first round, for a handle on the running task (`request_stop`, `inject_fault`; the CLI stops
+    on SIGINT/SIGTERM through it).
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     options = options or RuntimeOptions()
@@ -167,7 +170,7 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     run_on_runtime = _run_direct if runtime == "direct" else runner(runtime)
     robot = make_robot(robot_backend, task)
     try:
-        result = run_on_runtime(task, observer, options, robot)
+        result = run_on_runtime(task, observer, options, robot, on_supervisor)
         if robot is not None:
             result.robot_backend, result.simulator = robot_backend, robot.report()
     finally:
@@ -176,7 +179,9 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     return result
 
 
-def _run_direct(task: Task, observer, options: RuntimeOptions, robot) -> TaskResult:
+def _run_direct(task: Task, observer, options: RuntimeOptions, robot, on_supervisor=None) -> TaskResult:
     supervisor, contractors = build_agents(task, robot)
+    if on_supervisor is not None:
+        on_supervisor(supervisor)
     run_direct(supervisor, contractors, observer)
     return supervisor.result("direct")

@@ -3,7 +3,8 @@
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
 (one line on stderr naming the option), 3 unreachable target, 141 stdout closed by its reader
-(128 + SIGPIPE, as a shell reports a tool SIGPIPE ended; docs/interrupts.md).
+(128 + SIGPIPE, as a shell reports a tool SIGPIPE ended), 130 SIGINT, 143 SIGTERM (one line on
+stderr; `momas run` writes what the rounds done produced first): docs/interrupts.md.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from momas import __version__
 from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd,
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
+from momas.cli.interrupts import Interrupted, exit_code, terminate_like_ctrl_c
 from momas.errors import MomasError
 
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE
@@ -36,6 +38,7 @@ def build_parser() -> Parser:
 def main(argv: Sequence[str] | None = None) -> int:
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
+    terminate_like_ctrl_c()
     try:
         code = args.handler(args)
         sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
@@ -45,6 +48,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.exit_code
     except BrokenPipeError:
         return _quiet_broken_pipe()
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Interrupted)
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        print(f"momas {args.command}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return exit_code(signum)
 
 
 def _quiet_broken_pipe() -> int:

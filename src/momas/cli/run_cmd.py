@@ -1,12 +1,18 @@
-"""`momas run`: one task, a summary or one JSON object, optionally a trace."""
+"""`momas run`: one task, a summary or one JSON object, optionally a trace.
+
+SIGINT or SIGTERM ends the run between rounds: the trace, the sniff and the summary or JSON of the
+rounds done are written (status "interrupted"), one line on stderr says so, exit 130 or 143."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
+import sys
 from pathlib import Path
 
 from momas.api import run_task
+from momas.cli.interrupts import StopOnSignals, exit_code
 from momas.cli.robot_options import add_robot_backend_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
@@ -45,7 +51,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     setup_logging()
     sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
-        result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend)
+        with StopOnSignals() as stop:
+            result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend,
+                              on_supervisor=stop.attach)
     except BaseException:
         if sniff is not None:
             sniff.discard()
@@ -59,4 +67,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise output_error("trace", args.trace, exc) from None
     data = result_json(result)
     print(json.dumps(data) if args.json else result_summary(result, data))
+    if result.status == "interrupted":
+        written = [what for what, path in (("the trace", args.trace), ("the sniff", args.sniff)) if path is not None]
+        print(f"momas run: interrupted by {signal.Signals(stop.signum).name} after {result.rounds} rounds"
+              f"{'; wrote ' + ' and '.join(written) + ' of the rounds done' if written else ''}", file=sys.stderr)
+        return exit_code(stop.signum)
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0

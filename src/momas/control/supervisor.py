@@ -10,7 +10,7 @@ each contractor; when all have answered, or the reply-by deadline passed (the ru
 other contractors that PROPOSEd get REJECT_PROPOSAL (FIPA Contract-Net: not those that REFUSEd nor
 the silent ones), the robot executes the move, and the next round opens, until the error is below
 the tolerance ("reached"), no agent improves ("stalled"), the round limit ("max_iterations") or a
-stop requested by the operator (`request_stop`: "stopped"). It then sends End (CANCEL) to every
+stop requested by the operator (`request_stop`: "stopped") or by a signal ("interrupted"). It then sends End (CANCEL) to every
 contractor and system agent. `phase` (control/round_phase.py) says where the round stands. No I/O,
 no clock.
 
@@ -105,6 +105,7 @@ class Supervisor:
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
         self._stop_requested = False
+        self._stop_status = "stopped"
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
@@ -169,8 +170,11 @@ class Supervisor:
             raise ValueError(f"part: must be one of {', '.join(self.roster)}, got {part!r}")
         self._pending_faults.append((part, silent, "operator"))
 
-    def request_stop(self) -> None:
-        """Stop the task when the next round would open (status "stopped"); safe from another thread."""
+    def request_stop(self, status: str = "stopped") -> None:
+        """Stop the task when the next round would open, with `status`: "stopped" (the operator's
+        stop) or "interrupted" (a signal: SIGINT, SIGTERM); safe from another thread and from a
+        signal handler."""
+        self._stop_status = status
         self._stop_requested = True
 
     def _apply_pending_faults(self) -> None:
@@ -295,7 +299,7 @@ class Supervisor:
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
         if self._stop_requested:
-            return self._finish("stopped")
+            return self._finish(self._stop_status)
         if self.rounds + 1 == self._fault_round:
             self._pending_faults.extend((part, self.task.silent_fault, "scheduled") for part in self._scheduled_faults)
         self._apply_pending_faults()

@@ -10,7 +10,8 @@ from momas.control.moves import Footsteps
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
-STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "stopped", "tracked")
+# stopped: the operator's stop (the web); interrupted: SIGINT or SIGTERM (docs/interrupts.md).
+STATUSES = ("reached", "stalled", "unreachable", "max_iterations", "stopped", "interrupted", "tracked")
 
 
 @dataclass(frozen=True)

@@ -108,13 +108,16 @@ class SpadePlatform:
             run_on_loop(self._connect(agents))
             self.contractors.update({agent.agent_name: agent for agent in agents})
 
-    def run_task(self, task: Task, deadline_s: float, observer=None, robot: RobotBackend | None = None) -> TaskResult:
+    def run_task(self, task: Task, deadline_s: float, observer=None, robot: RobotBackend | None = None,
+                 on_supervisor=None) -> TaskResult:
         if self.supervisor is None:
             raise RuntimeError("this platform has no supervisor")
         roster = contractor_roster(task.model)
         supervisor = Supervisor(task, roster, IncrementalKinematics(task.model),
                                 conversation_id=f"task-{uuid.uuid4().hex[:12]}", deadline_s=deadline_s,
                                 robot=robot)
+        if on_supervisor is not None:
+            on_supervisor(supervisor)
         systems = [name for name in supervisor.system_terms if name not in self.remote]  # beside the supervisor
         self.ensure_contractors(systems)
         try:
@@ -220,8 +223,9 @@ def shutdown() -> None:
 atexit.register(shutdown)
 
 
-def run_spade_task(task: Task, observer, options: RuntimeOptions, robot: RobotBackend | None = None) -> TaskResult:
+def run_spade_task(task: Task, observer, options: RuntimeOptions, robot: RobotBackend | None = None,
+                   on_supervisor=None) -> TaskResult:
     """Run `task` with SPADE agents (the runner of `--runtime spade`); `robot` executes the accepted
-    moves (None: the kinematic virtual robot)."""
+    moves (None: the kinematic virtual robot); on_supervisor: see momas.api.run_task."""
     platform = platform_for(options, contractor_roster(task.model), tuple(system_terms(task)))
-    return platform.run_task(task, options.deadline_s, observer, robot)
+    return platform.run_task(task, options.deadline_s, observer, robot, on_supervisor)

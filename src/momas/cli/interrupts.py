@@ -1,0 +1,73 @@
+"""SIGINT and SIGTERM in the command line (docs/interrupts.md).
+
+Every command: SIGINT (Ctrl-C) raises KeyboardInterrupt as Python does, SIGTERM raises
+`Interrupted`, a KeyboardInterrupt too, so that the code which cleans up after a Ctrl-C (temporary
+files, a sweep's progress file) does so after a SIGTERM; `momas` then prints one line and exits
+128 + the signal's number (130, 143), as a shell reports a process a signal ended.
+
+`momas run` does better inside `StopOnSignals`: the first signal asks the supervisor to stop when
+the next round would open (status "interrupted"), so that the run ends between rounds and writes
+what it did; a second signal raises `Interrupted` at once.
+"""
+
+from __future__ import annotations
+
+import signal
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def exit_code(signum: int) -> int:
+    """The exit code of a command ended by signal `signum`: 128 + its number (SIGINT 130, SIGTERM 143)."""
+    return 128 + signum
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal ended the command; `signum` says which."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def raise_interrupted(signum: int, frame) -> None:  # a signal handler
+    raise Interrupted(signum)
+
+
+def terminate_like_ctrl_c() -> None:
+    """SIGTERM raises Interrupted (a KeyboardInterrupt) from now on, in the main thread."""
+    signal.signal(signal.SIGTERM, raise_interrupted)
+
+
+class StopOnSignals:
+    """Within `with`: SIGINT or SIGTERM asks the supervisor given to `attach` (now or later) to stop
+    when the next round would open (status "interrupted"); a second signal raises Interrupted.
+    `signum`: the first signal received, None if none."""
+
+    def __init__(self):
+        self.signum: int | None = None
+        self._supervisor = None
+        self._previous: dict[int, object] = {}
+
+    def __enter__(self) -> StopOnSignals:
+        for signum in SIGNALS:
+            if signal.getsignal(signum) is not signal.SIG_IGN:  # ignored (nohup, `&` in a script): still
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def attach(self, supervisor) -> None:
+        """The supervisor of the running task (momas.api.run_task's on_supervisor)."""
+        self._supervisor = supervisor
+        if self.signum is not None:
+            supervisor.request_stop("interrupted")
+
+    def _handle(self, signum: int, frame) -> None:
+        if self.signum is not None:
+            raise Interrupted(signum)
+        self.signum = signum
+        if self._supervisor is not None:
+            self._supervisor.request_stop("interrupted")
