@@ -195,3 +195,40 @@ def test_an_interrupted_run_prints_its_summary(tmp_path):
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert ": interrupted after " in out.splitlines()[0], out
+
+
+def test_atomic_files_are_fsynced_before_the_rename_and_the_folder_after(tmp_path, monkeypatch):
+    from momas import io_atomic
+
+    calls = []
+    real_fsync, real_replace = os.fsync, os.replace
+    monkeypatch.setattr(io_atomic.os, "fsync", lambda fd: (calls.append(("fsync", os.path.isdir(f"/proc/self/fd/{fd}"))),
+                                                         real_fsync(fd)))
+    monkeypatch.setattr(io_atomic.os, "replace", lambda a, b: (calls.append(("replace", None)), real_replace(a, b)))
+    io_atomic.write_text_atomic(tmp_path / "f.txt", "data\n")
+    assert calls == [("fsync", False), ("replace", None), ("fsync", True)]  # the file, the rename, the folder
+    assert (tmp_path / "f.txt").read_text() == "data\n" and no_temp_files(tmp_path)
+
+
+def test_a_failed_atomic_write_leaves_no_temporary_file(tmp_path):
+    from momas.io_atomic import AtomicFile
+
+    out = AtomicFile(tmp_path / "f.txt")
+    out.file.write("half")
+    out.discard()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_run_killed_outright_leaves_a_temporary_file_the_next_start_removes(tmp_path):
+    sniff = tmp_path / "s.jsonl"
+    other = tmp_path / ".other.jsonl.abcdefgh.tmp"  # another file's: left alone (its writer may be alive)
+    other.write_text("x")
+    proc = subprocess.Popen([MOMAS, "run", *LONG_RUN, "--sniff", str(sniff)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: sniff_temp_lines(tmp_path) >= 50, proc, "sniff lines")
+    proc.kill()
+    proc.communicate(timeout=60)
+    stale = [p for p in tmp_path.iterdir() if p.name.startswith(".s.jsonl.")]
+    assert len(stale) == 1 and not sniff.exists()  # SIGKILL: nothing can clean up
+    assert momas("run", "--scenario", "1", "--max-iterations", "3", "--sniff", str(sniff)).returncode == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == [other.name, "s.jsonl"]

@@ -6,8 +6,7 @@ import argparse
 from pathlib import Path
 
 from momas.cli.robot_options import add_robot_option
-from momas.errors import InvalidInput
-from momas.io_atomic import write_text_atomic
+from momas.io_atomic import check_output_path, output_error, sweep_stale_temp_files, write_text_atomic
 from momas.robot.catalog import load_robot
 from momas.robot.export import to_mjcf, to_urdf
 
@@ -27,8 +26,11 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.output is None:
         print(text, end="")
         return 0
-    folder = Path(args.output).resolve().parent
-    if not folder.is_dir():
-        raise InvalidInput(f"output: the folder {folder} does not exist")
-    write_text_atomic(args.output, text)
+    check_output_path("output", args.output)
+    output = Path(args.output)
+    sweep_stale_temp_files(output.resolve().parent, output.name)
+    try:
+        write_text_atomic(output, text)
+    except OSError as exc:
+        raise output_error("output", output, exc) from None
     return 0
