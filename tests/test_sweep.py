@@ -311,3 +311,52 @@ def test_cases_that_do_not_apply_to_the_robot_are_refused(args, field, fitting, 
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and fitting in lines[0], proc.stderr
     assert not out.exists()
+
+
+def _alive(pid: int) -> bool:
+    """`pid` runs and is no zombie."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _wait_until(condition, what: str, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s  # a bound on a broken test, not a timing it depends on
+    while not condition():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signalled_sweep_stops_its_workers_and_says_interrupted(signum, tmp_path):
+    out = tmp_path / "signalled"
+    proc = _start_and_wait_for_first_run(out, "2")
+    workers = _children(proc.pid)
+    assert len(workers) == 2
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 1 and "Traceback" not in stderr
+    assert len(stderr.strip().splitlines()) == 1 and "re-run to resume" in stderr, stderr
+    assert json.loads((out / "progress.json").read_text())["state"] == "interrupted"
+    _wait_until(lambda: not any(_alive(pid) for pid in workers), "workers outlived the sweep")
+    _assert_consistent(out)
+    assert not list(out.rglob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_sweep_killed_outright_takes_its_workers_and_a_resume_sweeps_its_temporary_files(tmp_path):
+    out = tmp_path / "killed"
+    proc = _start_and_wait_for_first_run(out, "2")
+    workers = _children(proc.pid)
+    assert len(workers) == 2
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    _wait_until(lambda: not any(_alive(pid) for pid in workers), "workers outlived the killed sweep")
+    stray = [out / ".results.csv.abcd1234.tmp", out / "traces" / ".x.tsv.abcd1234.tmp"]  # as a kill leaves them
+    for path in stray:
+        path.write_text("half")
+    assert momas("sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", "2").returncode == 0
+    assert len(_assert_consistent(out)) == 8
+    assert not list(out.rglob("*.tmp"))

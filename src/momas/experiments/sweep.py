@@ -11,16 +11,21 @@ leaves no half-written file):
 - `progress.json`: {"done": k, "total": n, "state": "running" | "done" | "interrupted"};
 - `sweep.json`: the settings that every run of the folder shares (robot, mode, tolerance, targets).
 
-Re-running into the same folder skips the runs already in results.csv (whose trace exists).
+Re-running into the same folder skips the runs already in results.csv (whose trace exists) and
+removes the temporary files a killed sweep left there. Ctrl-C or SIGTERM stops the workers' runs
+under way and writes progress.json "interrupted"; the workers die with the sweep's process however it
+ends (`die_with_parent`). docs/interrupts.md.
 """
 
 from __future__ import annotations
 
 import csv
+import ctypes
 import io
 import itertools
 import json
 import os
+import signal
 import sys
 import time
 import uuid
@@ -34,7 +39,7 @@ from momas.errors import InvalidInput, MomasError
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
 from momas.experiments.runs import AGENTS, RunSpec, check_cases, execute_run, format_cell, result_columns
-from momas.io_atomic import write_text_atomic
+from momas.io_atomic import sweep_stale_temp_files, write_text_atomic
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS
@@ -43,6 +48,7 @@ DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
 DEFAULT_BASE_RADIUS_MM = 5000.0
 CLASSICAL_METHODS = ("base_then_arm", "whole_body")
 _FLUSH_EVERY_S = 0.5
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
 class SweepInterrupted(MomasError):
@@ -197,6 +203,8 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     except OSError as exc:
         raise InvalidInput(f"out: cannot create {out_dir}: {exc.strerror or exc}") from None
     _check_settings(out_dir, plan.settings)
+    for folder in (out_dir, out_dir / "traces"):  # what a killed sweep was writing (its own folder)
+        sweep_stale_temp_files(folder)
 
     order = {spec.run_id: i for i, spec in enumerate(plan.runs)}
     rows = {row["run_id"]: row for row in read_results(out_dir)
@@ -217,8 +225,9 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     bar = _progress_bar(total, skipped, progress)
     flush("running")
     state = "interrupted"
+    results = _execute(todo, jobs, executor, scheduler)
     try:
-        for spec, row, text in _execute(todo, jobs, executor, scheduler):
+        for spec, row, text in results:
             if text is not None:
                 write_text_atomic(out_dir / "traces" / f"{spec.run_id}.tsv", text)
             rows[spec.run_id] = row
@@ -239,6 +248,7 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
         raise SweepInterrupted(f"out: the sweep stopped after {len(new_rows)} new runs "
                                f"({type(exc).__name__}: {exc}); re-run to resume") from None
     finally:
+        results.close()  # interrupted: the workers' runs under way are stopped now, not waited for
         bar.close()
         flush(state)
     rounds = sum(int(r["rounds"]) for r in new_rows if r["rounds"] not in (None, ""))
@@ -268,7 +278,7 @@ def _execute(specs: list[RunSpec], jobs: int | None, executor: str,
     # Long runs first (base translation step 1 needs the most rounds), so the cores stay busy
     # to the end.
     specs = sorted(specs, key=_expected_cost, reverse=True)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         pending = {pool.submit(execute_run, spec): spec for spec in specs}
         try:
             while pending:
@@ -276,9 +286,34 @@ def _execute(specs: list[RunSpec], jobs: int | None, executor: str,
                 for future in finished:
                     spec = pending.pop(future)
                     yield (spec, *future.result())
-        finally:
-            for future in pending:
-                future.cancel()
+        except BaseException:  # Ctrl-C, SIGTERM, closed before the end, a worker lost: stop the runs under way
+            _terminate_workers(pool)  # the pool then fails the pending runs itself (no cancel: in Python
+            raise                     # 3.11 the pool's thread would fail on a cancelled future)
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: the kernel sends the worker SIGTERM when the sweep's process
+    ends, however it ends (SIGKILL included), so that no worker outlives it (Linux's
+    PR_SET_PDEATHSIG; elsewhere nothing). A parent already gone: exit now. SIGTERM gets its default
+    action back (a forked worker inherits the command line's handler, which would make it unwind
+    instead of ending)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    if os.getppid() != parent_pid:  # the parent died before the prctl: no signal will come
+        os._exit(1)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now (ProcessPoolExecutor.terminate_workers from Python 3.14; before,
+    its processes are only reachable through the private `_processes`)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
 
 
 def _expected_cost(spec: RunSpec) -> float:
