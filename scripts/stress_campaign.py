@@ -94,6 +94,13 @@ def refused(args: list[str], field: str, files: dict[str, bytes] | None = None, 
     return run
 
 
+def to_fifo(folder: Path) -> None:
+    """A FIFO of the case's own stands for /dev/full: a writer that renamed over it breaks nothing."""
+    os.mkfifo(folder / "fifo")
+    refused(["--scenario", "1", "--trace", "{}/fifo"], "--trace")(folder)
+    check((folder / "fifo").is_fifo(), "the FIFO was replaced")
+
+
 def bad_input_cases() -> list[Case]:
     """Every task option with values it must refuse, and the cases the campaign found."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
@@ -122,7 +129,7 @@ def bad_input_cases() -> list[Case]:
         Case("bad input", "--sniff to a folder", refused(["--scenario", "1", "--sniff", "{}"], "--sniff")),
         Case("bad input", "--trace to a folder", refused(["--scenario", "1", "--trace", "{}"], "--trace")),
         Case("bad input", "--sniff in /proc", refused(["--scenario", "1", "--sniff", "/proc/momas.jsonl"], "--sniff")),
-        Case("bad input", "--trace /dev/full", refused(["--scenario", "1", "--trace", "/dev/full"], "--trace")),
+        Case("bad input", "--trace to a FIFO (as to a device)", to_fifo),
         Case("bad input", "--scenario-file not UTF-8",
              refused(["--scenario-file", "{}/s.yaml"], "--scenario-file", {"s.yaml": b"scenario: 1\n# \xff\n"})),
         Case("bad input", "--robot file not UTF-8",

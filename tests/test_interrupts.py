@@ -50,11 +50,14 @@ def test_an_output_path_in_an_unwritable_folder_is_one_line(option, tmp_path):
 
 
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
-def test_an_output_path_that_is_a_device_is_refused(option):
-    # Written through a rename, /dev/full would be replaced, not written.
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, "/dev/full")
+def test_an_output_path_that_is_not_a_regular_file_is_refused(option, tmp_path):
+    # Written through a rename, a device (/dev/full) or a FIFO would be replaced, not written. A FIFO
+    # of the test's own stands for the device: code that renamed over it breaks nothing outside.
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(fifo))
     assert "not a regular file" in assert_one_line_error(proc, option)
-    assert Path("/dev/full").is_char_device()
+    assert fifo.is_fifo()
 
 
 def _small_file_size_limit():
