@@ -13,6 +13,7 @@ what it did; a second signal raises `Interrupted` at once.
 from __future__ import annotations
 
 import signal
+import threading
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -34,9 +35,15 @@ def raise_interrupted(signum: int, frame) -> None:  # a signal handler
     raise Interrupted(signum)
 
 
+def _main_thread() -> bool:
+    """Signal handlers can only be set there (momas.cli.main.main called from another thread: none)."""
+    return threading.current_thread() is threading.main_thread()
+
+
 def terminate_like_ctrl_c() -> None:
     """SIGTERM raises Interrupted (a KeyboardInterrupt) from now on, in the main thread."""
-    signal.signal(signal.SIGTERM, raise_interrupted)
+    if _main_thread():
+        signal.signal(signal.SIGTERM, raise_interrupted)
 
 
 class StopOnSignals:
@@ -50,7 +57,7 @@ class StopOnSignals:
         self._previous: dict[int, object] = {}
 
     def __enter__(self) -> StopOnSignals:
-        for signum in SIGNALS:
+        for signum in SIGNALS if _main_thread() else ():
             if signal.getsignal(signum) is not signal.SIG_IGN:  # ignored (nohup, `&` in a script): still
                 self._previous[signum] = signal.signal(signum, self._handle)
         return self
