@@ -2,11 +2,15 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option), 3 unreachable target.
+(one line on stderr naming the option), 3 unreachable target, 141 stdout closed by its reader
+(128 + SIGPIPE, as a shell reports a tool SIGPIPE ended), 130 SIGINT, 143 SIGTERM (one line on
+stderr; `momas run` writes what the rounds done produced first): docs/interrupts.md.
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -14,8 +18,10 @@ from momas import __version__
 from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd,
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
+from momas.cli.interrupts import Interrupted, exit_code, terminate_like_ctrl_c
 from momas.errors import MomasError
 
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE
 COMMANDS = (run_cmd, bench_cmd, sweep_cmd, report_cmd, compare_cmd, robots_cmd, validate_fk_cmd, export_cmd,
             sniff_cmd, agents_cmd, serve_cmd, evaluate_cmd, schema_cmd)
 
@@ -32,8 +38,26 @@ def build_parser() -> Parser:
 def main(argv: Sequence[str] | None = None) -> int:
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
+    terminate_like_ctrl_c()
     try:
-        return args.handler(args)
+        code = args.handler(args)
+        sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
+        return code
     except MomasError as exc:
         print(f"momas {args.command}: error: {option_name(str(exc))}", file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Interrupted)
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        print(f"momas {args.command}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return exit_code(signum)
+
+
+def _quiet_broken_pipe() -> int:
+    """The reader of stdout went away (`momas run ... | head -2`): stop without a word, as Unix
+    tools do, with the shell's status of a process SIGPIPE ended. stdout goes to /dev/null so that
+    the interpreter's last flush at exit does not fail again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return EXIT_BROKEN_PIPE

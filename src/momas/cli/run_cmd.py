@@ -1,16 +1,22 @@
-"""`momas run`: one task, a summary or one JSON object, optionally a trace."""
+"""`momas run`: one task, a summary or one JSON object, optionally a trace.
+
+SIGINT or SIGTERM ends the run between rounds: the trace, the sniff and the summary or JSON of the
+rounds done are written (status "interrupted"), one line on stderr says so, exit 130 or 143."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
+import sys
 from pathlib import Path
 
 from momas.api import run_task
+from momas.cli.interrupts import StopOnSignals, exit_code
 from momas.cli.robot_options import add_robot_backend_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
-from momas.errors import InvalidInput
+from momas.io_atomic import check_output_path, output_error, sweep_stale_temp_files
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.sniffer import SniffLog
@@ -39,25 +45,31 @@ def register(commands) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     request = request_from_args(args)
-    if args.trace:
-        folder = Path(args.trace).resolve().parent
-        if not folder.is_dir():
-            raise InvalidInput(f"trace: the folder {folder} does not exist")
+    if args.trace is not None:
+        check_output_path("trace", args.trace)
+        sweep_stale_temp_files(Path(args.trace).resolve().parent, Path(args.trace).name)
     setup_logging()
-    sniff = SniffLog(args.sniff) if args.sniff else None
+    sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
-        result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend)
+        with StopOnSignals() as stop:
+            result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend,
+                              on_supervisor=stop.attach)
     except BaseException:
         if sniff is not None:
             sniff.discard()
         raise
     if sniff is not None:
         sniff.close()
-    if args.trace:
+    if args.trace is not None:
         try:
             write_trace(result, args.trace)
         except OSError as exc:
-            raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
+            raise output_error("trace", args.trace, exc) from None
     data = result_json(result)
     print(json.dumps(data) if args.json else result_summary(result, data))
+    if result.status == "interrupted":
+        written = [what for what, path in (("the trace", args.trace), ("the sniff", args.sniff)) if path is not None]
+        print(f"momas run: interrupted by {signal.Signals(stop.signum).name} after {result.rounds} rounds"
+              f"{'; wrote ' + ' and '.join(written) + ' of the rounds done' if written else ''}", file=sys.stderr)
+        return exit_code(stop.signum)
     return EXIT_UNREACHABLE if result.status == "unreachable" else 0
