@@ -164,7 +164,7 @@ class RobotModel:
         unit="deg", revolute values (and the base heading) in deg, prismatic values still in mm.
         base: None gives M_T_E, the effector frame R_E in the arm base frame R_M; the base pose
         (x_mm, y_mm, theta) in the world frame R_A gives A_T_E = A_T_B * B_T_M * M_T_E, the
-        effector in the world (frames of SYSTEM.md section 1)."""
+        effector in the world (frames of docs/spec.md section 1)."""
         if unit not in ANGLE_UNITS:
             raise InvalidInput(f"unit: must be one of {', '.join(ANGLE_UNITS)}, got {unit!r}")
         if len(q) != self.n_joints:
