@@ -7,14 +7,20 @@ import tempfile
 from pathlib import Path
 
 
-def write_text_atomic(path: str | Path, text: str) -> None:
-    """Write `text` (UTF-8) to `path` through a temporary file in the same folder and a rename."""
-    write_bytes_atomic(path, text.encode("utf-8"))
+SECRET_MODE = 0o600
+"""The mode of a file holding secrets (passwords, private keys): the owner reads and writes, nobody else."""
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Write `data` to `path` through a temporary file in the same folder and a rename."""
-    out = AtomicFile(path, "wb")
+def write_text_atomic(path: str | Path, text: str, mode: int | None = None) -> None:
+    """Write `text` (UTF-8) to `path` through a temporary file in the same folder and a rename;
+    `mode`: the file's permission bits (default 0666 less the umask; SECRET_MODE for secrets)."""
+    write_bytes_atomic(path, text.encode("utf-8"), mode)
+
+
+def write_bytes_atomic(path: str | Path, data: bytes, mode: int | None = None) -> None:
+    """Write `data` to `path` through a temporary file in the same folder and a rename (`mode`: as
+    `write_text_atomic`)."""
+    out = AtomicFile(path, "wb", mode)
     try:
         out.file.write(data)
     except BaseException:
@@ -24,18 +30,25 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
 
 
 class AtomicFile:
-    """A file written little by little that appears under `path` at `commit()`, whole, with the
-    usual mode, or not at all (`discard()`). `file`: the open temporary file (`mode` "w" or "wb")."""
+    """A file written little by little that appears under `path` at `commit()`, whole, with its
+    permission bits, or not at all (`discard()`). `file`: the open temporary file (`mode` "w" or "wb").
 
-    def __init__(self, path: str | Path, mode: str = "w"):
+    The temporary file is created 0600 (mkstemp) and keeps that mode until the rename when
+    `permissions` is SECRET_MODE: a secret is never readable by others, not even for a moment.
+    Otherwise it gets `permissions` (default 0666 less the umask) just before the rename.
+    """
+
+    def __init__(self, path: str | Path, mode: str = "w", permissions: int | None = None):
         self.path = Path(path)
+        self._permissions = _FILE_MODE if permissions is None else permissions
         fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or ".")
         self.file = os.fdopen(fd, mode)
 
     def commit(self) -> None:
         try:
+            self.file.flush()
+            os.fchmod(self.file.fileno(), self._permissions)  # mkstemp made it 0600
             self.file.close()
-            os.chmod(self._tmp, _FILE_MODE)  # mkstemp makes the file private; give it the usual mode
             os.replace(self._tmp, self.path)
         except BaseException:
             self.discard()

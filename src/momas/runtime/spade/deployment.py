@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from momas.errors import InvalidInput
-from momas.io_atomic import write_text_atomic
+from momas.io_atomic import SECRET_MODE, write_text_atomic
 
 DEFAULT_DEPLOYMENT = Path("var/xmpp/deployment.json")
 ENV_DEPLOYMENT = "MOMAS_XMPP_DEPLOYMENT"
@@ -40,8 +40,7 @@ class Deployment:
 
     def save(self, path: Path) -> None:
         data = {"domain": self.domain, "host": self.host, "port": self.port, "accounts": self.accounts}
-        write_text_atomic(path, json.dumps(data, indent=2) + "\n")
-        os.chmod(path, 0o600)
+        write_text_atomic(path, json.dumps(data, indent=2) + "\n", SECRET_MODE)  # 0600 from the first byte
 
 
 def deployment_path(option: str | None) -> Path:

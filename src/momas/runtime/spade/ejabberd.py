@@ -1,7 +1,8 @@
 """ejabberd, the faster of the project's XMPP servers (an `xmpp_server.XmppServer`): configuration, accounts.
 
 ejabberd.yml under the server's folder: one c2s listener with STARTTLS required and no traffic
-shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage. Its Erlang node is named after
+shaper, no s2s, HTTP, MQTT or STUN listeners, no offline storage; passwords stored as SCRAM hashes
+(`auth_password_format: scram`), never in plain text. Its Erlang node is named after
 the port (`momas<port>@localhost`, so several can run) and, like epmd, listens on loopback only.
 ejabberd routes a round's stanzas with about half of Prosody's CPU on this machine class, and on
 both cores (`momas bench --runtime spade --xmpp ...` prints the round time and each process's CPU). Needs the Debian
@@ -13,7 +14,8 @@ from __future__ import annotations
 
 import shutil
 
-from momas.runtime.spade.xmpp_server import XmppServer
+from momas.io_atomic import SECRET_MODE, write_text_atomic
+from momas.runtime.spade.xmpp_server import XmppServer, private_folder
 
 
 class EjabberdServer(XmppServer):
@@ -32,10 +34,9 @@ class EjabberdServer(XmppServer):
     def _write_config(self) -> None:
         f = self.folder
         shutil.rmtree(f / "data", ignore_errors=True)  # the accounts are made anew, with new passwords, at every start
-        (f / "data").mkdir()
+        private_folder(f / "data")
         pem = f / f"{self.domain}.pem"
-        pem.write_text(self.key.read_text() + self.cert.read_text())
-        pem.chmod(0o600)
+        write_text_atomic(pem, self.key.read_text() + self.cert.read_text(), SECRET_MODE)
         (f / "ejabberdctl.cfg").write_text(f"""# Written by momas (momas.runtime.spade.ejabberd); rewritten at every start.
 ERL_OPTIONS="-env ERL_CRASH_DUMP_BYTES 0"
 EJABBERD_PID_PATH={self.pidfile}
@@ -57,6 +58,7 @@ listen:
     starttls_required: true
     shaper: none
 auth_method: internal
+auth_password_format: scram
 access_rules:
   register:
     allow: all

@@ -26,6 +26,7 @@ pidfile = "{self.pidfile}"
 data_path = "{f / 'data'}"
 certificates = "{f}"
 log = {{ info = "{f / 'prosody.log'}" }}
+umask = "077"  -- mod_posix sets it (its default, 027, lets the group read the data)
 interfaces = {{ "{self.interface}" }}
 c2s_ports = {{ {self.port} }}
 c2s_direct_tls_ports = {{ }}

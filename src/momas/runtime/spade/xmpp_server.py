@@ -7,7 +7,9 @@ passwords. Neither server runs as root: as root the server runs as its Debian se
 listens on loopback only unless told otherwise (--interface), with TLS required (the agents do not
 verify the self-signed certificate), no server-to-server links and no offline storage (a message
 to an agent that is down is dropped, not replayed when it comes back). `prosody` (the default) and
-`ejabberd` need their Debian packages (`make deps` installs both).
+`ejabberd` need their Debian packages (`make deps` installs both). The folder and its data folder
+are 0700 (owned by the service user when run by root) and the secret files in it 0600 from their
+first byte (docs/security.md).
 
 This module is the part both kinds share (`XmppServer`; `prosody.py` and `ejabberd.py` subclass it);
 `servers.py` picks a kind by name and is the command line of scripts/xmpp-server.
@@ -34,6 +36,8 @@ DEFAULT_PORT = 5222
 DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
 START_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 10.0
+PRIVATE_FOLDER_MODE = 0o700
+SERVER_UMASK = 0o077  # what the server and its tools write (data, logs) only their user reads
 
 
 class XmppServerError(RuntimeError):
@@ -91,7 +95,8 @@ class XmppServer:
     def _write_files(self) -> None:
         if shutil.which(self.program) is None:
             raise XmppServerError(f"{self.kind} is not installed (the Debian package {self.kind}; see `make deps`)")
-        (self.folder / "data").mkdir(parents=True, exist_ok=True)
+        private_folder(self.folder)
+        private_folder(self.folder / "data")
         if not self.cert.exists():
             subprocess.run(["openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1",
                             "-nodes", "-days", "3650", "-subj", f"/CN={self.domain}",
@@ -121,9 +126,9 @@ class XmppServer:
             if (pid := _running_pid(pidfile)) is not None:
                 raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
         self._write_files()
-        log = open(self.folder / f"{self.kind}.out", "ab")
+        log = open(os.open(self.folder / f"{self.kind}.out", os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600), "ab")
         self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                         start_new_session=True, cwd=self.folder)
+                                         start_new_session=True, cwd=self.folder, umask=SERVER_UMASK)
         log.close()
         deadline = time.monotonic() + START_TIMEOUT_S
         while not (port_open(self.interface, self.port) and self.pid() is not None):
@@ -154,13 +159,21 @@ class XmppServer:
     def register(self, name: str, deployment: Deployment | None = None) -> str:
         """Create the account NAME@domain with a new random password; returns the password."""
         password = secrets.token_urlsafe(24)
-        subprocess.run(self._register_command(name, password), check=True, capture_output=True, stdin=subprocess.DEVNULL, cwd=self.folder)
+        subprocess.run(self._register_command(name, password), check=True, capture_output=True, stdin=subprocess.DEVNULL,
+                       cwd=self.folder, umask=SERVER_UMASK)
         if deployment is not None:
             deployment.accounts[name] = password
         return password
 
     def deployment(self) -> Deployment:
         return Deployment(self.domain, self.interface, self.port)
+
+
+def private_folder(path: Path) -> None:
+    """Make `path` (and its missing parents) a folder only its owner can enter: mode 0700, also when
+    it existed (the server's folder holds the passwords, the private key and the server's data)."""
+    path.mkdir(mode=PRIVATE_FOLDER_MODE, parents=True, exist_ok=True)
+    path.chmod(PRIVATE_FOLDER_MODE)
 
 
 def _running_pid(pidfile: Path) -> int | None:
