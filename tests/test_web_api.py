@@ -5,10 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from fastapi.testclient import TestClient
 
 from momas.web.app import LIVE_ROWS_PER_UPDATE, create_app
-from web_helpers import cli_json, client, wait_done, wait_for, wait_round  # noqa: F401 (client: a fixture)
+from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_client  # noqa: F401 (client: a fixture)
 
 
 def start(client, **body) -> str:
@@ -80,7 +79,7 @@ def test_bad_bodies_get_422_naming_the_field(client, body, field):
 
 
 def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
-    with TestClient(create_app(tmp_path, max_tasks=1)) as client:
+    with web_client(create_app(tmp_path, max_tasks=1)) as client:
         slow = start(client, scenario=2, compat="thesis", pace_rounds_per_s=20)
         response = client.post("/api/tasks", json={"scenario": 1})
         assert response.status_code == 429 and "limit is 1" in response.json()["detail"]

@@ -66,13 +66,16 @@ def browser():
 def page(browser, server):
     context = browser.new_context(viewport={"width": 1600, "height": 1200})
     page = context.new_page()
-    errors = []
+    errors, refused = [], []
     page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("console", lambda m: refused.append(m.text) if "Content Security Policy" in m.text else None)
+    page.add_init_script("document.addEventListener('securitypolicyviolation', e => "
+                         "console.error(`Content Security Policy: ${e.violatedDirective} ${e.blockedURI}`))")
     page.goto(server + "/")
     page.wait_for_selector("body[data-ready=true]", timeout=30_000)
     yield page
     context.close()
-    assert errors == []
+    assert errors == [] and refused == []  # nothing the page does is refused by its CSP
 
 
 def start_from_form(page, scenario: int, compat: str = "thesis", pace: str = "200") -> None:

@@ -14,10 +14,15 @@ from momas.web.app import create_app
 POLL_S = 0.05
 
 
+def web_client(app) -> TestClient:
+    """An HTTP client of `app` that asks for it as the page does: Host 127.0.0.1, JSON requests."""
+    return TestClient(app, base_url="http://127.0.0.1", headers={"Content-Type": "application/json"})
+
+
 @pytest.fixture()
 def client(tmp_path):
     """The web app in process, behind an HTTP client (a fixture: import it into the test module)."""
-    with TestClient(create_app(tmp_path / "data", max_tasks=6)) as c:
+    with web_client(create_app(tmp_path / "data", max_tasks=6)) as c:
         yield c
 
 

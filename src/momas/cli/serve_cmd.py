@@ -35,6 +35,10 @@ def register(commands) -> None:
                        help="address to bind; default 127.0.0.1 (this machine only). Another host is reachable "
                             "by anyone on the network: there is no authentication")
     serve.add_argument("--port", type=int, default=8000, help="port; default 8000")
+    serve.add_argument("--allowed-host", action="append", default=[], metavar="NAME",
+                       help="one more name the browser may use in the address (the Host header); besides the "
+                            "--host address, localhost, 127.0.0.1 and [::1], every other one gets HTTP 421 "
+                            "(DNS rebinding). Repeat for several")
     serve.add_argument("--data", type=Path, default=None, metavar="DIR",
                        help=f"the app's data folder (sweeps); default {default_data_dir()}")
     serve.add_argument("--max-tasks", type=int, default=None, metavar="N",
@@ -58,7 +62,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         print(warning, file=sys.stderr)
     data_dir = args.data or default_data_dir()
     try:
-        app = create_app(data_dir, max_tasks)
+        app = create_app(data_dir, max_tasks, host=args.host, allowed_hosts=tuple(args.allowed_host))
     except OSError as exc:
         raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
     print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "

@@ -29,6 +29,8 @@ from momas.schema import task_json_schema
 from momas.web.examples import example_files
 from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
 from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus, body_json
+from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
+                                content_security_policy, inline_script_hashes)
 from momas.web.sweeps import SweepManager
 from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
 
@@ -40,8 +42,10 @@ SNIFFER_WINDOW_ROUNDS = 50
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
-def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
-    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task limit."""
+def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str = "127.0.0.1",
+               allowed_hosts: tuple[str, ...] = ()) -> FastAPI:
+    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task limit;
+    `host` (the bind address), loopback's names and `allowed_hosts` the Host names it answers (security.py)."""
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)
     tasks = TaskManager(max_tasks)
@@ -55,7 +59,11 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
 
     app = FastAPI(title="momas", version=__version__, lifespan=lifespan,
                   description="Multi-agent Contract-Net controller for mobile manipulators: run tasks, watch them "
-                              "live, inject faults, sniff the ACL messages, run the footstep sweep.")
+                              "live, inject faults, sniff the ACL messages, run the footstep sweep.",
+                  docs_url=None, redoc_url=None)  # add_docs_pages: the same pages, with their own CSP
+    page_csp = content_security_policy(script_src=inline_script_hashes((STATIC / "index.html").read_text()))
+    app.add_middleware(SecurityMiddleware, allowed_hosts=allowed_host_names(host, allowed_hosts), csp=page_csp)
+    add_docs_pages(app)
     app.state.tasks, app.state.sweeps = tasks, sweeps
 
     @app.exception_handler(InvalidInput)
@@ -239,7 +247,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
         path = find_sweep(sweep_id).report_path()
         if path is None:
             raise HTTPException(404, "the report is not written yet")
-        return FileResponse(path, media_type="text/html")
+        return FileResponse(path, media_type="text/html", headers={"Content-Security-Policy": REPORT_CSP})
 
     @app.get("/api/sweeps/{sweep_id}/figures/{name}", tags=["sweeps"])
     async def sweep_figure(sweep_id: str, name: str):

@@ -1,0 +1,152 @@
+"""What keeps other web sites out of `momas serve` (docs/security.md): an ASGI middleware.
+
+- Host check (DNS rebinding): a request whose Host header is not one of the allowed host names
+  (the bind address, localhost, 127.0.0.1, [::1], and `momas serve --allowed-host NAME`) gets 421.
+- Cross-site requests (CSRF): a request that may change state (any method but GET, HEAD, OPTIONS)
+  gets 403 when the browser says it comes from another site (Sec-Fetch-Site, Origin), and 415
+  unless it is `Content-Type: application/json`, which no HTML form can send and no other site's
+  script can send without a CORS preflight the app never grants.
+- Security headers on every response: a Content-Security-Policy (a route may send its own, e.g.
+  the API docs page; `PAGE_CSP` otherwise), nosniff, no framing, no referrer, same-origin resources.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import re
+from collections.abc import Iterable
+from urllib.parse import urlsplit
+
+LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]")
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+SAME_ORIGIN_FETCH_SITES = frozenset({"same-origin", "none"})  # "none": typed in the address bar, a bookmark
+JSON_TYPE = "application/json"
+_INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.DOTALL | re.IGNORECASE)
+
+SECURITY_HEADERS = (
+    (b"x-content-type-options", b"nosniff"),
+    (b"x-frame-options", b"DENY"),
+    (b"referrer-policy", b"no-referrer"),
+    (b"cross-origin-resource-policy", b"same-origin"),
+    (b"cross-origin-opener-policy", b"same-origin"),
+)
+
+
+def content_security_policy(script_src: Iterable[str] = (), style_src: Iterable[str] = (),
+                            img_src: Iterable[str] = ()) -> str:
+    """A policy allowing this server's own scripts, styles, images and fetches, plus the sources given."""
+    return "; ".join([
+        "default-src 'self'", " ".join(["script-src 'self'", *script_src]), " ".join(["style-src 'self'", *style_src]),
+        " ".join(["img-src 'self' data: blob:", *img_src]), "connect-src 'self'", "object-src 'none'",
+        "base-uri 'none'", "form-action 'self'", "frame-ancestors 'none'"])
+
+
+def inline_script_hashes(html: str) -> list[str]:
+    """The CSP sources ('sha256-...') of the inline scripts of `html` (the page's import map)."""
+    return [f"'sha256-{base64.b64encode(hashlib.sha256(body.encode()).digest()).decode()}'"
+            for body in _INLINE_SCRIPT.findall(html)]
+
+
+REPORT_CSP = "default-src 'none'; style-src 'unsafe-inline'; img-src data:; frame-ancestors 'none'; sandbox"
+"""A sweep report (momas report): one inline style sheet, figures as data: URLs, no script at all."""
+
+
+def host_name(host_header: str) -> str:
+    """The host name of a Host header, lower case, without the port ("[::1]:8000" -> "[::1]")."""
+    host = host_header.strip().lower()
+    if host.startswith("["):
+        return host[:host.find("]") + 1] if "]" in host else host
+    return host.rsplit(":", 1)[0] if host.count(":") == 1 else host
+
+
+def allowed_host_names(bind_host: str, extra: Iterable[str] = ()) -> frozenset[str]:
+    """The Host names served: loopback's, the bind address's ([] around IPv6) and the extra names."""
+    names = {*LOOPBACK_HOSTS}
+    for name in (bind_host, *extra):
+        name = name.strip().lower()
+        names.add(f"[{name}]" if ":" in name and not name.startswith("[") else name)
+    return frozenset(names)
+
+
+class SecurityMiddleware:
+    """The checks and headers of this module, around the whole app (pure ASGI: streams pass through)."""
+
+    def __init__(self, app, allowed_hosts: frozenset[str], csp: str):
+        self.app = app
+        self.allowed_hosts = allowed_hosts
+        self.csp = csp.encode()
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
+        refusal = self.refusal(scope["method"], headers)
+        if refusal is not None:
+            status, message = refusal
+            body = json.dumps({"detail": message}).encode()
+            await send({"type": "http.response.start", "status": status, "headers": [
+                (b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
+                *self._headers([])]})
+            await send({"type": "http.response.body", "body": body})
+            return
+
+        async def send_with_headers(message):
+            if message["type"] == "http.response.start":
+                message = {**message, "headers": self._headers(list(message.get("headers", [])))}
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
+
+    def refusal(self, method: str, headers: dict[str, str]) -> tuple[int, str] | None:
+        """(status, message) for a request refused, None for one let through."""
+        host = host_name(headers.get("host", ""))
+        if host not in self.allowed_hosts:
+            return 421, (f"host: {host or 'none'} is not a name of this server "
+                         "(momas serve --allowed-host NAME adds one)")
+        if method in SAFE_METHODS:
+            return None
+        site = headers.get("sec-fetch-site")
+        if site is not None and site not in SAME_ORIGIN_FETCH_SITES:
+            return 403, f"origin: a {site} request cannot change anything here"
+        origin = headers.get("origin")
+        if origin is not None and urlsplit(origin).netloc.lower() != headers.get("host", "").strip().lower():
+            return 403, f"origin: {origin} is not this server"
+        content_type = headers.get("content-type", "").split(";")[0].strip().lower()
+        if content_type != JSON_TYPE:
+            return 415, f"content-type: must be {JSON_TYPE}, got {content_type or 'none'}"
+        return None
+
+    def _headers(self, headers: list[tuple[bytes, bytes]]) -> list[tuple[bytes, bytes]]:
+        present = {name.lower() for name, _ in headers}
+        added = [(b"content-security-policy", self.csp), *SECURITY_HEADERS]
+        return headers + [(name, value) for name, value in added if name not in present]
+
+
+DOCS_CDN = "https://cdn.jsdelivr.net"  # where FastAPI's API docs pages load Swagger UI and ReDoc from
+
+
+def docs_page_csp(html: str) -> str:
+    """The policy of an API docs page (/docs, /redoc): FastAPI's, loading its viewer from a CDN."""
+    return content_security_policy(
+        script_src=[DOCS_CDN, *inline_script_hashes(html)],
+        style_src=[DOCS_CDN, "https://fonts.googleapis.com", "'unsafe-inline'"],  # the viewers set styles inline
+        img_src=[DOCS_CDN, "https://fastapi.tiangolo.com"]) + "; font-src https://fonts.gstatic.com; worker-src blob:"
+
+
+def add_docs_pages(app) -> None:
+    """/docs (Swagger UI) and /redoc (ReDoc), as FastAPI's own, each with its policy."""
+    from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
+
+    def with_policy(page):
+        page.headers["content-security-policy"] = docs_page_csp(page.body.decode())
+        return page
+
+    @app.get("/docs", include_in_schema=False)
+    async def swagger_ui():
+        return with_policy(get_swagger_ui_html(openapi_url=app.openapi_url, title=f"{app.title} - API docs"))
+
+    @app.get("/redoc", include_in_schema=False)
+    async def redoc():
+        return with_policy(get_redoc_html(openapi_url=app.openapi_url, title=f"{app.title} - ReDoc"))
