@@ -40,7 +40,11 @@ def register(commands) -> None:
                             "--host address, localhost, 127.0.0.1 and [::1], every other one gets HTTP 421 "
                             "(DNS rebinding). Repeat for several")
     serve.add_argument("--data", type=Path, default=None, metavar="DIR",
-                       help=f"the app's data folder (sweeps); default {default_data_dir()}")
+                       help=f"the app's data folder (ended tasks in DIR/tasks, sweeps in DIR/sweeps); "
+                            f"default {default_data_dir()}")
+    serve.add_argument("--keep-tasks", type=int, default=None, metavar="N",
+                       help="keep the N most recent ended tasks on disk, delete older ones (they answer HTTP 410); "
+                            "default: keep every task")
     serve.add_argument("--max-tasks", type=int, default=None, metavar="N",
                        help="tasks running at once; more get HTTP 429 (default 6)")
     serve.set_defaults(handler=cmd_serve)
@@ -57,12 +61,15 @@ def cmd_serve(args: argparse.Namespace) -> int:
     max_tasks = DEFAULT_MAX_RUNNING if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
         raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
+    if args.keep_tasks is not None and args.keep_tasks < 1:
+        raise InvalidInput(f"keep_tasks: must be an integer >= 1, got {args.keep_tasks}")
     warning = exposure_warning(args.host)
     if warning:
         print(warning, file=sys.stderr)
     data_dir = args.data or default_data_dir()
     try:
-        app = create_app(data_dir, max_tasks, host=args.host, allowed_hosts=tuple(args.allowed_host))
+        app = create_app(data_dir, max_tasks, host=args.host, allowed_hosts=tuple(args.allowed_host),
+                         keep_tasks=args.keep_tasks)
     except OSError as exc:
         raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
     print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "

@@ -141,9 +141,12 @@ def _path3d(figure: Figure, run: RunColumns, title: str) -> None:
     ax.legend(fontsize=8)
 
 
+def run_title(task) -> str:
+    """A task's figure title: its scenario, or its target."""
+    return (f"Scenario {task.scenario}" if task.scenario is not None
+            else "Target (" + ", ".join(f"{v:g}" for v in task.target_mm) + ") mm")
+
+
 def result_figure_png(result: TaskResult, name: str) -> bytes:
     """The figure `name` of a finished task as PNG bytes, titled by its scenario or its target."""
-    task = result.task
-    title = (f"Scenario {task.scenario}" if task.scenario is not None
-             else "Target (" + ", ".join(f"{v:g}" for v in task.target_mm) + ") mm")
-    return figure_png(run_figure(trace_columns(result), name, title))
+    return figure_png(run_figure(trace_columns(result), name, run_title(result.task)))

@@ -21,34 +21,35 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
-from momas.present.run_figures import RUN_FIGURES, result_figure_png
+from momas.present.run_figures import RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
-from momas.trace import trace_text
 from momas.schema import task_json_schema
 from momas.web.examples import example_files
-from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
-from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus, body_json
+from momas.web.scene import robot_geometry
+from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import SweepManager
-from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
+from momas.web.task_store import TaskStore
+from momas.web.tasks import (DEFAULT_MAX_RUNNING, TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TooManyTasks,
+                             rows_payload)
 
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
 UPDATE_PERIOD_S = 0.1      # live updates: at most 10 a second per client
 LIVE_ROWS_PER_UPDATE = 300  # states per live update (thinned beyond); the full path comes at the end
-TRAJECTORY_ROWS = 5000      # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 SNIFFER_WINDOW_ROUNDS = 50
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
 def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str = "127.0.0.1",
-               allowed_hosts: tuple[str, ...] = ()) -> FastAPI:
-    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task limit;
+               allowed_hosts: tuple[str, ...] = (), keep_tasks: int | None = None) -> FastAPI:
+    """The app; `data_dir` is the only folder it writes to (ended tasks in tasks/, sweeps in sweeps/),
+    `max_tasks` the running-task limit, `keep_tasks` the ended tasks kept (None: all; task_store.py);
     `host` (the bind address), loopback's names and `allowed_hosts` the Host names it answers (security.py)."""
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)
-    tasks = TaskManager(max_tasks)
+    tasks = TaskManager(TaskStore(data_dir / "tasks", keep_tasks), max_tasks)
     sweeps = SweepManager(data_dir)
 
     @asynccontextmanager
@@ -84,6 +85,8 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     def find_task(task_id: str):
         try:
             return tasks.get(task_id)
+        except TaskGone as exc:
+            raise HTTPException(410, exc.args[0]) from None
         except KeyError:
             raise HTTPException(404, f"no task {task_id!r}") from None
 
@@ -93,10 +96,10 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
         except KeyError:
             raise HTTPException(404, f"no sweep {sweep_id!r}") from None
 
-    def finished_result(task):
-        if task.result is None:
+    def finished(task):
+        if not task.has_result():
             raise HTTPException(409, f"task {task.id} is {task.state}: no result yet")
-        return task.result
+        return task
 
     @app.get("/", include_in_schema=False)
     async def index():
@@ -142,10 +145,10 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
             raise HTTPException(429, str(exc)) from None
         return {"id": task.id}
 
-    @app.get("/api/tasks", tags=["tasks"], summary="All tasks, oldest first")
+    @app.get("/api/tasks", tags=["tasks"], summary="All tasks, oldest first: running, ended, and those stored on disk")
     async def list_tasks():
-        return [{"id": t.id, "state": t.state, "status": t.result.status if t.result else None,
-                 "round": t.recorder.round, "request": body_json(t.body)} for t in tasks.all()]
+        return [{"id": t.id, "state": t.state, "status": t.status()["status"], "round": t.recorder.round,
+                 "request": t.request_json()} for t in tasks.all()]
 
     @app.get("/api/tasks/{task_id}", response_model=TaskStatus, tags=["tasks"])
     async def get_task(task_id: str):
@@ -191,12 +194,12 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
              summary=f"States for the 3-D view and the plots (at most {TRAJECTORY_ROWS}, evenly thinned)")
     async def trajectory(task_id: str):
         task = find_task(task_id)
-        return await asyncio.to_thread(rows_payload, task, 0, TRAJECTORY_ROWS)
+        return await asyncio.to_thread(task.trajectory)
 
     @app.get("/api/tasks/{task_id}/world", tags=["tasks"],
              summary="What the 3-D view draws besides the robot: obstacles, base footprint, a moving target's path")
     async def world(task_id: str):
-        return task_world(find_task(task_id).task)
+        return find_task(task_id).world()
 
     @app.get("/api/tasks/{task_id}/events", tags=["tasks"], summary="Live updates (server-sent events)")
     async def events(task_id: str, last_event_id: str | None = Header(None)):
@@ -212,7 +215,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     @app.get("/api/tasks/{task_id}/trace.tsv", tags=["downloads"], summary="The trace (TSV) of a finished task")
     async def trace(task_id: str):
         task = find_task(task_id)
-        return Response(trace_text(finished_result(task)), media_type="text/tab-separated-values",
+        return Response(finished(task).trace_tsv(), media_type="text/tab-separated-values",
                         headers={"Content-Disposition": f'attachment; filename="momas-{task.id}.tsv"'})
 
     @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
@@ -221,7 +224,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
         task = find_task(task_id)
         if name not in RUN_FIGURES:
             raise HTTPException(404, f"name: must be one of {', '.join(RUN_FIGURES)}")
-        png = await asyncio.to_thread(result_figure_png, finished_result(task), name)
+        png = await asyncio.to_thread(finished(task).figure_png, name)
         return Response(png, media_type="image/png",
                         headers={"Content-Disposition": f'attachment; filename="momas-{task.id}-{name}.png"'})
 
@@ -260,16 +263,6 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     return app
 
 
-def rows_payload(task, start: int, limit: int) -> dict:
-    """The states of `task` from index `start`, at most `limit` (evenly thinned), for the browser."""
-    iterations, keys, errors, targets = task.rows(start)
-    picked = thin_indices(len(keys), limit)
-    payload = states_payload(task.task.model, task.task.mode, [iterations[i] for i in picked],
-                             [keys[i] for i in picked], [errors[i] for i in picked], [targets[i] for i in picked])
-    payload["next"] = start + len(keys)  # where the next batch starts
-    return payload
-
-
 def resume_point(last_event_id: str | None) -> tuple[int, int]:
     """(states, console lines) already sent, from a Last-Event-ID "rows:console" (0, 0 if none)."""
     try:
@@ -281,7 +274,7 @@ def resume_point(last_event_id: str | None) -> tuple[int, int]:
 
 async def event_stream(task, sent_rows: int = 0, sent_console: int = 0):
     """Server-sent events for one client: throttled updates; the final state is always sent."""
-    target = list(task.task.target_mm)
+    target = task.target_mm
     while True:
         finished = task.finished.is_set()
         if finished:

@@ -20,23 +20,28 @@ from momas.api import build_agents, resolve, run_task
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
+from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
+from momas.trace import trace_text
 from momas.web.recorder import TaskRecorder
-from momas.web.schemas import TaskBody
+from momas.web.scene import states_payload, task_world, thin_indices
+from momas.web.schemas import TaskBody, body_json
+from momas.web.task_store import StoredTask, TaskFinished, TaskStore  # noqa: F401 (TaskFinished: the app's)
 
 DEFAULT_MAX_RUNNING = 6
-KEEP_FINISHED = 50  # finished tasks kept in memory; the oldest are forgotten first
+ENDED_IN_MEMORY = 50  # ended tasks kept whole in memory (with the sniffer's messages); older ones from disk
+TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
 
 class TooManyTasks(Exception):
     """The concurrent task limit is reached (HTTP 429)."""
 
 
-class TaskFinished(Exception):
-    """The task has ended: it can no longer be stopped or broken (HTTP 409)."""
+class TaskGone(KeyError):
+    """The task was deleted by the retention (HTTP 410)."""
 
 
 class Pacer:
@@ -67,6 +72,8 @@ class WebTask:
         self.result_json: dict[str, Any] | None = None
         self.summary: str | None = None
         self.finished = threading.Event()
+        self.created_s = time.time()
+        self.stored: StoredTask | None = None  # its copy on disk once ended (TaskManager)
         if self.runtime == "direct":
             self.supervisor, self._contractors = build_agents(task)
             roster = self.supervisor.roster
@@ -79,8 +86,9 @@ class WebTask:
         self._pacer = Pacer(body.pace_rounds_per_s) if paced else None
         self.recorder.log(f"started: {describe(body)}")
 
-    def run(self) -> None:
-        """The worker thread's body: run to the end, keep the result or the error."""
+    def run(self, on_end=None) -> None:
+        """The worker thread's body: run to the end, keep the result or the error, then `on_end(self)`
+        (the manager stores it) before the task says it has ended."""
         try:
             if self.supervisor is not None:
                 run_direct(self.supervisor, self._contractors, self._observe)
@@ -97,6 +105,8 @@ class WebTask:
             self.recorder.log(f"failed: {self.error}")
             self.state = "failed"
         finally:
+            if on_end is not None:
+                on_end(self)
             self.finished.set()
 
     def _observe(self, message) -> None:
@@ -146,6 +156,47 @@ class WebTask:
                 "error": self.error, "round": self.recorder.round, "result": self.result_json,
                 "summary": self.summary}
 
+    @property
+    def target_mm(self) -> list[float]:
+        return list(self.task.target_mm)
+
+    def request_json(self) -> dict[str, Any]:
+        return body_json(self.body)
+
+    def world(self) -> dict[str, Any]:
+        return task_world(self.task)
+
+    def has_result(self) -> bool:
+        return self.result is not None
+
+    def trace_tsv(self) -> str:
+        return trace_text(self.result)
+
+    def trajectory(self) -> dict[str, Any]:
+        return rows_payload(self, 0, TRAJECTORY_ROWS)
+
+    def figure_png(self, name: str) -> bytes:
+        return result_figure_png(self.result, name)
+
+    def record(self) -> dict[str, Any]:
+        """What the task store keeps of this ended task (task_store.StoredTask reads it back)."""
+        model = self.task.model
+        return {"status": self.status(), "request": self.request_json(), "created_s": self.created_s,
+                "world": self.world(),
+                "views": {"agents": self.recorder.agents_snapshot(), "console": self.recorder.console_since(0)},
+                "figure": {"joint_units": [j.surface_unit for j in model.joints], "theta_unit": self.task.mode.theta_unit,
+                           "target_mm": list(self.task.target_mm), "title": run_title(self.task)}}
+
+
+def rows_payload(task: WebTask, start: int, limit: int) -> dict:
+    """The states of `task` from index `start`, at most `limit` (evenly thinned), for the browser."""
+    iterations, keys, errors, targets = task.rows(start)
+    picked = thin_indices(len(keys), limit)
+    payload = states_payload(task.task.model, task.task.mode, [iterations[i] for i in picked],
+                             [keys[i] for i in picked], [errors[i] for i in picked], [targets[i] for i in picked])
+    payload["next"] = start + len(keys)  # where the next batch starts
+    return payload
+
 
 def describe(body: TaskBody) -> str:
     """A one-line description of a task for the console."""
@@ -167,11 +218,13 @@ def describe(body: TaskBody) -> str:
 
 
 class TaskManager:
-    """Creates tasks, enforces the concurrent task limit, finds tasks by id."""
+    """Creates tasks, enforces the concurrent task limit, finds tasks by id; ended tasks go to the
+    store (DATA/tasks) and are read back from it at start."""
 
-    def __init__(self, max_running: int = DEFAULT_MAX_RUNNING):
+    def __init__(self, store: TaskStore, max_running: int = DEFAULT_MAX_RUNNING):
         self.max_running = max_running
-        self._tasks: OrderedDict[str, WebTask] = OrderedDict()
+        self.store = store
+        self._tasks: OrderedDict[str, WebTask | StoredTask] = OrderedDict((t.id, t) for t in store.load())
         self._lock = threading.Lock()
 
     def create(self, body: TaskBody) -> WebTask:
@@ -184,24 +237,40 @@ class TaskManager:
                                    "wait for one to end or stop one")
             web_task = WebTask(uuid.uuid4().hex[:12], body, task)
             self._tasks[web_task.id] = web_task
-            self._forget_old()
-        threading.Thread(target=web_task.run, name=f"momas-task-{web_task.id}", daemon=True).start()
+        threading.Thread(target=web_task.run, args=(self._ended,), name=f"momas-task-{web_task.id}", daemon=True).start()
         return web_task
 
-    def _forget_old(self) -> None:
-        finished = [tid for tid, t in self._tasks.items() if t.finished.is_set()]
-        for tid in finished[:max(0, len(finished) - KEEP_FINISHED)]:
-            del self._tasks[tid]
-
-    def get(self, task_id: str) -> WebTask:
+    def _ended(self, web_task: WebTask) -> None:
+        """Store an ended task, apply the retention, and keep at most ENDED_IN_MEMORY ended tasks whole."""
+        try:
+            trace = web_task.trace_tsv() if web_task.has_result() else None
+            stored = self.store.save(web_task.id, web_task.record(), trace, web_task.trajectory())
+        except OSError as exc:  # a full disk must not lose the task while the server runs
+            web_task.recorder.log(f"not stored on disk: {exc.strerror or exc}")
+            return
         with self._lock:
-            return self._tasks[task_id]
+            ended = [tid for tid, t in self._tasks.items() if t.finished.is_set() or t is web_task]
+            for tid in self.store.prune(ended):
+                del self._tasks[tid]
+            web_task.stored = stored
+            whole = [tid for tid in ended if getattr(self._tasks.get(tid), "stored", None) is not None]
+            for tid in whole[:max(0, len(whole) - ENDED_IN_MEMORY)]:
+                self._tasks[tid] = self._tasks[tid].stored
 
-    def all(self) -> list[WebTask]:
+    def get(self, task_id: str) -> WebTask | StoredTask:
+        """The task `task_id`; KeyError if there is none (TaskGone if the retention deleted it)."""
+        with self._lock:
+            if task_id in self._tasks:
+                return self._tasks[task_id]
+        if self.store.removed(task_id):
+            raise TaskGone(f"task {task_id} was deleted by the retention (momas serve --keep-tasks)")
+        raise KeyError(task_id)
+
+    def all(self) -> list[WebTask | StoredTask]:
         with self._lock:
             return list(self._tasks.values())
 
     def stop_all(self) -> None:
         for task in self.all():
-            if task.supervisor is not None and not task.finished.is_set():
+            if isinstance(task, WebTask) and task.supervisor is not None and not task.finished.is_set():
                 task.supervisor.request_stop()

@@ -1,0 +1,144 @@
+"""Finished tasks of the web app, kept on disk under DATA/tasks so that they outlive the server.
+
+Per task, written once when it ends (atomic files, docs/security.md):
+- `ID.json`: the status of GET /api/tasks/ID (its `result` is the JSON of `momas run --json`), the
+  request, and what the page shows of an ended task (world, agents panel, console);
+- `ID.trace.tsv`: the trace (the file of `momas run --trace`);
+- `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
+A retention (`momas serve --keep-tasks N`; default: keep every task) deletes the oldest ended tasks
+beyond N; their ids are listed in `removed.txt` and answer 410 Gone. The sniffer's messages are
+not stored: a task read back from disk has none.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+from typing import Any
+
+from momas.io_atomic import write_text_atomic
+from momas.present.run_figures import figure_png, read_trace, run_figure
+
+REMOVED = "removed.txt"
+
+
+class TaskFinished(Exception):
+    """The task has ended: it can no longer be stopped or broken (HTTP 409)."""
+
+
+class StoredTask:
+    """An ended task read back from disk: what the API serves of it, without its live views."""
+
+    def __init__(self, folder: Path, record: dict[str, Any]):
+        self._folder = folder
+        self._record = record
+        self.id: str = record["status"]["id"]
+        self.state: str = record["status"]["state"]
+        self.created_s: float = record["created_s"]
+        self.target_mm: list[float] = record["world"]["target_mm"]
+        self.recorder = _StoredViews(record["views"], record["status"]["round"])
+
+    finished = threading.Event()
+    finished.set()  # a stored task has ended
+
+    def status(self) -> dict[str, Any]:
+        return self._record["status"]
+
+    def request_json(self) -> dict[str, Any]:
+        return self._record["request"]
+
+    def world(self) -> dict[str, Any]:
+        return self._record["world"]
+
+    def has_result(self) -> bool:
+        return self._record["status"]["result"] is not None
+
+    def trace_tsv(self) -> str:
+        return (self._folder / f"{self.id}.trace.tsv").read_text()
+
+    def trajectory(self) -> dict[str, Any]:
+        return json.loads((self._folder / f"{self.id}.trajectory.json").read_text())
+
+    def figure_png(self, name: str) -> bytes:
+        figure = self._record["figure"]
+        run = read_trace(self._folder / f"{self.id}.trace.tsv", figure["joint_units"], figure["theta_unit"],
+                         figure["target_mm"])
+        return figure_png(run_figure(run, name, figure["title"]))
+
+    def stop(self) -> None:
+        raise TaskFinished(f"task {self.id} has ended")
+
+    def break_part(self, _part: str, _silent: bool = False) -> None:
+        self.stop()
+
+
+class _StoredViews:
+    """The agents panel, console and sniffer window of a stored task, as they were when it ended."""
+
+    def __init__(self, views: dict[str, Any], round_no: int):
+        self._views = views
+        self.round = round_no
+
+    def agents_snapshot(self) -> list[dict[str, Any]]:
+        return self._views["agents"]
+
+    def console_since(self, index: int) -> list[str]:
+        return self._views["console"][index:]
+
+    def rounds_logged(self) -> tuple[int, int]:
+        return (0, 0)  # the messages are not stored
+
+    def messages(self, _first_round: int, _last_round: int) -> list[dict[str, Any]]:
+        return []
+
+
+class TaskStore:
+    """DATA/tasks: ended tasks saved as they end, read back at start, pruned to `keep` (None: all)."""
+
+    def __init__(self, folder: Path, keep: int | None = None):
+        self.folder = folder
+        self.keep = keep
+        folder.mkdir(parents=True, exist_ok=True)
+        removed = folder / REMOVED
+        self._removed = set(removed.read_text().split()) if removed.exists() else set()
+        self._lock = threading.Lock()
+
+    def load(self) -> list[StoredTask]:
+        """The stored tasks, oldest first."""
+        tasks = []
+        for path in self.folder.glob("*.json"):
+            if path.name.endswith(".trajectory.json"):
+                continue
+            try:
+                tasks.append(StoredTask(self.folder, json.loads(path.read_text())))
+            except (OSError, ValueError, KeyError, TypeError):
+                continue  # not a task record (a file of another version, a torn copy): skipped
+        return sorted(tasks, key=lambda t: (t.created_s, t.id))
+
+    def save(self, task_id: str, record: dict[str, Any], trace_tsv: str | None, trajectory: dict[str, Any]) -> StoredTask:
+        """Write an ended task's files (the record last: a task is listed once all its files are there)."""
+        if trace_tsv is not None:
+            write_text_atomic(self.folder / f"{task_id}.trace.tsv", trace_tsv)
+        write_text_atomic(self.folder / f"{task_id}.trajectory.json", json.dumps(trajectory, separators=(",", ":")))
+        write_text_atomic(self.folder / f"{task_id}.json", json.dumps(record, separators=(",", ":")))
+        return StoredTask(self.folder, record)
+
+    def prune(self, ended: list[str]) -> list[str]:
+        """Delete the oldest of `ended` (ids, oldest first) beyond `keep`; returns the ids deleted."""
+        if self.keep is None or len(ended) <= self.keep:
+            return []
+        gone = ended[:len(ended) - self.keep]
+        with self._lock:
+            with open(self.folder / REMOVED, "a") as removed:
+                removed.write("".join(f"{task_id}\n" for task_id in gone))
+            self._removed.update(gone)
+            for task_id in gone:
+                for suffix in (".json", ".trace.tsv", ".trajectory.json"):
+                    (self.folder / f"{task_id}{suffix}").unlink(missing_ok=True)
+        return gone
+
+    def removed(self, task_id: str) -> bool:
+        """True if the retention deleted this task (410 Gone)."""
+        with self._lock:
+            return task_id in self._removed

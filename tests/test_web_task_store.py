@@ -1,0 +1,75 @@
+"""Ended tasks of the web app kept on disk under --data: listed, served after a restart, retention."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from conftest import momas
+from momas.web.app import create_app
+from web_helpers import wait_done, web_client
+
+
+def start(client, **body) -> str:
+    response = client.post("/api/tasks", json=body)
+    assert response.status_code == 201, response.text
+    return response.json()["id"]
+
+
+def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
+    with web_client(create_app(tmp_path / "data")) as client:
+        ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(55)]
+        assert [t["id"] for t in client.get("/api/tasks").json()] == ids
+        for task_id in ids:  # with 50 kept, the 5 oldest answered 404
+            status = client.get(f"/api/tasks/{task_id}")
+            assert status.status_code == 200 and status.json()["result"]["rounds"] == 0, task_id
+            assert client.get(f"/api/tasks/{task_id}/trace.tsv").status_code == 200
+
+
+def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
+    data = tmp_path / "data"
+    with web_client(create_app(data)) as client:
+        task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_iterations=60))["id"]
+        failed_id = wait_done(client, start(client, scenario=1, max_iterations=3, fail_base=True))["id"]
+        before = {path: client.get(path) for path in (
+            "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
+            f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{failed_id}")}
+    with web_client(create_app(data)) as client:  # a new server on the same data folder
+        for path, response in before.items():
+            again = client.get(path)
+            assert again.status_code == 200 and again.content == response.content, path
+        status = client.get(f"/api/tasks/{task_id}").json()
+        cli = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", "60", "--json")
+        assert json.dumps(status["result"]) == cli.stdout.strip()  # byte for byte
+        for name in ("error", "joints", "base", "path3d"):
+            png = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
+            assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+        events = client.get(f"/api/tasks/{task_id}/events").text
+        assert events.startswith("event: done") and json.loads(events.split("data: ", 1)[1])["result"] == status["result"]
+        assert client.get(f"/api/tasks/{task_id}/agents").json() == client.get(f"/api/tasks/{task_id}/agents").json()
+        assert client.get(f"/api/tasks/{task_id}/messages").json()["messages"] == []  # not stored
+        assert client.post(f"/api/tasks/{task_id}/stop").status_code == 409
+        assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint1"}).status_code == 409
+        assert client.get("/api/tasks/000000000000").status_code == 404
+
+
+def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
+    data = tmp_path / "data"
+    with web_client(create_app(data, keep_tasks=2)) as client:
+        ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(4)]
+        assert [t["id"] for t in client.get("/api/tasks").json()] == ids[2:]
+        gone = client.get(f"/api/tasks/{ids[0]}")
+        assert gone.status_code == 410 and "--keep-tasks" in gone.json()["detail"]
+        assert client.get(f"/api/tasks/{ids[1]}/trace.tsv").status_code == 410
+    assert sorted(p.name for p in (data / "tasks").glob("*.json") if not p.name.endswith(".trajectory.json")) == \
+        sorted(f"{i}.json" for i in ids[2:])
+    with web_client(create_app(data, keep_tasks=2)) as client:
+        assert client.get(f"/api/tasks/{ids[0]}").status_code == 410
+        assert client.get(f"/api/tasks/{ids[3]}").status_code == 200
+
+
+@pytest.mark.parametrize("value", ["0", "-1"])
+def test_keep_tasks_must_be_positive(value):
+    proc = momas("serve", "--keep-tasks", value)
+    assert proc.returncode == 2 and "--keep-tasks: must be an integer >= 1" in proc.stderr
