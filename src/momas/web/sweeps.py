@@ -9,20 +9,26 @@ are served by id and by a name taken from the folder's own listing, never by a p
 from __future__ import annotations
 
 import json
+import os
 import re
+import signal
 import subprocess
 import sys
 import threading
+import time
 import uuid
 from pathlib import Path
 from typing import Any
 
 FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")
 LOG_NAME = "web-sweep.log"
+STOP_TIMEOUT_S = 10.0  # after SIGTERM, how long a sweep's processes have to end before SIGKILL
 
 
 class SweepRun:
-    """One sweep and its report, run in a background thread."""
+    """One sweep and its report, run in a background thread. Each command runs in its own process
+    group (the sweep and its pool workers): `terminate()` ends the whole group, so that no worker
+    outlives the server."""
 
     def __init__(self, sweep_id: str, folder: Path):
         self.id = sweep_id
@@ -30,6 +36,7 @@ class SweepRun:
         self.state = "running"
         self.error: str | None = None
         self._process: subprocess.Popen | None = None
+        self._terminated = False
         self._lock = threading.Lock()
 
     def run(self) -> None:
@@ -38,7 +45,10 @@ class SweepRun:
                                 ("reporting", ["report", str(self.folder)])):
                 self.state = state
                 with self._lock:
-                    self._process = subprocess.Popen([sys.executable, "-m", "momas", *args],
+                    if self._terminated:  # the server is stopping: no next command
+                        self.state, self.error = "failed", "stopped with the server"
+                        return
+                    self._process = subprocess.Popen([sys.executable, "-m", "momas", *args], start_new_session=True,
                                                      stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
                 code = self._process.wait()
                 if code != 0:
@@ -49,9 +59,20 @@ class SweepRun:
         self.state = "done"
 
     def terminate(self) -> None:
+        """End the running command and every process of its group (SIGTERM, SIGKILL after
+        STOP_TIMEOUT_S); returns once they are gone."""
         with self._lock:
-            if self._process is not None and self._process.poll() is None:
-                self._process.terminate()
+            self._terminated = True
+            process = self._process
+        if process is None:
+            return
+        _signal_group(process.pid, signal.SIGTERM)
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        while _group_alive(process) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        if _group_alive(process):
+            _signal_group(process.pid, signal.SIGKILL)
+        process.wait()
 
     def progress(self) -> tuple[int, int]:
         try:
@@ -77,6 +98,23 @@ class SweepRun:
         done, total = self.progress()
         return {"id": self.id, "state": self.state, "done": done, "total": total, "figures": self.figures(),
                 "report": self.report_path() is not None, "error": self.error}
+
+
+def _signal_group(pgid: int, signum: int) -> None:
+    try:
+        os.killpg(pgid, signum)
+    except ProcessLookupError:
+        pass  # already gone
+
+
+def _group_alive(process: subprocess.Popen) -> bool:
+    """True while the command or any process of its group (a pool worker) runs."""
+    process.poll()  # reaps the command if it has ended
+    try:
+        os.killpg(process.pid, 0)
+        return True
+    except ProcessLookupError:
+        return False
 
 
 def _last_line(path: Path) -> str:
