@@ -34,7 +34,8 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
         failed_id = wait_done(client, start(client, scenario=1, max_iterations=3, fail_base=True))["id"]
         before = {path: client.get(path) for path in (
             "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
-            f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{failed_id}")}
+            f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{task_id}/agents",
+            f"/api/tasks/{failed_id}")}
     with web_client(create_app(data)) as client:  # a new server on the same data folder
         for path, response in before.items():
             again = client.get(path)
@@ -47,7 +48,6 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
             assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
         events = client.get(f"/api/tasks/{task_id}/events").text
         assert events.startswith("event: done") and json.loads(events.split("data: ", 1)[1])["result"] == status["result"]
-        assert client.get(f"/api/tasks/{task_id}/agents").json() == client.get(f"/api/tasks/{task_id}/agents").json()
         assert client.get(f"/api/tasks/{task_id}/messages").json()["messages"] == []  # not stored
         assert client.post(f"/api/tasks/{task_id}/stop").status_code == 409
         assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint1"}).status_code == 409
