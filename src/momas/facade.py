@@ -80,11 +80,11 @@ class RunResult(TaskResult):
         """The figure `name` of this run: "error", "joints", "base" or "path3d" (RUN_FIGURES of
         momas.present.run_figures), a matplotlib Figure titled by the scenario or the target."""
         require("matplotlib", "plot", extra="notebook")
-        from momas.present.run_figures import RUN_FIGURES, result_title, run_figure, trace_columns
+        from momas.present.run_figures import RUN_FIGURES, run_figure, run_title, trace_columns
 
         if name not in RUN_FIGURES:
             raise InvalidInput(f"name: must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
-        return run_figure(trace_columns(self), name, title or result_title(self))
+        return run_figure(trace_columns(self), name, title or run_title(self.task))
 
 
 def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, observer=None,
