@@ -44,6 +44,7 @@ from momas.control.supervisor import Supervisor
 from momas.errors import InvalidInput
 from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
 from momas.runtime.spade.deployment import Deployment
+from momas.runtime.spade.lean_check import require_lean_path
 from momas.runtime.spade.wire import read_stanza, stanza_text
 
 log = logging.getLogger("momas.runtime.spade")
@@ -96,6 +97,7 @@ class AclAgent(XmppAgent):
     """
 
     def __init__(self, name: str, deployment: Deployment):
+        require_lean_path()  # once per process: the SPADE/slixmpp hooks used below are live
         super().__init__(name, deployment)
         self._stanza_ids = f"{name}-{secrets.token_hex(4)}-"
         self._outbox: list[str] = []  # stanzas written at the end of this turn of the event loop
