@@ -6,15 +6,35 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock
+
+# The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
+LOCK      := requirements/all.txt
+CORE_LOCK := requirements/core.txt
+UV_LOCK   := requirements/uv.txt
+UV_INSTALL = $(BIN)/uv pip install --quiet --python $(BIN)/python
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[all,dev]'
+# uv (from PyPI, hash-checked by pip) installs the lock: the same hashes as pip checks, ten times faster.
+$(BIN)/uv: $(BIN)/python $(UV_LOCK)
+	$(BIN)/python -m pip install --quiet --require-hashes -r $(UV_LOCK)
+
+$(STAMP): $(BIN)/uv pyproject.toml $(LOCK)
+	$(UV_INSTALL) --require-hashes -r $(LOCK)
+	$(UV_INSTALL) --no-deps -e .
 	touch $(STAMP)
+
+# Resolve pyproject.toml's dependencies again (every extra, for Python 3.11 to 3.13 at once), keeping
+# the versions locked today unless UPGRADE=1; then `make` installs the new lock.
+UV_COMPILE = $(BIN)/uv pip compile pyproject.toml --universal --python-version 3.11 --generate-hashes \
+             --quiet --custom-compile-command 'make lock' $(if $(UPGRADE),--upgrade)
+lock: $(STAMP)
+	$(UV_COMPILE) --all-extras -o $(LOCK)
+	cp $(LOCK) $(CORE_LOCK)  # the same versions, fewer packages
+	$(UV_COMPILE) -o $(CORE_LOCK)
+	grep -o '^uv==[^ ]*' $(LOCK) | $(UV_COMPILE:pyproject.toml=-) -o $(UV_LOCK)
 
 install: $(STAMP) $(VENDOR)/.built
 
