@@ -1,12 +1,47 @@
-"""Optional dependencies (the `sim` extra: roboticstoolbox-python, mujoco, pybullet)."""
+"""Optional dependencies: the extras of pyproject.toml, and the one-line error a missing one gives.
+
+Core (`pip install momas`) is the controller and the direct runtime. A command or option that
+needs more imports it when it runs; `missing_extra` turns the ImportError of a package of an extra
+into `momas serve needs the web extra: pip install 'momas[web]'` (the CLI prints it, exit code 2).
+"""
 
 from __future__ import annotations
 
 import importlib
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, MomasError
 
-PIP_NAMES = {"mujoco": "mujoco", "pybullet": "pybullet"}
+# The top-level module of each package of an extra -> that extra (pyproject.toml [project.optional-dependencies]).
+MODULE_EXTRAS = {
+    "spade": "spade", "slixmpp": "spade", "pyjabber": "spade", "greenlet": "spade",
+    "fastapi": "web", "starlette": "web", "uvicorn": "web",
+    "matplotlib": "experiments", "tqdm": "experiments", "dask": "experiments", "distributed": "experiments",
+    "roboticstoolbox": "sim", "spatialmath": "sim", "mujoco": "sim", "pybullet": "sim", "yourdfpy": "sim",
+    "rtbdata": "sim",
+}
+# A command's own extra, named rather than the extra of the module that happened to be missing
+# (matplotlib is in both web and experiments).
+COMMAND_EXTRAS = {
+    "serve": "web", "agents": "spade", "sniff": "spade", "sweep": "experiments", "report": "experiments",
+    "compare": "experiments", "evaluate": "experiments", "validate-fk": "sim",
+}
+PIP_NAMES = {"rtbdata": "rtb-data", "roboticstoolbox": "roboticstoolbox-python", "spatialmath": "spatialmath-python"}
+
+
+class MissingExtra(MomasError):
+    """A command needs an extra that is not installed (exit code 2)."""
+
+    exit_code = 2
+
+
+def missing_extra(command: str, error: ImportError) -> MissingExtra | None:
+    """The one-line error for `error` raised by `momas COMMAND`, or None if the module that failed
+    to import is not a package of an extra (a bug, not a missing install)."""
+    module = (error.name or "").partition(".")[0]
+    if module not in MODULE_EXTRAS:
+        return None
+    extra = COMMAND_EXTRAS.get(command, MODULE_EXTRAS[module])
+    return MissingExtra(f"momas {command} needs the {extra} extra: pip install 'momas[{extra}]'")
 
 
 def require(module: str, field: str) -> None:
@@ -14,5 +49,6 @@ def require(module: str, field: str) -> None:
     try:
         importlib.import_module(module)
     except ImportError:
+        extra = MODULE_EXTRAS.get(module, "sim")
         raise InvalidInput(f"{field}: needs the Python package {PIP_NAMES.get(module, module)} "
-                           f"(pip install 'momas[sim]')") from None
+                           f"(pip install 'momas[{extra}]')") from None

@@ -2,7 +2,7 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option), 3 unreachable target.
+(one line on stderr naming the option, or the extra a command needs), 3 unreachable target.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.errors import MomasError
+from momas.optional import missing_extra
 
 COMMANDS = (run_cmd, bench_cmd, sweep_cmd, report_cmd, compare_cmd, robots_cmd, validate_fk_cmd, export_cmd,
             sniff_cmd, agents_cmd, serve_cmd, evaluate_cmd, schema_cmd)
@@ -34,6 +35,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
     try:
         return args.handler(args)
+    except ImportError as exc:  # a package of an extra that is not installed: one line, exit 2
+        missing = missing_extra(args.command, exc)
+        if missing is None:
+            raise
+        print(missing, file=sys.stderr)
+        return missing.exit_code
     except MomasError as exc:
         print(f"momas {args.command}: error: {option_name(str(exc))}", file=sys.stderr)
         return exc.exit_code

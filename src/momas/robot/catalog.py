@@ -70,8 +70,9 @@ def _parse_yaml(text: str, source: str, folder: Path | None) -> RobotModel:
             try:
                 urdf_path = Path(str(resources.files(str(package)).joinpath(inner)))
             except ModuleNotFoundError:
+                install = "'momas[sim]'" if package == "rtbdata" else package
                 raise fail("urdf.package", f"the Python package {package!r} is not installed "
-                                           f"(pip install {str(package).replace('rtbdata', 'rtb-data')})") from None
+                                           f"(pip install {install})") from None
         elif isinstance(spec.get("file"), str):
             urdf_path = Path(spec["file"])
             if not urdf_path.is_absolute():
