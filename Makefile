@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel
 
 # The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
 LOCK      := requirements/all.txt
@@ -52,6 +52,12 @@ $(VENDOR)/.built: node_modules/.package-lock.json
 	cp node_modules/uplot/LICENSE $(VENDOR)/uPlot.LICENSE
 	touch $@
 
+vendor: $(VENDOR)/.built
+
+# The wheel (dist/), with the browser libraries (setup.py refuses to build one without them).
+wheel: $(STAMP) $(VENDOR)/.built
+	$(BIN)/python -m pip wheel --quiet --no-deps --wheel-dir dist .
+
 # Headless Chromium for the end-to-end tests of the web app (Debian packages).
 browser: /usr/bin/chromium /usr/bin/chromedriver
 /usr/bin/chromium /usr/bin/chromedriver:
@@ -89,4 +95,4 @@ bench: $(STAMP)
 	$(BIN)/momas bench
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts
