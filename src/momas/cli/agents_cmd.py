@@ -7,7 +7,8 @@ import json
 import os
 import socket
 
-from momas.cli.runtime_args import add_xmpp_options, names, setup_logging
+from momas.cli.log_level import runtime_reports
+from momas.cli.runtime_args import add_xmpp_options, names
 from momas.errors import InvalidInput
 
 
@@ -27,7 +28,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
     from momas.runtime.spade.deployment import load_deployment
     from momas.runtime.spade.serve import agent_status, serve
 
-    setup_logging()
+    runtime_reports(args.log_level)
     deployment = load_deployment(args.deployment, args.xmpp)
     where = f"{deployment.domain}:{deployment.port}"
     if args.list:

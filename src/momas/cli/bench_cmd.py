@@ -7,7 +7,8 @@ import json
 
 from momas.cli.args import ints
 from momas.cli.robot_options import add_robot_option
-from momas.cli.runtime_args import add_xmpp_options, setup_logging
+from momas.cli.log_level import runtime_reports
+from momas.cli.runtime_args import add_xmpp_options
 from momas.errors import InvalidInput
 
 
@@ -66,7 +67,7 @@ def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
 def _bench_spade(args: argparse.Namespace, repeats: int) -> tuple[dict, list[str]]:
     from momas.bench import bench_spade
 
-    setup_logging()
+    runtime_reports(args.log_level)
     data = bench_spade(args.xmpp, args.deployment, repeats)
     return data, [
         f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",

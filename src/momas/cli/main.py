@@ -7,6 +7,7 @@ and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections.abc import Sequence
 
@@ -14,6 +15,7 @@ from momas import __version__
 from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd,
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
+from momas.cli.log_level import add_log_level_option, configure_logging
 from momas.errors import MomasError
 from momas.optional import missing_extra
 
@@ -25,14 +27,18 @@ def build_parser() -> Parser:
     parser = Parser(prog="momas", description="Multi-agent Contract-Net controller for mobile manipulators.")
     parser.add_argument("--version", action="version", version=f"momas {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    add_log_level_option(parser)
     for command in COMMANDS:
         command.register(commands)
+    for command_parser in commands.choices.values():  # also after the command: momas run --log-level debug
+        add_log_level_option(command_parser, default=argparse.SUPPRESS)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
+    configure_logging(args.log_level)
     try:
         return args.handler(args)
     except ImportError as exc:  # a package of an extra that is not installed: one line, exit 2

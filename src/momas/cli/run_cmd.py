@@ -8,7 +8,8 @@ from pathlib import Path
 
 from momas.api import run_task
 from momas.cli.robot_options import add_robot_backend_option
-from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
+from momas.cli.log_level import runtime_reports
+from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
 from momas.errors import InvalidInput
 from momas.present.summary import result_summary
@@ -43,7 +44,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         folder = Path(args.trace).resolve().parent
         if not folder.is_dir():
             raise InvalidInput(f"trace: the folder {folder} does not exist")
-    setup_logging()
+    runtime_reports(args.log_level)
     sniff = SniffLog(args.sniff) if args.sniff else None
     try:
         result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend)

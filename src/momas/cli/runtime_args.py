@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import logging
-import sys
 
 from momas.runtime import RUNTIMES
 from momas.runtime.options import DEFAULT_DEADLINE_MS, RuntimeOptions
@@ -38,14 +36,3 @@ def add_runtime_options(parser: argparse.ArgumentParser) -> None:
 def runtime_options(args: argparse.Namespace) -> RuntimeOptions:
     return RuntimeOptions(deadline_ms=args.deadline_ms, xmpp=args.xmpp, remote_agents=args.remote_agents,
                           deployment=args.deployment)
-
-
-def setup_logging() -> None:
-    """The runtime's reports (lost agents, ignored senders) on stderr; SPADE's own chatter muted."""
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("momas: %(message)s"))
-    momas_log = logging.getLogger("momas")
-    momas_log.addHandler(handler)
-    momas_log.setLevel(logging.INFO)
-    for name in ("spade", "slixmpp", "SPADE"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)

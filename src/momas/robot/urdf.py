@@ -10,7 +10,6 @@ limits [-180, 180] deg.
 
 from __future__ import annotations
 
-import logging
 import math
 from pathlib import Path
 
@@ -31,7 +30,6 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
     path = Path(path)
     if not path.is_file():
         raise fail("urdf", f"no URDF file at {path}")
-    logging.getLogger("yourdfpy").setLevel(logging.ERROR)
     try:
         urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False,
                                   build_collision_scene_graph=False, load_collision_meshes=False)
