@@ -184,3 +184,12 @@ def test_the_report_reads_the_sweeps_runs_and_traces_instead_of_running_them(rep
     assert not list((folder / "figures").glob("scenario4_retained_*.png"))
     assert len(list((folder / "figures").glob("scenario1_retained_*.png"))) == 4  # from its trace file
 
+
+
+def test_the_report_records_the_versions_it_was_built_with(report_dir):
+    import platform
+
+    import numpy
+
+    page = (report_dir / "report.html").read_text()
+    assert f"python {platform.python_version()}, numpy {numpy.__version__}," in page

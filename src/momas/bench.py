@@ -15,6 +15,7 @@ from typing import Any
 from momas.api import TaskRequest, build_agents, resolve
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
+from momas.versions import software_versions
 
 BENCH_REQUEST = TaskRequest(scenario=2, steps=(1.0, 5.0, 1.0), compat="thesis")
 
@@ -48,6 +49,7 @@ def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any
         "deliveries_per_s": counts["deliveries"] / best,
         "python": platform.python_version(),
         "machine": platform.machine(),
+        "versions": software_versions(),
     }
 
 
@@ -70,6 +72,7 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
     from momas.runtime.options import RuntimeOptions
     from momas.runtime.spade import floor
     from momas.runtime.spade.platform import platform_for
+    from momas.runtime.spade.prosody import ProsodyServer
 
     task = resolve(BENCH_REQUEST)
     roster = contractor_roster(task.model)
@@ -93,6 +96,10 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
         result = run_task(task, "spade", count, options)  # also starts the platform
         rounds, deliveries = result.rounds, counts["deliveries"]
         server = _local_server(deployment) if xmpp else None
+        if xmpp:
+            server_kind = server.kind if server else None  # None: a server on another machine
+        else:
+            server_kind = ProsodyServer.kind  # the platform's embedded server
         processes = {"supervisor process": None, **({"agents process": helper.pid} if helper else {}),
                      **({server.kind: server.pid()} if server else {})}
         best, cpu_s = float("inf"), {}
@@ -141,6 +148,7 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
         "floor_rounds": floor_rounds,
         "python": platform.python_version(),
         "machine": platform.machine(),
+        "versions": software_versions(server_kind),
     }
 
 
@@ -185,6 +193,7 @@ def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[
         "cpus": os.cpu_count(),
         "python": platform.python_version(),
         "machine": platform.machine(),
+        "versions": software_versions(),
     }
 
 
@@ -248,4 +257,4 @@ def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:
         exponent = float(np.polyfit(x, y, 1)[0])
     return {"benchmark": "direct runtime, synthetic:n snakes, steps (1,5,1), normal mode", "repeats": repeats,
             "dof": rows, "round_cost_exponent": exponent,
-            "python": platform.python_version(), "machine": platform.machine()}
+            "python": platform.python_version(), "machine": platform.machine(), "versions": software_versions()}

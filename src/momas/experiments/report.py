@@ -40,6 +40,7 @@ from momas.experiments.tables import (Run, Table, Triple, combination_means, fin
 from momas.io_atomic import write_text_atomic
 from momas.present import run_figures
 from momas.robot.catalog import DEFAULT_ROBOT, load_robot
+from momas.versions import software_versions
 
 THETA_EXPLANATION = (
     "Why the two modes differ: the original program stored the base heading as a plain number that "
@@ -107,6 +108,8 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     report.paragraph(f"momas {__version__}; {len(runs)} runs of robot {robot} in {mode}; tolerance "
                      f"{settings.get('tolerance_mm', 1.0):g} mm. Errors are distances effector-target (mm); "
                      f"{iterations_label}.")
+    report.paragraph("Built with " + ", ".join(f"{name} {version or 'not installed'}"
+                                              for name, version in software_versions().items() if name != "momas") + ".")
 
     scenario_runs = [r for r in runs if r.scenario is not None and r.method == AGENTS]
     faults = [f for f in FAULTS if any(r.fault == f for r in runs)]
