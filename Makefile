@@ -1,12 +1,13 @@
 # Every target bootstraps what it needs from nothing: a fresh clone only needs python3 (>= 3.11).
+# PYTHON=python3.13: another Python, in its own venv (.venv-3.13).
 PYTHON ?= python3
-VENV   := .venv
+VENV   ?= $(if $(filter python3,$(PYTHON)),.venv,.venv-$(patsubst python%,%,$(notdir $(PYTHON))))
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons
 
 # The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
 LOCK      := requirements/all.txt
@@ -87,6 +88,12 @@ test: deps lint-imports
 FAST := not slow and not spade and not web and not xmpp
 test-fast: $(STAMP) lint-imports
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
+
+# test-fast on each supported Python, a venv each (.venv-3.12...). With pyenv, make them visible first:
+# PYENV_VERSION=3.11.7:3.12.1:3.13.0 make test-pythons
+PYTHONS ?= python3.11 python3.12 python3.13
+test-pythons:
+	for python in $(PYTHONS); do $(MAKE) test-fast PYTHON=$$python || exit 1; done
 
 lint-imports: $(STAMP)
 	PYTHONPATH=src $(BIN)/lint-imports --no-cache

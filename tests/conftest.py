@@ -3,6 +3,8 @@ markers a test gets from the fixtures it uses (registered in pyproject.toml, `ma
 
 from __future__ import annotations
 
+import importlib.util
+import inspect
 import json
 import os
 import select
@@ -30,10 +32,23 @@ FIXTURE_MARKERS = {
 }
 
 
+# pybullet has no wheels past Python 3.11 (the sim extra installs it only there).
+PYBULLET = importlib.util.find_spec("pybullet") is not None
+
+
+def _uses_pybullet(item) -> bool:
+    """A test of pybullet: parametrized with it, named for it, or importing it."""
+    function = getattr(item, "function", None)
+    return "pybullet" in item.nodeid or (function is not None and "import pybullet" in inspect.getsource(function))
+
+
 def pytest_collection_modifyitems(items):
     """Mark every test by the fixtures it uses; SPADE agents always need an XMPP server (the spade
-    runtime starts its own Prosody), so `spade` implies `xmpp`."""
+    runtime starts its own Prosody), so `spade` implies `xmpp`. Skip the tests of pybullet where it
+    is not installed."""
     for item in items:
+        if not PYBULLET and _uses_pybullet(item):
+            item.add_marker(pytest.mark.skip(reason="pybullet is not installed (no wheels past Python 3.11)"))
         names = {name for fixture in item.fixturenames for name in FIXTURE_MARKERS.get(fixture, ())}
         if item.get_closest_marker("spade"):
             names.add("xmpp")
