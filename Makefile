@@ -1,20 +1,41 @@
 # Every target bootstraps what it needs from nothing: a fresh clone only needs python3 (>= 3.11).
+# PYTHON=python3.13: another Python, in its own venv (.venv-3.13).
 PYTHON ?= python3
-VENV   := .venv
+VENV   ?= $(if $(filter python3,$(PYTHON)),.venv,.venv-$(patsubst python%,%,$(notdir $(PYTHON))))
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp docs docs-images
+.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons docs docs-images
+
+# The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
+LOCK      := requirements/all.txt
+CORE_LOCK := requirements/core.txt
+UV_LOCK   := requirements/uv.txt
+UV_INSTALL = $(BIN)/uv pip install --quiet --python $(BIN)/python
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+# uv (from PyPI, hash-checked by pip) installs the lock: the same hashes as pip checks, ten times faster.
+$(BIN)/uv: $(BIN)/python $(UV_LOCK)
+	$(BIN)/python -m pip install --quiet --require-hashes -r $(UV_LOCK)
+
+$(STAMP): $(BIN)/uv pyproject.toml $(LOCK)
+	$(UV_INSTALL) --require-hashes -r $(LOCK)
+	$(UV_INSTALL) --no-deps -e .
 	touch $(STAMP)
+
+# Resolve pyproject.toml's dependencies again (every extra, for Python 3.11 to 3.13 at once), keeping
+# the versions locked today unless UPGRADE=1; then `make` installs the new lock.
+UV_COMPILE = $(BIN)/uv pip compile pyproject.toml --universal --python-version 3.11 --generate-hashes \
+             --quiet --custom-compile-command 'make lock' $(if $(UPGRADE),--upgrade)
+lock: $(STAMP)
+	$(UV_COMPILE) --all-extras -o $(LOCK)
+	cp $(LOCK) $(CORE_LOCK)  # the same versions, fewer packages
+	$(UV_COMPILE) -o $(CORE_LOCK)
+	grep -o '^uv==[^ ]*' $(LOCK) | $(UV_COMPILE:pyproject.toml=-) -o $(UV_LOCK)
 
 install: $(STAMP) $(VENDOR)/.built
 
@@ -31,6 +52,12 @@ $(VENDOR)/.built: node_modules/.package-lock.json
 	cp node_modules/three/LICENSE $(VENDOR)/three.LICENSE
 	cp node_modules/uplot/LICENSE $(VENDOR)/uPlot.LICENSE
 	touch $@
+
+vendor: $(VENDOR)/.built
+
+# The wheel (dist/), with the browser libraries (setup.py refuses to build one without them).
+wheel: $(STAMP) $(VENDOR)/.built
+	$(BIN)/python -m pip wheel --quiet --no-deps --wheel-dir dist .
 
 # Headless Chromium for the end-to-end tests of the web app (Debian packages).
 browser: /usr/bin/chromium /usr/bin/chromedriver
@@ -62,19 +89,21 @@ FAST := not slow and not spade and not web and not xmpp
 test-fast: $(STAMP) lint-imports
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
 
+# test-fast on each supported Python, a venv each (.venv-3.12...). With pyenv, make them visible first:
+# PYENV_VERSION=3.11.7:3.12.1:3.13.0 make test-pythons
+PYTHONS ?= python3.11 python3.12 python3.13
+test-pythons:
+	for python in $(PYTHONS); do $(MAKE) test-fast PYTHON=$$python || exit 1; done
+
 lint-imports: $(STAMP)
 	PYTHONPATH=src $(BIN)/lint-imports --no-cache
 
 bench: $(STAMP)
 	$(BIN)/momas bench
 
-# The documentation site (mkdocs.yml, docs/): every warning is an error; the pages go to site/.
-DOCS_STAMP := $(VENV)/.docs-installed
-$(DOCS_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[docs]'
-	touch $@
-
-docs: $(DOCS_STAMP)
+# The documentation site (mkdocs.yml, docs/; its packages are the lock's `docs` extra): every
+# warning is an error; the pages go to site/.
+docs: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 # The docs' pictures, made by the project (scripts/docs-images: the web app in headless Chromium).
@@ -82,4 +111,4 @@ docs-images: $(STAMP) $(VENDOR)/.built browser
 	$(BIN)/python scripts/docs-images
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts site .cache
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache node_modules $(VENDOR) artifacts site .cache

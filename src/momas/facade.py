@@ -62,7 +62,7 @@ class RunResult(TaskResult):
         Columns: iteration; q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
         base_theta_deg (base_theta_rad with compat="thesis"); effector_x_mm, effector_y_mm,
         effector_z_mm (world frame); error_mm; and target_x_mm.. with a moving target."""
-        require("pandas", "to_pandas", extra="notebook")
+        require("pandas", "to_pandas")
         import pandas
 
         header = trace_header(self.task.model.n_joints, self.task.trajectory is not None)
@@ -79,7 +79,7 @@ class RunResult(TaskResult):
     def plot(self, name: str = "error", title: str | None = None) -> "Figure":
         """The figure `name` of this run: "error", "joints", "base" or "path3d" (RUN_FIGURES of
         momas.present.run_figures), a matplotlib Figure titled by the scenario or the target."""
-        require("matplotlib", "plot", extra="notebook")
+        require("matplotlib", "plot")
         from momas.present.run_figures import RUN_FIGURES, run_figure, run_title, trace_columns
 
         if name not in RUN_FIGURES:

@@ -2,13 +2,14 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option), 3 unreachable target, 141 stdout closed by its reader
+(one line on stderr naming the option, or the extra a command needs), 3 unreachable target, 141 stdout closed by its reader
 (128 + SIGPIPE, as a shell reports a tool SIGPIPE ended), 130 SIGINT, 143 SIGTERM (one line on
 stderr; `momas run` writes what the rounds done produced first): docs/interrupts.md.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import signal
 import sys
@@ -19,7 +20,9 @@ from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.cli.interrupts import Interrupted, exit_code, terminate_like_ctrl_c
+from momas.cli.log_level import add_log_level_option, configure_logging
 from momas.errors import MomasError
+from momas.optional import missing_extra
 
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE
 COMMANDS = (run_cmd, bench_cmd, sweep_cmd, report_cmd, compare_cmd, robots_cmd, validate_fk_cmd, export_cmd,
@@ -30,19 +33,29 @@ def build_parser() -> Parser:
     parser = Parser(prog="momas", description="Multi-agent Contract-Net controller for mobile manipulators.")
     parser.add_argument("--version", action="version", version=f"momas {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    add_log_level_option(parser)
     for command in COMMANDS:
         command.register(commands)
+    for command_parser in commands.choices.values():  # also after the command: momas run --log-level debug
+        add_log_level_option(command_parser, default=argparse.SUPPRESS)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
+    configure_logging(args.log_level)
     terminate_like_ctrl_c()
     try:
         code = args.handler(args)
         sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
         return code
+    except ImportError as exc:  # a package of an extra that is not installed: one line, exit 2
+        missing = missing_extra(args.command, exc)
+        if missing is None:
+            raise
+        print(missing, file=sys.stderr)
+        return missing.exit_code
     except MomasError as exc:
         print(f"momas {args.command}: error: {option_name(str(exc))}", file=sys.stderr)
         return exc.exit_code

@@ -14,7 +14,8 @@ from pathlib import Path
 from momas.api import run_task
 from momas.cli.interrupts import StopOnSignals, exit_code
 from momas.cli.robot_options import add_robot_backend_option
-from momas.cli.runtime_args import add_runtime_options, runtime_options, setup_logging
+from momas.cli.log_level import runtime_reports
+from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
 from momas.io_atomic import check_output_path, output_error, sweep_stale_temp_files
 from momas.present.summary import result_summary
@@ -48,7 +49,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.trace is not None:
         check_output_path("trace", args.trace)
         sweep_stale_temp_files(Path(args.trace).resolve().parent, Path(args.trace).name)
-    setup_logging()
+    runtime_reports(args.log_level)
     sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
         with StopOnSignals() as stop:
