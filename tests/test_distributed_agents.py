@@ -150,7 +150,7 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     for name in first.names:
         logged = [r.getMessage() for r in caplog.records if f"{name} did not answer round " in r.getMessage()]
         down = [line for line in logged if int(re.search(r"answer round (\d+)", line).group(1)) in range(20, 61)]
-        assert name in result.lost_agents and len(down) == 1 and "round 20 " in down[0]
+        assert name in {lost.name for lost in result.lost_agents} and len(down) == 1 and "round 20 " in down[0]
         assert any(f"{name} is back" in r.getMessage() for r in caplog.records)
     stuck = {by_round[i][3:6] for i in range(19, 60) if i in by_round}
     assert len(stuck) == 1

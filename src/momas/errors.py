@@ -15,3 +15,11 @@ class InvalidInput(MomasError):
 
 class RobotFileError(InvalidInput):
     """A malformed robot description; the message names the key."""
+
+
+class PlatformError(MomasError):
+    """The agent platform could not run or broke off (XMPP server unreachable, login refused, the
+    connection lost during a task): exit code 4."""
+
+    exit_code = 4
+

@@ -14,7 +14,9 @@ through `Supervisor.inject_fault`: the web panel, the API):
 - `faults.detected`: {"part", "round"} per silent fault the supervisor noticed;
 - `fault_timing` (only with `fault_at_round` or `silent_fault`): the task's schedule, and the same
   detected list.
-`lost_agents`: the contractors that missed a deadline and were carried on without (spade runtime).
+`lost_agents`: one {"name", "round_lost", "round_back"} per loss of a contractor that missed a
+round's deadline and was carried on without (spade runtime; `round_back` null if it never came
+back); `degraded`: true when the task ran without some of its agents for a while (docs/failures.md).
 """
 
 from __future__ import annotations
@@ -52,7 +54,9 @@ def result_json(result: TaskResult) -> dict[str, Any]:
         "tolerance_mm": task.tolerance_mm,
         "faults": faults_json(result),
         "runtime": result.runtime,
-        "lost_agents": list(result.lost_agents),
+        "lost_agents": [{"name": a.name, "round_lost": a.round_lost, "round_back": a.round_back}
+                        for a in result.lost_agents],
+        "degraded": result.degraded,
         "compat": task.mode.compat,
         "robot": task.model.name,
         "robot_backend": result.robot_backend,

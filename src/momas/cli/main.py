@@ -2,7 +2,8 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option), 3 unreachable target.
+(one line on stderr naming the option), 3 unreachable target, 4 the agent platform failed,
+5 a degraded run (agents lost; docs/failures.md).
 """
 
 from __future__ import annotations

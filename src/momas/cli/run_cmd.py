@@ -17,6 +17,7 @@ from momas.sniffer import SniffLog
 from momas.trace import write_trace
 
 EXIT_UNREACHABLE = 3
+EXIT_DEGRADED = 5  # some agents were lost during the run (docs/failures.md); 0 with --accept-degraded
 # Options whose value may start with a minus sign ("--target -330,-630,1080").
 VALUE_OPTIONS = value_options()
 
@@ -33,6 +34,8 @@ def register(commands) -> None:
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     add_robot_backend_option(run)
     add_runtime_options(run)
+    run.add_argument("--accept-degraded", action="store_true",
+                     help=f"exit 0 (not {EXIT_DEGRADED}) when agents were lost during the run (\"degraded\": true)")
     run.add_argument("--sniff", metavar="PATH", help="record every ACL message here (JSON lines; see momas sniff)")
     run.set_defaults(handler=cmd_run)
 
@@ -60,4 +63,6 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise InvalidInput(f"trace: cannot write {args.trace}: {exc.strerror or exc}") from None
     data = result_json(result)
     print(json.dumps(data) if args.json else result_summary(result, data))
-    return EXIT_UNREACHABLE if result.status == "unreachable" else 0
+    if result.status == "unreachable":
+        return EXIT_UNREACHABLE
+    return EXIT_DEGRADED if result.degraded and not args.accept_degraded else 0

@@ -43,7 +43,7 @@ from momas.control.robot_backend import RobotBackend
 from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
 from momas.control.system_agents import system_terms
-from momas.control.task import FaultEvent, Task, TaskResult, TraceRow
+from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
@@ -108,7 +108,8 @@ class Supervisor:
         self.rounds = 0
         self.trace: list[TraceRow] = []
         self.status: str | None = None
-        self.silent_agents: list[str] = []  # contractors that missed a deadline, in order of loss
+        self.lost_agents: list[LostAgent] = []  # each loss of a contractor (missed deadline), in order
+        self._lost_now: dict[str, LostAgent] = {}  # the contractors lost and not back yet
         self.ignored: list[ACLMessage] = []  # answers from outside the roster or for another round
         self._answers: dict[str, ACLMessage] = {}
         self._call_id: str | None = None
@@ -134,10 +135,28 @@ class Supervisor:
         """The contractors that have answered the open round's call (a view, in arrival order)."""
         return self._answers.keys()
 
+    @property
+    def silent_agents(self) -> list[str]:
+        """The contractors that missed a deadline at least once, in order of first loss."""
+        return list(dict.fromkeys(lost.name for lost in self.lost_agents))
+
+    @property
+    def lost_now(self):
+        """The contractors lost and not back yet (a view): the rounds no longer wait for them."""
+        return self._lost_now.keys()
+
+    def agent_back(self, name: str) -> None:
+        """A message from the lost contractor `name` shows it is back (the runtime says so):
+        it is waited for again from the next round."""
+        lost = self._lost_now.pop(name, None)
+        if lost is not None:
+            lost.round_back = self.rounds
+
     def result(self, runtime: str) -> TaskResult:
         target_mm = self.target.target_mm
         return TaskResult(self.task, self.status or "running", self.rounds, self.trace, runtime,
-                          list(self.silent_agents), detected_faults=list(self.detected_faults),
+                          [LostAgent(a.name, a.round_lost, a.round_back) for a in self.lost_agents],
+                          detected_faults=list(self.detected_faults),
                           fault_events=list(self.fault_events),
                           tracking_errors_mm=list(self.target.tracking_errors_mm),
                           escapes=dict(self._escapes.counts) if self._escapes is not None else None,
@@ -194,18 +213,23 @@ class Supervisor:
         if message.sender not in self._roster_set or message.in_reply_to != self._call_id:
             self.ignored.append(message)
             return []
+        if self._lost_now and message.sender in self._lost_now:
+            self.agent_back(message.sender)
         self._answers[message.sender] = message
         if len(self._answers) == len(self.roster):
             return self._close_round()
         return []
 
     def on_deadline(self) -> list[ACLMessage]:
-        """The reply-by deadline passed: decide with the answers that arrived."""
+        """The reply-by deadline passed: decide with the answers that arrived (a contractor missing
+        from a call for proposals is lost until `agent_back`)."""
         if not self._phase.open:
             return []
-        for name in self.roster:
-            if name not in self._answers and name not in self.silent_agents:
-                self.silent_agents.append(name)
+        if self._phase is _AWAITING_PROPOSALS:
+            for name in self.roster:
+                if name not in self._answers and name not in self._lost_now:
+                    self._lost_now[name] = lost = LostAgent(name, self.rounds)
+                    self.lost_agents.append(lost)
         return self._close_round()
 
     def _close_round(self) -> list[ACLMessage]:

@@ -77,6 +77,20 @@ class FaultEvent:
     source: str
 
 
+@dataclass(slots=True)
+class LostAgent:
+    """A contractor that missed a round's reply-by deadline (spade runtime: its process or the
+    network went away).
+
+    name: its agent name (joint1..jointn, base); round_lost: the round whose deadline it missed;
+    round_back: the round in which a message from it showed it was back (it takes part again
+    from the next round), None if it never came back. An agent lost twice has two records."""
+
+    name: str
+    round_lost: int
+    round_back: int | None = None
+
+
 @dataclass
 class TaskResult:
     """The outcome of a task: status, counts and the full trace (row 0 is the initial state)."""
@@ -86,7 +100,7 @@ class TaskResult:
     rounds: int
     trace: list[TraceRow]
     runtime: str = "direct"
-    lost_agents: list[str] = field(default_factory=list)
+    lost_agents: list[LostAgent] = field(default_factory=list)  # in order of loss
     robot_backend: str = "kinematic"
     simulator: dict | None = None  # what a simulator backend measured (see momas.sim)
     detected_faults: list[tuple[str, int]] = field(default_factory=list)  # (part, round) seen not moving
@@ -94,6 +108,12 @@ class TaskResult:
     tracking_errors_mm: list[float] = field(default_factory=list)  # per round, moving target only
     escapes: dict[str, int] | None = None
     orientation_error_deg: float | None = None
+
+    @property
+    def degraded(self) -> bool:
+        """The task ran without some of its agents for a while: its result is not the one the
+        whole roster would have given."""
+        return bool(self.lost_agents)
 
     @property
     def moves(self) -> int:

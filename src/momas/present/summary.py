@@ -53,7 +53,10 @@ def summary_text(data: dict) -> str:
         lines.append("  operator   " + ", ".join(f"{e['part']} broken from round {e['round']}"
                                                  f"{' (silent)' if e['silent'] else ''}" for e in operator))
     if data.get("lost_agents"):
-        lines.append(f"  lost       {', '.join(data['lost_agents'])} (missed a deadline; carried on without)")
+        lines.append("  lost       " + ", ".join(_lost_text(a) for a in data["lost_agents"])
+                     + " (missed a deadline; carried on without)")
+    if data.get("degraded"):
+        lines.append("  degraded   the task ran without some of its agents: not the whole roster's result")
     if data.get("robot") not in (None, DEFAULT_ROBOT):
         lines.insert(1, f"  robot      {data['robot']}")
     sim = data.get("simulator")
@@ -86,6 +89,11 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
     if "obstacles" in data:
         lines.append(f"  obstacles  {data['obstacles']['count']}, collisions {data['obstacles']['collisions']}")
     return lines
+
+
+def _lost_text(lost: dict) -> str:
+    back = f"back in round {lost['round_back']}" if lost["round_back"] is not None else "never back"
+    return f"{lost['name']} from round {lost['round_lost']} ({back})"
 
 
 def _detected_text(detected: list[dict]) -> str:

@@ -41,7 +41,7 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION, system_agent_from_terms
 from momas.control.round_phase import RoundPhase
 from momas.control.supervisor import Supervisor
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, PlatformError
 from momas.runtime.spade.bridge import AclSpadeMessage, encode_content, from_spade, to_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.wire import read_stanza, stanza_text
@@ -400,7 +400,6 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         self.deadline_s = deadline_s
         self.observer = observer
         self.error: BaseException | None = None
-        self.lost: set[str] = set()
         self._full_jids: dict[str, str] = {}  # contractor in another process -> its full XMPP address
         self._deadline = 0.0
         self._timed: tuple[int, RoundPhase] = (0, RoundPhase.IDLE)  # the (round, phase) the deadline is for
@@ -451,8 +450,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                 continue
             if host.local_peer(sender) is None:
                 self._full_jids[name] = str(message.sender)  # its latest resource
-            if name in self.lost and acl.performative in _SIGNS_OF_LIFE:
-                self.lost.discard(name)
+            if name in supervisor.lost_now and acl.performative in _SIGNS_OF_LIFE:
+                supervisor.agent_back(name)
                 log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
             if acl.performative is Performative.NOT_UNDERSTOOD:
                 await self._send_cfp_again(name)
@@ -460,26 +459,39 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             out = supervisor.handle(acl)
             if out:  # the round closed (and the next one opened, or End)
                 await self._send(out)
-            elif self.lost and supervisor.phase is RoundPhase.AWAITING_PROPOSALS \
-                    and supervisor.answered >= roster - self.lost:
+            elif supervisor.lost_now and supervisor.phase is RoundPhase.AWAITING_PROPOSALS \
+                    and supervisor.answered >= roster - supervisor.lost_now:
                 await self._send(supervisor.on_deadline())  # only the lost ones are missing
 
     async def _deadline_passed(self) -> None:
         supervisor = self.supervisor
+        self._check_connection()
         if supervisor.phase is RoundPhase.AWAITING_TARGET:
             log.warning("%s: %s did not answer round %d within %g ms; the round goes without a target",
                         supervisor.conversation_id, TARGET_LOCALISATION, supervisor.rounds, self.deadline_s * 1000)
             await self._send(supervisor.on_deadline())
             return
         answered = supervisor.answered
-        missing = [name for name in supervisor.roster if name not in answered and name not in self.lost]
+        missing = [name for name in supervisor.roster if name not in answered and name not in supervisor.lost_now]
         for name in missing:
             log.warning("%s: %s did not answer round %d within %g ms; carrying on without it",
                         supervisor.conversation_id, name, supervisor.rounds, self.deadline_s * 1000)
-        self.lost.update(missing)
         for name in missing:  # it may come back under another resource: its bare address finds it
             self._full_jids.pop(name, None)
         await self._send(supervisor.on_deadline())
+
+    def _check_connection(self) -> None:
+        """An agent of the task in another process cannot be reached without the XMPP server: the
+        platform failed (the deadline would otherwise count every remote agent lost)."""
+        host = self.agent
+        if host.client.is_connected():
+            return
+        deployment = host.deployment
+        names = (*self.supervisor.roster, *self.supervisor.system_terms)
+        if any(host.local_peer(deployment.jid(name)) is None for name in names):
+            raise PlatformError(f"xmpp: the connection to the XMPP server at {deployment.domain}:{deployment.port} "
+                                f"was lost in round {self.supervisor.rounds}; the agents in other processes "
+                                f"cannot be reached")
 
     async def _send_cfp_again(self, name: str) -> None:
         """A restarted contractor missed the task's CFP: send it again, for the current round."""

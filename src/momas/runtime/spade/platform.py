@@ -32,7 +32,7 @@ from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import SYSTEM_AGENTS, system_terms
 from momas.control.task import Task, TaskResult
-from momas.errors import InvalidInput, MomasError
+from momas.errors import InvalidInput, PlatformError
 from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.agents import ContractorHost, SupervisorHost, SystemDesk
@@ -43,12 +43,6 @@ from momas.runtime.spade.xmpp_server import XmppServerError, free_port, port_ope
 log = logging.getLogger("momas.runtime.spade")
 CONNECT_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 5.0
-
-
-class PlatformError(MomasError):
-    """The agent platform could not run (XMPP server unreachable, login refused, ...)."""
-
-    exit_code = 4
 
 
 def event_loop() -> asyncio.AbstractEventLoop:
