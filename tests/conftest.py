@@ -81,10 +81,10 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
 class AgentsProcess:
     """`momas agents --agents ...` in its own process, waited for until it serves."""
 
-    def __init__(self, xmpp, names):
+    def __init__(self, xmpp, names, *options: str):
         self.names = names
         self.proc = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
-                                      "--agents", ",".join(names)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                      "--agents", ",".join(names), *options], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True)
         ready, _, _ = select.select([self.proc.stdout], [], [], 60)
         line = self.proc.stdout.readline() if ready else ""

@@ -144,3 +144,45 @@ def test_the_xmpp_server_killed_during_a_task_exits_4_with_one_line(server):
     assert run.returncode == 4 and out == "", (run.returncode, err)
     line, = err.strip().splitlines()
     assert "connection to the XMPP server" in line and "was lost in round" in line, line
+
+
+# `momas agents` when the server goes away ------------------------------------------------------------
+
+def stderr_lines(process: AgentsProcess, until: str) -> list[str]:
+    """The agents process's stderr lines up to the first one containing `until` (blocks until then)."""
+    lines = []
+    while until not in (lines[-1] if lines else ""):
+        line = process.proc.stderr.readline()
+        assert line, f"the agents process ended before saying {until!r}: {lines}"
+        lines.append(line)
+    return lines
+
+
+@pytest.mark.spade
+def test_agents_log_in_again_when_the_server_is_back(server):
+    agents = AgentsProcess(server.options, CONTRACTORS)
+    try:
+        server.kill()
+        lost = stderr_lines(agents, "lost the XMPP server")
+        server.server.start()
+        back = stderr_lines(agents, "logged in again")
+        assert len(lost) == 1 and len(back) == 1, (lost, back)  # one line each, nothing per message
+        task = ("--scenario", "1", "--compat", "thesis", "--json")
+        remote = momas("run", *task, "--runtime", "spade", *server.args, "--deadline-ms", "20000",
+                       "--remote-agents", ",".join(CONTRACTORS))
+        assert remote.returncode == 0, remote.stderr
+        a, b = json.loads(remote.stdout), json.loads(momas("run", *task, check=True).stdout)
+        assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct") and a == b
+    finally:
+        agents.stop()
+
+
+@pytest.mark.spade
+def test_agents_end_with_one_line_after_the_server_timeout(server):
+    agents = AgentsProcess(server.options, ("joint1",), "--server-timeout-s", "2")
+    server.kill()
+    agents.proc.wait(timeout=WAIT_S)
+    err = agents.proc.stderr.read().strip().splitlines()
+    assert agents.proc.returncode == 4
+    assert "lost the XMPP server" in err[0] and len(err) == 2, err
+    assert "no XMPP server at" in err[1] and "for 2 s; giving up" in err[1], err

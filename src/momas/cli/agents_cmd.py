@@ -20,6 +20,8 @@ def register(commands) -> None:
     what.add_argument("--list", action="store_true", help="show the agents that are up, where, and what they do")
     add_xmpp_options(agents)
     agents.add_argument("--json", action="store_true", help="--list: print one JSON object")
+    agents.add_argument("--server-timeout-s", type=float, default=300.0, metavar="S",
+                        help="--agents: end (exit 4, one line) after S seconds without the XMPP server; default 300")
     agents.set_defaults(handler=cmd_agents)
 
 
@@ -48,5 +50,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
         print(f"momas agents: serving {', '.join(args.agents)} on {where} "
               f"(host {socket.gethostname()}, pid {os.getpid()})", flush=True)
 
-    serve(deployment, args.agents, ready)
+    if not args.server_timeout_s > 0:
+        raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
+    serve(deployment, args.agents, ready, args.server_timeout_s)
     return 0

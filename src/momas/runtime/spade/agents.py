@@ -99,6 +99,7 @@ class AclAgent(XmppAgent):
         super().__init__(name, deployment)
         self._stanza_ids = f"{name}-{secrets.token_hex(4)}-"
         self._outbox: list[str] = []  # stanzas written at the end of this turn of the event loop
+        self._unsent = 0  # messages not sent since the XMPP connection went (logged once per outage)
         self._bare_jid = str(self.jid.bare)
 
     def dispatch(self, msg: Message) -> list:
@@ -146,8 +147,11 @@ class AclAgent(XmppAgent):
         stanzas, self._outbox = self._outbox, []
         if self.client.is_connected():
             self.client.send_raw("".join(stanzas))
+            self._unsent = 0
         else:  # the receivers miss their deadline, as for any message lost with a connection
-            log.warning("%s: the XMPP connection is gone; %d messages not sent", self.agent_name, len(stanzas))
+            if not self._unsent:  # once per outage
+                log.warning("%s: the XMPP connection is gone; messages are not sent until it is back", self.agent_name)
+            self._unsent += len(stanzas)
 
     def local_peer(self, jid: str) -> AclAgent | None:
         """The agent at `jid` if it lives in this process on the same deployment (SPADE's container

@@ -1,7 +1,10 @@
 """`momas agents`: serve contractors and system agents from this process, or list the agents that are up.
 
 Serving: the contractor and system agent hosts log in to the deployment's XMPP server and serve every task any
-supervisor of the deployment runs, until SIGTERM or SIGINT. Listing: like JADE's RMA, ask every
+supervisor of the deployment runs, until SIGTERM or SIGINT. When the server goes away they log it
+once and log in again as soon as it is back (retrying with a backoff from RECONNECT_FIRST_S doubling
+to RECONNECT_MAX_S); after `server_timeout_s` without a server the process ends with one line
+(PlatformError, exit 4). Listing: like JADE's RMA, ask every
 account of the deployment (QUERY_REF) what it is doing; an agent that does not answer within the
 wait is down.
 """
@@ -9,6 +12,7 @@ wait is down.
 from __future__ import annotations
 
 import asyncio
+import logging
 import signal
 import uuid
 from collections.abc import Callable
@@ -19,19 +23,25 @@ from spade.template import Template
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
 from momas.control.system_agents import SYSTEM_AGENTS
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, PlatformError
 from momas.runtime.spade.agents import AclAgent, LeanMessaging
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
 
+log = logging.getLogger("momas.runtime.spade")
 LIST_WAIT_S = 2.0
+DEFAULT_SERVER_TIMEOUT_S = 300.0  # `momas agents --server-timeout-s`
+RECONNECT_FIRST_S = 0.5
+RECONNECT_MAX_S = 10.0
 ALREADY_SERVED_WAIT_S = 0.5  # an agent that is up answers a status query within milliseconds
 
 
-def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], None]) -> None:
+def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], None],
+          server_timeout_s: float = DEFAULT_SERVER_TIMEOUT_S) -> None:
     """Run the contractors and system agents `names` until SIGTERM/SIGINT; `ready()` once they are
-    logged in."""
+    logged in. Logs in again when the server comes back; PlatformError after `server_timeout_s`
+    (s) without one."""
     if SUPERVISOR in names:
         raise InvalidInput("agents: the supervisor is not a contractor (it runs in momas run)")
     for name in names:
@@ -46,13 +56,56 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
     loop = event_loop()
     for sig in (signal.SIGTERM, signal.SIGINT):
         loop.add_signal_handler(sig, stop.set)
+    where = f"{deployment.domain}:{deployment.port}"
     try:
         ready()
-        run_on_loop(stop.wait())
+        while platform is not None and not run_on_loop(_stopped_or_disconnected(platform, stop)):
+            log.warning("agents: lost the XMPP server at %s; logging in again when it is back (giving up after %g s)",
+                        where, server_timeout_s)
+            platform.stop()
+            platform = run_on_loop(_reconnect(deployment, names, stop, server_timeout_s))
+            if platform is not None:
+                log.warning("agents: logged in again to the XMPP server at %s", where)
     finally:
         for sig in (signal.SIGTERM, signal.SIGINT):
             loop.remove_signal_handler(sig)
-        platform.stop()
+        if platform is not None:
+            platform.stop()
+
+
+async def _stopped_or_disconnected(platform: SpadePlatform, stop: asyncio.Event) -> bool:
+    """Wait for SIGTERM/SIGINT (True) or the loss of any agent's XMPP connection (False)."""
+    waits = [asyncio.ensure_future(stop.wait()),
+             *(asyncio.ensure_future(host.client.disconnected_event.wait()) for host in platform.contractors.values())]
+    try:
+        await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        for wait in waits:
+            wait.cancel()
+    return stop.is_set()
+
+
+async def _reconnect(deployment: Deployment, names: tuple[str, ...], stop: asyncio.Event,
+                     server_timeout_s: float) -> SpadePlatform | None:
+    """Log the agents in again, retrying with a backoff; None if stopped (SIGTERM/SIGINT) first."""
+    loop = asyncio.get_running_loop()
+    give_up, wait_s = loop.time() + server_timeout_s, RECONNECT_FIRST_S
+    while True:
+        platform = SpadePlatform(deployment, contractors=names, supervisor=False)
+        try:
+            await platform.start_async()
+            return platform
+        except PlatformError:
+            pass
+        remaining = give_up - loop.time()
+        if remaining <= 0:
+            raise PlatformError(f"xmpp: no XMPP server at {deployment.domain}:{deployment.port} for "
+                                f"{server_timeout_s:g} s; giving up (--server-timeout-s)") from None
+        try:
+            await asyncio.wait_for(stop.wait(), min(wait_s, remaining))
+            return None
+        except TimeoutError:
+            wait_s = min(2 * wait_s, RECONNECT_MAX_S)
 
 
 class QueryAll(LeanMessaging, OneShotBehaviour):
