@@ -11,6 +11,7 @@ headings in deg (or in the original program's units with compat="thesis"). Examp
 
 from __future__ import annotations
 
+import asyncio
 import math
 import uuid
 from typing import Any
@@ -174,6 +175,16 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
         if robot is not None:
             robot.close()
     return result
+
+
+async def run_task_async(request: TaskRequest | Task, runtime: str = "direct", observer=None,
+                         options: RuntimeOptions | None = None,
+                         robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+    """`run_task` for a coroutine (a notebook cell, a web handler): `await run_task_async(...)`.
+
+    The task runs in a worker thread (the spade runtime's agents on their own loop): the caller's
+    event loop goes on meanwhile; `observer` is called from that thread."""
+    return await asyncio.to_thread(run_task, request, runtime, observer, options, robot_backend)
 
 
 def _run_direct(task: Task, observer, options: RuntimeOptions, robot) -> TaskResult:

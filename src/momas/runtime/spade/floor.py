@@ -58,26 +58,29 @@ class Rounds(OneShotBehaviour):
 
 
 def start_echo_agents(deployment: Deployment, names) -> list[EchoAgent]:
-    agents = [EchoAgent(name, deployment) for name in names]
-    run_on_loop(SpadePlatform(deployment, supervisor=False)._connect(agents))
-    return agents
+    async def start() -> list[EchoAgent]:
+        agents = [EchoAgent(name, deployment) for name in names]  # made on SPADE's loop, as every agent
+        await SpadePlatform(deployment, supervisor=False)._connect(agents)
+        return agents
+
+    return run_on_loop(start())
 
 
 def measure_floor(deployment: Deployment, initiator: str, peers, rounds: int) -> float:
     """Seconds per round of `rounds` floor rounds from `initiator` to the echo agents `peers`."""
-    agent = XmppAgent(initiator, deployment)
     platform = SpadePlatform(deployment, supervisor=False)
-    run_on_loop(platform._connect([agent]))
     behaviour = Rounds([deployment.jid(p) for p in peers], rounds)
 
     async def go() -> None:
-        agent.add_behaviour(behaviour)
-        await behaviour.join()
+        agent = XmppAgent(initiator, deployment)
+        await platform._connect([agent])
+        try:
+            agent.add_behaviour(behaviour)
+            await behaviour.join()
+        finally:
+            await platform._stop_agents([agent])
 
-    try:
-        run_on_loop(go())
-    finally:
-        run_on_loop(platform._stop_agents([agent]))
+    run_on_loop(go())
     return behaviour.elapsed_s / rounds
 
 
@@ -89,8 +92,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     deployment = load_deployment(args.deployment, args.xmpp)
     agents = start_echo_agents(deployment, args.agents.split(","))
-    stop = asyncio.Event()
-    event_loop().add_signal_handler(signal.SIGTERM, stop.set)
+    stop, loop = asyncio.Event(), event_loop()
+    signal.signal(signal.SIGTERM, lambda *_: loop.call_soon_threadsafe(stop.set))
     print("ready", flush=True)
     run_on_loop(stop.wait())
     run_on_loop(SpadePlatform._stop_agents(agents))

@@ -8,19 +8,25 @@ HOST:PORT` the agents log in to that server with the accounts of the deployment 
 contractors and system agents named in `--remote-agents` are expected to be served by other
 processes (`momas agents`); the system agents a task needs and that are not remote run here.
 
-SPADE runs on one asyncio event loop per process (its container's); the platform drives it with
-run_until_complete, so callers stay synchronous. Platforms are kept for the life of the process
-(one server session for many tasks) and stopped at exit.
+SPADE runs on one asyncio event loop per process (its container's), run by a thread of its own
+(`momas-spade`): the platform hands it coroutines (`run_on_loop`) from any thread, so callers stay
+synchronous, whether or not their thread runs an event loop of its own (a Jupyter notebook, the
+web app) and however many tasks run at once: every task is one supervisor behaviour on that loop,
+served by the same contractor agents (one conversation each). Platforms and the embedded server are
+made once per process under a lock, kept for the life of the process (one server session for many
+tasks) and stopped at exit.
 """
 
 from __future__ import annotations
 
 import asyncio
 import atexit
+import concurrent.futures
 import logging
 import multiprocessing.util
 import secrets
 import tempfile
+import threading
 import uuid
 from pathlib import Path
 
@@ -45,13 +51,38 @@ CONNECT_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 5.0
 
 
+_loop_lock = threading.Lock()
+_loop: asyncio.AbstractEventLoop | None = None
+
+
 def event_loop() -> asyncio.AbstractEventLoop:
-    """SPADE's event loop for this process (its container's)."""
-    return Container().loop
+    """SPADE's event loop for this process (its container's), running in the `momas-spade` thread
+    (started on first use)."""
+    global _loop
+    with _loop_lock:
+        if _loop is None:
+            started: concurrent.futures.Future = concurrent.futures.Future()
+            threading.Thread(target=_run_loop, args=(started,), name="momas-spade", daemon=True).start()
+            _loop = started.result()
+    return _loop
+
+
+def _run_loop(started: concurrent.futures.Future) -> None:
+    loop = Container().loop  # the container is made here: its loop is this thread's
+    asyncio.set_event_loop(loop)
+    started.set_result(loop)
+    loop.run_forever()
 
 
 def run_on_loop(coroutine):
-    return event_loop().run_until_complete(coroutine)
+    """Run `coroutine` on SPADE's loop and return its result; from any thread but that loop's."""
+    loop = event_loop()
+    future = asyncio.run_coroutine_threadsafe(coroutine, loop)
+    try:
+        return future.result()
+    except BaseException:  # KeyboardInterrupt while waiting: do not leave the coroutine running
+        future.cancel()
+        raise
 
 
 class SpadePlatform:
@@ -96,11 +127,15 @@ class SpadePlatform:
 
     def ensure_contractors(self, names) -> None:
         """Start the contractors and system agents among `names` that this process does not run yet."""
-        missing = tuple(n for n in names if n not in self.contractors)
-        if missing:
-            agents = [self._host(name) for name in missing]
-            run_on_loop(self._connect(agents))
-            self.contractors.update({agent.agent_name: agent for agent in agents})
+        with _platforms_lock:
+            missing = tuple(n for n in names if n not in self.contractors)
+            if missing:
+                run_on_loop(self._start_hosts(missing))
+
+    async def _start_hosts(self, names: tuple[str, ...]) -> None:
+        agents = [self._host(name) for name in names]  # made on SPADE's loop, as every agent
+        await self._connect(agents)
+        self.contractors.update({agent.agent_name: agent for agent in agents})
 
     def run_task(self, task: Task, deadline_s: float, observer=None, robot: RobotBackend | None = None) -> TaskResult:
         if self.supervisor is None:
@@ -169,6 +204,7 @@ class _Accounts(dict):
 
 _platforms: dict[tuple, SpadePlatform] = {}
 _embedded: list[EmbeddedServer] = []
+_platforms_lock = threading.RLock()  # tasks started at once (web app threads) make one of each
 
 
 def platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple[str, ...] = ()) -> SpadePlatform:
@@ -181,6 +217,12 @@ def platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple
         raise InvalidInput(f"remote_agents: {', '.join(unknown)} not in the task's roster ({', '.join(roster)}{also})")
     if remote and options.xmpp is None:
         raise InvalidInput("remote_agents: needs --xmpp HOST:PORT (the server the remote agents use)")
+    with _platforms_lock:
+        return _platform_for(options, roster, system, remote)
+
+
+def _platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple[str, ...],
+                  remote: tuple[str, ...]) -> SpadePlatform:
     key = (options.xmpp, options.deployment, remote)
     platform = _platforms.get(key)
     if platform is None:
@@ -204,11 +246,12 @@ def platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple
 
 def shutdown() -> None:
     """Stop every platform and the embedded server of this process."""
-    while _platforms:
-        _, platform = _platforms.popitem()
-        platform.stop()
-    while _embedded:
-        _embedded.pop().stop()
+    with _platforms_lock:
+        while _platforms:
+            _, platform = _platforms.popitem()
+            platform.stop()
+        while _embedded:
+            _embedded.pop().stop()
 
 
 atexit.register(shutdown)

@@ -52,10 +52,10 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
                                                   for row in served))
     platform = SpadePlatform(deployment, contractors=names, supervisor=False)
     platform.start()
-    stop = asyncio.Event()
+    stop = asyncio.Event()  # set on SPADE's loop, from the signal handler of this (the main) thread
     loop = event_loop()
-    for sig in (signal.SIGTERM, signal.SIGINT):
-        loop.add_signal_handler(sig, stop.set)
+    previous = {sig: signal.signal(sig, lambda *_: loop.call_soon_threadsafe(stop.set))
+                for sig in (signal.SIGTERM, signal.SIGINT)}
     where = f"{deployment.domain}:{deployment.port}"
     try:
         ready()
@@ -67,8 +67,8 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
             if platform is not None:
                 log.warning("agents: logged in again to the XMPP server at %s", where)
     finally:
-        for sig in (signal.SIGTERM, signal.SIGINT):
-            loop.remove_signal_handler(sig)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         if platform is not None:
             platform.stop()
 
@@ -139,18 +139,19 @@ def agent_status(deployment: Deployment, names: tuple[str, ...] | None = None,
     """One row per agent account of the deployment (or of `names`): up or down, host, pid, what it
     does. A system agent is up only while a supervisor's process runs a task that needs it."""
     names = names or tuple(n for n in deployment.accounts if n != SUPERVISOR)
-    asker = AclAgent(SUPERVISOR, deployment)
     platform = SpadePlatform(deployment, supervisor=False)
-    run_on_loop(platform._connect([asker]))
     behaviour = QueryAll(names, f"status-{uuid.uuid4().hex[:8]}", wait_s)
-    async def ask() -> None:
-        asker.add_behaviour(behaviour, Template(thread=behaviour.conversation))
-        await behaviour.join()
 
-    try:
-        run_on_loop(ask())
-    finally:
-        run_on_loop(platform._stop_agents([asker]))
+    async def ask() -> None:
+        asker = AclAgent(SUPERVISOR, deployment)  # made on SPADE's loop, as every agent
+        await platform._connect([asker])
+        try:
+            asker.add_behaviour(behaviour, Template(thread=behaviour.conversation))
+            await behaviour.join()
+        finally:
+            await platform._stop_agents([asker])
+
+    run_on_loop(ask())
     rows = []
     for name in names:
         status = behaviour.answers.get(name)

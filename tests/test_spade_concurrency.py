@@ -1,0 +1,73 @@
+"""The spade runtime under concurrent tasks (the web app's threads) and from inside a running event
+loop (a Jupyter notebook): one embedded server for the process, every task the direct result, no
+server left running after shutdown."""
+
+import asyncio
+import os
+
+import pytest
+
+from momas.api import TaskRequest, result_json, run_task, run_task_async
+from momas.runtime.spade import platform
+from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
+
+pytestmark = pytest.mark.spade
+TASKS = [{"scenario": n, "compat": "thesis"} for n in (1, 2, 3)]
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def without_runtime(data: dict) -> dict:
+    return {k: v for k, v in data.items() if k != "runtime"}
+
+
+def test_three_spade_tasks_at_once_through_the_web_api_give_the_command_line_results(client):
+    platform.shutdown()
+    ids = [client.post("/api/tasks", json={**body, "runtime": "spade"}).json()["id"] for body in TASKS]
+    statuses = [wait_done(client, task_id) for task_id in ids]
+    for body, status in zip(TASKS, statuses):
+        assert status["state"] == "done", status.get("error")
+        assert status["result"]["runtime"] == "spade"
+        expected = cli_json("--scenario", str(body["scenario"]), "--compat", "thesis")
+        assert without_runtime(status["result"]) == without_runtime(expected)
+    assert len(platform._embedded) == 1  # one server for the process, whatever ran at once
+    server = platform._embedded[0]
+    pid, folder = server.server.pid(), server.folder
+    assert pid is not None and alive(pid)
+    platform.shutdown()
+    assert not alive(pid) and not folder.exists()
+
+
+def test_the_sync_api_from_inside_a_running_event_loop():
+    async def cell():  # what a notebook cell does: its loop is running
+        return run_task(TaskRequest(scenario=1, compat="thesis"), "spade")
+
+    result = asyncio.run(cell())
+    assert without_runtime(result_json(result)) == without_runtime(result_json(run_task(TaskRequest(scenario=1, compat="thesis"))))
+
+
+def test_run_task_async_lets_the_callers_loop_go_on():
+    async def main():
+        ticks = 0
+
+        async def ticker():
+            nonlocal ticks
+            while True:
+                ticks += 1
+                await asyncio.sleep(0)
+
+        ticking = asyncio.create_task(ticker())
+        result = await run_task_async(TaskRequest(scenario=2, compat="thesis"), "spade")
+        ticking.cancel()
+        return result, ticks
+
+    result, ticks = asyncio.run(main())
+    assert ticks > result.rounds  # the loop ran while the task did
+    direct = run_task(TaskRequest(scenario=2, compat="thesis"))
+    assert without_runtime(result_json(result)) == without_runtime(result_json(direct))
