@@ -5,6 +5,7 @@ processes; the tests wait for conditions, never for times."""
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -86,8 +87,26 @@ class Server:
         self.options = {"deployment": str(self.server.deployment_file), "xmpp": f"localhost:{self.server.port}"}
         self.args = ("--xmpp", self.options["xmpp"], "--deployment", self.options["deployment"])
 
+    def sessions(self) -> list[str]:
+        """The accounts of the client sessions open now, from Prosody's log since it last started
+        (one per session)."""
+        names, log = {}, (self.folder / "prosody.log").read_text().rsplit("Prosody is using the", 1)[-1]
+        for session, event, name in re.findall(r"(c2s\w+)\s+info\s+(Authenticated as (\S+)@|Client disconnected)", log):
+            if name:
+                names[session] = name
+            else:
+                names.pop(session, None)
+        return sorted(names.values())
+
     def kill(self) -> None:
-        os.kill(self.server.pid(), signal.SIGKILL)
+        """SIGKILL the server and wait until it is gone (reaped: a child of this process)."""
+        pid = self.server.pid()
+        os.kill(pid, signal.SIGKILL)
+        try:
+            os.waitpid(pid, 0)
+        except ChildProcessError:  # not our child: wait_for below sees it gone
+            pass
+        wait_for(lambda: self.server.pid() is None, "the killed server to be gone")
 
     def close(self) -> None:
         self.server.stop()
@@ -161,18 +180,21 @@ def stderr_lines(process: AgentsProcess, until: str) -> list[str]:
 @pytest.mark.spade
 def test_agents_log_in_again_when_the_server_is_back(server):
     agents = AgentsProcess(server.options, CONTRACTORS)
-    try:
+    try:  # one session per agent served, none under another name (the check at start is closed)
+        wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "one session per agent")
         server.kill()
         lost = stderr_lines(agents, "lost the XMPP server")
         server.server.start()
         back = stderr_lines(agents, "logged in again")
         assert len(lost) == 1 and len(back) == 1, (lost, back)  # one line each, nothing per message
+        wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "one session per agent after the restart")
         task = ("--scenario", "1", "--compat", "thesis", "--json")
         remote = momas("run", *task, "--runtime", "spade", *server.args, "--deadline-ms", "20000",
                        "--remote-agents", ",".join(CONTRACTORS))
         assert remote.returncode == 0, remote.stderr
         a, b = json.loads(remote.stdout), json.loads(momas("run", *task, check=True).stdout)
         assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct") and a == b
+        wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "the run's supervisor session closed")
     finally:
         agents.stop()
 
