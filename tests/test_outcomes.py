@@ -208,3 +208,11 @@ def test_agents_end_with_one_line_after_the_server_timeout(server):
     assert agents.proc.returncode == 4
     assert "lost the XMPP server" in err[0] and len(err) == 2, err
     assert "no XMPP server at" in err[1] and "for 2 s; giving up" in err[1], err
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan"])
+def test_a_server_timeout_not_above_0_is_one_line_and_exit_2(value):
+    proc = momas("agents", "--agents", "joint1", "--server-timeout-s", value)
+    assert proc.returncode == 2 and proc.stdout == ""
+    line, = proc.stderr.strip().splitlines()
+    assert line.startswith("momas agents: error: --server-timeout-s: must be > 0 (s)"), line

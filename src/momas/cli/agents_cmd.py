@@ -29,6 +29,8 @@ def cmd_agents(args: argparse.Namespace) -> int:
     from momas.runtime.spade.deployment import load_deployment
     from momas.runtime.spade.serve import agent_status, serve
 
+    if not args.server_timeout_s > 0:  # NaN too
+        raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
     setup_logging()
     deployment = load_deployment(args.deployment, args.xmpp)
     where = f"{deployment.domain}:{deployment.port}"
@@ -50,7 +52,5 @@ def cmd_agents(args: argparse.Namespace) -> int:
         print(f"momas agents: serving {', '.join(args.agents)} on {where} "
               f"(host {socket.gethostname()}, pid {os.getpid()})", flush=True)
 
-    if not args.server_timeout_s > 0:
-        raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
     serve(deployment, args.agents, ready, args.server_timeout_s)
     return 0
