@@ -71,3 +71,17 @@ def test_run_task_async_lets_the_callers_loop_go_on():
     assert ticks > result.rounds  # the loop ran while the task did
     direct = run_task(TaskRequest(scenario=2, compat="thesis"))
     assert without_runtime(result_json(result)) == without_runtime(result_json(direct))
+
+
+def test_a_spade_task_from_an_observer_is_refused_not_a_deadlock():
+    refused = []
+
+    def observer(message):
+        if not refused:
+            try:
+                run_task(TaskRequest(scenario=1), "spade")
+            except RuntimeError as exc:
+                refused.append(str(exc))
+
+    result = run_task(TaskRequest(scenario=1, compat="thesis", max_iterations=3), "spade", observer)
+    assert result.rounds == 3 and refused and "await the coroutine instead" in refused[0]

@@ -51,6 +51,7 @@ CONNECT_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 5.0
 
 
+_LOOP_THREAD = "momas-spade"
 _loop_lock = threading.Lock()
 _loop: asyncio.AbstractEventLoop | None = None
 
@@ -62,7 +63,7 @@ def event_loop() -> asyncio.AbstractEventLoop:
     with _loop_lock:
         if _loop is None:
             started: concurrent.futures.Future = concurrent.futures.Future()
-            threading.Thread(target=_run_loop, args=(started,), name="momas-spade", daemon=True).start()
+            threading.Thread(target=_run_loop, args=(started,), name=_LOOP_THREAD, daemon=True).start()
             _loop = started.result()
     return _loop
 
@@ -77,6 +78,9 @@ def _run_loop(started: concurrent.futures.Future) -> None:
 def run_on_loop(coroutine):
     """Run `coroutine` on SPADE's loop and return its result; from any thread but that loop's."""
     loop = event_loop()
+    if threading.current_thread().name == _LOOP_THREAD:  # it would wait for itself forever
+        coroutine.close()
+        raise RuntimeError("run_on_loop on SPADE's own loop (from an observer?): await the coroutine instead")
     future = asyncio.run_coroutine_threadsafe(coroutine, loop)
     try:
         return future.result()
