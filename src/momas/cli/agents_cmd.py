@@ -9,6 +9,7 @@ import socket
 
 from momas.cli.runtime_args import add_xmpp_options, names, setup_logging
 from momas.errors import InvalidInput
+from momas.runtime.options import DEFAULT_SERVER_TIMEOUT_S
 
 
 def register(commands) -> None:
@@ -20,8 +21,9 @@ def register(commands) -> None:
     what.add_argument("--list", action="store_true", help="show the agents that are up, where, and what they do")
     add_xmpp_options(agents)
     agents.add_argument("--json", action="store_true", help="--list: print one JSON object")
-    agents.add_argument("--server-timeout-s", type=float, default=300.0, metavar="S",
-                        help="--agents: end (exit 4, one line) after S seconds without the XMPP server; default 300")
+    agents.add_argument("--server-timeout-s", type=float, default=DEFAULT_SERVER_TIMEOUT_S, metavar="S",
+                        help="--agents: end (exit 4, one line) after S seconds without the XMPP server; "
+                             f"default {DEFAULT_SERVER_TIMEOUT_S:g}")
     agents.set_defaults(handler=cmd_agents)
 
 

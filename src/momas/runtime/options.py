@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 DEFAULT_DEADLINE_MS = 250.0
+DEFAULT_SERVER_TIMEOUT_S = 300.0  # `momas agents --server-timeout-s`: how long agents wait for a gone server
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
 from momas.control.system_agents import SYSTEM_AGENTS
 from momas.errors import InvalidInput, PlatformError
+from momas.runtime.options import DEFAULT_SERVER_TIMEOUT_S
 from momas.runtime.spade.agents import AclAgent, LeanMessaging
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.deployment import Deployment
@@ -31,7 +32,6 @@ from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
 
 log = logging.getLogger("momas.runtime.spade")
 LIST_WAIT_S = 2.0
-DEFAULT_SERVER_TIMEOUT_S = 300.0  # `momas agents --server-timeout-s`
 RECONNECT_FIRST_S = 0.5
 RECONNECT_MAX_S = 10.0
 ALREADY_SERVED_WAIT_S = 0.5  # an agent that is up answers a status query within milliseconds
