@@ -7,12 +7,15 @@ import os
 
 import pytest
 
+import momas.api
 from momas.api import TaskRequest, result_json, run_task, run_task_async
+from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade import platform
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
 pytestmark = pytest.mark.spade
 TASKS = [{"scenario": n, "compat": "thesis"} for n in (1, 2, 3)]
+PATIENT = RuntimeOptions(deadline_ms=60_000)  # no round missed on a loaded machine
 
 
 def alive(pid: int) -> bool:
@@ -27,7 +30,14 @@ def without_runtime(data: dict) -> dict:
     return {k: v for k, v in data.items() if k != "runtime"}
 
 
-def test_three_spade_tasks_at_once_through_the_web_api_give_the_command_line_results(client):
+@pytest.fixture
+def patient_deadline(monkeypatch):
+    """The web API's spade tasks with a reply-by deadline that no loaded machine misses (the
+    default 250 ms can be missed on a busy 2-core machine: then the result is, rightly, degraded)."""
+    monkeypatch.setattr(momas.api, "RuntimeOptions", lambda: PATIENT)
+
+
+def test_three_spade_tasks_at_once_through_the_web_api_give_the_command_line_results(client, patient_deadline):
     platform.shutdown()
     ids = [client.post("/api/tasks", json={**body, "runtime": "spade"}).json()["id"] for body in TASKS]
     statuses = [wait_done(client, task_id) for task_id in ids]
@@ -46,7 +56,7 @@ def test_three_spade_tasks_at_once_through_the_web_api_give_the_command_line_res
 
 def test_the_sync_api_from_inside_a_running_event_loop():
     async def cell():  # what a notebook cell does: its loop is running
-        return run_task(TaskRequest(scenario=1, compat="thesis"), "spade")
+        return run_task(TaskRequest(scenario=1, compat="thesis"), "spade", options=PATIENT)
 
     result = asyncio.run(cell())
     assert without_runtime(result_json(result)) == without_runtime(result_json(run_task(TaskRequest(scenario=1, compat="thesis"))))
@@ -63,7 +73,7 @@ def test_run_task_async_lets_the_callers_loop_go_on():
                 await asyncio.sleep(0)
 
         ticking = asyncio.create_task(ticker())
-        result = await run_task_async(TaskRequest(scenario=2, compat="thesis"), "spade")
+        result = await run_task_async(TaskRequest(scenario=2, compat="thesis"), "spade", options=PATIENT)
         ticking.cancel()
         return result, ticks
 
