@@ -10,6 +10,7 @@ import socket
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options, names
 from momas.errors import InvalidInput
+from momas.runtime.options import DEFAULT_SERVER_TIMEOUT_S
 
 
 def register(commands) -> None:
@@ -21,6 +22,9 @@ def register(commands) -> None:
     what.add_argument("--list", action="store_true", help="show the agents that are up, where, and what they do")
     add_xmpp_options(agents)
     agents.add_argument("--json", action="store_true", help="--list: print one JSON object")
+    agents.add_argument("--server-timeout-s", type=float, default=DEFAULT_SERVER_TIMEOUT_S, metavar="S",
+                        help="--agents: end (exit 4, one line) after S seconds without the XMPP server; "
+                             f"default {DEFAULT_SERVER_TIMEOUT_S:g}")
     agents.set_defaults(handler=cmd_agents)
 
 
@@ -28,6 +32,8 @@ def cmd_agents(args: argparse.Namespace) -> int:
     from momas.runtime.spade.deployment import load_deployment
     from momas.runtime.spade.serve import agent_status, serve
 
+    if not args.server_timeout_s > 0:  # NaN too
+        raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
     runtime_reports(args.log_level)
     deployment = load_deployment(args.deployment, args.xmpp)
     where = f"{deployment.domain}:{deployment.port}"
@@ -49,5 +55,5 @@ def cmd_agents(args: argparse.Namespace) -> int:
         print(f"momas agents: serving {', '.join(args.agents)} on {where} "
               f"(host {socket.gethostname()}, pid {os.getpid()})", flush=True)
 
-    serve(deployment, args.agents, ready)
+    serve(deployment, args.agents, ready, args.server_timeout_s)
     return 0

@@ -2,9 +2,10 @@
 
 Each command lives in its own module with a `register(subparsers)` function that adds its parser
 and sets `handler`; add a command by adding its module to COMMANDS. Exit codes: 0 ok, 2 bad input
-(one line on stderr naming the option, or the extra a command needs), 3 unreachable target, 141 stdout closed by its reader
-(128 + SIGPIPE, as a shell reports a tool SIGPIPE ended), 130 SIGINT, 143 SIGTERM (one line on
-stderr; `momas run` writes what the rounds done produced first): docs/interrupts.md.
+(one line on stderr naming the option, or the extra a command needs), 3 unreachable target, 4 the
+agent platform failed, 5 a degraded run (agents lost; docs/failures.md), 141 stdout closed by its
+reader (128 + SIGPIPE, as a shell reports a tool SIGPIPE ended), 130 SIGINT, 143 SIGTERM (one line
+on stderr; `momas run` writes what the rounds done produced first): docs/interrupts.md.
 """
 
 from __future__ import annotations
