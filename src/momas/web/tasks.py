@@ -66,7 +66,7 @@ class WebTask:
         self.body = body
         self.task = task
         self.runtime = body.runtime
-        self.state = "running"
+        self._outcome = "running"  # "done" or "failed" once run() has its result; `state` waits for the store
         self.error: str | None = None
         self.result: TaskResult | None = None
         self.result_json: dict[str, Any] | None = None
@@ -99,11 +99,11 @@ class WebTask:
             self.result, self.result_json, self.summary = result, data, result_summary(result, data)
             for line in self.summary.splitlines():
                 self.recorder.log(line)
-            self.state = "done"
+            self._outcome = "done"
         except Exception as exc:  # a runtime error must reach the browser, not kill the server
             self.error = f"{exc.__class__.__name__}: {exc}"
             self.recorder.log(f"failed: {self.error}")
-            self.state = "failed"
+            self._outcome = "failed"
         finally:
             if on_end is not None:
                 on_end(self)
@@ -151,8 +151,17 @@ class WebTask:
         count = min(len(states), len(errors), len(targets))
         return list(range(start, start + count)), states[:count], errors[:count], targets[:count]
 
+    @property
+    def state(self) -> str:
+        """"running" until the task has ended and been stored (a client that sees "done" then finds it
+        in the task list and on disk), then "done" or "failed"."""
+        return self._outcome if self.finished.is_set() else "running"
+
     def status(self) -> dict[str, Any]:
-        return {"id": self.id, "state": self.state, "status": self.result.status if self.result else None,
+        return self._status(self.state)
+
+    def _status(self, state: str) -> dict[str, Any]:
+        return {"id": self.id, "state": state, "status": self.result.status if self.result else None,
                 "error": self.error, "round": self.recorder.round, "result": self.result_json,
                 "summary": self.summary}
 
@@ -181,7 +190,7 @@ class WebTask:
     def record(self) -> dict[str, Any]:
         """What the task store keeps of this ended task (task_store.StoredTask reads it back)."""
         model = self.task.model
-        return {"status": self.status(), "request": self.request_json(), "created_s": self.created_s,
+        return {"status": self._status(self._outcome), "request": self.request_json(), "created_s": self.created_s,
                 "world": self.world(),
                 "views": {"agents": self.recorder.agents_snapshot(), "console": self.recorder.console_since(0)},
                 "figure": {"joint_units": [j.surface_unit for j in model.joints], "theta_unit": self.task.mode.theta_unit,
