@@ -39,6 +39,7 @@ from typing import Any
 import yaml
 
 from momas.errors import InvalidInput
+from momas.limits import read_bounded_text
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import FIELDS, TaskRequest
 
@@ -62,7 +63,7 @@ def load_scenario_file(path: str | Path) -> TaskRequest:
     file and the key."""
     source = str(path)
     try:
-        data = yaml.safe_load(Path(path).read_text())
+        data = yaml.safe_load(read_bounded_text("scenario_file", path))
     except OSError as exc:
         raise InvalidInput(f"scenario_file: cannot read {source}: {exc.strerror or exc}") from None
     except yaml.YAMLError as exc:

@@ -34,6 +34,7 @@ from pydantic.dataclasses import dataclass
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS
 from momas.errors import InvalidInput
+from momas.limits import MAX_JOINTS, MAX_OBSTACLES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 
@@ -88,14 +89,14 @@ class TaskRequest:
     base: Triple | None = _field(
         None, "initial base x, y (mm) and heading theta (deg; the thesis units with compat thesis); "
               "default 0,0,0 or the scenario's", [0, 0, 0], unit="mm, mm, deg", cli="--base", metavar="X,Y,THETA")
-    joints_deg: tuple[Number, ...] | None = _field(
+    joints_deg: Annotated[tuple[Number, ...], Len(0, MAX_JOINTS)] | None = _field(
         None, "initial joints q1..qn, one per joint within its limits (deg; mm for prismatic joints); "
               "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
         cli="--joints", metavar="Q1,...,Qn", renamed=("joints_deg", "joints"))
     steps: PositiveTriple = _field(
         DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg)", [1, 5, 1],
         unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
-    fail_joints: tuple[Annotated[Integer, Field(ge=1)], ...] = _field(
+    fail_joints: tuple[Annotated[Integer, Field(ge=1, le=MAX_JOINTS)], ...] = _field(
         (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--fail-joints",
         metavar="I[,J...]")
     fail_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--fail-base")
@@ -110,7 +111,7 @@ class TaskRequest:
     robot: str = _field(
         DEFAULT_ROBOT, f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), or a "
                        "robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
-                       "`momas robots` lists them", "planar3", cli="--robot", metavar="NAME|PATH")
+                       f"at most {MAX_JOINTS} joints; `momas robots` lists them", "planar3", cli="--robot", metavar="NAME|PATH")
     step_policy: Literal[STEP_POLICIES] = _field(
         "fixed", "footsteps: fixed (the thesis), halving when no agent improves, fuzzy per agent, or adaptive "
                  "(Rprop-like per agent: grow on repeated wins, halve on reversals)", "halving",
@@ -144,9 +145,9 @@ class TaskRequest:
         None, "parameters of the trajectory: centre (X,Y,Z mm), radius, amplitude (mm), period (rounds), "
               "speed (mm per round), direction (X,Y,Z), rounds", {"centre": [600, 0, 900], "radius": 200},
         unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE")
-    obstacles: tuple[Any, ...] = _field(
-        (), "2-D obstacles on the floor (world frame, mm): circles {centre_mm, radius_mm} and polygons "
-            "{points_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+    obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
+        (), f"2-D obstacles on the floor (world frame, mm), at most {MAX_OBSTACLES}: circles {{centre_mm, radius_mm}} "
+            "and polygons {points_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -204,8 +205,9 @@ def allowed_text(prop: Mapping[str, Any]) -> str:
     if kind == "array":
         items = value.get("items", {})
         count = value.get("minItems") if value.get("minItems") == value.get("maxItems") else None
-        noun = {"number": " finite numbers", "integer": " integers"}.get(items.get("type"), "")
-        return f"{count or 'a list'}{' of' if not count and noun else ''}{noun}{_bounds(items)}"
+        most = f" of at most {value['maxItems']}" if not count and "maxItems" in value else ""
+        noun = {"number": " finite numbers", "integer": " integers"}.get(items.get("type"), " items" if most else "")
+        return f"{count or 'a list'}{most}{' of' if not count and noun and not most else ''}{noun}{_bounds(items)}"
     if kind in ("integer", "number"):
         low, high = value.get("minimum"), value.get("maximum")
         noun = "an integer" if kind == "integer" else "a finite number"

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from momas.errors import InvalidInput
+from momas.limits import DEFAULT_MAX_BODY_BYTES
 
 
 
@@ -39,6 +40,8 @@ def register(commands) -> None:
                        help=f"the app's data folder (sweeps); default {default_data_dir()}")
     serve.add_argument("--max-tasks", type=int, default=None, metavar="N",
                        help="tasks running at once; more get HTTP 429 (default 6)")
+    serve.add_argument("--max-body-bytes", type=int, default=DEFAULT_MAX_BODY_BYTES, metavar="BYTES",
+                       help=f"largest request body; larger ones get HTTP 413 (default {DEFAULT_MAX_BODY_BYTES})")
     serve.set_defaults(handler=cmd_serve)
 
 
@@ -53,12 +56,14 @@ def cmd_serve(args: argparse.Namespace) -> int:
     max_tasks = DEFAULT_MAX_RUNNING if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
         raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
+    if args.max_body_bytes < 1:
+        raise InvalidInput(f"max_body_bytes: must be an integer >= 1 (bytes), got {args.max_body_bytes}")
     warning = exposure_warning(args.host)
     if warning:
         print(warning, file=sys.stderr)
     data_dir = args.data or default_data_dir()
     try:
-        app = create_app(data_dir, max_tasks)
+        app = create_app(data_dir, max_tasks, args.max_body_bytes)
     except OSError as exc:
         raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
     print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "

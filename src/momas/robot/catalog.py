@@ -15,13 +15,14 @@ from pathlib import Path
 import yaml
 
 from momas.errors import RobotFileError
+from momas.limits import MAX_JOINTS, read_bounded_text
 from momas.robot.model import BaseSpec, DHRow, JointSpec, RobotModel, RobotSource, compile_chain, dh_steps, parse_robot
 from momas.robot.urdf import load_urdf_chain, urdf_file_error
 
 DEFAULT_ROBOT = "robuter_ulm"
 BUILTIN_ROBOTS = ("robuter_ulm", "planar3", "kuka_iiwa14")
 SYNTHETIC_PREFIX = "synthetic:"
-SYNTHETIC_MAX_JOINTS = 512
+SYNTHETIC_MAX_JOINTS = MAX_JOINTS
 SYNTHETIC_REACH_MM = 1200.0
 SYNTHETIC_MOUNT_MM = (0.0, 0.0, 500.0)
 SYNTHETIC_LIMIT_DEG = 90.0
@@ -41,7 +42,7 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
         frames, joints, source = load_urdf_chain(path, None, urdf_file_error(path))
         return RobotModel(path.stem, f"fixed-base arm from {path.name}", frames, joints, (0.0, 0.0, 0.0),
                           BaseSpec("fixed"), source)
-    return _parse_yaml(path.read_text(), str(path), folder=path.resolve().parent)
+    return _parse_yaml(read_bounded_text("robot", path), str(path), folder=path.resolve().parent)
 
 
 @lru_cache(maxsize=64)

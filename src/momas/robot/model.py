@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from momas.errors import RobotFileError
+from momas.limits import MAX_JOINTS
 from momas.robot.transforms import rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
@@ -234,6 +235,8 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         frames, joints, robot_source = urdf_loader(spec, fail)
     else:
         frames, joints, robot_source = _parse_chain(data, fail)
+        if len(joints) > MAX_JOINTS:
+            raise fail("chain", f"{len(joints)} joints: at most {MAX_JOINTS} are allowed")
     return RobotModel(
         name=str(data.get("name", source)),
         description=str(data.get("description", "")),

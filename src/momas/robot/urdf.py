@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from momas.errors import RobotFileError
+from momas.limits import MAX_JOINTS, check_file_size
 from momas.robot.model import JointSpec, RobotSource, compile_chain
 from momas.robot.transforms import z_to_axis
 
@@ -31,6 +32,7 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
     path = Path(path)
     if not path.is_file():
         raise fail("urdf", f"no URDF file at {path}")
+    check_file_size("robot", path)
     logging.getLogger("yourdfpy").setLevel(logging.ERROR)
     try:
         urdf = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False,
@@ -68,6 +70,8 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
         align = z_to_axis(axis)
         steps.append((joint.name, carry @ origin @ align, len(joints) - 1))
         carry = align.T.copy()
+    if len(joints) > MAX_JOINTS:
+        raise fail("urdf", f"{len(joints)} actuated joints: at most {MAX_JOINTS} are allowed")
     if not joints:
         raise fail("urdf", f"no actuated joint between the root link and {tip_link or 'the tip'}")
     steps.append(("tool", carry, None))

@@ -21,14 +21,17 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
+from momas.limits import DEFAULT_MAX_BODY_BYTES
 from momas.present.run_figures import RUN_FIGURES, result_figure_png
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.trace import trace_text
 from momas.schema import task_json_schema
+from momas.web.body_limits import BodyLimits
 from momas.web.examples import example_files
 from momas.web.scene import robot_geometry, states_payload, task_world, thin_indices
-from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus, body_json
+from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, SweepCreated, SweepStatus, TaskCreated, TaskStatus, body_json,
+                               parse_task_body)
 from momas.web.sweeps import SweepManager
 from momas.web.tasks import DEFAULT_MAX_RUNNING, TaskFinished, TaskManager, TooManyTasks
 
@@ -40,8 +43,10 @@ SNIFFER_WINDOW_ROUNDS = 50
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
-def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
-    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task limit."""
+def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING,
+               max_body_bytes: int = DEFAULT_MAX_BODY_BYTES) -> FastAPI:
+    """The app; `data_dir` is the only folder it writes to (sweeps), `max_tasks` the running-task
+    limit, `max_body_bytes` the largest request body (413 beyond; momas.limits)."""
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)
     tasks = TaskManager(max_tasks)
@@ -57,6 +62,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
                   description="Multi-agent Contract-Net controller for mobile manipulators: run tasks, watch them "
                               "live, inject faults, sniff the ACL messages, run the footstep sweep.")
     app.state.tasks, app.state.sweeps = tasks, sweeps
+    app.add_middleware(BodyLimits, max_bytes=max_body_bytes)
 
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
@@ -124,12 +130,17 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING) -> FastAPI:
         return example_files()
 
     @app.post("/api/tasks", status_code=201, response_model=TaskCreated, tags=["tasks"],
-              responses={422: {"description": "invalid body (the message names the field)"},
-                         429: {"description": "too many tasks running"}})
-    async def create_task(body: TaskBody):
-        """Start a task (the names of `momas run`); it runs in the background."""
+              responses={413: {"description": "body too large (momas.limits)"},
+                         422: {"description": "invalid body (the message names the field)"},
+                         429: {"description": "too many tasks running"}},
+              openapi_extra={"requestBody": {"required": True,
+                                             "content": {"application/json": {"schema": TASK_BODY_SCHEMA}}}})
+    async def create_task(request: Request):
+        """Start a task (the names of `momas run`, a TaskBody); it runs in the background. The body is
+        validated and the task resolved in a worker thread: the event loop keeps answering."""
+        raw = await request.body()
         try:
-            task = tasks.create(body)
+            task = await asyncio.to_thread(lambda: tasks.create(parse_task_body(raw, request.headers.get("content-type", ""))))
         except TooManyTasks as exc:
             raise HTTPException(429, str(exc)) from None
         return {"id": task.id}

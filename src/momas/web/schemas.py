@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from typing import Literal
 
+from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from pydantic.dataclasses import dataclass
 
@@ -31,6 +33,23 @@ class TaskBody(TaskRequest):
 
 
 _BODY = TypeAdapter(TaskBody)
+TASK_BODY_SCHEMA = _BODY.json_schema()
+
+
+def parse_task_body(raw: bytes, content_type: str) -> TaskBody:
+    """The TaskBody of a request's raw body (the checks FastAPI makes of a body parameter, for a
+    route that validates in a worker thread): JSON when the content type says so (application/json,
+    */*+json); InvalidInput naming the field, RequestValidationError for malformed JSON."""
+    subtype = content_type.split(";")[0].strip().lower().partition("/")[2]
+    if subtype != "json" and not subtype.endswith("+json"):
+        return _BODY.validate_python(raw)  # not JSON: refused, naming the body
+    try:
+        data = json.loads(raw) if raw else None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        position = getattr(exc, "pos", getattr(exc, "start", 0))
+        raise RequestValidationError([{"type": "json_invalid", "loc": ("body", position),
+                                       "msg": "JSON decode error", "input": {}}]) from None
+    return _BODY.validate_python(data)
 
 
 def body_json(body: TaskBody, exclude_defaults: bool = False) -> dict:

@@ -1,0 +1,84 @@
+"""The resource limits of momas, in one place (docs/limits.md: what a user sees over each, how to change it).
+
+Every input a user or a client controls is bounded before it is worked on, so that one request
+or one file cannot exhaust the machine:
+
+- MAX_OBSTACLES: obstacles per task (a task field's bound: momas.schema states it, `momas schema`
+  prints it). Each round costs time proportional to the obstacles.
+- MAX_JOINTS: joints per robot (robot files, URDF, synthetic:N). The round, the agents and the
+  reachability check grow with the joints.
+- File sizes read (scenario files, robot YAML and URDF files): at most `max_file_bytes()` bytes,
+  DEFAULT_MAX_FILE_BYTES unless the environment variable MOMAS_MAX_FILE_BYTES says otherwise; a
+  longer file (or a device such as /dev/zero) is refused after reading one byte more than the limit.
+- The web API's request bodies: DEFAULT_MAX_BODY_BYTES (`momas serve --max-body-bytes`), JSON
+  nested at most MAX_JSON_DEPTH deep.
+
+Errors are InvalidInput("field: why, the limit"): exit 2 on the command line, 413 / 422 on the web.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+from momas.errors import InvalidInput
+
+MAX_OBSTACLES = 500
+MAX_JOINTS = 512
+DEFAULT_MAX_FILE_BYTES = 8 * 1024 * 1024
+MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
+DEFAULT_MAX_BODY_BYTES = 1024 * 1024
+MAX_JSON_DEPTH = 32
+
+
+def max_file_bytes() -> int:
+    """The largest file momas reads (bytes): $MOMAS_MAX_FILE_BYTES, default DEFAULT_MAX_FILE_BYTES."""
+    text = os.environ.get(MAX_FILE_BYTES_ENV)
+    if text is None:
+        return DEFAULT_MAX_FILE_BYTES
+    if not text.isascii() or not text.isdigit() or int(text) < 1:
+        raise InvalidInput(f"{MAX_FILE_BYTES_ENV}: must be an integer >= 1 (bytes), got {text!r}")
+    return int(text)
+
+
+def file_too_large(field: str, path: str | Path, limit: int) -> InvalidInput:
+    """The error for a file over the size limit, naming the field, the file and how to raise the limit."""
+    return InvalidInput(f"{field}: {path} is larger than the limit of {limit} bytes "
+                        f"(set {MAX_FILE_BYTES_ENV} to raise it)")
+
+
+def check_file_size(field: str, path: str | Path) -> None:
+    """Refuse a regular file larger than max_file_bytes() before a library reads it whole."""
+    limit = max_file_bytes()
+    if Path(path).stat().st_size > limit:
+        raise file_too_large(field, path, limit)
+
+
+def read_bounded_text(field: str, path: str | Path) -> str:
+    """The UTF-8 text of the file at `path`, reading at most max_file_bytes() + 1 bytes whatever the
+    file is (a device, a pipe, a growing file). OSError propagates; InvalidInput names `field`."""
+    limit = max_file_bytes()
+    with open(path, "rb") as stream:
+        data = stream.read(limit + 1)
+    if len(data) > limit:
+        raise file_too_large(field, path, limit)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidInput(f"{field}: {path} is not UTF-8 text (byte {exc.start})") from None
+
+
+def json_depth_exceeds(text: bytes, max_depth: int = MAX_JSON_DEPTH) -> bool:
+    """True if the JSON document `text` nests arrays and objects deeper than `max_depth`: the
+    brackets outside strings, counted before any parser recurses into the document."""
+    depth = 0
+    for bracket in _STRING.sub(b"", text).translate(None, _NOT_BRACKETS):
+        depth += 1 if bracket in b"[{" else -1
+        if depth > max_depth:
+            return True
+    return False
+
+
+_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+_NOT_BRACKETS = bytes(b for b in range(256) if b not in b"[]{}")

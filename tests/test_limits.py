@@ -1,0 +1,153 @@
+"""Resource limits (docs/limits.md): files read, joints per robot, obstacles per task, web bodies.
+
+The limits are the documented numbers of docs/limits.md: 500 obstacles, 512 joints, request bodies
+of 1 MiB (changed here through their option or environment variable), JSON 32 levels deep.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+
+import pytest
+import yaml
+from fastapi.testclient import TestClient
+
+from conftest import momas
+from momas.web.app import create_app
+from web_helpers import client  # noqa: F401 (a fixture)
+
+ROBOTS = Path(__file__).parent / "robots"
+DOCUMENTED_MAX_OBSTACLES = 500
+DOCUMENTED_MAX_JOINTS = 512
+DOCUMENTED_MAX_JSON_DEPTH = 32
+
+
+def one_line_error(proc, *words: str) -> str:
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+def padded(text: str, size: int) -> str:
+    """`text` (YAML or XML) padded with a trailing comment to `size` characters."""
+    comment = "# " if not text.lstrip().startswith("<") else "<!-- "
+    end = "" if comment == "# " else " -->"
+    return text + comment + "x" * (size - len(text) - len(comment) - len(end)) + end
+
+
+def test_scenario_file_from_a_device_is_read_up_to_the_limit_only(monkeypatch):
+    monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "4096")
+    one_line_error(momas("run", "--scenario-file", "/dev/zero"), "--scenario-file", "4096", "MOMAS_MAX_FILE_BYTES")
+
+
+def test_a_scenario_file_over_the_limit_exits_2(monkeypatch, tmp_path):
+    path = tmp_path / "long.yaml"
+    path.write_text(padded("scenario: 1\nmax_iterations: 0\n", 5000))
+    assert momas("run", "--scenario-file", str(path)).returncode == 0  # under the default limit
+    monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "4096")
+    one_line_error(momas("run", "--scenario-file", str(path)), "--scenario-file", "4096")
+
+
+@pytest.mark.parametrize("name", ["user_dh_prismatic.yaml", "user_arm.urdf"])
+def test_robot_files_over_the_limit_exit_2(monkeypatch, tmp_path, name):
+    path = tmp_path / name
+    text = (ROBOTS / name).read_text()
+    path.write_text(padded(text, len(text) + 5000))
+    assert momas("run", "--robot", str(path), "--target", "100,0,100", "--max-iterations", "0").returncode in (0, 3)
+    monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", str(len(text) + 100))
+    one_line_error(momas("run", "--robot", str(path), "--target", "100,0,100"), "--robot", str(len(text) + 100))
+
+
+def test_a_bad_file_limit_is_named(monkeypatch):
+    monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "lots")
+    one_line_error(momas("run", "--scenario-file", "/dev/zero"), "MOMAS_MAX_FILE_BYTES")
+
+
+def test_a_robot_with_more_joints_than_the_limit_exits_2(tmp_path):
+    rows = [{"name": f"j{k}", "alpha": 0, "a": 1, "d": 0, "theta": "q", "limits": [-90, 90]}
+            for k in range(DOCUMENTED_MAX_JOINTS + 1)]
+    path = tmp_path / "long_arm.yaml"
+    path.write_text(yaml.safe_dump({"name": "long_arm", "base": {"type": "fixed"},
+                                    "units": {"length": "mm", "angle": "deg"}, "chain": rows}))
+    one_line_error(momas("run", "--robot", str(path), "--target", "100,0,0"), f"at most {DOCUMENTED_MAX_JOINTS}")
+    one_line_error(momas("run", "--robot", f"synthetic:{DOCUMENTED_MAX_JOINTS + 1}", "--target", "100,0,0"),
+                   "--robot", str(DOCUMENTED_MAX_JOINTS))
+
+
+def test_the_schema_states_the_task_bounds():
+    properties = json.loads(momas("schema", "--json", check=True).stdout)["properties"]
+    assert properties["obstacles"]["maxItems"] == DOCUMENTED_MAX_OBSTACLES
+    joints = next(s for s in properties["joints_deg"]["anyOf"] if s.get("type") == "array")
+    assert joints["maxItems"] == DOCUMENTED_MAX_JOINTS
+    table = momas("schema", check=True).stdout
+    assert f"at most {DOCUMENTED_MAX_OBSTACLES} items" in table
+
+
+def test_a_body_over_the_limit_gets_413_naming_the_limit(tmp_path):
+    body = json.dumps({"scenario": 1, "max_iterations": 0, "seed": 0, "escapes": 0})
+    small, as_json = len(body) - 1, {"content-type": "application/json"}
+    with TestClient(create_app(tmp_path, max_body_bytes=small)) as limited:
+        response = limited.post("/api/tasks", content=body, headers=as_json)
+        assert response.status_code == 413 and str(small) in response.json()["detail"]
+        chunks = iter([b'{"scenario": 1, ', b'"max_iterations": 0, "seed": 0, "escapes": 0}'])  # no Content-Length
+        response = limited.post("/api/tasks", content=chunks, headers=as_json)
+        assert response.status_code == 413
+        assert limited.get("/api/tasks").json() == []
+    with TestClient(create_app(tmp_path, max_body_bytes=small + 1)) as enough:
+        assert enough.post("/api/tasks", content=body, headers=as_json).status_code == 201
+
+
+def test_more_obstacles_than_the_limit_get_422_naming_obstacles(client):
+    far = {"circle": {"centre_mm": [50_000, 50_000], "radius_mm": 10}}
+    response = client.post("/api/tasks", json={"scenario": 1, "obstacles": [far] * (DOCUMENTED_MAX_OBSTACLES + 1)})
+    assert response.status_code == 422
+    detail = response.json()["detail"][0]
+    assert detail["loc"][:2] == ["body", "obstacles"] and str(DOCUMENTED_MAX_OBSTACLES) in detail["msg"]
+    assert client.get("/api/tasks").json() == []
+
+
+@pytest.mark.parametrize("depth", [DOCUMENTED_MAX_JSON_DEPTH + 1, 10_000])
+def test_json_nested_too_deep_gets_422_naming_the_body(client, depth):
+    body = '{"scenario": 1, "trajectory_params": ' + "[" * depth + "]" * depth + "}"
+    response = client.post("/api/tasks", content=body, headers={"content-type": "application/json"})
+    assert response.status_code == 422
+    detail = response.json()["detail"][0]
+    assert detail["loc"] == ["body"] and detail["msg"].startswith("body: ")
+    assert str(DOCUMENTED_MAX_JSON_DEPTH) in detail["msg"]
+
+
+def test_json_strings_with_brackets_are_not_nesting(client):
+    body = {"scenario": 1, "max_iterations": 0, "robot": "[" * 100}
+    response = client.post("/api/tasks", json=body)
+    assert response.status_code == 422 and response.json()["detail"][0]["loc"][:2] == ["body", "robot"]
+
+
+def test_health_answers_while_a_heavy_body_is_validated(client, monkeypatch):
+    """The task's validation (here held until /api/health has answered) runs off the event loop."""
+    import momas.web.tasks as web_tasks
+
+    health_answered, validating = threading.Event(), threading.Event()
+    resolve = web_tasks.resolve
+
+    def held_resolve(request):
+        validating.set()
+        held_resolve.waited = health_answered.wait(timeout=60)  # False: health could not answer meanwhile
+        return resolve(request)
+
+    monkeypatch.setattr(web_tasks, "resolve", held_resolve)
+    far = {"circle": {"centre_mm": [50_000, 50_000], "radius_mm": 10}}
+    body = {"scenario": 1, "max_iterations": 0, "obstacles": [far] * DOCUMENTED_MAX_OBSTACLES}
+    responses = []
+    poster = threading.Thread(target=lambda: responses.append(client.post("/api/tasks", json=body)))
+    poster.start()
+    assert validating.wait(timeout=60)
+    assert client.get("/api/health").json() == {"status": "ok"}
+    health_answered.set()
+    poster.join()
+    assert held_resolve.waited, "/api/health did not answer while the body was validated"
+    assert responses[0].status_code == 201, responses[0].text
