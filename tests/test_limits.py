@@ -151,3 +151,28 @@ def test_health_answers_while_a_heavy_body_is_validated(client, monkeypatch):
     poster.join()
     assert held_resolve.waited, "/api/health did not answer while the body was validated"
     assert responses[0].status_code == 201, responses[0].text
+
+
+def test_reach_of_a_200_joint_robot_is_computed_and_bounds_sampled_configurations():
+    """The bound (computed in seconds; about 100 s before) holds every configuration sampled with the
+    reference kinematics (the 4x4 chain, one configuration at a time), and the straight-up pose."""
+    import math
+
+    import numpy as np
+
+    from momas.robot.catalog import load_robot
+    from momas.robot.kinematics import arm_transform
+    from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
+
+    model = load_robot("synthetic:200")
+    low, high = vertical_reach_mm(model)
+    radius = reach_radius_mm(model)
+    lows, highs = model.lower_limits, model.upper_limits
+    rng = np.random.default_rng(7)
+    straight_up = [0.0, math.pi / 2] + [0.0] * (model.n_joints - 2)  # q2 pitches the snake up
+    configurations = [straight_up, *rng.uniform(lows, highs, (300, model.n_joints))]
+    mount = np.array(model.mount_mm)
+    points = np.array([mount + arm_transform(model, list(q))[:3, 3] for q in configurations])
+    assert low <= points[:, 2].min() and points[:, 2].max() <= high
+    assert np.linalg.norm(points, axis=1).max() <= radius
+    assert high - points[0, 2] < 0.05 * (high - low)  # the bound is close to the true highest point

@@ -3,15 +3,22 @@
 The height of the effector in the world does not depend on the base pose (the base moves on the
 floor), so with a working mobile base a target is reachable when its height is inside this band and
 above the floor. A fixed base also bounds the distance from the base origin (`reach_radius_mm`).
-The extremes are found numerically: a coarse grid over the joint limits (a seeded random sample of
-the same size when the grid would be too large), refined by a bounded quasi-Newton search (scipy
-L-BFGS-B, central-difference gradients evaluated in one batched call) from the best points.
+Up to EXACT_SEARCH_MAX_JOINTS joints (every built-in robot), the extremes are found numerically: a
+coarse grid over the joint limits (a seeded random sample of the same size when the grid would be
+too large), refined by a bounded quasi-Newton search (scipy L-BFGS-B, central-difference gradients
+evaluated in one batched call) from the best points. Its cost grows with the square of the joints
+and more (about 100 s at 200 joints), so a longer chain gets the chain-length bound instead
+(`chain_length_mm`, the triangle inequality): the effector is never farther from the arm's mount
+than the sum of the chain's fixed offsets and of the prismatic joints' largest travels. The bound
+is conservative: it never calls a reachable target unreachable, but a target beyond the true reach
+and within the bound is attempted (and stalls) instead of being refused at once (docs/limits.md).
 Lengths in mm.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -26,18 +33,35 @@ _MAX_SAMPLES = _GRID_POINTS_PER_JOINT ** 6  # the full grid up to six joints
 _REFINE_STARTS = 8
 _GRADIENT_STEP = 1e-6
 _SEED = 0
+EXACT_SEARCH_MAX_JOINTS = 24  # above: the chain-length bound (seconds at 512 joints)
 
 
 @lru_cache(maxsize=16)
 def vertical_reach_mm(model: RobotModel) -> tuple[float, float]:
-    """(lowest, highest) world height of the effector over all joint configurations within limits."""
+    """(lowest, highest) world height of the effector over all joint configurations within limits
+    (bounds by the chain's length above EXACT_SEARCH_MAX_JOINTS joints)."""
+    if model.n_joints > EXACT_SEARCH_MAX_JOINTS:
+        mount_z_mm, length_mm = model.mount_mm[2], chain_length_mm(model)
+        return mount_z_mm - length_mm, mount_z_mm + length_mm
     return _extreme(model, _height, +1.0), _extreme(model, _height, -1.0)
 
 
 @lru_cache(maxsize=16)
 def reach_radius_mm(model: RobotModel) -> float:
-    """The largest distance of the effector from the base origin over all configurations."""
+    """The largest distance of the effector from the base origin over all configurations (a bound
+    by the chain's length above EXACT_SEARCH_MAX_JOINTS joints)."""
+    if model.n_joints > EXACT_SEARCH_MAX_JOINTS:
+        return float(np.linalg.norm(model.mount_mm)) + chain_length_mm(model)
     return _extreme(model, _radius, -1.0)
+
+
+def chain_length_mm(model: RobotModel) -> float:
+    """An upper bound of the effector's distance from the arm's mount R_M over every configuration:
+    the lengths of the chain frames' fixed translations, plus each prismatic joint's largest travel
+    (rotations preserve lengths; the triangle inequality does the rest)."""
+    offsets_mm = sum(math.hypot(*(row[3] for row in frame.fixed_mm[:3])) for frame in model.frames)
+    travels_mm = sum(max(abs(spec.lower), abs(spec.upper)) for spec in model.joints if spec.prismatic)
+    return offsets_mm + travels_mm
 
 
 def _extreme(model: RobotModel, measure, sign: float) -> float:
