@@ -176,3 +176,33 @@ def test_reach_of_a_200_joint_robot_is_computed_and_bounds_sampled_configuration
     assert low <= points[:, 2].min() and points[:, 2].max() <= high
     assert np.linalg.norm(points, axis=1).max() <= radius
     assert high - points[0, 2] < 0.05 * (high - low)  # the bound is close to the true highest point
+
+
+def test_a_long_run_keeps_two_rows_and_streams_the_same_trace(tmp_path):
+    """Without the rows kept (TraceLog keep_all=False) the result's JSON is the same and a TraceFile
+    written as the rows come is the same file as write_trace of the whole trace."""
+    from momas.api import TaskRequest, resolve, run_task
+    from momas.control.trace_log import TraceLog
+    from momas.result import result_json
+    from momas.trace import TraceFile, write_trace
+
+    rounds = 3000
+    request = TaskRequest(target_mm=(1.0e7, 0.0, 1000.0), steps=(1e-4, 0.05, 1e-4), max_iterations=rounds)
+    whole = run_task(request)
+    task = resolve(request)
+    streamed = TraceFile(tmp_path / "streamed.tsv", task)
+    bounded = run_task(task, trace=TraceLog(keep_all=False, listeners=[streamed]))
+    streamed.commit()
+    assert len(whole.trace) == rounds + 1 and len(bounded.trace) == 2  # rows retained: bounded
+    assert bounded.moves == whole.moves == rounds
+    assert result_json(bounded) == result_json(whole)
+    write_trace(whole, tmp_path / "whole.tsv")
+    assert (tmp_path / "streamed.tsv").read_bytes() == (tmp_path / "whole.tsv").read_bytes()
+
+
+def test_the_command_line_trace_is_written_as_the_rows_come(tmp_path):
+    path = tmp_path / "t.tsv"
+    result = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--trace", str(path), "--json",
+                              check=True).stdout)
+    lines = path.read_text().splitlines()
+    assert len(lines) == result["moves"] + 2 and lines[0].startswith("iteration\t")

@@ -24,6 +24,7 @@ from momas.control.obstacles import parse_obstacles
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
+from momas.control.trace_log import TraceLog
 from momas.errors import InvalidInput
 from momas.result import result_json  # noqa: F401 (momas.api.result_json: the public API)
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
@@ -136,38 +137,48 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
     return extras
 
 
-def build_agents(task: Task, robot: RobotBackend | None = None) -> tuple[Supervisor, list]:
+def build_agents(task: Task, robot: RobotBackend | None = None,
+                 trace: TraceLog | None = None) -> tuple[Supervisor, list]:
     """The supervisor and the contractors (joint1..jointn, and base unless the base is fixed) of
     `task`, sharing one kinematics. `robot`: the robot that executes the accepted moves (default:
-    the kinematic virtual robot; see momas.sim for simulator backends)."""
+    the kinematic virtual robot; see momas.sim for simulator backends); `trace`: where the trace
+    rows go (default: every row kept; control/trace_log.py)."""
     kinematics = IncrementalKinematics(task.model)
     contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
     if task.model.base.mobile:
         contractors.append(BaseAgent(kinematics, task.steps))
     roster = tuple(agent.name for agent in contractors)
-    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot)
+    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot,
+                            trace=trace)
     contractors.extend(system_agents(task))  # not contractors: outside the roster
     return supervisor, contractors
 
 
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
-             options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+             options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND,
+             trace: TraceLog | None = None) -> TaskResult:
     """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
 
     observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
     server of the spade runtime (momas.runtime.options.RuntimeOptions); robot_backend: who executes
     the accepted moves: "kinematic" (exact), "mujoco" or "pybullet" (a physics simulator; see
-    momas.sim).
+    momas.sim); trace: where the trace rows go (a TraceLog: every row kept by default, or only the
+    first and last of a long run, streamed to its listeners; other runtimes than direct keep the
+    rows and replay them into it at the end).
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     options = options or RuntimeOptions()
     check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
         raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
-    run_on_runtime = _run_direct if runtime == "direct" else runner(runtime)
     robot = make_robot(robot_backend, task)
     try:
-        result = run_on_runtime(task, observer, options, robot)
+        if runtime == "direct":
+            result = _run_direct(task, observer, options, robot, trace)
+        else:
+            result = runner(runtime)(task, observer, options, robot)
+            if trace is not None:
+                trace.replay(result.trace)
         if robot is not None:
             result.robot_backend, result.simulator = robot_backend, robot.report()
     finally:
@@ -176,7 +187,7 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     return result
 
 
-def _run_direct(task: Task, observer, options: RuntimeOptions, robot) -> TaskResult:
-    supervisor, contractors = build_agents(task, robot)
+def _run_direct(task: Task, observer, options: RuntimeOptions, robot, trace: TraceLog | None) -> TaskResult:
+    supervisor, contractors = build_agents(task, robot, trace)
     run_direct(supervisor, contractors, observer)
     return supervisor.result("direct")

@@ -6,10 +6,15 @@ delivered between the agent objects; the best of several repeats (the machine is
 
 from __future__ import annotations
 
+import json
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 from momas.api import TaskRequest, build_agents, resolve
@@ -249,3 +254,39 @@ def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:
     return {"benchmark": "direct runtime, synthetic:n snakes, steps (1,5,1), normal mode", "repeats": repeats,
             "dof": rows, "round_cost_exponent": exponent,
             "python": platform.python_version(), "machine": platform.machine()}
+
+
+LONG_RUN_TARGET_MM = (1.0e7, 0.0, 1000.0)  # far along x: the base keeps improving, round after round
+LONG_RUN_STEPS = (1e-4, 0.05, 1e-4)
+
+
+def long_run_args(rounds: int, trace_path: str | None) -> list[str]:
+    """`momas run` arguments of a task that improves every round for `rounds` rounds (a target
+    10 km away, base steps of 0.05 mm), with a trace file or not."""
+    target, steps = (",".join(f"{v:g}" for v in vector) for vector in (LONG_RUN_TARGET_MM, LONG_RUN_STEPS))
+    return ["run", "--target", target, "--steps", steps, "--max-iterations", str(rounds), "--json",
+            *(["--trace", trace_path] if trace_path else [])]
+
+
+def bench_long_run(rounds: int) -> dict:
+    """Peak resident memory (MiB) of `momas run` for `rounds` rounds, without and with --trace; each
+    run in its own process (its peak from wait4), the trace written to a temporary folder."""
+    runs = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for name, trace_path in (("without_trace", None), ("with_trace", str(Path(folder) / "long.tsv"))):
+            start_s = time.perf_counter()
+            out_path, err_path = Path(folder) / f"{name}.json", Path(folder) / f"{name}.err"
+            with open(out_path, "wb") as out, open(err_path, "wb") as err:
+                child = subprocess.Popen([sys.executable, "-m", "momas", *long_run_args(rounds, trace_path)],
+                                         stdout=out, stderr=err)
+                _, status, usage = os.wait4(child.pid, 0)  # the child's own peak memory
+            child.returncode = os.waitstatus_to_exitcode(status)
+            if child.returncode != 0:
+                raise RuntimeError(f"momas run failed: {err_path.read_text(errors='replace').strip()}")
+            out = out_path.read_bytes()
+            result = json.loads(out)
+            runs[name] = {"peak_rss_mib": usage.ru_maxrss / 1024, "wall_s": time.perf_counter() - start_s,
+                          "rounds": result["rounds"], "status": result["status"],
+                          **({"trace_mib": Path(trace_path).stat().st_size / 2 ** 20} if trace_path else {})}
+    return {"benchmark": f"momas run, {rounds:,} rounds (a far target), peak resident memory", "rounds": rounds,
+            **runs}

@@ -96,8 +96,8 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         out["orientation_error_deg"] = result.orientation_error_deg
     if task.obstacles:
         obstacle_map = ObstacleMap(task.obstacles, task.model.base.footprint_mm)
-        out["obstacles"] = {"count": len(task.obstacles),
-                            "collisions": sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)}
+        collisions = sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)
+        out["obstacles"] = {"count": len(task.obstacles), "collisions": collisions if result.trace_complete else None}
     if task.trajectory is not None:
         errors = result.tracking_errors_mm
         out["trajectory"] = task.trajectory.kind

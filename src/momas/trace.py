@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from momas.control.task import TaskResult
-from momas.io_atomic import write_text_atomic
+from momas.control.task import Task, TaskResult, TraceRow
+from momas.io_atomic import AtomicFile, write_text_atomic
 
 
 TARGET_COLUMNS = ["X_T", "Y_T", "Z_T"]  # the round's target (mm), only when the target moves
@@ -36,32 +36,61 @@ def thesis_number(value: float, decimals: int) -> str:
 def surface_values(result: TaskResult) -> list[list[float]]:
     """The trace's numbers in surface units, one list per row: the columns of trace_header after
     `iteration` (each joint in its unit: deg, mm if prismatic; the heading in the mode's unit)."""
-    mode, joints = result.task.mode, result.task.model.joints
-    return [[*(spec.to_surface(q) for q, spec in zip(row.state_key[3:], joints)), row.state_key[0], row.state_key[1],
-             mode.heading_from_rad(row.state_key[2]), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
-            for row in result.trace]
+    return [row_values(result.task, row) for row in result.trace]
+
+
+def row_values(task: Task, row: TraceRow) -> list[float]:
+    """One row's numbers in surface units (the columns of trace_header after `iteration`)."""
+    key = row.state_key
+    return [*(spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)), key[0], key[1],
+            task.mode.heading_from_rad(key[2]), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
+
+
+def row_cells(task: Task, row: TraceRow) -> list[str]:
+    """One row of the trace file as strings: the iteration, then the numbers as the mode prints them."""
+    values = row_values(task, row)
+    if task.mode.thesis:
+        n = len(row.state_key) - 3
+        decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)
+        cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
+    else:
+        cells = [repr(float(v)) for v in values]
+    return [str(row.iteration), *cells]
 
 
 def trace_rows(result: TaskResult) -> list[list[str]]:
     """The trace as rows of strings (without the header)."""
-    mode = result.task.mode
-    rows = []
-    for row, values in zip(result.trace, surface_values(result)):
-        key = row.state_key
-        if mode.thesis:
-            n = len(key) - 3
-            decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)
-            cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
-        else:
-            cells = [repr(float(v)) for v in values]
-        rows.append([str(row.iteration), *cells])
-    return rows
+    return [row_cells(result.task, row) for row in result.trace]
+
+
+def header_line(task: Task) -> str:
+    return "\t".join(trace_header(task.model.n_joints, task.trajectory is not None))
 
 
 def trace_text(result: TaskResult) -> str:
-    lines = ["\t".join(trace_header(result.task.model.n_joints, result.task.trajectory is not None))]
+    lines = [header_line(result.task)]
     lines.extend("\t".join(cells) for cells in trace_rows(result))
     return "\n".join(lines) + "\n"
+
+
+class TraceFile:
+    """A trace file written row by row as the run records them (a TraceLog listener,
+    control/trace_log.py): the same bytes as write_trace, without holding the rows. The file
+    appears under `path` at `commit()`, whole, or not at all (`discard()`)."""
+
+    def __init__(self, path: str | Path, task: Task):
+        self._task = task
+        self._out = AtomicFile(path)
+        self._out.file.write(header_line(task) + "\n")
+
+    def __call__(self, row: TraceRow) -> None:
+        self._out.file.write("\t".join(row_cells(self._task, row)) + "\n")
+
+    def commit(self) -> None:
+        self._out.commit()
+
+    def discard(self) -> None:
+        self._out.discard()
 
 
 def write_trace(result: TaskResult, path: str | Path) -> None:

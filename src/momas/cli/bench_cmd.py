@@ -25,6 +25,9 @@ def register(commands) -> None:
     bench.add_argument("--dof", type=ints, metavar="N[,N...]",
                        help="scaling: time tasks on synthetic:N snakes for each N (e.g. 6,12,24,48) "
                             "and fit the exponent of the round cost against N")
+    bench.add_argument("--long-run", type=int, metavar="ROUNDS",
+                       help="memory: peak resident memory of `momas run` for ROUNDS rounds, without and with --trace "
+                            "(e.g. 2000000)")
     bench.set_defaults(handler=cmd_bench)
 
 
@@ -33,6 +36,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         data, lines = _bench_sweep(args)
     elif args.dof is not None:
         data, lines = _bench_dof(args)
+    elif args.long_run is not None:
+        data, lines = _bench_long_run(args)
     else:
         data, lines = _bench_rounds(args)
     print(json.dumps(data) if args.json else "\n".join(lines))
@@ -88,6 +93,21 @@ def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
         f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
         f"{data['jobs']} workers on {data['cpus']} CPUs: {data['wall_s']:.2f} s wall ({data['rounds_per_s']:,.0f} rounds/s)",
     ]
+
+
+def _bench_long_run(args: argparse.Namespace) -> tuple[dict, list[str]]:
+    from momas.bench import bench_long_run
+
+    if args.long_run < 1:
+        raise InvalidInput(f"long_run: must be an integer >= 1 (rounds), got {args.long_run}")
+    data = bench_long_run(args.long_run)
+    lines = [f"{data['benchmark']}:"]
+    for name in ("without_trace", "with_trace"):
+        run = data[name]
+        trace = f", trace {run['trace_mib']:.1f} MiB" if "trace_mib" in run else ""
+        lines.append(f"  {name.replace('_', ' '):>13}: peak {run['peak_rss_mib']:.1f} MiB, {run['rounds']:,} rounds "
+                     f"({run['status']}), {run['wall_s']:.1f} s{trace}")
+    return data, lines
 
 
 def _bench_dof(args: argparse.Namespace) -> tuple[dict, list[str]]:

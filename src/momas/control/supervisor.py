@@ -44,6 +44,7 @@ from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
 from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, Task, TaskResult, TraceRow
+from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
@@ -58,13 +59,14 @@ class Supervisor:
     """Runs one task over a roster of contractor names (in tie-breaking order).
 
     robot: the backend that executes the accepted moves (default: the kinematic virtual robot);
-    extensions: the round extensions (default: those the task asks for)."""
+    extensions: the round extensions (default: those the task asks for); trace: where the trace rows
+    go (default: a TraceLog keeping every row; control/trace_log.py)."""
 
     name = SUPERVISOR
 
     def __init__(self, task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
                  conversation_id: str, deadline_s: float | None = None, robot: RobotBackend | None = None,
-                 extensions: RoundExtensions | None = None):
+                 extensions: RoundExtensions | None = None, trace: TraceLog | None = None):
         self.task = task
         self.roster = roster
         self._roster_set = frozenset(roster)
@@ -106,7 +108,9 @@ class Supervisor:
 
         self._stop_requested = False
         self.rounds = 0
-        self.trace: list[TraceRow] = []
+        self.trace_log = trace if trace is not None else TraceLog()
+        self.trace: list[TraceRow] = self.trace_log.rows  # every row, or the first and last (TraceLog)
+        self._append_row = self.trace_log.append
         self.status: str | None = None
         self.silent_agents: list[str] = []  # contractors that missed a deadline, in order of loss
         self.ignored: list[ACLMessage] = []  # answers from outside the roster or for another round
@@ -141,7 +145,8 @@ class Supervisor:
                           fault_events=list(self.fault_events),
                           tracking_errors_mm=list(self.target.tracking_errors_mm),
                           escapes=dict(self._escapes.counts) if self._escapes is not None else None,
-                          orientation_error_deg=self.objective.orientation_error_deg(self.robot.key, target_mm))
+                          orientation_error_deg=self.objective.orientation_error_deg(self.robot.key, target_mm),
+                          trace_rows=self.trace_log.count)
 
     def start(self) -> list[ACLMessage]:
         """Check reachability, record the initial state and open the first round."""
@@ -264,7 +269,7 @@ class Supervisor:
         if self._obstacles is not None:
             f_obj_mm += self._obstacles.detour_mm
         self._f_obj_mm = f_obj_mm
-        self.trace.append(TraceRow(iteration, key, evaluated.effector_mm, evaluated.position_error_mm,
+        self._append_row(TraceRow(iteration, key, evaluated.effector_mm, evaluated.position_error_mm,
                                    target.trace_target_mm))
 
     def _track(self) -> None:

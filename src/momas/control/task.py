@@ -79,7 +79,10 @@ class FaultEvent:
 
 @dataclass
 class TaskResult:
-    """The outcome of a task: status, counts and the full trace (row 0 is the initial state)."""
+    """The outcome of a task: status, counts and the trace (row 0 is the initial state).
+
+    `trace` holds every row, unless the run kept only its first and last rows (a long run:
+    control/trace_log.py); `trace_rows` counts every row recorded (None: len(trace))."""
 
     task: Task
     status: str
@@ -94,10 +97,16 @@ class TaskResult:
     tracking_errors_mm: list[float] = field(default_factory=list)  # per round, moving target only
     escapes: dict[str, int] | None = None
     orientation_error_deg: float | None = None
+    trace_rows: int | None = None
+
+    @property
+    def trace_complete(self) -> bool:
+        """`trace` holds every row (not only the first and last of a long run)."""
+        return self.trace_rows is None or self.trace_rows == len(self.trace)
 
     @property
     def moves(self) -> int:
-        return len(self.trace) - 1
+        return (len(self.trace) if self.trace_rows is None else self.trace_rows) - 1
 
     @property
     def iterations(self) -> int:
