@@ -26,7 +26,7 @@ from momas.errors import InvalidInput
 
 MAX_OBSTACLES = 500
 MAX_JOINTS = 512
-DEFAULT_MAX_FILE_BYTES = 8 * 1024 * 1024
+DEFAULT_MAX_FILE_BYTES = 256 * 1024  # YAML parses at roughly 100 KB a second: a few seconds at most
 MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024
 MAX_JSON_DEPTH = 32
