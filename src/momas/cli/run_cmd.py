@@ -11,17 +11,18 @@ import signal
 import sys
 from pathlib import Path
 
-from momas.api import run_task
+from momas.api import resolve, run_task
 from momas.cli.interrupts import StopOnSignals, exit_code
 from momas.cli.robot_options import add_robot_backend_option
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
+from momas.control.trace_log import TraceLog
 from momas.io_atomic import check_output_path, output_error, sweep_stale_temp_files
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.sniffer import SniffLog
-from momas.trace import write_trace
+from momas.trace import TraceFile
 
 EXIT_UNREACHABLE = 3
 EXIT_DEGRADED = 5  # some agents were lost during the run (docs/failures.md); 0 with --accept-degraded
@@ -53,20 +54,26 @@ def cmd_run(args: argparse.Namespace) -> int:
         check_output_path("trace", args.trace)
         sweep_stale_temp_files(Path(args.trace).resolve().parent, Path(args.trace).name)
     runtime_reports(args.log_level)
+    task = resolve(request)
+    trace_file = _trace_file(args.trace, task) if args.trace is not None else None
+    # Only the first and last rows are kept (memory flat in a long run); the trace file gets every
+    # row as it comes. A task with obstacles keeps every row: its result counts the collisions.
+    trace = TraceLog(keep_all=bool(task.obstacles), listeners=[trace_file] if trace_file else ())
     sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
         with StopOnSignals() as stop:
-            result = run_task(request, args.runtime, sniff, runtime_options(args), args.robot_backend,
-                              on_supervisor=stop.attach)
+            result = run_task(task, args.runtime, sniff, runtime_options(args), args.robot_backend,
+                              on_supervisor=stop.attach, trace=trace)
     except BaseException:
-        if sniff is not None:
-            sniff.discard()
+        for output in (sniff, trace_file):
+            if output is not None:
+                output.discard()
         raise
     if sniff is not None:
         sniff.close()
-    if args.trace is not None:
+    if trace_file is not None:
         try:
-            write_trace(result, args.trace)
+            trace_file.commit()
         except OSError as exc:
             raise output_error("trace", args.trace, exc) from None
     data = result_json(result)
@@ -79,3 +86,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     if result.status == "unreachable":
         return EXIT_UNREACHABLE
     return EXIT_DEGRADED if result.degraded and not args.accept_degraded else 0
+
+
+def _trace_file(path: str, task) -> TraceFile:
+    try:
+        return TraceFile(path, task)
+    except OSError as exc:
+        raise output_error("trace", path, exc) from None

@@ -16,13 +16,14 @@ import yaml
 
 from momas.errors import RobotFileError
 from momas.input_files import read_text_file
+from momas.limits import MAX_JOINTS
 from momas.robot.model import BaseSpec, DHRow, JointSpec, RobotModel, RobotSource, compile_chain, dh_steps, parse_robot
 from momas.robot.urdf import load_urdf_chain, urdf_file_error
 
 DEFAULT_ROBOT = "robuter_ulm"
 BUILTIN_ROBOTS = ("robuter_ulm", "planar3", "kuka_iiwa14")
 SYNTHETIC_PREFIX = "synthetic:"
-SYNTHETIC_MAX_JOINTS = 512
+SYNTHETIC_MAX_JOINTS = MAX_JOINTS
 SYNTHETIC_REACH_MM = 1200.0
 SYNTHETIC_MOUNT_MM = (0.0, 0.0, 500.0)
 SYNTHETIC_LIMIT_DEG = 90.0

@@ -21,13 +21,15 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
+from momas.limits import DEFAULT_MAX_BODY_BYTES
 from momas.present.run_figures import RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import task_json_schema
+from momas.web.body_limits import BodyLimits
 from momas.web.examples import example_files
 from momas.web.scene import robot_geometry
-from momas.web.schemas import FaultBody, SweepCreated, SweepStatus, TaskBody, TaskCreated, TaskStatus
+from momas.web.schemas import TASK_BODY_SCHEMA, FaultBody, SweepCreated, SweepStatus, TaskCreated, TaskStatus, parse_task_body
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import SweepManager
@@ -43,10 +45,12 @@ _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].ci
 
 
 def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str = "127.0.0.1",
-               allowed_hosts: tuple[str, ...] = (), keep_tasks: int | None = None) -> FastAPI:
+               allowed_hosts: tuple[str, ...] = (), keep_tasks: int | None = None,
+               max_body_bytes: int = DEFAULT_MAX_BODY_BYTES) -> FastAPI:
     """The app; `data_dir` is the only folder it writes to (ended tasks in tasks/, sweeps in sweeps/),
     `max_tasks` the running-task limit, `keep_tasks` the ended tasks kept (None: all; task_store.py);
-    `host` (the bind address), loopback's names and `allowed_hosts` the Host names it answers (security.py)."""
+    `host` (the bind address), loopback's names and `allowed_hosts` the Host names it answers
+    (security.py); `max_body_bytes` the largest request body (413 beyond; momas.limits)."""
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)
     tasks = TaskManager(TaskStore(data_dir / "tasks", keep_tasks), max_tasks)
@@ -66,6 +70,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     app.add_middleware(SecurityMiddleware, allowed_hosts=allowed_host_names(host, allowed_hosts), csp=page_csp)
     add_docs_pages(app)
     app.state.tasks, app.state.sweeps = tasks, sweeps
+    app.add_middleware(BodyLimits, max_bytes=max_body_bytes)
 
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
@@ -135,12 +140,17 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
         return example_files()
 
     @app.post("/api/tasks", status_code=201, response_model=TaskCreated, tags=["tasks"],
-              responses={422: {"description": "invalid body (the message names the field)"},
-                         429: {"description": "too many tasks running"}})
-    async def create_task(body: TaskBody):
-        """Start a task (the names of `momas run`); it runs in the background."""
+              responses={413: {"description": "body too large (momas.limits)"},
+                         422: {"description": "invalid body (the message names the field)"},
+                         429: {"description": "too many tasks running"}},
+              openapi_extra={"requestBody": {"required": True,
+                                             "content": {"application/json": {"schema": TASK_BODY_SCHEMA}}}})
+    async def create_task(request: Request):
+        """Start a task (the names of `momas run`, a TaskBody); it runs in the background. The body is
+        validated and the task resolved in a worker thread: the event loop keeps answering."""
+        raw = await request.body()
         try:
-            task = tasks.create(body)
+            task = await asyncio.to_thread(lambda: tasks.create(parse_task_body(raw, request.headers.get("content-type", ""))))
         except TooManyTasks as exc:
             raise HTTPException(429, str(exc)) from None
         return {"id": task.id}
