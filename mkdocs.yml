@@ -54,30 +54,14 @@ plugins:
       include: ["notebooks/*.ipynb"]
       execute: false
 
-# The pages of the other branches (nav below), built but not listed until the lead switches them on.
-not_in_nav: |
-  /install.md
-  /python-api.md
-  /limits.md
-  /failures.md
-  /security.md
-  /interrupts.md
-  /notebooks/*.ipynb
-
 nav:
   - Home: index.md
   - Getting started: getting-started.md
-  # Pages written in other branches; the lead switches them on after the merge (uncomment them,
-  # and remove their names from not_in_nav above; notebooks are rendered by mkdocs-jupyter):
-  # - Installing: install.md
-  # - The Python API: python-api.md
-  # - Notebooks:
-  #     - Quick start: notebooks/quickstart.ipynb
-  #     - Agents in a notebook: notebooks/agents.ipynb
-  # - Limits: limits.md
-  # - Degraded and failed runs: failures.md
-  # - Security: security.md
-  # - Interrupts: interrupts.md
+  - Installing: install.md
+  - The Python API: python-api.md
+  - Notebooks:
+      - Quick start: notebooks/quickstart.ipynb
+      - Agents in a notebook: notebooks/agents.ipynb
   - Using momas:
       - The command line and its JSON: cli.md
       - The task schema: schema.md
@@ -87,6 +71,11 @@ nav:
       - Runtimes and distributed agents: runtimes.md
       - The web app and its API: web.md
       - Performance: performance.md
+  - Robustness:
+      - Limits: limits.md
+      - Degraded and failed runs: failures.md
+      - Interrupts and files: interrupts.md
+      - Security: security.md
   - Beyond the thesis:
       - Overview: features/index.md
       - Adaptive footsteps: features/adaptive-steps.md
