@@ -82,9 +82,17 @@ def start_from_form(page, scenario: int, compat: str = "thesis", pace: str = "20
     page.select_option("#f-scenario", str(scenario))
     page.select_option("select[name=compat]", compat)
     page.select_option("select[name=pace]", pace)
-    count = page.locator(".task-card").count()
-    page.click("#start")
-    expect(page.locator(".task-card")).to_have_count(count + 1)
+    start_and_select(page)
+
+
+def start_and_select(page) -> str:
+    """Click Start and wait until the page shows the new task (its card selected): the views that
+    follow are that task's, never those of a task the page listed before. Returns its id."""
+    with page.expect_response(lambda r: r.request.method == "POST" and r.url.endswith("/api/tasks")) as created:
+        page.click("#start")
+    task_id = created.value.json()["id"]
+    expect(page.locator(f".task-card.selected[data-task='{task_id}']")).to_have_count(1)
+    return task_id
 
 
 def wait_finished(page, timeout_ms: int = 120_000) -> None:
@@ -148,7 +156,7 @@ def test_the_forms_default_run_is_the_command_lines(page):
     page.locator("#beyond").evaluate("d => { d.open = true; }")
     page.screenshot(path=str(ARTIFACTS / "e2e_form_defaults.png"), full_page=True)
     page.select_option("select[name=pace]", "")
-    page.click("#start")
+    start_and_select(page)
     wait_finished(page)
     assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "2")
     expect(page.locator("#sel-state")).to_have_text("stalled")
@@ -236,7 +244,7 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     page.select_option("#f-example", "blocked_path")
     expect(page.locator("#f-obstacles")).to_have_value('[{"circle":{"centre_mm":[2000,0],"radius_mm":300}}]')
     page.select_option("select[name=pace]", "")
-    page.click("#start")
+    start_and_select(page)
     expect(page.locator("#sel-title")).to_contain_text("target (4000, 0, 900)")
     wait_finished(page)
     summary = page.locator("#summary").inner_text().strip()
@@ -260,7 +268,7 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
 
     page.select_option("#f-example", "circle_tracking")
     page.select_option("select[name=pace]", "200")
-    page.click("#start")
+    start_and_select(page)
     expect(page.locator("#sel-title")).to_contain_text("target (900, -108, 800)")
     wait_iterations(page, 20)
     first = page.evaluate("window.momasView.targetMm()")
