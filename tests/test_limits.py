@@ -12,11 +12,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-from fastapi.testclient import TestClient
 
 from conftest import momas
 from momas.web.app import create_app
-from web_helpers import client  # noqa: F401 (a fixture)
+from web_helpers import client, web_client  # noqa: F401 (client: a fixture)
 
 ROBOTS = Path(__file__).parent / "robots"
 DOCUMENTED_MAX_OBSTACLES = 500
@@ -91,14 +90,14 @@ def test_the_schema_states_the_task_bounds():
 def test_a_body_over_the_limit_gets_413_naming_the_limit(tmp_path):
     body = json.dumps({"scenario": 1, "max_iterations": 0, "seed": 0, "escapes": 0})
     small, as_json = len(body) - 1, {"content-type": "application/json"}
-    with TestClient(create_app(tmp_path, max_body_bytes=small)) as limited:
+    with web_client(create_app(tmp_path, max_body_bytes=small)) as limited:
         response = limited.post("/api/tasks", content=body, headers=as_json)
         assert response.status_code == 413 and str(small) in response.json()["detail"]
         chunks = iter([b'{"scenario": 1, ', b'"max_iterations": 0, "seed": 0, "escapes": 0}'])  # no Content-Length
         response = limited.post("/api/tasks", content=chunks, headers=as_json)
         assert response.status_code == 413
         assert limited.get("/api/tasks").json() == []
-    with TestClient(create_app(tmp_path, max_body_bytes=small + 1)) as enough:
+    with web_client(create_app(tmp_path, max_body_bytes=small + 1)) as enough:
         assert enough.post("/api/tasks", content=body, headers=as_json).status_code == 201
 
 
@@ -161,7 +160,6 @@ def test_reach_of_a_200_joint_robot_is_computed_and_bounds_sampled_configuration
     import numpy as np
 
     from momas.robot.catalog import load_robot
-    from momas.robot.kinematics import arm_transform
     from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
     model = load_robot("synthetic:200")
@@ -172,7 +170,7 @@ def test_reach_of_a_200_joint_robot_is_computed_and_bounds_sampled_configuration
     straight_up = [0.0, math.pi / 2] + [0.0] * (model.n_joints - 2)  # q2 pitches the snake up
     configurations = [straight_up, *rng.uniform(lows, highs, (300, model.n_joints))]
     mount = np.array(model.mount_mm)
-    points = np.array([mount + arm_transform(model, list(q))[:3, 3] for q in configurations])
+    points = np.array([mount + model.fkine(list(q))[:3, 3] for q in configurations])
     assert low <= points[:, 2].min() and points[:, 2].max() <= high
     assert np.linalg.norm(points, axis=1).max() <= radius
     assert high - points[0, 2] < 0.05 * (high - low)  # the bound is close to the true highest point

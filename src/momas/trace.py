@@ -81,12 +81,21 @@ class TraceFile:
     def __init__(self, path: str | Path, task: Task):
         self._task = task
         self._out = AtomicFile(path)
+        self._error: OSError | None = None  # a failed write (a full disk): raised by commit()
         self._out.file.write(header_line(task) + "\n")
 
     def __call__(self, row: TraceRow) -> None:
-        self._out.file.write("\t".join(row_cells(self._task, row)) + "\n")
+        if self._error is None:
+            try:
+                self._out.file.write("\t".join(row_cells(self._task, row)) + "\n")
+            except OSError as exc:  # the run goes on; the file is not made
+                self._error = exc
 
     def commit(self) -> None:
+        """Make the file, or raise the OSError of a write that failed (the file is then discarded)."""
+        if self._error is not None:
+            self._out.discard()
+            raise self._error
         self._out.commit()
 
     def discard(self) -> None:
