@@ -161,7 +161,9 @@ def test_the_xmpp_server_killed_during_a_task_exits_4_with_one_line(server):
         run.kill() if run.poll() is None else None
         agents.stop()
     assert run.returncode == 4 and out == "", (run.returncode, err)
-    line, = err.strip().splitlines()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    line = lines[0]
     assert "connection to the XMPP server" in line and "was lost in round" in line, line
 
 

@@ -54,18 +54,44 @@ STOP_TIMEOUT_S = 5.0
 _LOOP_THREAD = "momas-spade"
 _loop_lock = threading.Lock()
 _loop: asyncio.AbstractEventLoop | None = None
+_loop_thread: threading.Thread | None = None
 
 
 def event_loop() -> asyncio.AbstractEventLoop:
     """SPADE's event loop for this process (its container's), running in the `momas-spade` thread
     (started on first use)."""
-    global _loop
+    global _loop, _loop_thread
     with _loop_lock:
         if _loop is None:
             started: concurrent.futures.Future = concurrent.futures.Future()
-            threading.Thread(target=_run_loop, args=(started,), name=_LOOP_THREAD, daemon=True).start()
+            _loop_thread = threading.Thread(target=_run_loop, args=(started,), name=_LOOP_THREAD, daemon=True)
+            _loop_thread.start()
             _loop = started.result()
     return _loop
+
+
+def _stop_loop() -> None:
+    """Stop SPADE's loop and wait for its thread to return: a loop still running in a daemon thread
+    while the interpreter finalises can crash the process at exit. The next event_loop() starts it
+    again."""
+    global _loop, _loop_thread
+    with _loop_lock:
+        loop, thread, _loop, _loop_thread = _loop, _loop_thread, None, None
+    if loop is not None and thread is not None:
+        try:  # what still runs on it (slixmpp's filters, SPADE's behaviours) ends first, cancelled
+            asyncio.run_coroutine_threadsafe(_cancel_tasks(), loop).result(STOP_TIMEOUT_S)
+        except (concurrent.futures.TimeoutError, RuntimeError):
+            pass
+        loop.call_soon_threadsafe(loop.stop)
+        thread.join(STOP_TIMEOUT_S)
+
+
+async def _cancel_tasks() -> None:
+    """Cancel every other task of the running loop and wait for them to end."""
+    tasks = [task for task in asyncio.all_tasks() if task is not asyncio.current_task()]
+    for task in tasks:
+        task.cancel()
+    await asyncio.gather(*tasks, return_exceptions=True)
 
 
 def _run_loop(started: concurrent.futures.Future) -> None:
@@ -252,13 +278,14 @@ def _platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tupl
 
 
 def shutdown() -> None:
-    """Stop every platform and the embedded server of this process."""
+    """Stop every platform and the embedded server of this process, then SPADE's loop."""
     with _platforms_lock:
         while _platforms:
             _, platform = _platforms.popitem()
             platform.stop()
         while _embedded:
             _embedded.pop().stop()
+    _stop_loop()
 
 
 atexit.register(shutdown)
