@@ -32,6 +32,9 @@ import pytest
 
 from conftest import ROOT
 
+# Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
+pytestmark = pytest.mark.slow
+
 DOCS = ROOT / "docs"
 MARKER = re.compile(r"^<!-- runnable((?: [\w=]+)*) -->$")
 ELISION = "..."

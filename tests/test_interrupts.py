@@ -15,6 +15,9 @@ import pytest
 
 from conftest import momas
 
+# Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
+pytestmark = pytest.mark.slow
+
 MOMAS = str(Path(sys.executable).with_name("momas"))
 CYCLIC_URDF = """<robot name="cycle"><link name="a"/><link name="b"/>
 <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>

@@ -17,6 +17,9 @@ from conftest import momas
 from momas.web.app import create_app
 from web_helpers import client, web_client  # noqa: F401 (client: a fixture)
 
+# Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
+pytestmark = pytest.mark.slow
+
 ROBOTS = Path(__file__).parent / "robots"
 DOCUMENTED_MAX_OBSTACLES = 500
 DOCUMENTED_MAX_JOINTS = 512

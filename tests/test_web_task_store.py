@@ -10,6 +10,9 @@ from conftest import momas
 from momas.web.app import create_app
 from web_helpers import wait_done, web_client
 
+# Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
+pytestmark = pytest.mark.slow
+
 
 def start(client, **body) -> str:
     response = client.post("/api/tasks", json=body)
