@@ -106,8 +106,7 @@ class Supervisor:
         self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {})}
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
-        self._stop_requested = False
-        self._stop_status = "stopped"
+        self._stop_status: str | None = None  # set by request_stop: the status the task ends with
         self.rounds = 0
         self.trace_log = trace if trace is not None else TraceLog()
         self.trace: list[TraceRow] = self.trace_log.rows  # every row, or the first and last (TraceLog)
@@ -199,7 +198,6 @@ class Supervisor:
         stop) or "interrupted" (a signal: SIGINT, SIGTERM); safe from another thread and from a
         signal handler."""
         self._stop_status = status
-        self._stop_requested = True
 
     def _apply_pending_faults(self) -> None:
         while self._pending_faults:
@@ -327,7 +325,7 @@ class Supervisor:
             return self._finish(status)
         if self.rounds >= self.task.max_rounds:
             return self._finish("max_iterations")
-        if self._stop_requested:
+        if self._stop_status is not None:
             return self._finish(self._stop_status)
         if self.rounds + 1 == self._fault_round:
             self._pending_faults.extend((part, self.task.silent_fault, "scheduled") for part in self._scheduled_faults)

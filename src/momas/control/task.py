@@ -59,9 +59,6 @@ class TraceRow:
     target_mm: tuple[float, float, float] | None = None  # the round's target, for a moving target
 
 
-FAULT_SOURCES = ("start", "scheduled", "operator")
-
-
 @dataclass(frozen=True, slots=True)
 class FaultEvent:
     """A part that broke during a task, whatever broke it.
