@@ -36,7 +36,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
         raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
     runtime_reports(args.log_level)
     deployment = load_deployment(args.deployment, args.xmpp)
-    where = f"{deployment.domain}:{deployment.port}"
+    where = deployment.address
     if args.list:
         rows = agent_status(deployment)
         if args.json:

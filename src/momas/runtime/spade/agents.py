@@ -30,7 +30,7 @@ import socket
 from collections.abc import Callable
 from xml.etree.ElementTree import Element
 
-from spade.agent import Agent
+from spade.agent import Agent, AuthenticationFailure, DisconnectedException
 from spade.behaviour import CyclicBehaviour, OneShotBehaviour
 from spade.message import Message
 from spade.template import Template
@@ -72,17 +72,47 @@ def _drop_taken(stanza):
 
 
 class XmppAgent(Agent):
-    """A stock SPADE agent named NAME@DOMAIN of a deployment (SPADE's own floor is measured with these)."""
+    """A stock SPADE agent named NAME@DOMAIN of a deployment (SPADE's own floor is measured with these).
+
+    It connects to the deployment's address (HOST:PORT), not to the JID's domain (which need not
+    resolve), and verifies the server's certificate for the domain against the deployment's CA
+    (`Deployment.tls_context`). A login that does not come to a session raises PlatformError
+    with the reason: the certificate not verified, the password refused, the connection closed."""
 
     def __init__(self, name: str, deployment: Deployment):
         super().__init__(deployment.jid(name), deployment.password(name), port=deployment.port,
-                         verify_security=False)
+                         verify_security=True)
         self.agent_name = name
         self.deployment = deployment
 
     async def connect(self) -> None:
         await self.start(auto_register=self.deployment.register)
         set_tcp_nodelay(self)
+
+    async def _async_connect(self) -> None:
+        """SPADE's connect, to the deployment's address and with its TLS context."""
+        client, deployment = self.client, self.deployment
+        client.ssl_context = deployment.tls_context
+        spade_connect = client.connect  # SPADE connects to the JID's domain: to the given address instead
+        client.connect = lambda host=None, port=None: spade_connect(host=deployment.host, port=deployment.port)
+        refused: list[str] = []
+
+        def invalid_certificate(exc: Exception) -> None:
+            trusted = "the deployment's CA" if deployment.ca_cert else "the system's trusted CAs (no ca_cert)"
+            why = getattr(exc, "verify_message", None) or getattr(exc, "reason", None) or exc
+            refused.append(f"xmpp: refused the XMPP server at {deployment.address}: its certificate does not "
+                           f"verify for {deployment.domain} against {trusted} ({why})")
+            client.abort()
+
+        client.add_event_handler("ssl_invalid_chain", invalid_certificate)
+        try:
+            await super()._async_connect()
+        except (AuthenticationFailure, DisconnectedException) as exc:
+            why = "the password was refused" if isinstance(exc, AuthenticationFailure) \
+                else "the connection closed before the session started"
+            raise PlatformError(refused[0] if refused else
+                                f"xmpp: cannot log in to the XMPP server at {deployment.address} as {self.jid}: "
+                                f"{why}") from None
 
 
 class AclAgent(XmppAgent):
@@ -495,7 +525,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         deployment = host.deployment
         names = (*self.supervisor.roster, *self.supervisor.system_terms)
         if any(host.local_peer(deployment.jid(name)) is None for name in names):
-            raise PlatformError(f"xmpp: the connection to the XMPP server at {deployment.domain}:{deployment.port} "
+            raise PlatformError(f"xmpp: the connection to the XMPP server at {deployment.address} "
                                 f"was lost in round {self.supervisor.rounds}; the agents in other processes "
                                 f"cannot be reached")
 

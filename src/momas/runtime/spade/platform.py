@@ -142,14 +142,17 @@ class SpadePlatform:
 
     async def _connect(self, agents) -> None:
         d = self.deployment
-        if not port_open(d.domain, d.port):
-            raise PlatformError(f"xmpp: no XMPP server listening at {d.domain}:{d.port} "
+        if not port_open(d.host, d.port):
+            raise PlatformError(f"xmpp: no XMPP server listening at {d.address} "
                                 f"(start one with scripts/xmpp-server start)")
         try:
             await asyncio.wait_for(asyncio.gather(*(agent.connect() for agent in agents)), CONNECT_TIMEOUT_S)
+        except PlatformError:  # the agent said why (certificate, password)
+            await self._stop_agents(agents)
+            raise
         except Exception as exc:  # slixmpp/SPADE raise many kinds; say where it failed
             await self._stop_agents(agents)
-            raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.domain}:{d.port} "
+            raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.address} "
                                 f"({exc.__class__.__name__}: {str(exc) or 'timed out'})") from None
 
     def _host(self, name: str) -> ContractorHost:
@@ -268,8 +271,8 @@ def _platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tupl
             deployment.accounts = _Accounts()
         else:
             deployment = load_deployment(options.deployment, options.xmpp)
-            for name in (SUPERVISOR, *roster, *(n for n in system if n in remote)):
-                deployment.password(name)  # every account must exist: say which is missing
+            for name in (SUPERVISOR, *(n for n in roster if n not in remote)):
+                deployment.password(name)  # the accounts this process logs in with: say which is missing
         platform = SpadePlatform(deployment, remote=remote)
         platform.start()
         _platforms[key] = platform

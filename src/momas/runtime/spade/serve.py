@@ -46,7 +46,10 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
         raise InvalidInput("agents: the supervisor is not a contractor (it runs in momas run)")
     for name in names:
         deployment.password(name)
-    served = [row for row in agent_status(deployment, names, ALREADY_SERVED_WAIT_S) if row["up"]]
+    # Asked as the supervisor (the only account the agents answer); a host's credentials file
+    # without the supervisor's account cannot ask, and serves without the check.
+    served = [row for row in agent_status(deployment, names, ALREADY_SERVED_WAIT_S) if row["up"]] \
+        if SUPERVISOR in deployment.accounts else []
     if served:  # both would get the messages sent to the name
         raise InvalidInput("agents: " + "; ".join(f"{row['agent']} is already served (pid {row['pid']} on {row['host']})"
                                                   for row in served))
@@ -56,7 +59,7 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
     loop = event_loop()
     previous = {sig: signal.signal(sig, lambda *_: loop.call_soon_threadsafe(stop.set))
                 for sig in (signal.SIGTERM, signal.SIGINT)}
-    where = f"{deployment.domain}:{deployment.port}"
+    where = deployment.address
     try:
         ready()
         while platform is not None and not run_on_loop(_stopped_or_disconnected(platform, stop)):
@@ -99,7 +102,7 @@ async def _reconnect(deployment: Deployment, names: tuple[str, ...], stop: async
             pass
         remaining = give_up - loop.time()
         if remaining <= 0:
-            raise PlatformError(f"xmpp: no XMPP server at {deployment.domain}:{deployment.port} for "
+            raise PlatformError(f"xmpp: no XMPP server at {deployment.address} for "
                                 f"{server_timeout_s:g} s; giving up (--server-timeout-s)") from None
         try:
             await asyncio.wait_for(stop.wait(), min(wait_s, remaining))

@@ -1,7 +1,9 @@
 """The project's XMPP servers by kind (`prosody`, `ejabberd`), the one running from a folder, and the
 command line of scripts/xmpp-server:
     python -m momas.runtime.spade.servers start|stop|status|register NAME [--server prosody|ejabberd]
-        [--folder var/xmpp] [--port N] [--interface ADDR] [--domain NAME]
+        [--folder var/xmpp] [--port N] [--interface ADDR] [--address ADDR] [--domain NAME]
+    python -m momas.runtime.spade.servers credentials --host HOST=NAME[,NAME...] [--host ...] --out DIR
+        [--folder var/xmpp]
 """
 
 from __future__ import annotations
@@ -11,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from momas.errors import InvalidInput
+from momas.runtime.spade.credentials import parse_host_accounts, write_credentials
 from momas.runtime.spade.deployment import load_deployment
 from momas.runtime.spade.ejabberd import EjabberdServer
 from momas.runtime.spade.prosody import ProsodyServer
@@ -30,7 +34,7 @@ def running_server(folder: Path) -> XmppServer | None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="scripts/xmpp-server", description="The project's XMPP server.")
-    parser.add_argument("action", choices=["start", "stop", "status", "register"])
+    parser.add_argument("action", choices=["start", "stop", "status", "register", "credentials"])
     parser.add_argument("name", nargs="?", help="register: the agent name of the new account")
     parser.add_argument("--server", choices=sorted(SERVER_CLASSES), default="prosody",
                         help="start: which server (default prosody; ejabberd routes stanzas with less CPU)")
@@ -38,14 +42,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="c2s port (default 5222)")
     parser.add_argument("--interface", default="127.0.0.1",
                         help="address to listen on (default loopback only; another host's agents need a reachable one)")
+    parser.add_argument("--address", help="start: the address the agents connect to (in the deployment file and "
+                                          "the server's certificate; default the --interface)")
     parser.add_argument("--domain", default="localhost",
-                        help="XMPP domain: the HOST of --xmpp HOST:PORT, a name the agents' hosts resolve to the server")
+                        help="XMPP domain: agents are NAME@DOMAIN (need not resolve: they connect to the address)")
+    parser.add_argument("--host", action="append", default=[], metavar="HOST=NAME[,NAME...]",
+                        help="credentials: a host and the accounts it serves (repeat for each host)")
+    parser.add_argument("--out", type=Path, help="credentials: the folder of the files HOST.credentials.json")
     args = parser.parse_args(argv)
     if not 1 <= args.port <= 65535:
         parser.error("--port: must be within 1..65535")
     try:
         if args.action == "start":
-            server = SERVER_CLASSES[args.server](args.folder, args.port, args.domain, interface=args.interface)
+            server = SERVER_CLASSES[args.server](args.folder, args.port, args.domain, interface=args.interface,
+                                                 address=args.address)
             server.start()
             deployment = server.deployment()
             try:
@@ -55,8 +65,17 @@ def main(argv: list[str] | None = None) -> int:
                 server.stop()  # not left running with accounts nobody knows
                 raise
             deployment.save(server.deployment_file)
-            print(f"{server.kind} running on {args.interface}:{args.port} (pid {server.pid()}); accounts "
+            print(f"{server.kind} running on {args.interface}:{args.port} (pid {server.pid()}), agents connect to "
+                  f"{deployment.address}; accounts "
                   f"{', '.join(DEFAULT_ACCOUNTS)} @{server.domain}; deployment file {server.deployment_file}")
+            return 0
+        if args.action == "credentials":
+            if args.out is None:
+                parser.error("credentials needs --out DIR")
+            hosts = parse_host_accounts(args.host)
+            files = write_credentials(load_deployment(str(args.folder / "deployment.json")), hosts, args.out)
+            for host, path in files.items():
+                print(f"{host}: {', '.join(hosts[host])} -> {path}")
             return 0
         server = running_server(args.folder)
         if args.action == "stop":
@@ -77,6 +96,9 @@ def main(argv: list[str] | None = None) -> int:
             server.register(args.name, deployment)
             deployment.save(server.deployment_file)
             print(f"account {args.name}@{server.domain} created")
+    except InvalidInput as exc:
+        print(f"xmpp-server: error: {exc}", file=sys.stderr)
+        return exc.exit_code
     except (XmppServerError, subprocess.CalledProcessError) as exc:
         print(f"xmpp-server: error: {exc}", file=sys.stderr)
         return 1

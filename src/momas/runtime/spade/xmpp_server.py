@@ -1,11 +1,12 @@
 """An XMPP server run by the project (Prosody or ejabberd): certificate, accounts, start and stop.
 
 Everything lives under one folder (`var/xmpp/` for scripts/xmpp-server, a temporary folder for the
-server a process starts for itself): the server's configuration, a self-signed certificate made
-locally with openssl, the data, the log, the pid file and the deployment file with the generated
-passwords. Neither server runs as root: as root the server runs as its Debian service user. It
-listens on loopback only unless told otherwise (--interface), with TLS required (the agents do not
-verify the self-signed certificate), no server-to-server links and no offline storage (a message
+server a process starts for itself): the server's configuration, the deployment's CA and the server
+certificate it signs (`certificates`), the data, the log, the pid file and the deployment file with
+the generated passwords and the CA certificate. Neither server runs as root: as root the server runs
+as its Debian service user (which never owns the CA's key). It listens on loopback only unless told
+otherwise (--interface), with TLS required (the agents verify the server's certificate against
+the CA), no server-to-server links and no offline storage (a message
 to an agent that is down is dropped, not replayed when it comes back). `prosody` (the default) and
 `ejabberd` need their Debian packages (`make deps` installs both). The folder and its data folder
 are 0700 (owned by the service user when run by root) and the secret files in it 0600 from their
@@ -29,6 +30,7 @@ from pathlib import Path
 
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.system_agents import SYSTEM_AGENTS
+from momas.runtime.spade.certificates import make_ca, make_server_certificate
 from momas.runtime.spade.deployment import Deployment
 
 DEFAULT_FOLDER = Path("var/xmpp")
@@ -67,16 +69,18 @@ class XmppServer:
     service_user = ""  # the Debian service user it runs as when started by root
 
     def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
-                 allow_registration: bool = False, interface: str = "127.0.0.1"):
+                 allow_registration: bool = False, interface: str = "127.0.0.1", address: str | None = None):
         self.folder = Path(folder).resolve()
         self.port = port
         self.domain = domain
         self.interface = interface
+        self.address = address or interface  # where the agents connect to (in the certificate, the deployment)
         self.allow_registration = allow_registration
         self.pidfile = self.folder / f"{self.kind}.pid"
         self.deployment_file = self.folder / "deployment.json"
         self.key = self.folder / f"{self.domain}.key"
         self.cert = self.folder / f"{self.domain}.crt"
+        self.ca_cert, self.ca_key = self.folder / "ca.crt", self.folder / "ca.key"
         self._process: subprocess.Popen | None = None
 
     # --- to be provided by the server's class ---------------------------------------------------
@@ -97,16 +101,14 @@ class XmppServer:
             raise XmppServerError(f"{self.kind} is not installed (the Debian package {self.kind}; see `make deps`)")
         private_folder(self.folder)
         private_folder(self.folder / "data")
-        if not self.cert.exists():
-            subprocess.run(["openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1",
-                            "-nodes", "-days", "3650", "-subj", f"/CN={self.domain}",
-                            "-addext", f"subjectAltName=DNS:{self.domain}",
-                            "-keyout", str(self.key), "-out", str(self.cert)], check=True, capture_output=True)
+        make_ca(self.ca_cert, self.ca_key)
+        make_server_certificate(self.cert, self.key, self.ca_cert, self.ca_key, self.domain, self.address)
         self._write_config()
         if os.geteuid() == 0:
             service = pwd.getpwnam(self.service_user)
             for path in [self.folder, *self.folder.rglob("*")]:
-                os.chown(path, service.pw_uid, service.pw_gid)
+                if path != self.ca_key:  # the server never needs the CA's key
+                    os.chown(path, service.pw_uid, service.pw_gid)
             if subprocess.run(self._as_service_user(["test", "-r", str(self.pidfile.parent)])).returncode != 0:
                 raise XmppServerError(f"the {self.service_user} user cannot reach {self.folder}: "
                                       f"use a folder outside private ones")
@@ -166,7 +168,8 @@ class XmppServer:
         return password
 
     def deployment(self) -> Deployment:
-        return Deployment(self.domain, self.interface, self.port)
+        """The deployment of this server, without accounts: its address, domain and CA certificate."""
+        return Deployment(self.domain, self.address, self.port, ca_cert=self.ca_cert.read_text())
 
 
 def private_folder(path: Path) -> None:
