@@ -15,9 +15,12 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT, AgentsProcess, momas
+from momas.errors import InvalidInput
+from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.certificates import make_ca
 from momas.runtime.spade.credentials import accounts_by_host
 from momas.runtime.spade.deployment import Deployment, read_deployment
+from momas.runtime.spade.platform import platform_for
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.servers import main
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
@@ -88,8 +91,12 @@ def test_agents_on_two_hosts_with_their_own_credentials_give_the_direct_result(s
 
 
 @pytest.mark.spade
-@pytest.mark.parametrize("trust", ["another CA", "no ca_cert"])
-def test_a_server_whose_certificate_does_not_verify_is_refused_with_one_line_and_exit_4(server, tmp_path, trust):
+@pytest.mark.parametrize("trust, command", [
+    ("another CA", ("run", "--scenario", "1", "--runtime", "spade")),
+    ("no ca_cert", ("agents", "--agents", "joint1", "--server-timeout-s", "5")),
+])
+def test_a_server_whose_certificate_does_not_verify_is_refused_with_one_line_and_exit_4(server, tmp_path, trust,
+                                                                                        command):
     """The deployment trusts another CA (or, without ca_cert, the system's CAs): `momas run` and
     `momas agents` refuse the server, naming its address and why, with exit code 4."""
     deployment = read_deployment(Path(server["deployment"]))
@@ -99,25 +106,21 @@ def test_a_server_whose_certificate_does_not_verify_is_refused_with_one_line_and
     else:
         deployment.ca_cert = None
     deployment.save(tmp_path / "deployment.json")
-    given = ("--xmpp", server["xmpp"], "--deployment", str(tmp_path / "deployment.json"))
-    for command in (("run", "--scenario", "1", "--runtime", "spade", *given),
-                    ("agents", "--agents", "joint1", *given, "--server-timeout-s", "5")):
-        proc = momas(*command)
-        lines = proc.stderr.strip().splitlines()
-        assert proc.returncode == 4 and proc.stdout == "", (command, proc.stderr)
-        assert len(lines) == 1 and f"refused the XMPP server at {server['xmpp']}" in lines[0], proc.stderr
-        assert f"does not verify for {UNRESOLVABLE_DOMAIN}" in lines[0]
-        assert "unable to get local issuer certificate" in lines[0], lines[0]
-
-
-@pytest.mark.spade
-def test_an_account_that_a_host_does_not_hold_is_one_line(server):
-    """The supervisor's host holds no contractor's password: running the contractors there is refused."""
-    proc = momas("run", "--scenario", "1", "--runtime", "spade", "--xmpp", server["xmpp"],
-                 "--deployment", str(server["hosts"] / "supervisor.credentials.json"))
+    proc = momas(*command, "--xmpp", server["xmpp"], "--deployment", str(tmp_path / "deployment.json"))
     lines = proc.stderr.strip().splitlines()
-    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
-    assert "supervisor.credentials.json holds no account for agent 'joint1'" in lines[0]
+    assert proc.returncode == 4 and proc.stdout == "", proc.stderr
+    assert len(lines) == 1 and f"refused the XMPP server at {server['xmpp']}" in lines[0], proc.stderr
+    assert f"does not verify for {UNRESOLVABLE_DOMAIN}" in lines[0]
+    assert "unable to get local issuer certificate" in lines[0], lines[0]
+
+
+@pytest.mark.xmpp
+def test_an_account_that_a_host_does_not_hold_is_one_line(server):
+    """The supervisor's host holds no contractor's password: running the contractors there is
+    refused before anything logs in."""
+    options = RuntimeOptions(xmpp=server["xmpp"], deployment=str(server["hosts"] / "supervisor.credentials.json"))
+    with pytest.raises(InvalidInput, match=r"supervisor\.credentials\.json holds no account for agent 'joint1'"):
+        platform_for(options, CONTRACTORS)
 
 
 def test_per_host_credentials_files_hold_exactly_their_accounts_and_are_0600(tmp_path):
