@@ -18,7 +18,8 @@ def names(text: str) -> tuple[str, ...]:
 
 def add_xmpp_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--xmpp", metavar="HOST:PORT",
-                        help="XMPP server started with scripts/xmpp-server (default: the process starts its own)")
+                        help="the XMPP server's address from this host (scripts/xmpp-server; agents: default the "
+                             "deployment file's; run, bench: without it the process starts its own server)")
     parser.add_argument("--deployment", metavar="PATH",
                         help="deployment file with the accounts (default $MOMAS_XMPP_DEPLOYMENT or var/xmpp/deployment.json)")
 
