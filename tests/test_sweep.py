@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.stats import spearmanr
 
 from conftest import momas
+from momas.experiments.sweep import SweepSettings, expected_cost, longest_first, plan_sweep
 from sweep_helpers import FAULT_OPTIONS, SMALL_SWEEP, SMALL_SWEEP_RUNS, read_csv, without_runtime
 
 REQUIRED_COLUMNS = ("scenario,joint_step,base_translation_step,base_rotation_step,fault,status,iterations,error_mm,"
@@ -175,6 +177,16 @@ def test_a_killed_sweep_leaves_whole_files(tmp_path):
     assert 1 <= len(rows) < 8
     assert momas("sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", "2").returncode == 0
     assert len(_assert_consistent(out)) == 8
+
+
+def test_longest_first_follows_the_rounds_the_runs_take(small_sweep):
+    plan = plan_sweep(SweepSettings(compat="thesis"), (1.0, 5.0), (1, 4))
+    rounds = {row["run_id"]: int(row["rounds"]) for row in read_csv(small_sweep / "results.csv")}
+    ordered = longest_first(plan.runs)
+    costs = [expected_cost(spec) for spec in ordered]
+    assert costs == sorted(costs, reverse=True)
+    # The estimate ranks the runs as their measured rounds do (Spearman's rank correlation).
+    assert spearmanr(costs, [rounds[spec.run_id] for spec in ordered]).statistic > 0.3
 
 
 @pytest.mark.slow

@@ -41,13 +41,15 @@ from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEP
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
 
-def resolve(request: TaskRequest) -> Task:
+def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     """Check what `request`'s fields say together and convert it to internal units.
 
     Each field alone was checked when the request was made (momas.schema); the checks here need
-    several fields or the robot. Raises InvalidInput naming the field."""
+    several fields or the robot. `robot`: the model of `request.robot` already loaded (a sweep's
+    worker on another host gets it as a document, momas.robot.document); None: load it. Raises
+    InvalidInput naming the field."""
     mode = mode_named(request.compat)
-    model = mode.robot(load_robot(request.robot))
+    model = mode.robot(robot if robot is not None else load_robot(request.robot))
     n = model.n_joints
 
     target, base, joints = request.target_mm, request.base, request.joints_deg

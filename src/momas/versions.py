@@ -35,3 +35,20 @@ def software_versions(xmpp_server: str | None = None) -> dict[str, str | None]:
     if xmpp_server is not None:
         versions["xmpp_server"] = f"{xmpp_server} {xmpp_server_version(xmpp_server) or 'unknown'}"
     return versions
+
+
+
+def momas_version() -> str:
+    """This process's momas version (what a sweep asks each Dask worker, `client.run`)."""
+    return __version__
+
+
+def version_mismatch(found: dict[str, object]) -> str | None:
+    """One line naming the first worker of `found` ({worker address: its momas version, or the
+    error that kept it from answering}) whose momas is not this process's version; None if all match."""
+    for address, version in sorted(found.items()):
+        if version != __version__:
+            runs = f"runs momas {version}" if isinstance(version, str) else f"has no usable momas ({version!r})"
+            return (f"scheduler: worker {address} {runs}, this sweep momas {__version__}; "
+                    f"install momas {__version__} on every worker (or stop that one)")
+    return None

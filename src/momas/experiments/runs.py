@@ -5,6 +5,9 @@ one fault case: the Contract-Net agents with one footstep triple, or a classical
 (momas.experiments.classical). Runs are plain frozen dataclasses so that they pickle to worker
 processes and Dask workers; `execute_run` is the worker function and returns the result row
 (surface units: mm, deg) with the trace text, so that only the coordinating process writes files.
+What every run of a sweep shares travels by value with the runs (`RunInputs`: the robot model as a
+document, the deployment file's text, the momas version), so that a worker started in another
+folder or on another host reads no file of the coordinator's.
 
 To add a dimension (for example an adaptive step policy), add a field to `RunSpec`, give it a
 part in `run_id`, pass it on in `request`, and list its column in `result_columns`.
@@ -12,19 +15,30 @@ part in `run_id`, pass it on in `request`, and list its column in `result_column
 
 from __future__ import annotations
 
+import atexit
 import math
+import os
+import shutil
+import socket
+import tempfile
+import threading
 import time
 from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
 from momas.api import TaskRequest, resolve, run_task
 from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULTS
+from momas.io_atomic import SECRET_MODE, write_text_atomic
 from momas.result import result_json
+from momas.robot.document import model_from_document
 from momas.robot.model import RobotModel
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import DEFAULT_STEPS, default_of
 from momas.trace import trace_text
+from momas.versions import momas_version
 
 AGENTS = "agents"
 
@@ -117,17 +131,67 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
     return model
 
 
-def execute_run(spec: RunSpec) -> tuple[dict[str, object], str | None]:
-    """Run `spec`; return its result row (result_columns) and its trace text (None for classical)."""
+@dataclass(frozen=True)
+class RunInputs:
+    """What the runs of a sweep share besides their RunSpec, shipped by value to the workers.
+
+    robot_document: the robot as loaded from the sweep's --robot, before any mode applies
+    (momas.robot.document.robot_document: mm, rad); deployment_text: the deployment file's text
+    (the spade runtime with --xmpp; None otherwise); momas_version: the coordinator's, which the
+    worker's momas must equal (InvalidInput naming the worker's version otherwise).
+    """
+
+    robot_document: dict[str, Any]
+    deployment_text: str | None = None
+    momas_version: str = ""
+
+    def check_version(self) -> None:
+        """Raise InvalidInput (one line) if this process's momas is not the coordinator's (a worker
+        that joined the cluster after the sweep checked them all)."""
+        if self.momas_version != momas_version():
+            raise InvalidInput(f"scheduler: a worker on {socket.gethostname()} (pid {os.getpid()}) runs momas "
+                               f"{momas_version()}, this sweep momas {self.momas_version}; install momas "
+                               f"{self.momas_version} on every worker")
+
+
+_deployment_files: dict[str, str] = {}
+_deployment_lock = threading.Lock()
+
+
+def deployment_file(text: str) -> str:
+    """The path of a private file (mode 0600, in a folder of this process removed at exit) holding
+    `text`, the deployment a sweep shipped: one file per distinct text, for the spade runtime,
+    which reads its deployment from a file."""
+    with _deployment_lock:
+        path = _deployment_files.get(text)
+        if path is None:
+            folder = Path(tempfile.mkdtemp(prefix="momas-deployment-"))  # 0700
+            atexit.register(shutil.rmtree, folder, True)
+            path = _deployment_files[text] = str(folder / "deployment.json")
+            write_text_atomic(path, text, SECRET_MODE)
+        return path
+
+
+def execute_run(spec: RunSpec, inputs: RunInputs | None = None) -> tuple[dict[str, object], str | None]:
+    """Run `spec`; return its result row (result_columns) and its trace text (None for classical).
+    `inputs`: the robot and deployment shipped with the run (None: read spec.robot and the
+    deployment option's file here)."""
     start = time.perf_counter()
+    model, options = None, spec.runtime_options
+    if inputs is not None:
+        inputs.check_version()
+        model = model_from_document(inputs.robot_document)
+        if inputs.deployment_text is not None and options is not None:
+            options = replace(options, deployment=deployment_file(inputs.deployment_text))
+    task = resolve(spec.request(), model)
     if spec.method == AGENTS:
-        result = run_task(spec.request(), spec.runtime, None, spec.runtime_options)
+        result = run_task(task, spec.runtime, None, options)
         data = result_json(result)
         text = trace_text(result)
     else:
         from momas.experiments.classical import solve_classical
 
-        data = solve_classical(spec.method, spec.request()).as_json()
+        data = solve_classical(spec.method, task).as_json()
         text = None
     return result_row(spec, data, time.perf_counter() - start), text
 

@@ -38,11 +38,14 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest,
 from momas.errors import InvalidInput, MomasError
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
-from momas.experiments.runs import AGENTS, RunSpec, check_cases, execute_run, format_cell, result_columns
+from momas.experiments.runs import (AGENTS, RunInputs, RunSpec, check_cases, execute_run, format_cell,
+                                    result_columns)
 from momas.io_atomic import sweep_stale_temp_files, write_text_atomic
-from momas.robot.catalog import DEFAULT_ROBOT
+from momas.robot.catalog import DEFAULT_ROBOT, load_robot
+from momas.robot.document import robot_document
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS
+from momas.versions import momas_version, version_mismatch
 
 DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
 DEFAULT_BASE_RADIUS_MM = 5000.0
@@ -82,6 +85,7 @@ class SweepPlan:
     settings: SweepSettings
     runs: tuple[RunSpec, ...]
     columns: tuple[str, ...]  # of results.csv
+    inputs: RunInputs  # shipped with every run: the robot document, the deployment's text, the version
 
 
 @dataclass
@@ -128,7 +132,21 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
                  for (tid, s, t), fault, method in itertools.product(targets, faults, CLASSICAL_METHODS)]
     # Validate once here (bad tolerance, robot, scenario or fault for the robot...) rather than in every worker.
     model = check_cases(runs[0].request(), tuple(s for _, s, _ in targets if s is not None), faults)
-    return SweepPlan(settings, tuple(runs), result_columns(model.n_joints))
+    return SweepPlan(settings, tuple(runs), result_columns(model.n_joints), run_inputs(settings))
+
+
+def run_inputs(settings: SweepSettings) -> RunInputs:
+    """What the sweep ships with each run, read here once: the robot file parsed into a document,
+    and with the spade runtime on an XMPP server (--xmpp) the deployment file's text (the workers
+    then need neither file, whatever their folder or host)."""
+    deployment_text = None
+    options = settings.runtime_options
+    if settings.runtime == "spade" and options is not None and options.xmpp is not None:
+        from momas.runtime.spade.deployment import deployment_path, load_deployment
+
+        load_deployment(options.deployment, options.xmpp)  # a missing or malformed file: its one line, now
+        deployment_text = deployment_path(options.deployment).read_text()
+    return RunInputs(robot_document(load_robot(settings.robot)), deployment_text, momas_version())
 
 
 def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, float]]:
@@ -225,7 +243,7 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     bar = _progress_bar(total, skipped, progress)
     flush("running")
     state = "interrupted"
-    results = _execute(todo, jobs, executor, scheduler)
+    results = _execute(todo, plan.inputs, jobs, executor, scheduler)
     try:
         for spec, row, text in results:
             if text is not None:
@@ -262,24 +280,21 @@ def _progress_bar(total: int, initial: int, enabled: bool):
                 disable=not enabled, dynamic_ncols=True)
 
 
-def _execute(specs: list[RunSpec], jobs: int | None, executor: str,
+def _execute(specs: list[RunSpec], inputs: RunInputs, jobs: int | None, executor: str,
              scheduler: str | None) -> Iterator[tuple[RunSpec, dict, str | None]]:
     """Yield (spec, row, trace text) as runs complete, in completion order."""
     if not specs:
         return
     if executor == "dask":
-        yield from _execute_dask(specs, scheduler)  # type: ignore[arg-type]
+        yield from _execute_dask(specs, inputs, scheduler)  # type: ignore[arg-type]
         return
     jobs = jobs or os.cpu_count() or 1
     if jobs == 1:
         for spec in specs:
-            yield (spec, *execute_run(spec))
+            yield (spec, *execute_run(spec, inputs))
         return
-    # Long runs first (base translation step 1 needs the most rounds), so the cores stay busy
-    # to the end.
-    specs = sorted(specs, key=_expected_cost, reverse=True)
     with ProcessPoolExecutor(max_workers=jobs, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
-        pending = {pool.submit(execute_run, spec): spec for spec in specs}
+        pending = {pool.submit(execute_run, spec, inputs): spec for spec in longest_first(specs)}
         try:
             while pending:
                 finished, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -316,14 +331,31 @@ def _terminate_workers(pool: ProcessPoolExecutor) -> None:
         process.terminate()
 
 
-def _expected_cost(spec: RunSpec) -> float:
+def expected_cost(spec: RunSpec) -> float:
+    """A run's expected length, in arbitrary units, to start the longest runs first (so that the
+    workers stay busy to the end instead of waiting for one long run started last).
+
+    A run takes about as many rounds as its moves: the distance to cover divided by the step that
+    covers it. The base covers most of the distance in the thesis scenarios, so the cost is
+    1 / translation step (mm) plus 0.1 / joint step (deg), without the base term when the base is
+    broken (fault "base"); classical baselines (no steps) cost 0: they solve in milliseconds.
+    """
     if spec.steps is None:
         return 0.0
     joint, translation, _ = spec.steps
     return (0.0 if spec.fault == "base" else 1.0 / translation) + 0.1 / joint
 
 
-def _execute_dask(specs: list[RunSpec], scheduler: str) -> Iterator[tuple[RunSpec, dict, str | None]]:
+def longest_first(specs: Iterable[RunSpec]) -> list[RunSpec]:
+    """`specs` by decreasing expected_cost (plan order among equals)."""
+    return sorted(specs, key=expected_cost, reverse=True)
+
+
+def _execute_dask(specs: list[RunSpec], inputs: RunInputs,
+                  scheduler: str) -> Iterator[tuple[RunSpec, dict, str | None]]:
+    """The runs on a Dask cluster: every worker's momas version checked first (InvalidInput, one
+    line, naming the first that differs), `inputs` sent once to every worker, the runs submitted
+    longest first with decreasing priorities (Dask starts the highest first)."""
     from distributed import Client, as_completed
 
     try:
@@ -331,8 +363,15 @@ def _execute_dask(specs: list[RunSpec], scheduler: str) -> Iterator[tuple[RunSpe
     except (OSError, TimeoutError) as exc:
         raise InvalidInput(f"scheduler: cannot reach a Dask scheduler at {scheduler} ({exc})") from None
     with client:
+        line = version_mismatch(client.run(momas_version, on_error="return"))
+        if line is not None:
+            raise InvalidInput(line)
+        shared = client.scatter(inputs, broadcast=True, hash=False)
         sweep_token = uuid.uuid4().hex[:12]
-        futures = client.map(execute_run, specs, key=[f"momas-{sweep_token}-{s.run_id}" for s in specs], pure=False)
-        spec_of = {future.key: spec for future, spec in zip(futures, specs)}
+        ordered = longest_first(specs)
+        futures = [client.submit(execute_run, spec, shared, key=f"momas-{sweep_token}-{spec.run_id}", pure=False,
+                                 priority=len(ordered) - rank)
+                   for rank, spec in enumerate(ordered)]
+        spec_of = {future.key: spec for future, spec in zip(futures, ordered)}
         for future in as_completed(futures):
             yield (spec_of[future.key], *future.result())
