@@ -119,7 +119,8 @@ def test_a_robot_document_rebuilds_the_same_model_through_json():
 
     for model in (load_robot(), load_robot("planar3"), load_robot("kuka_iiwa14"), load_robot("synthetic:12"),
                   resolve(TaskRequest(scenario=1, compat="thesis")).model):
-        assert model_from_document(json.loads(json.dumps(robot_document(model)))) == replace(model, source=None)
+        assert (model_from_document(json.loads(json.dumps(robot_document(model))))
+                == replace(model, source=None, motion_limits=None))
 
 
 def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():

@@ -8,6 +8,7 @@ import json
 from momas.cli.robot_options import add_robot_option
 from momas.robot.catalog import BUILTIN_ROBOTS, SYNTHETIC_PREFIX, load_robot
 from momas.robot.model import RobotModel
+from momas.robot.motion_limits import motion_limits_summary
 
 
 def register(commands) -> None:
@@ -28,6 +29,7 @@ def robot_summary(model: RobotModel) -> dict:
         "source": model.source.convention if model.source else None,
         "joints": [{"name": j.name, "kind": j.kind, "unit": j.surface_unit,
                     "min": j.to_surface(j.lower), "max": j.to_surface(j.upper)} for j in model.joints],
+        "motion_limits": motion_limits_summary(model),
     }
 
 

@@ -18,6 +18,7 @@ from momas.errors import RobotFileError
 from momas.input_files import read_text_file
 from momas.limits import MAX_JOINTS
 from momas.robot.model import BaseSpec, DHRow, JointSpec, RobotModel, RobotSource, compile_chain, dh_steps, parse_robot
+from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
 from momas.robot.urdf import load_urdf_chain, urdf_file_error
 
 DEFAULT_ROBOT = "robuter_ulm"
@@ -27,6 +28,10 @@ SYNTHETIC_MAX_JOINTS = MAX_JOINTS
 SYNTHETIC_REACH_MM = 1200.0
 SYNTHETIC_MOUNT_MM = (0.0, 0.0, 500.0)
 SYNTHETIC_LIMIT_DEG = 90.0
+# The synthetic robots' motion limits (estimates, as robuter_ulm's): rad/s, rad/s^2, rad/s^3; mm/s...
+SYNTHETIC_JOINT_LIMITS = JointMotionLimits(math.radians(45.0), math.radians(90.0), math.radians(450.0))
+SYNTHETIC_BASE_LINEAR = (300.0, 300.0, 1500.0)
+SYNTHETIC_BASE_ANGULAR = (math.radians(45.0), math.radians(90.0), math.radians(450.0))
 
 
 def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
@@ -40,9 +45,10 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
             f"robot: no built-in robot or file named {text!r} "
             f"(built-ins: {', '.join(BUILTIN_ROBOTS)}, synthetic:N; or a .yaml / .urdf file)")
     if path.suffix.lower() == ".urdf":
-        frames, joints, source = load_urdf_chain(path, None, urdf_file_error(path))
+        fail = urdf_file_error(path)
+        frames, joints, source = load_urdf_chain(path, None, fail)
         return RobotModel(path.stem, f"fixed-base arm from {path.name}", frames, joints, (0.0, 0.0, 0.0),
-                          BaseSpec("fixed"), source)
+                          BaseSpec("fixed"), source, parse_motion_limits(None, joints, False, fail, source.urdf_limits))
     return _parse_yaml(read_text_file(path, "robot", RobotFileError), str(path), folder=path.resolve().parent)
 
 
@@ -110,4 +116,6 @@ def synthetic_robot(n_joints: int) -> RobotModel:
         mount_mm=SYNTHETIC_MOUNT_MM,
         base=BaseSpec("differential_drive", (600.0, 400.0), 80.0, 350.0),
         source=RobotSource("mdh", tuple(rows)),
+        motion_limits=MotionLimits((SYNTHETIC_JOINT_LIMITS,) * n_joints, SYNTHETIC_BASE_LINEAR, SYNTHETIC_BASE_ANGULAR,
+                                   "estimates (a synthetic robot)"),
     )

@@ -4,7 +4,8 @@ The document is the model's normal form itself (momas.robot.model: one fixed 4x4
 joint motion per chain frame, the joints' kinds and limits, the mount and the base), in mm and rad,
 so that every float survives a JSON round trip exactly and the remote agents compute bit for bit
 what in-process agents compute: model_from_document(robot_document(m)) equals m except for
-`source` (the DH rows or URDF the model was built from, which only `momas validate-fk` needs).
+`source` (the DH rows or URDF the model was built from, which only `momas validate-fk` needs) and
+`motion_limits` (velocities and accelerations: the trajectory generator's, not the agents' business).
 """
 
 from __future__ import annotations

@@ -7,6 +7,13 @@ joint configuration; a fixed base is welded to the world. Every arm joint keeps 
 about / along its frame's z axis; the effector is the origin of the link (URDF) or site (MJCF)
 named "effector". Links get simple capsule-like masses (1 kg per link, base 20 kg) so that the
 files load in physics engines; they are not the robots' real inertias.
+
+Motion limits (momas.robot.motion_limits): the URDF's `<limit velocity=... effort=...>` of every
+joint are the robot file's (the base's x and y joints: its linear velocity; yaw: its angular one),
+UNKNOWN_VELOCITY and UNKNOWN_EFFORT where the file gives none (URDF requires both). MJCF has no
+velocity or acceleration limit: the limits go into `<custom>` numerics named
+"motion_limits/JOINT/QUANTITY" (SI: rad/s, m/s, rad/s^2, ...; effort N m or N), which tools can read
+(mjModel.numeric) and which change nothing in the simulation.
 """
 
 from __future__ import annotations
@@ -25,6 +32,9 @@ LINK_MASS_KG = 1.0
 BASE_MASS_KG = 20.0
 PLANAR_RANGE_M = 1e3
 SERVO_KP = 2000.0  # N m / rad, N / m
+UNKNOWN_VELOCITY = 10.0  # rad/s or m/s in a URDF <limit> when the robot file gives none
+UNKNOWN_EFFORT = 1000.0  # N m or N, likewise
+BASE_JOINTS = (("base_x", "prismatic", "1 0 0"), ("base_y", "prismatic", "0 1 0"), ("base_yaw", "continuous", "0 0 1"))
 
 
 def _m(values_mm) -> str:
@@ -38,6 +48,32 @@ def _numbers(values) -> str:
 def _limits_si(spec) -> tuple[float, float]:
     scale = MM_TO_M if spec.prismatic else 1.0
     return spec.lower * scale, spec.upper * scale
+
+
+def joint_limits_si(model: RobotModel) -> dict[str, dict[str, float]]:
+    """Each exported joint's known motion limits in SI: {joint: {velocity, acceleration, jerk, effort}}
+    (rad/s... or m/s...; N m or N); the base's planar joints get its linear (x, y) and angular (yaw)
+    limits. Empty without motion limits."""
+    limits = model.motion_limits
+    if limits is None:
+        return {}
+    out = {}
+    if model.base.mobile:
+        for name, values, scale in (("base_x", limits.base_linear, MM_TO_M), ("base_y", limits.base_linear, MM_TO_M),
+                                    ("base_yaw", limits.base_angular, 1.0)):
+            out[name] = {q: v * scale for q, v in zip(("velocity", "acceleration", "jerk"), values) if v is not None}
+    for spec, joint in zip(model.joints, limits.joints):
+        scale = MM_TO_M if spec.prismatic else 1.0
+        out[spec.name] = {q: getattr(joint, q) * (1.0 if q == "effort" else scale)
+                          for q in ("velocity", "acceleration", "jerk", "effort") if getattr(joint, q) is not None}
+    return out
+
+
+def _mjcf_limits(model: RobotModel) -> list[str]:
+    """The motion limits as MJCF <custom> numerics (no element when there are none)."""
+    numerics = [f'    <numeric name={quoteattr(f"motion_limits/{joint}/{quantity}")} data="{value!r}"/>'
+                for joint, values in joint_limits_si(model).items() for quantity, value in values.items()]
+    return ["  <custom>", *numerics, "  </custom>"] if numerics else []
 
 
 def arm_links(model: RobotModel) -> list[tuple[str, np.ndarray, object]]:
@@ -55,6 +91,7 @@ def arm_links(model: RobotModel) -> list[tuple[str, np.ndarray, object]]:
 def to_urdf(model: RobotModel) -> str:
     """The model as a URDF document (metres, radians)."""
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(model.name)}>", '  <link name="world"/>']
+    ratings = joint_limits_si(model)
 
     def link(name: str, mass_kg: float) -> None:
         inertia = 0.01 * mass_kg
@@ -70,13 +107,14 @@ def to_urdf(model: RobotModel) -> str:
         if kind != "fixed":
             body += f'<axis xyz="{axis}"/>'
             lo, hi = limits if limits is not None else (-PLANAR_RANGE_M, PLANAR_RANGE_M)
-            body += f'<limit lower="{lo!r}" upper="{hi!r}" effort="1000" velocity="10"/>'
+            rating = ratings.get(name, {})
+            effort, velocity = rating.get("effort", UNKNOWN_EFFORT), rating.get("velocity", UNKNOWN_VELOCITY)
+            body += f'<limit lower="{lo!r}" upper="{hi!r}" effort="{effort!r}" velocity="{velocity!r}"/>'
         lines.append(f"  <joint name={quoteattr(name)} type=\"{kind}\">{body}</joint>")
 
     parent = "world"
     if model.base.mobile:
-        for name, kind, axis in (("base_x", "prismatic", "1 0 0"), ("base_y", "prismatic", "0 1 0"),
-                                 ("base_yaw", "continuous", "0 0 1")):
+        for name, kind, axis in BASE_JOINTS:
             child = "base_link" if name == "base_yaw" else f"{name}_link"
             link(child, BASE_MASS_KG if child == "base_link" else 0.1)
             joint(name, kind, parent, child, np.eye(4), axis)
@@ -147,6 +185,7 @@ def to_mjcf(model: RobotModel, timestep_s: float = 0.002,
     for name in actuated:
         lines.append(f'    <position name={quoteattr(name)} joint={quoteattr(name)} kp="{SERVO_KP!r}" dampratio="1"/>')
     lines.append("  </actuator>")
+    lines.extend(_mjcf_limits(model))
     lines.append("</mujoco>")
     return "\n".join(lines) + "\n"
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from momas.errors import InvalidInput, RobotFileError
 from momas.limits import MAX_JOINTS
+from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
@@ -124,6 +125,7 @@ class RobotSource:
     rows: tuple[DHRow, ...] = ()
     urdf_path: str | None = None
     tip_link: str | None = None
+    urdf_limits: tuple[JointMotionLimits, ...] | None = None  # each joint's URDF velocity and effort
 
 
 @dataclass(frozen=True, slots=True)
@@ -137,6 +139,7 @@ class RobotModel:
     mount_mm: tuple[float, float, float]
     base: BaseSpec
     source: RobotSource | None = None
+    motion_limits: MotionLimits | None = None  # velocity, acceleration, jerk, effort (momas.robot.motion_limits)
 
     @property
     def n_joints(self) -> int:
@@ -287,6 +290,8 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         frames, joints, robot_source = _parse_chain(data, fail)
         if len(joints) > MAX_JOINTS:
             raise fail("chain", f"{len(joints)} joints: at most {MAX_JOINTS} are allowed")
+    motion_limits = parse_motion_limits(data.get("motion_limits"), joints, base.mobile, fail,
+                                        known=robot_source.urdf_limits)
     return RobotModel(
         name=str(data.get("name", source)),
         description=str(data.get("description", "")),
@@ -295,6 +300,7 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         mount_mm=(float(mount[0]), float(mount[1]), float(mount[2])),
         base=base,
         source=robot_source,
+        motion_limits=motion_limits,
     )
 
 

@@ -5,7 +5,8 @@ axis a moves as T_o R_a Motion_z(q) R_a^T, with R_a a rotation taking z onto a: 
 one `ChainFrame` (see momas.robot.model) and R_a^T is carried into the next frame. The arm is the
 path of joints from the root link to the tip link (given, or the leaf with the most actuated
 joints). Revolute, continuous, prismatic and fixed joints are accepted; continuous joints get the
-limits [-180, 180] deg.
+limits [-180, 180] deg. Each actuated joint's `<limit velocity=... effort=...>` (rad/s or m/s; N m
+or N) is kept in `RobotSource.urdf_limits` (0 or absent: not known), for the robot's motion limits.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from momas.errors import RobotFileError
 from momas.limits import MAX_JOINTS, check_file_size
 from momas.robot.model import JointSpec, RobotSource, compile_chain
+from momas.robot.motion_limits import JointMotionLimits
 from momas.robot.transforms import z_to_axis
 
 M_TO_MM = 1000.0
@@ -50,6 +52,7 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
 
     steps = []
     joints: list[JointSpec] = []
+    ratings: list[JointMotionLimits] = []
     carry = np.eye(4)
     for joint in path_joints:
         origin = np.array(joint.origin, dtype=float) if joint.origin is not None else np.eye(4)
@@ -67,6 +70,7 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
         if not np.all(np.isfinite(axis)) or np.linalg.norm(axis) < 1e-12:
             raise fail(f"joint {joint.name}.axis", f"must be a non-zero vector, got {axis.tolist()}")
         joints.append(_limits(joint, kind, fail))
+        ratings.append(_rating(joint, kind))
         align = z_to_axis(axis)
         steps.append((joint.name, carry @ origin @ align, len(joints) - 1))
         carry = align.T.copy()
@@ -76,7 +80,8 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
         raise fail("urdf", f"no actuated joint between the root link and {tip_link or 'the tip'}")
     steps.append(("tool", carry, None))
     tip = path_joints[-1].child if path_joints else tip_link
-    return compile_chain(steps), tuple(joints), RobotSource("urdf", urdf_path=str(path.resolve()), tip_link=tip)
+    return compile_chain(steps), tuple(joints), RobotSource("urdf", urdf_path=str(path.resolve()), tip_link=tip,
+                                                                  urdf_limits=tuple(ratings))
 
 
 def _path_to_tip(robot, by_child, links, tip_link, fail):
@@ -126,6 +131,19 @@ def _limits(joint, kind: str, fail) -> JointSpec:
         raise fail(f"joint {joint.name}.limit", f"lower {lower:g} > upper {upper:g}")
     scale = M_TO_MM if kind == "prismatic" else 1.0
     return JointSpec(joint.name, lower * scale, upper * scale, kind)
+
+
+def _rating(joint, kind: str) -> JointMotionLimits:
+    """The joint's URDF velocity (internal units: rad/s, mm/s) and effort; 0, absent or not finite: None."""
+    limit = joint.limit
+
+    def known(value, scale: float = 1.0):
+        return float(value) * scale if value is not None and math.isfinite(float(value)) and value > 0 else None
+
+    if limit is None:
+        return JointMotionLimits()
+    return JointMotionLimits(velocity=known(limit.velocity, M_TO_MM if kind == "prismatic" else 1.0),
+                             effort=known(limit.effort))
 
 
 def urdf_file_error(path: Path):

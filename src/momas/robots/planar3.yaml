@@ -20,3 +20,13 @@ chain:
   - {name: shoulder, theta: q, d: 0, a: 450, alpha: 0, limits: [-90, 180]}
   - {name: elbow,    theta: q, d: 0, a: 400, alpha: 0, limits: [-150, 150]}
   - {name: wrist,    theta: q, d: 0, a: 250, alpha: 0, limits: [-150, 150]}
+# Motion limits (momas.robot.motion_limits): estimates for an illustration robot.
+motion_limits:
+  note: estimates (an illustration robot)
+  joints:
+    default: {velocity_deg_s: 60, acceleration_deg_s2: 120, jerk_deg_s3: 600}
+    shoulder: {effort_nm: 60}
+    elbow: {effort_nm: 40}
+    wrist: {effort_nm: 20}
+  base: {velocity_mm_s: 400, acceleration_mm_s2: 400, jerk_mm_s3: 2000,
+         angular_velocity_deg_s: 60, angular_acceleration_deg_s2: 120, angular_jerk_deg_s3: 600}

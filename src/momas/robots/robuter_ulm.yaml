@@ -21,3 +21,18 @@ chain:
   - {name: joint4, alpha: 90,  a: 0,   d: 389,    theta: q, limits: [-50, 107]}
   - {name: joint5, alpha: -90, a: 0,   d: 0,      theta: q, limits: [-73, 40]}
   - {name: joint6, alpha: 90,  a: 0,   d: 220,    theta: q, limits: [-91, 91]}  # d: effector length
+# Velocity, acceleration, jerk and effort limits (momas.robot.motion_limits): the thesis gives none;
+# these are estimates for a lightweight 6-joint arm and a slow indoor base, used by
+# --timed-trajectory, --rosbag and export-urdf. Angles in deg, lengths in mm, whatever `units` says.
+motion_limits:
+  note: estimates (the thesis gives no velocity, acceleration, jerk or effort)
+  joints:
+    default: {velocity_deg_s: 45, acceleration_deg_s2: 90, jerk_deg_s3: 450}
+    joint1: {effort_nm: 100}
+    joint2: {effort_nm: 120}
+    joint3: {effort_nm: 80}
+    joint4: {effort_nm: 30}
+    joint5: {effort_nm: 20}
+    joint6: {effort_nm: 10}
+  base: {velocity_mm_s: 300, acceleration_mm_s2: 300, jerk_mm_s3: 1500,
+         angular_velocity_deg_s: 45, angular_acceleration_deg_s2: 90, angular_jerk_deg_s3: 450}
