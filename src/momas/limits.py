@@ -10,6 +10,8 @@ or one file cannot exhaust the machine:
 - File sizes read (scenario files, robot YAML and URDF files): at most `max_file_bytes()` bytes,
   DEFAULT_MAX_FILE_BYTES unless the environment variable MOMAS_MAX_FILE_BYTES says otherwise; a
   longer file (or a device such as /dev/zero) is refused after reading one byte more than the limit.
+- MAX_TRAJECTORY_SAMPLES: samples of a timed trajectory (`momas run --timed-trajectory`: its
+  duration times --sample-hz); a longer one is refused before anything is written.
 - The web API's request bodies: DEFAULT_MAX_BODY_BYTES (`momas serve --max-body-bytes`), JSON
   nested at most MAX_JSON_DEPTH deep.
 
@@ -26,6 +28,7 @@ from momas.errors import InvalidInput
 
 MAX_OBSTACLES = 500
 MAX_JOINTS = 512
+MAX_TRAJECTORY_SAMPLES = 200_000  # about 30 MB of JSON for a 6-joint arm
 DEFAULT_MAX_FILE_BYTES = 256 * 1024  # YAML parses at roughly 100 KB a second: a few seconds at most
 MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024

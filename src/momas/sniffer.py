@@ -43,13 +43,8 @@ class SniffLog:
         self.count = 0
 
     def __call__(self, message: ACLMessage) -> None:
-        content = message.content
-        round_no = content.get("round", self._round)
-        self._round = round_no
-        record = {"t_s": time.time(), "sender": message.sender, "receivers": list(message.receivers),
-                  "performative": message.performative.value, "conversation_id": message.conversation_id,
-                  "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
-                  "round": round_no, "content": content}
+        record = message_record(message, self._round, time.time())
+        self._round = record["round"]
         try:
             self._out.file.write(json.dumps(record, separators=(",", ":")) + "\n")
         except OSError as exc:
@@ -64,6 +59,15 @@ class SniffLog:
 
     def discard(self) -> None:
         self._out.discard()
+
+
+def message_record(message: ACLMessage, last_round: int, t_s: float) -> dict[str, Any]:
+    """One message as a sniff record (the module's format); its round: the content's, else `last_round`."""
+    content = message.content
+    return {"t_s": t_s, "sender": message.sender, "receivers": list(message.receivers),
+            "performative": message.performative.value, "conversation_id": message.conversation_id,
+            "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
+            "round": content.get("round", last_round), "content": content}
 
 
 def read_sniff(path: str | Path) -> list[dict[str, Any]]:

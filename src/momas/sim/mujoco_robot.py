@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 from momas.robot.export import EFFECTOR, to_mjcf
-from momas.sim.simulated_robot import SimulatedRobot
+from momas.robot.kinematics import effector_poses
+from momas.sim.simulated_robot import MM_TO_M, SimulatedRobot
 
 
 class MujocoRobot(SimulatedRobot):
@@ -39,3 +40,51 @@ class MujocoRobot(SimulatedRobot):
         self._mujoco.mj_kinematics(self._sim, self._data)
         x, y, z = self._data.site_xpos[self._site] * 1000.0
         return float(x), float(y), float(z)
+
+
+def track_trajectory(trajectory) -> dict:
+    """Execute a timed trajectory (momas.robot.timed_trajectory) in MuJoCo, in simulated real time:
+    at every physics step the position servos' setpoints are the trajectory's state at that time
+    (linear between its samples); at every sample the effector the simulator computes is compared
+    with the effector of the commanded state (forward kinematics). Returns the tracking error
+    (max and RMS over the samples, mm, world frame) and the simulated time (s)."""
+    import mujoco
+
+    model = trajectory.model
+    mobile = model.base.mobile
+    first = trajectory.keys[0]
+    sim = mujoco.MjModel.from_xml_string(to_mjcf(model, fixed_base_pose=tuple(first[:3])))
+    data = mujoco.MjData(sim)
+    site = sim.site(EFFECTOR).id
+    scales = np.array(([MM_TO_M, MM_TO_M, 1.0] if mobile else []) + [MM_TO_M if s.prismatic else 1.0 for s in model.joints])
+    commanded = (trajectory.keys if mobile else trajectory.keys[:, 3:]) * scales
+    data.qpos[:] = commanded[0]
+    data.ctrl[:] = commanded[0]
+    mujoco.mj_forward(sim, data)
+    dt = sim.opt.timestep
+    steps = math.ceil(trajectory.duration_s / dt - 0.5)
+    step_times = dt * np.arange(1, steps + 1)
+    setpoints = np.column_stack([np.interp(step_times, trajectory.t_s, column) for column in commanded.T])
+    # The samples measured after each physics step: sample k once the simulated time reaches it.
+    measure_after = np.searchsorted(step_times, trajectory.t_s - dt / 2)
+    expected = effector_poses(model, trajectory.keys[:, :3], trajectory.keys[:, 3:])[:, :3, 3]
+    errors = np.empty(len(trajectory.t_s))
+    k = 0
+    while k < len(errors) and measure_after[k] == 0:
+        errors[k] = _site_error_mm(mujoco, sim, data, site, expected[k])
+        k += 1
+    for step in range(steps):
+        data.ctrl[:] = setpoints[step]
+        mujoco.mj_step(sim, data)
+        while k < len(errors) and measure_after[k] <= step + 1:
+            errors[k] = _site_error_mm(mujoco, sim, data, site, expected[k])
+            k += 1
+    values = errors[:k]
+    return {"backend": "mujoco", "tracking_error_mm": {"max": float(values.max()), "rms": float(np.sqrt(np.mean(values ** 2)))},
+            "samples": len(values), "simulated_time_s": float(data.time), "timestep_s": dt,
+            "servo": "position actuators (kp per unit of joint value, critically damped), setpoints linear between samples"}
+
+
+def _site_error_mm(mujoco, sim, data, site: int, expected_mm: np.ndarray) -> float:
+    mujoco.mj_kinematics(sim, data)
+    return float(np.linalg.norm(data.site_xpos[site] * 1000.0 - expected_mm))
