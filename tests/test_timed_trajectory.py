@@ -127,9 +127,11 @@ def test_robot_files_and_urdf_carry_the_limits(tmp_path):
     assert read["joint1"].velocity == pytest.approx(math.radians(45)) and read["joint1"].effort == 100
     assert read["joint6"].effort == limits["joints"]["joint6"]["effort_nm"]
     assert read["base_x"].velocity == pytest.approx(0.3) and read["base_yaw"].velocity == pytest.approx(math.radians(45))
-    again = load_robot(urdf)  # a bare URDF: velocity and effort come back, nothing else is known
-    for back, original in zip(again.motion_limits.joints, model.motion_limits.joints):
-        assert (back.velocity, back.effort) == pytest.approx((original.velocity, original.effort))
+    again = load_robot(urdf)  # a bare URDF (the base's planar joints become arm joints): velocity and effort come back
+    back = dict(zip((j.name for j in again.joints), again.motion_limits.joints))
+    assert (back["base_x"].velocity, back["base_yaw"].velocity) == pytest.approx((300.0, math.radians(45)))
+    for spec, original in zip(model.joints, model.motion_limits.joints):
+        assert (back[spec.name].velocity, back[spec.name].effort) == pytest.approx((original.velocity, original.effort))
     assert all(j.acceleration is None for j in again.motion_limits.joints)
     import mujoco
 
@@ -164,7 +166,10 @@ def test_mujoco_executes_the_trajectory_and_reports_the_tracking_error():
     error = report["tracking_error_mm"]
     assert report["samples"] == len(trajectory.t_s)
     assert report["simulated_time_s"] == pytest.approx(trajectory.duration_s, abs=report["timestep_s"])
-    assert 0 < error["rms"] <= error["max"] < 20.0  # servo lag, not a teleport (0) nor a runaway
+    # Servo lag while moving (the 20 kg base at 300 mm/s lags about 2 v / omega = 60 mm), not a
+    # teleport (0) nor a runaway; at rest at the end the effector is where the last state puts it.
+    assert 0 < error["rms"] <= error["max"] < 100.0
+    assert report["final_error_mm"] < 0.01
 
 
 def test_a_robot_without_limits_is_refused_in_one_line(tmp_path):

@@ -11,6 +11,9 @@ from momas.robot.kinematics import effector_poses
 from momas.sim.simulated_robot import MM_TO_M, SimulatedRobot
 
 
+HOLD_AFTER_S = 1.0  # simulated seconds the last setpoint is held after a trajectory
+
+
 class MujocoRobot(SimulatedRobot):
     backend = "mujoco"
 
@@ -47,7 +50,8 @@ def track_trajectory(trajectory) -> dict:
     at every physics step the position servos' setpoints are the trajectory's state at that time
     (linear between its samples); at every sample the effector the simulator computes is compared
     with the effector of the commanded state (forward kinematics). Returns the tracking error
-    (max and RMS over the samples, mm, world frame) and the simulated time (s)."""
+    (max and RMS over the samples, mm, world frame), the error once the last setpoint has been held
+    for HOLD_AFTER_S (mm) and the simulated time of the trajectory (s)."""
     import mujoco
 
     model = trajectory.model
@@ -80,8 +84,10 @@ def track_trajectory(trajectory) -> dict:
             errors[k] = _site_error_mm(mujoco, sim, data, site, expected[k])
             k += 1
     values = errors[:k]
+    mujoco.mj_step(sim, data, nstep=math.ceil(HOLD_AFTER_S / dt))  # the last setpoint held: the servos settle
+    final_mm = _site_error_mm(mujoco, sim, data, site, expected[-1])
     return {"backend": "mujoco", "tracking_error_mm": {"max": float(values.max()), "rms": float(np.sqrt(np.mean(values ** 2)))},
-            "samples": len(values), "simulated_time_s": float(data.time), "timestep_s": dt,
+            "final_error_mm": final_mm, "hold_after_s": HOLD_AFTER_S, "samples": len(values), "simulated_time_s": float(steps * dt), "timestep_s": dt,
             "servo": "position actuators (kp per unit of joint value, critically damped), setpoints linear between samples"}
 
 
