@@ -199,10 +199,10 @@ def test_run_writes_trajectory_and_bag_with_the_trace(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("options, message", [
-    (["--timed-trajectory", "{tmp}/t.json", "--sample-hz", "0"], "sample_hz: must be a number in [1, 1000] (Hz), got 0.0"),
+    (["--timed-trajectory", "{tmp}/t.json", "--sample-hz", "0"], "--sample-hz: must be a number in [1, 1000] (Hz), got 0.0"),
     (["--rosbag", "{tmp}"], "rosbag: {tmp} exists already"),
     (["--timed-trajectory", "{tmp}/t.json", "--robot", "{tmp}/nolimits.yaml"],
-     "timed_trajectory: robot nolimits has no base linear velocity limit"),
+     "--timed-trajectory: robot nolimits has no base linear velocity limit"),
 ])
 def test_bad_outputs_are_one_line_and_write_nothing(tmp_path, options, message):
     (tmp_path / "nolimits.yaml").write_text(yaml.safe_dump({
