@@ -84,6 +84,8 @@ nav:
       - Orientation targets: features/orientation.md
       - Moving targets: features/moving-targets.md
       - Obstacles: features/obstacles.md
+      - Timed trajectories: features/timed-trajectories.md
+      - ROS 2 bags: features/ros2.md
   - Design:
       - Architecture: architecture.md
       - The system specification: spec.md
