@@ -112,6 +112,9 @@ def test_trajectory_of_the_planar_arm_and_reversals():
     data = trajectory_json(timed_trajectory(model, states, 200.0))
     check_trajectory(data, states, model, file_limits("planar3"))
     assert data["base"]["theta_deg"][-1] == pytest.approx(math.degrees(0.2))
+    still = trajectory_json(timed_trajectory(model, [start, start], 100.0))  # no move: at rest, at once
+    assert still["t_s"] == [0.0] and still["duration_s"] == 0.0 and still["waypoint_t_s"] == [0.0, 0.0]
+    assert still["q"][0] == pytest.approx([0.0, 30.0, 0.0]) and still["qd"] == [[0.0] * 3]
 
 
 def test_robot_files_and_urdf_carry_the_limits(tmp_path):

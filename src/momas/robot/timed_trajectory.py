@@ -167,8 +167,8 @@ def timed_trajectory(model: RobotModel, states, sample_hz: float = DEFAULT_SAMPL
     out = np.empty((3, len(times), keys.shape[1]))
     run_of = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, None)
     for i, (t, r) in enumerate(zip(times, run_of)):
-        if not runs:
-            out[:, i] = (keys[0], 0.0, 0.0)
+        if not runs:  # nothing moved: the robot stays at rest where it is
+            out[0, i], out[1:, i] = keys[0], 0.0
             continue
         s, sd, sdd = profiles[r].at_time(min(t - starts[r], profiles[r].duration))
         out[0, i] = runs[r].start + s[0] * runs[r].direction
