@@ -204,6 +204,7 @@ def test_run_writes_trajectory_and_bag_with_the_trace(tmp_path):
 @pytest.mark.parametrize("options, message", [
     (["--timed-trajectory", "{tmp}/t.json", "--sample-hz", "0"], "--sample-hz: must be a number in [1, 1000] (Hz), got 0.0"),
     (["--rosbag", "{tmp}"], "rosbag: {tmp} exists already"),
+    (["--sample-hz", "50"], "--sample-hz: only with --timed-trajectory"),
     (["--timed-trajectory", "{tmp}/t.json", "--robot", "{tmp}/nolimits.yaml"],
      "--timed-trajectory: robot nolimits has no base linear velocity limit"),
 ])

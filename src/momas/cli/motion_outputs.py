@@ -13,6 +13,7 @@ import json
 import numpy as np
 
 from momas.cli.args import finite
+from momas.errors import InvalidInput
 from momas.io_atomic import check_output_path, output_error, write_text_atomic
 from momas.robot.timed_trajectory import (BASE, DEFAULT_SAMPLE_HZ, MAX_SAMPLE_HZ, MIN_SAMPLE_HZ, check_sample_hz,
                                           coordinate_limits, timed_trajectory, trajectory_json)
@@ -24,7 +25,7 @@ def add_motion_output_options(parser) -> None:
                              "velocity, acceleration and jerk limits, starting and ending at rest (JSON; "
                              "docs/timed-trajectories.md); with --robot-backend mujoco, also execute it and report "
                              "the tracking error")
-    parser.add_argument("--sample-hz", type=finite, default=DEFAULT_SAMPLE_HZ, metavar="HZ",
+    parser.add_argument("--sample-hz", type=finite, metavar="HZ",
                         help=f"the timed trajectory's sampling rate, {MIN_SAMPLE_HZ:g}..{MAX_SAMPLE_HZ:g} Hz; "
                              f"default {DEFAULT_SAMPLE_HZ:g}")
     parser.add_argument("--rosbag", metavar="DIR",
@@ -38,6 +39,10 @@ def wants_motion_outputs(args) -> bool:
 
 def check_motion_outputs(args, task) -> None:
     """Refuse, before the run, an output that cannot be written or a robot without the limits."""
+    if args.sample_hz is not None and args.timed_trajectory is None:
+        raise InvalidInput("sample_hz: only with --timed-trajectory (the rate of its samples)")
+    if args.sample_hz is None:
+        args.sample_hz = DEFAULT_SAMPLE_HZ
     if args.timed_trajectory is not None:
         check_output_path("timed_trajectory", args.timed_trajectory)
         check_sample_hz(args.sample_hz)
