@@ -40,9 +40,9 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
             f"robot: no built-in robot or file named {text!r} "
             f"(built-ins: {', '.join(BUILTIN_ROBOTS)}, synthetic:N; or a .yaml / .urdf file)")
     if path.suffix.lower() == ".urdf":
-        frames, joints, source = load_urdf_chain(path, None, urdf_file_error(path))
+        frames, joints, source, geometry = load_urdf_chain(path, None, urdf_file_error(path))
         return RobotModel(path.stem, f"fixed-base arm from {path.name}", frames, joints, (0.0, 0.0, 0.0),
-                          BaseSpec("fixed"), source)
+                          BaseSpec("fixed"), source, geometry)
     return _parse_yaml(read_text_file(path, "robot", RobotFileError), str(path), folder=path.resolve().parent)
 
 

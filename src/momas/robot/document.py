@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from momas.errors import RobotFileError
+from momas.robot.geometry import shape_document, shape_from_document
 from momas.robot.model import BaseSpec, ChainFrame, JointSpec, RobotModel
 
 
@@ -27,6 +28,7 @@ def robot_document(model: RobotModel) -> dict[str, Any]:
         "mount_mm": list(model.mount_mm),
         "base": {"kind": base.kind, "footprint_mm": list(base.footprint_mm),
                  "wheel_radius_mm": base.wheel_radius_mm, "track_mm": base.track_mm},
+        "geometry": [shape_document(s) for s in model.geometry],
     }
 
 
@@ -45,6 +47,7 @@ def model_from_document(document: dict[str, Any]) -> RobotModel:
             mount_mm=tuple(float(v) for v in document["mount_mm"]),
             base=BaseSpec(str(base["kind"]), tuple(float(v) for v in base["footprint_mm"]),
                           float(base["wheel_radius_mm"]), float(base["track_mm"])),
+            geometry=tuple(shape_from_document(s) for s in document.get("geometry", ())),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise RobotFileError(f"the CFP's robot: malformed robot document ({exc.__class__.__name__}: {exc})") from None

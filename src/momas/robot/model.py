@@ -22,6 +22,7 @@ import numpy as np
 
 from momas.errors import InvalidInput, RobotFileError
 from momas.limits import MAX_JOINTS
+from momas.robot.geometry import CollisionShape, parse_geometry
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
@@ -137,6 +138,7 @@ class RobotModel:
     mount_mm: tuple[float, float, float]
     base: BaseSpec
     source: RobotSource | None = None
+    geometry: tuple[CollisionShape, ...] = ()  # collision shapes (momas.robot.geometry); () if none
 
     @property
     def n_joints(self) -> int:
@@ -282,19 +284,24 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         spec = _require(data, "urdf", dict, fail)
         if urdf_loader is None:
             raise fail("urdf", "not allowed here")
-        frames, joints, robot_source = urdf_loader(spec, fail)
+        frames, joints, robot_source, geometry = urdf_loader(spec, fail)
     else:
+        geometry = ()
         frames, joints, robot_source = _parse_chain(data, fail)
         if len(joints) > MAX_JOINTS:
             raise fail("chain", f"{len(joints)} joints: at most {MAX_JOINTS} are allowed")
+    mount_mm = (float(mount[0]), float(mount[1]), float(mount[2]))
+    if "geometry" in data:
+        geometry = parse_geometry(data["geometry"], frames, joints, mount_mm, base.footprint_mm, fail)
     return RobotModel(
         name=str(data.get("name", source)),
         description=str(data.get("description", "")),
         frames=frames,
         joints=joints,
-        mount_mm=(float(mount[0]), float(mount[1]), float(mount[2])),
+        mount_mm=mount_mm,
         base=base,
         source=robot_source,
+        geometry=geometry,
     )
 
 

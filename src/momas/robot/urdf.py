@@ -6,6 +6,10 @@ one `ChainFrame` (see momas.robot.model) and R_a^T is carried into the next fram
 path of joints from the root link to the tip link (given, or the leaf with the most actuated
 joints). Revolute, continuous, prismatic and fixed joints are accepted; continuous joints get the
 limits [-180, 180] deg.
+
+The primitive `<collision>` elements (box, cylinder, sphere; not meshes) of the links on that path
+become the model's collision shapes (momas.robot.geometry), each attached to the chain frame of the
+body it moves with: a link after joint k sits at R_a^T (and any fixed joints after it) in frame k.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import numpy as np
 
 from momas.errors import RobotFileError
 from momas.limits import MAX_JOINTS, check_file_size
+from momas.robot.geometry import CollisionShape, rows
 from momas.robot.model import JointSpec, RobotSource, compile_chain
 from momas.robot.transforms import z_to_axis
 
@@ -26,7 +31,7 @@ _ACTUATED = {"revolute": "revolute", "continuous": "revolute", "prismatic": "pri
 
 
 def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
-    """(frames, joints, RobotSource) of the arm in the URDF at `path`; `fail(key, why)` makes errors."""
+    """(frames, joints, RobotSource, collision shapes) of the arm in the URDF at `path`; `fail(key, why)` makes errors."""
     import yourdfpy
 
     path = Path(path)
@@ -51,6 +56,10 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
     steps = []
     joints: list[JointSpec] = []
     carry = np.eye(4)
+    links_by_name = {link.name: link for link in robot.links}
+    root = path_joints[0].parent if path_joints else tip_link
+    to_link = np.eye(4)  # the current URDF link's frame in the current chain frame (index len(joints))
+    shapes = _collision_shapes(links_by_name.get(root), 0, to_link)
     for joint in path_joints:
         origin = np.array(joint.origin, dtype=float) if joint.origin is not None else np.eye(4)
         origin[:3, 3] *= M_TO_MM
@@ -60,6 +69,8 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
         if kind is None:
             steps.append((joint.name, carry @ origin, None))
             carry = np.eye(4)
+            to_link = to_link @ origin
+            shapes += _collision_shapes(links_by_name[joint.child], len(joints), to_link)
             continue
         if joint.mimic is not None:
             raise fail(f"joint {joint.name}", "mimic joints are not supported")
@@ -70,13 +81,35 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
         align = z_to_axis(axis)
         steps.append((joint.name, carry @ origin @ align, len(joints) - 1))
         carry = align.T.copy()
+        to_link = align.T.copy()
+        shapes += _collision_shapes(links_by_name[joint.child], len(joints), to_link)
     if len(joints) > MAX_JOINTS:
         raise fail("urdf", f"{len(joints)} actuated joints: at most {MAX_JOINTS} are allowed")
     if not joints:
         raise fail("urdf", f"no actuated joint between the root link and {tip_link or 'the tip'}")
     steps.append(("tool", carry, None))
     tip = path_joints[-1].child if path_joints else tip_link
-    return compile_chain(steps), tuple(joints), RobotSource("urdf", urdf_path=str(path.resolve()), tip_link=tip)
+    return (compile_chain(steps), tuple(joints), RobotSource("urdf", urdf_path=str(path.resolve()), tip_link=tip),
+            tuple(shapes))
+
+
+def _collision_shapes(link, frame: int, to_link: np.ndarray) -> list[CollisionShape]:
+    """The primitive collision shapes of a URDF link (mm), in chain frame `frame` where the link's
+    frame is `to_link`; meshes are left out."""
+    out: list[CollisionShape] = []
+    for k, collision in enumerate(link.collisions if link is not None else ()):
+        origin = np.array(collision.origin, dtype=float) if collision.origin is not None else np.eye(4)
+        origin[:3, 3] *= M_TO_MM
+        pose, geometry, name = rows(to_link @ origin), collision.geometry, f"{link.name}[{k}]"
+        if geometry.box is not None:
+            size = tuple(float(v) * M_TO_MM for v in geometry.box.size)
+            out.append(CollisionShape(name, "box", frame, pose, size_mm=size))  # type: ignore[arg-type]
+        elif geometry.cylinder is not None:
+            out.append(CollisionShape(name, "cylinder", frame, pose, float(geometry.cylinder.radius) * M_TO_MM,
+                                      float(geometry.cylinder.length) * M_TO_MM))
+        elif geometry.sphere is not None:
+            out.append(CollisionShape(name, "sphere", frame, pose, float(geometry.sphere.radius) * M_TO_MM))
+    return out
 
 
 def _path_to_tip(robot, by_child, links, tip_link, fail):

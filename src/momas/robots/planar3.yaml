@@ -20,3 +20,12 @@ chain:
   - {name: shoulder, theta: q, d: 0, a: 450, alpha: 0, limits: [-90, 180]}
   - {name: elbow,    theta: q, d: 0, a: 400, alpha: 0, limits: [-150, 150]}
   - {name: wrist,    theta: q, d: 0, a: 250, alpha: 0, limits: [-150, 150]}
+# Collision geometry (momas.robot.geometry): estimates, for a tabletop-sized arm.
+geometry:
+  base: {height_mm: 400}
+  links:
+    - null                              # the shoulder is at the mount: no column
+    - {shape: capsule, radius_mm: 40}
+    - {shape: capsule, radius_mm: 35}
+    - {shape: capsule, radius_mm: 30}
+  gripper: {size_mm: [60, 60, 80]}

@@ -21,3 +21,17 @@ chain:
   - {name: joint4, alpha: 90,  a: 0,   d: 389,    theta: q, limits: [-50, 107]}
   - {name: joint5, alpha: -90, a: 0,   d: 0,      theta: q, limits: [-73, 40]}
   - {name: joint6, alpha: 90,  a: 0,   d: 220,    theta: q, limits: [-91, 91]}  # d: effector length
+# Collision geometry (momas.robot.geometry). ESTIMATES: the thesis gives the MDH table and no link
+# dimensions; these are round sizes of the same order as the RobuTER/ULM's photographs, chosen to
+# enclose the links rather than to model them.
+geometry:
+  base: {height_mm: 600}                # the footprint_mm box, 600 mm high, standing on the floor
+  links:                                # from each frame to the next one (momas robots --json shows them)
+    - {shape: cylinder, radius_mm: 90}  # mount column: R_M up to joint 1 (290 mm)
+    - {shape: capsule, radius_mm: 80}   # joint1: the shoulder offset (108 mm)
+    - {shape: capsule, radius_mm: 70}   # joint2: the upper arm (402 mm, 113 mm offset)
+    - {shape: capsule, radius_mm: 60}   # joint3: the forearm (389 mm)
+    - {shape: capsule, radius_mm: 60}   # joint4: no length: a sphere at the wrist centre
+    - {shape: cylinder, radius_mm: 45}  # joint5: wrist to the effector point (220 mm), flat at the end
+    - null                              # joint6: no length (the gripper box below is its body)
+  gripper: {size_mm: [90, 90, 100]}     # box in the effector frame, ending at the effector point
