@@ -21,6 +21,7 @@ from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
+from momas.control.collision import is_solid, task_checker
 from momas.control.obstacles import parse_obstacles
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
@@ -77,7 +78,7 @@ def resolve(request: TaskRequest) -> Task:
     failed = {j - 1 for j in request.fail_joints}
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
-    return Task(
+    task = Task(
         model=model,
         target_mm=tuple(target),
         initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
@@ -92,6 +93,8 @@ def resolve(request: TaskRequest) -> Task:
         scenario=request.scenario,
         **extras,
     )
+    _check_initial_clearance(task)
+    return task
 
 
 def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
@@ -134,8 +137,23 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
     elif request.trajectory_params:
         raise InvalidInput("trajectory_params: give a trajectory (line, zigzag, circle, sine) too")
     if request.obstacles:
-        extras["obstacles"] = parse_obstacles(list(request.obstacles))
+        obstacles = parse_obstacles(list(request.obstacles))
+        extras["obstacles"] = tuple(o for o in obstacles if not is_solid(o))
+        extras["solids"] = tuple(o for o in obstacles if is_solid(o))
+    extras["clearance_mm"] = request.clearance_mm
     return extras
+
+
+def _check_initial_clearance(task: Task) -> None:
+    """With 3-D obstacles, the initial state must keep the clearance (InvalidInput otherwise)."""
+    checker = task_checker(task)
+    if checker is not None:
+        obstacle_mm, own_mm = checker.distances_mm(task.initial.key())
+        if obstacle_mm < task.clearance_mm:
+            raise InvalidInput(f"obstacles: the initial state is {obstacle_mm:.1f} mm from an obstacle, closer than "
+                               f"clearance_mm {task.clearance_mm:g} mm: move the robot or the obstacle")
+        if own_mm < 0:
+            raise InvalidInput("joints_deg: the initial joints bring two bodies of the robot into contact")
 
 
 def build_agents(task: Task, robot: RobotBackend | None = None,

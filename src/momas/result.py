@@ -25,6 +25,7 @@ import math
 from typing import Any
 
 from momas.control.moves import BASE_AGENT, joint_agent_name
+from momas.control.collision import task_checker
 from momas.control.obstacles import ObstacleMap
 from momas.control.task import TaskResult
 from momas.robot.kinematics import euler_angles_rad
@@ -102,6 +103,11 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         obstacle_map = ObstacleMap(task.obstacles, task.model.base.footprint_mm)
         collisions = sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)
         out["obstacles"] = {"count": len(task.obstacles), "collisions": collisions if result.trace_complete else None}
+    checker = task_checker(task)
+    if checker is not None:  # 3-D obstacles: the executed path measured (control/collision.py)
+        report = checker.path_report([row.state_key for row in result.trace]) if result.trace_complete else \
+            {"min_clearance_mm": None, "collisions": None}
+        out.update(clearance_mm=task.clearance_mm, **report)
     if task.trajectory is not None:
         errors = result.tracking_errors_mm
         out["trajectory"] = task.trajectory.kind

@@ -45,6 +45,7 @@ DEFAULT_MAX_ITERATIONS = 100_000
 COMPAT_MODES = ("thesis",)
 DEFAULT_MIN_STEPS = (1e-4, 1e-3, 1e-4)  # joint deg, translation mm, rotation deg: ~2 um at the effector
 DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
+DEFAULT_CLEARANCE_MM = 20.0
 
 # Value types: numbers are finite (ints accepted), integers and booleans strict (no "1", no True for 1).
 Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
@@ -156,8 +157,13 @@ class TaskRequest:
               "speed (mm per round), direction (X,Y,Z), rounds", {"centre": [600, 0, 900], "radius": 200},
         unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE")
     obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
-        (), f"2-D obstacles on the floor (world frame, mm), at most {MAX_OBSTACLES}: circles {{centre_mm, radius_mm}} "
-            "and polygons {points_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+        (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) circles "
+            "{centre_mm, radius_mm} and polygons {points_mm}; in space (3-D, for every body of the robot) boxes "
+            "{centre_mm, size_mm, yaw_deg}, vertical cylinders {centre_mm, radius_mm, height_mm} and spheres "
+            "{centre_mm, radius_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+    clearance_mm: Annotated[Number, Field(ge=0, le=1000)] = _field(
+        DEFAULT_CLEARANCE_MM, "with 3-D obstacles: no move may bring the robot closer than this to one (mm)", 20,
+        unit="mm", cli="--clearance-mm", metavar="MM")
 
     @model_validator(mode="wrap")
     @classmethod

@@ -58,7 +58,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     trace_file = _trace_file(args.trace, task) if args.trace is not None else None
     # Only the first and last rows are kept (memory flat in a long run); the trace file gets every
     # row as it comes. A task with obstacles keeps every row: its result counts the collisions.
-    trace = TraceLog(keep_all=bool(task.obstacles), listeners=[trace_file] if trace_file else ())
+    trace = TraceLog(keep_all=bool(task.obstacles or task.solids), listeners=[trace_file] if trace_file else ())
     sniff = SniffLog(args.sniff) if args.sniff is not None else None
     try:
         with StopOnSignals() as stop:

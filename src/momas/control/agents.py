@@ -10,7 +10,10 @@ under every runtime.
 Optional content (absent in the thesis's protocol): an INFORM may carry `"steps"` (the current
 footsteps per agent, see control/step_policy.py); a CFP may carry `"target_rotation"` (3x3, world
 frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into the weighted pose error (the
-objective, control/objective.py, the same code as the supervisor's).
+objective, control/objective.py, the same code as the supervisor's); a CFP may carry `"scene"` (3-D
+obstacles and the clearance, control/collision.py): then a move whose swept volume would come
+closer than the clearance to an obstacle, or bring two bodies of the robot into contact, is not
+proposed (the agent proposes its best free move, or REFUSEs).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from momas.acl.message import ACLMessage, Performative
+from momas.control.collision import CollisionChecker, checker_for
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
 from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
 from momas.control.system_agents import PERCEPTION
@@ -48,6 +52,7 @@ class ContractorAgent:
         self._target_mm: tuple[float, float, float] | None = None
         self._position = PositionObjective(kinematics)
         self._objective: Objective = self._position  # what the CFP states (control/objective.py)
+        self._collision: CollisionChecker | None = None  # the CFP's 3-D obstacles (control/collision.py)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """React to one message from the supervisor; returns the messages to send."""
@@ -65,6 +70,7 @@ class ContractorAgent:
             content = message.content
             self._target_mm = tuple(content["target_mm"])
             self._objective = objective_from_cfp(content, self.kinematics, self._position)
+            self._collision = checker_for(self.kinematics.model, content.get("scene"))
             self._handle_cfp_extra(content)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
@@ -135,13 +141,19 @@ class JointAgent(ContractorAgent):
         angle = key[3 + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
+        collision = self._collision
         for move in JOINT_MOVES:
             new_angle = joint_target_rad(angle, move, self.step)
             if self.lower <= new_angle <= self.upper:
                 f = chain.joint_distance_mm(self.joint, new_angle)
-                if f < bar:
+                if f < bar and (collision is None or collision.move_free(key, _with_joint(key, self.joint, new_angle))):
                     best, bar = (move, f), f - IMPROVEMENT_MM
         return best
+
+
+def _with_joint(key: tuple[float, ...], joint: int, value: float) -> tuple[float, ...]:
+    """State `key` with joint `joint` (0-based) at `value`."""
+    return (*key[:3 + joint], value, *key[4 + joint:])
 
 
 class BaseAgent(ContractorAgent):
@@ -222,7 +234,8 @@ class BaseAgent(ContractorAgent):
             if detour is not None:
                 extra = detour.detour_ahead_mm(*pose)
                 f += extra - current  # relative to the current detour, which the caller adds back
-            if f < bar and (self._footprint_mm is None or self._free(key, pose)):
+            if f < bar and (self._footprint_mm is None or self._free(key, pose)) \
+                    and (self._collision is None or self._collision.move_free(key, (*pose, *key[3:]))):
                 best, bar = (move, f), f - IMPROVEMENT_MM
                 if detour is not None:
                     self._proposed_detour_mm = extra

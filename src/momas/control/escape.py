@@ -4,7 +4,9 @@ When the smallest footsteps cannot improve and the target is not reached, the su
 `escapes` > 0) records the state as a candidate minimum and restarts the descent from a perturbed
 configuration: every working joint drawn uniformly within its limits and, if the base works, a
 random heading (the base keeps its position). Broken parts keep their values. When the escapes are
-used up, the supervisor backtracks to the best minimum it found. The perturbation is drawn from a
+used up, the supervisor backtracks to the best minimum it found. With 3-D obstacles
+(control/collision.py) a restart, and the way back to the best minimum, must be free along the
+straight line in the state space (else up to FREE_DRAWS draws; no restart, or no backtrack, if none is). The perturbation is drawn from a
 seeded generator: the same task and seed give the same run. `Escapes` keeps the budget, the best
 minimum and the counters of one task: a round extension of the supervisor.
 
@@ -16,17 +18,20 @@ stall. (At 5 % per 1,000 rounds, a descent would need some 90,000 rounds per fac
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 
 from collections.abc import Collection
 
 from momas.control.agents import IMPROVEMENT_MM
+from momas.control.collision import CollisionChecker, task_checker
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
 from momas.robot.model import RobotModel
 
 STAGNATION_ROUNDS = 1000
+FREE_DRAWS = 100  # with 3-D obstacles: perturbations drawn until one is reached along a free line
 STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAGNATION_ROUNDS rounds earlier
 
 
@@ -48,13 +53,15 @@ class Escapes:
     that cannot (control/robot_backend.py `can_jump`): then no escape is ever tried.
     """
 
-    def __init__(self, budget: int, model: RobotModel, tolerance_mm: float, seed: int, robot: JumpingRobot | None):
+    def __init__(self, budget: int, model: RobotModel, tolerance_mm: float, seed: int, robot: JumpingRobot | None,
+                 collision: CollisionChecker | None = None):
         self.left = budget if robot is not None else 0
         self.counts = {"tried": 0, "improved": 0, "backtracked": 0}
         self._model = model
         self._tolerance_mm = tolerance_mm
         self._rng = random.Random(seed)
         self._robot = robot
+        self._collision = collision  # with 3-D obstacles: jumps only along free straight lines
         self._best: tuple[float, tuple[float, ...]] | None = None  # (f_obj, state) of the best minimum
         self._next_check_round = STAGNATION_ROUNDS
         self._f_obj_at_check_mm = math.inf
@@ -83,9 +90,16 @@ class Escapes:
             if self._best is not None:
                 self.counts["improved"] += 1
             self._best = (f_obj_mm, robot.key)
+        key = perturbed_key(robot.key, self._model, robot.broken, self._rng)
+        collision = self._collision
+        if collision is not None:  # a restart whose way there is free (FREE_DRAWS tries)
+            draws = (perturbed_key(robot.key, self._model, robot.broken, self._rng) for _ in range(FREE_DRAWS - 1))
+            key = next((k for k in itertools.chain((key,), draws) if collision.move_free(robot.key, k)), None)
+            if key is None:
+                return False
         self.left -= 1
         self.counts["tried"] += 1
-        robot.jump(perturbed_key(robot.key, self._model, robot.broken, self._rng))
+        robot.jump(key)
         return True
 
     def backtrack(self, f_obj_mm: float) -> bool:
@@ -96,7 +110,7 @@ class Escapes:
             return False
         if f_obj_mm < best[0] - IMPROVEMENT_MM:
             self.counts["improved"] += 1
-        elif f_obj_mm > best[0]:
+        elif f_obj_mm > best[0] and (self._collision is None or self._collision.move_free(robot.key, best[1])):
             robot.jump(best[1])
             self.counts["backtracked"] += 1
             return True
@@ -107,4 +121,5 @@ def escapes_for(task, robot: RobotBackend) -> Escapes | None:
     """The escapes of `task` (a Task) on `robot`, or None when the task asks for none."""
     if not task.escapes:
         return None
-    return Escapes(task.escapes, task.model, task.tolerance_mm, task.seed, robot if can_jump(robot) else None)
+    return Escapes(task.escapes, task.model, task.tolerance_mm, task.seed, robot if can_jump(robot) else None,
+                   task_checker(task))

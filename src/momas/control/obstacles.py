@@ -19,6 +19,7 @@ import shapely.ops
 from shapely.geometry import Point, Polygon, box
 from shapely.affinity import rotate, translate
 
+from momas.control.collision import SOLID_KINDS, parse_solid
 from momas.errors import InvalidInput
 
 SONAR_COUNT = 24
@@ -29,15 +30,22 @@ SAFETY_MARGIN_MM = 50.0  # the base agent keeps its footprint this far from ever
 
 
 def parse_obstacles(items: Any) -> tuple[dict, ...]:
-    """Validate the obstacle list of a scenario file (errors name the item and key)."""
+    """Validate the obstacle list of a scenario file (errors name the item and key): the 2-D floor
+    shapes here, the 3-D ones (box, cylinder, sphere) by momas.control.collision.parse_solid."""
     if not isinstance(items, list):
-        raise InvalidInput("obstacles: must be a list of {circle: ...} or {polygon: ...}")
+        raise InvalidInput("obstacles: must be a list of {circle: ...}, {polygon: ...}, {box: ...}, {cylinder: ...} "
+                           "or {sphere: ...}")
     out = []
     for i, item in enumerate(items):
         where = f"obstacles[{i}]"
-        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon"):
-            raise InvalidInput(f"{where}: must be {{circle: {{centre_mm, radius_mm}}}} or {{polygon: {{points_mm}}}}")
+        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon", *SOLID_KINDS):
+            raise InvalidInput(f"{where}: must be {{circle: {{centre_mm, radius_mm}}}}, {{polygon: {{points_mm}}}}, "
+                               "{box: {centre_mm, size_mm, yaw_deg}}, {cylinder: {centre_mm, radius_mm, height_mm}} "
+                               "or {sphere: {centre_mm, radius_mm}}")
         kind, spec = next(iter(item.items()))
+        if kind in SOLID_KINDS:
+            out.append(parse_solid(where, kind, spec))
+            continue
         if not isinstance(spec, dict):
             raise InvalidInput(f"{where}.{kind}: must be a mapping")
         if kind == "circle":

@@ -37,6 +37,7 @@ from collections import deque
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
+from momas.control.collision import scene_terms
 from momas.control.contract_terms import contract_terms
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.robot_backend import RobotBackend
@@ -103,7 +104,8 @@ class Supervisor:
         # What the extensions add to the round's messages: nothing for the thesis's task.
         self._inform_terms = tuple(add for add in (self.policy.add_inform_terms if self._adaptive else None,
                                                    obstacles.add_inform_terms if obstacles else None) if add)
-        self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {})}
+        self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {}),
+                           **scene_terms(task)}
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
         self._stop_status: str | None = None  # set by request_stop: the status the task ends with

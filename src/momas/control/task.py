@@ -46,6 +46,8 @@ class Task:
     orientation_weight_mm_per_deg: float = 0.0
     trajectory: Any = None          # a momas.control.trajectory.Trajectory, or None for a static target
     obstacles: tuple[dict, ...] = ()  # floor obstacles (control/obstacles.py), world frame
+    solids: tuple[dict, ...] = ()     # 3-D obstacles (control/collision.py), world frame
+    clearance_mm: float = 20.0        # the margin every body keeps to the 3-D obstacles
 
 
 @dataclass(frozen=True, slots=True)

@@ -25,7 +25,7 @@ chain:
 # dimensions; these are round sizes of the same order as the RobuTER/ULM's photographs, chosen to
 # enclose the links rather than to model them.
 geometry:
-  base: {height_mm: 600}                # the footprint_mm box, 600 mm high, standing on the floor
+  base: {height_mm: 400}                # the footprint_mm box, 400 mm high, standing on the floor
   links:                                # from each frame to the next one (momas robots --json shows them)
     - {shape: cylinder, radius_mm: 90}  # mount column: R_M up to joint 1 (290 mm)
     - {shape: capsule, radius_mm: 80}   # joint1: the shoulder offset (108 mm)
