@@ -17,7 +17,7 @@ MODULE_EXTRAS = {
     "fastapi": "web", "starlette": "web", "uvicorn": "web",
     "matplotlib": "experiments", "tqdm": "experiments", "dask": "experiments", "distributed": "experiments",
     "roboticstoolbox": "sim", "spatialmath": "sim", "mujoco": "sim", "pybullet": "sim", "yourdfpy": "sim",
-    "rtbdata": "sim",
+    "rtbdata": "sim", "coal": "sim",
     "pandas": "notebook",
 }
 # A command's own extra, named rather than the extra of the module that happened to be missing

@@ -7,6 +7,7 @@ import json
 
 from momas.cli.robot_options import add_robot_option
 from momas.robot.catalog import BUILTIN_ROBOTS, SYNTHETIC_PREFIX, load_robot
+from momas.robot.geometry import shape_summary
 from momas.robot.model import RobotModel
 
 
@@ -19,7 +20,8 @@ def register(commands) -> None:
 
 
 def robot_summary(model: RobotModel) -> dict:
-    """A robot as JSON: base, mount, joints with kinds and limits in surface units (deg or mm)."""
+    """A robot as JSON: base, mount, joints with kinds and limits in surface units (deg or mm), and the
+collision shapes (momas.robot.geometry: kind, chain frame, sizes in mm, placement in mm and rad)."""
     return {
         "name": model.name,
         "description": model.description,
@@ -28,6 +30,7 @@ def robot_summary(model: RobotModel) -> dict:
         "source": model.source.convention if model.source else None,
         "joints": [{"name": j.name, "kind": j.kind, "unit": j.surface_unit,
                     "min": j.to_surface(j.lower), "max": j.to_surface(j.upper)} for j in model.joints],
+        "geometry": [shape_summary(s) for s in model.geometry],
     }
 
 
@@ -43,6 +46,8 @@ def cmd_robots(args: argparse.Namespace) -> int:
               f"mount ({', '.join(f'{v:g}' for v in robot['mount_mm'])}) mm")
         for j in robot["joints"]:
             print(f"    {j['name']:<16} {j['kind']:<9} [{j['min']:9.2f}, {j['max']:9.2f}] {j['unit']}")
+        shapes = robot["geometry"]
+        print(f"  collision geometry: {', '.join(s['name'] + ' ' + s['kind'] for s in shapes) if shapes else 'none'}")
     if args.robot is None:
         print(f"{SYNTHETIC_PREFIX}N: a spatial snake of N revolute joints (+-90 deg, reach 1200 mm) on a "
               "differential-drive base, for `momas bench --dof`")

@@ -6,7 +6,8 @@ base_y (prismatic along y) -> base_yaw (revolute about z), so that a base pose (
 joint configuration; a fixed base is welded to the world. Every arm joint keeps its name and moves
 about / along its frame's z axis; the effector is the origin of the link (URDF) or site (MJCF)
 named "effector". Links get simple capsule-like masses (1 kg per link, base 20 kg) so that the
-files load in physics engines; they are not the robots' real inertias.
+files load in physics engines; they are not the robots' real inertias. The robot's collision shapes,
+if it has any, are each link's visual and collision (momas.robot.export_geometry).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from momas.robot.export_geometry import mjcf_body_geoms, urdf_link_geometry
 from momas.robot.model import RobotModel
 from momas.robot.transforms import quaternion_wxyz, rpy_from_matrix
 
@@ -55,12 +57,13 @@ def arm_links(model: RobotModel) -> list[tuple[str, np.ndarray, object]]:
 def to_urdf(model: RobotModel) -> str:
     """The model as a URDF document (metres, radians)."""
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(model.name)}>", '  <link name="world"/>']
+    shapes = urdf_link_geometry(model)
 
     def link(name: str, mass_kg: float) -> None:
         inertia = 0.01 * mass_kg
         lines.append(f'  <link name={quoteattr(name)}><inertial><mass value="{mass_kg!r}"/>'
                      f'<inertia ixx="{inertia!r}" iyy="{inertia!r}" izz="{inertia!r}" ixy="0" ixz="0" iyz="0"/>'
-                     f"</inertial></link>")
+                     f"</inertial>{shapes.get(name, '')}</link>")
 
     def joint(name: str, kind: str, parent: str, child: str, fixed_mm: np.ndarray, axis="0 0 1",
               limits: tuple[float, float] | None = None) -> None:
@@ -111,6 +114,7 @@ def to_mjcf(model: RobotModel, timestep_s: float = 0.002,
              '  <default><geom contype="0" conaffinity="0" density="1000"/></default>',
              "  <worldbody>"]
     actuated = []
+    geoms = mjcf_body_geoms(model)
     indent = "    "
     length, width = (v * MM_TO_M / 2 for v in model.base.footprint_mm)
     base_size = f"{max(length, 0.05)!r} {max(width, 0.05)!r} 0.05"
@@ -123,6 +127,7 @@ def to_mjcf(model: RobotModel, timestep_s: float = 0.002,
             lines.append(f'{indent}  <joint name="{name}" type="{kind}" axis="{axis}" limited="false"/>')
             actuated.append(name)
     lines.append(f'{indent}  <geom type="box" size="{base_size}" pos="0 0 0.05" mass="{BASE_MASS_KG!r}"/>')
+    lines.extend(f"{indent}  {geom}" for geom in geoms.get("base_link", ()))
     depth = 1
     links = arm_links(model)
     for k, (name, fixed, spec) in enumerate(links):
@@ -138,6 +143,7 @@ def to_mjcf(model: RobotModel, timestep_s: float = 0.002,
         lines.append(f'{pad}  <joint name={quoteattr(name)} type="{kind}" axis="0 0 1" range="{lo!r} {hi!r}" armature="0.1"/>')
         halfway = links[k + 1][1][:3, 3] * MM_TO_M / 2  # the link's mass halfway to the next frame
         lines.append(f'{pad}  <geom type="sphere" size="0.03" mass="{LINK_MASS_KG!r}" pos="{_numbers(halfway)}"/>')
+        lines.extend(f"{pad}  {geom}" for geom in geoms.get(f"{name}_link", ()))
         actuated.append(name)
         depth += 1
     for level in range(depth - 1, -1, -1):
