@@ -23,7 +23,7 @@ CLI_OPTIONS = {"scenario": "--scenario", "target_mm": "--target", "base": "--bas
                "step_policy": "--step-policy", "min_steps": "--min-steps", "escapes": "--escapes", "seed": "--seed",
                "fault_at_round": "--fault-at", "silent_fault": "--silent-fault",
                "target_orientation_deg": "--target-orientation", "orientation_weight_mm_per_deg": "--orientation-weight",
-               "trajectory": "--trajectory", "trajectory_params": "--trajectory-params"}
+               "trajectory": "--trajectory", "trajectory_params": "--trajectory-params", "clearance_mm": "--clearance-mm"}
 OLD_WEB_NAMES = {"target": "target_mm", "joints": "joints_deg", "tolerance": "tolerance_mm",
                  "target_orientation": "target_orientation_deg", "orientation_weight": "orientation_weight_mm_per_deg"}
 SCENARIO_FILES = sorted(p for folder in (resources.files("momas.scenarios"),
