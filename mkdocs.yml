@@ -84,6 +84,7 @@ nav:
       - Orientation targets: features/orientation.md
       - Moving targets: features/moving-targets.md
       - Obstacles: features/obstacles.md
+      - Link geometry and 3-D obstacles: features/geometry.md
   - Design:
       - Architecture: architecture.md
       - The system specification: spec.md

@@ -88,6 +88,10 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
         lines.append(f"  tracking   {data['trajectory']}: RMS {t['rms_mm']:.3f} mm, max {t['max_mm']:.3f} mm over {t['rounds']} rounds")
     if "obstacles" in data:
         lines.append(f"  obstacles  {data['obstacles']['count']}, collisions {data['obstacles']['collisions']}")
+    if "min_clearance_mm" in data:
+        clearance = data["min_clearance_mm"]
+        lines.append(f"  clearance  min {'-' if clearance is None else f'{clearance:.1f}'} mm (required "
+                     f"{data['clearance_mm']:g} mm), collisions {data['collisions']}")
     return lines
 
 
