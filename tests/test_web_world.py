@@ -114,3 +114,19 @@ def test_the_sniffer_shows_the_system_agents_messages(client):
     perception = [m for m in messages["messages"] if m["sender"] == "perception"]
     assert len(perception) == 1 and perception[0]["receivers"] == ["base"]
     assert perception[0]["content"]["obstacle_points_mm"]  # the sensors see the pillar
+
+
+def test_3d_obstacles_in_the_body_are_kept_clear(client):
+    """The web body takes the table of table_reach.yaml as the scenario file does (one schema)."""
+    pytest.importorskip("coal")
+    table = {"box": {"centre_mm": [1250, 0, 360], "size_mm": [500, 1000, 720], "yaw_deg": 0}}
+    body = {"target_mm": [1400, 0, 800], "joints_deg": [0, 30, 30, 0, 0, 0], "steps": [8, 100, 8],
+            "step_policy": "halving", "tolerance_mm": 0.5, "clearance_mm": 20, "obstacles": [table]}
+    status = run(client, body)
+    result = status["result"]
+    assert result["status"] == "reached" and result["collisions"] == 0 and result["min_clearance_mm"] >= 19.5
+    assert client.get(f"/api/tasks/{status['id']}/world").json()["obstacles"] == [
+        {"box": {"centre_mm": [1250.0, 0.0, 360.0], "size_mm": [500.0, 1000.0, 720.0], "yaw_deg": 0.0}}]
+    response = client.post("/api/tasks", json={**body, "obstacles": [{"sphere": {"centre_mm": [0, 0, 0]}}]})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "obstacles", "0", "sphere", "radius_mm"]

@@ -35,15 +35,15 @@ TARGET_PATH_POINTS = 600  # points of a moving target's whole path (thinned beyo
 
 
 def task_world(task: Task) -> dict[str, Any]:
-    """What a task puts in the world besides the robot: the obstacles on the floor (as the scenario
-    file gives them, mm), the base footprint (length, width in mm) and, for a moving target, the
+    """What a task puts in the world besides the robot: the obstacles on the floor and in space (as
+    the scenario file gives them, mm), the base footprint (length, width in mm) and, for a moving target, the
     target's whole path (world frame, mm; null for a static target)."""
     path = None
     if task.trajectory is not None:
         rounds = min(task.trajectory.rounds, task.max_rounds)
         picked = thin_indices(rounds + 1, TARGET_PATH_POINTS)
         path = [[round(v, 2) for v in task.trajectory.target_mm(r)] for r in picked]
-    return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": list(task.obstacles),
+    return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": [*task.obstacles, *task.solids],
             "footprint_mm": list(task.model.base.footprint_mm)}
 
 

@@ -12,7 +12,8 @@ const Y = new THREE.Vector3(0, 1, 0);
 const OBSTACLE_HEIGHT_M = 0.6;  // obstacles are 2-D (floor plan): drawn as 0.6 m tall blocks
 export const OBSTACLE_COLOR = 0xb07cf7;
 
-/** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded. */
+/** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded;
+ * 3-D boxes, cylinders and spheres as they are. */
 function obstacleMeshes(obstacles) {
   const group = new THREE.Group();
   const material = new THREE.MeshStandardMaterial({ color: OBSTACLE_COLOR, roughness: 0.7, transparent: true, opacity: 0.9 });
@@ -24,6 +25,18 @@ function obstacleMeshes(obstacles) {
       geometry = new THREE.CylinderGeometry(r, r, OBSTACLE_HEIGHT_M, 48);
       geometry.rotateX(Math.PI / 2);  // the cylinder's axis (y) becomes z
       geometry.translate(item.circle.centre_mm[0] * MM, item.circle.centre_mm[1] * MM, OBSTACLE_HEIGHT_M / 2);
+    } else if (item.box) {  // 3-D obstacles: as given (centre, sizes, yaw about z)
+      geometry = new THREE.BoxGeometry(...item.box.size_mm.map((v) => v * MM));
+      geometry.rotateZ(((item.box.yaw_deg || 0) * Math.PI) / 180);
+      geometry.translate(...item.box.centre_mm.map((v) => v * MM));
+    } else if (item.cylinder) {
+      const r = item.cylinder.radius_mm * MM;
+      geometry = new THREE.CylinderGeometry(r, r, item.cylinder.height_mm * MM, 48);
+      geometry.rotateX(Math.PI / 2);
+      geometry.translate(...item.cylinder.centre_mm.map((v) => v * MM));
+    } else if (item.sphere) {
+      geometry = new THREE.SphereGeometry(item.sphere.radius_mm * MM, 32, 16);
+      geometry.translate(...item.sphere.centre_mm.map((v) => v * MM));
     } else {
       const shape = new THREE.Shape(item.polygon.points_mm.map(([x, y]) => new THREE.Vector2(x * MM, y * MM)));
       geometry = new THREE.ExtrudeGeometry(shape, { depth: OBSTACLE_HEIGHT_M, bevelEnabled: false });  // along +z
