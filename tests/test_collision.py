@@ -205,6 +205,20 @@ def test_escapes_and_adaptive_steps_keep_the_clearance(changes):
     assert out["min_clearance_mm"] >= request.clearance_mm - SWEEP_RESOLUTION_MM / 2
 
 
+def test_an_agent_in_another_process_gets_the_shapes_and_the_scene():
+    """What travels in the round-1 CFP (JSON) is enough to rebuild the agents' collision checks."""
+    from momas.control.contract_terms import KinematicsPool, contract_terms, contractor_from_terms
+    from momas.control.collision import checker_for, scene_terms
+
+    task = resolve(load_scenario_file(TABLE_REACH))
+    terms = json.loads(json.dumps({"task": contract_terms(task), **scene_terms(task)}))
+    agent = contractor_from_terms("joint3", terms["task"], KinematicsPool())
+    remote = checker_for(agent.kinematics.model, terms["scene"])
+    assert agent.kinematics.model.geometry == task.model.geometry
+    key = task.initial.key()
+    assert remote.distances_mm(key) == task_checker(task).distances_mm(key)
+
+
 def test_a_task_without_3d_obstacles_has_no_scene_and_no_new_keys():
     task = resolve(TaskRequest(scenario=2))
     assert task_checker(task) is None and task.solids == ()

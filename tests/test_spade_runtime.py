@@ -154,14 +154,17 @@ def test_moving_target_and_obstacles_give_the_direct_results():
     """The system agents (target localisation, perception) run on the spade runtime too."""
     cases = {"circle": TaskRequest(target_mm=(700, 0, 900), joints_deg=(0, 45, 45, 0, 0, 0), trajectory="circle",
                                    trajectory_params={"radius": 200, "speed": 5, "rounds": 30}),
-             "blocked path": load_scenario_file(BLOCKED)}
+             "blocked path": load_scenario_file(BLOCKED),
+             "table reach": load_scenario_file(BLOCKED.with_name("table_reach.yaml"))}
     for case, request in cases.items():
         direct = run_task(request)
         spade = run_task(request, "spade", options=PATIENT)
         assert without_runtime(direct) == ("direct", without_runtime(spade)[1]), case
         assert trace_text(spade) == trace_text(direct), case
         assert spade.lost_agents == []
-    assert result_json(spade)["obstacles"] == {"count": 1, "collisions": 0}
+        if case == "blocked path":
+            assert result_json(spade)["obstacles"] == {"count": 1, "collisions": 0}
+    assert result_json(spade)["collisions"] == 0  # the table: the CFP's scene, the robot document's shapes
 
 
 def test_contractors_rebuilt_from_the_terms_move_a_prismatic_joint_by_the_translation_step():
