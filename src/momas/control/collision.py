@@ -52,7 +52,7 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
     if unknown:
         raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(keys)})")
     centre = spec.get("centre_mm")
-    if not (isinstance(centre, list) and len(centre) == 3 and all(_finite(v) and abs(v) <= MAX_SOLID_MM for v in centre)):
+    if not (isinstance(centre, list) and len(centre) == 3 and all(finite_number(v) and abs(v) <= MAX_SOLID_MM for v in centre)):
         raise InvalidInput(f"{where}.{kind}.centre_mm: must be three finite numbers [x, y, z] in mm")
     out: dict[str, Any] = {"centre_mm": [float(v) for v in centre]}
     if kind == "box":
@@ -60,7 +60,7 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
         if not (isinstance(size, list) and len(size) == 3 and all(_size(v) for v in size)):
             raise InvalidInput(f"{where}.box.size_mm: must be three numbers in (0, {MAX_SOLID_MM:g}] mm [lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
-        if not _finite(yaw) or abs(yaw) > 360:
+        if not finite_number(yaw) or abs(yaw) > 360:
             raise InvalidInput(f"{where}.box.yaw_deg: must be a number in -360..360 deg, got {yaw!r}")
         out.update(size_mm=[float(v) for v in size], yaw_deg=float(yaw))
     else:
@@ -72,12 +72,13 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
     return {kind: out}
 
 
-def _finite(v: Any) -> bool:
+def finite_number(v: Any) -> bool:
+    """A finite int or float (not a bool)."""
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _size(v: Any) -> bool:
-    return _finite(v) and 0 < v <= MAX_SOLID_MM
+    return finite_number(v) and 0 < v <= MAX_SOLID_MM
 
 
 def is_solid(item: dict) -> bool:
@@ -144,12 +145,10 @@ class CollisionChecker:
         self._reach_base_mm, self._reach_joint_mm = _reach_bounds(model)
         n = model.n_joints
         bodies = [body_of(s.frame, n) for s in model.geometry]
-        candidates = [(i, j) for i in range(len(bodies)) for j in range(i + 1, len(bodies))
-                      if abs(bodies[i] - bodies[j]) > 1]
-        self._pairs: list[tuple[int, int]] = candidates
         reference = self._placed(_reference_key(model))
-        self._pairs = [(i, j) for i, j in candidates if self._distance(self._robot[i], reference[i],
-                                                                       self._robot[j], reference[j]) > 0]
+        self._pairs = [(i, j) for i in range(len(bodies)) for j in range(i + 1, len(bodies))
+                       if abs(bodies[i] - bodies[j]) > 1
+                       and self._distance(self._robot[i], reference[i], self._robot[j], reference[j]) > 0]
         self._margins: dict[tuple[float, ...], float] = {}
 
     def _placed(self, key) -> list:

@@ -19,7 +19,7 @@ import shapely.ops
 from shapely.geometry import Point, Polygon, box
 from shapely.affinity import rotate, translate
 
-from momas.control.collision import SOLID_KINDS, parse_solid
+from momas.control.collision import SOLID_KINDS, finite_number as _finite, parse_solid
 from momas.errors import InvalidInput
 
 SONAR_COUNT = 24
@@ -61,10 +61,6 @@ def parse_obstacles(items: Any) -> tuple[dict, ...]:
                 raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
             out.append({"polygon": {"points_mm": [[float(x), float(y)] for x, y in points]}})
     return tuple(out)
-
-
-def _finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _points(points: list) -> bool:

@@ -22,7 +22,7 @@ import numpy as np
 
 from momas.errors import InvalidInput, RobotFileError
 from momas.limits import MAX_JOINTS
-from momas.robot.geometry import CollisionShape, parse_geometry
+from momas.robot.geometry import CollisionShape, parse_geometry, rows as _rows
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
@@ -230,10 +230,6 @@ def compile_chain(steps: list[tuple[str, np.ndarray, int | None]]) -> tuple[Chai
             pending = np.eye(4)
     frames.append(ChainFrame("tool", _rows(pending), None))
     return tuple(frames)
-
-
-def _rows(t: np.ndarray) -> tuple[tuple[float, float, float, float], ...]:
-    return tuple(tuple(float(v) for v in row) for row in t)  # type: ignore[return-value]
 
 
 def dh_steps(rows: tuple[DHRow, ...], convention: str) -> list[tuple[str, np.ndarray, int | None]]:
