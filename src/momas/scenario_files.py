@@ -21,9 +21,11 @@ key is optional except a target (`target_mm`, or `scenario: N` for a thesis scen
     target_orientation_deg: [0, 90, 0]   # psi, theta, phi (world frame, Euler z-x-z)
     orientation_weight_mm_per_deg: 5
     trajectory: {type: circle, centre: [600, 0, 900], radius: 200, speed: 2, rounds: 300}
-    obstacles:                           # on the floor, world frame (mm)
+    obstacles:                           # world frame (mm): on the floor (2-D) or in space (3-D)
       - circle: {centre_mm: [2000, 0], radius_mm: 300}
       - polygon: {points_mm: [[1000, 500], [1500, 500], [1500, 900]]}
+      - box: {centre_mm: [1250, 0, 360], size_mm: [500, 1000, 720], yaw_deg: 0}
+    clearance_mm: 20                     # the margin every body keeps to the 3-D obstacles
 
 A bad file gets one error naming the file and the key. `load_scenario_file` checks each key
 against the schema; the checks that need several keys or the robot (joint limits, obstacles,
