@@ -86,6 +86,7 @@ nav:
       - Obstacles: features/obstacles.md
       - Timed trajectories: features/timed-trajectories.md
       - ROS 2 bags: features/ros2.md
+      - Link geometry and 3-D obstacles: features/geometry.md
   - Design:
       - Architecture: architecture.md
       - The system specification: spec.md

@@ -23,6 +23,7 @@ import numpy as np
 from momas.errors import InvalidInput, RobotFileError
 from momas.limits import MAX_JOINTS
 from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
+from momas.robot.geometry import CollisionShape, parse_geometry, rows as _rows
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
 
 BASE_KINDS = ("differential_drive", "fixed")
@@ -140,6 +141,7 @@ class RobotModel:
     base: BaseSpec
     source: RobotSource | None = None
     motion_limits: MotionLimits | None = None  # velocity, acceleration, jerk, effort (momas.robot.motion_limits)
+    geometry: tuple[CollisionShape, ...] = ()  # collision shapes (momas.robot.geometry); () if none
 
     @property
     def n_joints(self) -> int:
@@ -233,10 +235,6 @@ def compile_chain(steps: list[tuple[str, np.ndarray, int | None]]) -> tuple[Chai
     return tuple(frames)
 
 
-def _rows(t: np.ndarray) -> tuple[tuple[float, float, float, float], ...]:
-    return tuple(tuple(float(v) for v in row) for row in t)  # type: ignore[return-value]
-
-
 def dh_steps(rows: tuple[DHRow, ...], convention: str) -> list[tuple[str, np.ndarray, int | None]]:
     """The chain steps of DH rows.
 
@@ -285,22 +283,27 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         spec = _require(data, "urdf", dict, fail)
         if urdf_loader is None:
             raise fail("urdf", "not allowed here")
-        frames, joints, robot_source = urdf_loader(spec, fail)
+        frames, joints, robot_source, geometry = urdf_loader(spec, fail)
     else:
+        geometry = ()
         frames, joints, robot_source = _parse_chain(data, fail)
         if len(joints) > MAX_JOINTS:
             raise fail("chain", f"{len(joints)} joints: at most {MAX_JOINTS} are allowed")
     motion_limits = parse_motion_limits(data.get("motion_limits"), joints, base.mobile, fail,
                                         known=robot_source.urdf_limits)
+    mount_mm = (float(mount[0]), float(mount[1]), float(mount[2]))
+    if "geometry" in data:
+        geometry = parse_geometry(data["geometry"], frames, joints, mount_mm, base.footprint_mm, fail)
     return RobotModel(
         name=str(data.get("name", source)),
         description=str(data.get("description", "")),
         frames=frames,
         joints=joints,
-        mount_mm=(float(mount[0]), float(mount[1]), float(mount[2])),
+        mount_mm=mount_mm,
         base=base,
         source=robot_source,
         motion_limits=motion_limits,
+        geometry=geometry,
     )
 
 

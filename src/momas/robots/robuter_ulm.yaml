@@ -36,3 +36,17 @@ motion_limits:
     joint6: {effort_nm: 10}
   base: {velocity_mm_s: 300, acceleration_mm_s2: 300, jerk_mm_s3: 1500,
          angular_velocity_deg_s: 45, angular_acceleration_deg_s2: 90, angular_jerk_deg_s3: 450}
+# Collision geometry (momas.robot.geometry). ESTIMATES: the thesis gives the MDH table and no link
+# dimensions; these are round sizes of the same order as the RobuTER/ULM's photographs, chosen to
+# enclose the links rather than to model them.
+geometry:
+  base: {height_mm: 400}                # the footprint_mm box, 400 mm high, standing on the floor
+  links:                                # from each frame to the next one (momas robots --json shows them)
+    - {shape: cylinder, radius_mm: 90}  # mount column: R_M up to joint 1 (290 mm)
+    - {shape: capsule, radius_mm: 80}   # joint1: the shoulder offset (108 mm)
+    - {shape: capsule, radius_mm: 70}   # joint2: the upper arm (402 mm, 113 mm offset)
+    - {shape: capsule, radius_mm: 60}   # joint3: the forearm (389 mm)
+    - {shape: capsule, radius_mm: 60}   # joint4: no length: a sphere at the wrist centre
+    - {shape: cylinder, radius_mm: 45}  # joint5: wrist to the effector point (220 mm), flat at the end
+    - null                              # joint6: no length (the gripper box below is its body)
+  gripper: {size_mm: [90, 90, 100]}     # box in the effector frame, ending at the effector point
