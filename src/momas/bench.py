@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from momas.api import TaskRequest, build_agents, resolve
+from momas.bench_load import cpu_s, local_server
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
 from momas.versions import software_versions
@@ -100,21 +101,21 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
 
         result = run_task(task, "spade", count, options)  # also starts the platform
         rounds, deliveries = result.rounds, counts["deliveries"]
-        server = _local_server(deployment) if xmpp else None
+        server = local_server(deployment) if xmpp else None
         if xmpp:
             server_kind = server.kind if server else None  # None: a server on another machine
         else:
             server_kind = ProsodyServer.kind  # the platform's embedded server
         processes = {"supervisor process": None, **({"agents process": helper.pid} if helper else {}),
                      **({server.kind: server.pid()} if server else {})}
-        best, cpu_s = float("inf"), {}
+        best, used_s = float("inf"), {}
         for _ in range(repeats):
-            before = {name: _cpu_s(pid) for name, pid in processes.items()}
+            before = {name: cpu_s(pid) for name, pid in processes.items()}
             start = time.perf_counter()
             run_task(task, "spade", None, options)
             elapsed = time.perf_counter() - start
             if elapsed < best:
-                best, cpu_s = elapsed, {name: _cpu_s(pid) - before[name] for name, pid in processes.items()}
+                best, used_s = elapsed, {name: cpu_s(pid) - before[name] for name, pid in processes.items()}
     finally:
         if helper is not None:
             helper.terminate()
@@ -148,29 +149,13 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
         "rounds_per_s": rounds / best,
         "us_per_round": best / rounds * 1e6,
         "messages_per_s": deliveries / best,
-        "cpu_us_per_round": {name: s / rounds * 1e6 for name, s in cpu_s.items()},
+        "cpu_us_per_round": {name: s / rounds * 1e6 for name, s in used_s.items()},
         "floor_us_per_round": floor_s * 1e6,
         "floor_rounds": floor_rounds,
         "python": platform.python_version(),
         "machine": platform.machine(),
         "versions": software_versions(server_kind),
     }
-
-
-def _cpu_s(pid: int | None) -> float:
-    """CPU seconds (user + system) used so far by process `pid` (None: this process; Linux /proc)."""
-    if pid is None:
-        return time.process_time()
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _local_server(deployment: str | None):
-    """The project's XMPP server running on this machine from the deployment file's folder, or None."""
-    from momas.runtime.spade.deployment import deployment_path
-    from momas.runtime.spade.servers import running_server
-
-    return running_server(deployment_path(deployment).resolve().parent)
 
 
 def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[str, Any]:

@@ -29,10 +29,33 @@ def register(commands) -> None:
     bench.add_argument("--long-run", type=int, metavar="ROUNDS",
                        help="memory: peak resident memory of `momas run` for ROUNDS rounds, without and with --trace "
                             "(e.g. 2000000)")
+    add_load_options(bench)
     bench.set_defaults(handler=cmd_bench)
 
 
+def add_load_options(bench) -> None:
+    """The load benchmark's options (momas.bench_load, docs/performance.md "Load")."""
+    from momas.bench_load import DEFAULT_LOAD_ROUNDS, DEFAULT_P99_LIMIT_MS, DEFAULT_SEARCH_BUDGET_S
+
+    bench.add_argument("--concurrent-tasks", type=integer, metavar="N",
+                       help="load: N spade tasks at once over one XMPP server (--xmpp, or the embedded one); "
+                            "rounds/s, p50/p99 round time, every result checked against direct")
+    bench.add_argument("--find-max-concurrent", action="store_true",
+                       help="load: the most tasks at once whose p99 round time stays under --p99-limit-ms "
+                            "(doubling, then bisection)")
+    bench.add_argument("--rounds", type=integer, default=DEFAULT_LOAD_ROUNDS, metavar="N",
+                       help=f"load: at most N rounds per task (default {DEFAULT_LOAD_ROUNDS})")
+    bench.add_argument("--p99-limit-ms", type=float, default=DEFAULT_P99_LIMIT_MS, metavar="MS",
+                       help=f"--find-max-concurrent: the bar (default {DEFAULT_P99_LIMIT_MS:g} ms)")
+    bench.add_argument("--search-budget-s", type=float, default=DEFAULT_SEARCH_BUDGET_S, metavar="S",
+                       help=f"--find-max-concurrent: no new run after S seconds (default {DEFAULT_SEARCH_BUDGET_S:g})")
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.concurrent_tasks is not None or args.find_max_concurrent:
+        data, lines = _bench_load(args)
+        print(json.dumps(data) if args.json else "\n".join(lines))
+        return 0 if data["identical"] else 5
     if args.sweep:
         data, lines = _bench_sweep(args)
     elif args.dof is not None:
@@ -82,6 +105,35 @@ def _bench_spade(args: argparse.Namespace, repeats: int) -> tuple[dict, list[str
         f"  SPADE's own floor (21 messages a round, no work, {data['floor_rounds']} rounds): "
         f"{data['floor_us_per_round']:.0f} us per round",
     ]
+
+
+def _load_line(run: dict) -> str:
+    ms = run["round_ms"]
+    return (f"  {run['tasks']:>4} tasks: {run['rounds']:,} rounds in {run['wall_s']:.1f} s, {run['rounds_per_s']:,.0f} rounds/s; "
+            f"round p50 {ms['p50']:.1f} ms, p99 {ms['p99']:.1f} ms; identical to direct {run['identical_to_direct']}/{run['tasks']}"
+            + (f", degraded {run['degraded']}" if run["degraded"] else ""))
+
+
+def _bench_load(args: argparse.Namespace) -> tuple[dict, list[str]]:
+    """--concurrent-tasks N or --find-max-concurrent (always the spade runtime); data["identical"]:
+    every result equal to direct's."""
+    from momas.bench_load import bench_load, find_max_concurrent
+
+    if args.concurrent_tasks is not None and args.find_max_concurrent:
+        raise InvalidInput("concurrent_tasks: give --concurrent-tasks N or --find-max-concurrent, not both")
+    if not 0 < args.p99_limit_ms <= 60_000:
+        raise InvalidInput(f"p99_limit_ms: must be a number in (0, 60000] ms, got {args.p99_limit_ms:g}")
+    runtime_reports(args.log_level)
+    if args.find_max_concurrent:
+        data = find_max_concurrent(args.rounds, args.xmpp, args.deployment, args.p99_limit_ms, args.search_budget_s)
+        runs = data["runs"]
+        data["identical"] = all(not run["mismatched_tasks"] for run in runs)
+        cut = "" if data["search_complete"] else f" (search cut short after {data['search_s']:.0f} s)"
+        return data, [f"{data['benchmark']}:", *(_load_line(run) for run in runs),
+                      f"  most tasks at once with p99 < {data['p99_limit_ms']:g} ms: {data['max_concurrent_tasks']}{cut}"]
+    data = bench_load(args.concurrent_tasks, args.rounds, args.xmpp, args.deployment)
+    data["identical"] = not data["mismatched_tasks"]
+    return data, [f"{data['benchmark']}, agents: {data['agents']['where']}:", _load_line(data)]
 
 
 def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:

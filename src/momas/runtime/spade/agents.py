@@ -51,7 +51,6 @@ log = logging.getLogger("momas.runtime.spade")
 
 _INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
-_SIGNS_OF_LIFE = (*_ANSWERS, Performative.NOT_UNDERSTOOD)
 IDLE_RECEIVE_S = 3600.0
 
 
@@ -393,6 +392,16 @@ class SupervisorHost(AclAgent):
             raise behaviour.error
 
 
+def _in_time(acl: ACLMessage, supervisor: Supervisor) -> bool:
+    """A message from a lost contractor that shows it is back in time: an answer to the open
+    round's call, or a NOT_UNDERSTOOD (it was restarted). An answer to an earlier round is not: a
+    process that was stopped or cut off answers its backlog first, and waiting for it again then
+    would lose it a second time (a partition: docs/failures.md)."""
+    if acl.performative is Performative.NOT_UNDERSTOOD:
+        return True
+    return acl.performative in _ANSWERS and acl.in_reply_to == supervisor.call_id
+
+
 class RunTask(LeanMessaging, OneShotBehaviour):
     """JADE's ContractNetInitiator for one task: rounds until the supervisor finishes.
 
@@ -429,8 +438,9 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         while not supervisor.finished:
             if not supervisor.phase.open:
                 raise RuntimeError(f"the supervisor neither finished nor opened a round (phase {supervisor.phase.value})")
-            remaining = self._deadline - loop.time()
-            message = await self.receive(timeout=remaining) if remaining > 0 else None
+            # Past the deadline, the answers already received still count (a flood of late ones,
+            # from an agent back from a partition, must not make the others miss it).
+            message = await self.receive(timeout=max(self._deadline - loop.time(), 0.0))
             if message is None:
                 if loop.time() >= self._deadline:
                     await self._deadline_passed()
@@ -456,7 +466,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                 continue
             if host.local_peer(sender) is None:
                 self._full_jids[name] = str(message.sender)  # its latest resource
-            if name in supervisor.lost_now and acl.performative in _SIGNS_OF_LIFE:
+            if name in supervisor.lost_now and _in_time(acl, supervisor):
                 supervisor.agent_back(name)
                 log.info("%s: %s is back; it takes part again from the next round", supervisor.conversation_id, name)
             if acl.performative is Performative.NOT_UNDERSTOOD:
