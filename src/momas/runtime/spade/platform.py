@@ -188,6 +188,11 @@ class SpadePlatform:
                 host.supervisor_of.pop(supervisor.conversation_id, None)
         return supervisor.result("spade")
 
+    def connected(self) -> bool:
+        """Every agent of this platform still has its XMPP connection."""
+        agents = [*self.contractors.values(), *([self.supervisor] if self.supervisor else [])]
+        return all(agent.client.is_connected() for agent in agents)
+
     def stop(self) -> None:
         agents = [*self.contractors.values(), *([self.supervisor] if self.supervisor else [])]
         run_on_loop(self._stop_agents(agents))
@@ -258,6 +263,12 @@ def _platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tupl
                   remote: tuple[str, ...]) -> SpadePlatform:
     key = (options.xmpp, options.deployment, remote)
     platform = _platforms.get(key)
+    if platform is not None and not platform.connected():  # the server went away (restarted?): log in again
+        log.warning("xmpp: the agents of this process lost the XMPP server at %s; logging in again",
+                    options.xmpp or "(embedded)")
+        del _platforms[key]
+        platform.stop()
+        platform = None
     if platform is None:
         if options.xmpp is None:
             if not _embedded:

@@ -1,0 +1,126 @@
+"""The spade runtime when the network misbehaves (docs/failures.md): an agents process cut off for
+3 s in the middle of a task (SIGSTOP/SIGCONT: its messages wait in the server and the kernel, as
+behind a dead link), and the XMPP server restarted mid-task. Real Prosody servers, real `momas
+agents` processes; every wait has a deadline and waits for a condition."""
+
+import logging
+import os
+import re
+import signal
+import threading
+from dataclasses import replace
+
+import pytest
+
+from conftest import AgentsProcess
+from momas.acl.message import Performative
+from momas.api import TaskRequest, result_json, run_task
+from momas.errors import PlatformError
+from momas.runtime.options import RuntimeOptions
+from momas.runtime.spade.platform import shutdown
+from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
+
+pytestmark = [pytest.mark.spade, pytest.mark.slow]
+GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
+PARTITION_ROUND = 20
+PARTITION_S = 3.0  # how long the agents process is cut off (the fault itself, not a wait)
+
+
+@pytest.fixture
+def server():
+    s = Server()
+    yield s
+    s.close()
+
+
+class Partition:
+    """An observer that cuts the agents process `pid` off (SIGSTOP) when round PARTITION_ROUND's
+    INFORM goes out, and lets it go on (SIGCONT) PARTITION_S later; it notes the round open then."""
+
+    def __init__(self, pid: int):
+        self.pid, self.round, self.resumed_in_round = pid, 0, None
+        self._timer = threading.Timer(PARTITION_S, self._resume)
+
+    def __call__(self, message) -> None:
+        if message.performative is Performative.INFORM and message.sender == "supervisor":
+            self.round = message.content["round"]
+            if self.round == PARTITION_ROUND and not self._timer.is_alive() and self.resumed_in_round is None:
+                os.kill(self.pid, signal.SIGSTOP)
+                self._timer.start()
+
+    def _resume(self) -> None:
+        self.resumed_in_round = self.round
+        os.kill(self.pid, signal.SIGCONT)
+
+    def close(self) -> None:
+        self._timer.cancel()
+        os.kill(self.pid, signal.SIGCONT)
+
+
+def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server, caplog):
+    a, b = AgentsProcess(server.options, GROUP_A), AgentsProcess(server.options, GROUP_B)
+    partition = Partition(a.pid)
+    options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],
+                             remote_agents=CONTRACTORS)
+    request = TaskRequest(scenario=2, compat="thesis")
+    outcome = {}
+    task = threading.Thread(target=lambda: outcome.update(result=run_task(request, "spade", partition, options)))
+    try:
+        with caplog.at_level(logging.INFO, logger="momas"):
+            task.start()
+            task.join(WAIT_S)  # nothing hangs: every wait of the runtime has a deadline
+            assert not task.is_alive(), f"the task did not end within {WAIT_S:g} s (round {partition.round})"
+    finally:
+        partition.close()
+        a.stop(), b.stop()
+    result = outcome["result"]
+    assert partition.resumed_in_round is not None and result.rounds > partition.resumed_in_round
+    data = result_json(result)
+    assert data["status"] in ("stalled", "reached") and data["degraded"] is True
+    lines = [r.getMessage() for r in caplog.records]
+    for name in GROUP_A:  # a missed round is no proposal; one line lost, one line back, per agent
+        records = [lost for lost in data["lost_agents"] if lost["name"] == name]
+        assert records == [{"name": name, "round_lost": PARTITION_ROUND, "round_back": records[0]["round_back"]}]
+        assert partition.resumed_in_round <= records[0]["round_back"] < result.rounds
+        lost_lines = [line for line in lines if f"{name} did not answer" in line]
+        assert len(lost_lines) == 1 and f"did not answer round {PARTITION_ROUND} " in lost_lines[0], lost_lines
+        assert sum(f"{name} is back" in line for line in lines) == 1
+
+
+def test_the_xmpp_server_restarted_mid_task_breaks_it_off_in_one_line_and_the_next_task_runs(server):
+    agents = AgentsProcess(server.options, CONTRACTORS)
+    options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],
+                             remote_agents=CONTRACTORS)
+    under_way, outcome = threading.Event(), {}
+
+    def observer(message):
+        if message.performative is Performative.INFORM and message.content["round"] == 3:
+            under_way.set()
+
+    def first_task():
+        try:
+            run_task(TaskRequest(scenario=2, compat="thesis"), "spade", observer, options)
+        except PlatformError as exc:
+            outcome["error"] = exc
+
+    task = threading.Thread(target=first_task)
+    try:
+        task.start()
+        assert under_way.wait(WAIT_S), "the task did not get under way"
+        server.kill()
+        server.server.start()  # back at once, on the same port
+        task.join(WAIT_S)  # never a hang: the round's deadline ends it
+        assert not task.is_alive(), "the task did not end after the server restart"
+        back = stderr_lines(agents, "logged in again")  # the agents process: lost once, in again once
+        assert sum("lost the XMPP server" in line for line in back) == 1 and len(back) == 2, back
+        wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "one session per agent after the restart")
+        request = TaskRequest(scenario=1, compat="thesis")
+        again = run_task(request, "spade", None, replace(options, deadline_ms=20_000))
+    finally:
+        agents.stop()
+        shutdown()
+    error = outcome["error"]  # PlatformError: one line on the command line, exit 4
+    assert error.exit_code == 4 and "\n" not in str(error)
+    assert re.search(r"connection to the XMPP server at localhost:\d+ was lost in round \d+", str(error)), error
+    a, b = result_json(again), result_json(run_task(request))
+    assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct") and a == b
