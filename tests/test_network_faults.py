@@ -13,14 +13,14 @@ from dataclasses import replace
 import pytest
 
 from conftest import AgentsProcess
-from momas.acl.message import Performative
-from momas.api import TaskRequest, result_json, run_task
+from momas.acl.message import ACLMessage, Performative
+from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.errors import PlatformError
 from momas.runtime.options import RuntimeOptions
+from momas.runtime.spade.agents import _in_time
 from momas.runtime.spade.platform import shutdown
 from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
-pytestmark = [pytest.mark.spade, pytest.mark.slow]
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
 PARTITION_ROUND = 20
 PARTITION_S = 3.0  # how long the agents process is cut off (the fault itself, not a wait)
@@ -57,6 +57,30 @@ class Partition:
         os.kill(self.pid, signal.SIGCONT)
 
 
+def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
+    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1)))
+    messages = supervisor.start()
+    for contractor in contractors:  # round 1 without joint1's answer
+        if contractor.name != "joint1":
+            for reply in [r for m in messages if contractor.name in m.receivers for r in contractor.handle(m)]:
+                supervisor.handle(reply)
+    supervisor.on_deadline()  # joint1 lost in round 1; round 2 open
+    assert supervisor.call_id == "round-2" and "joint1" in supervisor.lost_now
+
+    def answer(performative, call):
+        return ACLMessage(performative, "joint1", ("supervisor",), supervisor.conversation_id, {"round": 1},
+                          in_reply_to=call)
+
+    assert not _in_time(answer(Performative.PROPOSE, "round-1"), supervisor)  # its backlog: still catching up
+    assert not _in_time(answer(Performative.REFUSE, "round-1"), supervisor)
+    assert _in_time(answer(Performative.PROPOSE, "round-2"), supervisor)
+    assert _in_time(answer(Performative.REFUSE, "round-2"), supervisor)
+    assert _in_time(answer(Performative.NOT_UNDERSTOOD, None), supervisor)  # restarted: it gets the CFP again
+    assert not _in_time(answer(Performative.INFORM, "round-2"), supervisor)
+
+
+@pytest.mark.spade
+@pytest.mark.slow
 def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server, caplog):
     a, b = AgentsProcess(server.options, GROUP_A), AgentsProcess(server.options, GROUP_B)
     partition = Partition(a.pid)
@@ -87,6 +111,8 @@ def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server
         assert sum(f"{name} is back" in line for line in lines) == 1
 
 
+@pytest.mark.spade
+@pytest.mark.slow
 def test_the_xmpp_server_restarted_mid_task_breaks_it_off_in_one_line_and_the_next_task_runs(server):
     agents = AgentsProcess(server.options, CONTRACTORS)
     options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],

@@ -216,11 +216,10 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
     """The largest number of concurrent tasks whose p99 round time stays under `p99_limit_ms` and
     whose results all equal direct: doubling from 1 until a run fails the bar, then bisection
     between the last that held and the first that did not; no new run starts after `budget_s`
-    seconds (the answer is then the best found, and says the search was cut short)."""
+    seconds of search (the answer is then the best found, and says the search was cut short)."""
     check_load_args(None, rounds)
     if not 0 < budget_s <= 86_400:
         raise InvalidInput(f"search_budget_s: must be a number in (0, 86400] s, got {budget_s:g}")
-    started = time.perf_counter()
     runs: list[dict] = []
 
     def holds(tasks: int) -> bool:
@@ -234,6 +233,7 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
 
     with contractors(xmpp, deployment) as served:
         load = _Load(xmpp, deployment, rounds, served)
+        started = time.perf_counter()
         good, bad = 0, None
         while bad is None and time_left():
             tasks = min(max(1, 2 * good), max_tasks)
