@@ -378,16 +378,34 @@ class ServeTasks(LeanMessaging, CyclicBehaviour):
 
 
 class SupervisorHost(AclAgent):
-    """The SPADE agent of the supervisor: one `RunTask` behaviour per task."""
+    """The SPADE agent of the supervisor: one `RunTask` behaviour per task.
+
+    A message goes to its task's behaviour by its thread (the conversation id) through a dict, not
+    by matching it against every behaviour's template in turn: with N tasks at once, that costs N
+    matches a message (docs/performance.md, "Load"). The routing is the same: each RunTask's
+    template is its thread."""
 
     def __init__(self, deployment: Deployment):
         super().__init__(SUPERVISOR, deployment)
+        self._tasks: dict[str, RunTask] = {}  # conversation id -> its running behaviour
+
+    def dispatch(self, msg: Message) -> list:
+        behaviour = self._tasks.get(msg.thread)
+        if behaviour is None:
+            return super().dispatch(msg)
+        behaviour.queue.put_nowait(msg)
+        return []
 
     async def run_task(self, supervisor: Supervisor, deadline_s: float,
                        observer: Callable[[ACLMessage], None] | None) -> None:
         behaviour = RunTask(supervisor, deadline_s, observer)
-        self.add_behaviour(behaviour, Template(thread=supervisor.conversation_id))
-        await behaviour.join()
+        conversation = supervisor.conversation_id
+        self.add_behaviour(behaviour, Template(thread=conversation))
+        self._tasks[conversation] = behaviour
+        try:
+            await behaviour.join()
+        finally:
+            self._tasks.pop(conversation, None)
         if behaviour.error is not None:
             raise behaviour.error
 
