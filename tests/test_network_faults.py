@@ -1,5 +1,5 @@
 """The spade runtime when the network misbehaves (docs/failures.md): an agents process cut off for
-3 s in the middle of a task (SIGSTOP/SIGCONT: its messages wait in the server and the kernel, as
+3 s in the middle of a task (SIGSTOP/SIGCONT; its messages wait in the server and the kernel, as
 behind a dead link), and the XMPP server restarted mid-task. Real Prosody servers, real `momas
 agents` processes; every wait has a deadline and waits for a condition."""
 
@@ -23,7 +23,9 @@ from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
 PARTITION_ROUND = 20
-PARTITION_S = 3.0  # how long the agents process is cut off (the fault itself, not a wait)
+PARTITION_S = 3.0  # how long the agents process is cut off (the fault itself, not a wait) ...
+PARTITION_MAX_ROUNDS = 40  # ... or until this many rounds went on without it (a fast machine), if sooner
+DEADLINE_MS = 2500  # most of the partition is the lost round's wait on a fast machine
 
 
 @pytest.fixture
@@ -35,11 +37,14 @@ def server():
 
 class Partition:
     """An observer that cuts the agents process `pid` off (SIGSTOP) when round PARTITION_ROUND's
-    INFORM goes out, and lets it go on (SIGCONT) PARTITION_S later; it notes the round open then."""
+    INFORM goes out, and lets it go on (SIGCONT) PARTITION_S later or when round PARTITION_ROUND +
+    PARTITION_MAX_ROUNDS opens, whichever comes first (the task must outlast the partition); it
+    notes the round open then."""
 
     def __init__(self, pid: int):
         self.pid, self.round, self.resumed_in_round = pid, 0, None
         self._timer = threading.Timer(PARTITION_S, self._resume)
+        self._lock = threading.Lock()
 
     def __call__(self, message) -> None:
         if message.performative is Performative.INFORM and message.sender == "supervisor":
@@ -47,10 +52,15 @@ class Partition:
             if self.round == PARTITION_ROUND and not self._timer.is_alive() and self.resumed_in_round is None:
                 os.kill(self.pid, signal.SIGSTOP)
                 self._timer.start()
+            elif self.round == PARTITION_ROUND + PARTITION_MAX_ROUNDS:
+                self._resume()
 
     def _resume(self) -> None:
-        self.resumed_in_round = self.round
-        os.kill(self.pid, signal.SIGCONT)
+        with self._lock:
+            if self.resumed_in_round is None:
+                self._timer.cancel()
+                self.resumed_in_round = self.round
+                os.kill(self.pid, signal.SIGCONT)
 
     def close(self) -> None:
         self._timer.cancel()
@@ -84,8 +94,8 @@ def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
 def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server, caplog):
     a, b = AgentsProcess(server.options, GROUP_A), AgentsProcess(server.options, GROUP_B)
     partition = Partition(a.pid)
-    options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],
-                             remote_agents=CONTRACTORS)
+    options = RuntimeOptions(deadline_ms=DEADLINE_MS, xmpp=server.options["xmpp"],
+                             deployment=server.options["deployment"], remote_agents=CONTRACTORS)
     request = TaskRequest(scenario=2, compat="thesis")
     outcome = {}
     task = threading.Thread(target=lambda: outcome.update(result=run_task(request, "spade", partition, options)))
