@@ -39,18 +39,23 @@ lock: $(STAMP)
 
 install: $(STAMP) $(VENDOR)/.built
 
-# The web app's browser libraries (three.js, uPlot) from npm, copied into a gitignored folder of the
-# package that the app serves (no CDN).
+# The web app's browser libraries (three.js, uPlot; Swagger UI and ReDoc for /docs and /redoc) from npm,
+# copied into a gitignored folder of the package that the app serves (no CDN); three.js and uPlot are
+# minified by esbuild (npm, a dev dependency), the API viewers' bundles come minified.
 node_modules/.package-lock.json: package.json package-lock.json
 	npm ci --no-audit --no-fund --loglevel=error
 
 $(VENDOR)/.built: node_modules/.package-lock.json
-	mkdir -p $(VENDOR)
-	cp node_modules/three/build/three.module.js node_modules/three/build/three.core.js \
-	   node_modules/three/examples/jsm/controls/OrbitControls.js \
-	   node_modules/uplot/dist/uPlot.esm.js node_modules/uplot/dist/uPlot.min.css $(VENDOR)/
+	rm -rf $(VENDOR) && mkdir -p $(VENDOR)
+	node_modules/.bin/esbuild node_modules/three/build/three.module.js node_modules/three/build/three.core.js \
+	   node_modules/three/examples/jsm/controls/OrbitControls.js node_modules/uplot/dist/uPlot.esm.js \
+	   --minify --log-level=warning --outdir=$(VENDOR) --outbase=node_modules --entry-names=[name]
+	cp node_modules/uplot/dist/uPlot.min.css node_modules/swagger-ui-dist/swagger-ui-bundle.js \
+	   node_modules/swagger-ui-dist/swagger-ui.css node_modules/redoc/bundles/redoc.standalone.js $(VENDOR)/
 	cp node_modules/three/LICENSE $(VENDOR)/three.LICENSE
 	cp node_modules/uplot/LICENSE $(VENDOR)/uPlot.LICENSE
+	cp node_modules/swagger-ui-dist/LICENSE $(VENDOR)/swagger-ui.LICENSE
+	cp node_modules/redoc/LICENSE $(VENDOR)/redoc.LICENSE
 	touch $@
 
 vendor: $(VENDOR)/.built

@@ -99,5 +99,7 @@ def test_the_api_docs_page_keeps_working_with_its_own_policy(client):
     response = client.get("/docs")
     assert response.status_code == 200 and "swagger-ui" in response.text
     policy = response.headers["content-security-policy"]
-    assert "https://cdn.jsdelivr.net" in policy and "'sha256-" in policy and "'unsafe-inline'" not in policy.split(
-        "script-src")[1].split(";")[0]
+    assert "https:" not in policy and "'sha256-" in policy and "'unsafe-inline'" not in policy.split(
+        "script-src")[1].split(";")[0]  # the viewers come from this server (static/vendor), not a CDN
+    for url in ("/static/vendor/swagger-ui-bundle.js", "/static/vendor/swagger-ui.css", "/static/vendor/redoc.standalone.js"):
+        assert url in response.text + client.get("/redoc").text and client.get(url).status_code == 200, url

@@ -1,8 +1,11 @@
 """The FastAPI application of `momas serve`: the JSON API (OpenAPI at /docs) and the page.
 
 Every file the API sends is found by a task or sweep id (and a name from a fixed list or from the
-sweep folder's own listing); no request names a path. The page and its libraries (three.js, uPlot)
-are served from the package (static/, static/vendor/ built from npm by the Makefile): no CDN.
+sweep folder's own listing); no request names a path. The page and its libraries (three.js, uPlot,
+and Swagger UI and ReDoc for /docs and /redoc) are served from the package (static/, static/vendor/
+built from npm by the Makefile): no CDN. Responses over 1 kB are gzipped (not the event streams);
+the static files carry an ETag and `Cache-Control: no-cache` (the browser keeps them and asks again
+each load: 304, no body, while the file is unchanged).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from fastapi import FastAPI, Header, HTTPException, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
 from fastapi.staticfiles import StaticFiles
+from starlette.middleware.gzip import GZipMiddleware
 
 from momas import __version__
 from momas.errors import InvalidInput
@@ -41,6 +45,8 @@ STATIC = Path(str(resources.files("momas.web").joinpath("static")))
 UPDATE_PERIOD_S = 0.1      # live updates: at most 10 a second per client
 LIVE_ROWS_PER_UPDATE = 300  # states per live update (thinned beyond); the full path comes at the end
 SNIFFER_WINDOW_ROUNDS = 50
+GZIP_MIN_BYTES = 1000
+STATIC_CACHE = {"Cache-Control": "no-cache"}  # keep, revalidate by ETag on each load
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
@@ -71,6 +77,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     add_docs_pages(app)
     app.state.tasks, app.state.sweeps = tasks, sweeps
     app.add_middleware(BodyLimits, max_bytes=max_body_bytes)
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES)  # text/event-stream is never compressed
 
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
@@ -108,7 +115,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
 
     @app.get("/", include_in_schema=False)
     async def index():
-        return FileResponse(STATIC / "index.html")
+        return FileResponse(STATIC / "index.html", headers=STATIC_CACHE)
 
     @app.get("/api/health", tags=["app"])
     async def health():
@@ -269,8 +276,17 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
             raise HTTPException(404, f"no figure {name!r} in this sweep")
         return FileResponse(path, media_type="image/png")
 
-    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    app.mount("/static", RevalidatedStaticFiles(directory=STATIC), name="static")
     return app
+
+
+class RevalidatedStaticFiles(StaticFiles):
+    """Starlette's static files (ETag, Last-Modified, 304 on If-None-Match) with STATIC_CACHE."""
+
+    def file_response(self, *args, **kwargs):
+        response = super().file_response(*args, **kwargs)
+        response.headers.update(STATIC_CACHE)
+        return response
 
 
 def resume_point(last_event_id: str | None) -> tuple[int, int]:

@@ -124,19 +124,19 @@ class SecurityMiddleware:
         return headers + [(name, value) for name, value in added if name not in present]
 
 
-DOCS_CDN = "https://cdn.jsdelivr.net"  # where FastAPI's API docs pages load Swagger UI and ReDoc from
+DOCS_VENDOR = "/static/vendor"  # Swagger UI and ReDoc, from npm (make vendor) like three.js: no CDN
 
 
 def docs_page_csp(html: str) -> str:
-    """The policy of an API docs page (/docs, /redoc): FastAPI's, loading its viewer from a CDN."""
-    return content_security_policy(
-        script_src=[DOCS_CDN, *inline_script_hashes(html)],
-        style_src=[DOCS_CDN, "https://fonts.googleapis.com", "'unsafe-inline'"],  # the viewers set styles inline
-        img_src=[DOCS_CDN, "https://fastapi.tiangolo.com"]) + "; font-src https://fonts.gstatic.com; worker-src blob:"
+    """The policy of an API docs page (/docs, /redoc): this server's own files, the page's inline
+    script (its hash), inline styles (both viewers set styles inline) and ReDoc's search worker (blob:)."""
+    return content_security_policy(script_src=inline_script_hashes(html), style_src=["'unsafe-inline'"]) + \
+        "; worker-src blob:"
 
 
 def add_docs_pages(app) -> None:
-    """/docs (Swagger UI) and /redoc (ReDoc), as FastAPI's own, each with its policy."""
+    """/docs (Swagger UI) and /redoc (ReDoc), FastAPI's pages with the viewers served by this server
+    (they work offline), each with its policy."""
     from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 
     def with_policy(page):
@@ -145,8 +145,12 @@ def add_docs_pages(app) -> None:
 
     @app.get("/docs", include_in_schema=False)
     async def swagger_ui():
-        return with_policy(get_swagger_ui_html(openapi_url=app.openapi_url, title=f"{app.title} - API docs"))
+        return with_policy(get_swagger_ui_html(
+            openapi_url=app.openapi_url, title=f"{app.title} - API docs", swagger_favicon_url="data:,",
+            swagger_js_url=f"{DOCS_VENDOR}/swagger-ui-bundle.js", swagger_css_url=f"{DOCS_VENDOR}/swagger-ui.css"))
 
     @app.get("/redoc", include_in_schema=False)
     async def redoc():
-        return with_policy(get_redoc_html(openapi_url=app.openapi_url, title=f"{app.title} - ReDoc"))
+        return with_policy(get_redoc_html(
+            openapi_url=app.openapi_url, title=f"{app.title} - ReDoc", redoc_favicon_url="data:,",
+            redoc_js_url=f"{DOCS_VENDOR}/redoc.standalone.js", with_google_fonts=False))
