@@ -4,12 +4,15 @@ import math
 from importlib import resources
 
 import pytest
+from conftest import momas
 from shapely.affinity import rotate, translate
-from shapely.geometry import Point, box
+from shapely.geometry import Point, Polygon, box
 
 from momas.acl.message import Performative
 from momas.api import build_agents, resolve, result_json, run_task
 from momas.control.obstacles import ObstacleMap
+from momas.errors import InvalidInput
+from momas.schema import TaskRequest
 from momas.scenario_files import load_scenario_file
 
 BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
@@ -96,3 +99,34 @@ def test_the_base_agent_answers_once_a_round_whatever_the_order_of_the_reading()
     expected = answers(in_order)
     assert [content["round"] for _, content in expected] == list(range(1, supervisor.rounds + 1))
     assert answers(reading_first) == expected
+
+
+@pytest.mark.parametrize("obstacle, pose", [
+    ({"circle": {"centre_mm": [600.0, 0.0], "radius_mm": 150.0}}, (0.0, 0.0, 0.0)),  # 100 mm into the front
+    ({"polygon": {"points_mm": [[-100.0, 300.0], [100.0, 300.0], [0.0, 600.0]]}}, (0.0, 0.0, 0.0)),  # the side
+    ({"circle": {"centre_mm": [0.0, 600.0], "radius_mm": 150.0}}, (0.0, 0.0, 90.0)),  # the front, turned 90 deg
+])
+def test_an_obstacle_covering_the_start_is_refused_naming_it(obstacle, pose):
+    far = {"circle": {"centre_mm": [5000.0, 5000.0], "radius_mm": 100.0}}
+    expected = footprint(pose[0], pose[1], math.radians(pose[2]))  # shapely, independently of the code under test
+    shape = Point(obstacle["circle"]["centre_mm"]).buffer(obstacle["circle"]["radius_mm"]) if "circle" in obstacle \
+        else Polygon(obstacle["polygon"]["points_mm"])
+    assert expected.intersects(shape)
+    with pytest.raises(InvalidInput, match=r"^obstacles\[1\]: covers the robot's start .*1000 x 700 mm"):
+        resolve(TaskRequest(target_mm=(3000.0, 0.0, 900.0), base=pose, obstacles=(far, obstacle)))
+
+
+def test_an_obstacle_beside_the_start_is_accepted():
+    # 10 mm clear of the footprint's front (x = 500 mm): allowed, and run from there.
+    beside = {"circle": {"centre_mm": [660.0, 0.0], "radius_mm": 150.0}}
+    assert not footprint(0.0, 0.0, 0.0).intersects(Point(660.0, 0.0).buffer(150.0))
+    assert resolve(TaskRequest(target_mm=(3000.0, 0.0, 900.0), obstacles=(beside,))).obstacles
+
+
+@pytest.mark.slow
+def test_momas_run_refuses_an_obstacle_on_the_start_in_one_line(tmp_path):
+    scenario = tmp_path / "covered.yaml"
+    scenario.write_text("scenario: 2\nobstacles:\n  - circle: {centre_mm: [100, 100], radius_mm: 200}\n")
+    proc = momas("run", "--scenario-file", str(scenario), "--trace", str(tmp_path / "t.tsv"))
+    assert proc.returncode == 2 and proc.stdout == "" and not (tmp_path / "t.tsv").exists()
+    assert proc.stderr.count("\n") == 1 and "obstacles[0]: covers the robot's start" in proc.stderr

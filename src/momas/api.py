@@ -21,7 +21,7 @@ from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
-from momas.control.obstacles import parse_obstacles
+from momas.control.obstacles import covering_start, parse_obstacles
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
@@ -77,6 +77,7 @@ def resolve(request: TaskRequest) -> Task:
     failed = {j - 1 for j in request.fail_joints}
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
+    _check_start_is_free(extras.get("obstacles", ()), model, mode, base)
     return Task(
         model=model,
         target_mm=tuple(target),
@@ -92,6 +93,16 @@ def resolve(request: TaskRequest) -> Task:
         scenario=request.scenario,
         **extras,
     )
+
+
+def _check_start_is_free(obstacles: tuple[dict, ...], model: RobotModel, mode, base: tuple[float, ...]) -> None:
+    """InvalidInput naming the first obstacle that covers the base footprint at its start pose."""
+    index = covering_start(obstacles, model.base.footprint_mm, base[0], base[1], mode.heading_to_rad(base[2]))
+    if index is not None:
+        length, width = model.base.footprint_mm
+        unit = "deg" if mode.theta_unit == "deg" else "(thesis units)"
+        raise InvalidInput(f"obstacles[{index}]: covers the robot's start (its {length:g} x {width:g} mm base at "
+                           f"x {base[0]:g} mm, y {base[1]:g} mm, theta {base[2]:g} {unit}): move the obstacle or the base")
 
 
 def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:

@@ -109,6 +109,16 @@ class ObstacleMap:
         return points
 
 
+def covering_start(obstacles: tuple[dict, ...], footprint_mm: tuple[float, float],
+                   x_mm: float, y_mm: float, theta_rad: float) -> int | None:
+    """The index of the first obstacle that the base footprint overlaps at the pose (x_mm, y_mm,
+    theta_rad; world frame), None if it overlaps none: a task whose base starts inside one is refused."""
+    for index, item in enumerate(obstacles):
+        if ObstacleMap((item,), footprint_mm).collides(x_mm, y_mm, theta_rad):
+            return index
+    return None
+
+
 def footprint_hits(points_mm: np.ndarray, x_mm: float, y_mm: float, theta_rad: float,
                    footprint_mm: tuple[float, float], margin_mm: float = SAFETY_MARGIN_MM) -> bool:
     """True if any sensed point (N x 2, world frame) lies in the footprint at this pose, grown by the margin."""
