@@ -8,13 +8,7 @@ from __future__ import annotations
 import io
 import json
 import math
-import socket
-import subprocess
-import sys
-import time
-import urllib.request
 from importlib import resources
-from pathlib import Path
 from urllib.parse import urljoin
 
 import pytest
@@ -22,7 +16,7 @@ from PIL import Image
 from playwright.sync_api import expect, sync_playwright
 
 from conftest import ROOT
-from web_helpers import cli_json, cli_summary
+from web_helpers import cli_json, cli_summary, momas_serve
 
 ARTIFACTS = ROOT / "artifacts"
 CHROMIUM = "/usr/bin/chromium"
@@ -31,26 +25,8 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    exe = Path(sys.executable).with_name("momas")
-    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(tmp_path_factory.mktemp("data"))],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
-    while True:
-        try:
-            urllib.request.urlopen(url + "/api/health", timeout=1)
-            break
-        except OSError:
-            if time.monotonic() > deadline or proc.poll() is not None:
-                proc.kill()
-                raise AssertionError(f"momas serve did not start: {proc.stderr.read().decode()}")
-            time.sleep(0.1)
-    yield url
-    proc.terminate()
-    proc.wait(timeout=10)
+    with momas_serve(tmp_path_factory.mktemp("data")) as url:
+        yield url
 
 
 @pytest.fixture(scope="module")

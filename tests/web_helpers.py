@@ -3,7 +3,13 @@
 from __future__ import annotations
 
 import json
+import socket
+import subprocess
+import sys
 import time
+import urllib.request
+from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
@@ -68,3 +74,30 @@ def cli_summary(*args: str) -> str:
     proc = momas("run", *args)
     assert proc.returncode == 0, proc.stderr
     return proc.stdout.strip()
+
+
+@contextmanager
+def momas_serve(data_dir: Path):
+    """`momas serve` on a free port of 127.0.0.1 in a subprocess, until it answers; yields its URL."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    exe = Path(sys.executable).with_name("momas")
+    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 30
+    while True:
+        try:
+            urllib.request.urlopen(url + "/api/health", timeout=1)
+            break
+        except OSError:
+            if time.monotonic() > deadline or proc.poll() is not None:
+                proc.kill()
+                raise AssertionError(f"momas serve did not start: {proc.stderr.read().decode()}")
+            time.sleep(0.1)
+    try:
+        yield url
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

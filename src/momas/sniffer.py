@@ -43,15 +43,9 @@ class SniffLog:
         self.count = 0
 
     def __call__(self, message: ACLMessage) -> None:
-        content = message.content
-        round_no = content.get("round", self._round)
-        self._round = round_no
-        record = {"t_s": time.time(), "sender": message.sender, "receivers": list(message.receivers),
-                  "performative": message.performative.value, "conversation_id": message.conversation_id,
-                  "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
-                  "round": round_no, "content": content}
+        self._round = message_round(message, self._round)
         try:
-            self._out.file.write(json.dumps(record, separators=(",", ":")) + "\n")
+            self._out.file.write(record_line(sniff_record(message, self._round, time.time())))
         except OSError as exc:
             raise output_error("sniff", self.path, exc) from None
         self.count += 1
@@ -64,6 +58,24 @@ class SniffLog:
 
     def discard(self) -> None:
         self._out.discard()
+
+
+def message_round(message: ACLMessage, previous_round: int) -> int:
+    """The round a message belongs to: its content's, else the round of the message before it."""
+    return message.content.get("round", previous_round)
+
+
+def sniff_record(message: ACLMessage, round_no: int, t_s: float) -> dict[str, Any]:
+    """The sniff file's record of `message` (the fields of the module's docstring); t_s in s since the epoch."""
+    return {"t_s": t_s, "sender": message.sender, "receivers": list(message.receivers),
+            "performative": message.performative.value, "conversation_id": message.conversation_id,
+            "reply_with": message.reply_with, "in_reply_to": message.in_reply_to,
+            "round": round_no, "content": message.content}
+
+
+def record_line(record: dict[str, Any]) -> str:
+    """One line of a sniff file (compact JSON and a newline): `momas run --sniff` and the web app's save."""
+    return json.dumps(record, separators=(",", ":")) + "\n"
 
 
 def read_sniff(path: str | Path) -> list[dict[str, Any]]:

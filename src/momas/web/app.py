@@ -196,16 +196,29 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     async def agents(task_id: str):
         return find_task(task_id).recorder.agents_snapshot()
 
+    def sniffer_window(first_round: int, last_round: int | None) -> int:
+        last = first_round + SNIFFER_WINDOW_ROUNDS - 1 if last_round is None else last_round
+        if last < first_round or last - first_round >= SNIFFER_WINDOW_ROUNDS:
+            raise HTTPException(422, f"last_round: must be within first_round..first_round + {SNIFFER_WINDOW_ROUNDS - 1}")
+        return last
+
     @app.get("/api/tasks/{task_id}/messages", tags=["tasks"], summary="The sniffer: ACL messages of a window of rounds")
     async def messages(task_id: str, first_round: int = Query(1, ge=0),
                        last_round: int | None = Query(None, ge=0)):
         task = find_task(task_id)
-        last = first_round + SNIFFER_WINDOW_ROUNDS - 1 if last_round is None else last_round
-        if last < first_round or last - first_round >= SNIFFER_WINDOW_ROUNDS:
-            raise HTTPException(422, f"last_round: must be within first_round..first_round + {SNIFFER_WINDOW_ROUNDS - 1}")
+        last = sniffer_window(first_round, last_round)
         first_kept, last_kept = task.recorder.rounds_logged()
         return {"first_round": first_round, "last_round": last, "rounds_logged": [first_kept, last_kept],
                 "messages": task.recorder.messages(first_round, last)}
+
+    @app.get("/api/tasks/{task_id}/sniff.jsonl", tags=["downloads"],
+             summary="The ACL messages of a window of rounds as the lines of `momas run --sniff` (JSON lines)")
+    async def sniff(task_id: str, first_round: int = Query(1, ge=0), last_round: int | None = Query(None, ge=0)):
+        task = find_task(task_id)
+        last = sniffer_window(first_round, last_round)
+        return Response(task.recorder.sniff_text(first_round, last), media_type="application/x-ndjson",
+                        headers={"Content-Disposition":
+                                 f'attachment; filename="momas-{task.id}-sniff-rounds-{first_round}-{last}.jsonl"'})
 
     @app.get("/api/tasks/{task_id}/trajectory", tags=["tasks"],
              summary=f"States for the 3-D view and the plots (at most {TRAJECTORY_ROWS}, evenly thinned)")

@@ -12,11 +12,13 @@ listed as broken in the INFORM, or it refused as failed).
 from __future__ import annotations
 
 import threading
+import time
 from collections import deque
 from typing import Any
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
+from momas.sniffer import message_round, record_line, sniff_record
 
 # End is a FIPA CANCEL; the sniffer names it as the thesis did.
 MESSAGE_LABELS = {
@@ -61,7 +63,9 @@ class TaskRecorder:
         self.targets_mm: list[tuple[float, ...]] = []  # the target of each INFORM's round (world frame)
         self._target_mm = tuple(target_mm)
         self.console: list[str] = []
-        self._rounds: deque[tuple[int, list[ACLMessage]]] = deque(maxlen=SNIFFER_ROUNDS)
+        # (round, [(t_s, sniff file round, message)]): t_s when observed (s since the epoch), as momas run --sniff
+        self._rounds: deque[tuple[int, list[tuple[float, int, ACLMessage]]]] = deque(maxlen=SNIFFER_ROUNDS)
+        self._sniff_round = 0
         self._known_failed: tuple[str, ...] = ()
 
     def log(self, line: str) -> None:
@@ -82,7 +86,8 @@ class TaskRecorder:
                     self.targets_mm[-1] = self._target_mm
             if not self._rounds or self._rounds[-1][0] != round_no:
                 self._rounds.append((round_no, []))
-            self._rounds[-1][1].append(message)
+            self._sniff_round = message_round(message, self._sniff_round)
+            self._rounds[-1][1].append((time.time(), self._sniff_round, message))
             if performative is Performative.PROPOSE:
                 agent = self.agents.get(message.sender)
                 if agent is not None:
@@ -135,12 +140,19 @@ class TaskRecorder:
             picked = [(r, list(ms)) for r, ms in self._rounds if first_round <= r <= last_round]
         out = []
         for round_no, messages in picked:
-            for m in messages:
+            for _, _, m in messages:
                 out.append({"round": round_no, "label": MESSAGE_LABELS[m.performative],
                             "performative": m.performative.value, "sender": m.sender,
                             "receivers": list(m.receivers), "content": _jsonable(m.content),
                             "reply_with": m.reply_with, "in_reply_to": m.in_reply_to})
         return out
+
+
+    def sniff_text(self, first_round: int, last_round: int) -> str:
+        """The messages of rounds first_round..last_round as the lines of `momas run --sniff`'s file."""
+        with self._lock:
+            picked = [list(ms) for r, ms in self._rounds if first_round <= r <= last_round]
+        return "".join(record_line(sniff_record(m, sniff_round, t_s)) for ms in picked for t_s, sniff_round, m in ms)
 
 
 def _jsonable(value: Any) -> Any:

@@ -92,6 +92,9 @@ class _StoredViews:
     def messages(self, _first_round: int, _last_round: int) -> list[dict[str, Any]]:
         return []
 
+    def sniff_text(self, _first_round: int, _last_round: int) -> str:
+        return ""
+
 
 class TaskStore:
     """DATA/tasks: ended tasks saved as they end, read back at start, pruned to `keep` (None: all)."""

@@ -2,13 +2,13 @@
 // (3-D, plots, agents, sniffer), fed by each task's server-sent events.
 import { RobotView } from './scene3d.js';
 import { Plots } from './plots.js';
-import { drawSniffer } from './sniffer.js';
+import { SnifferPanel } from './sniffer.js';
 import { FloorMap } from './floormap.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
-let floorMap = null, taskSchema = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
+let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
 
 // The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
 // defaults, help and choices come from the schema, so that the form's defaults are the command line's.
@@ -72,6 +72,7 @@ function fillScenario() {
 function fillRobot() {
   const form = $('#task-form'), robot = robots[form.robot.value];
   const inputs = $('#joint-inputs'), checks = $('#fail-joints');
+  const before = [...inputs.querySelectorAll('input')].map((i) => i.value.trim());
   inputs.querySelectorAll('input').forEach((i) => i.remove());
   checks.innerHTML = '';
   const units = new Set(robot.joints.map((j) => j.unit));
@@ -79,6 +80,9 @@ function fillRobot() {
   robot.joints.forEach((j, k) => {
     const input = document.createElement('input');
     Object.assign(input, { name: 'joint', type: 'number', step: 'any', title: `${j.name}: [${j.min}, ${j.max}] ${j.unit}` });
+    // Another robot keeps each value its joint allows; the others become home (0, or the nearest limit).
+    const kept = before[k] !== undefined && before[k] !== '' ? Number(before[k]) : NaN;
+    input.value = kept >= j.min && kept <= j.max ? before[k] : Math.min(Math.max(0, j.min), j.max);
     inputs.appendChild(input);
     const label = document.createElement('label');
     label.className = 'check';
@@ -307,6 +311,7 @@ function select(id) {
   stopPlaying();
   view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
   view.setWorld(t.world || null);
+  view.frameTarget = t.status !== 'unreachable';
   view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
   $('#sn-first').value = 1; $('#sn-last').value = 2;
   renderSelected(true);
@@ -341,7 +346,9 @@ function renderSelected(full) {
   $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : 'running…');
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
+  showRefusal(t);
   if (full || (!t.framed && t.target && t.rows.iteration.length)) {
+    view.frameTarget = t.status !== 'unreachable';
     view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
     t.framed = Boolean(t.target && t.rows.iteration.length);
   }
@@ -353,6 +360,14 @@ function renderSelected(full) {
   const sniffEmpty = !$('#sniffer .msg');
   const since = Date.now() - sniffedAt;
   if (full || ($('#sn-follow').checked && since > 1000) || (sniffEmpty && since > 300)) refreshSniffer();
+}
+
+/** An unreachable target's reason in the form: the reach lines of the summary (as `momas run` prints them). */
+function showRefusal(t) {
+  if (t.status !== 'unreachable' || !t.summary) return;
+  const reasons = t.summary.split('\n').filter((l) => /^\s+reach\s/.test(l)).map((l) => l.trim().replace(/^reach\s+/, ''));
+  const target = t.target || t.body.target_mm || [];
+  $('#form-error').textContent = `target (${target.join(', ')}) mm is out of reach: ${reasons.join('; ')}`;
 }
 
 function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }
@@ -449,18 +464,20 @@ function togglePlay() {
 
 // ---- sniffer --------------------------------------------------------------------------------
 async function refreshSniffer() {
-  const t = tasks.get(selected);
-  if (!t) return;
+  const t = tasks.get(selected), file = sniffer.fileName;
+  if (!t && !file) return;
   sniffedAt = Date.now();
   let first = Math.max(0, Number($('#sn-first').value) || 1), last = Math.max(first, Number($('#sn-last').value) || first);
-  if ($('#sn-follow').checked && t.round) { last = t.round; first = Math.max(1, last - 1); }
+  if ($('#sn-follow').checked && !file && t.round) { last = t.round; first = Math.max(1, last - 1); }
   last = Math.min(last, first + 49);
   $('#sn-first').value = first; $('#sn-last').value = last;
+  if (file) return sniffer.setWindow(first, last);  // a loaded file: its rounds first..last
   const id = t.id;
-  const data = await api(`/api/tasks/${id}/messages?first_round=${first}&last_round=${last}`);
-  if (id !== selected) return;
+  const response = await fetch(`/api/tasks/${id}/sniff.jsonl?first_round=${first}&last_round=${last}`);
+  const text = await response.text();
+  if (id !== selected || !response.ok) return;
   const names = t.agents.length ? t.agents.map((a) => a.name) : ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6', 'base'];
-  drawSniffer($('#sniffer'), $('#tooltip'), names, data.messages);
+  sniffer.showTask(text, names, first, last, `momas-${id}-sniff-rounds-${first}-${last}.jsonl`);
 }
 
 function shiftSniffer(delta) {
@@ -553,6 +570,8 @@ async function main() {
   $('#sn-prev').addEventListener('click', () => shiftSniffer(-1));
   $('#sn-next').addEventListener('click', () => shiftSniffer(1));
   $('#sn-follow').addEventListener('change', refreshSniffer);
+  sniffer = new SnifferPanel($('.card.sniffer'), $('#tooltip'));
+  sniffer.onUnload = refreshSniffer;
   document.querySelectorAll('.tab[data-page]').forEach((tab) => tab.addEventListener('click', () => {
     document.querySelectorAll('.tab[data-page]').forEach((x) => x.classList.toggle('active', x === tab));
     document.querySelectorAll('.page').forEach((p) => p.classList.toggle('hidden', p.id !== tab.dataset.page));

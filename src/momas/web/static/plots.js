@@ -4,6 +4,7 @@ import uPlot from 'uplot';
 
 const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee', '#facc15'];
 const jointSeries = (k) => ({ label: `q${k + 1}`, stroke: JOINT_COLORS[k % JOINT_COLORS.length], width: 1.5 });
+const Y_AXIS_PX = 66;  // room for "100,000" (the error's log scale)
 const AXIS = { stroke: '#8d99b3', grid: { stroke: '#222b40' }, ticks: { stroke: '#2a3550' } };
 
 function markerPlugin(plots) {
@@ -45,7 +46,7 @@ export class Plots {
       width: el.clientWidth || 300, height: 200, plugins,
       legend: { live: false }, cursor: { drag: { x: false, y: false }, sync: { key: 'momas' } },
       scales: { x: { time: false }, ...extra.scales },
-      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: 58 }])],
+      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: Y_AXIS_PX }])],
       series: [{ label: 'iteration' }, ...series],
     }, [[], ...series.map(() => [])], el);
     this.error = common(elements.error, [{ label: 'error (mm)', stroke: '#ef5b5b', width: 2 }],
@@ -54,15 +55,18 @@ export class Plots {
     this.base = common(elements.base, [
       { label: 'x (mm)', stroke: '#4f8cff', width: 1.5 }, { label: 'y (mm)', stroke: '#f39c3d', width: 1.5 },
       { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
-      { scales: { h: {} }, axes: [{ ...AXIS, size: 58 }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
+      { scales: { h: {} }, axes: [{ ...AXIS, size: Y_AXIS_PX }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
     this.charts = [this.error, this.joints, this.base];
     this.elements = elements;
-    new ResizeObserver(() => this.resize()).observe(elements.error);
+    const observer = new ResizeObserver(() => this.resize());
+    Object.values(elements).forEach((el) => observer.observe(el));
   }
 
-  resize() {
-    const w = this.elements.error.clientWidth;
-    if (w) this.charts.forEach((c) => c.setSize({ width: w, height: 200 }));
+  resize() {  // each plot as wide as its card (they differ when the layout puts them in rows of 2)
+    [this.error, this.joints, this.base].forEach((c, k) => {
+      const w = Object.values(this.elements)[k].clientWidth;
+      if (w) c.setSize({ width: w, height: 200 });
+    });
   }
 
   /** Show the column arrays `rows` (from the server), or nothing. */

@@ -2,13 +2,15 @@
 // two wheels, the gripper, its footprint on the floor), the target (it follows a moving target
 // round by round, its whole path dashed), the effector's path, the obstacles on the floor (circles
 // as cylinders, polygons extruded). World frame R_A, z up; the server sends mm, the scene is in
-// metres. Renders on demand (orbit, new state), not in a busy loop.
+// metres. Renders on demand (orbit, new state), not in a busy loop. A target outside the view (out
+// of reach, or orbited away) is pointed at by a marker on the view's edge (the container's .off-view).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const MM = 0.001;
 const Z = new THREE.Vector3(0, 0, 1);
 const Y = new THREE.Vector3(0, 1, 0);
+const EDGE_MARGIN_PX = 6;  // the off-view marker's distance from the view's edge
 const OBSTACLE_HEIGHT_M = 0.6;  // obstacles are 2-D (floor plan): drawn as 0.6 m tall blocks
 export const OBSTACLE_COLOR = 0xb07cf7;
 
@@ -70,6 +72,8 @@ export class RobotView {
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.enableDamping = false;
     this.controls.addEventListener('change', () => this.render());
+    this.offView = container.querySelector('.off-view');
+    this.frameTarget = true;  // false: frame() leaves the target out (an unreachable one), the marker points at it
 
     this.scene.add(new THREE.HemisphereLight(0xdde6ff, 0x1a2030, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
@@ -288,7 +292,8 @@ export class RobotView {
 
   /** Aim the camera at the whole task: the robot's start, its current pose and the target. */
   frame() {
-    const box = new THREE.Box3().setFromObject(this.target).union(new THREE.Box3().setFromObject(this.obstacles));
+    const box = new THREE.Box3().setFromObject(this.obstacles);
+    if (this.frameTarget) box.union(new THREE.Box3().setFromObject(this.target));
     if (this.targetPath.visible) box.union(new THREE.Box3().setFromObject(this.targetPath));
     if (this.rows && this.rows.iteration.length) {
       for (const i of [0, this.rows.iteration.length - 1]) {
@@ -318,5 +323,28 @@ export class RobotView {
 
   render() {
     this.renderer.render(this.scene, this.camera);
+    this._pointAtTarget();
+  }
+
+  /** Show the edge marker when the target is outside the canvas (or behind the camera), else hide it. */
+  _pointAtTarget() {
+    if (!this.offView) return;
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    const p = this.target.position.clone();
+    const behind = p.clone().applyMatrix4(this.camera.matrixWorldInverse).z > 0;
+    const v = p.project(this.camera);
+    let dx = behind ? -v.x : v.x, dy = behind ? -v.y : v.y;
+    const inside = !behind && Math.abs(dx) <= 1 && Math.abs(dy) <= 1;
+    this.offView.classList.toggle('hidden', inside || !w);
+    if (inside || !w) return;
+    const scale = Math.max(Math.abs(dx), Math.abs(dy), 1e-9);
+    dx /= scale; dy /= scale;  // onto the edge of the view, in the target's direction from its centre
+    const t = this.targetMm().map((c) => c.toFixed(0)).join(', ');
+    this.offView.querySelector('.text').textContent = `target (${t}) mm`;
+    this.offView.querySelector('.arrow').style.transform = `rotate(${Math.atan2(-dy * h, dx * w)}rad)`;
+    const bw = this.offView.offsetWidth, bh = this.offView.offsetHeight;
+    const clamp = (x, lo, hi) => Math.max(lo, Math.min(x, hi));
+    this.offView.style.left = `${clamp((dx + 1) / 2 * w - bw / 2, EDGE_MARGIN_PX, w - bw - EDGE_MARGIN_PX)}px`;
+    this.offView.style.top = `${clamp((1 - dy) / 2 * h - bh / 2, EDGE_MARGIN_PX, h - bh - EDGE_MARGIN_PX)}px`;
   }
 }

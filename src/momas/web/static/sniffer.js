@@ -1,6 +1,9 @@
 // The sniffer (JADE's Sniffer): a sequence diagram of the ACL messages of a window of rounds.
 // One lifeline per agent (the system agents, target localisation and perception, after the
 // contractors when they speak); a message to several receivers is one arrow with a head at each.
+// The messages are the lines of a sniff file (`momas run --sniff`'s JSON lines, from the server's
+// /api/tasks/ID/sniff.jsonl or a file loaded from disk); the panel filters them by agent, by
+// performative and by a text in their content, and saves the lines shown, byte for byte.
 const COLORS = { INFORM: '#8d99b3', CFP: '#a78bfa', PROPOSE: '#4f8cff', REFUSE: '#64748b',
   ACCEPT: '#34c47c', REJECT: '#f0b429', End: '#ef5b5b', REQUEST: '#22d3ee' };
 const SVGNS = 'http://www.w3.org/2000/svg';
@@ -11,6 +14,28 @@ function el(name, attrs, parent) {
   for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
   if (parent) parent.appendChild(node);
   return node;
+}
+
+/** The sniffer's label of a FIPA performative (End is a FIPA CANCEL, named as the thesis did). */
+export const LABELS = { inform: 'INFORM', cfp: 'CFP', propose: 'PROPOSE', refuse: 'REFUSE', 'accept-proposal': 'ACCEPT',
+  'reject-proposal': 'REJECT', cancel: 'End', request: 'REQUEST', 'not-understood': 'NOT-UNDERSTOOD', 'query-ref': 'QUERY-REF' };
+const WINDOW_ROUNDS = 50;  // rounds drawn at once (the server's window: app.py SNIFFER_WINDOW_ROUNDS)
+const MAX_FILE_BYTES = 64 * 1024 * 1024;  // a file loaded into the page: at most 64 MiB
+
+/** The records of a sniff file's text, each with its line kept (`line`) and its label; an Error names a bad line. */
+export function parseSniff(text, source) {
+  const records = [];
+  text.split('\n').forEach((line, k) => {
+    if (!line.trim()) return;
+    let r;
+    try { r = JSON.parse(line); } catch (e) { r = null; }
+    if (!r || typeof r.sender !== 'string' || !Array.isArray(r.receivers) || !(r.performative in LABELS) ||
+        !Number.isInteger(r.round) || typeof r.t_s !== 'number' || typeof r.content !== 'object' || !r.content) {
+      throw new Error(`sniff: ${source} line ${k + 1} is not a sniffer record`);
+    }
+    records.push({ ...r, label: LABELS[r.performative], line });
+  });
+  return records;
 }
 
 function describe(m) {
@@ -26,6 +51,13 @@ function describe(m) {
 
 export function drawSniffer(container, tooltip, agents, messages) {
   container.innerHTML = '';
+  if (!messages.length) {
+    const empty = document.createElement('p');
+    empty.className = 'sniff-empty';
+    empty.textContent = 'no message shown (another window of rounds, or fewer filters)';
+    container.appendChild(empty);
+    return;
+  }
   const names = ['supervisor', ...agents];
   for (const m of messages) for (const name of [m.sender, ...m.receivers]) if (!names.includes(name)) names.push(name);
   const x = (name) => LEFT + names.indexOf(name) * COL_W;
@@ -70,9 +102,110 @@ export function drawSniffer(container, tooltip, agents, messages) {
     g.addEventListener('mousemove', (ev) => {
       tooltip.textContent = text;
       tooltip.classList.remove('hidden');
-      tooltip.style.left = `${Math.min(ev.clientX + 14, window.innerWidth - 500)}px`;
+      tooltip.style.left = `${Math.max(0, Math.min(ev.clientX + 14, window.innerWidth - tooltip.offsetWidth - 8))}px`;
       tooltip.style.top = `${ev.clientY + 14}px`;
     });
     g.addEventListener('mouseleave', () => tooltip.classList.add('hidden'));
+  }
+}
+
+/** The panel: the filters (agent, performatives, content search), save and load, over the lines of
+ * a task's window of rounds or of a loaded file. */
+export class SnifferPanel {
+  constructor(root, tooltip) {
+    this.root = root;
+    this.tooltip = tooltip;
+    this.records = [];
+    this.agents = [];
+    this.fileName = null;  // a loaded file's name: shown instead of the task's messages
+    this.window = [1, 2];
+    this.saveName = 'momas-sniff.jsonl';
+    const checks = root.querySelector('#sn-performatives');
+    for (const [performative, label] of Object.entries(LABELS)) {
+      const box = document.createElement('label');
+      box.className = 'check';
+      box.innerHTML = `<input type="checkbox" value="${performative}" checked> ${label}`;
+      checks.appendChild(box);
+    }
+    root.querySelectorAll('#sn-agent, #sn-performatives input, #sn-search').forEach((input) =>
+      input.addEventListener('input', () => this.draw()));
+    root.querySelector('#sn-save').addEventListener('click', () => this.save());
+    root.querySelector('#sn-load').addEventListener('change', (e) => this.load(e.target.files[0]));
+    root.querySelector('#sn-unload').addEventListener('click', () => { this.fileName = null; this.onUnload(); });
+    this.onUnload = () => {};
+  }
+
+  /** A task's messages: the text of /api/tasks/ID/sniff.jsonl for rounds first..last. */
+  showTask(text, agents, first, last, saveName) {
+    if (this.fileName) return;
+    this.records = parseSniff(text, 'the server');
+    Object.assign(this, { agents, window: [first, last], saveName });
+    this.draw();
+  }
+
+  /** The rounds of a loaded file shown. */
+  setWindow(first, last) {
+    this.window = [first, last];
+    this.draw();
+  }
+
+  async load(file) {
+    if (!file) return;
+    const status = this.root.querySelector('#sn-source');
+    try {
+      if (file.size > MAX_FILE_BYTES) throw new Error(`sniff: ${file.name} is over ${MAX_FILE_BYTES >> 20} MiB`);
+      this.records = parseSniff(await file.text(), file.name);
+      this.fileName = file.name;
+      this.agents = [];
+      const first = this.records.length ? this.records[0].round : 0;
+      const last = this.records.reduce((a, r) => Math.max(a, r.round), first);
+      this.window = [first, Math.min(last, first + WINDOW_ROUNDS - 1)];
+      this.root.querySelector('#sn-first').value = this.window[0];
+      this.root.querySelector('#sn-last').value = this.window[1];
+      this.saveName = file.name.replace(/(\.jsonl)?$/, '-shown.jsonl');
+      this.draw();
+    } catch (e) {
+      status.textContent = e.message;
+    }
+    this.root.querySelector('#sn-load').value = '';
+  }
+
+  /** The records passing the filters (and, for a file, inside the rounds window). */
+  shown() {
+    const agent = this.root.querySelector('#sn-agent').value;
+    const performatives = new Set([...this.root.querySelectorAll('#sn-performatives input:checked')].map((c) => c.value));
+    const search = this.root.querySelector('#sn-search').value.trim().toLowerCase();
+    const [first, last] = this.window;
+    return this.records.filter((r) => (!agent || r.sender === agent || r.receivers.includes(agent)) &&
+      performatives.has(r.performative) && r.round >= first && r.round <= last &&
+      (!search || JSON.stringify(r.content).toLowerCase().includes(search)));
+  }
+
+  draw() {
+    const select = this.root.querySelector('#sn-agent'), chosen = select.value;
+    const names = ['supervisor', ...this.agents];
+    for (const r of this.records) for (const n of [r.sender, ...r.receivers]) if (!names.includes(n)) names.push(n);
+    if ([...select.options].slice(1).map((o) => o.value).join() !== names.join()) {
+      select.length = 1;
+      for (const n of names) select.add(new Option(n, n));
+      select.value = names.includes(chosen) ? chosen : '';
+    }
+    const shown = this.shown();
+    const source = this.fileName ? `file ${this.fileName}` : `rounds ${this.window[0]}–${this.window[1]}`;
+    this.root.querySelector('#sn-source').textContent = `${shown.length} of ${this.records.length} messages · ${source}`;
+    this.root.querySelector('#sn-unload').classList.toggle('hidden', !this.fileName);
+    drawSniffer(this.root.querySelector('#sniffer'), this.tooltip, this.agents, shown);
+  }
+
+  /** Download the lines shown: the same JSON lines as `momas run --sniff`, unchanged. */
+  save() {
+    const text = this.shown().map((r) => `${r.line}\n`).join('');
+    const link = document.createElement('a');
+    link.href = URL.createObjectURL(new Blob([text], { type: 'application/x-ndjson' }));
+    link.download = this.saveName;
+    document.body.appendChild(link);
+    link.click();
+    link.remove();
+    setTimeout(() => URL.revokeObjectURL(link.href), 60_000);
   }
 }
