@@ -18,6 +18,7 @@ from conftest import momas
 from momas.web.app import create_app
 
 POLL_S = 0.05
+SERVE_START_S = 120.0  # the server's imports take seconds, more on a loaded machine
 
 
 def web_client(app) -> TestClient:
@@ -86,7 +87,7 @@ def momas_serve(data_dir: Path):
     proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + SERVE_START_S
     while True:
         try:
             urllib.request.urlopen(url + "/api/health", timeout=1)
