@@ -255,13 +255,13 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
     page.screenshot(path=str(ARTIFACTS / "look_obstacle_refused.png"))
     page.fill("#f-obstacles", "")
     # Another robot keeps the joint values it allows; the others go home (0).
-    for k, value in enumerate(("10", "120", "-20", "30", "0", "0")):
+    for k, value in enumerate(("10", "120", "20", "30", "0", "0")):
         page.locator("#joint-inputs input").nth(k).fill(value)
     page.select_option("#f-robot", "planar3")  # q1 [-90, 180], q2 and q3 [-150, 150]
-    assert page.locator("#joint-inputs input").evaluate_all("is => is.map((i) => i.value)") == ["10", "120", "-20"]
-    page.select_option("#f-robot", "robuter_ulm")  # q2 [-24, 88]: 120 is outside
+    assert page.locator("#joint-inputs input").evaluate_all("is => is.map((i) => i.value)") == ["10", "120", "20"]
+    page.select_option("#f-robot", "robuter_ulm")  # q2 [-24, 88]: 120 is outside; q4..q6 were not there
     assert page.locator("#joint-inputs input").evaluate_all("is => is.map((i) => i.value)") == \
-        ["10", "0", "-20", "0", "0", "0"]
+        ["10", "0", "20", "0", "0", "0"]
     page.fill("input[name=tz]", "900")
     start_and_select(page)  # accepted
     assert page.errors == []
