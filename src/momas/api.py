@@ -22,7 +22,7 @@ from momas.control.moves import Footsteps
 from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
 from momas.control.collision import is_solid, task_checker
-from momas.control.obstacles import parse_obstacles
+from momas.control.obstacles import covering_start, parse_obstacles
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
@@ -80,6 +80,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     failed = {j - 1 for j in request.fail_joints}
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
+    _check_start_is_free(parse_obstacles(list(request.obstacles)) if request.obstacles else [], model, mode, base)
     task = Task(
         model=model,
         target_mm=tuple(target),
@@ -97,6 +98,20 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     )
     _check_initial_clearance(task)
     return task
+
+
+def _check_start_is_free(obstacles: list[dict], model: RobotModel, mode, base: tuple[float, ...]) -> None:
+    """InvalidInput naming the first 2-D obstacle (its index in the request's list, which may hold 3-D
+    solids too: those are checked by _check_initial_clearance) that covers the base footprint at its start pose."""
+    planar = [(index, item) for index, item in enumerate(obstacles) if not is_solid(item)]
+    hit = covering_start(tuple(item for _, item in planar), model.base.footprint_mm, base[0], base[1],
+                         mode.heading_to_rad(base[2]))
+    if hit is not None:
+        index = planar[hit][0]
+        length, width = model.base.footprint_mm
+        unit = "deg" if mode.theta_unit == "deg" else "(thesis units)"
+        raise InvalidInput(f"obstacles[{index}]: covers the robot's start (its {length:g} x {width:g} mm base at "
+                           f"x {base[0]:g} mm, y {base[1]:g} mm, theta {base[2]:g} {unit}): move the obstacle or the base")
 
 
 def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:

@@ -12,7 +12,7 @@ Topics, in SI units and ROS frames (REP 103: metres, radians, right-handed, z up
 - /momas/target (geometry_msgs/msg/PointStamped, frame world, m): the round's target, once per
   trace row.
 - /momas/acl (std_msgs/msg/String): one JSON object per ACL message, as `momas run --sniff` writes
-  them (momas.sniffer.message_record).
+  them (momas.sniffer.sniff_record).
 
 Time line: stamps start at the run's start (wall clock). With a timed trajectory, stamps follow the
 trajectory: state k at start + its waypoint time, and the messages of round k at the time the
@@ -41,7 +41,7 @@ from momas.io_atomic import TEMP_SUFFIX, check_output_path, output_error
 from momas.optional import require
 from momas.robot.export import BASE_JOINTS, EFFECTOR, MM_TO_M, arm_links
 from momas.robot.transforms import joint_motion, quaternion_wxyz
-from momas.sniffer import message_record
+from momas.sniffer import message_round, sniff_record
 
 BAG_VERSION = 8  # rosbag2's metadata version 8: ROS 2 Iron and newer read it
 NS_PER_S = 1_000_000_000
@@ -61,7 +61,7 @@ def check_bag_path(path: str | Path) -> None:
 @dataclass
 class RunRecorder:
     """What a run leaves for its bag: each trace row's wall-clock time (ns since the epoch) and each
-    ACL message's record (momas.sniffer.message_record) and time. `row` is a TraceLog listener,
+    ACL message's record (momas.sniffer.sniff_record) and time. `row` is a TraceLog listener,
     `message` an observer of the run's messages."""
 
     row_ns: list[int] = field(default_factory=list)
@@ -74,8 +74,8 @@ class RunRecorder:
 
     def message(self, message) -> None:
         now_ns = time.time_ns()
-        record = message_record(message, self._round, now_ns / NS_PER_S)
-        self._round = record["round"]
+        self._round = message_round(message, self._round)
+        record = sniff_record(message, self._round, now_ns / NS_PER_S)
         self.messages.append(record)
         self.message_ns.append(now_ns)
 
