@@ -26,10 +26,12 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         sweep_id = response.json()["id"]
         assert client.post("/api/sweeps").status_code == 429  # one sweep at a time
         deadline = time.monotonic() + SWEEP_TIMEOUT_S
-        seen_done = set()
+        seen_done, stages = set(), []
         while True:
             status = client.get(f"/api/sweeps/{sweep_id}").json()
             seen_done.add(status["done"])
+            if status["state"] == "reporting" and status["report_progress"]["stage"] not in stages:
+                stages.append(status["report_progress"]["stage"])
             if status["state"] in ("done", "failed") or time.monotonic() > deadline:
                 break
             time.sleep(0.5)
@@ -37,6 +39,13 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         assert status["total"] > 0 and status["done"] == status["total"]
         assert (data / "sweeps" / sweep_id / "results.csv").is_file()
         assert status["figures"] and status["report"]
+        # Progress through the report: its parts in order (the page shows "report k / n: stage").
+        steps = status["report_progress"]["steps"]
+        assert status["report_progress"] == {"stage": "done", "step": steps, "steps": steps} and steps == 7
+        order = ["footstep study", "retained steps", "modes side by side", "classical comparison", "step policies",
+                 "tracking", "page"]
+        assert len(stages) >= 3 and [s for s in order if s in stages] == [s for s in stages if s is not None]
+        assert status["options"] == {} and client.get("/api/sweeps").json()[0]["id"] == sweep_id
         for name in status["figures"]:
             png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")
             assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"

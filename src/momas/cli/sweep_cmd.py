@@ -9,23 +9,25 @@ from momas.cli.args import finite, floats
 from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.errors import InvalidInput
-from momas.experiments.fault_cases import FAULT_KEYS, fault_keys_help
-from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM, DEFAULT_STEP_VALUES
+from momas.experiments.fault_cases import FAULT_KEYS
+from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM
+from momas.experiments.sweep_options import CHOICES
 from momas.scenarios import THESIS_SCENARIOS
 
 
 def register(commands) -> None:
     sweep = commands.add_parser("sweep", help="run the footstep study (27 step triples x 5 scenarios x 3 faults)")
     sweep.add_argument("--out", required=True, metavar="DIR", help="output folder (results.csv, traces/); re-use it to resume")
-    sweep.add_argument("--compat", choices=["thesis"], help="reproduce the original program (docs/spec.md section 8)")
+    # The options a user chooses: their names, help, defaults and values from momas.experiments.sweep_options.
+    compat, steps, scenarios, faults, policy = (CHOICES[name] for name in (
+        "compat", "steps_set", "scenarios", "faults", "step_policy"))
+    sweep.add_argument(compat.option, choices=[c for c in compat.choices if c is not None], help=compat.help)
     add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
-    sweep.add_argument("--steps-set", type=floats(None), default=DEFAULT_STEP_VALUES, metavar="A,B,...",
-                       help="values tried for each footstep (joint deg, translation mm, rotation deg); default 1,5,10")
-    sweep.add_argument("--scenarios", type=scenario_list, metavar="LIST",
-                       help="thesis scenarios, e.g. 1-5 or 1,3; default 1-5")
-    sweep.add_argument("--faults", type=fault_list, default=FAULT_KEYS, metavar="LIST",
-                       help=f"fault cases among {fault_keys_help()}; default all three")
+    sweep.add_argument(steps.option, type=floats(None), default=steps.default, metavar="A,B,...", help=steps.help)
+    sweep.add_argument(scenarios.option, type=scenario_list, metavar="LIST", help=scenarios.help)
+    sweep.add_argument(faults.option, type=fault_list, default=faults.default, metavar="LIST", help=faults.help)
+    sweep.add_argument(policy.option, choices=policy.choices, default=policy.default, help=policy.help)
     sweep.add_argument("--random-targets", type=int, metavar="N",
                        help="instead of the scenarios: N random reachable targets (arm and base start at zero)")
     sweep.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random targets; default 0")
@@ -76,7 +78,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,
         seed=args.seed if args.random_targets is not None else None,
-        base_radius_mm=args.base_radius, robot=args.robot,
+        base_radius_mm=args.base_radius, robot=args.robot, step_policy=args.step_policy,
         runtime=args.runtime, runtime_options=runtime_options(args),
     )
     plan = plan_sweep(settings, args.steps_set, args.scenarios or THESIS_SCENARIOS, args.faults,

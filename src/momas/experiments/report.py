@@ -91,6 +91,32 @@ class Report:
                 f"<style>{style}</style></head><body>\n<h1>{html.escape(title)}</h1>\n{body}\n</body></html>\n")
 
 
+REPORT_PROGRESS = "report-progress.json"
+
+
+@dataclass
+class ReportProgress:
+    """DIR/report-progress.json, for pollers (the web app's sweep page): {"stage": the part being
+    built, "step": parts done before it, "steps": parts in all}, replaced atomically as each part
+    starts; stage "done" (step = steps) at the end."""
+
+    out_dir: Path
+    stages: list[str]
+    step: int = 0
+
+    def start(self, stage: str) -> None:
+        self.step = self.stages.index(stage)
+        self._write(stage)
+
+    def done(self) -> None:
+        self.step = len(self.stages)
+        self._write("done")
+
+    def _write(self, stage: str) -> None:
+        write_text_atomic(self.out_dir / REPORT_PROGRESS,
+                          json.dumps({"stage": stage, "step": self.step, "steps": len(self.stages)}) + "\n")
+
+
 def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     """Build the report of the sweep in `out_dir`; return the path of report.html."""
     out_dir = Path(out_dir)
@@ -100,6 +126,11 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     settings = json.loads((out_dir / "sweep.json").read_text()) if (out_dir / "sweep.json").is_file() else {}
     compat, robot = settings.get("compat"), settings.get("robot", DEFAULT_ROBOT)
     runs = parse_rows(rows)
+    scenario_runs = [r for r in runs if r.scenario is not None and r.method == AGENTS]
+    random_runs = [r for r in runs if r.scenario is None]
+    progress = ReportProgress(out_dir, [
+        *(("footstep study", "retained steps", "modes side by side", "classical comparison") if scenario_runs else ()),
+        *(("random targets",) if random_runs else ()), "step policies", "tracking", "page"])
     (out_dir / "figures").mkdir(exist_ok=True)
     (out_dir / "tables").mkdir(exist_ok=True)
     report = Report(out_dir)
@@ -111,19 +142,22 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     report.paragraph("Built with " + ", ".join(f"{name} {version or 'not installed'}"
                                               for name, version in software_versions().items() if name != "momas") + ".")
 
-    scenario_runs = [r for r in runs if r.scenario is not None and r.method == AGENTS]
     faults = [f for f in FAULTS if any(r.fault == f for r in runs)]
     if scenario_runs:
+        progress.start("footstep study")
         retained = _footstep_study(report, scenario_runs, faults, iterations_label)
+        progress.start("retained steps")
         _retained_plots(report, scenario_runs, retained, out_dir, robot)
         report.heading("Final results with the retained steps")
         for fault in faults:
             report.table(final_results(scenario_runs, retained, fault, FAULTS[fault].title))
         swept = SweptRuns(scenario_runs, retained, compat, robot, settings)
+        progress.start("modes side by side")
         _modes_side_by_side(report, swept, faults)
+        progress.start("classical comparison")
         _classical(report, swept, compare_repeats, faults)
-    random_runs = [r for r in runs if r.scenario is None]
     if random_runs:
+        progress.start("random targets")
         report.heading("Random reachable targets")
         report.paragraph(f"{settings.get('random_targets')} targets drawn with seed {settings.get('seed')} "
                          f"(effector positions of random configurations within the limits, base within "
@@ -133,10 +167,14 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
         path = figures.random_distributions(random_runs, faults, iterations_label,
                                             out_dir / "figures" / "random_distributions.png")
         report.figure(path, "Final error and iterations over the random targets, per method / steps and fault case.")
+    progress.start("step policies")
     _policies(report)
+    progress.start("tracking")
     _tracking(report)
+    progress.start("page")
     path = out_dir / "report.html"
     write_text_atomic(path, report.html("momas: the thesis's experiments (chapter 4)"))
+    progress.done()
     return path
 
 

@@ -62,6 +62,7 @@ class RunSpec:
     (base and arm then start at zero); steps: (joint deg, base translation mm, base rotation deg or
     thesis units), None for classical methods; fault: a key of momas.experiments.fault_cases.FAULTS; method: AGENTS or a
     classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot);
+    step_policy: how the agents' footsteps change during the run (momas.control.step_policy);
     runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them).
     The task fields' defaults and ranges are the task schema's (momas.schema).
     """
@@ -76,6 +77,7 @@ class RunSpec:
     tolerance_mm: float = default_of("tolerance_mm")
     max_iterations: int = default_of("max_iterations")
     robot: str = default_of("robot")
+    step_policy: str = default_of("step_policy")
     runtime: str = "direct"
     runtime_options: RuntimeOptions | None = None
 
@@ -93,7 +95,7 @@ class RunSpec:
         return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
                            steps=self.steps or DEFAULT_STEPS, compat=self.compat,
                            tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
-                           robot=self.robot, **FAULTS[self.fault].request_fields)
+                           robot=self.robot, step_policy=self.step_policy, **FAULTS[self.fault].request_fields)
 
 
 def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[str, ...]) -> RobotModel:

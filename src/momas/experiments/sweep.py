@@ -38,6 +38,7 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest,
 from momas.errors import InvalidInput, MomasError
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
+from momas.experiments.sweep_options import DEFAULT_STEP_VALUES, MAX_STEP_VALUE, MAX_STEP_VALUES
 from momas.experiments.runs import (AGENTS, RunInputs, RunSpec, check_cases, execute_run, format_cell,
                                     result_columns)
 from momas.io_atomic import sweep_stale_temp_files, write_text_atomic
@@ -47,7 +48,6 @@ from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS
 from momas.versions import momas_version, version_mismatch
 
-DEFAULT_STEP_VALUES = (1.0, 5.0, 10.0)
 DEFAULT_BASE_RADIUS_MM = 5000.0
 CLASSICAL_METHODS = ("base_then_arm", "whole_body")
 _FLUSH_EVERY_S = 0.5
@@ -71,11 +71,13 @@ class SweepSettings:
     seed: int | None = None
     base_radius_mm: float = DEFAULT_BASE_RADIUS_MM
     robot: str = DEFAULT_ROBOT
+    step_policy: str = "fixed"  # momas.control.step_policy, for every agents run
     runtime: str = "direct"  # where the agents run; runtime_options: how (not stored: a deployment detail)
     runtime_options: RuntimeOptions | None = None
 
     def to_json(self) -> dict:
-        return {"robot": self.robot, "runtime": self.runtime, "compat": self.compat, "tolerance_mm": self.tolerance_mm,
+        return {"robot": self.robot, "runtime": self.runtime, "step_policy": self.step_policy,
+                "compat": self.compat, "tolerance_mm": self.tolerance_mm,
                 "max_iterations": self.max_iterations, "random_targets": self.random_targets, "seed": self.seed,
                 "base_radius_mm": self.base_radius_mm}
 
@@ -110,12 +112,14 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     values, and for scenarios or fault cases that do not apply to the robot.
     """
     step_values = tuple(dict.fromkeys(float(v) for v in step_values))
-    if not step_values or any(v <= 0 for v in step_values):
-        raise InvalidInput("steps_set: step values must be > 0")
+    if not 1 <= len(step_values) <= MAX_STEP_VALUES or any(not 0 < v <= MAX_STEP_VALUE for v in step_values):
+        raise InvalidInput(f"steps_set: 1 to {MAX_STEP_VALUES} distinct values, each in (0, {MAX_STEP_VALUE:g}], "
+                           f"got {','.join(f'{v:g}' for v in step_values) or 'none'}")
     faults = check_fault_keys(faults)
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
               "max_iterations": settings.max_iterations, "robot": settings.robot}
-    agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options}
+    agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options,
+              "step_policy": settings.step_policy}
     if settings.random_targets is None:
         scenarios = tuple(dict.fromkeys(scenarios))
         for s in scenarios:
@@ -193,7 +197,8 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
     path = out_dir / "sweep.json"
     wanted = settings.to_json()
     if path.is_file():
-        stored = {"robot": DEFAULT_ROBOT, "runtime": "direct", **json.loads(path.read_text())}  # from before --robot/--runtime
+        stored = {"robot": DEFAULT_ROBOT, "runtime": "direct", "step_policy": "fixed",  # from before those options
+                  **json.loads(path.read_text())}
         for key, value in wanted.items():
             if stored.get(key) != value:
                 raise InvalidInput(f"out: {out_dir} holds a sweep with {key}={stored.get(key)!r}, "

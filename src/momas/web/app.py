@@ -29,10 +29,11 @@ from momas.schema import task_json_schema
 from momas.web.body_limits import BodyLimits
 from momas.web.examples import example_files
 from momas.web.scene import robot_geometry
-from momas.web.schemas import TASK_BODY_SCHEMA, FaultBody, SweepCreated, SweepStatus, TaskCreated, TaskStatus, parse_task_body
+from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, SweepBody, SweepCreated, SweepStatus, TaskCreated,
+                               TaskStatus, parse_task_body)
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
-from momas.web.sweeps import SweepManager
+from momas.web.sweeps import ACTIVE, SweepManager, check_sweep_options, sweep_choices_json
 from momas.web.task_store import TaskStore
 from momas.web.tasks import (DEFAULT_MAX_RUNNING, TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TooManyTasks,
                              rows_payload)
@@ -238,17 +239,34 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
         return Response(png, media_type="image/png",
                         headers={"Content-Disposition": f'attachment; filename="momas-{task.id}-{name}.png"'})
 
+    @app.get("/api/sweeps/options", tags=["sweeps"], summary="The options of a sweep (those of `momas sweep`)")
+    async def sweep_options():
+        return sweep_choices_json()
+
     @app.post("/api/sweeps", status_code=201, response_model=SweepCreated, tags=["sweeps"],
               responses={429: {"description": "a sweep is already running"}})
-    async def create_sweep():
-        """Run `momas sweep` then `momas report` in a folder of the app's data folder."""
+    async def create_sweep(body: SweepBody | None = None):
+        """Run `momas sweep` with these options, then `momas report`, in a folder of the app's data folder."""
+        options = (body or SweepBody()).model_dump(exclude_none=True)
+        await asyncio.to_thread(check_sweep_options, options)  # InvalidInput: 422 naming the field
         try:
-            return {"id": sweeps.create().id}
+            return {"id": sweeps.create(options).id}
         except RuntimeError as exc:
             raise HTTPException(429, str(exc)) from None
 
-    @app.get("/api/sweeps", tags=["sweeps"])
+    @app.post("/api/sweeps/{sweep_id}/cancel", response_model=SweepStatus, tags=["sweeps"],
+              responses={409: {"description": "the sweep has ended"}})
+    async def cancel_sweep(sweep_id: str):
+        """Stop a running sweep or its report (the runs done stay in its folder)."""
+        sweep = find_sweep(sweep_id)
+        if sweep.state not in ACTIVE:
+            raise HTTPException(409, f"sweep {sweep_id} is {sweep.state}: nothing to cancel")
+        await asyncio.to_thread(sweep.cancel)
+        return sweep.status()
+
+    @app.get("/api/sweeps", tags=["sweeps"], response_model=list[SweepStatus])
     async def list_sweeps():
+        """Every sweep of the data folder, oldest first (those of earlier servers too)."""
         return [s.status() for s in sweeps.all()]
 
     @app.get("/api/sweeps/{sweep_id}", response_model=SweepStatus, tags=["sweeps"])

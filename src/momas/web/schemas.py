@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from pydantic.dataclasses import dataclass
 
+from momas.control.step_policy import STEP_POLICIES
+from momas.experiments.fault_cases import FAULT_KEYS
+from momas.experiments.sweep_options import MAX_STEP_VALUE, MAX_STEP_VALUES, CHOICES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
-from momas.schema import TaskRequest
+from momas.scenarios import THESIS_SCENARIOS
+from momas.schema import COMPAT_MODES, TaskRequest
 
 
 @dataclass(frozen=True, config=ConfigDict(extra="forbid"))
@@ -78,15 +82,40 @@ class FaultBody(BaseModel):
     silent: bool = Field(False, description="the robot does not report the fault (the agent keeps proposing)")
 
 
+class SweepBody(BaseModel):
+    """The options of a sweep (momas.experiments.sweep_options: the options of `momas sweep`); a
+    field left out takes the CLI's default. Runs on the RobuTER/ULM, direct runtime."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    compat: Literal[COMPAT_MODES] | None = Field(None, description=CHOICES["compat"].help)
+    scenarios: list[Literal[THESIS_SCENARIOS]] | None = Field(
+        None, min_length=1, max_length=len(THESIS_SCENARIOS), description=CHOICES["scenarios"].help)
+    faults: list[Literal[FAULT_KEYS]] | None = Field(None, min_length=1, max_length=len(FAULT_KEYS),
+                                                     description=CHOICES["faults"].help)
+    steps_set: list[Annotated[float, Field(gt=0, le=MAX_STEP_VALUE)]] | None = Field(
+        None, min_length=1, max_length=MAX_STEP_VALUES, description=CHOICES["steps_set"].help)
+    step_policy: Literal[STEP_POLICIES] | None = Field(None, description=CHOICES["step_policy"].help)
+
+
 class SweepCreated(BaseModel):
     id: str
 
 
+class ReportProgress(BaseModel):
+    stage: str | None = Field(None, description="the part of the report being built; done at the end")
+    step: int = Field(0, description="parts of the report built")
+    steps: int = Field(0, description="parts of the report in all (0: not started)")
+
+
 class SweepStatus(BaseModel):
     id: str
-    state: Literal["running", "reporting", "done", "failed"]
-    done: int = 0
-    total: int = 0
+    state: Literal["running", "reporting", "done", "failed", "cancelled", "interrupted"]
+    options: dict = Field({}, description="the options it was started with (SweepBody's fields)")
+    created_s: float = Field(0.0, description="when it was started (Unix time, s)")
+    done: int = Field(0, description="runs done")
+    total: int = Field(0, description="runs in all")
+    report_progress: ReportProgress = ReportProgress()
     figures: list[str] = []
     report: bool = False
     error: str | None = None

@@ -1,9 +1,14 @@
-"""The footstep sweep from the browser: `momas sweep --out DIR`, then `momas report DIR`, as subprocesses.
+"""The footstep sweep from the browser: `momas sweep --out DIR OPTIONS`, then `momas report DIR`, as
+subprocesses; cancelled on request; listed again after a restart.
 
 Contract with those commands: the sweep writes DIR/results.csv and DIR/progress.json
-({"done": k, "total": n, "state": "running" | "done"}); the report writes DIR/report.html and
-DIR/figures/*.png. DIR is always a folder of the app's data folder named by the sweep's id; files
-are served by id and by a name taken from the folder's own listing, never by a path from the client.
+({"done": k, "total": n, "state": "running" | "done" | "interrupted"}); the report writes
+DIR/report-progress.json ({"stage", "step", "steps"}), DIR/report.html and DIR/figures/*.png. DIR is
+always a folder of the app's data folder named by the sweep's id; files are served by id and by a
+name taken from the folder's own listing, never by a path from the client. The options are those of
+momas.experiments.sweep_options (the CLI's); DIR/web-sweep.json records them with the sweep's state,
+replaced atomically at each change, so that a restarted server lists the sweep again (one that was
+running when the server stopped is "interrupted").
 """
 
 from __future__ import annotations
@@ -20,43 +25,87 @@ import uuid
 from pathlib import Path
 from typing import Any
 
+from momas.experiments.report import REPORT_PROGRESS
+from momas.experiments.sweep import SweepSettings, plan_sweep
+from momas.experiments.sweep_options import CHOICES, SWEEP_CHOICES, sweep_argv
+from momas.io_atomic import write_text_atomic
+
 FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")
+SWEEP_ID = re.compile(r"^[0-9a-f]{12}$")
 LOG_NAME = "web-sweep.log"
+RECORD = "web-sweep.json"
 STOP_TIMEOUT_S = 10.0  # after SIGTERM, how long a sweep's processes have to end before SIGKILL
+ACTIVE = ("running", "reporting")
+
+
+def sweep_choices_json() -> list[dict[str, Any]]:
+    """The options of a sweep for the page's form: name, option, help, default, choices, labels, many."""
+    return [choice.as_json() for choice in SWEEP_CHOICES]
+
+
+def check_sweep_options(options: dict[str, Any]) -> None:
+    """Plan the sweep these options describe, as `momas sweep` will: InvalidInput naming the field
+    for a combination it refuses (a step policy the mode does not take...)."""
+    default = {name: choice.default for name, choice in CHOICES.items()}
+    values = {**default, **options}
+    plan_sweep(SweepSettings(compat=values["compat"], step_policy=values["step_policy"]), values["steps_set"],
+               values["scenarios"], values["faults"])
 
 
 class SweepRun:
     """One sweep and its report, run in a background thread. Each command runs in its own process
     group (the sweep and its pool workers): `terminate()` ends the whole group, so that no worker
-    outlives the server."""
+    outlives the server. `options`: {choice name: value} (momas.experiments.sweep_options)."""
 
-    def __init__(self, sweep_id: str, folder: Path):
+    def __init__(self, sweep_id: str, folder: Path, options: dict[str, Any], created_s: float,
+                 state: str = "running", error: str | None = None):
         self.id = sweep_id
         self.folder = folder
-        self.state = "running"
-        self.error: str | None = None
+        self.options = options
+        self.created_s = created_s
+        self.state = state
+        self.error = error
         self._process: subprocess.Popen | None = None
         self._terminated = False
+        self._cancelled = False
         self._lock = threading.Lock()
+
+    def _set(self, state: str, error: str | None = None) -> None:
+        self.state, self.error = state, error
+        write_text_atomic(self.folder / RECORD, json.dumps(
+            {"id": self.id, "options": self.options, "created_s": self.created_s, "state": state,
+             "error": error}, indent=2) + "\n")
 
     def run(self) -> None:
         with open(self.folder.parent / f"{self.id}.{LOG_NAME}", "w") as log:
-            for state, args in (("running", ["sweep", "--out", str(self.folder)]),
+            for state, args in (("running", ["sweep", "--out", str(self.folder), "--no-progress",
+                                             *sweep_argv(self.options)]),
                                 ("reporting", ["report", str(self.folder)])):
-                self.state = state
                 with self._lock:
-                    if self._terminated:  # the server is stopping: no next command
-                        self.state, self.error = "failed", "stopped with the server"
+                    if self._terminated:  # cancelled, or the server is stopping: no next command
+                        self._set(*self._why_stopped())
                         return
+                    self._set(state)
                     self._process = subprocess.Popen([sys.executable, "-m", "momas", *args], start_new_session=True,
                                                      stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
                 code = self._process.wait()
                 if code != 0:
                     log.flush()
-                    self.error = f"momas {args[0]} exited with {code}: {_last_line(Path(log.name))}"
-                    self.state = "failed"
+                    with self._lock:
+                        if self._terminated:
+                            self._set(*self._why_stopped())
+                        else:
+                            self._set("failed", f"momas {args[0]} exited with {code}: {_last_line(Path(log.name))}")
                     return
-        self.state = "done"
+        self._set("done")
+
+    def _why_stopped(self) -> tuple[str, str]:
+        return ("cancelled", "cancelled by the user") if self._cancelled else ("interrupted", "stopped with the server")
+
+    def cancel(self) -> None:
+        """Stop the sweep or its report now (the folder keeps the runs done: results.csv, traces)."""
+        self._cancelled = True
+        self.terminate()
 
     def terminate(self) -> None:
         """End the running command and every process of its group (SIGTERM, SIGKILL after
@@ -75,11 +124,20 @@ class SweepRun:
         process.wait()
 
     def progress(self) -> tuple[int, int]:
+        """(runs done, runs in all) of the sweep's progress.json ((0, 0) before it is written)."""
+        data = _read_json(self.folder / "progress.json")
         try:
-            data = json.loads((self.folder / "progress.json").read_text())
             return int(data["done"]), int(data["total"])
-        except (OSError, ValueError, KeyError, TypeError):
+        except (KeyError, TypeError, ValueError):
             return 0, 0
+
+    def report_progress(self) -> dict[str, Any]:
+        """{"stage", "step", "steps"} of the report being built (stage None before it starts)."""
+        data = _read_json(self.folder / REPORT_PROGRESS)
+        try:
+            return {"stage": str(data["stage"]), "step": int(data["step"]), "steps": int(data["steps"])}
+        except (KeyError, TypeError, ValueError):
+            return {"stage": None, "step": 0, "steps": 0}
 
     def figures(self) -> list[str]:
         folder = self.folder / "figures"
@@ -96,8 +154,16 @@ class SweepRun:
 
     def status(self) -> dict[str, Any]:
         done, total = self.progress()
-        return {"id": self.id, "state": self.state, "done": done, "total": total, "figures": self.figures(),
-                "report": self.report_path() is not None, "error": self.error}
+        return {"id": self.id, "state": self.state, "options": self.options, "created_s": self.created_s,
+                "done": done, "total": total, "report_progress": self.report_progress(),
+                "figures": self.figures(), "report": self.report_path() is not None, "error": self.error}
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def _signal_group(pgid: int, signum: int) -> None:
@@ -123,21 +189,38 @@ def _last_line(path: Path) -> str:
 
 
 class SweepManager:
-    """Sweeps under DATA/sweeps/<id>; one at a time (the sweep uses the whole machine)."""
+    """Sweeps under DATA/sweeps/<id>, those of earlier servers included; one running at a time
+    (a sweep uses the whole machine)."""
 
     def __init__(self, data_dir: Path):
         self.root = data_dir / "sweeps"
-        self._sweeps: dict[str, SweepRun] = {}
+        self._sweeps: dict[str, SweepRun] = {sweep.id: sweep for sweep in self._stored()}
         self._lock = threading.Lock()
 
-    def create(self) -> SweepRun:
+    def _stored(self) -> list[SweepRun]:
+        """The sweeps of earlier servers, oldest first; one that was running then is interrupted."""
+        found = []
+        for folder in self.root.iterdir() if self.root.is_dir() else ():
+            record = _read_json(folder / RECORD)
+            if not SWEEP_ID.match(folder.name) or not isinstance(record, dict) or record.get("id") != folder.name:
+                continue
+            sweep = SweepRun(folder.name, folder, dict(record.get("options") or {}), float(record["created_s"]),
+                             str(record["state"]), record.get("error"))
+            if sweep.state in ACTIVE:
+                sweep._set("interrupted", "stopped with the server")
+            found.append(sweep)
+        return sorted(found, key=lambda sweep: sweep.created_s)
+
+    def create(self, options: dict[str, Any]) -> SweepRun:
+        """Start a sweep with `options` (checked by the caller); RuntimeError if one is running."""
         with self._lock:
-            if any(s.state in ("running", "reporting") for s in self._sweeps.values()):
+            if any(s.state in ACTIVE for s in self._sweeps.values()):
                 raise RuntimeError("a sweep is already running")
             sweep_id = uuid.uuid4().hex[:12]
             folder = self.root / sweep_id
             folder.mkdir(parents=True)
-            sweep = self._sweeps[sweep_id] = SweepRun(sweep_id, folder)
+            sweep = self._sweeps[sweep_id] = SweepRun(sweep_id, folder, options, time.time())
+            sweep._set("running")
         threading.Thread(target=sweep.run, name=f"momas-sweep-{sweep_id}", daemon=True).start()
         return sweep
 

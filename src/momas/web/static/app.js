@@ -4,6 +4,7 @@ import { RobotView } from './scene3d.js';
 import { Plots } from './plots.js';
 import { drawSniffer } from './sniffer.js';
 import { FloorMap } from './floormap.js';
+import { initSweeps } from './sweeps.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
@@ -470,35 +471,6 @@ function shiftSniffer(delta) {
   refreshSniffer();
 }
 
-// ---- sweep page -----------------------------------------------------------------------------
-async function startSweep() {
-  try {
-    const { id } = await api('/api/sweeps', { method: 'POST' });
-    pollSweep(id);
-  } catch (e) { $('#sweep-status').textContent = e.message; }
-}
-
-async function pollSweep(id) {
-  const s = await api(`/api/sweeps/${id}`);
-  $('#sweep-bar').style.width = `${s.total ? (100 * s.done) / s.total : 0}%`;
-  const counts = s.total ? `${s.done} / ${s.total} runs` : 'starting…';
-  $('#sweep-status').textContent = `${s.state} · ${counts}` + (s.error ? ` · ${s.error}` : '');
-  $('#sweep-start').disabled = s.state === 'running' || s.state === 'reporting';
-  $('#sweep-report').innerHTML = s.report ? `<a class="button" target="_blank" href="/api/sweeps/${id}/report.html">open the report</a>` : '';
-  const figs = $('#sweep-figures');
-  if (figs.children.length !== s.figures.length) {
-    figs.innerHTML = '';
-    for (const name of s.figures) {
-      const fig = document.createElement('figure');
-      fig.innerHTML = `<a target="_blank"><img alt=""></a><figcaption></figcaption>`;
-      $('a', fig).href = $('img', fig).src = `/api/sweeps/${id}/figures/${encodeURIComponent(name)}`;
-      $('figcaption', fig).textContent = name;
-      figs.appendChild(fig);
-    }
-  }
-  if (s.state === 'running' || s.state === 'reporting') setTimeout(() => pollSweep(id), 1000);
-}
-
 // ---- start ----------------------------------------------------------------------------------
 async function main() {
   const names = await api('/api/robots');
@@ -558,8 +530,7 @@ async function main() {
     document.querySelectorAll('.page').forEach((p) => p.classList.toggle('hidden', p.id !== tab.dataset.page));
     if (tab.dataset.page === 'tasks-page') { view.resize(); plots.resize(); }
   }));
-  $('#sweep-start').addEventListener('click', startSweep);
-  for (const s of await api('/api/sweeps')) pollSweep(s.id);
+  await initSweeps(api);
   for (const t of await api('/api/tasks')) addTask(t.id, t.request);
   const last = [...tasks.keys()].pop();
   if (last) select(last);

@@ -1,0 +1,89 @@
+"""The sweep page's API: the options of `momas sweep` (the same list the CLI is made from), bad
+options refused before anything runs, cancel, and the sweeps listed again by a server started on
+the same data folder (progress through the report: tests/test_web_sweep.py)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from momas.cli.main import build_parser
+from momas.web.app import create_app
+from web_helpers import wait_for, web_client
+
+SMALL = {"compat": "thesis", "scenarios": [1], "faults": ["none", "base"], "steps_set": [10], "step_policy": "fixed"}
+LONG = {"compat": "thesis", "scenarios": [1, 2, 3, 4, 5], "steps_set": [1, 2, 5]}  # 405 runs: minutes
+
+
+def _sweep_parser() -> argparse.ArgumentParser:
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return commands.choices["sweep"]
+
+
+def test_the_options_are_the_command_lines(tmp_path):
+    actions = {a.option_strings[0]: a for a in _sweep_parser()._actions if a.option_strings}
+    with web_client(create_app(tmp_path / "data")) as client:
+        options = client.get("/api/sweeps/options").json()
+    assert [o["name"] for o in options] == ["compat", "scenarios", "faults", "steps_set", "step_policy"]
+    for option in options:
+        action = actions[option["option"]]
+        assert option["help"] == action.help
+        if option["name"] == "compat":
+            assert option["choices"] == [None, *action.choices] and action.default is None is option["default"]
+        elif option["name"] == "step_policy":
+            assert option["choices"] == list(action.choices) and option["default"] == action.default
+        elif option["name"] != "scenarios":  # --scenarios: default None, meaning 1-5
+            assert option["default"] == list(action.default)
+    assert {o["name"]: o["labels"] for o in options}["faults"] == ["no fault", "joints 3-4 broken", "base broken"]
+
+
+@pytest.mark.parametrize("body, field", [
+    ({"scenarios": [7]}, "scenarios"),
+    ({"faults": ["arm"]}, "faults"),
+    ({"steps_set": [1, 2, 3, 4, 5, 6]}, "steps_set"),
+    ({"steps_set": [0]}, "steps_set"),
+    ({"step_policy": "random"}, "step_policy"),
+    ({"robot": "my_robot.yaml"}, "robot"),  # no path ever comes from a request
+])
+def test_bad_options_are_refused_naming_the_field_and_start_nothing(tmp_path, body, field):
+    with web_client(create_app(tmp_path / "data")) as client:
+        response = client.post("/api/sweeps", json=body)
+        assert response.status_code == 422
+        assert field in json.dumps(response.json()["detail"])
+        assert client.get("/api/sweeps").json() == []
+    assert not (tmp_path / "data" / "sweeps").exists() or not any((tmp_path / "data" / "sweeps").iterdir())
+
+
+@pytest.mark.slow
+def test_a_sweep_cancels_and_is_listed_after_a_restart(tmp_path):
+    data = tmp_path / "data"
+    with web_client(create_app(data)) as client:
+        long_id = client.post("/api/sweeps", json=LONG).json()["id"]
+        assert client.post("/api/sweeps", json=LONG).status_code == 429  # one at a time
+        wait_for(lambda: client.get(f"/api/sweeps/{long_id}").json()["done"] > 0, "a first run", timeout_s=120)
+        cancelled = client.post(f"/api/sweeps/{long_id}/cancel")
+        assert cancelled.status_code == 200
+        status = client.get(f"/api/sweeps/{long_id}").json()
+        assert status["state"] == "cancelled" and 0 < status["done"] < status["total"] == 405, status
+        assert status["error"] == "cancelled by the user" and status["report_progress"]["stage"] is None
+        assert json.loads((data / "sweeps" / long_id / "progress.json").read_text())["state"] == "interrupted"
+        stored = json.loads((data / "sweeps" / long_id / "sweep.json").read_text())
+        assert (stored["compat"], stored["step_policy"]) == ("thesis", "fixed")
+        assert client.post(f"/api/sweeps/{long_id}/cancel").status_code == 409
+        before = client.get("/api/sweeps").json()
+    # A record as a server killed during a sweep leaves it: listed as interrupted by the next one.
+    killed = data / "sweeps" / "0123456789ab"
+    killed.mkdir()
+    (killed / "web-sweep.json").write_text(json.dumps({"id": killed.name, "options": SMALL, "created_s": 2e9,
+                                                       "state": "running", "error": None}))
+    with web_client(create_app(data)) as client:
+        after = client.get("/api/sweeps").json()
+        assert [s["id"] for s in after] == [long_id, killed.name]
+        assert after[0] == before[0] and after[0]["options"] == LONG
+        assert after[1]["state"] == "interrupted" and after[1]["options"] == SMALL
+        assert client.post(f"/api/sweeps/{long_id}/cancel").status_code == 409
+        sweep_id = client.post("/api/sweeps", json=SMALL).json()["id"]  # nothing runs: a new one may start
+        client.post(f"/api/sweeps/{sweep_id}/cancel")
