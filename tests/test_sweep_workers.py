@@ -127,7 +127,8 @@ def test_the_deployment_travels_as_text_and_lands_in_a_private_file(tmp_path):
     path = tmp_path / "deployment.json"
     path.write_text(json.dumps({"domain": "xmpp.example", "host": "10.0.0.2", "port": 5222,
                                 "accounts": {"supervisor": "s3cret", "joint1": "pw1"}}) + "\n")
-    settings = SweepSettings(runtime="spade", runtime_options=RuntimeOptions(xmpp="10.0.0.2:5222", deployment=str(path)))
+    options = RuntimeOptions(xmpp="10.0.0.2:5222", deployment=str(path))
+    settings = SweepSettings(runtime="spade", runtime_options=options)
     inputs = run_inputs(settings)
     assert inputs.deployment_text == path.read_text()
     landed = Path(deployment_file(inputs.deployment_text))

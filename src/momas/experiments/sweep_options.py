@@ -24,12 +24,14 @@ MAX_STEP_VALUE = 1000.0  # deg (joint, rotation) or mm (translation)
 
 @dataclass(frozen=True)
 class SweepChoice:
-    """name: the web body's field; option: the `momas sweep` option; help: what it does; default:
+    """name: the web body's field; title: how a form names it; option: the `momas sweep` option;
+    help: what it does; default:
     its value when not given; choices: the allowed values (of each item when `many`), None: any
     number in (0, MAX_STEP_VALUE]; labels: how a form names each choice; many: a list (comma-separated
     on the command line)."""
 
     name: str
+    title: str
     option: str
     help: str
     default: Any
@@ -38,23 +40,26 @@ class SweepChoice:
     many: bool
 
     def as_json(self) -> dict[str, Any]:
-        return {"name": self.name, "option": self.option, "help": self.help,
+        return {"name": self.name, "title": self.title, "option": self.option, "help": self.help,
                 "default": list(self.default) if self.many else self.default,
                 "choices": None if self.choices is None else list(self.choices),
                 "labels": None if self.labels is None else list(self.labels), "many": self.many}
 
 
 SWEEP_CHOICES = (
-    SweepChoice("compat", "--compat", "thesis: reproduce the original program (docs/spec.md section 8); "
-                "not given: normal mode", None, (None, *COMPAT_MODES), ("normal", *COMPAT_MODES), False),
-    SweepChoice("scenarios", "--scenarios", "thesis scenarios, e.g. 1-5 or 1,3; default 1-5", THESIS_SCENARIOS,
-                THESIS_SCENARIOS, tuple(f"scenario {s}" for s in THESIS_SCENARIOS), True),
-    SweepChoice("faults", "--faults", f"fault cases among {fault_keys_help()}; default all three", FAULT_KEYS,
-                FAULT_KEYS, tuple(case.title for case in FAULT_CASES), True),
-    SweepChoice("steps_set", "--steps-set", "values tried for each footstep (joint deg, translation mm, rotation "
-                f"deg), at most {MAX_STEP_VALUES}; default 1,5,10", DEFAULT_STEP_VALUES, None, None, True),
-    SweepChoice("step_policy", "--step-policy", f"{properties()['step_policy']['description']}; default fixed",
-                "fixed", STEP_POLICIES, STEP_POLICIES, False),
+    SweepChoice("compat", "mode", "--compat",
+                "thesis: reproduce the original program (docs/spec.md section 8); not given: normal mode",
+                None, (None, *COMPAT_MODES), ("normal", *COMPAT_MODES), False),
+    SweepChoice("scenarios", "scenarios", "--scenarios", "thesis scenarios, e.g. 1-5 or 1,3; default 1-5",
+                THESIS_SCENARIOS, THESIS_SCENARIOS, tuple(f"scenario {s}" for s in THESIS_SCENARIOS), True),
+    SweepChoice("faults", "fault cases", "--faults", f"fault cases among {fault_keys_help()}; default all three",
+                FAULT_KEYS, FAULT_KEYS, tuple(case.title for case in FAULT_CASES), True),
+    SweepChoice("steps_set", "footstep values", "--steps-set",
+                "values tried for each footstep (joint deg, translation mm, rotation deg), "
+                f"at most {MAX_STEP_VALUES}; default 1,5,10", DEFAULT_STEP_VALUES, None, None, True),
+    SweepChoice("step_policy", "step policy", "--step-policy",
+                f"{properties()['step_policy']['description']}; default fixed", "fixed", STEP_POLICIES,
+                STEP_POLICIES, False),
 )
 CHOICES: Mapping[str, SweepChoice] = {choice.name: choice for choice in SWEEP_CHOICES}
 

@@ -15,7 +15,7 @@ function buildForm(form) {
     row.title = `${o.option}: ${o.help}`;
     const label = document.createElement('span');
     label.className = 'lbl';
-    label.textContent = `${o.name.replace('_', ' ')} (${o.option})`;
+    label.textContent = `${o.title} (${o.option})`;
     row.appendChild(label);
     if (o.choices && o.many) {
       const checks = document.createElement('div');
@@ -122,7 +122,8 @@ function show(s) {
   $('.runs-bar', c).style.width = `${s.total ? (100 * s.done) / s.total : 0}%`;
   $('.report-bar', c).style.width = `${r.steps ? (100 * r.step) / r.steps : 0}%`;
   const runs = s.total ? `${s.done} / ${s.total} runs` : 'starting…';
-  const report = r.stage ? ` · report ${r.step} / ${r.steps}${r.stage === 'done' ? '' : `: ${r.stage}`}` : '';
+  const report = r.stage ? ` · report ${r.step} / ${r.steps}${r.stage === 'done' ? '' : `: ${r.stage}`}`
+    : (s.state === 'running' ? ' · report after the runs' : '');
   $('.counts', c).textContent = runs + report + (s.error ? ` · ${s.error}` : '');
   $('.cancel', c).classList.toggle('hidden', !ACTIVE.includes(s.state));
   $('.cancel', c).disabled = !ACTIVE.includes(s.state);
