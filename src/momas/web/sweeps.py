@@ -69,23 +69,31 @@ class SweepRun:
         self._terminated = False
         self._cancelled = False
         self._lock = threading.Lock()
+        self._ended = threading.Event()  # run() has recorded how the sweep ended
 
-    def _set(self, state: str, error: str | None = None) -> None:
+    def record_state(self, state: str, error: str | None = None) -> None:
+        """Set the state (and why it failed) and write DIR/web-sweep.json."""
         self.state, self.error = state, error
         write_text_atomic(self.folder / RECORD, json.dumps(
             {"id": self.id, "options": self.options, "created_s": self.created_s, "state": state,
              "error": error}, indent=2) + "\n")
 
     def run(self) -> None:
+        try:
+            self._run()
+        finally:
+            self._ended.set()
+
+    def _run(self) -> None:
         with open(self.folder.parent / f"{self.id}.{LOG_NAME}", "w") as log:
             for state, args in (("running", ["sweep", "--out", str(self.folder), "--no-progress",
                                              *sweep_argv(self.options)]),
                                 ("reporting", ["report", str(self.folder)])):
                 with self._lock:
                     if self._terminated:  # cancelled, or the server is stopping: no next command
-                        self._set(*self._why_stopped())
+                        self.record_state(*self._why_stopped())
                         return
-                    self._set(state)
+                    self.record_state(state)
                     self._process = subprocess.Popen([sys.executable, "-m", "momas", *args], start_new_session=True,
                                                      stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
                 code = self._process.wait()
@@ -93,19 +101,22 @@ class SweepRun:
                     log.flush()
                     with self._lock:
                         if self._terminated:
-                            self._set(*self._why_stopped())
+                            self.record_state(*self._why_stopped())
                         else:
-                            self._set("failed", f"momas {args[0]} exited with {code}: {_last_line(Path(log.name))}")
+                            why = f"momas {args[0]} exited with {code}: {_last_line(Path(log.name))}"
+                            self.record_state("failed", why)
                     return
-        self._set("done")
+        self.record_state("done")
 
     def _why_stopped(self) -> tuple[str, str]:
         return ("cancelled", "cancelled by the user") if self._cancelled else ("interrupted", "stopped with the server")
 
     def cancel(self) -> None:
-        """Stop the sweep or its report now (the folder keeps the runs done: results.csv, traces)."""
+        """Stop the sweep or its report now (the folder keeps the runs done: results.csv, traces);
+        returns once its state says so."""
         self._cancelled = True
         self.terminate()
+        self._ended.wait(STOP_TIMEOUT_S)
 
     def terminate(self) -> None:
         """End the running command and every process of its group (SIGTERM, SIGKILL after
@@ -203,11 +214,14 @@ class SweepManager:
         for folder in self.root.iterdir() if self.root.is_dir() else ():
             record = _read_json(folder / RECORD)
             if not SWEEP_ID.match(folder.name) or not isinstance(record, dict) or record.get("id") != folder.name:
-                continue
-            sweep = SweepRun(folder.name, folder, dict(record.get("options") or {}), float(record["created_s"]),
-                             str(record["state"]), record.get("error"))
+                continue  # not a sweep of the web app (or from before it kept records)
+            try:
+                sweep = SweepRun(folder.name, folder, dict(record.get("options") or {}), float(record["created_s"]),
+                                 str(record["state"]), record.get("error"))
+            except (KeyError, TypeError, ValueError):
+                continue  # a record cut short: not listed
             if sweep.state in ACTIVE:
-                sweep._set("interrupted", "stopped with the server")
+                sweep.record_state("interrupted", "stopped with the server")
             found.append(sweep)
         return sorted(found, key=lambda sweep: sweep.created_s)
 
@@ -220,7 +234,7 @@ class SweepManager:
             folder = self.root / sweep_id
             folder.mkdir(parents=True)
             sweep = self._sweeps[sweep_id] = SweepRun(sweep_id, folder, options, time.time())
-            sweep._set("running")
+            sweep.record_state("running")
         threading.Thread(target=sweep.run, name=f"momas-sweep-{sweep_id}", daemon=True).start()
         return sweep
 
