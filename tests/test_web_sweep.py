@@ -44,7 +44,7 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         assert status["report_progress"] == {"stage": "done", "step": steps, "steps": steps} and steps == 7
         order = ["footstep study", "retained steps", "modes side by side", "classical comparison", "step policies",
                  "tracking", "page"]
-        assert len(stages) >= 3 and [s for s in order if s in stages] == [s for s in stages if s is not None]
+        assert len(stages) >= 3 and [s for s in order if s in stages] == [s for s in stages if s not in (None, "done")]
         assert status["options"] == {} and client.get("/api/sweeps").json()[0]["id"] == sweep_id
         for name in status["figures"]:
             png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")
