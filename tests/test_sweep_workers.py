@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 import momas as momas_package
+from momas.errors import InvalidInput
 from conftest import momas
 from momas.experiments.runs import RunInputs, deployment_file, execute_run
 from momas.experiments.sweep import SweepSettings, plan_sweep, run_inputs
@@ -119,7 +120,7 @@ def test_a_run_with_its_inputs_needs_no_robot_file(tmp_path):
 def test_a_worker_of_another_version_refuses_the_run(tmp_path):
     plan = plan_sweep(SweepSettings(compat="thesis"), (5.0,), (1,), ("none",))
     inputs = RunInputs(plan.inputs.robot_document, None, "0.0.0-elsewhere")
-    with pytest.raises(Exception, match=r"runs momas .*, this sweep momas 0\.0\.0-elsewhere"):
+    with pytest.raises(InvalidInput, match=r"runs momas .*, this sweep momas 0\.0\.0-elsewhere"):
         execute_run(plan.runs[0], inputs)
 
 

@@ -23,7 +23,7 @@ import socket
 import tempfile
 import threading
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -145,7 +145,7 @@ class RunInputs:
 
     robot_document: dict[str, Any]
     deployment_text: str | None = None
-    momas_version: str = ""
+    momas_version: str = field(default_factory=momas_version)
 
     def check_version(self) -> None:
         """Raise InvalidInput (one line) if this process's momas is not the coordinator's (a worker

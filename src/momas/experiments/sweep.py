@@ -150,7 +150,7 @@ def run_inputs(settings: SweepSettings) -> RunInputs:
 
         load_deployment(options.deployment, options.xmpp)  # a missing or malformed file: its one line, now
         deployment_text = deployment_path(options.deployment).read_text()
-    return RunInputs(robot_document(load_robot(settings.robot)), deployment_text, momas_version())
+    return RunInputs(robot_document(load_robot(settings.robot)), deployment_text)
 
 
 def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, float]]:
