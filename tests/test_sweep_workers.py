@@ -48,7 +48,7 @@ def _sweep(cwd: Path, out: str, *options: str) -> subprocess.CompletedProcess:
 def _worker(address: str, cwd: Path, name: str, pythonpath: str | None = None) -> subprocess.Popen:
     """`dask worker` in `cwd`, with `pythonpath` first on its PYTHONPATH."""
     cwd.mkdir(parents=True, exist_ok=True)
-    return subprocess.Popen([str(BIN / "dask"), "worker", address, "--name", name, "--nthreads", "1",
+    return subprocess.Popen([str(BIN / "dask"), "worker", address, "--name", name, "--nthreads", "1", "--no-nanny",
                              "--no-dashboard"], cwd=cwd, env=_env(pythonpath), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
 

@@ -30,14 +30,16 @@ def serve(data: Path):
     proc = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "serve", "--port", str(port),
                              "--data", str(data)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 180  # a loaded 2-core machine: a deadline, not a wait
     try:
         while True:
             try:
                 urllib.request.urlopen(url + "/api/health", timeout=1)
                 break
             except OSError:
-                assert time.monotonic() < deadline and proc.poll() is None, "momas serve did not start"
+                if time.monotonic() > deadline or proc.poll() is not None:
+                    proc.kill()
+                    raise AssertionError(f"momas serve did not start: {proc.communicate()[1].decode()}")
                 time.sleep(0.1)
         yield url
     finally:
