@@ -20,7 +20,7 @@ import momas as momas_package
 from momas.errors import InvalidInput
 from conftest import momas
 from momas.experiments.runs import RunInputs, deployment_file, execute_run
-from momas.experiments.sweep import SweepSettings, plan_sweep, run_inputs
+from momas.experiments.sweep import SweepSettings, plan_sweep, run_inputs, run_sweep
 from momas.robot.catalog import load_robot
 from momas.robot.document import robot_document
 from momas.runtime.options import RuntimeOptions
@@ -65,14 +65,15 @@ def _momas_copy(folder: Path, version: str) -> Path:
 
 
 @pytest.mark.slow
-def test_workers_in_another_folder_give_the_local_rows_and_another_version_is_refused(tmp_path):
+def test_workers_in_another_folder_give_the_local_rows_and_another_version_is_refused(tmp_path, monkeypatch):
     from distributed import Client, LocalCluster
 
     here = tmp_path / "here"
     here.mkdir()
     shutil.copy(ROBOT_YAML, here / "my_robot.yaml")
-    local = _sweep(here, "local", "--jobs", "1")
-    assert local.returncode == 0, local.stderr
+    monkeypatch.chdir(here)  # the same sweep as PLAN, run locally here (in this process: one start-up less)
+    settings = SweepSettings(compat="thesis", robot="my_robot.yaml")
+    run_sweep(plan_sweep(settings, (5.0,), (1,), ("none", "base")), "local", jobs=1, progress=False)
     workers = []
     with LocalCluster(n_workers=0, dashboard_address=None) as cluster, Client(cluster) as client:
         try:
