@@ -5,6 +5,7 @@ by a server restarted on the same data folder. Screenshots under artifacts/."""
 from __future__ import annotations
 
 import json
+import re
 import socket
 import subprocess
 import sys
@@ -89,8 +90,7 @@ def test_the_sweep_page_starts_shows_cancels_and_lists_again_after_a_restart(bro
         expect(card.locator(".options")).to_have_text(
             "thesis mode · scenarios 1,2 · faults none,joints34 · steps 1,2,5 · policy halving")
         expect(page.locator("#sweep-start")).to_be_disabled()
-        expect(card.locator(".counts")).to_contain_text(" / 108 runs", timeout=120_000)
-        expect(card.locator(".counts")).not_to_contain_text("0 / 108 runs", timeout=120_000)
+        expect(card.locator(".counts")).to_have_text(re.compile(r"^[1-9][0-9]* / 108 runs"), timeout=120_000)
         page.screenshot(path=str(ARTIFACTS / "sweep_page_running.png"), full_page=True)
         card.locator(".cancel").click()
         expect(card.locator(".state")).to_have_text("cancelled", timeout=60_000)
