@@ -17,9 +17,10 @@ from pathlib import Path
 import pytest
 
 import momas as momas_package
+from momas.errors import InvalidInput
 from conftest import momas
 from momas.experiments.runs import RunInputs, deployment_file, execute_run
-from momas.experiments.sweep import SweepSettings, plan_sweep, run_inputs
+from momas.experiments.sweep import SweepSettings, plan_sweep, run_inputs, run_sweep
 from momas.robot.catalog import load_robot
 from momas.robot.document import robot_document
 from momas.runtime.options import RuntimeOptions
@@ -47,7 +48,7 @@ def _sweep(cwd: Path, out: str, *options: str) -> subprocess.CompletedProcess:
 def _worker(address: str, cwd: Path, name: str, pythonpath: str | None = None) -> subprocess.Popen:
     """`dask worker` in `cwd`, with `pythonpath` first on its PYTHONPATH."""
     cwd.mkdir(parents=True, exist_ok=True)
-    return subprocess.Popen([str(BIN / "dask"), "worker", address, "--name", name, "--nthreads", "1",
+    return subprocess.Popen([str(BIN / "dask"), "worker", address, "--name", name, "--nthreads", "1", "--no-nanny",
                              "--no-dashboard"], cwd=cwd, env=_env(pythonpath), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
 
@@ -64,14 +65,15 @@ def _momas_copy(folder: Path, version: str) -> Path:
 
 
 @pytest.mark.slow
-def test_workers_in_another_folder_give_the_local_rows_and_another_version_is_refused(tmp_path):
+def test_workers_in_another_folder_give_the_local_rows_and_another_version_is_refused(tmp_path, monkeypatch):
     from distributed import Client, LocalCluster
 
     here = tmp_path / "here"
     here.mkdir()
     shutil.copy(ROBOT_YAML, here / "my_robot.yaml")
-    local = _sweep(here, "local", "--jobs", "1")
-    assert local.returncode == 0, local.stderr
+    monkeypatch.chdir(here)  # the same sweep as PLAN, run locally here (in this process: one start-up less)
+    settings = SweepSettings(compat="thesis", robot="my_robot.yaml")
+    run_sweep(plan_sweep(settings, (5.0,), (1,), ("none", "base")), "local", jobs=1, progress=False)
     workers = []
     with LocalCluster(n_workers=0, dashboard_address=None) as cluster, Client(cluster) as client:
         try:
@@ -119,7 +121,7 @@ def test_a_run_with_its_inputs_needs_no_robot_file(tmp_path):
 def test_a_worker_of_another_version_refuses_the_run(tmp_path):
     plan = plan_sweep(SweepSettings(compat="thesis"), (5.0,), (1,), ("none",))
     inputs = RunInputs(plan.inputs.robot_document, None, "0.0.0-elsewhere")
-    with pytest.raises(Exception, match=r"runs momas .*, this sweep momas 0\.0\.0-elsewhere"):
+    with pytest.raises(InvalidInput, match=r"runs momas .*, this sweep momas 0\.0\.0-elsewhere"):
         execute_run(plan.runs[0], inputs)
 
 
@@ -127,7 +129,8 @@ def test_the_deployment_travels_as_text_and_lands_in_a_private_file(tmp_path):
     path = tmp_path / "deployment.json"
     path.write_text(json.dumps({"domain": "xmpp.example", "host": "10.0.0.2", "port": 5222,
                                 "accounts": {"supervisor": "s3cret", "joint1": "pw1"}}) + "\n")
-    settings = SweepSettings(runtime="spade", runtime_options=RuntimeOptions(xmpp="10.0.0.2:5222", deployment=str(path)))
+    options = RuntimeOptions(xmpp="10.0.0.2:5222", deployment=str(path))
+    settings = SweepSettings(runtime="spade", runtime_options=options)
     inputs = run_inputs(settings)
     assert inputs.deployment_text == path.read_text()
     landed = Path(deployment_file(inputs.deployment_text))
