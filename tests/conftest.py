@@ -101,7 +101,7 @@ class AgentsProcess:
         self.proc = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
                                       "--agents", ",".join(names), *options], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True)
-        ready, _, _ = select.select([self.proc.stdout], [], [], 60)
+        ready, _, _ = select.select([self.proc.stdout], [], [], 180)  # a loaded 2-core machine is slow to import
         line = self.proc.stdout.readline() if ready else ""
         assert "serving" in line, (line, self.proc.poll())
         self.pid = self.proc.pid
