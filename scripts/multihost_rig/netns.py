@@ -41,8 +41,10 @@ class Host:
         return f"{PREFIX}{self.index}"
 
     def command(self, *argv: str) -> list[str]:
-        """`argv` run inside this host's namespace."""
-        return ["ip", "netns", "exec", self.netns, *argv]
+        """`argv` run inside this host's network namespace, with the host's name as its hostname
+        (a UTS namespace of its own: `momas agents --list` shows where each agent runs)."""
+        return ["ip", "netns", "exec", self.netns, "unshare", "--uts", "--", "sh", "-c", 'hostname "$0" && exec "$@"',
+                self.name, *argv]
 
 
 HOSTS = {name: Host(name, i) for i, name in enumerate(HOST_NAMES)}
@@ -67,10 +69,14 @@ def link_exists(name: str) -> bool:
     return subprocess.run(["ip", "link", "show", name], capture_output=True).returncode == 0
 
 
-def check_can_create() -> None:
-    """Refuse (one line) when not root, iproute2 is missing, or a name of the rig is already taken."""
+def check_root() -> None:
     if os.geteuid() != 0:
         raise RigError("multihost: must run as root (it creates network namespaces)")
+
+
+def check_can_create() -> None:
+    """Refuse (one line) when not root or when a name of the rig is already taken."""
+    check_root()
     taken = sorted((existing_namespaces() & {h.netns for h in HOSTS.values()})
                    | {n for n in (h.device for h in HOSTS.values()) if link_exists(n)})
     if taken:
