@@ -20,10 +20,12 @@ from importlib import resources
 from pathlib import Path
 
 from multihost_rig.netns import HOSTS, RigError
-from multihost_rig.processes import PYTHON, ROOT, Background, Session, momas, run
+from multihost_rig.processes import PYTHON, ROOT, Background, Session, momas, run, run_all
 from multihost_rig.switch import Switch
+from momas.runtime.spade.credentials import SUFFIX as CREDENTIALS_SUFFIX, accounts_by_host
 
 XMPP_PORT = 5222
+XMPP_DOMAIN = "momas.test"  # resolved by no host: the agents connect to the server's address
 DASK_PORT = 8786
 GROUPS = {"agents-a": ("joint1", "joint2", "joint3"),
           "agents-b": ("joint4", "joint5", "joint6", "base", "target-localisation", "perception")}
@@ -97,44 +99,59 @@ def demo(rig: Rig) -> bool:
     report["hosts"] = {name: host.address for name, host in HOSTS.items()}
     report["link"] = ("the rig's switch over TAP devices (netem's delay and loss done there: this kernel "
                       "may lack sch_netem); one-way delay between two hosts = the switch's delay")
+    dask = start_dask(rig)  # while the XMPP server starts
     xmpp = start_xmpp(rig)
-    for process in [rig.start(f"agents-{host}", host, momas("agents", "--agents", ",".join(names), *xmpp))
+    for process in [rig.start(f"agents-{host}", host, momas("agents", "--agents", ",".join(names), *xmpp[host]))
                     for host, names in GROUPS.items()]:
         process.wait_for("momas agents: serving", READY_TIMEOUT_S)
     report["placement"] = {**{host: list(names) for host, names in GROUPS.items()}, "xmpp": ["ejabberd"],
                            "supervisor": ["supervisor"]}
-    checks = [task_across_hosts(rig, xmpp, "scenario2", SCENARIO2, CONTRACTORS),
-              task_across_hosts(rig, xmpp, "circle", CIRCLE, (*CONTRACTORS, "target-localisation"))]
-    checks += network_runs(rig, xmpp)
-    checks.append(sweep_across_hosts(rig))
+    checks = [task_across_hosts(rig, xmpp["supervisor"], "scenario2", SCENARIO2, CONTRACTORS),
+              task_across_hosts(rig, xmpp["supervisor"], "circle", CIRCLE, (*CONTRACTORS, "target-localisation"))]
+    checks += network_runs(rig, xmpp["supervisor"])
+    checks.append(sweep_across_hosts(rig, dask))
     report["ok"] = all(checks)
     return report["ok"]
 
 
-def start_xmpp(rig: Rig) -> list[str]:
-    """ejabberd on the `xmpp` host, listening on its address; the --xmpp/--deployment options."""
+def start_xmpp(rig: Rig) -> dict[str, list[str]]:
+    """ejabberd on the `xmpp` host, listening on its address, for a domain no host resolves (the
+    agents connect to the address and verify the server's certificate against the deployment's
+    CA); one credentials file per host, copied into that host's folder. Returns each host's
+    --xmpp/--deployment options."""
     server = HOSTS["xmpp"]
     rig.xmpp_folder = Path(tempfile.mkdtemp(prefix="momas-multihost-xmpp-"))  # the ejabberd user must reach it
-    started = run(server, [str(ROOT / "scripts" / "xmpp-server"), "start", "--server", "ejabberd",
-                           "--folder", str(rig.xmpp_folder), "--port", str(XMPP_PORT),
-                           "--interface", server.address, "--domain", server.address], 120)
+    xmpp_server = [str(ROOT / "scripts" / "xmpp-server")]
+    started = run(server, [*xmpp_server, "start", "--server", "ejabberd", "--folder", str(rig.xmpp_folder),
+                           "--port", str(XMPP_PORT), "--interface", server.address, "--domain", XMPP_DOMAIN], 120)
     if started.returncode != 0:
         raise RigError(f"xmpp-server start on {server.name}: {started.stderr.strip()}")
-    deployment = rig.xmpp_folder / "deployment.json"
-    accounts = sorted(json.loads(deployment.read_text())["accounts"])
+    hosts = {**GROUPS, "supervisor": ("supervisor",)}
+    made = run(None, [*xmpp_server, "credentials", "--folder", str(rig.xmpp_folder), "--out",
+                      str(rig.xmpp_folder / "hosts"), *(f"--host={h}={','.join(n)}" for h, n in hosts.items())], 60)
+    if made.returncode != 0:
+        raise RigError(f"xmpp-server credentials: {made.stderr.strip()}")
+    options = {}
+    for host in hosts:  # "copy HOST.credentials.json to HOST": each host's folder, 0700, the file 0600
+        folder = rig.out / "hosts" / host
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        shutil.copy2(rig.xmpp_folder / "hosts" / f"{host}{CREDENTIALS_SUFFIX}", folder)
+        options[host] = ["--xmpp", f"{server.address}:{XMPP_PORT}",
+                         "--deployment", str(folder / f"{host}{CREDENTIALS_SUFFIX}")]
     rig.report["xmpp"] = {"server": "ejabberd", "host": server.name, "address": f"{server.address}:{XMPP_PORT}",
-                          "domain": server.address, "tls": "required (STARTTLS)", "certificate_verified": False}
-    # Until per-host credentials files exist, every host reads the one deployment file.
-    rig.report["credentials"] = {host: {"file": str(deployment), "accounts": accounts}
-                                 for host in ("agents-a", "agents-b", "supervisor")}
-    return ["--xmpp", f"{server.address}:{XMPP_PORT}", "--deployment", str(deployment)]
+                          "domain": XMPP_DOMAIN, "domain_resolves": False, "tls": "STARTTLS required",
+                          "certificate": "signed by the deployment's CA; the agents verify it (ca_cert)"}
+    rig.report["credentials"] = {host: {"file": str(Path("hosts") / host / f"{host}{CREDENTIALS_SUFFIX}"),
+                                        "accounts": accounts_by_host(rig.out / "hosts" / host)[host]}
+                                 for host in hosts}
+    return options
 
 
 def task_across_hosts(rig: Rig, xmpp: list[str], name: str, task: tuple[str, ...], remote: tuple[str, ...]) -> bool:
     """`momas run --json` of `task` on the supervisor's host, the agents on theirs; equal to direct?"""
-    spade = run(HOSTS["supervisor"], momas("run", *task, "--json", "--runtime", "spade", *xmpp,
-                                           "--deadline-ms", DEADLINE_MS, "--remote-agents", ",".join(remote)), 300)
-    direct = run(None, momas("run", *task, "--json"), 300)
+    spade, direct = run_all([(HOSTS["supervisor"], momas("run", *task, "--json", "--runtime", "spade", *xmpp,
+                                                         "--deadline-ms", DEADLINE_MS, "--remote-agents", ",".join(remote))),
+                             (None, momas("run", *task, "--json"))], TASK_TIMEOUT_S)
     entry = {"command": f"momas run {' '.join(task)} --json --runtime spade --xmpp ... --remote-agents {','.join(remote)}",
              "exit": spade.returncode}
     rig.report.setdefault("tasks", {})[name] = entry
@@ -156,6 +173,8 @@ def timed(rig: Rig, rounds: int, deadline_ms: float = float(DEADLINE_MS)) -> dic
 
 
 def summary_of(data: dict) -> dict:
+    if "error" in data:
+        return {"error": data["error"], "exit_code": data["exit_code"], "equal_to_direct": False}
     spade = data["spade"]
     return {"rounds": data["rounds"], "ms_per_round": round(data["ms_per_round"], 3), "wall_s": round(data["wall_s"], 3),
             "status": spade["status"], "lost_agents": spade["lost_agents"],
@@ -204,29 +223,36 @@ def partition(rig: Rig) -> dict:
     return {**entry, "completed": True, **summary_of(data)}
 
 
-def sweep_across_hosts(rig: Rig) -> bool:
-    """The Dask scheduler and two workers on their hosts (each worker in its own folder); the sweep
-    from the supervisor's host with a relative --robot path; its rows against a local sweep's."""
+def start_dask(rig: Rig) -> str:
+    """The Dask scheduler and two workers on their hosts (each worker in its own folder), started
+    in the background (sweep_across_hosts waits for them); the scheduler's address."""
     scheduler = HOSTS["dask-scheduler"]
     address = f"tcp://{scheduler.address}:{DASK_PORT}"
     rig.start("dask-scheduler", "dask-scheduler", [PYTHON, "-m", "dask", "scheduler", "--host", scheduler.address,
                                                    "--port", str(DASK_PORT), "--no-dashboard"])
-    workers = []
     for name in ("dask-worker-1", "dask-worker-2"):
         folder = rig.out / "hosts" / name
         folder.mkdir(parents=True, exist_ok=True)
-        workers.append(rig.start(name, name, [PYTHON, "-m", "dask", "worker", address, "--host", HOSTS[name].address,
-                                              "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
-                                              "--local-directory", str(folder)], cwd=folder))
-    for worker in workers:
-        worker.wait_for("Registered to", READY_TIMEOUT_S)
+        rig.start(name, name, [PYTHON, "-m", "dask", "worker", address, "--host", HOSTS[name].address,
+                               "--no-nanny", "--nthreads", "1", "--no-dashboard", "--local-directory", str(folder)],
+                  cwd=folder)
+    return address
+
+
+def sweep_across_hosts(rig: Rig, address: str) -> bool:
+    """The sweep from the supervisor's host on the Dask cluster, with a relative --robot path (a
+    copy of robuter_ulm.yaml in the supervisor's folder, which no worker has); its rows against
+    those of the same sweep run locally."""
+    for worker in rig.background:
+        if worker.name.startswith("dask-worker"):
+            worker.wait_for("Registered to", READY_TIMEOUT_S)
     here = rig.out / "hosts" / "supervisor"
     (here / ROBOT_COPY.parent).mkdir(parents=True, exist_ok=True)
     shutil.copyfile(resources.files("momas.robots").joinpath("robuter_ulm.yaml"), here / ROBOT_COPY)
     common = ("--compat", "thesis", "--robot", str(ROBOT_COPY), "--no-progress", *rig.size.sweep)
     remote = run(HOSTS["supervisor"], momas("sweep", "--out", str(rig.out / "sweep"), *common,
                                             "--executor", "dask", "--scheduler", address), 1800, cwd=here)
-    local = run(None, momas("sweep", "--out", str(rig.out / "sweep-local"), *common, "--jobs", "2"), 1800, cwd=here)
+    local = run(None, momas("sweep", "--out", str(rig.out / "sweep-local"), *common, "--jobs", "1"), 1800, cwd=here)
     entry = {"scheduler": address, "workers": ["dask-worker-1", "dask-worker-2"], "robot": str(ROBOT_COPY),
              "exit": remote.returncode, "local_exit": local.returncode}
     rig.report["sweep"] = entry

@@ -110,18 +110,29 @@ class Session:
 
 
 def run(host: Host | None, argv: list[str], timeout_s: float, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    """Run `argv` on `host` to its end (its whole process group killed on timeout or interruption)."""
-    process = subprocess.Popen(host.command(*argv) if host else argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, cwd=cwd, env=environment(), start_new_session=True)
+    """Run `argv` on `host` (None: this machine's namespace) to its end."""
+    return run_all([(host, argv)], timeout_s, cwd)[0]
+
+
+def run_all(commands: list[tuple[Host | None, list[str]]], timeout_s: float,
+            cwd: Path | None = None) -> list[subprocess.CompletedProcess]:
+    """Run the commands at once, each on its host, to their end; each one's whole process group is
+    killed on timeout or interruption."""
+    processes = [subprocess.Popen(host.command(*argv) if host else argv, stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
+                                  env=environment(), start_new_session=True) for host, argv in commands]
+    deadline = time.monotonic() + timeout_s
     try:
-        out, err = process.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        raise RigError(f"{' '.join(argv[:4])} ...: no end after {timeout_s:g} s") from None
+        outputs = [p.communicate(timeout=max(0.0, deadline - time.monotonic())) for p in processes]
+    except subprocess.TimeoutExpired as exc:
+        raise RigError(f"{' '.join(map(str, exc.cmd[-6:]))}: no end after {timeout_s:g} s") from None
     finally:
-        if process.poll() is None:
-            _signal_group(process.pid, signal.SIGKILL)
-            process.wait()
-    return subprocess.CompletedProcess(argv, process.returncode, out, err)
+        for process in processes:
+            if process.poll() is None:
+                _signal_group(process.pid, signal.SIGKILL)
+                process.wait()
+    return [subprocess.CompletedProcess(argv, p.returncode, out, err)
+            for (_, argv), p, (out, err) in zip(commands, processes, outputs)]
 
 
 def _signal_group(pid: int, sig: int) -> None:

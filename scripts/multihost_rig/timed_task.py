@@ -5,7 +5,7 @@
 Logs the platform in once (a 2-round task), prints {"ready": true}, then for each line read on stdin,
 a JSON object {"max_iterations": N, "deadline_ms": D, "mark_round": K or null}, times scenario 2 and
 prints one line {"rounds", "wall_s", "ms_per_round", "spade": result, "direct": the direct runtime's
-result}. With mark_round, it first prints {"mark": K} (flushed) when the supervisor announces round K,
+result}, or {"error": the one line, "exit_code": N} when the task fails as `momas run` would. With mark_round, it first prints {"mark": K} (flushed) when the supervisor announces round K,
 so that the rig can act on the network mid-task. Ends at the end of stdin.
 """
 
@@ -18,6 +18,7 @@ import time
 
 from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
+from momas.errors import MomasError
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.platform import shutdown
 
@@ -59,7 +60,10 @@ def main() -> None:
         say({"ready": True})
         for line in sys.stdin:
             ask = json.loads(line)
-            say(timed(options(ask["deadline_ms"]), ask["max_iterations"], ask.get("mark_round")))
+            try:
+                say(timed(options(ask["deadline_ms"]), ask["max_iterations"], ask.get("mark_round")))
+            except MomasError as exc:  # e.g. the server went away mid-task: what `momas run` says, and exits with
+                say({"error": str(exc), "exit_code": exc.exit_code})
     finally:
         shutdown()
 
