@@ -42,9 +42,13 @@ def leftovers() -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory):
+def namespaces():
     if (reason := why_no_namespaces()) is not None:
         pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def demo(namespaces, tmp_path_factory):
     out = tmp_path_factory.mktemp("multihost")
     proc = subprocess.run([str(RIG), "demo", "--short", "--json", "--out", str(out)], capture_output=True, text=True,
                           timeout=DEMO_TIMEOUT_S)
@@ -100,3 +104,51 @@ def test_the_rig_leaves_nothing_behind(demo):
     out, proc = demo
     assert proc.returncode == (0 if json.loads(proc.stdout)["ok"] else 1), proc.stderr
     assert leftovers() == []
+
+
+def wait_for(condition, what: str, timeout_s: float = 300.0):
+    deadline = time.monotonic() + timeout_s
+    while not (value := condition()):
+        assert time.monotonic() < deadline, f"no {what} after {timeout_s:g} s"
+        time.sleep(0.1)
+    return value
+
+
+def test_a_rig_stopped_mid_way_takes_everything_down(namespaces, tmp_path):
+    """SIGTERM once the agents serve (the server, two agent hosts and the Dask cluster up)."""
+    rig = subprocess.Popen([str(RIG), "demo", "--short", "--out", str(tmp_path)], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        log = tmp_path / "logs" / "agents-agents-b.log"
+        wait_for(lambda: log.is_file() and "momas agents: serving" in log.read_text(), "agents serving")
+        pids = [int(p) for p in subprocess.run(["ip", "netns", "pids", f"{PREFIX}agents-b"], capture_output=True,
+                                               text=True).stdout.split()]
+        assert pids
+        rig.send_signal(signal.SIGTERM)
+        out, err = rig.communicate(timeout=120)
+    finally:
+        if rig.poll() is None:
+            rig.kill()
+    assert rig.returncode == 128 + signal.SIGTERM and "taking the rig down" in err, err
+    assert leftovers() == []
+    for pid in pids:
+        assert not Path(f"/proc/{pid}").exists()
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["ok"] is False and "signal" in report["error"]
+
+
+def test_a_taken_name_is_refused_and_clean_removes_it(namespaces, tmp_path):
+    subprocess.run(["ip", "netns", "add", f"{PREFIX}xmpp"], check=True)
+    sleeper = subprocess.Popen(["ip", "netns", "exec", f"{PREFIX}xmpp", "sleep", "600"])
+    try:
+        proc = subprocess.run([str(RIG), "demo", "--out", str(tmp_path / "out")], capture_output=True, text=True)
+        assert proc.returncode == 2 and proc.stdout == "" and not (tmp_path / "out").exists()
+        line, = proc.stderr.strip().splitlines()
+        assert f"{PREFIX}xmpp already exist" in line and "scripts/multihost clean" in line
+        cleaned = subprocess.run([str(RIG), "clean"], capture_output=True, text=True)
+        assert cleaned.returncode == 0 and f"namespace {PREFIX}xmpp" in cleaned.stdout
+        assert sleeper.wait(timeout=30) != 0 and leftovers() == []
+    finally:
+        if sleeper.poll() is None:
+            sleeper.kill()
+        subprocess.run(["ip", "netns", "del", f"{PREFIX}xmpp"], capture_output=True)

@@ -4,7 +4,7 @@ demo: build the rig (netns, switch), run every step (multihost_rig.demo), write 
 take everything down again, also on Ctrl-C, SIGTERM or an error. clean: remove what a rig that was
 killed outright (SIGKILL) left: its namespaces and the processes in them.
 Exit 0: every check held; 1: a check failed (report.json says which); 2: bad usage or the rig
-could not be built (one line).
+could not be built (one line); 128 + N: stopped by signal N (SIGINT 130, SIGTERM 143).
 """
 
 from __future__ import annotations
@@ -22,11 +22,13 @@ from multihost_rig.switch import Switch
 
 
 class Terminated(Exception):
-    pass
+    def __init__(self, signum: int):
+        super().__init__(f"stopped by signal {signum} ({signal.Signals(signum).name})")
+        self.exit_code = 128 + signum
 
 
 def _terminated(signum, frame):
-    raise Terminated(f"signal {signum}")
+    raise Terminated(signum)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,7 +68,7 @@ def run_demo(out: Path, short: bool, as_json: bool) -> int:
         print(f"multihost: {exc or type(exc).__name__}; taking the rig down", file=sys.stderr)
         if rig is not None:
             rig.report.update(ok=False, error=str(exc) or type(exc).__name__)
-        code = 2 if isinstance(exc, netns.RigError) else 130
+        code = 2 if isinstance(exc, netns.RigError) else getattr(exc, "exit_code", 128 + signal.SIGINT)
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the take-down is not interrupted in its turn
         if rig is not None:
