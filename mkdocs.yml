@@ -69,6 +69,7 @@ nav:
       - Reproducing the thesis: thesis.md
       - Robots: robots.md
       - Runtimes and distributed agents: runtimes.md
+      - Deploying on several hosts: deploy.md
       - The web app and its API: web.md
       - Performance: performance.md
   - Robustness:
