@@ -84,7 +84,8 @@ def run_demo(out: Path, short: bool, as_json: bool) -> int:
 
 
 def summary(report: dict, out: Path) -> str:
-    lines = [f"multihost demo: {'every check held' if report.get('ok') else 'a check FAILED'} "
+    failed = [name for name, held in report.get("checks", {}).items() if not held]
+    lines = [f"multihost demo: {'every check held' if report.get('ok') else 'FAILED: ' + ', '.join(failed or ['the rig'])} "
              f"({report.get('wall_s')} s); {out / 'report.json'}"]
     for name, task in report.get("tasks", {}).items():
         lines.append(f"  task {name}: {task.get('status')}, {task.get('rounds')} rounds, "

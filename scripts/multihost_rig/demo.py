@@ -106,11 +106,14 @@ def demo(rig: Rig) -> bool:
         process.wait_for("momas agents: serving", READY_TIMEOUT_S)
     report["placement"] = {**{host: list(names) for host, names in GROUPS.items()}, "xmpp": ["ejabberd"],
                            "supervisor": ["supervisor"]}
-    checks = [task_across_hosts(rig, xmpp["supervisor"], "scenario2", SCENARIO2, CONTRACTORS),
-              task_across_hosts(rig, xmpp["supervisor"], "circle", CIRCLE, (*CONTRACTORS, "target-localisation"))]
-    checks += network_runs(rig, xmpp["supervisor"])
-    checks.append(sweep_across_hosts(rig, dask))
-    report["ok"] = all(checks)
+    checks = report["checks"] = {}
+    checks["scenario2_equal_to_direct"] = task_across_hosts(rig, xmpp["supervisor"], "scenario2", SCENARIO2,
+                                                            CONTRACTORS)
+    checks["circle_equal_to_direct"] = task_across_hosts(rig, xmpp["supervisor"], "circle", CIRCLE,
+                                                         (*CONTRACTORS, "target-localisation"))
+    checks.update(network_runs(rig, xmpp["supervisor"]))
+    checks["sweep_equal_to_local"] = sweep_across_hosts(rig, dask)
+    report["ok"] = all(checks.values())
     return report["ok"]
 
 
@@ -181,7 +184,7 @@ def summary_of(data: dict) -> dict:
             "equal_to_direct": without_runtime(spade) == without_runtime(data["direct"])}
 
 
-def network_runs(rig: Rig, xmpp: list[str]) -> list[bool]:
+def network_runs(rig: Rig, xmpp: list[str]) -> dict[str, bool]:
     """Scenario 2 across hosts with each added one-way delay, then with loss, then agents-a cut off
     for PARTITION_S mid-task; one supervisor process (multihost_rig.timed_task) for all of them."""
     rig.session = Session(HOSTS["supervisor"], [PYTHON, "-m", "multihost_rig.timed_task", *xmpp,
@@ -202,7 +205,9 @@ def network_runs(rig: Rig, xmpp: list[str]) -> list[bool]:
     rig.report["not_run"] = {
         "server_restart": "ejabberd restarted mid-task: waits for the netload helper's runtime work",
         "load": "the load command from the supervisor's host: waits for the netload helper"}
-    return [row["equal_to_direct"] for row in (*delays, loss)] + [rig.report["partition"]["completed"]]
+    return {"delays_equal_to_direct": all(row["equal_to_direct"] for row in delays),
+            "loss_equal_to_direct": loss["equal_to_direct"],
+            "partition_completed_or_reported": rig.report["partition"]["ok"]}
 
 
 def partition(rig: Rig) -> dict:
@@ -219,8 +224,11 @@ def partition(rig: Rig) -> dict:
     try:
         data = rig.session.receive(TASK_TIMEOUT_S)
     except RigError as exc:
-        return {**entry, "completed": False, "error": str(exc)}
-    return {**entry, "completed": True, **summary_of(data)}
+        return {**entry, "completed": False, "ok": False, "error": str(exc)}
+    entry.update(completed="error" not in data, **summary_of(data))
+    # Either the direct result, or the lost agents said (a missed round counts as no proposal).
+    entry["ok"] = entry["completed"] and (entry["equal_to_direct"] or bool(entry["lost_agents"]))
+    return entry
 
 
 def start_dask(rig: Rig) -> str:
