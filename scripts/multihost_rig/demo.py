@@ -23,6 +23,7 @@ from multihost_rig.netns import HOSTS, RigError
 from multihost_rig.processes import PYTHON, ROOT, Background, Session, momas, run, run_all
 from multihost_rig.switch import Switch
 from momas.runtime.spade.credentials import SUFFIX as CREDENTIALS_SUFFIX, accounts_by_host
+from momas.runtime.spade.ejabberd import EjabberdServer
 
 XMPP_PORT = 5222
 XMPP_DOMAIN = "momas.test"  # resolved by no host: the agents connect to the server's address
@@ -45,16 +46,17 @@ ROBOT_COPY = Path("robots") / "my_robuter.yaml"  # the sweep's --robot, relative
 
 @dataclass(frozen=True)
 class Size:
-    """How much the demo runs: the network runs' round limit and the sweep's extent."""
+    """How much the demo runs: the network runs' round limits, the load and the sweep's extent."""
 
     network_rounds: int
     loss_rounds: int
     partition_rounds: int
+    load: tuple[int, int]  # tasks at once, rounds each
     sweep: tuple[str, ...]
 
 
-FULL = Size(200, 100, 100, ())
-SHORT = Size(15, 15, 15, ("--scenarios", "1", "--faults", "none", "--steps-set", "5,10"))
+FULL = Size(200, 100, 100, (50, 200), ())
+SHORT = Size(15, 15, 15, (10, 15), ("--scenarios", "1", "--faults", "none", "--steps-set", "5,10"))
 
 
 @dataclass
@@ -202,12 +204,15 @@ def network_runs(rig: Rig, xmpp: list[str]) -> dict[str, bool]:
     rig.report["delay"] = delays
     rig.report["loss"] = loss
     rig.report["partition"] = partition(rig)
-    rig.report["not_run"] = {
-        "server_restart": "ejabberd restarted mid-task: waits for the netload helper's runtime work",
-        "load": "the load command from the supervisor's host: waits for the netload helper"}
+    rig.report["server_restart"] = server_restart(rig)
+    rig.session.stop()
+    rig.session = None
+    rig.report["load"] = load(rig, xmpp)
     return {"delays_equal_to_direct": all(row["equal_to_direct"] for row in delays),
             "loss_equal_to_direct": loss["equal_to_direct"],
-            "partition_completed_or_reported": rig.report["partition"]["ok"]}
+            "partition_completed_or_reported": rig.report["partition"]["ok"],
+            "server_restart_survived": rig.report["server_restart"]["ok"],
+            "load_equal_to_direct": rig.report["load"]["ok"]}
 
 
 def partition(rig: Rig) -> dict:
@@ -229,6 +234,44 @@ def partition(rig: Rig) -> dict:
     # Either the direct result, or the lost agents said (a missed round counts as no proposal).
     entry["ok"] = entry["completed"] and (entry["equal_to_direct"] or bool(entry["lost_agents"]))
     return entry
+
+
+def server_restart(rig: Rig) -> dict:
+    """ejabberd restarted (`ejabberdctl restart`: every connection dropped, the accounts kept)
+    when the supervisor announces round PARTITION_ROUND: the task completes, or fails with one line
+    and exit 4, within TASK_TIMEOUT_S; the agents log in again; the supervisor's next task gives the
+    direct result."""
+    rig.session.send({"max_iterations": rig.size.partition_rounds, "deadline_ms": PARTITION_DEADLINE_MS,
+                      "mark_round": PARTITION_ROUND})
+    rig.session.receive(TASK_TIMEOUT_S)  # {"mark": round}
+    restart = EjabberdServer(rig.xmpp_folder, XMPP_PORT, XMPP_DOMAIN)._ctl("restart")  # the folder's own node
+    entry = {"at_round": PARTITION_ROUND, "restart_exit": run(HOSTS["xmpp"], restart, 120).returncode}
+    try:
+        entry["during"] = summary_of(rig.session.receive(TASK_TIMEOUT_S))
+        for process in rig.background:
+            if process.name.startswith("agents-"):
+                process.wait_for("logged in again", READY_TIMEOUT_S)
+        entry["next_task"] = timed(rig, rig.size.partition_rounds)
+    except RigError as exc:
+        return {**entry, "ok": False, "error": str(exc)}
+    during = entry["during"]
+    entry["ok"] = ("rounds" in during or during.get("exit_code") == 4) and entry["next_task"]["equal_to_direct"]
+    return entry
+
+
+def load(rig: Rig, xmpp: list[str]) -> dict:
+    """`momas bench --concurrent-tasks N` from the supervisor's host: N tasks at once over the
+    agents of agents-a and agents-b; rounds per second, p50/p99 round time, each result vs direct."""
+    tasks, rounds = rig.size.load
+    proc = run(HOSTS["supervisor"], momas("bench", "--concurrent-tasks", str(tasks), "--rounds", str(rounds), *xmpp,
+                                          "--json"), TASK_TIMEOUT_S * 4)
+    entry = {"command": f"momas bench --concurrent-tasks {tasks} --rounds {rounds} --xmpp ... --json", "exit": proc.returncode}
+    if proc.returncode not in (0, 5):  # 5: a result differed from direct
+        return {**entry, "ok": False, "error": proc.stderr.strip().splitlines()[-1:]}
+    data = json.loads(proc.stdout)
+    return {**entry, **{k: data[k] for k in ("tasks", "rounds", "wall_s", "rounds_per_s", "round_ms",
+                                             "identical_to_direct", "degraded") if k in data},
+            "ok": bool(data["identical"])}
 
 
 def start_dask(rig: Rig) -> str:
