@@ -93,6 +93,16 @@ def test_a_partitioned_agent_host_does_not_hang_the_task(demo):
     assert partition["equal_to_direct"] or lost <= {"joint1", "joint2", "joint3"} and lost
 
 
+def test_a_restarted_server_never_hangs_the_supervisor(demo):
+    """ejabberd restarted mid-task: the task ends (completed, or one line and exit 4) and the next
+    one is tried, within the rig's timeouts (a hang would be an "error" of the rig)."""
+    out, _ = demo
+    restart = json.loads((out / "report.json").read_text())["server_restart"]
+    assert restart["restart_exit"] == 0 and "error" not in restart, restart
+    assert "rounds" in restart["during"] or restart["during"]["exit_code"] == 4
+    assert "next_task" in restart
+
+
 def test_the_sweep_on_dask_workers_of_other_hosts_has_the_local_rows(demo):
     out, _ = demo
     sweep = json.loads((out / "report.json").read_text())["sweep"]

@@ -39,6 +39,7 @@ LOSS_PERCENT = 2.0
 PARTITION_S = 3.0
 PARTITION_ROUND = 5
 PARTITION_DEADLINE_MS = 1500.0
+RESTART_ROUNDS = 2000  # scenario 2 stalls after 1085: long enough for the restart to come mid-task
 READY_TIMEOUT_S = 60.0
 TASK_TIMEOUT_S = 300.0
 ROBOT_COPY = Path("robots") / "my_robuter.yaml"  # the sweep's --robot, relative to the supervisor's folder
@@ -241,7 +242,7 @@ def server_restart(rig: Rig) -> dict:
     when the supervisor announces round PARTITION_ROUND: the task completes, or fails with one line
     and exit 4, within TASK_TIMEOUT_S; the agents log in again; the supervisor's next task gives the
     direct result."""
-    rig.session.send({"max_iterations": rig.size.partition_rounds, "deadline_ms": PARTITION_DEADLINE_MS,
+    rig.session.send({"max_iterations": RESTART_ROUNDS, "deadline_ms": PARTITION_DEADLINE_MS,
                       "mark_round": PARTITION_ROUND})
     rig.session.receive(TASK_TIMEOUT_S)  # {"mark": round}
     restart = EjabberdServer(rig.xmpp_folder, XMPP_PORT, XMPP_DOMAIN)._ctl("restart")  # the folder's own node
