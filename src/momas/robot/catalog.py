@@ -46,9 +46,10 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
             f"(built-ins: {', '.join(BUILTIN_ROBOTS)}, synthetic:N; or a .yaml / .urdf file)")
     if path.suffix.lower() == ".urdf":
         fail = urdf_file_error(path)
-        frames, joints, source = load_urdf_chain(path, None, fail)
+        frames, joints, source, geometry = load_urdf_chain(path, None, fail)
         return RobotModel(path.stem, f"fixed-base arm from {path.name}", frames, joints, (0.0, 0.0, 0.0),
-                          BaseSpec("fixed"), source, parse_motion_limits(None, joints, False, fail, source.urdf_limits))
+                          BaseSpec("fixed"), source, parse_motion_limits(None, joints, False, fail, source.urdf_limits),
+                          geometry)
     return _parse_yaml(read_text_file(path, "robot", RobotFileError), str(path), folder=path.resolve().parent)
 
 

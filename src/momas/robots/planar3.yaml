@@ -30,3 +30,12 @@ motion_limits:
     wrist: {effort_nm: 20}
   base: {velocity_mm_s: 400, acceleration_mm_s2: 400, jerk_mm_s3: 2000,
          angular_velocity_deg_s: 60, angular_acceleration_deg_s2: 120, angular_jerk_deg_s3: 600}
+# Collision geometry (momas.robot.geometry): estimates, for a tabletop-sized arm.
+geometry:
+  base: {height_mm: 400}
+  links:
+    - null                              # the shoulder is at the mount: no column
+    - {shape: capsule, radius_mm: 40}
+    - {shape: capsule, radius_mm: 35}
+    - {shape: capsule, radius_mm: 30}
+  gripper: {size_mm: [60, 60, 80]}
