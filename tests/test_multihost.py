@@ -103,6 +103,13 @@ def test_a_restarted_server_never_hangs_the_supervisor(demo):
     assert "next_task" in restart
 
 
+def test_many_tasks_at_once_from_the_supervisor_host_give_the_direct_results(demo):
+    out, _ = demo
+    load = json.loads((out / "report.json").read_text())["load"]
+    assert load["ok"] and load["identical_to_direct"] == load["tasks"] == 10, load
+    assert load["round_ms"]["p50"] <= load["round_ms"]["p99"]
+
+
 def test_the_sweep_on_dask_workers_of_other_hosts_has_the_local_rows(demo):
     out, _ = demo
     sweep = json.loads((out / "report.json").read_text())["sweep"]
