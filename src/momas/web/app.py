@@ -14,7 +14,7 @@ from contextlib import asynccontextmanager
 from importlib import resources
 from pathlib import Path
 
-from fastapi import FastAPI, Header, HTTPException, Query, Request
+from fastapi import Body, FastAPI, Header, HTTPException, Query, Request, WebSocket
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
 from fastapi.staticfiles import StaticFiles
@@ -27,19 +27,20 @@ from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import task_json_schema
 from momas.web.body_limits import BodyLimits
+from momas.web.download_names import download_name
 from momas.web.examples import example_files
+from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
 from momas.web.scene import robot_geometry
-from momas.web.schemas import TASK_BODY_SCHEMA, FaultBody, SweepCreated, SweepStatus, TaskCreated, TaskStatus, parse_task_body
+from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, PaceBody, SweepCreated, SweepStatus, TaskControls, TaskCreated,
+                               TaskStatus, TaskSummary, parse_task_body)
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import SweepManager
 from momas.web.task_store import TaskStore
-from momas.web.tasks import (DEFAULT_MAX_RUNNING, TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TooManyTasks,
-                             rows_payload)
+from momas.web.tasks import (DEFAULT_MAX_RUNNING, TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TaskNotPaused,
+                             TaskRunning, TooManyTasks, rows_payload)
 
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
-UPDATE_PERIOD_S = 0.1      # live updates: at most 10 a second per client
-LIVE_ROWS_PER_UPDATE = 300  # states per live update (thinned beyond); the full path comes at the end
 SNIFFER_WINDOW_ROUNDS = 50
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
@@ -55,6 +56,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     data_dir.mkdir(parents=True, exist_ok=True)
     tasks = TaskManager(TaskStore(data_dir / "tasks", keep_tasks), max_tasks)
     sweeps = SweepManager(data_dir)
+    live = LiveHub()
 
     @asynccontextmanager
     async def lifespan(_app):
@@ -155,10 +157,67 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
             raise HTTPException(429, str(exc)) from None
         return {"id": task.id}
 
-    @app.get("/api/tasks", tags=["tasks"], summary="All tasks, oldest first: running, ended, and those stored on disk")
+    @app.get("/api/tasks", response_model=list[TaskSummary], tags=["tasks"],
+             summary="All tasks on the server, whoever started them, oldest first: running, ended, stored on disk")
     async def list_tasks():
-        return [{"id": t.id, "state": t.state, "status": t.status()["status"], "round": t.recorder.round,
-                 "request": t.request_json()} for t in tasks.all()]
+        """Each task's list entry and request, without its result or states (GET /api/tasks/ID,
+        /trajectory): the page's live connection (/api/live) sends the same entries."""
+        return [{**t.list_entry(), "request": t.request_json()} for t in tasks.all()]
+
+    @app.delete("/api/tasks/{task_id}", tags=["tasks"], responses={409: {"description": "the task is running"},
+                                                                   410: {"description": "already deleted"}})
+    async def delete_task(task_id: str):
+        """Delete an ended task and its files (record, trace, trajectory); it answers 410 from then on."""
+        try:
+            tasks.delete(task_id)
+        except TaskGone as exc:
+            raise HTTPException(410, exc.args[0]) from None
+        except KeyError:
+            raise HTTPException(404, f"no task {task_id!r}") from None
+        except TaskRunning as exc:
+            raise HTTPException(409, str(exc)) from None
+        live.poke()
+        return {"id": task_id, "deleted": True}
+
+    def control(task_id: str, action: str, *args):
+        """Apply a simulator control (pause, resume, step, set_pace) to a running direct task."""
+        task = find_task(task_id)
+        try:
+            getattr(task, action)(*args)
+        except (TaskFinished, TaskNotPaused) as exc:
+            raise HTTPException(409, str(exc)) from None
+        live.poke()
+        return {"id": task.id, "round": task.recorder.round, **task.controls()}
+
+    controls = {"response_model": TaskControls, "tags": ["controls"],
+                "responses": {409: {"description": "the task has ended (or, for step, is not paused)"},
+                              422: {"description": "not the direct runtime"}}}
+
+    @app.post("/api/tasks/{task_id}/pause", **controls)
+    async def pause_task(task_id: str):
+        """Hold the task at the next round it opens (its agents are not asked until resume or step)."""
+        return control(task_id, "pause")
+
+    @app.post("/api/tasks/{task_id}/resume", **controls)
+    async def resume_task(task_id: str):
+        """Go on at the task's pace."""
+        return control(task_id, "resume")
+
+    @app.post("/api/tasks/{task_id}/step", **controls)
+    async def step_task(task_id: str):
+        """Let a paused task run exactly one more round, then hold it again (409 if not paused)."""
+        return control(task_id, "step")
+
+    @app.post("/api/tasks/{task_id}/pace", **controls)
+    async def pace_task(task_id: str, body: PaceBody = Body(...)):
+        """Change the pace from the next round on: `{"rounds_per_s": 50}`, or null for full speed."""
+        return control(task_id, "set_pace", body.rounds_per_s)
+
+    @app.websocket("/api/live")
+    async def live_updates(websocket: WebSocket):
+        """The page's one live connection (web/live.py): every task's list entry and console, the
+        shown task's views."""
+        await live.serve(websocket, tasks)
 
     @app.get("/api/tasks/{task_id}", response_model=TaskStatus, tags=["tasks"])
     async def get_task(task_id: str):
@@ -173,6 +232,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
             task.stop()
         except TaskFinished as exc:
             raise HTTPException(409, str(exc)) from None
+        live.poke()
         return {"id": task.id, "stopping": True}
 
     @app.post("/api/tasks/{task_id}/faults", tags=["tasks"], responses={409: {"description": "the task has ended"}})
@@ -226,7 +286,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
     async def trace(task_id: str):
         task = find_task(task_id)
         return Response(finished(task).trace_tsv(), media_type="text/tab-separated-values",
-                        headers={"Content-Disposition": f'attachment; filename="momas-{task.id}.tsv"'})
+                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, "trace", "tsv")}"'})
 
     @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
              summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}")
@@ -236,7 +296,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str =
             raise HTTPException(404, f"name: must be one of {', '.join(RUN_FIGURES)}")
         png = await asyncio.to_thread(finished(task).figure_png, name)
         return Response(png, media_type="image/png",
-                        headers={"Content-Disposition": f'attachment; filename="momas-{task.id}-{name}.png"'})
+                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, "png")}"'})
 
     @app.post("/api/sweeps", status_code=201, response_model=SweepCreated, tags=["sweeps"],
               responses={429: {"description": "a sweep is already running"}})

@@ -14,6 +14,9 @@ from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.schema import TaskRequest
 
 
+MAX_PACE_ROUNDS_PER_S = 100_000
+
+
 @dataclass(frozen=True, config=ConfigDict(extra="forbid"))
 class TaskBody(TaskRequest):
     """A task, as `momas run` takes it (the fields of momas.schema.TaskRequest, their names and
@@ -24,7 +27,7 @@ class TaskBody(TaskRequest):
                                            examples=["planar3"])
     runtime: Literal["direct", "spade"] = Field("direct", description="how the agents are executed")
     pace_rounds_per_s: float | None = Field(
-        None, gt=0, le=100_000,
+        None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
         description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")
 
     def request(self) -> TaskRequest:
@@ -69,6 +72,42 @@ class TaskStatus(BaseModel):
     round: int = Field(0, description="the Contract-Net round in progress")
     result: dict | None = Field(None, description="the JSON of `momas run --json`, when done")
     summary: str | None = Field(None, description="the summary `momas run` prints, when done")
+    paused: bool = Field(False, description="a pause was asked (POST .../pause) and not resumed")
+    held: bool = Field(False, description="paused and waiting at the round shown: the round count cannot change")
+    pace_rounds_per_s: float | None = Field(None, description="the pace (null: full speed)")
+
+
+class TaskControls(BaseModel):
+    """The answer of a simulator control: the task's round and controls right after it."""
+
+    id: str
+    round: int = Field(..., description="the round in progress")
+    paused: bool
+    held: bool
+    pace_rounds_per_s: float | None
+
+
+class TaskSummary(BaseModel):
+    """A task in the task list (GET /api/tasks, the live connection /api/live)."""
+
+    id: str
+    state: Literal["running", "done", "failed"]
+    status: str | None = None
+    error: str | None = None
+    round: int = 0
+    error_mm: float | None = Field(None, description="the error now (mm; the result's once done)")
+    initial_error_mm: float | None = Field(None, description="the error at round 0 (mm)")
+    paused: bool = False
+    held: bool = False
+    pace_rounds_per_s: float | None = None
+    created_s: float = Field(..., description="when it was started (Unix time, s)")
+    request: dict = Field(..., description="the body it was started with (POST /api/tasks)")
+
+
+class PaceBody(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    rounds_per_s: float | None = Field(..., gt=0, le=MAX_PACE_ROUNDS_PER_S, description="rounds per second (null: full speed)")
 
 
 class FaultBody(BaseModel):

@@ -2,6 +2,8 @@
 
 - Host check (DNS rebinding): a request whose Host header is not one of the allowed host names
   (the bind address, localhost, 127.0.0.1, [::1], and `momas serve --allowed-host NAME`) gets 421.
+- Cross-site WebSockets (the page's live connection, /api/live): a handshake whose Origin is not this
+  server is refused (HTTP 403), as is one with another Host: browsers let any site open a WebSocket.
 - Cross-site requests (CSRF): a request that may change state (any method but GET, HEAD, OPTIONS)
   gets 403 when the browser says it comes from another site (Sec-Fetch-Site, Origin), and 415
   unless it is `Content-Type: application/json`, which no HTML form can send and no other site's
@@ -79,9 +81,15 @@ class SecurityMiddleware:
         self.csp = csp.encode()
 
     async def __call__(self, scope, receive, send):
-        if scope["type"] != "http":
+        if scope["type"] not in ("http", "websocket"):
             return await self.app(scope, receive, send)
         headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
+        if scope["type"] == "websocket":
+            if self.refusal("GET", headers) is not None or self.cross_origin(headers) is not None:
+                await receive()  # websocket.connect
+                await send({"type": "websocket.close", "code": 1008})  # the handshake gets 403
+                return
+            return await self.app(scope, receive, send)
         refusal = self.refusal(scope["method"], headers)
         if refusal is not None:
             status, message = refusal
@@ -110,12 +118,20 @@ class SecurityMiddleware:
         site = headers.get("sec-fetch-site")
         if site is not None and site not in SAME_ORIGIN_FETCH_SITES:
             return 403, f"origin: a {site} request cannot change anything here"
-        origin = headers.get("origin")
-        if origin is not None and urlsplit(origin).netloc.lower() != headers.get("host", "").strip().lower():
-            return 403, f"origin: {origin} is not this server"
+        refusal = self.cross_origin(headers)
+        if refusal is not None:
+            return refusal
         content_type = headers.get("content-type", "").split(";")[0].strip().lower()
         if content_type != JSON_TYPE:
             return 415, f"content-type: must be {JSON_TYPE}, got {content_type or 'none'}"
+        return None
+
+    @staticmethod
+    def cross_origin(headers: dict[str, str]) -> tuple[int, str] | None:
+        """403 when the Origin header names another server than the Host header."""
+        origin = headers.get("origin")
+        if origin is not None and urlsplit(origin).netloc.lower() != headers.get("host", "").strip().lower():
+            return 403, f"origin: {origin} is not this server"
         return None
 
     def _headers(self, headers: list[tuple[bytes, bytes]]) -> list[tuple[bytes, bytes]]:

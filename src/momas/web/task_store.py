@@ -6,8 +6,9 @@ Per task, written once when it ends (atomic files, docs/security.md):
 - `ID.trace.tsv`: the trace (the file of `momas run --trace`);
 - `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
 A retention (`momas serve --keep-tasks N`; default: keep every task) deletes the oldest ended tasks
-beyond N; their ids are listed in `removed.txt` and answer 410 Gone. The sniffer's messages are
-not stored: a task read back from disk has none.
+beyond N, and DELETE /api/tasks/ID deletes one; their ids are listed in `removed.txt` (one a line,
+followed by "deleted" for a DELETE) and answer 410 Gone. The sniffer's messages are not stored: a
+task read back from disk has none.
 """
 
 from __future__ import annotations
@@ -21,10 +22,22 @@ from momas.io_atomic import write_text_atomic
 from momas.present.run_figures import figure_png, read_trace, run_figure
 
 REMOVED = "removed.txt"
+RETENTION, DELETED = "retention", "deleted"  # why a task was removed
+TASK_FILES = (".json", ".trace.tsv", ".trajectory.json")  # the record first: a task without it is not listed
 
 
 class TaskFinished(Exception):
     """The task has ended: it can no longer be stopped or broken (HTTP 409)."""
+
+
+def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_error_mm: float | None) -> dict[str, Any]:
+    """A task as the task list shows it (GET /api/tasks, the live stream): the status without its
+    result and summary, the error now and at the start (mm), the controls, when it was created."""
+    return {"id": task.id, "state": status["state"], "status": status["status"], "error": status["error"],
+            "round": status["round"], "error_mm": error_mm, "initial_error_mm": initial_error_mm,
+            "paused": status.get("paused", False), "held": status.get("held", False),
+            "pace_rounds_per_s": status.get("pace_rounds_per_s", task.request_json().get("pace_rounds_per_s")),
+            "created_s": task.created_s}
 
 
 class StoredTask:
@@ -66,10 +79,19 @@ class StoredTask:
                          figure["target_mm"])
         return figure_png(run_figure(run, name, figure["title"]))
 
+    def list_entry(self) -> dict[str, Any]:
+        result = self._record["status"]["result"] or {}
+        return task_summary(self, self.status(), result.get("error_mm"), result.get("initial_error_mm"))
+
     def stop(self) -> None:
         raise TaskFinished(f"task {self.id} has ended")
 
     def break_part(self, _part: str, _silent: bool = False) -> None:
+        self.stop()
+
+    pause = resume = step = stop
+
+    def set_pace(self, _rounds_per_s: float | None) -> None:
         self.stop()
 
 
@@ -101,7 +123,10 @@ class TaskStore:
         self.keep = keep
         folder.mkdir(parents=True, exist_ok=True)
         removed = folder / REMOVED
-        self._removed = set(removed.read_text().split()) if removed.exists() else set()
+        self._removed: dict[str, str] = {}  # id -> why (RETENTION or DELETED)
+        for line in (removed.read_text().splitlines() if removed.exists() else ()):
+            if words := line.split():
+                self._removed[words[0]] = words[1] if len(words) > 1 else RETENTION
         self._lock = threading.Lock()
 
     def load(self) -> list[StoredTask]:
@@ -129,16 +154,23 @@ class TaskStore:
         if self.keep is None or len(ended) <= self.keep:
             return []
         gone = ended[:len(ended) - self.keep]
-        with self._lock:
-            with open(self.folder / REMOVED, "a") as removed:
-                removed.write("".join(f"{task_id}\n" for task_id in gone))
-            self._removed.update(gone)
-            for task_id in gone:
-                for suffix in (".json", ".trace.tsv", ".trajectory.json"):
-                    (self.folder / f"{task_id}{suffix}").unlink(missing_ok=True)
+        self._remove(gone, RETENTION)
         return gone
 
-    def removed(self, task_id: str) -> bool:
-        """True if the retention deleted this task (410 Gone)."""
+    def delete(self, task_id: str) -> None:
+        """Delete a task's files (DELETE /api/tasks/ID); it answers 410 Gone from then on."""
+        self._remove([task_id], DELETED)
+
+    def _remove(self, task_ids: list[str], why: str) -> None:
         with self._lock:
-            return task_id in self._removed
+            with open(self.folder / REMOVED, "a") as removed:
+                removed.write("".join(f"{task_id}{'' if why == RETENTION else ' ' + why}\n" for task_id in task_ids))
+            for task_id in task_ids:
+                self._removed[task_id] = why
+                for suffix in TASK_FILES:
+                    (self.folder / f"{task_id}{suffix}").unlink(missing_ok=True)
+
+    def removed(self, task_id: str) -> str | None:
+        """Why this task was removed (RETENTION or DELETED: 410 Gone), None if it was not."""
+        with self._lock:
+            return self._removed.get(task_id)

@@ -17,7 +17,7 @@ from typing import Any
 
 from momas.acl.message import Performative
 from momas.api import build_agents, resolve, run_task
-from momas.control.moves import BASE_AGENT, joint_agent_name
+from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.present.run_figures import result_figure_png, run_title
@@ -27,11 +27,13 @@ from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
 from momas.trace import trace_text
 from momas.web.recorder import TaskRecorder
+from momas.web.round_gate import RoundGate
 from momas.web.scene import states_payload, task_world, thin_indices
 from momas.web.schemas import TaskBody, body_json
-from momas.web.task_store import StoredTask, TaskFinished, TaskStore  # noqa: F401 (TaskFinished: the app's)
+from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore,  # noqa: F401 (TaskFinished: the app's)
+                                  task_summary)
 
-DEFAULT_MAX_RUNNING = 6
+DEFAULT_MAX_RUNNING = 20  # the page's one live connection (web/live.py) carries any number of tasks
 ENDED_IN_MEMORY = 50  # ended tasks kept whole in memory (with the sniffer's messages); older ones from disk
 TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
@@ -40,22 +42,16 @@ class TooManyTasks(Exception):
     """The concurrent task limit is reached (HTTP 429)."""
 
 
+class TaskNotPaused(Exception):
+    """A single round was asked of a task that is not paused (HTTP 409)."""
+
+
+class TaskRunning(Exception):
+    """A running task cannot be deleted (HTTP 409)."""
+
+
 class TaskGone(KeyError):
     """The task was deleted by the retention (HTTP 410)."""
-
-
-class Pacer:
-    """Sleeps so that rounds open at most `rounds_per_s` times a second."""
-
-    def __init__(self, rounds_per_s: float):
-        self.period_s = 1.0 / rounds_per_s
-        self._next_s: float | None = None
-
-    def wait(self) -> None:
-        now_s = time.monotonic()
-        self._next_s = now_s if self._next_s is None else max(self._next_s + self.period_s, now_s)
-        if self._next_s > now_s:
-            time.sleep(self._next_s - now_s)
 
 
 class WebTask:
@@ -81,9 +77,9 @@ class WebTask:
             self.supervisor, self._contractors = None, []
             roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
         self.recorder = TaskRecorder(roster, task.target_mm)
-        # Pacing sleeps in the observer: only the direct runtime, whose observer runs on this task's thread.
-        paced = body.pace_rounds_per_s and self.runtime == "direct"
-        self._pacer = Pacer(body.pace_rounds_per_s) if paced else None
+        # Pace, pause and steps wait in the observer: only the direct runtime, whose observer runs on
+        # this task's thread (round_gate.py).
+        self.gate = RoundGate(body.pace_rounds_per_s) if self.runtime == "direct" else None
         self.recorder.log(f"started: {describe(body)}")
 
     def run(self, on_end=None) -> None:
@@ -110,10 +106,15 @@ class WebTask:
             self.finished.set()
 
     def _observe(self, message) -> None:
-        # Pause before a round opens, so that meanwhile the agents panel shows the last round's outcome.
-        if self._pacer is not None and message.performative is Performative.INFORM:
-            self._pacer.wait()
+        # Pace before a round opens, so that meanwhile the agents panel shows the last round's outcome;
+        # hold a paused task once the round has opened (its round and state are shown).
+        opens_round = self.gate is not None and message.performative is Performative.INFORM \
+            and message.sender == SUPERVISOR
+        if opens_round:
+            self.gate.pace()
         self.recorder.observe(message)
+        if opens_round:
+            self.gate.hold()
 
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""
@@ -127,7 +128,40 @@ class WebTask:
 
     def stop(self) -> None:
         self._live_supervisor("stop").request_stop()
+        self.gate.release()
         self.recorder.log(f"round {self.recorder.round}: stop requested")
+
+    def pause(self) -> None:
+        """Hold the task at the next round it opens (round_gate.py)."""
+        self._live_supervisor("pause")
+        self.gate.pause()
+        self.recorder.log(f"round {self.recorder.round}: paused")
+
+    def resume(self) -> None:
+        self._live_supervisor("resume")
+        self.gate.resume()
+        self.recorder.log(f"round {self.recorder.round}: resumed")
+
+    def step(self) -> None:
+        """Let a paused task run exactly one more round (TaskNotPaused if it is not paused)."""
+        self._live_supervisor("a single round")
+        if not self.gate.paused:
+            raise TaskNotPaused(f"task {self.id} is not paused: pause it first")
+        self.gate.step()
+
+    def set_pace(self, rounds_per_s: float | None) -> None:
+        """Run at `rounds_per_s` from the next round on (None: full speed)."""
+        self._live_supervisor("a pace change")
+        self.gate.set_pace(rounds_per_s)
+        self.recorder.log(f"round {self.recorder.round}: pace "
+                          + (f"{rounds_per_s:g} rounds/s" if rounds_per_s else "full speed"))
+
+    def controls(self) -> dict[str, Any]:
+        """The simulator controls' state: paused (asked), held (waiting at a round), the pace."""
+        gate = self.gate
+        running = gate is not None and not self.finished.is_set()
+        return {"paused": running and gate.paused, "held": running and gate.held,
+                "pace_rounds_per_s": gate.rounds_per_s if gate is not None else None}
 
     def _live_supervisor(self, what: str):
         if self.finished.is_set():
@@ -158,7 +192,16 @@ class WebTask:
         return self._outcome if self.finished.is_set() else "running"
 
     def status(self) -> dict[str, Any]:
-        return self._status(self.state)
+        return {**self._status(self.state), **self.controls()}
+
+    def list_entry(self) -> dict[str, Any]:
+        """What the task list shows (task_summary), without the trajectory."""
+        errors = self.recorder.errors_mm
+        if self.result_json is not None:
+            last, initial = self.result_json["error_mm"], self.result_json["initial_error_mm"]
+        else:
+            last, initial = (errors[-1], errors[0]) if errors else (None, None)
+        return task_summary(self, self.status(), last, initial)
 
     def _status(self, state: str) -> dict[str, Any]:
         return {"id": self.id, "state": state, "status": self.result.status if self.result else None,
@@ -271,15 +314,26 @@ class TaskManager:
         with self._lock:
             if task_id in self._tasks:
                 return self._tasks[task_id]
-        if self.store.removed(task_id):
-            raise TaskGone(f"task {task_id} was deleted by the retention (momas serve --keep-tasks)")
+        why = self.store.removed(task_id)
+        if why is not None:
+            raise TaskGone(f"task {task_id} was deleted " + ("by the retention (momas serve --keep-tasks)"
+                                                             if why == RETENTION else "(DELETE /api/tasks/{id})"))
         raise KeyError(task_id)
 
     def all(self) -> list[WebTask | StoredTask]:
         with self._lock:
             return list(self._tasks.values())
 
+    def delete(self, task_id: str) -> None:
+        """Forget an ended task and delete its files (TaskRunning if it runs; KeyError, TaskGone as `get`)."""
+        if not self.get(task_id).finished.is_set():
+            raise TaskRunning(f"task {task_id} is running: stop it first")
+        with self._lock:
+            self._tasks.pop(task_id, None)
+        self.store.delete(task_id)
+
     def stop_all(self) -> None:
         for task in self.all():
             if isinstance(task, WebTask) and task.supervisor is not None and not task.finished.is_set():
                 task.supervisor.request_stop()
+                task.gate.release()
