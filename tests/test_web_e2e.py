@@ -132,11 +132,11 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
         assert page.locator(f"#sniffer g.msg[data-label={label}]").count() > 0, label
     page.locator("#sniffer g.msg[data-label=PROPOSE]").first.hover()
     expect(page.locator("#tooltip")).to_contain_text("f_obj_mm")
-    expect(page.locator("#slider")).to_have_attribute("max", "809")
+    expect(page.locator("#slider")).to_have_attribute("max", "810")  # rounds 0..810, the header's count
     page.locator("#slider").fill("100")
-    expect(page.locator("#slider-label")).to_have_text("iteration 100 / 809")
+    expect(page.locator("#slider-label")).to_have_text("round 100 / 810")
     page.locator("#plot-error .u-over").click(position={"x": 60, "y": 50})  # a plot picks the iteration shown
-    expect(page.locator("#slider-label")).not_to_have_text("iteration 100 / 809")
+    expect(page.locator("#slider-label")).not_to_have_text("round 100 / 810")
     trace = page.request.get(urljoin(page.url, page.locator("#dl-trace").get_attribute("href")))
     assert trace.ok and trace.text().splitlines()[0].startswith("iteration\tQ1") and len(trace.text().splitlines()) == 811
     figure = page.request.get(urljoin(page.url, page.locator("[data-fig=path3d]").get_attribute("href")))

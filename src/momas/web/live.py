@@ -53,11 +53,13 @@ class LiveHub:
         wake = asyncio.Event()
         self._wakes.add(wake)
         listener = asyncio.create_task(_listen(websocket, connection, wake))
+        first = True  # the first frame is always sent (the page is ready once it has the task list)
         try:
             while not listener.done():
                 frame = await asyncio.to_thread(connection.frame)
-                if frame:
-                    await websocket.send_text(json.dumps(frame, separators=(",", ":")))
+                if frame is not None or first:
+                    first = False
+                    await websocket.send_text(json.dumps(frame or {}, separators=(",", ":")))
                 wake.clear()
                 try:
                     await asyncio.wait_for(wake.wait(), UPDATE_PERIOD_S)

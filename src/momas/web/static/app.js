@@ -1,6 +1,7 @@
 // The page: the task form, the task list with a console each, and the views of the selected task
-// (3-D, plots, agents, sniffer), fed by each task's server-sent events.
+// (3-D, plots, agents, sniffer), fed by the page's one live connection (live.js).
 import { RobotView } from './scene3d.js';
+import { LiveStream } from './live.js';
 import { Plots } from './plots.js';
 import { drawSniffer } from './sniffer.js';
 import { FloorMap } from './floormap.js';
@@ -9,6 +10,7 @@ const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
 let floorMap = null, taskSchema = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
+let live = null, taskCount = 0;
 
 // The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
 // defaults, help and choices come from the schema, so that the form's defaults are the command line's.
@@ -200,7 +202,7 @@ async function startTask(ev) {
   try {
     const body = formBody();
     const { id } = await api('/api/tasks', { method: 'POST', body: JSON.stringify(body) });
-    addTask(id, body);
+    if (!tasks.has(id)) addTask(id, body);
     select(id);
   } catch (e) {
     error.textContent = e.message;
@@ -231,8 +233,9 @@ function taskTags(body) {
 }
 
 function addTask(id, body) {
-  const t = { id, body, number: tasks.size + 1, state: 'running', status: null, round: 0, rows: emptyRows(),
-    agents: [], console: [], result: null, summary: null, target: null };
+  taskCount += 1;
+  const t = { id, body, number: taskCount, state: 'running', status: null, round: 0, rows: emptyRows(), next: 0,
+    agents: [], console: [], result: null, summary: null, target: null, entry: {}, loaded: false };
   tasks.set(id, t);
   const card = document.createElement('div');
   card.className = 'task-card';
@@ -244,37 +247,80 @@ function addTask(id, body) {
   card.addEventListener('click', () => select(id));
   $('#task-list').prepend(card);
   t.card = card;
-  api(`/api/tasks/${id}/world`).then((world) => {
-    t.world = world;
-    if (selected === id) { view.setWorld(world); view.frame(); }
-  }).catch(() => {});
-  const source = new EventSource(`/api/tasks/${id}/events`);
-  source.addEventListener('update', (e) => onUpdate(t, JSON.parse(e.data)));
-  source.addEventListener('done', async (e) => {
-    source.close();
-    const data = JSON.parse(e.data);
-    onUpdate(t, data);
-    Object.assign(t, { state: data.state, status: data.status, result: data.result, summary: data.summary, error: data.error });
-    if (data.state === 'done') t.rows = await api(`/api/tasks/${id}/trajectory`);
-    t.final = true;
+  return t;
+}
+
+// ---- the live connection (live.js, web/live.py) ---------------------------------------------
+/** A frame of the live connection: new tasks and list entries, consoles, the shown task's views. */
+function onFrame(frame) {
+  for (const [id, request] of Object.entries(frame.requests || {})) if (!tasks.has(id)) addTask(id, request);
+  for (const entry of frame.tasks || []) {
+    const t = tasks.get(entry.id);
+    if (!t) continue;
+    const ended = t.state === 'running' && entry.state !== 'running';
+    t.entry = entry;
+    Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
+    if (t.id !== selected || ended) t.round = entry.round;
+    if (ended && t.id === selected) loadEnded(t);
     renderCard(t);
-    if (selected === id) renderSelected(true);
-  });
+  }
+  for (const id of frame.removed || []) removeTask(id);
+  for (const [id, lines] of Object.entries(frame.console || {})) {
+    const t = tasks.get(id);
+    if (t) { t.console.push(...lines); renderCard(t); }
+  }
+  const w = frame.watched;
+  if (w && w.id === selected && tasks.has(w.id)) {
+    const t = tasks.get(w.id);
+    Object.assign(t, { target: w.target_mm, agents: w.agents, roundsLogged: w.rounds_logged });
+    if (w.rows && t.state === 'running') {
+      t.round = w.round;
+      appendRows(t, w.rows);
+      t.next = w.rows.next;
+    }
+    renderSelected(false);
+  }
+  if (!document.body.dataset.ready) document.body.dataset.ready = 'true';  // the task list is there
+}
+
+/** Fetch what an ended task shows once it is opened: its status (result, summary) and states. */
+async function loadEnded(t) {
+  if (t.loading) return;
+  t.loading = true;
+  try {
+    const status = await api(`/api/tasks/${t.id}`);
+    Object.assign(t, { state: status.state, status: status.status, round: status.round, result: status.result,
+      summary: status.summary, error: status.error });
+    if (status.state === 'done') {
+      t.rows = await api(`/api/tasks/${t.id}/trajectory`);
+      t.next = t.rows.next;
+    }
+    t.loaded = true;
+    renderCard(t);
+    if (selected === t.id) { view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t)); renderSelected(true); }
+  } catch (e) {
+    $('#form-error').textContent = e.message;
+  } finally {
+    t.loading = false;
+  }
+}
+
+function removeTask(id) {
+  const t = tasks.get(id);
+  if (!t) return;
+  t.card.remove();
+  tasks.delete(id);
+  if (selected === id) {
+    selected = null;
+    live.watch(null);
+    const last = [...tasks.keys()].pop();
+    if (last) select(last);
+    else $('#sel-title').textContent = 'No task selected';
+  }
 }
 
 function appendRows(t, rows) {
   for (const k of Object.keys(t.rows)) t.rows[k].push(...rows[k]);
-}
-
-function onUpdate(t, data) {
-  t.target = data.target_mm;
-  t.round = data.round;
-  t.agents = data.agents;
-  t.roundsLogged = data.rounds_logged;
-  if (data.rows) appendRows(t, data.rows);
-  t.console.push(...data.console);
-  renderCard(t);
-  if (selected === t.id) renderSelected(false);
 }
 
 function lastError(t) {
@@ -288,9 +334,10 @@ function renderCard(t) {
   const label = t.state === 'running' ? 'running' : t.state === 'failed' ? 'failed' : t.status;
   badge.className = `badge ${label}`;
   badge.textContent = label;
-  const err = t.result ? t.result.error_mm : lastError(t);
-  $('.line', card).textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '');
-  const initial = t.rows.error_mm[0];
+  const err = t.result ? t.result.error_mm : (t.entry.error_mm ?? lastError(t));
+  $('.line', card).textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
+    (t.entry.held ? ' · paused' : '');
+  const initial = t.entry.initial_error_mm ?? t.rows.error_mm[0];
   $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
   const pre = $('.console', card);
   if (pre.dataset.lines !== String(t.console.length)) {  // rewrite (and scroll) only when a line was added
@@ -305,6 +352,15 @@ function select(id) {
   document.querySelectorAll('.task-card').forEach((c) => c.classList.toggle('selected', c.dataset.task === id));
   const t = tasks.get(id);
   stopPlaying();
+  $('#follow').checked = true;  // a task opened is followed live, whatever was replayed before
+  live.watch(id, t.next);
+  if (t.state !== 'running' && !t.loaded) loadEnded(t);
+  if (!t.world) {
+    api(`/api/tasks/${id}/world`).then((world) => {
+      t.world = world;
+      if (selected === id) { view.setWorld(world); view.frame(); }
+    }).catch(() => {});
+  }
   view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
   view.setWorld(t.world || null);
   view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
@@ -327,9 +383,10 @@ function renderSelected(full) {
   badge.className = `badge ${label}`;
   badge.textContent = label;
   const err = t.result ? t.result.error_mm : lastError(t);
+  // The round count, as the slider counts (the summary below says the mode's iterations).
   $('#sel-metrics').textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
-    (t.result ? ` · ${t.result.iterations} iterations` : '');
-  $('#stop').disabled = !running;
+    (running && t.entry.held ? ' · paused' : '');
+  renderControls(t);
   const done = t.state === 'done';
   const link = $('#dl-trace');
   link.classList.toggle('disabled', !done);
@@ -338,7 +395,7 @@ function renderSelected(full) {
     a.classList.toggle('disabled', !done);
     a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.png` : '#';
   });
-  $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : 'running…');
+  $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : t.state === 'running' ? 'running…' : 'loading…');
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
   if (full || (!t.framed && t.target && t.rows.iteration.length)) {
@@ -346,13 +403,64 @@ function renderSelected(full) {
     t.framed = Boolean(t.target && t.rows.iteration.length);
   }
   plots.setRows(t.rows);
-  const slider = $('#slider');
-  slider.max = Math.max(0, t.rows.iteration.length - 1);
+  if (full) {
+    plots.setHeadingUnit(headingUnit(t));
+    $('#base-hint').textContent = `x, y (mm) · heading θ (${headingUnit(t)}, right axis)`;
+  }
+  const slider = $('#slider');  // rounds 0..the task's round (the header's count)
+  const its = t.rows.iteration;
+  slider.max = Math.max(t.round, its.length ? its[its.length - 1] : 0);
   if ($('#follow').checked || full) slider.value = slider.max;
   showFrame(Number(slider.value));
   const sniffEmpty = !$('#sniffer .msg');
   const since = Date.now() - sniffedAt;
   if (full || ($('#sn-follow').checked && since > 1000) || (sniffEmpty && since > 300)) refreshSniffer();
+}
+
+/** The simulator controls of the shown task (pause / resume, step, pace, stop, delete). */
+function renderControls(t) {
+  const running = t.state === 'running', controllable = running && t.body.runtime === 'direct';
+  const paused = Boolean(t.entry.paused);
+  const pause = $('#pause');
+  pause.disabled = !controllable;
+  pause.textContent = paused ? '▶ Resume' : '❚❚ Pause';
+  pause.classList.toggle('active', paused);
+  $('#step').disabled = !controllable || !paused;
+  const pace = $('#pace');
+  pace.disabled = !controllable;
+  const value = t.entry.pace_rounds_per_s == null ? '' : String(t.entry.pace_rounds_per_s);
+  if (document.activeElement !== pace) {
+    if (![...pace.options].some((o) => o.value === value)) pace.add(new Option(`${value} rounds/s`, value));
+    pace.value = value;
+  }
+  $('#stop').disabled = !running || Boolean(t.stopping);
+  $('#stop').textContent = t.stopping && running ? '■ Stopping…' : '■ Stop';
+  $('#delete').disabled = running;
+}
+
+/** POST a control of the shown task; its answer (round and controls) is shown at once. */
+async function control(action, body) {
+  const t = tasks.get(selected);
+  if (!t) return;
+  try {
+    const answer = await api(`/api/tasks/${t.id}/${action}`, { method: 'POST', ...(body ? { body: JSON.stringify(body) } : {}) });
+    if (action === 'stop') t.stopping = true;
+    else t.entry = { ...t.entry, ...answer };
+    if (selected === t.id) { renderControls(t); renderCard(t); }
+  } catch (e) {
+    $('#form-error').textContent = e.message;
+  }
+}
+
+async function deleteSelected() {
+  const t = tasks.get(selected);
+  if (!t) return;
+  try {
+    await api(`/api/tasks/${t.id}`, { method: 'DELETE' });
+    removeTask(t.id);
+  } catch (e) {
+    $('#form-error').textContent = e.message;
+  }
 }
 
 function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }
@@ -399,33 +507,42 @@ async function breakPart(part) {
   }
 }
 
-function showFrame(i) {
-  const t = tasks.get(selected);
-  if (!t) return;
-  view.show(i);
-  const n = t.rows.iteration.length;
-  if (!n) { $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
-  i = Math.min(i, n - 1);
-  const it = t.rows.iteration[i], e = t.rows.error_mm[i], q = t.rows.joints_deg[i], b = t.rows.base[i];
-  const target = t.rows.target_mm[i] || t.target || [];
-  $('#slider-label').textContent = `iteration ${it} / ${t.rows.iteration[n - 1]}`;
-  $('#overlay').textContent = `iteration ${it}\nerror  ${e.toFixed(4)} mm\nbase   ${b[0].toFixed(1)}, ${b[1].toFixed(1)} mm, θ ${b[2].toFixed(2)}\n` +
-    `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${target.map((v) => v.toFixed(1)).join(', ')} mm`;
-  plots.setMarker(it);
+/** The index of the last state kept at or before `round` (states are at the iteration of their round). */
+function rowAt(t, round) {
+  const its = t.rows.iteration;
+  let lo = 0, hi = its.length - 1;
+  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (its[mid] <= round) lo = mid; else hi = mid - 1; }
+  return lo;
 }
 
-/** Show the state of `iteration` (the nearest one kept) in the 3-D view. */
+/** The unit of a task's base heading on the surfaces (scene.py: deg, or the thesis's plain numbers as rad). */
+function headingUnit(t) { return t.body.compat ? 'rad (thesis units)' : '°'; }
+
+/** Show the state at the end of `round` (0: the start): the 3-D view, the overlay, the plots' marker. */
+function showFrame(round) {
+  const t = tasks.get(selected);
+  if (!t) return;
+  const n = t.rows.iteration.length;
+  if (!n) { view.show(0); $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
+  const i = rowAt(t, round);
+  view.show(i);
+  const e = t.rows.error_mm[i], q = t.rows.joints_deg[i], b = t.rows.base[i];
+  const target = t.rows.target_mm[i] || t.target || [];
+  $('#slider-label').textContent = `round ${round} / ${$('#slider').max}`;
+  $('#overlay').textContent = `round ${round}\nerror  ${e.toFixed(4)} mm\n` +
+    `base   ${b[0].toFixed(1)}, ${b[1].toFixed(1)} mm, θ ${b[2].toFixed(2)} ${headingUnit(t)}\n` +
+    `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${target.map((v) => v.toFixed(1)).join(', ')} mm`;
+  plots.setMarker(round);
+}
+
+/** Show the state of `iteration` (a plot's point: a kept state's round) in the 3-D view. */
 function pickIteration(iteration) {
   const t = tasks.get(selected);
   if (!t || !t.rows.iteration.length) return;
-  const its = t.rows.iteration;
-  let lo = 0, hi = its.length - 1;
-  while (lo < hi) { const mid = (lo + hi) >> 1; if (its[mid] < iteration) lo = mid + 1; else hi = mid; }
-  if (lo > 0 && iteration - its[lo - 1] < its[lo] - iteration) lo -= 1;
   $('#follow').checked = false;
   stopPlaying();
-  $('#slider').value = lo;
-  showFrame(lo);
+  $('#slider').value = iteration;
+  showFrame(Number($('#slider').value));
 }
 
 function stopPlaying() {
@@ -545,7 +662,11 @@ async function main() {
   thetaUnit();
   fillRobot();
   form.addEventListener('submit', startTask);
-  $('#stop').addEventListener('click', () => api(`/api/tasks/${selected}/stop`, { method: 'POST' }).catch(() => {}));
+  $('#stop').addEventListener('click', () => control('stop'));
+  $('#pause').addEventListener('click', () => control(tasks.get(selected).entry.paused ? 'resume' : 'pause'));
+  $('#step').addEventListener('click', () => control('step'));
+  $('#pace').addEventListener('change', (e) => control('pace', { rounds_per_s: e.target.value ? Number(e.target.value) : null }));
+  $('#delete').addEventListener('click', deleteSelected);
   $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });
   $('#play').addEventListener('click', togglePlay);
   $('#reframe').addEventListener('click', () => view.frame());
@@ -560,10 +681,13 @@ async function main() {
   }));
   $('#sweep-start').addEventListener('click', startSweep);
   for (const s of await api('/api/sweeps')) pollSweep(s.id);
-  for (const t of await api('/api/tasks')) addTask(t.id, t.request);
-  const last = [...tasks.keys()].pop();
-  if (last) select(last);
-  document.body.dataset.ready = 'true';
+  // Every task on the server comes with the live connection's first frame (then the page is ready);
+  // a task's states are fetched when it is opened.
+  live = new LiveStream({
+    onFrame,
+    onOpen: () => { for (const t of tasks.values()) t.console = []; $('#health').classList.replace('down', 'ok'); },
+    onClose: () => { $('#health').classList.replace('ok', 'down'); },
+  });
 }
 
 main().catch((e) => { $('#health').classList.add('down'); $('#form-error').textContent = `cannot reach the server: ${e.message}`; });

@@ -78,6 +78,15 @@ export class Plots {
     this.base.setData([x, ...[0, 1, 2].map((k) => (rows ? col(rows.base, k) : []))]);
   }
 
+  /** Name the heading series with its unit (`unit`: "°" or the thesis's "rad (thesis units)"). */
+  setHeadingUnit(unit) {
+    const label = `heading θ (${unit})`;
+    if (this.base.series[3].label === label) return;
+    this.base.series[3].label = label;
+    const labels = this.base.root.querySelectorAll('.u-legend .u-series .u-label');
+    if (labels[3]) labels[3].textContent = label;
+  }
+
   setMarker(iteration) {
     this.marker = iteration;
     this.charts.forEach((c) => c.redraw(false, false));
