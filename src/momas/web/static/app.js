@@ -251,6 +251,24 @@ function addTask(id, body) {
 }
 
 // ---- the live connection (live.js, web/live.py) ---------------------------------------------
+// Frames update the tasks; the DOM is redrawn once per animation frame at most, however many frames
+// arrived meanwhile (a busy page never queues redraws behind the clicks).
+const dirtyCards = new Set();
+let dirtySelected = false, redrawAsked = false;
+
+function redrawSoon(t) {
+  dirtyCards.add(t);
+  if (t.id === selected) dirtySelected = true;
+  if (!redrawAsked) { redrawAsked = true; requestAnimationFrame(redraw); }
+}
+
+function redraw() {
+  redrawAsked = false;
+  for (const t of dirtyCards) if (tasks.has(t.id)) renderCard(t);
+  dirtyCards.clear();
+  if (dirtySelected) { dirtySelected = false; renderSelected(false); }
+}
+
 /** A frame of the live connection: new tasks and list entries, consoles, the shown task's views. */
 function onFrame(frame) {
   for (const [id, request] of Object.entries(frame.requests || {})) if (!tasks.has(id)) addTask(id, request);
@@ -262,12 +280,12 @@ function onFrame(frame) {
     Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
     if (t.id !== selected || ended) t.round = entry.round;
     if (ended && t.id === selected) loadEnded(t);
-    renderCard(t);
+    redrawSoon(t);
   }
   for (const id of frame.removed || []) removeTask(id);
   for (const [id, lines] of Object.entries(frame.console || {})) {
     const t = tasks.get(id);
-    if (t) { t.console.push(...lines); renderCard(t); }
+    if (t) { t.console.push(...lines); redrawSoon(t); }
   }
   const w = frame.watched;
   if (w && w.id === selected && tasks.has(w.id)) {
@@ -278,7 +296,7 @@ function onFrame(frame) {
       appendRows(t, w.rows);
       t.next = w.rows.next;
     }
-    renderSelected(false);
+    redrawSoon(t);
   }
   if (!document.body.dataset.ready) document.body.dataset.ready = 'true';  // the task list is there
 }
@@ -330,15 +348,19 @@ function lastError(t) {
 
 function renderCard(t) {
   const card = t.card;
-  const badge = $('.badge', card);
   const label = t.state === 'running' ? 'running' : t.state === 'failed' ? 'failed' : t.status;
-  badge.className = `badge ${label}`;
-  badge.textContent = label;
   const err = t.result ? t.result.error_mm : (t.entry.error_mm ?? lastError(t));
-  $('.line', card).textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
-    (t.entry.held ? ' · paused' : '');
   const initial = t.entry.initial_error_mm ?? t.rows.error_mm[0];
-  $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
+  const line = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
+  const shown = `${label}|${line}`;
+  if (card.dataset.shown !== shown) {  // the DOM is written only when what it shows changes
+    card.dataset.shown = shown;
+    const badge = $('.badge', card);
+    badge.className = `badge ${label}`;
+    badge.textContent = label;
+    $('.line', card).textContent = line;
+    $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
+  }
   const pre = $('.console', card);
   if (pre.dataset.lines !== String(t.console.length)) {  // rewrite (and scroll) only when a line was added
     pre.textContent = t.console.join('\n');
@@ -516,7 +538,7 @@ function rowAt(t, round) {
 }
 
 /** The unit of a task's base heading on the surfaces (scene.py: deg, or the thesis's plain numbers as rad). */
-function headingUnit(t) { return t.body.compat ? 'rad (thesis units)' : '°'; }
+function headingUnit(t) { return t.body.compat ? 'rad, thesis units' : '°'; }
 
 /** Show the state at the end of `round` (0: the start): the 3-D view, the overlay, the plots' marker. */
 function showFrame(round) {
