@@ -467,7 +467,8 @@ async function control(action, body) {
   try {
     const answer = await api(`/api/tasks/${t.id}/${action}`, { method: 'POST', ...(body ? { body: JSON.stringify(body) } : {}) });
     if (action === 'stop') t.stopping = true;
-    else t.entry = { ...t.entry, ...answer };
+    // What the click changed, at once (`held` comes with the live connection, which may be ahead).
+    else t.entry = { ...t.entry, paused: answer.paused, pace_rounds_per_s: answer.pace_rounds_per_s };
     if (selected === t.id) { renderControls(t); renderCard(t); }
   } catch (e) {
     $('#form-error').textContent = e.message;

@@ -83,8 +83,8 @@ export class Plots {
     const label = `heading θ (${unit})`;
     if (this.base.series[3].label === label) return;
     this.base.series[3].label = label;
-    const labels = this.base.root.querySelectorAll('.u-legend .u-series .u-label');
-    if (labels[3]) labels[3].textContent = label;
+    const legend = [...this.base.root.querySelectorAll('.u-legend .u-label')].find((l) => l.textContent.startsWith('heading'));
+    if (legend) legend.textContent = label;
   }
 
   setMarker(iteration) {
