@@ -21,7 +21,7 @@ from urllib.parse import urljoin
 import pytest
 from playwright.sync_api import expect
 
-from test_web_e2e import ARTIFACTS, browser, page, start_and_select, start_from_form, wait_finished  # noqa: F401
+from test_web_e2e import ARTIFACTS, browser, page, start_and_select, start_from_form, wait_finished  # noqa: F401 (fixtures)
 from web_helpers import cli_summary
 
 MAX_TASKS = 20
@@ -100,8 +100,12 @@ def shown_round(page) -> int:
 
 
 def test_twenty_running_tasks_leave_every_click_answered_within_200_ms(page):
+    page.select_option("#f-scenario", "custom")  # a target 20 m away: minutes at 10 rounds/s
+    for name, value in (("tx", "20000"), ("ty", "0"), ("tz", "665")):
+        page.locator(f"input[name={name}]").fill(value)
+    page.select_option("select[name=pace]", "10")
     for _ in range(MAX_TASKS):
-        start_from_form(page, 2, pace="10")  # 81 s each at 10 rounds/s: all run during the test
+        start_and_select(page)
     cards = page.locator(".task-card")
     expect(cards).to_have_count(MAX_TASKS)
     page.wait_for_function("n => [...document.querySelectorAll('.task-card .line')].filter((l) => !l.textContent.startsWith('round 0')).length >= n",

@@ -29,6 +29,7 @@ MAX_JOINTS = 512
 DEFAULT_MAX_FILE_BYTES = 256 * 1024  # YAML parses at roughly 100 KB a second: a few seconds at most
 MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024
+DEFAULT_MAX_RUNNING_TASKS = 20  # momas serve --max-tasks: the page has one live connection whatever the count
 MAX_JSON_DEPTH = 32
 
 

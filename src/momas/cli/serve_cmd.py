@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_BODY_BYTES
+from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
 
 
 
@@ -47,7 +47,7 @@ def register(commands) -> None:
                        help="keep the N most recent ended tasks on disk, delete older ones (they answer HTTP 410); "
                             "default: keep every task")
     serve.add_argument("--max-tasks", type=int, default=None, metavar="N",
-                       help="tasks running at once; more get HTTP 429 (default 6)")
+                       help=f"tasks running at once; more get HTTP 429 (default {DEFAULT_MAX_RUNNING_TASKS})")
     serve.add_argument("--max-body-bytes", type=int, default=DEFAULT_MAX_BODY_BYTES, metavar="BYTES",
                        help=f"largest request body; larger ones get HTTP 413 (default {DEFAULT_MAX_BODY_BYTES})")
     serve.set_defaults(handler=cmd_serve)
@@ -57,11 +57,10 @@ def cmd_serve(args: argparse.Namespace) -> int:
     import uvicorn
 
     from momas.web.app import create_app
-    from momas.web.tasks import DEFAULT_MAX_RUNNING
 
     if not 0 < args.port < 65536:
         raise InvalidInput(f"port: must be in 1..65535, got {args.port}")
-    max_tasks = DEFAULT_MAX_RUNNING if args.max_tasks is None else args.max_tasks
+    max_tasks = DEFAULT_MAX_RUNNING_TASKS if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
         raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
     if args.keep_tasks is not None and args.keep_tasks < 1:

@@ -21,7 +21,7 @@ from fastapi.staticfiles import StaticFiles
 
 from momas import __version__
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_BODY_BYTES
+from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
 from momas.present.run_figures import RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
@@ -37,7 +37,7 @@ from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, 
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import SweepManager
 from momas.web.task_store import TaskStore
-from momas.web.tasks import (DEFAULT_MAX_RUNNING, TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TaskNotPaused,
+from momas.web.tasks import (TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TaskNotPaused,
                              TaskRunning, TooManyTasks, rows_payload)
 
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
@@ -45,7 +45,7 @@ SNIFFER_WINDOW_ROUNDS = 50
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
-def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING, host: str = "127.0.0.1",
+def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host: str = "127.0.0.1",
                allowed_hosts: tuple[str, ...] = (), keep_tasks: int | None = None,
                max_body_bytes: int = DEFAULT_MAX_BODY_BYTES) -> FastAPI:
     """The app; `data_dir` is the only folder it writes to (ended tasks in tasks/, sweeps in sweeps/),

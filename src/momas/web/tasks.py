@@ -20,6 +20,7 @@ from momas.api import build_agents, resolve, run_task
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
+from momas.limits import DEFAULT_MAX_RUNNING_TASKS
 from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
@@ -33,7 +34,6 @@ from momas.web.schemas import TaskBody, body_json
 from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore,  # noqa: F401 (TaskFinished: the app's)
                                   task_summary)
 
-DEFAULT_MAX_RUNNING = 20  # the page's one live connection (web/live.py) carries any number of tasks
 ENDED_IN_MEMORY = 50  # ended tasks kept whole in memory (with the sniffer's messages); older ones from disk
 TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
@@ -273,7 +273,7 @@ class TaskManager:
     """Creates tasks, enforces the concurrent task limit, finds tasks by id; ended tasks go to the
     store (DATA/tasks) and are read back from it at start."""
 
-    def __init__(self, store: TaskStore, max_running: int = DEFAULT_MAX_RUNNING):
+    def __init__(self, store: TaskStore, max_running: int = DEFAULT_MAX_RUNNING_TASKS):
         self.max_running = max_running
         self.store = store
         self._tasks: OrderedDict[str, WebTask | StoredTask] = OrderedDict((t.id, t) for t in store.load())
