@@ -280,17 +280,22 @@ class TaskManager:
         self._lock = threading.Lock()
 
     def create(self, body: TaskBody) -> WebTask:
-        """Validate `body` (InvalidInput naming the field) and start the task in a worker thread."""
+        """Validate `body` (InvalidInput naming the field) and start the task in a worker thread; over
+        the limit, TooManyTasks before the task is even resolved (and again after: another may have started)."""
+        self._check_limit()
         task = resolve(body.request())
         with self._lock:
-            running = sum(1 for t in self._tasks.values() if not t.finished.is_set())
-            if running >= self.max_running:
-                raise TooManyTasks(f"{running} tasks are running (the limit is {self.max_running}); "
-                                   "wait for one to end or stop one")
+            self._check_limit()
             web_task = WebTask(uuid.uuid4().hex[:12], body, task)
             self._tasks[web_task.id] = web_task
         threading.Thread(target=web_task.run, args=(self._ended,), name=f"momas-task-{web_task.id}", daemon=True).start()
         return web_task
+
+    def _check_limit(self) -> None:
+        running = sum(1 for t in list(self._tasks.values()) if not t.finished.is_set())
+        if running >= self.max_running:
+            raise TooManyTasks(f"{running} tasks are running (the limit is {self.max_running}); "
+                               "wait for one to end or stop one")
 
     def _ended(self, web_task: WebTask) -> None:
         """Store an ended task, apply the retention, and keep at most ENDED_IN_MEMORY ended tasks whole."""

@@ -383,11 +383,16 @@ function select(id) {
       if (selected === id) { view.setWorld(world); view.frame(); }
     }).catch(() => {});
   }
-  view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
-  view.setWorld(t.world || null);
-  view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
+  $('#sel-title').textContent = taskTitle(t);  // the click's answer at once; the views in the next task
+  renderControls(t);
   $('#sn-first').value = 1; $('#sn-last').value = 2;
-  renderSelected(true);
+  setTimeout(() => {
+    if (selected !== id) return;
+    view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
+    view.setWorld(t.world || null);
+    view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
+    renderSelected(true);
+  }, 0);
 }
 
 function failedParts(t) {
