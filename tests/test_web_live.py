@@ -104,32 +104,34 @@ def test_twenty_running_tasks_leave_every_click_answered_within_200_ms(page):
     for name, value in (("tx", "20000"), ("ty", "0"), ("tz", "665")):
         page.locator(f"input[name={name}]").fill(value)
     page.select_option("select[name=pace]", "10")
-    for _ in range(MAX_TASKS):
-        start_and_select(page)
-    cards = page.locator(".task-card")
-    expect(cards).to_have_count(MAX_TASKS)
-    page.wait_for_function("n => [...document.querySelectorAll('.task-card .line')].filter((l) => !l.textContent.startsWith('round 0')).length >= n",
-                           arg=MAX_TASKS, timeout=60_000)  # every card live: its round moves
-    page.screenshot(path=str(ARTIFACTS / "e2e_twenty_tasks.png"), full_page=True)
-    times = {}
-    for k in (3, 9, 15, 19):  # open other tasks' cards (the list is newest first)
-        number = MAX_TASKS - k
-        times[f"open task #{number}"] = answered_ms(page, f".task-card:nth-child({k + 1})", "#sel-title", f"#{number} ")
-    times["pause"] = answered_ms(page, "#pause", "#pause", "Resume")
-    expect(page.locator("#sel-metrics")).to_contain_text("paused")  # held at its round
-    paused = shown_round(page)
-    times["step"] = answered_ms(page, "#step", "#sel-metrics", f"round {paused + 1} ")
-    times["resume"] = answered_ms(page, "#pause", "#pause", "Pause")
-    times["start over the limit"] = answered_ms(page, "#start", "#form-error", f"the limit is {MAX_TASKS}")
-    assert "20 tasks are running" in page.locator("#form-error").inner_text()  # the server's own message
-    times["stop"] = answered_ms(page, "#stop", "#stop", "Stopping")
-    expect(page.locator(".task-card.selected .badge")).to_have_text("stopped")
-    times["start"] = answered_ms(page, "#start", "#sel-title", f"#{MAX_TASKS + 1} ")
-    (ARTIFACTS / "e2e_twenty_tasks_clicks.json").write_text(json.dumps(times, indent=1))
-    page.screenshot(path=str(ARTIFACTS / "e2e_twenty_tasks_clicked.png"), full_page=True)
-    slow = {what: round(ms) for what, ms in times.items() if ms > CLICK_ANSWER_MS}
-    assert not slow, f"clicks answered after more than {CLICK_ANSWER_MS} ms: {slow} (all: {times})"
-    stop_all(page)
+    try:
+        for _ in range(MAX_TASKS):
+            start_and_select(page)
+        cards = page.locator(".task-card")
+        expect(cards).to_have_count(MAX_TASKS)
+        page.wait_for_function("n => [...document.querySelectorAll('.task-card .line')].filter((l) => !l.textContent.startsWith('round 0')).length >= n",
+                               arg=MAX_TASKS, timeout=60_000)  # every card live: its round moves
+        page.screenshot(path=str(ARTIFACTS / "e2e_twenty_tasks.png"), full_page=True)
+        times = {}
+        for k in (3, 9, 15, 19):  # open other tasks' cards (the list is newest first)
+            number = MAX_TASKS - k
+            times[f"open task #{number}"] = answered_ms(page, f".task-card:nth-child({k + 1})", "#sel-title", f"#{number} ")
+        times["pause"] = answered_ms(page, "#pause", "#pause", "Resume")
+        expect(page.locator("#sel-metrics")).to_contain_text("paused")  # held at its round
+        paused = shown_round(page)
+        times["step"] = answered_ms(page, "#step", "#sel-metrics", f"round {paused + 1} ")
+        times["resume"] = answered_ms(page, "#pause", "#pause", "Pause")
+        times["start over the limit"] = answered_ms(page, "#start", "#form-error", f"the limit is {MAX_TASKS}")
+        assert "20 tasks are running" in page.locator("#form-error").inner_text()  # the server's own message
+        times["stop"] = answered_ms(page, "#stop", "#stop", "Stopping")
+        expect(page.locator(".task-card.selected .badge")).to_have_text("stopped")
+        times["start"] = answered_ms(page, "#start", "#sel-title", f"#{MAX_TASKS + 1} ")
+        (ARTIFACTS / "e2e_twenty_tasks_clicks.json").write_text(json.dumps(times, indent=1))
+        page.screenshot(path=str(ARTIFACTS / "e2e_twenty_tasks_clicked.png"), full_page=True)
+        slow = {what: round(ms) for what, ms in times.items() if ms > CLICK_ANSWER_MS}
+        assert not slow, f"clicks answered after more than {CLICK_ANSWER_MS} ms: {slow} (all: {times})"
+    finally:  # the other tests need the slots
+        stop_all(page)
 
 
 def test_pause_step_resume_and_the_slider_counts_the_headers_rounds(page):
