@@ -5,6 +5,7 @@ What the sweep ships with each run (robot document, deployment text) and its lon
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -136,7 +137,8 @@ def test_the_deployment_travels_as_text_and_lands_in_a_private_file(tmp_path):
     landed = Path(deployment_file(inputs.deployment_text))
     assert landed.parent != path.parent and landed.read_text() == path.read_text()
     assert stat.S_IMODE(landed.stat().st_mode) == 0o600 and stat.S_IMODE(landed.parent.stat().st_mode) == 0o700
-    assert load_deployment(str(landed), "10.0.0.2:5222") == load_deployment(str(path), "10.0.0.2:5222")
+    landed_deployment, given = (load_deployment(str(p), "10.0.0.2:5222") for p in (landed, path))
+    assert dataclasses.replace(landed_deployment, source=given.source) == given  # the same but for the file read
     assert deployment_file(inputs.deployment_text) == str(landed)  # one file per distinct text
     assert run_inputs(SweepSettings()).deployment_text is None  # the direct runtime needs none
 

@@ -100,7 +100,7 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     tolerance_mm, max_iterations, robot.
     Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
     fault_at_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
-    trajectory, trajectory_params, obstacles; runtime "spade" and the simulator robot backends.
+    trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.
     """
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
                       robot_backend=robot_backend)
