@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+import urllib.request
 from urllib.parse import urlsplit
 
 import pytest
@@ -16,10 +17,11 @@ from playwright.sync_api import expect
 
 from conftest import momas
 from test_web_e2e import ARTIFACTS, browser, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
-from web_helpers import momas_serve
+from web_helpers import momas_serve, wait_for
 
 PHONE, LAPTOP = {"width": 390, "height": 844}, {"width": 1440, "height": 900}
 PAGE_LOAD_LIMIT_BYTES = 800_000
+PAST_TASKS, PAST_TASKS_PAGE_LOAD_LIMIT_BYTES = 50, 1_500_000  # issue 14: under 1.5 MB with 50 past tasks
 
 # The page's controls that a person can see, each scrolled into view: a problem for each one outside
 # the viewport, clipped by a box that hides or scrolls its overflow, covered by another element (the
@@ -128,6 +130,31 @@ def test_a_page_load_on_an_empty_server_is_light_and_cached(browser, tmp_path): 
         again = page.evaluate("""() => performance.getEntriesByType('resource')
             .filter((e) => e.name.includes('/static/')).map((e) => [e.name, e.transferSize])""")
         assert again and all(transfer < 1500 for _, transfer in again), again  # 304s or the cache: no body again
+        assert page.errors == []
+        page.context.close()
+
+
+def page_load_bytes(page) -> int:
+    """The bytes a loaded page transferred (the navigation and every resource, from the resource timing)."""
+    page.wait_for_load_state("networkidle")
+    return page.evaluate("""() => performance.getEntriesByType('navigation').concat(performance.getEntriesByType('resource'))
+        .reduce((total, e) => total + e.transferSize, 0)""")
+
+
+def test_a_page_load_with_50_past_tasks_fetches_summaries_not_trajectories(browser, tmp_path):  # noqa: F811
+    with momas_serve(tmp_path / "data") as url:
+        ids = []
+        for _ in range(PAST_TASKS):  # one at a time: the server's running-task limit never refuses one
+            request = urllib.request.Request(url + "/api/tasks", data=json.dumps({"scenario": 2}).encode(),
+                                             headers={"Content-Type": "application/json"}, method="POST")
+            ids.append(json.load(urllib.request.urlopen(request, timeout=60))["id"])
+            wait_for(lambda: json.load(urllib.request.urlopen(f"{url}/api/tasks/{ids[-1]}", timeout=60))["state"]
+                     != "running", f"task {ids[-1]} to end", 120)
+        page = open_page(browser, url, LAPTOP)  # a new context: an empty cache
+        expect(page.locator(".task-card")).to_have_count(PAST_TASKS)
+        total = page_load_bytes(page)
+        print(f"page load with {PAST_TASKS} past tasks: {total} bytes transferred")
+        assert 0 < total < PAST_TASKS_PAGE_LOAD_LIMIT_BYTES
         assert page.errors == []
         page.context.close()
 
