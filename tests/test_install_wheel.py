@@ -15,7 +15,7 @@ pytestmark = pytest.mark.slow
 
 _ATTRIBUTE_URL = re.compile(r'<(?:link|script)\b[^>]*\b(?:href|src)="(/static/[^"]+)"')
 _IMPORT_MAP = re.compile(r'<script type="importmap">(.*?)</script>', re.S)
-_JS_IMPORT = re.compile(r'''(?:\bimport|\bexport)\s[^;'"]*?\bfrom\s*['"]([^'"]+)['"]|\bimport\s*['"]([^'"]+)['"]''')
+_JS_IMPORT = re.compile(r'''(?:\bimport|\bexport)\b[^;'"]*?\bfrom\s*['"]([^'"]+)['"]|\bimport\s*['"]([^'"]+)['"]''')
 
 
 @pytest.fixture(scope="module")

@@ -179,8 +179,8 @@ FIELDS: tuple[str, ...] = tuple(TaskRequest.__dataclass_fields__)
 
 
 def default_of(name: str) -> Any:
-    """The default of field `name`."""
-    return TaskRequest.__dataclass_fields__[name].default
+    """The default of field `name` (pydantic's, not the dataclass field's: that one is a FieldInfo)."""
+    return TaskRequest.__pydantic_fields__[name].get_default(call_default_factory=True)
 
 
 def task_json_schema() -> dict[str, Any]:
