@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons docs docs-images
+.PHONY: run test test-timing test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons docs docs-images
 
 # The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
 LOCK      := requirements/all.txt
@@ -84,13 +84,18 @@ deps: $(STAMP) $(VENDOR)/.built browser xmpp
 run: $(STAMP)
 	$(BIN)/momas run --scenario 1
 
-# Everything: the import contracts (pyproject.toml [tool.importlinter]), then every test.
+# Everything: the import contracts (pyproject.toml [tool.importlinter]), then every test but the
+# response-time ones, two pytest processes (one per core; a test file stays on one process).
 test: deps lint-imports
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not timing"
+
+# The tests that assert a response time (marker `timing`), alone: run them on an idle machine.
+test-timing: deps
+	$(BIN)/python -m pytest -q -m timing
 
 # The tests that need no XMPP server, no browser and no long run (markers in pyproject.toml): the
 # venv only, no apt-get, no npm; two pytest processes (one per core); under a minute.
-FAST := not slow and not spade and not web and not xmpp
+FAST := not slow and not spade and not web and not xmpp and not timing
 test-fast: $(STAMP) lint-imports
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
 

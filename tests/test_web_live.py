@@ -99,6 +99,7 @@ def shown_round(page) -> int:
     return int(page.locator("#sel-metrics").inner_text().split(" · ")[0].removeprefix("round "))
 
 
+@pytest.mark.timing  # a response time: `make test-timing` runs it alone (make test leaves it out)
 def test_twenty_running_tasks_leave_every_click_answered_within_200_ms(page):
     page.select_option("#f-scenario", "custom")  # a target 20 m away: minutes at 10 rounds/s
     for name, value in (("tx", "20000"), ("ty", "0"), ("tz", "665")):
