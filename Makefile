@@ -94,7 +94,7 @@ test-timing: deps
 	$(BIN)/python -m pytest -q -m timing
 
 # The tests that need no XMPP server, no browser and no long run (markers in pyproject.toml): the
-# venv only, no apt-get, no npm; two pytest processes (one per core); under a minute.
+# venv only, no apt-get, no npm; two pytest processes (one per core); a few minutes.
 FAST := not slow and not spade and not web and not xmpp and not timing
 test-fast: $(STAMP) lint-imports
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
