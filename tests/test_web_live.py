@@ -10,11 +10,6 @@ mutation that shows the outcome (a MutationObserver), never with a fixed sleep.
 from __future__ import annotations
 
 import json
-import socket
-import subprocess
-import sys
-import time
-import urllib.request
 from pathlib import Path
 from urllib.parse import urljoin
 
@@ -22,11 +17,10 @@ import pytest
 from playwright.sync_api import expect
 
 from test_web_e2e import ARTIFACTS, browser, page, start_and_select, start_from_form, wait_finished  # noqa: F401 (fixtures)
-from web_helpers import cli_summary
+from web_helpers import cli_summary, momas_serve
 
 MAX_TASKS = 20
 CLICK_ANSWER_MS = 200  # issue 14: with 20 tasks running, every click answered within 200 ms
-STARTUP_S = 120  # momas serve's imports on a busy 2-core machine
 
 # Arms a MutationObserver, resolved with the milliseconds from the next click to the moment the
 # element `until` contains `text` (the click's own event timestamp: the time the input arrived).
@@ -51,26 +45,8 @@ def data_dir(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def server(data_dir):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    exe = Path(sys.executable).with_name("momas")
-    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir),
-                             "--max-tasks", str(MAX_TASKS)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + STARTUP_S
-    while True:
-        try:
-            urllib.request.urlopen(url + "/api/health", timeout=1)
-            break
-        except OSError:
-            if time.monotonic() > deadline or proc.poll() is not None:
-                proc.kill()
-                raise AssertionError(f"momas serve did not start: {proc.stderr.read().decode()}")
-            time.sleep(0.1)
-    yield url
-    proc.terminate()
-    proc.wait(timeout=10)
+    with momas_serve(data_dir, "--max-tasks", str(MAX_TASKS)) as url:
+        yield url
 
 
 def answered_ms(page, click: str, until: str, text: str) -> float:

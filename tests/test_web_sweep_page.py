@@ -6,46 +6,15 @@ from __future__ import annotations
 
 import json
 import re
-import socket
-import subprocess
-import sys
-import time
 import urllib.request
-from contextlib import contextmanager
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
 from test_web_e2e import ARTIFACTS, browser  # noqa: F401 (the fixture: Chromium through Playwright)
+from web_helpers import momas_serve
 
 pytestmark = pytest.mark.slow
-
-
-@contextmanager
-def serve(data: Path):
-    """`momas serve --data DATA` on a free port, waited for until it answers; its URL."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    proc = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "serve", "--port", str(port),
-                             "--data", str(data)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 180  # a loaded 2-core machine: a deadline, not a wait
-    try:
-        while True:
-            try:
-                urllib.request.urlopen(url + "/api/health", timeout=1)
-                break
-            except OSError:
-                if time.monotonic() > deadline or proc.poll() is not None:
-                    proc.kill()
-                    raise AssertionError(f"momas serve did not start: {proc.communicate()[1].decode()}")
-                time.sleep(0.1)
-        yield url
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
 
 
 def open_sweep_tab(browser, url):  # noqa: F811 (the fixture)
@@ -61,7 +30,7 @@ def open_sweep_tab(browser, url):  # noqa: F811 (the fixture)
 
 def test_the_sweep_page_starts_shows_cancels_and_lists_again_after_a_restart(browser, tmp_path):  # noqa: F811
     data = tmp_path / "data"
-    with serve(data) as url:
+    with momas_serve(data) as url:
         context, page, errors = open_sweep_tab(browser, url)
         options = json.loads(urllib.request.urlopen(url + "/api/sweeps/options").read())
         # The form has every option of `momas sweep` the page offers, with the CLI's defaults.
@@ -100,7 +69,7 @@ def test_the_sweep_page_starts_shows_cancels_and_lists_again_after_a_restart(bro
         context.close()
         assert errors == []
     sweep_id = next((data / "sweeps").glob("*/web-sweep.json")).parent.name
-    with serve(data) as url:
+    with momas_serve(data) as url:
         context, page, errors = open_sweep_tab(browser, url)
         card = page.locator(f".sweep-card[data-sweep='{sweep_id}']")
         expect(card.locator(".state")).to_have_text("cancelled")

@@ -78,13 +78,14 @@ def cli_summary(*args: str) -> str:
 
 
 @contextmanager
-def momas_serve(data_dir: Path):
-    """`momas serve` on a free port of 127.0.0.1 in a subprocess, until it answers; yields its URL."""
+def momas_serve(data_dir: Path, *options: str):
+    """`momas serve --data DATA_DIR OPTIONS` on a free port of 127.0.0.1 in a subprocess, until it
+    answers; yields its URL."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     exe = Path(sys.executable).with_name("momas")
-    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir)],
+    proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir), *options],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + SERVE_START_S
@@ -101,4 +102,4 @@ def momas_serve(data_dir: Path):
         yield url
     finally:
         proc.terminate()
-        proc.wait(timeout=10)
+        proc.wait(timeout=30)
