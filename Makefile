@@ -81,7 +81,7 @@ xmpp:
 # Everything the tests need.
 deps: $(STAMP) $(VENDOR)/.built browser xmpp
 
-run: $(STAMP)
+run: $(STAMP) $(VENDOR)/.built
 	$(BIN)/momas run --scenario 1
 
 # Everything: the import contracts (pyproject.toml [tool.importlinter]), then every test but the

@@ -10,7 +10,9 @@ from pathlib import Path
 
 from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
+from momas.web.assets import BUILD_HINT, missing_vendor_files
 
+STATIC_DIR = Path(__file__).resolve().parents[1] / "web" / "static"  # the page and its vendor/ folder
 
 
 def exposure_warning(host: str) -> str | None:
@@ -54,6 +56,9 @@ def register(commands) -> None:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
+    if missing := missing_vendor_files(STATIC_DIR):
+        raise InvalidInput(f"serve: the web page's browser libraries are missing from {STATIC_DIR / 'vendor'} "
+                           f"({', '.join(missing)}): {BUILD_HINT}")
     import uvicorn
 
     from momas.web.app import create_app
