@@ -9,6 +9,7 @@ import { initSweeps } from './sweeps.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
+const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
 let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
 let live = null, taskCount = 0;
@@ -290,7 +291,11 @@ function onFrame(frame) {
   for (const id of frame.removed || []) removeTask(id);
   for (const [id, lines] of Object.entries(frame.console || {})) {
     const t = tasks.get(id);
-    if (t) { t.console.push(...lines); redrawSoon(t); }
+    if (t) {
+      t.console.push(...lines);
+      if (t.console.length > CONSOLE_LINES) t.console.splice(0, t.console.length - CONSOLE_LINES);
+      redrawSoon(t);
+    }
   }
   const w = frame.watched;
   if (w && w.id === selected && tasks.has(w.id)) {

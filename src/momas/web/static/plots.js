@@ -1,11 +1,75 @@
 // Live plots (uPlot): error, joint angles, base x / y / heading vs iteration, with a marker at the
-// iteration the 3-D view shows.
+// iteration the 3-D view shows. Each plot shows a thinned history (MinMaxHistory: at most
+// MAX_POINTS points per series whatever the run's length), updated with the states added since the
+// last update only, and is not redrawn while it is off the screen.
 import uPlot from 'uplot';
+
+export const MAX_BUCKETS = 1000;  // a series shows at most 2 * MAX_BUCKETS points
 
 const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee', '#facc15'];
 const jointSeries = (k) => ({ label: `q${k + 1}`, stroke: JOINT_COLORS[k % JOINT_COLORS.length], width: 1.5 });
 const Y_AXIS_PX = 66;  // room for "100,000" (the error's log scale)
 const AXIS = { stroke: '#8d99b3', grid: { stroke: '#222b40' }, ticks: { stroke: '#2a3550' } };
+
+/** A run's history of a few series against the iteration, thinned by min/max decimation: the states
+ * are grouped in buckets of `per` consecutive ones (1 at first: every state, as it is), each shown by
+ * its extremes in the order they came (so a spike is never lost); when there are more than
+ * MAX_BUCKETS buckets, pairs are merged and `per` doubles. Adding a state costs the same whatever the
+ * run's length; `data()` is at most 2 * MAX_BUCKETS points per series. */
+export class MinMaxHistory {
+  constructor(seriesCount) {
+    this.count = seriesCount;
+    this.per = 1;
+    this.buckets = [];  // {x0, x1, n, lo: [[v, i]...], hi: [[v, i]...]} (one [value, index] per series)
+    this.added = 0;
+  }
+
+  add(x, values) {
+    let b = this.buckets[this.buckets.length - 1];
+    if (!b || b.n >= this.per) {
+      b = { x0: x, x1: x, n: 0, lo: values.map((v) => [v, this.added]), hi: values.map((v) => [v, this.added]) };
+      this.buckets.push(b);
+    }
+    b.x1 = x;
+    b.n += 1;
+    values.forEach((v, s) => {
+      if (v < b.lo[s][0]) b.lo[s] = [v, this.added];
+      if (v > b.hi[s][0]) b.hi[s] = [v, this.added];
+    });
+    this.added += 1;
+    if (this.buckets.length > MAX_BUCKETS) this._merge();
+  }
+
+  _merge() {
+    const merged = [];
+    for (let k = 0; k < this.buckets.length; k += 2) {
+      const a = this.buckets[k], b = this.buckets[k + 1];
+      if (!b) { merged.push(a); continue; }
+      merged.push({ x0: a.x0, x1: b.x1, n: a.n + b.n, lo: a.lo.map((l, s) => (b.lo[s][0] < l[0] ? b.lo[s] : l)),
+        hi: a.hi.map((h, s) => (b.hi[s][0] > h[0] ? b.hi[s] : h)) });
+    }
+    this.buckets = merged;
+    this.per *= 2;
+  }
+
+  /** uPlot's data: [x, series...]; a bucket of one state is one point, a larger one two. */
+  data() {
+    const x = [], ys = Array.from({ length: this.count }, () => []);
+    for (const b of this.buckets) {
+      if (b.n === 1) {
+        x.push(b.x0);
+        ys.forEach((y, s) => y.push(b.lo[s][0]));
+        continue;
+      }
+      x.push(b.x0, b.x1);
+      ys.forEach((y, s) => {
+        const [first, second] = b.lo[s][1] <= b.hi[s][1] ? [b.lo[s], b.hi[s]] : [b.hi[s], b.lo[s]];
+        y.push(first[0], second[0]);
+      });
+    }
+    return [x, ...ys];
+  }
+}
 
 function markerPlugin(plots) {
   return {
@@ -58,8 +122,22 @@ export class Plots {
       { scales: { h: {} }, axes: [{ ...AXIS, size: Y_AXIS_PX }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
     this.charts = [this.error, this.joints, this.base];
     this.elements = elements;
+    this.rows = null;
+    this.shown = 0;  // how many of this.rows the histories have
+    this.onScreen = new Map(this.charts.map((c) => [c, true]));
+    this.stale = new Set();  // charts whose data changed since they were last drawn
+    this.unmarked = new Set();  // charts whose marker moved since they were last drawn
+    this.flushAsked = false;
     const observer = new ResizeObserver(() => this.resize());
     Object.values(elements).forEach((el) => observer.observe(el));
+    const visibility = new IntersectionObserver((entries) => {
+      for (const e of entries) {
+        const chart = this.charts[Object.values(elements).indexOf(e.target)];
+        this.onScreen.set(chart, e.isIntersecting);
+        if (e.isIntersecting) this._flushSoon();
+      }
+    });
+    Object.values(elements).forEach((el) => visibility.observe(el));
   }
 
   resize() {  // each plot as wide as its card (they differ when the layout puts them in rows of 2)
@@ -69,17 +147,48 @@ export class Plots {
     });
   }
 
-  /** Show the column arrays `rows` (from the server), or nothing. */
+  /** Show the column arrays `rows` (from the server), or nothing. The same rows grown since the last
+   * call: only the new states are added to the histories. */
   setRows(rows) {
-    const x = rows ? rows.iteration : [];
-    const col = (arr, k) => arr.map((r) => r[k]);
-    this.error.setData([x, rows ? rows.error_mm.map((e) => Math.max(e, 1e-4)) : []]);
-    const count = rows && rows.joints_deg.length ? rows.joints_deg[0].length : this.joints.series.length - 1;
-    // One series per joint of the task's robot (uPlot redraws on the setData below).
-    while (this.joints.series.length - 1 > count) this.joints.delSeries(this.joints.series.length - 1);
-    while (this.joints.series.length - 1 < count) this.joints.addSeries(jointSeries(this.joints.series.length - 1));
-    this.joints.setData([x, ...[...Array(count).keys()].map((k) => (rows ? col(rows.joints_deg, k) : []))]);
-    this.base.setData([x, ...[0, 1, 2].map((k) => (rows ? col(rows.base, k) : []))]);
+    const n = rows ? rows.iteration.length : 0;
+    if (rows !== this.rows || n < this.shown) {  // another task (or its states fetched again): start over
+      this.rows = rows;
+      this.shown = 0;
+      const count = rows && rows.joints_deg.length ? rows.joints_deg[0].length : this.joints.series.length - 1;
+      // One series per joint of the task's robot (uPlot redraws on the setData that follows).
+      while (this.joints.series.length - 1 > count) this.joints.delSeries(this.joints.series.length - 1);
+      while (this.joints.series.length - 1 < count) this.joints.addSeries(jointSeries(this.joints.series.length - 1));
+      this.history = new Map([[this.error, new MinMaxHistory(1)], [this.joints, new MinMaxHistory(count)],
+        [this.base, new MinMaxHistory(3)]]);
+      this.charts.forEach((c) => this.stale.add(c));
+      this._flushSoon();
+    }
+    if (n === this.shown) return;
+    for (let i = this.shown; i < n; i++) {
+      const x = rows.iteration[i];
+      this.history.get(this.error).add(x, [Math.max(rows.error_mm[i], 1e-4)]);
+      this.history.get(this.joints).add(x, rows.joints_deg[i]);
+      this.history.get(this.base).add(x, rows.base[i]);
+    }
+    if (n > this.shown) this.charts.forEach((c) => this.stale.add(c));
+    this.shown = n;
+    this._flushSoon();
+  }
+
+  /** Draw what changed (new data, the marker), once for however many changes the current task made. */
+  _flushSoon() {
+    if (this.flushAsked) return;
+    this.flushAsked = true;
+    queueMicrotask(() => {
+      this.flushAsked = false;
+      for (const chart of this.charts) {
+        if (!this.onScreen.get(chart)) continue;
+        if (this.stale.has(chart)) chart.setData(this.history.get(chart).data());  // the marker too (its draw hook)
+        else if (this.unmarked.has(chart)) chart.redraw(false, false);
+        this.stale.delete(chart);
+        this.unmarked.delete(chart);
+      }
+    });
   }
 
   /** Name the heading series with its unit (`unit`: "°" or the thesis's "rad (thesis units)"). */
@@ -92,7 +201,9 @@ export class Plots {
   }
 
   setMarker(iteration) {
+    if (this.marker === iteration) return;
     this.marker = iteration;
-    this.charts.forEach((c) => c.redraw(false, false));
+    this.charts.forEach((c) => this.unmarked.add(c));
+    this._flushSoon();
   }
 }

@@ -2,7 +2,8 @@
 // two wheels, the gripper, its footprint on the floor), the target (it follows a moving target
 // round by round, its whole path dashed), the effector's path, the obstacles on the floor (circles
 // as cylinders, polygons extruded). World frame R_A, z up; the server sends mm, the scene is in
-// metres. Renders on demand (orbit, new state), not in a busy loop. A target outside the view (out
+// metres. Renders on demand (orbit, new state), at most once per animation frame, never while the view
+// is off the screen (scrolled away, another tab); the canvas is never read back. A target outside the view (out
 // of reach, or orbited away) is pointed at by a marker on the view's edge (the container's .off-view).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -73,7 +74,7 @@ export class RobotView {
   constructor(container, robot) {
     this.container = container;
     this.robot = robot;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ antialias: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0x0b0f18);
     container.appendChild(this.renderer.domElement);
@@ -105,6 +106,13 @@ export class RobotView {
     this.scene.add(this.targetPath);
     this.effectorPath = this._line(0x4f8cff);
     this.basePath = this._line(0x8d99b3);
+    this.onScreen = true;  // the IntersectionObserver's last word: an off-screen view is not drawn
+    this.renderAsked = false;
+    this.stale = false;  // something changed while off the screen: draw when it comes back
+    new IntersectionObserver((entries) => {
+      this.onScreen = entries[entries.length - 1].isIntersecting;
+      if (this.onScreen && this.stale) this.render();
+    }).observe(container);
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -255,18 +263,28 @@ export class RobotView {
     this._setPaths();
   }
 
+  /** The effector's and the base's paths: only the states added since the last call are written
+   * (the buffers double when full), so that a long run costs no more per state than a short one. */
   _setPaths() {
-    const n = this.rows.iteration.length;
-    const eff = new Float32Array(Math.max(n, 1) * 3), base = new Float32Array(Math.max(n, 1) * 3);
-    for (let i = 0; i < n; i++) {
-      const e = this.rows.effector_mm[i], b = this.rows.base[i];
-      eff.set([e[0] * MM, e[1] * MM, e[2] * MM], i * 3);
-      base.set([b[0] * MM, b[1] * MM, 0.002], i * 3);
+    const rows = this.rows, n = rows.iteration.length;
+    if (rows !== this.pathRows || n < this.pathCount) { this.pathRows = rows; this.pathCount = 0; this.pathCapacity = 0; }
+    if (n > this.pathCapacity) {
+      this.pathCapacity = Math.max(1024, 2 * n);
+      for (const line of [this.effectorPath, this.basePath]) {
+        const old = line.geometry.attributes.position.array, grown = new Float32Array(this.pathCapacity * 3);
+        grown.set(old.subarray(0, Math.min(old.length, this.pathCount * 3)));
+        line.geometry.setAttribute('position', new THREE.BufferAttribute(grown, 3));
+      }
     }
-    for (const [line, data] of [[this.effectorPath, eff], [this.basePath, base]]) {
-      line.geometry.setAttribute('position', new THREE.BufferAttribute(data, 3));
-      line.geometry.setDrawRange(0, n);
+    const eff = this.effectorPath.geometry.attributes.position, base = this.basePath.geometry.attributes.position;
+    for (let i = this.pathCount; i < n; i++) {
+      const e = rows.effector_mm[i], b = rows.base[i];
+      eff.setXYZ(i, e[0] * MM, e[1] * MM, e[2] * MM);
+      base.setXYZ(i, b[0] * MM, b[1] * MM, 0.002);
     }
+    if (n > this.pathCount) { eff.needsUpdate = true; base.needsUpdate = true; }
+    this.pathCount = n;
+    for (const line of [this.effectorPath, this.basePath]) line.geometry.setDrawRange(0, n);
   }
 
   /** Put the robot in state `i` of the rows; the paths are drawn up to it. */
@@ -303,7 +321,8 @@ export class RobotView {
     this.render();
   }
 
-  /** Aim the camera at the whole task: the robot's start, its current pose and the target. */
+  /** Aim the camera at the whole task: the robot's start, its current pose and the target, all of
+   * it inside the canvas whatever its aspect ratio (the narrower of the two fields of view decides). */
   frame() {
     const box = new THREE.Box3().setFromObject(this.obstacles);
     if (this.frameTarget) box.union(new THREE.Box3().setFromObject(this.target));
@@ -318,9 +337,12 @@ export class RobotView {
       box.expandByPoint(new THREE.Vector3(0, 0, 0));
     }
     const center = box.getCenter(new THREE.Vector3());
-    const size = Math.max(box.getSize(new THREE.Vector3()).length(), 2.5);
+    const radius_m = Math.max(box.getSize(new THREE.Vector3()).length(), 2.5) / 2;  // the box's bounding sphere
+    const verticalHalf_rad = THREE.MathUtils.degToRad(this.camera.fov) / 2;
+    const horizontalHalf_rad = Math.atan(Math.tan(verticalHalf_rad) * this.camera.aspect);
+    const distance_m = (1.05 * radius_m) / Math.sin(Math.min(verticalHalf_rad, horizontalHalf_rad));
     this.controls.target.copy(center);
-    this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(size * 1.1));
+    this.camera.position.copy(center).add(new THREE.Vector3(0.55, -0.95, 0.6).normalize().multiplyScalar(distance_m));
     this.controls.update();
     this.render();
   }
@@ -334,9 +356,16 @@ export class RobotView {
     this.render();
   }
 
+  /** Draw at the next animation frame (however many changes come before it), if the view is on the screen. */
   render() {
-    this.renderer.render(this.scene, this.camera);
     this._pointAtTarget();
+    if (this.renderAsked) return;
+    this.renderAsked = true;
+    requestAnimationFrame(() => {
+      this.renderAsked = false;
+      this.stale = !this.onScreen;
+      if (this.onScreen) this.renderer.render(this.scene, this.camera);
+    });
   }
 
   /** Show the edge marker when the target is outside the canvas (or behind the camera), else hide it. */
