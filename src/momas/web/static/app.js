@@ -257,19 +257,26 @@ function addTask(id, body) {
 }
 
 // ---- the live connection (live.js, web/live.py) ---------------------------------------------
-// Frames update the tasks; the DOM is redrawn once per animation frame at most, however many frames
-// arrived meanwhile (a busy page never queues redraws behind the clicks).
+// Frames update the tasks; the DOM is redrawn once per animation frame at most, and live news at most
+// every LIVE_REDRAW_MS, however many frames arrived meanwhile (a busy page never queues redraws behind
+// the clicks; without a GPU every repaint of the cards, the table and the views costs the main thread).
+// A click's own answer is drawn at once (control(), select()).
+const LIVE_REDRAW_MS = 100;
 const dirtyCards = new Set();
-let dirtySelected = false, redrawAsked = false;
+let dirtySelected = false, redrawAsked = false, redrawnAt = -Infinity;
 
 function redrawSoon(t) {
   dirtyCards.add(t);
   if (t.id === selected) dirtySelected = true;
-  if (!redrawAsked) { redrawAsked = true; requestAnimationFrame(redraw); }
+  if (redrawAsked) return;
+  redrawAsked = true;
+  const wait_ms = Math.max(0, redrawnAt + LIVE_REDRAW_MS - performance.now());
+  setTimeout(() => requestAnimationFrame(redraw), wait_ms);
 }
 
-function redraw() {
+function redraw(now) {
   redrawAsked = false;
+  redrawnAt = now;
   for (const t of dirtyCards) if (tasks.has(t.id)) renderCard(t);
   dirtyCards.clear();
   if (dirtySelected) { dirtySelected = false; renderSelected(false); }
@@ -450,8 +457,9 @@ function renderSelected(full) {
   const slider = $('#slider');  // rounds 0..the task's round (the header's count)
   const its = t.rows.iteration;
   slider.max = Math.max(t.round, its.length ? its[its.length - 1] : 0);
-  if ($('#follow').checked || full) slider.value = slider.max;
-  showFrame(Number(slider.value));
+  const following = $('#follow').checked;
+  if (following || full) slider.value = slider.max;
+  showFrame(Number(slider.value), following && !full);
   const sniffEmpty = !$('#sniffer .msg');
   const since = Date.now() - sniffedAt;
   if (full || ($('#sn-follow').checked && since > 1000) || (sniffEmpty && since > 300)) refreshSniffer();
@@ -567,21 +575,22 @@ function rowAt(t, round) {
 /** The unit of a task's base heading on the surfaces (scene.py: deg, or the thesis's plain numbers as rad). */
 function headingUnit(t) { return t.body.compat ? 'rad, thesis units' : '°'; }
 
-/** Show the state at the end of `round` (0: the start): the 3-D view, the overlay, the plots' marker. */
-function showFrame(round) {
+/** Show the state at the end of `round` (0: the start): the 3-D view, the overlay, the plots' marker.
+ * `live`: a live run's newest state (the views draw it at their live rate), not a user's choice. */
+function showFrame(round, live = false) {
   const t = tasks.get(selected);
   if (!t) return;
   const n = t.rows.iteration.length;
   if (!n) { view.show(0); $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
   const i = rowAt(t, round);
-  view.show(i);
+  view.show(i, live);
   const e = t.rows.error_mm[i], q = t.rows.joints_deg[i], b = t.rows.base[i];
   const target = t.rows.target_mm[i] || t.target || [];
   $('#slider-label').textContent = `round ${round} / ${$('#slider').max}`;
   $('#overlay').textContent = `round ${round}\nerror  ${e.toFixed(4)} mm\n` +
     `base   ${b[0].toFixed(1)}, ${b[1].toFixed(1)} mm, θ ${b[2].toFixed(2)} ${headingUnit(t)}\n` +
     `joints ${q.map((v) => v.toFixed(1)).join('  ')} °\ntarget ${target.map((v) => v.toFixed(1)).join(', ')} mm`;
-  plots.setMarker(round);
+  plots.setMarker(round, live);
 }
 
 /** Show the state of `iteration` (a plot's point: a kept state's round) in the 3-D view. */

@@ -5,6 +5,7 @@
 import uPlot from 'uplot';
 
 export const MAX_BUCKETS = 1000;  // a series shows at most 2 * MAX_BUCKETS points
+const LIVE_DRAW_MS = 250;  // a live run's new states are drawn at most this often (ms); a click at once
 
 const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee', '#facc15'];
 const jointSeries = (k) => ({ label: `q${k + 1}`, stroke: JOINT_COLORS[k % JOINT_COLORS.length], width: 1.5 });
@@ -128,6 +129,8 @@ export class Plots {
     this.stale = new Set();  // charts whose data changed since they were last drawn
     this.unmarked = new Set();  // charts whose marker moved since they were last drawn
     this.flushAsked = false;
+    this.drawnAt = -Infinity;
+    this.liveTimer = null;
     const observer = new ResizeObserver(() => this.resize());
     Object.values(elements).forEach((el) => observer.observe(el));
     const visibility = new IntersectionObserver((entries) => {
@@ -148,7 +151,7 @@ export class Plots {
   }
 
   /** Show the column arrays `rows` (from the server), or nothing. The same rows grown since the last
-   * call: only the new states are added to the histories. */
+   * call: only the new states are added to the histories (drawn at most every LIVE_DRAW_MS). */
   setRows(rows) {
     const n = rows ? rows.iteration.length : 0;
     if (rows !== this.rows || n < this.shown) {  // another task (or its states fetched again): start over
@@ -172,15 +175,21 @@ export class Plots {
     }
     if (n > this.shown) this.charts.forEach((c) => this.stale.add(c));
     this.shown = n;
-    this._flushSoon();
+    this._flushSoon(true);
   }
 
   /** Draw what changed (new data, the marker), once for however many changes the current task made. */
-  _flushSoon() {
+  _flushSoon(live = false) {
+    const wait_ms = this.drawnAt + LIVE_DRAW_MS - performance.now();
+    if (live && wait_ms > 0) {
+      if (!this.liveTimer) this.liveTimer = setTimeout(() => { this.liveTimer = null; this._flushSoon(); }, wait_ms);
+      return;
+    }
     if (this.flushAsked) return;
     this.flushAsked = true;
     queueMicrotask(() => {
       this.flushAsked = false;
+      this.drawnAt = performance.now();
       for (const chart of this.charts) {
         if (!this.onScreen.get(chart)) continue;
         if (this.stale.has(chart)) chart.setData(this.history.get(chart).data());  // the marker too (its draw hook)
@@ -200,10 +209,11 @@ export class Plots {
     if (legend) legend.textContent = label;
   }
 
-  setMarker(iteration) {
+  /** The marker at `iteration`; `live`: a live run's newest state (drawn with its data). */
+  setMarker(iteration, live = false) {
     if (this.marker === iteration) return;
     this.marker = iteration;
     this.charts.forEach((c) => this.unmarked.add(c));
-    this._flushSoon();
+    this._flushSoon(live);
   }
 }

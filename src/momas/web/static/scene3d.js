@@ -14,6 +14,12 @@ const Y = new THREE.Vector3(0, 1, 0);
 const EDGE_MARGIN_PX = 6;  // the off-view marker's distance from the view's edge
 const OBSTACLE_HEIGHT_M = 0.6;  // obstacles are 2-D (floor plan): drawn as 0.6 m tall blocks
 export const OBSTACLE_COLOR = 0xb07cf7;
+// A live run's new states are drawn so that drawing takes at most LIVE_BUSY_SHARE of the main thread:
+// without a GPU each WebGL frame is read back for the compositor (tens to hundreds of ms of the main
+// thread), with one a frame costs little and the view follows at up to the screen's rate. A click, an
+// orbit or the slider draws at the next animation frame.
+const LIVE_BUSY_SHARE = 0.2;
+const LIVE_GAP_MS = [16, 1000];  // the least and the most time between two live draws
 
 /** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded;
  * 3-D boxes, cylinders and spheres as they are. */
@@ -108,6 +114,9 @@ export class RobotView {
     this.basePath = this._line(0x8d99b3);
     this.onScreen = true;  // the IntersectionObserver's last word: an off-screen view is not drawn
     this.renderAsked = false;
+    this.drawnAt = -Infinity;  // performance.now() of the last draw
+    this.drawCost_ms = 0;  // what the last draw cost the main thread (its frame's time beyond one frame)
+    this.liveTimer = null;
     this.stale = false;  // something changed while off the screen: draw when it comes back
     new IntersectionObserver((entries) => {
       this.onScreen = entries[entries.length - 1].isIntersecting;
@@ -287,8 +296,9 @@ export class RobotView {
     for (const line of [this.effectorPath, this.basePath]) line.geometry.setDrawRange(0, n);
   }
 
-  /** Put the robot in state `i` of the rows; the paths are drawn up to it. */
-  show(i) {
+  /** Put the robot in state `i` of the rows; the paths are drawn up to it. `live`: a live run's new
+   * state (drawn at most every LIVE_FRAME_MS), not a user's choice. */
+  show(i, live = false) {
     const rows = this.rows;
     const drawn = Boolean(rows && rows.iteration.length);  // nothing to draw before the first state
     for (const part of [this.base, this.gripper, ...this.links, ...this.joints]) part.visible = drawn;
@@ -318,7 +328,7 @@ export class RobotView {
     this.gripper.matrix.decompose(this.gripper.position, this.gripper.quaternion, this.gripper.scale);
     this.effectorPath.geometry.setDrawRange(0, i + 1);
     this.basePath.geometry.setDrawRange(0, i + 1);
-    this.render();
+    this.render(live);
   }
 
   /** Aim the camera at the whole task: the robot's start, its current pose and the target, all of
@@ -356,15 +366,25 @@ export class RobotView {
     this.render();
   }
 
-  /** Draw at the next animation frame (however many changes come before it), if the view is on the screen. */
-  render() {
+  /** Draw at the next animation frame (however many changes come before it), if the view is on the
+   * screen; `live`: late enough after the last draw for LIVE_BUSY_SHARE. */
+  render(live = false) {
     this._pointAtTarget();
+    const gap_ms = Math.min(Math.max(this.drawCost_ms / LIVE_BUSY_SHARE, LIVE_GAP_MS[0]), LIVE_GAP_MS[1]);
+    const wait_ms = this.drawnAt + gap_ms - performance.now();
+    if (live && wait_ms > 0) {
+      if (!this.liveTimer) this.liveTimer = setTimeout(() => { this.liveTimer = null; this.render(); }, wait_ms);
+      return;
+    }
     if (this.renderAsked) return;
     this.renderAsked = true;
-    requestAnimationFrame(() => {
+    requestAnimationFrame((now) => {
       this.renderAsked = false;
       this.stale = !this.onScreen;
-      if (this.onScreen) this.renderer.render(this.scene, this.camera);
+      if (!this.onScreen) return;
+      this.drawnAt = now;
+      this.renderer.render(this.scene, this.camera);
+      requestAnimationFrame((next) => { this.drawCost_ms = Math.max(0, next - now - 1000 / 60); });
     });
   }
 
