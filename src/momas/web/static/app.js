@@ -29,7 +29,12 @@ const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [
   gripper: [], target_mm: [] });
 
 async function api(path, options = {}) {
-  const response = await fetch(path, { headers: { 'Content-Type': 'application/json' }, ...options });
+  let response;
+  try {
+    response = await fetch(path, { headers: { 'Content-Type': 'application/json' }, ...options });
+  } catch (e) {  // the browser's own words ("Failed to fetch") say nothing of the cause
+    throw new Error('cannot reach the server: is momas serve still running?');
+  }
   const data = await response.json().catch(() => ({}));
   if (!response.ok) {
     const detail = Array.isArray(data.detail) ? data.detail.map((d) => d.msg).join('; ') : data.detail;
@@ -84,13 +89,14 @@ function fillRobot() {
   robot.joints.forEach((j, k) => {
     const input = document.createElement('input');
     Object.assign(input, { name: 'joint', type: 'number', step: 'any', title: `${j.name}: [${j.min}, ${j.max}] ${j.unit}` });
+    input.setAttribute('aria-label', `joint q${k + 1} ${j.name} (${j.unit})`);
     // Another robot keeps each value its joint allows; the others become home (0, or the nearest limit).
     const kept = before[k] !== undefined && before[k] !== '' ? Number(before[k]) : NaN;
     input.value = kept >= j.min && kept <= j.max ? before[k] : Math.min(Math.max(0, j.min), j.max);
     inputs.appendChild(input);
     const label = document.createElement('label');
     label.className = 'check';
-    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}"> ${k + 1}`;
+    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}" aria-label="joint ${k + 1} broken"> ${k + 1}`;
     checks.appendChild(label);
   });
   fillScenario();
@@ -203,16 +209,38 @@ function formBody() {
 
 async function startTask(ev) {
   ev.preventDefault();
-  const error = $('#form-error');
+  const error = $('#form-error'), note = $('#form-note');
   error.textContent = '';
+  note.textContent = 'starting…';
   try {
     const body = formBody();
     const { id } = await api('/api/tasks', { method: 'POST', body: JSON.stringify(body) });
     if (!tasks.has(id)) addTask(id, body);
     select(id);
+    const t = tasks.get(id), narrow = window.matchMedia('(max-width: 899px)').matches;
+    note.textContent = `started ${taskTitle(t)}${narrow ? ' · its views below' : ''}`;
+    if (narrow) t.card.scrollIntoView({ block: 'nearest' });  // the phone: the new task's card in view
   } catch (e) {
+    note.textContent = '';
     error.textContent = e.message;
   }
+}
+
+/** A field the browser refuses (e.g. Escapes 1.5): its section opened, the field focused, its name and
+ * the browser's reason under Start, instead of a silent block when the field is folded away. */
+function showInvalid(ev) {
+  const input = ev.target, schema = SCHEMA_INPUTS[input.name];
+  ev.preventDefault();  // the browser's bubble cannot point at a folded field
+  if ($('#form-error').dataset.invalidShown) return;  // the first refused field of this Start
+  $('#form-error').dataset.invalidShown = 'true';
+  setTimeout(() => { delete $('#form-error').dataset.invalidShown; }, 0);
+  const section = input.closest('details');
+  if (section) section.open = true;
+  input.setAttribute('aria-invalid', 'true');
+  input.addEventListener('input', () => input.removeAttribute('aria-invalid'), { once: true });
+  input.focus();
+  $('#form-note').textContent = '';
+  $('#form-error').textContent = `${schema ? schema[0] : input.name}: ${input.validationMessage}`;
 }
 
 // ---- tasks ----------------------------------------------------------------------------------
@@ -246,11 +274,18 @@ function addTask(id, body) {
   const card = document.createElement('div');
   card.className = 'task-card';
   card.dataset.task = id;
+  // A card is a button of the keyboard (Tab, Enter, Space); its console is not a tab stop.
+  Object.assign(card, { tabIndex: 0 });
+  card.setAttribute('role', 'button');
   card.innerHTML = `<div class="head"><span class="name"></span><span class="badge running">running</span></div>
-    <div class="tags"></div><div class="line"></div><div class="progress"><div></div></div><pre class="console"></pre>`;
+    <div class="tags"></div><div class="line"></div><div class="progress"><div></div></div><pre class="console" tabindex="-1"></pre>`;
   $('.name', card).textContent = taskTitle(t);
   $('.tags', card).textContent = taskTags(body);
+  card.setAttribute('aria-label', `task ${taskTitle(t)}: ${taskTags(body)}`);
   card.addEventListener('click', () => select(id));
+  card.addEventListener('keydown', (e) => {
+    if (e.target === card && (e.key === 'Enter' || e.key === ' ')) { e.preventDefault(); select(id); }
+  });
   $('#task-list').prepend(card);
   t.card = card;
   return t;
@@ -315,7 +350,10 @@ function onFrame(frame) {
     }
     redrawSoon(t);
   }
-  if (!document.body.dataset.ready) document.body.dataset.ready = 'true';  // the task list is there
+  if (!document.body.dataset.ready) {  // the task list is there
+    document.body.dataset.ready = 'true';
+    if (!selected && tasks.size) $('#sel-title').textContent = 'No task selected — open one in the list';
+  }
 }
 
 /** Fetch what an ended task shows once it is opened: its status (result, summary) and states. */
@@ -334,7 +372,7 @@ async function loadEnded(t) {
     renderCard(t);
     if (selected === t.id) { view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t)); renderSelected(true); }
   } catch (e) {
-    $('#form-error').textContent = e.message;
+    if (selected === t.id) $('#sel-message').textContent = e.message;
   } finally {
     t.loading = false;
   }
@@ -387,8 +425,12 @@ function renderCard(t) {
 }
 
 function select(id) {
+  if (selected !== id) $('#sel-message').textContent = '';  // the messages of the task shown before
   selected = id;
-  document.querySelectorAll('.task-card').forEach((c) => c.classList.toggle('selected', c.dataset.task === id));
+  document.querySelectorAll('.task-card').forEach((c) => {
+    c.classList.toggle('selected', c.dataset.task === id);
+    c.setAttribute('aria-pressed', String(c.dataset.task === id));
+  });
   const t = tasks.get(id);
   stopPlaying();
   $('#follow').checked = true;  // a task opened is followed live, whatever was replayed before
@@ -465,12 +507,13 @@ function renderSelected(full) {
   if (full || ($('#sn-follow').checked && since > 1000) || (sniffEmpty && since > 300)) refreshSniffer();
 }
 
-/** An unreachable target's reason in the form: the reach lines of the summary (as `momas run` prints them). */
+/** An unreachable target's reason under the toolbar of its task (cleared when another task is opened):
+ * the reach lines of the summary (as `momas run` prints them). */
 function showRefusal(t) {
   if (t.status !== 'unreachable' || !t.summary) return;
   const reasons = t.summary.split('\n').filter((l) => /^\s+reach\s/.test(l)).map((l) => l.trim().replace(/^reach\s+/, ''));
   const target = t.target || t.body.target_mm || [];
-  $('#form-error').textContent = `target (${target.join(', ')}) mm is out of reach: ${reasons.join('; ')}`;
+  $('#sel-message').textContent = `target (${target.join(', ')}) mm is out of reach: ${reasons.join('; ')}`;
 }
 
 /** The simulator controls of the shown task (pause / resume, step, pace, stop, delete). */
@@ -505,7 +548,7 @@ async function control(action, body) {
     else t.entry = { ...t.entry, paused: answer.paused, pace_rounds_per_s: answer.pace_rounds_per_s };
     if (selected === t.id) { renderControls(t); renderCard(t); }
   } catch (e) {
-    $('#form-error').textContent = e.message;
+    if (selected === t.id) $('#sel-message').textContent = e.message;  // under the toolbar clicked
   }
 }
 
@@ -516,7 +559,7 @@ async function deleteSelected() {
     await api(`/api/tasks/${t.id}`, { method: 'DELETE' });
     removeTask(t.id);
   } catch (e) {
-    $('#form-error').textContent = e.message;
+    $('#sel-message').textContent = e.message;
   }
 }
 
@@ -560,7 +603,7 @@ async function breakPart(part) {
   try {
     await api(`/api/tasks/${selected}/faults`, { method: 'POST', body: JSON.stringify({ part }) });
   } catch (e) {
-    $('#form-error').textContent = e.message;
+    $('#sel-message').textContent = e.message;
   }
 }
 
@@ -693,6 +736,7 @@ async function main() {
   thetaUnit();
   fillRobot();
   form.addEventListener('submit', startTask);
+  form.addEventListener('invalid', showInvalid, true);
   $('#stop').addEventListener('click', () => control('stop'));
   $('#pause').addEventListener('click', () => control(tasks.get(selected).entry.paused ? 'resume' : 'pause'));
   $('#step').addEventListener('click', () => control('step'));
@@ -722,4 +766,4 @@ async function main() {
   });
 }
 
-main().catch((e) => { $('#health').classList.add('down'); $('#form-error').textContent = `cannot reach the server: ${e.message}`; });
+main().catch((e) => { $('#health').classList.add('down'); $('#form-error').textContent = e.message; });

@@ -20,6 +20,7 @@ export const OBSTACLE_COLOR = 0xb07cf7;
 // orbit or the slider draws at the next animation frame.
 const LIVE_BUSY_SHARE = 0.2;
 const LIVE_GAP_MS = [16, 1000];  // the least and the most time between two live draws
+const MAX_PATH_POINTS = 4096;  // the effector's and the base's paths: at most this many points each
 
 /** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded;
  * 3-D boxes, cylinders and spheres as they are. */
@@ -272,28 +273,46 @@ export class RobotView {
     this._setPaths();
   }
 
-  /** The effector's and the base's paths: only the states added since the last call are written
-   * (the buffers double when full), so that a long run costs no more per state than a short one. */
+  /** The effector's and the base's paths, one point every `pathStride` states (1 at first; when
+   * MAX_PATH_POINTS are used, every other point is dropped and the stride doubles): only the states
+   * added since the last call are written, so that a long run costs what a short one does. */
   _setPaths() {
     const rows = this.rows, n = rows.iteration.length;
-    if (rows !== this.pathRows || n < this.pathCount) { this.pathRows = rows; this.pathCount = 0; this.pathCapacity = 0; }
-    if (n > this.pathCapacity) {
-      this.pathCapacity = Math.max(1024, 2 * n);
-      for (const line of [this.effectorPath, this.basePath]) {
-        const old = line.geometry.attributes.position.array, grown = new Float32Array(this.pathCapacity * 3);
-        grown.set(old.subarray(0, Math.min(old.length, this.pathCount * 3)));
-        line.geometry.setAttribute('position', new THREE.BufferAttribute(grown, 3));
+    const eff = this.effectorPath.geometry.attributes.position, base = this.basePath.geometry.attributes.position;
+    if (rows !== this.pathRows || n < this.pathNext) {
+      Object.assign(this, { pathRows: rows, pathCount: 0, pathStride: 1, pathNext: 0 });
+      if (eff.count < MAX_PATH_POINTS) {
+        for (const line of [this.effectorPath, this.basePath]) {
+          line.geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(MAX_PATH_POINTS * 3), 3));
+        }
+        return this._setPaths();
       }
     }
-    const eff = this.effectorPath.geometry.attributes.position, base = this.basePath.geometry.attributes.position;
-    for (let i = this.pathCount; i < n; i++) {
-      const e = rows.effector_mm[i], b = rows.base[i];
-      eff.setXYZ(i, e[0] * MM, e[1] * MM, e[2] * MM);
-      base.setXYZ(i, b[0] * MM, b[1] * MM, 0.002);
+    const added = this.pathNext < n;
+    while (this.pathNext < n) {
+      if (this.pathCount === MAX_PATH_POINTS) {  // keep points 0, 2, 4...: one every 2 * stride states
+        for (const attribute of [eff, base]) {
+          for (let k = 0; 2 * k < this.pathCount; k++) attribute.setXYZ(k, attribute.getX(2 * k), attribute.getY(2 * k), attribute.getZ(2 * k));
+        }
+        this.pathCount = Math.ceil(this.pathCount / 2);
+        this.pathStride *= 2;
+        this.pathNext = this.pathCount * this.pathStride;
+        continue;
+      }
+      const i = this.pathNext, e = rows.effector_mm[i], b = rows.base[i];
+      eff.setXYZ(this.pathCount, e[0] * MM, e[1] * MM, e[2] * MM);
+      base.setXYZ(this.pathCount, b[0] * MM, b[1] * MM, 0.002);
+      this.pathCount += 1;
+      this.pathNext += this.pathStride;
     }
-    if (n > this.pathCount) { eff.needsUpdate = true; base.needsUpdate = true; }
-    this.pathCount = n;
-    for (const line of [this.effectorPath, this.basePath]) line.geometry.setDrawRange(0, n);
+    if (added) { eff.needsUpdate = true; base.needsUpdate = true; }
+    this._drawPathsTo(n - 1);
+  }
+
+  /** The paths drawn from the start to state `i` (the last point kept at or before it). */
+  _drawPathsTo(i) {
+    const points = Math.min(this.pathCount, Math.floor(i / this.pathStride) + 1);
+    for (const line of [this.effectorPath, this.basePath]) line.geometry.setDrawRange(0, points);
   }
 
   /** Put the robot in state `i` of the rows; the paths are drawn up to it. `live`: a live run's new
@@ -326,8 +345,7 @@ export class RobotView {
     const yAxis = approach.clone().cross(xAxis);
     this.gripper.matrix.makeBasis(xAxis, yAxis, approach).setPosition(pts[pts.length - 1]);
     this.gripper.matrix.decompose(this.gripper.position, this.gripper.quaternion, this.gripper.scale);
-    this.effectorPath.geometry.setDrawRange(0, i + 1);
-    this.basePath.geometry.setDrawRange(0, i + 1);
+    this._drawPathsTo(i);
     this.render(live);
   }
 

@@ -34,11 +34,13 @@ function buildForm(form) {
     } else if (o.choices) {
       const select = document.createElement('select');
       select.dataset.choice = o.name;
+      select.setAttribute('aria-label', label.textContent);
       o.choices.forEach((value, k) => select.add(new Option(o.labels[k], value ?? '', value === o.default, value === o.default)));
       row.appendChild(select);
     } else {
       const input = document.createElement('input');
       input.dataset.choice = o.name;
+      input.setAttribute('aria-label', label.textContent);
       input.value = o.default.join(',');
       input.placeholder = 'e.g. 1,5,10';
       row.appendChild(input);
@@ -144,6 +146,7 @@ function showResults(s) {
     const fig = document.createElement('figure');
     fig.innerHTML = '<a target="_blank"><img alt="" loading="lazy"></a><figcaption></figcaption>';
     $('a', fig).href = $('img', fig).src = `/api/sweeps/${s.id}/figures/${encodeURIComponent(name)}`;
+    $('img', fig).alt = `figure ${name.replace(/\.\w+$/, '').replace(/[_-]+/g, ' ')} of sweep ${s.id}`;
     $('figcaption', fig).textContent = name;
     figs.appendChild(fig);
   }
