@@ -9,6 +9,7 @@ import json
 
 import pytest
 
+from conftest import momas
 from momas.cli.main import build_parser
 from momas.web.app import create_app
 from web_helpers import wait_for, web_client
@@ -87,3 +88,23 @@ def test_a_sweep_cancels_and_is_listed_after_a_restart(tmp_path):
         assert client.post(f"/api/sweeps/{long_id}/cancel").status_code == 409
         sweep_id = client.post("/api/sweeps", json=SMALL).json()["id"]  # nothing runs: a new one may start
         client.post(f"/api/sweeps/{sweep_id}/cancel")
+
+
+@pytest.mark.parametrize("steps", ["0,5", "1,2,3,4,5,6", "5,2000"])
+def test_steps_are_refused_with_the_command_lines_own_line(tmp_path, steps):
+    proc = momas("sweep", "--steps-set", steps, "--out", str(tmp_path / "cli"))
+    assert proc.returncode == 2
+    cli_line = proc.stderr.strip().splitlines()[-1].removeprefix("momas sweep: error: ").removeprefix("--steps-set: ")
+    with web_client(create_app(tmp_path / "data")) as client:
+        response = client.post("/api/sweeps", json={"steps_set": [float(v) for v in steps.split(",")]})
+    assert response.status_code == 422
+    assert cli_line.removeprefix("steps_set: ") in json.dumps(response.json()["detail"]), (cli_line, response.json())
+
+
+def test_a_repeated_step_value_counts_once_as_on_the_command_line(tmp_path):
+    with web_client(create_app(tmp_path / "data")) as client:
+        response = client.post("/api/sweeps", json={**SMALL, "steps_set": [5, 5]})
+        assert response.status_code == 201, response.text
+        sweep_id = response.json()["id"]
+        status = wait_for(lambda: (s := client.get(f"/api/sweeps/{sweep_id}").json())["total"] and s, "the plan")
+    assert status["total"] == 2  # 1 scenario x 2 fault cases x one step triple, as momas sweep --steps-set 5,5 plans

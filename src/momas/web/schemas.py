@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from typing import Annotated, Literal
+from typing import Literal
 
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
@@ -12,7 +12,7 @@ from pydantic.dataclasses import dataclass
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_KEYS
-from momas.experiments.sweep_options import MAX_STEP_VALUE, MAX_STEP_VALUES, CHOICES
+from momas.experiments.sweep_options import CHOICES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 from momas.schema import COMPAT_MODES, TaskRequest
@@ -121,6 +121,9 @@ class FaultBody(BaseModel):
     silent: bool = Field(False, description="the robot does not report the fault (the agent keeps proposing)")
 
 
+MAX_STEP_LIST_LENGTH = 100  # steps_set values in a request (5 distinct at most are run)
+
+
 class SweepBody(BaseModel):
     """The options of a sweep (momas.experiments.sweep_options: the options of `momas sweep`); a
     field left out takes the CLI's default. Runs on the RobuTER/ULM, direct runtime."""
@@ -132,8 +135,9 @@ class SweepBody(BaseModel):
         None, min_length=1, max_length=len(THESIS_SCENARIOS), description=CHOICES["scenarios"].help)
     faults: list[Literal[FAULT_KEYS]] | None = Field(None, min_length=1, max_length=len(FAULT_KEYS),
                                                      description=CHOICES["faults"].help)
-    steps_set: list[Annotated[float, Field(gt=0, le=MAX_STEP_VALUE)]] | None = Field(
-        None, min_length=1, max_length=MAX_STEP_VALUES, description=CHOICES["steps_set"].help)
+    # The values are checked as `momas sweep --steps-set` checks them (plan_sweep: 1 to 5 distinct
+    # values, a repeated one counted once), with its one-line refusal; the length bounds the body only.
+    steps_set: list[float] | None = Field(None, max_length=MAX_STEP_LIST_LENGTH, description=CHOICES["steps_set"].help)
     step_policy: Literal[STEP_POLICIES] | None = Field(None, description=CHOICES["step_policy"].help)
 
 

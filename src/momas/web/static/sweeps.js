@@ -67,7 +67,7 @@ function body() {
 
 /** "2 scenarios × 3 fault cases × 27 step triples = 162 runs" under the form. */
 function showCount() {
-  const b = body(), triples = b.steps_set.length ** 3;
+  const b = body(), triples = new Set(b.steps_set).size ** 3;  // a repeated value counts once, as in momas sweep
   $('#sweep-runs').textContent = `${b.scenarios.length} scenarios × ${b.faults.length} fault cases × ${triples} step triples`
     + ` = ${b.scenarios.length * b.faults.length * triples} runs`;
 }
