@@ -154,10 +154,11 @@ def add_docs_pages(app) -> None:
     """/docs (Swagger UI) and /redoc (ReDoc), FastAPI's pages with the viewers served by this server
     (they work offline), each with its policy."""
     from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
+    from fastapi.responses import HTMLResponse
 
     def with_policy(page):
-        page.headers["content-security-policy"] = docs_page_csp(page.body.decode())
-        return page
+        html = page.body.decode().replace("<html>", '<html lang="en">', 1)  # FastAPI's pages name no language
+        return HTMLResponse(html, headers={"content-security-policy": docs_page_csp(html)})
 
     @app.get("/docs", include_in_schema=False)
     async def swagger_ui():

@@ -281,7 +281,6 @@ function addTask(id, body) {
     <div class="tags"></div><div class="line"></div><div class="progress"><div></div></div><pre class="console" tabindex="-1"></pre>`;
   $('.name', card).textContent = taskTitle(t);
   $('.tags', card).textContent = taskTags(body);
-  card.setAttribute('aria-label', `task ${taskTitle(t)}: ${taskTags(body)}`);
   card.addEventListener('click', () => select(id));
   card.addEventListener('keydown', (e) => {
     if (e.target === card && (e.key === 'Enter' || e.key === ' ')) { e.preventDefault(); select(id); }
@@ -430,6 +429,7 @@ function select(id) {
   document.querySelectorAll('.task-card').forEach((c) => {
     c.classList.toggle('selected', c.dataset.task === id);
     c.setAttribute('aria-pressed', String(c.dataset.task === id));
+    $('.console', c).tabIndex = c.dataset.task === id ? 0 : -1;  // the open task's console scrolls by keyboard
   });
   const t = tasks.get(id);
   stopPlaying();
@@ -477,9 +477,11 @@ function renderSelected(full) {
   const done = t.state === 'done';
   const link = $('#dl-trace');
   link.classList.toggle('disabled', !done);
+  link.setAttribute('aria-disabled', String(!done));
   link.href = done ? `/api/tasks/${t.id}/trace.tsv` : '#';
   document.querySelectorAll('[data-fig]').forEach((a) => {
     a.classList.toggle('disabled', !done);
+    a.setAttribute('aria-disabled', String(!done));
     a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.png` : '#';
   });
   $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : t.state === 'running' ? 'running…' : 'loading…');
