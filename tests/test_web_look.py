@@ -94,6 +94,18 @@ def test_the_layout_fits_a_phone_and_a_laptop(browser, server):  # noqa: F811
     assert box(phone, "#scene canvas")[3] - box(phone, "#scene canvas")[1] > 250
     assert box(phone, "#plot-error canvas")[2] - box(phone, "#plot-error canvas")[0] > width - 60
     assert box(phone, "#start")[1] > box(phone, ".topbar")[3]  # the header covers nothing
+    # Start answers where the phone shows it; with more tasks the list stays compact: one line per
+    # task but the open one, the list in at most half the screen, the open task's toolbar right after.
+    expect(phone.locator("#form-note")).to_contain_text("started #1")
+    for _ in range(6):
+        start_and_select(phone)
+    expect(phone.locator("#form-note")).to_contain_text("started #7")
+    phone.screenshot(path=str(ARTIFACTS / "look_phone_390_seven_tasks.png"), full_page=True)
+    heights = phone.locator(".task-card:not(.selected)").evaluate_all("cs => cs.map((c) => c.getBoundingClientRect().height)")
+    assert len(heights) == 6 and max(heights) < 60, heights
+    list_top, list_bottom = box(phone, "#task-list")[1], box(phone, "#task-list")[3]
+    assert list_bottom - list_top <= PHONE["height"] / 2 + 1
+    assert 0 <= box(phone, ".toolbar")[1] - list_bottom < 30
     assert phone.errors == []
     phone.context.close()
 
@@ -256,7 +268,7 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
     proc = momas("run", "--target", "800,0,5000")
     assert proc.returncode == 3
     (reach,) = [line.strip().removeprefix("reach").strip() for line in proc.stdout.splitlines() if line.strip().startswith("reach")]
-    expect(page.locator("#form-error")).to_have_text(f"target (800, 0, 5000) mm is out of reach: {reach}")
+    expect(page.locator("#sel-message")).to_have_text(f"target (800, 0, 5000) mm is out of reach: {reach}")
     marker = page.locator("#off-view")
     expect(marker).to_be_visible()
     expect(marker).to_contain_text("target (800, 0, 5000) mm")
@@ -281,6 +293,15 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
     assert page.locator(".task-card").count() == cards
     page.screenshot(path=str(ARTIFACTS / "look_obstacle_refused.png"))
     page.fill("#f-obstacles", "")
+    # A refused value in the folded section: the section opens, the field has the focus, the message names it.
+    page.locator("#beyond").evaluate("d => { d.open = false; }")
+    page.locator("input[name=escapes]").evaluate("i => { i.value = '1.5'; }")
+    page.click("#start")
+    expect(page.locator("#beyond")).to_have_attribute("open", "")
+    expect(page.locator("input[name=escapes]")).to_be_focused()
+    expect(page.locator("#form-error")).to_contain_text("escapes: ")
+    assert page.locator(".task-card").count() == cards
+    page.fill("input[name=escapes]", "0")
     # Another robot keeps the joint values it allows; the others go home (0).
     for k, value in enumerate(("10", "120", "20", "30", "0", "0")):
         page.locator("#joint-inputs input").nth(k).fill(value)
@@ -291,5 +312,6 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
         ["10", "0", "20", "0", "0", "0"]
     page.fill("input[name=tz]", "900")
     start_and_select(page)  # accepted
+    expect(page.locator("#sel-message")).to_have_text("")  # the refusal was the other task's
     assert page.errors == []
     page.context.close()
