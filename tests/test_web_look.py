@@ -315,3 +315,23 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
     expect(page.locator("#sel-message")).to_have_text("")  # the refusal was the other task's
     assert page.errors == []
     page.context.close()
+
+
+def test_frame_puts_the_target_inside_a_narrow_canvas(browser, server):  # noqa: F811
+    """At 1440 px the 3-D canvas is taller than wide: "frame" fits the task in its narrower field of
+    view (blocked_path's target, 4 m ahead, inside the canvas)."""
+    page = open_page(browser, server, LAPTOP)
+    page.select_option("#f-example", "blocked_path")
+    page.select_option("select[name=pace]", "")
+    start_and_select(page)
+    wait_finished(page)
+    page.click("#reframe")
+    width, height = page.evaluate("[...['clientWidth', 'clientHeight'].map((k) => document.querySelector('#scene canvas')[k])]")
+    assert width < height * 1.3  # a narrow canvas: the case that failed
+    for point in ([4000, 0, 900], [0, 0, 0]):  # the target, the robot's start
+        x, y = page.evaluate("p => window.momasView.screenPoint(p)", point)
+        assert 0 <= x <= width and 0 <= y <= height, (point, x, y, width, height)
+    expect(page.locator("#off-view")).to_be_hidden()
+    page.locator("#scene").screenshot(path=str(ARTIFACTS / "look_blocked_path_framed_1440.png"))
+    assert page.errors == []
+    page.context.close()
