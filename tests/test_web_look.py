@@ -317,9 +317,10 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
     page.context.close()
 
 
-def test_frame_puts_the_target_inside_a_narrow_canvas(browser, server):  # noqa: F811
+def test_frame_puts_the_target_inside_a_narrow_canvas_and_an_ended_task_opens_on_its_end(browser, server):  # noqa: F811
     """At 1440 px the 3-D canvas is taller than wide: "frame" fits the task in its narrower field of
-    view (blocked_path's target, 4 m ahead, inside the canvas)."""
+    view (blocked_path's target, 4 m ahead, inside the canvas). After a reload no task is open (the
+    bar says so) and the ended task opens with the sniffer on its last two rounds, its result downloadable."""
     page = open_page(browser, server, LAPTOP)
     page.select_option("#f-example", "blocked_path")
     page.select_option("select[name=pace]", "")
@@ -333,5 +334,14 @@ def test_frame_puts_the_target_inside_a_narrow_canvas(browser, server):  # noqa:
         assert 0 <= x <= width and 0 <= y <= height, (point, x, y, width, height)
     expect(page.locator("#off-view")).to_be_hidden()
     page.locator("#scene").screenshot(path=str(ARTIFACTS / "look_blocked_path_framed_1440.png"))
+    task_id = page.locator(".task-card.selected").get_attribute("data-task")
+    rounds = int(page.locator("#sel-metrics").inner_text().split(" · ")[0].removeprefix("round "))
+    page.reload()  # a reload opens no task, and says so; the ended task opens on its last rounds
+    page.wait_for_selector("body[data-ready=true]")
+    expect(page.locator("#sel-title")).to_have_text("No task selected — open one in the list")
+    page.click(f".task-card[data-task='{task_id}']")
+    expect(page.locator("#sn-last")).to_have_value(str(rounds))
+    expect(page.locator("#sn-first")).to_have_value(str(rounds - 1))
+    expect(page.locator("#dl-result")).to_have_attribute("href", f"/api/tasks/{task_id}/result.json")
     assert page.errors == []
     page.context.close()

@@ -308,6 +308,13 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         return Response(finished(task).trace_tsv(), media_type="text/tab-separated-values",
                         headers={"Content-Disposition": f'attachment; filename="{download_name(task, "trace", "tsv")}"'})
 
+    @app.get("/api/tasks/{task_id}/result.json", tags=["downloads"],
+             summary="The result of a finished task: the JSON of `momas run --json`")
+    async def result_json(task_id: str):
+        task = finished(find_task(task_id))
+        return Response(json.dumps(task.status()["result"], indent=2) + "\n", media_type="application/json",
+                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, "result", "json")}"'})
+
     @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
              summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}")
     async def figure(task_id: str, name: str):

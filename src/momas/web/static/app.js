@@ -444,7 +444,8 @@ function select(id) {
   }
   $('#sel-title').textContent = taskTitle(t);  // the click's answer at once; the views in the next task
   renderControls(t);
-  $('#sn-first').value = 1; $('#sn-last').value = 2;
+  const last = t.state === 'running' ? 2 : Math.max(1, t.round);  // an ended task: its last rounds
+  $('#sn-first').value = Math.max(1, last - 1); $('#sn-last').value = last;
   setTimeout(() => {
     if (selected !== id) return;
     view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
@@ -475,10 +476,12 @@ function renderSelected(full) {
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
   const done = t.state === 'done';
-  const link = $('#dl-trace');
-  link.classList.toggle('disabled', !done);
-  link.setAttribute('aria-disabled', String(!done));
-  link.href = done ? `/api/tasks/${t.id}/trace.tsv` : '#';
+  for (const [selector, file] of [['#dl-trace', 'trace.tsv'], ['#dl-result', 'result.json']]) {
+    const link = $(selector);
+    link.classList.toggle('disabled', !done);
+    link.setAttribute('aria-disabled', String(!done));
+    link.href = done ? `/api/tasks/${t.id}/${file}` : '#';
+  }
   document.querySelectorAll('[data-fig]').forEach((a) => {
     a.classList.toggle('disabled', !done);
     a.setAttribute('aria-disabled', String(!done));
