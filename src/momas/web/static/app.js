@@ -406,8 +406,11 @@ function renderCard(t) {
   const err = t.result ? t.result.error_mm : (t.entry.error_mm ?? lastError(t));
   const initial = t.entry.initial_error_mm ?? t.rows.error_mm[0];
   const line = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
-  const shown = `${label}|${line}`;
+  // The pace as it is now (a pace control changes it), not as the task was started.
+  const tags = taskTags('pace_rounds_per_s' in t.entry ? { ...t.body, pace_rounds_per_s: t.entry.pace_rounds_per_s } : t.body);
+  const shown = `${label}|${line}|${tags}`;
   if (card.dataset.shown !== shown) {  // the DOM is written only when what it shows changes
+    $('.tags', card).textContent = tags;
     card.dataset.shown = shown;
     const badge = $('.badge', card);
     badge.className = `badge ${label}`;
