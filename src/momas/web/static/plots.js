@@ -154,10 +154,12 @@ export class Plots {
    * call: only the new states are added to the histories (drawn at most every LIVE_DRAW_MS). */
   setRows(rows) {
     const n = rows ? rows.iteration.length : 0;
-    if (rows !== this.rows || n < this.shown) {  // another task (or its states fetched again): start over
+    const joints = n ? rows.joints_deg[0].length : null;  // the task's robot's, known from its first state
+    // Another task, its states fetched again, or its first state (its joint count): start over.
+    if (rows !== this.rows || n < this.shown || (joints !== null && joints !== this.history.get(this.joints).count)) {
       this.rows = rows;
       this.shown = 0;
-      const count = rows && rows.joints_deg.length ? rows.joints_deg[0].length : this.joints.series.length - 1;
+      const count = joints ?? this.joints.series.length - 1;
       // One series per joint of the task's robot (uPlot redraws on the setData that follows).
       while (this.joints.series.length - 1 > count) this.joints.delSeries(this.joints.series.length - 1);
       while (this.joints.series.length - 1 < count) this.joints.addSeries(jointSeries(this.joints.series.length - 1));
