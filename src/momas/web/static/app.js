@@ -334,6 +334,7 @@ function onFrame(frame) {
     const t = tasks.get(id);
     if (t) {
       t.console.push(...lines);
+      t.consoleLines = (t.consoleLines || 0) + lines.length;  // every line received (the console keeps the last ones)
       if (t.console.length > CONSOLE_LINES) t.console.splice(0, t.console.length - CONSOLE_LINES);
       redrawSoon(t);
     }
@@ -419,9 +420,10 @@ function renderCard(t) {
     $('.progress > div', card).style.width = `${initial && err != null ? Math.max(0, Math.min(100, 100 * (1 - err / initial))) : 0}%`;
   }
   const pre = $('.console', card);
-  if (pre.dataset.lines !== String(t.console.length)) {  // rewrite (and scroll) only when a line was added
+  const received = String(t.consoleLines || 0);
+  if (pre.dataset.lines !== received) {  // rewrite (and scroll) only when a line was added
     pre.textContent = t.console.join('\n');
-    pre.dataset.lines = String(t.console.length);
+    pre.dataset.lines = received;
     pre.scrollTop = pre.scrollHeight;
   }
 }
