@@ -343,5 +343,16 @@ def test_frame_puts_the_target_inside_a_narrow_canvas_and_an_ended_task_opens_on
     expect(page.locator("#sn-last")).to_have_value(str(rounds))
     expect(page.locator("#sn-first")).to_have_value(str(rounds - 1))
     expect(page.locator("#dl-result")).to_have_attribute("href", f"/api/tasks/{task_id}/result.json")
+    # Zoom: a drag across the error plot shows those iterations only; a double-click the whole run.
+    page.wait_for_function("n => window.momasPlots.error.scales.x.max >= n", arg=rounds)
+    over = page.locator("#plot-error .u-over")
+    left, top, right, _ = box(page, "#plot-error .u-over")
+    page.mouse.move(left + 20, top + 30)
+    page.mouse.down()
+    page.mouse.move(left + (right - left) / 3, top + 30, steps=5)
+    page.mouse.up()
+    page.wait_for_function("n => window.momasPlots.error.scales.x.max < n / 2", arg=rounds)
+    over.dblclick()
+    page.wait_for_function("n => window.momasPlots.error.scales.x.max >= n", arg=rounds)
     assert page.errors == []
     page.context.close()

@@ -719,6 +719,7 @@ async function main() {
   view.setTask([-330, -630, 1080], emptyRows(), []);
   window.momasView = view;  // for the end-to-end tests: the marker's position, screen points
   plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
+  window.momasPlots = plots;  // for the end-to-end tests: the plots' scales
   const form = $('#task-form');
   schemaChoices(form.step_policy, 'step_policy');
   schemaChoices(form.trajectory, 'trajectory');

@@ -92,12 +92,28 @@ function markerPlugin(plots) {
   };
 }
 
+/** Zoom: drag across a plot to zoom on those iterations (uPlot's own selection), double-click to
+ * see the whole run again; a zoomed plot keeps its range while new states arrive. */
+function zoomPlugin(plots) {
+  return {
+    hooks: {
+      setSelect: (u) => { if (u.select.width > 0) plots.zoomed.add(u); },
+      ready: (u) => u.over.addEventListener('dblclick', () => plots.zoomed.delete(u)),
+    },
+  };
+}
+
+/** A click (not the end of a zoom's drag) picks the iteration under the cursor. */
 function pickPlugin(onPick) {
   return {
     hooks: {
-      ready: (u) => u.over.addEventListener('click', () => {
-        if (u.cursor.idx != null) onPick(u.data[0][u.cursor.idx]);
-      }),
+      ready: (u) => {
+        let downX = 0;
+        u.over.addEventListener('mousedown', (e) => { downX = e.clientX; });
+        u.over.addEventListener('click', (e) => {
+          if (Math.abs(e.clientX - downX) <= 3 && u.cursor.idx != null) onPick(u.data[0][u.cursor.idx]);
+        });
+      },
     },
   };
 }
@@ -106,10 +122,11 @@ export class Plots {
   /** `onPick(iteration)` is called when a plot is clicked. */
   constructor(elements, onPick) {
     this.marker = null;
-    const plugins = [markerPlugin(this), pickPlugin(onPick)];
+    this.zoomed = new Set();  // charts zoomed by a drag (zoomPlugin)
+    const plugins = [markerPlugin(this), pickPlugin(onPick), zoomPlugin(this)];
     const common = (el, series, extra = {}) => new uPlot({
       width: el.clientWidth || 300, height: 200, plugins,
-      legend: { live: false }, cursor: { drag: { x: false, y: false }, sync: { key: 'momas' } },
+      legend: { live: false }, cursor: { drag: { x: true, y: false }, sync: { key: 'momas' } },
       scales: { x: { time: false }, ...extra.scales },
       axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: Y_AXIS_PX }])],
       series: [{ label: 'iteration' }, ...series],
@@ -166,6 +183,7 @@ export class Plots {
       this.history = new Map([[this.error, new MinMaxHistory(1)], [this.joints, new MinMaxHistory(count)],
         [this.base, new MinMaxHistory(3)]]);
       this.charts.forEach((c) => this.stale.add(c));
+      this.zoomed.clear();  // another task: its whole run
       this._flushSoon();
     }
     if (n === this.shown) return;
@@ -194,7 +212,8 @@ export class Plots {
       this.drawnAt = performance.now();
       for (const chart of this.charts) {
         if (!this.onScreen.get(chart)) continue;
-        if (this.stale.has(chart)) chart.setData(this.history.get(chart).data());  // the marker too (its draw hook)
+        // New data (the marker too, its draw hook); a zoomed plot keeps its range.
+        if (this.stale.has(chart)) chart.setData(this.history.get(chart).data(), !this.zoomed.has(chart));
         else if (this.unmarked.has(chart)) chart.redraw(false, false);
         this.stale.delete(chart);
         this.unmarked.delete(chart);
