@@ -4,7 +4,7 @@
 // last update only, and is not redrawn while it is off the screen.
 import uPlot from 'uplot';
 
-export const MAX_BUCKETS = 1000;  // a series shows at most 2 * MAX_BUCKETS points
+export const MAX_BUCKETS = 500;  // a series shows at most 2 * MAX_BUCKETS points (about 2 per pixel of a plot)
 const LIVE_DRAW_MS = 250;  // a live run's new states are drawn at most this often (ms); a click at once
 
 const JOINT_COLORS = ['#4f8cff', '#f39c3d', '#34c47c', '#ef5b5b', '#a78bfa', '#22d3ee', '#facc15'];

@@ -20,7 +20,7 @@ export const OBSTACLE_COLOR = 0xb07cf7;
 // orbit or the slider draws at the next animation frame.
 const LIVE_BUSY_SHARE = 0.2;
 const LIVE_GAP_MS = [16, 1000];  // the least and the most time between two live draws
-const MAX_PATH_POINTS = 4096;  // the effector's and the base's paths: at most this many points each
+const MAX_PATH_POINTS = 2048;  // the effector's and the base's paths: at most this many points each
 
 /** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded;
  * 3-D boxes, cylinders and spheres as they are. */
