@@ -12,7 +12,10 @@ is run by root or that user only.
 
 from __future__ import annotations
 
+import os
+import pwd
 import shutil
+from xml.sax.saxutils import quoteattr
 
 from momas.io_atomic import SECRET_MODE, write_text_atomic
 from momas.runtime.spade.xmpp_server import XmppServer, private_folder
@@ -21,6 +24,10 @@ from momas.runtime.spade.xmpp_server import XmppServer, private_folder
 class EjabberdServer(XmppServer):
     kind = service_user = "ejabberd"
     program = "ejabberdctl"
+    executables = ("beam",)  # Erlang's VM (beam.smp)
+
+    def _own_path(self):
+        return self.folder / "data"  # -mnesia dir "FOLDER/data"; its configuration comes in the environment
 
     @property
     def node(self) -> str:
@@ -75,5 +82,17 @@ modules:
     def _command(self) -> list[str]:
         return self._ctl("foreground")  # ejabberdctl itself changes to the ejabberd user when root
 
-    def _register_command(self, name: str, password: str) -> list[str]:
-        return self._ctl("register", name, self.domain, password)  # ejabberdctl changes user, as above
+    def _create_account(self, name: str, password: str) -> None:
+        """ejabberdctl import_piefxis of a 0600 XEP-0227 file holding the account (the file, not the
+        command line, has the password; removed at once). ejabberdctl changes user, as above."""
+        pie = self.folder / f"account-{name}.xml"
+        write_text_atomic(pie, f"<?xml version='1.0' encoding='UTF-8'?>\n<server-data xmlns='urn:xmpp:pie:0'>"
+                               f"<host jid={quoteattr(self.domain)}><user name={quoteattr(name)} "
+                               f"password={quoteattr(password)}/></host></server-data>\n", SECRET_MODE)
+        try:
+            if os.geteuid() == 0:  # the node runs as the ejabberd user and reads the file itself
+                service = pwd.getpwnam(self.service_user)
+                os.chown(pie, service.pw_uid, service.pw_gid)
+            self._run_tool(self._ctl("import_piefxis", str(pie)))
+        finally:
+            pie.unlink(missing_ok=True)

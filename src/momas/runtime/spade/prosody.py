@@ -13,6 +13,10 @@ from momas.runtime.spade.xmpp_server import XmppServer
 
 class ProsodyServer(XmppServer):
     kind = program = service_user = "prosody"
+    executables = ("lua",)  # /usr/bin/prosody is a Lua script
+
+    def _own_path(self):
+        return self.config
 
     @property
     def config(self):
@@ -50,6 +54,14 @@ VirtualHost "{self.domain}"
     def _command(self) -> list[str]:
         return self._as_service_user(["prosody", "-F", "--config", str(self.config)])
 
-    def _register_command(self, name: str, password: str) -> list[str]:
-        return self._as_service_user(["prosodyctl", "--config", str(self.config), "register", name, self.domain,
-                                      password])
+    def _create_account(self, name: str, password: str) -> None:
+        """prosodyctl adduser (passwd when the account exists) reads the password from stdin, twice."""
+        exists = (self.folder / "data" / _datastore_name(self.domain) / "accounts" / f"{_datastore_name(name)}.dat").exists()
+        command = ["prosodyctl", "--config", str(self.config), "passwd" if exists else "adduser", f"{name}@{self.domain}"]
+        self._run_tool(self._as_service_user(command), stdin_text=f"{password}\n{password}\n")
+
+
+def _datastore_name(name: str) -> str:
+    """Prosody's file name of a host or user in its data folder (util.datamanager: every byte but
+    ASCII letters and digits as %xx)."""
+    return "".join(c if c.isascii() and c.isalnum() else "".join(f"%{b:02x}" for b in c.encode()) for c in name)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from momas.errors import InvalidInput
 from momas.runtime.spade.credentials import parse_host_accounts, write_credentials
-from momas.runtime.spade.deployment import load_deployment
+from momas.runtime.spade.deployment import load_deployment, read_deployment
 from momas.runtime.spade.ejabberd import EjabberdServer
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, DEFAULT_FOLDER, DEFAULT_PORT, XmppServer, XmppServerError
@@ -30,6 +30,18 @@ def running_server(folder: Path) -> XmppServer | None:
         if server.pid() is not None:
             return server
     return None
+
+
+def kept_passwords(server: XmppServer) -> dict[str, str]:
+    """The passwords of the deployment file an earlier start of this folder wrote (same domain),
+    which a restart keeps: the agents still running log in again with them. {} when there is none."""
+    if not server.deployment_file.exists():
+        return {}
+    try:
+        earlier = read_deployment(server.deployment_file)
+    except InvalidInput:
+        return {}  # unreadable: new accounts, as on a first start
+    return dict(earlier.accounts) if earlier.domain == server.domain else {}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,11 +68,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.action == "start":
             server = SERVER_CLASSES[args.server](args.folder, args.port, args.domain, interface=args.interface,
                                                  address=args.address)
+            kept = kept_passwords(server)
             server.start()
             deployment = server.deployment()
             try:
-                for name in DEFAULT_ACCOUNTS:
-                    server.register(name, deployment)
+                for name in dict.fromkeys([*DEFAULT_ACCOUNTS, *kept]):
+                    server.register(name, deployment, kept.get(name))
             except subprocess.CalledProcessError:
                 server.stop()  # not left running with accounts nobody knows
                 raise

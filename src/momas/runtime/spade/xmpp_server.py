@@ -66,6 +66,7 @@ class XmppServer:
 
     kind = ""  # prosody | ejabberd; the pid file is KIND.pid in the folder
     program = ""  # the executable that must be installed
+    executables: tuple[str, ...] = ()  # the names /proc/PID/exe of a running server starts with
     service_user = ""  # the Debian service user it runs as when started by root
 
     def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
@@ -91,9 +92,16 @@ class XmppServer:
         """The command that runs the server in the foreground (as the service user when started by root)."""
         raise NotImplementedError
 
-    def _register_command(self, name: str, password: str) -> list[str]:
-        """The command that creates an account (as the service user when started by root)."""
+    def _create_account(self, name: str, password: str) -> None:
+        """Create the account NAME@domain (or set its password when it exists) with no secret on
+        any command line or in any environment: the password goes through stdin or a 0600 file.
+        Raises subprocess.CalledProcessError when the server's tool fails."""
         raise NotImplementedError
+
+    def _run_tool(self, command: list[str], stdin_text: str | None = None) -> None:
+        """Run one of the server's tools in its folder (check=True, output captured)."""
+        subprocess.run(command, check=True, capture_output=True, text=True, cwd=self.folder, umask=SERVER_UMASK,
+                       **({"input": stdin_text} if stdin_text is not None else {"stdin": subprocess.DEVNULL}))
 
     # --- files -------------------------------------------------------------------------------
     def _write_files(self) -> None:
@@ -118,9 +126,29 @@ class XmppServer:
         return ["runuser", "-u", self.service_user, "--", *command] if os.geteuid() == 0 else command
 
     # --- life cycle ----------------------------------------------------------------------------
+    def _own_path(self) -> Path:
+        """A path of this folder on the running server's command line (Prosody's configuration,
+        ejabberd's Mnesia spool)."""
+        raise NotImplementedError
+
     def pid(self) -> int | None:
-        """The pid of the running server of this folder, or None."""
-        return _running_pid(self.pidfile)
+        """The pid of the running server of this folder, or None: the pid file must name a live
+        process that is this server (its command line names this folder's files); a stale
+        pid file naming a reused pid (after a SIGKILL, a reboot) is not the server."""
+        pid = _running_pid(self.pidfile)
+        return pid if pid is not None and self._is_this_server(pid) else None
+
+    def _is_this_server(self, pid: int) -> bool:
+        """Process `pid` runs this folder's server: its executable is one of the server's (a
+        script's interpreter for Prosody, Erlang's VM for ejabberd) and its command line names this
+        folder's `_own_path`."""
+        try:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().decode("utf-8", "replace").split("\0")
+            executable = os.path.basename(os.readlink(f"/proc/{pid}/exe"))
+        except OSError:
+            return False
+        own = str(self._own_path())
+        return executable.startswith(self.executables) and any(own in arg for arg in argv)
 
     def start(self) -> None:
         """Start the server in the background and wait until it accepts connections."""
@@ -142,6 +170,8 @@ class XmppServer:
     def stop(self) -> None:
         """Stop the server of this folder (SIGTERM, then SIGKILL after STOP_TIMEOUT_S)."""
         pid = self.pid() or (self._process.pid if self._process and self._process.poll() is None else None)
+        if pid is None and _running_pid(self.pidfile) is not None:  # a stale pid file: never signal its pid
+            self.pidfile.unlink(missing_ok=True)
         if pid is not None:
             os.kill(pid, signal.SIGTERM)
             deadline = time.monotonic() + STOP_TIMEOUT_S
@@ -158,11 +188,11 @@ class XmppServer:
             self._process = None
         self.pidfile.unlink(missing_ok=True)
 
-    def register(self, name: str, deployment: Deployment | None = None) -> str:
-        """Create the account NAME@domain with a new random password; returns the password."""
-        password = secrets.token_urlsafe(24)
-        subprocess.run(self._register_command(name, password), check=True, capture_output=True, stdin=subprocess.DEVNULL,
-                       cwd=self.folder, umask=SERVER_UMASK)
+    def register(self, name: str, deployment: Deployment | None = None, password: str | None = None) -> str:
+        """Create the account NAME@domain with `password` (default: a new random one); returns the
+        password. No password is ever on a command line or in an environment (`_create_account`)."""
+        password = password or secrets.token_urlsafe(24)
+        self._create_account(name, password)
         if deployment is not None:
             deployment.accounts[name] = password
         return password
