@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import select
-import shutil
 import subprocess
 import sys
 
@@ -39,7 +38,7 @@ class Poller:
     """Start with `with Poller() as poller:`; poller.seen (after the block) is every text read."""
 
     def __init__(self):
-        python = shutil.which("python3") or sys.executable
+        python = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
         command = [python, "-c", _LOOP]
         self.other_user = os.geteuid() == 0
         if self.other_user:

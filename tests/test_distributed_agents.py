@@ -36,7 +36,7 @@ def xmpp():
     Its folder is not under pytest's private tmp (the prosody user must reach it)."""
     folder = Path(tempfile.mkdtemp(prefix="momas-test-xmpp-"))
     server = ProsodyServer(folder, free_port())
-    server.start()
+    server.start(watchdog=True)  # gone with its folder if pytest is killed
     try:
         deployment = server.deployment()
         for name in (*DEFAULT_ACCOUNTS, "rogue"):

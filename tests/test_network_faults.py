@@ -144,7 +144,7 @@ def test_the_xmpp_server_restarted_mid_task_breaks_it_off_in_one_line_and_the_ne
         task.start()
         assert under_way.wait(WAIT_S), "the task did not get under way"
         server.kill()
-        server.server.start()  # back at once, on the same port
+        server.server.start(watchdog=True)  # back at once, on the same port
         task.join(WAIT_S)  # never a hang: the round's deadline ends it
         assert not task.is_alive(), "the task did not end after the server restart"
         back = stderr_lines(agents, "logged in again")  # the agents process: lost once, in again once

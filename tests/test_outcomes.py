@@ -79,7 +79,7 @@ class Server:
     def __init__(self):
         self.folder = Path(tempfile.mkdtemp(prefix="momas-test-outcomes-"))
         self.server = ProsodyServer(self.folder, free_port())
-        self.server.start()
+        self.server.start(watchdog=True)
         deployment = self.server.deployment()
         for name in DEFAULT_ACCOUNTS:
             self.server.register(name, deployment)
@@ -186,7 +186,7 @@ def test_agents_log_in_again_when_the_server_is_back(server):
         wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "one session per agent")
         server.kill()
         lost = stderr_lines(agents, "lost the XMPP server")
-        server.server.start()
+        server.server.start(watchdog=True)
         back = stderr_lines(agents, "logged in again")
         assert len(lost) == 1 and len(back) == 1, (lost, back)  # one line each, nothing per message
         wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "one session per agent after the restart")

@@ -32,7 +32,7 @@ def test_no_password_is_readable_in_proc_during_the_server_commands_and_a_spade_
     canary = "momas-canary-" + next(tempfile._get_candidate_names())
     try:
         with Poller() as poller:
-            witness = subprocess.Popen(["sleep", "600", canary])  # the poller must see this one
+            witness = subprocess.Popen(["sh", "-c", f"sleep 600; : {canary}"])  # the poller must see this one
             try:
                 started = xmpp_server("start", "--server", kind, "--folder", str(folder), "--port", str(port))
                 assert started.returncode == 0, started.stderr

@@ -49,7 +49,7 @@ def server():
     var-like folder's deployment.json, and per-host credentials files made from it."""
     folder = Path(tempfile.mkdtemp(prefix="momas-test-hosts-"))
     server = ProsodyServer(folder, free_port(), domain=UNRESOLVABLE_DOMAIN)
-    server.start()
+    server.start(watchdog=True)  # gone with its folder if pytest is killed
     try:
         deployment = server.deployment()
         for name in DEFAULT_ACCOUNTS:

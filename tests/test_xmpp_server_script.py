@@ -69,7 +69,9 @@ def test_a_restart_through_the_script_keeps_the_passwords_and_the_agents_log_in_
                     "--deployment", xmpp["deployment"], "--remote-agents", ",".join(CONTRACTORS),
                     "--deadline-ms", "20000")
         assert run.returncode == 0, run.stderr
-        assert json.loads(run.stdout)["status"] == "converged"
+        direct = json.loads(momas("run", "--scenario", "1", "--json", check=True).stdout)
+        spade = json.loads(run.stdout)
+        assert (spade.pop("runtime"), direct.pop("runtime")) == ("spade", "direct") and spade == direct
     finally:
         if agents is not None:
             agents.stop()

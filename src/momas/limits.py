@@ -13,7 +13,7 @@ or one file cannot exhaust the machine:
 - MAX_TRAJECTORY_SAMPLES: samples of a timed trajectory (`momas run --timed-trajectory`: its
   duration times --sample-hz); a longer one is refused before anything is written.
 - The web API's request bodies: DEFAULT_MAX_BODY_BYTES (`momas serve --max-body-bytes`), JSON
-  nested at most MAX_JSON_DEPTH deep.
+  nested at most MAX_JSON_DEPTH deep; a web task's rounds (max_iterations) at most MAX_WEB_ROUNDS.
 
 Errors are InvalidInput("field: why, the limit"): exit 2 on the command line, 413 / 422 on the web.
 """
@@ -33,6 +33,7 @@ DEFAULT_MAX_FILE_BYTES = 256 * 1024  # YAML parses at roughly 100 KB a second: a
 MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024
 DEFAULT_MAX_RUNNING_TASKS = 20  # momas serve --max-tasks: the page has one live connection whatever the count
+MAX_WEB_ROUNDS = 20_000  # max_iterations of a web task (the CLI has no cap); bounds a task's memory, and pace x time
 MAX_JSON_DEPTH = 32
 
 

@@ -1,5 +1,6 @@
-"""The request body limits of the web app (momas.limits): size (413) and JSON nesting (422), checked
-before any route parses a body.
+"""The request body limits of the web app (momas.limits): size (413), JSON nesting and numbers of
+more than MAX_JSON_NUMBER_DIGITS digits (422; a longer run of digits, in a string too), checked
+before any route parses a body (whatever the case of its Content-Type).
 
 `BodyLimits` is a plain ASGI middleware: it refuses a body whose Content-Length is over the limit
 without reading it, reads any other body at most one chunk past the limit, and replays the body it
@@ -10,10 +11,14 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
+import sys
 
 from momas.limits import DEFAULT_MAX_BODY_BYTES, MAX_JSON_DEPTH, json_depth_exceeds
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH"})
+MAX_JSON_NUMBER_DIGITS = sys.get_int_max_str_digits() or 4300  # a longer run of digits is refused (422)
+_LONG_NUMBER = re.compile(rb"[0-9]{%d}" % (MAX_JSON_NUMBER_DIGITS + 1))
 
 
 class BodyLimits:
@@ -45,11 +50,13 @@ class BodyLimits:
             chunks.append(chunk)
             more = message.get("more_body", False)
         body = b"".join(chunks)
-        if b"json" in headers.get(b"content-type", b"") and await asyncio.to_thread(json_depth_exceeds, body):
-            await _respond(send, 422, {"detail": [{
-                "loc": ["body"], "type": "value_error",
-                "msg": f"body: JSON nested deeper than {MAX_JSON_DEPTH} levels (the limit)"}]})
-            return
+        if b"json" in headers.get(b"content-type", b"").lower():  # media types are case-insensitive
+            if await asyncio.to_thread(json_depth_exceeds, body):
+                await _refuse(send, f"body: JSON nested deeper than {MAX_JSON_DEPTH} levels (the limit)")
+                return
+            if _LONG_NUMBER.search(body):  # Python's int() refuses it: the parser would fail with a 500
+                await _refuse(send, f"body: a number of more than {MAX_JSON_NUMBER_DIGITS} digits (the limit)")
+                return
         replayed = False
 
         async def replay():
@@ -64,6 +71,10 @@ class BodyLimits:
     async def _too_large(self, send) -> None:
         await _respond(send, 413, {"detail": f"body: larger than the limit of {self.max_bytes} bytes "
                                              "(momas serve --max-body-bytes)"})
+
+
+async def _refuse(send, why: str) -> None:
+    await _respond(send, 422, {"detail": [{"loc": ["body"], "type": "value_error", "msg": why}]})
 
 
 async def _respond(send, status: int, content: dict) -> None:

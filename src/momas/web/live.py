@@ -30,6 +30,7 @@ from typing import Any
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
+from momas.limits import json_depth_exceeds
 from momas.web.tasks import TaskManager, rows_payload
 
 UPDATE_PERIOD_S = 0.1      # at most 10 frames a second per connection
@@ -98,10 +99,12 @@ class LiveConnection:
 
     def take(self, text: str) -> None:
         """A browser message: {"watch": ID or null, "next": N >= 0}; anything else is ignored."""
+        if json_depth_exceeds(text.encode()):  # the parser would recurse out of its stack
+            return
         try:
             message = json.loads(text)
             watch, next_row = message.get("watch"), message.get("next", 0)
-        except (ValueError, AttributeError):
+        except (ValueError, AttributeError, RecursionError):
             return
         if (watch is None or isinstance(watch, str)) and isinstance(next_row, int) and next_row >= 0:
             with self._lock:

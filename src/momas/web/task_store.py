@@ -41,31 +41,42 @@ def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_e
 
 
 class StoredTask:
-    """An ended task read back from disk: what the API serves of it, without its live views."""
+    """An ended task read back from disk: what the API serves of it, without its live views. Only
+    its summary (the task list's entry), its request and its console's length stay in memory; the
+    rest (status with the result, world, agents, console) is read from ID.json when asked for."""
 
     def __init__(self, folder: Path, record: dict[str, Any]):
         self._folder = folder
-        self._record = record
         self.id: str = record["status"]["id"]
         self.state: str = record["status"]["state"]
         self.created_s: float = record["created_s"]
         self.target_mm: list[float] = record["world"]["target_mm"]
-        self.recorder = _StoredViews(record["views"], record["status"]["round"])
+        self._request: dict[str, Any] = record["request"]
+        self._has_result = record["status"]["result"] is not None
+        self._summary = self._entry(record)
+        self.recorder = _StoredViews(self._record, len(record["views"]["console"]), record["status"]["round"])
 
     finished = threading.Event()
     finished.set()  # a stored task has ended
 
+    def _record(self) -> dict[str, Any]:
+        return json.loads((self._folder / f"{self.id}.json").read_text())
+
+    def _entry(self, record: dict[str, Any]) -> dict[str, Any]:
+        result = record["status"]["result"] or {}
+        return task_summary(self, record["status"], result.get("error_mm"), result.get("initial_error_mm"))
+
     def status(self) -> dict[str, Any]:
-        return self._record["status"]
+        return self._record()["status"]
 
     def request_json(self) -> dict[str, Any]:
-        return self._record["request"]
+        return self._request
 
     def world(self) -> dict[str, Any]:
-        return self._record["world"]
+        return self._record()["world"]
 
     def has_result(self) -> bool:
-        return self._record["status"]["result"] is not None
+        return self._has_result
 
     def trace_tsv(self) -> str:
         return (self._folder / f"{self.id}.trace.tsv").read_text()
@@ -74,14 +85,13 @@ class StoredTask:
         return json.loads((self._folder / f"{self.id}.trajectory.json").read_text())
 
     def figure_png(self, name: str) -> bytes:
-        figure = self._record["figure"]
+        figure = self._record()["figure"]
         run = read_trace(self._folder / f"{self.id}.trace.tsv", figure["joint_units"], figure["theta_unit"],
                          figure["target_mm"])
         return figure_png(run_figure(run, name, figure["title"]))
 
     def list_entry(self) -> dict[str, Any]:
-        result = self._record["status"]["result"] or {}
-        return task_summary(self, self.status(), result.get("error_mm"), result.get("initial_error_mm"))
+        return self._summary
 
     def stop(self) -> None:
         raise TaskFinished(f"task {self.id} has ended")
@@ -96,17 +106,19 @@ class StoredTask:
 
 
 class _StoredViews:
-    """The agents panel, console and sniffer window of a stored task, as they were when it ended."""
+    """The agents panel, console and sniffer window of a stored task, as they were when it ended
+    (read from its record when asked for; the console's length is known without reading it)."""
 
-    def __init__(self, views: dict[str, Any], round_no: int):
-        self._views = views
+    def __init__(self, record, console_lines: int, round_no: int):
+        self._record = record
+        self._console_lines = console_lines
         self.round = round_no
 
     def agents_snapshot(self) -> list[dict[str, Any]]:
-        return self._views["agents"]
+        return self._record()["views"]["agents"]
 
     def console_since(self, index: int) -> list[str]:
-        return self._views["console"][index:]
+        return self._record()["views"]["console"][index:] if index < self._console_lines else []
 
     def rounds_logged(self) -> tuple[int, int]:
         return (0, 0)  # the messages are not stored

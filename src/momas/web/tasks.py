@@ -20,7 +20,7 @@ from momas.api import build_agents, resolve, run_task
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_RUNNING_TASKS
+from momas.limits import DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
 from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
@@ -34,7 +34,7 @@ from momas.web.schemas import TaskBody, body_json
 from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore,  # noqa: F401 (TaskFinished: the app's)
                                   task_summary)
 
-ENDED_IN_MEMORY = 50  # ended tasks kept whole in memory (with the sniffer's messages); older ones from disk
+ENDED_IN_MEMORY = 5  # ended tasks kept whole in memory (with the sniffer's messages); older ones: summaries (docs/limits.md)
 TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
 
@@ -283,6 +283,9 @@ class TaskManager:
         """Validate `body` (InvalidInput naming the field) and start the task in a worker thread; over
         the limit, TooManyTasks before the task is even resolved (and again after: another may have started)."""
         self._check_limit()
+        if body.max_iterations > MAX_WEB_ROUNDS:
+            raise InvalidInput(f"max_iterations: at most {MAX_WEB_ROUNDS} rounds for a web task (the limit; "
+                               f"momas run has none), got {body.max_iterations}")
         task = resolve(body.request())
         with self._lock:
             self._check_limit()

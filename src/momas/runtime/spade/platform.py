@@ -24,7 +24,9 @@ import atexit
 import concurrent.futures
 import logging
 import multiprocessing.util
+import os
 import secrets
+import shutil
 import tempfile
 import threading
 import uuid
@@ -212,14 +214,22 @@ class SpadePlatform:
             agent.container.unregister(agent.jid)
 
 
+EMBEDDED_PREFIX = "momas-xmpp-"
+OWNER_FILE = "owner.pid"  # in an embedded server's folder: the pid of the process it serves
+
+
 class EmbeddedServer:
-    """A private Prosody for this process: loopback, free port, temporary folder, in-band accounts."""
+    """A private Prosody for this process: loopback, free port, temporary folder, in-band accounts.
+    It dies with this process and its folder (keys, data) is removed then (the watchdog); a folder
+    a process left anyway (killed before its watchdog ran) is swept by the next one's start."""
 
     def __init__(self):
-        self.folder = Path(tempfile.mkdtemp(prefix="momas-xmpp-"))
+        sweep_embedded_folders()
+        self.folder = Path(tempfile.mkdtemp(prefix=EMBEDDED_PREFIX))
+        (self.folder / OWNER_FILE).write_text(f"{os.getpid()}\n")
         self.server = ProsodyServer(self.folder, free_port(), allow_registration=True)
         try:
-            self.server.start()
+            self.server.start(watchdog=True)
         except XmppServerError as exc:
             raise PlatformError(f"runtime: cannot start the embedded XMPP server: {exc}") from None
 
@@ -229,10 +239,22 @@ class EmbeddedServer:
         return deployment
 
     def stop(self) -> None:
-        import shutil
-
         self.server.stop()
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def sweep_embedded_folders() -> None:
+    """Stop the server of, and remove, every embedded server's folder in the temporary folder whose
+    owner process is gone (a folder without an owner file is left alone: not one of ours)."""
+    for folder in Path(tempfile.gettempdir()).glob(f"{EMBEDDED_PREFIX}*"):
+        try:
+            owner = int((folder / OWNER_FILE).read_text().strip())
+        except (OSError, ValueError):
+            continue
+        if owner == os.getpid() or Path(f"/proc/{owner}").exists():
+            continue
+        ProsodyServer(folder).stop()  # only a pid that is this folder's server is signalled
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 class _Accounts(dict):

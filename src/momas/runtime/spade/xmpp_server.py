@@ -25,6 +25,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -32,12 +33,14 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.system_agents import SYSTEM_AGENTS
 from momas.runtime.spade.certificates import make_ca, make_server_certificate
 from momas.runtime.spade.deployment import Deployment
+from momas.runtime.spade.watchdog import STOPPED_BY_PARENT
 
 DEFAULT_FOLDER = Path("var/xmpp")
 DEFAULT_PORT = 5222
 DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
 START_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 10.0
+WATCHDOG = Path(__file__).with_name("watchdog.py")
 PRIVATE_FOLDER_MODE = 0o700
 SERVER_UMASK = 0o077  # what the server and its tools write (data, logs) only their user reads
 
@@ -83,6 +86,7 @@ class XmppServer:
         self.cert = self.folder / f"{self.domain}.crt"
         self.ca_cert, self.ca_key = self.folder / "ca.crt", self.folder / "ca.key"
         self._process: subprocess.Popen | None = None
+        self._watchdog: subprocess.Popen | None = None
 
     # --- to be provided by the server's class ---------------------------------------------------
     def _write_config(self) -> None:
@@ -150,8 +154,10 @@ class XmppServer:
         own = str(self._own_path())
         return executable.startswith(self.executables) and any(own in arg for arg in argv)
 
-    def start(self) -> None:
-        """Start the server in the background and wait until it accepts connections."""
+    def start(self, watchdog: bool = False) -> None:
+        """Start the server in the background and wait until it accepts connections. watchdog:
+        the server dies with this process and its folder is removed then (`watchdog.py`), for a
+        server of this process only (scripts/xmpp-server's outlives the script)."""
         for pidfile in sorted(self.folder.glob("*.pid")):  # a server of any kind: KIND.pid
             if (pid := _running_pid(pidfile)) is not None:
                 raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
@@ -160,6 +166,9 @@ class XmppServer:
         self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
                                          start_new_session=True, cwd=self.folder, umask=SERVER_UMASK)
         log.close()
+        if watchdog:
+            self._watchdog = subprocess.Popen([sys.executable, "-I", str(WATCHDOG), str(self._process.pid), str(self.folder)],
+                                              stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + START_TIMEOUT_S
         while not (port_open(self.interface, self.port) and self.pid() is not None):
             if self._process.poll() is not None or time.monotonic() > deadline:
@@ -187,6 +196,9 @@ class XmppServer:
                 self._process.wait()
             self._process = None
         self.pidfile.unlink(missing_ok=True)
+        if self._watchdog is not None:  # stopped here: the watchdog has nothing to do
+            self._watchdog.communicate(STOPPED_BY_PARENT)
+            self._watchdog = None
 
     def register(self, name: str, deployment: Deployment | None = None, password: str | None = None) -> str:
         """Create the account NAME@domain with `password` (default: a new random one); returns the
