@@ -15,7 +15,8 @@ from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep_options import MAX_STEP_VALUE, MAX_STEP_VALUES, CHOICES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
-from momas.schema import COMPAT_MODES, TaskRequest
+from momas.limits import MAX_WEB_ROUNDS
+from momas.schema import COMPAT_MODES, Integer, TaskRequest, _field
 
 
 MAX_PACE_ROUNDS_PER_S = 100_000
@@ -30,6 +31,9 @@ class TaskBody(TaskRequest):
     robot: Literal[BUILTIN_ROBOTS] = Field(DEFAULT_ROBOT, description="a built-in robot (`momas robots` lists them)",
                                            examples=["planar3"])
     runtime: Literal["direct", "spade"] = Field("direct", description="how the agents are executed")
+    max_iterations: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] = _field(
+        MAX_WEB_ROUNDS, f"round limit (a web task's: at most {MAX_WEB_ROUNDS}, its default; docs/limits.md)", 2000,
+        unit="rounds", cli="--max-iterations", metavar="N")
     pace_rounds_per_s: float | None = Field(
         None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
         description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")

@@ -5,6 +5,9 @@ Per task, written once when it ends (atomic files, docs/security.md):
   request, and what the page shows of an ended task (world, agents panel, console);
 - `ID.trace.tsv`: the trace (the file of `momas run --trace`);
 - `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
+A running task is saved as `ID.running.json` (with its trajectory so far) when it starts and every
+tasks.CHECKPOINT_ROUNDS rounds; one left at the next start (the server was stopped or killed while
+it ran) becomes an ended task of state and status `interrupted`, with the rounds it had done.
 A retention (`momas serve --keep-tasks N`; default: keep every task) deletes the oldest ended tasks
 beyond N, and DELETE /api/tasks/ID deletes one; their ids are listed in `removed.txt` (one a line,
 followed by "deleted" for a DELETE) and answer 410 Gone. The sniffer's messages are not stored: a
@@ -23,7 +26,8 @@ from momas.present.run_figures import figure_png, read_trace, run_figure
 
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
-TASK_FILES = (".json", ".trace.tsv", ".trajectory.json")  # the record first: a task without it is not listed
+RUNNING, INTERRUPTED = ".running.json", "interrupted"  # a running task's checkpoint; its state after a server stop
+TASK_FILES = (".json", ".trace.tsv", ".trajectory.json", RUNNING)  # the record first: a task without it is not listed
 
 
 class TaskFinished(Exception):
@@ -144,11 +148,33 @@ class TaskStore:
                 self._removed[words[0]] = words[1] if len(words) > 1 else RETENTION
         self._lock = threading.Lock()
 
+    def save_running(self, task_id: str, record: dict[str, Any], trajectory: dict[str, Any]) -> None:
+        """Save what a running task has done (ID.running.json and its trajectory so far); `save`
+        replaces it when the task ends. One left at a start is a task the server's stop interrupted."""
+        write_text_atomic(self.folder / f"{task_id}.trajectory.json", json.dumps(trajectory, separators=(",", ":")))
+        write_text_atomic(self.folder / f"{task_id}{RUNNING}", json.dumps(record, separators=(",", ":")))
+
+    def _interrupted(self) -> None:
+        """Each task that was running when the server stopped (SIGTERM, SIGKILL, a crash): stored
+        as `interrupted`, with the rounds it had done at its last checkpoint."""
+        for path in self.folder.glob(f"*{RUNNING}"):
+            try:
+                record = json.loads(path.read_text())
+                status = record["status"]
+                status.update(state=INTERRUPTED, status=INTERRUPTED, result=None, summary=None,
+                              error=f"interrupted: the server stopped while the task ran (after round {status['round']})")
+                record["views"]["console"].append(status["error"])
+                write_text_atomic(self.folder / f"{status['id']}.json", json.dumps(record, separators=(",", ":")))
+            except (OSError, ValueError, KeyError, TypeError):
+                pass  # a torn file: nothing to keep
+            path.unlink(missing_ok=True)
+
     def load(self) -> list[StoredTask]:
-        """The stored tasks, oldest first."""
+        """The stored tasks, oldest first (the interrupted ones among them)."""
+        self._interrupted()
         tasks = []
         for path in self.folder.glob("*.json"):
-            if path.name.endswith(".trajectory.json"):
+            if path.name.endswith((".trajectory.json", RUNNING)):
                 continue
             try:
                 tasks.append(StoredTask(self.folder, json.loads(path.read_text())))
@@ -162,6 +188,7 @@ class TaskStore:
             write_text_atomic(self.folder / f"{task_id}.trace.tsv", trace_tsv)
         write_text_atomic(self.folder / f"{task_id}.trajectory.json", json.dumps(trajectory, separators=(",", ":")))
         write_text_atomic(self.folder / f"{task_id}.json", json.dumps(record, separators=(",", ":")))
+        (self.folder / f"{task_id}{RUNNING}").unlink(missing_ok=True)
         return StoredTask(self.folder, record)
 
     def prune(self, ended: list[str]) -> list[str]:

@@ -20,7 +20,7 @@ from momas.api import build_agents, resolve, run_task
 from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
+from momas.limits import DEFAULT_MAX_RUNNING_TASKS
 from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
@@ -35,6 +35,7 @@ from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore
                                   task_summary)
 
 ENDED_IN_MEMORY = 5  # ended tasks kept whole in memory (with the sniffer's messages); older ones: summaries (docs/limits.md)
+CHECKPOINT_ROUNDS = 1000  # a running task's record is saved this often: what was done survives a server kill
 TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
 
@@ -70,6 +71,8 @@ class WebTask:
         self.finished = threading.Event()
         self.created_s = time.time()
         self.stored: StoredTask | None = None  # its copy on disk once ended (TaskManager)
+        self.on_checkpoint = None  # called with this task every CHECKPOINT_ROUNDS rounds (the manager saves it)
+        self._checkpoint_round = 0
         if self.runtime == "direct":
             self.supervisor, self._contractors = build_agents(task)
             roster = self.supervisor.roster
@@ -115,6 +118,9 @@ class WebTask:
         self.recorder.observe(message)
         if opens_round:
             self.gate.hold()
+        if self.on_checkpoint is not None and self.recorder.round >= self._checkpoint_round + CHECKPOINT_ROUNDS:
+            self._checkpoint_round = self.recorder.round
+            self.on_checkpoint(self)
 
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""
@@ -283,14 +289,13 @@ class TaskManager:
         """Validate `body` (InvalidInput naming the field) and start the task in a worker thread; over
         the limit, TooManyTasks before the task is even resolved (and again after: another may have started)."""
         self._check_limit()
-        if body.max_iterations > MAX_WEB_ROUNDS:
-            raise InvalidInput(f"max_iterations: at most {MAX_WEB_ROUNDS} rounds for a web task (the limit; "
-                               f"momas run has none), got {body.max_iterations}")
         task = resolve(body.request())
         with self._lock:
             self._check_limit()
             web_task = WebTask(uuid.uuid4().hex[:12], body, task)
             self._tasks[web_task.id] = web_task
+        web_task.on_checkpoint = self._checkpoint
+        self._checkpoint(web_task)  # a server stopped or killed while it runs: `interrupted` at the next start
         threading.Thread(target=web_task.run, args=(self._ended,), name=f"momas-task-{web_task.id}", daemon=True).start()
         return web_task
 
@@ -299,6 +304,13 @@ class TaskManager:
         if running >= self.max_running:
             raise TooManyTasks(f"{running} tasks are running (the limit is {self.max_running}); "
                                "wait for one to end or stop one")
+
+    def _checkpoint(self, web_task: WebTask) -> None:
+        """Save what a running task has done (task_store.TaskStore.save_running)."""
+        try:
+            self.store.save_running(web_task.id, web_task.record(), web_task.trajectory())
+        except OSError as exc:
+            web_task.recorder.log(f"not saved on disk: {exc.strerror or exc}")
 
     def _ended(self, web_task: WebTask) -> None:
         """Store an ended task, apply the retention, and keep at most ENDED_IN_MEMORY ended tasks whole."""
