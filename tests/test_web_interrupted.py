@@ -1,6 +1,7 @@
 """A task running when `momas serve` is stopped or killed is kept (issue 25, 8): after SIGTERM or
-SIGKILL and a restart on the same data folder, its id answers with state `interrupted` (or, after a
-SIGTERM that let it end, `stopped`) and the rounds it had done at its last checkpoint."""
+SIGKILL and a restart on the same data folder, its id answers with status `interrupted` (state
+failed; or, after a SIGTERM that let it end, `stopped`) and the rounds it had done at its last
+checkpoint."""
 
 from __future__ import annotations
 
@@ -28,12 +29,12 @@ def test_a_task_running_when_the_server_stops_is_kept_as_interrupted(tmp_path, h
     again = Server(data)
     try:
         status = again.call("GET", f"/api/tasks/{task_id}")
-        assert status["state"] in (("interrupted",) if how == signal.SIGKILL else ("interrupted", "done"))
-        if status["state"] == "interrupted":
-            assert status["status"] == "interrupted" and status["round"] >= CHECKPOINT_ROUNDS
+        assert status["status"] in (("interrupted",) if how == signal.SIGKILL else ("interrupted", "stopped"))
+        if status["status"] == "interrupted":
+            assert status["state"] == "failed" and status["round"] >= CHECKPOINT_ROUNDS
             assert "interrupted" in status["error"]
         else:
-            assert status["status"] == "stopped"
+            assert status["state"] == "done"
         assert task_id in {t["id"] for t in again.call("GET", "/api/tasks")}
         assert not list((data / "tasks").glob("*.running.json"))
     finally:

@@ -7,7 +7,7 @@ Per task, written once when it ends (atomic files, docs/security.md):
 - `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
 A running task is saved as `ID.running.json` (with its trajectory so far) when it starts and every
 tasks.CHECKPOINT_ROUNDS rounds; one left at the next start (the server was stopped or killed while
-it ran) becomes an ended task of state and status `interrupted`, with the rounds it had done.
+it ran) becomes an ended task of state `failed` and status `interrupted`, with the rounds it had done.
 A retention (`momas serve --keep-tasks N`; default: keep every task) deletes the oldest ended tasks
 beyond N, and DELETE /api/tasks/ID deletes one; their ids are listed in `removed.txt` (one a line,
 followed by "deleted" for a DELETE) and answer 410 Gone. The sniffer's messages are not stored: a
@@ -26,7 +26,7 @@ from momas.present.run_figures import figure_png, read_trace, run_figure
 
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
-RUNNING, INTERRUPTED = ".running.json", "interrupted"  # a running task's checkpoint; its state after a server stop
+RUNNING, INTERRUPTED = ".running.json", "interrupted"  # a running task's checkpoint; its status after a server stop
 TASK_FILES = (".json", ".trace.tsv", ".trajectory.json", RUNNING)  # the record first: a task without it is not listed
 
 
@@ -156,12 +156,12 @@ class TaskStore:
 
     def _interrupted(self) -> None:
         """Each task that was running when the server stopped (SIGTERM, SIGKILL, a crash): stored
-        as `interrupted`, with the rounds it had done at its last checkpoint."""
+        as failed, status `interrupted`, with the rounds it had done at its last checkpoint."""
         for path in self.folder.glob(f"*{RUNNING}"):
             try:
                 record = json.loads(path.read_text())
                 status = record["status"]
-                status.update(state=INTERRUPTED, status=INTERRUPTED, result=None, summary=None,
+                status.update(state="failed", status=INTERRUPTED, result=None, summary=None,
                               error=f"interrupted: the server stopped while the task ran (after round {status['round']})")
                 record["views"]["console"].append(status["error"])
                 write_text_atomic(self.folder / f"{status['id']}.json", json.dumps(record, separators=(",", ":")))
