@@ -28,11 +28,34 @@ from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.collision import task_checker
 from momas.control.obstacles import ObstacleMap
 from momas.control.task import TaskResult
+from momas.errors import InvalidInput
 from momas.robot.kinematics import euler_angles_rad
 
 
 def result_json(result: TaskResult) -> dict[str, Any]:
-    """The result as the JSON object of `momas run --json` (floats unrounded)."""
+    """The result as the JSON object of `momas run --json` (floats unrounded). Every number in it
+    is finite: a NaN or an infinity (from an input out of any sensible range) is InvalidInput
+    naming the field, never a NaN or Infinity token that strict JSON parsers refuse."""
+    data = _result_json(result)
+    check_finite(data)
+    return data
+
+
+def check_finite(value: Any, where: str = "result") -> None:
+    """InvalidInput("result: FIELD is not a finite number ...") for the first NaN or infinity in `value`."""
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise InvalidInput(f"{where}: is not a finite number ({value}): an input is out of any sensible range "
+                               "(positions within a few metres, finite sizes)")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            check_finite(item, f"{where}.{key}")
+    elif isinstance(value, (list, tuple)):
+        for index, item in enumerate(value):
+            check_finite(item, f"{where}[{index}]")
+
+
+def _result_json(result: TaskResult) -> dict[str, Any]:
     task, final = result.task, result.final
     key = final.state_key
     psi, theta, phi = euler_angles_rad(task.model.fkine(key[3:]))

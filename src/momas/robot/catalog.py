@@ -59,7 +59,7 @@ def _named_robot(text: str) -> RobotModel:
         data_text = resources.files("momas.robots").joinpath(f"{text}.yaml").read_text()
         return _parse_yaml(data_text, f"built-in robot {text}", folder=None)
     count = text[len(SYNTHETIC_PREFIX):]
-    if not count.isdigit() or not 1 <= int(count) <= SYNTHETIC_MAX_JOINTS:
+    if not (count.isascii() and count.isdigit()) or not 1 <= int(count) <= SYNTHETIC_MAX_JOINTS:
         raise RobotFileError(f"robot: synthetic:N needs an integer N in 1..{SYNTHETIC_MAX_JOINTS}, got {text!r}")
     return synthetic_robot(int(count))
 
