@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 MOMAS = [sys.executable, "-m", "momas"]
+ROOT = Path(__file__).resolve().parents[1]
 CASE_TIMEOUT_S = 300
 LONG_RUN = ["--target", "2000,0,900", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
             "--max-iterations", "10000000"]
@@ -291,8 +292,42 @@ def signal_cases() -> list[Case]:
     ]
 
 
+def pytest_case(category: str, name: str, node: str) -> Case:
+    """A case that is a test of the suite (tests/NODE): it passes when pytest passes it."""
+    def run(_folder: Path) -> None:
+        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"tests/{node}"],
+                              capture_output=True, text=True, timeout=3 * CASE_TIMEOUT_S, cwd=ROOT)
+        check(proc.returncode == 0, proc.stdout.strip()[-400:])
+    return Case(category, name, run)
+
+
+def reliability_cases() -> list[Case]:
+    """The second campaign (issue 25): secrets in /proc, the web server's memory, orphaned servers."""
+    cmdline = "test_secrets_cmdline.py::test_no_password_is_readable_in_proc_during_the_server_commands_and_a_spade_run"
+    orphans = "test_orphans.py::test_a_killed_"
+    return [
+        pytest_case("secrets", "no password in /proc: Prosody", f"{cmdline}[prosody]"),
+        pytest_case("secrets", "no password in /proc: ejabberd", f"{cmdline}[ejabberd]"),
+        pytest_case("orphans", "SIGKILL of a spade run", f"{orphans}spade_run_leaves_no_server_and_no_keys"),
+        pytest_case("orphans", "SIGKILL of a spade sweep --jobs 2",
+                    f"{orphans}spade_sweep_of_two_workers_leaves_no_server_and_no_keys"),
+        pytest_case("orphans", "SIGKILL of momas serve after a spade task",
+                    f"{orphans}server_of_the_web_app_after_a_spade_task_leaves_no_xmpp_server_and_no_keys"),
+        pytest_case("xmpp-server", "stop with a stale pid file", "test_xmpp_server_script.py::test_stop_with_a_stale_pid_file_leaves_the_process_of_that_pid_alone"),
+        pytest_case("xmpp-server", "a restart keeps the passwords, the agents log in again",
+                    "test_xmpp_server_script.py::test_a_restart_through_the_script_keeps_the_passwords_and_the_agents_log_in_again"),
+        pytest_case("web", "rounds over the limit: 422", "test_web_memory.py::test_a_web_task_over_the_rounds_limit_is_refused_naming_the_field"),
+        pytest_case("web", "RSS bound: 500 ended and 20 tasks at the limits",
+                    "test_web_memory.py::test_the_server_rss_stays_under_the_bound_with_500_ended_and_20_tasks_at_the_limits"),
+        pytest_case("web", "long integers, deep bodies of any Content-Type case, deep /api/live messages",
+                    "test_web_hostile_bodies.py"),
+        pytest_case("web", "a task running at SIGTERM / SIGKILL: interrupted", "test_web_interrupted.py"),
+        pytest_case("non-finite", "no NaN or infinity in the JSON; synthetic:N ASCII digits", "test_non_finite.py"),
+    ]
+
+
 CATEGORIES = {"bad input": bad_input_cases, "limits": limit_cases, "full disk": full_disk_cases,
-              "file modes": file_mode_cases, "signals": signal_cases}
+              "file modes": file_mode_cases, "signals": signal_cases, "reliability": reliability_cases}
 
 
 def main() -> int:
