@@ -215,7 +215,7 @@ class SpadePlatform:
 
 
 EMBEDDED_PREFIX = "momas-xmpp-"
-OWNER_FILE = "owner.pid"  # in an embedded server's folder: the pid of the process it serves
+OWNER_FILE = "owner"  # in an embedded server's folder: the pid of the process it serves (not *.pid: a server's)
 
 
 class EmbeddedServer:
@@ -231,6 +231,7 @@ class EmbeddedServer:
         try:
             self.server.start(watchdog=True)
         except XmppServerError as exc:
+            shutil.rmtree(self.folder, ignore_errors=True)
             raise PlatformError(f"runtime: cannot start the embedded XMPP server: {exc}") from None
 
     def deployment(self) -> Deployment:
