@@ -19,7 +19,7 @@ import pytest
 
 from momas.limits import DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
 
-SERVER_RSS_BOUND_MB = 1536  # docs/limits.md (measured: 1,122 MB on the 2-core machine)
+SERVER_RSS_BOUND_MB = 1536  # docs/limits.md (measured: 1,122 and 1,181 MB on the 2-core machine)
 ENDED_TASKS = 500
 DEADLINE_S = 1800.0  # bounds a broken case only
 UNREACHABLE = {"target_mm": [2000, 0, 900], "steps": [0.001, 0.01, 0.001], "tolerance_mm": 0.0001}

@@ -1,7 +1,7 @@
 """SIGINT and SIGTERM in the command line (docs/interrupts.md).
 
-Every command: SIGINT (Ctrl-C) raises KeyboardInterrupt as Python does, SIGTERM raises
-`Interrupted`, a KeyboardInterrupt too, so that the code which cleans up after a Ctrl-C (temporary
+Every command: SIGINT (Ctrl-C) raises KeyboardInterrupt as Python does, SIGTERM (SIGHUP, SIGQUIT
+and SIGUSR1 alike) raises `Interrupted`, a KeyboardInterrupt too, so that the code which cleans up after a Ctrl-C (temporary
 files, a sweep's progress file) does so after a SIGTERM; `momas` then prints one line and exits
 128 + the signal's number (130, 143), as a shell reports a process a signal ended.
 
@@ -15,7 +15,9 @@ from __future__ import annotations
 import signal
 import threading
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# Ended like SIGTERM (their default would kill the process without its clean-up: *.tmp files left).
+TERMINATING = (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1)
+SIGNALS = (signal.SIGINT, *TERMINATING)
 
 
 def exit_code(signum: int) -> int:
@@ -41,9 +43,11 @@ def _main_thread() -> bool:
 
 
 def terminate_like_ctrl_c() -> None:
-    """SIGTERM raises Interrupted (a KeyboardInterrupt) from now on, in the main thread."""
+    """SIGTERM (and SIGHUP, SIGQUIT, SIGUSR1) raise Interrupted (a KeyboardInterrupt) from now on,
+    in the main thread."""
     if _main_thread():
-        signal.signal(signal.SIGTERM, raise_interrupted)
+        for signum in TERMINATING:
+            signal.signal(signum, raise_interrupted)
 
 
 class StopOnSignals:
