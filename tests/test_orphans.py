@@ -97,7 +97,7 @@ def test_a_killed_spade_sweep_of_two_workers_leaves_no_server_and_no_keys(tmp_pa
                              "--no-progress", "--jobs", "2", "--runtime", "spade", "--out", str(tmp_path / "sweep")],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        servers = wait_for(lambda: (found := embedded_servers(proc.pid)) if len(found) == 2 else None,
+        servers = wait_for(lambda: found if len(found := embedded_servers(proc.pid)) == 2 else None,
                            START_DEADLINE_S, "the two workers did not start their servers")
         kill_and_check(proc, servers)
     finally:
