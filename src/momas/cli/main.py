@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from momas import __version__
 from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_cmd, report_cmd, robots_cmd, run_cmd,
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
+from momas.cli import end_of_start_up
 from momas.cli.args import Parser, join_negative_values, option_name
 from momas.cli.interrupts import Interrupted, exit_code, terminate_like_ctrl_c
 from momas.cli.log_level import add_log_level_option, configure_logging
@@ -43,6 +44,7 @@ def build_parser() -> Parser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    end_of_start_up()
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options))
     configure_logging(args.log_level)
