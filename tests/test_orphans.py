@@ -93,7 +93,7 @@ def test_a_killed_spade_run_leaves_no_server_and_no_keys():
 @pytest.mark.spade
 @pytest.mark.slow
 def test_a_killed_spade_sweep_of_two_workers_leaves_no_server_and_no_keys(tmp_path):
-    proc = subprocess.Popen([MOMAS, "sweep", "--scenarios", "40", "--steps-set", "1,5", "--faults", "none",
+    proc = subprocess.Popen([MOMAS, "sweep", "--scenarios", "1-5", "--steps-set", "1,2,3,4,5", "--faults", "none,joints34,base",
                              "--no-progress", "--jobs", "2", "--runtime", "spade", "--out", str(tmp_path / "sweep")],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
