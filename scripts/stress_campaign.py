@@ -323,7 +323,8 @@ def reliability_cases() -> list[Case]:
                     "test_web_hostile_bodies.py"),
         pytest_case("web", "a task running at SIGTERM / SIGKILL: interrupted", "test_web_interrupted.py"),
         pytest_case("non-finite", "no NaN or infinity in the JSON; synthetic:N ASCII digits", "test_non_finite.py"),
-        pytest_case("signals", "run: SIGHUP, SIGQUIT, SIGUSR1 leave no *.tmp", "test_more_signals.py"),
+        pytest_case("signals", "run: SIGHUP, SIGQUIT, SIGUSR1 leave no *.tmp",
+                    "test_interrupts.py::test_a_signal_ends_a_run_between_rounds_and_writes_what_it_did"),
         pytest_case("signals", "SIGINT during the start-up imports: one line, exit 130", "test_start_up_signal.py"),
     ]
 

@@ -170,7 +170,8 @@ def sniff_temp_lines(folder: Path) -> int:
     return temps[0].read_bytes().count(b"\n") if temps else 0
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+# SIGHUP, SIGQUIT and SIGUSR1 as SIGTERM (issue 25: their default left *.tmp files)
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1])
 def test_a_signal_ends_a_run_between_rounds_and_writes_what_it_did(signum, tmp_path):
     import json
 
