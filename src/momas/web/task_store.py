@@ -5,6 +5,9 @@ Per task, written once when it ends (atomic files, docs/security.md):
   request, and what the page shows of an ended task (world, agents panel, console);
 - `ID.trace.tsv`: the trace (the file of `momas run --trace`);
 - `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
+A running task is saved as `ID.running.json` (with its trajectory so far) when it starts and every
+tasks.CHECKPOINT_ROUNDS rounds; one left at the next start (the server was stopped or killed while
+it ran) becomes an ended task of state `failed` and status `interrupted`, with the rounds it had done.
 A retention (`momas serve --keep-tasks N`; default: keep every task) deletes the oldest ended tasks
 beyond N, and DELETE /api/tasks/ID deletes one; their ids are listed in `removed.txt` (one a line,
 followed by "deleted" for a DELETE) and answer 410 Gone. The sniffer's messages are not stored: a
@@ -23,7 +26,8 @@ from momas.present.run_figures import figure_png, read_trace, run_figure
 
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
-TASK_FILES = (".json", ".trace.tsv", ".trajectory.json")  # the record first: a task without it is not listed
+RUNNING, INTERRUPTED = ".running.json", "interrupted"  # a running task's checkpoint; its status after a server stop
+TASK_FILES = (".json", ".trace.tsv", ".trajectory.json", RUNNING)  # the record first: a task without it is not listed
 
 
 class TaskFinished(Exception):
@@ -41,31 +45,42 @@ def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_e
 
 
 class StoredTask:
-    """An ended task read back from disk: what the API serves of it, without its live views."""
+    """An ended task read back from disk: what the API serves of it, without its live views. Only
+    its summary (the task list's entry), its request and its console's length stay in memory; the
+    rest (status with the result, world, agents, console) is read from ID.json when asked for."""
 
     def __init__(self, folder: Path, record: dict[str, Any]):
         self._folder = folder
-        self._record = record
         self.id: str = record["status"]["id"]
         self.state: str = record["status"]["state"]
         self.created_s: float = record["created_s"]
         self.target_mm: list[float] = record["world"]["target_mm"]
-        self.recorder = _StoredViews(record["views"], record["status"]["round"])
+        self._request: dict[str, Any] = record["request"]
+        self._has_result = record["status"]["result"] is not None
+        self._summary = self._entry(record)
+        self.recorder = _StoredViews(self._record, len(record["views"]["console"]), record["status"]["round"])
 
     finished = threading.Event()
     finished.set()  # a stored task has ended
 
+    def _record(self) -> dict[str, Any]:
+        return json.loads((self._folder / f"{self.id}.json").read_text())
+
+    def _entry(self, record: dict[str, Any]) -> dict[str, Any]:
+        result = record["status"]["result"] or {}
+        return task_summary(self, record["status"], result.get("error_mm"), result.get("initial_error_mm"))
+
     def status(self) -> dict[str, Any]:
-        return self._record["status"]
+        return self._record()["status"]
 
     def request_json(self) -> dict[str, Any]:
-        return self._record["request"]
+        return self._request
 
     def world(self) -> dict[str, Any]:
-        return self._record["world"]
+        return self._record()["world"]
 
     def has_result(self) -> bool:
-        return self._record["status"]["result"] is not None
+        return self._has_result
 
     def trace_tsv(self) -> str:
         return (self._folder / f"{self.id}.trace.tsv").read_text()
@@ -74,14 +89,13 @@ class StoredTask:
         return json.loads((self._folder / f"{self.id}.trajectory.json").read_text())
 
     def figure_png(self, name: str) -> bytes:
-        figure = self._record["figure"]
+        figure = self._record()["figure"]
         run = read_trace(self._folder / f"{self.id}.trace.tsv", figure["joint_units"], figure["theta_unit"],
                          figure["target_mm"])
         return figure_png(run_figure(run, name, figure["title"]))
 
     def list_entry(self) -> dict[str, Any]:
-        result = self._record["status"]["result"] or {}
-        return task_summary(self, self.status(), result.get("error_mm"), result.get("initial_error_mm"))
+        return self._summary
 
     def stop(self) -> None:
         raise TaskFinished(f"task {self.id} has ended")
@@ -96,17 +110,19 @@ class StoredTask:
 
 
 class _StoredViews:
-    """The agents panel, console and sniffer window of a stored task, as they were when it ended."""
+    """The agents panel, console and sniffer window of a stored task, as they were when it ended
+    (read from its record when asked for; the console's length is known without reading it)."""
 
-    def __init__(self, views: dict[str, Any], round_no: int):
-        self._views = views
+    def __init__(self, record, console_lines: int, round_no: int):
+        self._record = record
+        self._console_lines = console_lines
         self.round = round_no
 
     def agents_snapshot(self) -> list[dict[str, Any]]:
-        return self._views["agents"]
+        return self._record()["views"]["agents"]
 
     def console_since(self, index: int) -> list[str]:
-        return self._views["console"][index:]
+        return self._record()["views"]["console"][index:] if index < self._console_lines else []
 
     def rounds_logged(self) -> tuple[int, int]:
         return (0, 0)  # the messages are not stored
@@ -132,11 +148,33 @@ class TaskStore:
                 self._removed[words[0]] = words[1] if len(words) > 1 else RETENTION
         self._lock = threading.Lock()
 
+    def save_running(self, task_id: str, record: dict[str, Any], trajectory: dict[str, Any]) -> None:
+        """Save what a running task has done (ID.running.json and its trajectory so far); `save`
+        replaces it when the task ends. One left at a start is a task the server's stop interrupted."""
+        write_text_atomic(self.folder / f"{task_id}.trajectory.json", json.dumps(trajectory, separators=(",", ":")))
+        write_text_atomic(self.folder / f"{task_id}{RUNNING}", json.dumps(record, separators=(",", ":")))
+
+    def _interrupted(self) -> None:
+        """Each task that was running when the server stopped (SIGTERM, SIGKILL, a crash): stored
+        as failed, status `interrupted`, with the rounds it had done at its last checkpoint."""
+        for path in self.folder.glob(f"*{RUNNING}"):
+            try:
+                record = json.loads(path.read_text())
+                status = record["status"]
+                status.update(state="failed", status=INTERRUPTED, result=None, summary=None,
+                              error=f"interrupted: the server stopped while the task ran (after round {status['round']})")
+                record["views"]["console"].append(status["error"])
+                write_text_atomic(self.folder / f"{status['id']}.json", json.dumps(record, separators=(",", ":")))
+            except (OSError, ValueError, KeyError, TypeError):
+                pass  # a torn file: nothing to keep
+            path.unlink(missing_ok=True)
+
     def load(self) -> list[StoredTask]:
-        """The stored tasks, oldest first."""
+        """The stored tasks, oldest first (the interrupted ones among them)."""
+        self._interrupted()
         tasks = []
         for path in self.folder.glob("*.json"):
-            if path.name.endswith(".trajectory.json"):
+            if path.name.endswith((".trajectory.json", RUNNING)):
                 continue
             try:
                 tasks.append(StoredTask(self.folder, json.loads(path.read_text())))
@@ -150,6 +188,7 @@ class TaskStore:
             write_text_atomic(self.folder / f"{task_id}.trace.tsv", trace_tsv)
         write_text_atomic(self.folder / f"{task_id}.trajectory.json", json.dumps(trajectory, separators=(",", ":")))
         write_text_atomic(self.folder / f"{task_id}.json", json.dumps(record, separators=(",", ":")))
+        (self.folder / f"{task_id}{RUNNING}").unlink(missing_ok=True)
         return StoredTask(self.folder, record)
 
     def prune(self, ended: list[str]) -> list[str]:

@@ -34,7 +34,8 @@ from momas.web.schemas import TaskBody, body_json
 from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore,  # noqa: F401 (TaskFinished: the app's)
                                   task_summary)
 
-ENDED_IN_MEMORY = 50  # ended tasks kept whole in memory (with the sniffer's messages); older ones from disk
+ENDED_IN_MEMORY = 5  # ended tasks kept whole in memory (with the sniffer's messages); older ones: summaries (docs/limits.md)
+CHECKPOINT_ROUNDS = 1000  # a running task's record is saved this often: what was done survives a server kill
 TRAJECTORY_ROWS = 5000  # states in a trajectory download for the 3-D replay and plots (thinned beyond)
 
 
@@ -70,6 +71,8 @@ class WebTask:
         self.finished = threading.Event()
         self.created_s = time.time()
         self.stored: StoredTask | None = None  # its copy on disk once ended (TaskManager)
+        self.on_checkpoint = None  # called with this task every CHECKPOINT_ROUNDS rounds (the manager saves it)
+        self._checkpoint_round = 0
         if self.runtime == "direct":
             self.supervisor, self._contractors = build_agents(task)
             roster = self.supervisor.roster
@@ -115,6 +118,9 @@ class WebTask:
         self.recorder.observe(message)
         if opens_round:
             self.gate.hold()
+        if self.on_checkpoint is not None and self.recorder.round >= self._checkpoint_round + CHECKPOINT_ROUNDS:
+            self._checkpoint_round = self.recorder.round
+            self.on_checkpoint(self)
 
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""
@@ -288,6 +294,8 @@ class TaskManager:
             self._check_limit()
             web_task = WebTask(uuid.uuid4().hex[:12], body, task)
             self._tasks[web_task.id] = web_task
+        web_task.on_checkpoint = self._checkpoint
+        self._checkpoint(web_task)  # a server stopped or killed while it runs: `interrupted` at the next start
         threading.Thread(target=web_task.run, args=(self._ended,), name=f"momas-task-{web_task.id}", daemon=True).start()
         return web_task
 
@@ -296,6 +304,13 @@ class TaskManager:
         if running >= self.max_running:
             raise TooManyTasks(f"{running} tasks are running (the limit is {self.max_running}); "
                                "wait for one to end or stop one")
+
+    def _checkpoint(self, web_task: WebTask) -> None:
+        """Save what a running task has done (task_store.TaskStore.save_running)."""
+        try:
+            self.store.save_running(web_task.id, web_task.record(), web_task.trajectory())
+        except OSError as exc:
+            web_task.recorder.log(f"not saved on disk: {exc.strerror or exc}")
 
     def _ended(self, web_task: WebTask) -> None:
         """Store an ended task, apply the retention, and keep at most ENDED_IN_MEMORY ended tasks whole."""

@@ -25,6 +25,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -32,12 +33,14 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.system_agents import SYSTEM_AGENTS
 from momas.runtime.spade.certificates import make_ca, make_server_certificate
 from momas.runtime.spade.deployment import Deployment
+from momas.runtime.spade.watchdog import STOPPED_BY_PARENT
 
 DEFAULT_FOLDER = Path("var/xmpp")
 DEFAULT_PORT = 5222
 DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
 START_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 10.0
+WATCHDOG = Path(__file__).with_name("watchdog.py")
 PRIVATE_FOLDER_MODE = 0o700
 SERVER_UMASK = 0o077  # what the server and its tools write (data, logs) only their user reads
 
@@ -66,6 +69,7 @@ class XmppServer:
 
     kind = ""  # prosody | ejabberd; the pid file is KIND.pid in the folder
     program = ""  # the executable that must be installed
+    executables: tuple[str, ...] = ()  # the names /proc/PID/exe of a running server starts with
     service_user = ""  # the Debian service user it runs as when started by root
 
     def __init__(self, folder: Path, port: int = DEFAULT_PORT, domain: str = "localhost",
@@ -82,6 +86,7 @@ class XmppServer:
         self.cert = self.folder / f"{self.domain}.crt"
         self.ca_cert, self.ca_key = self.folder / "ca.crt", self.folder / "ca.key"
         self._process: subprocess.Popen | None = None
+        self._watchdog: subprocess.Popen | None = None
 
     # --- to be provided by the server's class ---------------------------------------------------
     def _write_config(self) -> None:
@@ -91,9 +96,16 @@ class XmppServer:
         """The command that runs the server in the foreground (as the service user when started by root)."""
         raise NotImplementedError
 
-    def _register_command(self, name: str, password: str) -> list[str]:
-        """The command that creates an account (as the service user when started by root)."""
+    def _create_account(self, name: str, password: str) -> None:
+        """Create the account NAME@domain (or set its password when it exists) with no secret on
+        any command line or in any environment: the password goes through stdin or a 0600 file.
+        Raises subprocess.CalledProcessError when the server's tool fails."""
         raise NotImplementedError
+
+    def _run_tool(self, command: list[str], stdin_text: str | None = None) -> None:
+        """Run one of the server's tools in its folder (check=True, output captured)."""
+        subprocess.run(command, check=True, capture_output=True, text=True, cwd=self.folder, umask=SERVER_UMASK,
+                       **({"input": stdin_text} if stdin_text is not None else {"stdin": subprocess.DEVNULL}))
 
     # --- files -------------------------------------------------------------------------------
     def _write_files(self) -> None:
@@ -118,12 +130,34 @@ class XmppServer:
         return ["runuser", "-u", self.service_user, "--", *command] if os.geteuid() == 0 else command
 
     # --- life cycle ----------------------------------------------------------------------------
-    def pid(self) -> int | None:
-        """The pid of the running server of this folder, or None."""
-        return _running_pid(self.pidfile)
+    def _own_path(self) -> Path:
+        """A path of this folder on the running server's command line (Prosody's configuration,
+        ejabberd's Mnesia spool)."""
+        raise NotImplementedError
 
-    def start(self) -> None:
-        """Start the server in the background and wait until it accepts connections."""
+    def pid(self) -> int | None:
+        """The pid of the running server of this folder, or None: the pid file must name a live
+        process that is this server (its command line names this folder's files); a stale
+        pid file naming a reused pid (after a SIGKILL, a reboot) is not the server."""
+        pid = _running_pid(self.pidfile)
+        return pid if pid is not None and self._is_this_server(pid) else None
+
+    def _is_this_server(self, pid: int) -> bool:
+        """Process `pid` runs this folder's server: its executable is one of the server's (a
+        script's interpreter for Prosody, Erlang's VM for ejabberd) and its command line names this
+        folder's `_own_path`."""
+        try:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().decode("utf-8", "replace").split("\0")
+            executable = os.path.basename(os.readlink(f"/proc/{pid}/exe"))
+        except OSError:
+            return False
+        own = str(self._own_path())
+        return executable.startswith(self.executables) and any(own in arg for arg in argv)
+
+    def start(self, watchdog: bool = False) -> None:
+        """Start the server in the background and wait until it accepts connections. watchdog:
+        the server dies with this process and its folder is removed then (`watchdog.py`), for a
+        server of this process only (scripts/xmpp-server's outlives the script)."""
         for pidfile in sorted(self.folder.glob("*.pid")):  # a server of any kind: KIND.pid
             if (pid := _running_pid(pidfile)) is not None:
                 raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
@@ -132,6 +166,9 @@ class XmppServer:
         self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
                                          start_new_session=True, cwd=self.folder, umask=SERVER_UMASK)
         log.close()
+        if watchdog:
+            self._watchdog = subprocess.Popen([sys.executable, "-I", str(WATCHDOG), str(self._process.pid), str(self.folder)],
+                                              stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + START_TIMEOUT_S
         while not (port_open(self.interface, self.port) and self.pid() is not None):
             if self._process.poll() is not None or time.monotonic() > deadline:
@@ -142,6 +179,8 @@ class XmppServer:
     def stop(self) -> None:
         """Stop the server of this folder (SIGTERM, then SIGKILL after STOP_TIMEOUT_S)."""
         pid = self.pid() or (self._process.pid if self._process and self._process.poll() is None else None)
+        if pid is None and _running_pid(self.pidfile) is not None:  # a stale pid file: never signal its pid
+            self.pidfile.unlink(missing_ok=True)
         if pid is not None:
             os.kill(pid, signal.SIGTERM)
             deadline = time.monotonic() + STOP_TIMEOUT_S
@@ -157,12 +196,15 @@ class XmppServer:
                 self._process.wait()
             self._process = None
         self.pidfile.unlink(missing_ok=True)
+        if self._watchdog is not None:  # stopped here: the watchdog has nothing to do
+            self._watchdog.communicate(STOPPED_BY_PARENT)
+            self._watchdog = None
 
-    def register(self, name: str, deployment: Deployment | None = None) -> str:
-        """Create the account NAME@domain with a new random password; returns the password."""
-        password = secrets.token_urlsafe(24)
-        subprocess.run(self._register_command(name, password), check=True, capture_output=True, stdin=subprocess.DEVNULL,
-                       cwd=self.folder, umask=SERVER_UMASK)
+    def register(self, name: str, deployment: Deployment | None = None, password: str | None = None) -> str:
+        """Create the account NAME@domain with `password` (default: a new random one); returns the
+        password. No password is ever on a command line or in an environment (`_create_account`)."""
+        password = password or secrets.token_urlsafe(24)
+        self._create_account(name, password)
         if deployment is not None:
             deployment.accounts[name] = password
         return password
