@@ -15,6 +15,14 @@ or one file cannot exhaust the machine:
 - The web API's request bodies: DEFAULT_MAX_BODY_BYTES (`momas serve --max-body-bytes`), JSON
   nested at most MAX_JSON_DEPTH deep.
 
+- The numbers of a task and of a robot file (docs/limits.md, "Ranges"): lengths within
+  +-MAX_LENGTH_MM, angles within +-MAX_ANGLE_DEG, rounds (max_iterations, fault_at_round, a
+  trajectory's rounds and period) at most MAX_ROUNDS, escapes at most MAX_ESCAPES, seeds at most
+  MAX_SEED, sizes of 3-D obstacles at least MIN_SIZE_MM. The task schema states them (`momas schema`).
+- The YAML of user files (momas.input_files.load_yaml): no anchors or aliases (a few kB of them
+  expand to billions of nodes), no duplicate keys, nesting at most MAX_YAML_DEPTH deep, integers
+  at most MAX_INTEGER_DIGITS digits.
+
 Errors are InvalidInput("field: why, the limit"): exit 2 on the command line, 413 / 422 on the web.
 """
 
@@ -34,6 +42,16 @@ MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024
 DEFAULT_MAX_RUNNING_TASKS = 20  # momas serve --max-tasks: the page has one live connection whatever the count
 MAX_JSON_DEPTH = 32
+MAX_YAML_DEPTH = 32  # the shipped files nest 4 deep
+MAX_INTEGER_DIGITS = 30  # every bounded integer below has fewer (a seed: 20)
+
+MAX_LENGTH_MM = 100_000.0  # 100 m: positions, link lengths, steps, footprints (mm)
+MAX_ANGLE_DEG = 36_000.0  # 100 turns: angles and joint limits (deg; 628 rad)
+MAX_ROUNDS = 10_000_000  # a round limit and every count of rounds
+MAX_ESCAPES = 1_000_000  # restarts from local minima (each costs at least a round)
+MAX_SEED = 2 ** 64 - 1  # numpy's seeds are unsigned 64-bit
+MIN_SIZE_MM = 0.001  # 1 um: the smallest 3-D obstacle dimension (a denormal one breaks the distance queries)
+MAX_ORIENTATION_WEIGHT_MM_PER_DEG = 100_000.0
 
 
 def max_file_bytes() -> int:
