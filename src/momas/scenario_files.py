@@ -38,10 +38,8 @@ import re
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from momas.errors import InvalidInput
-from momas.input_files import read_text_file
+from momas.input_files import load_yaml, read_text_file
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import FIELDS, TaskRequest
 
@@ -64,11 +62,7 @@ def load_scenario_file(path: str | Path) -> TaskRequest:
     """The task of a scenario file, each key checked against the task schema; InvalidInput names the
     file and the key."""
     source = str(path)
-    text = read_text_file(path, "scenario_file")
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise InvalidInput(f"scenario_file: {source}: not valid YAML ({exc.__class__.__name__})") from None
+    data = load_yaml(read_text_file(path, "scenario_file"), f"scenario_file: {source}")
 
     def fail(key: str, why: str) -> InvalidInput:
         return InvalidInput(f"scenario_file: {source}: {key}: {why}")

@@ -12,10 +12,8 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-import yaml
-
 from momas.errors import RobotFileError
-from momas.input_files import read_text_file
+from momas.input_files import load_yaml, read_text_file
 from momas.limits import MAX_JOINTS
 from momas.robot.model import BaseSpec, DHRow, JointSpec, RobotModel, RobotSource, compile_chain, dh_steps, parse_robot
 from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
@@ -65,10 +63,7 @@ def _named_robot(text: str) -> RobotModel:
 
 
 def _parse_yaml(text: str, source: str, folder: Path | None) -> RobotModel:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise RobotFileError(f"{source}: not valid YAML ({exc.__class__.__name__})") from None
+    data = load_yaml(text, source, RobotFileError)
 
     def urdf_loader(spec: dict, fail):
         tip = spec.get("tip")

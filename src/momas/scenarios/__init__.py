@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 
-import yaml
+from momas.input_files import load_yaml
 
 THESIS_SCENARIOS = (1, 2, 3, 4, 5)
 
@@ -24,7 +24,7 @@ def thesis_scenario(number: int) -> Scenario:
     """Scenario `number` (1..5)."""
     if number not in THESIS_SCENARIOS:
         raise KeyError(number)
-    data = yaml.safe_load(resources.files(__name__).joinpath(f"scenario{number}.yaml").read_text())
+    data = load_yaml(resources.files(__name__).joinpath(f"scenario{number}.yaml").read_text(), f"scenario{number}.yaml")
     base = data["base"]
     return Scenario(
         number=int(data["scenario"]),
