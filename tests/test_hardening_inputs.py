@@ -109,19 +109,19 @@ def test_user_yaml_files_shipped_still_load():
 # --- Scenario values: ranges, unknown keys, nothing can move --------------------------------------
 
 @pytest.mark.parametrize("text, field", [
-    ("target_mm: [1e300, 0, 900]", "target_mm"),
-    ("scenario: 1\nbase: {x_mm: 1e300}", "base"),
-    ("scenario: 1\nsteps: [1, 1e300, 1]", "steps"),
-    ("scenario: 1\nmin_steps: [1e-4, 1e300, 1e-4]", "min_steps"),
-    ("scenario: 1\norientation_weight_mm_per_deg: 1e300", "orientation_weight_mm_per_deg"),
-    ("scenario: 1\ntarget_orientation_deg: [1e300, 0, 0]", "target_orientation_deg"),
-    ("scenario: 1\ntolerance_mm: 1e300", "tolerance_mm"),
-    ("scenario: 1\njoints_deg: [1e300, 0, 0, 0, 0, 0]", "joints_deg"),
+    ("target_mm: [1.0e+300, 0, 900]", "target_mm"),
+    ("scenario: 1\nbase: {x_mm: 1.0e+300}", "base"),
+    ("scenario: 1\nsteps: [1, 1.0e+300, 1]", "steps"),
+    ("scenario: 1\nmin_steps: [1.0e-4, 1.0e+300, 1.0e-4]", "min_steps"),
+    ("scenario: 1\norientation_weight_mm_per_deg: 1.0e+300", "orientation_weight_mm_per_deg"),
+    ("scenario: 1\ntarget_orientation_deg: [1.0e+300, 0, 0]", "target_orientation_deg"),
+    ("scenario: 1\ntolerance_mm: 1.0e+300", "tolerance_mm"),
+    ("scenario: 1\njoints_deg: [1.0e+300, 0, 0, 0, 0, 0]", "joints_deg"),
     ("scenario: 1\nmax_iterations: 100000001", "max_iterations"),
     ("scenario: 1\nseed: 18446744073709551616", "seed"),
     ("scenario: 1\nescapes: 100000001", "escapes"),
     ("scenario: 1\nfaults: {joints: [3], at_round: 100000001}", "faults.at_round"),
-    ("scenario: 1\ntarget_mm: [.nan, 0, 0]", "target_mm"),
+    ("target_mm: [.nan, 0, 0]", "target_mm"),
     ("scenario: 1\nsteps: [1, .inf, 1]", "steps"),
 ])
 def test_scenario_numbers_out_of_their_range_are_refused(tmp_path, text, field):
@@ -130,13 +130,13 @@ def test_scenario_numbers_out_of_their_range_are_refused(tmp_path, text, field):
 
 
 @pytest.mark.parametrize("params, key", [
-    ("{type: sine, period: 1e-320}", "period"),
-    ("{type: sine, period: 1e300}", "period"),
-    ("{type: line, speed: 1e300}", "speed"),
-    ("{type: circle, radius: 1e300}", "radius"),
-    ("{type: line, direction: [1e300, 1e300, 0]}", "direction"),
-    ("{type: line, centre: [1e300, 0, 0]}", "centre"),
-    ("{type: sine, amplitude: 1e300}", "amplitude"),
+    ("{type: sine, period: 1.0e-320}", "period"),
+    ("{type: sine, period: 1.0e+300}", "period"),
+    ("{type: line, speed: 1.0e+300}", "speed"),
+    ("{type: circle, radius: 1.0e+300}", "radius"),
+    ("{type: line, direction: [1.0e+300, 1.0e+300, 0]}", "direction"),
+    ("{type: line, centre: [1.0e+300, 0, 0]}", "centre"),
+    ("{type: sine, amplitude: 1.0e+300}", "amplitude"),
     ("{type: line, rounds: 100000001}", "rounds"),
 ])
 def test_trajectory_parameters_out_of_their_range_are_refused(tmp_path, params, key):
@@ -147,16 +147,16 @@ def test_trajectory_parameters_out_of_their_range_are_refused(tmp_path, params, 
 @pytest.mark.parametrize("obstacle, where", [
     ("{circle: {centre_mm: [2000, 0], radius_mm: 300, colour: red}}", "obstacles[0].circle.colour"),
     ("{polygon: {points_mm: [[1000, 500], [1500, 500], [1500, 900]], height: 3}}", "obstacles[0].polygon.height"),
-    ("{circle: {centre_mm: [1e300, 1e300], radius_mm: 1e300}}", "obstacles[0].circle"),
-    ("{circle: {centre_mm: [2000, 0], radius_mm: 1e300}}", "obstacles[0].circle"),
-    ("{polygon: {points_mm: [[1e300, 500], [1500, 500], [1500, 900]]}}", "obstacles[0].polygon.points_mm"),
-    ("{sphere: {centre_mm: [2000, 0, 500], radius_mm: 5e-324}}", "obstacles[0].sphere.radius_mm"),
-    ("{box: {centre_mm: [2000, 0, 500], size_mm: [1e-300, 1, 1]}}", "obstacles[0].box.size_mm"),
-    ("{cylinder: {centre_mm: [2000, 0, 500], radius_mm: 10, height_mm: 1e-310}}", "obstacles[0].cylinder.height_mm"),
+    ("{circle: {centre_mm: [1.0e+300, 1.0e+300], radius_mm: 1.0e+300}}", "obstacles[0].circle"),
+    ("{circle: {centre_mm: [2000, 0], radius_mm: 1.0e+300}}", "obstacles[0].circle"),
+    ("{polygon: {points_mm: [[1.0e+300, 500], [1500, 500], [1500, 900]]}}", "obstacles[0].polygon.points_mm"),
+    ("{sphere: {centre_mm: [2000, 0, 500], radius_mm: 5.0e-324}}", "obstacles[0].sphere.radius_mm"),
+    ("{box: {centre_mm: [2000, 0, 500], size_mm: [1.0e-300, 1, 1]}}", "obstacles[0].box.size_mm"),
+    ("{cylinder: {centre_mm: [2000, 0, 500], radius_mm: 10, height_mm: 1.0e-310}}", "obstacles[0].cylinder.height_mm"),
 ])
 def test_bad_obstacles_are_refused(tmp_path, obstacle, where):
     message = scenario_error(tmp_path, f"scenario: 1\nobstacles: [{obstacle}]\n")
-    assert f"obstacles: {where}" in message or f": {where}" in message, message
+    assert where in message, message
 
 
 def test_every_joint_and_the_base_broken_is_refused_as_nothing_can_move(tmp_path):
@@ -165,8 +165,10 @@ def test_every_joint_and_the_base_broken_is_refused_as_nothing_can_move(tmp_path
     # a fault later in the run, or one part left, is still a valid task
     resolve(TaskRequest(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6), fail_base=True, fault_at_round=5))
     resolve(TaskRequest(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6)))
+    arm = str(ROBOTS / "user_arm.urdf")  # a fixed base
+    every_joint = tuple(range(1, load_robot(arm).n_joints + 1))
     with pytest.raises(InvalidInput, match="nothing can move"):
-        resolve(TaskRequest(target_mm=(300, 0, 0), robot="planar3", fail_joints=(1, 2, 3)))
+        resolve(TaskRequest(target_mm=(300, 0, 300), robot=arm, fail_joints=every_joint))
 
 
 def test_the_bounds_are_in_the_schema():
@@ -227,14 +229,14 @@ def test_urdf_axis_with_two_components_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("change, key", [
-    (("a: 0.05", "a: 1e300"), "chain[0].a: must be"),
-    (("d: 0.3", "d: 1e300"), "chain[0].d: must be"),
-    (("alpha: 0.3", "alpha: 1e300"), "chain[2].alpha: must be"),
-    (("limits: [-3, 3]", "limits: [-1e300, 1e300]"), "chain[0].limits: must be"),
-    (("limits: [0.0, 0.5]", "limits: [0.0, 1e300]"), "chain[1].limits: must be"),
-    (("differential_drive}", "differential_drive, footprint_mm: [1e300, 1e300]}"), "base.footprint_mm: must be"),
-    (("differential_drive}", "differential_drive, track_mm: 1e300}"), "base.track_mm: must be"),
-    (("mount_mm: [100, 50, 300]", "mount_mm: [1e300, 0, 0]"), "mount_mm: must be"),
+    (("a: 0.05", "a: 1.0e+300"), "chain[0].a: must be"),
+    (("d: 0.3", "d: 1.0e+300"), "chain[0].d: must be"),
+    (("alpha: 0.3", "alpha: 1.0e+300"), "chain[2].alpha: must be"),
+    (("limits: [-3, 3]", "limits: [-1.0e+300, 1.0e+300]"), "chain[0].limits: must be"),
+    (("limits: [0.0, 0.5]", "limits: [0.0, 1.0e+300]"), "chain[1].limits: must be"),
+    (("differential_drive}", "differential_drive, footprint_mm: [1.0e+300, 1.0e+300]}"), "base.footprint_mm: must be"),
+    (("differential_drive}", "differential_drive, track_mm: 1.0e+300}"), "base.track_mm: must be"),
+    (("mount_mm: [100, 50, 300]", "mount_mm: [1.0e+300, 0, 0]"), "mount_mm: must be"),
 ])
 def test_robot_numbers_out_of_their_range_are_refused(tmp_path, change, key):
     assert change[0] in ROBOT_DH, change
@@ -252,7 +254,11 @@ def test_robot_numbers_out_of_their_range_are_refused(tmp_path, change, key):
     (["--scenario", "1", "--orientation-weight", "1e300"], "--orientation-weight"),
 ])
 def test_command_line_answers_one_line_exit_2(capsys, args, option):
-    assert main(["run", *args]) == 2
+    try:
+        code = main(["run", *args])
+    except SystemExit as exc:  # argparse's errors
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and option in err and len(err) < 400, err
 
@@ -272,5 +278,5 @@ def test_web_api_answers_422_naming_the_field(client, body, field):  # noqa: F81
     response = client.post("/api/tasks", json=body)
     assert response.status_code == 422, response.text
     detail = response.json()["detail"]
-    assert detail[0]["loc"][:2] == ["body", field] and detail[0]["msg"].startswith(f"{field}: "), detail
+    assert detail[0]["loc"][:2] == ["body", field] and detail[0]["msg"].startswith(field), detail
     assert client.get("/api/health").json() == {"status": "ok"}

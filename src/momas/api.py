@@ -78,6 +78,10 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         if j > n:
             raise InvalidInput(f"fail_joints: joint numbers must be integers in 1..{n}, got {j!r}")
     failed = {j - 1 for j in request.fail_joints}
+    if len(failed) == n and (request.fail_base or not model.base.mobile) and request.fault_at_round is None:
+        broken = "every joint and the base are" if model.base.mobile else "every joint is (the base is fixed)"
+        raise InvalidInput(f"fail_joints: {broken} broken from the start: nothing can move (leave one part "
+                           "working, or give fault_at_round)")
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
     _check_start_is_free(parse_obstacles(list(request.obstacles)) if request.obstacles else [], model, mode, base)

@@ -45,13 +45,12 @@ MAX_JSON_DEPTH = 32
 MAX_YAML_DEPTH = 32  # the shipped files nest 4 deep
 MAX_INTEGER_DIGITS = 30  # every bounded integer below has fewer (a seed: 20)
 
-MAX_LENGTH_MM = 100_000.0  # 100 m: positions, link lengths, steps, footprints (mm)
+MAX_LENGTH_MM = 100_000.0  # 100 m: positions, link lengths, steps, tolerances, footprints (mm); weights (mm/deg)
 MAX_ANGLE_DEG = 36_000.0  # 100 turns: angles and joint limits (deg; 628 rad)
 MAX_ROUNDS = 10_000_000  # a round limit and every count of rounds
 MAX_ESCAPES = 1_000_000  # restarts from local minima (each costs at least a round)
 MAX_SEED = 2 ** 64 - 1  # numpy's seeds are unsigned 64-bit
 MIN_SIZE_MM = 0.001  # 1 um: the smallest 3-D obstacle dimension (a denormal one breaks the distance queries)
-MAX_ORIENTATION_WEIGHT_MM_PER_DEG = 100_000.0
 
 
 def max_file_bytes() -> int:

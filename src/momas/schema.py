@@ -34,7 +34,8 @@ from pydantic.dataclasses import dataclass
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS
 from momas.errors import InvalidInput
-from momas.limits import MAX_JOINTS, MAX_OBSTACLES
+from momas.limits import (MAX_ANGLE_DEG, MAX_ESCAPES, MAX_INTEGER_DIGITS, MAX_JOINTS, MAX_LENGTH_MM, MAX_OBSTACLES, MAX_ROUNDS,
+                          MAX_SEED)
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 
@@ -48,11 +49,17 @@ DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
 DEFAULT_CLEARANCE_MM = 20.0
 
 # Value types: numbers are finite (ints accepted), integers and booleans strict (no "1", no True for 1).
+# Every number has a physical range (momas.limits, docs/limits.md): lengths (and the steps, whose
+# units are mm and deg) within +-MAX_LENGTH_MM, angles within +-MAX_ANGLE_DEG.
 Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
-Positive = Annotated[float, Strict(), Field(allow_inf_nan=False, gt=0)]
+Length = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-MAX_LENGTH_MM, le=MAX_LENGTH_MM)]
+Angle = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG)]
+Positive = Annotated[float, Strict(), Field(allow_inf_nan=False, gt=0, le=MAX_LENGTH_MM)]
 Integer = Annotated[int, Strict()]
+Rounds = Annotated[Integer, Field(ge=0, le=MAX_ROUNDS)]
 Flag = Annotated[bool, Strict()]
-Triple = Annotated[tuple[Number, ...], Len(3, 3)]
+Triple = Annotated[tuple[Length, ...], Len(3, 3)]
+AngleTriple = Annotated[tuple[Angle, ...], Len(3, 3)]
 PositiveTriple = Annotated[tuple[Positive, ...], Len(3, 3)]
 
 
@@ -100,7 +107,7 @@ class TaskRequest:
     base: Triple | None = _field(
         None, "initial base x, y (mm) and heading theta (deg; the thesis units with compat thesis); "
               "default 0,0,0 or the scenario's", [0, 0, 0], unit="mm, mm, deg", cli="--base", metavar="X,Y,THETA")
-    joints_deg: Annotated[tuple[Number, ...], Len(0, MAX_JOINTS)] | None = _field(
+    joints_deg: Annotated[tuple[Length, ...], Len(0, MAX_JOINTS)] | None = _field(
         None, "initial joints q1..qn, one per joint within its limits (deg; mm for prismatic joints); "
               "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
         cli="--joints", metavar="Q1,...,Qn", renamed=("joints_deg", "joints"))
@@ -117,7 +124,7 @@ class TaskRequest:
     tolerance_mm: Positive = _field(
         DEFAULT_TOLERANCE_MM, "the task is reached when the error is below this (mm)", 0.01, unit="mm",
         cli="--tolerance", metavar="MM", renamed=("tolerance_mm", "tolerance"))
-    max_iterations: Annotated[Integer, Field(ge=0)] = _field(
+    max_iterations: Rounds = _field(
         DEFAULT_MAX_ITERATIONS, "round limit", 2000, unit="rounds", cli="--max-iterations", metavar="N")
     robot: str = _field(
         DEFAULT_ROBOT, f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), or a "
@@ -131,18 +138,18 @@ class TaskRequest:
         None, "smallest footsteps of halving/fuzzy/adaptive, each at most its step: joint (deg), translation "
               f"(mm), rotation (deg); default {','.join(f'{v:g}' for v in DEFAULT_MIN_STEPS)}",
         [0.001, 0.01, 0.001], unit="deg, mm, deg", cli="--min-steps", metavar="J,T,R")
-    escapes: Annotated[Integer, Field(ge=0)] = _field(
+    escapes: Annotated[Integer, Field(ge=0, le=MAX_ESCAPES)] = _field(
         0, "restarts from local minima (a perturbation, then back to the best minimum)", 4, cli="--escapes",
         metavar="N")
-    seed: Annotated[Integer, Field(ge=0)] = _field(0, "seed of the escapes' perturbations", 7, cli="--seed",
+    seed: Annotated[Integer, Field(ge=0, le=MAX_SEED)] = _field(0, "seed of the escapes' perturbations", 7, cli="--seed",
                                                    metavar="N")
-    fault_at_round: Annotated[Integer, Field(ge=1)] | None = _field(
+    fault_at_round: Annotated[Integer, Field(ge=1, le=MAX_ROUNDS)] | None = _field(
         None, "the parts of fail_joints/fail_base break when this round opens (not given: from the start)", 20,
         unit="round", cli="--fault-at", metavar="ROUND")
     silent_fault: Flag = _field(
         False, "the broken parts are not reported: the supervisor detects them from the state feedback", True,
         cli="--silent-fault")
-    target_orientation_deg: Triple | None = _field(
+    target_orientation_deg: AngleTriple | None = _field(
         None, "effector orientation target psi, theta, phi (deg; world frame, Euler z-x-z of docs/spec.md "
               "section 1); not given: position only", [0, 90, 0], unit="deg", cli="--target-orientation",
         metavar="PSI,THETA,PHI", renamed=("target_orientation_deg", "target_orientation"))
@@ -153,8 +160,9 @@ class TaskRequest:
     trajectory: Literal[TRAJECTORY_KINDS] | None = _field(
         None, "a moving target, starting from the target", "circle", cli="--trajectory")
     trajectory_params: dict[str, Any] | None = _field(
-        None, "parameters of the trajectory: centre (X,Y,Z mm), radius, amplitude (mm), period (rounds), "
-              "speed (mm per round), direction (X,Y,Z), rounds", {"centre": [600, 0, 900], "radius": 200},
+        None, f"parameters of the trajectory: centre (X,Y,Z mm), radius (> 0), amplitude (mm), speed (mm per "
+              f"round), direction (X,Y,Z, not all 0), each within +-{MAX_LENGTH_MM:.0f}; period (rounds, in "
+              f"1..{MAX_ROUNDS}), rounds (an integer in 1..{MAX_ROUNDS})", {"centre": [600, 0, 900], "radius": 200},
         unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE")
     obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
         (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) circles "
@@ -244,7 +252,7 @@ def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
     new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
     loc = error.get("loc") or ("<body>",)
     name = new_name.get(str(loc[0]), str(loc[0]))
-    got = error.get("input")
+    got = _shown(error.get("input"))
     if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
         return f"{name}: unknown field (allowed: {', '.join(props)})"
     prop = props.get(name)
@@ -253,7 +261,19 @@ def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
     why = f"must be {allowed_text(prop)}"
     if "x-unit" in prop:
         why += f" ({prop['x-unit']})"
-    if error["type"] in ("too_short", "too_long") and hasattr(got, "__len__"):
-        return f"{name}: {why}, got {len(got)}"
+    if error["type"] in ("too_short", "too_long") and hasattr(error.get("input"), "__len__"):
+        return f"{name}: {why}, got {len(error['input'])}"
     place = f" (value {int(loc[1]) + 1})" if len(loc) > 1 and isinstance(loc[1], int) else ""
-    return f"{name}: {why}, got {got!r}{place}"
+    return f"{name}: {why}, got {got}{place}"
+
+
+def _shown(value: Any) -> str:
+    """`value` as the error shows it: its repr, at most 80 characters; an integer too long to print
+    (Python refuses more than 4,300 digits) by its length."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 3.33 * MAX_INTEGER_DIGITS:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    try:
+        text = repr(value)
+    except ValueError:
+        return "a value holding an integer too long to print"
+    return text if len(text) <= 80 else text[:77] + "..."

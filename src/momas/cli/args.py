@@ -7,7 +7,10 @@ import math
 import re
 from collections.abc import Sequence
 
+from momas.limits import MAX_INTEGER_DIGITS
 from momas.schema import cli_option
+
+MAX_VALUE_CHARS = 1000  # an option's value: longer is refused before int() or float() reads it
 
 
 class Parser(argparse.ArgumentParser):
@@ -21,8 +24,15 @@ def _ascii(text: str, what: str) -> str:
     """`text` if it is ASCII: Python's float() and int() also read other scripts' digits
     ("١٢٣" is 123), which the command line refuses (a value is written as the docs write it)."""
     if not text.isascii():
-        raise argparse.ArgumentTypeError(f"expected {what} in ASCII digits (0-9), got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {what} in ASCII digits (0-9), got {_shown(text)}")
+    if len(text) > MAX_VALUE_CHARS:
+        raise argparse.ArgumentTypeError(f"expected {what} of at most {MAX_VALUE_CHARS} characters, got {len(text)}")
     return text
+
+
+def _shown(text: str) -> str:
+    """An option's value in an error: its repr, cut at 60 characters."""
+    return repr(text) if len(text) <= 60 else repr(text[:57]) + "..."
 
 
 def floats(count: int | None):
@@ -32,11 +42,11 @@ def floats(count: int | None):
         try:
             values = tuple(float(v) for v in _ascii(text, "comma-separated numbers").split(","))
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {_shown(text)}") from None
         if any(not math.isfinite(v) for v in values):
-            raise argparse.ArgumentTypeError(f"values must be finite numbers, got {text!r}")
+            raise argparse.ArgumentTypeError(f"values must be finite numbers, got {_shown(text)}")
         if count is not None and len(values) != count:
-            raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, got {_shown(text)}")
         return values
 
     return parse
@@ -45,17 +55,21 @@ def floats(count: int | None):
 def ints(text: str) -> tuple[int, ...]:
     """An argparse type: comma-separated integers."""
     try:
-        return tuple(int(v) for v in _ascii(text, "comma-separated integers").split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+        return tuple(integer(v) for v in _ascii(text, "comma-separated integers").split(","))
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {_shown(text)}") from None
 
 
 def integer(text: str) -> int:
-    """An argparse type: one integer."""
+    """An argparse type: one integer, of at most MAX_INTEGER_DIGITS digits (every bounded option's are fewer)."""
+    digits = _ascii(text, "an integer").strip().lstrip("+-")
+    if len(digits) > MAX_INTEGER_DIGITS:
+        raise argparse.ArgumentTypeError(f"expected an integer of at most {MAX_INTEGER_DIGITS} digits, "
+                                         f"got {len(digits)} characters")
     try:
-        return int(_ascii(text, "an integer"))
+        return int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
 
 
 def finite(text: str) -> float:
@@ -63,9 +77,9 @@ def finite(text: str) -> float:
     try:
         value = float(_ascii(text, "a number"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {_shown(text)}") from None
     if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {_shown(text)}")
     return value
 
 

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from momas.errors import InvalidInput
+from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
 from momas.robot.geometry import CollisionShape, body_of
 from momas.robot.model import RobotModel
 from momas.robot.transforms import joint_motion
@@ -39,7 +40,7 @@ from momas.robot.transforms import joint_motion
 SOLID_KINDS = ("box", "cylinder", "sphere")
 DEFAULT_CLEARANCE_MM = 20.0
 SWEEP_RESOLUTION_MM = 1.0
-MAX_SOLID_MM = 1e5
+MAX_SOLID_MM = MAX_LENGTH_MM  # coordinates within +-, sizes in MIN_SIZE_MM.. (momas.limits)
 
 
 def parse_solid(where: str, kind: str, spec: Any) -> dict:
@@ -58,7 +59,8 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
     if kind == "box":
         size = spec.get("size_mm")
         if not (isinstance(size, list) and len(size) == 3 and all(_size(v) for v in size)):
-            raise InvalidInput(f"{where}.box.size_mm: must be three numbers in (0, {MAX_SOLID_MM:g}] mm [lx, ly, lz]")
+            raise InvalidInput(f"{where}.box.size_mm: must be three numbers in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm "
+                               "[lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
         if not finite_number(yaw) or abs(yaw) > 360:
             raise InvalidInput(f"{where}.box.yaw_deg: must be a number in -360..360 deg, got {yaw!r}")
@@ -66,7 +68,7 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
     else:
         for key in keys[1:]:
             if not _size(spec.get(key)):
-                raise InvalidInput(f"{where}.{kind}.{key}: must be a number in (0, {MAX_SOLID_MM:g}] mm, "
+                raise InvalidInput(f"{where}.{kind}.{key}: must be a number in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm, "
                                    f"got {spec.get(key)!r}")
             out[key] = float(spec[key])
     return {kind: out}
@@ -78,7 +80,7 @@ def finite_number(v: Any) -> bool:
 
 
 def _size(v: Any) -> bool:
-    return finite_number(v) and 0 < v <= MAX_SOLID_MM
+    return finite_number(v) and MIN_SIZE_MM <= v <= MAX_SOLID_MM
 
 
 def is_solid(item: dict) -> bool:

@@ -21,6 +21,7 @@ from shapely.affinity import rotate, translate
 
 from momas.control.collision import SOLID_KINDS, finite_number as _finite, parse_solid
 from momas.errors import InvalidInput
+from momas.limits import MAX_LENGTH_MM
 
 SONAR_COUNT = 24
 SONAR_RANGE_MM = 3000.0
@@ -48,23 +49,33 @@ def parse_obstacles(items: Any) -> tuple[dict, ...]:
             continue
         if not isinstance(spec, dict):
             raise InvalidInput(f"{where}.{kind}: must be a mapping")
+        unknown = [k for k in spec if k not in _FLOOR_KEYS[kind]]
+        if unknown:
+            raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(_FLOOR_KEYS[kind])})")
         if kind == "circle":
             centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
-            if not _points([centre]) or not _finite(radius) or radius <= 0:
-                raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] and radius_mm > 0")
+            if not _points([centre]) or not _finite(radius) or not 0 < radius <= MAX_LENGTH_MM:
+                raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
+                                   f"radius_mm in (0, {MAX_LENGTH_MM:g}] mm")
             out.append({"circle": {"centre_mm": [float(v) for v in centre], "radius_mm": float(radius)}})
         else:
             points = spec.get("points_mm")
             if not isinstance(points, list) or len(points) < 3 or not _points(points):
-                raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y]")
+                raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y] within "
+                                   f"+-{MAX_LENGTH_MM:g} mm")
             if not Polygon(points).is_valid:
                 raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
             out.append({"polygon": {"points_mm": [[float(x), float(y)] for x, y in points]}})
     return tuple(out)
 
 
+_FLOOR_KEYS = {"circle": ("centre_mm", "radius_mm"), "polygon": ("points_mm",)}
+
+
 def _points(points: list) -> bool:
-    return all(isinstance(p, list) and len(p) == 2 and all(map(_finite, p)) for p in points)
+    """Every point is [x, y], two finite numbers within +-MAX_LENGTH_MM (mm)."""
+    return all(isinstance(p, list) and len(p) == 2 and all(_finite(v) and abs(v) <= MAX_LENGTH_MM for v in p)
+               for p in points)
 
 
 class ObstacleMap:

@@ -7,6 +7,9 @@ Kinds (parameters in mm, rounds; `speed` in mm per round):
 - `zigzag`: advancing along x at `speed`, y going back and forth by +-amplitude (a triangle wave of
   `period` rounds).
 `rounds` is the length of the run. Round 0 is the start.
+
+Ranges (momas.limits): centre, radius, amplitude, speed and the direction's components within
++-MAX_LENGTH_MM; period (rounds, a number) and rounds (an integer) in 1..MAX_ROUNDS.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 from momas.errors import InvalidInput
+from momas.limits import MAX_LENGTH_MM, MAX_ROUNDS
 
 TRAJECTORY_KINDS = ("line", "zigzag", "circle", "sine")
 DEFAULTS = {"centre": None, "radius": 200.0, "amplitude": 100.0, "period": 100.0, "speed": 2.0,
@@ -68,23 +72,34 @@ def parse_trajectory(kind: str, params: dict, default_centre_mm: tuple[float, fl
     norm = math.sqrt(sum(v * v for v in direction))
     if norm == 0:
         raise InvalidInput("trajectory_params: direction: must not be the zero vector")
-    for key in ("radius", "period"):
-        if _number(key, values[key]) <= 0:
-            raise InvalidInput(f"trajectory_params: {key}: must be > 0, got {values[key]!r}")
+    if _number("radius", values["radius"]) <= 0:
+        raise InvalidInput(f"trajectory_params: radius: must be a number in (0, {MAX_LENGTH_MM:.0f}] (mm), "
+                           f"got {values['radius']!r}")
     rounds = values["rounds"]
     if isinstance(rounds, float) and rounds.is_integer():
         rounds = int(rounds)
-    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
-        raise InvalidInput(f"trajectory_params: rounds: must be an integer >= 1, got {rounds!r}")
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or not 1 <= rounds <= MAX_ROUNDS:
+        raise InvalidInput(f"trajectory_params: rounds: must be an integer in 1..{MAX_ROUNDS}, got {_short(rounds)}")
     return Trajectory(kind, centre, _number("radius", values["radius"]), _number("amplitude", values["amplitude"]),
-                      _number("period", values["period"]), _number("speed", values["speed"]),
+                      _number("period", values["period"], 1.0, MAX_ROUNDS, "rounds"), _number("speed", values["speed"]),
                       tuple(v / norm for v in direction), rounds)  # type: ignore[arg-type]
 
 
-def _number(key: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InvalidInput(f"trajectory_params: {key}: must be a finite number, got {value!r}")
+def _number(key: str, value, low: float = -MAX_LENGTH_MM, high: float = MAX_LENGTH_MM, unit: str = "mm") -> float:
+    """`value` as a float, if it is a finite number in low..high (InvalidInput naming `key` otherwise)."""
+    if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
+            or not low <= value <= high):
+        raise InvalidInput(f"trajectory_params: {key}: must be a finite number in {low:g}..{high:g} ({unit}), "
+                           f"got {_short(value)}")
     return float(value)
+
+
+def _short(value) -> str:
+    """`value` for an error message: at most 60 characters (an integer of thousands of digits has no repr)."""
+    if isinstance(value, int) and value.bit_length() > 200:
+        return "an integer too long to print"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _vector(key: str, value) -> tuple[float, float, float]:

@@ -7,10 +7,13 @@ YAML file (DH/MDH rows, or a `urdf:` reference), or a bare `.urdf` file (a fixed
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import re
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from momas.errors import RobotFileError
 from momas.input_files import load_yaml, read_text_file
@@ -68,15 +71,7 @@ def _parse_yaml(text: str, source: str, folder: Path | None) -> RobotModel:
     def urdf_loader(spec: dict, fail):
         tip = spec.get("tip")
         if "package" in spec:
-            package, inner = spec["package"], spec.get("path")
-            if not isinstance(inner, str):
-                raise fail("urdf.path", "the file's path inside the package is missing")
-            try:
-                urdf_path = Path(str(resources.files(str(package)).joinpath(inner)))
-            except ModuleNotFoundError:
-                install = "'momas[sim]'" if package == "rtbdata" else package
-                raise fail("urdf.package", f"the Python package {package!r} is not installed "
-                                           f"(pip install {install})") from None
+            urdf_path = package_file(spec["package"], spec.get("path"), fail)
         elif isinstance(spec.get("file"), str):
             urdf_path = Path(spec["file"])
             if not urdf_path.is_absolute():
@@ -86,6 +81,36 @@ def _parse_yaml(text: str, source: str, folder: Path | None) -> RobotModel:
         return load_urdf_chain(urdf_path, tip, fail)
 
     return parse_robot(data, source, urdf_loader)
+
+
+_PACKAGE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def package_file(package: Any, inner: Any, fail) -> Path:
+    """The file at `inner` (a relative path) inside the installed Python package `package`
+    (`urdf: {package: NAME, path: PATH}`), found without importing anything: importlib locates the
+    top-level package, its subpackages are its folders. The path may not leave the package's folder.
+    `fail(key, why)` makes the errors (urdf.package, urdf.path)."""
+    if not isinstance(package, str) or not _PACKAGE_NAME.fullmatch(package):
+        raise fail("urdf.package", f"must be a Python package name (dotted identifiers), got {package!r}")
+    if not isinstance(inner, str) or not inner:
+        raise fail("urdf.path", "the file's path inside the package is missing")
+    top, *subpackages = package.split(".")
+    spec = importlib.util.find_spec(top)  # a top-level name: located, not imported
+    if spec is None:
+        install = "'momas[sim]'" if package == "rtbdata" else package
+        raise fail("urdf.package", f"the Python package {package!r} is not installed (pip install {install})")
+    if not spec.submodule_search_locations:
+        raise fail("urdf.package", f"{top!r} is a module, not a package (a folder of files)")
+    for location in spec.submodule_search_locations:
+        folder = Path(location, *subpackages).resolve()
+        if not folder.is_dir():
+            continue
+        path = (folder / inner).resolve()
+        if Path(inner).is_absolute() or not path.is_relative_to(folder):
+            raise fail("urdf.path", f"must be a relative path inside the package {package!r}, got {inner!r}")
+        return path
+    raise fail("urdf.package", f"the package {top!r} has no subpackage {package!r}")
 
 
 def synthetic_robot(n_joints: int) -> RobotModel:

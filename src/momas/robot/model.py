@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from momas.errors import InvalidInput, RobotFileError
-from momas.limits import MAX_JOINTS
+from momas.limits import MAX_ANGLE_DEG, MAX_JOINTS, MAX_LENGTH_MM
 from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
 from momas.robot.geometry import CollisionShape, parse_geometry, rows as _rows
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
@@ -257,6 +257,7 @@ def dh_steps(rows: tuple[DHRow, ...], convention: str) -> list[tuple[str, np.nda
 
 _LENGTH_TO_MM = {"mm": 1.0, "m": 1000.0}
 _ANGLE_TO_RAD = {"deg": math.pi / 180.0, "rad": 1.0}
+MAX_ANGLE_RAD = math.radians(MAX_ANGLE_DEG)
 
 
 def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> RobotModel:
@@ -274,8 +275,8 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
         raise fail("<top>", "must be a mapping")
     base = _parse_base(data, fail)
     mount = data.get("mount_mm", [0, 0, 0]) if base.kind == "fixed" else _require(data, "mount_mm", list, fail)
-    if not isinstance(mount, list) or len(mount) != 3 or not all(_is_number(v) for v in mount):
-        raise fail("mount_mm", "must be three numbers [x, y, z]")
+    if not isinstance(mount, list) or len(mount) != 3 or not all(_is_length(v) for v in mount):
+        raise fail("mount_mm", f"must be three numbers [x, y, z] within +-{MAX_LENGTH_MM:g} mm")
 
     if "urdf" in data:
         if "chain" in data:
@@ -313,13 +314,14 @@ def _parse_base(data: dict, fail) -> BaseSpec:
     if kind not in BASE_KINDS:
         raise fail("base.type", f"must be one of {', '.join(BASE_KINDS)}, got {kind!r}")
     footprint = base_data.get("footprint_mm", [0, 0])
-    if not isinstance(footprint, list) or len(footprint) != 2 or not all(map(_is_number, footprint)):
-        raise fail("base.footprint_mm", "must be two numbers [length, width]")
+    if (not isinstance(footprint, list) or len(footprint) != 2
+            or not all(_is_length(v) and v >= 0 for v in footprint)):
+        raise fail("base.footprint_mm", f"must be two numbers [length, width] in 0..{MAX_LENGTH_MM:g} mm")
     numbers = {}
     for key in ("wheel_radius_mm", "track_mm"):
         value = base_data.get(key, 0.0)
-        if not _is_number(value) or value < 0:
-            raise fail(f"base.{key}", f"must be a number >= 0, got {value!r}")
+        if not _is_length(value) or value < 0:
+            raise fail(f"base.{key}", f"must be a number in 0..{MAX_LENGTH_MM:g} mm, got {value!r}")
         numbers[key] = float(value)
     return BaseSpec(kind, (float(footprint[0]), float(footprint[1])), **numbers)
 
@@ -327,9 +329,9 @@ def _parse_base(data: dict, fail) -> BaseSpec:
 def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointSpec, ...], RobotSource]:
     units = _require(data, "units", dict, fail)
     length_unit, angle_unit = units.get("length"), units.get("angle")
-    if length_unit not in _LENGTH_TO_MM:
+    if not isinstance(length_unit, str) or length_unit not in _LENGTH_TO_MM:
         raise fail("units.length", f"must be one of {sorted(_LENGTH_TO_MM)}, got {length_unit!r}")
-    if angle_unit not in _ANGLE_TO_RAD:
+    if not isinstance(angle_unit, str) or angle_unit not in _ANGLE_TO_RAD:
         raise fail("units.angle", f"must be one of {sorted(_ANGLE_TO_RAD)}, got {angle_unit!r}")
     to_mm, to_rad = _LENGTH_TO_MM[length_unit], _ANGLE_TO_RAD[angle_unit]
     convention = data.get("convention", "mdh")
@@ -357,12 +359,16 @@ def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointS
             value = row.get(field, 0.0)
             if value != "q" and not _is_number(value):
                 raise fail(f"{key}.{field}", f"must be a number (or q for the joint variable), got {value!r}")
+            if value != "q":
+                _check_range(f"{key}.{field}", value, field in ("a", "d"), to_mm, to_rad, fail)
         joint_index = None
         if kind is not None:
             limits = row.get("limits")
             if not (isinstance(limits, list) and len(limits) == 2 and all(map(_is_number, limits))):
                 raise fail(f"{key}.limits", "an actuated joint needs limits [min, max]")
             lo, hi = float(limits[0]), float(limits[1])
+            for value in (lo, hi):
+                _check_range(f"{key}.limits", value, kind == "prismatic", to_mm, to_rad, fail)
             if lo > hi:
                 raise fail(f"{key}.limits", f"min {lo:g} > max {hi:g}")
             scale = to_mm if kind == "prismatic" else to_rad
@@ -372,6 +378,7 @@ def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointS
             offset = row.get(offset_key, 0.0)
             if not _is_number(offset):
                 raise fail(f"{key}.{offset_key}", f"must be a number, got {offset!r}")
+            _check_range(f"{key}.{offset_key}", offset, kind == "prismatic", to_mm, to_rad, fail)
         theta_rad = float(row.get("theta_offset", 0.0) if theta == "q" else theta) * to_rad
         d_mm = float(row.get("d_offset", 0.0) if d == "q" else d) * to_mm
         rows.append(DHRow(name, float(row["alpha"]) * to_rad, float(row["a"]) * to_mm, theta_rad, d_mm,
@@ -384,6 +391,20 @@ def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointS
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _is_length(value: Any) -> bool:
+    """A finite number within +-MAX_LENGTH_MM (a length in mm)."""
+    return _is_number(value) and abs(value) <= MAX_LENGTH_MM
+
+
+def _check_range(key: str, value: float, length: bool, to_mm: float, to_rad: float, fail) -> None:
+    """Refuse a chain number in the file's units (`to_mm` / `to_rad` convert them) beyond the
+    physical range: lengths within +-MAX_LENGTH_MM mm, angles within +-MAX_ANGLE_DEG deg."""
+    scale, bound, unit = (to_mm, MAX_LENGTH_MM, "mm") if length else (to_rad, MAX_ANGLE_RAD, "rad")
+    if abs(value) * scale > bound:
+        shown = f"{MAX_LENGTH_MM:g} mm" if length else f"{MAX_ANGLE_DEG:g} deg"
+        raise fail(key, f"must be a number within +-{bound / scale:g} (the file's units; +-{shown}), got {value:g}")
 
 
 def _require(data: dict, key: str, kind: type, fail) -> Any:

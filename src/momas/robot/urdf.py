@@ -77,9 +77,10 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
             continue
         if joint.mimic is not None:
             raise fail(f"joint {joint.name}", "mimic joints are not supported")
-        axis = np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-        if not np.all(np.isfinite(axis)) or np.linalg.norm(axis) < 1e-12:
-            raise fail(f"joint {joint.name}.axis", f"must be a non-zero vector, got {axis.tolist()}")
+        axis = np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float).ravel()
+        if axis.shape != (3,) or not np.all(np.isfinite(axis)) or np.linalg.norm(axis) < 1e-12:
+            raise fail(f"joint {joint.name}.axis", f"must be a non-zero vector of 3 finite numbers (xyz), "
+                                                   f"got {axis.tolist()}")
         joints.append(_limits(joint, kind, fail))
         ratings.append(_rating(joint, kind))
         align = z_to_axis(axis)
