@@ -1,11 +1,15 @@
-"""The stress and fault campaign of issue 16 (run it with scripts/stress).
+"""The stress and fault campaign of issues 16 and 24 (run it with scripts/stress).
 
 Each case runs the real `momas` command line in a subprocess (the momas of this interpreter, with
 PYTHONPATH as given) as a careless or hostile user would, and checks what a user must see: one
 line on stderr and the documented exit code, no traceback, nothing half-written, no temporary
 file, no process left behind. Cases wait for conditions (a file's lines, a progress count), never
-for a time; the timeouts only bound a broken case. The table at the end counts the cases tried,
-passed and failed per category, then names each failure.
+for a time; the timeouts only bound a broken case. The "inputs" cases (issue 24: hostile files and
+values) must also answer within BOUNDED_CPU_S of CPU time and BOUNDED_RSS_MB of memory, measured by
+/usr/bin/time -v (CPU time, not wall time: the machine may be shared); "web inputs" send such values
+to the web API in process and want 422 naming the field, the health route answering. The table at the
+end counts per category the cases tried, passed and failed, the tracebacks and hangs seen, and the
+largest CPU time and memory of a refused run, then names each failure.
 """
 
 from __future__ import annotations
@@ -34,10 +38,26 @@ CYCLIC_URDF = ('<robot name="c"><link name="a"/><link name="b"/>'
                '<joint name="j2" type="revolute"><parent link="b"/><child link="a"/><axis xyz="0 0 1"/>'
                '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
 MEMORY_CAP_BYTES = 2 * 1024 ** 3  # a case that would exhaust the machine stops at this instead
+BOUNDED_TIMEOUT_S = 60  # an "inputs" case still running after this is a hang
+BOUNDED_CPU_S = 5.0
+BOUNDED_RSS_MB = 200.0
+TIME = "/usr/bin/time"
 
 
 class CaseFailed(AssertionError):
     pass
+
+
+@dataclass
+class Seen:
+    """What the runs of the current case showed: tracebacks, hangs, the largest CPU s and RSS MB."""
+    tracebacks: int = 0
+    hangs: int = 0
+    cpu_s: float = 0.0
+    rss_mb: float = 0.0
+
+
+SEEN = Seen()
 
 
 def check(condition: bool, why: str) -> None:
@@ -64,17 +84,47 @@ def small_files() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
 
 
-def momas(*args: str, preexec=capped, timeout_s: float = CASE_TIMEOUT_S) -> subprocess.CompletedProcess:
-    return subprocess.run([*MOMAS, *args], capture_output=True, text=True, timeout=timeout_s, preexec_fn=preexec)
+def momas(*args: str, preexec=capped, timeout_s: float = CASE_TIMEOUT_S,
+          time_to: str | None = None) -> subprocess.CompletedProcess:
+    """`momas ARGS` (under /usr/bin/time -v writing to `time_to` if given); its hangs and tracebacks counted."""
+    timed = [TIME, "-v", "-o", time_to] if time_to else []
+    with subprocess.Popen([*timed, *MOMAS, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          preexec_fn=preexec, start_new_session=True) as child:
+        try:
+            out, err = child.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            SEEN.hangs += 1
+            os.killpg(child.pid, signal.SIGKILL)  # its own session: /usr/bin/time and momas
+            child.communicate()
+            raise CaseFailed(f"a hang: still running after {timeout_s:g} s") from None
+    SEEN.tracebacks += "Traceback" in err
+    return subprocess.CompletedProcess(child.args, child.returncode, out, err)
 
 
-def one_line(proc, code: int, field: str | None) -> None:
+def measured_momas(*args: str, preexec=capped) -> subprocess.CompletedProcess:
+    """`momas ARGS` under /usr/bin/time -v: checked within BOUNDED_CPU_S and BOUNDED_RSS_MB, a hang
+    after BOUNDED_TIMEOUT_S."""
+    if not Path(TIME).is_file():
+        return momas(*args, preexec=preexec, timeout_s=BOUNDED_TIMEOUT_S)
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as report:
+        proc = momas(*args, preexec=preexec, timeout_s=BOUNDED_TIMEOUT_S, time_to=report.name)
+        values = dict(line.strip().rsplit(": ", 1) for line in report.read().splitlines() if ": " in line)
+    cpu_s = float(values["User time (seconds)"]) + float(values["System time (seconds)"])
+    rss_mb = int(values["Maximum resident set size (kbytes)"]) / 1024
+    SEEN.cpu_s, SEEN.rss_mb = max(SEEN.cpu_s, cpu_s), max(SEEN.rss_mb, rss_mb)
+    check(cpu_s < BOUNDED_CPU_S, f"{cpu_s:.1f} s of CPU (the bound: {BOUNDED_CPU_S:g} s)")
+    check(rss_mb < BOUNDED_RSS_MB, f"{rss_mb:.0f} MB (the bound: {BOUNDED_RSS_MB:g} MB)")
+    return proc
+
+
+def one_line(proc, code: int, field: str | tuple[str, ...] | None) -> None:
+    """One line on stderr, exit `code`, no traceback; the line contains `field` (each of them)."""
     lines = proc.stderr.strip().splitlines()
     check(proc.returncode == code, f"exit {proc.returncode}, wanted {code}: {proc.stderr.strip()[-300:]}")
     check("Traceback" not in proc.stderr, "a traceback: " + proc.stderr.strip()[-300:])
     check(len(lines) == 1, f"{len(lines)} lines on stderr: {proc.stderr.strip()[:300]}")
-    if field:
-        check(field in lines[0], f"{field} not named: {lines[0]}")
+    for text in (field,) if isinstance(field, str) else field or ():
+        check(text in lines[0], f"{text} not named: {lines[0][:300]}")
 
 
 def no_temp_files(folder: Path) -> None:
@@ -82,12 +132,15 @@ def no_temp_files(folder: Path) -> None:
     check(not left, f"temporary files left: {left}")
 
 
-def refused(args: list[str], field: str, files: dict[str, bytes] | None = None, preexec=capped) -> Callable:
-    """A case: `momas run ARGS` exits 2 with one line naming `field`; {} in ARGS is the case's folder."""
+def refused(args: list[str], field: str | tuple[str, ...], files: dict[str, bytes] | None = None, preexec=capped,
+            bounded: bool = False) -> Callable:
+    """A case: `momas run ARGS` exits 2 with one line naming `field` (each of them); {} in ARGS is the
+    case's folder. `bounded`: within the CPU time and memory bounds (measured_momas)."""
     def run(folder: Path) -> None:
         for name, data in (files or {}).items():
             (folder / name).write_bytes(data)
-        proc = momas("run", *(a.replace("{}", str(folder)) for a in args), preexec=preexec)
+        command = measured_momas if bounded else momas
+        proc = command("run", *(a.replace("{}", str(folder)) for a in args), preexec=preexec)
         one_line(proc, 2, field)
         check(proc.stdout == "", "output on stdout")
         no_temp_files(folder)
@@ -141,6 +194,174 @@ def bad_input_cases() -> list[Case]:
         Case("bad input", "--scenario-file a folder", refused(["--scenario-file", "{}"], "--scenario-file")),
     ]
     return cases
+
+
+def alias_bomb(key_line: str) -> str:
+    """A few hundred bytes that expand to 9**9 nodes if aliases are followed ("billion laughs")."""
+    lines = ["a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    lines += [f"{name}: &{name} [{', '.join([f'*{prev}'] * 9)}]" for prev, name in zip("abcdefgh", "bcdefghi")]
+    return "\n".join([*lines, key_line]) + "\n"
+
+
+DH_ROBOT = ("name: r\nunits: {length: mm, angle: deg}\nmount_mm: [0, 0, 300]\n"
+            "base: {type: differential_drive, footprint_mm: [600, 400]}\n"
+            "chain:\n  - {name: j1, theta: q, d: 100, a: 0, alpha: 0, limits: [-90, 90]}\n"
+            "  - {name: j2, theta: q, d: 0, a: 300, alpha: 0, limits: [-90, 90]}\n")
+NINES = "9" * 5000
+DEEP = "[" * 5000 + "]" * 5000
+DEEP_MAP = "{a: " * 5000 + "1" + "}" * 5000
+
+
+def file_case(name: str, text: str, fields: tuple[str, ...], options: tuple[str, ...] = ()) -> Case:
+    """--scenario-file with `text`: exit 2, one line naming each of `fields`, within the time and memory bounds."""
+    return Case("inputs", name, refused(["--scenario-file", "{}/s.yaml", *options], fields,
+                                        {"s.yaml": text.encode()}, bounded=True))
+
+
+def robot_case(name: str, text: str, fields: tuple[str, ...], suffix: str = "yaml") -> Case:
+    return Case("inputs", name, refused(["--target", "300,0,400", "--robot", f"{{}}/r.{suffix}"], fields,
+                                        {f"r.{suffix}": text.encode()}, bounded=True))
+
+
+def option_case(name: str, args: list[str], fields: tuple[str, ...]) -> Case:
+    return Case("inputs", name, refused(args, fields, bounded=True))
+
+
+def urdf_package_robot(package: str, path: str) -> str:
+    return f"name: p\nurdf: {{package: {package!r}, path: {path!r}}}\nbase: {{type: fixed}}\n"
+
+
+def two_component_axis_urdf() -> str:
+    return ('<robot name="a"><link name="l0"/><link name="l1"/><joint name="j1" type="revolute">'
+            '<parent link="l0"/><child link="l1"/><axis xyz="0 1"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
+
+
+def input_cases() -> list[Case]:
+    """Issue 24's cases: YAML bombs and nests, huge integers, tiny periods, odd robot files, numbers
+    past their physical range; each one line naming the field and its range, exit 2, < 5 s CPU, < 200 MB."""
+    cases = [file_case(f"alias bomb: {key}", alias_bomb(line), ("alias",)) for key, line in (
+        ("seed", "seed: *i"), ("tolerance_mm", "tolerance_mm: *i"), ("target_mm", "target_mm: *i"),
+        ("sphere radius", "target_mm: [600, 0, 900]\nobstacles: [{sphere: {centre_mm: [0, 0, 0], radius_mm: *i}}]"),
+        ("trajectory centre", "target_mm: [600, 0, 900]\ntrajectory: {type: circle, centre: *i}"),
+        ("box yaw", "target_mm: [600, 0, 900]\nobstacles: [{box: {centre_mm: [0, 0, 0], size_mm: [1, 1, 1], yaw_deg: *i}}]"))]
+    cases += [
+        robot_case("robot alias bomb: name", alias_bomb("name: *i") + DH_ROBOT.replace("name: r\n", ""), ("alias",)),
+        robot_case("robot alias bomb: description", alias_bomb("description: *i") + DH_ROBOT, ("alias",)),
+        robot_case("robot alias bomb: row name", alias_bomb("") + DH_ROBOT.replace("name: j1", "name: *i"), ("alias",)),
+        robot_case("robot alias bomb: alpha", alias_bomb("") + DH_ROBOT.replace("alpha: 0,", "alpha: *i,", 1),
+                   ("alias",)),
+    ]
+    cases += [
+        file_case("duplicate key", "scenario: 1\nseed: 1\nseed: 2\n", ("duplicate key 'seed'",)),
+        file_case("nested lists 5000 deep", f"scenario: 1\ntarget_mm: {DEEP}\n", ("nested deeper than 32",)),
+        file_case("nested maps 5000 deep", f"scenario: 1\nbase: {DEEP_MAP}\n", ("nested deeper than 32",)),
+        robot_case("robot file nested 5000 deep", DH_ROBOT + f"extra: {DEEP}\n", ("nested deeper than 32",)),
+        file_case("5000-digit max_iterations", f"scenario: 1\nmax_iterations: {NINES}\n", ("at most 30",)),
+        file_case("5000-digit seed", f"scenario: 1\nseed: {NINES}\n", ("at most 30",)),
+        option_case("--max-iterations of 5000 digits", ["--scenario", "1", "--max-iterations", NINES],
+                    ("--max-iterations", "at most 30")),
+        option_case("--trajectory-params period=1e-320", ["--target", "600,0,900", "--trajectory", "sine",
+                                                          "--trajectory-params", "period=1e-320"], ("period", "1..")),
+        file_case("file trajectory period 1e-320", "target_mm: [600, 0, 900]\ntrajectory: {type: sine, period: 1.0e-320}\n",
+                  ("trajectory: period", "1..")),
+        robot_case("robot units a list", DH_ROBOT.replace("units: {length: mm, angle: deg}", "units: [mm, deg]"),
+                   ("units",)),
+        robot_case("robot units.length a list", DH_ROBOT.replace("length: mm", "length: [mm]"), ("units.length", "mm")),
+        robot_case("robot units.angle a map", DH_ROBOT.replace("angle: deg", "angle: {a: 1}"), ("units.angle", "deg")),
+        robot_case("URDF package ''", urdf_package_robot("", "x.urdf"), ("urdf.package",)),
+        robot_case("URDF package os", urdf_package_robot("os", "x.urdf"), ("urdf.package", "not a package")),
+        robot_case("URDF package ..", urdf_package_robot("..", "x.urdf"), ("urdf.package",)),
+        robot_case("URDF package path ../..", urdf_package_robot("momas", "../../etc/passwd"), ("urdf.path", "relative")),
+        robot_case("URDF package path absolute", urdf_package_robot("momas", "/etc/passwd"), ("urdf.path", "relative")),
+        robot_case("URDF axis of 2 components", two_component_axis_urdf(), ("axis", "3 finite numbers"), "urdf"),
+        file_case("circle near 1e300", "scenario: 1\nobstacles: [{circle: {centre_mm: [1.0e+300, 1.0e+300], "
+                  "radius_mm: 1.0e+300}}]\n", ("obstacles[0].circle", "100000")),
+        file_case("circle with an unknown key", "scenario: 1\nobstacles: [{circle: {centre_mm: [2000, 0], "
+                  "radius_mm: 300, colour: red}}]\n", ("obstacles[0].circle.colour", "allowed")),
+        file_case("every joint and the base broken", "scenario: 1\nfaults: {joints: [1, 2, 3, 4, 5, 6], base: true}\n",
+                  ("faults.joints", "nothing can move")),
+        file_case("sphere radius 5e-324", "scenario: 1\nobstacles: [{sphere: {centre_mm: [2000, 0, 500], "
+                  "radius_mm: 5.0e-324}}]\n", ("sphere.radius_mm", "0.001..")),
+        file_case("box of 1e-300 mm", "scenario: 1\nobstacles: [{box: {centre_mm: [2000, 0, 500], "
+                  "size_mm: [1.0e-300, 1, 1]}}]\n", ("box.size_mm", "0.001..")),
+        file_case("target NaN", "target_mm: [.nan, 0, 900]\n", ("target_mm", "finite")),
+    ]
+    past = {"faults.at_round": "faults: {joints: [3], at_round: 10000001}", "escapes": "escapes: 1000001",
+            "seed": "seed: 18446744073709551616", "max_iterations": "max_iterations: 10000001",
+            "base": "base: {x_mm: 1.0e+300}", "steps": "steps: [1, 1.0e+300, 1]",
+            "orientation_weight_mm_per_deg": "orientation_weight_mm_per_deg: 1.0e+300",
+            "tolerance_mm": "tolerance_mm: 1.0e+300"}
+    cases += [file_case(f"{key} past its maximum", f"scenario: 1\n{line}\n", (key, "<=" if "e+" in line else ".."))
+              for key, line in past.items()]
+    cases += [file_case("target_mm 1e300", "target_mm: [1.0e+300, 0, 900]\n", ("target_mm", "<= 100000"))]
+    cases += [file_case(f"trajectory {key} 1e300", f"target_mm: [600, 0, 900]\ntrajectory: {{type: line, {key}: {value}}}\n",
+                        (f"trajectory: {key}", "100000")) for key, value in (
+        ("speed", "1.0e+300"), ("radius", "1.0e+300"), ("direction", "[1.0e+300, 0, 0]"))]
+    cases += [option_case(f"{option} past its maximum", ["--scenario", "1", option, value, *more], (option, bound))
+              for option, value, more, bound in (
+                  ("--fault-at", "10000001", ["--fail-joints", "3"], "1..10000000"), ("--escapes", "1000001", [], ".."),
+                  ("--seed", "18446744073709551616", [], ".."), ("--max-iterations", "10000001", [], ".."),
+                  ("--base", "1e300,0,0", [], "<= 100000"), ("--steps", "1,1e300,1", [], "<= 100000"),
+                  ("--orientation-weight", "1e300", [], "<= 100000"))]
+    robot_changes = (("a", ("a: 300", "a: 1.0e+300"), "chain[1].a"), ("d", ("d: 100", "d: 1.0e+300"), "chain[0].d"),
+                     ("limits", ("limits: [-90, 90]", "limits: [-1.0e+300, 1.0e+300]"), "chain[0].limits"),
+                     ("footprint", ("footprint_mm: [600, 400]", "footprint_mm: [1.0e+300, 400]"), "base.footprint_mm"))
+    cases += [robot_case(f"robot DH {name} 1e300", DH_ROBOT.replace(*change, 1), (key, "100000" if name != "limits"
+                                                                                 else "36000"))
+              for name, change, key in robot_changes]
+    return cases
+
+
+def web_refused(body: dict, field: str) -> Callable:
+    """A case: POST /api/tasks with `body` (the app in process) is a 422 naming `field` in one line,
+    and the health route answers."""
+    def run(folder: Path) -> None:
+        from fastapi.testclient import TestClient
+        from momas.web.app import create_app
+
+        with TestClient(create_app(folder / "data"), base_url="http://127.0.0.1") as client:
+            response = client.post("/api/tasks", json=body)
+            check(response.status_code == 422, f"status {response.status_code}: {response.text[:300]}")
+            detail = response.json()["detail"][0]
+            check(detail["loc"][:2] == ["body", field], f"loc {detail['loc']}")
+            check(detail["msg"].startswith(field) and "\n" not in detail["msg"], f"msg {detail['msg'][:300]}")
+            check(client.get("/api/health").json() == {"status": "ok"}, "health")
+            check(client.get("/api/tasks").json() == [], "a task started")
+    return run
+
+
+def web_input_cases() -> list[Case]:
+    """Issue 24's values over the web API: 422 naming the field."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+    from momas.limits import MAX_ESCAPES, MAX_ROUNDS, MAX_SEED
+
+    target = {"target_mm": [600, 0, 900]}
+    bodies = [
+        ("target 1e300", {"target_mm": [1e300, 0, 900]}, "target_mm"),
+        ("base 1e300", {"scenario": 1, "base": [1e300, 0, 0]}, "base"),
+        ("steps 1e300", {"scenario": 1, "steps": [1, 1e300, 1]}, "steps"),
+        ("orientation weight 1e300", {"scenario": 1, "orientation_weight_mm_per_deg": 1e300},
+         "orientation_weight_mm_per_deg"),
+        ("max_iterations past its maximum", {"scenario": 1, "max_iterations": MAX_ROUNDS + 1}, "max_iterations"),
+        ("seed past its maximum", {"scenario": 1, "seed": MAX_SEED + 1}, "seed"),
+        ("escapes past their maximum", {"scenario": 1, "escapes": MAX_ESCAPES + 1}, "escapes"),
+        ("fault_at_round past its maximum", {"scenario": 1, "fail_joints": [3], "fault_at_round": MAX_ROUNDS + 1},
+         "fault_at_round"),
+        ("every joint and the base broken", {"scenario": 1, "fail_joints": [1, 2, 3, 4, 5, 6], "fail_base": True},
+         "fail_joints"),
+        ("circle with an unknown key", {"scenario": 1, "obstacles": [
+            {"circle": {"centre_mm": [2000, 0], "radius_mm": 300, "colour": "red"}}]}, "obstacles"),
+        ("circle near 1e300", {"scenario": 1, "obstacles": [
+            {"circle": {"centre_mm": [1e300, 1e300], "radius_mm": 1e300}}]}, "obstacles"),
+        ("sphere radius 5e-324", {"scenario": 1, "obstacles": [
+            {"sphere": {"centre_mm": [2000, 0, 500], "radius_mm": 5e-324}}]}, "obstacles"),
+        ("trajectory period 1e-320", {**target, "trajectory": "sine", "trajectory_params": {"period": 1e-320}},
+         "trajectory_params"),
+        ("trajectory speed 1e300", {**target, "trajectory": "line", "trajectory_params": {"speed": 1e300}},
+         "trajectory_params"),
+    ]
+    return [Case("web inputs", name, web_refused(body, field)) for name, body, field in bodies]
 
 
 def limit_cases() -> list[Case]:
@@ -291,8 +512,26 @@ def signal_cases() -> list[Case]:
     ]
 
 
-CATEGORIES = {"bad input": bad_input_cases, "limits": limit_cases, "full disk": full_disk_cases,
+CATEGORIES = {"bad input": bad_input_cases, "inputs": input_cases, "web inputs": web_input_cases,
+              "limits": limit_cases, "full disk": full_disk_cases,
               "file modes": file_mode_cases, "signals": signal_cases}
+
+
+def table(counts: dict[str, list[int]], seen: dict[str, Seen]) -> str:
+    """The campaign's table: per category the cases tried, passed, failed, the tracebacks and hangs
+    seen, the largest CPU time (s) and memory (MB) of a measured run ("-": none measured)."""
+    def row(name: str, tried: int, passed: int, found: Seen) -> str:
+        cpu, rss = (f"{found.cpu_s:.1f}", f"{found.rss_mb:.0f}") if found.rss_mb else ("-", "-")
+        return (f"{name:<12} {tried:>6} {passed:>7} {tried - passed:>7} {found.tracebacks:>11} {found.hangs:>6} "
+                f"{cpu:>10} {rss:>11}")
+
+    lines = [f"{'category':<12} {'tried':>6} {'passed':>7} {'failed':>7} {'tracebacks':>11} {'hangs':>6} "
+             f"{'max CPU s':>10} {'max RSS MB':>11}"]
+    lines += [row(category, tried, passed, seen[category]) for category, (tried, passed) in counts.items()]
+    everything = Seen(sum(s.tracebacks for s in seen.values()), sum(s.hangs for s in seen.values()),
+                      max(s.cpu_s for s in seen.values()), max(s.rss_mb for s in seen.values()))
+    lines.append(row("total", sum(c[0] for c in counts.values()), sum(c[1] for c in counts.values()), everything))
+    return "\n".join(lines)
 
 
 def main() -> int:
@@ -308,24 +547,27 @@ def main() -> int:
     if args.list:
         print("\n".join(f"{case.category}: {case.name}" for case in cases))
         return 0
+    global SEEN
     failures: list[tuple[Case, str]] = []
     counts = {category: [0, 0] for category in chosen}
+    seen = {category: Seen() for category in chosen}
     for number, case in enumerate(cases, 1):
         print(f"\r[{number}/{len(cases)}] {case.category}: {case.name}"[:100].ljust(100), end="", file=sys.stderr,
               flush=True)
         counts[case.category][0] += 1
+        SEEN = Seen()
         with tempfile.TemporaryDirectory(prefix="momas-stress-") as folder:
             try:
                 case.run(Path(folder))
                 counts[case.category][1] += 1
             except Exception as exc:  # any failure of a case is reported, and the campaign goes on
                 failures.append((case, f"{type(exc).__name__}: {exc}" if not isinstance(exc, CaseFailed) else str(exc)))
+        total = seen[case.category]
+        total.tracebacks += SEEN.tracebacks
+        total.hangs += SEEN.hangs
+        total.cpu_s, total.rss_mb = max(total.cpu_s, SEEN.cpu_s), max(total.rss_mb, SEEN.rss_mb)
     print(file=sys.stderr)
-    print(f"{'category':<12} {'tried':>6} {'passed':>7} {'failed':>7}")
-    for category, (tried, passed) in counts.items():
-        print(f"{category:<12} {tried:>6} {passed:>7} {tried - passed:>7}")
-    tried, passed = sum(c[0] for c in counts.values()), sum(c[1] for c in counts.values())
-    print(f"{'total':<12} {tried:>6} {passed:>7} {tried - passed:>7}")
+    print(table(counts, seen))
     for case, why in failures:
         print(f"FAILED {case.category}: {case.name}: {why}")
     return 0 if not failures else 1

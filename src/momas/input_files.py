@@ -44,10 +44,10 @@ class _UserYamlLoader(yaml.SafeLoader):
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
-            raise _refused(self.peek_event(), "aliases (*name) are not accepted in momas files: write the value out")
+            raise _refused(self.peek_event(), _NO_ALIASES)
         event = self.peek_event()
         if getattr(event, "anchor", None) is not None:
-            raise _refused(event, "anchors (&name) are not accepted in momas files: write the value out")
+            raise _refused(event, _NO_ALIASES)
         if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
             self._depth += 1
             if self._depth > MAX_YAML_DEPTH:
@@ -78,6 +78,9 @@ class _UserYamlLoader(yaml.SafeLoader):
 
 
 _UserYamlLoader.add_constructor("tag:yaml.org,2002:int", _UserYamlLoader.construct_yaml_int)
+
+
+_NO_ALIASES = "anchors (&name) and aliases (*name) are not accepted in momas files: write each value out"
 
 
 class _Refused(yaml.YAMLError):

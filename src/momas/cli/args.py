@@ -62,12 +62,12 @@ def ints(text: str) -> tuple[int, ...]:
 
 def integer(text: str) -> int:
     """An argparse type: one integer, of at most MAX_INTEGER_DIGITS digits (every bounded option's are fewer)."""
-    digits = _ascii(text, "an integer").strip().lstrip("+-")
+    digits = text.strip().lstrip("+-")
     if len(digits) > MAX_INTEGER_DIGITS:
         raise argparse.ArgumentTypeError(f"expected an integer of at most {MAX_INTEGER_DIGITS} digits, "
                                          f"got {len(digits)} characters")
     try:
-        return int(text)
+        return int(_ascii(text, "an integer"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
 
