@@ -196,11 +196,12 @@ def bad_input_cases() -> list[Case]:
     return cases
 
 
-def alias_bomb(key_line: str) -> str:
-    """A few hundred bytes that expand to 9**9 nodes if aliases are followed ("billion laughs")."""
-    lines = ["a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
-    lines += [f"{name}: &{name} [{', '.join([f'*{prev}'] * 9)}]" for prev, name in zip("abcdefgh", "bcdefghi")]
-    return "\n".join([*lines, key_line]) + "\n"
+def alias_bomb() -> str:
+    """A YAML value of a few hundred bytes that is 9**9 numbers if its aliases are followed (the
+    "billion laughs"): a list of nine lists, each of nine aliases of the one before."""
+    levels = ["&a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    levels += [f"&{name} [{', '.join([f'*{prev}'] * 9)}]" for prev, name in zip("abcdefgh", "bcdefghi")]
+    return f"[{', '.join(levels)}]"
 
 
 DH_ROBOT = ("name: r\nunits: {length: mm, angle: deg}\nmount_mm: [0, 0, 300]\n"
@@ -240,17 +241,20 @@ def two_component_axis_urdf() -> str:
 def input_cases() -> list[Case]:
     """Issue 24's cases: YAML bombs and nests, huge integers, tiny periods, odd robot files, numbers
     past their physical range; each one line naming the field and its range, exit 2, < 5 s CPU, < 200 MB."""
-    cases = [file_case(f"alias bomb: {key}", alias_bomb(line), ("alias",)) for key, line in (
-        ("seed", "seed: *i"), ("tolerance_mm", "tolerance_mm: *i"), ("target_mm", "target_mm: *i"),
-        ("sphere radius", "target_mm: [600, 0, 900]\nobstacles: [{sphere: {centre_mm: [0, 0, 0], radius_mm: *i}}]"),
-        ("trajectory centre", "target_mm: [600, 0, 900]\ntrajectory: {type: circle, centre: *i}"),
-        ("box yaw", "target_mm: [600, 0, 900]\nobstacles: [{box: {centre_mm: [0, 0, 0], size_mm: [1, 1, 1], yaw_deg: *i}}]"))]
+    bomb = alias_bomb()
+    cases = [file_case(f"alias bomb: {key}", text, ("aliases",)) for key, text in (
+        ("seed", f"scenario: 1\nseed: {bomb}\n"), ("tolerance_mm", f"scenario: 1\ntolerance_mm: {bomb}\n"),
+        ("target_mm", f"target_mm: {bomb}\n"),
+        ("sphere radius", f"target_mm: [600, 0, 900]\nobstacles: [{{sphere: {{centre_mm: [0, 0, 0], radius_mm: {bomb}}}}}]\n"),
+        ("trajectory centre", f"target_mm: [600, 0, 900]\ntrajectory: {{type: circle, centre: {bomb}}}\n"),
+        ("trajectory radius", f"target_mm: [600, 0, 900]\ntrajectory: {{type: circle, radius: {bomb}}}\n"),
+        ("box yaw", f"target_mm: [600, 0, 900]\nobstacles: [{{box: {{centre_mm: [0, 0, 0], size_mm: [1, 1, 1], "
+                    f"yaw_deg: {bomb}}}}}]\n"))]
     cases += [
-        robot_case("robot alias bomb: name", alias_bomb("name: *i") + DH_ROBOT.replace("name: r\n", ""), ("alias",)),
-        robot_case("robot alias bomb: description", alias_bomb("description: *i") + DH_ROBOT, ("alias",)),
-        robot_case("robot alias bomb: row name", alias_bomb("") + DH_ROBOT.replace("name: j1", "name: *i"), ("alias",)),
-        robot_case("robot alias bomb: alpha", alias_bomb("") + DH_ROBOT.replace("alpha: 0,", "alpha: *i,", 1),
-                   ("alias",)),
+        robot_case("robot alias bomb: name", DH_ROBOT.replace("name: r", f"name: {bomb}"), ("aliases",)),
+        robot_case("robot alias bomb: description", DH_ROBOT + f"description: {bomb}\n", ("aliases",)),
+        robot_case("robot alias bomb: row name", DH_ROBOT.replace("name: j1", f"name: {bomb}"), ("aliases",)),
+        robot_case("robot alias bomb: alpha", DH_ROBOT.replace("alpha: 0,", f"alpha: {bomb},", 1), ("aliases",)),
     ]
     cases += [
         file_case("duplicate key", "scenario: 1\nseed: 1\nseed: 2\n", ("duplicate key 'seed'",)),

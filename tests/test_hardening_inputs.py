@@ -26,13 +26,12 @@ ROBOTS = Path(__file__).parent / "robots"
 ROBOT_DH = (ROBOTS / "user_dh_prismatic.yaml").read_text()
 
 
-def alias_bomb(key_line: str) -> str:
-    """A few hundred bytes that expand to 9**9 nodes if aliases are followed ("billion laughs");
-    `key_line` uses the last anchor, *i."""
-    lines = ["a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
-    for prev, name in zip("abcdefgh", "bcdefghi"):
-        lines.append(f"{name}: &{name} [{', '.join([f'*{prev}'] * 9)}]")
-    return "\n".join([*lines, key_line]) + "\n"
+def alias_bomb() -> str:
+    """A YAML value of a few hundred bytes that is 9**9 numbers if its aliases are followed (the
+    "billion laughs"): a list of nine lists, each of nine aliases of the one before."""
+    levels = ["&a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    levels += [f"&{name} [{', '.join([f'*{prev}'] * 9)}]" for prev, name in zip("abcdefgh", "bcdefghi")]
+    return f"[{', '.join(levels)}]"
 
 
 def scenario_error(tmp_path, text: str) -> str:
@@ -58,15 +57,19 @@ def robot_error(tmp_path, text: str, name: str = "r.yaml") -> str:
 
 # --- YAML: aliases, duplicate keys, nesting, huge integers ---------------------------------------
 
-@pytest.mark.parametrize("key_line", ["seed: *i", "tolerance_mm: *i", "target_mm: *i", "scenario: 1"])
-def test_scenario_file_with_aliases_is_refused_at_once(tmp_path, key_line):
-    message = scenario_error(tmp_path, alias_bomb(key_line))
-    assert "scenario_file" in message and "alias" in message and "line" in message
+@pytest.mark.parametrize("text", ["scenario: 1\nseed: {}", "scenario: 1\ntolerance_mm: {}", "target_mm: {}",
+                                  "target_mm: [600, 0, 900]\ntrajectory: {{type: circle, centre: {}}}",
+                                  "scenario: 1\nobstacles: [{{sphere: {{centre_mm: [0, 0, 0], radius_mm: {}}}}}]"])
+def test_scenario_file_with_aliases_is_refused_at_once(tmp_path, text):
+    message = scenario_error(tmp_path, text.format(alias_bomb()) + "\n")
+    assert "scenario_file" in message and "aliases" in message and "line" in message
 
 
-def test_robot_file_with_aliases_is_refused_at_once(tmp_path):
-    message = robot_error(tmp_path, ROBOT_DH + "\n" + alias_bomb("description: *i").replace("a:", "x_a:", 1))
-    assert "alias" in message
+@pytest.mark.parametrize("change", [("name: user_dh_prismatic", "name: {}"), ("alpha: 0.3", "alpha: {}"),
+                                    ("name: turret", "name: {}")])
+def test_robot_file_with_aliases_is_refused_at_once(tmp_path, change):
+    message = robot_error(tmp_path, ROBOT_DH.replace(change[0], change[1].format(alias_bomb())))
+    assert "aliases" in message
 
 
 @pytest.mark.parametrize("text, key", [("scenario: 1\nseed: 1\nseed: 2\n", "seed"),

@@ -74,10 +74,13 @@ Distinct = (AfterValidator(_distinct), Field(json_schema_extra={"uniqueItems": T
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
-           metavar: str | None = None, renamed: tuple[str, str] | None = None) -> Any:
+           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None) -> Any:
     """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
-    option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted)."""
+    option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted);
+    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed)."""
     extra: dict[str, Any] = {}
+    if allowed:
+        extra["x-allowed"] = allowed
     if unit:
         extra["x-unit"] = unit
     if cli:
@@ -163,7 +166,8 @@ class TaskRequest:
         None, f"parameters of the trajectory: centre (X,Y,Z mm), radius (> 0), amplitude (mm), speed (mm per "
               f"round), direction (X,Y,Z, not all 0), each within +-{MAX_LENGTH_MM:.0f}; period (rounds, in "
               f"1..{MAX_ROUNDS}), rounds (an integer in 1..{MAX_ROUNDS})", {"centre": [600, 0, 900], "radius": 200},
-        unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE")
+        unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE",
+        allowed=f"a mapping: lengths within +-{MAX_LENGTH_MM:.0f}, period and rounds in 1..{MAX_ROUNDS}")
     obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
         (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) circles "
             "{centre_mm, radius_mm} and polygons {points_mm}; in space (3-D, for every body of the robot) boxes "
@@ -221,6 +225,8 @@ def value_schema(prop: Mapping[str, Any]) -> Mapping[str, Any]:
 
 def allowed_text(prop: Mapping[str, Any]) -> str:
     """The allowed values of a JSON Schema property in words: "an integer in 1..5", "3 numbers > 0"."""
+    if "x-allowed" in prop:
+        return prop["x-allowed"]
     value = value_schema(prop)
     choices = value.get("enum") or ([value["const"]] if "const" in value else None)
     if choices:
