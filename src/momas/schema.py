@@ -33,8 +33,8 @@ from pydantic.dataclasses import dataclass
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS
-from momas.errors import InvalidInput
-from momas.limits import (MAX_ANGLE_DEG, MAX_ESCAPES, MAX_INTEGER_DIGITS, MAX_JOINTS, MAX_LENGTH_MM, MAX_OBSTACLES, MAX_ROUNDS,
+from momas.errors import InvalidInput, shown
+from momas.limits import (MAX_ANGLE_DEG, MAX_ESCAPES, MAX_JOINTS, MAX_LENGTH_MM, MAX_OBSTACLES, MAX_ROUNDS,
                           MAX_SEED)
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
@@ -258,7 +258,7 @@ def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
     new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
     loc = error.get("loc") or ("<body>",)
     name = new_name.get(str(loc[0]), str(loc[0]))
-    got = _shown(error.get("input"))
+    got = shown(error.get("input"))
     if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
         return f"{name}: unknown field (allowed: {', '.join(props)})"
     prop = props.get(name)
@@ -272,14 +272,3 @@ def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
     place = f" (value {int(loc[1]) + 1})" if len(loc) > 1 and isinstance(loc[1], int) else ""
     return f"{name}: {why}, got {got}{place}"
 
-
-def _shown(value: Any) -> str:
-    """`value` as the error shows it: its repr, at most 80 characters; an integer too long to print
-    (Python refuses more than 4,300 digits) by its length."""
-    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 3.33 * MAX_INTEGER_DIGITS:
-        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
-    try:
-        text = repr(value)
-    except ValueError:
-        return "a value holding an integer too long to print"
-    return text if len(text) <= 80 else text[:77] + "..."

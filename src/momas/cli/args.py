@@ -7,6 +7,7 @@ import math
 import re
 from collections.abc import Sequence
 
+from momas.errors import shown
 from momas.limits import MAX_INTEGER_DIGITS
 from momas.schema import cli_option
 
@@ -24,15 +25,11 @@ def _ascii(text: str, what: str) -> str:
     """`text` if it is ASCII: Python's float() and int() also read other scripts' digits
     ("١٢٣" is 123), which the command line refuses (a value is written as the docs write it)."""
     if not text.isascii():
-        raise argparse.ArgumentTypeError(f"expected {what} in ASCII digits (0-9), got {_shown(text)}")
+        raise argparse.ArgumentTypeError(f"expected {what} in ASCII digits (0-9), got {shown(text, 60)}")
     if len(text) > MAX_VALUE_CHARS:
         raise argparse.ArgumentTypeError(f"expected {what} of at most {MAX_VALUE_CHARS} characters, got {len(text)}")
     return text
 
-
-def _shown(text: str) -> str:
-    """An option's value in an error: its repr, cut at 60 characters."""
-    return repr(text) if len(text) <= 60 else repr(text[:57]) + "..."
 
 
 def floats(count: int | None):
@@ -42,11 +39,11 @@ def floats(count: int | None):
         try:
             values = tuple(float(v) for v in _ascii(text, "comma-separated numbers").split(","))
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {_shown(text)}") from None
+            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {shown(text, 60)}") from None
         if any(not math.isfinite(v) for v in values):
-            raise argparse.ArgumentTypeError(f"values must be finite numbers, got {_shown(text)}")
+            raise argparse.ArgumentTypeError(f"values must be finite numbers, got {shown(text, 60)}")
         if count is not None and len(values) != count:
-            raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, got {_shown(text)}")
+            raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, got {shown(text, 60)}")
         return values
 
     return parse
@@ -57,7 +54,7 @@ def ints(text: str) -> tuple[int, ...]:
     try:
         return tuple(integer(v) for v in _ascii(text, "comma-separated integers").split(","))
     except argparse.ArgumentTypeError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {_shown(text)}") from None
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {shown(text, 60)}") from None
 
 
 def integer(text: str) -> int:
@@ -69,7 +66,7 @@ def integer(text: str) -> int:
     try:
         return int(_ascii(text, "an integer"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
+        raise argparse.ArgumentTypeError(f"expected an integer, got {shown(text, 60)}") from None
 
 
 def finite(text: str) -> float:
@@ -77,9 +74,9 @@ def finite(text: str) -> float:
     try:
         value = float(_ascii(text, "a number"))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {_shown(text)}") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {shown(text, 60)}") from None
     if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {_shown(text)}")
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {shown(text, 60)}")
     return value
 
 

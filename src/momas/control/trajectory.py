@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, shown
 from momas.limits import MAX_LENGTH_MM, MAX_ROUNDS
 
 TRAJECTORY_KINDS = ("line", "zigzag", "circle", "sine")
@@ -79,7 +79,7 @@ def parse_trajectory(kind: str, params: dict, default_centre_mm: tuple[float, fl
     if isinstance(rounds, float) and rounds.is_integer():
         rounds = int(rounds)
     if isinstance(rounds, bool) or not isinstance(rounds, int) or not 1 <= rounds <= MAX_ROUNDS:
-        raise InvalidInput(f"trajectory_params: rounds: must be an integer in 1..{MAX_ROUNDS}, got {_short(rounds)}")
+        raise InvalidInput(f"trajectory_params: rounds: must be an integer in 1..{MAX_ROUNDS}, got {shown(rounds)}")
     return Trajectory(kind, centre, _number("radius", values["radius"]), _number("amplitude", values["amplitude"]),
                       _number("period", values["period"], 1.0, MAX_ROUNDS, "rounds"), _number("speed", values["speed"]),
                       tuple(v / norm for v in direction), rounds)  # type: ignore[arg-type]
@@ -90,16 +90,9 @@ def _number(key: str, value, low: float = -MAX_LENGTH_MM, high: float = MAX_LENG
     if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
             or not low <= value <= high):
         raise InvalidInput(f"trajectory_params: {key}: must be a finite number in {low:g}..{high:g} ({unit}), "
-                           f"got {_short(value)}")
+                           f"got {shown(value)}")
     return float(value)
 
-
-def _short(value) -> str:
-    """`value` for an error message: at most 60 characters (an integer of thousands of digits has no repr)."""
-    if isinstance(value, int) and value.bit_length() > 200:
-        return "an integer too long to print"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _vector(key: str, value) -> tuple[float, float, float]:
