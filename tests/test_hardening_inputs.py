@@ -231,12 +231,23 @@ def test_urdf_axis_with_two_components_is_refused(tmp_path):
     assert ".axis: must be" in message
 
 
+@pytest.mark.parametrize("attribute, value, key", [("upper", "1e300", ".limit: limits must be"),
+                                                   ("xyz", "1e300 0 0", ".origin: xyz must be")])
+def test_urdf_numbers_out_of_their_range_are_refused(tmp_path, attribute, value, key):
+    text = (ROBOTS / "user_arm.urdf").read_text()
+    start = text.index(f'{attribute}="')
+    end = text.index('"', start + len(attribute) + 2)
+    message = robot_error(tmp_path, text[:start] + f'{attribute}="{value}"' + text[end + 1:], "a.urdf")
+    assert key in message
+
+
 @pytest.mark.parametrize("change, key", [
     (("a: 0.05", "a: 1.0e+300"), "chain[0].a: must be"),
     (("d: 0.3", "d: 1.0e+300"), "chain[0].d: must be"),
     (("alpha: 0.3", "alpha: 1.0e+300"), "chain[2].alpha: must be"),
     (("limits: [-3, 3]", "limits: [-1.0e+300, 1.0e+300]"), "chain[0].limits: must be"),
     (("limits: [0.0, 0.5]", "limits: [0.0, 1.0e+300]"), "chain[1].limits: must be"),
+    (("limits: [0.0, 0.5]", "limits: [0.0, 1001]"), "chain[1].limits: must be"),  # metres: past 1 km
     (("differential_drive}", "differential_drive, footprint_mm: [1.0e+300, 1.0e+300]}"), "base.footprint_mm: must be"),
     (("differential_drive}", "differential_drive, track_mm: 1.0e+300}"), "base.track_mm: must be"),
     (("mount_mm: [100, 50, 300]", "mount_mm: [1.0e+300, 0, 0]"), "mount_mm: must be"),

@@ -16,7 +16,7 @@ or one file cannot exhaust the machine:
   nested at most MAX_JSON_DEPTH deep.
 
 - The numbers of a task and of a robot file (docs/limits.md, "Ranges"): lengths within
-  +-MAX_LENGTH_MM, angles within +-MAX_ANGLE_DEG, rounds (max_iterations, fault_at_round, a
+  +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_iterations, fault_at_round, a
   trajectory's rounds and period) at most MAX_ROUNDS, escapes at most MAX_ESCAPES, seeds at most
   MAX_SEED, sizes of 3-D obstacles at least MIN_SIZE_MM. The task schema states them (`momas schema`).
 - The YAML of user files (momas.input_files.load_yaml): no anchors or aliases (a few kB of them
@@ -46,6 +46,7 @@ MAX_YAML_DEPTH = 32  # the shipped files nest 4 deep
 MAX_INTEGER_DIGITS = 30  # every bounded integer below has fewer (a seed: 20)
 
 MAX_LENGTH_MM = 100_000.0  # 100 m: positions, link lengths, steps, tolerances, footprints (mm); weights (mm/deg)
+MAX_TRAVEL_MM = 1_000_000.0  # 1 km: a prismatic joint's limits (momas export writes a mobile base as two of +-1000 m)
 MAX_ANGLE_DEG = 36_000.0  # 100 turns: angles and joint limits (deg; 628 rad)
 MAX_ROUNDS = 10_000_000  # a round limit and every count of rounds
 MAX_ESCAPES = 1_000_000  # restarts from local minima (each costs at least a round)

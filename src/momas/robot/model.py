@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from momas.errors import InvalidInput, RobotFileError
-from momas.limits import MAX_ANGLE_DEG, MAX_JOINTS, MAX_LENGTH_MM
+from momas.limits import MAX_ANGLE_DEG, MAX_JOINTS, MAX_LENGTH_MM, MAX_TRAVEL_MM
 from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
 from momas.robot.geometry import CollisionShape, parse_geometry, rows as _rows
 from momas.robot.transforms import joint_motion, rot_x, rot_z, translation
@@ -368,7 +368,7 @@ def _parse_chain(data: dict, fail) -> tuple[tuple[ChainFrame, ...], tuple[JointS
                 raise fail(f"{key}.limits", "an actuated joint needs limits [min, max]")
             lo, hi = float(limits[0]), float(limits[1])
             for value in (lo, hi):
-                _check_range(f"{key}.limits", value, kind == "prismatic", to_mm, to_rad, fail)
+                _check_range(f"{key}.limits", value, kind == "prismatic", to_mm, to_rad, fail, MAX_TRAVEL_MM)
             if lo > hi:
                 raise fail(f"{key}.limits", f"min {lo:g} > max {hi:g}")
             scale = to_mm if kind == "prismatic" else to_rad
@@ -398,12 +398,13 @@ def _is_length(value: Any) -> bool:
     return _is_number(value) and abs(value) <= MAX_LENGTH_MM
 
 
-def _check_range(key: str, value: float, length: bool, to_mm: float, to_rad: float, fail) -> None:
+def _check_range(key: str, value: float, length: bool, to_mm: float, to_rad: float, fail,
+                 max_mm: float = MAX_LENGTH_MM) -> None:
     """Refuse a chain number in the file's units (`to_mm` / `to_rad` convert them) beyond the
-    physical range: lengths within +-MAX_LENGTH_MM mm, angles within +-MAX_ANGLE_DEG deg."""
-    scale, bound, unit = (to_mm, MAX_LENGTH_MM, "mm") if length else (to_rad, MAX_ANGLE_RAD, "rad")
+    physical range: lengths within +-max_mm mm, angles within +-MAX_ANGLE_DEG deg."""
+    scale, bound = (to_mm, max_mm) if length else (to_rad, MAX_ANGLE_RAD)
     if abs(value) * scale > bound:
-        shown = f"{MAX_LENGTH_MM:g} mm" if length else f"{MAX_ANGLE_DEG:g} deg"
+        shown = f"{max_mm:g} mm" if length else f"{MAX_ANGLE_DEG:g} deg"
         raise fail(key, f"must be a number within +-{bound / scale:g} (the file's units; +-{shown}), got {value:g}")
 
 

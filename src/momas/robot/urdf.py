@@ -22,7 +22,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from momas.errors import RobotFileError
-from momas.limits import MAX_JOINTS, check_file_size
+from momas.limits import MAX_ANGLE_DEG, MAX_JOINTS, MAX_LENGTH_MM, MAX_TRAVEL_MM, check_file_size
 from momas.robot.geometry import CollisionShape, rows
 from momas.robot.model import JointSpec, RobotSource, compile_chain
 from momas.robot.motion_limits import JointMotionLimits
@@ -66,6 +66,8 @@ def load_urdf_chain(path: str | Path, tip_link: str | None, fail):
     for joint in path_joints:
         origin = np.array(joint.origin, dtype=float) if joint.origin is not None else np.eye(4)
         origin[:3, 3] *= M_TO_MM
+        if not np.all(np.isfinite(origin)) or np.abs(origin[:3, 3]).max() > MAX_LENGTH_MM:
+            raise fail(f"joint {joint.name}.origin", f"xyz must be finite numbers within +-{MAX_LENGTH_MM / M_TO_MM:g} m")
         kind = _ACTUATED.get(joint.type)
         if joint.type != "fixed" and kind is None:
             raise fail(f"joint {joint.name}", f"type {joint.type!r} is not supported (revolute, continuous, prismatic, fixed)")
@@ -159,8 +161,9 @@ def _limits(joint, kind: str, fail) -> JointSpec:
     if limit is None or limit.lower is None or limit.upper is None:
         raise fail(f"joint {joint.name}.limit", "a revolute or prismatic joint needs lower and upper limits")
     lower, upper = float(limit.lower), float(limit.upper)
-    if not (math.isfinite(lower) and math.isfinite(upper)):
-        raise fail(f"joint {joint.name}.limit", "limits must be finite numbers")
+    bound, unit = (MAX_TRAVEL_MM / M_TO_MM, "m") if kind == "prismatic" else (math.radians(MAX_ANGLE_DEG), "rad")
+    if not (math.isfinite(lower) and math.isfinite(upper)) or max(abs(lower), abs(upper)) > bound:
+        raise fail(f"joint {joint.name}.limit", f"limits must be finite numbers within +-{bound:g} {unit}")
     if lower > upper:
         raise fail(f"joint {joint.name}.limit", f"lower {lower:g} > upper {upper:g}")
     scale = M_TO_MM if kind == "prismatic" else 1.0
