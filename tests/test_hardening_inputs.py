@@ -99,6 +99,13 @@ def test_a_5000_digit_integer_is_refused(tmp_path, key):
     assert "digits" in message and len(message) < 300
 
 
+def test_yaml_that_loaded_before_still_loads(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("scenario: 1\nbase: {<<: {x_mm: 10}, y_mm: 20}  # a merge key without an alias\nseed: 7\n")
+    request = load_scenario_file(path)
+    assert request.base == (10, 20, 0) and request.seed == 7
+
+
 def test_user_yaml_files_shipped_still_load():
     examples = Path(__file__).parents[1] / "src/momas/scenarios/examples"
     for path in sorted(examples.glob("*.yaml")):
