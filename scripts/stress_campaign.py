@@ -50,11 +50,12 @@ class CaseFailed(AssertionError):
 
 @dataclass
 class Seen:
-    """What the runs of the current case showed: tracebacks, hangs, the largest CPU s and RSS MB."""
+    """What the runs of the current case showed: tracebacks, hangs, the largest CPU s, RSS MB and wall s."""
     tracebacks: int = 0
     hangs: int = 0
     cpu_s: float = 0.0
     rss_mb: float = 0.0
+    wall_s: float = 0.0
 
 
 SEEN = Seen()
@@ -111,7 +112,9 @@ def measured_momas(*args: str, preexec=capped) -> subprocess.CompletedProcess:
         values = dict(line.strip().rsplit(": ", 1) for line in report.read().splitlines() if ": " in line)
     cpu_s = float(values["User time (seconds)"]) + float(values["System time (seconds)"])
     rss_mb = int(values["Maximum resident set size (kbytes)"]) / 1024
-    SEEN.cpu_s, SEEN.rss_mb = max(SEEN.cpu_s, cpu_s), max(SEEN.rss_mb, rss_mb)
+    wall_s = sum(float(part) * 60 ** k for k, part in enumerate(reversed(
+        values["Elapsed (wall clock) time (h:mm:ss or m:ss)"].split(":"))))
+    SEEN.cpu_s, SEEN.rss_mb, SEEN.wall_s = max(SEEN.cpu_s, cpu_s), max(SEEN.rss_mb, rss_mb), max(SEEN.wall_s, wall_s)
     check(cpu_s < BOUNDED_CPU_S, f"{cpu_s:.1f} s of CPU (the bound: {BOUNDED_CPU_S:g} s)")
     check(rss_mb < BOUNDED_RSS_MB, f"{rss_mb:.0f} MB (the bound: {BOUNDED_RSS_MB:g} MB)")
     return proc
@@ -523,17 +526,20 @@ CATEGORIES = {"bad input": bad_input_cases, "inputs": input_cases, "web inputs":
 
 def table(counts: dict[str, list[int]], seen: dict[str, Seen]) -> str:
     """The campaign's table: per category the cases tried, passed, failed, the tracebacks and hangs
-    seen, the largest CPU time (s) and memory (MB) of a measured run ("-": none measured)."""
+    seen, the largest CPU time (s), memory (MB) and wall time (s: it depends on the machine's load) of
+    a measured run ("-": none measured)."""
     def row(name: str, tried: int, passed: int, found: Seen) -> str:
-        cpu, rss = (f"{found.cpu_s:.1f}", f"{found.rss_mb:.0f}") if found.rss_mb else ("-", "-")
+        measured = ((f"{found.cpu_s:.1f}", f"{found.rss_mb:.0f}", f"{found.wall_s:.1f}") if found.rss_mb
+                    else ("-", "-", "-"))
         return (f"{name:<12} {tried:>6} {passed:>7} {tried - passed:>7} {found.tracebacks:>11} {found.hangs:>6} "
-                f"{cpu:>10} {rss:>11}")
+                f"{measured[0]:>10} {measured[1]:>11} {measured[2]:>11}")
 
     lines = [f"{'category':<12} {'tried':>6} {'passed':>7} {'failed':>7} {'tracebacks':>11} {'hangs':>6} "
-             f"{'max CPU s':>10} {'max RSS MB':>11}"]
+             f"{'max CPU s':>10} {'max RSS MB':>11} {'max wall s':>11}"]
     lines += [row(category, tried, passed, seen[category]) for category, (tried, passed) in counts.items()]
     everything = Seen(sum(s.tracebacks for s in seen.values()), sum(s.hangs for s in seen.values()),
-                      max(s.cpu_s for s in seen.values()), max(s.rss_mb for s in seen.values()))
+                      max(s.cpu_s for s in seen.values()), max(s.rss_mb for s in seen.values()),
+                      max(s.wall_s for s in seen.values()))
     lines.append(row("total", sum(c[0] for c in counts.values()), sum(c[1] for c in counts.values()), everything))
     return "\n".join(lines)
 
@@ -570,6 +576,7 @@ def main() -> int:
         total.tracebacks += SEEN.tracebacks
         total.hangs += SEEN.hangs
         total.cpu_s, total.rss_mb = max(total.cpu_s, SEEN.cpu_s), max(total.rss_mb, SEEN.rss_mb)
+        total.wall_s = max(total.wall_s, SEEN.wall_s)
     print(file=sys.stderr)
     print(table(counts, seen))
     for case, why in failures:
