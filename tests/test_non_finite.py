@@ -15,7 +15,7 @@ from momas.result import check_finite, result_json
 
 
 @pytest.mark.parametrize("args, field", [
-    (["--scenario", "1", "--base", "1e308,1e308,0"], "result."),
+    (["--scenario", "1", "--base", "1e308,1e308,0"], "--base"),  # refused by its range (it was Infinity in the JSON)
     (["--robot", "synthetic:١٢", "--target", "500,0,900"], "--robot"),
     (["--robot", "synthetic:٣", "--target", "500,0,900"], "--robot"),
 ])

@@ -97,7 +97,9 @@ def test_the_schema_defaults_are_what_momas_run_uses(schema, client):
     plain = cli_json("--scenario", "2")
     assert cli_json("--scenario", "2", *given) == plain
     # The web API with a body of every default runs as the command line.
-    body = {name: prop["default"] for name, prop in schema["properties"].items() if "default" in prop}
+    # (max_iterations aside: a web task's round limit is at most MAX_WEB_ROUNDS, below the CLI's default)
+    body = {name: prop["default"] for name, prop in schema["properties"].items()
+            if "default" in prop and name != "max_iterations"}
     status = wait_done(client, client.post("/api/tasks", json={**body, "scenario": 2}).json()["id"])
     assert status["result"] == plain
     assert (plain["iterations"], round(plain["error_mm"], 4)) == (1084, 3.4595)  # normal mode (issue 11)
