@@ -14,13 +14,28 @@ objective, control/objective.py, the same code as the supervisor's); a CFP may c
 obstacles and the clearance, control/collision.py): then a move whose swept volume would come
 closer than the clearance to an obstacle, or bring two bodies of the robot into contact, is not
 proposed (the agent proposes its best free move, or REFUSEs).
+
+A CFP may carry `"moves": "exact"` (the exact and composed step policies, control/step_policy.py)
+and `"max_move"` ([joint rad, translation mm, rotation rad]): then an agent proposes, instead of a
+footstep, the exact minimiser of f_obj along its own coordinate (control/best_move.py) within its
+limits and the largest move per round: a joint agent MoveUp/MoveDown, the base agent the better of
+its best translation (Forward/Backward) and its best turn (TurnLeft/TurnRight), with the move's size
+in the PROPOSE's `"step"` (rad or mm). A move that a collision check forbids is halved until free (at
+most FREE_HALVINGS times), else not proposed. With `"columns": true` too (the composed policy) a
+PROPOSE carries the agent's `"columns"`: the effector's sensitivity to its coordinates (joint: one
+3-vector, mm per rad or mm per mm; base: along the heading, mm per mm, then turning, mm per rad;
+world frame), from which the supervisor may compose a move of several agents (control/composition.py).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from momas.acl.message import ACLMessage, Performative
+from momas.control.best_move import (base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
+                                     revolute_minimiser)
 from momas.control.collision import CollisionChecker, checker_for
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
 from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
@@ -35,6 +50,8 @@ from momas.robot.model import JointSpec
 IMPROVEMENT_MM = 1e-9
 # Limit checks allow this much rounding (rad or mm) so that a joint can step exactly onto its limit.
 LIMIT_SLACK_RAD = 1e-9
+# An exact move that a collision check forbids is halved at most this many times before it is given up.
+FREE_HALVINGS = 6
 
 _INFORM, _CFP, _CANCEL = Performative.INFORM, Performative.CFP, Performative.CANCEL
 
@@ -45,7 +62,7 @@ class ContractorAgent:
     def __init__(self, name: str, kinematics: IncrementalKinematics, steps: Footsteps):
         self.name = name
         self.kinematics = kinematics
-        self.steps = steps
+        self.steps = self._initial_steps = steps
         self.ended = False
         self._inform: ACLMessage | None = None
         self._cfp: ACLMessage | None = None
@@ -53,6 +70,14 @@ class ContractorAgent:
         self._position = PositionObjective(kinematics)
         self._objective: Objective = self._position  # what the CFP states (control/objective.py)
         self._collision: CollisionChecker | None = None  # the CFP's 3-D obstacles (control/collision.py)
+        self._max_move: tuple[float, float, float] | None = None  # exact moves: the CFP's largest move, else None
+        self._columns = False  # exact moves: PROPOSE carries the agent's Jacobian columns
+
+    def reset(self) -> None:
+        """Forget the last task (a warm controller reuses the agent for the next one)."""
+        self.ended = False
+        self._inform = self._cfp = None
+        self.use_steps(self._initial_steps)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """React to one message from the supervisor; returns the messages to send."""
@@ -71,6 +96,9 @@ class ContractorAgent:
             self._target_mm = tuple(content["target_mm"])
             self._objective = objective_from_cfp(content, self.kinematics, self._position)
             self._collision = checker_for(self.kinematics.model, content.get("scene"))
+            exact = content.get("moves") == "exact"
+            self._max_move = tuple(content["max_move"]) if exact else None
+            self._columns = exact and bool(content.get("columns"))
             self._handle_cfp_extra(content)
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
@@ -98,11 +126,15 @@ class ContractorAgent:
         if best is None:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
-        move, f_obj = best
+        move, f_obj = best[0], best[1]
         if detour is None:
             content = {"round": round_no, "move": move, "f_obj_mm": f_obj}
         else:
             content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
+        if self._max_move is not None:
+            content["step"] = best[2]
+            if self._columns:
+                content["columns"] = self.columns(key)
         return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
 
     def proposal_extra(self) -> dict:
@@ -116,9 +148,27 @@ class ContractorAgent:
     def _handle_cfp_extra(self, content: dict) -> None:
         """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
-    def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple[str, float] | None:
-        """The agent's best improving move and its f_obj (mm), or None to stay."""
+    def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple | None:
+        """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size), or
+        None to stay."""
         raise NotImplementedError
+
+    def columns(self, key: tuple[float, ...]) -> list[list[float]]:
+        """The effector's sensitivity to the agent's coordinates at `key` (world frame; see the module
+        docstring)."""
+        raise NotImplementedError
+
+    def _free_size(self, key: tuple[float, ...], size: float, moved, f, bar: float) -> tuple[float, float] | None:
+        """The exact move of signed `size` (`moved(size)`: the state after it; `f(size)`: f_obj there),
+        halved until the collision check lets it through; (size, f) if it improves on `bar`, else None."""
+        for _ in range(FREE_HALVINGS + 1):
+            value = f(size)
+            if value >= bar:
+                return None
+            if self._collision is None or self._collision.move_free(key, moved(size)):
+                return size, value
+            size *= 0.5
+        return None
 
 
 class JointAgent(ContractorAgent):
@@ -138,6 +188,8 @@ class JointAgent(ContractorAgent):
         self.step = steps.joint_step(self.joint)
 
     def best_move(self, chain, key, f_obj_mm):
+        if self._max_move is not None:
+            return self._exact_move(chain, key, f_obj_mm)
         angle = key[3 + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
@@ -149,6 +201,31 @@ class JointAgent(ContractorAgent):
                 if f < bar and (collision is None or collision.move_free(key, _with_joint(key, self.joint, new_angle))):
                     best, bar = (move, f), f - IMPROVEMENT_MM
         return best
+
+    def _exact_move(self, chain, key, f_obj_mm):
+        """The minimiser of f_obj along the joint, within its limits and the largest move."""
+        joint, angle = self.joint, key[3 + self.joint]
+        pose_objective = chain.__class__ is not ChainPass
+        _, b, c, prismatic = (chain.position if pose_objective else chain).joint_terms[joint]
+        reach = self._max_move[1] if prismatic else self._max_move[0]  # type: ignore[index]
+        low, high = max(self.lower, angle - reach), min(self.upper, angle + reach)
+        if low > high:
+            return None
+        if pose_objective:  # no closed form
+            value = golden_minimiser(lambda t: chain.joint_distance_mm(joint, t), low, high)
+        elif prismatic:
+            value = prismatic_minimiser(b, low, high)
+        else:
+            value = revolute_minimiser(b, c, angle, low, high)
+        found = self._free_size(key, value - angle, lambda d: _with_joint(key, joint, angle + d),
+                                lambda d: chain.joint_distance_mm(joint, angle + d), f_obj_mm - IMPROVEMENT_MM)
+        if found is None or found[0] == 0.0:
+            return None
+        size, f = found
+        return ("MoveUp" if size > 0 else "MoveDown"), f, abs(size)
+
+    def columns(self, key):
+        return [list(self.kinematics.columns(key)[self.joint])]
 
 
 def _with_joint(key: tuple[float, ...], joint: int, value: float) -> tuple[float, ...]:
@@ -170,6 +247,13 @@ class BaseAgent(ContractorAgent):
 
     def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps):
         super().__init__(BASE_AGENT, kinematics, steps)
+        self._reset_obstacles()
+
+    def reset(self) -> None:
+        super().reset()
+        self._reset_obstacles()
+
+    def _reset_obstacles(self) -> None:
         self._footprint_mm: tuple[float, float] | None = None
         self._points: dict[tuple[int, int], tuple[float, float]] = {}
         self._obstacles_mm = np.zeros((0, 2))
@@ -224,6 +308,8 @@ class BaseAgent(ContractorAgent):
         return {"detour_mm": self._proposed_detour_mm}
 
     def best_move(self, chain, key, f_obj_mm):
+        if self._max_move is not None:
+            return self._exact_move(chain, key, f_obj_mm)
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
         detour = self._detour
@@ -245,3 +331,49 @@ class BaseAgent(ContractorAgent):
         """No sensed point in the footprint at `pose` nor half-way there."""
         half = ((key[0] + pose[0]) / 2, (key[1] + pose[1]) / 2, (key[2] + pose[2]) / 2)
         return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))
+
+    def _exact_move(self, chain, key, f_obj_mm):
+        """The better of the best translation along the heading and the best turn in place, each
+        within the largest move; with obstacles, f_obj counts the detour (see best_move)."""
+        x, y, theta = key[0], key[1], key[2]
+        _, max_mm, max_rad = self._max_move  # type: ignore[misc]
+        detour = self._detour
+        current = detour.detour_ahead_mm(x, y, theta) if detour is not None else 0.0
+        cos_t, sin_t = math.cos(theta), math.sin(theta)
+
+        def translated(s):
+            return x + s * cos_t, y + s * sin_t, theta
+
+        def turned(a):
+            return x, y, theta + a
+
+        pose_objective = chain.__class__ is not ChainPass
+        ex, ey, ez = chain.effector_mm
+        tx, ty, tz = self._target_mm  # type: ignore[misc]
+        if pose_objective:
+            shift = golden_minimiser(lambda s: chain.base_distance_mm(*translated(s)), -max_mm, max_mm)
+            turn = golden_minimiser(lambda a: chain.base_distance_mm(*turned(a)), -max_rad, max_rad)
+        else:
+            shift = base_translation_mm((ex - tx, ey - ty, ez - tz), theta, max_mm)
+            turn = base_turn_rad((ex - x, ey - y), (tx - x, ty - y), max_rad)
+        bar = f_obj_mm - IMPROVEMENT_MM
+        best = None
+        for moves, size, pose_of in ((("Forward", "Backward"), shift, translated), (("TurnLeft", "TurnRight"), turn, turned)):
+            def f(d, pose_of=pose_of):
+                pose = pose_of(d)
+                value = chain.base_distance_mm(*pose)
+                return value if detour is None else value + detour.detour_ahead_mm(*pose) - current
+
+            def moved(d, pose_of=pose_of):
+                return (*pose_of(d), *key[3:])
+
+            found = None if size == 0.0 else self._free_size(key, size, moved, f, bar)
+            if found is not None and (self._footprint_mm is None or self._free(key, pose_of(found[0]))):
+                best, bar = (moves[0] if found[0] > 0 else moves[1], found[1], abs(found[0])), found[1] - IMPROVEMENT_MM
+                if detour is not None:
+                    self._proposed_detour_mm = detour.detour_ahead_mm(*pose_of(found[0]))
+        return best
+
+    def columns(self, key):
+        columns = self.kinematics.columns(key)
+        return [list(columns[-2]), list(columns[-1])]

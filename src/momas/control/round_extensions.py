@@ -7,6 +7,7 @@ these objects, with its own small interface (see its module):
   policy      control/step_policy.py         StepPolicy (fixed | halving | fuzzy | adaptive)
   escapes     control/escape.py              Escapes, or None
   obstacles   control/obstacle_awareness.py  ObstacleAwareness, or None
+  composition control/composition.py         Composition (rounds that accept several proposals), or None
 The thesis's task is a static target, the position objective, the fixed policy, and no others.
 """
 
@@ -15,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from momas.control.collision import task_checker
+from momas.control.composition import Composition
 from momas.control.escape import Escapes, escapes_for
 from momas.control.objective import Objective, objective_for
 from momas.control.obstacle_awareness import ObstacleAwareness, obstacle_awareness
@@ -32,6 +35,7 @@ class RoundExtensions:
     policy: StepPolicy
     escapes: Escapes | None = None
     obstacles: ObstacleAwareness | None = None
+    composition: Composition | None = None
 
 
 def round_extensions(task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
@@ -42,4 +46,13 @@ def round_extensions(task: Task, roster: tuple[str, ...], kinematics: Incrementa
         objective_for(task, kinematics),
         step_policy(task.step_policy, task.steps, task.min_steps or task.steps, roster),
         escapes_for(task, robot),
-        obstacle_awareness(task, system_terms))
+        obstacle_awareness(task, system_terms),
+        composition_for(task, roster, kinematics))
+
+
+def composition_for(task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics) -> Composition | None:
+    """The composed rounds of the `composed` policy (never in thesis mode; position objective, no floor
+    obstacles: see control/composition.py), else None."""
+    if task.step_policy != "composed" or task.mode.thesis or task.target_rotation is not None or task.obstacles:
+        return None
+    return Composition(kinematics, roster, task_checker(task))

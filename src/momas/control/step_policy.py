@@ -12,6 +12,13 @@
   grows that step (x GROW_FACTOR), one that proposes the opposite move halves it, one that REFUSEs
   for lack of an improving move halves its steps; a round in which nobody improves halves every
   step, as halving does. The steps grow back after a target moves away, which halving cannot do.
+- `exact`: no footsteps: each agent proposes the exact minimiser of f_obj along its own coordinate
+  (control/best_move.py), at most MAX_MOVE per round, the size in its PROPOSE's "step"; the CFP
+  says so (`"moves": "exact"`, `"max_move"`). One proposal accepted per round, as in the thesis.
+- `composed`: the exact proposals, carrying the agents' Jacobian columns (`"columns": true` in the
+  CFP), and rounds that may accept several of them: the supervisor composes a damped least-squares
+  move over the proposers' columns and accepts it when the forward model shows it improves more than
+  the best single proposal (control/composition.py).
 
 An adaptive policy puts the current steps in the INFORM content, as `"steps": {agent: [joint_rad,
 base_translation_mm, base_rotation_rad]}`, so that agents in other processes learn them from the
@@ -28,7 +35,9 @@ from dataclasses import replace
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 
-STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
+STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
+# The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
+MAX_MOVE = Footsteps(0.5, 500.0, 0.5)
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 _INFERENCE_LOCK = threading.Lock()
@@ -83,6 +92,14 @@ class StepPolicy:
 
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]
+
+    def move_steps(self, proposal: ACLMessage) -> Footsteps:
+        """The steps an accepted `proposal` is executed with (its agent's current steps)."""
+        return self._steps[proposal.sender]
+
+    def cfp_terms(self) -> dict:
+        """What the CFP carries for this policy: nothing (the thesis's CFP)."""
+        return {}
 
     def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
         return False
@@ -209,6 +226,35 @@ class AdaptivePolicy(StepPolicy):
         return False
 
 
+class ExactPolicy(StepPolicy):
+    """No footsteps: every proposal carries its own size (the exact minimiser along the agent's coordinate)."""
+
+    name = "exact"
+    columns = False
+
+    def move_steps(self, proposal):
+        return sized(proposal.content["step"], self.initial.prismatic_joints)
+
+    def cfp_terms(self):
+        terms = {"moves": "exact", "max_move": [MAX_MOVE.joint_rad, MAX_MOVE.base_translation_mm,
+                                                MAX_MOVE.base_rotation_rad]}
+        if self.columns:
+            terms["columns"] = True
+        return terms
+
+
+class ComposedPolicy(ExactPolicy):
+    """The exact proposals with the agents' Jacobian columns, for the composed rounds (control/composition.py)."""
+
+    name = "composed"
+    columns = True
+
+
+def sized(size: float, prismatic_joints: frozenset[int]) -> Footsteps:
+    """Footsteps that move any coordinate by `size` (rad or mm): one proposal's exact move."""
+    return Footsteps(size, size, size, prismatic_joints)
+
+
 def _scaled_field(steps: Footsteps, field: str, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
     """`steps` with the one step `field` times `factor`, clamped to [low, high]."""
     value = min(max(getattr(steps, field) * factor, getattr(low, field)), getattr(high, field))
@@ -247,5 +293,6 @@ def _fuzzy_system():
 
 def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
     """The policy called `name` (one of STEP_POLICIES)."""
-    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy}
+    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy,
+             "exact": ExactPolicy, "composed": ComposedPolicy}
     return kinds[name](initial, minimum, roster)

@@ -56,6 +56,14 @@ _IDLE, _AWAITING_TARGET, _AWAITING_PROPOSALS, _FINISHED = (
     RoundPhase.IDLE, RoundPhase.AWAITING_TARGET, RoundPhase.AWAITING_PROPOSALS, RoundPhase.FINISHED)
 
 
+def _part_of(key: tuple[float, ...], part: str) -> tuple[float, ...]:
+    """The coordinates of `part` (base: x, y, theta; jointk: q_k) in state `key`."""
+    if part == BASE_AGENT:
+        return key[:3]
+    index = 2 + int(part.removeprefix("joint"))
+    return key[index:index + 1]
+
+
 class Supervisor:
     """Runs one task over a roster of contractor names (in tie-breaking order).
 
@@ -105,7 +113,8 @@ class Supervisor:
         self._inform_terms = tuple(add for add in (self.policy.add_inform_terms if self._adaptive else None,
                                                    obstacles.add_inform_terms if obstacles else None) if add)
         self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {}),
-                           **scene_terms(task)}
+                           **scene_terms(task), **self.policy.cfp_terms()}
+        self._composition = ext.composition
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
         self._stop_status: str | None = None  # set by request_stop: the status the task ends with
@@ -264,6 +273,12 @@ class Supervisor:
             if repeat or self._escape():
                 return self._next_round()
             return self._finish("stalled")
+        composition = self._composition
+        if composition is not None and len(proposers) > 1:
+            composed = composition.compose(self.robot.key, self.target.target_mm, answers, proposers,
+                                           best.content["f_obj_mm"] - IMPROVEMENT_MM)
+            if composed is not None:
+                return self._accept_composed(composed, proposers, answers, round_no, call)
         winner, move = best.sender, best.content["move"]
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (winner,), self.conversation_id,
                           {"round": round_no, "move": move}, in_reply_to=call)]
@@ -273,7 +288,7 @@ class Supervisor:
                                   {"round": round_no}, in_reply_to=call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
         # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
-        after = self.robot.execute(winner, move, self.policy.steps_of(winner))
+        after = self.robot.execute(winner, move, self.policy.move_steps(best))
         if self._obstacles is not None:
             self._obstacles.after_move(best.content)
         if after == before:
@@ -282,12 +297,40 @@ class Supervisor:
             self._record(round_no)
         if self._adaptive:
             self.policy.after_round(answers, f_before_mm, True)
+        return self._after_move(out)
+
+    def _after_move(self, out: list[ACLMessage]) -> list[ACLMessage]:
+        """After an executed move: the tracking or escape bookkeeping, then the next round."""
         if self.target.tracks:
             self._track()
         elif self._escapes is not None and self._escapes.crawling(self.rounds, self._f_obj_mm):
             self._escape()
         out.extend(self._next_round())
         return out
+
+    def _accept_composed(self, composed, proposers: list[str], answers: dict[str, ACLMessage], round_no: int,
+                         call: str | None) -> list[ACLMessage]:
+        """A composed move (control/composition.py): ACCEPT_PROPOSAL to each proposer that moves, with
+        its moves, REJECT_PROPOSAL to the other proposers; the robot executes the moves in order."""
+        moves = composed.moves
+        out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (name,), self.conversation_id,
+                          {"round": round_no, "moves": [list(part) for part in moves[name]]}, in_reply_to=call)
+               for name in proposers if name in moves]
+        rejected = tuple(name for name in proposers if name not in moves)
+        if rejected:
+            out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, rejected, self.conversation_id,
+                                  {"round": round_no}, in_reply_to=call))
+        sized = self._composition.sized  # type: ignore[union-attr]
+        start = self.robot.key
+        for name, parts in moves.items():
+            before = self.robot.key
+            for move, size in parts:
+                after = self.robot.execute(name, move, sized(size))
+            if _part_of(after, name) == _part_of(before, name) != _part_of(self._composition.executed(before, {name: parts}), name):  # type: ignore[union-attr]
+                self._mark_failed(name, round_no)  # the state feedback shows that this part did not move
+        if self.robot.key != start:
+            self._record(round_no)
+        return self._after_move(out)
 
     def _record(self, iteration: int) -> None:
         """Append the robot's state to the trace; f_obj of that state."""

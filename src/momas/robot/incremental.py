@@ -86,6 +86,7 @@ class IncrementalKinematics:
         self._last_pose: PosePass | None = None
         self.fixed_rotations = tuple(np.array(frame.fixed_mm)[:3, :3] for frame in model.frames)
         self._target_transposed: tuple[tuple, np.ndarray] | None = None  # (R_A as given, R_A^T)
+        self._last_columns: tuple[tuple[float, ...], tuple] | None = None  # (state key, its columns)
 
     def chain_pass(self, state_key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
         """The decomposition for `state_key` = (x_mm, y_mm, theta_rad, q1, ..., qn) (rad or mm)."""
@@ -107,6 +108,51 @@ class IncrementalKinematics:
             return last
         last = self._last_pose = _pose_pass(self, state_key, target_mm, target_rotation, weight_mm_per_deg)
         return last
+
+    def columns(self, state_key: tuple[float, ...]) -> tuple[tuple[float, float, float], ...]:
+        """The effector's sensitivities at `state_key`, world frame R_A, remembered: for each joint k,
+        d effector / d q_k (mm per rad, or mm per mm for a prismatic joint), then the base's
+        d effector / d s along its heading (mm per mm) and d effector / d theta turning in place
+        (mm per rad): n + 2 columns of the position Jacobian."""
+        last = self._last_columns
+        if last is not None and (last[0] is state_key or last[0] == state_key):
+            return last[1]
+        bx, by, bt = state_key[0], state_key[1], state_key[2]
+        cb, sb = math.cos(bt), math.sin(bt)
+        # The current frame in the world: rotation rows (a, b, c) and origin o.
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = cb, -sb, 0.0, sb, cb, 0.0, 0.0, 0.0, 1.0
+        ox, oy, oz = bx, by, 0.0
+        axes = []
+        for r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz, index, prismatic in self._steps:
+            ox, oy, oz = (a00 * tx + a01 * ty + a02 * tz + ox, a10 * tx + a11 * ty + a12 * tz + oy,
+                          a20 * tx + a21 * ty + a22 * tz + oz)
+            a00, a01, a02, a10, a11, a12, a20, a21, a22 = (
+                a00 * r00 + a01 * r10 + a02 * r20, a00 * r01 + a01 * r11 + a02 * r21, a00 * r02 + a01 * r12 + a02 * r22,
+                a10 * r00 + a11 * r10 + a12 * r20, a10 * r01 + a11 * r11 + a12 * r21, a10 * r02 + a11 * r12 + a12 * r22,
+                a20 * r00 + a21 * r10 + a22 * r20, a20 * r01 + a21 * r11 + a22 * r21, a20 * r02 + a21 * r12 + a22 * r22)
+            q = state_key[index]
+            axes.append((a02, a12, a22, ox, oy, oz, prismatic))
+            if prismatic:
+                ox, oy, oz = ox + q * a02, oy + q * a12, oz + q * a22
+            else:
+                c, s = math.cos(q), math.sin(q)
+                a00, a01, a10, a11, a20, a21 = (a00 * c + a01 * s, a01 * c - a00 * s, a10 * c + a11 * s,
+                                                a11 * c - a10 * s, a20 * c + a21 * s, a21 * c - a20 * s)
+        ux, uy, uz = self._tool_mm
+        ex, ey, ez = (a00 * ux + a01 * uy + a02 * uz + ox, a10 * ux + a11 * uy + a12 * uz + oy,
+                      a20 * ux + a21 * uy + a22 * uz + oz)
+        columns: list = [None] * self._n_joints
+        for (zx, zy, zz, px, py, pz, prismatic), step in zip(axes, self._steps):
+            if prismatic:
+                columns[step[12] - 3] = (zx, zy, zz)
+            else:
+                dx, dy, dz = ex - px, ey - py, ez - pz
+                columns[step[12] - 3] = (zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx)
+        columns.append((cb, sb, 0.0))
+        columns.append((by - ey, ex - bx, 0.0))
+        result = tuple(columns)
+        self._last_columns = (state_key, result)
+        return result
 
     def transposed(self, target_rotation: tuple[tuple[float, ...], ...]) -> np.ndarray:
         """R_A^T of a target rotation, computed once per target."""

@@ -1,0 +1,194 @@
+"""Composed rounds: a round that may accept several proposals (the `composed` step policy).
+
+Under the composed policy every PROPOSE carries the proposer's Jacobian columns (control/agents.py):
+the effector's sensitivity to its coordinates, world frame. When a round closes with at least two
+proposals, the supervisor composes from them one joint move: the damped least-squares step
+
+    dq = J^T (J J^T + lambda^2 I)^-1 (target - effector)
+
+over the proposers' columns J (3 x m; mm per rad, mm per mm), scaled down as a whole so that no
+coordinate moves more than the largest move per round (step_policy.MAX_MOVE), each joint then held
+within its limits. It checks the move with its forward model (the f_obj after it; with 3-D obstacles
+the collision check along it, the move halved until free, at most FREE_HALVINGS times) and accepts
+it when it lowers f_obj more than the best single proposal: ACCEPT_PROPOSAL to each proposer whose
+coordinate moves (content: its "moves", [[move, size], ...]), REJECT_PROPOSAL to the other proposers.
+Parts the supervisor knows to be broken do not propose; a silently broken part's share is not
+executed by the robot, and the next round starts from the measured state (the closed loop).
+
+The damping adapts as in Levenberg-Marquardt: lambda^2 starts at LAMBDA2_START (mm^2), is divided
+by LAMBDA2_FACTOR after an accepted composed move (down to LAMBDA2_MIN) and multiplied by it after
+a rejected one (up to LAMBDA2_MAX). Not used with the pose objective (the columns are the position's)
+nor with floor obstacles (their f_obj counts the base's detour): those rounds accept one proposal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from momas.acl.message import ACLMessage
+from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
+from momas.control.collision import CollisionChecker
+from momas.control.moves import BASE_AGENT, Footsteps, apply_move
+from momas.control.step_policy import MAX_MOVE
+from momas.robot.incremental import IncrementalKinematics
+
+import os
+TRANSLATION_UNIT_MM = float(os.environ.get("TU", "1000"))
+LAMBDA2_START = float(os.environ.get("L0", "1"))  # mm^2
+LAMBDA2_MIN = 1e-6
+LAMBDA2_MAX = 1e8
+LAMBDA2_FACTOR = float(os.environ.get("LF", "10"))
+ATTEMPTS = int(os.environ.get("AT", "3"))
+MIN_SIZE = 1e-12  # rad or mm: a smaller share of the composed move is left out (a no-op in floating point)
+_JOINT_MOVES = ("MoveUp", "MoveDown")
+_BASE_MOVES = (("Forward", "Backward"), ("TurnLeft", "TurnRight"))
+
+
+@dataclass(frozen=True, slots=True)
+class ComposedMove:
+    """A composed move: per moving agent its moves [(move, size)], the state after them, f_obj there (mm)."""
+
+    moves: dict[str, list[tuple[str, float]]]
+    key: tuple[float, ...]
+    f_obj_mm: float
+
+
+class Composition:
+    """Composes, checks and adapts the damped least-squares move of a round (see the module docstring)."""
+
+    def __init__(self, kinematics: IncrementalKinematics, roster: tuple[str, ...], checker: CollisionChecker | None):
+        self.kinematics = kinematics
+        model = kinematics.model
+        self._prismatic = model.prismatic_joints
+        self._limits = {name: (spec.lower, spec.upper, spec.prismatic)
+                        for name, spec in zip(roster, model.joints)}
+        self._checker = checker
+        self.lambda2 = LAMBDA2_START
+
+    def reset(self) -> None:
+        self.lambda2 = LAMBDA2_START
+
+    def compose(self, key: tuple[float, ...], target_mm: tuple[float, float, float],
+                answers: dict[str, ACLMessage], proposers: list[str], bar_mm: float) -> ComposedMove | None:
+        """The composed move of `proposers` from state `key` if its f_obj is below `bar_mm` (the best
+        single proposal's f_obj less IMPROVEMENT_MM), else None. A move that fails is tried again with
+        LAMBDA2_FACTOR times more damping, ATTEMPTS times in all; the damping found is kept for the
+        next round (divided by LAMBDA2_FACTOR when the first attempt succeeds)."""
+        coordinates = []  # (agent, index among its columns, column in the problem's units, the unit)
+        for name in proposers:
+            for index, column in enumerate(answers[name].content["columns"]):
+                unit = self._unit(name, index)
+                coordinates.append((name, index, [v * unit for v in column], unit))
+        ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
+        error = (target_mm[0] - ex, target_mm[1] - ey, target_mm[2] - ez)
+        for attempt in range(ATTEMPTS):
+            found = self._checked(key, self._step(key, coordinates, error), target_mm, bar_mm)
+            if found is not None:
+                if attempt == 0:
+                    self.lambda2 = max(self.lambda2 / LAMBDA2_FACTOR, LAMBDA2_MIN)
+                return found
+            self.lambda2 = min(self.lambda2 * LAMBDA2_FACTOR, LAMBDA2_MAX)
+        return None
+
+    def _step(self, key: tuple[float, ...], coordinates: list, error: tuple[float, float, float]) -> dict:
+        """The damped least-squares moves {agent: [(move, size)]} with the current damping: the joints at
+        a limit that the step would push beyond it left out, the whole scaled to the largest move per
+        round, each joint then held within its limits."""
+        for _ in range(len(coordinates)):
+            sizes = [size * unit for size, (_, _, _, unit) in zip(
+                _damped_least_squares([c for _, _, c, _ in coordinates], error, self.lambda2), coordinates)]
+            kept = [c for c, size in zip(coordinates, sizes) if not self._blocked(key, c[0], size)]
+            if len(kept) == len(coordinates):
+                break
+            coordinates = kept
+        else:
+            return {}
+        scale = 1.0
+        for (name, index, _, _), size in zip(coordinates, sizes):
+            reach = self._reach(name, index)
+            if abs(size) * scale > reach:
+                scale = reach / abs(size)
+        moves: dict[str, list[tuple[str, float]]] = {}
+        for (name, index, _, _), size in zip(coordinates, sizes):
+            size *= scale
+            if name != BASE_AGENT:
+                low, high, _ = self._limits[name]
+                value = key[2 + int(name.removeprefix("joint"))]
+                size = min(max(value + size, low), high) - value
+                names = _JOINT_MOVES
+            else:
+                names = _BASE_MOVES[index]
+            if abs(size) > MIN_SIZE:
+                moves.setdefault(name, []).append((names[0] if size > 0 else names[1], abs(size)))
+        return moves
+
+    def _checked(self, key: tuple[float, ...], moves: dict, target_mm: tuple[float, float, float],
+                 bar_mm: float) -> ComposedMove | None:
+        """`moves` as a ComposedMove if the forward model shows f_obj below `bar_mm` after them (with 3-D
+        obstacles: halved until the collision check lets them through, at most FREE_HALVINGS times)."""
+        if not moves:
+            return None
+        for _ in range(FREE_HALVINGS + 1):
+            after = self.executed(key, moves)
+            if self._checker is None or self._checker.move_free(key, after):
+                f = self.kinematics.chain_pass(after, target_mm).distance_mm
+                return ComposedMove(moves, after, f) if f < bar_mm else None
+            moves = {name: [(move, size / 2) for move, size in parts] for name, parts in moves.items()}
+        return None
+
+    def executed(self, key: tuple[float, ...], moves: dict[str, list[tuple[str, float]]]) -> tuple[float, ...]:
+        """The state after `moves`, executed in order as the robot executes them."""
+        for name, parts in moves.items():
+            for move, size in parts:
+                key = apply_move(key, name, move, self.sized(size))
+        return key
+
+    def sized(self, size: float) -> Footsteps:
+        return Footsteps(size, size, size, self._prismatic)
+
+    def _blocked(self, key: tuple[float, ...], name: str, size: float) -> bool:
+        """Joint `name` is at a limit and `size` would take it beyond."""
+        if name == BASE_AGENT:
+            return False
+        low, high, _ = self._limits[name]
+        value = key[2 + int(name.removeprefix("joint"))]
+        return (size > 0 and value >= high - LIMIT_SLACK_RAD) or (size < 0 and value <= low + LIMIT_SLACK_RAD)
+
+    def _unit(self, name: str, index: int) -> float:
+        """The size of one unit of a coordinate in the least-squares problem: a translation (the base's, a
+        prismatic joint's) counts in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian."""
+        if (name == BASE_AGENT and index == 0) or (name != BASE_AGENT and self._limits[name][2]):
+            return TRANSLATION_UNIT_MM
+        return 1.0
+
+    def _reach(self, name: str, index: int) -> float:
+        if name == BASE_AGENT:
+            return MAX_MOVE.base_translation_mm if index == 0 else MAX_MOVE.base_rotation_rad
+        return MAX_MOVE.base_translation_mm if self._limits[name][2] else MAX_MOVE.joint_rad
+
+
+def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:
+    """dq = J^T (J J^T + lambda2 I)^-1 error, J's columns given (3-vectors); 3 x 3 solved by Cramer's rule."""
+    m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+    for x, y, z in columns:
+        m00 += x * x
+        m01 += x * y
+        m02 += x * z
+        m11 += y * y
+        m12 += y * z
+        m22 += z * z
+    m00 += lambda2
+    m11 += lambda2
+    m22 += lambda2
+    c00 = m11 * m22 - m12 * m12
+    c01 = m02 * m12 - m01 * m22
+    c02 = m01 * m12 - m02 * m11
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    c11 = m00 * m22 - m02 * m02
+    c12 = m01 * m02 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    e0, e1, e2 = error
+    y0 = (c00 * e0 + c01 * e1 + c02 * e2) / det
+    y1 = (c01 * e0 + c11 * e1 + c12 * e2) / det
+    y2 = (c02 * e0 + c12 * e1 + c22 * e2) / det
+    return [x * y0 + y * y1 + z * y2 for x, y, z in columns]
