@@ -32,13 +32,16 @@ from momas.control.moves import BASE_AGENT, Footsteps, apply_move
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 
-import os
-TRANSLATION_UNIT_MM = float(os.environ.get("TU", "1000"))
-LAMBDA2_START = float(os.environ.get("L0", "1"))  # mm^2
+# One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
+# as much as a joint's radian (measured: 300 mm reaches as many random targets as 200 mm in fewer rounds,
+# 1000 mm has a long tail).
+TRANSLATION_UNIT_MM = 300.0
+LAMBDA2_START = 1.0  # mm^2
 LAMBDA2_MIN = 1e-6
 LAMBDA2_MAX = 1e8
-LAMBDA2_FACTOR = float(os.environ.get("LF", "10"))
-ATTEMPTS = int(os.environ.get("AT", "3"))
+LAMBDA2_FACTOR = 3.0
+ATTEMPTS = 3  # tries of a round's composed move, each BACKTRACK times the last
+BACKTRACK = 0.3
 MIN_SIZE = 1e-12  # rad or mm: a smaller share of the composed move is left out (a no-op in floating point)
 _JOINT_MOVES = ("MoveUp", "MoveDown")
 _BASE_MOVES = (("Forward", "Backward"), ("TurnLeft", "TurnRight"))
@@ -69,11 +72,13 @@ class Composition:
         self.lambda2 = LAMBDA2_START
 
     def compose(self, key: tuple[float, ...], target_mm: tuple[float, float, float],
-                answers: dict[str, ACLMessage], proposers: list[str], bar_mm: float) -> ComposedMove | None:
-        """The composed move of `proposers` from state `key` if its f_obj is below `bar_mm` (the best
-        single proposal's f_obj less IMPROVEMENT_MM), else None. A move that fails is tried again with
-        LAMBDA2_FACTOR times more damping, ATTEMPTS times in all; the damping found is kept for the
-        next round (divided by LAMBDA2_FACTOR when the first attempt succeeds)."""
+                answers: dict[str, ACLMessage], proposers: list[str], f_obj_mm: float,
+                bar_mm: float) -> ComposedMove | None:
+        """The composed move of `proposers` from state `key` (f_obj there: `f_obj_mm`) if the forward
+        model shows f_obj below `bar_mm` after it (the best single proposal's f_obj less IMPROVEMENT_MM),
+        else None. A move that does not lower f_obj is shortened by BACKTRACK, ATTEMPTS times in all.
+        The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
+        by it otherwise (Levenberg-Marquardt)."""
         coordinates = []  # (agent, index among its columns, column in the problem's units, the unit)
         for name in proposers:
             for index, column in enumerate(answers[name].content["columns"]):
@@ -81,13 +86,16 @@ class Composition:
                 coordinates.append((name, index, [v * unit for v in column], unit))
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
         error = (target_mm[0] - ex, target_mm[1] - ey, target_mm[2] - ez)
+        step = self._step(key, coordinates, error)
         for attempt in range(ATTEMPTS):
-            found = self._checked(key, self._step(key, coordinates, error), target_mm, bar_mm)
-            if found is not None:
-                if attempt == 0:
-                    self.lambda2 = max(self.lambda2 / LAMBDA2_FACTOR, LAMBDA2_MIN)
+            found = self._checked(key, step, target_mm)
+            if attempt == 0:
+                self.lambda2 = (max(self.lambda2 / LAMBDA2_FACTOR, LAMBDA2_MIN)
+                                if found is not None and found.f_obj_mm < f_obj_mm - IMPROVEMENT_MM
+                                else min(self.lambda2 * LAMBDA2_FACTOR, LAMBDA2_MAX))
+            if found is not None and found.f_obj_mm < bar_mm:
                 return found
-            self.lambda2 = min(self.lambda2 * LAMBDA2_FACTOR, LAMBDA2_MAX)
+            step = {name: [(move, size * BACKTRACK) for move, size in parts] for name, parts in step.items()}
         return None
 
     def _step(self, key: tuple[float, ...], coordinates: list, error: tuple[float, float, float]) -> dict:
@@ -122,17 +130,15 @@ class Composition:
                 moves.setdefault(name, []).append((names[0] if size > 0 else names[1], abs(size)))
         return moves
 
-    def _checked(self, key: tuple[float, ...], moves: dict, target_mm: tuple[float, float, float],
-                 bar_mm: float) -> ComposedMove | None:
-        """`moves` as a ComposedMove if the forward model shows f_obj below `bar_mm` after them (with 3-D
-        obstacles: halved until the collision check lets them through, at most FREE_HALVINGS times)."""
+    def _checked(self, key: tuple[float, ...], moves: dict, target_mm: tuple[float, float, float]) -> ComposedMove | None:
+        """`moves` as a ComposedMove with the forward model's f_obj after them (with 3-D obstacles: halved
+        until the collision check lets them through, at most FREE_HALVINGS times, else None)."""
         if not moves:
             return None
         for _ in range(FREE_HALVINGS + 1):
             after = self.executed(key, moves)
             if self._checker is None or self._checker.move_free(key, after):
-                f = self.kinematics.chain_pass(after, target_mm).distance_mm
-                return ComposedMove(moves, after, f) if f < bar_mm else None
+                return ComposedMove(moves, after, self.kinematics.chain_pass(after, target_mm).distance_mm)
             moves = {name: [(move, size / 2) for move, size in parts] for name, parts in moves.items()}
         return None
 

@@ -37,7 +37,7 @@ from momas.control.moves import Footsteps
 
 STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
-MAX_MOVE = Footsteps(0.5, 500.0, 0.5)
+MAX_MOVE = Footsteps(1.0, 2000.0, 1.0)
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 _INFERENCE_LOCK = threading.Lock()

@@ -274,9 +274,9 @@ class Supervisor:
                 return self._next_round()
             return self._finish("stalled")
         composition = self._composition
-        if composition is not None and len(proposers) > 1:
+        if composition is not None and (len(proposers) > 1 or BASE_AGENT in proposers):  # two columns at least
             composed = composition.compose(self.robot.key, self.target.target_mm, answers, proposers,
-                                           best.content["f_obj_mm"] - IMPROVEMENT_MM)
+                                           self._f_obj_mm, best.content["f_obj_mm"] - IMPROVEMENT_MM)
             if composed is not None:
                 return self._accept_composed(composed, proposers, answers, round_no, call)
         winner, move = best.sender, best.content["move"]
