@@ -8,7 +8,8 @@ The few names a user needs (as `from mesa import Agent, Model`):
     ('reached', 75)
 
 `run` (momas.facade) takes the task schema's fields as keywords and returns a `RunResult`
-(`.to_json()`, `.to_pandas()`, `.plot()`); `TaskRequest` is the schema; `load_robot` gives a
+(`.to_json()`, `.to_pandas()`, `.plot()`); `Controller(robot, **fields).solve(target_mm)` is the same
+kept warm between targets; `TaskRequest` is the schema; `load_robot` gives a
 `RobotModel` (`.fkine(q)`, `.to_rtb()`); `run_task` and `result_json` are the lower-level API
 (momas.api). Surface units: mm, deg (mm for a prismatic joint), joints numbered from 1. The names
 load on first use, so `import momas` stays light (no numpy, pydantic, SPADE, FastAPI or matplotlib).
@@ -25,6 +26,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "run": "momas.facade",
     "RunResult": "momas.facade",
+    "Controller": "momas.facade",
     "TaskRequest": "momas.schema",
     "run_task": "momas.api",
     "result_json": "momas.result",

@@ -1,7 +1,7 @@
 # The names momas/__init__.py loads on first use, for type checkers and editors (SPEC 1 lazy loading).
 from momas.api import run_task as run_task
 from momas.errors import InvalidInput as InvalidInput
-from momas.facade import RunResult as RunResult, run as run
+from momas.facade import Controller as Controller, RunResult as RunResult, run as run
 from momas.result import result_json as result_json
 from momas.robot.catalog import load_robot as load_robot
 from momas.robot.model import RobotModel as RobotModel

@@ -65,13 +65,8 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         raise InvalidInput("target_mm: give a scenario (1..5) or a target X,Y,Z in mm")
     base = base if base is not None else (0.0, 0.0, 0.0)
     joints = tuple(joints) if joints is not None else (0.0,) * n
-    if len(joints) != n:
-        raise InvalidInput(f"joints_deg: expected {n} numbers (robot {model.name}), got {len(joints)}")
     steps = request.steps
-    for k, (q, spec) in enumerate(zip(joints, model.joints)):
-        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
-        if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    initial = initial_state(model, mode, base, joints)
     if request.fail_base and not model.base.mobile:
         raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
     for j in request.fail_joints:
@@ -84,8 +79,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     task = Task(
         model=model,
         target_mm=tuple(target),
-        initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
-                           tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
+        initial=initial,
         steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
         failed_joints=frozenset(failed),
@@ -98,6 +92,19 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     )
     _check_initial_clearance(task)
     return task
+
+
+def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tuple[float, ...]) -> RobotState:
+    """The initial state from surface units (base x, y mm and heading; joints deg, mm if prismatic),
+    each joint within its limits (InvalidInput "joints_deg: ..." otherwise)."""
+    if len(joints) != model.n_joints:
+        raise InvalidInput(f"joints_deg: expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
+    for k, (q, spec) in enumerate(zip(joints, model.joints)):
+        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
+        if not lo - 1e-9 <= q <= hi + 1e-9:
+            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    return RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
+                      tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
 
 def _check_start_is_free(obstacles: list[dict], model: RobotModel, mode, base: tuple[float, ...]) -> None:

@@ -6,6 +6,10 @@ surface units: mm, deg, joints from 1) as keywords and returns a `RunResult`: th
 `to_json()` (momas.result.result_json), `to_pandas()` (the trace as a DataFrame; needs pandas, the
 `notebook` extra) and `plot(name)` (the figures of momas.present.run_figures; needs matplotlib).
 
+`Controller(robot, **fields)` is the warm form, as an IK solver object: the task's fields resolved,
+the agents and the kinematics built once; `.solve(target_mm)` runs one task per target (direct
+runtime, the kinematic robot) and returns the same RunResult as `run`.
+
 Stability, as Mesa labels its features: the thesis's task (STABLE_FIELDS) is stable; the features
 beyond the thesis (EXPERIMENTAL_FIELDS) are experimental: their fields, results and defaults may
 still change between versions.
@@ -14,14 +18,20 @@ still change between versions.
 from __future__ import annotations
 
 import dataclasses
+import math
+import uuid
 from typing import TYPE_CHECKING, Any
 
-from momas.api import run_task
+from momas.api import build_agents, initial_state, resolve, run_task
+from momas.control.supervisor import Supervisor
+from momas.control.system_agents import system_agents
 from momas.control.task import TaskResult
 from momas.errors import InvalidInput
 from momas.optional import require
 from momas.result import result_json
+from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions
+from momas.robot.catalog import DEFAULT_ROBOT
 from momas.schema import FIELDS, TaskRequest
 from momas.sim import DEFAULT_ROBOT_BACKEND
 from momas.trace import TARGET_COLUMNS, surface_values, trace_header
@@ -105,3 +115,52 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
                       robot_backend=robot_backend)
     return RunResult.of(result)
+
+
+# Fields a Controller does not take: the target is solve's, and a moving target needs its own task.
+_PER_TARGET_FIELDS = ("scenario", "target_mm", "trajectory", "trajectory_params")
+
+
+class Controller:
+    """A controller kept warm between targets, as an inverse-kinematics solver object is.
+
+    Controller(robot="robuter_ulm", tolerance_mm=0.01) takes the task schema's fields (momas.schema,
+    surface units) except scenario, target_mm and the trajectory ones; they are checked and resolved
+    once, the agents, their kinematics and the supervisor's set-up built once. `solve(target_mm)`
+    runs one task to that target (direct runtime, kinematic robot) from the controller's initial
+    state, or from `base` / `joints_deg` if given (surface units), and returns its RunResult, the
+    same as momas.run with the same fields. Not thread-safe: one solve at a time.
+    """
+
+    def __init__(self, robot: str = DEFAULT_ROBOT, **fields: Any):
+        given = sorted(set(fields) & set(_PER_TARGET_FIELDS))
+        if given:
+            raise InvalidInput(f"{given[0]}: a Controller takes the target in solve(target_mm); "
+                               f"not allowed: {', '.join(_PER_TARGET_FIELDS)}")
+        self.request = TaskRequest(robot=robot, target_mm=(0.0, 0.0, 0.0), **fields)
+        self.task = resolve(self.request)
+        supervisor, agents = build_agents(self.task)
+        self._roster, self._kinematics = supervisor.roster, supervisor.kinematics
+        self._contractors = [agent for agent in agents if agent.name in self._roster]
+
+    def solve(self, target_mm, *, base=None, joints_deg=None) -> RunResult:
+        """Run the task to `target_mm` (X, Y, Z, world frame, mm); returns its RunResult."""
+        target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
+        if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                        for v in target):
+            raise InvalidInput(f"target_mm: must be 3 finite numbers (mm), got {target_mm!r}")
+        task = self.task
+        initial = task.initial
+        if base is not None or joints_deg is not None:
+            state = initial
+            initial = initial_state(task.model, task.mode,
+                                    tuple(base) if base is not None else
+                                    (state.base_x_mm, state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad)),
+                                    tuple(joints_deg) if joints_deg is not None else
+                                    tuple(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)))
+        task = dataclasses.replace(task, target_mm=tuple(float(v) for v in target), initial=initial)
+        for agent in self._contractors:
+            agent.reset()
+        supervisor = Supervisor(task, self._roster, self._kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
+        run_direct(supervisor, [*self._contractors, *system_agents(task)])
+        return RunResult.of(supervisor.result("direct"))
