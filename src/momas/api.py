@@ -38,7 +38,8 @@ from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions, check_options
 from momas.scenarios import thesis_scenario
 from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
-                          DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest)
+                          DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEP_POLICY, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM,
+                          TaskRequest)
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
 
@@ -137,8 +138,9 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
 def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_faults: bool,
                     target: tuple[float, ...], prismatic: frozenset[int]) -> dict[str, Any]:
     """The Task fields of the features beyond the thesis, checked together (InvalidInput names the field)."""
-    extras: dict[str, Any] = {"step_policy": request.step_policy, "escapes": request.escapes, "seed": request.seed}
-    if request.step_policy != "fixed" or request.min_steps is not None:
+    policy = request.step_policy or ("fixed" if mode.thesis else DEFAULT_STEP_POLICY)
+    extras: dict[str, Any] = {"step_policy": policy, "escapes": request.escapes, "seed": request.seed}
+    if policy != "fixed" or request.min_steps is not None:
         minimum = request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS
         for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
             if not 0 < low <= high:

@@ -40,6 +40,7 @@ from momas.scenarios import THESIS_SCENARIOS
 
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 DEFAULT_STEPS = (1.0, 5.0, 1.0)
+DEFAULT_STEP_POLICY = "composed"  # normal mode's (compat thesis: "fixed"); measured in docs/performance.md
 DEFAULT_TOLERANCE_MM = 1.0
 DEFAULT_MAX_ITERATIONS = 100_000
 COMPAT_MODES = ("thesis",)
@@ -105,7 +106,8 @@ class TaskRequest:
               "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
         cli="--joints", metavar="Q1,...,Qn", renamed=("joints_deg", "joints"))
     steps: PositiveTriple = _field(
-        DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg)", [1, 5, 1],
+        DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg); the exact and composed "
+                       "policies size their own moves", [1, 5, 1],
         unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
     fail_joints: Annotated[tuple[Annotated[Integer, Field(ge=1, le=MAX_JOINTS)], ...], *Distinct] = _field(
         (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--fail-joints",
@@ -123,9 +125,12 @@ class TaskRequest:
         DEFAULT_ROBOT, f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), or a "
                        "robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
                        f"at most {MAX_JOINTS} joints; `momas robots` lists them", "planar3", cli="--robot", metavar="NAME|PATH")
-    step_policy: Literal[STEP_POLICIES] = _field(
-        "fixed", "footsteps: fixed (the thesis), halving when no agent improves, fuzzy per agent, or adaptive "
-                 "(Rprop-like per agent: grow on repeated wins, halve on reversals)", "halving",
+    step_policy: Literal[STEP_POLICIES] | None = _field(
+        None, "how the agents size their moves: fixed footsteps (the thesis), halving when no agent improves, fuzzy "
+              "per agent, adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals), exact (each "
+              "agent proposes the exact best move along its own coordinate), or composed (exact proposals, and "
+              "rounds that may accept a damped least-squares move of several agents); not given: "
+              f"{DEFAULT_STEP_POLICY} in normal mode, fixed with compat thesis", "halving",
         cli="--step-policy")
     min_steps: PositiveTriple | None = _field(
         None, "smallest footsteps of halving/fuzzy/adaptive, each at most its step: joint (deg), translation "

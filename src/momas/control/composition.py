@@ -23,12 +23,13 @@ nor with floor obstacles (their f_obj counts the base's detour): those rounds ac
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from momas.acl.message import ACLMessage
 from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
 from momas.control.collision import CollisionChecker
-from momas.control.moves import BASE_AGENT, Footsteps, apply_move
+from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 
@@ -45,6 +46,8 @@ BACKTRACK = 0.3
 MIN_SIZE = 1e-12  # rad or mm: a smaller share of the composed move is left out (a no-op in floating point)
 _JOINT_MOVES = ("MoveUp", "MoveDown")
 _BASE_MOVES = (("Forward", "Backward"), ("TurnLeft", "TurnRight"))
+_POSITIVE = frozenset(("Forward", "TurnLeft"))
+_TRANSLATIONS = frozenset(("Forward", "Backward"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,11 +146,22 @@ class Composition:
         return None
 
     def executed(self, key: tuple[float, ...], moves: dict[str, list[tuple[str, float]]]) -> tuple[float, ...]:
-        """The state after `moves`, executed in order as the robot executes them."""
+        """The state after `moves`, executed in order as the robot executes them (control/moves.py:
+        a joint adds its size, the base translates along its heading, then turns)."""
+        new = list(key)
         for name, parts in moves.items():
-            for move, size in parts:
-                key = apply_move(key, name, move, self.sized(size))
-        return key
+            if name == BASE_AGENT:
+                for move, size in parts:
+                    signed = size if move in _POSITIVE else -size
+                    if move in _TRANSLATIONS:
+                        new[0] += signed * math.cos(new[2])
+                        new[1] += signed * math.sin(new[2])
+                    else:
+                        new[2] += signed
+            else:
+                move, size = parts[0]
+                new[2 + int(name[5:])] += size if move == "MoveUp" else -size
+        return tuple(new)
 
     def sized(self, size: float) -> Footsteps:
         return Footsteps(size, size, size, self._prismatic)

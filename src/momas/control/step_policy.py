@@ -38,6 +38,7 @@ from momas.control.moves import Footsteps
 STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
 MAX_MOVE = Footsteps(1.0, 2000.0, 1.0)
+EXACT_POLICIES = ("exact", "composed")  # the policies whose agents size their own moves
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 _INFERENCE_LOCK = threading.Lock()

@@ -323,10 +323,10 @@ class Supervisor:
         sized = self._composition.sized  # type: ignore[union-attr]
         start = self.robot.key
         for name, parts in moves.items():
-            before = self.robot.key
             for move, size in parts:
                 after = self.robot.execute(name, move, sized(size))
-            if _part_of(after, name) == _part_of(before, name) != _part_of(self._composition.executed(before, {name: parts}), name):  # type: ignore[union-attr]
+            # Each part moves its own coordinates: composed.key has them as predicted.
+            if _part_of(after, name) == _part_of(start, name) != _part_of(composed.key, name):
                 self._mark_failed(name, round_no)  # the state feedback shows that this part did not move
         if self.robot.key != start:
             self._record(round_no)

@@ -77,7 +77,7 @@ class RunSpec:
     tolerance_mm: float = default_of("tolerance_mm")
     max_iterations: int = default_of("max_iterations")
     robot: str = default_of("robot")
-    step_policy: str = default_of("step_policy")
+    step_policy: str = "fixed"  # a sweep compares footsteps: the thesis's fixed ones unless told
     runtime: str = "direct"
     runtime_options: RuntimeOptions | None = None
 

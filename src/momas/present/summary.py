@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+from momas.control.step_policy import EXACT_POLICIES, MAX_MOVE
 from momas.control.task import TaskResult
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
@@ -70,7 +73,9 @@ def summary_text(data: dict) -> str:
 def _beyond_thesis_lines(data: dict) -> list[str]:
     """Summary lines of the features beyond the thesis, when they are on."""
     lines = []
-    if "step_policy" in data:
+    if data.get("step_policy") in EXACT_POLICIES:
+        lines.append(f"  policy     {data['step_policy']} (exact moves, at most {_max_move_text()} per round)")
+    elif "step_policy" in data:
         lines.append(f"  policy     {data['step_policy']} (min steps {', '.join(f'{v:g}' for v in data['min_steps'])})")
     if "escapes" in data:
         e = data["escapes"]
@@ -102,3 +107,8 @@ def _lost_text(lost: dict) -> str:
 
 def _detected_text(detected: list[dict]) -> str:
     return ", ".join(f"{d['part']} in round {d['round']}" for d in detected) or "none"
+
+
+def _max_move_text() -> str:
+    return (f"{math.degrees(MAX_MOVE.joint_rad):.3g} deg a joint, {MAX_MOVE.base_translation_mm:g} mm, "
+            f"{math.degrees(MAX_MOVE.base_rotation_rad):.3g} deg a turn")

@@ -256,7 +256,7 @@ def describe(body: TaskBody) -> str:
     parts = [what, "steps (" + ", ".join(f"{v:g}" for v in body.steps) + ")"]
     if body.robot != DEFAULT_ROBOT:
         parts.insert(0, f"robot {body.robot}")
-    if body.step_policy != "fixed":
+    if body.step_policy not in (None, "fixed"):
         parts.append(f"{body.step_policy} footsteps")
     if body.fail_joints:
         parts.append("joints " + ",".join(map(str, body.fail_joints)) + " broken")
