@@ -20,7 +20,7 @@ def test_adaptive_steps_reach_a_hundredth_of_a_mm_on_the_five_scenarios(policy):
         result = run_task(TaskRequest(scenario=scenario, step_policy=policy, **ADAPTIVE))
         assert result.status == "reached" and result.final.error_mm < 0.01, scenario
         assert result.rounds <= 150, scenario
-        fixed = run_task(TaskRequest(scenario=scenario, tolerance_mm=0.01))
+        fixed = run_task(TaskRequest(scenario=scenario, step_policy="fixed", tolerance_mm=0.01))
         assert fixed.final.error_mm > 0.1  # the thesis's fixed steps stall far above
 
 

@@ -83,10 +83,12 @@ class Composition:
         The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
         by it otherwise (Levenberg-Marquardt)."""
         coordinates = []  # (agent, index among its columns, column in the problem's units, the unit)
-        for name in proposers:
-            for index, column in enumerate(answers[name].content["columns"]):
+        for name in proposers:  # a proposal without columns (an agent of another make) takes no part
+            for index, column in enumerate(answers[name].content.get("columns", ())):
                 unit = self._unit(name, index)
                 coordinates.append((name, index, [v * unit for v in column], unit))
+        if len(coordinates) < 2:
+            return None
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
         error = (target_mm[0] - ex, target_mm[1] - ey, target_mm[2] - ez)
         step = self._step(key, coordinates, error)
