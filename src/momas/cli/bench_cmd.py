@@ -9,6 +9,7 @@ from momas.cli.args import integer, ints
 from momas.cli.robot_options import add_robot_option
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options
+from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
 
 
@@ -29,6 +30,13 @@ def register(commands) -> None:
     bench.add_argument("--long-run", type=int, metavar="ROUNDS",
                        help="memory: peak resident memory of `momas run` for ROUNDS rounds, without and with --trace "
                             "(e.g. 2000000)")
+    bench.add_argument("--solve", type=integer, metavar="N",
+                       help="the warm controller (momas.Controller, the default step policy) on N seeded random "
+                            "reachable targets (base within 5 m), tolerance 0.01 mm: success, CPU time per target")
+    bench.add_argument("--policy", choices=STEP_POLICIES, default=None,
+                       help="with --solve: the step policy (default: the default)")
+    bench.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
+                       help="with --solve: these joints broken silently; the targets are reachable with them locked")
     add_load_options(bench)
     bench.set_defaults(handler=cmd_bench)
 
@@ -62,6 +70,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         data, lines = _bench_dof(args)
     elif args.long_run is not None:
         data, lines = _bench_long_run(args)
+    elif args.solve is not None:
+        data, lines = _bench_solve(args)
     else:
         data, lines = _bench_rounds(args)
     print(json.dumps(data) if args.json else "\n".join(lines))
@@ -74,6 +84,57 @@ def _repeats(args: argparse.Namespace, default: int) -> int:
     if repeats < 1:
         raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats}")
     return repeats
+
+
+SOLVE_TOLERANCE_MM = 0.01
+SOLVE_MAX_ROUNDS = 5000
+
+
+def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
+    """The warm controller on --solve N random reachable targets (seed 0), CPU time per target."""
+    import statistics
+    import time
+
+    from momas.experiments.random_targets import random_reachable_targets
+    from momas.facade import Controller
+    from momas.robot.catalog import load_robot
+
+    if args.solve < 1:
+        raise InvalidInput(f"solve: must be an integer >= 1, got {args.solve}")
+    model = load_robot(args.robot)
+    fields = {"step_policy": args.policy} if args.policy else {}
+    if args.fail_joints:
+        fields.update(fail_joints=tuple(args.fail_joints), silent_fault=True)
+    controller = Controller(args.robot, tolerance_mm=SOLVE_TOLERANCE_MM, max_iterations=SOLVE_MAX_ROUNDS, **fields)
+    targets, bases, joints = random_reachable_targets(model, args.solve, 0)
+    if args.fail_joints:  # reachable with the broken joints locked at their start (0)
+        from momas.robot.kinematics import effector_poses
+
+        joints[:, [j - 1 for j in args.fail_joints]] = 0.0
+        targets = effector_poses(model, bases, joints)[:, :3, 3]
+    controller.solve(tuple(float(v) for v in targets[0]))  # warms the caches (vertical reach)
+    times_ms, rounds, reached = [], [], 0
+    for target in targets:
+        start = time.process_time()
+        result = controller.solve(tuple(float(v) for v in target))
+        times_ms.append((time.process_time() - start) * 1000.0)
+        rounds.append(result.rounds)
+        reached += result.final.error_mm < SOLVE_TOLERANCE_MM
+    ordered = sorted(times_ms)
+    data = {"benchmark": f"warm controller, {model.name}, {args.solve} random reachable targets, "
+                         f"{SOLVE_TOLERANCE_MM:g} mm", "policy": controller.task.step_policy,
+            "fail_joints": list(args.fail_joints), "targets": args.solve, "reached": reached,
+            "reached_fraction": reached / args.solve, "median_cpu_ms": statistics.median(times_ms),
+            "p90_cpu_ms": ordered[min(len(ordered) - 1, int(0.9 * len(ordered)))],
+            "median_rounds": statistics.median(rounds), "max_rounds": max(rounds),
+            "us_per_round": sum(times_ms) * 1000.0 / max(sum(rounds), 1)}
+    return data, [
+        f"{data['benchmark']}, policy {data['policy']}"
+        + (f", joints {','.join(map(str, args.fail_joints))} broken silently" if args.fail_joints else "") + ":",
+        f"  reached {reached}/{args.solve} ({100 * data['reached_fraction']:.1f} %), median {data['median_cpu_ms']:.3f} ms"
+        f" CPU per target (p90 {data['p90_cpu_ms']:.3f} ms), median {data['median_rounds']:g} rounds"
+        f" (max {data['max_rounds']}), {data['us_per_round']:.1f} us per round",
+    ]
 
 
 def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
