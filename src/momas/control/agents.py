@@ -217,11 +217,18 @@ class JointAgent(ContractorAgent):
             value = prismatic_minimiser(b, low, high)
         else:
             value = revolute_minimiser(b, c, angle, low, high)
-        found = self._free_size(key, value - angle, lambda d: _with_joint(key, joint, angle + d),
-                                lambda d: chain.joint_distance_mm(joint, angle + d), f_obj_mm - IMPROVEMENT_MM)
-        if found is None or found[0] == 0.0:
+        if self._collision is None:  # the common case, without the closures
+            size, f = value - angle, chain.joint_distance_mm(joint, value)
+            if f >= f_obj_mm - IMPROVEMENT_MM:
+                return None
+        else:
+            found = self._free_size(key, value - angle, lambda d: _with_joint(key, joint, angle + d),
+                                    lambda d: chain.joint_distance_mm(joint, angle + d), f_obj_mm - IMPROVEMENT_MM)
+            if found is None:
+                return None
+            size, f = found
+        if size == 0.0:
             return None
-        size, f = found
         return ("MoveUp" if size > 0 else "MoveDown"), f, abs(size)
 
     def columns(self, key):
