@@ -99,7 +99,7 @@ def test_ties_within_an_agent_go_to_moveup_and_forward():
 
 
 def test_ties_between_agents_go_to_the_first_in_roster_order():
-    task = resolve(TaskRequest(scenario=1))
+    task = resolve(TaskRequest(scenario=1, step_policy="fixed"))  # the thesis's proposals
     supervisor, contractors = build_agents(task)
     messages = supervisor.start()
     assert [m.performative for m in messages] == [Performative.INFORM, Performative.CFP]

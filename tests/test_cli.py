@@ -56,7 +56,7 @@ def test_max_iterations_zero_reports_the_initial_state(table1):
 
 
 def test_round_limit():
-    code, data = run_json("--scenario", "2", "--max-iterations", "17")
+    code, data = run_json("--scenario", "2", "--step-policy", "fixed", "--max-iterations", "17")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 17
 
 
@@ -118,7 +118,7 @@ def test_joint_limits_depend_on_the_mode():
 
 def test_trace_file(tmp_path, table1):
     trace = tmp_path / "run.tsv"
-    _, data = run_json("--scenario", "2", "--trace", str(trace))
+    _, data = run_json("--scenario", "2", "--step-policy", "fixed", "--trace", str(trace))  # one agent a move
     lines = trace.read_text().splitlines()
     assert lines[0].split("\t") == ["iteration", "Q1", "Q2", "Q3", "Q4", "Q5", "Q6", "X_Base", "Y_Base",
                                     "Theta_Base", "X_E", "Y_E", "Z_E", "Error_mm"]

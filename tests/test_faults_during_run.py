@@ -22,7 +22,8 @@ def test_a_mid_run_fault_freezes_exactly_that_joint_from_that_round():
 
 def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_loop():
     # A far target: the base is the agent that wins the rounds.
-    args = ("run", "--target", "4000,0,900", "--fail-base", "--fault-at", "10", "--silent-fault", "--json")
+    args = ("run", "--target", "4000,0,900", "--fail-base", "--fault-at", "10", "--silent-fault", "--step-policy", "fixed",
+            "--json")
     proc = momas(*args)
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)

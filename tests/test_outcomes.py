@@ -41,7 +41,7 @@ class SilentInRounds:
 
 
 def run_with_silent(name, rounds, max_iterations=20):
-    supervisor, agents = build_agents(resolve(TaskRequest(scenario=1, max_iterations=max_iterations)))
+    supervisor, agents = build_agents(resolve(TaskRequest(scenario=1, step_policy="fixed", max_iterations=max_iterations)))
     agents = [SilentInRounds(a, rounds) if a.name == name else a for a in agents]
     run_direct(supervisor, agents)
     return supervisor.result("direct")
@@ -145,7 +145,7 @@ def test_every_remote_agent_down_is_degraded_and_exits_5(server):
 def test_the_xmpp_server_killed_during_a_task_exits_4_with_one_line(server):
     agents = AgentsProcess(server.options, CONTRACTORS)
     run = subprocess.Popen([str(Path(sys.executable).with_name("momas")), "run", "--scenario", "2",
-                            "--steps", "0.01,0.05,0.01", "--runtime", "spade", *server.args,
+                            "--steps", "0.01,0.05,0.01", "--step-policy", "fixed", "--runtime", "spade", *server.args,
                             "--deadline-ms", "1500", "--remote-agents", ",".join(CONTRACTORS), "--json"],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

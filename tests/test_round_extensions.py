@@ -111,7 +111,7 @@ def test_rejects_go_to_the_other_proposers_only(request_):
 
 
 def test_silent_and_refusing_contractors_are_not_rejected():
-    supervisor, _ = build_agents(resolve(TaskRequest(scenario=1)))
+    supervisor, _ = build_agents(resolve(TaskRequest(scenario=1, step_policy="fixed")))  # the thesis's proposals
     call = supervisor.start()[0].reply_with
 
     def answer(name, performative, **content):

@@ -222,7 +222,7 @@ def dof_request(n_joints: int) -> TaskRequest:
                              rng.uniform(-np.pi, np.pi, draws)])
     targets = effector_poses(model, bases, joints)[:, :3, 3]
     target = targets[np.argmax(targets[:, 2] >= DOF_TARGET_MIN_Z_MM)]
-    return TaskRequest(target_mm=tuple(float(v) for v in target), steps=DOF_STEPS, robot=model.name)
+    return TaskRequest(target_mm=tuple(float(v) for v in target), steps=DOF_STEPS, step_policy="fixed", robot=model.name)
 
 
 def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:

@@ -42,7 +42,7 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     if not scenarios or any(s not in THESIS_SCENARIOS for s in scenarios):
         raise InvalidInput(f"scenarios: must be within 1..5, got {', '.join(map(str, scenarios)) or 'none'}")
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
-    warm_up = TaskRequest(scenario=scenarios[0], steps=steps, compat=compat, robot=robot)
+    warm_up = TaskRequest(scenario=scenarios[0], steps=steps, step_policy="fixed", compat=compat, robot=robot)
     model = check_cases(warm_up, scenarios, faults)
     known = agent_results or {}
     if any((s, f) not in known for s in scenarios for f in faults):
@@ -52,7 +52,8 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     rows = []
     for scenario in scenarios:
         for fault in faults:
-            request = TaskRequest(scenario=scenario, steps=steps, compat=compat, robot=robot, **FAULTS[fault].request_fields)
+            request = TaskRequest(scenario=scenario, steps=steps, step_policy="fixed", compat=compat, robot=robot,
+                                  **FAULTS[fault].request_fields)
             if (scenario, fault) in known:
                 data = known[(scenario, fault)]
                 rows.append(_row(scenario, fault, AGENTS, data, [data["solve_s"]]))

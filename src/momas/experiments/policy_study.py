@@ -40,7 +40,7 @@ def policy_study(scenarios=THESIS_SCENARIOS) -> list[dict[str, Any]]:
             common = {"scenario": number, "tolerance_mm": GOAL_MM, **case.request_fields}
             row: dict[str, Any] = {
                 "scenario": number, "fault": case.key,
-                "fixed": _outcome(TaskRequest(steps=FIXED_STEPS, **common)),
+                "fixed": _outcome(TaskRequest(steps=FIXED_STEPS, step_policy="fixed", **common)),
                 "halving": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="halving", **common)),
                 "fuzzy": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="fuzzy", **common)),
                 "adaptive": _outcome(TaskRequest(steps=ADAPTIVE_STEPS, step_policy="adaptive", **common)),

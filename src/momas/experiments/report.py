@@ -241,7 +241,7 @@ class SweptRuns:
                     "solve_s": row.runtime_s}
         if compat == self.compat:
             self.made_here.append(f"scenario {scenario}, {FAULTS[fault].title}")
-        request = TaskRequest(scenario=scenario, steps=self.steps, compat=compat, robot=self.robot,
+        request = TaskRequest(scenario=scenario, steps=self.steps, step_policy="fixed", compat=compat, robot=self.robot,
                               tolerance_mm=self.settings.get("tolerance_mm", DEFAULT_TOLERANCE_MM),
                               max_iterations=self.settings.get("max_iterations", DEFAULT_MAX_ITERATIONS),
                               **FAULTS[fault].request_fields)

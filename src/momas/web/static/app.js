@@ -179,7 +179,7 @@ function formBody() {
     fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
     tolerance_mm: num('tolerance_mm'), max_iterations: num('max_iterations'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
-    step_policy: f.step_policy.value, escapes: num('escapes'), seed: num('seed'),
+    step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
   };
   // Optional triples: all empty means "not given" (the default); partly filled is an error below.
