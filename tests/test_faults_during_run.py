@@ -34,7 +34,8 @@ def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_
     # The base stayed where it was when the fault came; the arm went on alone.
     seen = []
     supervisor, contractors = build_agents(resolve(TaskRequest(target_mm=(4000, 0, 900), fail_base=True,
-                                                               fault_at_round=10, silent_fault=True)))
+                                                               fault_at_round=10, silent_fault=True,
+                                                               step_policy="fixed")))
     run_direct(supervisor, contractors, seen.append)
     # Detected in the first round from 10 on in which a base move was accepted (and had no effect) ...
     accepted = [m.content["round"] for m in seen
