@@ -66,8 +66,19 @@ class Composition:
         self.kinematics = kinematics
         model = kinematics.model
         self._prismatic = model.prismatic_joints
-        self._limits = {name: (spec.lower, spec.upper, spec.prismatic)
-                        for name, spec in zip(roster, model.joints)}
+        # Per (agent, index among its columns): (agent, state index or None for the base, the unit of the
+        # coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
+        # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
+        # (a joint's), (positive move, negative move)).
+        self._coordinates: dict[tuple[str, int], tuple] = {
+            (name, 0): (name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+                        MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
+                        spec.lower, spec.upper, _JOINT_MOVES)
+            for k, (name, spec) in enumerate(zip(roster, model.joints))}
+        self._coordinates[(BASE_AGENT, 0)] = (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm,
+                                              0.0, 0.0, _BASE_MOVES[0])
+        self._coordinates[(BASE_AGENT, 1)] = (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0,
+                                              _BASE_MOVES[1])
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
@@ -82,11 +93,13 @@ class Composition:
         else None. A move that does not lower f_obj is shortened by BACKTRACK, ATTEMPTS times in all.
         The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
         by it otherwise (Levenberg-Marquardt)."""
-        coordinates = []  # (agent, index among its columns, column in the problem's units, the unit)
+        coordinates = []  # (the coordinate, see __init__; its column in the problem's units)
+        known = self._coordinates
         for name in proposers:  # a proposal without columns (an agent of another make) takes no part
             for index, column in enumerate(answers[name].content.get("columns", ())):
-                unit = self._unit(name, index)
-                coordinates.append((name, index, [v * unit for v in column], unit))
+                coordinate = known[(name, index)]
+                unit = coordinate[2]
+                coordinates.append((coordinate, [v * unit for v in column]))
         if len(coordinates) < 2:
             return None
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
@@ -108,29 +121,24 @@ class Composition:
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
         for _ in range(len(coordinates)):
-            sizes = [size * unit for size, (_, _, _, unit) in zip(
-                _damped_least_squares([c for _, _, c, _ in coordinates], error, self.lambda2), coordinates)]
-            kept = [c for c, size in zip(coordinates, sizes) if not self._blocked(key, c[0], size)]
+            sizes = [size * c[2] for size, (c, _) in zip(
+                _damped_least_squares([column for _, column in coordinates], error, self.lambda2), coordinates)]
+            kept = [pair for pair, size in zip(coordinates, sizes) if not _blocked(key, pair[0], size)]
             if len(kept) == len(coordinates):
                 break
             coordinates = kept
         else:
             return {}
         scale = 1.0
-        for (name, index, _, _), size in zip(coordinates, sizes):
-            reach = self._reach(name, index)
-            if abs(size) * scale > reach:
-                scale = reach / abs(size)
+        for (c, _), size in zip(coordinates, sizes):
+            if abs(size) * scale > c[3]:
+                scale = c[3] / abs(size)
         moves: dict[str, list[tuple[str, float]]] = {}
-        for (name, index, _, _), size in zip(coordinates, sizes):
+        for ((name, index, _, _, low, high, names), _), size in zip(coordinates, sizes):
             size *= scale
-            if name != BASE_AGENT:
-                low, high, _ = self._limits[name]
-                value = key[2 + int(name.removeprefix("joint"))]
+            if index is not None:  # a joint: within its limits
+                value = key[index]
                 size = min(max(value + size, low), high) - value
-                names = _JOINT_MOVES
-            else:
-                names = _BASE_MOVES[index]
             if abs(size) > MIN_SIZE:
                 moves.setdefault(name, []).append((names[0] if size > 0 else names[1], abs(size)))
         return moves
@@ -168,25 +176,14 @@ class Composition:
     def sized(self, size: float) -> Footsteps:
         return Footsteps(size, size, size, self._prismatic)
 
-    def _blocked(self, key: tuple[float, ...], name: str, size: float) -> bool:
-        """Joint `name` is at a limit and `size` would take it beyond."""
-        if name == BASE_AGENT:
-            return False
-        low, high, _ = self._limits[name]
-        value = key[2 + int(name.removeprefix("joint"))]
-        return (size > 0 and value >= high - LIMIT_SLACK_RAD) or (size < 0 and value <= low + LIMIT_SLACK_RAD)
 
-    def _unit(self, name: str, index: int) -> float:
-        """The size of one unit of a coordinate in the least-squares problem: a translation (the base's, a
-        prismatic joint's) counts in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian."""
-        if (name == BASE_AGENT and index == 0) or (name != BASE_AGENT and self._limits[name][2]):
-            return TRANSLATION_UNIT_MM
-        return 1.0
-
-    def _reach(self, name: str, index: int) -> float:
-        if name == BASE_AGENT:
-            return MAX_MOVE.base_translation_mm if index == 0 else MAX_MOVE.base_rotation_rad
-        return MAX_MOVE.base_translation_mm if self._limits[name][2] else MAX_MOVE.joint_rad
+def _blocked(key: tuple[float, ...], coordinate: tuple, size: float) -> bool:
+    """The coordinate is a joint at a limit, and `size` would take it beyond."""
+    index = coordinate[1]
+    if index is None:
+        return False
+    value = key[index]
+    return (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD)
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:
