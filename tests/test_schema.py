@@ -100,7 +100,9 @@ def test_the_schema_defaults_are_what_momas_run_uses(schema, client):
     body = {name: prop["default"] for name, prop in schema["properties"].items() if "default" in prop}
     status = wait_done(client, client.post("/api/tasks", json={**body, "scenario": 2}).json()["id"])
     assert status["result"] == plain
-    assert (plain["iterations"], round(plain["error_mm"], 4)) == (1084, 3.4595)  # normal mode (issue 11)
+    assert plain["status"] == "reached" and plain["step_policy"] == "composed"  # normal mode's default (issue 20)
+    fixed = cli_json("--scenario", "2", "--step-policy", "fixed")
+    assert (fixed["iterations"], round(fixed["error_mm"], 4)) == (1084, 3.4595)  # the thesis's footsteps (issue 11)
 
 
 def test_the_old_web_names_are_still_accepted(client):
