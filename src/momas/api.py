@@ -38,7 +38,8 @@ from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions, check_options
 from momas.scenarios import thesis_scenario
 from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
-                          DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM, TaskRequest)
+                          DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEP_POLICY, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM,
+                          TaskRequest)
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 
 
@@ -65,13 +66,8 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         raise InvalidInput("target_mm: give a scenario (1..5) or a target X,Y,Z in mm")
     base = base if base is not None else (0.0, 0.0, 0.0)
     joints = tuple(joints) if joints is not None else (0.0,) * n
-    if len(joints) != n:
-        raise InvalidInput(f"joints_deg: expected {n} numbers (robot {model.name}), got {len(joints)}")
     steps = request.steps
-    for k, (q, spec) in enumerate(zip(joints, model.joints)):
-        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
-        if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    initial = initial_state(model, mode, base, joints)
     if request.fail_base and not model.base.mobile:
         raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
     for j in request.fail_joints:
@@ -88,8 +84,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     task = Task(
         model=model,
         target_mm=tuple(target),
-        initial=RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
-                           tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints))),
+        initial=initial,
         steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
         failed_joints=frozenset(failed),
@@ -102,6 +97,19 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     )
     _check_initial_clearance(task)
     return task
+
+
+def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tuple[float, ...]) -> RobotState:
+    """The initial state from surface units (base x, y mm and heading; joints deg, mm if prismatic),
+    each joint within its limits (InvalidInput "joints_deg: ..." otherwise)."""
+    if len(joints) != model.n_joints:
+        raise InvalidInput(f"joints_deg: expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
+    for k, (q, spec) in enumerate(zip(joints, model.joints)):
+        lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
+        if not lo - 1e-9 <= q <= hi + 1e-9:
+            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+    return RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
+                      tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
 
 def _check_start_is_free(obstacles: list[dict], model: RobotModel, mode, base: tuple[float, ...]) -> None:
@@ -134,8 +142,9 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
 def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_faults: bool,
                     target: tuple[float, ...], prismatic: frozenset[int]) -> dict[str, Any]:
     """The Task fields of the features beyond the thesis, checked together (InvalidInput names the field)."""
-    extras: dict[str, Any] = {"step_policy": request.step_policy, "escapes": request.escapes, "seed": request.seed}
-    if request.step_policy != "fixed" or request.min_steps is not None:
+    policy = request.step_policy or ("fixed" if mode.thesis else DEFAULT_STEP_POLICY)
+    extras: dict[str, Any] = {"step_policy": policy, "escapes": request.escapes, "seed": request.seed}
+    if policy != "fixed" or request.min_steps is not None:
         minimum = request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS
         for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
             if not 0 < low <= high:
