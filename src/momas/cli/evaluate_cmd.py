@@ -1,4 +1,4 @@
-"""`momas evaluate`: the studies beyond the thesis (step policies, random targets, tracking)."""
+"""`momas evaluate`: the studies beyond the thesis (step policies, random targets, tracking, IK solvers)."""
 
 from __future__ import annotations
 
@@ -34,6 +34,25 @@ def register(commands) -> None:
     tracking.add_argument("--out", metavar="DIR", required=True, help="folder for the figures")
     tracking.add_argument("--json", action="store_true", help="print the RMS figures as JSON")
     tracking.set_defaults(handler=cmd_tracking)
+    solvers = studies.add_parser("solvers", help="momas's step policies beside ik_LM, pink, mink, scipy and ikpy "
+                                                 "on random reachable targets (Markdown + JSON + figure)")
+    solvers.add_argument("--n", type=integer, default=300, help="random reachable targets per robot and fault "
+                                                                "(1..10000); default 300")
+    solvers.add_argument("--seed", type=integer, default=0, help="seed of the targets; default 0")
+    solvers.add_argument("--robots", default="robuter,robuter-fixed,kuka_iiwa14-fixed,synthetic:12",
+                         help="comma-separated, 1 to 8: robuter (the RobuTER/ULM), a built-in robot or synthetic:N, "
+                              "each optionally NAME-fixed (its base fixed); default "
+                              "robuter,robuter-fixed,kuka_iiwa14-fixed,synthetic:12")
+    solvers.add_argument("--faults", default="none,3+4",
+                         help="comma-separated, 1 to 4: none, or broken joints joined by + (told, open loop and "
+                              "closed loop); default none,3+4")
+    solvers.add_argument("--solvers", default=None, metavar="NAME,...",
+                         help="a subset of the solvers ('momas POLICY' for each step policy, ik_LM, pink, mink, "
+                              "scipy, ikpy); default all")
+    solvers.add_argument("--out", metavar="DIR", default=None,
+                         help="folder for solvers.md, solvers.json and solvers.png (created; its parent must exist)")
+    solvers.add_argument("--json", action="store_true", help="print the JSON instead of the Markdown table")
+    solvers.set_defaults(handler=cmd_solvers)
 
 
 def cmd_policies(args: argparse.Namespace) -> int:
@@ -96,3 +115,42 @@ def cmd_tracking(args: argparse.Namespace) -> int:
             print(f"| {kind} | " + " | ".join(f"{s['rms_mm']:.2f} / {s['max_mm']:.2f}" for s in stats.values()) + " |")
         print("figures: " + ", ".join(str(p) for p in paths), file=sys.stderr)
     return 0
+
+
+def cmd_solvers(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from momas.experiments import solver_comparison as study
+
+    if not 1 <= args.n <= study.MAX_TARGETS:
+        raise InvalidInput(f"n: must be an integer in 1..{study.MAX_TARGETS}, got {args.n}")
+    if not 0 <= args.seed < 2**32:
+        raise InvalidInput(f"seed: must be an integer in 0..{2**32 - 1}, got {args.seed}")
+    out = Path(args.out) if args.out is not None else None
+    if out is not None and not out.resolve().parent.is_dir():
+        raise InvalidInput(f"out: the folder {out.resolve().parent} does not exist")
+    robots = study.parse_robots(args.robots.split(","))
+    faults = study.parse_faults(args.faults.split(","), robots)
+    solvers, skipped = study.all_solvers(args.solvers.split(",") if args.solvers is not None else None)
+    for name, reason in skipped.items():
+        print(f"momas evaluate solvers: {name} left out: {reason}", file=sys.stderr)
+    total, done = len(robots) * len(faults) * args.n, [0]
+
+    def progress() -> None:
+        done[0] += 1
+        if sys.stderr.isatty():
+            print(f"\r{done[0]}/{total} targets", end="" if done[0] < total else "\n", file=sys.stderr)
+
+    report = study.run_report(robots, faults, solvers, skipped, args.n, args.seed, progress=progress)
+    table = study.table_markdown(report["rows"])
+    if out is not None:
+        from momas.experiments.solver_figure import solvers_figure
+        from momas.io_atomic import write_text_atomic
+
+        out.mkdir(exist_ok=True)
+        write_text_atomic(out / "solvers.md", table + "\n")
+        write_text_atomic(out / "solvers.json", json.dumps(report, indent=1) + "\n")
+        figure = solvers_figure(report["rows"], out / "solvers.png", report["goal_mm"])
+        print(f"wrote {out / 'solvers.md'}, {out / 'solvers.json'}, {figure}", file=sys.stderr)
+    print(json.dumps(report) if args.json else table)
+    return 5 if report["degraded"] else 0  # a solver left out: the comparison is not complete

@@ -183,7 +183,7 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
     to_solver = np.array([1e-3, 1e-3, 1.0] + [1e-3 if j.prismatic else 1.0 for j in model.joints])  # mm -> m
     key = np.array(initial.key(), dtype=float) * to_solver
     free = np.array([free_base] * 3 + [j not in task.failed_joints for j in range(model.n_joints)])
-    chain = _chain(model, tuple(free), tuple(np.where(free, 0.0, key)))
+    chain = solver_chain(model, tuple(free), tuple(np.where(free, 0.0, key)))
     target_m = np.asarray(task.target_mm) / 1000.0
     lows = (np.concatenate([[-np.inf] * 3, model.lower_limits]) * to_solver)[free]
     highs = (np.concatenate([[np.inf] * 3, model.upper_limits]) * to_solver)[free]
@@ -237,7 +237,7 @@ def _random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray,
 
 
 @lru_cache(maxsize=64)
-def _chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, ...]):
+def solver_chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, ...]):
     """The mobile manipulator as a Robotics Toolbox robot whose joints are the `free` coordinates.
 
     Coordinates: base x (m), base y (m), heading (rad), q1..qn (rad, or m if prismatic); a coordinate
