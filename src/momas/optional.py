@@ -19,6 +19,8 @@ MODULE_EXTRAS = {
     "roboticstoolbox": "sim", "spatialmath": "sim", "mujoco": "sim", "pybullet": "sim", "yourdfpy": "sim",
     "rtbdata": "sim", "coal": "sim", "ruckig": "sim", "rosbags": "sim",
     "pandas": "notebook",
+    "pink": "solvers", "pinocchio": "solvers", "mink": "solvers", "daqp": "solvers", "qpsolvers": "solvers",
+    "ikpy": "solvers",
 }
 # A command's own extra, named rather than the extra of the module that happened to be missing
 # (matplotlib is in both web and experiments).
@@ -26,7 +28,8 @@ COMMAND_EXTRAS = {
     "serve": "web", "agents": "spade", "sniff": "spade", "sweep": "experiments", "report": "experiments",
     "compare": "experiments", "evaluate": "experiments", "validate-fk": "sim",
 }
-PIP_NAMES = {"mujoco": "mujoco", "pybullet": "pybullet", "rtbdata": "rtb-data", "roboticstoolbox": "roboticstoolbox-python", "spatialmath": "spatialmath-python"}
+PIP_NAMES = {"mujoco": "mujoco", "pybullet": "pybullet", "rtbdata": "rtb-data", "roboticstoolbox": "roboticstoolbox-python", "spatialmath": "spatialmath-python",
+             "pink": "pin-pink", "pinocchio": "pin"}
 
 
 class MissingExtra(MomasError):
