@@ -1,8 +1,11 @@
 """ikpy (pure-Python inverse kinematics: scipy's optimiser on ikpy's own forward kinematics), position only.
 
+The optimiser is ikpy's default (scipy least_squares, bounded), at most EVALUATIONS evaluations.
 The chain is ikpy's reading of momas's URDF export (solvers.solver_urdf: the mobile base as planar
 x, y prismatic + yaw revolute joints), from the link "world" to the link "effector"; joints told
-locked are inactive links (ikpy keeps them at their start values). ikpy reports no iteration count.
+locked are inactive links (ikpy keeps them at their start values). A solve that does not reach the
+goal (by ikpy's own forward kinematics) is followed by up to RESTARTS seeded random starts, as for
+scipy (solvers.scipy_lsq.random_start). ikpy reports no iteration count.
 """
 
 from __future__ import annotations
@@ -14,9 +17,11 @@ from pathlib import Path
 import numpy as np
 from ikpy.chain import Chain
 
-from momas.experiments.solvers import Problem, solver_urdf
+from momas.experiments.solvers import MM_TO_M, Problem, free_chain, solver_urdf
+from momas.experiments.solvers.scipy_lsq import RESTARTS, SEED, random_start
 
-MAX_ITERATIONS = 200
+EVALUATIONS = 200  # ikpy's optimizer_budget: scipy least_squares' max_nfev
+TOLERANCE = 1e-12  # its ftol and xtol (the default stops at about 1 um)
 
 
 class Ikpy:
@@ -51,10 +56,24 @@ class Ikpy:
 
     def solve(self, problem: Problem, execute) -> tuple[tuple[float, ...], None]:
         chain, links = self._chain(problem.model, problem.locked)
+        target_m, goal_m = problem.target_m(), problem.goal_mm * MM_TO_M
+        free = [i for i in range(len(links)) if i - problem.joint_offset() not in problem.locked]
+        bounds = free_chain(problem)  # the free coordinates' limits, for the restarts
+        rng = np.random.default_rng(SEED)
         initial = np.zeros(len(chain.links))
         initial[links] = problem.to_si(problem.start)
-        q = chain.inverse_kinematics(problem.target_m(), initial_position=initial, max_iter=MAX_ITERATIONS)
-        return problem.from_si(np.asarray(q)[links]), None
+        best, best_m = initial, float("inf")
+        for _ in range(RESTARTS + 1):
+            q = chain.inverse_kinematics(target_m, initial_position=initial, optimizer_budget=EVALUATIONS,
+                                         tol=TOLERANCE)
+            distance_m = float(np.linalg.norm(chain.forward_kinematics(q)[:3, 3] - target_m))
+            if distance_m < best_m:
+                best, best_m = q, distance_m
+            if best_m < goal_m:
+                break
+            initial = initial.copy()
+            initial[np.asarray(links)[free]] = random_start(rng, bounds, target_m)
+        return problem.from_si(np.asarray(best)[links]), None
 
 
 ADAPTER = Ikpy
