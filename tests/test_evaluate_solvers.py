@@ -18,7 +18,7 @@ TINY_SOLVERS = "momas halving,ik_LM,pink,mink,scipy,ikpy"
 
 def _problem(robot: str, broken=frozenset(), told=True, index=0, n=3) -> Problem:
     model = study.parse_robots([robot])[0].model
-    start = study._start(model)
+    start = study.start_key(model)
     targets, _, _ = random_reachable_targets(model, n, 5, locked={j: start[3 + j] for j in broken})
     return Problem(model, tuple(float(v) for v in targets[index]), start, broken if told else frozenset(), broken,
                    study.GOAL_MM)

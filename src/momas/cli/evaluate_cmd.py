@@ -118,6 +118,7 @@ def cmd_tracking(args: argparse.Namespace) -> int:
 
 
 def cmd_solvers(args: argparse.Namespace) -> int:
+    import shlex
     from pathlib import Path
 
     from momas.experiments import solver_comparison as study
@@ -142,6 +143,7 @@ def cmd_solvers(args: argparse.Namespace) -> int:
             print(f"\r{done[0]}/{total} targets", end="" if done[0] < total else "\n", file=sys.stderr)
 
     report = study.run_report(robots, faults, solvers, skipped, args.n, args.seed, progress=progress)
+    report["command"] = shlex.join(["momas", *sys.argv[1:]])
     table = study.table_markdown(report["rows"])
     if out is not None:
         from momas.experiments.solver_figure import solvers_figure

@@ -175,7 +175,8 @@ def cases_of(broken: frozenset[int]) -> tuple[str, ...]:
     return KNOWLEDGE if broken else ("-",)
 
 
-def _start(model: RobotModel) -> tuple[float, ...]:
+def start_key(model: RobotModel) -> tuple[float, ...]:
+    """The common start: base at the origin (heading 0), every joint at 0 clipped to its limits."""
     return (0.0, 0.0, 0.0) + tuple(float(np.clip(0.0, j.lower, j.upper)) for j in model.joints)
 
 
@@ -186,7 +187,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
         raise InvalidInput(f"n: must be an integer in 1..{MAX_TARGETS}, got {n}")
     rows = []
     for robot in robots:
-        model, start = robot.model, _start(robot.model)
+        model, start = robot.model, start_key(robot.model)
         for solver in solvers:
             solver.prepare(model)
         for broken in faults:
