@@ -33,7 +33,7 @@ class Answer:
     def __init__(self, name, answer):
         self.name, self.answer = name, answer
 
-    def prepare(self, model):
+    def prepare(self, model, source=None):
         pass
 
     def solve(self, problem, execute):
@@ -149,3 +149,16 @@ def test_every_robot_kind_and_every_solver_on_three_targets(tmp_path):
     run = momas("evaluate", "solvers", "--n", "3", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
     assert run.returncode == 0, run.stderr
     _check_report(json.loads(run.stdout), robots, TINY_SOLVERS.split(","))
+
+
+def test_momas_warm_controller_gives_what_a_task_per_target_gives():
+    import momas
+
+    robot = study.parse_robots(["robuter-fixed"])[0]
+    assert robot.model.base.kind == "fixed" and robot.source.endswith("robuter_ulm-fixed.yaml")
+    cold, warm = MomasPolicy("halving"), MomasPolicy("halving", momas.Controller)
+    for solver in (cold, warm):
+        solver.prepare(robot.model, robot.source)
+    for index in range(2):
+        problem = _problem("robuter-fixed", index=index)
+        assert warm.solve(problem, None) == cold.solve(problem, None)

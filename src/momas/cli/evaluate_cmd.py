@@ -132,7 +132,9 @@ def cmd_solvers(args: argparse.Namespace) -> int:
         raise InvalidInput(f"out: the folder {out.resolve().parent} does not exist")
     robots = study.parse_robots(args.robots.split(","))
     faults = study.parse_faults(args.faults.split(","), robots)
-    solvers, skipped = study.all_solvers(args.solvers.split(",") if args.solvers is not None else None)
+    from momas.facade import Controller
+
+    solvers, skipped = study.all_solvers(args.solvers.split(",") if args.solvers is not None else None, Controller)
     for name, reason in skipped.items():
         print(f"momas evaluate solvers: {name} left out: {reason}", file=sys.stderr)
     total, done = len(robots) * len(faults) * args.n, [0]

@@ -25,12 +25,16 @@ not moved; the distance to the target decides success at 1 mm and at the goal (0
 from __future__ import annotations
 
 import math
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.errors import InvalidInput
@@ -39,7 +43,7 @@ from momas.experiments.solvers import EXTERNAL_SOLVERS, Problem, load_adapter
 from momas.experiments.solvers.momas_policy import MomasPolicy
 from momas.robot.catalog import BUILTIN_ROBOTS, SYNTHETIC_PREFIX, load_robot
 from momas.robot.kinematics import effector_position
-from momas.robot.model import BaseSpec, RobotModel
+from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 
 GOAL_MM = 0.01
@@ -57,14 +61,31 @@ KNOWLEDGE = ("told", "open loop", "closed loop")
 
 @dataclass(frozen=True)
 class RobotCase:
-    """A robot of the comparison: its `--robots` name and its model (base free or fixed)."""
+    """A robot of the comparison: its `--robots` name, its model (base free or fixed) and what
+    momas.robot.catalog.load_robot reads it from (`source`: a built-in name, synthetic:N or a file)."""
 
     name: str
     model: RobotModel
+    source: str
+
+
+_FIXED_FILES = tempfile.TemporaryDirectory(prefix="momas-fixed-base-")  # removed at exit
+
+
+def fixed_base_file(builtin: str) -> str:
+    """A robot file of the built-in robot `builtin` with its base fixed (the arm alone, at the origin)."""
+    path = Path(_FIXED_FILES.name) / f"{builtin}{FIXED_SUFFIX}.yaml"
+    if not path.exists():
+        data = yaml.safe_load(resources.files("momas.robots").joinpath(f"{builtin}.yaml").read_text())
+        data["base"] = {"type": "fixed", **({"footprint_mm": data["base"]["footprint_mm"]}
+                                            if "footprint_mm" in data.get("base", {}) else {})}
+        data.get("motion_limits", {}).pop("base", None)
+        path.write_text(yaml.safe_dump(data))
+    return str(path)
 
 
 def parse_robots(names: Sequence[str]) -> list[RobotCase]:
-    """`--robots`: built-ins (`robuter` = robuter_ulm), `synthetic:N`, each optionally `-fixed`."""
+    """`--robots`: built-ins (`robuter` = robuter_ulm) and `synthetic:N`; a built-in NAME-fixed: its base fixed."""
     names = list(dict.fromkeys(n.strip() for n in names if n.strip()))
     if not 1 <= len(names) <= MAX_ROBOTS:
         raise InvalidInput(f"robots: give 1 to {MAX_ROBOTS} robots, got {len(names)}")
@@ -72,13 +93,12 @@ def parse_robots(names: Sequence[str]) -> list[RobotCase]:
     for name in names:
         base_name = name.removesuffix(FIXED_SUFFIX)
         robot = ROBOT_ALIASES.get(base_name, base_name)
-        if robot not in BUILTIN_ROBOTS and not robot.startswith(SYNTHETIC_PREFIX):
-            raise InvalidInput(f"robots: {name!r} is not robuter, a built-in ({', '.join(BUILTIN_ROBOTS)}) or "
-                               f"synthetic:N, optionally followed by {FIXED_SUFFIX}")
-        model = load_robot(robot)
-        if name.endswith(FIXED_SUFFIX):
-            model = replace(model, name=f"{model.name}{FIXED_SUFFIX}", base=BaseSpec("fixed"))
-        cases.append(RobotCase(name, model))
+        fixed = name.endswith(FIXED_SUFFIX)
+        if robot not in BUILTIN_ROBOTS and (fixed or not robot.startswith(SYNTHETIC_PREFIX)):
+            raise InvalidInput(f"robots: {name!r} is not robuter, a built-in ({', '.join(BUILTIN_ROBOTS)}) "
+                               f"or synthetic:N; a built-in may be followed by {FIXED_SUFFIX}")
+        source = fixed_base_file(robot) if fixed else robot
+        cases.append(RobotCase(name, load_robot(source), source))
     return cases
 
 
@@ -104,9 +124,10 @@ def fault_key(broken: frozenset[int]) -> str:
     return "+".join(str(j + 1) for j in sorted(broken)) or "none"
 
 
-def all_solvers(names: Sequence[str] | None = None) -> tuple[list, dict[str, str]]:
+def all_solvers(names: Sequence[str] | None = None, controller=None) -> tuple[list, dict[str, str]]:
     """The solvers to compare (momas's policies, from the registry, then the external ones) and, for
-    each one that cannot run here, why. `names`: a subset (None: all)."""
+    each one that cannot run here, why. `names`: a subset (None: all); `controller`: momas.Controller
+    (warm controllers for momas's rows; None: a run_task per target)."""
     known = [f"momas {p}" for p in STEP_POLICIES] + list(EXTERNAL_SOLVERS)
     chosen = known if names is None else list(dict.fromkeys(names))
     bad = [n for n in chosen if n not in known]
@@ -115,7 +136,7 @@ def all_solvers(names: Sequence[str] | None = None) -> tuple[list, dict[str, str
     solvers, skipped = [], {}
     for name in chosen:
         if name.startswith("momas "):
-            solvers.append(MomasPolicy(name.removeprefix("momas ")))
+            solvers.append(MomasPolicy(name.removeprefix("momas "), controller))
             continue
         try:
             solvers.append(load_adapter(name)())
@@ -189,7 +210,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
     for robot in robots:
         model, start = robot.model, start_key(robot.model)
         for solver in solvers:
-            solver.prepare(model)
+            solver.prepare(model, robot.source)
         for broken in faults:
             if broken and max(broken) >= model.n_joints:
                 raise InvalidInput(f"faults: robot {robot.name} has {model.n_joints} joints, "

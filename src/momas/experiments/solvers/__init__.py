@@ -12,8 +12,9 @@ An adapter is a class with:
 - `differential`: True if one `solve` call runs a loop of differential-IK steps, each passed to
   `execute` (closed loop: the robot runs each step; the next is computed from what it measured);
   False for a whole solve (closed loop then re-plans from what the robot did: solver_comparison);
-- `prepare(model)`: builds the solver's own model once per robot (outside the timed solve, as an IK
-  solver object is built once and kept);
+- `prepare(model, source)`: builds the solver's own model once per robot (outside the timed solve, as
+  an IK solver object is built once and kept); `source`: what momas.robot.catalog.load_robot read
+  the model from (a built-in name, synthetic:N or a robot file);
 - `solve(problem, execute) -> (key, iterations)`.
 """
 

@@ -33,7 +33,7 @@ class Ikpy:
     def __init__(self) -> None:
         self._chains: dict = {}
 
-    def prepare(self, model) -> None:
+    def prepare(self, model, source: str | None = None) -> None:
         self._chain(model, frozenset())
 
     def _chain(self, model, locked: frozenset[int]):

@@ -30,7 +30,7 @@ class Mink:
     def __init__(self) -> None:
         self._models: dict = {}
 
-    def prepare(self, model) -> None:
+    def prepare(self, model, source: str | None = None) -> None:
         if model not in self._models:
             mj = mujoco.MjModel.from_xml_string(to_mjcf(model))
             self._models[model] = (mj, mink.ConfigurationLimit(mj))

@@ -6,6 +6,10 @@ notice). momas always runs closed loop: every accepted move is executed on the (
 robot and the next round starts from it. Steps: the thesis's (1, 5, 1) for `fixed`, (8, 100, 8) for
 halving, fuzzy and adaptive (as in `momas evaluate policies`), the task's default steps for any other
 policy. Iterations: Contract-Net rounds.
+
+With a `controller` class (momas.Controller, given by the CLI: the facade is above the experiments'
+layer), one warm controller per robot and case solves every target, as a user would keep one;
+without, each target is a `momas.api.run_task` (its resolve and agents built per target).
 """
 
 from __future__ import annotations
@@ -27,26 +31,36 @@ class MomasPolicy:
     package = "momas"
     differential = True  # closed loop by construction: the robot executes every accepted move
 
-    def __init__(self, policy: str) -> None:
+    def __init__(self, policy: str, controller=None) -> None:
         self.policy = policy
+        self.controller = controller
+        self._sources: dict = {}
+        self._controllers: dict = {}
         self.name = f"momas {policy}"
         default = " (default)" if policy == default_of("step_policy") else ""
         self.steps = POLICY_STEPS.get(policy, default_of("steps"))
         self.title = f"momas {policy}{default}, steps {','.join(f'{s:g}' for s in self.steps)}"
 
-    def prepare(self, model) -> None:
-        """Nothing to build ahead: a task builds its agents."""
+    def prepare(self, model, source: str | None = None) -> None:
+        """Remember where the model comes from (a Controller loads its robot by name or file)."""
+        self._sources[model] = source
 
-    def request(self, problem: Problem) -> TaskRequest:
-        """The task of `problem` in surface units (mm, deg; joints numbered from 1)."""
+    def fields(self, problem: Problem) -> dict:
+        """The task fields of `problem` but its target, in surface units (mm, deg; joints numbered from 1)."""
         start = problem.start
         joints = tuple(spec.to_surface(q) for q, spec in zip(start[3:], problem.model.joints))
         broken = tuple(j + 1 for j in sorted(problem.broken))
-        return TaskRequest(target_mm=problem.target_mm, base=(start[0], start[1], math.degrees(start[2])),
-                           joints_deg=joints, tolerance_mm=problem.goal_mm, step_policy=self.policy,
-                           steps=self.steps, max_iterations=MAX_ROUNDS, fail_joints=broken,
-                           silent_fault=bool(broken) and not problem.locked)
+        return {"base": (start[0], start[1], math.degrees(start[2])), "joints_deg": joints,
+                "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
+                "max_iterations": MAX_ROUNDS, "fail_joints": broken, "silent_fault": bool(broken) and not problem.locked}
 
     def solve(self, problem: Problem, execute) -> tuple[tuple[float, ...], int]:
-        result = run_task(resolve(self.request(problem), robot=problem.model))
+        if self.controller is not None and self._sources.get(problem.model) is not None:
+            key = (problem.model, problem.start, problem.broken, problem.locked, problem.goal_mm)
+            if key not in self._controllers:
+                self._controllers[key] = self.controller(self._sources[problem.model], **self.fields(problem))
+            result = self._controllers[key].solve(problem.target_mm)
+        else:
+            request = TaskRequest(target_mm=problem.target_mm, **self.fields(problem))
+            result = run_task(resolve(request, robot=problem.model))
         return tuple(result.final.state_key), result.rounds

@@ -33,7 +33,7 @@ class Pink:
         self._models: dict = {}
         self._reduced_models: dict = {}
 
-    def prepare(self, model) -> None:
+    def prepare(self, model, source: str | None = None) -> None:
         if model not in self._models:
             self._models[model] = pin.buildModelFromXML(solver_urdf(model))
 

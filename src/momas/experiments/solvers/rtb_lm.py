@@ -34,7 +34,7 @@ class RtbLevenbergMarquardt:
     def __init__(self) -> None:
         self._ets: dict = {}
 
-    def prepare(self, model) -> None:
+    def prepare(self, model, source: str | None = None) -> None:
         """Nothing to build ahead: the ETS is made per (model, locked joints) at its first solve."""
 
     def _limited_ets(self, chain: FreeChain):

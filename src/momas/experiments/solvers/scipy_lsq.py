@@ -39,7 +39,7 @@ class ScipyLeastSquares:
     package = "scipy"
     differential = False
 
-    def prepare(self, model) -> None:
+    def prepare(self, model, source: str | None = None) -> None:
         """Nothing to build: the chain is cached per (model, locked joints)."""
 
     def solve(self, problem: Problem, execute) -> tuple[tuple[float, ...], int]:
