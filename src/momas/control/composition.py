@@ -23,12 +23,13 @@ nor with floor obstacles (their f_obj counts the base's detour): those rounds ac
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from momas.acl.message import ACLMessage
 from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
 from momas.control.collision import CollisionChecker
-from momas.control.moves import BASE_AGENT, Footsteps, apply_move
+from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 
@@ -45,6 +46,8 @@ BACKTRACK = 0.3
 MIN_SIZE = 1e-12  # rad or mm: a smaller share of the composed move is left out (a no-op in floating point)
 _JOINT_MOVES = ("MoveUp", "MoveDown")
 _BASE_MOVES = (("Forward", "Backward"), ("TurnLeft", "TurnRight"))
+_POSITIVE = frozenset(("Forward", "TurnLeft"))
+_TRANSLATIONS = frozenset(("Forward", "Backward"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,10 +83,12 @@ class Composition:
         The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
         by it otherwise (Levenberg-Marquardt)."""
         coordinates = []  # (agent, index among its columns, column in the problem's units, the unit)
-        for name in proposers:
-            for index, column in enumerate(answers[name].content["columns"]):
+        for name in proposers:  # a proposal without columns (an agent of another make) takes no part
+            for index, column in enumerate(answers[name].content.get("columns", ())):
                 unit = self._unit(name, index)
                 coordinates.append((name, index, [v * unit for v in column], unit))
+        if len(coordinates) < 2:
+            return None
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
         error = (target_mm[0] - ex, target_mm[1] - ey, target_mm[2] - ez)
         step = self._step(key, coordinates, error)
@@ -143,11 +148,22 @@ class Composition:
         return None
 
     def executed(self, key: tuple[float, ...], moves: dict[str, list[tuple[str, float]]]) -> tuple[float, ...]:
-        """The state after `moves`, executed in order as the robot executes them."""
+        """The state after `moves`, executed in order as the robot executes them (control/moves.py:
+        a joint adds its size, the base translates along its heading, then turns)."""
+        new = list(key)
         for name, parts in moves.items():
-            for move, size in parts:
-                key = apply_move(key, name, move, self.sized(size))
-        return key
+            if name == BASE_AGENT:
+                for move, size in parts:
+                    signed = size if move in _POSITIVE else -size
+                    if move in _TRANSLATIONS:
+                        new[0] += signed * math.cos(new[2])
+                        new[1] += signed * math.sin(new[2])
+                    else:
+                        new[2] += signed
+            else:
+                move, size = parts[0]
+                new[2 + int(name[5:])] += size if move == "MoveUp" else -size
+        return tuple(new)
 
     def sized(self, size: float) -> Footsteps:
         return Footsteps(size, size, size, self._prismatic)
