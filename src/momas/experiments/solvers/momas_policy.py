@@ -19,7 +19,7 @@ import math
 from momas.api import TaskRequest, resolve, run_task
 from momas.experiments.policy_study import ADAPTIVE_STEPS, FIXED_STEPS
 from momas.experiments.solvers import Problem
-from momas.schema import default_of
+from momas.schema import DEFAULT_STEP_POLICY, default_of
 
 MAX_ROUNDS = 5000
 POLICY_STEPS = {"fixed": FIXED_STEPS, "halving": ADAPTIVE_STEPS, "fuzzy": ADAPTIVE_STEPS, "adaptive": ADAPTIVE_STEPS}
@@ -37,7 +37,7 @@ class MomasPolicy:
         self._sources: dict = {}
         self._controllers: dict = {}
         self.name = f"momas {policy}"
-        default = " (default)" if policy == default_of("step_policy") else ""
+        default = " (default)" if policy == DEFAULT_STEP_POLICY else ""
         self.steps = POLICY_STEPS.get(policy, default_of("steps"))
         self.title = f"momas {policy}{default}, steps {','.join(f'{s:g}' for s in self.steps)}"
 
