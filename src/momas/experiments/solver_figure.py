@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 from momas.experiments.figures import save
 
@@ -43,6 +44,7 @@ def solvers_figure(rows: list[dict[str, Any]], path: Path, goal_mm: float) -> Pa
         title = f"{robot}, fault {fault}" + ("" if knowledge == "-" else f", {knowledge}")
         ax.set_title(title + (f"\nnone reached: {', '.join(missing)}" if missing else ""), fontsize=8)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # decades only: minor labels overlap on a short range
         ax.set_ylim(-5, 105)
         ax.set_xlabel(f"median CPU time to {goal_mm:g} mm (ms)", fontsize=8)
         ax.set_ylabel(f"targets reached to {goal_mm:g} mm (%)", fontsize=8)
