@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 
 VENDOR := src/momas/web/static/vendor
 
-.PHONY: run test test-timing test-fast lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons docs docs-images
+.PHONY: run test test-timing test-fast coverage flake-hunt lint-imports bench install clean serve deps browser xmpp lock vendor wheel test-pythons docs docs-images
 
 # The lock (hashes, every extra, Python 3.11-3.13): what every target installs; `make lock` remakes it.
 LOCK      := requirements/all.txt
@@ -104,6 +104,20 @@ test-fast: $(STAMP) lint-imports
 PYTHONS ?= python3.11 python3.12 python3.13
 test-pythons:
 	for python in $(PYTHONS); do $(MAKE) test-fast PYTHON=$$python || exit 1; done
+
+# Line coverage of src/momas per module (coverage.py, [tool.coverage] in pyproject.toml): the tests of
+# `make test`, their xdist workers and every `momas` subprocess they start; the report goes to
+# .cache/coverage/ (report.txt, coverage.json). Two reports compared per module (no module may lose
+# covered lines): scripts/coverage-compare BEFORE.json AFTER.json
+COVERAGE_DIR := $(CURDIR)/.cache/coverage
+coverage: deps
+	rm -rf $(COVERAGE_DIR) && mkdir -p $(COVERAGE_DIR)
+	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage run -m pytest -q -n 2 --dist loadfile -m "not timing" \
+	   --durations=60 $(PYTEST_ARGS) || true
+	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage combine --quiet $(COVERAGE_DIR)
+	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage json --quiet -o $(COVERAGE_DIR)/coverage.json
+	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage report > $(COVERAGE_DIR)/report.txt
+	tail -1 $(COVERAGE_DIR)/report.txt
 
 lint-imports: $(STAMP)
 	PYTHONPATH=src $(BIN)/lint-imports --no-cache

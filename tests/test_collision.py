@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import re
@@ -23,7 +24,7 @@ from momas.robot.export import to_mjcf, to_urdf
 from momas.robot.model import parse_robot
 from momas.scenario_files import load_scenario_file
 
-pytest.importorskip("coal")
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("coal") is None, reason="coal is not installed")
 
 TABLE_REACH = str(resources.files("momas.scenarios").joinpath("examples", "table_reach.yaml"))
 

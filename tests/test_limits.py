@@ -14,8 +14,7 @@ import pytest
 import yaml
 
 from conftest import momas
-from momas.web.app import create_app
-from web_helpers import client, web_client  # noqa: F401 (client: a fixture)
+from web_helpers import client, web_app, web_client  # noqa: F401 (client: a fixture)
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -93,14 +92,14 @@ def test_the_schema_states_the_task_bounds():
 def test_a_body_over_the_limit_gets_413_naming_the_limit(tmp_path):
     body = json.dumps({"scenario": 1, "max_iterations": 0, "seed": 0, "escapes": 0})
     small, as_json = len(body) - 1, {"content-type": "application/json"}
-    with web_client(create_app(tmp_path, max_body_bytes=small)) as limited:
+    with web_client(web_app(tmp_path, max_body_bytes=small)) as limited:
         response = limited.post("/api/tasks", content=body, headers=as_json)
         assert response.status_code == 413 and str(small) in response.json()["detail"]
         chunks = iter([b'{"scenario": 1, ', b'"max_iterations": 0, "seed": 0, "escapes": 0}'])  # no Content-Length
         response = limited.post("/api/tasks", content=chunks, headers=as_json)
         assert response.status_code == 413
         assert limited.get("/api/tasks").json() == []
-    with web_client(create_app(tmp_path, max_body_bytes=small + 1)) as enough:
+    with web_client(web_app(tmp_path, max_body_bytes=small + 1)) as enough:
         assert enough.post("/api/tasks", content=body, headers=as_json).status_code == 201
 
 

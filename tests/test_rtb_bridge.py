@@ -4,6 +4,7 @@ with spatialmath and evaluates fkine on random configurations. RTB is SI (m, pri
 
 from __future__ import annotations
 
+import importlib.util
 import dataclasses
 import math
 from pathlib import Path
@@ -14,7 +15,7 @@ import pytest
 from momas.errors import InvalidInput
 from momas.robot.catalog import load_robot
 
-pytest.importorskip("roboticstoolbox")
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("roboticstoolbox") is None, reason="roboticstoolbox is not installed")
 
 ROBOTS = Path(__file__).parent / "robots"
 CHECKED = ["robuter_ulm", "kuka_iiwa14", "planar3", str(ROBOTS / "user_dh_prismatic.yaml")]

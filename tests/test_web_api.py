@@ -6,8 +6,7 @@ import json
 
 import pytest
 
-from momas.web.app import LIVE_ROWS_PER_UPDATE, create_app
-from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_client  # noqa: F401 (client: a fixture)
+from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 
 def start(client, **body) -> str:
@@ -79,7 +78,7 @@ def test_bad_bodies_get_422_naming_the_field(client, body, field):
 
 
 def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
-    with web_client(create_app(tmp_path, max_tasks=1)) as client:
+    with web_client(web_app(tmp_path, max_tasks=1)) as client:
         slow = start(client, scenario=2, compat="thesis", pace_rounds_per_s=20)
         response = client.post("/api/tasks", json={"scenario": 1})
         assert response.status_code == 429 and "limit is 1" in response.json()["detail"]
@@ -150,6 +149,8 @@ def test_event_stream_is_thinned_and_ends_with_the_final_state(client):
     final = events[-1][1]
     assert final["state"] == "done" and final["result"] == client.get(f"/api/tasks/{task_id}").json()["result"]
     updates = [data for n, data in events if n == "update"]
+    from momas.web.live import LIVE_ROWS_PER_UPDATE
+
     assert all(len(u["rows"]["iteration"]) <= LIVE_ROWS_PER_UPDATE for u in updates)
     seen = [i for u in updates for i in u["rows"]["iteration"]]
     assert seen == sorted(seen) and len(set(seen)) == len(seen)  # each state at most once, in order

@@ -8,9 +8,7 @@ import json
 import pytest
 from starlette.websockets import WebSocketDisconnect
 
-from momas.web.app import create_app
-from momas.web.live import LIVE_ROWS_PER_UPDATE
-from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_client  # noqa: F401 (client: a fixture)
+from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 LIVE = "ws://127.0.0.1/api/live"  # the page's address: Host 127.0.0.1
 
@@ -70,7 +68,7 @@ def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_r
 
 
 def test_the_list_shows_every_task_and_delete_removes_it_and_its_files(tmp_path):
-    with web_client(create_app(tmp_path, max_tasks=4)) as client:
+    with web_client(web_app(tmp_path, max_tasks=4)) as client:
         running = start(client, scenario=2, pace_rounds_per_s=20)
         ended = wait_done(client, start(client, scenario=1, compat="thesis"))
         listed = {t["id"]: t for t in client.get("/api/tasks").json()}
@@ -92,7 +90,7 @@ def test_the_list_shows_every_task_and_delete_removes_it_and_its_files(tmp_path)
         assert client.delete("/api/tasks/nope").status_code == 404
         client.post(f"/api/tasks/{running}/stop")
         wait_done(client, running)
-    with web_client(create_app(tmp_path)) as client:  # after a restart: still deleted, the other one listed
+    with web_client(web_app(tmp_path)) as client:  # after a restart: still deleted, the other one listed
         assert [t["id"] for t in client.get("/api/tasks").json()] == [running]
         assert client.get(f"/api/tasks/{ended['id']}").status_code == 410
 
@@ -128,6 +126,8 @@ def test_one_live_connection_carries_every_task_and_the_watched_ones_states(clie
         got = frames(ws, lambda fs: any(f.get("watched", {}).get("state") == "done" for f in fs))
         assert any(running in f.get("requests", {}) for f in got)
         rows = [f["watched"]["rows"] for f in got if "rows" in f["watched"]]
+        from momas.web.live import LIVE_ROWS_PER_UPDATE
+
         assert all(len(r["iteration"]) <= LIVE_ROWS_PER_UPDATE for r in rows)
         seen = [i for r in rows for i in r["iteration"]]
         assert seen == sorted(seen) and len(set(seen)) == len(seen) and seen[0] == 0  # each state once, in order

@@ -5,12 +5,14 @@ from __future__ import annotations
 import base64
 import hashlib
 from html.parser import HTMLParser
+from importlib import resources
+from pathlib import Path
 
 import pytest
-from fastapi.testclient import TestClient
 
-from momas.web.app import STATIC, create_app
-from web_helpers import client, web_client  # noqa: F401 (client: a fixture)
+from web_helpers import client, web_app, web_client  # noqa: F401 (client: a fixture)
+
+STATIC_DIR = Path(str(resources.files("momas.web").joinpath("static")))  # momas.web.app.STATIC, without its imports
 
 HEADERS = {"x-content-type-options": "nosniff", "x-frame-options": "DENY", "referrer-policy": "no-referrer"}
 FORM = {"Content-Type": "application/x-www-form-urlencoded", "Origin": "http://evil.example",
@@ -30,7 +32,9 @@ def test_loopback_names_are_served(client, host):
 
 
 def test_the_bind_address_and_allowed_hosts_are_served(tmp_path):
-    app = create_app(tmp_path, host="192.168.1.5", allowed_hosts=("robot.lan",))
+    from fastapi.testclient import TestClient
+
+    app = web_app(tmp_path, host="192.168.1.5", allowed_hosts=("robot.lan",))
     with TestClient(app) as c:
         for host in ("192.168.1.5:8000", "robot.lan:8000", "robot.lan", "127.0.0.1:8000"):
             assert c.get("/api/health", headers={"Host": host}).status_code == 200, host
@@ -87,12 +91,12 @@ def test_every_response_has_the_security_headers(client):
 def test_the_pages_policy_allows_its_own_scripts_and_its_import_map_only(client):
     policy = dict(d.strip().split(" ", 1) for d in client.get("/").headers["content-security-policy"].split(";"))
     parser = _InlineScripts()
-    parser.feed((STATIC / "index.html").read_text())
+    parser.feed((STATIC_DIR / "index.html").read_text())
     assert len(parser.scripts) == 1  # the import map
     digest = base64.b64encode(hashlib.sha256(parser.scripts[0].encode()).digest()).decode()
     assert policy["script-src"] == f"'self' 'sha256-{digest}'"
     assert policy["style-src"] == "'self'" and policy["object-src"] == "'none'" and policy["default-src"] == "'self'"
-    assert 'style="' not in (STATIC / "index.html").read_text()  # no inline style the policy would refuse
+    assert 'style="' not in (STATIC_DIR / "index.html").read_text()  # no inline style the policy would refuse
 
 
 def test_the_api_docs_page_keeps_working_with_its_own_policy(client):

@@ -10,8 +10,7 @@ import time
 
 import pytest
 
-from momas.web.app import create_app
-from web_helpers import web_client
+from web_helpers import web_app, web_client
 
 pytestmark = pytest.mark.slow  # the full default sweep and its report: about a minute and more
 
@@ -20,7 +19,7 @@ SWEEP_TIMEOUT_S = 900
 
 def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
     data = tmp_path / "data"
-    with web_client(create_app(data)) as client:
+    with web_client(web_app(data)) as client:
         response = client.post("/api/sweeps")
         assert response.status_code == 201
         sweep_id = response.json()["id"]

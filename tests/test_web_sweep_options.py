@@ -10,8 +10,7 @@ import json
 import pytest
 
 from momas.cli.main import build_parser
-from momas.web.app import create_app
-from web_helpers import wait_for, web_client
+from web_helpers import wait_for, web_app, web_client
 
 SMALL = {"compat": "thesis", "scenarios": [1], "faults": ["none", "base"], "steps_set": [10], "step_policy": "fixed"}
 LONG = {"compat": "thesis", "scenarios": [1, 2, 3, 4, 5], "steps_set": [1, 2, 5]}  # 405 runs: minutes
@@ -25,7 +24,7 @@ def _sweep_parser() -> argparse.ArgumentParser:
 
 def test_the_options_are_the_command_lines(tmp_path):
     actions = {a.option_strings[0]: a for a in _sweep_parser()._actions if a.option_strings}
-    with web_client(create_app(tmp_path / "data")) as client:
+    with web_client(web_app(tmp_path / "data")) as client:
         options = client.get("/api/sweeps/options").json()
     assert [o["name"] for o in options] == ["compat", "scenarios", "faults", "steps_set", "step_policy"]
     for option in options:
@@ -49,7 +48,7 @@ def test_the_options_are_the_command_lines(tmp_path):
     ({"robot": "my_robot.yaml"}, "robot"),  # no path ever comes from a request
 ])
 def test_bad_options_are_refused_naming_the_field_and_start_nothing(tmp_path, body, field):
-    with web_client(create_app(tmp_path / "data")) as client:
+    with web_client(web_app(tmp_path / "data")) as client:
         response = client.post("/api/sweeps", json=body)
         assert response.status_code == 422
         assert field in json.dumps(response.json()["detail"])
@@ -60,7 +59,7 @@ def test_bad_options_are_refused_naming_the_field_and_start_nothing(tmp_path, bo
 @pytest.mark.slow
 def test_a_sweep_cancels_and_is_listed_after_a_restart(tmp_path):
     data = tmp_path / "data"
-    with web_client(create_app(data)) as client:
+    with web_client(web_app(data)) as client:
         long_id = client.post("/api/sweeps", json=LONG).json()["id"]
         assert client.post("/api/sweeps", json=LONG).status_code == 429  # one at a time
         wait_for(lambda: client.get(f"/api/sweeps/{long_id}").json()["done"] > 0, "a first run", timeout_s=120)
@@ -79,7 +78,7 @@ def test_a_sweep_cancels_and_is_listed_after_a_restart(tmp_path):
     killed.mkdir()
     (killed / "web-sweep.json").write_text(json.dumps({"id": killed.name, "options": SMALL, "created_s": 2e9,
                                                        "state": "running", "error": None}))
-    with web_client(create_app(data)) as client:
+    with web_client(web_app(data)) as client:
         after = client.get("/api/sweeps").json()
         assert [s["id"] for s in after] == [long_id, killed.name]
         assert after[0] == before[0] and after[0]["options"] == LONG

@@ -7,8 +7,7 @@ import json
 import pytest
 
 from conftest import momas
-from momas.web.app import create_app
-from web_helpers import wait_done, web_client
+from web_helpers import wait_done, web_app, web_client
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -21,7 +20,7 @@ def start(client, **body) -> str:
 
 
 def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
-    with web_client(create_app(tmp_path / "data")) as client:
+    with web_client(web_app(tmp_path / "data")) as client:
         ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(55)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids
         for task_id in ids:  # with 50 kept, the 5 oldest answered 404
@@ -32,14 +31,14 @@ def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
 
 def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
     data = tmp_path / "data"
-    with web_client(create_app(data)) as client:
+    with web_client(web_app(data)) as client:
         task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_iterations=60))["id"]
         failed_id = wait_done(client, start(client, scenario=1, max_iterations=3, fail_base=True))["id"]
         before = {path: client.get(path) for path in (
             "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
             f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{task_id}/agents",
             f"/api/tasks/{failed_id}")}
-    with web_client(create_app(data)) as client:  # a new server on the same data folder
+    with web_client(web_app(data)) as client:  # a new server on the same data folder
         for path, response in before.items():
             again = client.get(path)
             assert again.status_code == 200 and again.content == response.content, path
@@ -59,7 +58,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
 
 def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
     data = tmp_path / "data"
-    with web_client(create_app(data, keep_tasks=2)) as client:
+    with web_client(web_app(data, keep_tasks=2)) as client:
         ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(4)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids[2:]
         gone = client.get(f"/api/tasks/{ids[0]}")
@@ -67,7 +66,7 @@ def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
         assert client.get(f"/api/tasks/{ids[1]}/trace.tsv").status_code == 410
     assert sorted(p.name for p in (data / "tasks").glob("*.json") if not p.name.endswith(".trajectory.json")) == \
         sorted(f"{i}.json" for i in ids[2:])
-    with web_client(create_app(data, keep_tasks=2)) as client:
+    with web_client(web_app(data, keep_tasks=2)) as client:
         assert client.get(f"/api/tasks/{ids[0]}").status_code == 410
         assert client.get(f"/api/tasks/{ids[3]}").status_code == 200
 

@@ -12,24 +12,32 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from fastapi.testclient import TestClient
 
 from conftest import momas
-from momas.web.app import create_app
 
 POLL_S = 0.05
 SERVE_START_S = 120.0  # the server's imports take seconds, more on a loaded machine
 
 
-def web_client(app) -> TestClient:
-    """An HTTP client of `app` that asks for it as the page does: Host 127.0.0.1, JSON requests."""
+def web_client(app):
+    """An HTTP client of `app` (a fastapi TestClient) that asks for it as the page does: Host
+    127.0.0.1, JSON requests. FastAPI is imported here, not at collection."""
+    from fastapi.testclient import TestClient
+
     return TestClient(app, base_url="http://127.0.0.1", headers={"Content-Type": "application/json"})
+
+
+def web_app(data_dir: Path, **options):
+    """momas.web.app.create_app(data_dir, **options), imported here, not at collection."""
+    from momas.web.app import create_app
+
+    return create_app(data_dir, **options)
 
 
 @pytest.fixture()
 def client(tmp_path):
     """The web app in process, behind an HTTP client (a fixture: import it into the test module)."""
-    with web_client(create_app(tmp_path / "data", max_tasks=6)) as c:
+    with web_client(web_app(tmp_path / "data", max_tasks=6)) as c:
         yield c
 
 

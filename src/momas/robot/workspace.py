@@ -22,7 +22,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
 from momas.robot.kinematics import effector_poses
@@ -79,6 +78,8 @@ def _extreme(model: RobotModel, measure, sign: float) -> float:
         f = sign * measure(model, np.vstack([q[None, :], up, down]))
         span = np.diag(up - down)
         return f[0], (f[1:n + 1] - f[n + 1:]) / np.where(span > 0, span, 1.0)
+
+    from scipy.optimize import minimize  # here: a second to import, only once a reach is computed
 
     with threadpool_limits(limits=1):  # small problems: BLAS threads only contend for the cores
         for start in best_starts:
