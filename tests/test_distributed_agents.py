@@ -18,9 +18,6 @@ from conftest import AgentsProcess, momas
 from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.platform import shutdown
-from momas.runtime.spade.prosody import ProsodyServer
-from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
 from momas.scenario_files import load_scenario_file
 from momas.trace import trace_text
 
@@ -34,6 +31,9 @@ BLOCKED_PATH = str(resources.files("momas.scenarios").joinpath("examples/blocked
 def xmpp():
     """A Prosody started for these tests (as scripts/xmpp-server does), with a rogue account too.
     Its folder is not under pytest's private tmp (the prosody user must reach it)."""
+    from momas.runtime.spade.prosody import ProsodyServer
+    from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
+
     folder = Path(tempfile.mkdtemp(prefix="momas-test-xmpp-"))
     server = ProsodyServer(folder, free_port())
     server.start()
@@ -163,6 +163,8 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
 
 
 def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
+    from momas.runtime.spade.xmpp_server import free_port
+
     proc = momas("run", "--scenario", "1", "--runtime", "spade", "--xmpp", f"localhost:{free_port()}",
                  "--deployment", xmpp["deployment"])
     assert proc.returncode == 4 and proc.stdout == ""
@@ -194,6 +196,8 @@ def test_a_contractor_already_served_elsewhere_is_refused(xmpp, agents):
 
 @pytest.fixture(scope="module")
 def system_agents(xmpp, agents):
+    from momas.runtime.spade.platform import shutdown
+
     shutdown()  # the in-process platforms of the tests above host the system agents beside their supervisor
     processes = [AgentsProcess(xmpp, SYSTEM)]
     yield processes

@@ -17,8 +17,6 @@ from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.errors import PlatformError
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.agents import _in_time
-from momas.runtime.spade.platform import shutdown
 from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
@@ -68,6 +66,8 @@ class Partition:
 
 
 def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
+    from momas.runtime.spade.agents import _in_time
+
     supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1)))
     messages = supervisor.start()
     for contractor in contractors:  # round 1 without joint1's answer
@@ -124,6 +124,8 @@ def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server
 @pytest.mark.spade
 @pytest.mark.slow
 def test_the_xmpp_server_restarted_mid_task_breaks_it_off_in_one_line_and_the_next_task_runs(server):
+    from momas.runtime.spade.platform import shutdown
+
     agents = AgentsProcess(server.options, CONTRACTORS)
     options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],
                              remote_agents=CONTRACTORS)

@@ -12,8 +12,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import nbclient
-import nbformat
 import pytest
 
 import momas
@@ -33,6 +31,9 @@ def kernel_env(monkeypatch):
 
 def executed(name: str, folder: Path) -> list[dict]:
     """The outputs of every code cell of notebook `name`, run in `folder` (raises on a cell error)."""
+    import nbclient
+    import nbformat
+
     notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
     nbclient.NotebookClient(notebook, timeout=300, kernel_name="python3",
                             resources={"metadata": {"path": str(folder)}}).execute()
@@ -67,6 +68,8 @@ def test_the_agents_notebook_runs_without_a_cell_error(tmp_path, kernel_env):
 
 @pytest.mark.parametrize("name", ["quickstart.ipynb", "agents.ipynb"])
 def test_the_committed_notebook_has_no_outputs(name):
+    import nbformat
+
     notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
     nbformat.validate(notebook)
     assert all(not cell.outputs and cell.execution_count is None for cell in notebook.cells if cell.cell_type == "code")

@@ -8,7 +8,6 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 import pytest
-from PIL import Image
 
 from conftest import momas
 from momas.experiments.fault_cases import FAULTS
@@ -31,6 +30,8 @@ def report_dir(tmp_path_factory) -> Path:
 def _valid_png(data: bytes) -> tuple[int, int]:
     assert data.startswith(PNG_SIGNATURE) and len(data) > 1000
     from io import BytesIO
+
+    from PIL import Image
 
     image = Image.open(BytesIO(data))
     image.verify()

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from momas.api import TaskRequest, run_task
-from momas.present.run_figures import RUN_FIGURES, read_trace, result_figure_png, run_figure, trace_columns
 from momas.trace import write_trace
 
 PRISMATIC_ROBOT = Path(__file__).with_name("robots") / "user_dh_prismatic.yaml"  # q1 revolute, q2 prismatic, q3 revolute
@@ -23,6 +22,8 @@ def prismatic_run():
 
 
 def test_a_prismatic_joint_is_plotted_in_mm_on_its_own_axis(prismatic_run):
+    from momas.present.run_figures import run_figure, trace_columns  # matplotlib: imported when used
+
     figure = run_figure(trace_columns(prismatic_run), "joints", "test")
     angles, lengths = figure.axes
     assert angles.get_ylabel() == "joint angle (deg)" and lengths.get_ylabel() == "joint position (mm)"
@@ -37,12 +38,16 @@ def test_a_prismatic_joint_is_plotted_in_mm_on_its_own_axis(prismatic_run):
 
 
 def test_an_all_revolute_robot_has_one_joint_axis_in_deg():
+    from momas.present.run_figures import run_figure, trace_columns  # matplotlib: imported when used
+
     figure = run_figure(trace_columns(run_task(TaskRequest(scenario=1, max_iterations=30))), "joints", "test")
     (axes,) = figure.axes
     assert axes.get_ylabel() == "joint angle (deg)" and len(axes.get_lines()) == 6
 
 
 def test_the_trace_file_gives_the_columns_of_the_run_in_memory(prismatic_run, tmp_path):
+    from momas.present.run_figures import read_trace, trace_columns  # matplotlib: imported when used
+
     path = tmp_path / "trace.tsv"
     write_trace(prismatic_run, path)
     in_memory = trace_columns(prismatic_run)
@@ -53,5 +58,7 @@ def test_the_trace_file_gives_the_columns_of_the_run_in_memory(prismatic_run, tm
 
 
 def test_every_figure_renders_as_png(prismatic_run):
+    from momas.present.run_figures import RUN_FIGURES, result_figure_png  # matplotlib: imported when used
+
     for name in RUN_FIGURES:
         assert result_figure_png(prismatic_run, name)[:8] == b"\x89PNG\r\n\x1a\n"

@@ -10,7 +10,6 @@ import pytest
 import momas.api
 from momas.api import TaskRequest, result_json, run_task, run_task_async
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade import platform
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
 pytestmark = pytest.mark.spade
@@ -38,6 +37,8 @@ def patient_deadline(monkeypatch):
 
 
 def test_three_spade_tasks_at_once_through_the_web_api_give_the_command_line_results(client, patient_deadline):
+    from momas.runtime.spade import platform
+
     platform.shutdown()
     ids = [client.post("/api/tasks", json={**body, "runtime": "spade"}).json()["id"] for body in TASKS]
     statuses = [wait_done(client, task_id) for task_id in ids]

@@ -2,13 +2,8 @@
 one line naming the versions, when one of the hooks it relies on is gone."""
 
 import pytest
-from slixmpp.xmlstream import XMLStream
-from spade.agent import Agent
-from spade.behaviour import CyclicBehaviour
-from spade.message import Message, MessageBase
 
 from momas.runtime.spade import lean_check
-from momas.runtime.spade.agents import AclAgent
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.lean_check import LeanPathUnavailable, missing_hooks, require_lean_path
 
@@ -33,19 +28,19 @@ def _message_received_without_dispatch(self, msg):
     return []
 
 
-@pytest.mark.parametrize("owner, attribute, replacement, hook", [
-    (CyclicBehaviour, "receive", _receive_without_queue, "spade Behaviour.queue"),
-    (Agent, "_message_received", _message_received_without_dispatch, "spade Agent.dispatch"),
-    (XMLStream, "incoming_filter", None, "slixmpp XMLStream.incoming_filter"),
-    (XMLStream, "send_raw", None, "slixmpp XMLStream.transport"),
-    (Message, "prepare", None, "spade Message.prepare/from_node (the wire format)"),
-    (MessageBase, "from_node", None, "spade Message.prepare/from_node (the wire format)"),
+@pytest.mark.parametrize("target, replacement, hook", [  # SPADE's names as strings: imported when patched
+    ("spade.behaviour.CyclicBehaviour.receive", _receive_without_queue, "spade Behaviour.queue"),
+    ("spade.agent.Agent._message_received", _message_received_without_dispatch, "spade Agent.dispatch"),
+    ("slixmpp.xmlstream.XMLStream.incoming_filter", None, "slixmpp XMLStream.incoming_filter"),
+    ("slixmpp.xmlstream.XMLStream.send_raw", None, "slixmpp XMLStream.transport"),
+    ("spade.message.Message.prepare", None, "spade Message.prepare/from_node (the wire format)"),
+    ("spade.message.MessageBase.from_node", None, "spade Message.prepare/from_node (the wire format)"),
 ])
-def test_a_missing_hook_is_one_error_line_naming_the_versions(monkeypatch, owner, attribute, replacement, hook):
+def test_a_missing_hook_is_one_error_line_naming_the_versions(monkeypatch, target, replacement, hook):
     if replacement is None:
-        monkeypatch.delattr(owner, attribute)
+        monkeypatch.delattr(target)
     else:
-        monkeypatch.setattr(owner, attribute, replacement)
+        monkeypatch.setattr(target, replacement)
     assert missing_hooks() == [hook]
     with pytest.raises(LeanPathUnavailable) as error:
         require_lean_path()
@@ -55,7 +50,9 @@ def test_a_missing_hook_is_one_error_line_naming_the_versions(monkeypatch, owner
 
 
 def test_an_agent_of_the_lean_path_is_not_built_without_its_hooks(monkeypatch):
-    monkeypatch.setattr(Agent, "_message_received", _message_received_without_dispatch)
+    from momas.runtime.spade.agents import AclAgent
+
+    monkeypatch.setattr("spade.agent.Agent._message_received", _message_received_without_dispatch)
     with pytest.raises(LeanPathUnavailable):
         AclAgent("joint1", Deployment(domain="localhost", host="127.0.0.1", port=5222))
 

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.stats import spearmanr
 
 from conftest import momas
 from momas.experiments.sweep import SweepSettings, expected_cost, longest_first, plan_sweep
@@ -186,6 +185,8 @@ def test_longest_first_follows_the_rounds_the_runs_take(small_sweep):
     costs = [expected_cost(spec) for spec in ordered]
     assert costs == sorted(costs, reverse=True)
     # The estimate ranks the runs as their measured rounds do (Spearman's rank correlation).
+    from scipy.stats import spearmanr
+
     assert spearmanr(costs, [rounds[spec.run_id] for spec in ordered]).statistic > 0.3
 
 

@@ -9,7 +9,6 @@ from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, resolve
 from momas.control.obstacles import ObstacleMap
 from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
-from momas.runtime.spade.agents import SystemDesk
 from momas.scenario_files import load_scenario_file
 
 BLOCKED_PATH = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
@@ -53,6 +52,8 @@ def request(round_no, terms=None):
 def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
     task = resolve(TaskRequest(scenario=1, trajectory="circle"))
     terms = through_json(system_terms(task)[TARGET_LOCALISATION])
+    from momas.runtime.spade.agents import SystemDesk
+
     desk = SystemDesk(TARGET_LOCALISATION)
     (reply,) = desk.deliver(request(3, terms))
     assert reply.performative is Performative.INFORM and reply.in_reply_to == "round-3"
@@ -67,6 +68,8 @@ def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
 
 
 def test_a_perception_desk_that_missed_the_terms_says_so():
+    from momas.runtime.spade.agents import SystemDesk
+
     desk = SystemDesk(PERCEPTION)
     inform = ACLMessage(Performative.INFORM, "supervisor", ("joint1", PERCEPTION), "task-2",
                         {"round": 7, "state": [0.0] * 9}, reply_with="round-7")

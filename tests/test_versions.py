@@ -5,7 +5,6 @@ import platform
 
 import numpy
 import pytest
-import spade
 from conftest import momas
 
 from momas import __version__
@@ -13,6 +12,8 @@ from momas.versions import software_versions, xmpp_server_version
 
 
 def test_bench_json_records_momas_python_numpy_and_spade():
+    import spade
+
     proc = momas("bench", "--json", "--repeats", "1")
     assert proc.returncode == 0, proc.stderr
     versions = json.loads(proc.stdout)["versions"]

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 
 import pytest
-from starlette.websockets import WebSocketDisconnect
 
 from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
@@ -145,6 +144,8 @@ def test_one_live_connection_carries_every_task_and_the_watched_ones_states(clie
 
 @pytest.mark.parametrize("headers", [{"origin": "http://evil.example"}, {"host": "evil.example"}])
 def test_the_live_connection_refuses_other_sites(client, headers):
+    from starlette.websockets import WebSocketDisconnect
+
     with pytest.raises(WebSocketDisconnect) as refused:
         with client.websocket_connect(LIVE, headers=headers):
             pass

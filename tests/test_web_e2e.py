@@ -12,11 +12,9 @@ from importlib import resources
 from urllib.parse import urljoin
 
 import pytest
-from PIL import Image
-from playwright.sync_api import expect, sync_playwright
 
 from conftest import ROOT
-from web_helpers import cli_json, cli_summary, momas_serve
+from web_helpers import cli_json, cli_summary, expect, momas_serve
 
 ARTIFACTS = ROOT / "artifacts"
 CHROMIUM = "/usr/bin/chromium"
@@ -32,6 +30,8 @@ def server(tmp_path_factory):
 @pytest.fixture(scope="module")
 def browser():
     ARTIFACTS.mkdir(exist_ok=True)
+    from playwright.sync_api import sync_playwright
+
     with sync_playwright() as p:
         chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         yield chromium
@@ -87,6 +87,8 @@ def wait_iterations(page, count: int, timeout_ms: int = 60_000) -> None:
 
 def pixel_share(png: bytes, rgb: tuple[int, int, int], within: int) -> float:
     """The share of pixels within `within` (sum of channel differences) of the colour `rgb`."""
+    from PIL import Image
+
     data = Image.open(io.BytesIO(png)).convert("RGB").tobytes()
     pixels = [data[i:i + 3] for i in range(0, len(data), 3)]
     return sum(1 for r, g, b in pixels if abs(r - rgb[0]) + abs(g - rgb[1]) + abs(b - rgb[2]) <= within) / len(pixels)
@@ -199,6 +201,8 @@ def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line
 
 def violet_share(png: bytes, box: tuple[int, int, int, int]) -> float:
     """The share of violet pixels (the obstacles' colour, lit: blue and red well above green) in a box."""
+    from PIL import Image
+
     data = Image.open(io.BytesIO(png)).convert("RGB").crop(box).tobytes()
     pixels = [data[i:i + 3] for i in range(0, len(data), 3)]
     return sum(1 for r, g, b in pixels if b > g + 60 and r > g + 30) / len(pixels)

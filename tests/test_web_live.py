@@ -14,10 +14,9 @@ from pathlib import Path
 from urllib.parse import urljoin
 
 import pytest
-from playwright.sync_api import expect
 
 from test_web_e2e import ARTIFACTS, browser, page, start_and_select, start_from_form, wait_finished  # noqa: F401 (fixtures)
-from web_helpers import cli_summary, momas_serve
+from web_helpers import cli_summary, expect, momas_serve
 
 MAX_TASKS = 20
 CLICK_ANSWER_MS = 200  # issue 14: with 20 tasks running, every click answered within 200 ms

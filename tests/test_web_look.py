@@ -13,11 +13,10 @@ import urllib.request
 from urllib.parse import urlsplit
 
 import pytest
-from playwright.sync_api import expect
 
 from conftest import momas
 from test_web_e2e import ARTIFACTS, browser, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
-from web_helpers import momas_serve, wait_for
+from web_helpers import expect, momas_serve, wait_for
 
 PHONE, LAPTOP = {"width": 390, "height": 844}, {"width": 1440, "height": 900}
 PAGE_LOAD_LIMIT_BYTES = 800_000

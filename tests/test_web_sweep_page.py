@@ -9,10 +9,9 @@ import re
 import urllib.request
 
 import pytest
-from playwright.sync_api import expect
 
 from test_web_e2e import ARTIFACTS, browser  # noqa: F401 (the fixture: Chromium through Playwright)
-from web_helpers import momas_serve
+from web_helpers import expect, momas_serve
 
 pytestmark = pytest.mark.slow
 

@@ -20,7 +20,6 @@ from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.certificates import make_ca
 from momas.runtime.spade.credentials import accounts_by_host
 from momas.runtime.spade.deployment import Deployment, read_deployment
-from momas.runtime.spade.platform import platform_for
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.servers import main
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
@@ -118,6 +117,8 @@ def test_a_server_whose_certificate_does_not_verify_is_refused_with_one_line_and
 def test_an_account_that_a_host_does_not_hold_is_one_line(server):
     """The supervisor's host holds no contractor's password: running the contractors there is
     refused before anything logs in."""
+    from momas.runtime.spade.platform import platform_for
+
     options = RuntimeOptions(xmpp=server["xmpp"], deployment=str(server["hosts"] / "supervisor.credentials.json"))
     with pytest.raises(InvalidInput, match=r"supervisor\.credentials\.json holds no account for agent 'joint1'"):
         platform_for(options, CONTRACTORS)

@@ -27,6 +27,13 @@ def web_client(app):
     return TestClient(app, base_url="http://127.0.0.1", headers={"Content-Type": "application/json"})
 
 
+def expect(*args, **kwargs):
+    """playwright.sync_api.expect, imported when a browser test first asserts, not at collection."""
+    from playwright.sync_api import expect as playwright_expect
+
+    return playwright_expect(*args, **kwargs)
+
+
 def web_app(data_dir: Path, **options):
     """momas.web.app.create_app(data_dir, **options), imported here, not at collection."""
     from momas.web.app import create_app
