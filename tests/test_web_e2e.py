@@ -85,6 +85,31 @@ def wait_iterations(page, count: int, timeout_ms: int = 60_000) -> None:
     page.wait_for_function("n => Number(document.querySelector('#slider').max) >= n", arg=count, timeout=timeout_ms)
 
 
+def held_marker(page, after_round: int = -1) -> tuple[int, list[float]]:
+    """Wait until the shown task is held (paused) at a round beyond `after_round` and the 3-D view
+    shows the last state before it, the target marker where that state's row puts it; the round
+    and the marker (mm)."""
+    shown = """() => [document.querySelector('#sel-metrics').textContent, document.querySelector('#slider').value,
+        document.querySelector('#slider').max, window.momasView.rows && window.momasView.rows.iteration.slice(-3),
+        window.momasView.targetMm()]"""
+    try:
+        return held_state(page, after_round)
+    except Exception as error:
+        raise AssertionError(f"not held beyond round {after_round} with its state shown: {page.evaluate(shown)}") from error
+
+
+def held_state(page, after_round):
+    return tuple(page.wait_for_function("""after => {
+        const m = /^round (\\d+).*· paused$/.exec(document.querySelector('#sel-metrics').textContent);
+        const round = m ? Number(m[1]) : -1, slider = document.querySelector('#slider'), rows = window.momasView.rows;
+        // Held at the round it opened: the page has the states of the rounds before it and shows the last.
+        if (round <= after || Number(slider.max) !== round || Number(slider.value) !== round) return false;
+        if (!rows || rows.iteration.length !== round) return false;
+        const marker = window.momasView.targetMm(), row = rows.target_mm[round - 1];
+        return marker.every((v, k) => Math.abs(v - row[k]) < 0.01) && [round, marker]; }""",
+                                         arg=after_round, timeout=60_000).json_value())
+
+
 def pixel_share(png: bytes, rgb: tuple[int, int, int], within: int) -> float:
     """The share of pixels within `within` (sum of channel differences) of the colour `rgb`."""
     from PIL import Image
@@ -246,18 +271,21 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     def on_circle(p):
         return abs(math.hypot(p[0] - centre[0], p[1] - centre[1]) - radius) < 0.1 and p[2] == centre[2]
 
+    # Driven by the page's own controls, not by the pace: paused, then 10 single rounds (+1 round).
     page.select_option("#f-example", "circle_tracking")
-    page.select_option("select[name=pace]", "200")
+    page.select_option("select[name=pace]", "10")  # its 400 rounds cannot end before the pause below
     start_and_select(page)
     expect(page.locator("#sel-title")).to_contain_text("target (900, -108, 800)")
-    wait_iterations(page, 20)
-    first = page.evaluate("window.momasView.targetMm()")
-    page.wait_for_function("""([x, y, z]) => {  // the marker moves on as the rounds go by
-        const p = window.momasView.targetMm(); return Math.hypot(p[0] - x, p[1] - y, p[2] - z) > 20; }""",
-                           arg=first, timeout=20_000)
-    second = page.evaluate("window.momasView.targetMm()")
-    assert on_circle(first) and on_circle(second)
+    page.click("#pause")
+    first_round, first = held_marker(page)
+    for _ in range(10):
+        page.click("#step")
+        second_round, second = held_marker(page, after_round=first_round + _)
+    assert second_round == first_round + 10
+    assert on_circle(first) and on_circle(second) and math.dist(first, second) > 20  # speed 3 mm a round
     page.screenshot(path=str(ARTIFACTS / "e2e_circle_tracking_live.png"), full_page=True)
+    page.select_option("#pace", "")  # the rest at full speed
+    page.click("#pause")  # resume
     wait_finished(page)
     summary = page.locator("#summary").inner_text().strip()
     assert summary == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
