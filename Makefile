@@ -119,6 +119,11 @@ coverage: deps
 	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage report > $(COVERAGE_DIR)/report.txt
 	tail -1 $(COVERAGE_DIR)/report.txt
 
+# The whole suite N times on fresh clones of HEAD, one after the other: per test, how often it failed.
+N ?= 3
+flake-hunt:
+	scripts/flake-hunt $(N)
+
 lint-imports: $(STAMP)
 	PYTHONPATH=src $(BIN)/lint-imports --no-cache
 

@@ -264,7 +264,9 @@ def test_a_restarted_target_localisation_agent_answers_again(xmpp, agents, syste
 
 def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_agents):
     """Restarted between rounds 9 and 10: round 10's INFORM (without the terms) is not understood,
-    the supervisor sends it again with them, and the run is the direct one."""
+    the supervisor sends the current round's INFORM again with them, and the run is the direct one.
+    The supervisor does not wait for perception: on a loaded machine its NOT_UNDERSTOOD of round 10
+    can arrive after round 11's INFORM went out, not understood either; each round is briefed once."""
     seen = []
     restart = restart_at(xmpp, system_agents, Performative.INFORM, 10, 10)
 
@@ -276,8 +278,11 @@ def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_
     result = run_task(request, "spade", observer, remote_options(xmpp, 20_000, (*CONTRACTORS, "perception")))
     asked = [m for m in seen if m.sender == "perception" and m.performative is Performative.NOT_UNDERSTOOD]
     briefed = [m for m in seen if m.receivers == ("perception",) and "task" in m.content]
-    assert [m.content for m in asked] == [{"round": 10, "reason": "unknown-task"}]
-    assert [m.content["round"] for m in briefed] == [10]
+    asked_rounds, briefed_rounds = [m.content["round"] for m in asked], [m.content["round"] for m in briefed]
+    assert {m.content["reason"] for m in asked} == {"unknown-task"}
+    assert asked_rounds == list(range(10, 10 + len(asked_rounds))) and asked_rounds, asked_rounds  # until briefed
+    assert briefed_rounds == sorted(set(briefed_rounds)) and briefed_rounds[0] >= 10, briefed_rounds
+    assert asked_rounds[-1] <= briefed_rounds[-1]  # not asked again after its last briefing
     direct = run_task(request)
     a, b = result_json(result), result_json(direct)
     assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")
