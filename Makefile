@@ -112,12 +112,10 @@ test-pythons:
 COVERAGE_DIR := $(CURDIR)/.cache/coverage
 coverage: deps
 	rm -rf $(COVERAGE_DIR) && mkdir -p $(COVERAGE_DIR)
-	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage run -m pytest -q -n 2 --dist loadfile -m "not timing" \
-	   --durations=60 $(PYTEST_ARGS) || true
-	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage combine --quiet $(COVERAGE_DIR)
-	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage json --quiet -o $(COVERAGE_DIR)/coverage.json
-	COVERAGE_FILE=$(COVERAGE_DIR)/data $(BIN)/coverage report > $(COVERAGE_DIR)/report.txt
-	tail -1 $(COVERAGE_DIR)/report.txt
+	export COVERAGE_FILE=$(COVERAGE_DIR)/data; \
+	$(BIN)/coverage run -m pytest -q -n 2 --dist loadfile -m "not timing" --durations=60 $(PYTEST_ARGS); status=$$?; \
+	$(BIN)/coverage combine --quiet $(COVERAGE_DIR) && $(BIN)/coverage json --quiet -o $(COVERAGE_DIR)/coverage.json && \
+	$(BIN)/coverage report > $(COVERAGE_DIR)/report.txt && tail -1 $(COVERAGE_DIR)/report.txt && exit $$status
 
 # The whole suite N times on fresh clones of HEAD, one after the other: per test, how often it failed.
 N ?= 3

@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from conftest import momas
 from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 
@@ -41,7 +42,8 @@ def test_trace_download_equals_the_command_line_trace(client, tmp_path):
     response = client.get(f"/api/tasks/{status['id']}/trace.tsv")
     assert response.status_code == 200 and response.headers["content-type"].startswith("text/tab-separated-values")
     path = tmp_path / "cli.tsv"
-    cli_json("--scenario", "1", "--compat", "thesis", "--trace", str(path))
+    proc = momas("run", "--scenario", "1", "--compat", "thesis", "--trace", str(path))  # the real command line
+    assert proc.returncode == 0, proc.stderr
     assert response.text == path.read_text()
 
 

@@ -79,17 +79,39 @@ def wait_for(condition, what: str, timeout_s: float = 60.0):
     raise AssertionError(f"{what}: not within {timeout_s} s")
 
 
+def cli_result(*args: str):
+    """The result of `momas run ARGS`, in process: the command line's own parser and options give
+    the request and runtime options (cmd_run's first steps), run_task runs it with the trace the
+    command keeps. Where the command line itself is the subject, tests run the real one (conftest's
+    `momas`: test_cli.py, test_interrupts.py...); here it is only the reference result."""
+    from momas.api import resolve, run_task
+    from momas.cli.args import join_negative_values
+    from momas.cli.main import COMMANDS, build_parser
+    from momas.cli.runtime_args import runtime_options
+    from momas.cli.task_options import request_from_args
+    from momas.control.trace_log import TraceLog
+
+    value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
+    parsed = build_parser().parse_args(join_negative_values(["run", *args], value_options))
+    task = resolve(request_from_args(parsed))
+    trace = TraceLog(keep_all=bool(task.obstacles or task.solids))
+    return run_task(task, parsed.runtime, None, runtime_options(parsed), parsed.robot_backend, trace=trace)
+
+
 def cli_json(*args: str) -> dict:
-    """The JSON of `momas run ... --json` (a subprocess: the real command line)."""
-    proc = momas("run", *args, "--json")
-    assert proc.returncode in (0, 3), proc.stderr
-    return json.loads(proc.stdout)
+    """The JSON of `momas run ARGS --json` (in process: cli_result)."""
+    from momas.result import result_json
+
+    return json.loads(json.dumps(result_json(cli_result(*args))))
 
 
 def cli_summary(*args: str) -> str:
-    proc = momas("run", *args)
-    assert proc.returncode == 0, proc.stderr
-    return proc.stdout.strip()
+    """What `momas run ARGS` prints (in process: cli_result)."""
+    from momas.present.summary import result_summary
+    from momas.result import result_json
+
+    result = cli_result(*args)
+    return result_summary(result, result_json(result)).strip()
 
 
 @contextmanager
