@@ -13,8 +13,6 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
-
 POLL_S = 0.05
 SERVE_START_S = 120.0  # the server's imports take seconds, more on a loaded machine
 
