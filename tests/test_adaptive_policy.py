@@ -7,6 +7,7 @@ from momas.api import TaskRequest, run_task
 from momas.control.moves import Footsteps
 from momas.control.step_policy import GROW_FACTOR, SHRINK_FACTOR, step_policy
 from momas.experiments.tracking import tracking_request, tracking_stats
+from factories import proposal, refusal
 
 ROSTER = ("joint1", "joint2", "base")
 INITIAL = Footsteps(0.1, 100.0, 0.1)
@@ -14,11 +15,11 @@ MINIMUM = Footsteps(1e-4, 1e-3, 1e-4)
 
 
 def propose(agent: str, move: str) -> ACLMessage:
-    return ACLMessage(Performative.PROPOSE, agent, ("supervisor",), "c", {"round": 1, "move": move, "f_obj_mm": 1.0})
+    return proposal(agent, move, 1.0)
 
 
 def refuse(agent: str, reason: str = "no-improvement") -> ACLMessage:
-    return ACLMessage(Performative.REFUSE, agent, ("supervisor",), "c", {"round": 1, "reason": reason})
+    return refusal(agent, reason)
 
 
 def improved_round(policy, *answers: ACLMessage) -> None:

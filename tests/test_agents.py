@@ -5,27 +5,27 @@ import math
 import pytest
 
 from conftest import run_acting_at_round
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.control.agents import BaseAgent, JointAgent
 from momas.control.moves import Footsteps
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.direct import run_direct
+from factories import from_supervisor, proposal
 
 MODEL = load_robot()
 STEPS = Footsteps(math.radians(1.0), 5.0, math.radians(1.0))
 
 
 def inform(state, f_obj, round_no=1, failed=()):
-    return ACLMessage(Performative.INFORM, "supervisor", ("x",), "c",
-                      {"round": round_no, "state": state, "f_obj_mm": f_obj, "failed": failed},
-                      reply_with=f"round-{round_no}")
+    return from_supervisor(Performative.INFORM, ("x",), {"round": round_no, "state": state, "f_obj_mm": f_obj,
+                                                         "failed": failed}, reply_with=f"round-{round_no}")
 
 
 def cfp(target):
-    return ACLMessage(Performative.CFP, "supervisor", ("x",), "c", {"round": 1, "target_mm": target, "standing": True},
-                      reply_with="round-1")
+    return from_supervisor(Performative.CFP, ("x",), {"round": 1, "target_mm": target, "standing": True},
+                           reply_with="round-1")
 
 
 def answer(agent, state, target, f_obj, failed=()):
@@ -107,7 +107,7 @@ def test_ties_between_agents_go_to_the_first_in_roster_order():
     same = {"round": 1, "move": "MoveUp", "f_obj_mm": 100.0}
     out = []
     for name in reversed(supervisor.roster):  # arrival order must not matter
-        out = supervisor.handle(ACLMessage(Performative.PROPOSE, name, ("supervisor",), "c", dict(same), in_reply_to=call))
+        out = supervisor.handle(proposal(name, same["move"], same["f_obj_mm"], in_reply_to=call))
     accept = [m for m in out if m.performative is Performative.ACCEPT_PROPOSAL]
     reject = [m for m in out if m.performative is Performative.REJECT_PROPOSAL]
     assert accept[0].receivers == ("joint1",)
@@ -146,8 +146,7 @@ def test_answers_from_outside_the_roster_are_ignored():
     task = resolve(TaskRequest(scenario=1))
     supervisor, _ = build_agents(task)
     call = supervisor.start()[0].reply_with
-    rogue = ACLMessage(Performative.PROPOSE, "rogue", ("supervisor",), "c", {"round": 1, "move": "Forward", "f_obj_mm": 0.0},
-                       in_reply_to=call)
+    rogue = proposal("rogue", "Forward", 0.0, in_reply_to=call)
     assert supervisor.handle(rogue) == []
     assert supervisor.ignored == [rogue]
 

@@ -13,10 +13,11 @@ from dataclasses import replace
 import pytest
 
 from conftest import AgentsProcess
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.errors import PlatformError
 from momas.runtime.options import RuntimeOptions
+from factories import to_supervisor
 from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
@@ -78,8 +79,7 @@ def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
     assert supervisor.call_id == "round-2" and "joint1" in supervisor.lost_now
 
     def answer(performative, call):
-        return ACLMessage(performative, "joint1", ("supervisor",), supervisor.conversation_id, {"round": 1},
-                          in_reply_to=call)
+        return to_supervisor(performative, "joint1", {"round": 1}, supervisor.conversation_id, in_reply_to=call)
 
     assert not _in_time(answer(Performative.PROPOSE, "round-1"), supervisor)  # its backlog: still catching up
     assert not _in_time(answer(Performative.REFUSE, "round-1"), supervisor)

@@ -5,7 +5,7 @@ from collections import defaultdict
 
 import pytest
 
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, run_task
 from momas.control.escape import STAGNATION_ROUNDS, Escapes
 from momas.control.moves import BASE_AGENT
@@ -20,6 +20,7 @@ from momas.control.trajectory import Trajectory
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.runtime.direct import run_direct
+from factories import to_supervisor
 
 ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 ZERO_EFFECTOR_MM = (432.0, -108.49, 434.0)  # docs/spec.md section 1: all joints at 0, base at (0, 0, 0)
@@ -115,8 +116,8 @@ def test_silent_and_refusing_contractors_are_not_rejected():
     call = supervisor.start()[0].reply_with
 
     def answer(name, performative, **content):
-        return supervisor.handle(ACLMessage(performative, name, ("supervisor",), supervisor.conversation_id,
-                                            {"round": 1, **content}, in_reply_to=call))
+        return supervisor.handle(to_supervisor(performative, name, {"round": 1, **content}, supervisor.conversation_id,
+                                               in_reply_to=call))
 
     answer("joint1", Performative.PROPOSE, move="MoveUp", f_obj_mm=100.0)
     answer("joint2", Performative.REFUSE, reason="no-improvement")
@@ -136,7 +137,7 @@ def test_a_static_target_is_reached_below_the_tolerance():
     assert target.standing and not target.tracks and target.trace_target_mm is None
     assert target.status(5, 0.999) == "reached" and target.status(5, 1.0) is None
     assert target.request(1, "round-1", "c") is None
-    inform = ACLMessage(Performative.INFORM, TARGET_LOCALISATION, ("supervisor",), "c", {"target_mm": [0, 0, 0]})
+    inform = to_supervisor(Performative.INFORM, TARGET_LOCALISATION, {"target_mm": [0, 0, 0]})
     assert not target.take(inform) and target.target_mm == (1.0, 2.0, 3.0)
 
 
@@ -148,10 +149,9 @@ def test_a_moving_target_is_requested_every_round_and_ends_tracked():
     assert request.performative is Performative.REQUEST and request.receivers == (TARGET_LOCALISATION,)
     assert request.reply_with == "round-3" and request.content["round"] == 3
     assert request.content["task"] == {"trajectory": {"kind": "line"}}
-    other = ACLMessage(Performative.INFORM, PERCEPTION, ("supervisor",), "c", {"target_mm": [9, 9, 9]})
+    other = to_supervisor(Performative.INFORM, PERCEPTION, {"target_mm": [9, 9, 9]})
     assert not target.take(other)
-    assert target.take(ACLMessage(Performative.INFORM, TARGET_LOCALISATION, ("supervisor",), "c",
-                                  {"round": 3, "target_mm": [106.0, 0.0, 500.0]}))
+    assert target.take(to_supervisor(Performative.INFORM, TARGET_LOCALISATION, {"round": 3, "target_mm": [106.0, 0.0, 500.0]}))
     assert target.target_mm == target.trace_target_mm == (106.0, 0.0, 500.0)
     assert target.status(3, 0.0) is None and target.status(4, 1e6) == "tracked"
     target.track(2.5)

@@ -5,11 +5,12 @@ import json
 import logging
 from importlib import resources
 
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve
 from momas.control.obstacles import ObstacleMap
 from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
 from momas.scenario_files import load_scenario_file
+from factories import from_supervisor
 
 BLOCKED_PATH = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 
@@ -45,8 +46,7 @@ def test_the_obstacle_terms_rebuild_the_same_readings():
 
 def request(round_no, terms=None):
     content = {"round": round_no, "query": "target_mm", **({"task": terms} if terms is not None else {})}
-    return ACLMessage(Performative.REQUEST, "supervisor", (TARGET_LOCALISATION,), "task-1", content,
-                      reply_with=f"round-{round_no}")
+    return from_supervisor(Performative.REQUEST, (TARGET_LOCALISATION,), content, "task-1", reply_with=f"round-{round_no}")
 
 
 def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
@@ -59,7 +59,7 @@ def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
     assert reply.performative is Performative.INFORM and reply.in_reply_to == "round-3"
     assert reply.content == {"round": 3, "target_mm": task.trajectory.target_mm(3)}
     assert list(desk.tasks) == ["task-1"]
-    desk.deliver(ACLMessage(Performative.CANCEL, "supervisor", (TARGET_LOCALISATION,), "task-1", {"status": "tracked"}))
+    desk.deliver(from_supervisor(Performative.CANCEL, (TARGET_LOCALISATION,), {"status": "tracked"}, "task-1"))
     assert desk.tasks == {}
     assert desk.deliver(request(4)) == []  # no terms: nothing to answer with
     with caplog.at_level(logging.WARNING, logger="momas"):
@@ -71,8 +71,8 @@ def test_a_perception_desk_that_missed_the_terms_says_so():
     from momas.runtime.spade.agents import SystemDesk
 
     desk = SystemDesk(PERCEPTION)
-    inform = ACLMessage(Performative.INFORM, "supervisor", ("joint1", PERCEPTION), "task-2",
-                        {"round": 7, "state": [0.0] * 9}, reply_with="round-7")
+    inform = from_supervisor(Performative.INFORM, ("joint1", PERCEPTION), {"round": 7, "state": [0.0] * 9}, "task-2",
+                             reply_with="round-7")
     (reply,) = desk.deliver(inform)
     assert reply.performative is Performative.NOT_UNDERSTOOD and reply.receivers == ("supervisor",)
     assert reply.content == {"round": 7, "reason": "unknown-task"} and reply.in_reply_to == "round-7"
