@@ -18,9 +18,6 @@ from conftest import AgentsProcess, momas
 from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.platform import shutdown
-from momas.runtime.spade.prosody import ProsodyServer
-from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
 from momas.scenario_files import load_scenario_file
 from momas.trace import trace_text
 
@@ -34,6 +31,9 @@ BLOCKED_PATH = str(resources.files("momas.scenarios").joinpath("examples/blocked
 def xmpp():
     """A Prosody started for these tests (as scripts/xmpp-server does), with a rogue account too.
     Its folder is not under pytest's private tmp (the prosody user must reach it)."""
+    from momas.runtime.spade.prosody import ProsodyServer
+    from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
+
     folder = Path(tempfile.mkdtemp(prefix="momas-test-xmpp-"))
     server = ProsodyServer(folder, free_port())
     server.start(watchdog=True)  # gone with its folder if pytest is killed
@@ -163,6 +163,8 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
 
 
 def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
+    from momas.runtime.spade.xmpp_server import free_port
+
     proc = momas("run", "--scenario", "1", "--runtime", "spade", "--xmpp", f"localhost:{free_port()}",
                  "--deployment", xmpp["deployment"])
     assert proc.returncode == 4 and proc.stdout == ""
@@ -194,6 +196,8 @@ def test_a_contractor_already_served_elsewhere_is_refused(xmpp, agents):
 
 @pytest.fixture(scope="module")
 def system_agents(xmpp, agents):
+    from momas.runtime.spade.platform import shutdown
+
     shutdown()  # the in-process platforms of the tests above host the system agents beside their supervisor
     processes = [AgentsProcess(xmpp, SYSTEM)]
     yield processes
@@ -260,7 +264,9 @@ def test_a_restarted_target_localisation_agent_answers_again(xmpp, agents, syste
 
 def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_agents):
     """Restarted between rounds 9 and 10: round 10's INFORM (without the terms) is not understood,
-    the supervisor sends it again with them, and the run is the direct one."""
+    the supervisor sends the current round's INFORM again with them, and the run is the direct one.
+    The supervisor does not wait for perception: on a loaded machine its NOT_UNDERSTOOD of round 10
+    can arrive after round 11's INFORM went out, not understood either; each round is briefed once."""
     seen = []
     restart = restart_at(xmpp, system_agents, Performative.INFORM, 10, 10)
 
@@ -272,8 +278,11 @@ def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_
     result = run_task(request, "spade", observer, remote_options(xmpp, 20_000, (*CONTRACTORS, "perception")))
     asked = [m for m in seen if m.sender == "perception" and m.performative is Performative.NOT_UNDERSTOOD]
     briefed = [m for m in seen if m.receivers == ("perception",) and "task" in m.content]
-    assert [m.content for m in asked] == [{"round": 10, "reason": "unknown-task"}]
-    assert [m.content["round"] for m in briefed] == [10]
+    asked_rounds, briefed_rounds = [m.content["round"] for m in asked], [m.content["round"] for m in briefed]
+    assert {m.content["reason"] for m in asked} == {"unknown-task"}
+    assert asked_rounds == list(range(10, 10 + len(asked_rounds))) and asked_rounds, asked_rounds  # until briefed
+    assert briefed_rounds == sorted(set(briefed_rounds)) and briefed_rounds[0] >= 10, briefed_rounds
+    assert asked_rounds[-1] <= briefed_rounds[-1]  # not asked again after its last briefing
     direct = run_task(request)
     a, b = result_json(result), result_json(direct)
     assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")

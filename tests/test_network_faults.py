@@ -13,12 +13,11 @@ from dataclasses import replace
 import pytest
 
 from conftest import AgentsProcess
-from momas.acl.message import ACLMessage, Performative
+from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.errors import PlatformError
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.agents import _in_time
-from momas.runtime.spade.platform import shutdown
+from factories import to_supervisor
 from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
@@ -68,6 +67,8 @@ class Partition:
 
 
 def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
+    from momas.runtime.spade.agents import _in_time
+
     supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1)))
     messages = supervisor.start()
     for contractor in contractors:  # round 1 without joint1's answer
@@ -78,8 +79,7 @@ def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
     assert supervisor.call_id == "round-2" and "joint1" in supervisor.lost_now
 
     def answer(performative, call):
-        return ACLMessage(performative, "joint1", ("supervisor",), supervisor.conversation_id, {"round": 1},
-                          in_reply_to=call)
+        return to_supervisor(performative, "joint1", {"round": 1}, supervisor.conversation_id, in_reply_to=call)
 
     assert not _in_time(answer(Performative.PROPOSE, "round-1"), supervisor)  # its backlog: still catching up
     assert not _in_time(answer(Performative.REFUSE, "round-1"), supervisor)
@@ -124,6 +124,8 @@ def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server
 @pytest.mark.spade
 @pytest.mark.slow
 def test_the_xmpp_server_restarted_mid_task_breaks_it_off_in_one_line_and_the_next_task_runs(server):
+    from momas.runtime.spade.platform import shutdown
+
     agents = AgentsProcess(server.options, CONTRACTORS)
     options = RuntimeOptions(deadline_ms=1500, xmpp=server.options["xmpp"], deployment=server.options["deployment"],
                              remote_agents=CONTRACTORS)
