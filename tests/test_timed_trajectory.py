@@ -37,8 +37,8 @@ def run_states(request: TaskRequest):
 
 @pytest.fixture(scope="module")
 def scenario2():
-    """Scenario 2's first 120 rounds (joint and base moves, both directions) and their trajectory JSON."""
-    task, states = run_states(TaskRequest(scenario=2, max_iterations=120, steps=(3.0, 20.0, 3.0)))
+    """Scenario 2's first 120 rounds with the thesis's fixed footsteps (joint and base moves, both directions) and their trajectory JSON."""
+    task, states = run_states(TaskRequest(scenario=2, max_iterations=120, steps=(3.0, 20.0, 3.0), step_policy="fixed"))
     return task, states, trajectory_json(timed_trajectory(task.model, states, 100.0))
 
 
