@@ -316,6 +316,8 @@ def reliability_cases() -> list[Case]:
         pytest_case("xmpp-server", "stop with a stale pid file", "test_xmpp_server_script.py::test_stop_with_a_stale_pid_file_leaves_the_process_of_that_pid_alone"),
         pytest_case("xmpp-server", "a restart keeps the passwords, the agents log in again",
                     "test_xmpp_server_script.py::test_a_restart_through_the_script_keeps_the_passwords_and_the_agents_log_in_again"),
+        pytest_case("xmpp-server", "no stray supervisor session from a stopped agent (momas agents' check)",
+                    "test_distributed_agents.py::test_a_stopped_agent_does_not_log_in_again_later"),
         pytest_case("web", "rounds over the limit: 422", "test_web_memory.py::test_a_web_task_over_the_rounds_limit_is_refused_naming_the_field"),
         pytest_case("web", "RSS bound: 500 ended and 20 tasks at the limits",
                     "test_web_memory.py::test_the_server_rss_stays_under_the_bound_with_500_ended_and_20_tasks_at_the_limits"),

@@ -1,6 +1,7 @@
 """Agents spread over processes through the project's Prosody server: same results as direct,
 crash tolerance with SIGKILL, who may speak, agent status; the system agents served remotely too."""
 
+import asyncio
 import json
 import logging
 import math
@@ -17,8 +18,11 @@ import pytest
 from conftest import AgentsProcess, momas
 from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
+from momas.control.moves import SUPERVISOR
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.platform import shutdown
+from momas.runtime.spade.agents import AclAgent
+from momas.runtime.spade.deployment import load_deployment
+from momas.runtime.spade.platform import SpadePlatform, run_on_loop, shutdown
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
 from momas.scenario_files import load_scenario_file
@@ -278,3 +282,41 @@ def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_
     a, b = result_json(result), result_json(direct)
     assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct")
     assert a == b and trace_text(result) == trace_text(direct)
+
+
+
+def test_a_stopped_agent_does_not_log_in_again_later(xmpp):
+    """Issue 25, 6: the supervisor account that `momas agents` logs in as for its start-up check
+    (`agent_status`) came back ~85 s later (SPADE's 55 s keepalive ping, unanswered for its 30 s
+    timeout, makes slixmpp log in again) and held a supervisor session no one closed. With a
+    0.2 s keepalive and timeout, a stopped agent does not try to connect again while a connected
+    agent's keepalive goes round 10 times (the stray attempt came after 2)."""
+    deployment = load_deployment(xmpp["deployment"])
+    platform = SpadePlatform(deployment, supervisor=False)
+
+    async def connect_stop_and_watch():
+        asker, control = AclAgent(SUPERVISOR, deployment), AclAgent("rogue", deployment)
+        await platform._connect([asker, control])
+        for agent in (asker, control):
+            agent.client["xep_0199"].disable_keepalive()  # SPADE's 55 s one
+            agent.client["xep_0199"].enable_keepalive(interval=0.2, timeout=0.2)
+        attempts, keepalives, ten = [], [], asyncio.Event()
+        asker.client.add_event_handler("connecting", attempts.append)
+        ping = control.client["xep_0199"]
+        keepalive = ping._keepalive
+
+        async def counted(event=None):
+            keepalives.append(event)
+            if len(keepalives) >= 10:
+                ten.set()
+            await keepalive(event)
+
+        ping._keepalive = counted
+        await platform._stop_agents([asker])
+        await ten.wait()
+        await platform._stop_agents([control])
+        return attempts, "Ping keepalive" in asker.client.scheduled_events
+
+    attempts, scheduled = run_on_loop(connect_stop_and_watch())
+    assert attempts == []
+    assert not scheduled

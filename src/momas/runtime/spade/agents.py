@@ -88,6 +88,18 @@ class XmppAgent(Agent):
         await self.start(auto_register=self.deployment.register)
         set_tcp_nodelay(self)
 
+    async def stop(self) -> None:
+        """SPADE's stop, with the client's keepalive and connection attempts stopped too.
+
+        SPADE schedules the XMPP ping (every 55 s) for the client's life, not its session's: after
+        a stop the next ping goes unanswered, and its timeout (30 s) makes slixmpp log the client in
+        again, a session ~85 s later that no one closes (a `momas agents` process's status check,
+        logged in as the supervisor, then took the answers meant for a real supervisor)."""
+        if self.client is not None:  # made by start()
+            self.client["xep_0199"].disable_keepalive()
+            self.client.cancel_connection_attempt()
+        await super().stop()
+
     async def _async_connect(self) -> None:
         """SPADE's connect, to the deployment's address and with its TLS context."""
         client, deployment = self.client, self.deployment
