@@ -328,6 +328,8 @@ def reliability_cases() -> list[Case]:
         pytest_case("signals", "run: SIGHUP, SIGQUIT, SIGUSR1 leave no *.tmp",
                     "test_interrupts.py::test_a_signal_ends_a_run_between_rounds_and_writes_what_it_did"),
         pytest_case("signals", "SIGINT during the start-up imports: one line, exit 130", "test_start_up_signal.py"),
+        pytest_case("signals", "report: SIGINT at each stage, and one a finalizer swallowed: one line, exit 130",
+                    "test_report_interrupt.py"),
     ]
 
 

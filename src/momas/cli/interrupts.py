@@ -12,12 +12,15 @@ what it did; a second signal raises `Interrupted` at once.
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 import threading
 
 # Ended like SIGTERM (their default would kill the process without its clean-up: *.tmp files left).
 TERMINATING = (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1)
 SIGNALS = (signal.SIGINT, *TERMINATING)
+AGAIN_S = 0.001  # a swallowed KeyboardInterrupt is raised again this long after (s)
 
 
 def exit_code(signum: int) -> int:
@@ -44,10 +47,54 @@ def _main_thread() -> bool:
 
 def terminate_like_ctrl_c() -> None:
     """SIGTERM (and SIGHUP, SIGQUIT, SIGUSR1) raise Interrupted (a KeyboardInterrupt) from now on,
-    in the main thread."""
+    in the main thread; a KeyboardInterrupt that a finalizer swallows is raised again."""
     if _main_thread():
         for signum in TERMINATING:
             signal.signal(signum, raise_interrupted)
+        if not isinstance(sys.unraisablehook, _SignalAgain):
+            sys.unraisablehook = _SignalAgain(sys.unraisablehook)
+
+
+class _SignalAgain:
+    """sys.unraisablehook: a KeyboardInterrupt (Ctrl-C, Interrupted) raised in a finalizer or a
+    weakref callback (matplotlib's WeakKeyDictionary, the garbage collector) is one Python can only
+    print and ignore ("Exception ignored in: ..."), and the command went on to exit 0. It is
+    raised again instead, silently, AGAIN_S later (SIGALRM: not from here, where it would be
+    ignored again), and again if it lands in a finalizer again; `swallowed` is it until then."""
+
+    def __init__(self, hook):
+        self.hook = hook
+        self.swallowed: KeyboardInterrupt | None = None
+        self._inside = False
+
+    def __call__(self, unraisable) -> None:
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            self.hook(unraisable)
+            return
+        self._inside = True
+        self.swallowed = unraisable.exc_value
+        signal.signal(signal.SIGALRM, self._raise_again)
+        signal.setitimer(signal.ITIMER_REAL, AGAIN_S)
+        self._inside = False
+
+    def _raise_again(self, signum: int, frame) -> None:
+        if self.swallowed is None:  # raised by raise_swallowed already
+            return
+        if self._inside:  # not inside the hook itself: ignored there
+            signal.setitimer(signal.ITIMER_REAL, AGAIN_S)
+            return
+        exc, self.swallowed = self.swallowed, None
+        raise exc
+
+
+def raise_swallowed() -> None:
+    """Raise the KeyboardInterrupt that a finalizer swallowed and that is not raised again yet (the
+    command ended first): the command ends as interrupted all the same."""
+    hook = sys.unraisablehook
+    if isinstance(hook, _SignalAgain) and hook.swallowed is not None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        exc, hook.swallowed = hook.swallowed, None
+        raise exc
 
 
 class StopOnSignals:

@@ -21,7 +21,7 @@ from momas.cli import (agents_cmd, bench_cmd, compare_cmd, evaluate_cmd, export_
                        schema_cmd, serve_cmd, sniff_cmd, sweep_cmd, validate_fk_cmd)
 from momas.cli import end_of_start_up
 from momas.cli.args import Parser, join_negative_values, option_name
-from momas.cli.interrupts import Interrupted, exit_code, terminate_like_ctrl_c
+from momas.cli.interrupts import Interrupted, exit_code, raise_swallowed, terminate_like_ctrl_c
 from momas.cli.log_level import add_log_level_option, configure_logging
 from momas.errors import MomasError
 from momas.optional import missing_extra
@@ -52,6 +52,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code = args.handler(args)
         sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
+        raise_swallowed()
         return code
     except ImportError as exc:  # a package of an extra that is not installed: one line, exit 2
         missing = missing_extra(args.command, exc)
