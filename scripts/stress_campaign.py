@@ -319,6 +319,8 @@ def reliability_cases() -> list[Case]:
         pytest_case("xmpp-server", "no stray supervisor session from a stopped agent (momas agents' check)",
                     "test_distributed_agents.py::test_a_stopped_agent_does_not_log_in_again_later"),
         pytest_case("web", "rounds over the limit: 422", "test_web_memory.py::test_a_web_task_over_the_rounds_limit_is_refused_naming_the_field"),
+        pytest_case("web", "a web sweep's runs: the web rounds cap (20,000), over it 422",
+                    "test_web_sweep_options.py::test_a_web_sweeps_runs_have_a_web_tasks_rounds_cap"),
         pytest_case("web", "RSS bound: 500 ended and 20 tasks at the limits",
                     "test_web_memory.py::test_the_server_rss_stays_under_the_bound_with_500_ended_and_20_tasks_at_the_limits"),
         pytest_case("web", "long integers, deep bodies of any Content-Type case, deep /api/live messages",

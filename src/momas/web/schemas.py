@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
@@ -143,6 +143,8 @@ class SweepBody(BaseModel):
     # values, a repeated one counted once), with its one-line refusal; the length bounds the body only.
     steps_set: list[float] | None = Field(None, max_length=MAX_STEP_LIST_LENGTH, description=CHOICES["steps_set"].help)
     step_policy: Literal[STEP_POLICIES] | None = Field(None, description=CHOICES["step_policy"].help)
+    max_iterations: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] | None = Field(
+        None, description=f"round limit per run (null: {MAX_WEB_ROUNDS}, a web task's cap and default; docs/limits.md)")
 
 
 class SweepCreated(BaseModel):

@@ -29,6 +29,7 @@ from momas.experiments.report import REPORT_PROGRESS
 from momas.experiments.sweep import SweepSettings, plan_sweep
 from momas.experiments.sweep_options import CHOICES, SWEEP_CHOICES, sweep_argv
 from momas.io_atomic import write_text_atomic
+from momas.limits import MAX_WEB_ROUNDS
 
 FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")
 SWEEP_ID = re.compile(r"^[0-9a-f]{12}$")
@@ -86,8 +87,9 @@ class SweepRun:
 
     def _run(self) -> None:
         with open(self.folder.parent / f"{self.id}.{LOG_NAME}", "w") as log:
+            rounds = self.options.get("max_iterations", MAX_WEB_ROUNDS)  # a web task's cap, per run
             for state, args in (("running", ["sweep", "--out", str(self.folder), "--no-progress",
-                                             *sweep_argv(self.options)]),
+                                             "--max-iterations", str(rounds), *sweep_argv(self.options)]),
                                 ("reporting", ["report", str(self.folder)])):
                 with self._lock:
                     if self._terminated:  # cancelled, or the server is stopping: no next command
