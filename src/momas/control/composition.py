@@ -43,8 +43,6 @@ LAMBDA2_MAX = 1e8
 LAMBDA2_FACTOR = 3.0
 ATTEMPTS = 3  # tries of a round's composed move, each BACKTRACK times the last
 BACKTRACK = 0.3
-CENTRING_GAIN = 0.5  # of a joint's way back into the middle of its range per round, in J's null space (_centring)
-CENTRING_FREE = 0.5  # the middle part of a joint's range (a fraction) where it is left free
 MIN_SIZE = 1e-12  # rad or mm: a smaller share of the composed move is left out (a no-op in floating point)
 _JOINT_MOVES = ("MoveUp", "MoveDown")
 _BASE_MOVES = (("Forward", "Backward"), ("TurnLeft", "TurnRight"))
@@ -123,13 +121,8 @@ class Composition:
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
         for _ in range(len(coordinates)):
-            columns = [column for _, column in coordinates]
-            primary = _damped_least_squares(columns, error, self.lambda2)
-            centring = _centring(key, [c for c, _ in coordinates])
-            if any(centring):  # its part in the null space of J: f_obj unchanged to first order
-                swept = _matrix_product(columns, centring)
-                centring = [z - v for z, v in zip(centring, _damped_least_squares(columns, swept, self.lambda2))]
-            sizes = [(p + z) * c[2] for p, z, (c, _) in zip(primary, centring, coordinates)]
+            sizes = [size * c[2] for size, (c, _) in zip(
+                _damped_least_squares([column for _, column in coordinates], error, self.lambda2), coordinates)]
             kept = [pair for pair, size in zip(coordinates, sizes) if not _blocked(key, pair[0], size)]
             if len(kept) == len(coordinates):
                 break
@@ -191,28 +184,6 @@ def _blocked(key: tuple[float, ...], coordinate: tuple, size: float) -> bool:
         return False
     value = key[index]
     return (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD)
-
-
-def _centring(key: tuple[float, ...], coordinates: list) -> list[float]:
-    """The secondary task's step, in the problem's units: each joint outside the middle CENTRING_FREE of
-    its range CENTRING_GAIN of its way back into it (the others and the base's coordinates: 0). Projected in J's null space it moves the joints away from
-    their limits without moving the effector, so that a redundant coordinate (the base's turn, say) takes
-    over a joint's share before that joint reaches a limit where the descent would stall."""
-    steps = []
-    for _, index, unit, _, low, high, _ in coordinates:
-        if index is None or not math.isfinite(high - low):
-            steps.append(0.0)
-            continue
-        offset, free = key[index] - (low + high) / 2, CENTRING_FREE * (high - low) / 2
-        excess = offset - math.copysign(min(abs(offset), free), offset)
-        steps.append(-CENTRING_GAIN * excess / unit)
-    return steps
-
-
-def _matrix_product(columns: list, z: list[float]) -> tuple[float, float, float]:
-    """J z, J's columns given (3-vectors)."""
-    return (sum(c[0] * v for c, v in zip(columns, z)), sum(c[1] * v for c, v in zip(columns, z)),
-            sum(c[2] * v for c, v in zip(columns, z)))
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:

@@ -31,6 +31,7 @@ from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
 from momas.robot.model import RobotModel
 
 STAGNATION_ROUNDS = 1000
+COMPOSED_ESCAPES = 3  # the composed policy's restarts when the task asks for fewer (see escapes_for)
 FREE_DRAWS = 100  # with 3-D obstacles: perturbations drawn until one is reached along a free line
 STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAGNATION_ROUNDS rounds earlier
 
@@ -118,8 +119,13 @@ class Escapes:
 
 
 def escapes_for(task, robot: RobotBackend) -> Escapes | None:
-    """The escapes of `task` (a Task) on `robot`, or None when the task asks for none."""
-    if not task.escapes:
+    """The escapes of `task` (a Task) on `robot`, or None when the task asks for none (the composed
+    policy, outside thesis mode, asks for COMPOSED_ESCAPES at least: its descent stops at the local
+    minima of a joint limit or of a singularity, where a restart finds the way)."""
+    budget = task.escapes
+    if task.step_policy == "composed" and not task.mode.thesis:
+        budget = max(budget, COMPOSED_ESCAPES)
+    if not budget:
         return None
-    return Escapes(task.escapes, task.model, task.tolerance_mm, task.seed, robot if can_jump(robot) else None,
+    return Escapes(budget, task.model, task.tolerance_mm, task.seed, robot if can_jump(robot) else None,
                    task_checker(task))
