@@ -31,7 +31,7 @@ from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
 from momas.robot.model import RobotModel
 
 STAGNATION_ROUNDS = 1000
-COMPOSED_ESCAPES = 3  # the composed policy's restarts when the task asks for fewer (see escapes_for)
+COMPOSED_ESCAPES = 10  # the composed policy's restarts when the task asks for fewer (see escapes_for)
 FREE_DRAWS = 100  # with 3-D obstacles: perturbations drawn until one is reached along a free line
 STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAGNATION_ROUNDS rounds earlier
 
