@@ -249,13 +249,14 @@ def test_a_crawling_descent_is_noticed_every_stagnation_period():
 
 
 def test_escapes_on_a_backend_that_cannot_jump_are_never_tried():
-    request = TaskRequest(scenario=1, fail_base=True, escapes=3, seed=7, tolerance_mm=0.001)
+    # The exact policy: the composed one escapes at least COMPOSED_ESCAPES times (tested apart).
+    request = TaskRequest(scenario=1, fail_base=True, escapes=3, seed=7, tolerance_mm=0.001, step_policy="exact")
     task = resolve(request)
     robot = FixedRobot(task.initial.key(), task.steps)
     assert isinstance(robot, RobotBackend) and not isinstance(robot, JumpingRobot)
     supervisor, agents = build_agents(task, robot)
     run_direct(supervisor, agents)
-    plain = run_task(TaskRequest(scenario=1, fail_base=True, tolerance_mm=0.001))
+    plain = run_task(TaskRequest(scenario=1, fail_base=True, tolerance_mm=0.001, step_policy="exact"))
     result = supervisor.result("direct")
     assert result.escapes == {"tried": 0, "improved": 0, "backtracked": 0}
     assert result.status == plain.status == "stalled"
