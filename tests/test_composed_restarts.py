@@ -59,3 +59,14 @@ def test_the_composed_policy_escapes_at_least_composed_escapes_times_outside_the
     assert budget(escapes=COMPOSED_ESCAPES + 5) == COMPOSED_ESCAPES + 5
     assert budget(step_policy="exact") is None
     assert budget(compat="thesis") is None
+
+
+def test_a_restart_keeps_a_fixed_base_where_it_is():
+    import random
+
+    from momas.control.escape import perturbed_key
+
+    model = parse_robots(["kuka_iiwa14-fixed"])[0].model
+    key = (0.0, 0.0, 0.0) + (0.0,) * model.n_joints
+    restarted = perturbed_key(key, model, (), random.Random(0))
+    assert restarted[:3] == key[:3] and restarted[3:] != key[3:]

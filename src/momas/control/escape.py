@@ -3,7 +3,7 @@
 When the smallest footsteps cannot improve and the target is not reached, the supervisor (with
 `escapes` > 0) records the state as a candidate minimum and restarts the descent from a perturbed
 configuration: every working joint drawn uniformly within its limits and, if the base works, a
-random heading (the base keeps its position). Broken parts keep their values. When the escapes are
+random heading (the base keeps its position; a fixed base keeps its heading too). Broken parts keep their values. When the escapes are
 used up, the supervisor backtracks to the best minimum it found. With 3-D obstacles
 (control/collision.py) a restart, and the way back to the best minimum, must be free along the
 straight line in the state space (else up to FREE_DRAWS draws; no restart, or no backtrack, if none is). The perturbation is drawn from a
@@ -39,7 +39,8 @@ STAGNATION_RATIO = 0.95  # f_obj must fall below this fraction of its value STAG
 def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: Collection[str],
                   rng: random.Random) -> tuple[float, ...]:
     """A restart configuration (state key; see module docstring) from `key`."""
-    theta = key[2] if BASE_AGENT in broken else rng.uniform(-math.pi, math.pi)
+    heading_rad = rng.uniform(-math.pi, math.pi)  # drawn for every base: the joints' draws do not depend on it
+    theta = key[2] if BASE_AGENT in broken or not model.base.mobile else heading_rad  # a fixed base stays put
     joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.lower, spec.upper)
               for j, (q, spec) in enumerate(zip(key[3:], model.joints))]
     return (key[0], key[1], theta, *joints)
