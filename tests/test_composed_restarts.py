@@ -15,6 +15,7 @@ from momas.control.escape import COMPOSED_ESCAPES, escapes_for
 from momas.control.virtual_robot import VirtualRobot
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.solver_comparison import parse_robots, start_key
+from momas.result import result_json
 
 GOAL_MM = 0.01
 
@@ -39,6 +40,7 @@ def test_synthetic_12_on_its_base_reaches_targets_past_a_joint_limit_minimum(ind
     result = _solve(model, targets[index])
     assert result.status == "reached" and result.trace[-1].error_mm <= GOAL_MM
     assert result.escapes["tried"] >= 1  # it stalled first
+    assert result_json(result)["escapes"] == result.escapes  # the JSON says so, unasked
 
 
 def test_the_kuka_with_joints_3_and_4_silently_locked_reaches_a_target_past_a_singularity():
@@ -56,6 +58,7 @@ def test_the_composed_policy_escapes_at_least_composed_escapes_times_outside_the
         return None if escapes is None else escapes.left
 
     assert budget() == COMPOSED_ESCAPES  # composed: normal mode's default
+    assert "escapes" not in result_json(run_task(TaskRequest(scenario=1)))  # reached without a restart
     assert budget(escapes=COMPOSED_ESCAPES + 5) == COMPOSED_ESCAPES + 5
     assert budget(step_policy="exact") is None
     assert budget(compat="thesis") is None

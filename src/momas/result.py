@@ -113,7 +113,7 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         m = task.min_steps
         out["step_policy"] = task.step_policy
         out["min_steps"] = [math.degrees(m.joint_rad), m.base_translation_mm, task.mode.heading_from_rad(m.base_rotation_rad)]
-    if task.escapes:
+    if task.escapes or (result.escapes and result.escapes["tried"]):  # asked for, or the composed policy's own
         out["escapes"] = result.escapes
     if task.fault_round is not None or task.silent_fault:
         out["fault_timing"] = {"at_round": task.fault_round, "silent": task.silent_fault,
