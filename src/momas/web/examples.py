@@ -10,6 +10,7 @@ import dataclasses
 from importlib import resources
 from typing import Any
 
+from momas.limits import MAX_WEB_ROUNDS
 from momas.scenario_files import load_scenario_file
 from momas.schema import TaskRequest
 from momas.web.schemas import TaskBody, body_json
@@ -30,5 +31,8 @@ def example_files() -> list[dict[str, Any]]:
 
 
 def request_body(request: TaskRequest) -> dict[str, Any]:
-    """The TaskBody JSON (defaults left out) of a task."""
-    return body_json(TaskBody(**dataclasses.asdict(request)), exclude_defaults=True)
+    """The TaskBody JSON (defaults left out) of a task; its round limit at most a web task's
+    (MAX_WEB_ROUNDS: a file that leaves it out has the command line's larger default)."""
+    fields = dataclasses.asdict(request)
+    fields["max_iterations"] = min(fields["max_iterations"], MAX_WEB_ROUNDS)
+    return body_json(TaskBody(**fields), exclude_defaults=True)
