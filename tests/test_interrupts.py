@@ -73,8 +73,10 @@ def _small_file_size_limit():
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_a_full_disk_is_one_line_and_leaves_nothing(option, tmp_path):
     out = tmp_path / "out"
-    proc = subprocess.run([MOMAS, "run", "--scenario", "1", option, str(out)], capture_output=True, text=True,
-                          timeout=300, preexec_fn=_small_file_size_limit)
+    # Fixed footsteps: scenario 1's thesis run writes far more than 4 KiB (the default policy's
+    # handful of rounds fits in it).
+    proc = subprocess.run([MOMAS, "run", "--scenario", "1", "--step-policy", "fixed", option, str(out)],
+                          capture_output=True, text=True, timeout=300, preexec_fn=_small_file_size_limit)
     assert "cannot write" in assert_one_line_error(proc, option)
     assert list(tmp_path.iterdir()) == []
 
@@ -148,8 +150,9 @@ def test_duplicate_broken_joints_are_refused_on_every_surface(tmp_path):
     assert TaskRequest(scenario=1, fail_joints=(4, 3)).fail_joints == (4, 3)
 
 
-# A run that lasts: a far target in tiny footsteps (hundreds of thousands of rounds).
-LONG_RUN = ["--target", "2000,0,900", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
+# A run that lasts: a far target in tiny fixed footsteps (hundreds of thousands of rounds; the
+# default policy's exact moves would reach it in a handful).
+LONG_RUN = ["--target", "2000,0,900", "--step-policy", "fixed", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
             "--max-iterations", "10000000"]
 
 

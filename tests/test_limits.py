@@ -187,7 +187,9 @@ def test_a_long_run_keeps_two_rows_and_streams_the_same_trace(tmp_path):
     from momas.trace import TraceFile, write_trace
 
     rounds = 3000
-    request = TaskRequest(target_mm=(1.0e7, 0.0, 1000.0), steps=(1e-4, 0.05, 1e-4), max_iterations=rounds)
+    # A target 90 m away (inside the input ranges) in tiny fixed footsteps: every round moves.
+    request = TaskRequest(target_mm=(9.0e4, 0.0, 1000.0), step_policy="fixed", steps=(1e-4, 0.05, 1e-4),
+                          max_iterations=rounds)
     whole = run_task(request)
     task = resolve(request)
     streamed = TraceFile(tmp_path / "streamed.tsv", task)

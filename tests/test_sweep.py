@@ -303,7 +303,9 @@ def test_a_sweep_on_another_robot_carries_it_in_every_row(planar_sweep):
 
 @pytest.mark.parametrize("scenario, fault", [("1", "none"), ("2", "base")])
 def test_planar_rows_equal_momas_run_on_the_same_robot(planar_sweep, scenario, fault, tmp_path):
-    _assert_row_equals_momas_run(planar_sweep, scenario, fault, ("5", "10", "5"), ("--robot", "planar3"), tmp_path)
+    # A sweep's runs take fixed footsteps unless told (its --step-policy default): so does the run.
+    _assert_row_equals_momas_run(planar_sweep, scenario, fault, ("5", "10", "5"),
+                                 ("--robot", "planar3", "--step-policy", "fixed"), tmp_path)
 
 
 def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):
