@@ -126,7 +126,8 @@ def test_compare_on_the_planar_robot_checked_by_its_closed_form(table1):
         if row["fault"] == "base":
             assert (row["base"]["x_mm"], row["base"]["y_mm"], row["base"]["theta"]) == (0.0, 0.0, 0.0)
     agents = next(r for r in data["rows"] if r["method"] == "agents" and r["fault"] == "none")
-    run = json.loads(momas("run", "--scenario", "1", "--robot", "planar3", "--json").stdout)
+    # compare's agents take one fixed footstep triple (the thesis's): so does the run.
+    run = json.loads(momas("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--json").stdout)
     assert (agents["iterations"], agents["error_mm"], agents["joints_deg"]) == (
         run["iterations"], run["error_mm"], run["joints_deg"])
 
