@@ -8,9 +8,16 @@ from momas.robot.kinematics import effector_position
 from momas.robot.state import RobotState
 
 
+# The thesis's fixed footsteps: the same moves whatever the servo residuals, so the simulated run
+# ends within the settle tolerance of the kinematic one. (The composed policy's exact moves are
+# solved from the state read back, so its runs in the two backends part by tens of mm while both
+# reach: test_composed_moves_reach_in_the_simulator.)
+SCENARIO_1 = TaskRequest(scenario=1, step_policy="fixed")
+
+
 @pytest.fixture(scope="module")
 def kinematic():
-    return run_task(TaskRequest(scenario=1))
+    return run_task(SCENARIO_1)
 
 
 def within_settle_tolerance(model, key_a, key_b, tolerance):
@@ -22,7 +29,7 @@ def within_settle_tolerance(model, key_a, key_b, tolerance):
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
 def test_scenario_1_in_the_simulator_reaches_the_kinematic_result(kinematic, backend):
-    result = run_task(TaskRequest(scenario=1), robot_backend=backend)
+    result = run_task(SCENARIO_1, robot_backend=backend)
     data, sim = result_json(result), result_json(result)["simulator"]
     tolerance = sim["settle_tolerance"]["position"]
     assert data["robot_backend"] == backend and sim["backend"] == backend
@@ -56,11 +63,25 @@ def test_cli_backend_option():
 
     from conftest import momas
 
-    proc = momas("run", "--scenario", "1", "--robot", "planar3", "--robot-backend", "mujoco", "--json")
+    # Fixed footsteps: one simulator move per accepted move (a composed round moves several parts).
+    proc = momas("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--robot-backend", "mujoco",
+                 "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["robot_backend"] == "mujoco" and data["simulator"]["moves_executed"] == data["moves"]
     assert momas("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
+def test_composed_moves_reach_in_the_simulator(backend):
+    """The default policy's large moves (up to 57.3 deg, 2000 mm a part a round) settle in the
+    simulator, and the effector the simulator measures is within the task's tolerance."""
+    result = run_task(TaskRequest(scenario=1), robot_backend=backend)
+    sim = result_json(result)["simulator"]
+    assert result.task.step_policy == "composed" and result.status == "reached"
+    assert sim["settle_timeouts"] == 0 and sim["moves_executed"] >= result.moves > 0
+    assert sim["error_mm"] <= result.task.tolerance_mm
 
 
 @pytest.mark.slow
