@@ -99,7 +99,8 @@ def test_side_by_side_thesis_column_equals_momas_run(report_dir):
     retained = read_csv(report_dir / "tables" / "selection_final_choice.csv")
     steps = next(r["steps J,T,R"] for r in retained if r["retained"] == "yes")
     row = next(r for r in rows if r["scenario"] == "1" and r["fault"] == "no fault")
-    for compat, prefix in ((("--compat", "thesis"), "thesis"), ((), "normal")):
+    # The table compares the modes in the same fixed footsteps (a sweep's runs take them unless told).
+    for compat, prefix in ((("--compat", "thesis"), "thesis"), (("--step-policy", "fixed"), "normal")):
         data = json.loads(momas("run", "--scenario", "1", "--steps", steps, *compat, "--json").stdout)
         assert int(row[next(c for c in row if c.startswith(f"{prefix}: iterations"))]) == data["iterations"]
         assert float(row[f"{prefix}: error (mm)"]) == pytest.approx(data["error_mm"], abs=5e-5)

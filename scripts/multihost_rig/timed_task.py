@@ -30,7 +30,9 @@ def say(data: dict) -> None:
 
 
 def timed(options: RuntimeOptions, max_iterations: int, mark_round: int | None) -> dict:
-    request = TaskRequest(scenario=SCENARIO, max_iterations=max_iterations)
+    # The thesis's fixed footsteps: the task runs its max_iterations rounds (the default policy's
+    # exact moves reach in a handful), so the rounds are timed and the rig can act mid-task.
+    request = TaskRequest(scenario=SCENARIO, step_policy="fixed", max_iterations=max_iterations)
 
     def mark(message) -> None:
         if (message.performative is Performative.INFORM and message.sender == "supervisor"
