@@ -22,7 +22,9 @@ from momas.limits import DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
 SERVER_RSS_BOUND_MB = 1536  # docs/limits.md (measured: 1,122 and 1,181 MB on the 2-core machine)
 ENDED_TASKS = 500
 DEADLINE_S = 1800.0  # bounds a broken case only
-UNREACHABLE = {"target_mm": [2000, 0, 900], "steps": [0.001, 0.01, 0.001], "tolerance_mm": 0.0001}
+# The fixed footsteps: a composed task (the default) would end this in a handful of rounds.
+UNREACHABLE = {"target_mm": [2000, 0, 900], "steps": [0.001, 0.01, 0.001], "tolerance_mm": 0.0001,
+               "step_policy": "fixed"}
 
 
 class Server:
