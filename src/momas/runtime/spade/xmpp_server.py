@@ -158,6 +158,13 @@ class XmppServer:
         """Start the server in the background and wait until it accepts connections. watchdog:
         the server dies with this process and its folder is removed then (`watchdog.py`), for a
         server of this process only (scripts/xmpp-server's outlives the script)."""
+        if self._process is not None:  # started here before and not stopped
+            if self.pid() is not None:
+                raise XmppServerError(f"a {self.kind} server is already running from {self.folder} (pid {self.pid()})")
+            # It ended by itself (killed): reap it (as root its `runuser` reaps the server only then;
+            # till then the pid file names a zombie) and dismiss its watchdog, which would remove
+            # the folder of the server started now.
+            self.stop()
         for pidfile in sorted(self.folder.glob("*.pid")):  # a server of any kind: KIND.pid
             if (pid := _running_pid(pidfile)) is not None:
                 raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
