@@ -62,6 +62,9 @@ function schemaDefaults() {
     else if (Array.isArray(value) || (value !== null && typeof value === 'object')) input.value = '';  // empty lists
     else input.value = value == null ? '' : value;
   }
+  // A web task's round limit is not the command line's: left empty, the server's (MAX_WEB_ROUNDS,
+  // its cap and default) applies; the schema's default (the command line's) is over that cap.
+  f.max_iterations.value = '';
 }
 
 function fillScenario() {
@@ -184,7 +187,7 @@ function formBody() {
     steps: ['sj', 'st', 'sr'].map(num),
     fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
     fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
-    tolerance_mm: num('tolerance_mm'), max_iterations: num('max_iterations'),
+    tolerance_mm: num('tolerance_mm'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
@@ -194,6 +197,7 @@ function formBody() {
   const minSteps = triple(['mj', 'mt', 'mr']), orientation = triple(['op', 'ot', 'of']);
   if (minSteps) body.min_steps = minSteps;
   if (orientation) body.target_orientation_deg = orientation;
+  if (f.max_iterations.value.trim() !== '') body.max_iterations = num('max_iterations');
   if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
