@@ -162,7 +162,7 @@ def test_the_forms_default_run_is_the_command_lines(page):
     start_and_select(page)
     wait_finished(page)
     assert page.locator("#summary").inner_text().strip() == cli_summary("--scenario", "2")
-    expect(page.locator("#sel-state")).to_have_text("stalled")
+    expect(page.locator("#sel-state")).to_have_text(cli_json("--scenario", "2")["status"])  # composed: reached
 
 
 def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
