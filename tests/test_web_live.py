@@ -80,6 +80,8 @@ def test_twenty_running_tasks_leave_every_click_answered_within_200_ms(page):
     for name, value in (("tx", "20000"), ("ty", "0"), ("tz", "665")):
         page.locator(f"input[name={name}]").fill(value)
     page.select_option("select[name=pace]", "10")
+    page.locator("#beyond").evaluate("d => { d.open = true; }")
+    page.select_option("select[name=step_policy]", "fixed")  # the thesis's footsteps: composed ends it in a few rounds
     try:
         for _ in range(MAX_TASKS):
             start_and_select(page)
@@ -148,6 +150,8 @@ def test_a_new_task_follows_live_after_a_replay(page):
     page.wait_for_function("() => Number(document.querySelector('#slider').max) > 100")
     page.locator("#slider").fill("100")  # a replay: no longer live
     expect(page.locator("#follow")).not_to_be_checked()
+    page.locator("#beyond").evaluate("d => { d.open = true; }")
+    page.select_option("select[name=step_policy]", "fixed")  # the thesis's footsteps: a run of many rounds
     start_from_form(page, 2, compat="", pace="50")
     expect(page.locator("#follow")).to_be_checked()
     for at_least in (10, 30):  # the view stays at the newest round as the rounds go by
