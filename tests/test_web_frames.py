@@ -1,7 +1,7 @@
 """The page's rendering cost in headless Chromium with software rendering (no GPU): frames per
 second and long tasks (PerformanceObserver 'longtask') while the page shows a running task at 200
-rounds/s, with 20 tasks running, and after 30,000 rounds as after 300; and how long a click on
-Pause takes to show. Written to artifacts/web_frames.json and printed in every run; the targets of
+rounds/s, with 20 tasks running, and after 10,000 rounds (half a web task's round cap) as after
+300; and how long a click on Pause takes to show. Written to artifacts/web_frames.json and printed in every run; the targets of
 issue 22 are asserted by the `timing` test only (make test-timing), never in make test.
 
 Driven by the app's events (the round the page shows, the states it holds), never by sleeps: a
@@ -16,11 +16,12 @@ import pytest
 
 from test_web_e2e import ARTIFACTS, browser  # noqa: F401 (a fixture)
 from test_web_live import answered_ms
+from momas.limits import MAX_WEB_ROUNDS
 from web_helpers import momas_serve
 
 WINDOW_MS = 3000  # each measurement: the frames of 3 s
 TASKS = 20
-LONG_ROUNDS = 30_000
+LONG_ROUNDS = MAX_WEB_ROUNDS // 2  # the long task still runs then (a web task ends at MAX_WEB_ROUNDS)
 # A target that moves for the whole run (the circle of circle_tracking.yaml): a task that runs as long as asked.
 MOVING = {"scenario": 2, "trajectory": "circle", "trajectory_params": {"rounds": 100_000}}
 
@@ -101,7 +102,7 @@ def measured(browser, server):  # noqa: F811 (the fixture)
         for task_id in started[1:]:
             post(page, f"/api/tasks/{task_id}/stop")
         page.wait_for_function("n => document.querySelectorAll('.task-card .badge.running').length <= n", arg=1)
-        long = post(page, "/api/tasks", {**MOVING, "pace_rounds_per_s": None})["id"]  # full speed to 30,000 rounds
+        long = post(page, "/api/tasks", {**MOVING, "pace_rounds_per_s": None})["id"]  # full speed to LONG_ROUNDS
         started.append(long)
         page.wait_for_selector(f".task-card[data-task='{long}']")
         page.wait_for_function(f"() => (document.querySelector(\".task-card[data-task='{long}'] .line\")"
