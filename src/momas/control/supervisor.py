@@ -355,9 +355,12 @@ class Supervisor:
 
     def _escape(self) -> bool:
         """At a local minimum or a crawling descent: restart from a perturbed configuration, with
-        the initial steps (control/escape.py); False if no escape is left."""
+        the initial steps (control/escape.py); False if no escape is left, or if every contractor
+        is lost (nobody would move the robot on from the new configuration)."""
         escapes = self._escapes
-        if escapes is None or not escapes.restart(self._f_obj_mm):
+        if escapes is None or all(name in self._lost_now for name in self.roster):
+            return False
+        if not escapes.restart(self._f_obj_mm):
             return False
         self.policy.reset()
         self._record(self.rounds)
