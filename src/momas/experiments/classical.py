@@ -216,14 +216,14 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
             best_x, best_cost = fit.x, fit.cost
         if math.sqrt(2 * best_cost) * 1000.0 < SOLVE_TOLERANCE_MM:
             break
-        x = _random_start(rng, lows, highs, target_m)
+        x = random_start(rng, lows, highs, target_m)
     full = np.array(initial.key(), dtype=float)
     full[free] = best_x / to_solver[free]
     full[2] = math.remainder(full[2], 2 * math.pi)  # the heading in (-pi, pi]
     return RobotState.from_key(tuple(float(v) for v in full)), iterations
 
 
-def _random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray, target_m: np.ndarray) -> np.ndarray:
+def random_start(rng: np.random.Generator, lows: np.ndarray, highs: np.ndarray, target_m: np.ndarray) -> np.ndarray:
     """A start within the limits; unbounded base coordinates near the target (x, y) or any heading."""
     x = np.empty(len(lows))
     for i, (lo, hi) in enumerate(zip(lows, highs)):

@@ -5,7 +5,7 @@ The chain is ikpy's reading of momas's URDF export (solvers.solver_urdf: the mob
 x, y prismatic + yaw revolute joints), from the link "world" to the link "effector"; joints told
 locked are inactive links (ikpy keeps them at their start values). A solve that does not reach the
 goal (by ikpy's own forward kinematics) is followed by up to RESTARTS seeded random starts, as for
-scipy (solvers.scipy_lsq.random_start). ikpy reports no iteration count.
+scipy (experiments.classical.random_start). ikpy reports no iteration count.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import numpy as np
 from ikpy.chain import Chain
 
 from momas.experiments.solvers import MM_TO_M, Problem, free_chain, solver_urdf
-from momas.experiments.solvers.scipy_lsq import RESTARTS, SEED, random_start
+from momas.experiments.classical import random_start
+from momas.experiments.solvers.scipy_lsq import RESTARTS, SEED
 
 EVALUATIONS = 200  # ikpy's optimizer_budget: scipy least_squares' max_nfev
 TOLERANCE = 1e-12  # its ftol and xtol (the default stops at about 1 um)
@@ -72,7 +73,7 @@ class Ikpy:
             if best_m < goal_m:
                 break
             initial = initial.copy()
-            initial[np.asarray(links)[free]] = random_start(rng, bounds, target_m)
+            initial[np.asarray(links)[free]] = random_start(rng, bounds.lows, bounds.highs, target_m)
         return problem.from_si(np.asarray(best)[links]), None
 
 

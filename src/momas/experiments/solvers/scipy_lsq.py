@@ -13,24 +13,12 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
-from momas.experiments.solvers import MM_TO_M, FreeChain, Problem, free_chain
+from momas.experiments.classical import random_start
+from momas.experiments.solvers import MM_TO_M, Problem, free_chain
 
 RESTARTS = 8
 MAX_EVALUATIONS = 100  # per start
 SEED = 20140601
-
-
-def random_start(rng: np.random.Generator, chain: FreeChain, target_m: np.ndarray) -> np.ndarray:
-    """A start within the free coordinates' limits; an unbounded base x, y within 1 m of the target."""
-    q = np.empty(len(chain.lows))
-    for i, (lo, hi) in enumerate(zip(chain.lows, chain.highs)):
-        if np.isfinite(lo) and np.isfinite(hi):
-            q[i] = rng.uniform(lo, hi)
-        elif i < 2:
-            q[i] = target_m[i] + rng.uniform(-1.0, 1.0)
-        else:
-            q[i] = rng.uniform(-math.pi, math.pi)
-    return q
 
 
 class ScipyLeastSquares:
@@ -64,7 +52,7 @@ class ScipyLeastSquares:
                 best_q, best_m = fit.x, distance_m
             if best_m < goal_m:
                 break
-            q = random_start(rng, chain, target_m)
+            q = random_start(rng, chain.lows, chain.highs, target_m)
         return chain.to_key(problem.start, best_q), iterations
 
 
