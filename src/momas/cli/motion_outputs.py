@@ -23,14 +23,14 @@ def add_motion_output_options(parser) -> None:
     parser.add_argument("--timed-trajectory", metavar="PATH.json",
                         help="write a time-parameterized trajectory through the accepted states, within the robot's "
                              "velocity, acceleration and jerk limits, starting and ending at rest (JSON; "
-                             "docs/timed-trajectories.md); with --robot-backend mujoco, also execute it and report "
+                             "docs/features/timed-trajectories.md); with --robot-backend mujoco, also execute it and report "
                              "the tracking error")
     parser.add_argument("--sample-hz", type=finite, metavar="HZ",
                         help=f"the timed trajectory's sampling rate, {MIN_SAMPLE_HZ:g}..{MAX_SAMPLE_HZ:g} Hz; "
                              f"default {DEFAULT_SAMPLE_HZ:g}")
     parser.add_argument("--rosbag", metavar="DIR",
                         help="write a ROS 2 bag (MCAP) here: /joint_states, /tf, /momas/target, /momas/acl "
-                             "(docs/ros2.md)")
+                             "(docs/features/ros2.md)")
 
 
 def wants_motion_outputs(args) -> bool:

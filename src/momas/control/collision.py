@@ -135,7 +135,7 @@ class CollisionChecker:
         coal = self._coal = _coal()
         if not model.geometry:
             raise InvalidInput(f"obstacles: robot {model.name} has no collision geometry (robot file key "
-                               "'geometry'; docs/geometry.md): 3-D obstacles need one")
+                               "'geometry'; docs/features/geometry.md): 3-D obstacles need one")
         self.model = model
         self.clearance_mm = clearance_mm
         self._frames = [s.frame for s in model.geometry]

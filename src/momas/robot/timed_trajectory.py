@@ -81,7 +81,7 @@ def coordinate_limits(model: RobotModel, used: np.ndarray) -> tuple[np.ndarray, 
             for quantity, value in zip(("velocity", "acceleration"), values):
                 if value is None:
                     raise InvalidInput(f"timed_trajectory: robot {model.name} has no {what} {quantity} limit "
-                                       "(motion_limits in its robot file, docs/timed-trajectories.md)")
+                                       "(motion_limits in its robot file, docs/features/timed-trajectories.md)")
         rows.append([math.inf if v is None else v for v in values])
     table = np.array(rows, dtype=float)
     return table[:, 0], table[:, 1], table[:, 2]

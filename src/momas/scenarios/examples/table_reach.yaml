@@ -1,7 +1,7 @@
 # A table stands between the robot and the target, which is just above the table top near its far
 # edge: the base must stop at the table and the arm reach over it, keeping 20 mm from the table
 # (and the base's own box clear of it). Without the table the same agents drive the base through it
-# (tests/test_collision.py shows both; docs/geometry.md).
+# (tests/test_collision.py shows both; docs/features/geometry.md).
 target_mm: [1400, 0, 800]
 base: {x_mm: 0, y_mm: 0, theta: 0}
 joints_deg: [0, 30, 30, 0, 0, 0]
