@@ -124,6 +124,10 @@ class ContractorAgent:
             detour = inform["detour_mm"]
             best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
         if best is None:
+            if self._columns:  # no improving move of its own, yet its share of a composed move may be one
+                return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
+                                  {"round": round_no, "move": None, "f_obj_mm": inform["f_obj_mm"],
+                                   "columns": self.columns(key)}, in_reply_to=call)
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best[0], best[1]

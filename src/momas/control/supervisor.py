@@ -265,27 +265,28 @@ class Supervisor:
             f = answer.content["f_obj_mm"]
             if f < bar:
                 best, bar = answer, f - IMPROVEMENT_MM
+        composition = self._composition
+        if composition is not None and (len(proposers) > 1 or BASE_AGENT in proposers):  # two columns at least
+            single_mm = best.content["f_obj_mm"] if best is not None else self._f_obj_mm
+            composed = composition.compose(self.robot.key, self.target.target_mm, answers, proposers,
+                                           self._f_obj_mm, single_mm - IMPROVEMENT_MM)
+            if composed is not None:
+                return self._accept_composed(composed, proposers, answers, round_no, call)
         if best is None:
+            # Composed rounds: the shares proposed (no single improving move) are rejected (FIPA).
+            out = self._rejections(proposers, round_no, call) if composition is not None else []
             repeat = self.policy.after_round(answers, self._f_obj_mm, False)  # smaller steps may improve
             if self.target.tracks:  # the target moves: a round without improvement does not stall
                 self._track()
-                return self._next_round()
+                return out + self._next_round()
             if repeat or self._escape():
-                return self._next_round()
-            return self._finish("stalled")
-        composition = self._composition
-        if composition is not None and (len(proposers) > 1 or BASE_AGENT in proposers):  # two columns at least
-            composed = composition.compose(self.robot.key, self.target.target_mm, answers, proposers,
-                                           self._f_obj_mm, best.content["f_obj_mm"] - IMPROVEMENT_MM)
-            if composed is not None:
-                return self._accept_composed(composed, proposers, answers, round_no, call)
+                return out + self._next_round()
+            return out + self._finish("stalled")
         winner, move = best.sender, best.content["move"]
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (winner,), self.conversation_id,
                           {"round": round_no, "move": move}, in_reply_to=call)]
         proposers.remove(winner)
-        if proposers:
-            out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, tuple(proposers), self.conversation_id,
-                                  {"round": round_no}, in_reply_to=call))
+        out.extend(self._rejections(proposers, round_no, call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
         # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
         after = self.robot.execute(winner, move, self.policy.move_steps(best))
@@ -316,10 +317,7 @@ class Supervisor:
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (name,), self.conversation_id,
                           {"round": round_no, "moves": [list(part) for part in moves[name]]}, in_reply_to=call)
                for name in proposers if name in moves]
-        rejected = tuple(name for name in proposers if name not in moves)
-        if rejected:
-            out.append(ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, rejected, self.conversation_id,
-                                  {"round": round_no}, in_reply_to=call))
+        out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
         sized = self._composition.sized  # type: ignore[union-attr]
         start = self.robot.key
         for name, parts in moves.items():
@@ -331,6 +329,13 @@ class Supervisor:
         if self.robot.key != start:
             self._record(round_no)
         return self._after_move(out)
+
+    def _rejections(self, proposers: list[str], round_no: int, call: str | None) -> list[ACLMessage]:
+        """REJECT_PROPOSAL to `proposers` (one message), or nothing if there are none."""
+        if not proposers:
+            return []
+        return [ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, tuple(proposers), self.conversation_id,
+                           {"round": round_no}, in_reply_to=call)]
 
     def _record(self, iteration: int) -> None:
         """Append the robot's state to the trace; f_obj of that state."""
