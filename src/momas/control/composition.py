@@ -113,6 +113,8 @@ class Composition:
                                 else min(self.lambda2 * LAMBDA2_FACTOR, LAMBDA2_MAX))
             if found is not None and found.f_obj_mm < bar_mm:
                 return found
+            if found is not None and found.f_obj_mm < f_obj_mm:  # a shorter move would gain less still
+                return None
             step = {name: [(move, size * BACKTRACK) for move, size in parts] for name, parts in step.items()}
         return None
 
