@@ -157,7 +157,7 @@ class ContractorAgent:
         None to stay."""
         raise NotImplementedError
 
-    def columns(self, key: tuple[float, ...]) -> list[list[float]]:
+    def columns(self, key: tuple[float, ...]) -> tuple[tuple[float, float, float], ...]:
         """The effector's sensitivity to the agent's coordinates at `key` (world frame; see the module
         docstring)."""
         raise NotImplementedError
@@ -236,7 +236,7 @@ class JointAgent(ContractorAgent):
         return ("MoveUp" if size > 0 else "MoveDown"), f, abs(size)
 
     def columns(self, key):
-        return [list(self.kinematics.columns(key)[self.joint])]
+        return (self.kinematics.columns(key)[self.joint],)
 
 
 def _with_joint(key: tuple[float, ...], joint: int, value: float) -> tuple[float, ...]:
@@ -387,4 +387,4 @@ class BaseAgent(ContractorAgent):
 
     def columns(self, key):
         columns = self.kinematics.columns(key)
-        return [list(columns[-2]), list(columns[-1])]
+        return columns[-2], columns[-1]

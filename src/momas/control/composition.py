@@ -66,19 +66,19 @@ class Composition:
         self.kinematics = kinematics
         model = kinematics.model
         self._prismatic = model.prismatic_joints
-        # Per (agent, index among its columns): (agent, state index or None for the base, the unit of the
+        # Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
         # coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
         # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
         # (a joint's), (positive move, negative move)).
-        self._coordinates: dict[tuple[str, int], tuple] = {
-            (name, 0): (name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
-                        MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
-                        spec.lower, spec.upper, _JOINT_MOVES)
+        self._coordinates: dict[str, tuple[tuple, ...]] = {
+            name: ((name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+                    MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
+                    spec.lower, spec.upper, _JOINT_MOVES),)
             for k, (name, spec) in enumerate(zip(roster, model.joints))}
-        self._coordinates[(BASE_AGENT, 0)] = (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm,
-                                              0.0, 0.0, _BASE_MOVES[0])
-        self._coordinates[(BASE_AGENT, 1)] = (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0,
-                                              _BASE_MOVES[1])
+        self._coordinates[BASE_AGENT] = (
+            (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
+            (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
+        self._joint_index = {name: 3 + k for k, name in enumerate(roster[:model.n_joints])}  # agent -> state index
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
@@ -90,16 +90,18 @@ class Composition:
                 bar_mm: float) -> ComposedMove | None:
         """The composed move of `proposers` from state `key` (f_obj there: `f_obj_mm`) if the forward
         model shows f_obj below `bar_mm` after it (the best single proposal's f_obj less IMPROVEMENT_MM),
-        else None. A move that does not lower f_obj is shortened by BACKTRACK, ATTEMPTS times in all.
+        else None. A move that raises f_obj is shortened by BACKTRACK, ATTEMPTS times in all (one that
+        lowers it, though not below `bar_mm`, is not: a shorter one would gain less still).
         The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
         by it otherwise (Levenberg-Marquardt)."""
         coordinates = []  # (the coordinate, see __init__; its column in the problem's units)
         known = self._coordinates
         for name in proposers:  # a proposal without columns (an agent of another make) takes no part
-            for index, column in enumerate(answers[name].content.get("columns", ())):
-                coordinate = known[(name, index)]
-                unit = coordinate[2]
-                coordinates.append((coordinate, [v * unit for v in column]))
+            columns = answers[name].content.get("columns")
+            if columns:
+                for coordinate, (x, y, z) in zip(known[name], columns):
+                    unit = coordinate[2]
+                    coordinates.append((coordinate, (x, y, z) if unit == 1.0 else (x * unit, y * unit, z * unit)))
         if len(coordinates) < 2:
             return None
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
@@ -161,6 +163,7 @@ class Composition:
         """The state after `moves`, executed in order as the robot executes them (control/moves.py:
         a joint adds its size, the base translates along its heading, then turns)."""
         new = list(key)
+        joint_index = self._joint_index
         for name, parts in moves.items():
             if name == BASE_AGENT:
                 for move, size in parts:
@@ -172,7 +175,7 @@ class Composition:
                         new[2] += signed
             else:
                 move, size = parts[0]
-                new[2 + int(name[5:])] += size if move == "MoveUp" else -size
+                new[joint_index[name]] += size if move == "MoveUp" else -size
         return tuple(new)
 
     def sized(self, size: float) -> Footsteps:

@@ -315,7 +315,7 @@ class Supervisor:
         its moves, REJECT_PROPOSAL to the other proposers; the robot executes the moves in order."""
         moves = composed.moves
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (name,), self.conversation_id,
-                          {"round": round_no, "moves": [list(part) for part in moves[name]]}, in_reply_to=call)
+                          {"round": round_no, "moves": moves[name]}, in_reply_to=call)
                for name in proposers if name in moves]
         out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
         sized = self._composition.sized  # type: ignore[union-attr]
