@@ -34,9 +34,9 @@ from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
-# as much as a joint's radian (measured: 300 mm reaches as many random targets as 200 mm in fewer rounds,
-# 1000 mm has a long tail).
-TRANSLATION_UNIT_MM = 300.0
+# as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
+# rounds in all, 250 mm 3,077, 300 mm 3,593, 500 mm a long tail).
+TRANSLATION_UNIT_MM = 200.0
 LAMBDA2_START = 1.0  # mm^2
 LAMBDA2_MIN = 1e-6
 LAMBDA2_MAX = 1e8

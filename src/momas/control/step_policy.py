@@ -37,7 +37,10 @@ from momas.control.moves import Footsteps
 
 STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
-MAX_MOVE = Footsteps(1.0, 2000.0, 1.0)
+# Measured (composed, 300 random RobuTER targets, base free): 1.5 rad, 5000 mm, 1.5 rad take a median 7
+# rounds, 2,950 in all, where 1 rad, 2000 mm, 1 rad took 8 and 4,726. A bracket of twice 1.5 rad is
+# shorter than a half turn: f_obj along it stays unimodal for the golden-section search (best_move.py).
+MAX_MOVE = Footsteps(1.5, 5000.0, 1.5)
 EXACT_POLICIES = ("exact", "composed")  # the policies whose agents size their own moves
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
