@@ -124,21 +124,25 @@ class Composition:
         """The damped least-squares moves {agent: [(move, size)]} with the current damping: the joints at
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
-        for _ in range(len(coordinates)):
-            sizes = [size * c[2] for size, (c, _) in zip(
-                _damped_least_squares([column for _, column in coordinates], error, self.lambda2), coordinates)]
-            kept = [pair for pair, size in zip(coordinates, sizes) if not _blocked(key, pair[0], size)]
+        while True:
+            kept, sizes, scale = [], [], 1.0
+            for pair, size in zip(coordinates, _damped_least_squares(
+                    [column for _, column in coordinates], error, self.lambda2)):
+                coordinate = pair[0]
+                size *= coordinate[2]
+                if _blocked(key, coordinate, size):
+                    continue
+                kept.append(coordinate)
+                sizes.append(size)
+                if abs(size) * scale > coordinate[3]:
+                    scale = coordinate[3] / abs(size)
             if len(kept) == len(coordinates):
                 break
-            coordinates = kept
-        else:
-            return {}
-        scale = 1.0
-        for (c, _), size in zip(coordinates, sizes):
-            if abs(size) * scale > c[3]:
-                scale = c[3] / abs(size)
+            if not kept:
+                return {}
+            coordinates = [pair for pair in coordinates if pair[0] in kept]
         moves: dict[str, list[tuple[str, float]]] = {}
-        for ((name, index, _, _, low, high, names), _), size in zip(coordinates, sizes):
+        for (name, index, _, _, low, high, names), size in zip(kept, sizes):
             size *= scale
             if index is not None:  # a joint: within its limits
                 value = key[index]
