@@ -75,7 +75,7 @@ def test_cli_backend_option():
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
 def test_composed_moves_reach_in_the_simulator(backend):
-    """The default policy's large moves (up to 57.3 deg, 2000 mm a part a round) settle in the
+    """The default policy's large moves (up to 86 deg, 5000 mm a part a round) settle in the
     simulator, and the effector the simulator measures is within the task's tolerance."""
     result = run_task(TaskRequest(scenario=1), robot_backend=backend)
     sim = result_json(result)["simulator"]

@@ -106,12 +106,8 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
     if args.fail_joints:
         fields.update(fail_joints=tuple(args.fail_joints), silent_fault=True)
     controller = Controller(args.robot, tolerance_mm=SOLVE_TOLERANCE_MM, max_iterations=SOLVE_MAX_ROUNDS, **fields)
-    targets, bases, joints = random_reachable_targets(model, args.solve, 0)
-    if args.fail_joints:  # reachable with the broken joints locked at their start (0)
-        from momas.robot.kinematics import effector_poses
-
-        joints[:, [j - 1 for j in args.fail_joints]] = 0.0
-        targets = effector_poses(model, bases, joints)[:, :3, 3]
+    # With broken joints: reachable with them locked at their start (0).
+    targets, _, _ = random_reachable_targets(model, args.solve, 0, locked={j - 1: 0.0 for j in args.fail_joints})
     controller.solve(tuple(float(v) for v in targets[0]))  # warms the caches (vertical reach)
     times_ms, rounds, reached = [], [], 0
     for target in targets:

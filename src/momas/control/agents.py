@@ -24,7 +24,9 @@ in the PROPOSE's `"step"` (rad or mm). A move that a collision check forbids is 
 most FREE_HALVINGS times), else not proposed. With `"columns": true` too (the composed policy) a
 PROPOSE carries the agent's `"columns"`: the effector's sensitivity to its coordinates (joint: one
 3-vector, mm per rad or mm per mm; base: along the heading, mm per mm, then turning, mm per rad;
-world frame), from which the supervisor may compose a move of several agents (control/composition.py).
+world frame), from which the supervisor may compose a move of several agents (control/composition.py);
+then an agent without an improving move of its own PROPOSEs its share instead of REFUSing: `"move":
+None`, the INFORM's f_obj, its columns (never accepted alone).
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
 """Composed rounds: a round that may accept several proposals (the `composed` step policy).
 
 Under the composed policy every PROPOSE carries the proposer's Jacobian columns (control/agents.py):
-the effector's sensitivity to its coordinates, world frame. When a round closes with at least two
-proposals, the supervisor composes from them one joint move: the damped least-squares step
+the effector's sensitivity to its coordinates, world frame; an agent without an improving move of its
+own proposes its share all the same (no move, the current f_obj, its columns). When a round closes
+with at least two columns proposed, the supervisor composes from them one joint move: the damped
+least-squares step
 
     dq = J^T (J J^T + lambda^2 I)^-1 (target - effector)
 
@@ -10,7 +12,7 @@ over the proposers' columns J (3 x m; mm per rad, mm per mm), scaled down as a w
 coordinate moves more than the largest move per round (step_policy.MAX_MOVE), each joint then held
 within its limits. It checks the move with its forward model (the f_obj after it; with 3-D obstacles
 the collision check along it, the move halved until free, at most FREE_HALVINGS times) and accepts
-it when it lowers f_obj more than the best single proposal: ACCEPT_PROPOSAL to each proposer whose
+it when it lowers f_obj more than the best single proposal (or, without one, at all): ACCEPT_PROPOSAL to each proposer whose
 coordinate moves (content: its "moves", [[move, size], ...]), REJECT_PROPOSAL to the other proposers.
 Parts the supervisor knows to be broken do not propose; a silently broken part's share is not
 executed by the robot, and the next round starts from the measured state (the closed loop).

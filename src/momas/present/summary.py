@@ -48,7 +48,9 @@ def summary_text(data: dict) -> str:
         f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_deg'])}) "
         f"{'deg' if set(data.get('joint_units', ['deg'])) == {'deg'} else '(' + ', '.join(data['joint_units']) + ')'}",
         f"  base       x {data['base']['x_mm']:.2f} mm, y {data['base']['y_mm']:.2f} mm, theta {data['base']['theta']:.4g} {unit}",
-        f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
+        # The exact policies size their own moves: the footsteps are not used, the largest move is.
+        f"  moves      exact, at most {_max_move_text()} per round" if data.get("step_policy") in EXACT_POLICIES
+        else f"  steps      joint {j:g} deg, translation {t:g} mm, rotation {r:g} {unit}",
         f"  faults     {', '.join(faults) if faults else 'none'}",
     ]
     operator = [e for e in data["faults"].get("events", ()) if e["source"] == "operator"]
@@ -74,7 +76,7 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
     """Summary lines of the features beyond the thesis, when they are on."""
     lines = []
     if data.get("step_policy") in EXACT_POLICIES:
-        lines.append(f"  policy     {data['step_policy']} (exact moves, at most {_max_move_text()} per round)")
+        lines.append(f"  policy     {data['step_policy']} ({_EXACT_ROUNDS[data['step_policy']]})")
     elif "step_policy" in data:
         lines.append(f"  policy     {data['step_policy']} (min steps {', '.join(f'{v:g}' for v in data['min_steps'])})")
     if "escapes" in data:
@@ -98,6 +100,9 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
         lines.append(f"  clearance  min {'-' if clearance is None else f'{clearance:.1f}'} mm (required "
                      f"{data['clearance_mm']:g} mm), collisions {data['collisions']}")
     return lines
+
+
+_EXACT_ROUNDS = {"exact": "one proposal accepted a round", "composed": "a round may accept several proposals"}
 
 
 def _lost_text(lost: dict) -> str:
