@@ -27,19 +27,19 @@ class Agent(Protocol):
 def run_direct(supervisor: Supervisor, contractors: Iterable[Agent],
                observer: Callable[[ACLMessage], None] | None = None) -> None:
     """Run the task to its end; `observer` (a sniffer) sees every message once, before delivery."""
-    agents: dict[str, Agent] = {agent.name: agent for agent in contractors}
-    agents[supervisor.name] = supervisor
+    handlers: dict[str, Callable[[ACLMessage], list[ACLMessage]]] = {agent.name: agent.handle for agent in contractors}
+    handlers[supervisor.name] = supervisor.handle
     queue = deque(supervisor.start())
-    pop, extend = queue.popleft, queue.extend
+    pop, extend, handler_of = queue.popleft, queue.extend, handlers.get
     while True:
         while queue:
             message = pop()
             if observer is not None:
                 observer(message)
             for receiver in message.receivers:
-                agent = agents.get(receiver)
-                if agent is not None:
-                    replies = agent.handle(message)
+                handle = handler_of(receiver)
+                if handle is not None:
+                    replies = handle(message)
                     if replies:
                         extend(replies)
         phase = supervisor.phase
