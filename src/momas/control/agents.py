@@ -43,7 +43,7 @@ from momas.control.objective import Objective, PositionObjective, objective_from
 from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
 from momas.control.system_agents import PERCEPTION
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
-                                 base_target, joint_agent_name)
+                                 base_target, joint_agent_name, joint_target_rad)
 from momas.robot.incremental import ChainPass, IncrementalKinematics
 from momas.robot.model import JointSpec
 
@@ -196,15 +196,15 @@ class JointAgent(ContractorAgent):
     def best_move(self, chain, key, f_obj_mm):
         if self._max_move is not None:
             return self._exact_move(chain, key, f_obj_mm)
-        joint, step = self.joint, self.step
-        angle = key[3 + joint]
+        angle = key[3 + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
-        collision, lower, upper, distance = self._collision, self.lower, self.upper, chain.joint_distance_mm
-        for move, new_angle in zip(JOINT_MOVES, (angle + step, angle - step)):  # as moves.joint_target_rad
-            if lower <= new_angle <= upper:
-                f = distance(joint, new_angle)
-                if f < bar and (collision is None or collision.move_free(key, _with_joint(key, joint, new_angle))):
+        collision = self._collision
+        for move in JOINT_MOVES:
+            new_angle = joint_target_rad(angle, move, self.step)
+            if self.lower <= new_angle <= self.upper:
+                f = chain.joint_distance_mm(self.joint, new_angle)
+                if f < bar and (collision is None or collision.move_free(key, _with_joint(key, self.joint, new_angle))):
                     best, bar = (move, f), f - IMPROVEMENT_MM
         return best
 

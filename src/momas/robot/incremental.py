@@ -169,33 +169,35 @@ class IncrementalKinematics:
         rx, ry = tx - bx, ty - by
         px, py, pz = cb * rx + sb * ry, -sb * rx + cb * ry, tz
         # Forward: the target in each frame before its joint's motion (w), then after it.
-        pre = []  # per frame, backwards: (w, the joint's motion: (cos, sin), or q if prismatic)
+        pre = []
+        motions = []
         for r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz, index, prismatic in self._steps:
             dx, dy, dz = px - ox, py - oy, pz - oz
             wx = r00 * dx + r10 * dy + r20 * dz
             wy = r01 * dx + r11 * dy + r21 * dz
             wz = r02 * dx + r12 * dy + r22 * dz
+            pre.append((wx, wy, wz))
             q = key[index]
             if prismatic:
-                pre.append((wx, wy, wz, q, 0.0))
+                motions.append(q)
                 px, py, pz = wx, wy, wz - q
             else:
                 c, s = math.cos(q), math.sin(q)
-                pre.append((wx, wy, wz, c, s))
+                motions.append((c, s))
                 px, py, pz = c * wx + s * wy, c * wy - s * wx, wz
-        pre.reverse()
         # Backward: the effector in each frame after its joint's motion (u), then into the parent.
         ux, uy, uz = self._tool_mm
         terms: list = [None] * self._n_joints
-        for (r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz, index, prismatic), (wx, wy, wz, c, s) in zip(
-                self._reversed_steps, pre):
+        for (r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz, index, prismatic), motion, (wx, wy, wz) in zip(
+                self._reversed_steps, reversed(motions), reversed(pre)):
             if prismatic:
                 dx, dy, dz = ux - wx, uy - wy, uz - wz
                 terms[index - 3] = (dx * dx + dy * dy + dz * dz, dz, 0.0, True)
-                vx, vy, vz = ux, uy, uz + c  # c: the prismatic joint's q
+                vx, vy, vz = ux, uy, uz + motion
             else:
                 terms[index - 3] = (ux * ux + uy * uy + uz * uz + wx * wx + wy * wy + wz * wz - 2.0 * uz * wz,
                                     ux * wx + uy * wy, ux * wy - uy * wx, False)
+                c, s = motion
                 vx, vy, vz = c * ux - s * uy, s * ux + c * uy, uz
             ux = r00 * vx + r01 * vy + r02 * vz + ox
             uy = r10 * vx + r11 * vy + r12 * vz + oy
