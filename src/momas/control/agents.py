@@ -24,7 +24,9 @@ in the PROPOSE's `"step"` (rad or mm). A move that a collision check forbids is 
 most FREE_HALVINGS times), else not proposed. With `"columns": true` too (the composed policy) a
 PROPOSE carries the agent's `"columns"`: the effector's sensitivity to its coordinates (joint: one
 3-vector, mm per rad or mm per mm; base: along the heading, mm per mm, then turning, mm per rad;
-world frame), from which the supervisor may compose a move of several agents (control/composition.py).
+world frame), from which the supervisor may compose a move of several agents (control/composition.py);
+then an agent without an improving move of its own PROPOSEs its share instead of REFUSing: `"move":
+None`, the INFORM's f_obj, its columns (never accepted alone).
 """
 
 from __future__ import annotations
@@ -124,6 +126,10 @@ class ContractorAgent:
             detour = inform["detour_mm"]
             best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
         if best is None:
+            if self._columns:  # no improving move of its own, yet its share of a composed move may be one
+                return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
+                                  {"round": round_no, "move": None, "f_obj_mm": inform["f_obj_mm"],
+                                   "columns": self.columns(key)}, in_reply_to=call)
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best[0], best[1]
@@ -153,7 +159,7 @@ class ContractorAgent:
         None to stay."""
         raise NotImplementedError
 
-    def columns(self, key: tuple[float, ...]) -> list[list[float]]:
+    def columns(self, key: tuple[float, ...]) -> tuple[tuple[float, float, float], ...]:
         """The effector's sensitivity to the agent's coordinates at `key` (world frame; see the module
         docstring)."""
         raise NotImplementedError
@@ -232,7 +238,7 @@ class JointAgent(ContractorAgent):
         return ("MoveUp" if size > 0 else "MoveDown"), f, abs(size)
 
     def columns(self, key):
-        return [list(self.kinematics.columns(key)[self.joint])]
+        return (self.kinematics.columns(key)[self.joint],)
 
 
 def _with_joint(key: tuple[float, ...], joint: int, value: float) -> tuple[float, ...]:
@@ -383,4 +389,4 @@ class BaseAgent(ContractorAgent):
 
     def columns(self, key):
         columns = self.kinematics.columns(key)
-        return [list(columns[-2]), list(columns[-1])]
+        return columns[-2], columns[-1]

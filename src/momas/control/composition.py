@@ -1,8 +1,10 @@
 """Composed rounds: a round that may accept several proposals (the `composed` step policy).
 
 Under the composed policy every PROPOSE carries the proposer's Jacobian columns (control/agents.py):
-the effector's sensitivity to its coordinates, world frame. When a round closes with at least two
-proposals, the supervisor composes from them one joint move: the damped least-squares step
+the effector's sensitivity to its coordinates, world frame; an agent without an improving move of its
+own proposes its share all the same (no move, the current f_obj, its columns). When a round closes
+with at least two columns proposed, the supervisor composes from them one joint move: the damped
+least-squares step
 
     dq = J^T (J J^T + lambda^2 I)^-1 (target - effector)
 
@@ -10,7 +12,7 @@ over the proposers' columns J (3 x m; mm per rad, mm per mm), scaled down as a w
 coordinate moves more than the largest move per round (step_policy.MAX_MOVE), each joint then held
 within its limits. It checks the move with its forward model (the f_obj after it; with 3-D obstacles
 the collision check along it, the move halved until free, at most FREE_HALVINGS times) and accepts
-it when it lowers f_obj more than the best single proposal: ACCEPT_PROPOSAL to each proposer whose
+it when it lowers f_obj more than the best single proposal (or, without one, at all): ACCEPT_PROPOSAL to each proposer whose
 coordinate moves (content: its "moves", [[move, size], ...]), REJECT_PROPOSAL to the other proposers.
 Parts the supervisor knows to be broken do not propose; a silently broken part's share is not
 executed by the robot, and the next round starts from the measured state (the closed loop).
@@ -34,9 +36,9 @@ from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
-# as much as a joint's radian (measured: 300 mm reaches as many random targets as 200 mm in fewer rounds,
-# 1000 mm has a long tail).
-TRANSLATION_UNIT_MM = 300.0
+# as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
+# rounds in all, 250 mm 3,077, 300 mm 3,593, 500 mm a long tail).
+TRANSLATION_UNIT_MM = 200.0
 LAMBDA2_START = 1.0  # mm^2
 LAMBDA2_MIN = 1e-6
 LAMBDA2_MAX = 1e8
@@ -66,19 +68,19 @@ class Composition:
         self.kinematics = kinematics
         model = kinematics.model
         self._prismatic = model.prismatic_joints
-        # Per (agent, index among its columns): (agent, state index or None for the base, the unit of the
+        # Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
         # coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
         # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
         # (a joint's), (positive move, negative move)).
-        self._coordinates: dict[tuple[str, int], tuple] = {
-            (name, 0): (name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
-                        MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
-                        spec.lower, spec.upper, _JOINT_MOVES)
+        self._coordinates: dict[str, tuple[tuple, ...]] = {
+            name: ((name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+                    MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
+                    spec.lower, spec.upper, _JOINT_MOVES),)
             for k, (name, spec) in enumerate(zip(roster, model.joints))}
-        self._coordinates[(BASE_AGENT, 0)] = (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm,
-                                              0.0, 0.0, _BASE_MOVES[0])
-        self._coordinates[(BASE_AGENT, 1)] = (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0,
-                                              _BASE_MOVES[1])
+        self._coordinates[BASE_AGENT] = (
+            (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
+            (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
+        self._joint_index = {name: 3 + k for k, name in enumerate(roster[:model.n_joints])}  # agent -> state index
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
@@ -90,16 +92,18 @@ class Composition:
                 bar_mm: float) -> ComposedMove | None:
         """The composed move of `proposers` from state `key` (f_obj there: `f_obj_mm`) if the forward
         model shows f_obj below `bar_mm` after it (the best single proposal's f_obj less IMPROVEMENT_MM),
-        else None. A move that does not lower f_obj is shortened by BACKTRACK, ATTEMPTS times in all.
+        else None. A move that raises f_obj is shortened by BACKTRACK, ATTEMPTS times in all (one that
+        lowers it, though not below `bar_mm`, is not: a shorter one would gain less still).
         The damping follows the first attempt: divided by LAMBDA2_FACTOR if it lowered f_obj, multiplied
         by it otherwise (Levenberg-Marquardt)."""
         coordinates = []  # (the coordinate, see __init__; its column in the problem's units)
         known = self._coordinates
         for name in proposers:  # a proposal without columns (an agent of another make) takes no part
-            for index, column in enumerate(answers[name].content.get("columns", ())):
-                coordinate = known[(name, index)]
-                unit = coordinate[2]
-                coordinates.append((coordinate, [v * unit for v in column]))
+            columns = answers[name].content.get("columns")
+            if columns:
+                for coordinate, (x, y, z) in zip(known[name], columns):
+                    unit = coordinate[2]
+                    coordinates.append((coordinate, (x, y, z) if unit == 1.0 else (x * unit, y * unit, z * unit)))
         if len(coordinates) < 2:
             return None
         ex, ey, ez = self.kinematics.chain_pass(key, target_mm).effector_mm
@@ -113,6 +117,8 @@ class Composition:
                                 else min(self.lambda2 * LAMBDA2_FACTOR, LAMBDA2_MAX))
             if found is not None and found.f_obj_mm < bar_mm:
                 return found
+            if found is not None and found.f_obj_mm < f_obj_mm:  # a shorter move would gain less still
+                return None
             step = {name: [(move, size * BACKTRACK) for move, size in parts] for name, parts in step.items()}
         return None
 
@@ -120,21 +126,25 @@ class Composition:
         """The damped least-squares moves {agent: [(move, size)]} with the current damping: the joints at
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
-        for _ in range(len(coordinates)):
-            sizes = [size * c[2] for size, (c, _) in zip(
-                _damped_least_squares([column for _, column in coordinates], error, self.lambda2), coordinates)]
-            kept = [pair for pair, size in zip(coordinates, sizes) if not _blocked(key, pair[0], size)]
+        while True:
+            kept, sizes, scale = [], [], 1.0
+            for pair, size in zip(coordinates, _damped_least_squares(
+                    [column for _, column in coordinates], error, self.lambda2)):
+                coordinate = pair[0]
+                size *= coordinate[2]
+                if _blocked(key, coordinate, size):
+                    continue
+                kept.append(coordinate)
+                sizes.append(size)
+                if abs(size) * scale > coordinate[3]:
+                    scale = coordinate[3] / abs(size)
             if len(kept) == len(coordinates):
                 break
-            coordinates = kept
-        else:
-            return {}
-        scale = 1.0
-        for (c, _), size in zip(coordinates, sizes):
-            if abs(size) * scale > c[3]:
-                scale = c[3] / abs(size)
+            if not kept:
+                return {}
+            coordinates = [pair for pair in coordinates if pair[0] in kept]
         moves: dict[str, list[tuple[str, float]]] = {}
-        for ((name, index, _, _, low, high, names), _), size in zip(coordinates, sizes):
+        for (name, index, _, _, low, high, names), size in zip(kept, sizes):
             size *= scale
             if index is not None:  # a joint: within its limits
                 value = key[index]
@@ -159,6 +169,7 @@ class Composition:
         """The state after `moves`, executed in order as the robot executes them (control/moves.py:
         a joint adds its size, the base translates along its heading, then turns)."""
         new = list(key)
+        joint_index = self._joint_index
         for name, parts in moves.items():
             if name == BASE_AGENT:
                 for move, size in parts:
@@ -170,7 +181,7 @@ class Composition:
                         new[2] += signed
             else:
                 move, size = parts[0]
-                new[2 + int(name[5:])] += size if move == "MoveUp" else -size
+                new[joint_index[name]] += size if move == "MoveUp" else -size
         return tuple(new)
 
     def sized(self, size: float) -> Footsteps:

@@ -204,14 +204,8 @@ class IncrementalKinematics:
             uz = r20 * vx + r21 * vy + r22 * vz + oz
         ex, ey = bx + cb * ux - sb * uy, by + sb * ux + cb * uy
         dx, dy, dz = ex - tx, ey - ty, uz - tz
-        return ChainPass(
-            state_key=key,
-            target_mm=target_mm,
-            joint_terms=tuple(terms),
-            effector_base_mm=(ux, uy, uz),
-            effector_mm=(ex, ey, uz),
-            distance_mm=math.sqrt(dx * dx + dy * dy + dz * dz),
-        )
+        # state_key, target_mm, joint_terms, effector_base_mm, effector_mm, distance_mm
+        return ChainPass(key, target_mm, tuple(terms), (ux, uy, uz), (ex, ey, uz), math.sqrt(dx * dx + dy * dy + dz * dz))
 
 
 def rotation_from_euler_rad(psi_rad: float, theta_rad: float, phi_rad: float) -> tuple[tuple[float, ...], ...]:
