@@ -25,7 +25,7 @@ from starlette.middleware.gzip import GZipMiddleware
 
 from momas import __version__
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
+from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
 from momas.present.run_figures import RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
@@ -35,7 +35,7 @@ from momas.web.download_names import download_name
 from momas.web.examples import example_files
 from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
 from momas.web.scene import robot_geometry
-from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated, SweepStatus, TaskControls,
+from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated, SweepStatus, TaskControls,
                                TaskCreated, TaskStatus, TaskSummary, parse_task_body)
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
@@ -142,6 +142,12 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
              summary="The task schema (JSON Schema draft 2020-12): the fields of a task, as `momas schema --json`")
     async def task_schema():
         return task_json_schema()
+
+    @app.get("/api/schema/task-body", tags=["app"],
+             summary="What POST /api/tasks accepts (JSON Schema draft 2020-12): the task schema with a web task's "
+                     f"defaults and ranges (max_iterations at most {MAX_WEB_ROUNDS}, its default; built-in robots)")
+    async def task_body_schema():
+        return WEB_TASK_SCHEMA
 
     @app.get("/api/examples", tags=["app"],
              summary="The scenario files shipped with momas (scenarios/examples), as task bodies for POST /api/tasks")

@@ -16,7 +16,7 @@ from momas.experiments.sweep_options import CHOICES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 from momas.limits import MAX_WEB_ROUNDS
-from momas.schema import COMPAT_MODES, Integer, TaskRequest, _field
+from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Integer, TaskRequest, _field
 
 
 MAX_PACE_ROUNDS_PER_S = 100_000
@@ -45,6 +45,10 @@ class TaskBody(TaskRequest):
 
 _BODY = TypeAdapter(TaskBody)
 TASK_BODY_SCHEMA = _BODY.json_schema()
+# What a web task accepts (GET /api/schema/task-body: the page's defaults and ranges): the task
+# schema of `momas schema --json` with a web task's fields (robot: built-ins only; max_iterations: at
+# most MAX_WEB_ROUNDS, its default; runtime; pace_rounds_per_s).
+WEB_TASK_SCHEMA = {"$schema": JSON_SCHEMA_DIALECT, **TASK_BODY_SCHEMA, "title": "momas web task"}
 
 
 def parse_task_body(raw: bytes, content_type: str) -> TaskBody:

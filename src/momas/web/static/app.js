@@ -11,11 +11,12 @@ const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
-let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
+let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task-body, a web task's defaults, ranges, help
 let live = null, taskCount = 0;
 
 // The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
-// defaults, help and choices come from the schema, so that the form's defaults are the command line's.
+// defaults, ranges, help and choices come from the web task's schema: the command line's, but a web
+// task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
   sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
   tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], step_policy: ['step_policy'], escapes: ['escapes'],
@@ -61,10 +62,12 @@ function schemaDefaults() {
     if (input.type === 'checkbox') input.checked = Boolean(value);
     else if (Array.isArray(value) || (value !== null && typeof value === 'object')) input.value = '';  // empty lists
     else input.value = value == null ? '' : value;
+    const range = (p.anyOf || [p]).find((s) => s.type === 'integer' || s.type === 'number');
+    if (k === undefined && range && input.type === 'number') {  // the range a web task accepts
+      if (range.minimum !== undefined) input.min = range.minimum;
+      if (range.maximum !== undefined) input.max = range.maximum;
+    }
   }
-  // A web task's round limit is not the command line's: left empty, the server's (MAX_WEB_ROUNDS,
-  // its cap and default) applies; the schema's default (the command line's) is over that cap.
-  f.max_iterations.value = '';
 }
 
 function fillScenario() {
@@ -711,7 +714,7 @@ async function main() {
   geometries.forEach((g) => { robots[g.name] = g; });
   scenarios = await api('/api/scenarios');
   examples = await api('/api/examples');
-  taskSchema = await api('/api/schema/task');
+  taskSchema = await api('/api/schema/task-body');
   $('#health').classList.add('ok');
   const robotSelect = $('#f-robot');
   for (const r of names) {
