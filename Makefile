@@ -41,17 +41,22 @@ install: $(STAMP) $(VENDOR)/.built
 
 # The web app's browser libraries (three.js, uPlot; Swagger UI and ReDoc for /docs and /redoc) from npm,
 # copied into a gitignored folder of the package that the app serves (no CDN); three.js and uPlot are
-# minified by esbuild (npm, a dev dependency), the API viewers' bundles come minified.
+# minified by esbuild (npm, a dev dependency), the API viewers' bundles come minified. Rebuilt when
+# this Makefile changes (the recipe may have).
 node_modules/.package-lock.json: package.json package-lock.json
 	npm ci --no-audit --no-fund --loglevel=error
 
-$(VENDOR)/.built: node_modules/.package-lock.json
+$(VENDOR)/.built: node_modules/.package-lock.json Makefile
 	rm -rf $(VENDOR) && mkdir -p $(VENDOR)
 	node_modules/.bin/esbuild node_modules/three/build/three.module.js node_modules/three/build/three.core.js \
 	   node_modules/three/examples/jsm/controls/OrbitControls.js node_modules/uplot/dist/uPlot.esm.js \
 	   --minify --log-level=warning --outdir=$(VENDOR) --outbase=node_modules --entry-names=[name]
 	cp node_modules/uplot/dist/uPlot.min.css node_modules/swagger-ui-dist/swagger-ui-bundle.js \
-	   node_modules/swagger-ui-dist/swagger-ui.css node_modules/redoc/bundles/redoc.standalone.js $(VENDOR)/
+	   node_modules/swagger-ui-dist/swagger-ui.css $(VENDOR)/
+	# ReDoc's menu shows Redocly's logo from its CDN (blocked by the page's policy, and offline): no logo
+	sed 's|https://cdn.redoc.ly/redoc/logo-mini.svg|data:,|' node_modules/redoc/bundles/redoc.standalone.js \
+	   > $(VENDOR)/redoc.standalone.js
+	! grep -q 'cdn.redoc.ly' $(VENDOR)/redoc.standalone.js
 	cp node_modules/three/LICENSE $(VENDOR)/three.LICENSE
 	cp node_modules/uplot/LICENSE $(VENDOR)/uPlot.LICENSE
 	cp node_modules/swagger-ui-dist/LICENSE $(VENDOR)/swagger-ui.LICENSE

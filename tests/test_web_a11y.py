@@ -1,7 +1,7 @@
 """Accessibility, in real headless Chromium: axe-core (npm, package.json's devDependencies) run on
 every page of the app (the tasks page with a running and an ended task, the sniffer's tooltip, the
-sweep page): no serious or critical violation; on /docs and /redoc (Swagger UI's and ReDoc's own
-pages) the violations are printed, the page's language checked. The task cards are buttons of the
+sweep page, /docs with an operation opened, /redoc): no serious or critical violation; the API
+docs pages load nothing from elsewhere (ReDoc's logo came from a CDN). The task cards are buttons of the
 keyboard, the consoles of the cards not shown are no tab stops, every form field has a name. The
 violations found are written to artifacts/web_a11y.json."""
 
@@ -66,20 +66,24 @@ def test_every_page_has_no_serious_or_critical_accessibility_violation(page, ser
     found["sweep page"] = violations(page)
     for path in ("/docs", "/redoc"):
         docs = page.context.new_page()
+        failed = []  # a resource the page could not load (ReDoc's logo came from a CDN the CSP refuses)
+        docs.on("requestfailed", lambda r: failed.append(r.url))
         docs.goto(server + path)
-        docs.wait_for_selector(".swagger-ui .opblock" if path == "/docs" else "redoc .api-content", timeout=60_000)
+        docs.wait_for_selector(".swagger-ui .opblock" if path == "/docs" else "#redoc .api-content", timeout=60_000)
         found[path] = violations(docs)
+        if path == "/docs":  # an operation opened (its "Try it out" form: Swagger UI's textarea has no label)
+            docs.click("#operations-tasks-create_task_api_tasks_post .opblock-summary-control")
+            docs.wait_for_selector("#operations-tasks-create_task_api_tasks_post .try-out__btn")
+            found["/docs, an operation opened"] = violations(docs)
+        assert failed == [], failed
         docs.close()
     (ARTIFACTS / "web_a11y.json").write_text(json.dumps(found, indent=1))
     print("\naxe-core violations (impact: rules):")
     for where, items in found.items():
         print(f"  {where}: {[(v['impact'], v['id'], len(v['nodes'])) for v in items]}")
     serious = {where: [v for v in items if v["impact"] in SERIOUS] for where, items in found.items()}
-    # The API docs pages are Swagger UI's and ReDoc's own (npm bundles, not changed here): what is
-    # the app's there (the page's language) is checked, the viewers' markup is printed only.
-    assert [v["id"] for where in ("/docs", "/redoc") for v in serious[where] if v["id"] == "html-has-lang"] == []
-    app_pages = {where: serious[where] for where in ("tasks page", "sniffer tooltip", "sweep page")}
-    assert not any(app_pages.values()), json.dumps(app_pages, indent=1)
+    # The API docs pages too: Swagger UI's and ReDoc's markup with the app's options and stylesheet.
+    assert not any(serious.values()), json.dumps(serious, indent=1)
 
 
 def test_task_cards_are_keyboard_buttons_and_consoles_are_no_tab_stops(page):

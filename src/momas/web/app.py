@@ -337,9 +337,9 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
 
     @app.post("/api/sweeps", status_code=201, response_model=SweepCreated, tags=["sweeps"],
               responses={429: {"description": "a sweep is already running"}})
-    async def create_sweep(body: SweepBody | None = None):
+    async def create_sweep(body: SweepBody = Body(SweepBody())):  # optional: SweepBody's defaults, one schema
         """Run `momas sweep` with these options, then `momas report`, in a folder of the app's data folder."""
-        options = (body or SweepBody()).model_dump(exclude_none=True)
+        options = body.model_dump(exclude_none=True)
         await asyncio.to_thread(check_sweep_options, options)  # InvalidInput: 422 naming the field
         try:
             return {"id": sweeps.create(options).id}

@@ -150,24 +150,55 @@ def docs_page_csp(html: str) -> str:
         "; worker-src blob:"
 
 
+DOCS_STYLE = "/static/docs.css"  # the app's corrections of the viewers' colours (contrast), docs/web.md
+
+# ReDoc's theme (https://redocly.com/docs/redoc/config): colours with a contrast of at least 4.5:1
+# (WCAG AA) where ReDoc's defaults have less (grey headers, red code, the error tabs).
+REDOC_OPTIONS = {"theme": {"colors": {"responses": {"error": {"tabTextColor": "#ff8a80"}}},
+                           "typography": {"code": {"color": "#b71c1c"}}}}
+
+_REDOC_PAGE = """<!doctype html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{title}</title>
+<link rel="icon" href="data:,">
+<style>body {{ margin: 0; padding: 0; }}</style>
+<link rel="stylesheet" href="{css}">
+</head>
+<body>
+<main id="redoc"></main>
+<script src="{js}"></script>
+<script>Redoc.init({spec}, {options}, document.getElementById('redoc'));</script>
+</body>
+</html>
+"""
+
+
 def add_docs_pages(app) -> None:
-    """/docs (Swagger UI) and /redoc (ReDoc), FastAPI's pages with the viewers served by this server
-    (they work offline), each with its policy."""
-    from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
+    """/docs (Swagger UI) and /redoc (ReDoc), the viewers served by this server (they work offline),
+    each with its policy; the app's stylesheet (DOCS_STYLE) and options make them accessible
+    (tests/test_web_a11y.py: no serious or critical axe-core violation)."""
+    from fastapi.openapi.docs import get_swagger_ui_html
     from fastapi.responses import HTMLResponse
 
-    def with_policy(page):
-        html = page.body.decode().replace("<html>", '<html lang="en">', 1)  # FastAPI's pages name no language
+    def with_policy(html: str) -> HTMLResponse:
         return HTMLResponse(html, headers={"content-security-policy": docs_page_csp(html)})
 
     @app.get("/docs", include_in_schema=False)
     async def swagger_ui():
-        return with_policy(get_swagger_ui_html(
+        page = get_swagger_ui_html(
             openapi_url=app.openapi_url, title=f"{app.title} - API docs", swagger_favicon_url="data:,",
-            swagger_js_url=f"{DOCS_VENDOR}/swagger-ui-bundle.js", swagger_css_url=f"{DOCS_VENDOR}/swagger-ui.css"))
+            swagger_js_url=f"{DOCS_VENDOR}/swagger-ui-bundle.js", swagger_css_url=f"{DOCS_VENDOR}/swagger-ui.css",
+            # no deep links: Swagger UI puts each operation's link inside its button (nested interactive);
+            # no syntax colours: several of its highlighter's colours have too little contrast
+            swagger_ui_parameters={"deepLinking": False, "syntaxHighlight": False})
+        html = page.body.decode().replace("<html>", '<html lang="en">', 1)  # FastAPI's page names no language
+        return with_policy(html.replace("</head>", f'<link rel="stylesheet" href="{DOCS_STYLE}">\n</head>', 1))
 
     @app.get("/redoc", include_in_schema=False)
     async def redoc():
-        return with_policy(get_redoc_html(
-            openapi_url=app.openapi_url, title=f"{app.title} - ReDoc", redoc_favicon_url="data:,",
-            redoc_js_url=f"{DOCS_VENDOR}/redoc.standalone.js", with_google_fonts=False))
+        return with_policy(_REDOC_PAGE.format(title=f"{app.title} - ReDoc", js=f"{DOCS_VENDOR}/redoc.standalone.js",
+                                              spec=json.dumps(app.openapi_url), options=json.dumps(REDOC_OPTIONS),
+                                              css=DOCS_STYLE))
