@@ -35,8 +35,8 @@ from momas.web.download_names import download_name
 from momas.web.examples import example_files
 from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
 from momas.web.scene import robot_geometry
-from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated, SweepStatus, TaskControls,
-                               TaskCreated, TaskStatus, TaskSummary, parse_task_body)
+from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated,
+                               SweepStatus, TaskControls, TaskCreated, TaskStatus, TaskSummary, parse_task_body)
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import ACTIVE, SweepManager, check_sweep_options, sweep_choices_json

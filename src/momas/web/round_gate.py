@@ -80,10 +80,13 @@ class RoundGate:
                     return
                 self._cond.wait(self._next_s - now_s)
 
-    def hold(self) -> None:
-        """While paused, wait for a step, resume or release; a step lets this round go (used up)."""
+    def hold(self, on_hold=None) -> None:
+        """While paused, wait for a step, resume or release; a step lets this round go (used up).
+        `on_hold()` is called once when the worker starts waiting (the round it is held at is open)."""
         with self._cond:
             while self._paused and not self._steps and not self._released:
+                if not self._held and on_hold is not None:
+                    on_hold()
                 self._held = True
                 self._cond.wait()
             self._held = False

@@ -106,7 +106,8 @@ class TaskSummary(BaseModel):
     state: Literal["running", "done", "failed"]
     status: str | None = None
     error: str | None = None
-    round: int = 0
+    round: int = Field(0, description="the Contract-Net round in progress (the result's `rounds` once done)")
+    moves: int | None = Field(None, description="the moves made, once done (the result's `moves`; docs/cli.md)")
     error_mm: float | None = Field(None, description="the error now (mm; the result's once done)")
     initial_error_mm: float | None = Field(None, description="the error at round 0 (mm)")
     paused: bool = False

@@ -36,9 +36,11 @@ class TaskFinished(Exception):
 
 def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_error_mm: float | None) -> dict[str, Any]:
     """A task as the task list shows it (GET /api/tasks, the live stream): the status without its
-    result and summary, the error now and at the start (mm), the controls, when it was created."""
+    result and summary, the error now and at the start (mm), the moves made once it has ended (the
+    result's `moves`), the controls, when it was created."""
     return {"id": task.id, "state": status["state"], "status": status["status"], "error": status["error"],
-            "round": status["round"], "error_mm": error_mm, "initial_error_mm": initial_error_mm,
+            "round": status["round"], "moves": (status.get("result") or {}).get("moves"),
+            "error_mm": error_mm, "initial_error_mm": initial_error_mm,
             "paused": status.get("paused", False), "held": status.get("held", False),
             "pace_rounds_per_s": status.get("pace_rounds_per_s", task.request_json().get("pace_rounds_per_s")),
             "created_s": task.created_s}

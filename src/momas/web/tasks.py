@@ -116,8 +116,9 @@ class WebTask:
         if opens_round:
             self.gate.pace()
         self.recorder.observe(message)
-        if opens_round:
-            self.gate.hold()
+        if opens_round:  # the console names the round held at (the header's), once it is held
+            self.gate.hold(on_hold=lambda: self.recorder.log(
+                f"round {self.recorder.round}: paused (its agents not asked yet)"))
         if self.on_checkpoint is not None and self.recorder.round >= self._checkpoint_round + CHECKPOINT_ROUNDS:
             self._checkpoint_round = self.recorder.round
             self.on_checkpoint(self)
@@ -141,7 +142,7 @@ class WebTask:
         """Hold the task at the next round it opens (round_gate.py)."""
         self._live_supervisor("pause")
         self.gate.pause()
-        self.recorder.log(f"round {self.recorder.round}: paused")
+        self.recorder.log(f"round {self.recorder.round}: pause asked (held when the next round opens)")
 
     def resume(self) -> None:
         self._live_supervisor("resume")

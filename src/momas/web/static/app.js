@@ -408,12 +408,19 @@ function lastError(t) {
   return e.length ? e[e.length - 1] : null;
 }
 
+/** "round 1085 · 1084 moves": the round (the JSON's `rounds` once ended) and, once ended, the moves
+ * made (its `moves`; in normal mode also its `iterations`, the summary's count: docs/cli.md). */
+function countsText(t) {
+  const moves = t.result ? t.result.moves : t.entry.moves;
+  return `round ${t.round}` + (moves != null ? ` · ${moves} move${moves === 1 ? '' : 's'}` : '');
+}
+
 function renderCard(t) {
   const card = t.card;
   const label = t.state === 'running' ? 'running' : t.state === 'failed' ? 'failed' : t.status;
   const err = t.result ? t.result.error_mm : (t.entry.error_mm ?? lastError(t));
   const initial = t.entry.initial_error_mm ?? t.rows.error_mm[0];
-  const line = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
+  const line = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
   // The pace as it is now (a pace control changes it), not as the task was started.
   const tags = taskTags('pace_rounds_per_s' in t.entry ? { ...t.body, pace_rounds_per_s: t.entry.pace_rounds_per_s } : t.body);
   const shown = `${label}|${line}|${tags}`;
@@ -483,8 +490,9 @@ function renderSelected(full) {
   badge.className = `badge ${label}`;
   badge.textContent = label;
   const err = t.result ? t.result.error_mm : lastError(t);
-  // The round count, as the slider counts (the summary below says the mode's iterations).
-  $('#sel-metrics').textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
+  // The round count, as the slider counts, and the moves once ended (the summary below says the
+  // mode's iterations: the moves in normal mode, the rounds in thesis mode).
+  $('#sel-metrics').textContent = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
   const done = t.state === 'done';

@@ -128,8 +128,8 @@ export class Plots {
       width: el.clientWidth || 300, height: 200, plugins,
       legend: { live: false }, cursor: { drag: { x: true, y: false }, sync: { key: 'momas' } },
       scales: { x: { time: false }, ...extra.scales },
-      axes: [{ ...AXIS, label: 'iteration', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: Y_AXIS_PX }])],
-      series: [{ label: 'iteration' }, ...series],
+      axes: [{ ...AXIS, label: 'round', labelSize: 18, size: 32 }, ...(extra.axes || [{ ...AXIS, size: Y_AXIS_PX }])],
+      series: [{ label: 'round' }, ...series],
     }, [[], ...series.map(() => [])], el);
     this.error = common(elements.error, [{ label: 'error (mm)', stroke: '#ef5b5b', width: 2 }],
       { scales: { y: { distr: 3 } } });
