@@ -34,6 +34,7 @@ from momas.web.body_limits import BodyLimits
 from momas.web.download_names import download_name
 from momas.web.examples import example_files
 from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
+from momas.web.recorder import SNIFFER_ROUNDS
 from momas.web.scene import robot_geometry
 from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated,
                                SweepStatus, TaskControls, TaskCreated, TaskStatus, TaskSummary, parse_task_body)
@@ -285,6 +286,18 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         return Response(task.recorder.sniff_text(first_round, last), media_type="application/x-ndjson",
                         headers={"Content-Disposition":
                                  f'attachment; filename="momas-{task.id}-sniff-rounds-{first_round}-{last}.jsonl"'})
+
+    @app.get("/api/tasks/{task_id}/sniff-run.jsonl", tags=["downloads"],
+             summary="Every ACL message kept of a task (the whole run, or its last "
+                     f"{SNIFFER_ROUNDS} rounds) as the lines of `momas run --sniff` (JSON lines; `momas sniff` reads them)")
+    async def sniff_run(task_id: str):
+        task = find_task(task_id)
+        first, last = task.recorder.rounds_logged()
+        if last == 0:
+            raise HTTPException(404, f"task {task.id} has no message kept (a task's messages are not stored on disk)")
+        text = await asyncio.to_thread(task.recorder.sniff_text, first, last)
+        return Response(text, media_type="application/x-ndjson", headers={
+            "Content-Disposition": f'attachment; filename="momas-{task.id}-sniff-rounds-{first}-{last}.jsonl"'})
 
     @app.get("/api/tasks/{task_id}/trajectory", tags=["tasks"],
              summary=f"States for the 3-D view and the plots (at most {TRAJECTORY_ROWS}, evenly thinned)")

@@ -496,6 +496,10 @@ function renderSelected(full) {
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
   const done = t.state === 'done';
+  const sniffRun = $('#sn-save-run'), kept = Boolean(t.roundsLogged && t.roundsLogged[1]) || t.state === 'running';
+  sniffRun.classList.toggle('disabled', !kept);
+  sniffRun.setAttribute('aria-disabled', String(!kept));
+  sniffRun.href = kept ? `/api/tasks/${t.id}/sniff-run.jsonl` : '#';
   for (const [selector, file] of [['#dl-trace', 'trace.tsv'], ['#dl-result', 'result.json']]) {
     const link = $(selector);
     link.classList.toggle('disabled', !done);

@@ -49,7 +49,19 @@ function describe(m) {
     JSON.stringify(c, null, 1);
 }
 
-export function drawSniffer(container, tooltip, agents, messages) {
+/** Put the tooltip next to the pointer, inside the window: left of it near the right edge, above it
+ * near the bottom. */
+function placeTooltip(tooltip, ev) {
+  const gap = 14, margin = 8;
+  tooltip.style.left = `${Math.max(0, Math.min(ev.clientX + gap, window.innerWidth - tooltip.offsetWidth - margin))}px`;
+  const below = ev.clientY + gap, above = ev.clientY - gap - tooltip.offsetHeight;
+  const fits = below + tooltip.offsetHeight <= window.innerHeight - margin;
+  tooltip.style.top = `${fits ? below : Math.max(0, above)}px`;
+}
+
+/** Draw `messages` between the supervisor and `agents`; with `focus` (the agent filter), a message
+ * it receives among several receivers is drawn to it alone (the arrow stops at its lifeline). */
+export function drawSniffer(container, tooltip, agents, messages, focus = '') {
   container.innerHTML = '';
   if (!messages.length) {
     const empty = document.createElement('p');
@@ -89,7 +101,8 @@ export function drawSniffer(container, tooltip, agents, messages) {
     y += ROW_H;
     const color = COLORS[m.label] || '#ccc';
     const g = el('g', { class: 'msg', 'data-label': m.label }, svg);
-    const from = x(m.sender), targets = m.receivers.filter((r) => names.includes(r)).map(x);
+    const receivers = focus && m.sender !== focus && m.receivers.includes(focus) ? [focus] : m.receivers;
+    const from = x(m.sender), targets = receivers.filter((r) => names.includes(r)).map(x);
     if (!targets.length) continue;
     const far = targets.reduce((a, b) => (Math.abs(b - from) > Math.abs(a - from) ? b : a));
     el('line', { x1: from, x2: far, y1: y, y2: y, stroke: color, 'stroke-width': 1.6, 'marker-end': `url(#arrow-${m.label})` }, g);
@@ -102,8 +115,7 @@ export function drawSniffer(container, tooltip, agents, messages) {
     g.addEventListener('mousemove', (ev) => {
       tooltip.textContent = text;
       tooltip.classList.remove('hidden');
-      tooltip.style.left = `${Math.max(0, Math.min(ev.clientX + 14, window.innerWidth - tooltip.offsetWidth - 8))}px`;
-      tooltip.style.top = `${ev.clientY + 14}px`;
+      placeTooltip(tooltip, ev);
     });
     g.addEventListener('mouseleave', () => tooltip.classList.add('hidden'));
   }
@@ -194,7 +206,7 @@ export class SnifferPanel {
     const source = this.fileName ? `file ${this.fileName}` : `rounds ${this.window[0]}–${this.window[1]}`;
     this.root.querySelector('#sn-source').textContent = `${shown.length} of ${this.records.length} messages · ${source}`;
     this.root.querySelector('#sn-unload').classList.toggle('hidden', !this.fileName);
-    drawSniffer(this.root.querySelector('#sniffer'), this.tooltip, this.agents, shown);
+    drawSniffer(this.root.querySelector('#sniffer'), this.tooltip, this.agents, shown, this.root.querySelector('#sn-agent').value);
   }
 
   /** Download the lines shown: the same JSON lines as `momas run --sniff`, unchanged. */
