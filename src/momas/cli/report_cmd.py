@@ -10,7 +10,7 @@ from momas.errors import InvalidInput
 
 
 def register(commands) -> None:
-    report = commands.add_parser("report", help="build DIR/report.html, DIR/figures/*.png, DIR/tables/* from a sweep")
+    report = commands.add_parser("report", help="build DIR/report.html, DIR/figures/*.png and *.svg, DIR/tables/* from a sweep")
     report.add_argument("dir", metavar="DIR", help="a folder written by momas sweep")
     report.add_argument("--repeats", type=integer, default=3, metavar="N",
                         help="solves per case in the classical comparison (median wall time); default 3")

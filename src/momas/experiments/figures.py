@@ -1,4 +1,5 @@
-"""The report's figures of a whole sweep (matplotlib, Agg; no display needed), each saved as a PNG;
+"""The report's figures of a whole sweep (matplotlib, Agg; no display needed), each saved as a PNG
+and an SVG;
 the figures of one run are momas.present.run_figures.
 
 Every figure has a title, axis labels with units and a legend. Errors are in mm (log scale where
@@ -30,11 +31,14 @@ def steps_axis_label(theta_unit: str) -> str:
 
 
 def save(fig: Figure, path: Path) -> Path:
-    """Render `fig` to PNG and write it to `path` atomically."""
+    """Render `fig` to PNG and write it to `path` atomically, and as SVG beside it (the same name,
+    .svg; without a date: the same figure gives the same bytes). Returns the PNG's path."""
     FigureCanvasAgg(fig)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=DPI)
-    write_bytes_atomic(path, buffer.getvalue())
+    for target, options in ((path, {"format": "png", "dpi": DPI}),
+                            (path.with_suffix(".svg"), {"format": "svg", "metadata": {"Date": None}})):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, **options)
+        write_bytes_atomic(target, buffer.getvalue())
     return path
 
 

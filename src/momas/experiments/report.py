@@ -1,7 +1,7 @@
 """`momas report DIR`: chapter 4 of the thesis from a sweep folder.
 
-Writes DIR/figures/*.png, DIR/tables/*.md and *.csv, and DIR/report.html, one self-contained file
-(figures embedded as base64 PNG, no external URL); DIR/report-progress.json says which part is
+Writes DIR/figures/*.png (each also as .svg), DIR/tables/*.md and *.csv, and DIR/report.html, one
+self-contained file (figures embedded as base64 PNG, no external URL); DIR/report-progress.json says which part is
 being built (ReportProgress). Sections: the footstep study (bar charts per
 scenario and per fault case, means per combination), the step selection and the retained triple,
 per-scenario plots with the retained steps, the final-results tables for the three fault cases,

@@ -75,9 +75,14 @@ def run_figure(run: RunColumns, name: str, title: str) -> Figure:
     return figure
 
 
-def figure_png(figure: Figure) -> bytes:
+FIGURE_FORMATS = ("png", "svg")
+
+
+def figure_bytes(figure: Figure, fmt: str = "png") -> bytes:
+    """`figure` as a PNG or an SVG file (a key of FIGURE_FORMATS; the SVG without a date: the same
+    figure gives the same bytes)."""
     out = io.BytesIO()
-    figure.savefig(out, format="png", dpi=DPI)
+    figure.savefig(out, format=fmt, dpi=DPI, metadata={"Date": None} if fmt == "svg" else None)
     return out.getvalue()
 
 
@@ -147,6 +152,7 @@ def run_title(task) -> str:
             else "Target (" + ", ".join(f"{v:g}" for v in task.target_mm) + ") mm")
 
 
-def result_figure_png(result: TaskResult, name: str) -> bytes:
-    """The figure `name` of a finished task as PNG bytes, titled by its scenario or its target."""
-    return figure_png(run_figure(trace_columns(result), name, run_title(result.task)))
+def result_figure_png(result: TaskResult, name: str, fmt: str = "png") -> bytes:
+    """The figure `name` of a finished task as PNG (or `fmt`: FIGURE_FORMATS) bytes, titled by its
+    scenario or its target."""
+    return figure_bytes(run_figure(trace_columns(result), name, run_title(result.task)), fmt)

@@ -26,7 +26,7 @@ from starlette.middleware.gzip import GZipMiddleware
 from momas import __version__
 from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
-from momas.present.run_figures import RUN_FIGURES
+from momas.present.run_figures import FIGURE_FORMATS, RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import task_json_schema
@@ -48,6 +48,7 @@ from momas.web.tasks import (TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManage
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
 SNIFFER_WINDOW_ROUNDS = 50
 GZIP_MIN_BYTES = 1000
+FIGURE_TYPES = {"png": "image/png", "svg": "image/svg+xml"}
 STATIC_CACHE = {"Cache-Control": "no-cache"}  # keep, revalidate by ETag on each load
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
@@ -334,15 +335,17 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         return Response(json.dumps(task.status()["result"], indent=2) + "\n", media_type="application/json",
                         headers={"Content-Disposition": f'attachment; filename="{download_name(task, "result", "json")}"'})
 
-    @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
-             summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}")
-    async def figure(task_id: str, name: str):
+    @app.get("/api/tasks/{task_id}/figures/{name}.{fmt}", tags=["downloads"],
+             summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}, as {' or '.join(FIGURE_FORMATS)}")
+    async def figure(task_id: str, name: str, fmt: str):
         task = find_task(task_id)
         if name not in RUN_FIGURES:
             raise HTTPException(404, f"name: must be one of {', '.join(RUN_FIGURES)}")
-        png = await asyncio.to_thread(finished(task).figure_png, name)
-        return Response(png, media_type="image/png",
-                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, "png")}"'})
+        if fmt not in FIGURE_FORMATS:
+            raise HTTPException(404, f"format: must be one of {', '.join(FIGURE_FORMATS)}")
+        data = await asyncio.to_thread(finished(task).figure_file, name, fmt)
+        return Response(data, media_type=FIGURE_TYPES[fmt],
+                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, fmt)}"'})
 
     @app.get("/api/sweeps/options", tags=["sweeps"], summary="The options of a sweep (those of `momas sweep`)")
     async def sweep_options():
@@ -390,7 +393,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         path = find_sweep(sweep_id).figure_path(name)
         if path is None:
             raise HTTPException(404, f"no figure {name!r} in this sweep")
-        return FileResponse(path, media_type="image/png")
+        return FileResponse(path, media_type=FIGURE_TYPES[path.suffix[1:]])
 
     app.mount("/static", RevalidatedStaticFiles(directory=STATIC), name="static")
     return app

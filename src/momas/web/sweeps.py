@@ -31,7 +31,7 @@ from momas.experiments.sweep_options import CHOICES, SWEEP_CHOICES, sweep_argv
 from momas.io_atomic import write_text_atomic
 from momas.limits import MAX_WEB_ROUNDS
 
-FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")
+FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.(png|svg)$")  # momas report writes both
 SWEEP_ID = re.compile(r"^[0-9a-f]{12}$")
 LOG_NAME = "web-sweep.log"
 RECORD = "web-sweep.json"
@@ -156,10 +156,14 @@ class SweepRun:
         folder = self.folder / "figures"
         if not folder.is_dir():
             return []
-        return sorted(p.name for p in folder.iterdir() if p.is_file() and FIGURE_NAME.match(p.name))
+        return sorted(p.name for p in folder.iterdir() if p.is_file() and FIGURE_NAME.match(p.name)
+                      and p.suffix == ".png")
 
     def figure_path(self, name: str) -> Path | None:
-        return self.folder / "figures" / name if name in self.figures() else None
+        """The file of figure `name` (a PNG of figures(), or the SVG beside it), None if there is none."""
+        folder = self.folder / "figures"
+        png = name[:-len(".svg")] + ".png" if name.endswith(".svg") else name
+        return folder / name if FIGURE_NAME.match(name) and png in self.figures() and (folder / name).is_file() else None
 
     def report_path(self) -> Path | None:
         path = self.folder / "report.html"

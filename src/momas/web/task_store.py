@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from momas.io_atomic import write_text_atomic
-from momas.present.run_figures import figure_png, read_trace, run_figure
+from momas.present.run_figures import figure_bytes, read_trace, run_figure
 
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
@@ -90,11 +90,11 @@ class StoredTask:
     def trajectory(self) -> dict[str, Any]:
         return json.loads((self._folder / f"{self.id}.trajectory.json").read_text())
 
-    def figure_png(self, name: str) -> bytes:
+    def figure_file(self, name: str, fmt: str) -> bytes:
         figure = self._record()["figure"]
         run = read_trace(self._folder / f"{self.id}.trace.tsv", figure["joint_units"], figure["theta_unit"],
                          figure["target_mm"])
-        return figure_png(run_figure(run, name, figure["title"]))
+        return figure_bytes(run_figure(run, name, figure["title"]), fmt)
 
     def list_entry(self) -> dict[str, Any]:
         return self._summary

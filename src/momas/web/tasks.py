@@ -234,8 +234,9 @@ class WebTask:
     def trajectory(self) -> dict[str, Any]:
         return rows_payload(self, 0, TRAJECTORY_ROWS)
 
-    def figure_png(self, name: str) -> bytes:
-        return result_figure_png(self.result, name)
+    def figure_file(self, name: str, fmt: str) -> bytes:
+        """The figure `name` as a `fmt` file (run_figures.FIGURE_FORMATS)."""
+        return result_figure_png(self.result, name, fmt)
 
     def record(self) -> dict[str, Any]:
         """What the task store keeps of this ended task (task_store.StoredTask reads it back)."""

@@ -334,8 +334,10 @@ function onFrame(frame) {
     Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
     if (t.id !== selected || ended) t.round = entry.round;
     if (ended && t.id === selected) loadEnded(t);
+    if (ended) fillCompare();
     redrawSoon(t);
   }
+  if (Object.keys(frame.requests || {}).length) fillCompare();  // tasks listed: ended ones can be compared
   for (const id of frame.removed || []) removeTask(id);
   for (const [id, lines] of Object.entries(frame.console || {})) {
     const t = tasks.get(id);
@@ -390,6 +392,7 @@ function removeTask(id) {
   if (!t) return;
   t.card.remove();
   tasks.delete(id);
+  fillCompare();
   if (selected === id) {
     selected = null;
     live.watch(null);
@@ -452,6 +455,8 @@ function select(id) {
   });
   const t = tasks.get(id);
   stopPlaying();
+  $('#compare').value = '';  // plots.setRows drops the comparison with the task shown before
+  fillCompare();
   $('#follow').checked = true;  // a task opened is followed live, whatever was replayed before
   live.watch(id, t.next);
   if (t.state !== 'running' && !t.loaded) loadEnded(t);
@@ -509,7 +514,7 @@ function renderSelected(full) {
   document.querySelectorAll('[data-fig]').forEach((a) => {
     a.classList.toggle('disabled', !done);
     a.setAttribute('aria-disabled', String(!done));
-    a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.png` : '#';
+    a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.${$('#fig-format').value}` : '#';
   });
   $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : t.state === 'running' ? 'running…' : 'loading…');
   renderAgents(t);
@@ -694,6 +699,31 @@ function togglePlay() {
   }, 33);
 }
 
+// ---- a second run on the plots -------------------------------------------------------------
+/** The choices of "compare with": the ended tasks (done) other than the one shown, newest first. */
+function fillCompare() {
+  const select = $('#compare'), chosen = select.value;
+  const others = [...tasks.values()].filter((t) => t.id !== selected && t.state === 'done').reverse();
+  const wanted = ['', ...others.map((t) => t.id)];
+  if ([...select.options].map((o) => o.value).join() !== wanted.join()) {
+    select.length = 1;
+    for (const t of others) select.add(new Option(`${taskTitle(t)} · ${t.body.compat ? 'thesis' : 'normal'}`, t.id));
+  }
+  select.value = wanted.includes(chosen) ? chosen : '';
+}
+
+/** Draw the task chosen in "compare with" on the error and joint plots (its states fetched once). */
+async function compareWith(id) {
+  const other = tasks.get(id);
+  if (!other) { plots.setComparison(null); return; }
+  try {
+    other.compareRows = other.compareRows || await api(`/api/tasks/${id}/trajectory`);
+    if ($('#compare').value === id) plots.setComparison(other.compareRows, `#${other.number}`);
+  } catch (e) {
+    $('#sel-message').textContent = e.message;
+  }
+}
+
 // ---- sniffer --------------------------------------------------------------------------------
 async function refreshSniffer() {
   const t = tasks.get(selected), file = sniffer.fileName;
@@ -772,6 +802,8 @@ async function main() {
   $('#step').addEventListener('click', () => control('step'));
   $('#pace').addEventListener('change', (e) => control('pace', { rounds_per_s: e.target.value ? Number(e.target.value) : null }));
   $('#delete').addEventListener('click', deleteSelected);
+  $('#fig-format').addEventListener('change', () => renderSelected(false));
+  $('#compare').addEventListener('change', (e) => compareWith(e.target.value));
   $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });
   $('#play').addEventListener('click', togglePlay);
   $('#reframe').addEventListener('click', () => view.frame());

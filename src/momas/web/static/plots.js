@@ -1,7 +1,8 @@
 // Live plots (uPlot): error, joint angles, base x / y / heading vs iteration, with a marker at the
 // iteration the 3-D view shows. Each plot shows a thinned history (MinMaxHistory: at most
 // MAX_POINTS points per series whatever the run's length), updated with the states added since the
-// last update only, and is not redrawn while it is off the screen.
+// last update only, and is not redrawn while it is off the screen. Another ended run can be drawn
+// on the error and joint plots, dashed (setComparison), its rounds joined to the shown run's.
 import uPlot from 'uplot';
 
 export const MAX_BUCKETS = 500;  // a series shows at most 2 * MAX_BUCKETS points (about 2 per pixel of a plot)
@@ -139,6 +140,7 @@ export class Plots {
       { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
       { scales: { h: {} }, axes: [{ ...AXIS, size: Y_AXIS_PX }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
     this.charts = [this.error, this.joints, this.base];
+    this.comparison = null;  // {tag, data: Map(chart -> uPlot data), series: Map(chart -> count)}: another run
     this.elements = elements;
     this.rows = null;
     this.shown = 0;  // how many of this.rows the histories have
@@ -174,6 +176,7 @@ export class Plots {
     const joints = n ? rows.joints_deg[0].length : null;  // the task's robot's, known from its first state
     // Another task, its states fetched again, or its first state (its joint count): start over.
     if (rows !== this.rows || n < this.shown || (joints !== null && joints !== this.history.get(this.joints).count)) {
+      this.setComparison(null);  // the comparison was with the run shown before
       this.rows = rows;
       this.shown = 0;
       const count = joints ?? this.joints.series.length - 1;
@@ -213,12 +216,40 @@ export class Plots {
       for (const chart of this.charts) {
         if (!this.onScreen.get(chart)) continue;
         // New data (the marker too, its draw hook); a zoomed plot keeps its range.
-        if (this.stale.has(chart)) chart.setData(this.history.get(chart).data(), !this.zoomed.has(chart));
+        if (this.stale.has(chart)) chart.setData(this._data(chart), !this.zoomed.has(chart));
         else if (this.unmarked.has(chart)) chart.redraw(false, false);
         this.stale.delete(chart);
         this.unmarked.delete(chart);
       }
     });
+  }
+
+  /** The data a chart draws: its history, joined with the compared run's on the rounds of both
+   * (uPlot.join: a round of one run only leaves the other's line unbroken). */
+  _data(chart) {
+    const own = this.history.get(chart).data(), other = this.comparison && this.comparison.data.get(chart);
+    return other ? uPlot.join([own, other]) : own;
+  }
+
+  /** Draw another run (`rows`: its states, as /api/tasks/ID/trajectory sends them) on the error and
+   * joint plots, dashed, named by `tag` ("#3"); null: none. Its history is thinned as the shown run's. */
+  setComparison(rows, tag = '') {
+    if (this.comparison) {
+      for (const [chart, count] of this.comparison.series) for (let k = 0; k < count; k++) chart.delSeries(chart.series.length - 1);
+      this.comparison = null;
+    }
+    if (rows && rows.iteration.length) {
+      const error = new MinMaxHistory(1), joints = new MinMaxHistory(rows.joints_deg[0].length);
+      rows.iteration.forEach((x, i) => { error.add(x, [Math.max(rows.error_mm[i], 1e-4)]); joints.add(x, rows.joints_deg[i]); });
+      const dashed = (series) => ({ ...series, label: `${series.label} ${tag}`, dash: [6, 4], width: 1.5 });
+      this.error.addSeries(dashed({ label: 'error (mm)', stroke: '#f0b429' }), this.error.series.length);
+      for (let k = 0; k < joints.count; k++) this.joints.addSeries(dashed(jointSeries(k)), this.joints.series.length);
+      this.comparison = { tag, data: new Map([[this.error, error.data()], [this.joints, joints.data()]]),
+        series: new Map([[this.error, 1], [this.joints, joints.count]]) };
+    }
+    this.stale.add(this.error);
+    this.stale.add(this.joints);
+    this._flushSoon();
   }
 
   /** Name the heading series with its unit (`unit`: "°" or the thesis's "rad (thesis units)"). */

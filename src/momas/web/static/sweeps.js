@@ -144,10 +144,15 @@ function showResults(s) {
   figs.innerHTML = '';
   for (const name of s.figures) {
     const fig = document.createElement('figure');
-    fig.innerHTML = '<a target="_blank"><img alt="" loading="lazy"></a><figcaption></figcaption>';
-    $('a', fig).href = $('img', fig).src = `/api/sweeps/${s.id}/figures/${encodeURIComponent(name)}`;
-    $('img', fig).alt = `figure ${name.replace(/\.\w+$/, '').replace(/[_-]+/g, ' ')} of sweep ${s.id}`;
-    $('figcaption', fig).textContent = name;
+    fig.innerHTML = '<a target="_blank"><img alt="" loading="lazy"></a><figcaption><span></span> · ' +
+      '<a class="png" download>PNG</a> · <a class="svg" download>SVG</a></figcaption>';
+    const url = `/api/sweeps/${s.id}/figures/${encodeURIComponent(name)}`, title = name.replace(/\.\w+$/, '');
+    $('a', fig).href = $('img', fig).src = $('a.png', fig).href = url;
+    $('a.svg', fig).href = url.replace(/\.png$/, '.svg');  // momas report writes each figure as both
+    $('img', fig).alt = `figure ${title.replace(/[_-]+/g, ' ')} of sweep ${s.id}`;
+    $('a.png', fig).setAttribute('aria-label', `${title} as PNG`);
+    $('a.svg', fig).setAttribute('aria-label', `${title} as SVG`);
+    $('figcaption span', fig).textContent = name;
     figs.appendChild(fig);
   }
 }
