@@ -4,7 +4,7 @@ import { RobotView } from './scene3d.js';
 import { LiveStream } from './live.js';
 import { Plots } from './plots.js';
 import { SnifferPanel } from './sniffer.js';
-import { FloorMap } from './floormap.js';
+import { FloorMap, floorOutline } from './floormap.js';
 import { initSweeps } from './sweeps.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
@@ -19,7 +19,7 @@ let live = null, taskCount = 0;
 // task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
   sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
-  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], step_policy: ['step_policy'], escapes: ['escapes'],
+  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
   mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
   orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
@@ -136,8 +136,7 @@ function drawFloorMap() {
     const n = (name) => Number(f[name].value) || 0;
     const heading = f.compat.value ? n('bt') : (n('bt') * Math.PI) / 180;
     const footprint = robots[f.robot.value].base.footprint_mm;
-    const drawable = formObstacles().filter((o) => (o && o.circle && o.circle.centre_mm && o.circle.radius_mm > 0) ||
-      (o && o.polygon && Array.isArray(o.polygon.points_mm)));
+    const drawable = formObstacles().map(floorOutline).filter(Boolean);
     floorMap.draw({ obstacles: drawable, base: [n('bx'), n('by'), heading], footprint, target: [n('tx'), n('ty'), n('tz')] });
   } catch (e) { /* the form shows the error when the task is started */ }
 }
@@ -171,7 +170,7 @@ function fillFromBody(body) {
   f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
   for (const name of ['fail_base', 'silent_fault']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
-    'fault_at_round', 'trajectory']) if (body[name] != null) f[name].value = body[name];
+    'fault_at_round', 'trajectory', 'clearance_mm']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -194,6 +193,7 @@ function formBody() {
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
+    clearance_mm: num('clearance_mm'),
   };
   // Optional triples: all empty means "not given" (the default); partly filled is an error below.
   const triple = (names) => (names.every((n) => f[n].value.trim() === '') ? null : names.map(num));

@@ -1,8 +1,34 @@
 // The form's floor map: a top view (world frame R_A, x right, y up, mm) of the obstacles being typed,
 // the base footprint at the initial pose and the target, before the task starts. With the "pillar"
 // tool a click adds a circular obstacle there; with the "polygon" tool clicks add corners (drawn
-// dashed) until closePolygon().
+// dashed) until closePolygon(). The obstacles in space (boxes, vertical cylinders, spheres: the 3-D
+// ones, which the robot's every body must clear by clearance_mm) are drawn by their outline on the
+// floor, lighter and dashed.
 const PAD_MM = 800, MIN_HALF_MM = 2500, CLICK_RADIUS_MM = 300;
+const isPoint = (p, n) => Array.isArray(p) && p.length >= n && p.slice(0, n).every(Number.isFinite);
+
+/** The top view of an obstacle of the scenario-file form: {circle: [x, y, r]} or {points: [[x, y]...]}
+ * (mm), `solid` for a 3-D one; null for one that cannot be drawn (yet: the form is being typed). */
+export function floorOutline(item) {
+  if (!item || typeof item !== 'object') return null;
+  const round = item.circle || item.cylinder || item.sphere;
+  if (round && isPoint(round.centre_mm, 2) && round.radius_mm > 0) {
+    return { circle: [round.centre_mm[0], round.centre_mm[1], round.radius_mm], solid: !item.circle };
+  }
+  if (item.polygon && Array.isArray(item.polygon.points_mm) && item.polygon.points_mm.every((p) => isPoint(p, 2))) {
+    return { points: item.polygon.points_mm, solid: false };
+  }
+  const box = item.box;
+  if (box && isPoint(box.centre_mm, 2) && isPoint(box.size_mm, 2)) {
+    const [cx, cy] = box.centre_mm, [sx, sy] = box.size_mm, yaw = ((Number(box.yaw_deg) || 0) * Math.PI) / 180;
+    const points = [[1, 1], [-1, 1], [-1, -1], [1, -1]].map(([a, b]) => {
+      const u = (a * sx) / 2, v = (b * sy) / 2;
+      return [cx + u * Math.cos(yaw) - v * Math.sin(yaw), cy + u * Math.sin(yaw) + v * Math.cos(yaw)];
+    });
+    return { points, solid: true };
+  }
+  return null;
+}
 
 export class FloorMap {
   /** `onAdd(obstacle)` is called with a {circle: ...} or {polygon: ...} the user drew. */
@@ -32,7 +58,7 @@ export class FloorMap {
     else this.draw(this.world);
   }
 
-  /** Draw `world`: {obstacles (scenario-file form), base [x_mm, y_mm, theta_rad], footprint [length, width] mm, target [x, y, z] mm}. */
+  /** Draw `world`: {obstacles (floorOutline's), base [x_mm, y_mm, theta_rad], footprint [length, width] mm, target [x, y, z] mm}. */
   draw(world) {
     this.world = world;
     const c = this.canvas, ctx = c.getContext('2d');
@@ -48,17 +74,24 @@ export class FloorMap {
     const [x0, y1] = this.toWorld(0, 0), [x1, y0] = this.toWorld(w, h);
     for (let g = Math.ceil(x0 / 1000) * 1000; g <= x1; g += 1000) this._segment(ctx, [g, y0], [g, y1]);
     for (let g = Math.ceil(y0 / 1000) * 1000; g <= y1; g += 1000) this._segment(ctx, [x0, g], [x1, g]);
-    ctx.fillStyle = '#b07cf7cc';
     for (const item of world.obstacles) {
       ctx.beginPath();
       if (item.circle) {
-        const [cx, cy] = this.toScreen(...item.circle.centre_mm);
-        ctx.arc(cx, cy, item.circle.radius_mm * this.scale, 0, 2 * Math.PI);
+        const [cx, cy] = this.toScreen(item.circle[0], item.circle[1]);
+        ctx.arc(cx, cy, item.circle[2] * this.scale, 0, 2 * Math.PI);
       } else {
-        item.polygon.points_mm.forEach((p, k) => { const [sx, sy] = this.toScreen(...p); k ? ctx.lineTo(sx, sy) : ctx.moveTo(sx, sy); });
+        item.points.forEach((p, k) => { const [sx, sy] = this.toScreen(p[0], p[1]); k ? ctx.lineTo(sx, sy) : ctx.moveTo(sx, sy); });
         ctx.closePath();
       }
+      ctx.fillStyle = item.solid ? '#b07cf755' : '#b07cf7cc';
       ctx.fill();
+      if (item.solid) {  // in space: its outline on the floor
+        ctx.strokeStyle = '#e2d1ff';
+        ctx.lineWidth = 1.5;
+        ctx.setLineDash([5, 3]);
+        ctx.stroke();
+        ctx.setLineDash([]);
+      }
     }
     const [bx, by, th] = world.base, [len, wid] = world.footprint;
     ctx.strokeStyle = '#22d3ee';
@@ -90,8 +123,8 @@ export class FloorMap {
   _fit(w, h) {
     const xs = [this.world.base[0], this.world.target[0]], ys = [this.world.base[1], this.world.target[1]];
     for (const item of this.world.obstacles) {
-      const pts = item.circle ? [[item.circle.centre_mm[0] - item.circle.radius_mm, item.circle.centre_mm[1] - item.circle.radius_mm],
-        [item.circle.centre_mm[0] + item.circle.radius_mm, item.circle.centre_mm[1] + item.circle.radius_mm]] : item.polygon.points_mm;
+      const [x, y, r] = item.circle || [];
+      const pts = item.circle ? [[x - r, y - r], [x + r, y + r]] : item.points;
       for (const [x, y] of pts) { xs.push(x); ys.push(y); }
     }
     const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cy = (Math.min(...ys) + Math.max(...ys)) / 2;
