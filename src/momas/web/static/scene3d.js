@@ -92,6 +92,18 @@ export class RobotView {
     this.camera.position.set(2.5, -3.5, 2.2);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.enableDamping = false;
+    // The keyboard too: the canvas is a tab stop; its arrow keys pan (with Shift, orbit) the view,
+    // + and - zoom (as the wheel does).
+    const canvas = this.renderer.domElement;
+    canvas.tabIndex = 0;
+    canvas.setAttribute('role', 'img');
+    canvas.setAttribute('aria-label', '3-D view of the robot, its target and paths: arrow keys pan, Shift+arrows orbit, '
+      + '+ and - zoom');
+    this.controls.listenToKeyEvents(canvas);
+    canvas.addEventListener('keydown', (e) => {
+      const scale = { '+': 0.9, '=': 0.9, '-': 1 / 0.9 }[e.key];
+      if (scale) { e.preventDefault(); this.controls.dollyIn(scale); }
+    });
     this.controls.addEventListener('change', () => this.render());
     this.offView = container.querySelector('.off-view');
     this.frameTarget = true;  // false: frame() leaves the target out (an unreachable one), the marker points at it
