@@ -22,6 +22,15 @@ def start_thesis_scenario2(page, rounds: int = ROUNDS) -> str:
     return task_id
 
 
+def show_five_rounds(page) -> None:
+    """A task of 5 rounds, its sniffer showing rounds 1-5."""
+    start_thesis_scenario2(page, rounds=5)
+    page.fill("#sn-first", "1")
+    page.fill("#sn-last", "5")
+    page.locator("#sn-last").dispatch_event("change")
+    expect(page.locator("#sn-source")).to_contain_text("rounds 1–5")
+
+
 def test_the_whole_run_is_saved_as_momas_run_sniff_writes_it(page, tmp_path, monkeypatch):  # noqa: F811 (the fixture)
     cli_file = tmp_path / "cli.jsonl"
     proc = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", str(ROUNDS), "--sniff", str(cli_file))
@@ -41,11 +50,7 @@ def test_the_whole_run_is_saved_as_momas_run_sniff_writes_it(page, tmp_path, mon
 
 
 def test_with_an_agent_filter_a_broadcast_stops_at_that_agent(page):  # noqa: F811
-    start_thesis_scenario2(page, rounds=5)
-    page.fill("#sn-first", "1")
-    page.fill("#sn-last", "5")
-    page.locator("#sn-last").dispatch_event("change")
-    expect(page.locator("#sn-source")).to_contain_text("rounds 1–5")
+    show_five_rounds(page)
     expect(page.locator("#sniffer g.msg[data-label=INFORM]")).to_have_count(5)  # one a round, to every agent
     page.select_option("#sn-agent", "joint3")
     expect(page.locator("#sniffer g.msg[data-label=INFORM]")).to_have_count(5)
@@ -62,11 +67,7 @@ def test_with_an_agent_filter_a_broadcast_stops_at_that_agent(page):  # noqa: F8
 
 
 def test_the_tooltip_near_the_windows_bottom_opens_above_the_pointer(page):  # noqa: F811
-    start_thesis_scenario2(page, rounds=5)
-    page.fill("#sn-first", "1")
-    page.fill("#sn-last", "5")
-    page.locator("#sn-last").dispatch_event("change")
-    expect(page.locator("#sn-source")).to_contain_text("rounds 1–5")
+    show_five_rounds(page)
     expect(page.locator("#sniffer g.msg[data-label=INFORM]")).to_have_count(5)
     height = page.viewport_size["height"]
     # The pointer on a message 20 px above the window's bottom (wherever the panel is scrolled to).
