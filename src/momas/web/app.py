@@ -25,8 +25,8 @@ from starlette.middleware.gzip import GZipMiddleware
 
 from momas import __version__
 from momas.errors import InvalidInput
-from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
-from momas.present.run_figures import RUN_FIGURES
+from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
+from momas.present.run_figures import FIGURE_FORMATS, RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import task_json_schema
@@ -34,9 +34,10 @@ from momas.web.body_limits import BodyLimits
 from momas.web.download_names import download_name
 from momas.web.examples import example_files
 from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
+from momas.web.recorder import SNIFFER_ROUNDS
 from momas.web.scene import robot_geometry
-from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated, SweepStatus, TaskControls,
-                               TaskCreated, TaskStatus, TaskSummary, parse_task_body)
+from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated,
+                               SweepStatus, TaskControls, TaskCreated, TaskStatus, TaskSummary, parse_task_body)
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import ACTIVE, SweepManager, check_sweep_options, sweep_choices_json
@@ -47,6 +48,7 @@ from momas.web.tasks import (TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManage
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
 SNIFFER_WINDOW_ROUNDS = 50
 GZIP_MIN_BYTES = 1000
+FIGURE_TYPES = {"png": "image/png", "svg": "image/svg+xml"}
 STATIC_CACHE = {"Cache-Control": "no-cache"}  # keep, revalidate by ETag on each load
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
@@ -142,6 +144,12 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
              summary="The task schema (JSON Schema draft 2020-12): the fields of a task, as `momas schema --json`")
     async def task_schema():
         return task_json_schema()
+
+    @app.get("/api/schema/task-body", tags=["app"],
+             summary="What POST /api/tasks accepts (JSON Schema draft 2020-12): the task schema with a web task's "
+                     f"defaults and ranges (max_iterations at most {MAX_WEB_ROUNDS}, its default; built-in robots)")
+    async def task_body_schema():
+        return WEB_TASK_SCHEMA
 
     @app.get("/api/examples", tags=["app"],
              summary="The scenario files shipped with momas (scenarios/examples), as task bodies for POST /api/tasks")
@@ -280,6 +288,18 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
                         headers={"Content-Disposition":
                                  f'attachment; filename="momas-{task.id}-sniff-rounds-{first_round}-{last}.jsonl"'})
 
+    @app.get("/api/tasks/{task_id}/sniff-run.jsonl", tags=["downloads"],
+             summary="Every ACL message kept of a task (the whole run, or its last "
+                     f"{SNIFFER_ROUNDS} rounds) as the lines of `momas run --sniff` (JSON lines; `momas sniff` reads them)")
+    async def sniff_run(task_id: str):
+        task = find_task(task_id)
+        first, last = task.recorder.rounds_logged()
+        if last == 0:
+            raise HTTPException(404, f"task {task.id} has no message kept (a task's messages are not stored on disk)")
+        text = await asyncio.to_thread(task.recorder.sniff_text, first, last)
+        return Response(text, media_type="application/x-ndjson", headers={
+            "Content-Disposition": f'attachment; filename="momas-{task.id}-sniff-rounds-{first}-{last}.jsonl"'})
+
     @app.get("/api/tasks/{task_id}/trajectory", tags=["tasks"],
              summary=f"States for the 3-D view and the plots (at most {TRAJECTORY_ROWS}, evenly thinned)")
     async def trajectory(task_id: str):
@@ -315,15 +335,17 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         return Response(json.dumps(task.status()["result"], indent=2) + "\n", media_type="application/json",
                         headers={"Content-Disposition": f'attachment; filename="{download_name(task, "result", "json")}"'})
 
-    @app.get("/api/tasks/{task_id}/figures/{name}.png", tags=["downloads"],
-             summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}")
-    async def figure(task_id: str, name: str):
+    @app.get("/api/tasks/{task_id}/figures/{name}.{fmt}", tags=["downloads"],
+             summary=f"A figure of a finished task: {', '.join(RUN_FIGURES)}, as {' or '.join(FIGURE_FORMATS)}")
+    async def figure(task_id: str, name: str, fmt: str):
         task = find_task(task_id)
         if name not in RUN_FIGURES:
             raise HTTPException(404, f"name: must be one of {', '.join(RUN_FIGURES)}")
-        png = await asyncio.to_thread(finished(task).figure_png, name)
-        return Response(png, media_type="image/png",
-                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, "png")}"'})
+        if fmt not in FIGURE_FORMATS:
+            raise HTTPException(404, f"format: must be one of {', '.join(FIGURE_FORMATS)}")
+        data = await asyncio.to_thread(finished(task).figure_file, name, fmt)
+        return Response(data, media_type=FIGURE_TYPES[fmt],
+                        headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, fmt)}"'})
 
     @app.get("/api/sweeps/options", tags=["sweeps"], summary="The options of a sweep (those of `momas sweep`)")
     async def sweep_options():
@@ -331,9 +353,9 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
 
     @app.post("/api/sweeps", status_code=201, response_model=SweepCreated, tags=["sweeps"],
               responses={429: {"description": "a sweep is already running"}})
-    async def create_sweep(body: SweepBody | None = None):
+    async def create_sweep(body: SweepBody = Body(SweepBody())):  # optional: SweepBody's defaults, one schema
         """Run `momas sweep` with these options, then `momas report`, in a folder of the app's data folder."""
-        options = (body or SweepBody()).model_dump(exclude_none=True)
+        options = body.model_dump(exclude_none=True)
         await asyncio.to_thread(check_sweep_options, options)  # InvalidInput: 422 naming the field
         try:
             return {"id": sweeps.create(options).id}
@@ -371,7 +393,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         path = find_sweep(sweep_id).figure_path(name)
         if path is None:
             raise HTTPException(404, f"no figure {name!r} in this sweep")
-        return FileResponse(path, media_type="image/png")
+        return FileResponse(path, media_type=FIGURE_TYPES[path.suffix[1:]])
 
     app.mount("/static", RevalidatedStaticFiles(directory=STATIC), name="static")
     return app

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from momas.io_atomic import write_text_atomic
-from momas.present.run_figures import figure_png, read_trace, run_figure
+from momas.present.run_figures import figure_bytes, read_trace, run_figure
 
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
@@ -36,9 +36,11 @@ class TaskFinished(Exception):
 
 def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_error_mm: float | None) -> dict[str, Any]:
     """A task as the task list shows it (GET /api/tasks, the live stream): the status without its
-    result and summary, the error now and at the start (mm), the controls, when it was created."""
+    result and summary, the error now and at the start (mm), the moves made once it has ended (the
+    result's `moves`), the controls, when it was created."""
     return {"id": task.id, "state": status["state"], "status": status["status"], "error": status["error"],
-            "round": status["round"], "error_mm": error_mm, "initial_error_mm": initial_error_mm,
+            "round": status["round"], "moves": (status.get("result") or {}).get("moves"),
+            "error_mm": error_mm, "initial_error_mm": initial_error_mm,
             "paused": status.get("paused", False), "held": status.get("held", False),
             "pace_rounds_per_s": status.get("pace_rounds_per_s", task.request_json().get("pace_rounds_per_s")),
             "created_s": task.created_s}
@@ -88,11 +90,11 @@ class StoredTask:
     def trajectory(self) -> dict[str, Any]:
         return json.loads((self._folder / f"{self.id}.trajectory.json").read_text())
 
-    def figure_png(self, name: str) -> bytes:
+    def figure_file(self, name: str, fmt: str) -> bytes:
         figure = self._record()["figure"]
         run = read_trace(self._folder / f"{self.id}.trace.tsv", figure["joint_units"], figure["theta_unit"],
                          figure["target_mm"])
-        return figure_png(run_figure(run, name, figure["title"]))
+        return figure_bytes(run_figure(run, name, figure["title"]), fmt)
 
     def list_entry(self) -> dict[str, Any]:
         return self._summary

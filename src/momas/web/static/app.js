@@ -4,21 +4,22 @@ import { RobotView } from './scene3d.js';
 import { LiveStream } from './live.js';
 import { Plots } from './plots.js';
 import { SnifferPanel } from './sniffer.js';
-import { FloorMap } from './floormap.js';
+import { FloorMap, floorOutline } from './floormap.js';
 import { initSweeps } from './sweeps.js';
 
 const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
-let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task, the fields' defaults and help
+let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task-body, a web task's defaults, ranges, help
 let live = null, taskCount = 0;
 
 // The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
-// defaults, help and choices come from the schema, so that the form's defaults are the command line's.
+// defaults, ranges, help and choices come from the web task's schema: the command line's, but a web
+// task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
   sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
-  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], step_policy: ['step_policy'], escapes: ['escapes'],
+  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
   mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
   orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
@@ -61,10 +62,12 @@ function schemaDefaults() {
     if (input.type === 'checkbox') input.checked = Boolean(value);
     else if (Array.isArray(value) || (value !== null && typeof value === 'object')) input.value = '';  // empty lists
     else input.value = value == null ? '' : value;
+    const range = (p.anyOf || [p]).find((s) => s.type === 'integer' || s.type === 'number');
+    if (k === undefined && range && input.type === 'number') {  // the range a web task accepts
+      if (range.minimum !== undefined) input.min = range.minimum;
+      if (range.maximum !== undefined) input.max = range.maximum;
+    }
   }
-  // A web task's round limit is not the command line's: left empty, the server's (MAX_WEB_ROUNDS,
-  // its cap and default) applies; the schema's default (the command line's) is over that cap.
-  f.max_iterations.value = '';
 }
 
 function fillScenario() {
@@ -133,8 +136,7 @@ function drawFloorMap() {
     const n = (name) => Number(f[name].value) || 0;
     const heading = f.compat.value ? n('bt') : (n('bt') * Math.PI) / 180;
     const footprint = robots[f.robot.value].base.footprint_mm;
-    const drawable = formObstacles().filter((o) => (o && o.circle && o.circle.centre_mm && o.circle.radius_mm > 0) ||
-      (o && o.polygon && Array.isArray(o.polygon.points_mm)));
+    const drawable = formObstacles().map(floorOutline).filter(Boolean);
     floorMap.draw({ obstacles: drawable, base: [n('bx'), n('by'), heading], footprint, target: [n('tx'), n('ty'), n('tz')] });
   } catch (e) { /* the form shows the error when the task is started */ }
 }
@@ -168,7 +170,7 @@ function fillFromBody(body) {
   f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
   for (const name of ['fail_base', 'silent_fault']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
-    'fault_at_round', 'trajectory']) if (body[name] != null) f[name].value = body[name];
+    'fault_at_round', 'trajectory', 'clearance_mm']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -191,6 +193,7 @@ function formBody() {
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
+    clearance_mm: num('clearance_mm'),
   };
   // Optional triples: all empty means "not given" (the default); partly filled is an error below.
   const triple = (names) => (names.every((n) => f[n].value.trim() === '') ? null : names.map(num));
@@ -331,8 +334,10 @@ function onFrame(frame) {
     Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
     if (t.id !== selected || ended) t.round = entry.round;
     if (ended && t.id === selected) loadEnded(t);
+    if (ended) fillCompare();
     redrawSoon(t);
   }
+  if (Object.keys(frame.requests || {}).length) fillCompare();  // tasks listed: ended ones can be compared
   for (const id of frame.removed || []) removeTask(id);
   for (const [id, lines] of Object.entries(frame.console || {})) {
     const t = tasks.get(id);
@@ -387,6 +392,7 @@ function removeTask(id) {
   if (!t) return;
   t.card.remove();
   tasks.delete(id);
+  fillCompare();
   if (selected === id) {
     selected = null;
     live.watch(null);
@@ -405,12 +411,19 @@ function lastError(t) {
   return e.length ? e[e.length - 1] : null;
 }
 
+/** "round 1085 · 1084 moves": the round (the JSON's `rounds` once ended) and, once ended, the moves
+ * made (its `moves`; in normal mode also its `iterations`, the summary's count: docs/cli.md). */
+function countsText(t) {
+  const moves = t.result ? t.result.moves : t.entry.moves;
+  return `round ${t.round}` + (moves != null ? ` · ${moves} move${moves === 1 ? '' : 's'}` : '');
+}
+
 function renderCard(t) {
   const card = t.card;
   const label = t.state === 'running' ? 'running' : t.state === 'failed' ? 'failed' : t.status;
   const err = t.result ? t.result.error_mm : (t.entry.error_mm ?? lastError(t));
   const initial = t.entry.initial_error_mm ?? t.rows.error_mm[0];
-  const line = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
+  const line = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') + (t.entry.held ? ' · paused' : '');
   // The pace as it is now (a pace control changes it), not as the task was started.
   const tags = taskTags('pace_rounds_per_s' in t.entry ? { ...t.body, pace_rounds_per_s: t.entry.pace_rounds_per_s } : t.body);
   const shown = `${label}|${line}|${tags}`;
@@ -442,6 +455,8 @@ function select(id) {
   });
   const t = tasks.get(id);
   stopPlaying();
+  $('#compare').value = '';  // plots.setRows drops the comparison with the task shown before
+  fillCompare();
   $('#follow').checked = true;  // a task opened is followed live, whatever was replayed before
   live.watch(id, t.next);
   if (t.state !== 'running' && !t.loaded) loadEnded(t);
@@ -480,11 +495,16 @@ function renderSelected(full) {
   badge.className = `badge ${label}`;
   badge.textContent = label;
   const err = t.result ? t.result.error_mm : lastError(t);
-  // The round count, as the slider counts (the summary below says the mode's iterations).
-  $('#sel-metrics').textContent = `round ${t.round}` + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
+  // The round count, as the slider counts, and the moves once ended (the summary below says the
+  // mode's iterations: the moves in normal mode, the rounds in thesis mode).
+  $('#sel-metrics').textContent = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
   const done = t.state === 'done';
+  const sniffRun = $('#sn-save-run'), kept = Boolean(t.roundsLogged && t.roundsLogged[1]) || t.state === 'running';
+  sniffRun.classList.toggle('disabled', !kept);
+  sniffRun.setAttribute('aria-disabled', String(!kept));
+  sniffRun.href = kept ? `/api/tasks/${t.id}/sniff-run.jsonl` : '#';
   for (const [selector, file] of [['#dl-trace', 'trace.tsv'], ['#dl-result', 'result.json']]) {
     const link = $(selector);
     link.classList.toggle('disabled', !done);
@@ -494,7 +514,7 @@ function renderSelected(full) {
   document.querySelectorAll('[data-fig]').forEach((a) => {
     a.classList.toggle('disabled', !done);
     a.setAttribute('aria-disabled', String(!done));
-    a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.png` : '#';
+    a.href = done ? `/api/tasks/${t.id}/figures/${a.dataset.fig}.${$('#fig-format').value}` : '#';
   });
   $('#summary').textContent = t.summary || (t.error ? `failed: ${t.error}` : t.state === 'running' ? 'running…' : 'loading…');
   renderAgents(t);
@@ -679,6 +699,31 @@ function togglePlay() {
   }, 33);
 }
 
+// ---- a second run on the plots -------------------------------------------------------------
+/** The choices of "compare with": the ended tasks (done) other than the one shown, newest first. */
+function fillCompare() {
+  const select = $('#compare'), chosen = select.value;
+  const others = [...tasks.values()].filter((t) => t.id !== selected && t.state === 'done').reverse();
+  const wanted = ['', ...others.map((t) => t.id)];
+  if ([...select.options].map((o) => o.value).join() !== wanted.join()) {
+    select.length = 1;
+    for (const t of others) select.add(new Option(`${taskTitle(t)} · ${t.body.compat ? 'thesis' : 'normal'}`, t.id));
+  }
+  select.value = wanted.includes(chosen) ? chosen : '';
+}
+
+/** Draw the task chosen in "compare with" on the error and joint plots (its states fetched once). */
+async function compareWith(id) {
+  const other = tasks.get(id);
+  if (!other) { plots.setComparison(null); return; }
+  try {
+    other.compareRows = other.compareRows || await api(`/api/tasks/${id}/trajectory`);
+    if ($('#compare').value === id) plots.setComparison(other.compareRows, `#${other.number}`);
+  } catch (e) {
+    $('#sel-message').textContent = e.message;
+  }
+}
+
 // ---- sniffer --------------------------------------------------------------------------------
 async function refreshSniffer() {
   const t = tasks.get(selected), file = sniffer.fileName;
@@ -711,7 +756,7 @@ async function main() {
   geometries.forEach((g) => { robots[g.name] = g; });
   scenarios = await api('/api/scenarios');
   examples = await api('/api/examples');
-  taskSchema = await api('/api/schema/task');
+  taskSchema = await api('/api/schema/task-body');
   $('#health').classList.add('ok');
   const robotSelect = $('#f-robot');
   for (const r of names) {
@@ -757,6 +802,8 @@ async function main() {
   $('#step').addEventListener('click', () => control('step'));
   $('#pace').addEventListener('change', (e) => control('pace', { rounds_per_s: e.target.value ? Number(e.target.value) : null }));
   $('#delete').addEventListener('click', deleteSelected);
+  $('#fig-format').addEventListener('change', () => renderSelected(false));
+  $('#compare').addEventListener('change', (e) => compareWith(e.target.value));
   $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });
   $('#play').addEventListener('click', togglePlay);
   $('#reframe').addEventListener('click', () => view.frame());
