@@ -170,7 +170,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
             task = await asyncio.to_thread(lambda: tasks.create(parse_task_body(raw, request.headers.get("content-type", ""))))
         except TooManyTasks as exc:
             raise HTTPException(429, str(exc)) from None
-        return {"id": task.id}
+        return {"id": task.id, "number": task.number}
 
     @app.get("/api/tasks", response_model=list[TaskSummary], tags=["tasks"],
              summary="All tasks on the server, whoever started them, oldest first: running, ended, stored on disk")

@@ -72,8 +72,12 @@ def body_json(body: TaskBody, exclude_defaults: bool = False) -> dict:
     return _BODY.dump_python(body, mode="json", exclude_defaults=exclude_defaults)
 
 
+TASK_NUMBER = Field(..., description="the task's number on this server: 1, 2, ... in the order started (every tab shows it)")
+
+
 class TaskCreated(BaseModel):
     id: str
+    number: int = TASK_NUMBER
 
 
 class TaskStatus(BaseModel):
@@ -103,6 +107,7 @@ class TaskSummary(BaseModel):
     """A task in the task list (GET /api/tasks, the live connection /api/live)."""
 
     id: str
+    number: int = TASK_NUMBER
     state: Literal["running", "done", "failed"]
     status: str | None = None
     error: str | None = None

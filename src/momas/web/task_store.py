@@ -37,8 +37,8 @@ class TaskFinished(Exception):
 def task_summary(task, status: dict[str, Any], error_mm: float | None, initial_error_mm: float | None) -> dict[str, Any]:
     """A task as the task list shows it (GET /api/tasks, the live stream): the status without its
     result and summary, the error now and at the start (mm), the moves made once it has ended (the
-    result's `moves`), the controls, when it was created."""
-    return {"id": task.id, "state": status["state"], "status": status["status"], "error": status["error"],
+    result's `moves`), the controls, when it was created, its number."""
+    return {"id": task.id, "number": task.number, "state": status["state"], "status": status["status"], "error": status["error"],
             "round": status["round"], "moves": (status.get("result") or {}).get("moves"),
             "error_mm": error_mm, "initial_error_mm": initial_error_mm,
             "paused": status.get("paused", False), "held": status.get("held", False),
@@ -56,6 +56,7 @@ class StoredTask:
         self.id: str = record["status"]["id"]
         self.state: str = record["status"]["state"]
         self.created_s: float = record["created_s"]
+        self.number: int | None = record.get("number")  # None: a record of an older version (TaskManager numbers it)
         self.target_mm: list[float] = record["world"]["target_mm"]
         self._request: dict[str, Any] = record["request"]
         self._has_result = record["status"]["result"] is not None
@@ -97,7 +98,7 @@ class StoredTask:
         return figure_bytes(run_figure(run, name, figure["title"]), fmt)
 
     def list_entry(self) -> dict[str, Any]:
-        return self._summary
+        return {**self._summary, "number": self.number}  # the manager numbers a record that had none
 
     def stop(self) -> None:
         raise TaskFinished(f"task {self.id} has ended")

@@ -56,10 +56,12 @@ class TaskGone(KeyError):
 
 
 class WebTask:
-    """One task: its request, its live views, and its result when done."""
+    """One task: its request, its live views, and its result when done. `number`: its place in the
+    order the server started its tasks (1, 2, ...), what every tab calls it ("#3")."""
 
-    def __init__(self, task_id: str, body: TaskBody, task: Task):
+    def __init__(self, task_id: str, number: int, body: TaskBody, task: Task):
         self.id = task_id
+        self.number = number
         self.body = body
         self.task = task
         self.runtime = body.runtime
@@ -242,7 +244,7 @@ class WebTask:
         """What the task store keeps of this ended task (task_store.StoredTask reads it back)."""
         model = self.task.model
         return {"status": self._status(self._outcome), "request": self.request_json(), "created_s": self.created_s,
-                "world": self.world(),
+                "number": self.number, "world": self.world(),
                 "views": {"agents": self.recorder.agents_snapshot(), "console": self.recorder.console_since(0)},
                 "figure": {"joint_units": [j.surface_unit for j in model.joints], "theta_unit": self.task.mode.theta_unit,
                            "target_mm": list(self.task.target_mm), "title": run_title(self.task)}}
@@ -285,6 +287,10 @@ class TaskManager:
         self.max_running = max_running
         self.store = store
         self._tasks: OrderedDict[str, WebTask | StoredTask] = OrderedDict((t.id, t) for t in store.load())
+        self._last_number = 0  # the number of the last task started; a record of an older version has none
+        for stored in self._tasks.values():
+            stored.number = stored.number or self._last_number + 1
+            self._last_number = max(self._last_number, stored.number)
         self._lock = threading.Lock()
 
     def create(self, body: TaskBody) -> WebTask:
@@ -294,7 +300,8 @@ class TaskManager:
         task = resolve(body.request())
         with self._lock:
             self._check_limit()
-            web_task = WebTask(uuid.uuid4().hex[:12], body, task)
+            self._last_number += 1
+            web_task = WebTask(uuid.uuid4().hex[:12], self._last_number, body, task)
             self._tasks[web_task.id] = web_task
         web_task.on_checkpoint = self._checkpoint
         self._checkpoint(web_task)  # a server stopped or killed while it runs: `interrupted` at the next start

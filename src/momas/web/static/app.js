@@ -12,7 +12,7 @@ const tasks = new Map();   // id -> task view model
 const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
 let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task-body, a web task's defaults, ranges, help
-let live = null, taskCount = 0;
+let live = null;
 
 // The form's inputs of task-schema fields: input name -> [schema property, index in its vector]. Their
 // defaults, ranges, help and choices come from the web task's schema: the command line's, but a web
@@ -221,8 +221,8 @@ async function startTask(ev) {
   note.textContent = 'starting…';
   try {
     const body = formBody();
-    const { id } = await api('/api/tasks', { method: 'POST', body: JSON.stringify(body) });
-    if (!tasks.has(id)) addTask(id, body);
+    const { id, number } = await api('/api/tasks', { method: 'POST', body: JSON.stringify(body) });
+    if (!tasks.has(id)) addTask(id, body, number);
     select(id);
     const t = tasks.get(id), narrow = window.matchMedia('(max-width: 899px)').matches;
     note.textContent = `started ${taskTitle(t)}${narrow ? ' · its views below' : ''}`;
@@ -273,9 +273,9 @@ function taskTags(body) {
   return tags.join(' · ');
 }
 
-function addTask(id, body) {
-  taskCount += 1;
-  const t = { id, body, number: taskCount, state: 'running', status: null, round: 0, rows: emptyRows(), next: 0,
+/** A task's card; `number` is the server's (every tab shows the same "#N"). */
+function addTask(id, body, number) {
+  const t = { id, body, number, state: 'running', status: null, round: 0, rows: emptyRows(), next: 0,
     agents: [], console: [], result: null, summary: null, target: null, entry: {}, loaded: false };
   tasks.set(id, t);
   const card = document.createElement('div');
@@ -325,10 +325,17 @@ function redraw(now) {
 
 /** A frame of the live connection: new tasks and list entries, consoles, the shown task's views. */
 function onFrame(frame) {
-  for (const [id, request] of Object.entries(frame.requests || {})) if (!tasks.has(id)) addTask(id, request);
-  for (const entry of frame.tasks || []) {
+  const entries = new Map((frame.tasks || []).map((entry) => [entry.id, entry]));
+  for (const [id, request] of Object.entries(frame.requests || {})) {
+    if (!tasks.has(id)) addTask(id, request, entries.get(id)?.number);
+  }
+  for (const entry of entries.values()) {
     const t = tasks.get(entry.id);
     if (!t) continue;
+    if (entry.number != null && entry.number !== t.number) {
+      t.number = entry.number;
+      $('.name', t.card).textContent = taskTitle(t);
+    }
     const ended = t.state === 'running' && entry.state !== 'running';
     t.entry = entry;
     Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
