@@ -1,8 +1,10 @@
 """The page's rendering cost in headless Chromium with software rendering (no GPU): frames per
 second and long tasks (PerformanceObserver 'longtask') while the page shows a running task at 200
 rounds/s, with 20 tasks running, and after 10,000 rounds (half a web task's round cap) as after
-300; and how long a click on Pause takes to show. Written to artifacts/web_frames.json and printed in every run; the targets of
-issue 22 are asserted by the `timing` test only (make test-timing), never in make test.
+300; and how long a click on Pause takes to show. Written to artifacts/web_frames.json and printed.
+A measurement (a minute of a browser at work), so the whole file is the `timing` tier (make
+test-timing, on an idle machine), never make test; the states the page shows as a run grows are
+tested cheaply in test_web_live.py (the slider counts every round).
 
 Driven by the app's events (the round the page shows, the states it holds), never by sleeps: a
 measurement is a window of frames counted in the page."""
@@ -22,6 +24,7 @@ from web_helpers import momas_serve
 WINDOW_MS = 3000  # each measurement: the frames of 3 s
 TASKS = 20
 LONG_ROUNDS = MAX_WEB_ROUNDS // 2  # the long task still runs then (a web task ends at MAX_WEB_ROUNDS)
+pytestmark = pytest.mark.timing
 # A target that moves for the whole run (the circle of circle_tracking.yaml): a task that runs as long as asked.
 MOVING = {"scenario": 2, "trajectory": "circle", "trajectory_params": {"rounds": 100_000}}
 
@@ -133,7 +136,6 @@ def test_the_rendering_cost_is_measured_and_written(measured):
     assert measured[f"one task at 200 rounds/s, {LONG_ROUNDS} rounds"]["states_held"] >= LONG_ROUNDS
 
 
-@pytest.mark.timing  # frames per second and click times: make test-timing, on an idle machine
 def test_the_page_keeps_50_frames_per_s_with_one_task_30_with_twenty_and_flat_in_long_runs(measured):
     one, many = measured["one task at 200 rounds/s, 300 rounds"], measured[f"{TASKS} tasks at 200 rounds/s"]
     long = measured[f"one task at 200 rounds/s, {LONG_ROUNDS} rounds"]

@@ -37,6 +37,9 @@ def register(commands) -> None:
                        help="with --solve: the step policy (default: the default)")
     bench.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
                        help="with --solve: these joints broken silently; the targets are reachable with them locked")
+    bench.add_argument("--web-memory", action="store_true",
+                       help="memory: peak resident memory of `momas serve` with 500 ended tasks and 20 tasks of "
+                            "20,000 rounds at once (docs/limits.md; minutes)")
     add_load_options(bench)
     bench.set_defaults(handler=cmd_bench)
 
@@ -70,6 +73,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         data, lines = _bench_dof(args)
     elif args.long_run is not None:
         data, lines = _bench_long_run(args)
+    elif args.web_memory:
+        data, lines = _bench_web_memory()
     elif args.solve is not None:
         data, lines = _bench_solve(args)
     else:
@@ -207,6 +212,16 @@ def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
         f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
         f"{data['jobs']} workers on {data['cpus']} CPUs: {data['wall_s']:.2f} s wall ({data['rounds_per_s']:,.0f} rounds/s)",
     ]
+
+
+def _bench_web_memory() -> tuple[dict, list[str]]:
+    from momas.bench_web_memory import bench_web_memory
+
+    data = bench_web_memory()
+    return data, [f"{data['benchmark']}:",
+                  f"  peak RSS {data['peak_rss_mib']:,.0f} MiB (bound {data['bound_mib']:,} MiB: "
+                  f"{'within' if data['within_bound'] else 'OVER'}), {data['ended_tasks_listed']} ended tasks listed, "
+                  f"rounds done {data['rounds_done']}, {data['wall_s']:.0f} s"]
 
 
 def _bench_long_run(args: argparse.Namespace) -> tuple[dict, list[str]]:
