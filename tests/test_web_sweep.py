@@ -12,7 +12,9 @@ import pytest
 
 from web_helpers import web_app, web_client
 
-pytestmark = pytest.mark.slow  # the full default sweep and its report: about a minute and more
+pytestmark = pytest.mark.slow  # a sweep and its whole report: tens of seconds
+# A small sweep (the report's parts do not need the default 405 runs; the full one: momas bench --sweep).
+SMALL = {"scenarios": [1, 2], "steps_set": [5, 10]}
 
 SWEEP_TIMEOUT_S = 900
 
@@ -20,10 +22,10 @@ SWEEP_TIMEOUT_S = 900
 def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data)) as client:
-        response = client.post("/api/sweeps")
+        response = client.post("/api/sweeps", json=SMALL)
         assert response.status_code == 201
         sweep_id = response.json()["id"]
-        assert client.post("/api/sweeps").status_code == 429  # one sweep at a time
+        assert client.post("/api/sweeps", json=SMALL).status_code == 429  # one sweep at a time
         deadline = time.monotonic() + SWEEP_TIMEOUT_S
         seen_done, stages = set(), []
         while True:
@@ -44,7 +46,7 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         order = ["footstep study", "retained steps", "modes side by side", "classical comparison", "step policies",
                  "tracking", "page"]
         assert len(stages) >= 3 and [s for s in order if s in stages] == [s for s in stages if s not in (None, "done")]
-        assert status["options"] == {} and client.get("/api/sweeps").json()[0]["id"] == sweep_id
+        assert status["options"] == SMALL and client.get("/api/sweeps").json()[0]["id"] == sweep_id
         for name in status["figures"]:
             png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")
             assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
