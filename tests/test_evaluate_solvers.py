@@ -144,7 +144,7 @@ def test_a_tiny_run_of_one_robot_gives_the_table_the_json_and_the_figure(tmp_pat
 
 
 @pytest.mark.slow
-def test_every_robot_kind_and_every_solver_on_two_targets(tmp_path):
+def test_every_robot_kind_and_every_solver_on_one_target(tmp_path):
     # One target: each robot kind through each solver (ikpy is slow); two targets: the tiny run above.
     robots = ["robuter", "robuter-fixed", "kuka_iiwa14-fixed", "synthetic:6"]
     run = momas("evaluate", "solvers", "--n", "1", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
