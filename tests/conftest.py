@@ -42,10 +42,16 @@ def _uses_pybullet(item) -> bool:
     return "pybullet" in item.nodeid or (function is not None and "import pybullet" in inspect.getsource(function))
 
 
+# The seconds each test file took in a `make test` run (scripts/file-durations remakes the file).
+FILE_SECONDS: dict[str, float] = json.loads((Path(__file__).parent / "baselines" / "file-durations.json").read_text())
+
+
 def pytest_collection_modifyitems(items):
     """Mark every test by the fixtures it uses; SPADE agents always need an XMPP server (the spade
     runtime starts its own Prosody), so `spade` implies `xmpp`. Skip the tests of pybullet where it
-    is not installed."""
+    is not installed. The files in the order of their measured cost, longest first
+    (FILE_SECONDS): pytest-xdist hands a worker its next file in that order, so that no long file
+    is left alone at the end."""
     for item in items:
         if not PYBULLET and _uses_pybullet(item):
             item.add_marker(pytest.mark.skip(reason="pybullet is not installed (no wheels past Python 3.11)"))
@@ -54,6 +60,7 @@ def pytest_collection_modifyitems(items):
             names.add("xmpp")
         for name in sorted(names - {mark.name for mark in item.iter_markers()}):
             item.add_marker(name)
+    items.sort(key=lambda item: -FILE_SECONDS.get(item.nodeid.split("::", 1)[0], 0.0))  # stable: a file's own order
 
 
 @pytest.fixture(autouse=True)

@@ -9,24 +9,26 @@ import signal
 
 import pytest
 
+from momas.bench_web_memory import UNREACHABLE, ServeProcess, wait_until
 from momas.web.tasks import CHECKPOINT_ROUNDS
-from test_web_memory import UNREACHABLE, Server, wait_for
+
+DEADLINE_S = 300.0  # bounds a broken case only
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_a_task_running_when_the_server_stops_is_kept_as_interrupted(tmp_path, how):
     data = tmp_path / "data"
-    server = Server(data)
+    server = ServeProcess(data)
     try:
         task_id = server.call("POST", "/api/tasks", {**UNREACHABLE, "pace_rounds_per_s": 2000})["id"]
-        wait_for(lambda: server.call("GET", f"/api/tasks/{task_id}")["round"] > CHECKPOINT_ROUNDS + 10,
-                 "the task did not pass its first checkpoint")
+        wait_until(lambda: server.call("GET", f"/api/tasks/{task_id}")["round"] > CHECKPOINT_ROUNDS + 10,
+                   "the task did not pass its first checkpoint", DEADLINE_S)
         server.proc.send_signal(how)
         server.proc.wait(timeout=120)
     finally:
         server.proc.kill()
-    again = Server(data)
+    again = ServeProcess(data)
     try:
         status = again.call("GET", f"/api/tasks/{task_id}")
         assert status["status"] in (("interrupted",) if how == signal.SIGKILL else ("interrupted", "stopped"))

@@ -33,7 +33,7 @@ UNREACHABLE = {"target_mm": [2000, 0, 900], "steps": [0.001, 0.01, 0.001], "tole
                "step_policy": "fixed"}
 
 
-class _Server:
+class ServeProcess:
     """A `momas serve` child process on `data`, and calls to its API."""
 
     def __init__(self, data: Path):
@@ -43,7 +43,7 @@ class _Server:
         self.url = f"http://127.0.0.1:{port}"
         self.proc = subprocess.Popen([sys.executable, "-m", "momas", "serve", "--port", str(port), "--data", str(data)],
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        _wait_for(self._answers, "momas serve did not answer")
+        wait_until(self._answers, "momas serve did not answer")
 
     def _answers(self) -> bool:
         if self.proc.poll() is not None:
@@ -71,8 +71,9 @@ class _Server:
         self.proc.wait(timeout=60)
 
 
-def _wait_for(condition, why: str) -> None:
-    deadline = time.monotonic() + DEADLINE_S
+def wait_until(condition, why: str, deadline_s: float = DEADLINE_S) -> None:
+    """Poll `condition()` until it is true; RuntimeError(why) after `deadline_s` seconds."""
+    deadline = time.monotonic() + deadline_s
     while not condition():
         if time.monotonic() > deadline:
             raise RuntimeError(why)
@@ -81,10 +82,10 @@ def _wait_for(condition, why: str) -> None:
 
 def _seed_ended_tasks(data: Path, count: int) -> None:
     """`count` ended tasks in data/tasks, as a server stored them: one real task, copied with new ids."""
-    server = _Server(data)
+    server = ServeProcess(data)
     try:
         task_id = server.call("POST", "/api/tasks", {"scenario": 2, "max_iterations": 2000})["id"]
-        _wait_for(lambda: server.ended(task_id), "the seed task did not end")
+        wait_until(lambda: server.ended(task_id), "the seed task did not end")
     finally:
         server.stop()
     tasks = data / "tasks"
@@ -105,12 +106,12 @@ def bench_web_memory(ended_tasks: int = ENDED_TASKS, running_tasks: int = DEFAUL
     with tempfile.TemporaryDirectory(prefix="momas-bench-web-memory-") as folder:
         data = Path(folder) / "data"
         _seed_ended_tasks(data, ended_tasks)
-        server = _Server(data)
+        server = ServeProcess(data)
         try:
             listed = len(server.call("GET", "/api/tasks"))
             ids = [server.call("POST", "/api/tasks", {**UNREACHABLE, "max_iterations": rounds})["id"]
                    for _ in range(running_tasks)]
-            _wait_for(lambda: all(server.ended(i) for i in ids), "the tasks did not end")
+            wait_until(lambda: all(server.ended(i) for i in ids), "the tasks did not end")
             done = sorted({server.call("GET", f"/api/tasks/{i}")["round"] for i in ids})
             peak = server.peak_rss_mib()
         finally:
