@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 
 from momas.acl.message import Performative
-from momas.api import TaskRequest, resolve, result_json, run_task
+from momas.api import TaskRequest, result_json, run_task
 from momas.control.best_move import base_translation_mm, base_turn_rad, golden_minimiser, revolute_minimiser
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
 from momas.trace import trace_text
+from factories import make_task
 
 PRISMATIC_ROBOT = str(Path(__file__).with_name("robots") / "user_dh_prismatic.yaml")
 SCAN = 20001
@@ -74,7 +75,7 @@ def test_the_base_minimisers_are_the_scans_minimum():
 
 def test_the_golden_section_search_finds_a_pose_objectives_minimum_on_its_bracket():
     model = load_robot()
-    task = resolve(TaskRequest(scenario=2, target_orientation_deg=(90, 90, 90)))
+    task = make_task(scenario=2, target_orientation_deg=(90, 90, 90))
     kinematics = IncrementalKinematics(model)
     chain = kinematics.pose_pass(task.initial.key(), task.target_mm, task.target_rotation, 5.0)
     for joint in range(model.n_joints):

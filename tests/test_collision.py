@@ -15,7 +15,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from momas.api import TaskRequest, resolve, result_json, run_task
+from momas.api import resolve, result_json, run_task
 from momas.control.collision import SWEEP_RESOLUTION_MM, CollisionChecker, task_checker
 from momas.errors import InvalidInput, RobotFileError
 from momas.robot.catalog import load_robot
@@ -23,6 +23,7 @@ from momas.robot.document import model_from_document, robot_document
 from momas.robot.export import to_mjcf, to_urdf
 from momas.robot.model import parse_robot
 from momas.scenario_files import load_scenario_file
+from factories import make_task
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("coal") is None, reason="coal is not installed")
 
@@ -221,7 +222,7 @@ def test_an_agent_in_another_process_gets_the_shapes_and_the_scene():
 
 
 def test_a_task_without_3d_obstacles_has_no_scene_and_no_new_keys():
-    task = resolve(TaskRequest(scenario=2))
+    task = make_task(scenario=2)
     assert task_checker(task) is None and task.solids == ()
     assert not {"min_clearance_mm", "collisions", "clearance_mm"} & result_json(run_task(task)).keys()
 
@@ -235,12 +236,12 @@ def test_a_task_without_3d_obstacles_has_no_scene_and_no_new_keys():
 ])
 def test_bad_3d_obstacles_are_refused_in_one_line(obstacle, message):
     with pytest.raises(InvalidInput, match=message):
-        resolve(TaskRequest(target_mm=(1000, 0, 800), obstacles=(obstacle,)))
+        make_task(target_mm=(1000, 0, 800), obstacles=(obstacle,))
 
 
 def test_a_robot_without_geometry_refuses_3d_obstacles():
     with pytest.raises(InvalidInput, match="robot synthetic:4 has no collision geometry"):
-        resolve(TaskRequest(target_mm=(1000, 0, 800), robot="synthetic:4", obstacles=(sphere(0, 0, 3000, 10),)))
+        make_task(target_mm=(1000, 0, 800), robot="synthetic:4", obstacles=(sphere(0, 0, 3000, 10),))
 
 
 @pytest.mark.slow

@@ -16,6 +16,7 @@ from momas.control.virtual_robot import VirtualRobot
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.solver_comparison import parse_robots, start_key
 from momas.result import result_json
+from factories import make_task
 
 GOAL_MM = 0.01
 
@@ -53,7 +54,7 @@ def test_the_kuka_with_joints_3_and_4_silently_locked_reaches_a_target_past_a_si
 
 def test_the_composed_policy_escapes_at_least_composed_escapes_times_outside_thesis_mode():
     def budget(**fields):
-        task = resolve(TaskRequest(scenario=1, **fields))
+        task = make_task(scenario=1, **fields)
         escapes = escapes_for(task, VirtualRobot(task.initial.key(), task.steps))
         return None if escapes is None else escapes.left
 

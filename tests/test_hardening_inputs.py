@@ -20,6 +20,7 @@ from momas.limits import MAX_LENGTH_MM, MAX_ROUNDS
 from momas.robot.catalog import load_robot
 from momas.scenario_files import load_scenario_file
 from momas.schema import TaskRequest, task_json_schema
+from factories import make_task
 from web_helpers import client  # noqa: F401 (a fixture)
 
 ROBOTS = Path(__file__).parent / "robots"
@@ -173,12 +174,12 @@ def test_every_joint_and_the_base_broken_is_refused_as_nothing_can_move(tmp_path
     message = scenario_error(tmp_path, "scenario: 1\nfaults: {joints: [1, 2, 3, 4, 5, 6], base: true}\n")
     assert "fail_joints" in message and "nothing can move" in message
     # a fault later in the run, or one part left, is still a valid task
-    resolve(TaskRequest(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6), fail_base=True, fault_at_round=5))
-    resolve(TaskRequest(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6)))
+    make_task(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6), fail_base=True, fault_at_round=5)
+    make_task(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6))
     arm = str(ROBOTS / "user_arm.urdf")  # a fixed base
     every_joint = tuple(range(1, load_robot(arm).n_joints + 1))
     with pytest.raises(InvalidInput, match="nothing can move"):
-        resolve(TaskRequest(target_mm=(300, 0, 300), robot=arm, fail_joints=every_joint))
+        make_task(target_mm=(300, 0, 300), robot=arm, fail_joints=every_joint)
 
 
 def test_the_bounds_are_in_the_schema():
@@ -192,7 +193,7 @@ def test_the_bounds_are_in_the_schema():
 
 def test_the_thesis_bounds_leave_the_thesis_scenarios_unchanged():
     for number in range(1, 6):
-        resolve(TaskRequest(scenario=number, compat="thesis"))
+        make_task(scenario=number, compat="thesis")
         resolve(replace(TaskRequest(scenario=number), max_iterations=MAX_ROUNDS, seed=2 ** 32 - 1))
 
 

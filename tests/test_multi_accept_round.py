@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from momas.acl.message import Performative
-from momas.api import TaskRequest, resolve, run_task
+from momas.api import TaskRequest, run_task
 from momas.control.round_extensions import composition_for
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
+from factories import make_task
 
 
 def _exchange(request):
@@ -75,7 +76,7 @@ def test_the_proposals_columns_are_the_effector_sensitivities():
 
 
 def test_no_composed_round_in_thesis_mode_nor_with_an_orientation_target():
-    assert composition_for(resolve(TaskRequest(scenario=1, compat="thesis", step_policy="composed")),
+    assert composition_for(make_task(scenario=1, compat="thesis", step_policy="composed"),
                            (), IncrementalKinematics(load_robot())) is None
     result, seen = _exchange(TaskRequest(scenario=1, step_policy="composed", target_orientation_deg=(90, 90, 90),
                                          max_iterations=200))

@@ -14,6 +14,7 @@ from momas.control.obstacles import ObstacleMap
 from momas.errors import InvalidInput
 from momas.schema import TaskRequest
 from momas.scenario_files import load_scenario_file
+from factories import make_task
 
 BLOCKED = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 FOOTPRINT_MM = (1000.0, 700.0)  # robots/robuter_ulm.yaml base.footprint_mm
@@ -113,14 +114,14 @@ def test_an_obstacle_covering_the_start_is_refused_naming_it(obstacle, pose):
         else Polygon(obstacle["polygon"]["points_mm"])
     assert expected.intersects(shape)
     with pytest.raises(InvalidInput, match=r"^obstacles\[1\]: covers the robot's start .*1000 x 700 mm"):
-        resolve(TaskRequest(target_mm=(3000.0, 0.0, 900.0), base=pose, obstacles=(far, obstacle)))
+        make_task(target_mm=(3000.0, 0.0, 900.0), base=pose, obstacles=(far, obstacle))
 
 
 def test_an_obstacle_beside_the_start_is_accepted():
     # 10 mm clear of the footprint's front (x = 500 mm): allowed, and run from there.
     beside = {"circle": {"centre_mm": [660.0, 0.0], "radius_mm": 150.0}}
     assert not footprint(0.0, 0.0, 0.0).intersects(Point(660.0, 0.0).buffer(150.0))
-    assert resolve(TaskRequest(target_mm=(3000.0, 0.0, 900.0), obstacles=(beside,))).obstacles
+    assert make_task(target_mm=(3000.0, 0.0, 900.0), obstacles=(beside,)).obstacles
 
 
 @pytest.mark.slow

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
+from momas.api import TaskRequest, result_json, run_task
 from momas.errors import InvalidInput, RobotFileError
 from momas.robot.catalog import BUILTIN_ROBOTS, load_robot
 from momas.robot.incremental import IncrementalKinematics
@@ -15,6 +15,7 @@ from momas.robot.kinematics import effector_position, effector_poses
 from momas.robot.state import RobotState
 
 from conftest import momas
+from factories import make_agents, make_task
 
 ROBOTS = Path(__file__).parent / "robots"
 USER_YAML = ROBOTS / "user_dh_prismatic.yaml"
@@ -174,21 +175,21 @@ def test_unknown_robot_and_bad_synthetic():
 
 
 def test_one_agent_per_actuated_joint_and_no_base_agent_for_a_fixed_base():
-    _, contractors = build_agents(resolve(TaskRequest(target_mm=(300, 100, 500), robot=str(USER_URDF))))
+    _, contractors = make_agents(target_mm=(300, 100, 500), robot=str(USER_URDF))
     assert [a.name for a in contractors] == ["joint1", "joint2", "joint3", "joint4", "joint5"]
-    _, contractors = build_agents(resolve(TaskRequest(scenario=1, robot="synthetic:12")))
+    _, contractors = make_agents(scenario=1, robot="synthetic:12")
     assert [a.name for a in contractors][-1] == "base" and len(contractors) == 13
     with pytest.raises(InvalidInput, match="fail_base"):
-        resolve(TaskRequest(target_mm=(300, 100, 500), robot=str(USER_URDF), fail_base=True))
+        make_task(target_mm=(300, 100, 500), robot=str(USER_URDF), fail_base=True)
 
 
 def test_thesis_scenarios_on_other_robots():
     # The home pose carries over; scenario 3's RobuTER configuration does not.
-    assert resolve(TaskRequest(scenario=2, robot="planar3")).initial.joints_rad == (0.0, 0.0, 0.0)
+    assert make_task(scenario=2, robot="planar3").initial.joints_rad == (0.0, 0.0, 0.0)
     with pytest.raises(InvalidInput, match="joints_deg: scenario 3"):
-        resolve(TaskRequest(scenario=3, robot="planar3"))
+        make_task(scenario=3, robot="planar3")
     # The thesis's joint 2 limit of 87 deg is a RobuTER quirk only.
-    planar = resolve(TaskRequest(scenario=1, robot="planar3", compat="thesis")).model
+    planar = make_task(scenario=1, robot="planar3", compat="thesis").model
     assert planar.joints[1].upper == load_robot("planar3").joints[1].upper
 
 

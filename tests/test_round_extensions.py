@@ -20,7 +20,7 @@ from momas.control.trajectory import Trajectory
 from momas.control.virtual_robot import VirtualRobot
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.runtime.direct import run_direct
-from factories import to_supervisor
+from factories import make_agents, make_task, to_supervisor
 
 ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 ZERO_EFFECTOR_MM = (432.0, -108.49, 434.0)  # docs/spec.md section 1: all joints at 0, base at (0, 0, 0)
@@ -66,7 +66,7 @@ def test_a_silent_contractor_closes_each_round_at_the_deadline():
         def handle(self, message):
             return []
 
-    supervisor, agents = build_agents(resolve(TaskRequest(scenario=1, max_iterations=3)))
+    supervisor, agents = make_agents(scenario=1, max_iterations=3)
     agents = [Silent() if agent.name == "joint1" else agent for agent in agents]
     run_direct(supervisor, agents)
     assert supervisor.silent_agents == ["joint1"] and supervisor.rounds == 3 and supervisor.finished
@@ -112,7 +112,7 @@ def test_rejects_go_to_the_other_proposers_only(request_):
 
 
 def test_silent_and_refusing_contractors_are_not_rejected():
-    supervisor, _ = build_agents(resolve(TaskRequest(scenario=1, step_policy="fixed")))  # the thesis's proposals
+    supervisor, _ = make_agents(scenario=1, step_policy="fixed")  # the thesis's proposals
     call = supervisor.start()[0].reply_with
 
     def answer(name, performative, **content):
@@ -161,7 +161,7 @@ def test_a_moving_target_is_requested_every_round_and_ends_tracked():
 # Objectives ------------------------------------------------------------------------------------
 
 def test_the_position_objective_is_the_distance_to_the_target():
-    task = resolve(TaskRequest(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6))
+    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6)
     objective = PositionObjective(IncrementalKinematics(task.model))
     evaluated = objective.evaluate(task.initial.key(), task.target_mm)
     assert evaluated.distance_mm == pytest.approx(math.dist(ZERO_EFFECTOR_MM, task.target_mm), abs=1e-9)
@@ -170,7 +170,7 @@ def test_the_position_objective_is_the_distance_to_the_target():
 
 
 def test_the_agents_rebuild_the_supervisors_pose_objective_from_the_cfp():
-    task = resolve(TaskRequest(scenario=1, target_orientation_deg=(10.0, 80.0, -20.0)))
+    task = make_task(scenario=1, target_orientation_deg=(10.0, 80.0, -20.0))
     supervisor, _ = build_agents(task)
     assert isinstance(supervisor.objective, PoseObjective)
     cfp = next(m for m in supervisor.start() if m.performative is Performative.CFP)
@@ -187,7 +187,7 @@ def test_the_agents_rebuild_the_supervisors_pose_objective_from_the_cfp():
 
 
 def test_a_pose_objective_with_no_weight_is_the_position_objective():
-    task = resolve(TaskRequest(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6))
+    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6)
     kinematics = IncrementalKinematics(task.model)
     pose = PoseObjective(kinematics, rotation_from_euler_rad(0.3, 1.0, -0.2), 0.0)
     evaluated = pose.evaluate(task.initial.key(), task.target_mm)
@@ -221,7 +221,7 @@ class FixedRobot:
 
 
 def test_escapes_restart_the_working_parts_and_backtrack_to_the_best_minimum():
-    task = resolve(TaskRequest(scenario=1, fail_base=True, fail_joints=(2,), escapes=2))
+    task = make_task(scenario=1, fail_base=True, fail_joints=(2,), escapes=2)
     robot = VirtualRobot(task.initial.key(), task.steps, frozenset({BASE_AGENT, "joint2"}))
     escapes = Escapes(2, task.model, task.tolerance_mm, seed=3, robot=robot)
     start = robot.key
@@ -239,7 +239,7 @@ def test_escapes_restart_the_working_parts_and_backtrack_to_the_best_minimum():
 
 
 def test_a_crawling_descent_is_noticed_every_stagnation_period():
-    task = resolve(TaskRequest(scenario=1))
+    task = make_task(scenario=1)
     escapes = Escapes(1, task.model, task.tolerance_mm, 0, VirtualRobot(task.initial.key(), task.steps))
     assert not escapes.crawling(STAGNATION_ROUNDS - 1, 100.0)
     assert not escapes.crawling(STAGNATION_ROUNDS, 100.0)  # the first check sets the reference
@@ -281,7 +281,7 @@ def test_obstacle_awareness_adds_perception_the_detour_and_the_footprint():
 
 
 def test_only_an_adaptive_policy_puts_steps_in_the_inform():
-    task = resolve(TaskRequest(scenario=1))
+    task = make_task(scenario=1)
     roster = ("joint1", "base")
     halving = step_policy("halving", task.steps, task.steps, roster)
     content = {}
@@ -294,7 +294,7 @@ def test_only_an_adaptive_policy_puts_steps_in_the_inform():
 # The robot backend protocol ---------------------------------------------------------------------
 
 def test_the_virtual_robot_is_a_jumping_robot_backend():
-    task = resolve(TaskRequest(scenario=1))
+    task = make_task(scenario=1)
     robot = VirtualRobot(task.initial.key(), task.steps)
     assert isinstance(robot, RobotBackend) and isinstance(robot, JumpingRobot) and robot.can_jump
 
@@ -303,7 +303,7 @@ def test_the_virtual_robot_is_a_jumping_robot_backend():
 def test_the_simulator_backends_are_robot_backends_that_cannot_jump(backend):
     from momas.sim import SimulatorBackend, make_robot
 
-    robot = make_robot(backend, resolve(TaskRequest(scenario=1)))
+    robot = make_robot(backend, make_task(scenario=1))
     try:
         assert isinstance(robot, RobotBackend) and isinstance(robot, SimulatorBackend)
         assert not robot.can_jump and not isinstance(robot, JumpingRobot)

@@ -5,11 +5,12 @@ import math
 import pytest
 
 from momas.acl.message import Performative
-from momas.api import TaskRequest, build_agents, resolve, run_task
+from momas.api import TaskRequest, run_task
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.classical import solve_classical
 from momas.robot.catalog import load_robot
 from momas.runtime.direct import run_direct
+from factories import make_agents, make_task
 
 ADAPTIVE = dict(steps=(8, 100, 8), tolerance_mm=0.01)
 
@@ -56,12 +57,12 @@ def test_halving_on_a_sample_of_random_reachable_targets():
 
 def test_fixed_policy_sends_no_steps_and_halving_sends_the_halved_steps():
     seen = []
-    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1, max_iterations=3)))
+    supervisor, contractors = make_agents(scenario=1, max_iterations=3)
     run_direct(supervisor, contractors, seen.append)
     assert all("steps" not in m.content for m in seen if m.performative is Performative.INFORM)
 
     seen = []
-    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1, step_policy="halving", **ADAPTIVE)))
+    supervisor, contractors = make_agents(scenario=1, step_policy="halving", **ADAPTIVE)
     run_direct(supervisor, contractors, seen.append)
     joint_steps = sorted({m.content["steps"]["joint1"][0] for m in seen if m.performative is Performative.INFORM},
                          reverse=True)
@@ -79,6 +80,6 @@ def test_bad_step_policy_input():
     from momas.errors import InvalidInput
 
     with pytest.raises(InvalidInput, match="step_policy"):
-        resolve(TaskRequest(scenario=1, step_policy="bisect"))
+        make_task(scenario=1, step_policy="bisect")
     with pytest.raises(InvalidInput, match="min_steps"):
-        resolve(TaskRequest(scenario=1, step_policy="halving", min_steps=(2, 1, 1)))
+        make_task(scenario=1, step_policy="halving", min_steps=(2, 1, 1))

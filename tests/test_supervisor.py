@@ -5,9 +5,9 @@ silent faults (--silent-fault) it detects. The contractors' side: test_agents.py
 
 from conftest import momas, run_acting_at_round
 from momas.acl.message import Performative
-from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
+from momas.api import TaskRequest, build_agents, result_json, run_task
 from momas.runtime.direct import run_direct
-from factories import proposal
+from factories import make_agents, make_task, proposal
 from web_helpers import cli_json
 
 
@@ -22,14 +22,14 @@ def test_stop_requested_mid_run_ends_the_task_before_the_next_round():
 
 
 def test_stop_before_the_start_runs_no_round():
-    supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1)))
+    supervisor, contractors = make_agents(scenario=1)
     supervisor.request_stop()
     run_direct(supervisor, contractors)
     assert supervisor.status == "stopped" and supervisor.rounds == 0 and len(supervisor.trace) == 1
 
 
 def test_ties_between_agents_go_to_the_first_in_roster_order():
-    task = resolve(TaskRequest(scenario=1, step_policy="fixed"))  # the thesis's proposals
+    task = make_task(scenario=1, step_policy="fixed")  # the thesis's proposals
     supervisor, contractors = build_agents(task)
     messages = supervisor.start()
     assert [m.performative for m in messages] == [Performative.INFORM, Performative.CFP]
@@ -57,7 +57,7 @@ class SilentAgent:
 
 
 def test_a_non_answering_agent_is_skipped():
-    task = resolve(TaskRequest(scenario=1, compat="thesis"))
+    task = make_task(scenario=1, compat="thesis")
     supervisor, contractors = build_agents(task)
     silent = SilentAgent("joint3")
     contractors = [silent if a.name == "joint3" else a for a in contractors]
@@ -73,7 +73,7 @@ def test_a_non_answering_agent_is_skipped():
 
 
 def test_answers_from_outside_the_roster_are_ignored():
-    task = resolve(TaskRequest(scenario=1))
+    task = make_task(scenario=1)
     supervisor, _ = build_agents(task)
     call = supervisor.start()[0].reply_with
     rogue = proposal("rogue", "Forward", 0.0, in_reply_to=call)
@@ -83,7 +83,7 @@ def test_answers_from_outside_the_roster_are_ignored():
 
 def test_message_sequence_of_a_round():
     seen = []
-    task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=2))
+    task = make_task(scenario=1, compat="thesis", max_iterations=2)
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, seen.append)
     kinds = [m.performative for m in seen]
@@ -107,7 +107,7 @@ def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
 
 
 def test_silent_fault_is_not_reported_but_the_part_does_not_move():
-    task = resolve(TaskRequest(scenario=2, compat="thesis", max_iterations=30))
+    task = make_task(scenario=2, compat="thesis", max_iterations=30)
     supervisor, contractors = build_agents(task)
     supervisor.inject_fault("base", silent=True)
     seen = []
@@ -144,9 +144,8 @@ def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_
     assert data["status"] in ("reached", "stalled") and data["rounds"] < 5000
     # The base stayed where it was when the fault came; the arm went on alone.
     seen = []
-    supervisor, contractors = build_agents(resolve(TaskRequest(target_mm=(4000, 0, 900), fail_base=True,
-                                                               fault_at_round=10, silent_fault=True,
-                                                               step_policy="fixed")))
+    supervisor, contractors = make_agents(target_mm=(4000, 0, 900), fail_base=True, fault_at_round=10,
+                                            silent_fault=True, step_policy="fixed")
     run_direct(supervisor, contractors, seen.append)
     # Detected in the first round from 10 on in which a base move was accepted (and had no effect) ...
     accepted = [m.content["round"] for m in seen

@@ -6,11 +6,11 @@ import logging
 from importlib import resources
 
 from momas.acl.message import Performative
-from momas.api import TaskRequest, resolve
+from momas.api import resolve
 from momas.control.obstacles import ObstacleMap
 from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
 from momas.scenario_files import load_scenario_file
-from factories import from_supervisor
+from factories import from_supervisor, make_task
 
 BLOCKED_PATH = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
 
@@ -20,11 +20,11 @@ def through_json(terms):
 
 
 def test_a_thesis_task_needs_no_system_agent():
-    assert system_terms(resolve(TaskRequest(scenario=1, compat="thesis"))) == {}
+    assert system_terms(make_task(scenario=1, compat="thesis")) == {}
 
 
 def test_the_trajectory_terms_rebuild_the_same_targets():
-    task = resolve(TaskRequest(scenario=1, trajectory="zigzag", trajectory_params={"amplitude": 80, "period": 30}))
+    task = make_task(scenario=1, trajectory="zigzag", trajectory_params={"amplitude": 80, "period": 30})
     terms = system_terms(task)
     assert list(terms) == [TARGET_LOCALISATION]
     agent = system_agent_from_terms(TARGET_LOCALISATION, through_json(terms[TARGET_LOCALISATION]))
@@ -50,7 +50,7 @@ def request(round_no, terms=None):
 
 
 def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
-    task = resolve(TaskRequest(scenario=1, trajectory="circle"))
+    task = make_task(scenario=1, trajectory="circle")
     terms = through_json(system_terms(task)[TARGET_LOCALISATION])
     from momas.runtime.spade.agents import SystemDesk
 
