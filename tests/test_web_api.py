@@ -95,21 +95,22 @@ def test_task_limit_gives_429_and_stop_ends_a_task(tmp_path):
 @pytest.mark.slow
 def test_breaking_joint3_mid_run_freezes_it_and_the_agents_panel_shows_it(client):
     task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=40)
-    asked_at = wait_round(client, task_id, 5)["round"]
+    wait_round(client, task_id, 5)
+    client.post(f"/api/tasks/{task_id}/pause")  # held at a round: the fault comes mid-run, whatever the pace
+    asked_at = wait_for(lambda: (s := client.get(f"/api/tasks/{task_id}").json())["held"] and s["round"], "held")
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint9"}).status_code == 422
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3"}).status_code == 200
-    # The round it takes effect in depends on the machine's speed: the supervisor records it.
+    client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": None})
+    client.post(f"/api/tasks/{task_id}/resume")
+    assert wait_done(client, task_id)["state"] == "done"
+    # The supervisor records the round the fault took effect in.
     supervisor = client.app.state.tasks.get(task_id).supervisor
-    applied = wait_for(lambda: [e.round for e in supervisor.fault_events if e.part == "joint3"], "the fault applied")
-    (fault_round,) = applied
-    wait_round(client, task_id, fault_round + 20)
-    client.post(f"/api/tasks/{task_id}/stop")
-    assert wait_done(client, task_id)["status"] == "stopped"
+    (fault_round,) = [e.round for e in supervisor.fault_events if e.part == "joint3"]
     agents = {a["name"]: a for a in client.get(f"/api/tasks/{task_id}/agents").json()}
     assert agents["joint3"]["state"] == "failed" and agents["base"]["won"] > 0
     q3 = [r[2] for r in client.get(f"/api/tasks/{task_id}/trajectory").json()["joints_deg"]]
     # q3[i]: after round i; from the round of the fault on, joint 3 does not move
-    assert fault_round > asked_at and len(q3) >= fault_round + 20 and len(set(q3[fault_round - 1:])) == 1
+    assert fault_round >= asked_at and len(q3) > fault_round + 1 and len(set(q3[fault_round - 1:])) == 1
 
 
 def test_agents_and_sniffer_views_follow_the_messages(client):
