@@ -100,6 +100,36 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
 
 
+def momas_in_process(*args: str) -> subprocess.CompletedProcess:
+    """`momas ARGS` through the command line's own entry point (momas.cli.main.main), in this
+    process: its exit code, stdout and stderr, as `momas` gives them. For what is checked before
+    any work (bad input: one line naming the option, exit 2), where a subprocess would only add its
+    start-up; the signal handlers and the logging the command sets are put back after it."""
+    import contextlib
+    import io
+    import logging
+
+    from momas.cli.interrupts import TERMINATING
+    from momas.cli.main import main
+
+    handlers = {signum: signal.getsignal(signum) for signum in (signal.SIGINT, *TERMINATING)}
+    hook, levels = sys.unraisablehook, {name: logging.getLogger(name).level for name in logging.root.manager.loggerDict}
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as exc:  # argparse's refusals
+                code = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
+        sys.unraisablehook = hook
+        for name, level in levels.items():
+            logging.getLogger(name).setLevel(level)
+    return subprocess.CompletedProcess(["momas", *args], code, out.getvalue(), err.getvalue())
+
+
 class AgentsProcess:
     """`momas agents --agents ...` in its own process, waited for until it serves."""
 

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 
 from momas.acl.message import Performative
 from momas.api import run_task
@@ -100,7 +100,7 @@ def test_unreachable_exits_3():
 ])
 def test_bad_input_exits_2_with_one_line_naming_the_field(args, field, tmp_path):
     trace = tmp_path / "t.tsv"
-    proc = momas("run", *args, "--trace", str(trace))
+    proc = momas_in_process("run", *args, "--trace", str(trace))  # the real command line: the tests below
     assert proc.returncode == 2
     assert proc.stdout == ""
     lines = proc.stderr.strip().splitlines()

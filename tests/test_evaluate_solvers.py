@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import momas
+from conftest import momas, momas_in_process
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.experiments import solver_comparison as study
@@ -110,7 +110,7 @@ def test_a_solver_that_cannot_be_imported_is_left_out_with_the_reason(monkeypatc
     (("--seed", "-1"), "seed:"), (("--out", "/nowhere/at/all"), "out:"),
 ])
 def test_bad_input_is_one_line_naming_the_option(args, field):
-    run = momas("evaluate", "solvers", *args)
+    run = momas_in_process("evaluate", "solvers", *args)  # the real command line: the tiny run below
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and field in run.stderr, run.stderr
 
 

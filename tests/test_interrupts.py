@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -130,7 +130,7 @@ def test_a_reader_closing_stdout_ends_the_run_quietly():
     (["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints"),
 ])
 def test_values_accepted_once_although_invalid_are_refused(args, option):
-    proc = momas("run", *args, "--max-iterations", "2") if "--max-iterations" not in args else momas("run", *args)
+    proc = momas_in_process("run", *args, *([] if "--max-iterations" in args else ["--max-iterations", "2"]))
     assert_one_line_error(proc, option)
     assert proc.stdout == ""
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import AgentsProcess, momas
+from conftest import AgentsProcess, momas, momas_in_process
 from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve
 from momas.present.summary import result_summary
@@ -214,7 +214,7 @@ def test_agents_end_with_one_line_after_the_server_timeout(server):
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan"])
 def test_a_server_timeout_not_above_0_is_one_line_and_exit_2(value):
-    proc = momas("agents", "--agents", "joint1", "--server-timeout-s", value)
+    proc = momas_in_process("agents", "--agents", "joint1", "--server-timeout-s", value)
     assert proc.returncode == 2 and proc.stdout == ""
     line, = proc.stderr.strip().splitlines()
     assert line.startswith("momas agents: error: --server-timeout-s: must be > 0 (s)"), line

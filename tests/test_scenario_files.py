@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.api import TaskRequest, result_json, run_task
 from momas.scenario_files import load_scenario_file
 
@@ -86,7 +86,7 @@ def test_a_trajectory_file(tmp_path):
 def test_bad_files_name_the_key(tmp_path, text, key):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    proc = momas("run", "--scenario-file", str(path))
+    proc = momas_in_process("run", "--scenario-file", str(path))
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and key in proc.stderr and str(path) in proc.stderr
 

@@ -9,7 +9,7 @@ from importlib import resources
 import pytest
 from jsonschema import Draft202012Validator
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.api import resolve
 from momas.errors import InvalidInput
 from momas.scenario_files import load_scenario_file
@@ -125,14 +125,14 @@ def test_the_old_web_names_are_still_accepted(client):
 def test_a_bad_value_is_named_as_each_surface_calls_the_field(client, tmp_path, field, option, value, file_key,
                                                               file_text):
     extra = ["--fail-joints", "2"] if field == "fault_at_round" else []
-    proc = momas("run", "--scenario", "1", option, value, *extra)
+    proc = momas_in_process("run", "--scenario", "1", option, value, *extra)
     assert proc.returncode == 2 and proc.stderr.startswith(f"momas run: error: {option}: must be "), proc.stderr
     body = {"scenario": 1, field: [float(v) for v in value.split(",")] if "," in value else int(value)}
     detail = client.post("/api/tasks", json={**body, "fail_joints": [2]}).json()["detail"][0]
     assert detail["loc"] == ["body", field] and detail["msg"].startswith(f"{field}: must be ")
     path = tmp_path / "bad.yaml"
     path.write_text(f"scenario: 1\n{file_text}\n")
-    proc = momas("run", "--scenario-file", str(path))
+    proc = momas_in_process("run", "--scenario-file", str(path))
     assert proc.returncode == 2
     assert proc.stderr.startswith(f"momas run: error: --scenario-file: {path}: {file_key}: must be "), proc.stderr
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.experiments.sweep import SweepSettings, expected_cost, longest_first, plan_sweep
 from sweep_helpers import FAULT_OPTIONS, SMALL_SWEEP, SMALL_SWEEP_RUNS, read_csv, without_runtime
 
@@ -269,7 +269,7 @@ def test_random_targets_with_classical_baselines(tmp_path):
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(args, field, tmp_path):
     out = tmp_path / "never"
-    proc = momas("sweep", "--out", str(out), "--no-progress", *args)
+    proc = momas_in_process("sweep", "--out", str(out), "--no-progress", *args)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0], proc.stderr
