@@ -69,6 +69,7 @@ def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_r
 def test_the_list_shows_every_task_and_delete_removes_it_and_its_files(tmp_path):
     with web_client(web_app(tmp_path, max_tasks=4)) as client:
         running = start(client, scenario=2, pace_rounds_per_s=20)
+        client.post(f"/api/tasks/{running}/pause")  # held: it runs until stopped, however slow the machine is
         ended = wait_done(client, start(client, scenario=1, compat="thesis"))
         listed = {t["id"]: t for t in client.get("/api/tasks").json()}
         assert set(listed) == {running, ended["id"]}
