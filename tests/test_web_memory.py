@@ -6,6 +6,8 @@ test: `momas bench --web-memory` (docs/performance.md)."""
 
 from __future__ import annotations
 
+import pytest
+
 from momas.limits import MAX_WEB_ROUNDS
 from momas.web.schemas import TaskBody
 from momas.web.task_store import StoredTask, TaskStore
@@ -44,3 +46,13 @@ def test_only_the_last_ended_tasks_stay_whole_and_the_others_are_read_back_from_
     restarted = TaskManager(TaskStore(tmp_path / "tasks"))  # a server started again on the same folder
     assert [type(t) for t in restarted.all()] == [StoredTask] * TASKS
     assert {t.id: t.status() for t in restarted.all()} == whole_status
+
+
+@pytest.mark.slow
+def test_the_memory_benchmark_serves_the_ended_tasks_and_runs_the_tasks_to_their_round_cap():
+    """`momas bench --web-memory`'s function on a small case (its figures: docs/performance.md)."""
+    from momas.bench_web_memory import bench_web_memory
+
+    data = bench_web_memory(ended_tasks=3, running_tasks=2, rounds=40)
+    assert data["ended_tasks_listed"] == 3 and data["rounds_done"] == [40]
+    assert 0 < data["peak_rss_mib"] and data["within_bound"] == (data["peak_rss_mib"] < data["bound_mib"])
