@@ -220,9 +220,11 @@ def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
 def test_a_fault_injected_through_the_api_is_in_the_result_like_a_scheduled_one(client):
     task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=40)
     wait_round(client, task_id, 5)
+    client.post(f"/api/tasks/{task_id}/pause")  # held: the fault comes mid-run, whatever the pace
+    wait_for(lambda: client.get(f"/api/tasks/{task_id}").json()["held"], "held")
     assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint3", "silent": True}).status_code == 200
-    wait_round(client, task_id, 30)
-    client.post(f"/api/tasks/{task_id}/stop")
+    client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": None})
+    client.post(f"/api/tasks/{task_id}/resume")
     status = wait_done(client, task_id)
     faults = status["result"]["faults"]
     assert faults["joints"] == [3] and faults["base"] is False
