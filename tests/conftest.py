@@ -42,10 +42,16 @@ def _uses_pybullet(item) -> bool:
     return "pybullet" in item.nodeid or (function is not None and "import pybullet" in inspect.getsource(function))
 
 
+# The seconds each test file took in a `make test` run (scripts/file-durations remakes the file).
+FILE_SECONDS: dict[str, float] = json.loads((Path(__file__).parent / "baselines" / "file-durations.json").read_text())
+
+
 def pytest_collection_modifyitems(items):
     """Mark every test by the fixtures it uses; SPADE agents always need an XMPP server (the spade
     runtime starts its own Prosody), so `spade` implies `xmpp`. Skip the tests of pybullet where it
-    is not installed."""
+    is not installed. The files in the order of their measured cost, longest first
+    (FILE_SECONDS): pytest-xdist hands a worker its next file in that order, so that no long file
+    is left alone at the end."""
     for item in items:
         if not PYBULLET and _uses_pybullet(item):
             item.add_marker(pytest.mark.skip(reason="pybullet is not installed (no wheels past Python 3.11)"))
@@ -54,6 +60,7 @@ def pytest_collection_modifyitems(items):
             names.add("xmpp")
         for name in sorted(names - {mark.name for mark in item.iter_markers()}):
             item.add_marker(name)
+    items.sort(key=lambda item: -FILE_SECONDS.get(item.nodeid.split("::", 1)[0], 0.0))  # stable: a file's own order
 
 
 @pytest.fixture(autouse=True)
@@ -91,6 +98,36 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     """Run the installed `momas` command line in a subprocess."""
     exe = Path(sys.executable).with_name("momas")
     return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
+
+
+def momas_in_process(*args: str) -> subprocess.CompletedProcess:
+    """`momas ARGS` through the command line's own entry point (momas.cli.main.main), in this
+    process: its exit code, stdout and stderr, as `momas` gives them. For what is checked before
+    any work (bad input: one line naming the option, exit 2), where a subprocess would only add its
+    start-up; the signal handlers and the logging the command sets are put back after it."""
+    import contextlib
+    import io
+    import logging
+
+    from momas.cli.interrupts import TERMINATING
+    from momas.cli.main import main
+
+    handlers = {signum: signal.getsignal(signum) for signum in (signal.SIGINT, *TERMINATING)}
+    hook, levels = sys.unraisablehook, {name: logging.getLogger(name).level for name in logging.root.manager.loggerDict}
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as exc:  # argparse's refusals
+                code = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
+        sys.unraisablehook = hook
+        for name, level in levels.items():
+            logging.getLogger(name).setLevel(level)
+    return subprocess.CompletedProcess(["momas", *args], code, out.getvalue(), err.getvalue())
 
 
 class AgentsProcess:

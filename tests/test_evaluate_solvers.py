@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import momas
+from conftest import momas, momas_in_process
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.experiments import solver_comparison as study
@@ -110,7 +110,7 @@ def test_a_solver_that_cannot_be_imported_is_left_out_with_the_reason(monkeypatc
     (("--seed", "-1"), "seed:"), (("--out", "/nowhere/at/all"), "out:"),
 ])
 def test_bad_input_is_one_line_naming_the_option(args, field):
-    run = momas("evaluate", "solvers", *args)
+    run = momas_in_process("evaluate", "solvers", *args)  # the real command line: the tiny run below
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and field in run.stderr, run.stderr
 
 
@@ -144,10 +144,10 @@ def test_a_tiny_run_of_one_robot_gives_the_table_the_json_and_the_figure(tmp_pat
 
 
 @pytest.mark.slow
-def test_every_robot_kind_and_every_solver_on_two_targets(tmp_path):
-    # Two targets: within conftest.momas's 300 s on the loaded 2-core machine (ikpy is slow).
+def test_every_robot_kind_and_every_solver_on_one_target(tmp_path):
+    # One target: each robot kind through each solver (ikpy is slow); two targets: the tiny run above.
     robots = ["robuter", "robuter-fixed", "kuka_iiwa14-fixed", "synthetic:6"]
-    run = momas("evaluate", "solvers", "--n", "2", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
+    run = momas("evaluate", "solvers", "--n", "1", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
     assert run.returncode == 0, run.stderr
     _check_report(json.loads(run.stdout), robots, TINY_SOLVERS.split(","))
 
