@@ -13,11 +13,12 @@ CITED_PAGE = re.compile(r"\bdocs/[\w./-]*\w\.(?:md|png|svg|ipynb)\b")
 
 
 def tracked_text_files() -> list[Path]:
-    """The repository's tracked files that can cite a page (code, scripts, tests, docs, examples)."""
+    """The repository's tracked files that can cite a page (code, scripts, tests, docs, examples);
+    not this file, whose examples cite pages that need not exist."""
     listed = subprocess.run(["git", "-C", str(ROOT), "ls-files"], capture_output=True, text=True, check=True)
     suffixes = {".py", ".pyi", ".md", ".yaml", ".yml", ".toml", ".js", ".html", ".css", ""}
     return [ROOT / name for name in listed.stdout.splitlines()
-            if Path(name).suffix in suffixes and (ROOT / name).is_file()]
+            if Path(name).suffix in suffixes and (ROOT / name).is_file() and ROOT / name != Path(__file__)]
 
 
 def cited_pages(text: str) -> set[str]:

@@ -128,7 +128,8 @@ def test_agents_and_sniffer_views_follow_the_messages(client):
 
 
 def test_trajectory_points_are_the_mdh_frames(client, table1):
-    task_id = wait_done(client, start(client, scenario=2, max_iterations=5))["id"]
+    # the fixed footsteps: 5 rounds whatever the default policy (composed reaches in fewer)
+    task_id = wait_done(client, start(client, scenario=2, max_iterations=5, step_policy="fixed"))["id"]
     rows = client.get(f"/api/tasks/{task_id}/trajectory").json()
     assert rows["points_mm"][0][0] == [30.0, 0.0, 640.0]  # R_M: the mount offset (docs/spec.md section 1)
     assert rows["points_mm"][0][-1] == pytest.approx([432, -108.49, 434], abs=0.06)  # all joints at 0

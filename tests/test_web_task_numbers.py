@@ -53,7 +53,8 @@ def test_every_tab_shows_the_servers_numbers(page, browser):  # noqa: F811 (the 
     number = int(second.inner_text().split()[0].lstrip("#"))
     assert first.inner_text().startswith(f"#{number - 1} ")  # the server's order
     expect(page.locator(f".task-card[data-task='{ids[0]}'] .badge")).not_to_have_text("running", timeout=120_000)
-    assert page.request.delete(urljoin(page.url, f"/api/tasks/{ids[0]}")).ok
+    deleted = page.request.delete(urljoin(page.url, f"/api/tasks/{ids[0]}"), headers={"Content-Type": "application/json"})
+    assert deleted.ok, deleted.text()
     other = browser.new_page()
     try:
         other.goto(page.url)

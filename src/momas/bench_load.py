@@ -23,6 +23,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -118,9 +119,12 @@ def contractors(xmpp: str | None, deployment: str | None):
         yield {"where": "this process (embedded server)", "pids": [os.getpid()]}
         return
     from momas.runtime.spade.deployment import load_deployment
-    from momas.runtime.spade.serve import ALREADY_SERVED_WAIT_S, agent_status
+    from momas.runtime.spade.serve import LIST_WAIT_S, agent_status
 
-    rows = agent_status(load_deployment(deployment, xmpp), roster, ALREADY_SERVED_WAIT_S)
+    # As long as `momas agents --list` waits: on a loaded machine an agent that is up may take more
+    # than the 0.5 s of `momas agents`' own check, and the child started for it would then refuse
+    # to serve names already served (the status query ends as soon as every agent has answered).
+    rows = agent_status(load_deployment(deployment, xmpp), roster, LIST_WAIT_S)
     up = [row for row in rows if row["up"]]
     if len(up) == len(rows):
         yield {"where": "already served", "pids": sorted({row["pid"] for row in up}),
@@ -129,20 +133,28 @@ def contractors(xmpp: str | None, deployment: str | None):
     if up:
         raise InvalidInput("agents: " + ", ".join(row["agent"] for row in up) + " already served elsewhere, "
                            "the others not: serve all of " + ",".join(roster) + " or none")
-    child = subprocess.Popen([sys.executable, "-m", "momas", "agents", "--agents", ",".join(roster), "--xmpp", xmpp,
-                              *(["--deployment", deployment] if deployment else [])],
-                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    try:
-        if "serving" not in (child.stdout.readline() or ""):
-            raise PlatformError(f"agents: the `momas agents` process for the load did not start (exit {child.poll()})")
-        yield {"where": "one child process (momas agents)", "pids": [child.pid]}
-    finally:
-        child.terminate()
+    with tempfile.TemporaryFile(mode="w+") as errors:  # the child's reason if it does not start
+        child = subprocess.Popen([sys.executable, "-m", "momas", "agents", "--agents", ",".join(roster), "--xmpp", xmpp,
+                                  *(["--deployment", deployment] if deployment else [])],
+                                 stdout=subprocess.PIPE, stderr=errors, text=True)
         try:
-            child.wait(timeout=AGENTS_START_S)
-        except subprocess.TimeoutExpired:
-            child.kill()
-            child.wait()
+            if "serving" not in (child.stdout.readline() or ""):
+                try:
+                    code = child.wait(timeout=AGENTS_START_S)
+                except subprocess.TimeoutExpired:
+                    code = None
+                errors.seek(0)
+                why = (errors.read().strip().splitlines() or ["no message"])[-1]
+                raise PlatformError(f"agents: the `momas agents` process for the load did not start "
+                                    f"(exit {code}: {why})")
+            yield {"where": "one child process (momas agents)", "pids": [child.pid]}
+        finally:
+            child.terminate()
+            try:
+                child.wait(timeout=AGENTS_START_S)
+            except subprocess.TimeoutExpired:
+                child.kill()
+                child.wait()
 
 
 def _options(xmpp: str | None, deployment: str | None, roster) -> RuntimeOptions:
