@@ -146,7 +146,10 @@ def test_pause_step_resume_and_the_slider_counts_the_headers_rounds(page):
 
 
 def test_a_new_task_follows_live_after_a_replay(page):
-    page.locator(".task-card", has_text="stalled").first.click()
+    replayed = api(page, "POST", "/api/tasks", {"scenario": 2, "compat": "thesis"})["id"]  # 810 rounds
+    card = page.locator(f".task-card[data-task='{replayed}']")
+    expect(card.locator(".badge")).to_have_text("stalled", timeout=120_000)  # as published (Table 1)
+    card.click()
     page.wait_for_function("() => Number(document.querySelector('#slider').max) > 100")
     page.locator("#slider").fill("100")  # a replay: no longer live
     expect(page.locator("#follow")).not_to_be_checked()

@@ -578,10 +578,17 @@ function renderControls(t) {
   $('#delete').disabled = running;
 }
 
-/** POST a control of the shown task; its answer (round and controls) is shown at once. */
+/** POST a control of the shown task; its answer (round and controls) is shown at once. Pause and
+ * Resume flip their button on the click itself (the server answers later when many tasks run),
+ * and flip it back if the server refuses. */
 async function control(action, body) {
   const t = tasks.get(selected);
   if (!t) return;
+  const before = t.entry;
+  if (action === 'pause' || action === 'resume') {
+    t.entry = { ...t.entry, paused: action === 'pause' };
+    renderControls(t);
+  }
   try {
     const answer = await api(`/api/tasks/${t.id}/${action}`, { method: 'POST', ...(body ? { body: JSON.stringify(body) } : {}) });
     if (action === 'stop') t.stopping = true;
@@ -589,7 +596,8 @@ async function control(action, body) {
     else t.entry = { ...t.entry, paused: answer.paused, pace_rounds_per_s: answer.pace_rounds_per_s };
     if (selected === t.id) { renderControls(t); renderCard(t); }
   } catch (e) {
-    if (selected === t.id) $('#sel-message').textContent = e.message;  // under the toolbar clicked
+    if (t.entry.paused !== before.paused) t.entry = { ...t.entry, paused: before.paused };
+    if (selected === t.id) { renderControls(t); $('#sel-message').textContent = e.message; }  // under the toolbar clicked
   }
 }
 
