@@ -40,6 +40,22 @@ def test_a_tasks_figures_download_as_svg_too(page):  # noqa: F811 (the fixture)
     assert png.body()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_a_comparison_chosen_while_the_shown_run_goes_on_stays_once_it_ends(page):  # noqa: F811
+    """The states of the run shown are fetched again when it ends: the comparison chosen meanwhile
+    was dropped with the old ones (seen once in a fresh-clone run, the end racing the test)."""
+    first = start(page, "1", "thesis")
+    page.select_option("#f-scenario", "2")
+    page.select_option("select[name=pace]", "200")  # 810 rounds: about 4 s, ended only after the choice
+    start_and_select(page)
+    page.select_option("#compare", first)
+    joints_compared = "() => momasPlots.joints.series.length === 1 + 6 + 6"
+    page.wait_for_function(joints_compared)
+    wait_finished(page)
+    page.wait_for_function("() => document.querySelector('#slider').max === '810'")  # the ended run's states
+    assert page.locator("#compare").input_value() == first
+    assert page.evaluate("[momasPlots.error.series.length, momasPlots.joints.series.length]") == [1 + 1 + 1, 1 + 6 + 6]
+
+
 def test_another_ended_run_is_drawn_on_the_error_and_joint_plots(page):  # noqa: F811
     first = start(page, "1", "thesis")
     shown_id = start(page, "2", "thesis")

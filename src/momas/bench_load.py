@@ -121,18 +121,28 @@ def contractors(xmpp: str | None, deployment: str | None):
     from momas.runtime.spade.deployment import load_deployment
     from momas.runtime.spade.serve import LIST_WAIT_S, agent_status
 
-    # As long as `momas agents --list` waits: on a loaded machine an agent that is up may take more
-    # than the 0.5 s of `momas agents`' own check, and the child started for it would then refuse
-    # to serve names already served (the status query ends as soon as every agent has answered).
-    rows = agent_status(load_deployment(deployment, xmpp), roster, LIST_WAIT_S)
-    up = [row for row in rows if row["up"]]
-    if len(up) == len(rows):
-        yield {"where": "already served", "pids": sorted({row["pid"] for row in up}),
-               "hosts": sorted({row["host"] for row in up})}
-        return
+    served = load_deployment(deployment, xmpp)
+    # A deployment without the contractors' accounts (a supervisor host's credentials file) cannot
+    # serve them: they are served elsewhere, so wait for every one to answer (after a server
+    # restart they may take a while) rather than start a child that cannot log in.
+    servable = all(name in served.accounts for name in roster)
+    deadline = time.monotonic() + (0.0 if servable else AGENTS_START_S)
+    while True:
+        # As long as `momas agents --list` waits: the status query ends once every agent has answered.
+        rows = agent_status(served, roster, LIST_WAIT_S)
+        up = [row for row in rows if row["up"]]
+        if len(up) == len(rows):
+            yield {"where": "already served", "pids": sorted({row["pid"] for row in up}),
+                   "hosts": sorted({row["host"] for row in up})}
+            return
+        if time.monotonic() >= deadline:
+            break
     if up:
         raise InvalidInput("agents: " + ", ".join(row["agent"] for row in up) + " already served elsewhere, "
                            "the others not: serve all of " + ",".join(roster) + " or none")
+    if not servable:
+        raise PlatformError(f"agents: {', '.join(roster)} not served after {AGENTS_START_S:g} s, and this "
+                            "deployment does not hold their accounts: start `momas agents` where they are")
     with tempfile.TemporaryFile(mode="w+") as errors:  # the child's reason if it does not start
         child = subprocess.Popen([sys.executable, "-m", "momas", "agents", "--agents", ",".join(roster), "--xmpp", xmpp,
                                   *(["--deployment", deployment] if deployment else [])],

@@ -453,7 +453,8 @@ function renderCard(t) {
 }
 
 function select(id) {
-  if (selected !== id) $('#sel-message').textContent = '';  // the messages of the task shown before
+  const another = selected !== id;
+  if (another) $('#sel-message').textContent = '';  // the messages of the task shown before
   selected = id;
   document.querySelectorAll('.task-card').forEach((c) => {
     c.classList.toggle('selected', c.dataset.task === id);
@@ -462,7 +463,7 @@ function select(id) {
   });
   const t = tasks.get(id);
   stopPlaying();
-  $('#compare').value = '';  // plots.setRows drops the comparison with the task shown before
+  if (another) $('#compare').value = '';  // plots.setRows drops the comparison with the task shown before
   fillCompare();
   $('#follow').checked = true;  // a task opened is followed live, whatever was replayed before
   live.watch(id, t.next);
@@ -532,7 +533,7 @@ function renderSelected(full) {
     view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
     t.framed = Boolean(t.target && t.rows.iteration.length);
   }
-  plots.setRows(t.rows);
+  plots.setRows(t.rows, t.id);
   if (full) {
     plots.setHeadingUnit(headingUnit(t));
     $('#base-hint').textContent = `x, y (mm) · heading θ (${headingUnit(t)}, right axis)`;

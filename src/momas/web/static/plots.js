@@ -140,7 +140,8 @@ export class Plots {
       { label: 'heading', stroke: '#34c47c', width: 1.5, scale: 'h' }],
       { scales: { h: {} }, axes: [{ ...AXIS, size: Y_AXIS_PX }, { ...AXIS, scale: 'h', side: 1, size: 40, grid: { show: false } }] });
     this.charts = [this.error, this.joints, this.base];
-    this.comparison = null;  // {tag, data: Map(chart -> uPlot data), series: Map(chart -> count)}: another run
+    this.comparison = null;  // {rows, tag, data: Map(chart -> uPlot data), series: Map(chart -> count)}: another run
+    this.taskId = null;  // the task whose rows are shown (a comparison stays with it)
     this.elements = elements;
     this.rows = null;
     this.shown = 0;  // how many of this.rows the histories have
@@ -169,15 +170,19 @@ export class Plots {
     });
   }
 
-  /** Show the column arrays `rows` (from the server), or nothing. The same rows grown since the last
-   * call: only the new states are added to the histories (drawn at most every LIVE_DRAW_MS). */
-  setRows(rows) {
+  /** Show the column arrays `rows` (from the server) of task `taskId`, or nothing. The same rows grown
+   * since the last call: only the new states are added to the histories (drawn at most every
+   * LIVE_DRAW_MS). */
+  setRows(rows, taskId = null) {
     const n = rows ? rows.iteration.length : 0;
     const joints = n ? rows.joints_deg[0].length : null;  // the task's robot's, known from its first state
     // Another task, its states fetched again, or its first state (its joint count): start over.
     if (rows !== this.rows || n < this.shown || (joints !== null && joints !== this.history.get(this.joints).count)) {
-      this.setComparison(null);  // the comparison was with the run shown before
+      // A comparison stays with the task shown (its states fetched again once it ended), not another.
+      const kept = this.comparison && taskId === this.taskId ? [this.comparison.rows, this.comparison.tag] : null;
+      this.setComparison(null);
       this.rows = rows;
+      this.taskId = taskId;
       this.shown = 0;
       const count = joints ?? this.joints.series.length - 1;
       // One series per joint of the task's robot (uPlot redraws on the setData that follows).
@@ -187,6 +192,7 @@ export class Plots {
         [this.base, new MinMaxHistory(3)]]);
       this.charts.forEach((c) => this.stale.add(c));
       this.zoomed.clear();  // another task: its whole run
+      if (kept) this.setComparison(...kept);
       this._flushSoon();
     }
     if (n === this.shown) return;
@@ -244,7 +250,7 @@ export class Plots {
       const dashed = (series) => ({ ...series, label: `${series.label} ${tag}`, dash: [6, 4], width: 1.5 });
       this.error.addSeries(dashed({ label: 'error (mm)', stroke: '#f0b429' }), this.error.series.length);
       for (let k = 0; k < joints.count; k++) this.joints.addSeries(dashed(jointSeries(k)), this.joints.series.length);
-      this.comparison = { tag, data: new Map([[this.error, error.data()], [this.joints, joints.data()]]),
+      this.comparison = { rows, tag, data: new Map([[this.error, error.data()], [this.joints, joints.data()]]),
         series: new Map([[this.error, 1], [this.joints, joints.count]]) };
     }
     this.stale.add(this.error);
