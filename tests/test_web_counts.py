@@ -5,18 +5,13 @@ normal mode, the rounds in thesis mode), on the header, the card, the slider and
 from __future__ import annotations
 
 import re
-from urllib.parse import urljoin
 
 from conftest import ROOT
-from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
+from test_web_e2e import browser, ended_result, page, server, start_and_select  # noqa: F401 (fixtures)
 from web_helpers import cli_json, expect
 
 BLOCKED_PATH = ROOT / "src" / "momas" / "scenarios" / "examples" / "blocked_path.yaml"
 
-
-def ended_result(page, task_id: str) -> dict:
-    wait_finished(page)
-    return page.request.get(urljoin(page.url, f"/api/tasks/{task_id}/result.json")).json()
 
 
 def counts_shown(page, task_id: str) -> tuple[str, str, int]:

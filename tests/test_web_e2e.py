@@ -76,6 +76,12 @@ def wait_finished(page, timeout_ms: int = 120_000) -> None:
     expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
 
 
+def ended_result(page, task_id: str) -> dict:
+    """The shown task's result once it has ended: GET /api/tasks/{id}/result.json (`momas run --json`)."""
+    wait_finished(page)
+    return page.request.get(urljoin(page.url, f"/api/tasks/{task_id}/result.json")).json()
+
+
 def shown_iterations(page) -> int:
     return page.evaluate("Number(document.querySelector('#slider').max)")
 

@@ -4,10 +4,9 @@ from a scenario file, so that the run is `momas run --scenario-file`'s."""
 
 from __future__ import annotations
 
-from urllib.parse import urljoin
 
 from conftest import ROOT
-from test_web_e2e import ARTIFACTS, browser, page, pixel_share, server, start_and_select, wait_finished  # noqa: F401
+from test_web_e2e import ARTIFACTS, browser, ended_result, page, pixel_share, server, start_and_select  # noqa: F401
 from web_helpers import cli_json, expect
 
 TABLE_REACH = ROOT / "src" / "momas" / "scenarios" / "examples" / "table_reach.yaml"
@@ -17,10 +16,6 @@ OUTLINE = (0xE2, 0xD1, 0xFF)  # the dashed outline of an obstacle in space (floo
 def map_outline_share(page) -> float:
     return pixel_share(page.locator("#floor-map").screenshot(), OUTLINE, 40)
 
-
-def result_of(page, task_id: str) -> dict:
-    wait_finished(page)
-    return page.request.get(urljoin(page.url, f"/api/tasks/{task_id}/result.json")).json()
 
 
 def test_the_floor_map_draws_a_table_and_the_clearance_is_the_files(page):  # noqa: F811 (the fixture)
@@ -34,7 +29,7 @@ def test_the_floor_map_draws_a_table_and_the_clearance_is_the_files(page):  # no
     page.locator("#floor-map").screenshot(path=str(ARTIFACTS / "floor_map_table.png"))
     page.select_option("select[name=pace]", "")
     task_id = start_and_select(page)
-    assert result_of(page, task_id) == cli_json("--scenario-file", str(TABLE_REACH))
+    assert ended_result(page, task_id) == cli_json("--scenario-file", str(TABLE_REACH))
 
 
 def test_the_clearance_field_is_sent(page):  # noqa: F811
@@ -42,7 +37,7 @@ def test_the_clearance_field_is_sent(page):  # noqa: F811
     page.fill("input[name=clearance_mm]", "5")
     page.select_option("select[name=pace]", "")
     task_id = start_and_select(page)
-    result = result_of(page, task_id)
+    result = ended_result(page, task_id)
     assert result["clearance_mm"] == 5
     assert result == cli_json("--scenario-file", str(TABLE_REACH), "--clearance-mm", "5")
     page.fill("input[name=clearance_mm]", "1001")  # the schema's range: 0..1000 mm

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from urllib.parse import urljoin
 
-from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
+from test_web_e2e import browser, ended_result, page, server, start_and_select  # noqa: F401 (fixtures)
 from web_helpers import cli_json, expect
 
 WEB_ROUNDS = 20_000  # docs/limits.md: a web task's round limit, also its default
@@ -39,6 +39,5 @@ def test_the_forms_round_limit_is_the_web_tasks_and_its_default_is_accepted(page
     assert created.value.status == 201
     task_id = created.value.json()["id"]
     expect(page.locator(f".task-card.selected[data-task='{task_id}']")).to_have_count(1)
-    wait_finished(page)
-    result = page.request.get(urljoin(page.url, f"/api/tasks/{task_id}/result.json")).json()
+    result = ended_result(page, task_id)
     assert result == cli_json("--scenario", "1", "--max-iterations", str(WEB_ROUNDS))
