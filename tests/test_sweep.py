@@ -375,3 +375,26 @@ def test_a_sweep_killed_outright_takes_its_workers_and_a_resume_sweeps_its_tempo
     assert momas("sweep", "--out", str(out), *INTERRUPTIBLE, "--jobs", "2").returncode == 0
     assert len(_assert_consistent(out)) == 8
     assert not list(out.rglob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_a_sweep_whose_workers_do_not_stop_has_said_interrupted_already(tmp_path):
+    """A signalled sweep writes progress.json "interrupted" before it waits for its pool: a worker
+    that does not stop (stopped here by SIGSTOP; a loaded machine, a pool that hangs on shutdown)
+    must not leave "running" behind when the sweep is then killed (the web app kills it after
+    STOP_TIMEOUT_S: a fresh-clone CI run found "running" there)."""
+    out = tmp_path / "stuck"
+    proc = _start_and_wait_for_first_run(out, "2")
+    workers = _children(proc.pid)
+    for pid in workers:
+        os.kill(pid, signal.SIGSTOP)  # SIGTERM stays pending on them: the pool cannot close
+    try:
+        proc.send_signal(signal.SIGTERM)
+        _wait_until(lambda: json.loads((out / "progress.json").read_text())["state"] == "interrupted",
+                    "progress.json still says running while the pool waits for its workers")
+        _assert_consistent(out)
+    finally:
+        for pid in (proc.pid, *workers):
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        proc.communicate(timeout=60)

@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
+from pathlib import Path
 
 import pytest
 
@@ -128,3 +131,32 @@ def test_a_web_sweeps_runs_have_a_web_tasks_rounds_cap(tmp_path, body, rounds):
         settings = wait_for(lambda: stored.is_file() and json.loads(stored.read_text()), "sweep.json", timeout_s=120)
         client.post(f"/api/sweeps/{sweep_id}/cancel")
     assert settings["max_iterations"] == rounds
+
+
+def _group_of_command_with(text: str) -> int:
+    """The process group of the one process whose command line holds `text`."""
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            if text in cmdline.read_bytes().decode(errors="replace"):
+                return os.getpgid(int(cmdline.parent.name))
+        except OSError:
+            continue
+    raise AssertionError(f"no process runs with {text!r}")
+
+
+@pytest.mark.slow
+def test_a_sweep_that_does_not_stop_is_killed_and_its_progress_says_interrupted(tmp_path, monkeypatch):
+    """Cancel SIGTERMs the sweep's processes, SIGKILLs them after STOP_TIMEOUT_S: then the sweep
+    could not write progress.json, and the web app writes "interrupted" there itself."""
+    from momas.web import sweeps
+
+    monkeypatch.setattr(sweeps, "STOP_TIMEOUT_S", 1.0)  # the processes are stopped: none will end sooner
+    data = tmp_path / "data"
+    with web_client(web_app(data)) as client:
+        sweep_id = client.post("/api/sweeps", json=LONG).json()["id"]
+        wait_for(lambda: client.get(f"/api/sweeps/{sweep_id}").json()["done"] > 0, "a first run", timeout_s=120)
+        os.killpg(_group_of_command_with(str(data / "sweeps" / sweep_id)), signal.SIGSTOP)  # SIGTERM stays pending
+        assert client.post(f"/api/sweeps/{sweep_id}/cancel").status_code == 200
+        assert client.get(f"/api/sweeps/{sweep_id}").json()["state"] == "cancelled"
+        progress = json.loads((data / "sweeps" / sweep_id / "progress.json").read_text())
+        assert progress["state"] == "interrupted" and 0 < progress["done"] < progress["total"] == 405, progress

@@ -271,9 +271,11 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
         raise SweepInterrupted(f"out: the sweep stopped after {len(new_rows)} new runs "
                                f"({type(exc).__name__}: {exc}); re-run to resume") from None
     finally:
-        results.close()  # interrupted: the workers' runs under way are stopped now, not waited for
         bar.close()
-        flush(state)
+        try:
+            flush(state)  # first: closing the pool can take long (a loaded machine), or the process be killed then
+        finally:
+            results.close()  # interrupted: the workers' runs under way are stopped now, not waited for
     rounds = sum(int(r["rounds"]) for r in new_rows if r["rounds"] not in (None, ""))
     return SweepOutcome(out_dir, total, skipped, len(new_rows), rounds, time.perf_counter() - start, new_rows)
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from momas.experiments.report import REPORT_PROGRESS
-from momas.experiments.sweep import SweepSettings, plan_sweep
+from momas.experiments.sweep import SweepSettings, plan_sweep, write_progress
 from momas.experiments.sweep_options import CHOICES, SWEEP_CHOICES, sweep_argv
 from momas.io_atomic import write_text_atomic
 from momas.limits import MAX_WEB_ROUNDS
@@ -103,12 +103,21 @@ class SweepRun:
                     log.flush()
                     with self._lock:
                         if self._terminated:
+                            self._progress_interrupted()
                             self.record_state(*self._why_stopped())
                         else:
                             why = f"momas {args[0]} exited with {code}: {_last_line(Path(log.name))}"
                             self.record_state("failed", why)
                     return
         self.record_state("done")
+
+    def _progress_interrupted(self) -> None:
+        """A sweep stopped by SIGKILL (it had not ended STOP_TIMEOUT_S after SIGTERM) could not write
+        progress.json "interrupted" itself: written here, the runs done kept."""
+        data = _read_json(self.folder / "progress.json")
+        if isinstance(data, dict) and data.get("state") == "running":
+            done, total = self.progress()
+            write_progress(self.folder, done, total, "interrupted")
 
     def _why_stopped(self) -> tuple[str, str]:
         return ("cancelled", "cancelled by the user") if self._cancelled else ("interrupted", "stopped with the server")
