@@ -27,10 +27,10 @@ def held_at(client, task_id: str, after_round: int = -1) -> int:
 
 @pytest.mark.slow  # the command line's run, in a subprocess
 def test_pause_holds_the_round_step_adds_exactly_one_and_the_result_is_the_command_lines(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=100)
+    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=20)  # 40 s to its end: paused long before
     wait_round(client, task_id, 3)
     answer = client.post(f"/api/tasks/{task_id}/pause").json()
-    assert answer["paused"] is True and answer["pace_rounds_per_s"] == 100
+    assert answer["paused"] is True and answer["pace_rounds_per_s"] == 20
     paused = held_at(client, task_id)
     agents = client.get(f"/api/tasks/{task_id}/agents").json()
     assert client.get(f"/api/tasks/{task_id}").json()["round"] == paused  # held: the count cannot change
@@ -56,10 +56,10 @@ def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_r
         response = client.post(f"/api/tasks/{task_id}/pace", json=bad)
         assert response.status_code == 422, bad
         assert any(d["msg"].startswith(f"{field}: ") for d in response.json()["detail"]), (bad, response.json())
-    assert client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": 2000}).json()["pace_rounds_per_s"] == 2000
-    wait_round(client, task_id, 30)
-    client.post(f"/api/tasks/{task_id}/pause")
+    client.post(f"/api/tasks/{task_id}/pause")  # before the faster pace: held, whatever the machine's speed
     paused = held_at(client, task_id)
+    assert client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": 2000}).json()["pace_rounds_per_s"] == 2000
+    assert client.get(f"/api/tasks/{task_id}").json()["round"] == paused
     client.post(f"/api/tasks/{task_id}/stop")
     status = wait_done(client, task_id)
     assert status["status"] == "stopped" and status["result"]["rounds"] == paused
