@@ -168,8 +168,10 @@ def test_four_tasks_at_once_stay_independent(client):
     ids = {}
     for scenario, extra in requests.items():
         ids[scenario] = start(client, scenario=scenario, compat="thesis", fail_base="--fail-base" in extra,
-                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=300)
-    assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) >= 2
+                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=10)
+    assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) == 4  # at 10 rounds/s: 7 s at least
+    for task_id in ids.values():
+        client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": None})
     for scenario, extra in requests.items():
         result = wait_done(client, ids[scenario])["result"]
         assert result == cli_json("--scenario", str(scenario), "--compat", "thesis", *extra)
