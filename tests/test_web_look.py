@@ -319,7 +319,8 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
 def test_frame_puts_the_target_inside_a_narrow_canvas_and_an_ended_task_opens_on_its_end(browser, server):  # noqa: F811
     """At 1440 px the 3-D canvas is taller than wide: "frame" fits the task in its narrower field of
     view (blocked_path's target, 4 m ahead, inside the canvas). After a reload no task is open (the
-    bar says so) and the ended task opens with the sniffer on its last two rounds, its result downloadable."""
+    bar says so) and the ended task opens with the sniffer on its last two rounds, its result downloadable;
+    so does the sniffer of a task that ended while shown (it opened on rounds 1-2)."""
     page = open_page(browser, server, LAPTOP)
     page.select_option("#f-example", "blocked_path")
     page.select_option("select[name=pace]", "")
@@ -335,6 +336,9 @@ def test_frame_puts_the_target_inside_a_narrow_canvas_and_an_ended_task_opens_on
     page.locator("#scene").screenshot(path=str(ARTIFACTS / "look_blocked_path_framed_1440.png"))
     task_id = page.locator(".task-card.selected").get_attribute("data-task")
     rounds = int(page.locator("#sel-metrics").inner_text().split(" · ")[0].removeprefix("round "))
+    expect(page.locator("#sn-last")).to_have_value(str(rounds))  # started and ended in this tab: its last rounds too
+    expect(page.locator("#sn-first")).to_have_value(str(rounds - 1))
+    expect(page.locator("#sn-source")).to_contain_text(f"rounds {rounds - 1}–{rounds}")
     page.reload()  # a reload opens no task, and says so; the ended task opens on its last rounds
     page.wait_for_selector("body[data-ready=true]")
     expect(page.locator("#sel-title")).to_have_text("No task selected — open one in the list")

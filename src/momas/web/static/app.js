@@ -11,6 +11,7 @@ const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
+let sniffAtStart = false;  // the sniffer shows the selected running task's first rounds, as select() set them
 let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task-body, a web task's defaults, ranges, help
 let live = null;
 
@@ -340,7 +341,10 @@ function onFrame(frame) {
     t.entry = entry;
     Object.assign(t, { state: entry.state, status: entry.status, error: entry.error });
     if (t.id !== selected || ended) t.round = entry.round;
-    if (ended && t.id === selected) loadEnded(t);
+    if (ended && t.id === selected) {
+      loadEnded(t);
+      if (sniffAtStart && !sniffer.fileName) { sniffLastRounds(t); refreshSniffer(); }
+    }
     if (ended) fillCompare();
     redrawSoon(t);
   }
@@ -476,8 +480,8 @@ function select(id) {
   }
   $('#sel-title').textContent = taskTitle(t);  // the click's answer at once; the views in the next task
   renderControls(t);
-  const last = t.state === 'running' ? 2 : Math.max(1, t.round);  // an ended task: its last rounds
-  $('#sn-first').value = Math.max(1, last - 1); $('#sn-last').value = last;
+  sniffAtStart = t.state === 'running';  // rounds 1-2 until it ends (then its last ones) or the user chooses
+  if (sniffAtStart) { $('#sn-first').value = 1; $('#sn-last').value = 2; } else sniffLastRounds(t);
   setTimeout(() => {
     if (selected !== id) return;
     view.setRobot(robots[t.body.robot || 'robuter_ulm']);  // the 3-D view draws the task's robot
@@ -741,6 +745,13 @@ async function compareWith(id) {
 }
 
 // ---- sniffer --------------------------------------------------------------------------------
+/** The sniffer's window on an ended task's last two rounds. */
+function sniffLastRounds(t) {
+  sniffAtStart = false;
+  const last = Math.max(1, t.round);
+  $('#sn-first').value = Math.max(1, last - 1); $('#sn-last').value = last;
+}
+
 async function refreshSniffer() {
   const t = tasks.get(selected), file = sniffer.fileName;
   if (!t && !file) return;
@@ -823,7 +834,7 @@ async function main() {
   $('#slider').addEventListener('input', (e) => { $('#follow').checked = false; stopPlaying(); showFrame(Number(e.target.value)); });
   $('#play').addEventListener('click', togglePlay);
   $('#reframe').addEventListener('click', () => view.frame());
-  for (const idn of ['#sn-first', '#sn-last']) $(idn).addEventListener('change', () => { $('#sn-follow').checked = false; refreshSniffer(); });
+  for (const idn of ['#sn-first', '#sn-last']) $(idn).addEventListener('change', () => { $('#sn-follow').checked = false; sniffAtStart = false; refreshSniffer(); });
   $('#sn-prev').addEventListener('click', () => shiftSniffer(-1));
   $('#sn-next').addEventListener('click', () => shiftSniffer(1));
   $('#sn-follow').addEventListener('change', refreshSniffer);
