@@ -71,10 +71,14 @@ def test_every_page_has_no_serious_or_critical_accessibility_violation(page, ser
         docs.goto(server + path)
         docs.wait_for_selector(".swagger-ui .opblock" if path == "/docs" else "#redoc .api-content", timeout=60_000)
         found[path] = violations(docs)
-        if path == "/docs":  # an operation opened (its "Try it out" form: Swagger UI's textarea has no label)
+        if path == "/docs":  # an operation opened (its "Try it out" form: Swagger UI gives its textarea no label, docs-labels.js does)
             docs.click("#operations-tasks-create_task_api_tasks_post .opblock-summary-control")
             docs.wait_for_selector("#operations-tasks-create_task_api_tasks_post .try-out__btn")
             found["/docs, an operation opened"] = violations(docs)
+            docs.click("#operations-tasks-create_task_api_tasks_post .try-out__btn")  # its body's textarea
+            expect(docs.locator("#operations-tasks-create_task_api_tasks_post textarea.body-param__text")).to_have_attribute(
+                "aria-label", "Request body (JSON)")
+            found["/docs, Try it out"] = violations(docs)
         assert failed == [], failed
         docs.close()
     (ARTIFACTS / "web_a11y.json").write_text(json.dumps(found, indent=1))

@@ -151,6 +151,7 @@ def docs_page_csp(html: str) -> str:
 
 
 DOCS_STYLE = "/static/docs.css"  # the app's corrections of the viewers' colours (contrast), docs/web.md
+DOCS_LABELS = "/static/docs-labels.js"  # names for Swagger UI's "Try it out" fields (it gives them none)
 
 # ReDoc's theme (https://redocly.com/docs/redoc/config): colours with a contrast of at least 4.5:1
 # (WCAG AA) where ReDoc's defaults have less (grey headers, red code, the error tabs).
@@ -195,7 +196,8 @@ def add_docs_pages(app) -> None:
             # no syntax colours: several of its highlighter's colours have too little contrast
             swagger_ui_parameters={"deepLinking": False, "syntaxHighlight": False})
         html = page.body.decode().replace("<html>", '<html lang="en">', 1)  # FastAPI's page names no language
-        return with_policy(html.replace("</head>", f'<link rel="stylesheet" href="{DOCS_STYLE}">\n</head>', 1))
+        html = html.replace("</head>", f'<link rel="stylesheet" href="{DOCS_STYLE}">\n</head>', 1)
+        return with_policy(html.replace("</body>", f'<script src="{DOCS_LABELS}" defer></script>\n</body>', 1))
 
     @app.get("/redoc", include_in_schema=False)
     async def redoc():
