@@ -17,6 +17,7 @@ import pytest
 
 from momas.api import resolve, result_json, run_task
 from momas.control.collision import SWEEP_RESOLUTION_MM, CollisionChecker, task_checker
+from momas.control.obstacle_kinds import parse_obstacles
 from momas.errors import InvalidInput, RobotFileError
 from momas.robot.catalog import load_robot
 from momas.robot.document import model_from_document, robot_document
@@ -39,6 +40,11 @@ def table_reach():
 
 def sphere(x, y, z, r):
     return {"sphere": {"centre_mm": [x, y, z], "radius_mm": r}}
+
+
+def solids(*items):
+    """The typed obstacles of scenario-file items (what a CollisionChecker takes)."""
+    return parse_obstacles(list(items))
 
 
 # --- the robot file -------------------------------------------------------------------------
@@ -103,7 +109,7 @@ def test_the_exports_carry_the_shapes_and_the_urdf_reads_back(tmp_path):
     path.write_text(text)
     back = load_robot(path)
     assert len(back.geometry) == 14 and back.n_joints == 9
-    obstacles = tuple(sphere(x, y, z, 30) for x, y, z in ((700, 0, 900), (300, 400, 500), (0, 0, 1500)))
+    obstacles = solids(*(sphere(x, y, z, 30) for x, y, z in ((700, 0, 900), (300, 400, 500), (0, 0, 1500))))
     original, again = CollisionChecker(model, obstacles, 0), CollisionChecker(back, obstacles, 0)
     for key in ((0, 0, 0, 0, 0, 0, 0, 0, 0), (100, -50, 0.4, 0.3, 0.6, 1.2, -0.5, 0.4, 0.8)):
         assert again.distances_mm((0, 0, 0, *key))[0] == pytest.approx(original.distances_mm(key)[0], abs=1e-6)
@@ -125,7 +131,7 @@ def test_the_swept_volume_is_checked_not_only_the_end_states():
     start = (0.0, 0.0, 0.0, 0.0, 0.0, math.radians(-30))
     end = (0.0, 0.0, 0.0, 0.0, 0.0, math.radians(30))
     # The wrist link runs from (200 + 850, 0, 450) 250 mm along its angle: at 0 deg it points along +x.
-    checker = CollisionChecker(model, (sphere(1050 + 200, 0, 450, 20),), 20.0)
+    checker = CollisionChecker(model, solids(sphere(1050 + 200, 0, 450, 20)), 20.0)
     assert checker.margin_mm(start) > 0 and checker.margin_mm(end) > 0
     assert not checker.move_free(start, end)
     assert checker.move_free(start, (0.0, 0.0, 0.0, 0.0, 0.0, math.radians(-40)))
@@ -133,7 +139,7 @@ def test_the_swept_volume_is_checked_not_only_the_end_states():
 
 def test_two_non_adjacent_links_may_not_touch():
     model = load_robot("planar3")
-    checker = CollisionChecker(model, (sphere(0, 0, 3000, 10),), 20.0)
+    checker = CollisionChecker(model, solids(sphere(0, 0, 3000, 10)), 20.0)
     folded = (0.0, 0.0, 0.0, 0.0, math.radians(150), math.radians(150))
     assert checker.distances_mm(folded)[1] < 0
     assert not checker.move_free((0.0, 0.0, 0.0, 0.0, math.radians(150), 0.0), folded)
@@ -141,7 +147,7 @@ def test_two_non_adjacent_links_may_not_touch():
 
 def test_the_path_report_finds_a_collision_between_two_clear_states():
     model = load_robot("planar3")
-    checker = CollisionChecker(model, (sphere(1250, 0, 450, 20),), 20.0)
+    checker = CollisionChecker(model, solids(sphere(1250, 0, 450, 20)), 20.0)
     report = checker.path_report([(0, 0, 0, 0, 0, math.radians(-30)), (0, 0, 0, 0, 0, math.radians(30))])
     assert report["collisions"] == 1 and report["min_clearance_mm"] < 0
 
@@ -175,10 +181,10 @@ def test_pybullet_sees_no_penetration_with_the_table_and_one_without(table_reach
             urdf.write(to_urdf(task.model))
             urdf.flush()
             robot = pybullet.loadURDF(urdf.name, useFixedBase=True, physicsClientId=client)
-        box = task.solids[0]["box"]
-        shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[v / 2000 for v in box["size_mm"]],
+        box = task.solids[0]
+        shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[v / 2000 for v in box.size_mm],
                                               physicsClientId=client)
-        table = pybullet.createMultiBody(0, shape, basePosition=[v / 1000 for v in box["centre_mm"]],
+        table = pybullet.createMultiBody(0, shape, basePosition=[v / 1000 for v in box.centre_mm],
                                          physicsClientId=client)
         joints = [j for j in range(pybullet.getNumJoints(robot, physicsClientId=client))
                   if pybullet.getJointInfo(robot, j, physicsClientId=client)[2] != pybullet.JOINT_FIXED]

@@ -52,7 +52,7 @@ def test_without_obstacles_the_same_target_drives_through_the_pillar():
 def test_the_sensors_see_the_pillar_and_feed_the_base_agent():
     task = resolve(load_scenario_file(BLOCKED))
     obstacle_map = ObstacleMap(task.obstacles, FOOTPRINT_MM)
-    (circle,) = [o["circle"] for o in task.obstacles]
+    (circle,) = [o.document()["circle"] for o in task.obstacles]
     points = obstacle_map.sense(0.0, 0.0, 0.0)
     assert points
     for x, y in points:  # every hit lies on the pillar's edge

@@ -10,6 +10,7 @@ from importlib import resources
 
 import pytest
 
+from momas.control.obstacle_kinds import parse_obstacles
 from momas.control.obstacles import ObstacleMap
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
@@ -35,7 +36,7 @@ def trace_rows(client, task_id: str) -> list[dict]:
 
 def collisions(rows: list[dict], obstacles: list[dict]) -> int:
     """Rows whose base footprint overlaps an obstacle (control/obstacles.py's check)."""
-    world = ObstacleMap(tuple(obstacles), FOOTPRINT_MM)
+    world = ObstacleMap(parse_obstacles(obstacles), FOOTPRINT_MM)
     return sum(world.collides(r["X_Base"], r["Y_Base"], math.radians(r["Theta_Base"])) for r in rows)
 
 

@@ -92,7 +92,7 @@ def cli_result(*args: str):
     value_options = set().union(*(getattr(c, "VALUE_OPTIONS", set()) for c in COMMANDS))
     parsed = build_parser().parse_args(join_negative_values(["run", *args], value_options))
     task = resolve(request_from_args(parsed))
-    trace = TraceLog(keep_all=bool(task.obstacles or task.solids))
+    trace = TraceLog(keep_all=bool(task.obstacles))
     return run_task(task, parsed.runtime, None, runtime_options(parsed), parsed.robot_backend, trace=trace)
 
 

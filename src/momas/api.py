@@ -21,8 +21,9 @@ from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.robot_backend import RobotBackend
 from momas.control.supervisor import Supervisor
-from momas.control.collision import is_solid, task_checker
-from momas.control.obstacles import covering_start, parse_obstacles
+from momas.control.collision import task_checker
+from momas.control.obstacle_kinds import Obstacle, parse_obstacles
+from momas.control.obstacles import covering_start
 from momas.control.system_agents import system_agents
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
@@ -80,7 +81,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
                            "working, or give fault_at_round)")
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
-    _check_start_is_free(parse_obstacles(list(request.obstacles)) if request.obstacles else [], model, mode, base)
+    _check_start_is_free(extras.get("obstacles", ()), model, mode, base)
     task = Task(
         model=model,
         target_mm=tuple(target),
@@ -112,10 +113,10 @@ def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tupl
                       tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
 
-def _check_start_is_free(obstacles: list[dict], model: RobotModel, mode, base: tuple[float, ...]) -> None:
+def _check_start_is_free(obstacles: tuple[Obstacle, ...], model: RobotModel, mode, base: tuple[float, ...]) -> None:
     """InvalidInput naming the first 2-D obstacle (its index in the request's list, which may hold 3-D
     solids too: those are checked by _check_initial_clearance) that covers the base footprint at its start pose."""
-    planar = [(index, item) for index, item in enumerate(obstacles) if not is_solid(item)]
+    planar = [(index, item) for index, item in enumerate(obstacles) if item.DIMENSION == 2]
     hit = covering_start(tuple(item for _, item in planar), model.base.footprint_mm, base[0], base[1],
                          mode.heading_to_rad(base[2]))
     if hit is not None:
@@ -167,9 +168,7 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
     elif request.trajectory_params:
         raise InvalidInput("trajectory_params: give a trajectory (line, zigzag, circle, sine) too")
     if request.obstacles:
-        obstacles = parse_obstacles(list(request.obstacles))
-        extras["obstacles"] = tuple(o for o in obstacles if not is_solid(o))
-        extras["solids"] = tuple(o for o in obstacles if is_solid(o))
+        extras["obstacles"] = parse_obstacles(list(request.obstacles))
     extras["clearance_mm"] = request.clearance_mm
     return extras
 

@@ -122,10 +122,10 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         out["target_orientation_deg"] = list(task.target_orientation_deg)
         out["orientation_weight_mm_per_deg"] = task.orientation_weight_mm_per_deg
         out["orientation_error_deg"] = result.orientation_error_deg
-    if task.obstacles:
-        obstacle_map = ObstacleMap(task.obstacles, task.model.base.footprint_mm)
+    if task.floor_obstacles:
+        obstacle_map = ObstacleMap(task.floor_obstacles, task.model.base.footprint_mm)
         collisions = sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)
-        out["obstacles"] = {"count": len(task.obstacles), "collisions": collisions if result.trace_complete else None}
+        out["obstacles"] = {"count": len(task.floor_obstacles), "collisions": collisions if result.trace_complete else None}
     checker = task_checker(task)
     if checker is not None:  # 3-D obstacles: the executed path measured (control/collision.py)
         report = checker.path_report([row.state_key for row in result.trace]) if result.trace_complete else \

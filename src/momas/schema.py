@@ -31,6 +31,7 @@ from annotated_types import Len
 from pydantic import AfterValidator, AliasChoices, ConfigDict, Field, Strict, TypeAdapter, ValidationError, model_validator
 from pydantic.dataclasses import dataclass
 
+from momas.control.obstacle_kinds import items_json_schema, kinds_text
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS
 from momas.errors import InvalidInput, shown
@@ -75,11 +76,15 @@ Distinct = (AfterValidator(_distinct), Field(json_schema_extra={"uniqueItems": T
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
-           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None) -> Any:
+           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None,
+           items: dict[str, Any] | None = None) -> Any:
     """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
     option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted);
-    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed)."""
+    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed); `items`: the
+    JSON Schema of a list's items where the field's type leaves them open (their checks are elsewhere)."""
     extra: dict[str, Any] = {}
+    if items:
+        extra["items"] = items
     if allowed:
         extra["x-allowed"] = allowed
     if unit:
@@ -174,10 +179,9 @@ class TaskRequest:
         unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE",
         allowed=f"a mapping: lengths within +-{MAX_LENGTH_MM:.0f}, period and rounds in 1..{MAX_ROUNDS}")
     obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
-        (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) circles "
-            "{centre_mm, radius_mm} and polygons {points_mm}; in space (3-D, for every body of the robot) boxes "
-            "{centre_mm, size_mm, yaw_deg}, vertical cylinders {centre_mm, radius_mm, height_mm} and spheres "
-            "{centre_mm, radius_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+        (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) {kinds_text(2)}; "
+            f"in space (3-D, for every body of the robot) {kinds_text(3)}",
+        [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm", items=items_json_schema())
     clearance_mm: Annotated[Number, Field(ge=0, le=1000)] = _field(
         DEFAULT_CLEARANCE_MM, "with 3-D obstacles: no move may bring the robot closer than this to one (mm)", 20,
         unit="mm", cli="--clearance-mm", metavar="MM")

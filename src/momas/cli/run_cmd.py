@@ -65,7 +65,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     # does one with a timed trajectory or a bag: they go through every state.
     recorder = recorder_for(args)
     listeners = [listener for listener in (trace_file, recorder and recorder.row) if listener]
-    trace = TraceLog(keep_all=bool(task.obstacles or task.solids) or wants_motion_outputs(args), listeners=listeners)
+    trace = TraceLog(keep_all=bool(task.obstacles) or wants_motion_outputs(args), listeners=listeners)
     sniff = SniffLog(args.sniff) if args.sniff is not None else None
     observers = [observer for observer in (sniff, recorder and recorder.message) if observer]
     try:

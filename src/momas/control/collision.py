@@ -1,10 +1,9 @@
 """3-D obstacles and the robot's clearance to them, computed by coal (the successor of hpp-fcl).
 
-Obstacles (world frame R_A, mm; scenario files and the web body, `obstacles` beside the 2-D ones):
-    {"box": {"centre_mm": [x, y, z], "size_mm": [lx, ly, lz], "yaw_deg": a}}   (yaw about z, optional)
-    {"cylinder": {"centre_mm": [x, y, z], "radius_mm": r, "height_mm": h}}     (axis vertical)
-    {"sphere": {"centre_mm": [x, y, z], "radius_mm": r}}
-The robot is its collision shapes (momas.robot.geometry) placed by the forward kinematics.
+Obstacles: the 3-D kinds of momas.control.obstacle_kinds (box, cylinder, sphere, capsule; world
+frame R_A, mm; scenario files and the web body, `obstacles` beside the 2-D ones), each giving its
+primitive and pose (`solid()`). The robot is its collision shapes (momas.robot.geometry) placed by
+the forward kinematics. Both are built by one function, `coal_geometry`, from their primitives.
 
 `CollisionChecker.margin_mm(key)` of a state is min(distance to the nearest obstacle - clearance,
 half the distance between the nearest two non-adjacent bodies): the state is allowed when it is
@@ -31,61 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from momas.control.obstacle_kinds import Solid, documents, parse_obstacles
 from momas.errors import InvalidInput
-from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
-from momas.robot.geometry import CollisionShape, body_of
+from momas.robot.geometry import Primitive, body_of
 from momas.robot.model import RobotModel
 from momas.robot.transforms import joint_motion
 
-SOLID_KINDS = ("box", "cylinder", "sphere")
 DEFAULT_CLEARANCE_MM = 20.0
 SWEEP_RESOLUTION_MM = 1.0
-MAX_SOLID_MM = MAX_LENGTH_MM  # coordinates within +-, sizes in MIN_SIZE_MM.. (momas.limits)
-
-
-def parse_solid(where: str, kind: str, spec: Any) -> dict:
-    """A validated 3-D obstacle (see the module docstring); InvalidInput names the item and key."""
-    if not isinstance(spec, dict):
-        raise InvalidInput(f"{where}.{kind}: must be a mapping")
-    keys = {"box": ("centre_mm", "size_mm", "yaw_deg"), "cylinder": ("centre_mm", "radius_mm", "height_mm"),
-            "sphere": ("centre_mm", "radius_mm")}[kind]
-    unknown = [k for k in spec if k not in keys]
-    if unknown:
-        raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(keys)})")
-    centre = spec.get("centre_mm")
-    if not (isinstance(centre, list) and len(centre) == 3 and all(finite_number(v) and abs(v) <= MAX_SOLID_MM for v in centre)):
-        raise InvalidInput(f"{where}.{kind}.centre_mm: must be three finite numbers [x, y, z] in mm")
-    out: dict[str, Any] = {"centre_mm": [float(v) for v in centre]}
-    if kind == "box":
-        size = spec.get("size_mm")
-        if not (isinstance(size, list) and len(size) == 3 and all(_size(v) for v in size)):
-            raise InvalidInput(f"{where}.box.size_mm: must be three numbers in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm "
-                               "[lx, ly, lz]")
-        yaw = spec.get("yaw_deg", 0.0)
-        if not finite_number(yaw) or abs(yaw) > 360:
-            raise InvalidInput(f"{where}.box.yaw_deg: must be a number in -360..360 deg, got {yaw!r}")
-        out.update(size_mm=[float(v) for v in size], yaw_deg=float(yaw))
-    else:
-        for key in keys[1:]:
-            if not _size(spec.get(key)):
-                raise InvalidInput(f"{where}.{kind}.{key}: must be a number in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm, "
-                                   f"got {spec.get(key)!r}")
-            out[key] = float(spec[key])
-    return {kind: out}
-
-
-def finite_number(v: Any) -> bool:
-    """A finite int or float (not a bool)."""
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _size(v: Any) -> bool:
-    return finite_number(v) and MIN_SIZE_MM <= v <= MAX_SOLID_MM
-
-
-def is_solid(item: dict) -> bool:
-    """A 3-D obstacle (box, cylinder, sphere), not a 2-D floor shape."""
-    return next(iter(item)) in SOLID_KINDS
 
 
 def _coal():
@@ -96,42 +48,29 @@ def _coal():
     return coal
 
 
-def _shape_geometry(coal, shape: CollisionShape):
-    if shape.kind == "box":
-        return coal.Box(*shape.size_mm)
-    if shape.kind == "capsule":
-        return coal.Capsule(shape.radius_mm, shape.length_mm)
-    if shape.kind == "cylinder":
-        return coal.Cylinder(shape.radius_mm, shape.length_mm)
-    return coal.Sphere(shape.radius_mm)
+def coal_geometry(coal, primitive: Primitive):
+    """The coal shape of a primitive (mm; a capsule's or cylinder's axis along its local z): the
+    robot's shapes and the 3-D obstacles alike."""
+    if primitive.kind == "box":
+        return coal.Box(*primitive.size_mm)
+    if primitive.kind == "capsule":
+        return coal.Capsule(primitive.radius_mm, primitive.length_mm)
+    if primitive.kind == "cylinder":
+        return coal.Cylinder(primitive.radius_mm, primitive.length_mm)
+    return coal.Sphere(primitive.radius_mm)
 
 
-def solid_pose(item: dict) -> tuple[str, dict, np.ndarray]:
-    """(kind, spec, 4x4 pose in the world, mm) of a 3-D obstacle: its centre, a box's yaw."""
-    kind, spec = next(iter(item.items()))
-    pose = np.eye(4)
-    pose[:3, 3] = spec["centre_mm"]
-    yaw = math.radians(spec.get("yaw_deg", 0.0))
-    pose[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-    return kind, spec, pose
-
-
-def _solid_geometry(coal, item: dict):
-    kind, spec, pose = solid_pose(item)
-    if kind == "box":
-        geometry = coal.Box(*spec["size_mm"])
-    elif kind == "cylinder":
-        geometry = coal.Cylinder(spec["radius_mm"], spec["height_mm"])
-    else:
-        geometry = coal.Sphere(spec["radius_mm"])
-    return geometry, coal.Transform3s(pose[:3, :3].copy(), pose[:3, 3].copy())
+def _solid_geometry(coal, item: Solid):
+    """(the coal shape, its coal transform in the world) of a 3-D obstacle."""
+    primitive, pose = item.solid()
+    return coal_geometry(coal, primitive), coal.Transform3s(pose[:3, :3].copy(), pose[:3, 3].copy())
 
 
 class CollisionChecker:
     """The clearance of the robot `model` to the 3-D obstacles `solids` (parsed), and its own
     self-contacts; `clearance_mm`: the margin a state must keep to every obstacle."""
 
-    def __init__(self, model: RobotModel, solids: tuple[dict, ...], clearance_mm: float):
+    def __init__(self, model: RobotModel, solids: tuple[Solid, ...], clearance_mm: float):
         coal = self._coal = _coal()
         if not model.geometry:
             raise InvalidInput(f"obstacles: robot {model.name} has no collision geometry (robot file key "
@@ -141,7 +80,7 @@ class CollisionChecker:
         self._frames = [s.frame for s in model.geometry]
         self._fixed = [f.matrix() for f in model.frames]
         self._local = np.array([s.pose() for s in model.geometry])
-        self._robot = [_shape_geometry(coal, s) for s in model.geometry]
+        self._robot = [coal_geometry(coal, s.primitive) for s in model.geometry]
         self._solids = [_solid_geometry(coal, item) for item in solids]
         self._request, self._result = coal.DistanceRequest(), coal.DistanceResult()
         self._reach_base_mm, self._reach_joint_mm = _reach_bounds(model)
@@ -285,7 +224,7 @@ def scene_terms(task) -> dict[str, Any]:
     "clearance_mm": c}} (world frame, mm), or {} without them."""
     if not task.solids:
         return {}
-    return {"scene": {"obstacles": list(task.solids), "clearance_mm": task.clearance_mm}}
+    return {"scene": {"obstacles": documents(task.solids), "clearance_mm": task.clearance_mm}}
 
 
 def task_checker(task) -> CollisionChecker | None:
@@ -306,6 +245,6 @@ def checker_for(model: RobotModel, scene: dict | None) -> CollisionChecker | Non
     if found is None or found[0] is not model:
         if len(_CHECKERS) > 16:
             _CHECKERS.clear()
-        parsed = tuple(parse_solid(f"obstacles[{i}]", *next(iter(item.items()))) for i, item in enumerate(scene["obstacles"]))
-        found = _CHECKERS[key] = (model, CollisionChecker(model, parsed, float(scene["clearance_mm"])))
+        solids = parse_obstacles(list(scene["obstacles"]))
+        found = _CHECKERS[key] = (model, CollisionChecker(model, solids, float(scene["clearance_mm"])))  # type: ignore[arg-type]
     return found[1]

@@ -48,6 +48,6 @@ class ObstacleAwareness:
 
 def obstacle_awareness(task, system_terms: dict[str, dict[str, Any]]) -> ObstacleAwareness | None:
     """The obstacle awareness of `task` (a Task), or None on a floor without obstacles."""
-    if not task.obstacles:
+    if not task.floor_obstacles:
         return None
     return ObstacleAwareness(task.model.base.footprint_mm, system_terms[PERCEPTION])

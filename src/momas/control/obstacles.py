@@ -1,9 +1,8 @@
 """Obstacles on the floor: the map, the base footprint, and the simulated range sensors.
 
-Obstacles are 2-D shapes in the world frame R_A (mm): circles (`{"circle": {"centre_mm": [x, y],
-"radius_mm": r}}`) and polygons (`{"polygon": {"points_mm": [[x, y], ...]}}`); shapely holds the
-geometry. The base footprint is a rectangle (robot file `base.footprint_mm`: length along the
-heading, width) centred on the base frame's origin. The sensors of the RobuTER: a belt of 24
+Obstacles are the 2-D kinds of momas.control.obstacle_kinds (circles, polygons) in the world frame
+R_A (mm), each giving its shapely geometry (`floor_shape()`). The base footprint is a rectangle
+(robot file `base.footprint_mm`: length along the heading, width) centred on the base frame's origin. The sensors of the RobuTER: a belt of 24
 ultrasonic sensors (every 15 deg around the base, range 3 m) and a laser scanner at the front
 (180 deg, one ray per deg, range 8 m); each ray reports the nearest hit point.
 """
@@ -11,7 +10,6 @@ ultrasonic sensors (every 15 deg around the base, range 3 m) and a laser scanner
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import shapely
@@ -19,9 +17,7 @@ import shapely.ops
 from shapely.geometry import Point, Polygon, box
 from shapely.affinity import rotate, translate
 
-from momas.control.collision import SOLID_KINDS, finite_number as _finite, parse_solid
-from momas.errors import InvalidInput
-from momas.limits import MAX_LENGTH_MM
+from momas.control.obstacle_kinds import FloorObstacle
 
 SONAR_COUNT = 24
 SONAR_RANGE_MM = 3000.0
@@ -30,66 +26,12 @@ LASER_RANGE_MM = 8000.0
 SAFETY_MARGIN_MM = 50.0  # the base agent keeps its footprint this far from every sensed point
 
 
-def parse_obstacles(items: Any) -> tuple[dict, ...]:
-    """Validate the obstacle list of a scenario file (errors name the item and key): the 2-D floor
-    shapes here, the 3-D ones (box, cylinder, sphere) by momas.control.collision.parse_solid."""
-    if not isinstance(items, list):
-        raise InvalidInput("obstacles: must be a list of {circle: ...}, {polygon: ...}, {box: ...}, {cylinder: ...} "
-                           "or {sphere: ...}")
-    out = []
-    for i, item in enumerate(items):
-        where = f"obstacles[{i}]"
-        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon", *SOLID_KINDS):
-            raise InvalidInput(f"{where}: must be {{circle: {{centre_mm, radius_mm}}}}, {{polygon: {{points_mm}}}}, "
-                               "{box: {centre_mm, size_mm, yaw_deg}}, {cylinder: {centre_mm, radius_mm, height_mm}} "
-                               "or {sphere: {centre_mm, radius_mm}}")
-        kind, spec = next(iter(item.items()))
-        if kind in SOLID_KINDS:
-            out.append(parse_solid(where, kind, spec))
-            continue
-        if not isinstance(spec, dict):
-            raise InvalidInput(f"{where}.{kind}: must be a mapping")
-        unknown = [k for k in spec if k not in _FLOOR_KEYS[kind]]
-        if unknown:
-            raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(_FLOOR_KEYS[kind])})")
-        if kind == "circle":
-            centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
-            if not _points([centre]) or not _finite(radius) or not 0 < radius <= MAX_LENGTH_MM:
-                raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
-                                   f"radius_mm in (0, {MAX_LENGTH_MM:g}] mm")
-            out.append({"circle": {"centre_mm": [float(v) for v in centre], "radius_mm": float(radius)}})
-        else:
-            points = spec.get("points_mm")
-            if not isinstance(points, list) or len(points) < 3 or not _points(points):
-                raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y] within "
-                                   f"+-{MAX_LENGTH_MM:g} mm")
-            if not Polygon(points).is_valid:
-                raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
-            out.append({"polygon": {"points_mm": [[float(x), float(y)] for x, y in points]}})
-    return tuple(out)
-
-
-_FLOOR_KEYS = {"circle": ("centre_mm", "radius_mm"), "polygon": ("points_mm",)}
-
-
-def _points(points: list) -> bool:
-    """Every point is [x, y], two finite numbers within +-MAX_LENGTH_MM (mm)."""
-    return all(isinstance(p, list) and len(p) == 2 and all(_finite(v) and abs(v) <= MAX_LENGTH_MM for v in p)
-               for p in points)
-
-
 class ObstacleMap:
-    """The true obstacles (the world, as the simulator knows it)."""
+    """The true obstacles (the world, as the simulator knows it): the 2-D `obstacles` and the base's
+    `footprint_mm` (length along the heading, width)."""
 
-    def __init__(self, obstacles: tuple[dict, ...], footprint_mm: tuple[float, float]):
-        shapes = []
-        for item in obstacles:
-            if "circle" in item:
-                c = item["circle"]
-                shapes.append(Point(c["centre_mm"]).buffer(c["radius_mm"], quad_segs=32))
-            else:
-                shapes.append(Polygon(item["polygon"]["points_mm"]))
-        self.geometry = shapely.union_all(shapes)
+    def __init__(self, obstacles: tuple[FloorObstacle, ...], footprint_mm: tuple[float, float]):
+        self.geometry = shapely.union_all([item.floor_shape() for item in obstacles])
         shapely.prepare(self.geometry)
         self.footprint_mm = footprint_mm
         sonar = np.radians(np.arange(SONAR_COUNT) * 360.0 / SONAR_COUNT)
@@ -124,7 +66,7 @@ class ObstacleMap:
         return points
 
 
-def covering_start(obstacles: tuple[dict, ...], footprint_mm: tuple[float, float],
+def covering_start(obstacles: tuple[FloorObstacle, ...], footprint_mm: tuple[float, float],
                    x_mm: float, y_mm: float, theta_rad: float) -> int | None:
     """The index of the first obstacle that the base footprint overlaps at the pose (x_mm, y_mm,
     theta_rad; world frame), None if it overlaps none: a task whose base starts inside one is refused."""
@@ -144,9 +86,6 @@ def footprint_hits(points_mm: np.ndarray, x_mm: float, y_mm: float, theta_rad: f
     along, across = c * dx + s * dy, -s * dx + c * dy
     return bool(np.any((np.abs(along) <= footprint_mm[0] / 2 + margin_mm)
                        & (np.abs(across) <= footprint_mm[1] / 2 + margin_mm)))
-
-
-
 
 
 GRID_MM = 100.0

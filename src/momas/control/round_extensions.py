@@ -53,6 +53,6 @@ def round_extensions(task: Task, roster: tuple[str, ...], kinematics: Incrementa
 def composition_for(task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics) -> Composition | None:
     """The composed rounds of the `composed` policy (never in thesis mode; position objective, no floor
     obstacles: see control/composition.py), else None."""
-    if task.step_policy != "composed" or task.mode.thesis or task.target_rotation is not None or task.obstacles:
+    if task.step_policy != "composed" or task.mode.thesis or task.target_rotation is not None or task.floor_obstacles:
         return None
     return Composition(kinematics, roster, task_checker(task))

@@ -19,7 +19,8 @@ from typing import Any
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import BASE_AGENT, SUPERVISOR
-from momas.control.obstacles import ObstacleMap, parse_obstacles
+from momas.control.obstacle_kinds import documents, floor_obstacles, parse_obstacles
+from momas.control.obstacles import ObstacleMap
 from momas.control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 TARGET_LOCALISATION = "target-localisation"
@@ -36,8 +37,9 @@ def system_terms(task) -> dict[str, dict[str, Any]]:
     if task.trajectory is not None:
         terms[TARGET_LOCALISATION] = {"trajectory": {key: list(value) if isinstance(value, tuple) else value
                                                      for key, value in dataclasses.asdict(task.trajectory).items()}}
-    if task.obstacles:
-        terms[PERCEPTION] = {"obstacles": list(task.obstacles), "footprint_mm": list(task.model.base.footprint_mm)}
+    if task.floor_obstacles:
+        terms[PERCEPTION] = {"obstacles": documents(task.floor_obstacles),
+                             "footprint_mm": list(task.model.base.footprint_mm)}
     return terms
 
 
@@ -53,7 +55,8 @@ def system_agent_from_terms(name: str, terms: dict[str, Any]) -> TargetLocalisat
             float(t["period_rounds"]), float(t["speed_mm_per_round"]), _triple(t["direction"]), int(t["rounds"])))
     if name == PERCEPTION:
         length_mm, width_mm = terms["footprint_mm"]
-        return PerceptionAgent(ObstacleMap(parse_obstacles(list(terms["obstacles"])), (float(length_mm), float(width_mm))))
+        obstacles = floor_obstacles(parse_obstacles(list(terms["obstacles"])))
+        return PerceptionAgent(ObstacleMap(obstacles, (float(length_mm), float(width_mm))))
     raise ValueError(f"agent: {name!r} is not a system agent ({', '.join(SYSTEM_AGENTS)})")
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from momas.control.modes import Mode
+from momas.control.obstacle_kinds import FloorObstacle, Obstacle, Solid, floor_obstacles, solids
 from momas.control.moves import Footsteps
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
@@ -45,9 +46,18 @@ class Task:
     target_rotation: tuple[tuple[float, ...], ...] | None = None
     orientation_weight_mm_per_deg: float = 0.0
     trajectory: Any = None          # a momas.control.trajectory.Trajectory, or None for a static target
-    obstacles: tuple[dict, ...] = ()  # floor obstacles (control/obstacles.py), world frame
-    solids: tuple[dict, ...] = ()     # 3-D obstacles (control/collision.py), world frame
-    clearance_mm: float = 20.0        # the margin every body keeps to the 3-D obstacles
+    obstacles: tuple[Obstacle, ...] = ()  # every obstacle, in the request's order (control/obstacle_kinds)
+    clearance_mm: float = 20.0            # the margin every body keeps to the 3-D obstacles
+
+    @property
+    def floor_obstacles(self) -> tuple[FloorObstacle, ...]:
+        """The 2-D obstacles, which the base avoids (control/obstacles.py), world frame."""
+        return floor_obstacles(self.obstacles)
+
+    @property
+    def solids(self) -> tuple[Solid, ...]:
+        """The 3-D obstacles, to which every body keeps the clearance (control/collision.py), world frame."""
+        return solids(self.obstacles)
 
 
 @dataclass(frozen=True, slots=True)

@@ -31,6 +31,19 @@ MAX_SHAPE_MM = 1e5  # 100 m: any larger size is a unit slip
 
 
 @dataclass(frozen=True, slots=True)
+class Primitive:
+    """A shape's kind and sizes, without its placement: what a collision library builds (the robot's
+    shapes and the 3-D obstacles alike, momas.control.collision). `kind` in SHAPE_KINDS; a capsule or
+    a cylinder lies along its local z axis, centred on its origin, `length_mm` the length of its
+    axis; a box has full sizes `size_mm`; mm."""
+
+    kind: str
+    radius_mm: float = 0.0
+    length_mm: float = 0.0
+    size_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
 class CollisionShape:
     """One collision shape: `kind` in SHAPE_KINDS, attached to chain-frame index `frame` (see the
     module docstring) at `pose_mm` (4x4 rows, translation mm); sizes in mm."""
@@ -45,6 +58,11 @@ class CollisionShape:
 
     def pose(self) -> np.ndarray:
         return np.array(self.pose_mm)
+
+    @property
+    def primitive(self) -> Primitive:
+        """The shape's kind and sizes (mm), without its placement."""
+        return Primitive(self.kind, self.radius_mm, self.length_mm, self.size_mm)
 
     @property
     def extent_mm(self) -> float:

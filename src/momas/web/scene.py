@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from momas.control.modes import Mode
+from momas.control.obstacle_kinds import documents
 from momas.control.task import Task
 from momas.robot.kinematics import chain_frame_poses
 from momas.robot.model import RobotModel
@@ -43,7 +44,7 @@ def task_world(task: Task) -> dict[str, Any]:
         rounds = min(task.trajectory.rounds, task.max_rounds)
         picked = thin_indices(rounds + 1, TARGET_PATH_POINTS)
         path = [[round(v, 2) for v in task.trajectory.target_mm(r)] for r in picked]
-    return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": [*task.obstacles, *task.solids],
+    return {"target_mm": list(task.target_mm), "target_path_mm": path, "obstacles": documents((*task.floor_obstacles, *task.solids)),
             "footprint_mm": list(task.model.base.footprint_mm)}
 
 

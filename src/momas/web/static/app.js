@@ -125,7 +125,7 @@ function formObstacles() {
   if (!text) return [];
   let obstacles;
   try { obstacles = JSON.parse(text); } catch (e) { throw new Error(`obstacles: not valid JSON (${e.message})`); }
-  if (!Array.isArray(obstacles)) throw new Error('obstacles: must be a JSON list of {"circle": ...}, {"polygon": ...}, {"box": ...}, {"cylinder": ...} or {"sphere": ...}');
+  if (!Array.isArray(obstacles)) throw new Error('obstacles: must be a JSON list of {"circle": ...}, {"polygon": ...}, {"box": ...}, {"cylinder": ...}, {"sphere": ...} or {"capsule": ...}');
   return obstacles;
 }
 

@@ -1,7 +1,7 @@
 // The form's floor map: a top view (world frame R_A, x right, y up, mm) of the obstacles being typed,
 // the base footprint at the initial pose and the target, before the task starts. With the "pillar"
 // tool a click adds a circular obstacle there; with the "polygon" tool clicks add corners (drawn
-// dashed) until closePolygon(). The obstacles in space (boxes, vertical cylinders, spheres: the 3-D
+// dashed) until closePolygon(). The obstacles in space (boxes, vertical cylinders, spheres, capsules: the 3-D
 // ones, which the robot's every body must clear by clearance_mm) are drawn by their outline on the
 // floor, lighter and dashed.
 const PAD_MM = 800, MIN_HALF_MM = 2500, CLICK_RADIUS_MM = 300;
@@ -26,6 +26,14 @@ export function floorOutline(item) {
       return [cx + u * Math.cos(yaw) - v * Math.sin(yaw), cy + u * Math.sin(yaw) + v * Math.cos(yaw)];
     });
     return { points, solid: true };
+  }
+  const capsule = item.capsule;
+  if (capsule && isPoint(capsule.a_mm, 2) && isPoint(capsule.b_mm, 2) && capsule.radius_mm > 0) {  // a stadium
+    const [ax, ay] = capsule.a_mm, [bx, by] = capsule.b_mm, r = capsule.radius_mm;
+    const heading = Math.atan2(by - ay, bx - ax);
+    const arc = (x, y, from) => Array.from({ length: 9 }, (_, k) => [x + r * Math.cos(from + (k * Math.PI) / 8),
+      y + r * Math.sin(from + (k * Math.PI) / 8)]);
+    return { points: [...arc(bx, by, heading - Math.PI / 2), ...arc(ax, ay, heading + Math.PI / 2)], solid: true };
   }
   return null;
 }

@@ -23,7 +23,7 @@ const LIVE_GAP_MS = [16, 1000];  // the least and the most time between two live
 const MAX_PATH_POINTS = 2048;  // the effector's and the base's paths: at most this many points each
 
 /** The obstacles of a task (scenario-file form, mm) as meshes: circles as cylinders, polygons extruded;
- * 3-D boxes, cylinders and spheres as they are. */
+ * 3-D boxes, cylinders, spheres and capsules as they are. */
 function obstacleMeshes(obstacles) {
   const group = new THREE.Group();
   const material = new THREE.MeshStandardMaterial({ color: OBSTACLE_COLOR, roughness: 0.7, transparent: true, opacity: 0.9 });
@@ -47,6 +47,13 @@ function obstacleMeshes(obstacles) {
     } else if (item.sphere) {
       geometry = new THREE.SphereGeometry(item.sphere.radius_mm * MM, 32, 16);
       geometry.translate(...item.sphere.centre_mm.map((v) => v * MM));
+    } else if (item.capsule) {  // along its axis from a_mm to b_mm (three.js's capsule lies along y)
+      const a = new THREE.Vector3(...item.capsule.a_mm).multiplyScalar(MM);
+      const axis = new THREE.Vector3(...item.capsule.b_mm).multiplyScalar(MM).sub(a);
+      geometry = new THREE.CapsuleGeometry(item.capsule.radius_mm * MM, axis.length(), 8, 32);
+      const turn = new THREE.Quaternion().setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.clone().normalize());
+      geometry.applyQuaternion(turn);
+      geometry.translate(...a.addScaledVector(axis, 0.5).toArray());
     } else {
       const shape = new THREE.Shape(item.polygon.points_mm.map(([x, y]) => new THREE.Vector2(x * MM, y * MM)));
       geometry = new THREE.ExtrudeGeometry(shape, { depth: OBSTACLE_HEIGHT_M, bevelEnabled: false });  // along +z

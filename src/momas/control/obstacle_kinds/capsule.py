@@ -1,0 +1,50 @@
+"""A capsule in space (3-D: every body of the robot keeps the clearance to it):
+`{"capsule": {"a_mm": [x, y, z], "b_mm": [x, y, z], "radius_mm": r}}`, world frame R_A, mm: the points
+within `radius_mm` of the segment from `a_mm` to `b_mm` (a bar, a pipe, a rail), in any direction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from momas.control.obstacle_kinds.fields import POINT_3D, SIZE, point_3d, size
+from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
+from momas.robot.geometry import Primitive
+from momas.robot.transforms import translation, z_to_axis
+
+
+@dataclass(frozen=True, slots=True)
+class Capsule:
+    """A capsule: the two ends of its axis and its radius, mm (a segment shorter than MIN_SIZE_MM is a sphere)."""
+
+    KIND: ClassVar[str] = "capsule"
+    NOUN: ClassVar[str] = "capsules"
+    DIMENSION: ClassVar[int] = 3
+    PROPERTIES: ClassVar[dict[str, Any]] = {"a_mm": POINT_3D, "b_mm": POINT_3D, "radius_mm": SIZE}
+    REQUIRED: ClassVar[tuple[str, ...]] = ("a_mm", "b_mm", "radius_mm")
+
+    a_mm: tuple[float, float, float]
+    b_mm: tuple[float, float, float]
+    radius_mm: float
+
+    @classmethod
+    def parse(cls, where: str, spec: dict[str, Any]) -> Capsule:
+        """The capsule of a mapping with known keys; InvalidInput names `where` (e.g. "obstacles[0]") and the key."""
+        within = f"within +-{MAX_LENGTH_MM:g} mm"
+        return cls(point_3d(where, "capsule", "a_mm", spec, within),  # type: ignore[arg-type]
+                   point_3d(where, "capsule", "b_mm", spec, within), size(where, "capsule", "radius_mm", spec))
+
+    def document(self) -> dict[str, Any]:
+        return {"capsule": {"a_mm": list(self.a_mm), "b_mm": list(self.b_mm), "radius_mm": self.radius_mm}}
+
+    def solid(self) -> tuple[Primitive, np.ndarray]:
+        """(the capsule's primitive, its 4x4 pose in the world frame, mm): the primitive's z axis from
+        a_mm to b_mm, its origin half-way."""
+        a, b = np.array(self.a_mm), np.array(self.b_mm)
+        axis = b - a
+        length = float(np.linalg.norm(axis))
+        if length < MIN_SIZE_MM:
+            return Primitive("sphere", self.radius_mm), translation(*a)
+        return Primitive("capsule", self.radius_mm, length), translation(*((a + b) / 2)) @ z_to_axis(axis / length)
