@@ -25,6 +25,7 @@ key is optional except a target (`target_mm`, or `scenario: N` for a thesis scen
       - circle: {centre_mm: [2000, 0], radius_mm: 300}
       - polygon: {points_mm: [[1000, 500], [1500, 500], [1500, 900]]}
       - box: {centre_mm: [1250, 0, 360], size_mm: [500, 1000, 720], yaw_deg: 0}
+      - capsule: {a_mm: [1050, -1000, 300], b_mm: [1050, 1000, 300], radius_mm: 100}
     clearance_mm: 20                     # the margin every body keeps to the 3-D obstacles
 
 A bad file gets one error naming the file and the key. `load_scenario_file` checks each key

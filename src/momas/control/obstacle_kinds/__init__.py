@@ -6,7 +6,7 @@ kind's class states:
 - KIND (the JSON key), NOUN (the schema's help text), DIMENSION: 2 for a floor shape (the base
   avoids it: control/obstacles.py), 3 for a solid in space (every body of the robot keeps the
   clearance to it: control/collision.py);
-- PROPERTIES (its keys, in order, with the JSON Schema of each value) and REQUIRED;
+- PROPERTIES (its keys, in order, with the JSON Schema of each value), REQUIRED and one EXAMPLE;
 - `parse(where, spec)` (a mapping of known keys; InvalidInput "where.kind.key: why, the range") and
   `document()` (back to the JSON form, numbers as floats: what the messages carry);
 - a 2-D kind `floor_shape()` (shapely, world frame, mm); a 3-D kind `solid()`, its

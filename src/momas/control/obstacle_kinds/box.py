@@ -25,6 +25,7 @@ class Box:
     DIMENSION: ClassVar[int] = 3
     PROPERTIES: ClassVar[dict[str, Any]] = {"centre_mm": POINT_3D, "size_mm": SIZES_3D, "yaw_deg": YAW}
     REQUIRED: ClassVar[tuple[str, ...]] = ("centre_mm", "size_mm")
+    EXAMPLE: ClassVar[dict[str, Any]] = {"centre_mm": [1250, 0, 360], "size_mm": [500, 1000, 720], "yaw_deg": 0}
 
     centre_mm: tuple[float, float, float]
     size_mm: tuple[float, float, float]

@@ -24,6 +24,7 @@ class Capsule:
     DIMENSION: ClassVar[int] = 3
     PROPERTIES: ClassVar[dict[str, Any]] = {"a_mm": POINT_3D, "b_mm": POINT_3D, "radius_mm": SIZE}
     REQUIRED: ClassVar[tuple[str, ...]] = ("a_mm", "b_mm", "radius_mm")
+    EXAMPLE: ClassVar[dict[str, Any]] = {"a_mm": [1050, -1000, 300], "b_mm": [1050, 1000, 300], "radius_mm": 100}
 
     a_mm: tuple[float, float, float]
     b_mm: tuple[float, float, float]

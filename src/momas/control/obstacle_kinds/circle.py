@@ -22,6 +22,7 @@ class Circle:
     DIMENSION: ClassVar[int] = 2
     PROPERTIES: ClassVar[dict[str, Any]] = {"centre_mm": POINT_2D, "radius_mm": LENGTH}
     REQUIRED: ClassVar[tuple[str, ...]] = ("centre_mm", "radius_mm")
+    EXAMPLE: ClassVar[dict[str, Any]] = {"centre_mm": [2000, 0], "radius_mm": 300}
 
     centre_mm: tuple[float, float]
     radius_mm: float

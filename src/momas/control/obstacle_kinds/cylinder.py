@@ -22,6 +22,7 @@ class Cylinder:
     DIMENSION: ClassVar[int] = 3
     PROPERTIES: ClassVar[dict[str, Any]] = {"centre_mm": POINT_3D, "radius_mm": SIZE, "height_mm": SIZE}
     REQUIRED: ClassVar[tuple[str, ...]] = ("centre_mm", "radius_mm", "height_mm")
+    EXAMPLE: ClassVar[dict[str, Any]] = {"centre_mm": [0, 1500, 500], "radius_mm": 200, "height_mm": 1000}
 
     centre_mm: tuple[float, float, float]
     radius_mm: float

@@ -22,6 +22,7 @@ class Polygon:
     DIMENSION: ClassVar[int] = 2
     PROPERTIES: ClassVar[dict[str, Any]] = {"points_mm": POLYGON_2D}
     REQUIRED: ClassVar[tuple[str, ...]] = ("points_mm",)
+    EXAMPLE: ClassVar[dict[str, Any]] = {"points_mm": [[1000, 500], [1500, 500], [1500, 900]]}
 
     points_mm: tuple[tuple[float, float], ...]
 

@@ -21,6 +21,7 @@ class Sphere:
     DIMENSION: ClassVar[int] = 3
     PROPERTIES: ClassVar[dict[str, Any]] = {"centre_mm": POINT_3D, "radius_mm": SIZE}
     REQUIRED: ClassVar[tuple[str, ...]] = ("centre_mm", "radius_mm")
+    EXAMPLE: ClassVar[dict[str, Any]] = {"centre_mm": [800, -600, 1200], "radius_mm": 150}
 
     centre_mm: tuple[float, float, float]
     radius_mm: float
