@@ -144,6 +144,20 @@ def test_a_capsule_lies_along_its_axis_whichever_way_it_points(direction):
     assert 0 < along <= spheres <= along + 0.01
 
 
+def test_a_capsule_with_coincident_ends_is_a_sphere():
+    from momas.control.collision import CollisionChecker
+    from momas.control.obstacle_kinds import parse_obstacles
+    from momas.robot.catalog import load_robot
+
+    model = load_robot("robuter_ulm")
+    key = (0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0)
+    point = [900.0, 300.0, 1000.0]
+    capsule, sphere = parse_obstacles([{"capsule": {"a_mm": point, "b_mm": point, "radius_mm": 80}},
+                                       {"sphere": {"centre_mm": point, "radius_mm": 80}}])
+    assert (CollisionChecker(model, (capsule,), 0.0).distances_mm(key)
+            == CollisionChecker(model, (sphere,), 0.0).distances_mm(key))
+
+
 @pytest.mark.parametrize("capsule, message", [
     ({"a_mm": [0, 0], "b_mm": [1, 2, 3], "radius_mm": 5},
      "obstacles[0].capsule.a_mm: must be three finite numbers [x, y, z] within +-100000 mm"),

@@ -10,14 +10,14 @@ from typing import Any, ClassVar
 import numpy as np
 
 from momas.control.obstacle_kinds.fields import POINT_3D, SIZE, point_3d, size
-from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
-from momas.robot.geometry import Primitive
-from momas.robot.transforms import translation, z_to_axis
+from momas.limits import MAX_LENGTH_MM
+from momas.robot.geometry import Primitive, segment_shape
+from momas.robot.transforms import translation
 
 
 @dataclass(frozen=True, slots=True)
 class Capsule:
-    """A capsule: the two ends of its axis and its radius, mm (a segment shorter than MIN_SIZE_MM is a sphere)."""
+    """A capsule: the two ends of its axis and its radius, mm (coincident ends: a sphere)."""
 
     KIND: ClassVar[str] = "capsule"
     NOUN: ClassVar[str] = "capsules"
@@ -42,10 +42,7 @@ class Capsule:
 
     def solid(self) -> tuple[Primitive, np.ndarray]:
         """(the capsule's primitive, its 4x4 pose in the world frame, mm): the primitive's z axis from
-        a_mm to b_mm, its origin half-way."""
-        a, b = np.array(self.a_mm), np.array(self.b_mm)
-        axis = b - a
-        length = float(np.linalg.norm(axis))
-        if length < MIN_SIZE_MM:
-            return Primitive("sphere", self.radius_mm), translation(*a)
-        return Primitive("capsule", self.radius_mm, length), translation(*((a + b) / 2)) @ z_to_axis(axis / length)
+        a_mm to b_mm, its origin half-way (the robot's link capsules are placed the same way)."""
+        a = np.array(self.a_mm)
+        shape = segment_shape("capsule", "capsule", 0, np.array(self.b_mm) - a, self.radius_mm)
+        return shape.primitive, translation(*a) @ shape.pose()
