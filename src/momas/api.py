@@ -57,26 +57,26 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     target, base, joints = request.target_mm, request.base, request.joints_deg
     if request.scenario is not None:
         if request.target_mm is not None:
-            raise InvalidInput("scenario: give either a scenario or a target, not both")
+            raise InvalidInput("scenario", "give either a scenario or a target, not both")
         scenario = thesis_scenario(request.scenario)
         target = scenario.target_mm
         base = base if base is not None else scenario.base
         joints = joints if joints is not None else _scenario_joints(scenario, model)
     elif target is None:
-        raise InvalidInput("target_mm: give a scenario (1..5) or a target X,Y,Z in mm")
+        raise InvalidInput("target_mm", "give a scenario (1..5) or a target X,Y,Z in mm")
     base = base if base is not None else (0.0, 0.0, 0.0)
     joints = tuple(joints) if joints is not None else (0.0,) * n
     steps = request.steps
     initial = initial_state(model, mode, base, joints)
     if request.fail_base and not model.base.mobile:
-        raise InvalidInput(f"fail_base: robot {model.name} has a fixed base (no base agent)")
+        raise InvalidInput("fail_base", f"robot {model.name} has a fixed base (no base agent)")
     for j in request.fail_joints:
         if j > n:
-            raise InvalidInput(f"fail_joints: joint numbers must be integers in 1..{n}, got {j!r}")
+            raise InvalidInput("fail_joints", f"joint numbers must be integers in 1..{n}, got {j!r}")
     failed = {j - 1 for j in request.fail_joints}
     if len(failed) == n and (request.fail_base or not model.base.mobile) and request.fault_at_round is None:
         broken = "every joint and the base are" if model.base.mobile else "every joint is (the base is fixed)"
-        raise InvalidInput(f"fail_joints: {broken} broken from the start: nothing can move (leave one part "
+        raise InvalidInput("fail_joints", f"{broken} broken from the start: nothing can move (leave one part "
                            "working, or give fault_at_round)")
     extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
                              model.prismatic_joints)
@@ -103,11 +103,11 @@ def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tupl
     """The initial state from surface units (base x, y mm and heading; joints deg, mm if prismatic),
     each joint within its limits (InvalidInput "joints_deg: ..." otherwise)."""
     if len(joints) != model.n_joints:
-        raise InvalidInput(f"joints_deg: expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
+        raise InvalidInput("joints_deg", f"expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
         lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput(f"joints_deg: q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+            raise InvalidInput("joints_deg", f"q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
     return RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
                       tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
@@ -122,7 +122,7 @@ def _check_start_is_free(obstacles: list[dict], model: RobotModel, mode, base: t
         index = planar[hit][0]
         length, width = model.base.footprint_mm
         unit = "deg" if mode.theta_unit == "deg" else "(thesis units)"
-        raise InvalidInput(f"obstacles[{index}]: covers the robot's start (its {length:g} x {width:g} mm base at "
+        raise InvalidInput(f"obstacles[{index}]", f"covers the robot's start (its {length:g} x {width:g} mm base at "
                            f"x {base[0]:g} mm, y {base[1]:g} mm, theta {base[2]:g} {unit}): move the obstacle or the base")
 
 
@@ -135,7 +135,7 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
         return scenario.joints_deg
     if not any(scenario.joints_deg):
         return (0.0,) * model.n_joints
-    raise InvalidInput(f"joints_deg: scenario {scenario.number}'s initial joints are for 6 joints; robot "
+    raise InvalidInput("joints_deg", f"scenario {scenario.number}'s initial joints are for 6 joints; robot "
                        f"{model.name} has {model.n_joints}: give --joints")
 
 
@@ -148,12 +148,12 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
         minimum = request.min_steps if request.min_steps is not None else DEFAULT_MIN_STEPS
         for name, low, high in zip(("joint", "base translation", "base rotation"), minimum, steps):
             if not 0 < low <= high:
-                raise InvalidInput(f"min_steps: the {name} step must be in (0, {high:g}] (the step), got {low:g}")
+                raise InvalidInput("min_steps", f"the {name} step must be in (0, {high:g}] (the step), got {low:g}")
         extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]),
                                         prismatic)
     if request.fault_at_round is not None or request.silent_fault:
         if not has_faults:
-            raise InvalidInput("fault_at_round: name the broken parts with fail_joints and/or fail_base")
+            raise InvalidInput("fault_at_round", "name the broken parts with fail_joints and/or fail_base")
         if request.fault_at_round is not None:
             extras["fault_round"] = request.fault_at_round
         extras["silent_fault"] = request.silent_fault
@@ -165,7 +165,7 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
     if request.trajectory is not None:
         extras["trajectory"] = parse_trajectory(request.trajectory, dict(request.trajectory_params or {}), target)
     elif request.trajectory_params:
-        raise InvalidInput("trajectory_params: give a trajectory (line, zigzag, circle, sine) too")
+        raise InvalidInput("trajectory_params", "give a trajectory (line, zigzag, circle, sine) too")
     if request.obstacles:
         obstacles = parse_obstacles(list(request.obstacles))
         extras["obstacles"] = tuple(o for o in obstacles if not is_solid(o))
@@ -180,10 +180,10 @@ def _check_initial_clearance(task: Task) -> None:
     if checker is not None:
         obstacle_mm, own_mm = checker.distances_mm(task.initial.key())
         if obstacle_mm < task.clearance_mm:
-            raise InvalidInput(f"obstacles: the initial state is {obstacle_mm:.1f} mm from an obstacle, closer than "
+            raise InvalidInput("obstacles", f"the initial state is {obstacle_mm:.1f} mm from an obstacle, closer than "
                                f"clearance_mm {task.clearance_mm:g} mm: move the robot or the obstacle")
         if own_mm < 0:
-            raise InvalidInput("joints_deg: the initial joints bring two bodies of the robot into contact")
+            raise InvalidInput("joints_deg", "the initial joints bring two bodies of the robot into contact")
 
 
 def build_agents(task: Task, robot: RobotBackend | None = None,
@@ -221,7 +221,7 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     options = options or RuntimeOptions()
     check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
-        raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
+        raise InvalidInput("xmpp", "an XMPP server is only used with the spade runtime")
     robot = make_robot(robot_backend, task)
     try:
         if runtime == "direct":

@@ -138,10 +138,10 @@ def contractors(xmpp: str | None, deployment: str | None):
         if time.monotonic() >= deadline:
             break
     if up:
-        raise InvalidInput("agents: " + ", ".join(row["agent"] for row in up) + " already served elsewhere, "
+        raise InvalidInput("agents", ", ".join(row["agent"] for row in up) + " already served elsewhere, "
                            "the others not: serve all of " + ",".join(roster) + " or none")
     if not servable:
-        raise PlatformError(f"agents: {', '.join(roster)} not served after {AGENTS_START_S:g} s, and this "
+        raise PlatformError("agents", f"{', '.join(roster)} not served after {AGENTS_START_S:g} s, and this "
                             "deployment does not hold their accounts: start `momas agents` where they are")
     with tempfile.TemporaryFile(mode="w+") as errors:  # the child's reason if it does not start
         child = subprocess.Popen([sys.executable, "-m", "momas", "agents", "--agents", ",".join(roster), "--xmpp", xmpp,
@@ -155,7 +155,7 @@ def contractors(xmpp: str | None, deployment: str | None):
                     code = None
                 errors.seek(0)
                 why = (errors.read().strip().splitlines() or ["no message"])[-1]
-                raise PlatformError(f"agents: the `momas agents` process for the load did not start "
+                raise PlatformError("agents", "the `momas agents` process for the load did not start "
                                     f"(exit {code}: {why})")
             yield {"where": "one child process (momas agents)", "pids": [child.pid]}
         finally:
@@ -241,7 +241,7 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
     seconds of search (the answer is then the best found, and says the search was cut short)."""
     check_load_args(None, rounds)
     if not 0 < budget_s <= 86_400:
-        raise InvalidInput(f"search_budget_s: must be a number in (0, 86400] s, got {budget_s:g}")
+        raise InvalidInput("search_budget_s", f"must be a number in (0, 86400] s, got {budget_s:g}")
     runs: list[dict] = []
 
     def holds(tasks: int) -> bool:
@@ -280,6 +280,6 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
 
 def check_load_args(tasks: int | None, rounds: int) -> None:
     if tasks is not None and not 1 <= tasks <= MAX_CONCURRENT_TASKS:
-        raise InvalidInput(f"concurrent_tasks: must be an integer in 1..{MAX_CONCURRENT_TASKS}, got {tasks}")
+        raise InvalidInput("concurrent_tasks", f"must be an integer in 1..{MAX_CONCURRENT_TASKS}, got {tasks}")
     if not 1 <= rounds <= MAX_LOAD_ROUNDS:
-        raise InvalidInput(f"rounds: must be an integer in 1..{MAX_LOAD_ROUNDS}, got {rounds}")
+        raise InvalidInput("rounds", f"must be an integer in 1..{MAX_LOAD_ROUNDS}, got {rounds}")

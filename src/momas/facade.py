@@ -93,7 +93,7 @@ class RunResult(TaskResult):
         from momas.present.run_figures import RUN_FIGURES, run_figure, run_title, trace_columns
 
         if name not in RUN_FIGURES:
-            raise InvalidInput(f"name: must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
+            raise InvalidInput("name", f"must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
         return run_figure(trace_columns(self), name, title or run_title(self.task))
 
 
@@ -135,7 +135,7 @@ class Controller:
     def __init__(self, robot: str = DEFAULT_ROBOT, **fields: Any):
         given = sorted(set(fields) & set(_PER_TARGET_FIELDS))
         if given:
-            raise InvalidInput(f"{given[0]}: a Controller takes the target in solve(target_mm); "
+            raise InvalidInput(given[0], "a Controller takes the target in solve(target_mm); "
                                f"not allowed: {', '.join(_PER_TARGET_FIELDS)}")
         self.request = TaskRequest(robot=robot, target_mm=(0.0, 0.0, 0.0), **fields)
         self.task = resolve(self.request)
@@ -148,7 +148,7 @@ class Controller:
         target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
         if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                         for v in target):
-            raise InvalidInput(f"target_mm: must be 3 finite numbers (mm), got {target_mm!r}")
+            raise InvalidInput("target_mm", f"must be 3 finite numbers (mm), got {target_mm!r}")
         task = self.task
         initial = task.initial
         if base is not None or joints_deg is not None:

@@ -44,9 +44,9 @@ def random_configurations(model: RobotModel, samples: int, seed: int) -> tuple[n
 def validate_fk(model: RobotModel, against: str, samples: int = 200, seed: int = 0) -> dict[str, Any]:
     """Compare our effector positions with library `against` over `samples` configurations."""
     if against not in AGAINST:
-        raise InvalidInput(f"against: must be one of {', '.join(AGAINST)}, got {against!r}")
+        raise InvalidInput("against", f"must be one of {', '.join(AGAINST)}, got {against!r}")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise InvalidInput(f"samples: must be an integer >= 1, got {samples!r}")
+        raise InvalidInput("samples", f"must be an integer >= 1, got {samples!r}")
     require({"rtb": "roboticstoolbox"}.get(against, against), "against")
     bases, joints = random_configurations(model, samples, seed)
     ours_mm = effector_poses(model, bases, joints)[:, :3, 3]

@@ -16,20 +16,20 @@ def read_text_file(path: str | Path, field: str, error: type[InvalidInput] = Inv
                    limit_bytes: int | None = None) -> str:
     """The UTF-8 text of the file at `path`, reading at most `limit_bytes` + 1 bytes whatever the
     file is (a device, a pipe, a growing file); `limit_bytes` defaults to momas.limits.max_file_bytes().
-    A file that cannot be read, is over the limit or is not UTF-8 text is `error("field: PATH: why")`,
+    A file that cannot be read, is over the limit or is not UTF-8 text is `error(field, "PATH: why")`,
     one line (the byte offset of the first bad byte, from 0)."""
     limit = max_file_bytes() if limit_bytes is None else limit_bytes
     try:
         with open(path, "rb") as stream:
             data = stream.read(limit + 1)
     except OSError as exc:
-        raise error(f"{field}: cannot read {path}: {exc.strerror or exc}") from None
+        raise error(field, f"cannot read {path}: {exc.strerror or exc}") from None
     if len(data) > limit:
-        raise error(str(file_too_large(field, path, limit))) from None
+        raise file_too_large(field, path, limit, error) from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise error(f"{field}: {path}: not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})") from None
+        raise error(field, f"{path}: not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})") from None
 
 
 class _UserYamlLoader(yaml.SafeLoader):
@@ -94,19 +94,20 @@ def _refused(mark_holder, why: str) -> _Refused:
     return _Refused(f"line {mark.line + 1}: {why}")
 
 
-def load_yaml(text: str, source: str, error: type[InvalidInput] = InvalidInput):
+def load_yaml(text: str, source: str, error: type[InvalidInput] = InvalidInput, given_by: str | None = None):
     """The data of the YAML document `text` (a user's file, named `source` in errors), read by
-    _UserYamlLoader; anything it refuses, or any YAML error, is `error("source: line N: why")`, one line."""
+    _UserYamlLoader; anything it refuses, or any YAML error, is `error` about the whole file `source`
+    (named by the field `given_by`, if any): "given_by: source: line N: why", one line."""
     loader = _UserYamlLoader(text)
     try:
         return loader.get_single_data()
     except _Refused as exc:
-        raise error(f"{source}: {exc}") from None
+        raise error(None, str(exc)).in_file(source, given_by) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}: " if mark is not None else ""
-        raise error(f"{source}: not valid YAML: {where}{exc.problem or exc.context}") from None
+        raise error(None, f"not valid YAML: {where}{exc.problem or exc.context}").in_file(source, given_by) from None
     except yaml.YAMLError as exc:
-        raise error(f"{source}: not valid YAML ({exc.__class__.__name__})") from None
+        raise error(None, f"not valid YAML ({exc.__class__.__name__})").in_file(source, given_by) from None
     finally:
         loader.dispose()

@@ -98,24 +98,24 @@ def _fsync_folder(folder: Path) -> None:
 def check_output_path(field: str, path: str | Path) -> None:
     """Refuse, before any work, an output path that cannot be written: empty, not a regular file
     (a folder, a device), in a missing folder or in one this process cannot write.
-    InvalidInput("field: why")."""
+    InvalidInput("field", "why")."""
     text = str(path)
     if not text:
-        raise InvalidInput(f"{field}: the path is empty")
+        raise InvalidInput(field, "the path is empty")
     target = Path(text)
     if target.exists() and not target.is_file():
-        raise InvalidInput(f"{field}: {text} is {'a folder' if target.is_dir() else 'not a regular file'}")
+        raise InvalidInput(field, f"{text} is {'a folder' if target.is_dir() else 'not a regular file'}")
     folder = target.resolve().parent
     if not folder.is_dir():
-        raise InvalidInput(f"{field}: the folder {folder} does not exist")
+        raise InvalidInput(field, f"the folder {folder} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise InvalidInput(f"{field}: cannot write in the folder {folder}: permission denied")
+        raise InvalidInput(field, f"cannot write in the folder {folder}: permission denied")
 
 
 def output_error(field: str, path: str | Path, exc: OSError) -> InvalidInput:
     """An OSError met writing output file `path` as one line naming the field ("trace: cannot write
     t.tsv: No space left on device")."""
-    return InvalidInput(f"{field}: cannot write {path}: {exc.strerror or exc}")
+    return InvalidInput(field, f"cannot write {path}: {exc.strerror or exc}")
 
 
 def sweep_stale_temp_files(folder: str | Path, name: str | None = None) -> list[Path]:

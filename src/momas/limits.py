@@ -23,7 +23,7 @@ or one file cannot exhaust the machine:
   expand to billions of nodes), no duplicate keys, nesting at most MAX_YAML_DEPTH deep, integers
   at most MAX_INTEGER_DIGITS digits.
 
-Errors are InvalidInput("field: why, the limit"): exit 2 on the command line, 413 / 422 on the web.
+Errors are InvalidInput("field", "why, the limit"): exit 2 on the command line, 413 / 422 on the web.
 """
 
 from __future__ import annotations
@@ -61,14 +61,14 @@ def max_file_bytes() -> int:
     if text is None:
         return DEFAULT_MAX_FILE_BYTES
     if not text.isascii() or not text.isdigit() or int(text) < 1:
-        raise InvalidInput(f"{MAX_FILE_BYTES_ENV}: must be an integer >= 1 (bytes), got {text!r}")
+        raise InvalidInput(MAX_FILE_BYTES_ENV, f"must be an integer >= 1 (bytes), got {text!r}")
     return int(text)
 
 
-def file_too_large(field: str, path: str | Path, limit: int) -> InvalidInput:
+def file_too_large(field: str, path: str | Path, limit: int, error: type[InvalidInput] = InvalidInput) -> InvalidInput:
     """The error for a file over the size limit, naming the field, the file and how to raise the limit."""
-    return InvalidInput(f"{field}: {path} is larger than the limit of {limit} bytes "
-                        f"(set {MAX_FILE_BYTES_ENV} to raise it)")
+    return error(field, f"{path} is larger than the limit of {limit} bytes "
+                 f"(set {MAX_FILE_BYTES_ENV} to raise it)")
 
 
 def check_file_size(field: str, path: str | Path) -> None:

@@ -45,7 +45,7 @@ def missing_extra(command: str, error: ImportError) -> MissingExtra | None:
     if module not in MODULE_EXTRAS:
         return None
     extra = COMMAND_EXTRAS.get(command, MODULE_EXTRAS[module])
-    return MissingExtra(f"momas {command} needs the {extra} extra: pip install 'momas[{extra}]'")
+    return MissingExtra(None, f"momas {command} needs the {extra} extra: pip install 'momas[{extra}]'")
 
 
 def require(module: str, field: str) -> None:
@@ -54,5 +54,5 @@ def require(module: str, field: str) -> None:
         importlib.import_module(module)
     except ImportError:
         extra = MODULE_EXTRAS.get(module, "sim")
-        raise InvalidInput(f"{field}: needs the Python package {PIP_NAMES.get(module, module)} "
+        raise InvalidInput(field, f"needs the Python package {PIP_NAMES.get(module, module)} "
                            f"(pip install 'momas[{extra}]')") from None

@@ -42,10 +42,10 @@ def result_json(result: TaskResult) -> dict[str, Any]:
 
 
 def check_finite(value: Any, where: str = "result") -> None:
-    """InvalidInput("result: FIELD is not a finite number ...") for the first NaN or infinity in `value`."""
+    """InvalidInput("result.FIELD", "is not a finite number ...") for the first NaN or infinity in `value`."""
     if isinstance(value, float):
         if not math.isfinite(value):
-            raise InvalidInput(f"{where}: is not a finite number ({value}): an input is out of any sensible range "
+            raise InvalidInput(where, f"is not a finite number ({value}): an input is out of any sensible range "
                                "(positions within a few metres, finite sizes)")
     elif isinstance(value, dict):
         for key, item in value.items():

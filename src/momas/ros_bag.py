@@ -54,7 +54,7 @@ TOPICS = {"/joint_states": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TF
 def check_bag_path(path: str | Path) -> None:
     """Refuse, before the run, a bag folder that exists already or cannot be made (InvalidInput)."""
     if Path(path).exists():
-        raise InvalidInput(f"rosbag: {path} exists already (a bag is a new folder: remove it or name another)")
+        raise InvalidInput("rosbag", f"{path} exists already (a bag is a new folder: remove it or name another)")
     check_output_path("rosbag", path)
 
 
@@ -82,7 +82,7 @@ class RunRecorder:
 
 def write_bag(path: str | Path, task, rows, recorder: RunRecorder, trajectory=None) -> dict:
     """Write the bag of a finished run (trace `rows`: every TraceRow in order) at `path`; returns
-    {"path", "storage", "messages": {topic: count}}. InvalidInput("rosbag: ...") if it cannot be written."""
+    {"path", "storage", "messages": {topic: count}}. InvalidInput("rosbag", "...") if it cannot be written."""
     require("rosbags", "rosbag")
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore

@@ -34,11 +34,10 @@ trajectories) are momas.api.resolve's, and `scenario_file_error` names the key o
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Any
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, split_field
 from momas.input_files import load_yaml, read_text_file
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import FIELDS, TaskRequest
@@ -55,17 +54,16 @@ _NESTED = {field for nest in FILE_SPELLINGS.values() for field, _ in nest.values
 KEYS = tuple(dict.fromkeys([*(f for f in FIELDS if f not in _NESTED or f in FILE_SPELLINGS), *FILE_SPELLINGS]))
 _FILE_KEY = {field: f"{nest}.{key}" if key != "*" else nest
              for nest, spelling in FILE_SPELLINGS.items() for key, (field, index) in spelling.items() if index is None}
-_FIELD = re.compile(r"^([a-z_]+)")
 
 
 def load_scenario_file(path: str | Path) -> TaskRequest:
     """The task of a scenario file, each key checked against the task schema; InvalidInput names the
     file and the key."""
     source = str(path)
-    data = load_yaml(read_text_file(path, "scenario_file"), f"scenario_file: {source}")
+    data = load_yaml(read_text_file(path, "scenario_file"), source, given_by="scenario_file")
 
     def fail(key: str, why: str) -> InvalidInput:
-        return InvalidInput(f"scenario_file: {source}: {key}: {why}")
+        return InvalidInput(key, why).in_file(source, "scenario_file")
 
     if not isinstance(data, dict):
         raise fail("<top>", "must be a mapping of keys to values")
@@ -122,6 +120,10 @@ def file_key(field: str) -> str:
 
 
 def scenario_file_error(source: str | Path, exc: InvalidInput) -> InvalidInput:
-    """An error about a file's task ("field: why") as one naming the file and the file's key."""
-    message = _FIELD.sub(lambda m: file_key(m.group(1)), str(exc), count=1)
-    return InvalidInput(f"scenario_file: {source}: {message}")
+    """An error about a file's task as one naming the file and the file's key: its field re-rooted
+    under the key ("fault_at_round" -> "faults.at_round", "obstacles[0].circle" unchanged), its text
+    "scenario_file: PATH: faults.at_round: why"."""
+    if exc.field is not None and not exc.within:  # a task field (not a key of a robot file the task names)
+        root, rest = split_field(exc.field)
+        exc = exc.replaced(field=rest.removeprefix(".") or None).under(file_key(root))
+    return exc.in_file(str(source), "scenario_file")

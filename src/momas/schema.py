@@ -185,11 +185,11 @@ class TaskRequest:
     @model_validator(mode="wrap")
     @classmethod
     def _one_line_errors(cls, values: Any, handler: Any) -> Any:
-        """Every construction is validated; the first problem becomes InvalidInput("field: why")."""
+        """Every construction is validated; the first problem becomes InvalidInput("field", "why")."""
         try:
             return handler(values)
         except ValidationError as exc:
-            raise InvalidInput(error_message(exc.errors()[0], cls)) from None
+            raise input_error(exc.errors()[0], cls) from None
 
 
 FIELDS: tuple[str, ...] = tuple(TaskRequest.__dataclass_fields__)
@@ -257,23 +257,25 @@ def _bounds(value: Mapping[str, Any]) -> str:
     return " and".join(f" {mark} {value[key]:g}" for key, mark in marks if key in value)
 
 
-def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
-    """One line "field: why" from a pydantic error on `model` (TaskRequest or an extension of it)."""
+def input_error(error: Mapping[str, Any], model: type = TaskRequest) -> InvalidInput:
+    """The InvalidInput ("field: why", one line) of a pydantic error on `model` (TaskRequest or an
+    extension of it), `allowed` the field's allowed values (allowed_text; the fields, for an unknown one)."""
     props = _json_schema(model)["properties"]
     new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
     loc = error.get("loc") or ("<body>",)
     name = new_name.get(str(loc[0]), str(loc[0]))
     got = shown(error.get("input"))
     if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
-        return f"{name}: unknown field (allowed: {', '.join(props)})"
+        return InvalidInput(name, f"unknown field (allowed: {', '.join(props)})", ", ".join(props))
     prop = props.get(name)
     if prop is None:
-        return f"{name}: {error['msg']}"
-    why = f"must be {allowed_text(prop)}"
+        return InvalidInput(name, error["msg"])
+    allowed = allowed_text(prop)
+    why = f"must be {allowed}"
     if "x-unit" in prop:
         why += f" ({prop['x-unit']})"
     if error["type"] in ("too_short", "too_long") and hasattr(error.get("input"), "__len__"):
-        return f"{name}: {why}, got {len(error['input'])}"
+        return InvalidInput(name, f"{why}, got {len(error['input'])}", allowed)
     place = f" (value {int(loc[1]) + 1})" if len(loc) > 1 and isinstance(loc[1], int) else ""
-    return f"{name}: {why}, got {got}{place}"
+    return InvalidInput(name, f"{why}, got {got}{place}", allowed)
 

@@ -29,7 +29,7 @@ from momas.io_atomic import AtomicFile, check_output_path, output_error, sweep_s
 class SniffLog:
     """An observer that appends each message to a JSON-lines file; the file appears at `close()`
     (written whole through a temporary file), or not at all if the run fails (`discard()`). A path
-    that cannot be written, or a write that fails (a full disk), is InvalidInput("sniff: ...")."""
+    that cannot be written, or a write that fails (a full disk), is InvalidInput("sniff", "...")."""
 
     def __init__(self, path: str | Path):
         check_output_path("sniff", path)
@@ -79,7 +79,7 @@ def record_line(record: dict[str, Any]) -> str:
 
 
 def read_sniff(path: str | Path) -> list[dict[str, Any]]:
-    """The records of a sniff file; InvalidInput("sniff: ...") names the bad line."""
+    """The records of a sniff file; InvalidInput("sniff", "...") names the bad line."""
     lines = read_text_file(path, "sniff").splitlines()
     records = []
     for number, line in enumerate(lines, 1):
@@ -89,20 +89,20 @@ def read_sniff(path: str | Path) -> list[dict[str, Any]]:
             record = json.loads(line)
             _ = record["sender"], record["receivers"], record["performative"], record["round"], record["t_s"]
         except (ValueError, KeyError, TypeError):
-            raise InvalidInput(f"sniff: {path} line {number} is not a sniffer record") from None
+            raise InvalidInput("sniff", f"{path} line {number} is not a sniffer record") from None
         records.append(record)
     return records
 
 
 def parse_rounds(text: str) -> tuple[int, int]:
-    """"A-B" or "A" -> (A, B); InvalidInput("rounds: ...")."""
+    """"A-B" or "A" -> (A, B); InvalidInput("rounds", "...")."""
     first, _, last = text.partition("-")
     try:
         a, b = int(first), int(last or first)
     except ValueError:
-        raise InvalidInput(f"rounds: expected A-B or A with round numbers >= 0, got {text!r}") from None
+        raise InvalidInput("rounds", f"expected A-B or A with round numbers >= 0, got {text!r}") from None
     if a < 0 or b < a:
-        raise InvalidInput(f"rounds: expected A-B with 0 <= A <= B, got {text!r}")
+        raise InvalidInput("rounds", f"expected A-B with 0 <= A <= B, got {text!r}")
     return a, b
 
 

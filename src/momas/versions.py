@@ -8,6 +8,7 @@ import subprocess
 from importlib import metadata
 
 from momas import __version__
+from momas.errors import InvalidInput
 
 
 def _package(name: str) -> str | None:
@@ -43,12 +44,13 @@ def momas_version() -> str:
     return __version__
 
 
-def version_mismatch(found: dict[str, object]) -> str | None:
-    """One line naming the first worker of `found` ({worker address: its momas version, or the
-    error that kept it from answering}) whose momas is not this process's version; None if all match."""
+def version_mismatch(found: dict[str, object]) -> InvalidInput | None:
+    """The error (InvalidInput "scheduler: ...", one line) naming the first worker of `found` ({worker
+    address: its momas version, or the error that kept it from answering}) whose momas is not this
+    process's version; None if all match."""
     for address, version in sorted(found.items()):
         if version != __version__:
             runs = f"runs momas {version}" if isinstance(version, str) else f"has no usable momas ({version!r})"
-            return (f"scheduler: worker {address} {runs}, this sweep momas {__version__}; "
-                    f"install momas {__version__} on every worker (or stop that one)")
+            return InvalidInput("scheduler", f"worker {address} {runs}, this sweep momas {__version__}; "
+                                f"install momas {__version__} on every worker (or stop that one)")
     return None

@@ -33,7 +33,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
     from momas.runtime.spade.serve import agent_status, serve
 
     if not args.server_timeout_s > 0:  # NaN too
-        raise InvalidInput(f"server_timeout_s: must be > 0 (s), got {args.server_timeout_s:g}")
+        raise InvalidInput("server_timeout_s", f"must be > 0 (s), got {args.server_timeout_s:g}")
     runtime_reports(args.log_level)
     deployment = load_deployment(args.deployment, args.xmpp)
     where = deployment.address
@@ -49,7 +49,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
                       f"{row['pid'] or '-':>8}  {row['doing'] or '-'}")
         return 0
     if not args.agents:
-        raise InvalidInput("agents: give the agents to serve, e.g. joint1,joint2 or target-localisation")
+        raise InvalidInput("agents", "give the agents to serve, e.g. joint1,joint2 or target-localisation")
 
     def ready() -> None:
         print(f"momas agents: serving {', '.join(args.agents)} on {where} "

@@ -7,7 +7,7 @@ import math
 import re
 from collections.abc import Sequence
 
-from momas.errors import shown
+from momas.errors import MomasError, is_name, shown
 from momas.limits import MAX_INTEGER_DIGITS
 from momas.schema import cli_option
 
@@ -98,11 +98,11 @@ def join_negative_values(argv: Sequence[str], value_options: set[str]) -> list[s
     return out
 
 
-_FIELD = re.compile(r"^([a-z_]+): ")
-
-
-def option_name(message: str) -> str:
-    """Name fields as the CLI options they come from: a task field by its schema option
-    ("fault_at_round: ..." -> "--fault-at: ..."), any other by its name ("fail_joints" -> "--fail-joints")."""
-    return _FIELD.sub(lambda m: (cli_option(m.group(1)) or "--" + m.group(1).replace("_", "-")) + ": ",
-                      message, count=1)
+def option_name(exc: MomasError) -> str:
+    """The error's line with its outermost field named as the CLI option it comes from: a task field
+    by its schema option ("fault_at_round: ..." -> "--fault-at: ..."), any other plain name by itself
+    ("fail_joints" -> "--fail-joints"); a path ("obstacles[0]"), a file or an option ("--host") as it is."""
+    name = exc.outermost
+    if not is_name(name):
+        return str(exc)
+    return ": ".join((cli_option(name) or "--" + name.replace("_", "-"), *exc.parts()[1:]))

@@ -87,7 +87,7 @@ def _repeats(args: argparse.Namespace, default: int) -> int:
     """--repeats, or this benchmark's default; at least 1."""
     repeats = args.repeats if args.repeats is not None else default
     if repeats < 1:
-        raise InvalidInput(f"repeats: must be an integer >= 1, got {repeats}")
+        raise InvalidInput("repeats", f"must be an integer >= 1, got {repeats}")
     return repeats
 
 
@@ -105,7 +105,7 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.robot.catalog import load_robot
 
     if args.solve < 1:
-        raise InvalidInput(f"solve: must be an integer >= 1, got {args.solve}")
+        raise InvalidInput("solve", f"must be an integer >= 1, got {args.solve}")
     model = load_robot(args.robot)
     fields = {"step_policy": args.policy} if args.policy else {}
     if args.fail_joints:
@@ -145,7 +145,7 @@ def _bench_rounds(args: argparse.Namespace) -> tuple[dict, list[str]]:
     if args.runtime == "spade":
         return _bench_spade(args, repeats)
     if args.xmpp:
-        raise InvalidInput("xmpp: an XMPP server is only used with --runtime spade")
+        raise InvalidInput("xmpp", "an XMPP server is only used with --runtime spade")
     data = bench_direct(repeats, args.robot)
     return data, [
         f"{data['benchmark']}: {data['rounds']} rounds, best of {data['repeats']}: {data['best_s'] * 1000:.2f} ms",
@@ -182,9 +182,9 @@ def _bench_load(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench_load import bench_load, find_max_concurrent
 
     if args.concurrent_tasks is not None and args.find_max_concurrent:
-        raise InvalidInput("concurrent_tasks: give --concurrent-tasks N or --find-max-concurrent, not both")
+        raise InvalidInput("concurrent_tasks", "give --concurrent-tasks N or --find-max-concurrent, not both")
     if not 0 < args.p99_limit_ms <= 60_000:
-        raise InvalidInput(f"p99_limit_ms: must be a number in (0, 60000] ms, got {args.p99_limit_ms:g}")
+        raise InvalidInput("p99_limit_ms", f"must be a number in (0, 60000] ms, got {args.p99_limit_ms:g}")
     runtime_reports(args.log_level)
     if args.find_max_concurrent:
         data = find_max_concurrent(args.rounds, args.xmpp, args.deployment, args.p99_limit_ms, args.search_budget_s)
@@ -202,7 +202,7 @@ def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_sweep
 
     if args.jobs is not None and args.jobs < 1:
-        raise InvalidInput(f"jobs: must be an integer >= 1, got {args.jobs}")
+        raise InvalidInput("jobs", f"must be an integer >= 1, got {args.jobs}")
     data = bench_sweep(args.jobs)
     return data, [
         f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
@@ -224,7 +224,7 @@ def _bench_long_run(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_long_run
 
     if args.long_run < 1:
-        raise InvalidInput(f"long_run: must be an integer >= 1 (rounds), got {args.long_run}")
+        raise InvalidInput("long_run", f"must be an integer >= 1 (rounds), got {args.long_run}")
     data = bench_long_run(args.long_run)
     lines = [f"{data['benchmark']}:"]
     for name in ("without_trace", "with_trace"):
@@ -240,7 +240,7 @@ def _bench_dof(args: argparse.Namespace) -> tuple[dict, list[str]]:
 
     repeats = _repeats(args, 5)
     if not args.dof or any(n < 1 or n > 512 for n in args.dof):
-        raise InvalidInput(f"dof: joint counts must be integers in 1..512, got {','.join(map(str, args.dof))}")
+        raise InvalidInput("dof", f"joint counts must be integers in 1..512, got {','.join(map(str, args.dof))}")
     data = bench_dof(tuple(args.dof), repeats)
     lines = [f"{data['benchmark']}, best of {data['repeats']}:",
              f"  {'joints':>6} {'agents':>6} {'rounds':>7} {'status':>10} {'error mm':>9} {'to target s':>11} "

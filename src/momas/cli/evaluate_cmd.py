@@ -76,7 +76,7 @@ def cmd_random(args: argparse.Namespace) -> int:
     from momas.robot.catalog import load_robot
 
     if args.n < 1:
-        raise InvalidInput(f"n: must be an integer >= 1, got {args.n}")
+        raise InvalidInput("n", f"must be an integer >= 1, got {args.n}")
     done = [0]
 
     def progress() -> None:
@@ -100,7 +100,7 @@ def cmd_tracking(args: argparse.Namespace) -> int:
     from momas.experiments.tracking import run_tracking_study, tracking_stats, write_tracking_figures
 
     if not Path(args.out).resolve().parent.is_dir():
-        raise InvalidInput(f"out: the folder {Path(args.out).resolve().parent} does not exist")
+        raise InvalidInput("out", f"the folder {Path(args.out).resolve().parent} does not exist")
     studies = run_tracking_study()
     paths = write_tracking_figures(args.out, studies)
     table = {kind: {policy: tracking_stats(result) for policy, result in results.items()}
@@ -124,12 +124,12 @@ def cmd_solvers(args: argparse.Namespace) -> int:
     from momas.experiments import solver_comparison as study
 
     if not 1 <= args.n <= study.MAX_TARGETS:
-        raise InvalidInput(f"n: must be an integer in 1..{study.MAX_TARGETS}, got {args.n}")
+        raise InvalidInput("n", f"must be an integer in 1..{study.MAX_TARGETS}, got {args.n}")
     if not 0 <= args.seed < 2**32:
-        raise InvalidInput(f"seed: must be an integer in 0..{2**32 - 1}, got {args.seed}")
+        raise InvalidInput("seed", f"must be an integer in 0..{2**32 - 1}, got {args.seed}")
     out = Path(args.out) if args.out is not None else None
     if out is not None and not out.resolve().parent.is_dir():
-        raise InvalidInput(f"out: the folder {out.resolve().parent} does not exist")
+        raise InvalidInput("out", f"the folder {out.resolve().parent} does not exist")
     robots = study.parse_robots(args.robots.split(","))
     faults = study.parse_faults(args.faults.split(","), robots)
     from momas.facade import Controller

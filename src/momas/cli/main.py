@@ -61,7 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(missing, file=sys.stderr)
         return missing.exit_code
     except MomasError as exc:
-        print(f"momas {args.command}: error: {option_name(str(exc))}", file=sys.stderr)
+        print(f"momas {args.command}: error: {option_name(exc)}", file=sys.stderr)
         return exc.exit_code
     except BrokenPipeError:
         return _quiet_broken_pipe()

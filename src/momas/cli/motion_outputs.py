@@ -40,7 +40,7 @@ def wants_motion_outputs(args) -> bool:
 def check_motion_outputs(args, task) -> None:
     """Refuse, before the run, an output that cannot be written or a robot without the limits."""
     if args.sample_hz is not None and args.timed_trajectory is None:
-        raise InvalidInput("sample_hz: only with --timed-trajectory (the rate of its samples)")
+        raise InvalidInput("sample_hz", "only with --timed-trajectory (the rate of its samples)")
     if args.sample_hz is None:
         args.sample_hz = DEFAULT_SAMPLE_HZ
     if args.timed_trajectory is not None:

@@ -21,9 +21,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     from momas.experiments.report import build_report
 
     if not Path(args.dir).is_dir():
-        raise InvalidInput(f"dir: no folder {args.dir}")
+        raise InvalidInput("dir", f"no folder {args.dir}")
     if args.repeats < 1:
-        raise InvalidInput(f"repeats: must be an integer >= 1, got {args.repeats}")
+        raise InvalidInput("repeats", f"must be an integer >= 1, got {args.repeats}")
     path = build_report(args.dir, args.repeats)
     print(f"report: {path} (figures in {path.parent / 'figures'}, tables in {path.parent / 'tables'})")
     return 0

@@ -57,21 +57,21 @@ def register(commands) -> None:
 
 def cmd_serve(args: argparse.Namespace) -> int:
     if missing := missing_vendor_files(STATIC_DIR):
-        raise InvalidInput(f"serve: the web page's browser libraries are missing from {STATIC_DIR / 'vendor'} "
+        raise InvalidInput("serve", f"the web page's browser libraries are missing from {STATIC_DIR / 'vendor'} "
                            f"({', '.join(missing)}): {BUILD_HINT}")
     import uvicorn
 
     from momas.web.app import create_app
 
     if not 0 < args.port < 65536:
-        raise InvalidInput(f"port: must be in 1..65535, got {args.port}")
+        raise InvalidInput("port", f"must be in 1..65535, got {args.port}")
     max_tasks = DEFAULT_MAX_RUNNING_TASKS if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
-        raise InvalidInput(f"max_tasks: must be an integer >= 1, got {max_tasks}")
+        raise InvalidInput("max_tasks", f"must be an integer >= 1, got {max_tasks}")
     if args.keep_tasks is not None and args.keep_tasks < 1:
-        raise InvalidInput(f"keep_tasks: must be an integer >= 1, got {args.keep_tasks}")
+        raise InvalidInput("keep_tasks", f"must be an integer >= 1, got {args.keep_tasks}")
     if args.max_body_bytes < 1:
-        raise InvalidInput(f"max_body_bytes: must be an integer >= 1 (bytes), got {args.max_body_bytes}")
+        raise InvalidInput("max_body_bytes", f"must be an integer >= 1 (bytes), got {args.max_body_bytes}")
     warning = exposure_warning(args.host)
     if warning:
         print(warning, file=sys.stderr)
@@ -80,7 +80,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         app = create_app(data_dir, max_tasks, host=args.host, allowed_hosts=tuple(args.allowed_host),
                          keep_tasks=args.keep_tasks, max_body_bytes=args.max_body_bytes)
     except OSError as exc:
-        raise InvalidInput(f"data: cannot use {data_dir}: {exc.strerror or exc}") from None
+        raise InvalidInput("data", f"cannot use {data_dir}: {exc.strerror or exc}") from None
     print(f"momas serve: http://{'[' + args.host + ']' if ':' in args.host else args.host}:{args.port}/ "
           f"(API docs at /docs, data in {data_dir})", file=sys.stderr)
     # Open event streams must not hold a shutdown (Ctrl-C) until their tasks end.

@@ -73,7 +73,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
 
     if args.random_targets is not None and args.scenarios is not None:
-        raise InvalidInput("random_targets: give either --scenarios or --random-targets, not both")
+        raise InvalidInput("random_targets", "give either --scenarios or --random-targets, not both")
     settings = SweepSettings(
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,

@@ -46,29 +46,29 @@ MAX_SOLID_MM = MAX_LENGTH_MM  # coordinates within +-, sizes in MIN_SIZE_MM.. (m
 def parse_solid(where: str, kind: str, spec: Any) -> dict:
     """A validated 3-D obstacle (see the module docstring); InvalidInput names the item and key."""
     if not isinstance(spec, dict):
-        raise InvalidInput(f"{where}.{kind}: must be a mapping")
+        raise InvalidInput(f"{where}.{kind}", "must be a mapping")
     keys = {"box": ("centre_mm", "size_mm", "yaw_deg"), "cylinder": ("centre_mm", "radius_mm", "height_mm"),
             "sphere": ("centre_mm", "radius_mm")}[kind]
     unknown = [k for k in spec if k not in keys]
     if unknown:
-        raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(keys)})")
+        raise InvalidInput(f"{where}.{kind}.{unknown[0]}", f"unknown key (allowed: {', '.join(keys)})")
     centre = spec.get("centre_mm")
     if not (isinstance(centre, list) and len(centre) == 3 and all(finite_number(v) and abs(v) <= MAX_SOLID_MM for v in centre)):
-        raise InvalidInput(f"{where}.{kind}.centre_mm: must be three finite numbers [x, y, z] in mm")
+        raise InvalidInput(f"{where}.{kind}.centre_mm", "must be three finite numbers [x, y, z] in mm")
     out: dict[str, Any] = {"centre_mm": [float(v) for v in centre]}
     if kind == "box":
         size = spec.get("size_mm")
         if not (isinstance(size, list) and len(size) == 3 and all(_size(v) for v in size)):
-            raise InvalidInput(f"{where}.box.size_mm: must be three numbers in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm "
+            raise InvalidInput(f"{where}.box.size_mm", f"must be three numbers in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm "
                                "[lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
         if not finite_number(yaw) or abs(yaw) > 360:
-            raise InvalidInput(f"{where}.box.yaw_deg: must be a number in -360..360 deg, got {yaw!r}")
+            raise InvalidInput(f"{where}.box.yaw_deg", f"must be a number in -360..360 deg, got {yaw!r}")
         out.update(size_mm=[float(v) for v in size], yaw_deg=float(yaw))
     else:
         for key in keys[1:]:
             if not _size(spec.get(key)):
-                raise InvalidInput(f"{where}.{kind}.{key}: must be a number in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm, "
+                raise InvalidInput(f"{where}.{kind}.{key}", f"must be a number in {MIN_SIZE_MM:g}..{MAX_SOLID_MM:g} mm, "
                                    f"got {spec.get(key)!r}")
             out[key] = float(spec[key])
     return {kind: out}
@@ -92,7 +92,7 @@ def _coal():
     try:
         import coal
     except ImportError:
-        raise InvalidInput("obstacles: 3-D obstacles need the collision library coal: pip install 'momas[sim]'") from None
+        raise InvalidInput("obstacles", "3-D obstacles need the collision library coal: pip install 'momas[sim]'") from None
     return coal
 
 
@@ -134,7 +134,7 @@ class CollisionChecker:
     def __init__(self, model: RobotModel, solids: tuple[dict, ...], clearance_mm: float):
         coal = self._coal = _coal()
         if not model.geometry:
-            raise InvalidInput(f"obstacles: robot {model.name} has no collision geometry (robot file key "
+            raise InvalidInput("obstacles", f"robot {model.name} has no collision geometry (robot file key "
                                "'geometry'; docs/features/geometry.md): 3-D obstacles need one")
         self.model = model
         self.clearance_mm = clearance_mm

@@ -34,13 +34,13 @@ def parse_obstacles(items: Any) -> tuple[dict, ...]:
     """Validate the obstacle list of a scenario file (errors name the item and key): the 2-D floor
     shapes here, the 3-D ones (box, cylinder, sphere) by momas.control.collision.parse_solid."""
     if not isinstance(items, list):
-        raise InvalidInput("obstacles: must be a list of {circle: ...}, {polygon: ...}, {box: ...}, {cylinder: ...} "
+        raise InvalidInput("obstacles", "must be a list of {circle: ...}, {polygon: ...}, {box: ...}, {cylinder: ...} "
                            "or {sphere: ...}")
     out = []
     for i, item in enumerate(items):
         where = f"obstacles[{i}]"
         if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon", *SOLID_KINDS):
-            raise InvalidInput(f"{where}: must be {{circle: {{centre_mm, radius_mm}}}}, {{polygon: {{points_mm}}}}, "
+            raise InvalidInput(where, f"must be {{circle: {{centre_mm, radius_mm}}}}, {{polygon: {{points_mm}}}}, "
                                "{box: {centre_mm, size_mm, yaw_deg}}, {cylinder: {centre_mm, radius_mm, height_mm}} "
                                "or {sphere: {centre_mm, radius_mm}}")
         kind, spec = next(iter(item.items()))
@@ -48,23 +48,23 @@ def parse_obstacles(items: Any) -> tuple[dict, ...]:
             out.append(parse_solid(where, kind, spec))
             continue
         if not isinstance(spec, dict):
-            raise InvalidInput(f"{where}.{kind}: must be a mapping")
+            raise InvalidInput(f"{where}.{kind}", "must be a mapping")
         unknown = [k for k in spec if k not in _FLOOR_KEYS[kind]]
         if unknown:
-            raise InvalidInput(f"{where}.{kind}.{unknown[0]}: unknown key (allowed: {', '.join(_FLOOR_KEYS[kind])})")
+            raise InvalidInput(f"{where}.{kind}.{unknown[0]}", f"unknown key (allowed: {', '.join(_FLOOR_KEYS[kind])})")
         if kind == "circle":
             centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
             if not _points([centre]) or not _finite(radius) or not 0 < radius <= MAX_LENGTH_MM:
-                raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
+                raise InvalidInput(f"{where}.circle", f"needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
                                    f"radius_mm in (0, {MAX_LENGTH_MM:g}] mm")
             out.append({"circle": {"centre_mm": [float(v) for v in centre], "radius_mm": float(radius)}})
         else:
             points = spec.get("points_mm")
             if not isinstance(points, list) or len(points) < 3 or not _points(points):
-                raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y] within "
+                raise InvalidInput(f"{where}.polygon.points_mm", "needs at least 3 points [x, y] within "
                                    f"+-{MAX_LENGTH_MM:g} mm")
             if not Polygon(points).is_valid:
-                raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
+                raise InvalidInput(f"{where}.polygon.points_mm", "the polygon crosses itself")
             out.append({"polygon": {"points_mm": [[float(x), float(y)] for x, y in points]}})
     return tuple(out)
 

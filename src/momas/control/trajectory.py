@@ -59,27 +59,27 @@ class Trajectory:
 def parse_trajectory(kind: str, params: dict, default_centre_mm: tuple[float, float, float] | None) -> Trajectory:
     """A `Trajectory` from a kind and key=value parameters (surface names); errors name the key."""
     if kind not in TRAJECTORY_KINDS:
-        raise InvalidInput(f"trajectory: must be one of {', '.join(TRAJECTORY_KINDS)}, got {kind!r}")
+        raise InvalidInput("trajectory", f"must be one of {', '.join(TRAJECTORY_KINDS)}, got {kind!r}")
     unknown = sorted(set(params) - set(DEFAULTS))
     if unknown:
-        raise InvalidInput(f"trajectory_params: unknown key {unknown[0]!r} (allowed: {', '.join(DEFAULTS)})")
+        raise InvalidInput("trajectory_params", f"unknown key {unknown[0]!r} (allowed: {', '.join(DEFAULTS)})")
     values = {**DEFAULTS, **params}
     centre = values["centre"] if values["centre"] is not None else default_centre_mm
     if centre is None:
-        raise InvalidInput("trajectory_params: centre: give centre=X,Y,Z (mm) or a target")
+        raise InvalidInput("trajectory_params", "centre: give centre=X,Y,Z (mm) or a target")
     centre = _vector("centre", centre)
     direction = _vector("direction", values["direction"])
     norm = math.sqrt(sum(v * v for v in direction))
     if norm == 0:
-        raise InvalidInput("trajectory_params: direction: must not be the zero vector")
+        raise InvalidInput("trajectory_params", "direction: must not be the zero vector")
     if _number("radius", values["radius"]) <= 0:
-        raise InvalidInput(f"trajectory_params: radius: must be a number in (0, {MAX_LENGTH_MM:.0f}] (mm), "
+        raise InvalidInput("trajectory_params", f"radius: must be a number in (0, {MAX_LENGTH_MM:.0f}] (mm), "
                            f"got {values['radius']!r}")
     rounds = values["rounds"]
     if isinstance(rounds, float) and rounds.is_integer():
         rounds = int(rounds)
     if isinstance(rounds, bool) or not isinstance(rounds, int) or not 1 <= rounds <= MAX_ROUNDS:
-        raise InvalidInput(f"trajectory_params: rounds: must be an integer in 1..{MAX_ROUNDS}, got {shown(rounds)}")
+        raise InvalidInput("trajectory_params", f"rounds: must be an integer in 1..{MAX_ROUNDS}, got {shown(rounds)}")
     return Trajectory(kind, centre, _number("radius", values["radius"]), _number("amplitude", values["amplitude"]),
                       _number("period", values["period"], 1.0, MAX_ROUNDS, "rounds"), _number("speed", values["speed"]),
                       tuple(v / norm for v in direction), rounds)  # type: ignore[arg-type]
@@ -89,7 +89,7 @@ def _number(key: str, value, low: float = -MAX_LENGTH_MM, high: float = MAX_LENG
     """`value` as a float, if it is a finite number in low..high (InvalidInput naming `key` otherwise)."""
     if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
             or not low <= value <= high):
-        raise InvalidInput(f"trajectory_params: {key}: must be a finite number in {low:g}..{high:g} ({unit}), "
+        raise InvalidInput("trajectory_params", f"{key}: must be a finite number in {low:g}..{high:g} ({unit}), "
                            f"got {shown(value)}")
     return float(value)
 
@@ -100,9 +100,9 @@ def _vector(key: str, value) -> tuple[float, float, float]:
         try:
             value = [float(v) for v in value.split(",")]
         except ValueError:
-            raise InvalidInput(f"trajectory_params: {key}: expected X,Y,Z numbers, got {value!r}") from None
+            raise InvalidInput("trajectory_params", f"{key}: expected X,Y,Z numbers, got {value!r}") from None
     if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise InvalidInput(f"trajectory_params: {key}: expected three numbers X,Y,Z, got {value!r}")
+        raise InvalidInput("trajectory_params", f"{key}: expected three numbers X,Y,Z, got {value!r}")
     return tuple(_number(key, v) for v in value)  # type: ignore[return-value]
 
 
@@ -112,7 +112,7 @@ def parse_params_text(items: list[str]) -> dict:
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise InvalidInput(f"trajectory_params: expected key=value, got {item!r}")
+            raise InvalidInput("trajectory_params", f"expected key=value, got {item!r}")
         try:
             params[key] = float(value) if value.isascii() else value  # float() reads any script's digits
         except ValueError:

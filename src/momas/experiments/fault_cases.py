@@ -47,5 +47,5 @@ def check_fault_keys(keys: Iterable[str], field_name: str = "faults") -> tuple[s
     bad = [k for k in keys if k not in FAULTS]
     if bad or not keys:
         got = ", ".join(map(str, bad or keys)) or "none given"
-        raise InvalidInput(f"{field_name}: must be among {', '.join(FAULT_KEYS)}, got {got}")
+        raise InvalidInput(field_name, f"must be among {', '.join(FAULT_KEYS)}, got {got}")
     return keys

@@ -41,7 +41,7 @@ def random_reachable_targets(model: RobotModel, n: int, seed: int,
         if count >= n:
             break
     else:
-        raise InvalidInput(f"robot: {model.name} puts its effector below the floor in almost every configuration "
+        raise InvalidInput("robot", f"{model.name} puts its effector below the floor in almost every configuration "
                            f"({count} of {MAX_DRAWS * n} draws above it)")
     targets, bases, joints = (np.concatenate(parts)[:n] for parts in zip(*drawn))
     return targets, bases, joints

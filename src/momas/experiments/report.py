@@ -123,7 +123,7 @@ def build_report(out_dir: str | Path, compare_repeats: int = 3) -> Path:
     out_dir = Path(out_dir)
     rows = read_results(out_dir)
     if not rows:
-        raise InvalidInput(f"dir: no results.csv with runs in {out_dir} (run momas sweep --out {out_dir} first)")
+        raise InvalidInput("dir", f"no results.csv with runs in {out_dir} (run momas sweep --out {out_dir} first)")
     settings = json.loads((out_dir / "sweep.json").read_text()) if (out_dir / "sweep.json").is_file() else {}
     compat, robot = settings.get("compat"), settings.get("robot", DEFAULT_ROBOT)
     runs = parse_rows(rows)

@@ -121,14 +121,14 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
         if applies(scenario=scenario, target_mm=None) is not None:
             joints = ",".join(f"{q:g}" for q in thesis_scenario(scenario).joints_deg)
             fitting = [str(s) for s in THESIS_SCENARIOS if applies(scenario=s, target_mm=None) is None]
-            raise InvalidInput(f"scenarios: scenario {scenario} starts from joints {joints} (deg), which robot "
+            raise InvalidInput("scenarios", f"scenario {scenario} starts from joints {joints} (deg), which robot "
                                f"{request.robot} ({model.n_joints} joints) cannot take; scenarios that can: "
                                f"{', '.join(fitting) or 'none'}")
     for fault in faults:
         why = applies(**FAULTS[fault].request_fields)
         if why is not None:
             fitting = [key for key, case in FAULTS.items() if applies(**case.request_fields) is None]
-            raise InvalidInput(f"faults: {fault} does not apply to robot {request.robot} ({why}); "
+            raise InvalidInput("faults", f"{fault} does not apply to robot {request.robot} ({why}); "
                                f"fault cases that do: {', '.join(fitting)}")
     return model
 
@@ -151,7 +151,7 @@ class RunInputs:
         """Raise InvalidInput (one line) if this process's momas is not the coordinator's (a worker
         that joined the cluster after the sweep checked them all)."""
         if self.momas_version != momas_version():
-            raise InvalidInput(f"scheduler: a worker on {socket.gethostname()} (pid {os.getpid()}) runs momas "
+            raise InvalidInput("scheduler", f"a worker on {socket.gethostname()} (pid {os.getpid()}) runs momas "
                                f"{momas_version()}, this sweep momas {self.momas_version}; install momas "
                                f"{self.momas_version} on every worker")
 

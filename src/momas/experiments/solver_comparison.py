@@ -88,14 +88,14 @@ def parse_robots(names: Sequence[str]) -> list[RobotCase]:
     """`--robots`: built-ins (`robuter` = robuter_ulm) and `synthetic:N`; a built-in NAME-fixed: its base fixed."""
     names = list(dict.fromkeys(n.strip() for n in names if n.strip()))
     if not 1 <= len(names) <= MAX_ROBOTS:
-        raise InvalidInput(f"robots: give 1 to {MAX_ROBOTS} robots, got {len(names)}")
+        raise InvalidInput("robots", f"give 1 to {MAX_ROBOTS} robots, got {len(names)}")
     cases = []
     for name in names:
         base_name = name.removesuffix(FIXED_SUFFIX)
         robot = ROBOT_ALIASES.get(base_name, base_name)
         fixed = name.endswith(FIXED_SUFFIX)
         if robot not in BUILTIN_ROBOTS and (fixed or not robot.startswith(SYNTHETIC_PREFIX)):
-            raise InvalidInput(f"robots: {name!r} is not robuter, a built-in ({', '.join(BUILTIN_ROBOTS)}) "
+            raise InvalidInput("robots", f"{name!r} is not robuter, a built-in ({', '.join(BUILTIN_ROBOTS)}) "
                                f"or synthetic:N; a built-in may be followed by {FIXED_SUFFIX}")
         source = fixed_base_file(robot) if fixed else robot
         cases.append(RobotCase(name, load_robot(source), source))
@@ -106,7 +106,7 @@ def parse_faults(keys: Sequence[str], robots: Sequence[RobotCase]) -> list[froze
     """`--faults`: `none` or broken joints joined by + (numbered from 1), e.g. `3+4`; 0-based sets."""
     keys = list(dict.fromkeys(k.strip() for k in keys if k.strip()))
     if not 1 <= len(keys) <= 4:
-        raise InvalidInput(f"faults: give 1 to 4 fault cases (none, or joints like 3+4), got {len(keys)}")
+        raise InvalidInput("faults", f"give 1 to 4 fault cases (none, or joints like 3+4), got {len(keys)}")
     n = min(case.model.n_joints for case in robots)
     faults = []
     for key in keys:
@@ -115,7 +115,7 @@ def parse_faults(keys: Sequence[str], robots: Sequence[RobotCase]) -> list[froze
             continue
         parts = key.split("+")
         if not all(p.isdigit() and 1 <= int(p) <= n for p in parts) or len(set(parts)) != len(parts):
-            raise InvalidInput(f"faults: {key!r} must be none or distinct joints in 1..{n} joined by + (e.g. 3+4)")
+            raise InvalidInput("faults", f"{key!r} must be none or distinct joints in 1..{n} joined by + (e.g. 3+4)")
         faults.append(frozenset(int(p) - 1 for p in parts))
     return faults
 
@@ -132,7 +132,7 @@ def all_solvers(names: Sequence[str] | None = None, controller=None) -> tuple[li
     chosen = known if names is None else list(dict.fromkeys(names))
     bad = [n for n in chosen if n not in known]
     if bad or not chosen:
-        raise InvalidInput(f"solvers: must be among {', '.join(known)}, got {', '.join(bad) or 'none'}")
+        raise InvalidInput("solvers", f"must be among {', '.join(known)}, got {', '.join(bad) or 'none'}")
     solvers, skipped = [], {}
     for name in chosen:
         if name.startswith("momas "):
@@ -205,7 +205,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
             goal_mm: float = GOAL_MM, progress: Callable[[], None] | None = None) -> list[dict[str, Any]]:
     """Every (robot, fault, knowledge, solver) on `n` targets: one row of statistics each."""
     if not 1 <= n <= MAX_TARGETS:
-        raise InvalidInput(f"n: must be an integer in 1..{MAX_TARGETS}, got {n}")
+        raise InvalidInput("n", f"must be an integer in 1..{MAX_TARGETS}, got {n}")
     rows = []
     for robot in robots:
         model, start = robot.model, start_key(robot.model)
@@ -213,7 +213,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
             solver.prepare(model, robot.source)
         for broken in faults:
             if broken and max(broken) >= model.n_joints:
-                raise InvalidInput(f"faults: robot {robot.name} has {model.n_joints} joints, "
+                raise InvalidInput("faults", f"robot {robot.name} has {model.n_joints} joints, "
                                    f"fault {fault_key(broken)} breaks joint {max(broken) + 1}")
             targets, _, _ = random_reachable_targets(model, n, seed, locked={j: start[3 + j] for j in broken})
             runs = [(knowledge, solver) for knowledge in cases_of(broken) for solver in solvers

@@ -113,7 +113,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
     """
     step_values = tuple(dict.fromkeys(float(v) for v in step_values))
     if not 1 <= len(step_values) <= MAX_STEP_VALUES or any(not 0 < v <= MAX_STEP_VALUE for v in step_values):
-        raise InvalidInput(f"steps_set: 1 to {MAX_STEP_VALUES} distinct values, each in (0, {MAX_STEP_VALUE:g}], "
+        raise InvalidInput("steps_set", f"1 to {MAX_STEP_VALUES} distinct values, each in (0, {MAX_STEP_VALUE:g}], "
                            f"got {','.join(f'{v:g}' for v in step_values) or 'none'}")
     faults = check_fault_keys(faults)
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
@@ -124,7 +124,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
         scenarios = tuple(dict.fromkeys(scenarios))
         for s in scenarios:
             if s not in THESIS_SCENARIOS:
-                raise InvalidInput(f"scenarios: must be within 1..5, got {s}")
+                raise InvalidInput("scenarios", f"must be within 1..5, got {s}")
         targets = [(f"s{s}", s, None) for s in scenarios]
     else:
         targets = [(f"r{k}", None, t) for k, t in enumerate(draw_random_targets(settings))]
@@ -157,11 +157,11 @@ def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, flo
     """The sweep's random reachable targets (mm), reproducible from (n, seed, radius, mode)."""
     n, seed = settings.random_targets, settings.seed
     if not isinstance(n, int) or n < 1:
-        raise InvalidInput(f"random_targets: must be an integer >= 1, got {n!r}")
+        raise InvalidInput("random_targets", f"must be an integer >= 1, got {n!r}")
     if not isinstance(seed, int) or seed < 0:
-        raise InvalidInput(f"seed: must be an integer >= 0, got {seed!r}")
+        raise InvalidInput("seed", f"must be an integer >= 0, got {seed!r}")
     if not settings.base_radius_mm > 0:
-        raise InvalidInput(f"base_radius: must be > 0 mm, got {settings.base_radius_mm:g}")
+        raise InvalidInput("base_radius", f"must be > 0 mm, got {settings.base_radius_mm:g}")
     model = resolve(TaskRequest(scenario=1, compat=settings.compat, robot=settings.robot)).model
     targets, _, _ = random_reachable_targets(model, n, seed, settings.base_radius_mm)
     return [tuple(float(v) for v in t) for t in targets]
@@ -201,7 +201,7 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
                   **json.loads(path.read_text())}
         for key, value in wanted.items():
             if stored.get(key) != value:
-                raise InvalidInput(f"out: {out_dir} holds a sweep with {key}={stored.get(key)!r}, "
+                raise InvalidInput("out", f"{out_dir} holds a sweep with {key}={stored.get(key)!r}, "
                                    f"not {value!r}; use another folder")
     else:
         write_text_atomic(path, json.dumps(wanted, indent=2) + "\n")
@@ -216,15 +216,15 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     """Run the plan's missing runs into `out_dir` (created if needed) and return what happened."""
     out_dir = Path(out_dir)
     if jobs is not None and jobs < 1:
-        raise InvalidInput(f"jobs: must be an integer >= 1, got {jobs}")
+        raise InvalidInput("jobs", f"must be an integer >= 1, got {jobs}")
     if executor not in ("process", "dask"):
-        raise InvalidInput(f"executor: must be process or dask, got {executor!r}")
+        raise InvalidInput("executor", f"must be process or dask, got {executor!r}")
     if executor == "dask" and not scheduler:
-        raise InvalidInput("scheduler: --executor dask needs the address of a Dask scheduler")
+        raise InvalidInput("scheduler", "--executor dask needs the address of a Dask scheduler")
     try:
         (out_dir / "traces").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InvalidInput(f"out: cannot create {out_dir}: {exc.strerror or exc}") from None
+        raise InvalidInput("out", f"cannot create {out_dir}: {exc.strerror or exc}") from None
     _check_settings(out_dir, plan.settings)
     for folder in (out_dir, out_dir / "traces"):  # what a killed sweep was writing (its own folder)
         sweep_stale_temp_files(folder)
@@ -264,11 +264,11 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
                 flush_every_s = max(_FLUSH_EVERY_S, 20 * (last_flush - now))
         state = "done"
     except KeyboardInterrupt:
-        raise SweepInterrupted(f"out: interrupted after {len(new_rows)} new runs; re-run to resume") from None
+        raise SweepInterrupted("out", f"interrupted after {len(new_rows)} new runs; re-run to resume") from None
     except MomasError:
         raise
     except Exception as exc:  # a worker died (BrokenProcessPool), the cluster went away, ...
-        raise SweepInterrupted(f"out: the sweep stopped after {len(new_rows)} new runs "
+        raise SweepInterrupted("out", f"the sweep stopped after {len(new_rows)} new runs "
                                f"({type(exc).__name__}: {exc}); re-run to resume") from None
     finally:
         results.close()  # interrupted: the workers' runs under way are stopped now, not waited for
@@ -366,11 +366,11 @@ def _execute_dask(specs: list[RunSpec], inputs: RunInputs,
     try:
         client = Client(scheduler, timeout="10s")
     except (OSError, TimeoutError) as exc:
-        raise InvalidInput(f"scheduler: cannot reach a Dask scheduler at {scheduler} ({exc})") from None
+        raise InvalidInput("scheduler", f"cannot reach a Dask scheduler at {scheduler} ({exc})") from None
     with client:
-        line = version_mismatch(client.run(momas_version, on_error="return"))
-        if line is not None:
-            raise InvalidInput(line)
+        mismatch = version_mismatch(client.run(momas_version, on_error="return"))
+        if mismatch is not None:
+            raise mismatch
         shared = client.scatter(inputs, broadcast=True, hash=False)
         sweep_token = uuid.uuid4().hex[:12]
         ordered = longest_first(specs)

@@ -43,7 +43,7 @@ def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> RobotModel:
     path = Path(name_or_path)
     if not path.is_file():
         raise RobotFileError(
-            f"robot: no built-in robot or file named {text!r} "
+            "robot", f"no built-in robot or file named {text!r} "
             f"(built-ins: {', '.join(BUILTIN_ROBOTS)}, synthetic:N; or a .yaml / .urdf file)")
     if path.suffix.lower() == ".urdf":
         fail = urdf_file_error(path)
@@ -61,7 +61,7 @@ def _named_robot(text: str) -> RobotModel:
         return _parse_yaml(data_text, f"built-in robot {text}", folder=None)
     count = text[len(SYNTHETIC_PREFIX):]
     if not (count.isascii() and count.isdigit()) or not 1 <= int(count) <= SYNTHETIC_MAX_JOINTS:
-        raise RobotFileError(f"robot: synthetic:N needs an integer N in 1..{SYNTHETIC_MAX_JOINTS}, got {text!r}")
+        raise RobotFileError("robot", f"synthetic:N needs an integer N in 1..{SYNTHETIC_MAX_JOINTS}, got {text!r}")
     return synthetic_robot(int(count))
 
 

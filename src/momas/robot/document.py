@@ -51,4 +51,4 @@ def model_from_document(document: dict[str, Any]) -> RobotModel:
             geometry=tuple(shape_from_document(s) for s in document.get("geometry", ())),
         )
     except (KeyError, TypeError, ValueError) as exc:
-        raise RobotFileError(f"the CFP's robot: malformed robot document ({exc.__class__.__name__}: {exc})") from None
+        raise RobotFileError(None, f"malformed robot document ({exc.__class__.__name__}: {exc})", file="the CFP's robot") from None

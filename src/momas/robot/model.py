@@ -172,9 +172,9 @@ class RobotModel:
         (x_mm, y_mm, theta) in the world frame R_A gives A_T_E = A_T_B * B_T_M * M_T_E, the
         effector in the world (frames of docs/spec.md section 1)."""
         if unit not in ANGLE_UNITS:
-            raise InvalidInput(f"unit: must be one of {', '.join(ANGLE_UNITS)}, got {unit!r}")
+            raise InvalidInput("unit", f"must be one of {', '.join(ANGLE_UNITS)}, got {unit!r}")
         if len(q) != self.n_joints:
-            raise InvalidInput(f"q: expected {self.n_joints} joint values (robot {self.name}), got {len(q)}")
+            raise InvalidInput("q", f"expected {self.n_joints} joint values (robot {self.name}), got {len(q)}")
         if unit == "deg":
             q = [spec.from_surface(v) for v, spec in zip(q, self.joints)]
         t = np.eye(4)
@@ -269,7 +269,7 @@ def parse_robot(data: Any, source: str = "robot file", urdf_loader=None) -> Robo
     """
 
     def fail(key: str, why: str) -> RobotFileError:
-        return RobotFileError(f"{source}: {key}: {why}")
+        return RobotFileError(key, why, file=source)
 
     if not isinstance(data, dict):
         raise fail("<top>", "must be a mapping")

@@ -30,7 +30,7 @@ def rtb_robot(model, field: str = "to_rtb"):
 
     source = model.source
     if source is None:
-        raise InvalidInput(f"{field}: robot {model.name} has no source rows or URDF to rebuild it from")
+        raise InvalidInput(field, f"robot {model.name} has no source rows or URDF to rebuild it from")
     ets = _urdf_ets(source, field) if source.convention == "urdf" else _rows_ets(source)
     return rtb.Robot(ets, name=model.name)
 
@@ -82,5 +82,5 @@ def check_urdf_axes(path: str, field: str, hint: str = "") -> None:
     for joint in urdf.robot.joints:
         axis = np.abs(np.array(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float))
         if joint.type != "fixed" and np.count_nonzero(axis > 1e-12) != 1:
-            raise InvalidInput(f"{field}: rtb's URDF import handles joint axes along x, y or z only; joint "
+            raise InvalidInput(field, "rtb's URDF import handles joint axes along x, y or z only; joint "
                                f"{joint.name} has axis {joint.axis.tolist()}{hint}")

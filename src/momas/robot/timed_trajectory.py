@@ -57,7 +57,7 @@ class TimedTrajectory:
 def check_sample_hz(value: float) -> float:
     """The sampling rate, or InvalidInput naming the field and the range."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and MIN_SAMPLE_HZ <= value <= MAX_SAMPLE_HZ):
-        raise InvalidInput(f"sample_hz: must be a number in [{MIN_SAMPLE_HZ:g}, {MAX_SAMPLE_HZ:g}] (Hz), got {value!r}")
+        raise InvalidInput("sample_hz", f"must be a number in [{MIN_SAMPLE_HZ:g}, {MAX_SAMPLE_HZ:g}] (Hz), got {value!r}")
     return float(value)
 
 
@@ -80,7 +80,7 @@ def coordinate_limits(model: RobotModel, used: np.ndarray) -> tuple[np.ndarray, 
         if used[i]:
             for quantity, value in zip(("velocity", "acceleration"), values):
                 if value is None:
-                    raise InvalidInput(f"timed_trajectory: robot {model.name} has no {what} {quantity} limit "
+                    raise InvalidInput("timed_trajectory", f"robot {model.name} has no {what} {quantity} limit "
                                        "(motion_limits in its robot file, docs/features/timed-trajectories.md)")
         rows.append([math.inf if v is None else v for v in values])
     table = np.array(rows, dtype=float)
@@ -153,14 +153,14 @@ def timed_trajectory(model: RobotModel, states, sample_hz: float = DEFAULT_SAMPL
         request.max_velocity, request.max_acceleration, request.max_jerk = [v], [a], [j]
         profile = Trajectory(1)
         if generator.calculate(request, profile) not in (Result.Working, Result.Finished):
-            raise InvalidInput(f"timed_trajectory: Ruckig found no trajectory for a run of {run.length:g} "
+            raise InvalidInput("timed_trajectory", f"Ruckig found no trajectory for a run of {run.length:g} "
                                f"(limits {v:g}, {a:g}, {j:g})")
         profiles.append(profile)
         starts.append(elapsed)
         elapsed += profile.duration
     count = math.floor(elapsed * sample_hz) + 2
     if count > MAX_TRAJECTORY_SAMPLES:
-        raise InvalidInput(f"sample_hz: {count} samples ({elapsed:.1f} s at {sample_hz:g} Hz) exceed the limit of "
+        raise InvalidInput("sample_hz", f"{count} samples ({elapsed:.1f} s at {sample_hz:g} Hz) exceed the limit of "
                            f"{MAX_TRAJECTORY_SAMPLES}; give a lower --sample-hz")
     times = np.arange(count - 1) / sample_hz
     times = np.append(times[times < elapsed], elapsed)

@@ -185,4 +185,4 @@ def _rating(joint, kind: str) -> JointMotionLimits:
 
 def urdf_file_error(path: Path):
     """The `fail` function for a bare URDF file given on the command line."""
-    return lambda key, why: RobotFileError(f"{path}: {key}: {why}")
+    return lambda key, why: RobotFileError(key, why, file=path)

@@ -18,4 +18,4 @@ def runner(name: str):
         return run_spade_task
     from momas.errors import InvalidInput
 
-    raise InvalidInput(f"runtime: must be one of {', '.join(RUNTIMES)}, got {name!r}")
+    raise InvalidInput("runtime", f"must be one of {', '.join(RUNTIMES)}, got {name!r}")

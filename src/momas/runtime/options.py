@@ -33,17 +33,17 @@ def check_deadline_ms(value: float) -> float:
 
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or not 0 < value <= 600_000:
-        raise InvalidInput(f"deadline_ms: must be a number in (0, 600000] ms, got {value!r}")
+        raise InvalidInput("deadline_ms", f"must be a number in (0, 600000] ms, got {value!r}")
     return float(value)
 
 
 def parse_host_port(text: str) -> tuple[str, int]:
-    """"HOST:PORT" -> (host, port); raises InvalidInput("xmpp: ...")."""
+    """"HOST:PORT" -> (host, port); raises InvalidInput("xmpp", "...")."""
     from momas.errors import InvalidInput
 
     host, sep, port = text.rpartition(":")
     if not sep or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
-        raise InvalidInput(f"xmpp: expected HOST:PORT with a port in 1..65535, got {text!r}")
+        raise InvalidInput("xmpp", f"expected HOST:PORT with a port in 1..65535, got {text!r}")
     return host, int(port)
 
 

@@ -44,4 +44,4 @@ def make_robot(backend: str, task) -> SimulatorBackend | None:
         from momas.sim.pybullet_robot import PyBulletRobot
 
         return PyBulletRobot(task)
-    raise InvalidInput(f"robot_backend: must be one of {', '.join(ROBOT_BACKENDS)}, got {backend!r}")
+    raise InvalidInput("robot_backend", f"must be one of {', '.join(ROBOT_BACKENDS)}, got {backend!r}")

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import re
 from contextlib import asynccontextmanager
 from importlib import resources
 from pathlib import Path
@@ -24,7 +23,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.middleware.gzip import GZipMiddleware
 
 from momas import __version__
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, field_parts
 from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS, MAX_WEB_ROUNDS
 from momas.present.run_figures import FIGURE_FORMATS, RUN_FIGURES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
@@ -50,7 +49,6 @@ SNIFFER_WINDOW_ROUNDS = 50
 GZIP_MIN_BYTES = 1000
 FIGURE_TYPES = {"png": "image/png", "svg": "image/svg+xml"}
 STATIC_CACHE = {"Cache-Control": "no-cache"}  # keep, revalidate by ETag on each load
-_FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 
 def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host: str = "127.0.0.1",
@@ -85,8 +83,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
 
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
-        match = _FIELD.match(str(exc))
-        loc = ["body", match.group(1), *re.findall(r"\w+", match.group(2))] if match else ["body"]
+        loc = ["body", *(field_parts(exc.outermost) or ())]  # "obstacles[0].circle" -> obstacles, 0, circle
         return JSONResponse(status_code=422, content={"detail": [{"loc": loc, "msg": str(exc), "type": "value_error"}]})
 
     @app.exception_handler(RequestValidationError)

@@ -128,10 +128,7 @@ class WebTask:
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""
         supervisor = self._live_supervisor("fault injection")
-        try:
-            supervisor.inject_fault(part, silent)
-        except ValueError as exc:
-            raise InvalidInput(str(exc)) from None
+        supervisor.inject_fault(part, silent)  # InvalidInput("part", ...) for a name not in the roster
         self.recorder.log(f"round {self.recorder.round}: {part} broken by the operator"
                           f"{' (silently)' if silent else ''}, from the next round")
 
@@ -176,7 +173,7 @@ class WebTask:
         if self.finished.is_set():
             raise TaskFinished(f"task {self.id} has ended")
         if self.supervisor is None:
-            raise InvalidInput(f"runtime: {what} is available with the direct runtime only")
+            raise InvalidInput("runtime", f"{what} is available with the direct runtime only")
         return self.supervisor
 
     def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float], list[tuple[float, ...]]]:

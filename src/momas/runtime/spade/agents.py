@@ -111,7 +111,7 @@ class XmppAgent(Agent):
         def invalid_certificate(exc: Exception) -> None:
             trusted = "the deployment's CA" if deployment.ca_cert else "the system's trusted CAs (no ca_cert)"
             why = getattr(exc, "verify_message", None) or getattr(exc, "reason", None) or exc
-            refused.append(f"xmpp: refused the XMPP server at {deployment.address}: its certificate does not "
+            refused.append(f"refused the XMPP server at {deployment.address}: its certificate does not "
                            f"verify for {deployment.domain} against {trusted} ({why})")
             client.abort()
 
@@ -121,8 +121,8 @@ class XmppAgent(Agent):
         except (AuthenticationFailure, DisconnectedException) as exc:
             why = "the password was refused" if isinstance(exc, AuthenticationFailure) \
                 else "the connection closed before the session started"
-            raise PlatformError(refused[0] if refused else
-                                f"xmpp: cannot log in to the XMPP server at {deployment.address} as {self.jid}: "
+            raise PlatformError("xmpp", refused[0] if refused else
+                                f"cannot log in to the XMPP server at {deployment.address} as {self.jid}: "
                                 f"{why}") from None
 
 
@@ -565,7 +565,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         deployment = host.deployment
         names = (*self.supervisor.roster, *self.supervisor.system_terms)
         if any(host.local_peer(deployment.jid(name)) is None for name in names):
-            raise PlatformError(f"xmpp: the connection to the XMPP server at {deployment.address} "
+            raise PlatformError("xmpp", f"the connection to the XMPP server at {deployment.address} "
                                 f"was lost in round {self.supervisor.rounds}; the agents in other processes "
                                 f"cannot be reached")
 

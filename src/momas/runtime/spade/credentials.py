@@ -29,21 +29,21 @@ def parse_host_accounts(specs: list[str]) -> dict[str, tuple[str, ...]]:
     naming the bad --host value."""
     hosts: dict[str, tuple[str, ...]] = {}
     if not 1 <= len(specs) <= MAX_HOSTS:
-        raise InvalidInput(f"--host: give 1..{MAX_HOSTS} hosts, got {len(specs)}")
+        raise InvalidInput("--host", f"give 1..{MAX_HOSTS} hosts, got {len(specs)}")
     for spec in specs:
         host, sep, names = spec.partition("=")
         accounts = tuple(n.strip() for n in names.split(",") if n.strip())
         if not sep or not _HOST_NAME.match(host) or not accounts:
-            raise InvalidInput(f"--host: expected HOST=NAME[,NAME...] with HOST of letters, digits, '.', '_', '-' "
+            raise InvalidInput("--host", "expected HOST=NAME[,NAME...] with HOST of letters, digits, '.', '_', '-' "
                                f"(at most 63), got {spec!r}")
         if host in hosts:
-            raise InvalidInput(f"--host: {host} is given twice")
+            raise InvalidInput("--host", f"{host} is given twice")
         hosts[host] = accounts
     owner: dict[str, str] = {}
     for host, accounts in hosts.items():
         for name in accounts:
             if name != SUPERVISOR and owner.setdefault(name, host) != host:
-                raise InvalidInput(f"--host: {name} is given to both {owner[name]} and {host} "
+                raise InvalidInput("--host", f"{name} is given to both {owner[name]} and {host} "
                                    f"(only the supervisor's account may be on several hosts)")
     return hosts
 

@@ -52,7 +52,7 @@ class Deployment:
         try:
             return self.accounts[name]
         except KeyError:
-            raise InvalidInput(f"deployment: {self.source} holds no account for agent {name!r} (a host's "
+            raise InvalidInput("deployment", f"{self.source} holds no account for agent {name!r} (a host's "
                                f"credentials file holds only the accounts it serves: scripts/xmpp-server "
                                f"credentials; a new agent: scripts/xmpp-server register {name})") from None
 
@@ -85,26 +85,26 @@ def read_deployment(path: Path) -> Deployment:
         with open(path, "rb") as file:
             text = file.read(MAX_DEPLOYMENT_BYTES + 1)
         if len(text) > MAX_DEPLOYMENT_BYTES:
-            raise InvalidInput(f"deployment: {path} is larger than {MAX_DEPLOYMENT_BYTES} bytes")
+            raise InvalidInput("deployment", f"{path} is larger than {MAX_DEPLOYMENT_BYTES} bytes")
         data = json.loads(text)
         ca_cert = data.get("ca_cert")
         deployment = Deployment(str(data["domain"]), str(data["host"]), int(data["port"]),
                                 {str(k): str(v) for k, v in data["accounts"].items()},
                                 ca_cert=None if ca_cert is None else str(ca_cert), source=str(path))
     except FileNotFoundError:
-        raise InvalidInput(f"deployment: no deployment file at {path} (start the server with "
+        raise InvalidInput("deployment", f"no deployment file at {path} (start the server with "
                            f"scripts/xmpp-server start, or give --deployment PATH)") from None
     except (ValueError, KeyError, TypeError, AttributeError) as exc:
-        raise InvalidInput(f"deployment: {path} is not a deployment file ({exc.__class__.__name__})") from None
+        raise InvalidInput("deployment", f"{path} is not a deployment file ({exc.__class__.__name__})") from None
     if not 1 <= deployment.port <= 65535:
-        raise InvalidInput(f"deployment: {path}: port must be within 1..65535, got {deployment.port}")
+        raise InvalidInput("deployment", f"{path}: port must be within 1..65535, got {deployment.port}")
     if deployment.ca_cert is not None:
         try:
             if PEM_CERTIFICATE not in deployment.ca_cert:
                 raise ssl.SSLError("no PEM certificate")
             deployment.tls_context  # noqa: B018 (made once here: a bad certificate is said at once)
         except ssl.SSLError:
-            raise InvalidInput(f"deployment: {path}: ca_cert must be the PEM text of a CA certificate "
+            raise InvalidInput("deployment", f"{path}: ca_cert must be the PEM text of a CA certificate "
                                f"({PEM_CERTIFICATE}...)") from None
     return deployment
 

@@ -113,6 +113,6 @@ def require_lean_path() -> None:
     if missing:
         installed = ", ".join(f"{p} {v}" for p, v in installed_versions().items())
         tested = ", ".join(f"{p} {v}" for p, v in TESTED_VERSIONS.items())
-        raise LeanPathUnavailable(f"runtime: the spade runtime's message path needs {'; '.join(missing)}, "
+        raise LeanPathUnavailable("runtime", f"the spade runtime's message path needs {'; '.join(missing)}, "
                                   f"missing from {installed}; momas is tested with {tested} "
                                   f"(pip install 'momas[spade]')")

@@ -145,7 +145,7 @@ class SpadePlatform:
     async def _connect(self, agents) -> None:
         d = self.deployment
         if not port_open(d.host, d.port):
-            raise PlatformError(f"xmpp: no XMPP server listening at {d.address} "
+            raise PlatformError("xmpp", f"no XMPP server listening at {d.address} "
                                 f"(start one with scripts/xmpp-server start)")
         try:
             await asyncio.wait_for(asyncio.gather(*(agent.connect() for agent in agents)), CONNECT_TIMEOUT_S)
@@ -154,7 +154,7 @@ class SpadePlatform:
             raise
         except Exception as exc:  # slixmpp/SPADE raise many kinds; say where it failed
             await self._stop_agents(agents)
-            raise PlatformError(f"xmpp: cannot log in to the XMPP server at {d.address} "
+            raise PlatformError("xmpp", f"cannot log in to the XMPP server at {d.address} "
                                 f"({exc.__class__.__name__}: {str(exc) or 'timed out'})") from None
 
     def _host(self, name: str) -> ContractorHost:
@@ -232,7 +232,7 @@ class EmbeddedServer:
             self.server.start(watchdog=True)
         except XmppServerError as exc:
             shutil.rmtree(self.folder, ignore_errors=True)
-            raise PlatformError(f"runtime: cannot start the embedded XMPP server: {exc}") from None
+            raise PlatformError("runtime", f"cannot start the embedded XMPP server: {exc}") from None
 
     def deployment(self) -> Deployment:
         deployment = self.server.deployment()
@@ -278,9 +278,9 @@ def platform_for(options: RuntimeOptions, roster: tuple[str, ...], system: tuple
     unknown = [name for name in remote if name not in roster and name not in system]
     if unknown:
         also = f"; system agents: {', '.join(system)}" if system else ""
-        raise InvalidInput(f"remote_agents: {', '.join(unknown)} not in the task's roster ({', '.join(roster)}{also})")
+        raise InvalidInput("remote_agents", f"{', '.join(unknown)} not in the task's roster ({', '.join(roster)}{also})")
     if remote and options.xmpp is None:
-        raise InvalidInput("remote_agents: needs --xmpp HOST:PORT (the server the remote agents use)")
+        raise InvalidInput("remote_agents", "needs --xmpp HOST:PORT (the server the remote agents use)")
     with _platforms_lock:
         return _platform_for(options, roster, system, remote)
 

@@ -43,7 +43,7 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
     logged in. Logs in again when the server comes back; PlatformError after `server_timeout_s`
     (s) without one."""
     if SUPERVISOR in names:
-        raise InvalidInput("agents: the supervisor is not a contractor (it runs in momas run)")
+        raise InvalidInput("agents", "the supervisor is not a contractor (it runs in momas run)")
     for name in names:
         deployment.password(name)
     # Asked as the supervisor (the only account the agents answer); a host's credentials file
@@ -51,7 +51,7 @@ def serve(deployment: Deployment, names: tuple[str, ...], ready: Callable[[], No
     served = [row for row in agent_status(deployment, names, ALREADY_SERVED_WAIT_S) if row["up"]] \
         if SUPERVISOR in deployment.accounts else []
     if served:  # both would get the messages sent to the name
-        raise InvalidInput("agents: " + "; ".join(f"{row['agent']} is already served (pid {row['pid']} on {row['host']})"
+        raise InvalidInput("agents", "; ".join(f"{row['agent']} is already served (pid {row['pid']} on {row['host']})"
                                                   for row in served))
     platform = SpadePlatform(deployment, contractors=names, supervisor=False)
     platform.start()
@@ -102,7 +102,7 @@ async def _reconnect(deployment: Deployment, names: tuple[str, ...], stop: async
             pass
         remaining = give_up - loop.time()
         if remaining <= 0:
-            raise PlatformError(f"xmpp: no XMPP server at {deployment.address} for "
+            raise PlatformError("xmpp", f"no XMPP server at {deployment.address} for "
                                 f"{server_timeout_s:g} s; giving up (--server-timeout-s)") from None
         try:
             await asyncio.wait_for(stop.wait(), min(wait_s, remaining))
