@@ -71,6 +71,18 @@ def test_a_task_error_carries_its_field_and_todays_text(make, field, text):
     assert str(exc) == f"{exc.field}: {exc.message}"
 
 
+def test_a_range_or_choice_error_carries_the_allowed_values():
+    from momas.control.obstacles import parse_obstacles
+    from momas.runtime import runner
+
+    runtime = raised(lambda: runner("threads"))
+    assert (runtime.field, runtime.allowed, str(runtime)) == \
+        ("runtime", "one of direct, spade", "runtime: must be one of direct, spade, got 'threads'")
+    key = raised(lambda: parse_obstacles([{"circle": {"centre_mm": [0, 0], "radius_mm": 1, "colour": "red"}}]))
+    assert (key.field, key.allowed) == ("obstacles[0].circle.colour", "centre_mm, radius_mm")
+    assert str(key) == "obstacles[0].circle.colour: unknown key (allowed: centre_mm, radius_mm)"
+
+
 def test_a_schema_error_carries_the_allowed_values():
     assert raised(lambda: TaskRequest(scenario=9)).allowed == "an integer in 1..5"
     unknown = raised(lambda: TaskRequest(scenario=1, bogus=1))

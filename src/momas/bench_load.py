@@ -34,7 +34,7 @@ from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.control.contract_terms import contractor_roster
 from momas.control.moves import SUPERVISOR
-from momas.errors import InvalidInput, PlatformError
+from momas.errors import InvalidInput, PlatformError, must_be
 from momas.runtime.options import RuntimeOptions
 from momas.versions import software_versions
 
@@ -241,7 +241,7 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
     seconds of search (the answer is then the best found, and says the search was cut short)."""
     check_load_args(None, rounds)
     if not 0 < budget_s <= 86_400:
-        raise InvalidInput("search_budget_s", f"must be a number in (0, 86400] s, got {budget_s:g}")
+        raise must_be("search_budget_s", "a number in (0, 86400] s", f"{budget_s:g}")
     runs: list[dict] = []
 
     def holds(tasks: int) -> bool:
@@ -280,6 +280,6 @@ def find_max_concurrent(rounds: int = DEFAULT_LOAD_ROUNDS, xmpp: str | None = No
 
 def check_load_args(tasks: int | None, rounds: int) -> None:
     if tasks is not None and not 1 <= tasks <= MAX_CONCURRENT_TASKS:
-        raise InvalidInput("concurrent_tasks", f"must be an integer in 1..{MAX_CONCURRENT_TASKS}, got {tasks}")
+        raise must_be("concurrent_tasks", f"an integer in 1..{MAX_CONCURRENT_TASKS}", f"{tasks}")
     if not 1 <= rounds <= MAX_LOAD_ROUNDS:
-        raise InvalidInput("rounds", f"must be an integer in 1..{MAX_LOAD_ROUNDS}, got {rounds}")
+        raise must_be("rounds", f"an integer in 1..{MAX_LOAD_ROUNDS}", f"{rounds}")

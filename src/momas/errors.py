@@ -77,6 +77,19 @@ class InvalidInput(MomasError):
         return self.replaced(within=(*(() if given_by is None else (given_by,)), str(path), *self.within))
 
 
+def must_be(field: str, allowed: str, got: str) -> InvalidInput:
+    """The error of a value outside its range or choices: "field: must be ALLOWED, got GOT", with
+    `allowed` ("an integer in 1..5", "one of direct, spade") as exc.allowed; `got` the value as the
+    message shows it."""
+    return InvalidInput(field, f"must be {allowed}, got {got}", allowed)
+
+
+def unknown_key(field: str, keys) -> InvalidInput:
+    """The error of a key not among `keys`: "field: unknown key (allowed: A, B)", allowed "A, B"."""
+    allowed = ", ".join(keys)
+    return InvalidInput(field, f"unknown key (allowed: {allowed})", allowed)
+
+
 def is_name(text: str | None) -> bool:
     """Whether `text` is a plain field name (lower-case letters and "_": "fault_at_round", not
     "obstacles[0]", "--host" or a path)."""

@@ -26,7 +26,7 @@ from momas.api import build_agents, initial_state, resolve, run_task
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import system_agents
 from momas.control.task import TaskResult
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.optional import require
 from momas.result import result_json
 from momas.runtime.direct import run_direct
@@ -93,7 +93,7 @@ class RunResult(TaskResult):
         from momas.present.run_figures import RUN_FIGURES, run_figure, run_title, trace_columns
 
         if name not in RUN_FIGURES:
-            raise InvalidInput("name", f"must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
+            raise must_be("name", f"one of {', '.join(RUN_FIGURES)}", f"{name!r}")
         return run_figure(trace_columns(self), name, title or run_title(self.task))
 
 
@@ -148,7 +148,7 @@ class Controller:
         target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
         if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                         for v in target):
-            raise InvalidInput("target_mm", f"must be 3 finite numbers (mm), got {target_mm!r}")
+            raise must_be("target_mm", "3 finite numbers (mm)", f"{target_mm!r}")
         task = self.task
         initial = task.initial
         if base is not None or joints_deg is not None:

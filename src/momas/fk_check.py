@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from momas.errors import InvalidInput
+from momas.errors import must_be
 from momas.optional import require
 from momas.robot.export import EFFECTOR, to_mjcf, to_urdf
 from momas.robot.kinematics import effector_poses
@@ -44,9 +44,9 @@ def random_configurations(model: RobotModel, samples: int, seed: int) -> tuple[n
 def validate_fk(model: RobotModel, against: str, samples: int = 200, seed: int = 0) -> dict[str, Any]:
     """Compare our effector positions with library `against` over `samples` configurations."""
     if against not in AGAINST:
-        raise InvalidInput("against", f"must be one of {', '.join(AGAINST)}, got {against!r}")
+        raise must_be("against", f"one of {', '.join(AGAINST)}", f"{against!r}")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-        raise InvalidInput("samples", f"must be an integer >= 1, got {samples!r}")
+        raise must_be("samples", "an integer >= 1", f"{samples!r}")
     require({"rtb": "roboticstoolbox"}.get(against, against), "against")
     bases, joints = random_configurations(model, samples, seed)
     ours_mm = effector_poses(model, bases, joints)[:, :3, 3]

@@ -32,7 +32,7 @@ import os
 import re
 from pathlib import Path
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 
 MAX_OBSTACLES = 500
 MAX_JOINTS = 512
@@ -61,7 +61,7 @@ def max_file_bytes() -> int:
     if text is None:
         return DEFAULT_MAX_FILE_BYTES
     if not text.isascii() or not text.isdigit() or int(text) < 1:
-        raise InvalidInput(MAX_FILE_BYTES_ENV, f"must be an integer >= 1 (bytes), got {text!r}")
+        raise must_be(MAX_FILE_BYTES_ENV, "an integer >= 1 (bytes)", f"{text!r}")
     return int(text)
 
 

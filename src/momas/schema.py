@@ -13,8 +13,8 @@ validate every construction and to write the JSON Schema, so the ranges exist on
 here covers what one field says alone (types, finite numbers, counts, ranges, choices); the checks
 that need several fields or the robot (joint limits and count, min_steps <= steps, fault timing
 needs broken parts, trajectories, obstacles) stay in momas.api.resolve. Both raise InvalidInput
-"field: why", with the field's name of this schema; each surface renames it (CLI: `--fault-at`,
-web: 422 with `loc`, scenario file: `faults.at_round`).
+(field, why), with the field's name of this schema in `exc.field`; each surface renames it from
+there (CLI: `--fault-at`, web: 422 with `loc`, scenario file: `faults.at_round`).
 
 Surface units: lengths in mm, angles in deg, joints numbered from 1, headings in deg (the original
 program's units with compat "thesis").

@@ -9,7 +9,7 @@ import socket
 
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options, names
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.runtime.options import DEFAULT_SERVER_TIMEOUT_S
 
 
@@ -33,7 +33,7 @@ def cmd_agents(args: argparse.Namespace) -> int:
     from momas.runtime.spade.serve import agent_status, serve
 
     if not args.server_timeout_s > 0:  # NaN too
-        raise InvalidInput("server_timeout_s", f"must be > 0 (s), got {args.server_timeout_s:g}")
+        raise must_be("server_timeout_s", "> 0 (s)", f"{args.server_timeout_s:g}")
     runtime_reports(args.log_level)
     deployment = load_deployment(args.deployment, args.xmpp)
     where = deployment.address

@@ -10,7 +10,7 @@ from momas.cli.robot_options import add_robot_option
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options
 from momas.control.step_policy import STEP_POLICIES
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 
 
 def register(commands) -> None:
@@ -87,7 +87,7 @@ def _repeats(args: argparse.Namespace, default: int) -> int:
     """--repeats, or this benchmark's default; at least 1."""
     repeats = args.repeats if args.repeats is not None else default
     if repeats < 1:
-        raise InvalidInput("repeats", f"must be an integer >= 1, got {repeats}")
+        raise must_be("repeats", "an integer >= 1", f"{repeats}")
     return repeats
 
 
@@ -105,7 +105,7 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.robot.catalog import load_robot
 
     if args.solve < 1:
-        raise InvalidInput("solve", f"must be an integer >= 1, got {args.solve}")
+        raise must_be("solve", "an integer >= 1", f"{args.solve}")
     model = load_robot(args.robot)
     fields = {"step_policy": args.policy} if args.policy else {}
     if args.fail_joints:
@@ -184,7 +184,7 @@ def _bench_load(args: argparse.Namespace) -> tuple[dict, list[str]]:
     if args.concurrent_tasks is not None and args.find_max_concurrent:
         raise InvalidInput("concurrent_tasks", "give --concurrent-tasks N or --find-max-concurrent, not both")
     if not 0 < args.p99_limit_ms <= 60_000:
-        raise InvalidInput("p99_limit_ms", f"must be a number in (0, 60000] ms, got {args.p99_limit_ms:g}")
+        raise must_be("p99_limit_ms", "a number in (0, 60000] ms", f"{args.p99_limit_ms:g}")
     runtime_reports(args.log_level)
     if args.find_max_concurrent:
         data = find_max_concurrent(args.rounds, args.xmpp, args.deployment, args.p99_limit_ms, args.search_budget_s)
@@ -202,7 +202,7 @@ def _bench_sweep(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_sweep
 
     if args.jobs is not None and args.jobs < 1:
-        raise InvalidInput("jobs", f"must be an integer >= 1, got {args.jobs}")
+        raise must_be("jobs", "an integer >= 1", f"{args.jobs}")
     data = bench_sweep(args.jobs)
     return data, [
         f"{data['benchmark']}: {data['runs']} runs, {data['rounds']:,} Contract-Net rounds, "
@@ -224,7 +224,7 @@ def _bench_long_run(args: argparse.Namespace) -> tuple[dict, list[str]]:
     from momas.bench import bench_long_run
 
     if args.long_run < 1:
-        raise InvalidInput("long_run", f"must be an integer >= 1 (rounds), got {args.long_run}")
+        raise must_be("long_run", "an integer >= 1 (rounds)", f"{args.long_run}")
     data = bench_long_run(args.long_run)
     lines = [f"{data['benchmark']}:"]
     for name in ("without_trace", "with_trace"):

@@ -8,7 +8,7 @@ import sys
 
 from momas.cli.args import floats, integer
 from momas.control.step_policy import STEP_POLICIES
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 
 
 def register(commands) -> None:
@@ -76,7 +76,7 @@ def cmd_random(args: argparse.Namespace) -> int:
     from momas.robot.catalog import load_robot
 
     if args.n < 1:
-        raise InvalidInput("n", f"must be an integer >= 1, got {args.n}")
+        raise must_be("n", "an integer >= 1", f"{args.n}")
     done = [0]
 
     def progress() -> None:
@@ -124,9 +124,9 @@ def cmd_solvers(args: argparse.Namespace) -> int:
     from momas.experiments import solver_comparison as study
 
     if not 1 <= args.n <= study.MAX_TARGETS:
-        raise InvalidInput("n", f"must be an integer in 1..{study.MAX_TARGETS}, got {args.n}")
+        raise must_be("n", f"an integer in 1..{study.MAX_TARGETS}", f"{args.n}")
     if not 0 <= args.seed < 2**32:
-        raise InvalidInput("seed", f"must be an integer in 0..{2**32 - 1}, got {args.seed}")
+        raise must_be("seed", f"an integer in 0..{2**32 - 1}", f"{args.seed}")
     out = Path(args.out) if args.out is not None else None
     if out is not None and not out.resolve().parent.is_dir():
         raise InvalidInput("out", f"the folder {out.resolve().parent} does not exist")

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from momas.cli.args import integer
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 
 
 def register(commands) -> None:
@@ -23,7 +23,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     if not Path(args.dir).is_dir():
         raise InvalidInput("dir", f"no folder {args.dir}")
     if args.repeats < 1:
-        raise InvalidInput("repeats", f"must be an integer >= 1, got {args.repeats}")
+        raise must_be("repeats", "an integer >= 1", f"{args.repeats}")
     path = build_report(args.dir, args.repeats)
     print(f"report: {path} (figures in {path.parent / 'figures'}, tables in {path.parent / 'tables'})")
     return 0

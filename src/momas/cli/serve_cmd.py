@@ -8,7 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_RUNNING_TASKS
 from momas.web.assets import BUILD_HINT, missing_vendor_files
 
@@ -64,14 +64,14 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from momas.web.app import create_app
 
     if not 0 < args.port < 65536:
-        raise InvalidInput("port", f"must be in 1..65535, got {args.port}")
+        raise must_be("port", "in 1..65535", f"{args.port}")
     max_tasks = DEFAULT_MAX_RUNNING_TASKS if args.max_tasks is None else args.max_tasks
     if max_tasks < 1:
-        raise InvalidInput("max_tasks", f"must be an integer >= 1, got {max_tasks}")
+        raise must_be("max_tasks", "an integer >= 1", f"{max_tasks}")
     if args.keep_tasks is not None and args.keep_tasks < 1:
-        raise InvalidInput("keep_tasks", f"must be an integer >= 1, got {args.keep_tasks}")
+        raise must_be("keep_tasks", "an integer >= 1", f"{args.keep_tasks}")
     if args.max_body_bytes < 1:
-        raise InvalidInput("max_body_bytes", f"must be an integer >= 1 (bytes), got {args.max_body_bytes}")
+        raise must_be("max_body_bytes", "an integer >= 1 (bytes)", f"{args.max_body_bytes}")
     warning = exposure_warning(args.host)
     if warning:
         print(warning, file=sys.stderr)

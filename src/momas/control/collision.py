@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be, unknown_key
 from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
 from momas.robot.geometry import CollisionShape, body_of
 from momas.robot.model import RobotModel
@@ -51,7 +51,7 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
             "sphere": ("centre_mm", "radius_mm")}[kind]
     unknown = [k for k in spec if k not in keys]
     if unknown:
-        raise InvalidInput(f"{where}.{kind}.{unknown[0]}", f"unknown key (allowed: {', '.join(keys)})")
+        raise unknown_key(f"{where}.{kind}.{unknown[0]}", keys)
     centre = spec.get("centre_mm")
     if not (isinstance(centre, list) and len(centre) == 3 and all(finite_number(v) and abs(v) <= MAX_SOLID_MM for v in centre)):
         raise InvalidInput(f"{where}.{kind}.centre_mm", "must be three finite numbers [x, y, z] in mm")
@@ -63,7 +63,7 @@ def parse_solid(where: str, kind: str, spec: Any) -> dict:
                                "[lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
         if not finite_number(yaw) or abs(yaw) > 360:
-            raise InvalidInput(f"{where}.box.yaw_deg", f"must be a number in -360..360 deg, got {yaw!r}")
+            raise must_be(f"{where}.box.yaw_deg", "a number in -360..360 deg", f"{yaw!r}")
         out.update(size_mm=[float(v) for v in size], yaw_deg=float(yaw))
     else:
         for key in keys[1:]:

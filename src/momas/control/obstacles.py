@@ -20,7 +20,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.affinity import rotate, translate
 
 from momas.control.collision import SOLID_KINDS, finite_number as _finite, parse_solid
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, unknown_key
 from momas.limits import MAX_LENGTH_MM
 
 SONAR_COUNT = 24
@@ -51,7 +51,7 @@ def parse_obstacles(items: Any) -> tuple[dict, ...]:
             raise InvalidInput(f"{where}.{kind}", "must be a mapping")
         unknown = [k for k in spec if k not in _FLOOR_KEYS[kind]]
         if unknown:
-            raise InvalidInput(f"{where}.{kind}.{unknown[0]}", f"unknown key (allowed: {', '.join(_FLOOR_KEYS[kind])})")
+            raise unknown_key(f"{where}.{kind}.{unknown[0]}", _FLOOR_KEYS[kind])
         if kind == "circle":
             centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
             if not _points([centre]) or not _finite(radius) or not 0 < radius <= MAX_LENGTH_MM:

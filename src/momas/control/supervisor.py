@@ -47,7 +47,7 @@ from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
 from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
-from momas.errors import InvalidInput
+from momas.errors import must_be
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
@@ -202,7 +202,7 @@ class Supervisor:
         """Break `part` (an agent name of the roster) from the next round on; safe from another
         thread (a deque's append)."""
         if part not in self._roster_set:
-            raise InvalidInput("part", f"must be one of {', '.join(self.roster)}, got {part!r}")
+            raise must_be("part", f"one of {', '.join(self.roster)}", f"{part!r}")
         self._pending_faults.append((part, silent, "operator"))
 
     def request_stop(self, status: str = "stopped") -> None:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from momas.errors import InvalidInput, shown
+from momas.errors import InvalidInput, must_be, shown
 from momas.limits import MAX_LENGTH_MM, MAX_ROUNDS
 
 TRAJECTORY_KINDS = ("line", "zigzag", "circle", "sine")
@@ -59,7 +59,7 @@ class Trajectory:
 def parse_trajectory(kind: str, params: dict, default_centre_mm: tuple[float, float, float] | None) -> Trajectory:
     """A `Trajectory` from a kind and key=value parameters (surface names); errors name the key."""
     if kind not in TRAJECTORY_KINDS:
-        raise InvalidInput("trajectory", f"must be one of {', '.join(TRAJECTORY_KINDS)}, got {kind!r}")
+        raise must_be("trajectory", f"one of {', '.join(TRAJECTORY_KINDS)}", f"{kind!r}")
     unknown = sorted(set(params) - set(DEFAULTS))
     if unknown:
         raise InvalidInput("trajectory_params", f"unknown key {unknown[0]!r} (allowed: {', '.join(DEFAULTS)})")

@@ -19,7 +19,7 @@ import time
 from collections.abc import Iterable, Mapping
 
 from momas.api import DEFAULT_STEPS, TaskRequest, run_task
-from momas.errors import InvalidInput
+from momas.errors import must_be
 from momas.result import result_json
 from momas.experiments.classical import METHOD_TITLES, METHODS, solve_classical
 from momas.experiments.fault_cases import FAULT_KEYS, FAULTS, check_fault_keys
@@ -37,10 +37,10 @@ def compare(compat: str | None = None, steps: tuple[float, float, float] = DEFAU
     result JSON's status, error_mm, iterations, base and joints_deg, and solve_s (its wall time, s):
     the rows of a sweep (momas report). The agents run here only for the cases it lacks."""
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
-        raise InvalidInput("repeats", f"must be an integer >= 1, got {repeats!r}")
+        raise must_be("repeats", "an integer >= 1", f"{repeats!r}")
     scenarios, faults = tuple(dict.fromkeys(scenarios)), check_fault_keys(faults)
     if not scenarios or any(s not in THESIS_SCENARIOS for s in scenarios):
-        raise InvalidInput("scenarios", f"must be within 1..5, got {', '.join(map(str, scenarios)) or 'none'}")
+        raise must_be("scenarios", "within 1..5", f"{', '.join(map(str, scenarios)) or 'none'}")
     # One untimed solve of each method first, so that no timing includes a one-off cache fill.
     warm_up = TaskRequest(scenario=scenarios[0], steps=steps, step_policy="fixed", compat=compat, robot=robot)
     model = check_cases(warm_up, scenarios, faults)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from momas.errors import InvalidInput
+from momas.errors import must_be
 
 
 @dataclass(frozen=True)
@@ -47,5 +47,5 @@ def check_fault_keys(keys: Iterable[str], field_name: str = "faults") -> tuple[s
     bad = [k for k in keys if k not in FAULTS]
     if bad or not keys:
         got = ", ".join(map(str, bad or keys)) or "none given"
-        raise InvalidInput(field_name, f"must be among {', '.join(FAULT_KEYS)}, got {got}")
+        raise must_be(field_name, f"among {', '.join(FAULT_KEYS)}", f"{got}")
     return keys

@@ -37,7 +37,7 @@ import numpy as np
 import yaml
 
 from momas.control.step_policy import STEP_POLICIES
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.solvers import EXTERNAL_SOLVERS, Problem, load_adapter
 from momas.experiments.solvers.momas_policy import MomasPolicy
@@ -132,7 +132,7 @@ def all_solvers(names: Sequence[str] | None = None, controller=None) -> tuple[li
     chosen = known if names is None else list(dict.fromkeys(names))
     bad = [n for n in chosen if n not in known]
     if bad or not chosen:
-        raise InvalidInput("solvers", f"must be among {', '.join(known)}, got {', '.join(bad) or 'none'}")
+        raise must_be("solvers", f"among {', '.join(known)}", f"{', '.join(bad) or 'none'}")
     solvers, skipped = [], {}
     for name in chosen:
         if name.startswith("momas "):
@@ -205,7 +205,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
             goal_mm: float = GOAL_MM, progress: Callable[[], None] | None = None) -> list[dict[str, Any]]:
     """Every (robot, fault, knowledge, solver) on `n` targets: one row of statistics each."""
     if not 1 <= n <= MAX_TARGETS:
-        raise InvalidInput("n", f"must be an integer in 1..{MAX_TARGETS}, got {n}")
+        raise must_be("n", f"an integer in 1..{MAX_TARGETS}", f"{n}")
     rows = []
     for robot in robots:
         model, start = robot.model, start_key(robot.model)

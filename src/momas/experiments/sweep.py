@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
-from momas.errors import InvalidInput, MomasError
+from momas.errors import InvalidInput, MomasError, must_be
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
 from momas.experiments.sweep_options import DEFAULT_STEP_VALUES, MAX_STEP_VALUE, MAX_STEP_VALUES
@@ -124,7 +124,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
         scenarios = tuple(dict.fromkeys(scenarios))
         for s in scenarios:
             if s not in THESIS_SCENARIOS:
-                raise InvalidInput("scenarios", f"must be within 1..5, got {s}")
+                raise must_be("scenarios", "within 1..5", f"{s}")
         targets = [(f"s{s}", s, None) for s in scenarios]
     else:
         targets = [(f"r{k}", None, t) for k, t in enumerate(draw_random_targets(settings))]
@@ -157,11 +157,11 @@ def draw_random_targets(settings: SweepSettings) -> list[tuple[float, float, flo
     """The sweep's random reachable targets (mm), reproducible from (n, seed, radius, mode)."""
     n, seed = settings.random_targets, settings.seed
     if not isinstance(n, int) or n < 1:
-        raise InvalidInput("random_targets", f"must be an integer >= 1, got {n!r}")
+        raise must_be("random_targets", "an integer >= 1", f"{n!r}")
     if not isinstance(seed, int) or seed < 0:
-        raise InvalidInput("seed", f"must be an integer >= 0, got {seed!r}")
+        raise must_be("seed", "an integer >= 0", f"{seed!r}")
     if not settings.base_radius_mm > 0:
-        raise InvalidInput("base_radius", f"must be > 0 mm, got {settings.base_radius_mm:g}")
+        raise must_be("base_radius", "> 0 mm", f"{settings.base_radius_mm:g}")
     model = resolve(TaskRequest(scenario=1, compat=settings.compat, robot=settings.robot)).model
     targets, _, _ = random_reachable_targets(model, n, seed, settings.base_radius_mm)
     return [tuple(float(v) for v in t) for t in targets]
@@ -216,9 +216,9 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, jobs: int | None = None, exe
     """Run the plan's missing runs into `out_dir` (created if needed) and return what happened."""
     out_dir = Path(out_dir)
     if jobs is not None and jobs < 1:
-        raise InvalidInput("jobs", f"must be an integer >= 1, got {jobs}")
+        raise must_be("jobs", "an integer >= 1", f"{jobs}")
     if executor not in ("process", "dask"):
-        raise InvalidInput("executor", f"must be process or dask, got {executor!r}")
+        raise must_be("executor", "process or dask", f"{executor!r}")
     if executor == "dask" and not scheduler:
         raise InvalidInput("scheduler", "--executor dask needs the address of a Dask scheduler")
     try:

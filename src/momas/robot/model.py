@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from momas.errors import InvalidInput, RobotFileError
+from momas.errors import InvalidInput, RobotFileError, must_be
 from momas.limits import MAX_ANGLE_DEG, MAX_JOINTS, MAX_LENGTH_MM, MAX_TRAVEL_MM
 from momas.robot.motion_limits import JointMotionLimits, MotionLimits, parse_motion_limits
 from momas.robot.geometry import CollisionShape, parse_geometry, rows as _rows
@@ -172,7 +172,7 @@ class RobotModel:
         (x_mm, y_mm, theta) in the world frame R_A gives A_T_E = A_T_B * B_T_M * M_T_E, the
         effector in the world (frames of docs/spec.md section 1)."""
         if unit not in ANGLE_UNITS:
-            raise InvalidInput("unit", f"must be one of {', '.join(ANGLE_UNITS)}, got {unit!r}")
+            raise must_be("unit", f"one of {', '.join(ANGLE_UNITS)}", f"{unit!r}")
         if len(q) != self.n_joints:
             raise InvalidInput("q", f"expected {self.n_joints} joint values (robot {self.name}), got {len(q)}")
         if unit == "deg":

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.limits import MAX_TRAJECTORY_SAMPLES
 from momas.optional import require
 from momas.robot.model import RobotModel
@@ -57,7 +57,7 @@ class TimedTrajectory:
 def check_sample_hz(value: float) -> float:
     """The sampling rate, or InvalidInput naming the field and the range."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and MIN_SAMPLE_HZ <= value <= MAX_SAMPLE_HZ):
-        raise InvalidInput("sample_hz", f"must be a number in [{MIN_SAMPLE_HZ:g}, {MAX_SAMPLE_HZ:g}] (Hz), got {value!r}")
+        raise must_be("sample_hz", f"a number in [{MIN_SAMPLE_HZ:g}, {MAX_SAMPLE_HZ:g}] (Hz)", f"{value!r}")
     return float(value)
 
 

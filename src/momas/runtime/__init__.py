@@ -16,6 +16,6 @@ def runner(name: str):
         from momas.runtime.spade.platform import run_spade_task
 
         return run_spade_task
-    from momas.errors import InvalidInput
+    from momas.errors import must_be
 
-    raise InvalidInput("runtime", f"must be one of {', '.join(RUNTIMES)}, got {name!r}")
+    raise must_be("runtime", f"one of {', '.join(RUNTIMES)}", f"{name!r}")

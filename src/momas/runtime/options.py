@@ -29,11 +29,11 @@ class RuntimeOptions:
 
 
 def check_deadline_ms(value: float) -> float:
-    from momas.errors import InvalidInput
+    from momas.errors import must_be
 
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or not 0 < value <= 600_000:
-        raise InvalidInput("deadline_ms", f"must be a number in (0, 600000] ms, got {value!r}")
+        raise must_be("deadline_ms", "a number in (0, 600000] ms", f"{value!r}")
     return float(value)
 
 

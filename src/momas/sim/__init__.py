@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 from momas.control.robot_backend import RobotBackend
-from momas.errors import InvalidInput
+from momas.errors import must_be
 from momas.optional import require
 
 ROBOT_BACKENDS = ("kinematic", "mujoco", "pybullet")
@@ -44,4 +44,4 @@ def make_robot(backend: str, task) -> SimulatorBackend | None:
         from momas.sim.pybullet_robot import PyBulletRobot
 
         return PyBulletRobot(task)
-    raise InvalidInput("robot_backend", f"must be one of {', '.join(ROBOT_BACKENDS)}, got {backend!r}")
+    raise must_be("robot_backend", f"one of {', '.join(ROBOT_BACKENDS)}", f"{backend!r}")
