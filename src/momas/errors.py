@@ -38,8 +38,8 @@ class InvalidInput(MomasError):
       positions in brackets ("obstacles[0].circle", "base.footprint_mm"); inside a file, the key's
       path there ("<top>": the whole file). None only for an error that no input name fits.
     - `message`: what is wrong, with the allowed range ("must be an integer in 1..5, got 9").
-    - `allowed`: the allowed range or choices alone, as text ("1..5"), when the site states one; for
-      programs (the message already says it).
+    - `allowed`: the allowed range or choices alone, as text ("an integer in 1..5"), when the site
+      states one (must_be, unknown_key, the schema's checks); for programs: the message says it too.
     - `file`: the file (or document) the field is a key of (a robot file's path), when it is one.
 
     `str(exc)` is the one line users see: "field: message", after the places around the field
@@ -51,8 +51,8 @@ class InvalidInput(MomasError):
     exit_code = 2
 
     def __init__(self, field: str | None, message: str, allowed: str | None = None, *, file: str | None = None):
-        Exception.__init__(self, field, message, allowed)
-        self.field, self.message, self.allowed = field, message, allowed
+        super().__init__(field, message)
+        self.allowed = allowed
         if file is not None:
             self.within = (str(file),)
 
