@@ -44,7 +44,7 @@ def _coal():
     try:
         import coal
     except ImportError:
-        raise InvalidInput("obstacles: 3-D obstacles need the collision library coal: pip install 'momas[sim]'") from None
+        raise InvalidInput("obstacles", "3-D obstacles need the collision library coal: pip install 'momas[sim]'") from None
     return coal
 
 
@@ -73,7 +73,7 @@ class CollisionChecker:
     def __init__(self, model: RobotModel, solids: tuple[Solid, ...], clearance_mm: float):
         coal = self._coal = _coal()
         if not model.geometry:
-            raise InvalidInput(f"obstacles: robot {model.name} has no collision geometry (robot file key "
+            raise InvalidInput("obstacles", f"robot {model.name} has no collision geometry (robot file key "
                                "'geometry'; docs/features/geometry.md): 3-D obstacles need one")
         self.model = model
         self.clearance_mm = clearance_mm

@@ -25,7 +25,7 @@ from momas.control.obstacle_kinds.cylinder import Cylinder
 from momas.control.obstacle_kinds.fields import item_schema
 from momas.control.obstacle_kinds.polygon import Polygon
 from momas.control.obstacle_kinds.sphere import Sphere
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, unknown_key
 
 FloorObstacle = Circle | Polygon
 Solid = Box | Cylinder | Sphere | Capsule
@@ -38,21 +38,21 @@ def parse_obstacles(items: Any) -> tuple[Obstacle, ...]:
     """The obstacles of a task's `obstacles` list, in its order; InvalidInput names the item and key
     ("obstacles[2].box.size_mm: must be ...")."""
     if not isinstance(items, list):
-        raise InvalidInput(f"obstacles: must be a list of {_choices(lambda kind: '...')}")
+        raise InvalidInput("obstacles", f"must be a list of {_choices(lambda kind: '...')}")
     return tuple(parse_obstacle(f"obstacles[{i}]", item) for i, item in enumerate(items))
 
 
 def parse_obstacle(where: str, item: Any) -> Obstacle:
     """One obstacle `{kind: {...}}`, named `where` in the errors."""
     if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in KINDS:
-        raise InvalidInput(f"{where}: must be {_choices(lambda kind: '{' + ', '.join(kind.PROPERTIES) + '}')}")
+        raise InvalidInput(where, f"must be {_choices(lambda kind: '{' + ', '.join(kind.PROPERTIES) + '}')}")
     name, spec = next(iter(item.items()))
     kind = KINDS[name]
     if not isinstance(spec, dict):
-        raise InvalidInput(f"{where}.{name}: must be a mapping")
+        raise InvalidInput(f"{where}.{name}", "must be a mapping")
     unknown = [k for k in spec if k not in kind.PROPERTIES]
     if unknown:
-        raise InvalidInput(f"{where}.{name}.{unknown[0]}: unknown key (allowed: {', '.join(kind.PROPERTIES)})")
+        raise unknown_key(f"{where}.{name}.{unknown[0]}", kind.PROPERTIES)
     return kind.parse(where, spec)
 
 

@@ -37,11 +37,11 @@ class Box:
         centre = point_3d(where, "box", "centre_mm", spec)
         sizes = spec.get("size_mm")
         if not (isinstance(sizes, list) and len(sizes) == 3 and all(is_size(v) for v in sizes)):
-            raise InvalidInput(f"{where}.box.size_mm: must be three numbers in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm "
+            raise InvalidInput(f"{where}.box.size_mm", f"must be three numbers in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm "
                                "[lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
         if not finite_number(yaw) or abs(yaw) > MAX_YAW_DEG:
-            raise InvalidInput(f"{where}.box.yaw_deg: must be a number in -{MAX_YAW_DEG:g}..{MAX_YAW_DEG:g} deg, "
+            raise InvalidInput(f"{where}.box.yaw_deg", f"must be a number in -{MAX_YAW_DEG:g}..{MAX_YAW_DEG:g} deg, "
                                f"got {yaw!r}")
         return cls(centre, floats(sizes), float(yaw))  # type: ignore[arg-type]
 

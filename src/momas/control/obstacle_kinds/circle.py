@@ -32,7 +32,7 @@ class Circle:
         """The circle of a mapping with known keys; InvalidInput names `where` (e.g. "obstacles[0]")."""
         centre, radius = spec.get("centre_mm"), spec.get("radius_mm")
         if not is_point(centre, 2) or not finite_number(radius) or not 0 < radius <= MAX_LENGTH_MM:
-            raise InvalidInput(f"{where}.circle: needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
+            raise InvalidInput(f"{where}.circle", f"needs centre_mm [x, y] within +-{MAX_LENGTH_MM:g} mm and "
                                f"radius_mm in (0, {MAX_LENGTH_MM:g}] mm")
         return cls(floats(centre), float(radius))  # type: ignore[arg-type]
 

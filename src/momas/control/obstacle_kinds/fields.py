@@ -62,7 +62,7 @@ def point_3d(where: str, kind: str, key: str, spec: dict[str, Any], range_text: 
     "{where}.{kind}.{key}: must be three finite numbers [x, y, z] {range_text}" otherwise."""
     value = spec.get(key)
     if not is_point(value, 3):
-        raise InvalidInput(f"{where}.{kind}.{key}: must be three finite numbers [x, y, z] {range_text}")
+        raise InvalidInput(f"{where}.{kind}.{key}", f"must be three finite numbers [x, y, z] {range_text}")
     return floats(value)
 
 
@@ -70,6 +70,6 @@ def size(where: str, kind: str, key: str, spec: dict[str, Any]) -> float:
     """The dimension `spec[key]` (mm, MIN_SIZE_MM..MAX_LENGTH_MM); InvalidInput naming it otherwise."""
     value = spec.get(key)
     if not is_size(value):
-        raise InvalidInput(f"{where}.{kind}.{key}: must be a number in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm, "
+        raise InvalidInput(f"{where}.{kind}.{key}", f"must be a number in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm, "
                            f"got {value!r}")
     return float(value)

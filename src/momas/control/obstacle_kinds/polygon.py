@@ -31,10 +31,10 @@ class Polygon:
         """The polygon of a mapping with known keys; InvalidInput names `where` (e.g. "obstacles[0]")."""
         points = spec.get("points_mm")
         if not isinstance(points, list) or len(points) < 3 or not all(is_point(p, 2) for p in points):
-            raise InvalidInput(f"{where}.polygon.points_mm: needs at least 3 points [x, y] within "
+            raise InvalidInput(f"{where}.polygon.points_mm", f"needs at least 3 points [x, y] within "
                                f"+-{MAX_LENGTH_MM:g} mm")
         if not ShapelyPolygon(points).is_valid:
-            raise InvalidInput(f"{where}.polygon.points_mm: the polygon crosses itself")
+            raise InvalidInput(f"{where}.polygon.points_mm", "the polygon crosses itself")
         return cls(tuple(floats(p) for p in points))  # type: ignore[arg-type]
 
     def document(self) -> dict[str, Any]:
