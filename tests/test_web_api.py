@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
 from conftest import momas
@@ -139,29 +137,6 @@ def test_trajectory_points_are_the_mdh_frames(client, table1):
     assert rows["iteration"] == list(range(6))
 
 
-def test_event_stream_is_thinned_and_ends_with_the_final_state(client):
-    task_id = start(client, scenario=2, pace_rounds_per_s=2000)
-    events = []
-    with client.stream("GET", f"/api/tasks/{task_id}/events") as response:
-        name = None
-        for line in response.iter_lines():
-            if line.startswith("event: "):
-                name = line[7:]
-            elif line.startswith("data: "):
-                events.append((name, json.loads(line[6:])))
-    assert events[-1][0] == "done" and [n for n, _ in events].count("done") == 1
-    final = events[-1][1]
-    assert final["state"] == "done" and final["result"] == client.get(f"/api/tasks/{task_id}").json()["result"]
-    updates = [data for n, data in events if n == "update"]
-    from momas.web.live import LIVE_ROWS_PER_UPDATE
-
-    assert all(len(u["rows"]["iteration"]) <= LIVE_ROWS_PER_UPDATE for u in updates)
-    seen = [i for u in updates for i in u["rows"]["iteration"]]
-    assert seen == sorted(seen) and len(set(seen)) == len(seen)  # each state at most once, in order
-    assert any("started: scenario 2" in line for u in updates for line in u["console"]) or \
-        any("started: scenario 2" in line for line in final["console"])
-
-
 @pytest.mark.slow
 def test_four_tasks_at_once_stay_independent(client):
     requests = {1: ["--fail-base"], 3: [], 4: ["--fail-joints", "3,4"], 5: []}
@@ -190,18 +165,6 @@ def test_running_task_has_no_trace_yet(client):
     assert client.get(f"/api/tasks/{task_id}/trace.tsv").status_code == 409
     client.post(f"/api/tasks/{task_id}/stop")
     assert wait_done(client, task_id)["status"] == "stopped"
-
-
-def test_a_reconnecting_stream_resumes_where_it_stopped(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=100)
-    wait_round(client, task_id, 20)
-    with client.stream("GET", f"/api/tasks/{task_id}/events", headers={"Last-Event-ID": "10:1"}) as response:
-        lines = response.iter_lines()
-        first = next(line for line in lines if line.startswith("data: "))
-    update = json.loads(first[6:])
-    assert update["rows"]["iteration"][0] == 10 and not any(line.startswith("started") for line in update["console"])
-    client.post(f"/api/tasks/{task_id}/stop")
-    wait_done(client, task_id)
 
 
 @pytest.mark.slow

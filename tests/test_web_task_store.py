@@ -48,8 +48,11 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
         for name in ("error", "joints", "base", "path3d"):
             png = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
             assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
-        events = client.get(f"/api/tasks/{task_id}/events").text
-        assert events.startswith("event: done") and json.loads(events.split("data: ", 1)[1])["result"] == status["result"]
+        with client.websocket_connect("ws://127.0.0.1/api/live") as ws:  # served live as ended, no states
+            ws.send_text(json.dumps({"watch": task_id, "next": 0}))
+            while "watched" not in (frame := json.loads(ws.receive_text())):
+                pass
+        assert frame["watched"]["state"] == "done" and "rows" not in frame["watched"]
         assert client.get(f"/api/tasks/{task_id}/messages").json()["messages"] == []  # not stored
         assert client.post(f"/api/tasks/{task_id}/stop").status_code == 409
         assert client.post(f"/api/tasks/{task_id}/faults", json={"part": "joint1"}).status_code == 409

@@ -13,6 +13,7 @@ import pytest
 from momas.control.obstacles import ObstacleMap
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
+LIVE = "ws://127.0.0.1/api/live"  # the page's address: Host 127.0.0.1
 EXAMPLES = resources.files("momas.scenarios").joinpath("examples")
 FOOTPRINT_MM = (1000.0, 700.0)  # robots/robuter_ulm.yaml base.footprint_mm
 PILLAR = {"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}
@@ -89,11 +90,13 @@ def test_a_moving_target_is_in_the_rows_live_and_after_the_end(client):
             "trajectory_params": {"radius": radius, "rounds": 60, "centre": centre}}
     response = client.post("/api/tasks", json=body)
     task_id = response.json()["id"]
+    assert client.post(f"/api/tasks/{task_id}/pause").status_code == 200  # still running when watched
     live = []
-    with client.stream("GET", f"/api/tasks/{task_id}/events") as stream:
-        for line in stream.iter_lines():
-            if line.startswith("data: ") and "rows" in (data := json.loads(line[6:])):
-                live.extend(data["rows"]["target_mm"])
+    with client.websocket_connect(LIVE) as ws:  # the page's live connection (web/live.py)
+        ws.send_text(json.dumps({"watch": task_id, "next": 0}))
+        client.post(f"/api/tasks/{task_id}/resume")
+        while (watched := json.loads(ws.receive_text()).get("watched", {})).get("state") in (None, "running"):
+            live.extend(watched.get("rows", {}).get("target_mm", []))
     assert len({tuple(t) for t in live}) > 10  # the live states carry their round's target: it moves
     world = client.get(f"/api/tasks/{task_id}/world").json()
     rows = client.get(f"/api/tasks/{task_id}/trajectory").json()

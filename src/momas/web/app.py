@@ -3,7 +3,7 @@
 Every file the API sends is found by a task or sweep id (and a name from a fixed list or from the
 sweep folder's own listing); no request names a path. The page and its libraries (three.js, uPlot,
 and Swagger UI and ReDoc for /docs and /redoc) are served from the package (static/, static/vendor/
-built from npm by the Makefile): no CDN. Responses over 1 kB are gzipped (not the event streams);
+built from npm by the Makefile): no CDN. Responses over 1 kB are gzipped;
 the static files carry an ETag and `Cache-Control: no-cache` (the browser keeps them and asks again
 each load: 304, no body, while the file is unchanged).
 """
@@ -17,9 +17,9 @@ from contextlib import asynccontextmanager
 from importlib import resources
 from pathlib import Path
 
-from fastapi import Body, FastAPI, Header, HTTPException, Query, Request, WebSocket
+from fastapi import Body, FastAPI, HTTPException, Query, Request, WebSocket
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.middleware.gzip import GZipMiddleware
 
@@ -33,7 +33,7 @@ from momas.schema import task_json_schema
 from momas.web.body_limits import BodyLimits
 from momas.web.download_names import download_name
 from momas.web.examples import example_files
-from momas.web.live import LIVE_ROWS_PER_UPDATE, UPDATE_PERIOD_S, LiveHub
+from momas.web.live import LiveHub
 from momas.web.recorder import SNIFFER_ROUNDS
 from momas.web.scene import robot_geometry
 from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, PaceBody, SweepBody, SweepCreated,
@@ -43,7 +43,7 @@ from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, 
 from momas.web.sweeps import ACTIVE, SweepManager, check_sweep_options, sweep_choices_json
 from momas.web.task_store import TaskStore
 from momas.web.tasks import (TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TaskNotPaused,
-                             TaskRunning, TooManyTasks, rows_payload)
+                             TaskRunning, TooManyTasks)
 
 STATIC = Path(str(resources.files("momas.web").joinpath("static")))
 SNIFFER_WINDOW_ROUNDS = 50
@@ -81,7 +81,7 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
     add_docs_pages(app)
     app.state.tasks, app.state.sweeps = tasks, sweeps
     app.add_middleware(BodyLimits, max_bytes=max_body_bytes)
-    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES)  # text/event-stream is never compressed
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES)
 
     @app.exception_handler(InvalidInput)
     async def invalid_input(_request: Request, exc: InvalidInput):
@@ -311,17 +311,6 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
     async def world(task_id: str):
         return find_task(task_id).world()
 
-    @app.get("/api/tasks/{task_id}/events", tags=["tasks"], summary="Live updates (server-sent events)")
-    async def events(task_id: str, last_event_id: str | None = Header(None)):
-        """`update` events at most 10 a second (new states, agents, console), then one `done` event.
-
-        Each event's id says how many states and console lines were sent; a client that reconnects
-        (Last-Event-ID) resumes from there.
-        """
-        task = find_task(task_id)
-        return StreamingResponse(event_stream(task, *resume_point(last_event_id)), media_type="text/event-stream",
-                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
-
     @app.get("/api/tasks/{task_id}/trace.tsv", tags=["downloads"], summary="The trace (TSV) of a finished task")
     async def trace(task_id: str):
         task = find_task(task_id)
@@ -407,36 +396,3 @@ class RevalidatedStaticFiles(StaticFiles):
         response.headers.update(STATIC_CACHE)
         return response
 
-
-def resume_point(last_event_id: str | None) -> tuple[int, int]:
-    """(states, console lines) already sent, from a Last-Event-ID "rows:console" (0, 0 if none)."""
-    try:
-        rows, console = (int(v) for v in (last_event_id or "").split(":"))
-        return max(rows, 0), max(console, 0)
-    except ValueError:
-        return 0, 0
-
-
-async def event_stream(task, sent_rows: int = 0, sent_console: int = 0):
-    """Server-sent events for one client: throttled updates; the final state is always sent."""
-    target = task.target_mm
-    while True:
-        finished = task.finished.is_set()
-        if finished:
-            break
-        # Agents first, then states: the states sent are never older than the agents panel's view.
-        round_no, agents = task.recorder.round, task.recorder.agents_snapshot()
-        rows = await asyncio.to_thread(rows_payload, task, sent_rows, LIVE_ROWS_PER_UPDATE)
-        console = task.recorder.console_since(sent_console)
-        sent_rows, sent_console = rows["next"], sent_console + len(console)
-        yield _event("update", f"{sent_rows}:{sent_console}", {
-            "state": task.state, "round": round_no, "target_mm": target, "rows": rows, "agents": agents,
-            "console": console, "rounds_logged": task.recorder.rounds_logged()})
-        await asyncio.sleep(UPDATE_PERIOD_S)
-    yield _event("done", f"{sent_rows}:{sent_console}", {
-        **task.status(), "target_mm": target, "agents": task.recorder.agents_snapshot(),
-        "console": task.recorder.console_since(sent_console), "rounds_logged": task.recorder.rounds_logged()})
-
-
-def _event(name: str, event_id: str, data: dict) -> str:
-    return f"event: {name}\nid: {event_id}\ndata: {json.dumps(data, separators=(',', ':'))}\n\n"
