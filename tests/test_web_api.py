@@ -102,7 +102,7 @@ def test_breaking_joint3_mid_run_freezes_it_and_the_agents_panel_shows_it(client
     client.post(f"/api/tasks/{task_id}/resume")
     assert wait_done(client, task_id)["state"] == "done"
     # The supervisor records the round the fault took effect in.
-    supervisor = client.app.state.tasks.get(task_id).supervisor
+    supervisor = client.app.state.momas.tasks.get(task_id).supervisor
     (fault_round,) = [e.round for e in supervisor.fault_events if e.part == "joint3"]
     agents = {a["name"]: a for a in client.get(f"/api/tasks/{task_id}/agents").json()}
     assert agents["joint3"]["state"] == "failed" and agents["base"]["won"] > 0

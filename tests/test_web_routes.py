@@ -64,13 +64,24 @@ def test_the_openapi_document_lists_every_operation_with_its_responses(app):
     assert listed == OPERATIONS
 
 
+def routes(of) -> list:
+    """The routes of a router, those of its included routers in their place (FastAPI 0.16x keeps an
+    included router whole, as one route: its `original_router`; the app's routers have no prefix)."""
+    flat = []
+    for route in of.routes:
+        included = getattr(route, "original_router", None)
+        flat.extend(routes(included) if included is not None else [route])
+    return flat
+
+
 def test_the_app_answers_these_urls_and_no_other(app):
+    from starlette.routing import Mount, WebSocketRoute
+
     http, websockets, mounts = set(), set(), set()
-    for route in app.routes:
-        kind = type(route).__name__
-        if kind == "Mount":
+    for route in routes(app):
+        if isinstance(route, Mount):
             mounts.add(route.path)
-        elif kind == "APIWebSocketRoute":
+        elif isinstance(route, WebSocketRoute):
             websockets.add(route.path)
         else:
             http.update((method, route.path) for method in route.methods if method != "HEAD")

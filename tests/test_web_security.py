@@ -12,7 +12,7 @@ import pytest
 
 from web_helpers import client, web_app, web_client  # noqa: F401 (client: a fixture)
 
-STATIC_DIR = Path(str(resources.files("momas.web").joinpath("static")))  # momas.web.app.STATIC, without its imports
+STATIC_DIR = Path(str(resources.files("momas.web").joinpath("static")))  # momas.web.routes.pages.STATIC, without its imports
 
 HEADERS = {"x-content-type-options": "nosniff", "x-frame-options": "DENY", "referrer-policy": "no-referrer"}
 FORM = {"Content-Type": "application/x-www-form-urlencoded", "Origin": "http://evil.example",

@@ -19,7 +19,7 @@ function el(name, attrs, parent) {
 /** The sniffer's label of a FIPA performative (End is a FIPA CANCEL, named as the thesis did). */
 export const LABELS = { inform: 'INFORM', cfp: 'CFP', propose: 'PROPOSE', refuse: 'REFUSE', 'accept-proposal': 'ACCEPT',
   'reject-proposal': 'REJECT', cancel: 'End', request: 'REQUEST', 'not-understood': 'NOT-UNDERSTOOD', 'query-ref': 'QUERY-REF' };
-const WINDOW_ROUNDS = 50;  // rounds drawn at once (the server's window: app.py SNIFFER_WINDOW_ROUNDS)
+const WINDOW_ROUNDS = 50;  // rounds drawn at once (the server's window: routes/task_views.py SNIFFER_WINDOW_ROUNDS)
 const MAX_FILE_BYTES = 64 * 1024 * 1024;  // a file loaded into the page: at most 64 MiB
 
 /** The records of a sniff file's text, each with its line kept (`line`) and its label; an Error names a bad line. */
