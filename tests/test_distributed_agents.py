@@ -298,7 +298,7 @@ def test_a_stopped_agent_does_not_log_in_again_later(xmpp):
     timeout, makes slixmpp log in again) and held a supervisor session no one closed. With a
     0.2 s keepalive and timeout, a stopped agent does not try to connect again while a connected
     agent's keepalive goes round 10 times (the stray attempt came after 2)."""
-    from momas.runtime.spade.agents import AclAgent
+    from momas.runtime.spade.lean_path import AclAgent
     from momas.runtime.spade.deployment import load_deployment
     from momas.runtime.spade.platform import SpadePlatform, run_on_loop
 

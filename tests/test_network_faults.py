@@ -67,7 +67,7 @@ class Partition:
 
 
 def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
-    from momas.runtime.spade.agents import _in_time
+    from momas.runtime.spade.initiator import _in_time
 
     supervisor, contractors = build_agents(resolve(TaskRequest(scenario=1)))
     messages = supervisor.start()

@@ -50,7 +50,7 @@ def test_a_missing_hook_is_one_error_line_naming_the_versions(monkeypatch, targe
 
 
 def test_an_agent_of_the_lean_path_is_not_built_without_its_hooks(monkeypatch):
-    from momas.runtime.spade.agents import AclAgent
+    from momas.runtime.spade.lean_path import AclAgent
 
     monkeypatch.setattr("spade.agent.Agent._message_received", _message_received_without_dispatch)
     with pytest.raises(LeanPathUnavailable):

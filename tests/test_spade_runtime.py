@@ -126,7 +126,7 @@ def test_a_robot_document_rebuilds_the_same_model_through_json():
 def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
     from momas.acl.message import Performative
     from momas.control.contract_terms import KinematicsPool
-    from momas.runtime.spade.agents import ContractorDesk
+    from momas.runtime.spade.desks import ContractorDesk
 
     task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=3))
     supervisor, _ = build_agents(task)

@@ -52,7 +52,7 @@ def request(round_no, terms=None):
 def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
     task = make_task(scenario=1, trajectory="circle")
     terms = through_json(system_terms(task)[TARGET_LOCALISATION])
-    from momas.runtime.spade.agents import SystemDesk
+    from momas.runtime.spade.desks import SystemDesk
 
     desk = SystemDesk(TARGET_LOCALISATION)
     (reply,) = desk.deliver(request(3, terms))
@@ -68,7 +68,7 @@ def test_a_system_desk_serves_from_the_terms_and_forgets_at_end(caplog):
 
 
 def test_a_perception_desk_that_missed_the_terms_says_so():
-    from momas.runtime.spade.agents import SystemDesk
+    from momas.runtime.spade.desks import SystemDesk
 
     desk = SystemDesk(PERCEPTION)
     inform = from_supervisor(Performative.INFORM, ("joint1", PERCEPTION), {"round": 7, "state": [0.0] * 9}, "task-2",

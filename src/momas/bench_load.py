@@ -3,7 +3,7 @@ XMPP server, every result checked against the direct runtime's (docs/performance
 
 Design: shared agents. One supervisor agent (this process) runs every task as one behaviour of its
 own (one conversation each), and one set of contractor agents serves them all, one agent object per
-conversation (runtime/spade/agents.py): what the web app and `momas agents` do, and what a cluster
+conversation (runtime/spade/desks.py): what the web app and `momas agents` do, and what a cluster
 would run (7 contractor accounts, not 7 per task). With --xmpp the contractors are the ones already
 served for the deployment (`momas agents` on other hosts: the multi-host rig), or else one child
 process (`momas agents`) started here for the run; without --xmpp everything runs in this process

@@ -17,7 +17,7 @@ import time
 from spade.behaviour import CyclicBehaviour, OneShotBehaviour
 from spade.message import Message
 
-from momas.runtime.spade.agents import XmppAgent
+from momas.runtime.spade.login import XmppAgent
 from momas.runtime.spade.deployment import Deployment, load_deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
 

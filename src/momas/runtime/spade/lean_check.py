@@ -1,4 +1,4 @@
-"""The startup self-check of the lean message path (`agents.AclAgent`, `wire`): are the SPADE and
+"""The startup self-check of the lean message path (`lean_path.AclAgent`, `wire`): are the SPADE and
 slixmpp internals it relies on still there and still used by SPADE and slixmpp themselves?
 
 The lean path puts received messages straight into `behaviour.queue`, marks `msg.sent`, overrides

@@ -43,8 +43,9 @@ from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput, PlatformError
 from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
-from momas.runtime.spade.agents import ContractorHost, SupervisorHost, SystemDesk
 from momas.runtime.spade.deployment import Deployment, load_deployment
+from momas.runtime.spade.desks import SystemDesk
+from momas.runtime.spade.hosts import ContractorHost, SupervisorHost
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.xmpp_server import XmppServerError, free_port, port_open
 

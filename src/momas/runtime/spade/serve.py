@@ -25,7 +25,7 @@ from momas.control.moves import SUPERVISOR
 from momas.control.system_agents import SYSTEM_AGENTS
 from momas.errors import InvalidInput, PlatformError
 from momas.runtime.options import DEFAULT_SERVER_TIMEOUT_S
-from momas.runtime.spade.agents import AclAgent, LeanMessaging
+from momas.runtime.spade.lean_path import AclAgent, LeanMessaging
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.platform import SpadePlatform, event_loop, run_on_loop
