@@ -17,6 +17,7 @@ import uuid
 from typing import Any
 
 from momas.control.agents import BaseAgent, JointAgent
+from momas.control.contract_terms import contractor_roster
 from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
 from momas.control.robot_backend import RobotBackend
@@ -196,7 +197,7 @@ def build_agents(task: Task, robot: RobotBackend | None = None,
     contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
     if task.model.base.mobile:
         contractors.append(BaseAgent(kinematics, task.steps))
-    roster = tuple(agent.name for agent in contractors)
+    roster = contractor_roster(task.model)  # the names of `contractors`, in their order
     supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot,
                             trace=trace)
     contractors.extend(system_agents(task))  # not contractors: outside the roster

@@ -17,7 +17,8 @@ from typing import Any
 
 from momas.acl.message import Performative
 from momas.api import build_agents, resolve, run_task
-from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
+from momas.control.contract_terms import contractor_roster
+from momas.control.moves import SUPERVISOR
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_RUNNING_TASKS
@@ -77,11 +78,9 @@ class WebTask:
         self._checkpoint_round = 0
         if self.runtime == "direct":
             self.supervisor, self._contractors = build_agents(task)
-            roster = self.supervisor.roster
         else:
             self.supervisor, self._contractors = None, []
-            roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
-        self.recorder = TaskRecorder(roster, task.target_mm)
+        self.recorder = TaskRecorder(contractor_roster(task.model), task.target_mm)  # as every runtime's
         # Pace, pause and steps wait in the observer: only the direct runtime, whose observer runs on
         # this task's thread (round_gate.py).
         self.gate = RoundGate(body.pace_rounds_per_s) if self.runtime == "direct" else None
