@@ -27,14 +27,14 @@ from momas.web.live import LiveHub
 from momas.web.routes import catalog, downloads, pages, sweeps, task_views, tasks
 from momas.web.routes.pages import STATIC, RevalidatedStaticFiles
 from momas.web.routes.state import AppState
-from momas.web.security import SecurityMiddleware, add_docs_pages, allowed_host_names, content_security_policy, \
-    inline_script_hashes
+from momas.web.security import (SecurityMiddleware, add_docs_pages, allowed_host_names, content_security_policy,
+                                inline_script_hashes)
 from momas.web.sweeps import SweepManager
 from momas.web.task_store import TaskStore
 from momas.web.tasks import TaskManager
 
 GZIP_MIN_BYTES = 1000
-ROUTERS = (pages, catalog, tasks, task_views, downloads, sweeps)  # in this order: the OpenAPI document's
+ROUTERS = (pages, catalog, tasks, task_views, downloads, sweeps)  # the order of the OpenAPI document's paths
 _FIELD = re.compile(r"^([a-z_]+)((?:\[\d+\]|\.[a-z_]+)*): ")  # "obstacles[0].circle: why" -> obstacles, 0, circle
 
 

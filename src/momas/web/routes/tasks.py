@@ -9,8 +9,8 @@ import asyncio
 from fastapi import APIRouter, Body, HTTPException, Request, WebSocket
 
 from momas.web.routes.state import AppState, State, find_task
-from momas.web.schemas import TASK_BODY_SCHEMA, FaultBody, PaceBody, TaskControls, TaskCreated, TaskStatus, \
-    TaskSummary, parse_task_body
+from momas.web.schemas import (TASK_BODY_SCHEMA, FaultBody, PaceBody, TaskControls, TaskCreated, TaskStatus,
+                               TaskSummary, parse_task_body)
 from momas.web.tasks import TaskFinished, TaskGone, TaskNotPaused, TaskRunning, TooManyTasks
 
 router = APIRouter()
