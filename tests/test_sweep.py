@@ -379,10 +379,10 @@ def test_a_sweep_killed_outright_takes_its_workers_and_a_resume_sweeps_its_tempo
 
 @pytest.mark.slow
 def test_a_sweep_whose_workers_do_not_stop_has_said_interrupted_already(tmp_path):
-    """A signalled sweep writes progress.json "interrupted" before it waits for its pool: a worker
-    that does not stop (stopped here by SIGSTOP; a loaded machine, a pool that hangs on shutdown)
-    must not leave "running" behind when the sweep is then killed (the web app kills it after
-    STOP_TIMEOUT_S: a fresh-clone CI run found "running" there)."""
+    """A signalled sweep ends its workers by SIGKILL, which a worker cannot miss (stopped here by
+    SIGSTOP: SIGTERM would stay pending and the pool's shutdown wait for it forever), then writes
+    progress.json "interrupted" (a fresh-clone CI run found "running" there after a web cancel: the
+    sweep had not ended 10 s after its SIGTERM and was SIGKILLed)."""
     out = tmp_path / "stuck"
     proc = _start_and_wait_for_first_run(out, "2")
     workers = _children(proc.pid)
@@ -390,8 +390,9 @@ def test_a_sweep_whose_workers_do_not_stop_has_said_interrupted_already(tmp_path
         os.kill(pid, signal.SIGSTOP)  # SIGTERM stays pending on them: the pool cannot close
     try:
         proc.send_signal(signal.SIGTERM)
-        _wait_until(lambda: json.loads((out / "progress.json").read_text())["state"] == "interrupted",
-                    "progress.json still says running while the pool waits for its workers")
+        _, stderr = proc.communicate(timeout=120)
+        assert proc.returncode == 1 and "re-run to resume" in stderr, stderr
+        assert json.loads((out / "progress.json").read_text())["state"] == "interrupted"
         _assert_consistent(out)
     finally:
         for pid in (proc.pid, *workers):

@@ -137,8 +137,13 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
     assert pixel_share(scene, (0x0b, 0x0f, 0x18), 60) < 0.95  # not blank: the floor, the robot, the paths
     assert pixel_share(scene, (0xd9, 0xdd, 0xe6), 90) > 0.001  # the base box (light grey)
     assert pixel_share(scene, (0xf3, 0x9c, 0x3d), 120) > 0.0001  # the arm's links (orange)
+    expect(page.locator("#sn-source")).to_contain_text("rounds 809–810")  # ended while shown: its last rounds
+    page.fill("#sn-first", "1")  # the first rounds hold every kind of message (the last ones no REJECT)
+    page.fill("#sn-last", "2")
+    page.locator("#sn-last").dispatch_event("change")
+    expect(page.locator("#sn-source")).to_contain_text("rounds 1–2")
     for label in ("CFP", "PROPOSE", "ACCEPT", "INFORM", "REJECT"):
-        assert page.locator(f"#sniffer g.msg[data-label={label}]").count() > 0, label
+        expect(page.locator(f"#sniffer g.msg[data-label={label}]")).not_to_have_count(0)
     page.locator("#sniffer g.msg[data-label=PROPOSE]").first.hover()
     expect(page.locator("#tooltip")).to_contain_text("f_obj_mm")
     expect(page.locator("#slider")).to_have_attribute("max", "810")  # rounds 0..810, the header's count

@@ -309,7 +309,7 @@ def _execute(specs: list[RunSpec], inputs: RunInputs, jobs: int | None, executor
                     spec = pending.pop(future)
                     yield (spec, *future.result())
         except BaseException:  # Ctrl-C, SIGTERM, closed before the end, a worker lost: stop the runs under way
-            _terminate_workers(pool)  # the pool then fails the pending runs itself (no cancel: in Python
+            _kill_workers(pool)  # the pool then fails the pending runs itself (no cancel: in Python
             raise                     # 3.11 the pool's thread would fail on a cancelled future)
 
 
@@ -327,15 +327,17 @@ def die_with_parent(parent_pid: int) -> None:
         os._exit(1)
 
 
-def _terminate_workers(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool's workers now (ProcessPoolExecutor.terminate_workers from Python 3.14; before,
-    its processes are only reachable through the private `_processes`)."""
-    terminate = getattr(pool, "terminate_workers", None)
-    if terminate is not None:
-        terminate()
+def _kill_workers(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now, by SIGKILL: a worker writes nothing (the sweep's process writes
+    every file), and SIGKILL also ends a worker that cannot take SIGTERM (a stopped one: then the
+    pool's shutdown would wait for it forever). ProcessPoolExecutor.kill_workers from Python 3.14;
+    before, its processes are only reachable through the private `_processes`."""
+    kill = getattr(pool, "kill_workers", None)
+    if kill is not None:
+        kill()
         return
     for process in list((getattr(pool, "_processes", None) or {}).values()):
-        process.terminate()
+        process.kill()
 
 
 def expected_cost(spec: RunSpec) -> float:
