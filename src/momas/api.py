@@ -14,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import math
 import uuid
+from collections.abc import Iterable
 from typing import Any
 
 from momas.control.agents import BaseAgent, JointAgent
@@ -28,6 +29,7 @@ from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.control.trace_log import TraceLog
 from momas.errors import InvalidInput
+from momas.outputs import OutputRun, OutputSink
 from momas.result import result_json  # noqa: F401 (momas.api.result_json: the public API)
 from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
 from momas.robot.catalog import load_robot
@@ -205,7 +207,7 @@ def build_agents(task: Task, robot: RobotBackend | None = None,
 
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
              options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND,
-             on_supervisor=None, trace: TraceLog | None = None) -> TaskResult:
+             on_supervisor=None, trace: TraceLog | None = None, outputs: Iterable[OutputSink] = ()) -> TaskResult:
     """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
 
     observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
@@ -215,13 +217,31 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     first round, for a handle on the running task (`request_stop`, `inject_fault`; the CLI stops
     on SIGINT/SIGTERM through it); trace: where the trace rows go (a TraceLog: every row kept by default, or only
     the first and last of a long run, streamed to its listeners; other runtimes than direct keep the
-    rows and replay them into it at the end).
+    rows and replay them into it at the end); outputs: the run's output sinks (momas.outputs: the
+    trace file, the sniff, the timed trajectory, the bag, the result JSON), checked before the run,
+    fed its rows and messages, finished into `result.outputs` (the result JSON's keys) and committed
+    after it, in order, or all discarded if the run or one of them fails.
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     options = options or RuntimeOptions()
     check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
         raise InvalidInput("xmpp: an XMPP server is only used with the spade runtime")
+    attached = OutputRun(outputs)
+    attached.check(task)
+    try:
+        result = _run(task, runtime, attached.observer(observer), options, robot_backend, on_supervisor,
+                      attached.trace_log(trace))
+        attached.finish(result)
+    except BaseException:
+        attached.discard()
+        raise
+    attached.commit()
+    return result
+
+
+def _run(task: Task, runtime: str, observer, options: RuntimeOptions, robot_backend: str, on_supervisor,
+         trace: TraceLog | None) -> TaskResult:
     robot = make_robot(robot_backend, task)
     try:
         if runtime == "direct":

@@ -86,6 +86,7 @@ def _result_json(result: TaskResult) -> dict[str, Any]:
         "robot_backend": result.robot_backend,
         "simulator": result.simulator,
         **_extras_json(result),
+        **result.outputs,  # what the output sinks made: the timed trajectory, the bag (momas.outputs)
     }
 
 

@@ -112,6 +112,7 @@ class TaskResult:
     escapes: dict[str, int] | None = None
     orientation_error_deg: float | None = None
     trace_rows: int | None = None
+    outputs: dict = field(default_factory=dict)  # the result JSON's keys of the run's output sinks (momas.outputs)
 
     @property
     def trace_complete(self) -> bool:

@@ -37,6 +37,10 @@ class TraceLog:
             listener(row)
 
     @property
+    def listeners(self) -> tuple[Callable[[TraceRow], None], ...]:
+        return self._listeners
+
+    @property
     def count(self) -> int:
         """How many rows were recorded (kept or not)."""
         return len(self.rows) if self.keep_all else self._count
