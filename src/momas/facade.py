@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import uuid
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 from momas.api import build_agents, initial_state, resolve, run_task
@@ -28,6 +29,7 @@ from momas.control.system_agents import system_agents
 from momas.control.task import TaskResult
 from momas.errors import InvalidInput
 from momas.optional import require
+from momas.outputs import OutputSink
 from momas.result import result_json
 from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions
@@ -98,13 +100,15 @@ class RunResult(TaskResult):
 
 
 def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, observer=None,
-        options: RuntimeOptions | None = None, **fields: Any) -> RunResult:
+        options: RuntimeOptions | None = None, outputs: Iterable[OutputSink] = (), **fields: Any) -> RunResult:
     """Run one task to its end and return its RunResult.
 
     fields: the task, as the keywords of momas.schema.TaskRequest (`momas schema` lists them with
     their units and ranges), e.g. run(scenario=1, compat="thesis") or
     run(target_mm=(600, 0, 900), robot="planar3"). Bad input raises momas.errors.InvalidInput
-    "field: why". runtime, robot_backend, observer, options: as momas.api.run_task.
+    "field: why". runtime, robot_backend, observer, options, outputs: as momas.api.run_task (outputs:
+    the files to write, momas.outputs sinks, e.g. [TraceSink("t.tsv"), TimedTrajectorySink("t.json")];
+    what they report is in `to_json()`).
 
     Stable: scenario, target_mm, base, joints_deg, steps, fail_joints, fail_base, compat,
     tolerance_mm, max_iterations, robot.
@@ -113,7 +117,7 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.
     """
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
-                      robot_backend=robot_backend)
+                      robot_backend=robot_backend, outputs=outputs)
     return RunResult.of(result)
 
 

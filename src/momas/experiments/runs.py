@@ -31,13 +31,13 @@ from momas.api import TaskRequest, resolve, run_task
 from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULTS
 from momas.io_atomic import SECRET_MODE, write_text_atomic
+from momas.outputs import TraceSink
 from momas.result import result_json
 from momas.robot.document import model_from_document
 from momas.robot.model import RobotModel
 from momas.runtime.options import RuntimeOptions
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
 from momas.schema import DEFAULT_STEPS, default_of
-from momas.trace import trace_text
 from momas.versions import momas_version
 
 AGENTS = "agents"
@@ -187,9 +187,9 @@ def execute_run(spec: RunSpec, inputs: RunInputs | None = None) -> tuple[dict[st
             options = replace(options, deployment=deployment_file(inputs.deployment_text))
     task = resolve(spec.request(), model)
     if spec.method == AGENTS:
-        result = run_task(task, spec.runtime, None, options)
-        data = result_json(result)
-        text = trace_text(result)
+        trace = TraceSink()  # kept as text: the coordinating process writes the files
+        data = result_json(run_task(task, spec.runtime, None, options, outputs=[trace]))
+        text = trace.text
     else:
         from momas.experiments.classical import solve_classical
 

@@ -41,6 +41,7 @@ from momas.web.schemas import (TASK_BODY_SCHEMA, WEB_TASK_SCHEMA, FaultBody, Pac
 from momas.web.security import (REPORT_CSP, SecurityMiddleware, add_docs_pages, allowed_host_names,
                                 content_security_policy, inline_script_hashes)
 from momas.web.sweeps import ACTIVE, SweepManager, check_sweep_options, sweep_choices_json
+from momas.web.task_outputs import add_output_routes
 from momas.web.task_store import TaskStore
 from momas.web.tasks import (TRAJECTORY_ROWS, TaskFinished, TaskGone, TaskManager, TaskNotPaused,
                              TaskRunning, TooManyTasks, rows_payload)
@@ -346,6 +347,8 @@ def create_app(data_dir: Path, max_tasks: int = DEFAULT_MAX_RUNNING_TASKS, host:
         data = await asyncio.to_thread(finished(task).figure_file, name, fmt)
         return Response(data, media_type=FIGURE_TYPES[fmt],
                         headers={"Content-Disposition": f'attachment; filename="{download_name(task, name, fmt)}"'})
+
+    add_output_routes(app, find_task, finished, tasks.store.folder)  # .../outputs/{name}: web/task_outputs.py
 
     @app.get("/api/sweeps/options", tags=["sweeps"], summary="The options of a sweep (those of `momas sweep`)")
     async def sweep_options():

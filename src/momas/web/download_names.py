@@ -13,10 +13,11 @@ import re
 from momas.robot.catalog import DEFAULT_ROBOT
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+FILES = ("trace", "result", "timed-trajectory", "rosbag")  # the downloads that are not figures
 
 
 def download_name(task, content: str, extension: str) -> str:
-    """The name of `task`'s download `content` ("trace", "result", or a figure's name) with `extension`."""
+    """The name of `task`'s download `content` (one of FILES, or a figure's name) with `extension`."""
     request = task.request_json()
     if request.get("scenario") is not None:
         what = f"scenario{request['scenario']}"
@@ -26,5 +27,5 @@ def download_name(task, content: str, extension: str) -> str:
     if request.get("robot", DEFAULT_ROBOT) != DEFAULT_ROBOT:
         parts.insert(1, request["robot"])
     parts += ["thesis" if request.get("compat") else "normal", task.status()["status"] or task.state,
-              content if content in ("trace", "result") else f"{content}-figure", task.id]
+              content if content in FILES else f"{content}-figure", task.id]
     return _UNSAFE.sub("_", "-".join(parts)) + f".{extension}"

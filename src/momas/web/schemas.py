@@ -14,9 +14,11 @@ from momas.control.step_policy import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep_options import CHOICES
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
+from momas.robot.timed_trajectory import MAX_SAMPLE_HZ, MIN_SAMPLE_HZ
 from momas.scenarios import THESIS_SCENARIOS
 from momas.limits import MAX_WEB_ROUNDS
-from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Integer, TaskRequest, _field
+from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Flag, Integer, Number, TaskRequest, _field
+from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
 
 
 MAX_PACE_ROUNDS_PER_S = 100_000
@@ -37,6 +39,17 @@ class TaskBody(TaskRequest):
     pace_rounds_per_s: float | None = Field(
         None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
         description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")
+    robot_backend: Literal[ROBOT_BACKENDS] = Field(
+        DEFAULT_ROBOT_BACKEND, description="who executes the accepted moves: kinematic (exact), or the physics "
+        "simulator mujoco or pybullet where installed (`momas run --robot-backend`; docs/robots.md)")
+    timed_trajectory: Flag = Field(
+        False, description="make a timed trajectory through the accepted states (`momas run --timed-trajectory`; "
+        "with robot_backend mujoco also executed, its tracking error in the result): GET .../outputs/timed-trajectory.json")
+    sample_hz: Annotated[Number, Field(ge=MIN_SAMPLE_HZ, le=MAX_SAMPLE_HZ)] | None = Field(
+        None, description="the timed trajectory's sampling rate, Hz (null: "
+        f"`momas run --sample-hz`'s default), {MIN_SAMPLE_HZ:g}..{MAX_SAMPLE_HZ:g}; only with timed_trajectory")
+    rosbag: Flag = Field(False, description="make a ROS 2 bag (MCAP) of the run (`momas run --rosbag`): "
+                                            "GET .../outputs/rosbag.zip, the bag folder zipped")
 
     def request(self) -> TaskRequest:
         """The task alone (checked further by momas.api.resolve)."""

@@ -4,7 +4,8 @@ Per task, written once when it ends (atomic files, docs/security.md):
 - `ID.json`: the status of GET /api/tasks/ID (its `result` is the JSON of `momas run --json`), the
   request, and what the page shows of an ended task (world, agents panel, console);
 - `ID.trace.tsv`: the trace (the file of `momas run --trace`);
-- `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most).
+- `ID.trajectory.json`: the states the 3-D view and the plots replay (tasks.TRAJECTORY_ROWS at most);
+- `ID.timed_trajectory.json`, `ID.rosbag.zip`: the motion outputs its body asked for (task_outputs.py).
 A running task is saved as `ID.running.json` (with its trajectory so far) when it starts and every
 tasks.CHECKPOINT_ROUNDS rounds; one left at the next start (the server was stopped or killed while
 it ran) becomes an ended task of state `failed` and status `interrupted`, with the rounds it had done.
@@ -27,7 +28,8 @@ from momas.present.run_figures import figure_bytes, read_trace, run_figure
 REMOVED = "removed.txt"
 RETENTION, DELETED = "retention", "deleted"  # why a task was removed
 RUNNING, INTERRUPTED = ".running.json", "interrupted"  # a running task's checkpoint; its status after a server stop
-TASK_FILES = (".json", ".trace.tsv", ".trajectory.json", RUNNING)  # the record first: a task without it is not listed
+# The record first: a task without it is not listed; then the motion outputs (task_outputs.py).
+TASK_FILES = (".json", ".trace.tsv", ".trajectory.json", RUNNING, ".timed_trajectory.json", ".rosbag.zip")
 
 
 class TaskFinished(Exception):
@@ -177,7 +179,7 @@ class TaskStore:
         self._interrupted()
         tasks = []
         for path in self.folder.glob("*.json"):
-            if path.name.endswith((".trajectory.json", RUNNING)):
+            if path.name.endswith((".trajectory.json", ".timed_trajectory.json", RUNNING)):
                 continue
             try:
                 tasks.append(StoredTask(self.folder, json.loads(path.read_text())))

@@ -13,6 +13,7 @@ import threading
 import time
 import uuid
 from collections import OrderedDict
+from pathlib import Path
 from typing import Any
 
 from momas.acl.message import Performative
@@ -21,16 +22,20 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_RUNNING_TASKS
+from momas.optional import require
+from momas.outputs import OutputRun
 from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.runtime.direct import run_direct
+from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
 from momas.trace import trace_text
 from momas.web.recorder import TaskRecorder
 from momas.web.round_gate import RoundGate
 from momas.web.scene import states_payload, task_world, thin_indices
 from momas.web.schemas import TaskBody, body_json
+from momas.web.task_outputs import output_sinks, pack_outputs
 from momas.web.task_store import (RETENTION, StoredTask, TaskFinished, TaskStore,  # noqa: F401 (TaskFinished: the app's)
                                   task_summary)
 
@@ -59,8 +64,9 @@ class WebTask:
     """One task: its request, its live views, and its result when done. `number`: its place in the
     order the server started its tasks (1, 2, ...), what every tab calls it ("#3")."""
 
-    def __init__(self, task_id: str, number: int, body: TaskBody, task: Task):
+    def __init__(self, task_id: str, number: int, body: TaskBody, task: Task, folder: Path):
         self.id = task_id
+        self.folder = folder  # where its outputs are written (the task store's)
         self.number = number
         self.body = body
         self.task = task
@@ -75,11 +81,17 @@ class WebTask:
         self.stored: StoredTask | None = None  # its copy on disk once ended (TaskManager)
         self.on_checkpoint = None  # called with this task every CHECKPOINT_ROUNDS rounds (the manager saves it)
         self._checkpoint_round = 0
+        # The outputs it asked for (a timed trajectory, a bag; task_outputs.py), checked now: 422.
+        self.outputs = OutputRun(output_sinks(body, folder, task_id))
+        self.outputs.check(task)
+        if body.robot_backend != DEFAULT_ROBOT_BACKEND:
+            require(body.robot_backend, "robot_backend")
         if self.runtime == "direct":
-            self.supervisor, self._contractors = build_agents(task)
+            self.robot = make_robot(body.robot_backend, task)
+            self.supervisor, self._contractors = build_agents(task, self.robot, self.outputs.trace_log())
             roster = self.supervisor.roster
         else:
-            self.supervisor, self._contractors = None, []
+            self.robot, self.supervisor, self._contractors = None, None, []
             roster = (*(joint_agent_name(j) for j in range(task.model.n_joints)), BASE_AGENT)
         self.recorder = TaskRecorder(roster, task.target_mm)
         # Pace, pause and steps wait in the observer: only the direct runtime, whose observer runs on
@@ -92,10 +104,11 @@ class WebTask:
         (the manager stores it) before the task says it has ended."""
         try:
             if self.supervisor is not None:
-                run_direct(self.supervisor, self._contractors, self._observe)
-                result = self.supervisor.result("direct")
+                result = self._run_direct()
             else:
-                result = run_task(self.task, runtime=self.runtime, observer=self._observe)
+                result = run_task(self.task, runtime=self.runtime, observer=self._observe,
+                                  robot_backend=self.body.robot_backend, outputs=self.outputs.sinks)
+            pack_outputs(result, self.folder, self.id)
             data = result_json(result)
             self.result, self.result_json, self.summary = result, data, result_summary(result, data)
             for line in self.summary.splitlines():
@@ -109,6 +122,23 @@ class WebTask:
             if on_end is not None:
                 on_end(self)
             self.finished.set()
+
+    def _run_direct(self) -> TaskResult:
+        """Run the direct runtime's agents here (the supervisor's handle kept), the outputs attached."""
+        try:
+            run_direct(self.supervisor, self._contractors, self.outputs.observer(self._observe))
+            result = self.supervisor.result("direct")
+            if self.robot is not None:
+                result.robot_backend, result.simulator = self.body.robot_backend, self.robot.report()
+            self.outputs.finish(result)
+        except BaseException:
+            self.outputs.discard()
+            raise
+        finally:
+            if self.robot is not None:
+                self.robot.close()
+        self.outputs.commit()
+        return result
 
     def _observe(self, message) -> None:
         # Pace before a round opens, so that meanwhile the agents panel shows the last round's outcome;
@@ -274,6 +304,8 @@ def describe(body: TaskBody) -> str:
         parts.append("base broken")
     parts.append("thesis-compatible" if body.compat else "normal mode")
     parts.append(f"{body.runtime} runtime")
+    if body.robot_backend != DEFAULT_ROBOT_BACKEND:
+        parts.append(f"{body.robot_backend} backend")
     if body.pace_rounds_per_s:
         parts.append(f"{body.pace_rounds_per_s:g} rounds/s")
     return ", ".join(parts)
@@ -301,7 +333,7 @@ class TaskManager:
         with self._lock:
             self._check_limit()
             self._last_number += 1
-            web_task = WebTask(uuid.uuid4().hex[:12], self._last_number, body, task)
+            web_task = WebTask(uuid.uuid4().hex[:12], self._last_number, body, task, self.store.folder)
             self._tasks[web_task.id] = web_task
         web_task.on_checkpoint = self._checkpoint
         self._checkpoint(web_task)  # a server stopped or killed while it runs: `interrupted` at the next start
