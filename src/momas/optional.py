@@ -8,6 +8,7 @@ into `momas serve needs the web extra: pip install 'momas[web]'` (the CLI prints
 from __future__ import annotations
 
 import importlib
+import importlib.util
 
 from momas.errors import InvalidInput, MomasError
 
@@ -46,6 +47,11 @@ def missing_extra(command: str, error: ImportError) -> MissingExtra | None:
         return None
     extra = COMMAND_EXTRAS.get(command, MODULE_EXTRAS[module])
     return MissingExtra(f"momas {command} needs the {extra} extra: pip install 'momas[{extra}]'")
+
+
+def installed(module: str) -> bool:
+    """`module` can be imported (found on the path; not imported)."""
+    return importlib.util.find_spec(module) is not None
 
 
 def require(module: str, field: str) -> None:

@@ -158,7 +158,7 @@ class TimedTrajectorySink(OutputSink):
         self.trajectory = trajectory = timed_trajectory(result.task.model, [row.state_key for row in rows],
                                                         self.sample_hz)
         self._text = json.dumps(trajectory_json(trajectory), separators=(",", ":"))
-        summary = {"path": self.path, "duration_s": trajectory.duration_s, "samples": len(trajectory.t_s),
+        summary = {"path": str(self.path), "duration_s": trajectory.duration_s, "samples": len(trajectory.t_s),
                    "sample_hz": trajectory.sample_hz, "states": len(rows)}
         if self.robot_backend == "mujoco":
             from momas.sim.mujoco_robot import track_trajectory

@@ -17,6 +17,7 @@ from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.robot.timed_trajectory import MAX_SAMPLE_HZ, MIN_SAMPLE_HZ
 from momas.scenarios import THESIS_SCENARIOS
 from momas.limits import MAX_WEB_ROUNDS
+from momas.optional import installed
 from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Flag, Integer, Number, TaskRequest, _field
 from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
 
@@ -62,6 +63,9 @@ TASK_BODY_SCHEMA = _BODY.json_schema()
 # schema of `momas schema --json` with a web task's fields (robot: built-ins only; max_iterations: at
 # most MAX_WEB_ROUNDS, its default; runtime; pace_rounds_per_s).
 WEB_TASK_SCHEMA = {"$schema": JSON_SCHEMA_DIALECT, **TASK_BODY_SCHEMA, "title": "momas web task"}
+# The robot backends installed here (the page offers only these; another is refused, 422).
+TASK_BODY_SCHEMA["properties"]["robot_backend"]["x-installed"] = [
+    backend for backend in ROBOT_BACKENDS if backend == DEFAULT_ROBOT_BACKEND or installed(backend)]
 
 
 def parse_task_body(raw: bytes, content_type: str) -> TaskBody:

@@ -24,6 +24,7 @@ const SCHEMA_INPUTS = {
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
   orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
   silent_fault: ['silent_fault'], trajectory: ['trajectory'], trajectory_params: ['trajectory_params'], obstacles: ['obstacles'],
+  robot_backend: ['robot_backend'], timed_trajectory: ['timed_trajectory'], sample_hz: ['sample_hz'], rosbag: ['rosbag'],
 };
 
 const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
@@ -168,9 +169,9 @@ function fillFromBody(body) {
   put(['op', 'ot', 'of'], body.target_orientation_deg);
   if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
   f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
-  for (const name of ['fail_base', 'silent_fault']) f[name].checked = Boolean(body[name]);
+  for (const name of ['fail_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
-    'fault_at_round', 'trajectory', 'clearance_mm']) if (body[name] != null) f[name].value = body[name];
+    'fault_at_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -194,6 +195,8 @@ function formBody() {
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
     clearance_mm: num('clearance_mm'),
+    robot_backend: f.robot_backend.value, timed_trajectory: f.timed_trajectory.checked, rosbag: f.rosbag.checked,
+    sample_hz: f.sample_hz.value.trim() === '' ? null : Number(f.sample_hz.value),
   };
   // Optional triples: all empty means "not given" (the default); partly filled is an error below.
   const triple = (names) => (names.every((n) => f[n].value.trim() === '') ? null : names.map(num));
@@ -513,11 +516,14 @@ function renderSelected(full) {
   sniffRun.classList.toggle('disabled', !kept);
   sniffRun.setAttribute('aria-disabled', String(!kept));
   sniffRun.href = kept ? `/api/tasks/${t.id}/sniff-run.jsonl` : '#';
-  for (const [selector, file] of [['#dl-trace', 'trace.tsv'], ['#dl-result', 'result.json']]) {
-    const link = $(selector);
-    link.classList.toggle('disabled', !done);
-    link.setAttribute('aria-disabled', String(!done));
-    link.href = done ? `/api/tasks/${t.id}/${file}` : '#';
+  // The motion outputs: a link for each the task asked for, live once its result has them.
+  for (const [selector, file, field] of [['#dl-trace', 'trace.tsv'], ['#dl-result', 'result.json'],
+    ['#dl-timed', 'outputs/timed-trajectory.json', 'timed_trajectory'], ['#dl-bag', 'outputs/rosbag.zip', 'rosbag']]) {
+    const link = $(selector), ready = done && (!field || Boolean(t.result && t.result[field]));
+    if (field) link.hidden = !t.body[field];
+    link.classList.toggle('disabled', !ready);
+    link.setAttribute('aria-disabled', String(!ready));
+    link.href = ready ? `/api/tasks/${t.id}/${file}` : '#';
   }
   document.querySelectorAll('[data-fig]').forEach((a) => {
     a.classList.toggle('disabled', !done);
@@ -788,6 +794,9 @@ async function main() {
   const form = $('#task-form');
   schemaChoices(form.step_policy, 'step_policy');
   schemaChoices(form.trajectory, 'trajectory');
+  schemaChoices(form.robot_backend, 'robot_backend');
+  const installed = taskSchema.properties.robot_backend['x-installed'];  // the simulators of this server
+  for (const option of form.robot_backend.options) option.disabled = !installed.includes(option.value);
   schemaDefaults();
   form.scenario.addEventListener('change', fillScenario);
   form.robot.addEventListener('change', fillRobot);
