@@ -138,7 +138,7 @@ def test_a_new_sink_sees_every_row_and_message_and_its_keys_reach_the_result_jso
 
 class Failing(OutputSink):
     def finish(self, result):
-        raise InvalidInput("failing: this output cannot be made")
+        raise InvalidInput("failing", "this output cannot be made")
 
 
 def test_an_output_that_fails_leaves_no_other_output(tmp_path):

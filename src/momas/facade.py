@@ -27,7 +27,7 @@ from momas.api import build_agents, initial_state, resolve, run_task
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import system_agents
 from momas.control.task import TaskResult
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.optional import require
 from momas.outputs import OutputSink
 from momas.result import result_json
@@ -95,7 +95,7 @@ class RunResult(TaskResult):
         from momas.present.run_figures import RUN_FIGURES, run_figure, run_title, trace_columns
 
         if name not in RUN_FIGURES:
-            raise InvalidInput(f"name: must be one of {', '.join(RUN_FIGURES)}, got {name!r}")
+            raise must_be("name", f"one of {', '.join(RUN_FIGURES)}", f"{name!r}")
         return run_figure(trace_columns(self), name, title or run_title(self.task))
 
 
@@ -139,7 +139,7 @@ class Controller:
     def __init__(self, robot: str = DEFAULT_ROBOT, **fields: Any):
         given = sorted(set(fields) & set(_PER_TARGET_FIELDS))
         if given:
-            raise InvalidInput(f"{given[0]}: a Controller takes the target in solve(target_mm); "
+            raise InvalidInput(given[0], "a Controller takes the target in solve(target_mm); "
                                f"not allowed: {', '.join(_PER_TARGET_FIELDS)}")
         self.request = TaskRequest(robot=robot, target_mm=(0.0, 0.0, 0.0), **fields)
         self.task = resolve(self.request)
@@ -152,7 +152,7 @@ class Controller:
         target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
         if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                         for v in target):
-            raise InvalidInput(f"target_mm: must be 3 finite numbers (mm), got {target_mm!r}")
+            raise must_be("target_mm", "3 finite numbers (mm)", f"{target_mm!r}")
         task = self.task
         initial = task.initial
         if base is not None or joints_deg is not None:

@@ -224,7 +224,7 @@ def motion_sinks(timed_trajectory: str | Path | None, sample_hz: float | None, r
     """The timed trajectory and bag sinks of a task's options (the bag on the trajectory's time line
     when there is one); sample_hz without a timed trajectory is InvalidInput."""
     if sample_hz is not None and timed_trajectory is None:
-        raise InvalidInput("sample_hz: only with --timed-trajectory (the rate of its samples)")
+        raise InvalidInput("sample_hz", "only with --timed-trajectory (the rate of its samples)")
     sinks: list[OutputSink] = []
     timed = None
     if timed_trajectory is not None:

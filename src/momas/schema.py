@@ -13,8 +13,8 @@ validate every construction and to write the JSON Schema, so the ranges exist on
 here covers what one field says alone (types, finite numbers, counts, ranges, choices); the checks
 that need several fields or the robot (joint limits and count, min_steps <= steps, fault timing
 needs broken parts, trajectories, obstacles) stay in momas.api.resolve. Both raise InvalidInput
-"field: why", with the field's name of this schema; each surface renames it (CLI: `--fault-at`,
-web: 422 with `loc`, scenario file: `faults.at_round`).
+(field, why), with the field's name of this schema in `exc.field`; each surface renames it from
+there (CLI: `--fault-at`, web: 422 with `loc`, scenario file: `faults.at_round`).
 
 Surface units: lengths in mm, angles in deg, joints numbered from 1, headings in deg (the original
 program's units with compat "thesis").
@@ -31,6 +31,7 @@ from annotated_types import Len
 from pydantic import AfterValidator, AliasChoices, ConfigDict, Field, Strict, TypeAdapter, ValidationError, model_validator
 from pydantic.dataclasses import dataclass
 
+from momas.control.obstacle_kinds import items_json_schema, kinds_text
 from momas.control.step_policy import STEP_POLICIES
 from momas.control.trajectory import TRAJECTORY_KINDS
 from momas.errors import InvalidInput, shown
@@ -75,11 +76,15 @@ Distinct = (AfterValidator(_distinct), Field(json_schema_extra={"uniqueItems": T
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
-           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None) -> Any:
+           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None,
+           items: dict[str, Any] | None = None) -> Any:
     """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
     option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted);
-    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed)."""
+    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed); `items`: the
+    JSON Schema of a list's items where the field's type leaves them open (their checks are elsewhere)."""
     extra: dict[str, Any] = {}
+    if items:
+        extra["items"] = items
     if allowed:
         extra["x-allowed"] = allowed
     if unit:
@@ -174,10 +179,9 @@ class TaskRequest:
         unit="mm, rounds", cli="--trajectory-params", metavar="KEY=VALUE",
         allowed=f"a mapping: lengths within +-{MAX_LENGTH_MM:.0f}, period and rounds in 1..{MAX_ROUNDS}")
     obstacles: Annotated[tuple[Any, ...], Len(0, MAX_OBSTACLES)] = _field(
-        (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) circles "
-            "{centre_mm, radius_mm} and polygons {points_mm}; in space (3-D, for every body of the robot) boxes "
-            "{centre_mm, size_mm, yaw_deg}, vertical cylinders {centre_mm, radius_mm, height_mm} and spheres "
-            "{centre_mm, radius_mm}", [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm")
+        (), f"obstacles (world frame, mm), at most {MAX_OBSTACLES}: on the floor (2-D, for the base) {kinds_text(2)}; "
+            f"in space (3-D, for every body of the robot) {kinds_text(3)}",
+        [{"circle": {"centre_mm": [2000, 0], "radius_mm": 300}}], unit="mm", items=items_json_schema())
     clearance_mm: Annotated[Number, Field(ge=0, le=1000)] = _field(
         DEFAULT_CLEARANCE_MM, "with 3-D obstacles: no move may bring the robot closer than this to one (mm)", 20,
         unit="mm", cli="--clearance-mm", metavar="MM")
@@ -185,11 +189,11 @@ class TaskRequest:
     @model_validator(mode="wrap")
     @classmethod
     def _one_line_errors(cls, values: Any, handler: Any) -> Any:
-        """Every construction is validated; the first problem becomes InvalidInput("field: why")."""
+        """Every construction is validated; the first problem becomes InvalidInput("field", "why")."""
         try:
             return handler(values)
         except ValidationError as exc:
-            raise InvalidInput(error_message(exc.errors()[0], cls)) from None
+            raise input_error(exc.errors()[0], cls) from None
 
 
 FIELDS: tuple[str, ...] = tuple(TaskRequest.__dataclass_fields__)
@@ -257,23 +261,25 @@ def _bounds(value: Mapping[str, Any]) -> str:
     return " and".join(f" {mark} {value[key]:g}" for key, mark in marks if key in value)
 
 
-def error_message(error: Mapping[str, Any], model: type = TaskRequest) -> str:
-    """One line "field: why" from a pydantic error on `model` (TaskRequest or an extension of it)."""
+def input_error(error: Mapping[str, Any], model: type = TaskRequest) -> InvalidInput:
+    """The InvalidInput ("field: why", one line) of a pydantic error on `model` (TaskRequest or an
+    extension of it), `allowed` the field's allowed values (allowed_text; the fields, for an unknown one)."""
     props = _json_schema(model)["properties"]
     new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
     loc = error.get("loc") or ("<body>",)
     name = new_name.get(str(loc[0]), str(loc[0]))
     got = shown(error.get("input"))
     if error["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
-        return f"{name}: unknown field (allowed: {', '.join(props)})"
+        return InvalidInput(name, f"unknown field (allowed: {', '.join(props)})", ", ".join(props))
     prop = props.get(name)
     if prop is None:
-        return f"{name}: {error['msg']}"
-    why = f"must be {allowed_text(prop)}"
+        return InvalidInput(name, error["msg"])
+    allowed = allowed_text(prop)
+    why = f"must be {allowed}"
     if "x-unit" in prop:
         why += f" ({prop['x-unit']})"
     if error["type"] in ("too_short", "too_long") and hasattr(error.get("input"), "__len__"):
-        return f"{name}: {why}, got {len(error['input'])}"
+        return InvalidInput(name, f"{why}, got {len(error['input'])}", allowed)
     place = f" (value {int(loc[1]) + 1})" if len(loc) > 1 and isinstance(loc[1], int) else ""
-    return f"{name}: {why}, got {got}{place}"
+    return InvalidInput(name, f"{why}, got {got}{place}", allowed)
 

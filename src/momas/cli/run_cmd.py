@@ -60,7 +60,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     # Only the first and last rows are kept (memory flat in a long run); the trace file gets every
     # row as it comes. A task with obstacles keeps every row: its result counts the collisions; so
     # does one with a timed trajectory or a bag (their sinks ask for every row).
-    trace = TraceLog(keep_all=bool(task.obstacles or task.solids))
+    trace = TraceLog(keep_all=bool(task.obstacles))
     with StopOnSignals() as stop:
         result = run_task(task, args.runtime, None, runtime_options(args), args.robot_backend,
                           on_supervisor=stop.attach, trace=trace, outputs=outputs)
