@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from momas.api import TaskRequest, resolve
@@ -15,27 +17,27 @@ JOINTS = ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]  # the ULM
 TARGET = "-330,-630,1080"
 
 
-def web_task(robot: str, runtime: str) -> WebTask:
-    """A web task as TaskManager.create makes one (not started), on any robot file."""
+def web_task(robot: str, runtime: str, folder: Path) -> WebTask:
+    """A web task as TaskManager.create makes one (not started), on any robot file; its outputs in `folder`."""
     task = resolve(TaskRequest(robot=robot, target_mm=tuple(map(float, TARGET.split(","))), max_iterations=5))
-    return WebTask("roster", 1, TaskBody(runtime=runtime), task)
+    return WebTask("roster", 1, TaskBody(runtime=runtime), task, folder)
 
 
-def test_a_web_task_on_a_fixed_base_robot_has_no_base_agent():
+def test_a_web_task_on_a_fixed_base_robot_has_no_base_agent(tmp_path):
     fixed = fixed_base_file("robuter_ulm")  # `momas evaluate`'s robuter-fixed: the arm alone
     for runtime in ("direct", "spade"):
-        assert list(web_task(fixed, runtime).recorder.agents) == JOINTS, runtime
-        assert list(web_task("robuter_ulm", runtime).recorder.agents) == [*JOINTS, "base"], runtime
-    task = web_task(fixed, "direct")
+        assert list(web_task(fixed, runtime, tmp_path).recorder.agents) == JOINTS, runtime
+        assert list(web_task("robuter_ulm", runtime, tmp_path).recorder.agents) == [*JOINTS, "base"], runtime
+    task = web_task(fixed, "direct", tmp_path)
     task.run()
     assert [agent["name"] for agent in task.recorder.agents_snapshot()] == JOINTS
     assert task.result_json == cli_json("--robot", fixed, "--target", TARGET, "--max-iterations", "5")
 
 
 @pytest.mark.spade
-def test_a_spade_web_task_on_a_fixed_base_robot_runs_without_a_base_agent():
+def test_a_spade_web_task_on_a_fixed_base_robot_runs_without_a_base_agent(tmp_path):
     fixed = fixed_base_file("robuter_ulm")
-    direct, spade = web_task(fixed, "direct"), web_task(fixed, "spade")
+    direct, spade = web_task(fixed, "direct", tmp_path), web_task(fixed, "spade", tmp_path)
     for task in (direct, spade):
         task.run()
         assert task.error is None, task.error

@@ -37,6 +37,7 @@ OPERATIONS = {
     ("GET", "/api/tasks/{task_id}/trace.tsv"): ({OK, UNPROCESSABLE}, "downloads"),
     ("GET", "/api/tasks/{task_id}/result.json"): ({OK, UNPROCESSABLE}, "downloads"),
     ("GET", "/api/tasks/{task_id}/figures/{name}.{fmt}"): ({OK, UNPROCESSABLE}, "downloads"),
+    ("GET", "/api/tasks/{task_id}/outputs/{name}"): ({OK, "404", UNPROCESSABLE}, "downloads"),
     ("GET", "/api/sweeps/options"): ({OK}, "sweeps"),
     ("GET", "/api/sweeps"): ({OK}, "sweeps"),
     ("POST", "/api/sweeps"): ({"201", UNPROCESSABLE, "429"}, "sweeps"),
