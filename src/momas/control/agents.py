@@ -46,6 +46,7 @@ from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR
                                  base_target, joint_agent_name, joint_target_rad)
 from momas.robot.incremental import ChainPass, IncrementalKinematics
 from momas.robot.model import JointSpec
+from momas.robot.state_key import BASE_LEN, base_of, joints_of, with_joint
 
 # A move improves only when it lowers f_obj by more than this (mm); below it, two values are a tie
 # broken by the order of docs/spec.md section 8, whatever the floating-point noise.
@@ -196,7 +197,7 @@ class JointAgent(ContractorAgent):
     def best_move(self, chain, key, f_obj_mm):
         if self._max_move is not None:
             return self._exact_move(chain, key, f_obj_mm)
-        angle = key[3 + self.joint]
+        angle = key[BASE_LEN + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
         collision = self._collision
@@ -204,13 +205,13 @@ class JointAgent(ContractorAgent):
             new_angle = joint_target_rad(angle, move, self.step)
             if self.lower <= new_angle <= self.upper:
                 f = chain.joint_distance_mm(self.joint, new_angle)
-                if f < bar and (collision is None or collision.move_free(key, _with_joint(key, self.joint, new_angle))):
+                if f < bar and (collision is None or collision.move_free(key, with_joint(key, self.joint, new_angle))):
                     best, bar = (move, f), f - IMPROVEMENT_MM
         return best
 
     def _exact_move(self, chain, key, f_obj_mm):
         """The minimiser of f_obj along the joint, within its limits and the largest move."""
-        joint, angle = self.joint, key[3 + self.joint]
+        joint, angle = self.joint, key[BASE_LEN + self.joint]
         pose_objective = chain.__class__ is not ChainPass
         _, b, c, prismatic = (chain.position if pose_objective else chain).joint_terms[joint]
         reach = self._max_move[1] if prismatic else self._max_move[0]  # type: ignore[index]
@@ -228,7 +229,7 @@ class JointAgent(ContractorAgent):
             if f >= f_obj_mm - IMPROVEMENT_MM:
                 return None
         else:
-            found = self._free_size(key, value - angle, lambda d: _with_joint(key, joint, angle + d),
+            found = self._free_size(key, value - angle, lambda d: with_joint(key, joint, angle + d),
                                     lambda d: chain.joint_distance_mm(joint, angle + d), f_obj_mm - IMPROVEMENT_MM)
             if found is None:
                 return None
@@ -239,11 +240,6 @@ class JointAgent(ContractorAgent):
 
     def columns(self, key):
         return (self.kinematics.columns(key)[self.joint],)
-
-
-def _with_joint(key: tuple[float, ...], joint: int, value: float) -> tuple[float, ...]:
-    """State `key` with joint `joint` (0-based) at `value`."""
-    return (*key[:3 + joint], value, *key[4 + joint:])
 
 
 class BaseAgent(ContractorAgent):
@@ -309,8 +305,8 @@ class BaseAgent(ContractorAgent):
         self._percept_round = percept.content["round"]
         if len(self._points) != before or self._detour is None:
             self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
-            state = self._inform.content["state"]  # type: ignore[union-attr]
-            self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (state[0], state[1]),  # type: ignore[index]
+            x_mm, y_mm, _ = base_of(self._inform.content["state"])  # type: ignore[union-attr]
+            self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (x_mm, y_mm),  # type: ignore[index]
                                        self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
 
     def _handle_cfp_extra(self, content) -> None:
@@ -326,15 +322,15 @@ class BaseAgent(ContractorAgent):
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
         detour = self._detour
-        current = detour.detour_ahead_mm(key[0], key[1], key[2]) if detour is not None else 0.0
+        current = detour.detour_ahead_mm(*key[:BASE_LEN]) if detour is not None else 0.0
         for move in BASE_MOVES:
-            pose = base_target(key[0], key[1], key[2], move, self.steps)
+            pose = base_target(*key[:BASE_LEN], move, self.steps)
             f = chain.base_distance_mm(*pose)
             if detour is not None:
                 extra = detour.detour_ahead_mm(*pose)
                 f += extra - current  # relative to the current detour, which the caller adds back
             if f < bar and (self._footprint_mm is None or self._free(key, pose)) \
-                    and (self._collision is None or self._collision.move_free(key, (*pose, *key[3:]))):
+                    and (self._collision is None or self._collision.move_free(key, (*pose, *joints_of(key)))):
                 best, bar = (move, f), f - IMPROVEMENT_MM
                 if detour is not None:
                     self._proposed_detour_mm = extra
@@ -342,13 +338,13 @@ class BaseAgent(ContractorAgent):
 
     def _free(self, key, pose) -> bool:
         """No sensed point in the footprint at `pose` nor half-way there."""
-        half = ((key[0] + pose[0]) / 2, (key[1] + pose[1]) / 2, (key[2] + pose[2]) / 2)
+        half = tuple((now + then) / 2 for now, then in zip(base_of(key), pose))
         return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))
 
     def _exact_move(self, chain, key, f_obj_mm):
         """The better of the best translation along the heading and the best turn in place, each
         within the largest move; with obstacles, f_obj counts the detour (see best_move)."""
-        x, y, theta = key[0], key[1], key[2]
+        x, y, theta = key[:BASE_LEN]
         _, max_mm, max_rad = self._max_move  # type: ignore[misc]
         detour = self._detour
         current = detour.detour_ahead_mm(x, y, theta) if detour is not None else 0.0
@@ -378,7 +374,7 @@ class BaseAgent(ContractorAgent):
                 return value if detour is None else value + detour.detour_ahead_mm(*pose) - current
 
             def moved(d, pose_of=pose_of):
-                return (*pose_of(d), *key[3:])
+                return (*pose_of(d), *joints_of(key))
 
             found = None if size == 0.0 else self._free_size(key, size, moved, f, bar)
             if found is not None and (self._footprint_mm is None or self._free(key, pose_of(found[0]))):

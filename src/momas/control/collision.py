@@ -34,6 +34,7 @@ from momas.control.obstacle_kinds import Solid, documents, parse_obstacles
 from momas.errors import InvalidInput
 from momas.robot.geometry import Primitive, body_of
 from momas.robot.model import RobotModel
+from momas.robot.state_key import base_of, heading_of, joint_of, joints_of
 from momas.robot.transforms import joint_motion
 
 DEFAULT_CLEARANCE_MM = 20.0
@@ -95,12 +96,12 @@ class CollisionChecker:
     def _placed(self, key) -> list:
         """The coal transforms of the robot's shapes at state `key` (x_mm, y_mm, theta_rad, q...)."""
         model = self.model
-        t = model.arm_base_pose(key[:3])
+        t = model.arm_base_pose(base_of(key))
         frames = [t]
         for frame, fixed in zip(model.frames, self._fixed):
             t = t @ fixed
             if frame.joint is not None:
-                t = t @ joint_motion(model.joints[frame.joint].prismatic, key[3 + frame.joint])
+                t = t @ joint_motion(model.joints[frame.joint].prismatic, joint_of(key, frame.joint))
             frames.append(t)
         transform = self._coal.Transform3s
         out = []
@@ -139,7 +140,7 @@ class CollisionChecker:
         """An upper bound of how far any point of the robot moves on the straight line from state `a`
         to state `b` (mm)."""
         d = np.abs(np.asarray(b, dtype=float) - np.asarray(a, dtype=float))
-        return float(math.hypot(d[0], d[1]) + d[2] * self._reach_base_mm + d[3:] @ self._reach_joint_mm)
+        return float(math.hypot(d[0], d[1]) + heading_of(d) * self._reach_base_mm + joints_of(d) @ self._reach_joint_mm)
 
     def move_free(self, a, b) -> bool:
         """The move from state `a` to state `b` keeps a margin >= 0 all along (see the module docstring)."""

@@ -34,6 +34,7 @@ from momas.control.collision import CollisionChecker
 from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
+from momas.robot.state_key import joint_index
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
 # as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
@@ -73,14 +74,14 @@ class Composition:
         # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
         # (a joint's), (positive move, negative move)).
         self._coordinates: dict[str, tuple[tuple, ...]] = {
-            name: ((name, 3 + k, TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+            name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
                     MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
                     spec.lower, spec.upper, _JOINT_MOVES),)
             for k, (name, spec) in enumerate(zip(roster, model.joints))}
         self._coordinates[BASE_AGENT] = (
             (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
             (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
-        self._joint_index = {name: 3 + k for k, name in enumerate(roster[:model.n_joints])}  # agent -> state index
+        self._joint_index = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}  # agent -> state index
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 

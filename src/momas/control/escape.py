@@ -29,6 +29,7 @@ from momas.control.collision import CollisionChecker, task_checker
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
 from momas.robot.model import RobotModel
+from momas.robot.state_key import base_of, heading_of, joints_of, make_key
 
 STAGNATION_ROUNDS = 1000
 COMPOSED_ESCAPES = 10  # the composed policy's restarts when the task asks for fewer (see escapes_for)
@@ -40,10 +41,11 @@ def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: Collection[
                   rng: random.Random) -> tuple[float, ...]:
     """A restart configuration (state key; see module docstring) from `key`."""
     heading_rad = rng.uniform(-math.pi, math.pi)  # drawn for every base: the joints' draws do not depend on it
-    theta = key[2] if BASE_AGENT in broken or not model.base.mobile else heading_rad  # a fixed base stays put
+    theta = heading_of(key) if BASE_AGENT in broken or not model.base.mobile else heading_rad  # a fixed base stays put
     joints = [q if joint_agent_name(j) in broken else rng.uniform(spec.lower, spec.upper)
-              for j, (q, spec) in enumerate(zip(key[3:], model.joints))]
-    return (key[0], key[1], theta, *joints)
+              for j, (q, spec) in enumerate(zip(joints_of(key), model.joints))]
+    x_mm, y_mm, _ = base_of(key)
+    return make_key((x_mm, y_mm, theta), joints)
 
 
 class Escapes:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from momas.robot.state_key import base_of, joint_of, with_base, with_joint
+
 JOINT_MOVES = ("MoveUp", "MoveDown")
 BASE_MOVES = ("Forward", "Backward", "TurnRight", "TurnLeft")
 
@@ -62,8 +64,6 @@ def base_target(x_mm: float, y_mm: float, theta_rad: float, move: str,
 def apply_move(key: tuple[float, ...], agent: str, move: str, steps: Footsteps) -> tuple[float, ...]:
     """The state key after `agent` performs `move`."""
     if agent == BASE_AGENT:
-        return (*base_target(key[0], key[1], key[2], move, steps), *key[3:])
+        return with_base(key, base_target(*base_of(key), move, steps))
     joint = int(agent.removeprefix("joint")) - 1
-    new = list(key)
-    new[3 + joint] = joint_target_rad(key[3 + joint], move, steps.joint_step(joint))
-    return tuple(new)
+    return with_joint(key, joint, joint_target_rad(joint_of(key, joint), move, steps.joint_step(joint)))

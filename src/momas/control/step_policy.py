@@ -150,14 +150,14 @@ class FuzzyPolicy(StepPolicy):
         error = min(max(math.log10(max(error_mm, 1e-3)), -3.0), 4.0)
         # The inference is smooth and costs a few ms: memoise it (for the process) on a grid of
         # 0.1 decade x 1/16 of progress.
-        key = (round(error * 10.0) / 10.0, round(min(max(progress, 0.0), 1.0) * 16.0) / 16.0)
-        factor = _SCALE_CACHE.get(key)
+        cell = (round(error * 10.0) / 10.0, round(min(max(progress, 0.0), 1.0) * 16.0) / 16.0)
+        factor = _SCALE_CACHE.get(cell)
         if factor is None:
             with _INFERENCE_LOCK:  # one rule base for the process; tasks may run in threads (web app)
                 system = _fuzzy_system()
-                system.set_variable("error", key[0])
-                system.set_variable("progress", key[1])
-                factor = _SCALE_CACHE[key] = float(
+                system.set_variable("error", cell[0])
+                system.set_variable("progress", cell[1])
+                factor = _SCALE_CACHE[cell] = float(
                     system.Mamdani_inference(["scale"], subdivisions=FUZZY_SUBDIVISIONS)["scale"])
         return factor
 

@@ -49,6 +49,7 @@ from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
 from momas.errors import must_be
 from momas.robot.incremental import IncrementalKinematics
+from momas.robot.state_key import base_of, joint_of
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
@@ -60,9 +61,8 @@ _IDLE, _AWAITING_TARGET, _AWAITING_PROPOSALS, _FINISHED = (
 def _part_of(key: tuple[float, ...], part: str) -> tuple[float, ...]:
     """The coordinates of `part` (base: x, y, theta; jointk: q_k) in state `key`."""
     if part == BASE_AGENT:
-        return key[:3]
-    index = 2 + int(part.removeprefix("joint"))
-    return key[index:index + 1]
+        return base_of(key)
+    return (joint_of(key, int(part.removeprefix("joint")) - 1),)
 
 
 class Supervisor:

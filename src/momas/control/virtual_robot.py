@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from momas.control.moves import BASE_AGENT, Footsteps, apply_move, joint_agent_name
+from momas.robot.state_key import base_of, joint_of, joints_of, with_base, with_joint
 
 
 class VirtualRobot:
@@ -31,11 +32,11 @@ class VirtualRobot:
 
     def jump(self, key: tuple[float, ...]) -> tuple[float, ...]:
         """Go to the configuration `key`, broken parts keeping their values (an escape or a backtrack)."""
-        new = list(key)
+        new = tuple(key)
         if BASE_AGENT in self.broken:
-            new[:3] = self.key[:3]
-        for j in range(len(key) - 3):
+            new = with_base(new, base_of(self.key))
+        for j in range(len(joints_of(key))):
             if joint_agent_name(j) in self.broken:
-                new[3 + j] = self.key[3 + j]
-        self.key = tuple(new)
+                new = with_joint(new, j, joint_of(self.key, j))
+        self.key = new
         return self.key

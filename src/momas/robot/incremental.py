@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from momas.robot.model import RobotModel
+from momas.robot.state_key import BASE_LEN, heading_of, joint_index, joint_of
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,7 +77,7 @@ class IncrementalKinematics:
             if k == 0:  # fold the mount B_T_M (a translation) into the first frame
                 tx, ty, tz = tx + mx, ty + my, tz + mz
             steps.append((r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz,
-                          3 + frame.joint, model.joints[frame.joint].prismatic))
+                          joint_index(frame.joint), model.joints[frame.joint].prismatic))
         self._steps = tuple(steps)
         self._reversed_steps = tuple(reversed(steps))
         tool = model.frames[-1].fixed_mm
@@ -117,7 +118,7 @@ class IncrementalKinematics:
         last = self._last_columns
         if last is not None and (last[0] is state_key or last[0] == state_key):
             return last[1]
-        bx, by, bt = state_key[0], state_key[1], state_key[2]
+        bx, by, bt = state_key[:BASE_LEN]
         cb, sb = math.cos(bt), math.sin(bt)
         # The current frame in the world: rotation rows (a, b, c) and origin o.
         a00, a01, a02, a10, a11, a12, a20, a21, a22 = cb, -sb, 0.0, sb, cb, 0.0, 0.0, 0.0, 1.0
@@ -144,10 +145,10 @@ class IncrementalKinematics:
         columns: list = [None] * self._n_joints
         for (zx, zy, zz, px, py, pz, prismatic), step in zip(axes, self._steps):
             if prismatic:
-                columns[step[12] - 3] = (zx, zy, zz)
+                columns[step[12] - BASE_LEN] = (zx, zy, zz)
             else:
                 dx, dy, dz = ex - px, ey - py, ez - pz
-                columns[step[12] - 3] = (zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx)
+                columns[step[12] - BASE_LEN] = (zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx)
         columns.append((cb, sb, 0.0))
         columns.append((by - ey, ex - bx, 0.0))
         result = tuple(columns)
@@ -162,7 +163,7 @@ class IncrementalKinematics:
         return cached[1]
 
     def _compute(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> ChainPass:
-        bx, by, bt = key[0], key[1], key[2]
+        bx, by, bt = key[:BASE_LEN]
         cb, sb = math.cos(bt), math.sin(bt)
         tx, ty, tz = target_mm
         # Target in the base frame R_B.
@@ -192,10 +193,10 @@ class IncrementalKinematics:
                 self._reversed_steps, reversed(motions), reversed(pre)):
             if prismatic:
                 dx, dy, dz = ux - wx, uy - wy, uz - wz
-                terms[index - 3] = (dx * dx + dy * dy + dz * dz, dz, 0.0, True)
+                terms[index - BASE_LEN] = (dx * dx + dy * dy + dz * dz, dz, 0.0, True)
                 vx, vy, vz = ux, uy, uz + motion
             else:
-                terms[index - 3] = (ux * ux + uy * uy + uz * uz + wx * wx + wy * wy + wz * wz - 2.0 * uz * wz,
+                terms[index - BASE_LEN] = (ux * ux + uy * uy + uz * uz + wx * wx + wy * wy + wz * wz - 2.0 * uz * wz,
                                     ux * wx + uy * wy, ux * wy - uy * wx, False)
                 c, s = motion
                 vx, vy, vz = c * ux - s * uy, s * ux + c * uy, uz
@@ -290,9 +291,9 @@ def _pose_pass(kinematics: IncrementalKinematics, state_key: tuple[float, ...], 
     model = kinematics.model
     r_target_t = kinematics.transposed(target_rotation)
     fixed = kinematics.fixed_rotations
-    turns = [np.eye(3) if model.joints[frame.joint].prismatic else _rot_z(state_key[3 + frame.joint])
+    turns = [np.eye(3) if model.joints[frame.joint].prismatic else _rot_z(joint_of(state_key, frame.joint))
              for frame in model.frames[:-1]]
-    prefix = _rot_z(state_key[2])  # B_T_M is a pure translation
+    prefix = _rot_z(heading_of(state_key))  # B_T_M is a pure translation
     pre = []
     for k, turn in enumerate(turns):
         pre.append(prefix @ fixed[k])
@@ -305,7 +306,7 @@ def _pose_pass(kinematics: IncrementalKinematics, state_key: tuple[float, ...], 
         m = suffix @ r_target_t @ pre[k]
         terms[joint] = (0.0, 0.0, float(np.trace(m @ turns[k]))) if model.joints[joint].prismatic else _trace_terms(m)
         suffix = fixed[k] @ turns[k] @ suffix
-    arm_rotation = _rot_z(-state_key[2]) @ effector_rotation
+    arm_rotation = _rot_z(-heading_of(state_key)) @ effector_rotation
     orientation_deg = _angle_deg(float(np.trace(r_target_t @ effector_rotation)))
     return PosePass(position, target_rotation, tuple(terms), _trace_terms(arm_rotation @ r_target_t),
                     weight_mm_per_deg, orientation_deg, math.hypot(position.distance_mm, weight_mm_per_deg * orientation_deg))
