@@ -57,8 +57,8 @@ def check_finite(value: Any, where: str = "result") -> None:
 
 def _result_json(result: TaskResult) -> dict[str, Any]:
     task, final = result.task, result.final
-    key = final.state_key
-    psi, theta, phi = euler_angles_rad(task.model.fkine(key[3:]))
+    state = final.state
+    psi, theta, phi = euler_angles_rad(task.model.fkine(state.joints_rad))
     return {
         "scenario": task.scenario,
         "status": result.status,
@@ -66,9 +66,9 @@ def _result_json(result: TaskResult) -> dict[str, Any]:
         "rounds": result.rounds,
         "moves": result.moves,
         "error_mm": final.error_mm,
-        "joints_deg": [spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)],
+        "joints_deg": [spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)],
         "joint_units": [spec.surface_unit for spec in task.model.joints],
-        "base": {"x_mm": key[0], "y_mm": key[1], "theta": task.mode.heading_from_rad(key[2]),
+        "base": {"x_mm": state.base_x_mm, "y_mm": state.base_y_mm, "theta": task.mode.heading_from_rad(state.base_theta_rad),
                  "theta_unit": task.mode.theta_unit},
         "effector_mm": list(final.effector_mm),
         "effector_orientation_deg": [math.degrees(psi), math.degrees(theta), math.degrees(phi)],
@@ -124,7 +124,7 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
         out["orientation_error_deg"] = result.orientation_error_deg
     if task.floor_obstacles:
         obstacle_map = ObstacleMap(task.floor_obstacles, task.model.base.footprint_mm)
-        collisions = sum(obstacle_map.collides(*row.state_key[:3]) for row in result.trace)
+        collisions = sum(obstacle_map.collides(*row.state.base_pose) for row in result.trace)
         out["obstacles"] = {"count": len(task.floor_obstacles), "collisions": collisions if result.trace_complete else None}
     checker = task_checker(task)
     if checker is not None:  # 3-D obstacles: the executed path measured (control/collision.py)

@@ -40,6 +40,7 @@ from momas.errors import InvalidInput
 from momas.io_atomic import TEMP_SUFFIX, check_output_path, output_error
 from momas.optional import require
 from momas.robot.export import BASE_JOINTS, EFFECTOR, MM_TO_M, arm_links
+from momas.robot.state_key import base_of, joints_of
 from momas.robot.transforms import joint_motion, quaternion_wxyz
 from momas.sniffer import message_round, sniff_record
 
@@ -157,8 +158,8 @@ class _Messages:
         return self.t["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
 
     def joint_state(self, stamp_ns: int, key: np.ndarray, velocity: np.ndarray | None):
-        values = key if self.mobile else key[3:]
-        rates = np.empty(0) if velocity is None else (velocity if self.mobile else velocity[3:]) * self.scales
+        values = key if self.mobile else joints_of(key)
+        rates = np.empty(0) if velocity is None else (velocity if self.mobile else joints_of(velocity)) * self.scales
         return self.t["sensor_msgs/msg/JointState"](header=self.header(stamp_ns, ""), name=list(self.names),
                                                     position=np.asarray(values, dtype=float) * self.scales,
                                                     velocity=np.asarray(rates, dtype=float), effort=np.empty(0))
@@ -173,7 +174,7 @@ class _Messages:
                 rotation=self.t["geometry_msgs/msg/Quaternion"](x=float(qx), y=float(qy), z=float(qz), w=float(w))))
 
     def tf(self, stamp_ns: int, key: np.ndarray):
-        x_mm, y_mm, theta = (float(v) for v in key[:3])
+        x_mm, y_mm, theta = (float(v) for v in base_of(key))
         if self.mobile:
             chain = [("world", "base_x_link", _pose(x_mm, 0.0, 0.0)), ("base_x_link", "base_y_link", _pose(0.0, y_mm, 0.0)),
                      ("base_y_link", "base_link", _pose(0.0, 0.0, theta))]

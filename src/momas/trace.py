@@ -41,16 +41,16 @@ def surface_values(result: TaskResult) -> list[list[float]]:
 
 def row_values(task: Task, row: TraceRow) -> list[float]:
     """One row's numbers in surface units (the columns of trace_header after `iteration`)."""
-    key = row.state_key
-    return [*(spec.to_surface(q) for q, spec in zip(key[3:], task.model.joints)), key[0], key[1],
-            task.mode.heading_from_rad(key[2]), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
+    state = row.state
+    return [*(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)), state.base_x_mm,
+            state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
 
 
 def row_cells(task: Task, row: TraceRow) -> list[str]:
     """One row of the trace file as strings: the iteration, then the numbers as the mode prints them."""
     values = row_values(task, row)
     if task.mode.thesis:
-        n = len(row.state_key) - 3
+        n = len(row.state.joints_rad)
         decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)
         cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
     else:

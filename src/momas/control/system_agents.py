@@ -22,6 +22,7 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR
 from momas.control.obstacle_kinds import documents, floor_obstacles, parse_obstacles
 from momas.control.obstacles import ObstacleMap
 from momas.control.trajectory import TRAJECTORY_KINDS, Trajectory
+from momas.robot.state_key import base_of
 
 TARGET_LOCALISATION = "target-localisation"
 PERCEPTION = "perception"
@@ -106,7 +107,7 @@ class PerceptionAgent:
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         if message.performative is Performative.INFORM and message.sender == SUPERVISOR:
-            x_mm, y_mm, theta_rad = message.content["state"][:3]
+            x_mm, y_mm, theta_rad = base_of(message.content["state"])
             return [ACLMessage(Performative.INFORM, self.name, (BASE_AGENT,), message.conversation_id,
                                {"round": message.content["round"],
                                 "obstacle_points_mm": self.obstacle_map.sense(x_mm, y_mm, theta_rad)},

@@ -70,6 +70,11 @@ class TraceRow:
     error_mm: float
     target_mm: tuple[float, float, float] | None = None  # the round's target, for a moving target
 
+    @property
+    def state(self) -> RobotState:
+        """The row's state, typed (base pose in R_A, joint values)."""
+        return RobotState.from_key(self.state_key)
+
 
 @dataclass(frozen=True, slots=True)
 class FaultEvent:

@@ -51,6 +51,7 @@ from momas.control.task import Task
 from momas.robot.kinematics import effector_pose, effector_position
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
+from momas.robot.state_key import BASE_LEN, joint_index
 
 METHODS = ("base_then_arm", "whole_body")
 METHOD_TITLES = {
@@ -182,11 +183,11 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
     model = task.model
     to_solver = np.array([1e-3, 1e-3, 1.0] + [1e-3 if j.prismatic else 1.0 for j in model.joints])  # mm -> m
     key = np.array(initial.key(), dtype=float) * to_solver
-    free = np.array([free_base] * 3 + [j not in task.failed_joints for j in range(model.n_joints)])
+    free = np.array([free_base] * BASE_LEN + [j not in task.failed_joints for j in range(model.n_joints)])
     chain = solver_chain(model, tuple(free), tuple(np.where(free, 0.0, key)))
     target_m = np.asarray(task.target_mm) / 1000.0
-    lows = (np.concatenate([[-np.inf] * 3, model.lower_limits]) * to_solver)[free]
-    highs = (np.concatenate([[np.inf] * 3, model.upper_limits]) * to_solver)[free]
+    lows = (np.concatenate([[-np.inf] * BASE_LEN, model.lower_limits]) * to_solver)[free]
+    highs = (np.concatenate([[np.inf] * BASE_LEN, model.upper_limits]) * to_solver)[free]
 
     def residual(x: np.ndarray) -> np.ndarray:
         return chain.fkine(x).A[:3, 3] - target_m
@@ -263,5 +264,5 @@ def solver_chain(model: RobotModel, free: tuple[bool, ...], fixed: tuple[float, 
         ets = ets * ET.SE3(transform)
         if frame.joint is not None:
             motion = ET.tz if model.joints[frame.joint].prismatic else ET.Rz
-            ets = ets * coordinate(motion, 3 + frame.joint)
+            ets = ets * coordinate(motion, joint_index(frame.joint))
     return rtb.Robot(ets, name=f"{model.name}-classical")

@@ -45,6 +45,7 @@ from momas.robot.catalog import BUILTIN_ROBOTS, SYNTHETIC_PREFIX, load_robot
 from momas.robot.kinematics import effector_position
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
+from momas.robot.state_key import joint_index, joint_of
 
 GOAL_MM = 0.01
 COARSE_MM = 1.0
@@ -160,18 +161,18 @@ def verify(problem: Problem, key: Sequence[float]) -> Verdict:
     """Execute `key` on the (broken) robot and check it with momas's forward model and limits."""
     model = problem.model
     key = tuple(float(v) for v in key)
-    if len(key) != 3 + model.n_joints or not all(math.isfinite(v) for v in key):
+    if len(key) != joint_index(model.n_joints) or not all(math.isfinite(v) for v in key):
         return Verdict(math.inf, "malformed answer")
-    executed = problem.execute(key)
-    error_mm = float(np.linalg.norm(effector_position(model, RobotState.from_key(executed))
-                                    - np.asarray(problem.target_mm)))
-    joints = np.asarray(executed[3:])
+    executed = RobotState.from_key(problem.execute(key))
+    commanded, start = RobotState.from_key(key), RobotState.from_key(problem.start)
+    error_mm = float(np.linalg.norm(effector_position(model, executed) - np.asarray(problem.target_mm)))
+    joints = np.asarray(executed.joints_rad)
     violation = None
     if np.any(joints < model.lower_limits - LIMIT_SLACK) or np.any(joints > model.upper_limits + LIMIT_SLACK):
         violation = "limits"
-    elif any(abs(key[3 + j] - problem.start[3 + j]) > LIMIT_SLACK for j in problem.locked):
+    elif any(abs(commanded.joints_rad[j] - start.joints_rad[j]) > LIMIT_SLACK for j in problem.locked):
         violation = "locked joint moved"
-    elif not model.base.mobile and any(abs(a - b) > LIMIT_SLACK for a, b in zip(key[:3], problem.start[:3])):
+    elif not model.base.mobile and any(abs(a - b) > LIMIT_SLACK for a, b in zip(commanded.base_pose, start.base_pose)):
         violation = "base moved"
     return Verdict(error_mm, violation)
 
@@ -198,7 +199,7 @@ def cases_of(broken: frozenset[int]) -> tuple[str, ...]:
 
 def start_key(model: RobotModel) -> tuple[float, ...]:
     """The common start: base at the origin (heading 0), every joint at 0 clipped to its limits."""
-    return (0.0, 0.0, 0.0) + tuple(float(np.clip(0.0, j.lower, j.upper)) for j in model.joints)
+    return RobotState(0.0, 0.0, 0.0, tuple(float(np.clip(0.0, j.lower, j.upper)) for j in model.joints)).key()
 
 
 def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solvers: Sequence, n: int, seed: int,
@@ -215,7 +216,7 @@ def compare(robots: Sequence[RobotCase], faults: Sequence[frozenset[int]], solve
             if broken and max(broken) >= model.n_joints:
                 raise InvalidInput("faults", f"robot {robot.name} has {model.n_joints} joints, "
                                    f"fault {fault_key(broken)} breaks joint {max(broken) + 1}")
-            targets, _, _ = random_reachable_targets(model, n, seed, locked={j: start[3 + j] for j in broken})
+            targets, _, _ = random_reachable_targets(model, n, seed, locked={j: joint_of(start, j) for j in broken})
             runs = [(knowledge, solver) for knowledge in cases_of(broken) for solver in solvers
                     if not (knowledge == "open loop" and isinstance(solver, MomasPolicy))]
             outcomes: dict[int, list] = {k: [] for k in range(len(runs))}

@@ -26,10 +26,10 @@ TRACKING_PARAMS = {"speed": 2.0, "rounds": 300, "radius": 200.0, "amplitude": 10
 def tracking_request(kind: str, policy: str = "fuzzy") -> TaskRequest:
     """The study's task for one trajectory kind: start on the trajectory, steps (1, 5, 1)."""
     model = load_robot()
-    start = effector_position(model, RobotState(0.0, 0.0, 0.0, tuple(math.radians(q) for q in TRACKING_JOINTS_DEG)))
-    start = tuple(float(v) for v in start)
+    start_mm = effector_position(model, RobotState(0.0, 0.0, 0.0, tuple(math.radians(q) for q in TRACKING_JOINTS_DEG)))
+    x_mm, y_mm, z_mm = (float(v) for v in start_mm)
     # A circle starts at centre + (radius, 0, 0); the other kinds start at the centre.
-    centre = (start[0] - TRACKING_PARAMS["radius"], start[1], start[2]) if kind == "circle" else start
+    centre = (x_mm - TRACKING_PARAMS["radius"], y_mm, z_mm) if kind == "circle" else (x_mm, y_mm, z_mm)
     return TaskRequest(target_mm=centre, joints_deg=TRACKING_JOINTS_DEG, steps=TRACKING_STEPS,
                        step_policy=policy, trajectory=kind, trajectory_params=dict(TRACKING_PARAMS))
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from momas.robot.export import EFFECTOR, to_mjcf
 from momas.robot.kinematics import effector_poses
+from momas.robot.state_key import base_of
 from momas.sim.simulated_robot import MM_TO_M, SimulatedRobot
 
 
@@ -57,7 +58,7 @@ def track_trajectory(trajectory) -> dict:
     model = trajectory.model
     mobile = model.base.mobile
     first = trajectory.keys[0]
-    sim = mujoco.MjModel.from_xml_string(to_mjcf(model, fixed_base_pose=tuple(first[:3])))
+    sim = mujoco.MjModel.from_xml_string(to_mjcf(model, fixed_base_pose=tuple(base_of(first))))
     data = mujoco.MjData(sim)
     site = sim.site(EFFECTOR).id
     scales = np.array(([MM_TO_M, MM_TO_M, 1.0] if mobile else []) + [MM_TO_M if s.prismatic else 1.0 for s in model.joints])

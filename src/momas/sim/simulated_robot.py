@@ -16,6 +16,7 @@ import numpy as np
 
 from momas.control.moves import Footsteps, apply_move
 from momas.control.task import Task
+from momas.robot.state_key import joints_of, make_key
 
 MM_TO_M = 1e-3
 SETTLE_SPEED_TOL = 1e-5      # rad/s, m/s
@@ -43,7 +44,7 @@ class SimulatedRobot:
         scales = [MM_TO_M, MM_TO_M, 1.0] if self.model.base.mobile else []
         scales += [MM_TO_M if spec.prismatic else 1.0 for spec in self.model.joints]
         self._scales = np.array(scales)
-        self._base_pose = task.initial.key()[:3]  # a fixed base stays where it was put
+        self._base_pose = task.initial.base_pose  # a fixed base stays where it was put
         self.commanded_key = task.initial.key()
         initial = self._to_sim(self.commanded_key)
         self._start(initial)
@@ -118,9 +119,9 @@ class SimulatedRobot:
         self.max_residual = max(self.max_residual, residual)
 
     def _to_sim(self, key: tuple[float, ...]) -> np.ndarray:
-        values = np.array(key if self.model.base.mobile else key[3:], dtype=float)
+        values = np.array(key if self.model.base.mobile else joints_of(key), dtype=float)
         return values * self._scales
 
     def _read_key(self) -> tuple[float, ...]:
         values = (self._read()[0] / self._scales).tolist()
-        return tuple(values) if self.model.base.mobile else (*self._base_pose, *values)
+        return tuple(values) if self.model.base.mobile else make_key(self._base_pose, values)

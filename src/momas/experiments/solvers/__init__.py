@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from momas.robot.model import RobotModel
+from momas.robot.state_key import BASE_LEN, base_of, joint_of, joints_of, make_key
 
 MM_TO_M = 1e-3
 Key = tuple[float, ...]
@@ -60,7 +61,8 @@ class Problem:
 
     def execute(self, key: Key) -> Key:
         """What the robot does with the command `key`: the broken joints stay where they started."""
-        return tuple(self.start[i] if i >= 3 and i - 3 in self.broken else v for i, v in enumerate(key))
+        return make_key(base_of(key), (joint_of(self.start, j) if j in self.broken else q
+                                       for j, q in enumerate(joints_of(key))))
 
     def si_scale(self) -> np.ndarray:
         """Per coordinate of the solver's chain, the factor from momas's units to SI (mm -> m)."""
@@ -70,7 +72,7 @@ class Problem:
 
     def to_si(self, key: Key) -> np.ndarray:
         """The solver's coordinates (SI: base x, y, yaw if the base is mobile, then the joints) of `key`."""
-        values = np.asarray(key if self.model.base.mobile else key[3:], dtype=float)
+        values = np.asarray(key if self.model.base.mobile else joints_of(key), dtype=float)
         return values * self.si_scale()
 
     def from_si(self, q_si) -> Key:
@@ -79,7 +81,7 @@ class Problem:
         if self.model.base.mobile:
             values[2] = math.remainder(values[2], 2 * math.pi)
             return tuple(float(v) for v in values)
-        return tuple(self.start[:3]) + tuple(float(v) for v in values)
+        return make_key(base_of(self.start), (float(v) for v in values))
 
     def target_m(self) -> np.ndarray:
         return np.asarray(self.target_mm, dtype=float) * MM_TO_M
@@ -124,11 +126,11 @@ def free_chain(problem: Problem) -> FreeChain:
 
     model = problem.model
     scale = np.array([MM_TO_M, MM_TO_M, 1.0] + [MM_TO_M if j.prismatic else 1.0 for j in model.joints])
-    free = np.array([model.base.mobile] * 3 + [j not in problem.locked for j in range(model.n_joints)])
+    free = np.array([model.base.mobile] * BASE_LEN + [j not in problem.locked for j in range(model.n_joints)])
     key_si = np.asarray(problem.start, dtype=float) * scale
     robot = solver_chain(model, tuple(bool(f) for f in free), tuple(float(v) for v in np.where(free, 0.0, key_si)))
-    lows = (np.concatenate([[-np.inf] * 3, model.lower_limits]) * scale)[free]
-    highs = (np.concatenate([[np.inf] * 3, model.upper_limits]) * scale)[free]
+    lows = (np.concatenate([[-np.inf] * BASE_LEN, model.lower_limits]) * scale)[free]
+    highs = (np.concatenate([[np.inf] * BASE_LEN, model.upper_limits]) * scale)[free]
     return FreeChain(robot, free, scale, lows, highs)
 
 

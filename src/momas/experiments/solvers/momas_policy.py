@@ -19,6 +19,7 @@ import math
 from momas.api import TaskRequest, resolve, run_task
 from momas.experiments.policy_study import ADAPTIVE_STEPS, FIXED_STEPS
 from momas.experiments.solvers import Problem
+from momas.robot.state import RobotState
 from momas.schema import DEFAULT_STEP_POLICY, default_of
 
 MAX_ROUNDS = 5000
@@ -47,10 +48,10 @@ class MomasPolicy:
 
     def fields(self, problem: Problem) -> dict:
         """The task fields of `problem` but its target, in surface units (mm, deg; joints numbered from 1)."""
-        start = problem.start
-        joints = tuple(spec.to_surface(q) for q, spec in zip(start[3:], problem.model.joints))
+        start = RobotState.from_key(problem.start)
+        joints = tuple(spec.to_surface(q) for q, spec in zip(start.joints_rad, problem.model.joints))
         broken = tuple(j + 1 for j in sorted(problem.broken))
-        return {"base": (start[0], start[1], math.degrees(start[2])), "joints_deg": joints,
+        return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_deg": joints,
                 "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
                 "max_iterations": MAX_ROUNDS, "fail_joints": broken, "silent_fault": bool(broken) and not problem.locked}
 

@@ -17,6 +17,7 @@ import copy
 import numpy as np
 
 from momas.experiments.solvers import MM_TO_M, FreeChain, Problem, free_chain
+from momas.robot.state_key import base_of
 
 SEARCHES = 100  # ik_LM's slimit: searches (restarts) per solve
 ITERATIONS = 30  # ik_LM's ilimit: iterations per search
@@ -42,7 +43,7 @@ class RtbLevenbergMarquardt:
         key = id(chain.robot)
         if key not in self._ets:
             lows, highs = chain.lows.copy(), chain.highs.copy()
-            base = int(np.count_nonzero(chain.free[:3]))
+            base = int(np.count_nonzero(base_of(chain.free)))
             lows[:min(base, 2)], highs[:min(base, 2)] = -BASE_WINDOW_M, BASE_WINDOW_M
             if base == 3:
                 lows[2], highs[2] = -BASE_YAW_RAD, BASE_YAW_RAD
