@@ -322,9 +322,10 @@ class BaseAgent(ContractorAgent):
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
         detour = self._detour
-        current = detour.detour_ahead_mm(*key[:BASE_LEN]) if detour is not None else 0.0
+        x, y, theta = key[:BASE_LEN]
+        current = detour.detour_ahead_mm(x, y, theta) if detour is not None else 0.0
         for move in BASE_MOVES:
-            pose = base_target(*key[:BASE_LEN], move, self.steps)
+            pose = base_target(x, y, theta, move, self.steps)
             f = chain.base_distance_mm(*pose)
             if detour is not None:
                 extra = detour.detour_ahead_mm(*pose)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from momas.robot.state_key import base_of, joint_of, with_base, with_joint
+from momas.robot.state_key import BASE_LEN, joint_of, with_joint
 
 JOINT_MOVES = ("MoveUp", "MoveDown")
 BASE_MOVES = ("Forward", "Backward", "TurnRight", "TurnLeft")
@@ -64,6 +64,6 @@ def base_target(x_mm: float, y_mm: float, theta_rad: float, move: str,
 def apply_move(key: tuple[float, ...], agent: str, move: str, steps: Footsteps) -> tuple[float, ...]:
     """The state key after `agent` performs `move`."""
     if agent == BASE_AGENT:
-        return with_base(key, base_target(*base_of(key), move, steps))
+        return (*base_target(*key[:BASE_LEN], move, steps), *key[BASE_LEN:])  # BASE_LEN slices, no accessor call: the hot loop
     joint = int(agent.removeprefix("joint")) - 1
     return with_joint(key, joint, joint_target_rad(joint_of(key, joint), move, steps.joint_step(joint)))
