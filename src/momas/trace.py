@@ -43,7 +43,8 @@ def row_values(task: Task, row: TraceRow) -> list[float]:
     """One row's numbers in surface units (the columns of trace_header after `iteration`)."""
     state = row.state
     return [*(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)), state.base_x_mm,
-            state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad), *row.effector_mm, row.error_mm, *(row.target_mm or ())]
+            state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad), *row.effector_mm, row.error_mm,
+            *(row.target_mm or ())]
 
 
 def row_cells(task: Task, row: TraceRow) -> list[str]:

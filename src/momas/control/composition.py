@@ -81,7 +81,8 @@ class Composition:
         self._coordinates[BASE_AGENT] = (
             (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
             (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
-        self._joint_index = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}  # agent -> state index
+        # agent -> its index in the state key
+        self._joint_index = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 

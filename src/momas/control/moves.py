@@ -64,6 +64,6 @@ def base_target(x_mm: float, y_mm: float, theta_rad: float, move: str,
 def apply_move(key: tuple[float, ...], agent: str, move: str, steps: Footsteps) -> tuple[float, ...]:
     """The state key after `agent` performs `move`."""
     if agent == BASE_AGENT:
-        return (*base_target(*key[:BASE_LEN], move, steps), *key[BASE_LEN:])  # BASE_LEN slices, no accessor call: the hot loop
+        return (*base_target(*key[:BASE_LEN], move, steps), *key[BASE_LEN:])  # slices, no call: hot loop
     joint = int(agent.removeprefix("joint")) - 1
     return with_joint(key, joint, joint_target_rad(joint_of(key, joint), move, steps.joint_step(joint)))
