@@ -1,6 +1,7 @@
 """Keyboard use (issue 22, point 8): every control of the tasks page is reached by Tab (the sniffer's
 file input behind its label too), and the page's controls answer the keyboard: the toolbar, the
-tabs, the replay slider, the 3-D view (arrow keys pan, Shift+arrows orbit, + and - zoom), a card."""
+tabs, the replay slider, the 3-D view (arrow keys pan, Shift+arrows orbit, + and - zoom), a card,
+the sniffer's messages (one tab stop, the arrow keys between them, each with its tooltip)."""
 
 from __future__ import annotations
 
@@ -106,3 +107,17 @@ def test_the_pages_own_controls_answer_the_keyboard(page):
     page.focus("#stop")
     page.keyboard.press("Enter")
     wait_finished(page)
+    # The sniffer's messages: one tab stop, the arrow keys move between them, each shows its tooltip.
+    first = page.locator("#sniffer g.msg").first
+    first.focus()
+    expect(page.locator("#tooltip")).to_be_visible()
+    shown = page.locator("#tooltip").inner_text()
+    assert shown == first.locator("title").text_content()  # what a hover shows
+    assert page.evaluate("[...document.querySelectorAll('#sniffer g.msg')].filter((g) => g.tabIndex === 0).length") == 1
+    page.keyboard.press("ArrowDown")
+    expect(page.locator("#sniffer g.msg").nth(1)).to_be_focused()
+    expect(page.locator("#tooltip")).to_have_text(page.locator("#sniffer g.msg").nth(1).locator("title").text_content())
+    page.keyboard.press("End")
+    expect(page.locator("#sniffer g.msg").last).to_be_focused()
+    page.keyboard.press("Tab")  # out of the messages: the tooltip goes
+    expect(page.locator("#tooltip")).to_be_hidden()

@@ -76,7 +76,8 @@ export function drawSniffer(container, tooltip, agents, messages, focus = '') {
   let rows = 0, lastRound = null;
   for (const m of messages) { if (m.round !== lastRound) { rows += 1; lastRound = m.round; } rows += 1; }
   const width = LEFT + (names.length - 1) * COL_W + 60, height = HEAD_H + rows * ROW_H + 16;
-  const svg = el('svg', { width, height, viewBox: `0 0 ${width} ${height}` }, container);
+  const svg = el('svg', { width, height, viewBox: `0 0 ${width} ${height}`, role: 'list',
+    'aria-label': 'the ACL messages, in order: Tab to them, then the arrow keys (Home, End) move between them' }, container);
   const defs = el('defs', {}, svg);
   for (const [label, color] of Object.entries(COLORS)) {
     const marker = el('marker', { id: `arrow-${label}`, viewBox: '0 0 10 10', refX: 9, refY: 5, markerWidth: 7, markerHeight: 7, orient: 'auto-start-reverse' }, defs);
@@ -100,7 +101,7 @@ export function drawSniffer(container, tooltip, agents, messages, focus = '') {
     }
     y += ROW_H;
     const color = COLORS[m.label] || '#ccc';
-    const g = el('g', { class: 'msg', 'data-label': m.label }, svg);
+    const g = el('g', { class: 'msg', 'data-label': m.label, role: 'listitem', tabindex: -1 }, svg);
     const receivers = focus && m.sender !== focus && m.receivers.includes(focus) ? [focus] : m.receivers;
     const from = x(m.sender), targets = receivers.filter((r) => names.includes(r)).map(x);
     if (!targets.length) continue;
@@ -118,7 +119,31 @@ export function drawSniffer(container, tooltip, agents, messages, focus = '') {
       placeTooltip(tooltip, ev);
     });
     g.addEventListener('mouseleave', () => tooltip.classList.add('hidden'));
+    g.addEventListener('focus', () => {  // the keyboard's hover: the tooltip beside the message
+      tooltip.textContent = text;
+      tooltip.classList.remove('hidden');
+      const box = g.getBoundingClientRect();
+      placeTooltip(tooltip, { clientX: box.left + box.width / 2, clientY: box.bottom });
+    });
+    g.addEventListener('blur', () => tooltip.classList.add('hidden'));
   }
+  rovingFocus([...svg.querySelectorAll('g.msg')]);
+}
+
+/** One tab stop for all the messages (the first; then the one last focused), the arrow keys, Home
+ * and End moving between them (the WAI-ARIA roving tabindex). */
+function rovingFocus(items) {
+  if (!items.length) return;
+  items[0].setAttribute('tabindex', '0');
+  const keys = { ArrowDown: 1, ArrowRight: 1, ArrowUp: -1, ArrowLeft: -1, Home: -Infinity, End: Infinity };
+  items.forEach((item, i) => item.addEventListener('keydown', (ev) => {
+    if (!(ev.key in keys)) return;
+    ev.preventDefault();
+    const next = items[Math.max(0, Math.min(items.length - 1, i + keys[ev.key]))];
+    item.setAttribute('tabindex', '-1');
+    next.setAttribute('tabindex', '0');
+    next.focus();
+  }));
 }
 
 /** The panel: the filters (agent, performatives, content search), save and load, over the lines of
