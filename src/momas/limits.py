@@ -19,6 +19,8 @@ or one file cannot exhaust the machine:
   +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_iterations, fault_at_round, a
   trajectory's rounds and period) at most MAX_ROUNDS, escapes at most MAX_ESCAPES, seeds at most
   MAX_SEED, sizes of 3-D obstacles at least MIN_SIZE_MM. The task schema states them (`momas schema`).
+- MAX_SWEEP_RUNS: runs of one `momas sweep` (targets x fault cases x step triples x the values of
+  each `--vary` field), refused before any run is listed.
 - The YAML of user files (momas.input_files.load_yaml): no anchors or aliases (a few kB of them
   expand to billions of nodes), no duplicate keys, nesting at most MAX_YAML_DEPTH deep, integers
   at most MAX_INTEGER_DIGITS digits.
@@ -43,6 +45,7 @@ DEFAULT_MAX_BODY_BYTES = 1024 * 1024
 DEFAULT_MAX_RUNNING_TASKS = 20  # momas serve --max-tasks: the page has one live connection whatever the count
 MAX_WEB_ROUNDS = 20_000  # max_iterations of a web task (the CLI has no cap); bounds a task's memory, and pace x time
 MAX_JSON_DEPTH = 32
+MAX_SWEEP_RUNS = 100_000  # the thesis sweep has 405; at a few runs a second per core, about a day on 2 cores
 MAX_YAML_DEPTH = 32  # the shipped files nest 4 deep
 MAX_INTEGER_DIGITS = 30  # every bounded integer below has fewer (a seed: 20)
 

@@ -8,10 +8,12 @@ from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM
 from momas.cli.args import finite, floats
 from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options
+from momas.cli.vary_option import vary_text
 from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM
-from momas.experiments.sweep_options import CHOICES
+from momas.experiments.sweep_options import CHOICES, DEFAULT_STEP_VALUES
+from momas.experiments.vary import check_vary
 from momas.scenarios import THESIS_SCENARIOS
 
 
@@ -24,7 +26,7 @@ def register(commands) -> None:
     sweep.add_argument(compat.option, choices=[c for c in compat.choices if c is not None], help=compat.help)
     add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
-    sweep.add_argument(steps.option, type=floats(None), default=steps.default, metavar="A,B,...", help=steps.help)
+    sweep.add_argument(steps.option, type=floats(None), metavar="A,B,...", help=steps.help)
     sweep.add_argument(scenarios.option, type=scenario_list, metavar="LIST", help=scenarios.help)
     sweep.add_argument(faults.option, type=fault_list, default=faults.default, metavar="LIST", help=faults.help)
     sweep.add_argument(policy.option, choices=policy.choices, default=policy.default, help=policy.help)
@@ -39,6 +41,10 @@ def register(commands) -> None:
                        help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
     sweep.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
                        help=f"round limit per run; default {DEFAULT_MAX_ITERATIONS}")
+    sweep.add_argument("--vary", action="append", default=[], metavar="FIELD=V1,V2,...",
+                       help="also run every value of task field FIELD (any `momas run` option's field: "
+                            "step_policy, tolerance_mm, fail_joints, seed...; a list's items joined by ':', "
+                            "none: not given); repeat it for a product; docs/sweep.md")
     sweep.add_argument("--executor", choices=["process", "dask"], default="process",
                        help="local processes (default) or a Dask distributed cluster")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="with --executor dask: the scheduler, e.g. tcp://host:8786")
@@ -70,19 +76,33 @@ def fault_list(text: str) -> tuple[str, ...]:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    try:
+        return _sweep(args)
+    except InvalidInput as exc:  # a varied field's error: "vary.FIELD" is the option "--vary FIELD"
+        root, _, name = (exc.field or "").partition(".")
+        if root != "vary" or not name:
+            raise
+        raise exc.replaced(field=f"--vary {name}") from None
+
+
+def _sweep(args: argparse.Namespace) -> int:
     from momas.experiments.sweep import SweepSettings, plan_sweep, run_sweep
 
     if args.random_targets is not None and args.scenarios is not None:
         raise InvalidInput("random_targets", "give either --scenarios or --random-targets, not both")
+    vary = check_vary(vary_text(text) for text in args.vary)
+    for option, name in (("scenarios", "scenario"), ("steps_set", "steps")):
+        if getattr(args, option) is not None and name in dict(vary):
+            raise InvalidInput(f"vary.{name}", f"give either --{option.replace('_', '-')} or --vary {name}, not both")
     settings = SweepSettings(
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,
         seed=args.seed if args.random_targets is not None else None,
         base_radius_mm=args.base_radius, robot=args.robot, step_policy=args.step_policy,
-        runtime=args.runtime, runtime_options=runtime_options(args),
+        runtime=args.runtime, runtime_options=runtime_options(args), vary=vary,
     )
-    plan = plan_sweep(settings, args.steps_set, args.scenarios or THESIS_SCENARIOS, args.faults,
-                      baselines=not args.no_baselines)
+    plan = plan_sweep(settings, args.steps_set or DEFAULT_STEP_VALUES, args.scenarios or THESIS_SCENARIOS,
+                      args.faults, baselines=not args.no_baselines)
     outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)
     print(f"sweep {outcome.out_dir}: {outcome.total} runs ({outcome.skipped} already done, {outcome.ran} run now, "
           f"{outcome.rounds:,} Contract-Net rounds) in {outcome.wall_s:.2f} s")

@@ -30,6 +30,7 @@ from typing import Any
 from momas.api import TaskRequest, resolve, run_task
 from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULTS
+from momas.experiments.vary import COLUMN_FIELDS, value_text
 from momas.io_atomic import SECRET_MODE, write_text_atomic
 from momas.result import result_json
 from momas.robot.document import model_from_document
@@ -63,7 +64,8 @@ class RunSpec:
     thesis units), None for classical methods; fault: a key of momas.experiments.fault_cases.FAULTS; method: AGENTS or a
     classical method name; robot: a built-in robot name, synthetic:N or a robot file (--robot);
     step_policy: how the agents' footsteps change during the run (momas.control.step_policy);
-    runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them).
+    runtime, runtime_options: where the agents run (momas.runtime; classical methods ignore them);
+    varied: the `--vary` fields of the run, ((field, value), ...), applied last (momas.experiments.vary).
     The task fields' defaults and ranges are the task schema's (momas.schema).
     """
 
@@ -80,22 +82,24 @@ class RunSpec:
     step_policy: str = "fixed"  # a sweep compares footsteps: the thesis's fixed ones unless told
     runtime: str = "direct"
     runtime_options: RuntimeOptions | None = None
+    varied: tuple[tuple[str, Any], ...] = ()
 
     @property
     def run_id(self) -> str:
         """A file-name-safe identifier, unique within a sweep."""
+        varied = "".join(f"_{name}-{value_text(value)}" for name, value in self.varied)
         if self.method == AGENTS:
             j, t, r = self.steps  # type: ignore[misc]
-            return f"{self.target_id}_j{j:g}_t{t:g}_r{r:g}_{self.fault}"
-        return f"{self.target_id}_{self.method}_{self.fault}"
+            return f"{self.target_id}_j{j:g}_t{t:g}_r{r:g}_{self.fault}{varied}"
+        return f"{self.target_id}_{self.method}_{self.fault}{varied}"
 
     def request(self) -> TaskRequest:
         """The task this run solves, checked by the task schema (for classical methods the steps are
         irrelevant: the schema's default)."""
-        return TaskRequest(scenario=self.scenario, target_mm=self.target_mm,
-                           steps=self.steps or DEFAULT_STEPS, compat=self.compat,
-                           tolerance_mm=self.tolerance_mm, max_iterations=self.max_iterations,
-                           robot=self.robot, step_policy=self.step_policy, **FAULTS[self.fault].request_fields)
+        fields = {"scenario": self.scenario, "target_mm": self.target_mm, "steps": self.steps or DEFAULT_STEPS,
+                  "compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_iterations": self.max_iterations,
+                  "robot": self.robot, "step_policy": self.step_policy, **FAULTS[self.fault].request_fields}
+        return TaskRequest(**{**fields, **dict(self.varied)})
 
 
 def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[str, ...]) -> RobotModel:
@@ -215,6 +219,7 @@ def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]
                theta_unit=base["theta_unit"])
     row.update(zip(("target_x_mm", "target_y_mm", "target_z_mm"), data["target_mm"]))
     row.update(robot=spec.robot, compat=spec.compat or "", runtime=data.get("runtime", ""), runtime_s=runtime_s)
+    row.update((name, value_text(value)) for name, value in spec.varied if name not in COLUMN_FIELDS)
     return row
 
 

@@ -31,8 +31,9 @@ import time
 import uuid
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
 from momas.errors import InvalidInput, MomasError, must_be
@@ -41,6 +42,8 @@ from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
 from momas.experiments.sweep_options import DEFAULT_STEP_VALUES, MAX_STEP_VALUE, MAX_STEP_VALUES
 from momas.experiments.runs import (AGENTS, RunInputs, RunSpec, check_cases, execute_run, format_cell,
                                     result_columns)
+from momas.experiments.vary import (Vary, check_run_count, combinations, product_size, value_text,
+                                    vary_columns)
 from momas.io_atomic import sweep_stale_temp_files, write_text_atomic
 from momas.robot.catalog import DEFAULT_ROBOT, load_robot
 from momas.robot.document import robot_document
@@ -74,9 +77,11 @@ class SweepSettings:
     step_policy: str = "fixed"  # momas.control.step_policy, for every agents run
     runtime: str = "direct"  # where the agents run; runtime_options: how (not stored: a deployment detail)
     runtime_options: RuntimeOptions | None = None
+    vary: Vary = ()  # the --vary fields and values (momas.experiments.vary.check_vary); sweep.json: their names
 
     def to_json(self) -> dict:
-        return {"robot": self.robot, "runtime": self.runtime, "step_policy": self.step_policy,
+        varied = {"varied": [name for name, _ in self.vary]} if self.vary else {}
+        return {**varied, "robot": self.robot, "runtime": self.runtime, "step_policy": self.step_policy,
                 "compat": self.compat, "tolerance_mm": self.tolerance_mm,
                 "max_iterations": self.max_iterations, "random_targets": self.random_targets, "seed": self.seed,
                 "base_radius_mm": self.base_radius_mm}
@@ -104,39 +109,75 @@ class SweepOutcome:
 def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_STEP_VALUES,
                scenarios: Iterable[int] = THESIS_SCENARIOS, faults: Iterable[str] = FAULT_KEYS,
                baselines: bool = True) -> SweepPlan:
-    """The runs of a sweep: every target x (joint, translation, rotation) triple x fault case.
+    """The runs of a sweep: every target x fault case x (joint, translation, rotation) triple x
+    combination of the varied fields' values (`settings.vary`, momas.experiments.vary).
 
-    Targets are the thesis scenarios, or `settings.random_targets` random reachable targets (arm and
-    base started at zero); on random targets the classical baselines run too unless `baselines`
-    is False. Every run is on `settings.robot`. Raises InvalidInput naming the option for bad
-    values, and for scenarios or fault cases that do not apply to the robot.
+    Targets are the thesis scenarios (`vary` "scenario": its values), or `settings.random_targets`
+    random reachable targets (arm and base started at zero); on random targets the classical
+    baselines run too unless `baselines` is False. The triples are the product of `step_values`
+    (`vary` "steps": its triples). Every run is on `settings.robot`. Raises InvalidInput naming the
+    option for bad values, for scenarios, fault cases or varied values that do not apply to the
+    robot, and for more than MAX_SWEEP_RUNS runs.
     """
-    step_values = tuple(dict.fromkeys(float(v) for v in step_values))
-    if not 1 <= len(step_values) <= MAX_STEP_VALUES or any(not 0 < v <= MAX_STEP_VALUE for v in step_values):
-        raise InvalidInput("steps_set", f"1 to {MAX_STEP_VALUES} distinct values, each in (0, {MAX_STEP_VALUE:g}], "
-                           f"got {','.join(f'{v:g}' for v in step_values) or 'none'}")
+    vary = settings.vary
+    axes = dict(vary)
+    if "steps" in axes:
+        triples = list(axes["steps"])
+    else:
+        step_values = tuple(dict.fromkeys(float(v) for v in step_values))
+        if not 1 <= len(step_values) <= MAX_STEP_VALUES or any(not 0 < v <= MAX_STEP_VALUE for v in step_values):
+            raise InvalidInput("steps_set", f"1 to {MAX_STEP_VALUES} distinct values, each in (0, {MAX_STEP_VALUE:g}], "
+                               f"got {','.join(f'{v:g}' for v in step_values) or 'none'}")
+        triples = list(itertools.product(step_values, repeat=3))
     faults = check_fault_keys(faults)
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
               "max_iterations": settings.max_iterations, "robot": settings.robot}
     agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options,
               "step_policy": settings.step_policy}
     if settings.random_targets is None:
-        scenarios = tuple(dict.fromkeys(scenarios))
+        scenarios = tuple(dict.fromkeys(axes.get("scenario", scenarios)))
         for s in scenarios:
             if s not in THESIS_SCENARIOS:
                 raise must_be("scenarios", "within 1..5", f"{s}")
+        check_run_count(len(scenarios) * len(faults) * len(triples) * product_size(vary))
         targets = [(f"s{s}", s, None) for s in scenarios]
+    elif "scenario" in axes:
+        raise InvalidInput("vary.scenario", "not with random targets: give either one")
     else:
+        check_run_count(settings.random_targets * len(faults) * len(triples) * product_size(vary))
         targets = [(f"r{k}", None, t) for k, t in enumerate(draw_random_targets(settings))]
-    triples = list(itertools.product(step_values, repeat=3))
-    runs = [RunSpec(tid, s, t, steps, fault, **common, **agents)
-            for (tid, s, t), fault, steps in itertools.product(targets, faults, triples)]
+    combos = combinations(vary)
+    runs = [varied_spec(RunSpec(tid, s, t, steps, fault, **common, **agents), combo)
+            for (tid, s, t), fault, steps, combo in itertools.product(targets, faults, triples, combos)]
     if settings.random_targets is not None and baselines:
-        runs += [RunSpec(tid, s, t, None, fault, method=method, **common)
-                 for (tid, s, t), fault, method in itertools.product(targets, faults, CLASSICAL_METHODS)]
+        runs += [varied_spec(RunSpec(tid, s, t, None, fault, method=method, **common), combo)
+                 for (tid, s, t), fault, method, combo in itertools.product(targets, faults, CLASSICAL_METHODS, combos)]
     # Validate once here (bad tolerance, robot, scenario or fault for the robot...) rather than in every worker.
-    model = check_cases(runs[0].request(), tuple(s for _, s, _ in targets if s is not None), faults)
-    return SweepPlan(settings, tuple(runs), result_columns(model.n_joints), run_inputs(settings))
+    first = RunSpec(*targets[0], triples[0], faults[0], **common, **agents)  # without the varied values
+    model = check_cases(first.request(), tuple(s for _, s, _ in targets if s is not None), faults)
+    if combos != [()]:
+        check_combinations(first, combos, model)
+    columns = result_columns(model.n_joints) + vary_columns(vary)
+    return SweepPlan(settings, tuple(runs), columns, run_inputs(settings))
+
+
+def varied_spec(spec: RunSpec, combo: tuple[tuple[str, Any], ...]) -> RunSpec:
+    """`spec` with the varied values `combo`, also in its own fields when it has them (compat, tolerance_mm...)."""
+    own = {name: value for name, value in combo if name in RunSpec.__dataclass_fields__}
+    return replace(spec, **own, varied=combo) if combo else spec
+
+
+def check_combinations(spec: RunSpec, combos: list[tuple[tuple[str, Any], ...]], model) -> None:
+    """Refuse a combination of varied values that the task does not accept on the sweep's robot
+    (resolve's checks: joints within their limits, a fault's parts...), naming its first field."""
+    for combo in combos:
+        try:
+            resolve(varied_spec(spec, combo).request(), model)
+        except InvalidInput as exc:
+            name = exc.field if exc.field in dict(combo) else combo[0][0]
+            why = exc.message if exc.field == name else str(exc)
+            given = f" (with {', '.join(f'{n}={value_text(v)}' for n, v in combo)})" if len(combo) > 1 else ""
+            raise exc.replaced(field=f"vary.{name}", message=why + given) from None
 
 
 def run_inputs(settings: SweepSettings) -> RunInputs:
@@ -198,8 +239,8 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
     wanted = settings.to_json()
     if path.is_file():
         stored = {"robot": DEFAULT_ROBOT, "runtime": "direct", "step_policy": "fixed",  # from before those options
-                  **json.loads(path.read_text())}
-        for key, value in wanted.items():
+                  "varied": [], **json.loads(path.read_text())}
+        for key, value in {"varied": [], **wanted}.items():
             if stored.get(key) != value:
                 raise InvalidInput("out", f"{out_dir} holds a sweep with {key}={stored.get(key)!r}, "
                                    f"not {value!r}; use another folder")
