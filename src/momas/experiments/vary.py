@@ -93,7 +93,7 @@ def vary_columns(vary: Vary) -> tuple[str, ...]:
 
 def value_text(value: Any) -> str:
     """A varied value as run ids and cells write it (and --vary reads it): none, true, 0.5, 3:4, halving."""
-    if value is None:
+    if value is None or value == ():
         return "none"
     if isinstance(value, bool):
         return str(value).lower()
