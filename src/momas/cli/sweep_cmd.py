@@ -13,7 +13,7 @@ from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM
 from momas.experiments.sweep_options import CHOICES, DEFAULT_STEP_VALUES
-from momas.experiments.vary import check_vary
+from momas.experiments.vary import AXIS_OPTIONS, check_axis_options, check_vary
 from momas.scenarios import THESIS_SCENARIOS
 
 
@@ -91,9 +91,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.random_targets is not None and args.scenarios is not None:
         raise InvalidInput("random_targets", "give either --scenarios or --random-targets, not both")
     vary = check_vary(vary_text(text) for text in args.vary)
-    for option, name in (("scenarios", "scenario"), ("steps_set", "steps")):
-        if getattr(args, option) is not None and name in dict(vary):
-            raise InvalidInput(f"vary.{name}", f"give either --{option.replace('_', '-')} or --vary {name}, not both")
+    check_axis_options(vary, (option for option in AXIS_OPTIONS.values() if getattr(args, option) is not None))
     settings = SweepSettings(
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,

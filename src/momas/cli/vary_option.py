@@ -13,24 +13,23 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from momas.cli.args import MAX_VALUE_CHARS, finite, integer
+from momas.cli.args import finite, integer
 from momas.errors import InvalidInput, shown
-from momas.experiments.vary import VARIABLE_FIELDS, field_kind
+from momas.experiments.vary import MAX_VARY_CHARS, VARIABLE_FIELDS, field_kind, unknown_field
 
 _SCALARS = {"integer": integer, "number": finite}
 
 
 def vary_text(text: str) -> tuple[str, tuple[Any, ...]]:
     """(field, values) of "FIELD=V1,V2,..."; InvalidInput naming "vary" or "vary.FIELD" if it cannot be read."""
-    if len(text) > MAX_VALUE_CHARS:
-        raise InvalidInput("vary", f"at most {MAX_VALUE_CHARS} characters, got {len(text)}")
+    if len(text) > MAX_VARY_CHARS:
+        raise InvalidInput("vary", f"at most {MAX_VARY_CHARS} characters, got {len(text)}")
     name, equals, values = text.partition("=")
     name = name.strip()
     if not equals or not values:
         raise InvalidInput("vary", f"expected FIELD=V1,V2,... got {shown(text, 60)}", "FIELD=V1,V2,...")
     if name not in VARIABLE_FIELDS:
-        raise InvalidInput("vary", f"unknown field {shown(name, 60)} (fields: {', '.join(VARIABLE_FIELDS)})",
-                           ", ".join(VARIABLE_FIELDS))
+        raise unknown_field(name)
     kind, items, nullable = field_kind(name)
     try:
         return name, tuple(_value(v.strip(), kind, items, nullable) for v in values.split(","))

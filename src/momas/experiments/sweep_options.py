@@ -14,6 +14,7 @@ from typing import Any
 
 from momas.control.step_policy import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_CASES, FAULT_KEYS, fault_keys_help
+from momas.experiments.vary import check_vary, vary_argv
 from momas.schema import COMPAT_MODES, properties
 from momas.scenarios import THESIS_SCENARIOS
 
@@ -66,8 +67,8 @@ CHOICES: Mapping[str, SweepChoice] = {choice.name: choice for choice in SWEEP_CH
 
 def sweep_argv(values: Mapping[str, Any]) -> list[str]:
     """The `momas sweep` options that give `values` ({choice name: value}; a name missing or None:
-    the default, left out)."""
-    argv: list[str] = []
+    the default, left out; "vary": {field: [values]}, the --vary options)."""
+    argv = vary_argv(check_vary((values.get("vary") or {}).items()))
     for choice in SWEEP_CHOICES:
         value = values.get(choice.name)
         if value is None:

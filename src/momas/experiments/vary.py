@@ -17,21 +17,23 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from typing import Any
 
-from momas.errors import InvalidInput, must_be
+from momas.errors import InvalidInput, shown
 from momas.limits import MAX_SWEEP_RUNS
 from momas.schema import FIELDS, TaskRequest, properties, value_schema
 
 Vary = tuple[tuple[str, tuple[Any, ...]], ...]
 
-AXIS_FIELDS = ("scenario", "steps")  # the sweep's own axes: --scenarios, --steps-set
+AXIS_OPTIONS = {"scenario": "scenarios", "steps": "steps_set"}  # the sweep's own axes, and their own options
+AXIS_FIELDS = tuple(AXIS_OPTIONS)
 # A mapping (trajectory_params) or a list of objects (obstacles) is not a short list; a robot other
 # than the sweep's would need its own robot document shipped to the workers (RunInputs): --robot.
 _NOT_VARIABLE = ("trajectory_params", "obstacles", "robot")
 VARIABLE_FIELDS: tuple[str, ...] = tuple(name for name in FIELDS if name not in _NOT_VARIABLE)
 COLUMN_FIELDS = ("compat",)  # varied fields that already have a column of result_columns
+MAX_VARY_CHARS = 1000  # the text of one --vary FIELD=V1,V2,... (momas.cli.args.MAX_VALUE_CHARS, an option's)
 
 
 def field_kind(name: str) -> tuple[str, str | None, bool]:
@@ -49,7 +51,7 @@ def check_vary(vary: Iterable[tuple[str, Iterable[Any]]]) -> Vary:
     out: dict[str, tuple[Any, ...]] = {}
     for name, values in vary:
         if name not in VARIABLE_FIELDS:
-            raise must_be("vary", f"one of {', '.join(VARIABLE_FIELDS)}", repr(name))
+            raise unknown_field(name)
         if name in out:
             raise InvalidInput(f"vary.{name}", "given twice; give all its values in one --vary")
         values = tuple(dict.fromkeys(tuple(v) if isinstance(v, list) else v for v in values))
@@ -62,6 +64,20 @@ def check_vary(vary: Iterable[tuple[str, Iterable[Any]]]) -> Vary:
                 raise exc.replaced(field=f"vary.{name}") from None
         out[name] = values
     return tuple(out.items())
+
+
+def unknown_field(name: str) -> InvalidInput:
+    return InvalidInput("vary", f"unknown field {shown(name, 60)} (fields: {', '.join(VARIABLE_FIELDS)})",
+                        ", ".join(VARIABLE_FIELDS))
+
+
+def check_axis_options(vary: Vary, given: Iterable[str]) -> None:
+    """Refuse an axis field varied (scenario, steps) with its own sweep option also `given` (scenarios, steps_set)."""
+    given = set(given)
+    for name, option in AXIS_OPTIONS.items():
+        if name in dict(vary) and option in given:
+            flag = "--" + option.replace("_", "-")
+            raise InvalidInput(f"vary.{name}", f"give either {flag} or --vary {name}, not both")
 
 
 def check_run_count(count: int) -> None:
@@ -104,5 +120,13 @@ def value_text(value: Any) -> str:
     return str(value)
 
 
-def as_json(vary: Vary) -> Mapping[str, list]:
-    return {name: [list(v) if isinstance(v, tuple) else v for v in values] for name, values in vary}
+def vary_argv(vary: Vary) -> list[str]:
+    """The `momas sweep` options of `vary` (checked): ["--vary", "FIELD=V1,V2", ...]; InvalidInput
+    naming "vary.FIELD" for a text longer than the command line takes (MAX_VARY_CHARS)."""
+    argv: list[str] = []
+    for name, values in vary:
+        text = f"{name}={','.join(value_text(v) for v in values)}"
+        if len(text) > MAX_VARY_CHARS:
+            raise InvalidInput(f"vary.{name}", f"at most {MAX_VARY_CHARS} characters as FIELD=V1,V2,..., got {len(text)}")
+        argv += ["--vary", text]
+    return argv

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
@@ -13,6 +13,7 @@ from pydantic.dataclasses import dataclass
 from momas.control.step_policy import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep_options import CHOICES
+from momas.experiments.vary import MAX_VARY_CHARS, VARIABLE_FIELDS
 from momas.robot.catalog import BUILTIN_ROBOTS, DEFAULT_ROBOT
 from momas.scenarios import THESIS_SCENARIOS
 from momas.limits import MAX_WEB_ROUNDS
@@ -155,6 +156,12 @@ class SweepBody(BaseModel):
     step_policy: Literal[STEP_POLICIES] | None = Field(None, description=CHOICES["step_policy"].help)
     max_iterations: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] | None = Field(
         None, description=f"round limit per run (null: {MAX_WEB_ROUNDS}, a web task's cap and default; docs/limits.md)")
+    # `momas sweep --vary`: the fields and their values, checked as the command line checks them
+    # (momas.experiments.vary.check_vary: the task schema's validators); the lengths bound the body only.
+    vary: dict[str, Annotated[list[Any], Field(min_length=1, max_length=MAX_VARY_CHARS // 2)]] | None = Field(
+        None, max_length=len(VARIABLE_FIELDS), description="task fields and the values each takes in turn, "
+        "the runs their product (`momas sweep --vary FIELD=V1,V2`): {\"step_policy\": [\"fixed\", \"exact\"], "
+        "\"fail_joints\": [[], [3, 4]]}; docs/sweep.md", examples=[{"step_policy": ["fixed", "exact"]}])
 
 
 class SweepCreated(BaseModel):

@@ -28,6 +28,8 @@ from typing import Any
 from momas.experiments.report import REPORT_PROGRESS
 from momas.experiments.sweep import SweepSettings, plan_sweep, write_progress
 from momas.experiments.sweep_options import CHOICES, SWEEP_CHOICES, sweep_argv
+from momas.errors import must_be
+from momas.experiments.vary import check_axis_options, check_vary, vary_argv
 from momas.io_atomic import write_text_atomic
 from momas.limits import MAX_WEB_ROUNDS
 
@@ -49,8 +51,14 @@ def check_sweep_options(options: dict[str, Any]) -> None:
     for a combination it refuses (a step policy the mode does not take...)."""
     default = {name: choice.default for name, choice in CHOICES.items()}
     values = {**default, **options}
-    plan_sweep(SweepSettings(compat=values["compat"], step_policy=values["step_policy"]), values["steps_set"],
-               values["scenarios"], values["faults"])
+    vary = check_vary((options.get("vary") or {}).items())
+    vary_argv(vary)  # what the command line would refuse (a too long --vary)
+    for rounds in dict(vary).get("max_iterations", ()):
+        if rounds > MAX_WEB_ROUNDS:  # the web's cap on a run's rounds (docs/limits.md)
+            raise must_be("vary.max_iterations", f"an integer in 0..{MAX_WEB_ROUNDS} on the web", f"{rounds}")
+    check_axis_options(vary, options)
+    plan_sweep(SweepSettings(compat=values["compat"], step_policy=values["step_policy"], vary=vary),
+               values["steps_set"], values["scenarios"], values["faults"])
 
 
 class SweepRun:
