@@ -47,8 +47,30 @@ function buildForm(form) {
     }
     form.appendChild(row);
   }
+  form.appendChild(varyRow());
   form.addEventListener('input', showCount);
   showCount();
+}
+
+/** The row of `vary` (momas sweep --vary): task fields and their values as JSON, e.g. {"step_policy": ["fixed", "exact"]}. */
+function varyRow() {
+  const row = document.createElement('div');
+  row.className = 'row';
+  row.title = '--vary: also run every value of these task fields (the runs: their product); docs/sweep.md';
+  row.innerHTML = '<span class="lbl">varied fields (--vary)</span><input id="sweep-vary" class="mono">';
+  $('input', row).setAttribute('aria-label', 'varied fields (--vary), as JSON');
+  $('input', row).placeholder = '{"step_policy": ["fixed", "exact"], "tolerance_mm": [1, 0.1]}';
+  return row;
+}
+
+/** The varied fields typed in the form ({} when none; undefined when the text is not a JSON object). */
+function vary() {
+  const text = $('#sweep-vary').value.trim();
+  if (!text) return {};
+  try {
+    const value = JSON.parse(text);
+    return value && typeof value === 'object' && !Array.isArray(value) ? value : undefined;
+  } catch { return undefined; }
 }
 
 /** The body of POST /api/sweeps from the form (numbers as numbers; null: the default). */
@@ -62,14 +84,22 @@ function body() {
     } else if (o.choices) out[o.name] = el.value || null;
     else out[o.name] = el.value.split(',').map((v) => v.trim()).filter((v) => v).map(Number);
   }
+  const varied = vary();
+  if (varied === undefined || Object.keys(varied).length) out.vary = varied ?? $('#sweep-vary').value;  // text: the server's 422
+  if (varied?.scenario) delete out.scenarios;  // the axis varied replaces its own option, as in momas sweep
+  if (varied?.steps) delete out.steps_set;
   return out;
 }
 
 /** "2 scenarios × 3 fault cases × 27 step triples = 162 runs" under the form. */
 function showCount() {
-  const b = body(), triples = new Set(b.steps_set).size ** 3;  // a repeated value counts once, as in momas sweep
-  $('#sweep-runs').textContent = `${b.scenarios.length} scenarios × ${b.faults.length} fault cases × ${triples} step triples`
-    + ` = ${b.scenarios.length * b.faults.length * triples} runs`;
+  const b = body(), varied = Object.entries(vary() ?? {}).filter(([, v]) => Array.isArray(v));
+  const own = Object.fromEntries(varied), others = varied.filter(([name]) => !['scenario', 'steps'].includes(name));
+  const scenarios = own.scenario?.length ?? b.scenarios.length;
+  const triples = own.steps?.length ?? new Set(b.steps_set).size ** 3;  // a repeated value counts once, as in momas sweep
+  const product = others.reduce((n, [, v]) => n * v.length, 1);
+  $('#sweep-runs').textContent = `${scenarios} scenarios × ${b.faults.length} fault cases × ${triples} step triples`
+    + others.map(([name, v]) => ` × ${v.length} ${name}`).join('') + ` = ${scenarios * b.faults.length * triples * product} runs`;
 }
 
 async function start() {
@@ -87,6 +117,7 @@ function summary(o) {
   if (o.faults) parts.push(`faults ${o.faults.join(',')}`);
   if (o.steps_set) parts.push(`steps ${o.steps_set.join(',')}`);
   if (o.step_policy) parts.push(`policy ${o.step_policy}`);
+  for (const [name, values] of Object.entries(o.vary ?? {})) parts.push(`${name} ${values.map((v) => JSON.stringify(v)).join(',')}`);
   return parts.join(' · ');
 }
 
