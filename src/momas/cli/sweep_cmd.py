@@ -44,7 +44,7 @@ def register(commands) -> None:
     sweep.add_argument("--vary", action="append", default=[], metavar="FIELD=V1,V2,...",
                        help="also run every value of task field FIELD (any `momas run` option's field: "
                             "step_policy, tolerance_mm, fail_joints, seed...; a list's items joined by ':', "
-                            "none: not given); repeat it for a product; docs/sweep.md")
+                            "none: not given); repeat it for a product; docs/thesis.md, Sweeping any task field")
     sweep.add_argument("--executor", choices=["process", "dask"], default="process",
                        help="local processes (default) or a Dask distributed cluster")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="with --executor dask: the scheduler, e.g. tcp://host:8786")

@@ -56,7 +56,7 @@ function buildForm(form) {
 function varyRow() {
   const row = document.createElement('div');
   row.className = 'row';
-  row.title = '--vary: also run every value of these task fields (the runs: their product); docs/sweep.md';
+  row.title = '--vary: also run every value of these task fields (the runs: their product); docs/thesis.md, Sweeping any task field';
   row.innerHTML = '<span class="lbl">varied fields (--vary)</span><input id="sweep-vary" class="mono">';
   $('input', row).setAttribute('aria-label', 'varied fields (--vary), as JSON');
   $('input', row).placeholder = '{"step_policy": ["fixed", "exact"], "tolerance_mm": [1, 0.1]}';
