@@ -12,8 +12,8 @@ from momas.cli.vary_option import vary_text
 from momas.errors import InvalidInput
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep import DEFAULT_BASE_RADIUS_MM
-from momas.experiments.sweep_options import CHOICES, DEFAULT_STEP_VALUES
-from momas.experiments.vary import AXIS_OPTIONS, check_axis_options, check_vary
+from momas.experiments.sweep_options import CHOICES
+from momas.experiments.vary import check_axis_options, check_vary
 from momas.scenarios import THESIS_SCENARIOS
 
 
@@ -26,7 +26,7 @@ def register(commands) -> None:
     sweep.add_argument(compat.option, choices=[c for c in compat.choices if c is not None], help=compat.help)
     add_robot_option(sweep)
     sweep.add_argument("--jobs", type=int, metavar="N", help="worker processes; default: one per CPU core")
-    sweep.add_argument(steps.option, type=floats(None), metavar="A,B,...", help=steps.help)
+    sweep.add_argument(steps.option, type=floats(None), default=steps.default, metavar="A,B,...", help=steps.help)
     sweep.add_argument(scenarios.option, type=scenario_list, metavar="LIST", help=scenarios.help)
     sweep.add_argument(faults.option, type=fault_list, default=faults.default, metavar="LIST", help=faults.help)
     sweep.add_argument(policy.option, choices=policy.choices, default=policy.default, help=policy.help)
@@ -91,7 +91,9 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.random_targets is not None and args.scenarios is not None:
         raise InvalidInput("random_targets", "give either --scenarios or --random-targets, not both")
     vary = check_vary(vary_text(text) for text in args.vary)
-    check_axis_options(vary, (option for option in AXIS_OPTIONS.values() if getattr(args, option) is not None))
+    given = {"scenarios": args.scenarios is not None,
+             "steps_set": args.steps_set is not CHOICES["steps_set"].default}  # argparse's default: the object itself
+    check_axis_options(vary, (option for option, yes in given.items() if yes))
     settings = SweepSettings(
         compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
         random_targets=args.random_targets,
@@ -99,7 +101,7 @@ def _sweep(args: argparse.Namespace) -> int:
         base_radius_mm=args.base_radius, robot=args.robot, step_policy=args.step_policy,
         runtime=args.runtime, runtime_options=runtime_options(args), vary=vary,
     )
-    plan = plan_sweep(settings, args.steps_set or DEFAULT_STEP_VALUES, args.scenarios or THESIS_SCENARIOS,
+    plan = plan_sweep(settings, args.steps_set, args.scenarios or THESIS_SCENARIOS,
                       args.faults, baselines=not args.no_baselines)
     outcome = run_sweep(plan, args.out, args.jobs, args.executor, args.scheduler, progress=not args.no_progress)
     print(f"sweep {outcome.out_dir}: {outcome.total} runs ({outcome.skipped} already done, {outcome.ran} run now, "
