@@ -32,6 +32,13 @@ def test_the_page_refuses_what_the_command_line_refuses(vary, cli, tmp_path):
     assert line == f"momas sweep: error: {cli_field}: " + error["msg"].split(": ", 1)[1]
 
 
+@pytest.mark.parametrize("vary", [{"seed": [{"a": 1}]}, {"steps": [[{"a": 1}, 1, 1]]}, {"seed": []}, {"seed": 3}])
+def test_a_malformed_vary_is_a_422(vary, tmp_path):
+    with web_client(web_app(tmp_path / "data")) as client:
+        response = client.post("/api/sweeps", json={"vary": vary})
+    assert response.status_code == 422 and response.json()["detail"][0]["loc"][:2] == ["body", "vary"]
+
+
 def test_the_page_keeps_its_cap_on_rounds(tmp_path):
     with web_client(web_app(tmp_path / "data")) as client:
         response = client.post("/api/sweeps", json={"vary": {"max_iterations": [100, MAX_WEB_ROUNDS + 1]}})

@@ -54,15 +54,15 @@ def check_vary(vary: Iterable[tuple[str, Iterable[Any]]]) -> Vary:
             raise unknown_field(name)
         if name in out:
             raise InvalidInput(f"vary.{name}", "given twice; give all its values in one --vary")
-        values = tuple(dict.fromkeys(tuple(v) if isinstance(v, list) else v for v in values))
+        values = tuple(tuple(v) if isinstance(v, list) else v for v in values)
         if not values:
             raise InvalidInput(f"vary.{name}", "needs at least one value")
-        for value in values:
+        for value in values:  # checked before they are compared: a JSON value may be a mapping
             try:
                 TaskRequest(**{name: value})
             except InvalidInput as exc:
                 raise exc.replaced(field=f"vary.{name}") from None
-        out[name] = values
+        out[name] = tuple(dict.fromkeys(values))
     return tuple(out.items())
 
 
