@@ -19,6 +19,12 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("MOMAS_SHARED", ROOT.parent / "shared"))
 VECTORS = SHARED / "vectors"
 
+# The suite started in the background by a shell (`make test &`, nohup, a hunt run from a script)
+# inherits SIGINT ignored, and so would every momas it starts: Python keeps an ignored SIGINT, and
+# the tests that send SIGINT saw exit 0. The commands the tests start get SIGINT's default.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 # A test that uses one of these fixtures (directly or through another) needs what the markers say:
 # xmpp = an XMPP server (Prosody, ejabberd), spade = SPADE agents, web = the browser (Chromium),
 # slow = a long run (seconds, on a 2-core machine).

@@ -138,9 +138,10 @@ def test_scenario2_runs_to_the_end_like_the_command_line(page):
     assert pixel_share(scene, (0xd9, 0xdd, 0xe6), 90) > 0.001  # the base box (light grey)
     assert pixel_share(scene, (0xf3, 0x9c, 0x3d), 120) > 0.0001  # the arm's links (orange)
     expect(page.locator("#sn-source")).to_contain_text("rounds 809–810")  # ended while shown: its last rounds
-    page.fill("#sn-first", "1")  # the first rounds hold every kind of message (the last ones no REJECT)
-    page.fill("#sn-last", "2")
-    page.locator("#sn-last").dispatch_event("change")
+    # The first rounds hold every kind of message (the last ones no REJECT): both bounds at once, as
+    # one change (typed one by one, the first bound's change would clamp the window to 50 rounds).
+    page.evaluate("() => { document.querySelector('#sn-first').value = 1; const last = document.querySelector('#sn-last');"
+                  " last.value = 2; last.dispatchEvent(new Event('change')); }")
     expect(page.locator("#sn-source")).to_contain_text("rounds 1–2")
     for label in ("CFP", "PROPOSE", "ACCEPT", "INFORM", "REJECT"):
         expect(page.locator(f"#sniffer g.msg[data-label={label}]")).not_to_have_count(0)

@@ -11,7 +11,7 @@ const $ = (sel, root = document) => root.querySelector(sel);
 const tasks = new Map();   // id -> task view model
 const CONSOLE_LINES = 200;  // a card's console keeps its last lines (a long run's cost stays flat)
 let selected = null, robots = {}, scenarios = [], examples = [], view = null, plots = null, playing = null, sniffedAt = 0;
-let sniffAtStart = false;  // the sniffer shows the selected running task's first rounds, as select() set them
+let sniffAtStart = false, sniffAsked = 0;  // sniffAsked: the sniffer windows fetched so far (the last one is shown)  // the sniffer shows the selected running task's first rounds, as select() set them
 let floorMap = null, taskSchema = null, sniffer = null;  // taskSchema: GET /api/schema/task-body, a web task's defaults, ranges, help
 let live = null;
 
@@ -767,10 +767,10 @@ async function refreshSniffer() {
   last = Math.min(last, first + 49);
   $('#sn-first').value = first; $('#sn-last').value = last;
   if (file) return sniffer.setWindow(first, last);  // a loaded file: its rounds first..last
-  const id = t.id;
+  const id = t.id, asked = ++sniffAsked;
   const response = await fetch(`/api/tasks/${id}/sniff.jsonl?first_round=${first}&last_round=${last}`);
   const text = await response.text();
-  if (id !== selected || !response.ok) return;
+  if (id !== selected || !response.ok || asked !== sniffAsked) return;  // a later window was asked since
   const names = t.agents.length ? t.agents.map((a) => a.name) : ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6', 'base'];
   sniffer.showTask(text, names, first, last, `momas-${id}-sniff-rounds-${first}-${last}.jsonl`);
 }
