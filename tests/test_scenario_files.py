@@ -82,6 +82,9 @@ def test_a_trajectory_file(tmp_path):
     ("target_mm: [-330, -630, 1080]\nobstacles: [{circle: {radius_mm: 3}}]\n", "obstacles[0].circle"),
     ("target_mm: [1, 2, 3\n", "not valid YAML"),
     ("scenario: 9\n", "scenario"),
+    ("scenario: 2\ntarget_mm: [1, 2, 3]\n", "target_mm: differs from thesis scenario 2's"),
+    ("target_mm: [-330, -630, 1080]\nfaults: [3]\n", "faults: must be a mapping with keys"),
+    ("target_mm: [-330, -630, 1080]\ntrajectory: {radius: 3}\n", "trajectory: must be a mapping with a type"),
 ])
 def test_bad_files_name_the_key(tmp_path, text, key):
     path = tmp_path / "bad.yaml"
