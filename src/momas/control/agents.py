@@ -339,7 +339,8 @@ class BaseAgent(ContractorAgent):
 
     def _free(self, key, pose) -> bool:
         """No sensed point in the footprint at `pose` nor half-way there."""
-        half = tuple((now + then) / 2 for now, then in zip(base_of(key), pose))
+        x, y, theta = key[:BASE_LEN]
+        half = ((x + pose[0]) / 2, (y + pose[1]) / 2, (theta + pose[2]) / 2)  # per proposal: no generator
         return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))
 
     def _exact_move(self, chain, key, f_obj_mm):

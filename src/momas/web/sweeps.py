@@ -124,8 +124,7 @@ class SweepRun:
         progress.json "interrupted" itself: written here, the runs done kept."""
         data = _read_json(self.folder / "progress.json")
         if isinstance(data, dict) and data.get("state") == "running":
-            done, total = self.progress()
-            write_progress(self.folder, done, total, "interrupted")
+            write_progress(self.folder, int(data.get("done", 0)), int(data.get("total", 0)), "interrupted")
 
     def _why_stopped(self) -> tuple[str, str]:
         return ("cancelled", "cancelled by the user") if self._cancelled else ("interrupted", "stopped with the server")
