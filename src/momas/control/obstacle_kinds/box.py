@@ -11,7 +11,7 @@ import numpy as np
 
 from momas.control.obstacle_kinds.fields import (MAX_YAW_DEG, POINT_3D, SIZES_3D, YAW, finite_number, floats, is_size,
                                                  point_3d, world_pose)
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
 from momas.robot.geometry import Primitive
 
@@ -41,8 +41,7 @@ class Box:
                                "[lx, ly, lz]")
         yaw = spec.get("yaw_deg", 0.0)
         if not finite_number(yaw) or abs(yaw) > MAX_YAW_DEG:
-            raise InvalidInput(f"{where}.box.yaw_deg", f"must be a number in -{MAX_YAW_DEG:g}..{MAX_YAW_DEG:g} deg, "
-                               f"got {yaw!r}")
+            raise must_be(f"{where}.box.yaw_deg", f"a number in -{MAX_YAW_DEG:g}..{MAX_YAW_DEG:g} deg", f"{yaw!r}")
         return cls(centre, floats(sizes), float(yaw))  # type: ignore[arg-type]
 
     def document(self) -> dict[str, Any]:

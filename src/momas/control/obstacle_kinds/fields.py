@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from momas.errors import InvalidInput
+from momas.errors import InvalidInput, must_be
 from momas.limits import MAX_LENGTH_MM, MIN_SIZE_MM
 
 MAX_YAW_DEG = 360.0
@@ -70,6 +70,5 @@ def size(where: str, kind: str, key: str, spec: dict[str, Any]) -> float:
     """The dimension `spec[key]` (mm, MIN_SIZE_MM..MAX_LENGTH_MM); InvalidInput naming it otherwise."""
     value = spec.get(key)
     if not is_size(value):
-        raise InvalidInput(f"{where}.{kind}.{key}", f"must be a number in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm, "
-                           f"got {value!r}")
+        raise must_be(f"{where}.{kind}.{key}", f"a number in {MIN_SIZE_MM:g}..{MAX_LENGTH_MM:g} mm", f"{value!r}")
     return float(value)
