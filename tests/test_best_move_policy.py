@@ -14,7 +14,7 @@ import pytest
 
 from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
-from momas.control.best_move import base_translation_mm, base_turn_rad, golden_minimiser, revolute_minimiser
+from momas.control.best_move import base_drive, base_translation_mm, base_turn_rad, golden_minimiser, revolute_minimiser
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
@@ -71,6 +71,31 @@ def test_the_base_minimisers_are_the_scans_minimum():
                    for a in np.linspace(-MAX_MOVE.base_rotation_rad, MAX_MOVE.base_rotation_rad, SCAN)]
         assert abs(turn) <= MAX_MOVE.base_rotation_rad
         assert chain.base_distance_mm(x, y, theta + turn) <= min(turning) + 1e-9
+
+
+def test_the_base_drive_brings_the_effector_over_the_target_as_the_full_chain_shows():
+    """A turn then a drive (best_move.base_drive), executed with RobotModel.fkine's full chain: where
+    neither is clamped, the effector ends over the target (only the height is left), which no base
+    move can better; clamped, each part stays within its largest move."""
+    model = load_robot()
+    kinematics = IncrementalKinematics(model)
+    rng = random.Random(7)
+    unclamped = 0
+    for _ in range(40):
+        key = _random_state(model, rng)
+        x, y, theta = key[:3]
+        target = (rng.uniform(-6000, 6000), rng.uniform(-6000, 6000), rng.uniform(300, 1500))
+        px, py, _ = kinematics.chain_pass(key, target).effector_base_mm
+        for turn, drive in base_drive((x, y, theta), (px, py), target[:2],
+                                      MAX_MOVE.base_translation_mm, MAX_MOVE.base_rotation_rad):
+            assert abs(turn) <= MAX_MOVE.base_rotation_rad and abs(drive) <= MAX_MOVE.base_translation_mm
+            phi = theta + turn
+            base = (x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
+            effector = model.fkine(key[3:], base=base)[:3, 3]
+            if abs(turn) < MAX_MOVE.base_rotation_rad and abs(drive) < MAX_MOVE.base_translation_mm:
+                unclamped += 1
+                assert math.hypot(effector[0] - target[0], effector[1] - target[1]) < 1e-6
+    assert unclamped >= 10  # the check above ran (18 of the 80 drives are unclamped)
 
 
 def test_the_golden_section_search_finds_a_pose_objectives_minimum_on_its_bracket():

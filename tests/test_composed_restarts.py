@@ -3,8 +3,8 @@ singularity, where its first-order descent stops short of a reachable target.
 
 The targets are drawn by the solver comparison's generator (forward kinematics of random joint values
 within the limits: reachable by construction, with the broken joints at their start values); each
-failed before the composed policy escaped (stalled 1,200 to 2,100 mm away on synthetic:12; 0.0148 mm
-away on the kuka with joints 3 and 4 locked)."""
+failed before the composed policy escaped (0.0148 mm away on the kuka with joints 3 and 4 locked; the
+synthetic:12 targets that stalled 1,200 to 2,100 mm away need no restart since the base's turn then drive)."""
 
 from __future__ import annotations
 
@@ -35,13 +35,15 @@ def _solve(model, target, broken: tuple[int, ...] = ()):
     return run_task(resolve(request, robot=model))
 
 
-@pytest.mark.parametrize("index", [0, 1, 2, 6])  # joint 1 at its limit, the base's heading across the target
-def test_synthetic_12_on_its_base_reaches_targets_past_a_joint_limit_minimum(index):
+@pytest.mark.parametrize("index", [0, 1, 2, 6])  # the base's heading across the target
+def test_synthetic_12_on_its_base_reaches_without_a_restart_the_targets_that_stalled(index):
+    """These stalled 1,200 to 2,100 mm away and needed a restart until the base agent proposed its
+    turn then drive (control/best_move.base_drive); now the first rounds bring the base round."""
     model, targets = _targets("synthetic:12", 30)  # the issue's draw: --n 30 --seed 0
     result = _solve(model, targets[index])
     assert result.status == "reached" and result.trace[-1].error_mm <= GOAL_MM
-    assert result.escapes["tried"] >= 1  # it stalled first
-    assert result_json(result)["escapes"] == result.escapes  # the JSON says so, unasked
+    assert not result.escapes or result.escapes["tried"] == 0
+    assert "escapes" not in result_json(result)
 
 
 def test_the_kuka_with_joints_3_and_4_silently_locked_reaches_a_target_past_a_singularity():
@@ -50,6 +52,7 @@ def test_the_kuka_with_joints_3_and_4_silently_locked_reaches_a_target_past_a_si
     assert result.status == "reached" and result.trace[-1].error_mm <= GOAL_MM
     assert set(result.trace[-1].state_key[5:7]) == {0.0}  # joints 3 and 4 never moved
     assert result.escapes["tried"] >= 1
+    assert result_json(result)["escapes"] == result.escapes  # the JSON says so, unasked
 
 
 def test_the_composed_policy_escapes_at_least_composed_escapes_times_outside_thesis_mode():

@@ -36,7 +36,7 @@ import math
 import numpy as np
 
 from momas.acl.message import ACLMessage, Performative
-from momas.control.best_move import (base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
+from momas.control.best_move import (base_drive, base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
                                      revolute_minimiser)
 from momas.control.collision import CollisionChecker, checker_for
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
@@ -140,6 +140,8 @@ class ContractorAgent:
             content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
         if self._max_move is not None:
             content["step"] = best[2]
+            if len(best) > 3:  # a move of several parts (the base's turn then drive): [[move, size], ...]
+                content["moves"] = best[3]
             if self._columns:
                 content["columns"] = self.columns(key)
         return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
@@ -156,8 +158,8 @@ class ContractorAgent:
         """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
     def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple | None:
-        """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size), or
-        None to stay."""
+        """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size; for a
+        move of several parts, then its parts ((move, size), ...), executed in order), or None to stay."""
         raise NotImplementedError
 
     def columns(self, key: tuple[float, ...]) -> tuple[tuple[float, float, float], ...]:
@@ -383,6 +385,19 @@ class BaseAgent(ContractorAgent):
                 best, bar = (moves[0] if found[0] > 0 else moves[1], found[1], abs(found[0])), found[1] - IMPROVEMENT_MM
                 if detour is not None:
                     self._proposed_detour_mm = detour.detour_ahead_mm(*pose_of(found[0]))
+        if pose_objective or detour is not None or self._collision is not None or self._footprint_mm is not None:
+            return best
+        # Without obstacles: a turn then a drive along the new heading, one proposal of two parts.
+        px, py, _ = chain.effector_base_mm
+        for turn, drive in base_drive((x, y, theta), (px, py), (tx, ty), max_mm, max_rad):
+            if turn == 0.0 or drive == 0.0:  # a single move: a candidate above
+                continue
+            phi = theta + turn
+            f = chain.base_distance_mm(x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
+            if f < bar:
+                turning = ("TurnLeft" if turn > 0 else "TurnRight", abs(turn))
+                best = (turning[0], f, turning[1], (turning, ("Forward" if drive > 0 else "Backward", abs(drive))))
+                bar = f - IMPROVEMENT_MM
         return best
 
     def columns(self, key):

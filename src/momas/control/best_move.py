@@ -6,7 +6,12 @@ The incremental chain pass (robot/incremental.py) gives f_obj along one coordina
 - a prismatic joint moved to t (mm): f^2 = A + t (2 B + t): the minimum is at t = -B;
 - the base moved by s along its heading h: f^2 = ||e + s h||^2 (e = effector - target): s = -e.h;
 - the base turned by a in place: the effector's horizontal offset r from the base (and the target's,
-  d) give f^2 = |r|^2 + |d|^2 - 2 (r.d cos a + (r x d) sin a) + dz^2: a = atan2(r x d, r.d).
+  d) give f^2 = |r|^2 + |d|^2 - 2 (r.d cos a + (r x d) sin a) + dz^2: a = atan2(r x d, r.d);
+- the base turned by a, then driven by s along its new heading (`base_drive`): the effector's
+  horizontal position meets the target's when the target's lateral offset in the turned base frame
+  equals the effector's, p_y: a = alpha - asin(p_y / rho) - theta (forwards) or its mirror
+  alpha + asin(p_y / rho) - pi - theta (backwards), with rho, alpha the target's distance and
+  bearing from the base axis, and then s = the projection, as for a translation.
 Every minimiser is taken over an interval (the joint limits and the largest move per round): the
 function is unimodal on any interval shorter than a turn, so the minimum over it is the free
 minimiser if the interval holds it, else the better end. Where no closed form exists (the pose
@@ -57,6 +62,28 @@ def base_turn_rad(offset_mm: tuple[float, float], target_offset_mm: tuple[float,
     rx, ry = offset_mm
     dx, dy = target_offset_mm
     return _clamped(math.atan2(rx * dy - ry * dx, rx * dx + ry * dy), -max_rad, max_rad)
+
+
+def base_drive(base_mm_rad: tuple[float, float, float], effector_base_mm: tuple[float, float],
+               target_mm: tuple[float, float], max_mm: float, max_rad: float) -> tuple[tuple[float, float], ...]:
+    """The turns in place then drives along the new heading, (turn_rad, drive_mm) each within +-max_rad
+    and +-max_mm, that bring the effector's horizontal position onto the target's: forwards and
+    backwards (see the module docstring). `base_mm_rad` = (x_mm, y_mm, theta_rad) in the world frame,
+    `effector_base_mm` = the effector's (x, y) in the base frame, `target_mm` = the target's (x, y),
+    world frame. Where the target is nearer the base axis than the effector's lateral offset, the
+    turn that brings it nearest."""
+    x, y, theta = base_mm_rad
+    px, py = effector_base_mm
+    rx, ry = target_mm[0] - x, target_mm[1] - y
+    rho = math.hypot(rx, ry)
+    alpha = math.atan2(ry, rx)
+    lateral = math.asin(_clamped(py / rho, -1.0, 1.0)) if rho > 0.0 else 0.0
+    drives = []
+    for heading in (alpha - lateral, alpha + lateral - math.pi):
+        turn = _clamped(math.remainder(heading - theta, TWO_PI), -max_rad, max_rad)
+        phi = theta + turn
+        drives.append((turn, _clamped(rx * math.cos(phi) + ry * math.sin(phi) - px, -max_mm, max_mm)))
+    return tuple(drives)
 
 
 def golden_minimiser(f: Callable[[float], float], low: float, high: float,

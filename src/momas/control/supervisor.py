@@ -43,6 +43,7 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.robot_backend import RobotBackend
 from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
+from momas.control.step_policy import sized
 from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
 from momas.control.trace_log import TraceLog
@@ -283,14 +284,19 @@ class Supervisor:
             if repeat or self._escape():
                 return out + self._next_round()
             return out + self._finish("stalled")
-        winner, move = best.sender, best.content["move"]
+        winner, move, parts = best.sender, best.content["move"], best.content.get("moves")
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (winner,), self.conversation_id,
-                          {"round": round_no, "move": move}, in_reply_to=call)]
+                          {"round": round_no, "move": move} if parts is None else {"round": round_no, "moves": parts},
+                          in_reply_to=call)]
         proposers.remove(winner)
         out.extend(self._rejections(proposers, round_no, call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
-        # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
-        after = self.robot.execute(winner, move, self.policy.move_steps(best))
+        if parts is None:
+            # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
+            after = self.robot.execute(winner, move, self.policy.move_steps(best))
+        else:  # a move of several parts (exact moves), in order
+            for part, size in parts:
+                after = self.robot.execute(winner, part, sized(size, self.task.model.prismatic_joints))
         if self._obstacles is not None:
             self._obstacles.after_move(best.content)
         if after == before:
