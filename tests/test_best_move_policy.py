@@ -129,10 +129,34 @@ def test_exact_proposals_respect_the_limits_and_the_largest_move():
     proposals = [m for m in seen if m.performative is Performative.PROPOSE]
     assert proposals and all("step" in m.content for m in proposals)
     for m in proposals:
-        reach = (MAX_MOVE.base_translation_mm if m.content["move"] in ("Forward", "Backward")
-                 else MAX_MOVE.joint_rad)
-        assert 0 < m.content["step"] <= reach + 1e-12
+        for move, size in m.content.get("moves", [(m.content["move"], m.content["step"])]):
+            reach = (MAX_MOVE.base_translation_mm if move in ("Forward", "Backward") else MAX_MOVE.joint_rad)
+            assert 0 < size <= reach + 1e-12
     json.dumps([m.content for m in seen], allow_nan=False)  # what the spade runtime sends
+
+
+def test_a_proposal_of_two_parts_is_accepted_with_them_and_executed_in_order():
+    """The base's turn then drive: ACCEPT_PROPOSAL carries the parts; the next INFORM's state is the
+    turn, then the drive along the new heading; a silently broken base does not move and is found out."""
+    far = (4000.0, 3000.0, 700.0)
+    result, seen = _exchange(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01))
+    assert result.status == "reached"
+    informs = [m for m in seen if m.performative is Performative.INFORM and m.sender == "supervisor"]
+    accepted = [m for m in seen if m.performative is Performative.ACCEPT_PROPOSAL and "moves" in m.content]
+    assert accepted and accepted[0].receivers == ("base",)
+    round_no = accepted[0].content["round"]
+    (turn, angle), (drive, length) = accepted[0].content["moves"]
+    assert turn in ("TurnLeft", "TurnRight") and drive in ("Forward", "Backward")
+    x, y, theta = informs[round_no - 1].content["state"][:3]
+    phi = theta + (angle if turn == "TurnLeft" else -angle)
+    s = length if drive == "Forward" else -length
+    after = informs[round_no].content["state"]
+    assert after[:3] == pytest.approx((x + s * math.cos(phi), y + s * math.sin(phi), phi), abs=1e-9)
+
+    broken = run_task(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01, fail_base=True,
+                                  silent_fault=True))
+    assert ("base", 1) in broken.detected_faults
+    assert all(row.state_key[:3] == broken.trace[0].state_key[:3] for row in broken.trace)
 
 
 def test_the_exact_policy_reaches_scenarios_to_a_hundredth_of_a_mm():
