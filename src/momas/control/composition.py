@@ -120,9 +120,34 @@ class Composition:
             if found is not None and found.f_obj_mm < bar_mm:
                 return found
             if found is not None and found.f_obj_mm < f_obj_mm:  # a shorter move would gain less still
-                return None
+                break
             step = {name: [(move, size * BACKTRACK) for move, size in parts] for name, parts in step.items()}
-        return None
+        return self._after_drive(key, target_mm, answers, coordinates, bar_mm)
+
+    def _after_drive(self, key: tuple[float, ...], target_mm: tuple[float, float, float], answers: dict[str, ACLMessage],
+                     coordinates: list, bar_mm: float) -> ComposedMove | None:
+        """The base's turn then drive (a proposal of two parts) with the joints' damped least-squares move
+        from where the drive leaves the effector, if the forward model shows f_obj below `bar_mm` after
+        both, else None. A base move turns the whole arm: the joints' columns after the turn are theirs
+        now turned by it about the vertical."""
+        proposal = answers.get(BASE_AGENT)
+        drive = proposal.content.get("moves") if proposal is not None else None
+        if not drive:
+            return None
+        (turn, angle), _ = drive
+        angle = angle if turn in _POSITIVE else -angle
+        c, s = math.cos(angle), math.sin(angle)
+        joints = [(coordinate, (c * x - s * y, s * x + c * y, z))
+                  for coordinate, (x, y, z) in coordinates if coordinate[0] != BASE_AGENT]
+        if not joints:
+            return None
+        x, y, theta = self.executed(key, {BASE_AGENT: drive})[:3]
+        px, py, pz = self.kinematics.chain_pass(key, target_mm).effector_base_mm
+        ct, st = math.cos(theta), math.sin(theta)
+        error = (target_mm[0] - (x + ct * px - st * py), target_mm[1] - (y + st * px + ct * py), target_mm[2] - pz)
+        step = self._step(key, joints, error)
+        found = self._checked(key, {BASE_AGENT: [tuple(part) for part in drive], **step}, target_mm)
+        return found if found is not None and found.f_obj_mm < bar_mm else None
 
     def _step(self, key: tuple[float, ...], coordinates: list, error: tuple[float, float, float]) -> dict:
         """The damped least-squares moves {agent: [(move, size)]} with the current damping: the joints at
