@@ -86,3 +86,16 @@ def test_vertical_reach_bounds_every_sampled_height():
     heights = effector_poses(model, np.zeros((20000, 3)), rng.uniform(lo, hi, (20000, 6)))[:, 2, 3]
     assert low <= heights.min() and heights.max() <= high
     assert heights.min() - low < 60 and high - heights.max() < 60  # and the band is tight
+
+
+def test_equal_models_hash_alike_and_models_that_share_a_name_stay_apart_as_keys():
+    """RobotModel.__hash__ takes the name and the number of joints only (a cheap key per target);
+    == still compares everything."""
+    import dataclasses
+
+    model, again = load_robot("robuter_ulm"), load_robot("robuter_ulm")
+    assert model is not again and model == again and hash(model) == hash(again)
+    moved = dataclasses.replace(model, mount_mm=(0.0, 0.0, 1.0))  # same name, same joints, another robot
+    assert moved != model and hash(moved) == hash(model)
+    table = {model: "robuter", moved: "moved"}
+    assert table[again] == "robuter" and table[dataclasses.replace(model, mount_mm=(0.0, 0.0, 1.0))] == "moved"

@@ -143,6 +143,12 @@ class RobotModel:
     motion_limits: MotionLimits | None = None  # velocity, acceleration, jerk, effort (momas.robot.motion_limits)
     geometry: tuple[CollisionShape, ...] = ()  # collision shapes (momas.robot.geometry); () if none
 
+    def __hash__(self) -> int:
+        """The name and the number of joints: equal models hash alike (the generated hash walked the whole
+        chain, 16 us, and models are dictionary keys per target in the solver comparison); the rare
+        models that share both are told apart by ==, which dictionaries try on the same object first."""
+        return hash((self.name, len(self.joints)))
+
     @property
     def n_joints(self) -> int:
         return len(self.joints)

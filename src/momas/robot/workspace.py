@@ -35,25 +35,10 @@ _SEED = 0
 EXACT_SEARCH_MAX_JOINTS = 24  # above: the chain-length bound (seconds at 512 joints)
 
 
+@lru_cache(maxsize=16)
 def vertical_reach_mm(model: RobotModel) -> tuple[float, float]:
     """(lowest, highest) world height of the effector over all joint configurations within limits
-    (bounds by the chain's length above EXACT_SEARCH_MAX_JOINTS joints). Remembered per model; the
-    last model's by identity (a warm controller asks for every target: hashing a model costs more
-    than its look-up)."""
-    global _last_vertical_reach
-    last = _last_vertical_reach  # one tuple: safe to read while another thread replaces it
-    if last is not None and last[0] is model:
-        return last[1]
-    reach = _vertical_reach_mm(model)
-    _last_vertical_reach = (model, reach)
-    return reach
-
-
-_last_vertical_reach: tuple[RobotModel, tuple[float, float]] | None = None
-
-
-@lru_cache(maxsize=16)
-def _vertical_reach_mm(model: RobotModel) -> tuple[float, float]:
+    (bounds by the chain's length above EXACT_SEARCH_MAX_JOINTS joints). Remembered per model."""
     if model.n_joints > EXACT_SEARCH_MAX_JOINTS:
         mount_z_mm, length_mm = model.mount_mm[2], chain_length_mm(model)
         return mount_z_mm - length_mm, mount_z_mm + length_mm
