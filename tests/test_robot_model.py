@@ -93,7 +93,8 @@ def test_equal_models_hash_alike_and_models_that_share_a_name_stay_apart_as_keys
     == still compares everything."""
     import dataclasses
 
-    model, again = load_robot("robuter_ulm"), load_robot("robuter_ulm")
+    model = load_robot("robuter_ulm")
+    again = dataclasses.replace(model)  # an equal copy
     assert model is not again and model == again and hash(model) == hash(again)
     moved = dataclasses.replace(model, mount_mm=(0.0, 0.0, 1.0))  # same name, same joints, another robot
     assert moved != model and hash(moved) == hash(model)
