@@ -347,7 +347,11 @@ class BaseAgent(ContractorAgent):
 
     def _exact_move(self, chain, key, f_obj_mm):
         """The better of the best translation along the heading and the best turn in place, each
-        within the largest move; with obstacles, f_obj counts the detour (see best_move)."""
+        within the largest move; with obstacles, f_obj counts the detour (see best_move). On an open
+        floor (no obstacles, the position objective), `_open_floor_move`."""
+        if chain.__class__ is ChainPass and self._detour is None and self._collision is None \
+                and self._footprint_mm is None:
+            return self._open_floor_move(chain, key, f_obj_mm)
         x, y, theta = key[:BASE_LEN]
         _, max_mm, max_rad = self._max_move  # type: ignore[misc]
         detour = self._detour
@@ -360,13 +364,12 @@ class BaseAgent(ContractorAgent):
         def turned(a):
             return x, y, theta + a
 
-        pose_objective = chain.__class__ is not ChainPass
-        ex, ey, ez = chain.effector_mm
-        tx, ty, tz = self._target_mm  # type: ignore[misc]
-        if pose_objective:
+        if chain.__class__ is not ChainPass:  # the pose objective: no closed form
             shift = golden_minimiser(lambda s: chain.base_distance_mm(*translated(s)), -max_mm, max_mm)
             turn = golden_minimiser(lambda a: chain.base_distance_mm(*turned(a)), -max_rad, max_rad)
         else:
+            ex, ey, ez = chain.effector_mm
+            tx, ty, tz = self._target_mm  # type: ignore[misc]
             shift = base_translation_mm((ex - tx, ey - ty, ez - tz), theta, max_mm)
             turn = base_turn_rad((ex - x, ey - y), (tx - x, ty - y), max_rad)
         bar = f_obj_mm - IMPROVEMENT_MM
@@ -385,15 +388,35 @@ class BaseAgent(ContractorAgent):
                 best, bar = (moves[0] if found[0] > 0 else moves[1], found[1], abs(found[0])), found[1] - IMPROVEMENT_MM
                 if detour is not None:
                     self._proposed_detour_mm = detour.detour_ahead_mm(*pose_of(found[0]))
-        if pose_objective or detour is not None or self._collision is not None or self._footprint_mm is not None:
-            return best
-        # Without obstacles: a turn then a drive along the new heading, one proposal of two parts.
+        return best
+
+    def _open_floor_move(self, chain, key, f_obj_mm):
+        """Without obstacles, the position objective: the best of the translation along the heading, the
+        turn in place, and the turn then drive along the new heading (one proposal of two parts), each
+        in closed form within the largest move (control/best_move.py)."""
+        x, y, theta = key[:BASE_LEN]
+        _, max_mm, max_rad = self._max_move  # type: ignore[misc]
+        ex, ey, ez = chain.effector_mm
+        tx, ty, tz = self._target_mm  # type: ignore[misc]
+        distance = chain.base_distance_mm
+        bar = f_obj_mm - IMPROVEMENT_MM
+        best = None
+        shift = base_translation_mm((ex - tx, ey - ty, ez - tz), theta, max_mm)
+        if shift != 0.0:
+            f = distance(x + shift * math.cos(theta), y + shift * math.sin(theta), theta)
+            if f < bar:
+                best, bar = ("Forward" if shift > 0 else "Backward", f, abs(shift)), f - IMPROVEMENT_MM
+        turn = base_turn_rad((ex - x, ey - y), (tx - x, ty - y), max_rad)
+        if turn != 0.0:
+            f = distance(x, y, theta + turn)
+            if f < bar:
+                best, bar = ("TurnLeft" if turn > 0 else "TurnRight", f, abs(turn)), f - IMPROVEMENT_MM
         px, py, _ = chain.effector_base_mm
         for turn, drive in base_drive((x, y, theta), (px, py), (tx, ty), max_mm, max_rad):
             if turn == 0.0 or drive == 0.0:  # a single move: a candidate above
                 continue
             phi = theta + turn
-            f = chain.base_distance_mm(x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
+            f = distance(x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
             if f < bar:
                 turning = ("TurnLeft" if turn > 0 else "TurnRight", abs(turn))
                 best = (turning[0], f, turning[1], (turning, ("Forward" if drive > 0 else "Backward", abs(drive))))
