@@ -154,24 +154,27 @@ class Composition:
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
         while True:
-            kept, sizes, scale = [], [], 1.0
+            kept, scale = [], 1.0
             for pair, size in zip(coordinates, _damped_least_squares(
                     [column for _, column in coordinates], error, self.lambda2)):
                 coordinate = pair[0]
                 size *= coordinate[2]
-                if _blocked(key, coordinate, size):
-                    continue
-                kept.append(coordinate)
-                sizes.append(size)
+                index = coordinate[1]
+                if index is not None:  # a joint at a limit that the step would push beyond: left out
+                    value = key[index]
+                    if (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or \
+                            (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD):
+                        continue
+                kept.append((pair, size))
                 if abs(size) * scale > coordinate[3]:
                     scale = coordinate[3] / abs(size)
             if len(kept) == len(coordinates):
                 break
             if not kept:
                 return {}
-            coordinates = [pair for pair in coordinates if pair[0] in kept]
+            coordinates = [pair for pair, _ in kept]
         moves: dict[str, list[tuple[str, float]]] = {}
-        for (name, index, _, _, low, high, names), size in zip(kept, sizes):
+        for ((name, index, _, _, low, high, names), _), size in kept:
             size *= scale
             if index is not None:  # a joint: within its limits
                 value = key[index]
@@ -213,15 +216,6 @@ class Composition:
 
     def sized(self, size: float) -> Footsteps:
         return Footsteps(size, size, size, self._prismatic)
-
-
-def _blocked(key: tuple[float, ...], coordinate: tuple, size: float) -> bool:
-    """The coordinate is a joint at a limit, and `size` would take it beyond."""
-    index = coordinate[1]
-    if index is None:
-        return False
-    value = key[index]
-    return (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD)
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:

@@ -50,7 +50,7 @@ from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
 from momas.errors import must_be
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import base_of, joint_of
+from momas.robot.state_key import BASE_LEN, joint_index
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
@@ -59,11 +59,16 @@ _IDLE, _AWAITING_TARGET, _AWAITING_PROPOSALS, _FINISHED = (
     RoundPhase.IDLE, RoundPhase.AWAITING_TARGET, RoundPhase.AWAITING_PROPOSALS, RoundPhase.FINISHED)
 
 
-def _part_of(key: tuple[float, ...], part: str) -> tuple[float, ...]:
-    """The coordinates of `part` (base: x, y, theta; jointk: q_k) in state `key`."""
-    if part == BASE_AGENT:
-        return base_of(key)
-    return (joint_of(key, int(part.removeprefix("joint")) - 1),)
+def _coordinates_of(roster: tuple[str, ...]) -> dict[str, slice]:
+    """Where each part's coordinates are in a state key (base: x, y, theta; jointk: q_k)."""
+    where = {}
+    for name in roster:
+        if name == BASE_AGENT:
+            where[name] = slice(0, BASE_LEN)
+        else:
+            index = joint_index(int(name.removeprefix("joint")) - 1)
+            where[name] = slice(index, index + 1)
+    return where
 
 
 class Supervisor:
@@ -117,6 +122,7 @@ class Supervisor:
         self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {}),
                            **scene_terms(task), **self.policy.cfp_terms()}
         self._composition = ext.composition
+        self._coordinates = _coordinates_of(roster) if ext.composition is not None else {}
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
         self._stop_status: str | None = None  # set by request_stop: the status the task ends with
@@ -326,12 +332,13 @@ class Supervisor:
                for name in proposers if name in moves]
         out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
         sized = self._composition.sized  # type: ignore[union-attr]
-        start = self.robot.key
+        start, predicted, coordinates = self.robot.key, composed.key, self._coordinates
         for name, parts in moves.items():
             for move, size in parts:
                 after = self.robot.execute(name, move, sized(size))
             # Each part moves its own coordinates: composed.key has them as predicted.
-            if _part_of(after, name) == _part_of(start, name) != _part_of(composed.key, name):
+            where = coordinates[name]
+            if after[where] == start[where] != predicted[where]:
                 self._mark_failed(name, round_no)  # the state feedback shows that this part did not move
         if self.robot.key != start:
             self._record(round_no)
