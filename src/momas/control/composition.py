@@ -34,7 +34,7 @@ from momas.control.collision import CollisionChecker
 from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import joint_index
+from momas.robot.state_key import base_of, joint_index
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
 # as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
@@ -141,7 +141,7 @@ class Composition:
                   for coordinate, (x, y, z) in coordinates if coordinate[0] != BASE_AGENT]
         if not joints:
             return None
-        x, y, theta = self.executed(key, {BASE_AGENT: drive})[:3]
+        x, y, theta = base_of(self.executed(key, {BASE_AGENT: drive}))
         px, py, pz = self.kinematics.chain_pass(key, target_mm).effector_base_mm
         ct, st = math.cos(theta), math.sin(theta)
         error = (target_mm[0] - (x + ct * px - st * py), target_mm[1] - (y + st * px + ct * py), target_mm[2] - pz)
