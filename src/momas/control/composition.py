@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from momas.acl.message import ACLMessage
 from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
@@ -34,7 +35,8 @@ from momas.control.collision import CollisionChecker
 from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import base_of, joint_index
+from momas.robot.model import RobotModel
+from momas.robot.state_key import BASE_LEN, base_of, joint_index
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
 # as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
@@ -67,22 +69,8 @@ class Composition:
 
     def __init__(self, kinematics: IncrementalKinematics, roster: tuple[str, ...], checker: CollisionChecker | None):
         self.kinematics = kinematics
-        model = kinematics.model
-        self._prismatic = model.prismatic_joints
-        # Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
-        # coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
-        # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
-        # (a joint's), (positive move, negative move)).
-        self._coordinates: dict[str, tuple[tuple, ...]] = {
-            name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
-                    MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
-                    spec.lower, spec.upper, _JOINT_MOVES),)
-            for k, (name, spec) in enumerate(zip(roster, model.joints))}
-        self._coordinates[BASE_AGENT] = (
-            (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
-            (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
-        # agent -> its index in the state key
-        self._joint_index = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
+        self._prismatic = kinematics.model.prismatic_joints
+        self._coordinates, self._joint_index, self.where = _coordinate_table(kinematics.model, roster)
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
@@ -216,6 +204,28 @@ class Composition:
 
     def sized(self, size: float) -> Footsteps:
         return Footsteps(size, size, size, self._prismatic)
+
+
+@lru_cache(maxsize=16)
+def _coordinate_table(model: RobotModel, roster: tuple[str, ...]
+                      ) -> tuple[dict[str, tuple[tuple, ...]], dict[str, int], dict[str, slice]]:
+    """Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
+    coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
+    in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
+    (a joint's), (positive move, negative move)); per joint agent its index in the state key; per agent
+    where its coordinates are in a state key (`where`). Built once per robot and roster (shared, read-only)."""
+    coordinates: dict[str, tuple[tuple, ...]] = {
+        name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+                MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
+                spec.lower, spec.upper, _JOINT_MOVES),)
+        for k, (name, spec) in enumerate(zip(roster, model.joints))}
+    coordinates[BASE_AGENT] = (
+        (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
+        (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
+    joints = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
+    where = {name: slice(index, index + 1) for name, index in joints.items()}
+    where[BASE_AGENT] = slice(0, BASE_LEN)
+    return coordinates, joints, where
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:

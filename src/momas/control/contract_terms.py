@@ -8,6 +8,7 @@ builds in-process.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Any
 
 from momas.control.agents import BaseAgent, ContractorAgent, JointAgent
@@ -19,14 +20,21 @@ from momas.robot.model import RobotModel
 
 
 def contract_terms(task: Task) -> dict[str, Any]:
-    """What a contractor needs to know of `task` (JSON-serialisable; lengths mm, angles rad)."""
+    """What a contractor needs to know of `task` (JSON-serialisable; lengths mm, angles rad). The robot
+    document is shared by the tasks of one model (read-only: a warm controller's solves would build
+    it again for every target)."""
     steps = task.steps
     return {
-        "robot": robot_document(task.model),
+        "robot": _shared_document(task.model),
         "compat": task.mode.compat,
         "steps": {"joint_rad": steps.joint_rad, "base_translation_mm": steps.base_translation_mm,
                   "base_rotation_rad": steps.base_rotation_rad},
     }
+
+
+@lru_cache(maxsize=16)
+def _shared_document(model: RobotModel) -> dict[str, Any]:
+    return robot_document(model)
 
 
 def contractor_roster(model: RobotModel) -> tuple[str, ...]:

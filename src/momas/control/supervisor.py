@@ -50,25 +50,12 @@ from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
 from momas.errors import must_be
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import BASE_LEN, joint_index
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 _PROPOSE = Performative.PROPOSE
 _IDLE, _AWAITING_TARGET, _AWAITING_PROPOSALS, _FINISHED = (
     RoundPhase.IDLE, RoundPhase.AWAITING_TARGET, RoundPhase.AWAITING_PROPOSALS, RoundPhase.FINISHED)
-
-
-def _coordinates_of(roster: tuple[str, ...]) -> dict[str, slice]:
-    """Where each part's coordinates are in a state key (base: x, y, theta; jointk: q_k)."""
-    where = {}
-    for name in roster:
-        if name == BASE_AGENT:
-            where[name] = slice(0, BASE_LEN)
-        else:
-            index = joint_index(int(name.removeprefix("joint")) - 1)
-            where[name] = slice(index, index + 1)
-    return where
 
 
 class Supervisor:
@@ -122,7 +109,6 @@ class Supervisor:
         self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {}),
                            **scene_terms(task), **self.policy.cfp_terms()}
         self._composition = ext.composition
-        self._coordinates = _coordinates_of(roster) if ext.composition is not None else {}
         self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
 
         self._stop_status: str | None = None  # set by request_stop: the status the task ends with
@@ -332,7 +318,7 @@ class Supervisor:
                for name in proposers if name in moves]
         out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
         sized = self._composition.sized  # type: ignore[union-attr]
-        start, predicted, coordinates = self.robot.key, composed.key, self._coordinates
+        start, predicted, coordinates = self.robot.key, composed.key, self._composition.where  # type: ignore[union-attr]
         for name, parts in moves.items():
             for move, size in parts:
                 after = self.robot.execute(name, move, sized(size))
