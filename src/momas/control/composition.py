@@ -14,6 +14,9 @@ within its limits. It checks the move with its forward model (the f_obj after it
 the collision check along it, the move halved until free, at most FREE_HALVINGS times) and accepts
 it when it lowers f_obj more than the best single proposal (or, without one, at all): ACCEPT_PROPOSAL to each proposer whose
 coordinate moves (content: its "moves", [[move, size], ...]), REJECT_PROPOSAL to the other proposers.
+When that move does not beat the best single proposal and the base proposed its turn then drive
+(control/best_move.base_drive), the supervisor tries the drive with the joints' least-squares move
+from where the drive leaves the effector (`_after_drive`), checked and accepted the same way.
 Parts the supervisor knows to be broken do not propose; a silently broken part's share is not
 executed by the robot, and the next round starts from the measured state (the closed loop).
 
