@@ -14,7 +14,7 @@ import pytest
 
 from momas.acl.message import Performative
 from momas.api import TaskRequest, result_json, run_task
-from momas.control.best_move import base_translation_mm, base_turn_rad, golden_minimiser, revolute_minimiser
+from momas.control.best_move import base_drive, base_translation_mm, base_turn_rad, golden_minimiser, revolute_minimiser
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
@@ -73,6 +73,31 @@ def test_the_base_minimisers_are_the_scans_minimum():
         assert chain.base_distance_mm(x, y, theta + turn) <= min(turning) + 1e-9
 
 
+def test_the_base_drive_brings_the_effector_over_the_target_as_the_full_chain_shows():
+    """A turn then a drive (best_move.base_drive), executed with RobotModel.fkine's full chain: where
+    neither is clamped, the effector ends over the target (only the height is left), which no base
+    move can better; clamped, each part stays within its largest move."""
+    model = load_robot()
+    kinematics = IncrementalKinematics(model)
+    rng = random.Random(7)
+    unclamped = 0
+    for _ in range(40):
+        key = _random_state(model, rng)
+        x, y, theta = key[:3]
+        target = (rng.uniform(-6000, 6000), rng.uniform(-6000, 6000), rng.uniform(300, 1500))
+        px, py, _ = kinematics.chain_pass(key, target).effector_base_mm
+        for turn, drive in base_drive((x, y, theta), (px, py), target[:2],
+                                      MAX_MOVE.base_translation_mm, MAX_MOVE.base_rotation_rad):
+            assert abs(turn) <= MAX_MOVE.base_rotation_rad and abs(drive) <= MAX_MOVE.base_translation_mm
+            phi = theta + turn
+            base = (x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
+            effector = model.fkine(key[3:], base=base)[:3, 3]
+            if abs(turn) < MAX_MOVE.base_rotation_rad and abs(drive) < MAX_MOVE.base_translation_mm:
+                unclamped += 1
+                assert math.hypot(effector[0] - target[0], effector[1] - target[1]) < 1e-6
+    assert unclamped >= 10  # the check above ran (18 of the 80 drives are unclamped)
+
+
 def test_the_golden_section_search_finds_a_pose_objectives_minimum_on_its_bracket():
     model = load_robot()
     task = make_task(scenario=2, target_orientation_deg=(90, 90, 90))
@@ -104,10 +129,34 @@ def test_exact_proposals_respect_the_limits_and_the_largest_move():
     proposals = [m for m in seen if m.performative is Performative.PROPOSE]
     assert proposals and all("step" in m.content for m in proposals)
     for m in proposals:
-        reach = (MAX_MOVE.base_translation_mm if m.content["move"] in ("Forward", "Backward")
-                 else MAX_MOVE.joint_rad)
-        assert 0 < m.content["step"] <= reach + 1e-12
+        for move, size in m.content.get("moves", [(m.content["move"], m.content["step"])]):
+            reach = (MAX_MOVE.base_translation_mm if move in ("Forward", "Backward") else MAX_MOVE.joint_rad)
+            assert 0 < size <= reach + 1e-12
     json.dumps([m.content for m in seen], allow_nan=False)  # what the spade runtime sends
+
+
+def test_a_proposal_of_two_parts_is_accepted_with_them_and_executed_in_order():
+    """The base's turn then drive: ACCEPT_PROPOSAL carries the parts; the next INFORM's state is the
+    turn, then the drive along the new heading; a silently broken base does not move and is found out."""
+    far = (4000.0, 3000.0, 700.0)
+    result, seen = _exchange(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01))
+    assert result.status == "reached"
+    informs = [m for m in seen if m.performative is Performative.INFORM and m.sender == "supervisor"]
+    accepted = [m for m in seen if m.performative is Performative.ACCEPT_PROPOSAL and "moves" in m.content]
+    assert accepted and accepted[0].receivers == ("base",)
+    round_no = accepted[0].content["round"]
+    (turn, angle), (drive, length) = accepted[0].content["moves"]
+    assert turn in ("TurnLeft", "TurnRight") and drive in ("Forward", "Backward")
+    x, y, theta = informs[round_no - 1].content["state"][:3]
+    phi = theta + (angle if turn == "TurnLeft" else -angle)
+    s = length if drive == "Forward" else -length
+    after = informs[round_no].content["state"]
+    assert after[:3] == pytest.approx((x + s * math.cos(phi), y + s * math.sin(phi), phi), abs=1e-9)
+
+    broken = run_task(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01, fail_base=True,
+                                  silent_fault=True))
+    assert ("base", 1) in broken.detected_faults
+    assert all(row.state_key[:3] == broken.trace[0].state_key[:3] for row in broken.trace)
 
 
 def test_the_exact_policy_reaches_scenarios_to_a_hundredth_of_a_mm():

@@ -36,7 +36,7 @@ import math
 import numpy as np
 
 from momas.acl.message import ACLMessage, Performative
-from momas.control.best_move import (base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
+from momas.control.best_move import (base_drive, base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
                                      revolute_minimiser)
 from momas.control.collision import CollisionChecker, checker_for
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
@@ -140,6 +140,8 @@ class ContractorAgent:
             content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
         if self._max_move is not None:
             content["step"] = best[2]
+            if len(best) > 3:  # a move of several parts (the base's turn then drive): [[move, size], ...]
+                content["moves"] = best[3]
             if self._columns:
                 content["columns"] = self.columns(key)
         return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
@@ -156,8 +158,8 @@ class ContractorAgent:
         """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
     def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple | None:
-        """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size), or
-        None to stay."""
+        """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size; for a
+        move of several parts, then its parts ((move, size), ...), executed in order), or None to stay."""
         raise NotImplementedError
 
     def columns(self, key: tuple[float, ...]) -> tuple[tuple[float, float, float], ...]:
@@ -345,7 +347,11 @@ class BaseAgent(ContractorAgent):
 
     def _exact_move(self, chain, key, f_obj_mm):
         """The better of the best translation along the heading and the best turn in place, each
-        within the largest move; with obstacles, f_obj counts the detour (see best_move)."""
+        within the largest move; with obstacles, f_obj counts the detour (see best_move). On an open
+        floor (no obstacles, the position objective), `_open_floor_move`."""
+        if chain.__class__ is ChainPass and self._detour is None and self._collision is None \
+                and self._footprint_mm is None:
+            return self._open_floor_move(chain, key, f_obj_mm)
         x, y, theta = key[:BASE_LEN]
         _, max_mm, max_rad = self._max_move  # type: ignore[misc]
         detour = self._detour
@@ -358,13 +364,12 @@ class BaseAgent(ContractorAgent):
         def turned(a):
             return x, y, theta + a
 
-        pose_objective = chain.__class__ is not ChainPass
-        ex, ey, ez = chain.effector_mm
-        tx, ty, tz = self._target_mm  # type: ignore[misc]
-        if pose_objective:
+        if chain.__class__ is not ChainPass:  # the pose objective: no closed form
             shift = golden_minimiser(lambda s: chain.base_distance_mm(*translated(s)), -max_mm, max_mm)
             turn = golden_minimiser(lambda a: chain.base_distance_mm(*turned(a)), -max_rad, max_rad)
         else:
+            ex, ey, ez = chain.effector_mm
+            tx, ty, tz = self._target_mm  # type: ignore[misc]
             shift = base_translation_mm((ex - tx, ey - ty, ez - tz), theta, max_mm)
             turn = base_turn_rad((ex - x, ey - y), (tx - x, ty - y), max_rad)
         bar = f_obj_mm - IMPROVEMENT_MM
@@ -383,6 +388,39 @@ class BaseAgent(ContractorAgent):
                 best, bar = (moves[0] if found[0] > 0 else moves[1], found[1], abs(found[0])), found[1] - IMPROVEMENT_MM
                 if detour is not None:
                     self._proposed_detour_mm = detour.detour_ahead_mm(*pose_of(found[0]))
+        return best
+
+    def _open_floor_move(self, chain, key, f_obj_mm):
+        """Without obstacles, the position objective: the best of the translation along the heading, the
+        turn in place, and the turn then drive along the new heading (one proposal of two parts), each
+        in closed form within the largest move (control/best_move.py)."""
+        x, y, theta = key[:BASE_LEN]
+        _, max_mm, max_rad = self._max_move  # type: ignore[misc]
+        ex, ey, ez = chain.effector_mm
+        tx, ty, tz = self._target_mm  # type: ignore[misc]
+        distance = chain.base_distance_mm
+        bar = f_obj_mm - IMPROVEMENT_MM
+        best = None
+        shift = base_translation_mm((ex - tx, ey - ty, ez - tz), theta, max_mm)
+        if shift != 0.0:
+            f = distance(x + shift * math.cos(theta), y + shift * math.sin(theta), theta)
+            if f < bar:
+                best, bar = ("Forward" if shift > 0 else "Backward", f, abs(shift)), f - IMPROVEMENT_MM
+        turn = base_turn_rad((ex - x, ey - y), (tx - x, ty - y), max_rad)
+        if turn != 0.0:
+            f = distance(x, y, theta + turn)
+            if f < bar:
+                best, bar = ("TurnLeft" if turn > 0 else "TurnRight", f, abs(turn)), f - IMPROVEMENT_MM
+        px, py, _ = chain.effector_base_mm
+        for turn, drive in base_drive((x, y, theta), (px, py), (tx, ty), max_mm, max_rad):
+            if turn == 0.0 or drive == 0.0:  # a single move: a candidate above
+                continue
+            phi = theta + turn
+            f = distance(x + drive * math.cos(phi), y + drive * math.sin(phi), phi)
+            if f < bar:
+                turning = ("TurnLeft" if turn > 0 else "TurnRight", abs(turn))
+                best = (turning[0], f, turning[1], (turning, ("Forward" if drive > 0 else "Backward", abs(drive))))
+                bar = f - IMPROVEMENT_MM
         return best
 
     def columns(self, key):

@@ -14,6 +14,9 @@ within its limits. It checks the move with its forward model (the f_obj after it
 the collision check along it, the move halved until free, at most FREE_HALVINGS times) and accepts
 it when it lowers f_obj more than the best single proposal (or, without one, at all): ACCEPT_PROPOSAL to each proposer whose
 coordinate moves (content: its "moves", [[move, size], ...]), REJECT_PROPOSAL to the other proposers.
+When that move does not beat the best single proposal and the base proposed its turn then drive
+(control/best_move.base_drive), the supervisor tries the drive with the joints' least-squares move
+from where the drive leaves the effector (`_after_drive`), checked and accepted the same way.
 Parts the supervisor knows to be broken do not propose; a silently broken part's share is not
 executed by the robot, and the next round starts from the measured state (the closed loop).
 
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from momas.acl.message import ACLMessage
 from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
@@ -34,7 +38,8 @@ from momas.control.collision import CollisionChecker
 from momas.control.moves import BASE_AGENT, Footsteps
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import joint_index
+from momas.robot.model import RobotModel
+from momas.robot.state_key import BASE_LEN, base_of, joint_index
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
 # as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
@@ -67,22 +72,8 @@ class Composition:
 
     def __init__(self, kinematics: IncrementalKinematics, roster: tuple[str, ...], checker: CollisionChecker | None):
         self.kinematics = kinematics
-        model = kinematics.model
-        self._prismatic = model.prismatic_joints
-        # Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
-        # coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
-        # in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
-        # (a joint's), (positive move, negative move)).
-        self._coordinates: dict[str, tuple[tuple, ...]] = {
-            name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
-                    MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
-                    spec.lower, spec.upper, _JOINT_MOVES),)
-            for k, (name, spec) in enumerate(zip(roster, model.joints))}
-        self._coordinates[BASE_AGENT] = (
-            (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
-            (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
-        # agent -> its index in the state key
-        self._joint_index = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
+        self._prismatic = kinematics.model.prismatic_joints
+        self._coordinates, self._joint_index, self.where = _coordinate_table(kinematics.model, roster)
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
@@ -120,33 +111,61 @@ class Composition:
             if found is not None and found.f_obj_mm < bar_mm:
                 return found
             if found is not None and found.f_obj_mm < f_obj_mm:  # a shorter move would gain less still
-                return None
+                break
             step = {name: [(move, size * BACKTRACK) for move, size in parts] for name, parts in step.items()}
-        return None
+        return self._after_drive(key, target_mm, answers, coordinates, bar_mm)
+
+    def _after_drive(self, key: tuple[float, ...], target_mm: tuple[float, float, float], answers: dict[str, ACLMessage],
+                     coordinates: list, bar_mm: float) -> ComposedMove | None:
+        """The base's turn then drive (a proposal of two parts) with the joints' damped least-squares move
+        from where the drive leaves the effector, if the forward model shows f_obj below `bar_mm` after
+        both, else None. A base move turns the whole arm: the joints' columns after the turn are theirs
+        now turned by it about the vertical."""
+        proposal = answers.get(BASE_AGENT)
+        drive = proposal.content.get("moves") if proposal is not None else None
+        if not drive:
+            return None
+        (turn, angle), _ = drive
+        angle = angle if turn in _POSITIVE else -angle
+        c, s = math.cos(angle), math.sin(angle)
+        joints = [(coordinate, (c * x - s * y, s * x + c * y, z))
+                  for coordinate, (x, y, z) in coordinates if coordinate[0] != BASE_AGENT]
+        if not joints:
+            return None
+        x, y, theta = base_of(self.executed(key, {BASE_AGENT: drive}))
+        px, py, pz = self.kinematics.chain_pass(key, target_mm).effector_base_mm
+        ct, st = math.cos(theta), math.sin(theta)
+        error = (target_mm[0] - (x + ct * px - st * py), target_mm[1] - (y + st * px + ct * py), target_mm[2] - pz)
+        step = self._step(key, joints, error)
+        found = self._checked(key, {BASE_AGENT: [tuple(part) for part in drive], **step}, target_mm)
+        return found if found is not None and found.f_obj_mm < bar_mm else None
 
     def _step(self, key: tuple[float, ...], coordinates: list, error: tuple[float, float, float]) -> dict:
         """The damped least-squares moves {agent: [(move, size)]} with the current damping: the joints at
         a limit that the step would push beyond it left out, the whole scaled to the largest move per
         round, each joint then held within its limits."""
         while True:
-            kept, sizes, scale = [], [], 1.0
+            kept, scale = [], 1.0
             for pair, size in zip(coordinates, _damped_least_squares(
                     [column for _, column in coordinates], error, self.lambda2)):
                 coordinate = pair[0]
                 size *= coordinate[2]
-                if _blocked(key, coordinate, size):
-                    continue
-                kept.append(coordinate)
-                sizes.append(size)
+                index = coordinate[1]
+                if index is not None:  # a joint at a limit that the step would push beyond: left out
+                    value = key[index]
+                    if (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or \
+                            (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD):
+                        continue
+                kept.append((pair, size))
                 if abs(size) * scale > coordinate[3]:
                     scale = coordinate[3] / abs(size)
             if len(kept) == len(coordinates):
                 break
             if not kept:
                 return {}
-            coordinates = [pair for pair in coordinates if pair[0] in kept]
+            coordinates = [pair for pair, _ in kept]
         moves: dict[str, list[tuple[str, float]]] = {}
-        for (name, index, _, _, low, high, names), size in zip(kept, sizes):
+        for ((name, index, _, _, low, high, names), _), size in kept:
             size *= scale
             if index is not None:  # a joint: within its limits
                 value = key[index]
@@ -190,13 +209,26 @@ class Composition:
         return Footsteps(size, size, size, self._prismatic)
 
 
-def _blocked(key: tuple[float, ...], coordinate: tuple, size: float) -> bool:
-    """The coordinate is a joint at a limit, and `size` would take it beyond."""
-    index = coordinate[1]
-    if index is None:
-        return False
-    value = key[index]
-    return (size > 0 and value >= coordinate[5] - LIMIT_SLACK_RAD) or (size < 0 and value <= coordinate[4] + LIMIT_SLACK_RAD)
+@lru_cache(maxsize=16)
+def _coordinate_table(model: RobotModel, roster: tuple[str, ...]
+                      ) -> tuple[dict[str, tuple[tuple, ...]], dict[str, int], dict[str, slice]]:
+    """Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
+    coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
+    in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
+    (a joint's), (positive move, negative move)); per joint agent its index in the state key; per agent
+    where its coordinates are in a state key (`where`). Built once per robot and roster (shared, read-only)."""
+    coordinates: dict[str, tuple[tuple, ...]] = {
+        name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
+                MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
+                spec.lower, spec.upper, _JOINT_MOVES),)
+        for k, (name, spec) in enumerate(zip(roster, model.joints))}
+    coordinates[BASE_AGENT] = (
+        (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
+        (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
+    joints = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
+    where = {name: slice(index, index + 1) for name, index in joints.items()}
+    where[BASE_AGENT] = slice(0, BASE_LEN)
+    return coordinates, joints, where
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:

@@ -43,26 +43,19 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
 from momas.control.robot_backend import RobotBackend
 from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
+from momas.control.step_policy import sized
 from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
 from momas.control.trace_log import TraceLog
 from momas.control.virtual_robot import VirtualRobot
 from momas.errors import must_be
 from momas.robot.incremental import IncrementalKinematics
-from momas.robot.state_key import base_of, joint_of
 from momas.robot.workspace import reach_radius_mm, vertical_reach_mm
 
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 _PROPOSE = Performative.PROPOSE
 _IDLE, _AWAITING_TARGET, _AWAITING_PROPOSALS, _FINISHED = (
     RoundPhase.IDLE, RoundPhase.AWAITING_TARGET, RoundPhase.AWAITING_PROPOSALS, RoundPhase.FINISHED)
-
-
-def _part_of(key: tuple[float, ...], part: str) -> tuple[float, ...]:
-    """The coordinates of `part` (base: x, y, theta; jointk: q_k) in state `key`."""
-    if part == BASE_AGENT:
-        return base_of(key)
-    return (joint_of(key, int(part.removeprefix("joint")) - 1),)
 
 
 class Supervisor:
@@ -283,14 +276,19 @@ class Supervisor:
             if repeat or self._escape():
                 return out + self._next_round()
             return out + self._finish("stalled")
-        winner, move = best.sender, best.content["move"]
+        winner, move, parts = best.sender, best.content["move"], best.content.get("moves")
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (winner,), self.conversation_id,
-                          {"round": round_no, "move": move}, in_reply_to=call)]
+                          {"round": round_no, "move": move} if parts is None else {"round": round_no, "moves": parts},
+                          in_reply_to=call)]
         proposers.remove(winner)
         out.extend(self._rejections(proposers, round_no, call))
         before, f_before_mm = self.robot.key, self._f_obj_mm
-        # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
-        after = self.robot.execute(winner, move, self.policy.move_steps(best))
+        if parts is None:
+            # The move is executed with the steps the agent was sent (the task's, under the fixed policy).
+            after = self.robot.execute(winner, move, self.policy.move_steps(best))
+        else:  # a move of several parts (exact moves), in order
+            for part, size in parts:
+                after = self.robot.execute(winner, part, sized(size, self.task.model.prismatic_joints))
         if self._obstacles is not None:
             self._obstacles.after_move(best.content)
         if after == before:
@@ -320,12 +318,13 @@ class Supervisor:
                for name in proposers if name in moves]
         out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
         sized = self._composition.sized  # type: ignore[union-attr]
-        start = self.robot.key
+        start, predicted, coordinates = self.robot.key, composed.key, self._composition.where  # type: ignore[union-attr]
         for name, parts in moves.items():
             for move, size in parts:
                 after = self.robot.execute(name, move, sized(size))
             # Each part moves its own coordinates: composed.key has them as predicted.
-            if _part_of(after, name) == _part_of(start, name) != _part_of(composed.key, name):
+            where = coordinates[name]
+            if after[where] == start[where] != predicted[where]:
                 self._mark_failed(name, round_no)  # the state feedback shows that this part did not move
         if self.robot.key != start:
             self._record(round_no)
