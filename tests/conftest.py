@@ -106,11 +106,12 @@ def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     return subprocess.run([str(exe), *args], capture_output=True, text=True, check=check, timeout=300)
 
 
-def momas_in_process(*args: str) -> subprocess.CompletedProcess:
+def momas_in_process(*args: str, check: bool = False) -> subprocess.CompletedProcess:
     """`momas ARGS` through the command line's own entry point (momas.cli.main.main), in this
-    process: its exit code, stdout and stderr, as `momas` gives them. For what is checked before
-    any work (bad input: one line naming the option, exit 2), where a subprocess would only add its
-    start-up; the signal handlers and the logging the command sets are put back after it."""
+    process: its exit code, stdout and stderr, as `momas` gives them (check=True: an exit code not
+    0 raises, as in `momas`). For every command whose process is not what a test checks (no signal,
+    no kill, no SPADE agents): a subprocess would only add its start-up (about 2 s on a loaded
+    2-core machine); the signal handlers and the logging the command sets are put back after it."""
     import contextlib
     import io
     import logging
@@ -133,7 +134,10 @@ def momas_in_process(*args: str) -> subprocess.CompletedProcess:
         sys.unraisablehook = hook
         for name, level in levels.items():
             logging.getLogger(name).setLevel(level)
-    return subprocess.CompletedProcess(["momas", *args], code, out.getvalue(), err.getvalue())
+    done = subprocess.CompletedProcess(["momas", *args], code, out.getvalue(), err.getvalue())
+    if check:
+        done.check_returncode()
+    return done
 
 
 class AgentsProcess:

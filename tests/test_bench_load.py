@@ -5,14 +5,14 @@ import json
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.bench_load import find_max_concurrent
 
 
 @pytest.mark.spade
 @pytest.mark.slow
 def test_three_tasks_at_once_are_each_the_direct_result_and_their_round_times_are_reported():
-    proc = momas("bench", "--concurrent-tasks", "3", "--rounds", "12", "--json")
+    proc = momas_in_process("bench", "--concurrent-tasks", "3", "--rounds", "12", "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["tasks"] == 3 and data["identical_to_direct"] == 3 and data["identical"] is True
@@ -39,7 +39,7 @@ def test_the_search_for_the_most_concurrent_tasks_stops_at_its_budget():
     (("--find-max-concurrent", "--search-budget-s", "nan"), "--search-budget-s: must be a number in (0, 86400] s"),
 ])
 def test_bad_load_options_are_one_line_and_exit_2(args, field):
-    proc = momas("bench", *args)
+    proc = momas_in_process("bench", *args)
     assert proc.returncode == 2 and proc.stdout == "", proc.stderr
     line, = proc.stderr.strip().splitlines()
     assert line.startswith(f"momas bench: error: {field}"), line

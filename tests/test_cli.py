@@ -16,7 +16,7 @@ JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_deg", "base
 
 
 def run_json(*args):
-    proc = momas("run", *args, "--json")
+    proc = momas_in_process("run", *args, "--json")
     assert proc.stdout.count("\n") == 1, proc.stdout  # exactly one JSON object
     return proc.returncode, json.loads(proc.stdout)
 
@@ -111,8 +111,8 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(args, field, tmp_path)
 @pytest.mark.slow
 def test_joint_limits_depend_on_the_mode():
     # Joint 2 may start at 88 deg in normal mode but not in thesis-compatible mode (max 87).
-    assert momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-iterations", "0").returncode == 0
-    proc = momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--compat", "thesis")
+    assert momas_in_process("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-iterations", "0").returncode == 0
+    proc = momas_in_process("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--compat", "thesis")
     assert proc.returncode == 2 and "[-24, 87]" in proc.stderr
 
 
@@ -137,20 +137,20 @@ def test_trace_file(tmp_path, table1):
 
 def test_trace_is_not_left_half_written(tmp_path):
     target = tmp_path / "missing" / "t.tsv"
-    proc = momas("run", "--scenario", "1", "--trace", str(target))
+    proc = momas_in_process("run", "--scenario", "1", "--trace", str(target))
     assert proc.returncode == 2 and "--trace" in proc.stderr
     assert not target.parent.exists()
     assert list(tmp_path.iterdir()) == []
 
 
 def test_human_summary():
-    proc = momas("run", "--scenario", "1", "--compat", "thesis")
+    proc = momas_in_process("run", "--scenario", "1", "--compat", "thesis")
     assert proc.returncode == 0
     assert "reached after 75 iterations" in proc.stdout and "0.7374 mm" in proc.stdout
 
 
 def test_bench_json():
-    proc = momas("bench", "--json", "--repeats", "2")
+    proc = momas_in_process("bench", "--json", "--repeats", "2")
     assert proc.returncode == 0
     data = json.loads(proc.stdout)
     assert data["rounds"] == 810 and data["rounds_per_s"] > 0
@@ -174,6 +174,6 @@ def test_bench_json():
 
 
 def test_unreachable_summary_names_the_reachable_band():
-    proc = momas("run", "--target", "0,0,5000")
+    proc = momas_in_process("run", "--target", "0,0,5000")
     assert proc.returncode == 3
     assert "the target is at 5000 mm" in proc.stdout and "spans [" in proc.stdout

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.robot.catalog import load_robot
 from momas.robot.kinematics import effector_position
 from momas.robot.state import RobotState
@@ -16,7 +16,7 @@ from momas.robot.state import RobotState
 
 @pytest.fixture(scope="module")
 def comparison(table1) -> dict:
-    proc = momas("compare", "--compat", "thesis", "--json", "--repeats", "1")
+    proc = momas_in_process("compare", "--compat", "thesis", "--json", "--repeats", "1")
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
 
@@ -61,7 +61,7 @@ def test_classical_methods_respect_limits_and_locked_parts(comparison):
 
 def test_agents_rows_equal_momas_run(comparison):
     row = next(r for r in comparison["rows"] if r["method"] == "agents" and r["scenario"] == 2 and r["fault"] == "base")
-    data = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--fail-base", "--json").stdout)
+    data = json.loads(momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--fail-base", "--json").stdout)
     assert (row["iterations"], row["error_mm"], row["joints_deg"]) == (data["iterations"], data["error_mm"],
                                                                         data["joints_deg"])
 
@@ -84,7 +84,7 @@ def test_markdown_header_says_which_joints_are_in_mm(comparison):
 
 
 def test_bad_repeats():
-    proc = momas("compare", "--repeats", "0")
+    proc = momas_in_process("compare", "--repeats", "0")
     assert proc.returncode == 2 and "--repeats" in proc.stderr
 
 
@@ -107,7 +107,7 @@ def _planar_effector_mm(row: dict) -> np.ndarray:
 
 @pytest.mark.slow
 def test_compare_on_the_planar_robot_checked_by_its_closed_form(table1):
-    proc = momas("compare", "--robot", "planar3", "--scenarios", "1", "--faults", "none,base", "--repeats", "1",
+    proc = momas_in_process("compare", "--robot", "planar3", "--scenarios", "1", "--faults", "none,base", "--repeats", "1",
                  "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
@@ -127,11 +127,11 @@ def test_compare_on_the_planar_robot_checked_by_its_closed_form(table1):
             assert (row["base"]["x_mm"], row["base"]["y_mm"], row["base"]["theta"]) == (0.0, 0.0, 0.0)
     agents = next(r for r in data["rows"] if r["method"] == "agents" and r["fault"] == "none")
     # compare's agents take one fixed footstep triple (the thesis's): so does the run.
-    run = json.loads(momas("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--json").stdout)
+    run = json.loads(momas_in_process("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--json").stdout)
     assert (agents["iterations"], agents["error_mm"], agents["joints_deg"]) == (
         run["iterations"], run["error_mm"], run["joints_deg"])
 
 
 def test_compare_refuses_scenarios_that_do_not_fit_the_robot():
-    proc = momas("compare", "--robot", "planar3", "--faults", "none", "--repeats", "1")
+    proc = momas_in_process("compare", "--robot", "planar3", "--faults", "none", "--repeats", "1")
     assert proc.returncode == 2 and "--scenarios" in proc.stderr and "1, 2" in proc.stderr, proc.stderr

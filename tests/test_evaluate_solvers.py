@@ -131,7 +131,7 @@ def _check_report(report, robots, solvers):
 
 def test_a_tiny_run_of_one_robot_gives_the_table_the_json_and_the_figure(tmp_path):
     out = tmp_path / "solvers"
-    run = momas("evaluate", "solvers", "--n", "2", "--robots", "robuter-fixed", "--solvers", "momas halving,pink",
+    run = momas_in_process("evaluate", "solvers", "--n", "2", "--robots", "robuter-fixed", "--solvers", "momas halving,pink",
                 "--out", str(out), "--json")
     assert run.returncode == 0, run.stderr
     report = json.loads(run.stdout)
@@ -147,7 +147,7 @@ def test_a_tiny_run_of_one_robot_gives_the_table_the_json_and_the_figure(tmp_pat
 def test_every_robot_kind_and_every_solver_on_one_target(tmp_path):
     # One target: each robot kind through each solver (ikpy is slow); two targets: the tiny run above.
     robots = ["robuter", "robuter-fixed", "kuka_iiwa14-fixed", "synthetic:6"]
-    run = momas("evaluate", "solvers", "--n", "1", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
+    run = momas_in_process("evaluate", "solvers", "--n", "1", "--robots", ",".join(robots), "--solvers", TINY_SOLVERS, "--json")
     assert run.returncode == 0, run.stderr
     _check_report(json.loads(run.stdout), robots, TINY_SOLVERS.split(","))
 

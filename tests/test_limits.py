@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from web_helpers import client, web_app, web_client  # noqa: F401 (client: a fixture)
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
@@ -43,15 +43,15 @@ def padded(text: str, size: int) -> str:
 
 def test_scenario_file_from_a_device_is_read_up_to_the_limit_only(monkeypatch):
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "4096")
-    one_line_error(momas("run", "--scenario-file", "/dev/zero"), "--scenario-file", "4096", "MOMAS_MAX_FILE_BYTES")
+    one_line_error(momas_in_process("run", "--scenario-file", "/dev/zero"), "--scenario-file", "4096", "MOMAS_MAX_FILE_BYTES")
 
 
 def test_a_scenario_file_over_the_limit_exits_2(monkeypatch, tmp_path):
     path = tmp_path / "long.yaml"
     path.write_text(padded("scenario: 1\nmax_iterations: 0\n", 5000))
-    assert momas("run", "--scenario-file", str(path)).returncode == 0  # under the default limit
+    assert momas_in_process("run", "--scenario-file", str(path)).returncode == 0  # under the default limit
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "4096")
-    one_line_error(momas("run", "--scenario-file", str(path)), "--scenario-file", "4096")
+    one_line_error(momas_in_process("run", "--scenario-file", str(path)), "--scenario-file", "4096")
 
 
 @pytest.mark.parametrize("name", ["user_dh_prismatic.yaml", "user_arm.urdf"])
@@ -59,14 +59,14 @@ def test_robot_files_over_the_limit_exit_2(monkeypatch, tmp_path, name):
     path = tmp_path / name
     text = (ROBOTS / name).read_text()
     path.write_text(padded(text, len(text) + 5000))
-    assert momas("run", "--robot", str(path), "--target", "100,0,100", "--max-iterations", "0").returncode in (0, 3)
+    assert momas_in_process("run", "--robot", str(path), "--target", "100,0,100", "--max-iterations", "0").returncode in (0, 3)
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", str(len(text) + 100))
-    one_line_error(momas("run", "--robot", str(path), "--target", "100,0,100"), "--robot", str(len(text) + 100))
+    one_line_error(momas_in_process("run", "--robot", str(path), "--target", "100,0,100"), "--robot", str(len(text) + 100))
 
 
 def test_a_bad_file_limit_is_named(monkeypatch):
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "lots")
-    one_line_error(momas("run", "--scenario-file", "/dev/zero"), "MOMAS_MAX_FILE_BYTES")
+    one_line_error(momas_in_process("run", "--scenario-file", "/dev/zero"), "MOMAS_MAX_FILE_BYTES")
 
 
 def test_a_robot_with_more_joints_than_the_limit_exits_2(tmp_path):
@@ -75,17 +75,17 @@ def test_a_robot_with_more_joints_than_the_limit_exits_2(tmp_path):
     path = tmp_path / "long_arm.yaml"
     path.write_text(yaml.safe_dump({"name": "long_arm", "base": {"type": "fixed"},
                                     "units": {"length": "mm", "angle": "deg"}, "chain": rows}))
-    one_line_error(momas("run", "--robot", str(path), "--target", "100,0,0"), f"at most {DOCUMENTED_MAX_JOINTS}")
-    one_line_error(momas("run", "--robot", f"synthetic:{DOCUMENTED_MAX_JOINTS + 1}", "--target", "100,0,0"),
+    one_line_error(momas_in_process("run", "--robot", str(path), "--target", "100,0,0"), f"at most {DOCUMENTED_MAX_JOINTS}")
+    one_line_error(momas_in_process("run", "--robot", f"synthetic:{DOCUMENTED_MAX_JOINTS + 1}", "--target", "100,0,0"),
                    "--robot", str(DOCUMENTED_MAX_JOINTS))
 
 
 def test_the_schema_states_the_task_bounds():
-    properties = json.loads(momas("schema", "--json", check=True).stdout)["properties"]
+    properties = json.loads(momas_in_process("schema", "--json", check=True).stdout)["properties"]
     assert properties["obstacles"]["maxItems"] == DOCUMENTED_MAX_OBSTACLES
     joints = next(s for s in properties["joints_deg"]["anyOf"] if s.get("type") == "array")
     assert joints["maxItems"] == DOCUMENTED_MAX_JOINTS
-    table = momas("schema", check=True).stdout
+    table = momas_in_process("schema", check=True).stdout
     assert f"at most {DOCUMENTED_MAX_OBSTACLES} items" in table
 
 
@@ -204,7 +204,7 @@ def test_a_long_run_keeps_two_rows_and_streams_the_same_trace(tmp_path):
 
 def test_the_command_line_trace_is_written_as_the_rows_come(tmp_path):
     path = tmp_path / "t.tsv"
-    result = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--trace", str(path), "--json",
+    result = json.loads(momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--trace", str(path), "--json",
                               check=True).stdout)
     lines = path.read_text().splitlines()
     assert len(lines) == result["moves"] + 2 and lines[0].startswith("iteration\t")

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.api import TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import check_finite, result_json
@@ -20,7 +20,7 @@ from momas.result import check_finite, result_json
     (["--robot", "synthetic:٣", "--target", "500,0,900"], "--robot"),
 ])
 def test_refused_in_one_line_with_exit_2_and_no_non_finite_token(args, field):
-    proc = momas("run", *args, "--json")
+    proc = momas_in_process("run", *args, "--json")
     assert proc.returncode == 2 and proc.stdout == "", (proc.returncode, proc.stdout[:200])
     line, = proc.stderr.strip().splitlines()
     assert field in line and "Traceback" not in proc.stderr

@@ -4,7 +4,7 @@ import math
 from importlib import resources
 
 import pytest
-from conftest import momas
+from conftest import momas, momas_in_process
 from shapely.affinity import rotate, translate
 from shapely.geometry import Point, Polygon, box
 
@@ -128,6 +128,6 @@ def test_an_obstacle_beside_the_start_is_accepted():
 def test_momas_run_refuses_an_obstacle_on_the_start_in_one_line(tmp_path):
     scenario = tmp_path / "covered.yaml"
     scenario.write_text("scenario: 2\nobstacles:\n  - circle: {centre_mm: [100, 100], radius_mm: 200}\n")
-    proc = momas("run", "--scenario-file", str(scenario), "--trace", str(tmp_path / "t.tsv"))
+    proc = momas_in_process("run", "--scenario-file", str(scenario), "--trace", str(tmp_path / "t.tsv"))
     assert proc.returncode == 2 and proc.stdout == "" and not (tmp_path / "t.tsv").exists()
     assert proc.stderr.count("\n") == 1 and "obstacles[0]: covers the robot's start" in proc.stderr

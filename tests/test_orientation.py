@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.api import TaskRequest, result_json, run_task
 from momas.experiments.classical import solve_classical
 from momas.experiments.policy_study import orientation_request
@@ -58,7 +58,7 @@ def test_a_full_pose_is_reached():
 def test_orientation_error_is_in_the_json_only_with_an_orientation_target():
     plain = result_json(run_task(TaskRequest(scenario=1)))
     assert "orientation_error_deg" not in plain and "target_orientation_deg" not in plain
-    oriented = json.loads(momas("run", "--scenario", "3", "--steps", "8,100,8", "--step-policy", "fuzzy",
+    oriented = json.loads(momas_in_process("run", "--scenario", "3", "--steps", "8,100,8", "--step-policy", "fuzzy",
                                 "--tolerance", "0.01", "--target-orientation", "90,90,90", "--json", check=True).stdout)
     assert oriented["orientation_error_deg"] < 0.01 and oriented["target_orientation_deg"] == [90, 90, 90]
     assert oriented["orientation_weight_mm_per_deg"] == 5

@@ -14,7 +14,7 @@ from momas.robot.incremental import IncrementalKinematics
 from momas.robot.kinematics import effector_position, effector_poses
 from momas.robot.state import RobotState
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from factories import make_agents, make_task
 
 ROBOTS = Path(__file__).parent / "robots"
@@ -218,11 +218,11 @@ def test_prismatic_joint_moves_by_the_translation_step():
 
 @pytest.mark.slow
 def test_cli_robot_option_and_robots_command():
-    proc = momas("run", "--target", "-330,-630,1080", "--robot", "planar3", "--joints", "0,0,0,0", "--json")
+    proc = momas_in_process("run", "--target", "-330,-630,1080", "--robot", "planar3", "--joints", "0,0,0,0", "--json")
     assert proc.returncode == 2 and "--joints: expected 3 numbers" in proc.stderr
-    proc = momas("run", "--scenario", "1", "--robot", "nope.yaml")
+    proc = momas_in_process("run", "--scenario", "1", "--robot", "nope.yaml")
     assert proc.returncode == 2 and "--robot: no built-in robot or file named 'nope.yaml'" in proc.stderr
-    proc = momas("robots")
+    proc = momas_in_process("robots")
     assert proc.returncode == 0
     for name in BUILTIN_ROBOTS:
         assert f"{name}:" in proc.stdout

@@ -27,7 +27,7 @@ faults: {joints: [2], at_round: 5, silent: true}
 
 
 def run_json(*args):
-    proc = momas("run", *args, "--json")
+    proc = momas_in_process("run", *args, "--json")
     return proc.returncode, (json.loads(proc.stdout) if proc.returncode == 0 else proc.stderr)
 
 

@@ -63,20 +63,20 @@ def test_each_property_example_validates_against_the_schema(schema):
 
 def test_the_cli_options_keep_their_names_and_take_their_help_from_the_schema(schema):
     assert {name: p["x-cli-option"] for name, p in schema["properties"].items() if "x-cli-option" in p} == CLI_OPTIONS
-    words = " ".join(momas("run", "--help").stdout.split())
+    words = " ".join(momas_in_process("run", "--help").stdout.split())
     for name, option in CLI_OPTIONS.items():
         assert option in words
         assert " ".join(schema["properties"][name]["description"].split()) in words, name
 
 
 def test_momas_schema_json_is_what_the_web_api_serves(client):
-    proc = momas("schema", "--json")
+    proc = momas_in_process("schema", "--json")
     assert proc.returncode == 0
     assert json.loads(proc.stdout) == client.get("/api/schema/task").json()
 
 
 def test_momas_schema_prints_a_table_of_the_fields(schema):
-    proc = momas("schema")
+    proc = momas_in_process("schema")
     assert proc.returncode == 0
     lines = proc.stdout.splitlines()
     assert lines[0].split()[:2] == ["field", "(web"]
@@ -140,7 +140,7 @@ def test_a_bad_value_is_named_as_each_surface_calls_the_field(client, tmp_path, 
 def test_a_cross_field_error_of_a_file_names_its_key(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("scenario: 1\nfaults: {at_round: 5}\n")
-    proc = momas("run", "--scenario-file", str(path))
+    proc = momas_in_process("run", "--scenario-file", str(path))
     assert proc.returncode == 2 and f"{path}: faults.at_round: name the broken parts" in proc.stderr, proc.stderr
 
 

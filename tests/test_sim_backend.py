@@ -61,15 +61,15 @@ def test_fixed_base_arm_in_mujoco():
 def test_cli_backend_option():
     import json
 
-    from conftest import momas
+    from conftest import momas, momas_in_process
 
     # Fixed footsteps: one simulator move per accepted move (a composed round moves several parts).
-    proc = momas("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--robot-backend", "mujoco",
+    proc = momas_in_process("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--robot-backend", "mujoco",
                  "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["robot_backend"] == "mujoco" and data["simulator"]["moves_executed"] == data["moves"]
-    assert momas("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
+    assert momas_in_process("run", "--scenario", "1", "--robot-backend", "gazebo").returncode == 2
 
 
 @pytest.mark.slow

@@ -27,7 +27,7 @@ VARY_RUNS = 2 * 2 * 2  # fault cases x step policies x tolerances (one target, o
 @pytest.fixture(scope="module")
 def vary_sweep(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("vary") / "sweep"
-    proc = momas("sweep", "--out", str(out), *VARY, "--jobs", "2")
+    proc = momas_in_process("sweep", "--out", str(out), *VARY, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -47,7 +47,7 @@ def test_a_varied_row_equals_momas_run_with_the_same_fields(vary_sweep, policy, 
     row = next(r for r in read_csv(vary_sweep / "results.csv") if r["fault"] == "joints34"
                and r["step_policy"] == policy and float(r["tolerance_mm"]) == float(tolerance))
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", "2", "--steps", "5,5,5", "--fail-joints", "3,4", "--max-iterations", "300",
+    proc = momas_in_process("run", "--scenario", "2", "--steps", "5,5,5", "--fail-joints", "3,4", "--max-iterations", "300",
                  "--step-policy", policy, "--tolerance", tolerance, "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
     assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
@@ -58,7 +58,7 @@ def test_a_varied_row_equals_momas_run_with_the_same_fields(vary_sweep, policy, 
 
 def test_resume_into_the_same_folder_runs_nothing_again(vary_sweep):
     before = (vary_sweep / "results.csv").read_text()
-    proc = momas("sweep", "--out", str(vary_sweep), *VARY, "--jobs", "1")
+    proc = momas_in_process("sweep", "--out", str(vary_sweep), *VARY, "--jobs", "1")
     assert proc.returncode == 0 and f"{VARY_RUNS} already done, 0 run now" in proc.stdout, proc.stdout
     assert (vary_sweep / "results.csv").read_text() == before
 

@@ -4,12 +4,12 @@ import json
 
 import pytest
 
-from conftest import momas, read_published_trace
+from conftest import momas, momas_in_process, read_published_trace
 
 
 def test_annex_b_trace_is_reproduced(tmp_path, annex_b):
     trace = tmp_path / "t.tsv"
-    run = momas("run", "--scenario", "1", "--compat", "thesis", "--trace", str(trace), "--json", check=True)
+    run = momas_in_process("run", "--scenario", "1", "--compat", "thesis", "--trace", str(trace), "--json", check=True)
     result = json.loads(run.stdout)
     assert result["status"] == "reached"
     assert result["iterations"] == 75
@@ -31,14 +31,14 @@ def test_annex_b_trace_is_reproduced(tmp_path, annex_b):
 def test_published_iteration_counts_of_the_thesis_runs():
     # Scenario 2 with the retained steps runs 810 Contract-Net rounds in the original program,
     # the last one finding no improving move (docs/spec.md section 8; the benchmark figure).
-    result = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--json", check=True).stdout)
+    result = json.loads(momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--json", check=True).stdout)
     assert result["status"] == "stalled"
     assert result["iterations"] == 810
     assert result["rounds"] == result["moves"] + 1
 
 
 def test_normal_mode_differs_from_the_original_heading_unit():
-    thesis = json.loads(momas("run", "--scenario", "1", "--compat", "thesis", "--json", check=True).stdout)
-    normal = json.loads(momas("run", "--scenario", "1", "--json", check=True).stdout)
+    thesis = json.loads(momas_in_process("run", "--scenario", "1", "--compat", "thesis", "--json", check=True).stdout)
+    normal = json.loads(momas_in_process("run", "--scenario", "1", "--json", check=True).stdout)
     assert thesis["base"]["theta_unit"] == "thesis" and normal["base"]["theta_unit"] == "deg"
     assert normal["iterations"] != thesis["iterations"]

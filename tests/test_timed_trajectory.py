@@ -17,7 +17,7 @@ from momas.robot.catalog import load_robot
 from momas.robot.model import parse_robot
 from momas.robot.timed_trajectory import timed_trajectory, trajectory_json
 
-from conftest import momas
+from conftest import momas, momas_in_process
 
 REL = 1e-6  # limits respected within 1e-6 relative
 ABS = 1e-9
@@ -188,7 +188,7 @@ def test_run_writes_trajectory_and_bag_with_the_trace(tmp_path):
     from test_ros_bag import check_bag
 
     paths = {name: tmp_path / name for name in ("t.json", "bag", "s.jsonl", "t.tsv")}
-    done = momas("run", "--scenario", "2", "--max-iterations", "60", "--steps", "3,20,3", "--json",
+    done = momas_in_process("run", "--scenario", "2", "--max-iterations", "60", "--steps", "3,20,3", "--json",
                  "--timed-trajectory", str(paths["t.json"]), "--rosbag", str(paths["bag"]),
                  "--sniff", str(paths["s.jsonl"]), "--trace", str(paths["t.tsv"]))
     assert done.returncode == 0, done.stderr
@@ -213,7 +213,7 @@ def test_bad_outputs_are_one_line_and_write_nothing(tmp_path, options, message):
         "name": "nolimits", "units": {"length": "mm", "angle": "deg"}, "mount_mm": [0, 0, 500],
         "base": {"type": "differential_drive"}, "chain": [{"name": "j1", "alpha": 0, "a": 500, "d": 0, "limits": [-90, 90]}]}))
     before = sorted(tmp_path.iterdir())
-    done = momas("run", "--target", "300,0,500", "--trace", str(tmp_path / "t.tsv"),
+    done = momas_in_process("run", "--target", "300,0,500", "--trace", str(tmp_path / "t.tsv"),
                  *(o.format(tmp=tmp_path) for o in options))
     assert done.returncode == 2 and done.stdout == ""
     assert message.format(tmp=tmp_path) in done.stderr and len(done.stderr.strip().splitlines()) == 1

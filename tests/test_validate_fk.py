@@ -8,7 +8,7 @@ import pytest
 from momas.fk_check import validate_fk
 from momas.robot.catalog import BUILTIN_ROBOTS, load_robot
 
-from conftest import momas
+from conftest import momas, momas_in_process
 
 ROBOTS = Path(__file__).parent / "robots"
 TOLERANCE_MM = 0.001
@@ -30,7 +30,7 @@ def test_user_urdf_with_general_axes(against):
 
 @pytest.mark.slow
 def test_rtb_refuses_a_urdf_with_a_skew_axis():
-    proc = momas("validate-fk", "--against", "rtb", "--robot", str(ROBOTS / "user_arm.urdf"))
+    proc = momas_in_process("validate-fk", "--against", "rtb", "--robot", str(ROBOTS / "user_arm.urdf"))
     assert proc.returncode == 2 and "--against: rtb's URDF import handles joint axes along x, y or z only; " \
         "joint j2" in proc.stderr
 
@@ -54,12 +54,12 @@ def test_the_check_can_fail():
 
 @pytest.mark.slow
 def test_cli_json():
-    proc = momas("validate-fk", "--against", "rtb", "--robot", "planar3", "--samples", "50", "--json")
+    proc = momas_in_process("validate-fk", "--against", "rtb", "--robot", "planar3", "--samples", "50", "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert {"against": "rtb", "robot": "planar3", "samples": 50}.items() <= data.items()
     assert data["max_error_mm"] < TOLERANCE_MM and data["passed"] is True
-    proc = momas("validate-fk", "--against", "rtb", "--samples", "0")
+    proc = momas_in_process("validate-fk", "--against", "rtb", "--samples", "0")
     assert proc.returncode == 2 and "--samples" in proc.stderr
 
 
@@ -69,8 +69,8 @@ def test_exports_write_files_that_the_libraries_load(tmp_path):
     import pybullet
 
     urdf, mjcf = tmp_path / "r.urdf", tmp_path / "r.xml"
-    assert momas("export-urdf", "--robot", "kuka_iiwa14", "-o", str(urdf)).returncode == 0
-    assert momas("export-mjcf", "--robot", "kuka_iiwa14", "-o", str(mjcf)).returncode == 0
+    assert momas_in_process("export-urdf", "--robot", "kuka_iiwa14", "-o", str(urdf)).returncode == 0
+    assert momas_in_process("export-mjcf", "--robot", "kuka_iiwa14", "-o", str(mjcf)).returncode == 0
     sim = mujoco.MjModel.from_xml_path(str(mjcf))
     assert sim.njnt == 3 + 7 and sim.nu == 10
     client = pybullet.connect(pybullet.DIRECT)
@@ -81,5 +81,5 @@ def test_exports_write_files_that_the_libraries_load(tmp_path):
         assert names[:3] == ["base_x", "base_y", "base_yaw"] and "joint_a7" in names
     finally:
         pybullet.disconnect(client)
-    proc = momas("export-urdf", "-o", str(tmp_path / "missing" / "r.urdf"))
+    proc = momas_in_process("export-urdf", "-o", str(tmp_path / "missing" / "r.urdf"))
     assert proc.returncode == 2 and "--output" in proc.stderr

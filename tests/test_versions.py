@@ -5,7 +5,7 @@ import platform
 
 import numpy
 import pytest
-from conftest import momas
+from conftest import momas, momas_in_process
 
 from momas import __version__
 from momas.versions import software_versions, xmpp_server_version
@@ -14,7 +14,7 @@ from momas.versions import software_versions, xmpp_server_version
 def test_bench_json_records_momas_python_numpy_and_spade():
     import spade
 
-    proc = momas("bench", "--json", "--repeats", "1")
+    proc = momas_in_process("bench", "--json", "--repeats", "1")
     assert proc.returncode == 0, proc.stderr
     versions = json.loads(proc.stdout)["versions"]
     assert {k: versions[k] for k in ("momas", "python", "numpy", "spade")} == {

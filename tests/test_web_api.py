@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 
@@ -40,7 +40,7 @@ def test_trace_download_equals_the_command_line_trace(client, tmp_path):
     response = client.get(f"/api/tasks/{status['id']}/trace.tsv")
     assert response.status_code == 200 and response.headers["content-type"].startswith("text/tab-separated-values")
     path = tmp_path / "cli.tsv"
-    proc = momas("run", "--scenario", "1", "--compat", "thesis", "--trace", str(path))  # the real command line
+    proc = momas_in_process("run", "--scenario", "1", "--compat", "thesis", "--trace", str(path))  # the real command line
     assert proc.returncode == 0, proc.stderr
     assert response.text == path.read_text()
 
@@ -177,9 +177,9 @@ def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
     assert exposure_warning("127.0.0.1") is None and exposure_warning("::1") is None
     assert exposure_warning("localhost") is None and exposure_warning("127.0.0.2") is None
     assert "warning" in exposure_warning("0.0.0.0") and "warning" in exposure_warning("my-host.example")
-    proc = momas("serve", "--port", "70000", "--data", str(tmp_path))
+    proc = momas_in_process("serve", "--port", "70000", "--data", str(tmp_path))
     assert proc.returncode == 2 and proc.stderr.strip() == "momas serve: error: --port: must be in 1..65535, got 70000"
-    proc = momas("serve", "--max-tasks", "0", "--data", str(tmp_path))
+    proc = momas_in_process("serve", "--max-tasks", "0", "--data", str(tmp_path))
     assert proc.returncode == 2 and "--max-tasks: must be an integer >= 1" in proc.stderr
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.cli.main import build_parser
 from momas.limits import MAX_WEB_ROUNDS
 from web_helpers import wait_for, web_app, web_client
@@ -97,7 +97,7 @@ def test_a_sweep_cancels_and_is_listed_after_a_restart(tmp_path):
 
 @pytest.mark.parametrize("steps", ["0,5", "1,2,3,4,5,6", "5,2000"])
 def test_steps_are_refused_with_the_command_lines_own_line(tmp_path, steps):
-    proc = momas("sweep", "--steps-set", steps, "--out", str(tmp_path / "cli"))
+    proc = momas_in_process("sweep", "--steps-set", steps, "--out", str(tmp_path / "cli"))
     assert proc.returncode == 2
     cli_line = proc.stderr.strip().splitlines()[-1].removeprefix("momas sweep: error: ").removeprefix("--steps-set: ")
     with web_client(web_app(tmp_path / "data")) as client:
