@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 
 @pytest.mark.slow

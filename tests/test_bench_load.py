@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.bench_load import find_max_concurrent
 
 

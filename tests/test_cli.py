@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 from momas.acl.message import Performative
 from momas.api import run_task

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.robot.catalog import load_robot
 from momas.robot.kinematics import effector_position
 from momas.robot.state import RobotState

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -40,7 +40,7 @@ def no_temp_files(folder: Path) -> bool:
 
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_an_output_path_that_is_a_folder_is_one_line(option, tmp_path):
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(tmp_path))
+    proc = momas_in_process("run", "--scenario", "1", "--max-iterations", "3", option, str(tmp_path))
     assert "folder" in assert_one_line_error(proc, option)
     assert list(tmp_path.iterdir()) == []
 
@@ -48,7 +48,7 @@ def test_an_output_path_that_is_a_folder_is_one_line(option, tmp_path):
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_an_output_path_in_an_unwritable_folder_is_one_line(option, tmp_path):
     # /proc refuses new files even to root (a chmod-ed folder would not stop root).
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, "/proc/momas-test.out")
+    proc = momas_in_process("run", "--scenario", "1", "--max-iterations", "3", option, "/proc/momas-test.out")
     assert_one_line_error(proc, option)
 
 
@@ -58,7 +58,7 @@ def test_an_output_path_that_is_not_a_regular_file_is_refused(option, tmp_path):
     # of the test's own stands for the device: code that renamed over it breaks nothing outside.
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(fifo))
+    proc = momas_in_process("run", "--scenario", "1", "--max-iterations", "3", option, str(fifo))
     assert "not a regular file" in assert_one_line_error(proc, option)
     assert fifo.is_fifo()
 
@@ -83,31 +83,31 @@ def test_a_full_disk_is_one_line_and_leaves_nothing(option, tmp_path):
 
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_an_empty_output_path_is_refused(option):
-    assert "empty" in assert_one_line_error(momas("run", "--scenario", "1", option, ""), option)
+    assert "empty" in assert_one_line_error(momas_in_process("run", "--scenario", "1", option, ""), option)
 
 
 def test_a_scenario_file_not_in_utf8_is_one_line(tmp_path):
     path = tmp_path / "s.yaml"
     path.write_bytes(b"target_mm: [100, 0, 900]\n# caf\xe9\n")
-    assert "UTF-8" in assert_one_line_error(momas("run", "--scenario-file", str(path)), "--scenario-file")
+    assert "UTF-8" in assert_one_line_error(momas_in_process("run", "--scenario-file", str(path)), "--scenario-file")
 
 
 def test_a_robot_file_not_in_utf8_is_one_line(tmp_path):
     path = tmp_path / "r.yaml"
     path.write_bytes(b"name: caf\xe9\n")
-    assert "UTF-8" in assert_one_line_error(momas("run", "--scenario", "1", "--robot", str(path)), "--robot")
+    assert "UTF-8" in assert_one_line_error(momas_in_process("run", "--scenario", "1", "--robot", str(path)), "--robot")
 
 
 def test_a_urdf_whose_joints_form_a_cycle_is_one_line(tmp_path):
     path = tmp_path / "cycle.urdf"
     path.write_text(CYCLIC_URDF)
-    assert "loop" in assert_one_line_error(momas("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
+    assert "loop" in assert_one_line_error(momas_in_process("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
 
 
 def test_a_malformed_urdf_is_one_line(tmp_path):
     path = tmp_path / "bad.urdf"
     path.write_text('<robot name="x"><link')
-    assert "XML" in assert_one_line_error(momas("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
+    assert "XML" in assert_one_line_error(momas_in_process("run", "--target", "100,0,100", "--robot", str(path)), "urdf")
 
 
 def test_a_reader_closing_stdout_ends_the_run_quietly():
@@ -240,5 +240,5 @@ def test_a_run_killed_outright_leaves_a_temporary_file_the_next_start_removes(tm
     proc.communicate(timeout=60)
     stale = [p for p in tmp_path.iterdir() if p.name.startswith(".s.jsonl.")]
     assert len(stale) == 1 and not sniff.exists()  # SIGKILL: nothing can clean up
-    assert momas("run", "--scenario", "1", "--max-iterations", "3", "--sniff", str(sniff)).returncode == 0
+    assert momas_in_process("run", "--scenario", "1", "--max-iterations", "3", "--sniff", str(sniff)).returncode == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == [other.name, "s.jsonl"]

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from web_helpers import client, web_app, web_client  # noqa: F401 (client: a fixture)
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.

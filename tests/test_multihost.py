@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, momas
+from conftest import ROOT, momas_in_process
 
 pytestmark = [pytest.mark.slow, pytest.mark.xmpp, pytest.mark.spade]
 RIG = ROOT / "scripts" / "multihost"
@@ -67,7 +67,7 @@ def test_the_tasks_across_hosts_give_the_direct_result(demo):
                        ("circle", ["--scenario", "1", "--trajectory", "circle", "--trajectory-params",
                                    "radius=150", "speed=6", "rounds=25"])]:
         spade = json.loads((out / f"task_{name}.json").read_text())
-        direct = json.loads(momas("run", *task, "--json", check=True).stdout)
+        direct = json.loads(momas_in_process("run", *task, "--json", check=True).stdout)
         assert spade["runtime"] == "spade" and without_runtime(spade) == without_runtime(direct)
         assert report["tasks"][name]["equal_to_direct"] is True
     assert report["placement"]["agents-a"] == ["joint1", "joint2", "joint3"]

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.api import TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import check_finite, result_json

@@ -4,7 +4,7 @@ import math
 from importlib import resources
 
 import pytest
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from shapely.affinity import rotate, translate
 from shapely.geometry import Point, Polygon, box
 

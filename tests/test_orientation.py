@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.api import TaskRequest, result_json, run_task
 from momas.experiments.classical import solve_classical
 from momas.experiments.policy_study import orientation_request

@@ -194,7 +194,7 @@ def test_agents_log_in_again_when_the_server_is_back(server):
         remote = momas("run", *task, "--runtime", "spade", *server.args, "--deadline-ms", "20000",
                        "--remote-agents", ",".join(CONTRACTORS))
         assert remote.returncode == 0, remote.stderr
-        a, b = json.loads(remote.stdout), json.loads(momas("run", *task, check=True).stdout)
+        a, b = json.loads(remote.stdout), json.loads(momas_in_process("run", *task, check=True).stdout)
         assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct") and a == b
         wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "the run's supervisor session closed")
     finally:

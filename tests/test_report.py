@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.experiments.fault_cases import FAULTS
 from sweep_helpers import SMALL_SWEEP, read_csv
 
@@ -21,8 +21,8 @@ POLICIES = ("fixed", "halving", "fuzzy", "adaptive")
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("report") / "sweep"
-    assert momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2").returncode == 0
-    proc = momas("report", str(out), "--repeats", "1")
+    assert momas_in_process("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2").returncode == 0
+    proc = momas_in_process("report", str(out), "--repeats", "1")
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -101,14 +101,14 @@ def test_side_by_side_thesis_column_equals_momas_run(report_dir):
     row = next(r for r in rows if r["scenario"] == "1" and r["fault"] == "no fault")
     # The table compares the modes in the same fixed footsteps (a sweep's runs take them unless told).
     for compat, prefix in ((("--compat", "thesis"), "thesis"), (("--step-policy", "fixed"), "normal")):
-        data = json.loads(momas("run", "--scenario", "1", "--steps", steps, *compat, "--json").stdout)
+        data = json.loads(momas_in_process("run", "--scenario", "1", "--steps", steps, *compat, "--json").stdout)
         assert int(row[next(c for c in row if c.startswith(f"{prefix}: iterations"))]) == data["iterations"]
         assert float(row[f"{prefix}: error (mm)"]) == pytest.approx(data["error_mm"], abs=5e-5)
 
 
 @pytest.mark.slow
 def test_report_of_a_missing_sweep_is_an_error(tmp_path):
-    proc = momas("report", str(tmp_path))
+    proc = momas_in_process("report", str(tmp_path))
     assert proc.returncode == 2 and "results.csv" in proc.stderr and not (tmp_path / "report.html").exists()
 
 
@@ -124,7 +124,7 @@ def test_tracking_section_embeds_its_figures_and_table(report_dir, tmp_path):
     assert [(r["trajectory"], r["step policy"]) for r in rows] == [(k, p) for k in TRAJECTORIES for p in POLICIES]
     assert "<td>circle</td><td>fuzzy</td>" in section
     # The same study as `momas evaluate tracking` (RMS and max to the table's 2 decimals).
-    proc = momas("evaluate", "tracking", "--out", str(tmp_path), "--json")
+    proc = momas_in_process("evaluate", "tracking", "--out", str(tmp_path), "--json")
     study = json.loads(proc.stdout)
     for r in rows:
         stats = study[r["trajectory"]][r["step policy"]]
@@ -137,7 +137,7 @@ def test_step_policy_table_is_the_study_of_momas_evaluate_policies(report_dir):
     import json
 
     rows = read_csv(report_dir / "tables" / "step_policies.csv")
-    study = json.loads(momas("evaluate", "policies", "--json", check=True).stdout)
+    study = json.loads(momas_in_process("evaluate", "policies", "--json", check=True).stdout)
     assert [(r["scenario"], r["fault"]) for r in rows] == [(str(s["scenario"]), FAULTS[s["fault"]].title) for s in study]
     assert len(rows) == 15  # 5 scenarios x 3 fault cases
     for r, s in zip(rows, study):

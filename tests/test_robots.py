@@ -14,7 +14,7 @@ from momas.robot.incremental import IncrementalKinematics
 from momas.robot.kinematics import effector_position, effector_poses
 from momas.robot.state import RobotState
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from factories import make_agents, make_task
 
 ROBOTS = Path(__file__).parent / "robots"

@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.api import TaskRequest, result_json, run_task
 from momas.scenario_files import load_scenario_file
 

@@ -9,7 +9,7 @@ from importlib import resources
 import pytest
 from jsonschema import Draft202012Validator
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.api import resolve
 from momas.errors import InvalidInput
 from momas.scenario_files import load_scenario_file

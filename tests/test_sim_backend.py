@@ -61,7 +61,7 @@ def test_fixed_base_arm_in_mujoco():
 def test_cli_backend_option():
     import json
 
-    from conftest import momas, momas_in_process
+    from conftest import momas_in_process
 
     # Fixed footsteps: one simulator move per accepted move (a composed round moves several parts).
     proc = momas_in_process("run", "--scenario", "1", "--robot", "planar3", "--step-policy", "fixed", "--robot-backend", "mujoco",

@@ -5,7 +5,7 @@ from importlib import resources
 
 import pytest
 
-from conftest import momas
+from conftest import momas, momas_in_process
 from momas.api import TaskRequest, build_agents, resolve, result_json, run_task
 from momas.experiments.fault_cases import FAULT_CASES
 from momas.runtime.options import RuntimeOptions
@@ -61,7 +61,7 @@ def test_bad_runtime_options_exit_2(tmp_path):
                         (["--xmpp", "localhost:5222"], "--xmpp"),
                         (["--runtime", "spade", "--remote-agents", "joint1"], "--remote-agents")]:
         sniff = tmp_path / "s.jsonl"
-        proc = momas("run", "--scenario", "1", *args, "--sniff", str(sniff))
+        proc = momas_in_process("run", "--scenario", "1", *args, "--sniff", str(sniff))
         assert proc.returncode == 2, (args, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and field in lines[0], proc.stderr
@@ -101,13 +101,13 @@ def test_sniffer_with_both_runtimes(tmp_path):
                        json.dumps(r["content"], sort_keys=True)) for r in rows)
 
     assert per_round(records["spade"]) == per_round(records["direct"])
-    view = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "2-3")
+    view = momas_in_process("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "2-3")
     assert view.returncode == 0, view.stderr
     text = view.stdout
     assert "--- round 2" in text and "--- round 3" in text and "round 4" not in text and "round 1 " not in text
     assert text.count("PROPOSE") + text.count("REFUSE") == 14 and text.count("ACCEPT-PROPOSAL") == 2
     assert text.splitlines()[0].split()[:2] == ["supervisor", "joint1"]
-    bad = momas("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "3-2")
+    bad = momas_in_process("sniff", str(tmp_path / "spade.jsonl"), "--rounds", "3-2")
     assert bad.returncode == 2 and "--rounds" in bad.stderr
 
 

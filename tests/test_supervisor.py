@@ -3,7 +3,7 @@ agents that do not answer or are not on the roster, faults it is told of or dete
 asked from outside the round loop (Supervisor.request_stop); faults during a run (--fault-at) and
 silent faults (--silent-fault) it detects. The contractors' side: test_agents.py."""
 
-from conftest import momas, momas_in_process, run_acting_at_round
+from conftest import momas_in_process, run_acting_at_round
 from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, result_json, run_task
 from momas.runtime.direct import run_direct

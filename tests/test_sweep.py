@@ -71,7 +71,7 @@ def _assert_row_equals_momas_run(sweep: Path, scenario: str, fault: str, steps: 
                if r["scenario"] == scenario and r["fault"] == fault
                and (r["joint_step"], r["base_translation_step"], r["base_rotation_step"]) == cells)
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", scenario, *options, "--steps", ",".join(steps), *FAULT_OPTIONS[fault],
+    proc = momas_in_process("run", "--scenario", scenario, *options, "--steps", ",".join(steps), *FAULT_OPTIONS[fault],
                  "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
     assert row["status"] == data["status"] and row["robot"] == data["robot"]
@@ -103,7 +103,7 @@ def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_pa
 
 
 def test_a_different_mode_in_the_same_folder_is_refused(small_sweep):
-    proc = momas("sweep", "--out", str(small_sweep), "--steps-set", "1,5", "--scenarios", "1,4", "--no-progress")
+    proc = momas_in_process("sweep", "--out", str(small_sweep), "--steps-set", "1,5", "--scenarios", "1,4", "--no-progress")
     assert proc.returncode == 2 and "--out" in proc.stderr and "compat" in proc.stderr
 
 
@@ -235,7 +235,7 @@ def test_random_targets_with_classical_baselines(tmp_path):
     from momas.robot.state import RobotState
 
     out = tmp_path / "random"
-    proc = momas("sweep", "--out", str(out), "--random-targets", "3", "--seed", "11", "--base-radius", "2000",
+    proc = momas_in_process("sweep", "--out", str(out), "--random-targets", "3", "--seed", "11", "--base-radius", "2000",
                  "--steps-set", "5", "--faults", "none", "--no-progress")
     assert proc.returncode == 0, proc.stderr
     rows = read_csv(out / "results.csv")
@@ -277,7 +277,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(args, field, tmp_pat
 
 
 def test_progress_bar_on_stderr(tmp_path):
-    proc = momas("sweep", "--out", str(tmp_path / "bar"), "--scenarios", "1", "--steps-set", "10", "--faults", "none,base",
+    proc = momas_in_process("sweep", "--out", str(tmp_path / "bar"), "--scenarios", "1", "--steps-set", "10", "--faults", "none,base",
                  "--jobs", "1")
     assert proc.returncode == 0
     assert "sweep" in proc.stderr and "2/2" in proc.stderr and "run" in proc.stderr
@@ -309,9 +309,9 @@ def test_planar_rows_equal_momas_run_on_the_same_robot(planar_sweep, scenario, f
 
 
 def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):
-    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP[2:])  # the same sweep on the default robot
+    proc = momas_in_process("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP[2:])  # the same sweep on the default robot
     assert proc.returncode == 2 and "--out" in proc.stderr and "robot='planar3'" in proc.stderr, proc.stderr
-    proc = momas("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP)
+    proc = momas_in_process("sweep", "--out", str(planar_sweep), *PLANAR_SWEEP)
     assert proc.returncode == 0 and "32 already done, 0 run now" in proc.stdout
 
 
@@ -321,7 +321,7 @@ def test_a_different_robot_in_the_same_folder_is_refused(planar_sweep):
 ])
 def test_cases_that_do_not_apply_to_the_robot_are_refused(args, field, fitting, tmp_path):
     out = tmp_path / "never"
-    proc = momas("sweep", "--out", str(out), "--robot", "planar3", "--no-progress", *args)
+    proc = momas_in_process("sweep", "--out", str(out), "--robot", "planar3", "--no-progress", *args)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and fitting in lines[0], proc.stderr

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.experiments.sweep import SweepSettings, plan_sweep
 from momas.experiments.vary import check_vary
 from momas.limits import MAX_SWEEP_RUNS

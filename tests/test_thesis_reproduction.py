@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import momas, momas_in_process, read_published_trace
+from conftest import momas_in_process, read_published_trace
 
 
 def test_annex_b_trace_is_reproduced(tmp_path, annex_b):

@@ -17,7 +17,7 @@ from momas.robot.catalog import load_robot
 from momas.robot.model import parse_robot
 from momas.robot.timed_trajectory import timed_trajectory, trajectory_json
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 REL = 1e-6  # limits respected within 1e-6 relative
 ABS = 1e-9

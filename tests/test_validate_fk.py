@@ -8,7 +8,7 @@ import pytest
 from momas.fk_check import validate_fk
 from momas.robot.catalog import BUILTIN_ROBOTS, load_robot
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 ROBOTS = Path(__file__).parent / "robots"
 TOLERANCE_MM = 0.001

@@ -5,7 +5,7 @@ import platform
 
 import numpy
 import pytest
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 
 from momas import __version__
 from momas.versions import software_versions, xmpp_server_version

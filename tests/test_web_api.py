@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 
@@ -171,7 +171,6 @@ def test_running_task_has_no_trace_yet(client):
 
 @pytest.mark.slow
 def test_serve_warns_off_loopback_and_checks_its_options(tmp_path):
-    from conftest import momas
     from momas.cli.serve_cmd import exposure_warning
 
     assert exposure_warning("127.0.0.1") is None and exposure_warning("::1") is None

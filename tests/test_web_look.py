@@ -14,7 +14,7 @@ from urllib.parse import urlsplit
 
 import pytest
 
-from conftest import momas
+from conftest import momas_in_process
 from test_web_e2e import ARTIFACTS, browser, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
 from web_helpers import expect, momas_serve, wait_for
 
@@ -202,7 +202,7 @@ def normalised(text: str) -> list[str]:
 def test_the_sniffer_filters_saves_as_momas_run_sniff_and_loads_a_file(browser, server, tmp_path):  # noqa: F811
     rounds = 30
     cli_file = tmp_path / "cli.jsonl"
-    proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-iterations", str(rounds), "--sniff", str(cli_file))
+    proc = momas_in_process("run", "--scenario", "1", "--compat", "thesis", "--max-iterations", str(rounds), "--sniff", str(cli_file))
     assert proc.returncode == 0, proc.stderr
     cli = cli_file.read_text()
     records = [json.loads(line) for line in cli.splitlines()]
@@ -264,7 +264,7 @@ def test_the_form_refuses_clearly(browser, server):  # noqa: F811
         page.fill(f"input[name={name}]", value)
     start_and_select(page)
     expect(page.locator("#sel-state")).to_have_text("unreachable", timeout=30_000)
-    proc = momas("run", "--target", "800,0,5000")
+    proc = momas_in_process("run", "--target", "800,0,5000")
     assert proc.returncode == 3
     (reach,) = [line.strip().removeprefix("reach").strip() for line in proc.stdout.splitlines() if line.strip().startswith("reach")]
     expect(page.locator("#sel-message")).to_have_text(f"target (800, 0, 5000) mm is out of reach: {reach}")

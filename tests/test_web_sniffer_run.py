@@ -4,7 +4,7 @@ inside the window near its bottom."""
 
 from __future__ import annotations
 
-from conftest import momas
+from conftest import momas_in_process
 from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
 from test_web_look import normalised
 from web_helpers import expect
@@ -33,7 +33,7 @@ def show_five_rounds(page) -> None:
 
 def test_the_whole_run_is_saved_as_momas_run_sniff_writes_it(page, tmp_path, monkeypatch):  # noqa: F811 (the fixture)
     cli_file = tmp_path / "cli.jsonl"
-    proc = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", str(ROUNDS), "--sniff", str(cli_file))
+    proc = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", str(ROUNDS), "--sniff", str(cli_file))
     assert proc.returncode == 0, proc.stderr
     task_id = start_thesis_scenario2(page)
     expect(page.locator("#sn-save-run")).to_have_attribute("aria-disabled", "false")
@@ -45,7 +45,7 @@ def test_the_whole_run_is_saved_as_momas_run_sniff_writes_it(page, tmp_path, mon
     saved_file = tmp_path / "saved.jsonl"
     saved_file.write_text(whole)
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", str(64 << 20))  # a file of 120 rounds is over the default 256 KiB
-    shown = momas("sniff", str(saved_file))  # the command line reads it
+    shown = momas_in_process("sniff", str(saved_file))  # the command line reads it
     assert shown.returncode == 0 and f"--- round {ROUNDS} " in shown.stdout
 
 

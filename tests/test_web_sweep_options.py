@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas, momas_in_process
+from conftest import momas_in_process
 from momas.cli.main import build_parser
 from momas.limits import MAX_WEB_ROUNDS
 from web_helpers import wait_for, web_app, web_client

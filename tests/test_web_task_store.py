@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from conftest import momas
+from conftest import momas_in_process
 from web_helpers import wait_done, web_app, web_client
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
@@ -43,7 +43,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
             again = client.get(path)
             assert again.status_code == 200 and again.content == response.content, path
         status = client.get(f"/api/tasks/{task_id}").json()
-        cli = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", "60", "--json")
+        cli = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", "60", "--json")
         assert json.dumps(status["result"]) == cli.stdout.strip()  # byte for byte
         for name in ("error", "joints", "base", "path3d"):
             png = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
@@ -76,5 +76,5 @@ def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
 
 @pytest.mark.parametrize("value", ["0", "-1"])
 def test_keep_tasks_must_be_positive(value):
-    proc = momas("serve", "--keep-tasks", value)
+    proc = momas_in_process("serve", "--keep-tasks", value)
     assert proc.returncode == 2 and "--keep-tasks: must be an integer >= 1" in proc.stderr
