@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import AgentsProcess, momas
+from conftest import AgentsProcess, momas, momas_in_process
 from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.control.moves import SUPERVISOR
@@ -66,7 +66,7 @@ def remote_options(xmpp, deadline_ms=20_000, remote=CONTRACTORS):
 def run_direct_and_remote(xmpp, task, remote, folder):
     """`momas run` of `task` on the direct runtime and on spade with `remote` in other processes:
     both JSON results (without "runtime") and the two trace files' text."""
-    direct = momas("run", *task, "--json", "--trace", str(folder / "direct.tsv"), check=True)
+    direct = momas_in_process("run", *task, "--json", "--trace", str(folder / "direct.tsv"), check=True)
     spade = momas("run", *task, "--json", "--trace", str(folder / "spade.tsv"), "--runtime", "spade",
                   "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--deadline-ms", "20000",
                   "--remote-agents", ",".join(remote))
@@ -77,6 +77,7 @@ def run_direct_and_remote(xmpp, task, remote, folder):
 
 
 def agent_list(xmpp):
+    # A subprocess: it is called from an observer too, on SPADE's loop, where the command cannot run in process.
     proc = momas("agents", "--list", "--json", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"])
     assert proc.returncode == 0, proc.stderr
     return {row["agent"]: row for row in json.loads(proc.stdout)["agents"]}
@@ -187,7 +188,7 @@ def test_the_perception_agent_feeds_a_base_agent_in_another_process(xmpp, agents
 
 
 def test_a_contractor_already_served_elsewhere_is_refused(xmpp, agents):
-    proc = momas("agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--agents", "joint6,base")
+    proc = momas_in_process("agents", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"], "--agents", "joint6,base")
     assert proc.returncode == 2 and proc.stdout == ""
     line, = proc.stderr.strip().splitlines()
     assert f"joint6 is already served (pid {agents[1].pid}" in line and f"base is already served (pid {agents[2].pid}" in line
@@ -227,7 +228,7 @@ def test_the_blocked_path_with_a_perception_agent_in_another_process(xmpp, agent
 def test_remote_agents_that_the_task_does_not_have_are_one_line_and_exit_2(xmpp, system_agents):
     for task, bad in [(["--scenario", "1", "--trajectory", "line"], "perception"),
                       (["--scenario-file", BLOCKED_PATH], "target-localisation")]:
-        proc = momas("run", *task, "--runtime", "spade", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
+        proc = momas_in_process("run", *task, "--runtime", "spade", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"],
                      "--remote-agents", f"joint1,{bad}")
         assert proc.returncode == 2 and proc.stdout == ""
         line, = proc.stderr.strip().splitlines()

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas
+from conftest import ROOT, AgentsProcess, momas, momas_in_process
 from momas.runtime.spade.xmpp_server import free_port, port_open
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
@@ -40,7 +40,7 @@ def test_ejabberd_serves_the_agents_of_other_processes_with_the_direct_result(ej
     agents = AgentsProcess(ejabberd, CONTRACTORS)
     try:
         task = ["--scenario", "2", "--compat", "thesis", "--max-iterations", "120"]
-        direct = momas("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
+        direct = momas_in_process("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
         spade = momas("run", *task, "--json", "--trace", str(tmp_path / "spade.tsv"), "--runtime", "spade",
                       "--xmpp", ejabberd["xmpp"], "--deployment", ejabberd["deployment"],
                       "--remote-agents", ",".join(CONTRACTORS))

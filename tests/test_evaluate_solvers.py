@@ -76,7 +76,8 @@ def test_ik_lm_s_answer_reaches_the_target_by_rtb_s_own_fkine():
     assert study.verify(problem, key).reached(study.GOAL_MM)
 
 
-@pytest.mark.parametrize("name", ["momas halving", *EXTERNAL_SOLVERS])
+@pytest.mark.parametrize("name", ["momas halving", *(pytest.param(name, marks=pytest.mark.slow) if name == "ikpy" else name
+                                                    for name in EXTERNAL_SOLVERS)])  # ikpy: seconds a robot
 def test_a_solver_told_of_the_locked_joints_moves_none_of_them(name):
     broken = frozenset({2, 3})
     for robot in ("robuter", "kuka_iiwa14-fixed"):
@@ -129,6 +130,7 @@ def _check_report(report, robots, solvers):
     assert open_loop and all(r["reached_goal"] == 0.0 for r in open_loop)  # the plans move q3, q4 by construction
 
 
+@pytest.mark.slow
 def test_a_tiny_run_of_one_robot_gives_the_table_the_json_and_the_figure(tmp_path):
     out = tmp_path / "solvers"
     run = momas_in_process("evaluate", "solvers", "--n", "2", "--robots", "robuter-fixed", "--solvers", "momas halving,pink",

@@ -150,7 +150,7 @@ def test_the_xmpp_server_killed_during_a_task_exits_4_with_one_line(server):
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         def serving():
-            listed = momas("agents", "--list", "--json", *server.args)
+            listed = momas_in_process("agents", "--list", "--json", *server.args)
             rows = json.loads(listed.stdout)["agents"] if listed.returncode == 0 else []
             return any(row["doing"].startswith("serving task") for row in rows if row["up"])
 

@@ -38,7 +38,8 @@ def test_no_password_is_readable_in_proc_during_the_server_commands_and_a_spade_
                 assert started.returncode == 0, started.stderr
                 assert xmpp_server("register", "joint7", "--folder", str(folder)).returncode == 0
                 deployment = str(folder / "deployment.json")
-                run = momas("run", "--scenario", "1", "--json", "--runtime", "spade", "--xmpp", f"localhost:{port}",
+                run = momas("run", "--scenario", "1", "--max-iterations", "5", "--json", "--runtime", "spade",
+                            "--xmpp", f"localhost:{port}",
                             "--deployment", deployment, "--deadline-ms", "20000")
                 assert run.returncode == 0, run.stderr
                 passwords = list(json.loads(Path(deployment).read_text())["accounts"].values())

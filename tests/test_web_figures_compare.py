@@ -82,6 +82,7 @@ def test_another_ended_run_is_drawn_on_the_error_and_joint_plots(page):  # noqa:
     assert page.evaluate("[momasPlots.error.series.length, momasPlots.joints.series.length]") == [2, 7]
 
 
+@pytest.mark.slow  # a sweep and its report: half a minute on a loaded 2-core machine
 def test_a_sweeps_figures_are_served_as_svg_too(tmp_path):
     with web_client(web_app(tmp_path / "data")) as client:
         sweep_id = client.post("/api/sweeps", json=SMALL_SWEEP).json()["id"]

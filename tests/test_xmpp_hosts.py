@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas
+from conftest import ROOT, AgentsProcess, momas, momas_in_process
 from momas.errors import InvalidInput
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.certificates import make_ca
@@ -82,7 +82,7 @@ def test_agents_on_two_hosts_with_their_own_credentials_give_the_direct_result(s
                       "--remote-agents", ",".join(CONTRACTORS))
     finally:
         agents.stop()
-    direct = momas("run", "--scenario", "1", "--json", check=True)
+    direct = momas_in_process("run", "--scenario", "1", "--json", check=True)
     assert spade.returncode == 0, spade.stderr
     a, b = json.loads(direct.stdout), json.loads(spade.stdout)
     assert (a.pop("runtime"), b.pop("runtime")) == ("direct", "spade")

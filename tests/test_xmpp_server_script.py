@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas
+from conftest import ROOT, AgentsProcess, momas, momas_in_process
 from momas.runtime.spade.xmpp_server import free_port
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
@@ -39,7 +39,7 @@ def test_stop_with_a_stale_pid_file_leaves_the_process_of_that_pid_alone(tmp_pat
 
 
 def agents_up(xmpp: dict) -> bool:
-    listed = momas("agents", "--list", "--json", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"])
+    listed = momas_in_process("agents", "--list", "--json", "--xmpp", xmpp["xmpp"], "--deployment", xmpp["deployment"])
     rows = json.loads(listed.stdout)["agents"] if listed.returncode == 0 else []
     return {row["agent"] for row in rows if row["up"]} >= set(CONTRACTORS)
 
@@ -69,7 +69,7 @@ def test_a_restart_through_the_script_keeps_the_passwords_and_the_agents_log_in_
                     "--deployment", xmpp["deployment"], "--remote-agents", ",".join(CONTRACTORS),
                     "--deadline-ms", "20000")
         assert run.returncode == 0, run.stderr
-        direct = json.loads(momas("run", "--scenario", "1", "--json", check=True).stdout)
+        direct = json.loads(momas_in_process("run", "--scenario", "1", "--json", check=True).stdout)
         spade = json.loads(run.stdout)
         assert (spade.pop("runtime"), direct.pop("runtime")) == ("spade", "direct") and spade == direct
     finally:
