@@ -1,5 +1,6 @@
-"""What a researcher expects (issue 22, point 13): figures as SVG as well as PNG (a task's figures and
-a sweep's), and two runs compared on one plot (the error and the joints against the rounds)."""
+"""What a researcher expects (issue 22, point 13): figures as SVG as well as PNG (a task's figures
+here, a sweep's in test_web_sweep.py), and two runs compared on one plot (the error and the joints
+against the rounds)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,9 @@ from urllib.parse import urljoin
 import pytest
 
 from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
-from web_helpers import cli_json, expect, wait_for, web_app, web_client
+from web_helpers import cli_json, expect
 
 SVG = "{http://www.w3.org/2000/svg}svg"
-SMALL_SWEEP = {"compat": "thesis", "scenarios": [1], "faults": ["none"], "steps_set": [10], "step_policy": "fixed"}
 
 
 def start(page, scenario: str, compat: str) -> str:
@@ -81,17 +81,3 @@ def test_another_ended_run_is_drawn_on_the_error_and_joint_plots(page):  # noqa:
     page.select_option("#compare", "")
     assert page.evaluate("[momasPlots.error.series.length, momasPlots.joints.series.length]") == [2, 7]
 
-
-@pytest.mark.slow  # a sweep and its report: half a minute on a loaded 2-core machine
-def test_a_sweeps_figures_are_served_as_svg_too(tmp_path):
-    with web_client(web_app(tmp_path / "data")) as client:
-        sweep_id = client.post("/api/sweeps", json=SMALL_SWEEP).json()["id"]
-        status = wait_for(lambda: (s := client.get(f"/api/sweeps/{sweep_id}").json())["state"] not in ("running", "reporting")
-                          and s, "the sweep and its report", timeout_s=600)
-        assert status["state"] == "done" and status["figures"], status
-        assert all(name.endswith(".png") for name in status["figures"])
-        for name in status["figures"]:
-            svg = client.get(f"/api/sweeps/{sweep_id}/figures/{name.removesuffix('.png')}.svg")
-            assert svg.status_code == 200 and svg.headers["content-type"] == "image/svg+xml"
-            assert ET.fromstring(svg.content).tag == SVG
-        assert client.get(f"/api/sweeps/{sweep_id}/figures/nothing.svg").status_code == 404

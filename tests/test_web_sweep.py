@@ -1,4 +1,5 @@
-"""The sweep page's API: `momas sweep --out DIR` then `momas report DIR`, run by the app as subprocesses.
+"""The sweep page's API: `momas sweep --out DIR` then `momas report DIR`, run by the app as subprocesses;
+the sweep's figures as PNG and as SVG (issue 22, point 13).
 
 Needs the `momas sweep` and `momas report` commands (built in another branch): it passes once they
 are merged.
@@ -7,6 +8,7 @@ are merged.
 from __future__ import annotations
 
 import time
+import xml.etree.ElementTree as ET
 
 import pytest
 
@@ -17,6 +19,7 @@ pytestmark = pytest.mark.slow  # a sweep and its whole report: tens of seconds
 SMALL = {"scenarios": [1, 2], "steps_set": [5, 10]}
 
 SWEEP_TIMEOUT_S = 900
+SVG = "{http://www.w3.org/2000/svg}svg"
 
 
 def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
@@ -50,6 +53,11 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         for name in status["figures"]:
             png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")
             assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+            svg = client.get(f"/api/sweeps/{sweep_id}/figures/{name.removesuffix('.png')}.svg")
+            assert svg.status_code == 200 and svg.headers["content-type"] == "image/svg+xml"
+            assert ET.fromstring(svg.content).tag == SVG
+        assert all(name.endswith(".png") for name in status["figures"])
+        assert client.get(f"/api/sweeps/{sweep_id}/figures/nothing.svg").status_code == 404
         report = client.get(f"/api/sweeps/{sweep_id}/report.html")
         assert report.status_code == 200 and "<html" in report.text.lower()
         assert client.get(f"/api/sweeps/{sweep_id}/figures/results.csv").status_code == 404
