@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import momas
+from conftest import momas_in_process
 from sweep_helpers import SMALL_SWEEP
 
 # A sweep and a report per point, seconds each on a 2-core machine.
@@ -31,7 +31,7 @@ STAGES = ("footstep study", "retained steps", "modes side by side", "classical c
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("report-interrupt") / "sweep"
-    assert momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2").returncode == 0
+    assert momas_in_process("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2").returncode == 0
     return out
 
 

@@ -25,7 +25,7 @@ REQUIRED_COLUMNS = ("scenario,joint_step,base_translation_step,base_rotation_ste
 
 def _sweep(tmp_path_factory, name: str, options: tuple[str, ...]) -> Path:
     out = tmp_path_factory.mktemp("sweep") / name
-    proc = momas("sweep", "--out", str(out), *options, "--jobs", "2")
+    proc = momas_in_process("sweep", "--out", str(out), *options, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -88,7 +88,7 @@ def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_pa
     out = tmp_path / "resume"
     subprocess.run(["cp", "-r", str(small_sweep), str(out)], check=True)
     before = (out / "results.csv").read_text()
-    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+    proc = momas_in_process("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
     assert proc.returncode == 0 and f"{SMALL_SWEEP_RUNS} already done, 0 run now" in proc.stdout
     assert (out / "results.csv").read_text() == before  # nothing re-run: even the wall times are kept
 
@@ -97,7 +97,7 @@ def test_resume_skips_completed_runs_and_redoes_missing_ones(small_sweep, tmp_pa
     (out / "results.csv").write_text("".join(lines[:11]))
     first_kept = read_csv(out / "results.csv")[0]["run_id"]
     (out / "traces" / f"{first_kept}.tsv").unlink()
-    proc = momas("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
+    proc = momas_in_process("sweep", "--out", str(out), *SMALL_SWEEP, "--jobs", "2")
     assert proc.returncode == 0 and f"{SMALL_SWEEP_RUNS - 9} run now" in proc.stdout, proc.stdout
     assert without_runtime(read_csv(out / "results.csv")) == without_runtime(read_csv(small_sweep / "results.csv"))
 
@@ -200,7 +200,7 @@ def test_dask_executor_gives_the_same_rows(tmp_path):
         proc = momas("sweep", "--out", str(tmp_path / "dask"), *plan, "--executor", "dask",
                      "--scheduler", cluster.scheduler_address)
     assert proc.returncode == 0, proc.stderr
-    assert momas("sweep", "--out", str(tmp_path / "local"), *plan, "--jobs", "2").returncode == 0
+    assert momas_in_process("sweep", "--out", str(tmp_path / "local"), *plan, "--jobs", "2").returncode == 0
     dask_rows = read_csv(tmp_path / "dask" / "results.csv")
     assert len(dask_rows) == 16
     assert without_runtime(dask_rows) == without_runtime(read_csv(tmp_path / "local" / "results.csv"))
@@ -216,7 +216,7 @@ def test_a_sweep_on_the_spade_runtime_gives_the_direct_rows_and_leaves_no_server
     spade = momas("sweep", "--out", str(tmp_path / "spade"), *plan, "--jobs", "2", "--runtime", "spade")
     assert spade.returncode == 0, spade.stderr
     assert set(Path(tempfile.gettempdir()).glob("momas-xmpp-*")) == servers_before  # each worker's server stopped
-    assert momas("sweep", "--out", str(tmp_path / "direct"), *plan, "--jobs", "2").returncode == 0
+    assert momas_in_process("sweep", "--out", str(tmp_path / "direct"), *plan, "--jobs", "2").returncode == 0
     rows, direct = read_csv(tmp_path / "spade" / "results.csv"), read_csv(tmp_path / "direct" / "results.csv")
     assert len(rows) == 4 and {row["runtime"] for row in rows} == {"spade"} and {row["runtime"] for row in direct} == {"direct"}
     same = [{k: v for k, v in row.items() if k != "runtime"} for row in without_runtime(rows)]
