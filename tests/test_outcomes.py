@@ -150,7 +150,7 @@ def test_the_xmpp_server_killed_during_a_task_exits_4_with_one_line(server):
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         def serving():
-            listed = momas("agents", "--list", "--json", *server.args)
+            listed = momas_in_process("agents", "--list", "--json", *server.args)
             rows = json.loads(listed.stdout)["agents"] if listed.returncode == 0 else []
             return any(row["doing"].startswith("serving task") for row in rows if row["up"])
 
@@ -194,7 +194,7 @@ def test_agents_log_in_again_when_the_server_is_back(server):
         remote = momas("run", *task, "--runtime", "spade", *server.args, "--deadline-ms", "20000",
                        "--remote-agents", ",".join(CONTRACTORS))
         assert remote.returncode == 0, remote.stderr
-        a, b = json.loads(remote.stdout), json.loads(momas("run", *task, check=True).stdout)
+        a, b = json.loads(remote.stdout), json.loads(momas_in_process("run", *task, check=True).stdout)
         assert (a.pop("runtime"), b.pop("runtime")) == ("spade", "direct") and a == b
         wait_for(lambda: server.sessions() == sorted(CONTRACTORS), "the run's supervisor session closed")
     finally:
