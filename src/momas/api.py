@@ -13,32 +13,27 @@ from __future__ import annotations
 
 import asyncio
 import math
-import uuid
 from collections.abc import Iterable
 from typing import Any
 
-from momas.control.agents import BaseAgent, JointAgent
-from momas.control.contract_terms import contractor_roster
 from momas.control.modes import mode_named
 from momas.control.moves import Footsteps
-from momas.control.robot_backend import RobotBackend
-from momas.control.supervisor import Supervisor
 from momas.control.collision import task_checker
 from momas.control.obstacle_kinds import Obstacle, parse_obstacles
 from momas.control.obstacles import covering_start
-from momas.control.system_agents import system_agents
+from momas.runtime.run_control import RunControl
+from momas.control.task_agents import build_agents  # noqa: F401 (momas.api.build_agents: the public API)
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
 from momas.control.trace_log import TraceLog
 from momas.errors import InvalidInput
 from momas.outputs import OutputRun, OutputSink
 from momas.result import result_json  # noqa: F401 (momas.api.result_json: the public API)
-from momas.robot.incremental import IncrementalKinematics, rotation_from_euler_rad
+from momas.robot.incremental import rotation_from_euler_rad
 from momas.robot.catalog import load_robot
 from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime import runner
-from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions, check_options
 from momas.scenarios import thesis_scenario
 from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
@@ -188,27 +183,13 @@ def _check_initial_clearance(task: Task) -> None:
             raise InvalidInput("joints_deg", "the initial joints bring two bodies of the robot into contact")
 
 
-def build_agents(task: Task, robot: RobotBackend | None = None,
-                 trace: TraceLog | None = None) -> tuple[Supervisor, list]:
-    """The supervisor and the contractors (joint1..jointn, and base unless the base is fixed) of
-    `task`, sharing one kinematics. `robot`: the robot that executes the accepted moves (default:
-    the kinematic virtual robot; see momas.sim for simulator backends); `trace`: where the trace
-    rows go (default: every row kept; control/trace_log.py)."""
-    kinematics = IncrementalKinematics(task.model)
-    contractors: list = [JointAgent(j, spec, kinematics, task.steps) for j, spec in enumerate(task.model.joints)]
-    if task.model.base.mobile:
-        contractors.append(BaseAgent(kinematics, task.steps))
-    roster = contractor_roster(task.model)  # the names of `contractors`, in their order
-    supervisor = Supervisor(task, roster, kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}", robot=robot,
-                            trace=trace)
-    contractors.extend(system_agents(task))  # not contractors: outside the roster
-    return supervisor, contractors
-
-
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
              options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND,
-             on_supervisor=None, trace: TraceLog | None = None, outputs: Iterable[OutputSink] = ()) -> TaskResult:
-    """Run one task to its end on the given runtime ("direct" or "spade") and return its result.
+             on_supervisor=None, trace: TraceLog | None = None, outputs: Iterable[OutputSink] = (),
+             control: RunControl | None = None, agents=None) -> TaskResult:
+    """Run one task to its end on the given runtime ("direct" or "spade") and return its result:
+    every surface (the CLI, the web app, momas.run and the Controller, the benchmarks, the sweep,
+    the studies) runs its tasks through here, and here through the runtime's runner (momas.runtime).
 
     observer(message) sees every ACL message once (a sniffer); options: the deadline and the XMPP
     server of the spade runtime (momas.runtime.options.RuntimeOptions); robot_backend: who executes
@@ -220,18 +201,24 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     rows and replay them into it at the end); outputs: the run's output sinks (momas.outputs: the
     trace file, the sniff, the timed trajectory, the bag, the result JSON), checked before the run,
     fed its rows and messages, finished into `result.outputs` (the result JSON's keys) and committed
-    after it, in order, or all discarded if the run or one of them fails.
+    after it, in order, or all discarded if the run or one of them fails; control: the operator's
+    controls of the running task, from any thread, on either runtime (momas.runtime.run_control:
+    pause, step one round, pace, stop, break a part; the web app's); agents: the direct runtime's
+    agent objects, agents(task, robot, trace, control) -> (supervisor, contractors) (default:
+    build_agents; the warm momas.Controller reuses its contractors).
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     options = options or RuntimeOptions()
     check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
         raise InvalidInput("xmpp", "an XMPP server is only used with the spade runtime")
+    if agents is not None and runtime != "direct":
+        raise InvalidInput("runtime", "warm agents (a Controller's) run on the direct runtime only")
     attached = OutputRun(outputs)
     attached.check(task)
     try:
-        result = _run(task, runtime, attached.observer(observer), options, robot_backend, on_supervisor,
-                      attached.trace_log(trace))
+        result = _run(task, runtime, attached.observer(observer), options, robot_backend, on_supervisor, control,
+                      attached.trace_log(trace), agents)
         attached.finish(result)
     except BaseException:
         attached.discard()
@@ -241,15 +228,12 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
 
 
 def _run(task: Task, runtime: str, observer, options: RuntimeOptions, robot_backend: str, on_supervisor,
-         trace: TraceLog | None) -> TaskResult:
+         control: RunControl | None, trace: TraceLog | None, agents) -> TaskResult:
+    run = runner(runtime)
+    warm = {"agents": agents} if agents is not None else {}
     robot = make_robot(robot_backend, task)
     try:
-        if runtime == "direct":
-            result = _run_direct(task, observer, options, robot, on_supervisor, trace)
-        else:
-            result = runner(runtime)(task, observer, options, robot, on_supervisor)
-            if trace is not None:
-                trace.replay(result.trace)
+        result = run(task, observer, options, robot, on_supervisor, control, trace, **warm)
         if robot is not None:
             result.robot_backend, result.simulator = robot_backend, robot.report()
     finally:
@@ -266,12 +250,3 @@ async def run_task_async(request: TaskRequest | Task, runtime: str = "direct", o
     The task runs in a worker thread (the spade runtime's agents on their own loop): the caller's
     event loop goes on meanwhile; `observer` is called from that thread."""
     return await asyncio.to_thread(run_task, request, runtime, observer, options, robot_backend)
-
-
-def _run_direct(task: Task, observer, options: RuntimeOptions, robot, on_supervisor=None,
-                trace: TraceLog | None = None) -> TaskResult:
-    supervisor, contractors = build_agents(task, robot, trace)
-    if on_supervisor is not None:
-        on_supervisor(supervisor)
-    run_direct(supervisor, contractors, observer)
-    return supervisor.result("direct")

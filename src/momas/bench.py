@@ -1,7 +1,8 @@
 """`momas bench`: Contract-Net rounds per second of the direct runtime.
 
 Scenario 2 with steps (1, 5, 1) in thesis-compatible mode (810 rounds), real ACL messages
-delivered between the agent objects; the best of several repeats (the machine is noisy).
+delivered between the agent objects; the best of several repeats (the machine is noisy). Each run
+goes through momas.api.run_task, timed from its first round (the agents built) to its result.
 """
 
 from __future__ import annotations
@@ -17,10 +18,11 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from momas.api import TaskRequest, build_agents, resolve
+from momas.api import TaskRequest, resolve, run_task
 from momas.bench_load import cpu_s, local_server
+from momas.control.contract_terms import contractor_roster
+from momas.control.system_agents import system_terms
 from momas.robot.catalog import DEFAULT_ROBOT
-from momas.runtime.direct import run_direct
 from momas.versions import software_versions
 
 BENCH_REQUEST = TaskRequest(scenario=2, steps=(1.0, 5.0, 1.0), compat="thesis")
@@ -37,15 +39,13 @@ def bench_direct(repeats: int = 20, robot: str = DEFAULT_ROBOT) -> dict[str, Any
         counts["messages"] += 1
         counts["deliveries"] += len(message.receivers)
 
-    supervisor, contractors = build_agents(task)
-    run_direct(supervisor, contractors, count)  # also warms the caches (vertical reach)
-    rounds = supervisor.rounds
-    best, supervisor, contractors = _best_time(task, repeats)
+    rounds = run_task(task, observer=count).rounds  # also warms the caches (vertical reach)
+    best, _, agents = _best_time(task, repeats)
     return {
         "benchmark": "direct runtime, scenario 2, steps (1,5,1), compat thesis" if robot == DEFAULT_ROBOT
                      else f"direct runtime, {task.model.name}, scenario 2, steps (1,5,1)",
         "rounds": rounds,
-        "agents": len(contractors) + 1,
+        "agents": agents,
         "messages": counts["messages"],
         "deliveries": counts["deliveries"],
         "repeats": repeats,
@@ -73,8 +73,6 @@ def bench_spade(xmpp: str | None = None, deployment: str | None = None, repeats:
     import subprocess
     import sys
 
-    from momas.api import run_task
-    from momas.control.contract_terms import contractor_roster
     from momas.runtime.options import RuntimeOptions
     from momas.runtime.spade import floor
     from momas.runtime.spade.platform import platform_for
@@ -188,14 +186,20 @@ def bench_sweep(jobs: int | None = None, compat: str | None = "thesis") -> dict[
 
 
 def _best_time(task, repeats: int):
-    """(best wall time in s of `repeats` runs of `task`, the last run's supervisor and contractors)."""
+    """(best wall time in s of `repeats` runs of `task` through momas.api.run_task, from its first
+    round to its result; the last run's result; the agents: the supervisor, the contractors and the
+    system agents)."""
     best = float("inf")
+    started_s = []
+
+    def start_clock(supervisor) -> None:  # the agents are built: the rounds begin
+        started_s.append(time.perf_counter())
+
     for _ in range(repeats):
-        supervisor, contractors = build_agents(task)
-        start = time.perf_counter()
-        run_direct(supervisor, contractors)
-        best = min(best, time.perf_counter() - start)
-    return best, supervisor, contractors
+        started_s.clear()
+        result = run_task(task, on_supervisor=start_clock)
+        best = min(best, time.perf_counter() - started_s[0])
+    return best, result, 1 + len(contractor_roster(task.model)) + len(system_terms(task))
 
 
 DOF_STEPS = (1.0, 5.0, 1.0)
@@ -233,10 +237,9 @@ def bench_dof(dofs: tuple[int, ...], repeats: int = 5) -> dict[str, Any]:
     rows = []
     for n in dofs:
         task = resolve(dof_request(n))
-        run_direct(*build_agents(task))  # warms the caches (vertical reach)
-        best, supervisor, contractors = _best_time(task, repeats)
-        result = supervisor.result("direct")
-        rows.append({"joints": n, "agents": len(contractors) + 1, "rounds": result.rounds, "moves": result.moves,
+        run_task(task)  # warms the caches (vertical reach)
+        best, result, agents = _best_time(task, repeats)
+        rows.append({"joints": n, "agents": agents, "rounds": result.rounds, "moves": result.moves,
                      "status": result.status, "error_mm": result.final.error_mm,
                      "initial_error_mm": result.initial_error_mm, "time_to_target_s": best,
                      "rounds_per_s": result.rounds / best, "us_per_round": best / result.rounds * 1e6})

@@ -8,7 +8,8 @@ surface units: mm, deg, joints from 1) as keywords and returns a `RunResult`: th
 
 `Controller(robot, **fields)` is the warm form, as an IK solver object: the task's fields resolved,
 the agents and the kinematics built once; `.solve(target_mm)` runs one task per target (direct
-runtime, the kinematic robot) and returns the same RunResult as `run`.
+runtime, the kinematic robot; through momas.api.run_task, with the controller's agents) and returns
+the same RunResult as `run`.
 
 Stability, as Mesa labels its features: the thesis's task (STABLE_FIELDS) is stable; the features
 beyond the thesis (EXPERIMENTAL_FIELDS) are experimental: their fields, results and defaults may
@@ -31,7 +32,6 @@ from momas.errors import InvalidInput, must_be
 from momas.optional import require
 from momas.outputs import OutputSink
 from momas.result import result_json
-from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.schema import FIELDS, TaskRequest
@@ -163,8 +163,13 @@ class Controller:
                                     tuple(joints_deg) if joints_deg is not None else
                                     tuple(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)))
         task = dataclasses.replace(task, target_mm=tuple(float(v) for v in target), initial=initial)
+        return RunResult.of(run_task(task, agents=self._warm_agents))
+
+    def _warm_agents(self, task, robot, trace, control) -> tuple[Supervisor, list]:
+        """The agents of `task` for momas.api.run_task: the controller's contractors reset, a new
+        supervisor on their kinematics, the system agents the task needs."""
         for agent in self._contractors:
             agent.reset()
-        supervisor = Supervisor(task, self._roster, self._kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}")
-        run_direct(supervisor, [*self._contractors, *system_agents(task)])
-        return RunResult.of(supervisor.result("direct"))
+        supervisor = Supervisor(task, self._roster, self._kinematics, conversation_id=f"task-{uuid.uuid4().hex[:12]}",
+                                robot=robot, trace=trace, control=control)
+        return supervisor, [*self._contractors, *system_agents(task)]

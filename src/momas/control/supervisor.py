@@ -27,7 +27,9 @@ in the INFORM's "failed" field and its agent REFUSEs from then on. A silent faul
 the state feedback: when an accepted move leaves the state unchanged, the supervisor marks that
 part as failed (listed in the next INFORM, recorded in `detected_faults`), so that its agent stops
 proposing. Faults can be scheduled for a round (Task.fault_round). Every fault applied, whatever
-its source, is in `fault_events`.
+its source, is in `fault_events`. The operator's run control (momas.runtime.run_control: pause,
+step, pace, stop, faults; the web app's) is attached to the supervisor that runs the task, on every
+runtime: its stop and faults come in through `request_stop` and `inject_fault`.
 """
 
 from __future__ import annotations
@@ -70,13 +72,16 @@ class Supervisor:
 
     robot: the backend that executes the accepted moves (default: the kinematic virtual robot);
     extensions: the round extensions (default: those the task asks for); trace: where the trace rows
-    go (default: a TraceLog keeping every row; control/trace_log.py)."""
+    go (default: a TraceLog keeping every row; control/trace_log.py); control: the operator's
+    controls of the task (runtime/run_control.py: pause, step, pace, stop, faults), attached here;
+    the runtime that runs the supervisor makes its waits (None: no pause nor pace)."""
 
     name = SUPERVISOR
 
     def __init__(self, task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
                  conversation_id: str, deadline_s: float | None = None, robot: RobotBackend | None = None,
-                 extensions: RoundExtensions | None = None, trace: TraceLog | None = None):
+                 extensions: RoundExtensions | None = None, trace: TraceLog | None = None,
+                 control=None):
         self.task = task
         self.roster = roster
         self._roster_set = frozenset(roster)
@@ -131,6 +136,9 @@ class Supervisor:
         self._call_id: str | None = None
         self._phase = _IDLE
         self._f_obj_mm = 0.0
+        self.control = control
+        if control is not None:
+            control.attach(self)  # the stop and faults asked before the task began apply from round 1
 
     @property
     def phase(self) -> RoundPhase:

@@ -40,7 +40,7 @@ class TaskBody(TaskRequest):
         unit="rounds", cli="--max-iterations", metavar="N")
     pace_rounds_per_s: float | None = Field(
         None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
-        description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")
+        description="slow the run down to this many rounds per second to watch it (null: full speed)")
     robot_backend: Literal[ROBOT_BACKENDS] = Field(
         DEFAULT_ROBOT_BACKEND, description="who executes the accepted moves: kinematic (exact), or the physics "
         "simulator mujoco or pybullet where installed (`momas run --robot-backend`; docs/robots.md)")

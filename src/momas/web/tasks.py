@@ -1,10 +1,9 @@
 """Tasks of the web app: each runs in a worker thread, observed by a TaskRecorder.
 
-The direct runtime is driven here (momas.api.build_agents + runtime.direct.run_direct) so that the
-web app keeps the supervisor's handle: faults (`Supervisor.inject_fault`) and stops
-(`Supervisor.request_stop`) requested from the browser apply when the next round opens. Other
-runtimes go through momas.api.run_task when they are installed. A task may be paced (rounds per
-second) so that a person can watch it; pacing never changes the result.
+Every task runs through momas.api.run_task, on either runtime, with a run control
+(momas.runtime.run_control) that carries the browser's controls: pace (rounds per second, so that
+a person can watch), pause, single rounds, stop and faults (applied when the next round opens).
+Pacing and pausing never change the result.
 """
 
 from __future__ import annotations
@@ -16,10 +15,8 @@ from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
-from momas.acl.message import Performative
-from momas.api import build_agents, resolve, run_task
+from momas.api import resolve, run_task
 from momas.control.contract_terms import contractor_roster
-from momas.control.moves import SUPERVISOR
 from momas.control.task import Task, TaskResult
 from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_RUNNING_TASKS
@@ -29,11 +26,10 @@ from momas.present.run_figures import result_figure_png, run_title
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT
-from momas.runtime.direct import run_direct
-from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
+from momas.runtime.run_control import RunControl
+from momas.sim import DEFAULT_ROBOT_BACKEND
 from momas.trace import trace_text
 from momas.web.recorder import TaskRecorder
-from momas.web.round_gate import RoundGate
 from momas.web.scene import states_payload, task_world, thin_indices
 from momas.web.schemas import TaskBody, body_json
 from momas.web.task_outputs import output_sinks, pack_outputs
@@ -87,26 +83,21 @@ class WebTask:
         self.outputs.check(task)
         if body.robot_backend != DEFAULT_ROBOT_BACKEND:
             require(body.robot_backend, "robot_backend")
-        if self.runtime == "direct":
-            self.robot = make_robot(body.robot_backend, task)
-            self.supervisor, self._contractors = build_agents(task, self.robot, self.outputs.trace_log())
-        else:
-            self.robot, self.supervisor, self._contractors = None, None, []
-        self.recorder = TaskRecorder(contractor_roster(task.model), task.target_mm)  # as every runtime's
-        # Pace, pause and steps wait in the observer: only the direct runtime, whose observer runs on
-        # this task's thread (round_gate.py).
-        self.gate = RoundGate(body.pace_rounds_per_s) if self.runtime == "direct" else None
+        roster = contractor_roster(task.model)  # as every runtime's
+        self.recorder = TaskRecorder(roster, task.target_mm)
+        # The browser's controls, on either runtime: the runtime waits at the rounds (run_control.py).
+        self.control = RunControl(roster, body.pace_rounds_per_s, on_hold=lambda: self.recorder.log(
+            f"round {self.recorder.round}: paused (its agents not asked yet)"))
+        self.supervisor = None  # the running task's, once its agents are built (run_task's on_supervisor)
         self.recorder.log(f"started: {describe(body)}")
 
     def run(self, on_end=None) -> None:
         """The worker thread's body: run to the end, keep the result or the error, then `on_end(self)`
         (the manager stores it) before the task says it has ended."""
         try:
-            if self.supervisor is not None:
-                result = self._run_direct()
-            else:
-                result = run_task(self.task, runtime=self.runtime, observer=self._observe,
-                                  robot_backend=self.body.robot_backend, outputs=self.outputs.sinks)
+            result = run_task(self.task, runtime=self.runtime, observer=self._observe,
+                              robot_backend=self.body.robot_backend, outputs=self.outputs.sinks,
+                              control=self.control, on_supervisor=self._started)
             pack_outputs(result, self.folder, self.id)
             data = result_json(result)
             self.result, self.result_json, self.summary = result, data, result_summary(result, data)
@@ -122,88 +113,58 @@ class WebTask:
                 on_end(self)
             self.finished.set()
 
-    def _run_direct(self) -> TaskResult:
-        """Run the direct runtime's agents here (the supervisor's handle kept), the outputs attached."""
-        try:
-            run_direct(self.supervisor, self._contractors, self.outputs.observer(self._observe))
-            result = self.supervisor.result("direct")
-            if self.robot is not None:
-                result.robot_backend, result.simulator = self.body.robot_backend, self.robot.report()
-            self.outputs.finish(result)
-        except BaseException:
-            self.outputs.discard()
-            raise
-        finally:
-            if self.robot is not None:
-                self.robot.close()
-        self.outputs.commit()
-        return result
+    def _started(self, supervisor) -> None:
+        self.supervisor = supervisor
 
     def _observe(self, message) -> None:
-        # Pace before a round opens, so that meanwhile the agents panel shows the last round's outcome;
-        # hold a paused task once the round has opened (its round and state are shown).
-        opens_round = self.gate is not None and message.performative is Performative.INFORM \
-            and message.sender == SUPERVISOR
-        if opens_round:
-            self.gate.pace()
         self.recorder.observe(message)
-        if opens_round:  # the console names the round held at (the header's), once it is held
-            self.gate.hold(on_hold=lambda: self.recorder.log(
-                f"round {self.recorder.round}: paused (its agents not asked yet)"))
         if self.on_checkpoint is not None and self.recorder.round >= self._checkpoint_round + CHECKPOINT_ROUNDS:
             self._checkpoint_round = self.recorder.round
             self.on_checkpoint(self)
 
     def break_part(self, part: str, silent: bool = False) -> None:
         """Break `part` (joint1..jointn, base) from the next round on."""
-        supervisor = self._live_supervisor("fault injection")
-        supervisor.inject_fault(part, silent)  # InvalidInput("part", ...) for a name not in the roster
+        self._live_control().break_part(part, silent)  # InvalidInput("part", ...) for a name not in the roster
         self.recorder.log(f"round {self.recorder.round}: {part} broken by the operator"
                           f"{' (silently)' if silent else ''}, from the next round")
 
     def stop(self) -> None:
-        self._live_supervisor("stop").request_stop()
-        self.gate.release()
+        self._live_control().stop()
         self.recorder.log(f"round {self.recorder.round}: stop requested")
 
     def pause(self) -> None:
-        """Hold the task at the next round it opens (round_gate.py)."""
-        self._live_supervisor("pause")
-        self.gate.pause()
+        """Hold the task at the next round it opens (run_control.py)."""
+        self._live_control().pause()
         self.recorder.log(f"round {self.recorder.round}: pause asked (held when the next round opens)")
 
     def resume(self) -> None:
-        self._live_supervisor("resume")
-        self.gate.resume()
+        self._live_control().resume()
         self.recorder.log(f"round {self.recorder.round}: resumed")
 
     def step(self) -> None:
         """Let a paused task run exactly one more round (TaskNotPaused if it is not paused)."""
-        self._live_supervisor("a single round")
-        if not self.gate.paused:
+        control = self._live_control()
+        if not control.paused:
             raise TaskNotPaused(f"task {self.id} is not paused: pause it first")
-        self.gate.step()
+        control.step()
 
     def set_pace(self, rounds_per_s: float | None) -> None:
         """Run at `rounds_per_s` from the next round on (None: full speed)."""
-        self._live_supervisor("a pace change")
-        self.gate.set_pace(rounds_per_s)
+        self._live_control().set_pace(rounds_per_s)
         self.recorder.log(f"round {self.recorder.round}: pace "
                           + (f"{rounds_per_s:g} rounds/s" if rounds_per_s else "full speed"))
 
     def controls(self) -> dict[str, Any]:
         """The simulator controls' state: paused (asked), held (waiting at a round), the pace."""
-        gate = self.gate
-        running = gate is not None and not self.finished.is_set()
-        return {"paused": running and gate.paused, "held": running and gate.held,
-                "pace_rounds_per_s": gate.rounds_per_s if gate is not None else None}
+        control = self.control
+        running = not self.finished.is_set()
+        return {"paused": running and control.paused, "held": running and control.held,
+                "pace_rounds_per_s": control.rounds_per_s}
 
-    def _live_supervisor(self, what: str):
+    def _live_control(self) -> RunControl:
         if self.finished.is_set():
             raise TaskFinished(f"task {self.id} has ended")
-        if self.supervisor is None:
-            raise InvalidInput("runtime", f"{what} is available with the direct runtime only")
-        return self.supervisor
+        return self.control
 
     def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float], list[tuple[float, ...]]]:
         """Iterations, state keys, errors and targets (mm) of the states from index `start`.
@@ -391,6 +352,5 @@ class TaskManager:
 
     def stop_all(self) -> None:
         for task in self.all():
-            if isinstance(task, WebTask) and task.supervisor is not None and not task.finished.is_set():
-                task.supervisor.request_stop()
-                task.gate.release()
+            if isinstance(task, WebTask) and not task.finished.is_set():
+                task.control.stop()

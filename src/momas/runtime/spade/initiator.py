@@ -7,7 +7,8 @@ its own). The round's state is the supervisor's `phase`. A contractor that misse
 lost (logged once): the supervisor invites it every round but no longer waits for it, until a
 message from it shows it is back. Senders are named from their authenticated XMPP address: an
 answer from outside the task's roster is ignored and logged. A restarted contractor gets the
-task's CFP again, a restarted perception agent the round's INFORM with its terms.
+task's CFP again, a restarted perception agent the round's INFORM with its terms. Pace and pause
+(the supervisor's run control) are awaited between rounds, on the loop, as the direct runtime waits.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from spade.behaviour import OneShotBehaviour
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
 from momas.control.round_phase import RoundPhase
+from momas.runtime.run_control import opens_round
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.errors import PlatformError
@@ -179,11 +181,19 @@ class RunTask(LeanMessaging, OneShotBehaviour):
 
     async def _send(self, messages: list[ACLMessage]) -> None:
         """Send the supervisor's messages; when its phase changed (a round opened, or its target
-        came: the call for proposals went out), the reply-by deadline starts once they are sent."""
+        came: the call for proposals went out), the reply-by deadline starts once they are sent.
+        The supervisor's run control (runtime/run_control.py) waits around the observer's sight of
+        the INFORM that opens a round, as the direct runtime does."""
         host, observer, supervisor = self.agent, self.observer, self.supervisor
+        control = supervisor.control
         for message in messages:
+            opens = control is not None and opens_round(message)
+            if opens:  # the pace, on this loop: the other tasks' behaviours go on meanwhile
+                await control.before_round_async()
             if observer is not None:
                 observer(message)
+            if opens:  # a paused task is held here: its round open, its agents not asked yet
+                await control.at_round_async()
             if message.performative is _INFORM:
                 self._inform = message  # kept to brief a restarted perception agent again
             elif message.performative is _CFP and "task" in message.content and self._cfp is None:

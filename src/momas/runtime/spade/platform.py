@@ -37,9 +37,11 @@ from spade.container import Container
 from momas.control.contract_terms import KinematicsPool, contractor_roster
 from momas.control.moves import SUPERVISOR
 from momas.control.robot_backend import RobotBackend
+from momas.runtime.run_control import RunControl
 from momas.control.supervisor import Supervisor
 from momas.control.system_agents import SYSTEM_AGENTS, system_terms
 from momas.control.task import Task, TaskResult
+from momas.control.trace_log import TraceLog
 from momas.errors import InvalidInput, PlatformError
 from momas.robot.incremental import IncrementalKinematics
 from momas.runtime.options import RuntimeOptions
@@ -174,13 +176,13 @@ class SpadePlatform:
         self.contractors.update({agent.agent_name: agent for agent in agents})
 
     def run_task(self, task: Task, deadline_s: float, observer=None, robot: RobotBackend | None = None,
-                 on_supervisor=None) -> TaskResult:
+                 on_supervisor=None, control: RunControl | None = None) -> TaskResult:
         if self.supervisor is None:
             raise RuntimeError("this platform has no supervisor")
         roster = contractor_roster(task.model)
         supervisor = Supervisor(task, roster, IncrementalKinematics(task.model),
                                 conversation_id=f"task-{uuid.uuid4().hex[:12]}", deadline_s=deadline_s,
-                                robot=robot)
+                                robot=robot, control=control)
         if on_supervisor is not None:
             on_supervisor(supervisor)
         systems = [name for name in supervisor.system_terms if name not in self.remote]  # beside the supervisor
@@ -330,8 +332,13 @@ atexit.register(shutdown)
 
 
 def run_spade_task(task: Task, observer, options: RuntimeOptions, robot: RobotBackend | None = None,
-                   on_supervisor=None) -> TaskResult:
+                   on_supervisor=None, control: RunControl | None = None, trace: TraceLog | None = None) -> TaskResult:
     """Run `task` with SPADE agents (the runner of `--runtime spade`); `robot` executes the accepted
-    moves (None: the kinematic virtual robot); on_supervisor: see momas.api.run_task."""
+    moves (None: the kinematic virtual robot); on_supervisor, control: see momas.api.run_task;
+    trace: the supervisor keeps every row, replayed into it at the end (its listeners, a trace
+    file, then run in the caller's thread, not on SPADE's loop)."""
     platform = platform_for(options, contractor_roster(task.model), tuple(system_terms(task)))
-    return platform.run_task(task, options.deadline_s, observer, robot, on_supervisor)
+    result = platform.run_task(task, options.deadline_s, observer, robot, on_supervisor, control)
+    if trace is not None:
+        trace.replay(result.trace)
+    return result

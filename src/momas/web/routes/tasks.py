@@ -59,7 +59,7 @@ async def delete_task(task_id: str, state: State):
 
 
 def control(state: AppState, task_id: str, action: str, *args):
-    """Apply a simulator control (pause, resume, step, set_pace) to a running direct task."""
+    """Apply a simulator control (pause, resume, step, set_pace) to a running task (either runtime)."""
     task = find_task(state, task_id)
     try:
         getattr(task, action)(*args)
@@ -70,8 +70,7 @@ def control(state: AppState, task_id: str, action: str, *args):
 
 
 CONTROLS = {"response_model": TaskControls, "tags": ["controls"],
-            "responses": {409: {"description": "the task has ended (or, for step, is not paused)"},
-                          422: {"description": "not the direct runtime"}}}
+            "responses": {409: {"description": "the task has ended (or, for step, is not paused)"}}}
 
 
 @router.post("/api/tasks/{task_id}/pause", **CONTROLS)

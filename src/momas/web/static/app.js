@@ -570,15 +570,15 @@ function showRefusal(t) {
 
 /** The simulator controls of the shown task (pause / resume, step, pace, stop, delete). */
 function renderControls(t) {
-  const running = t.state === 'running', controllable = running && t.body.runtime === 'direct';
+  const running = t.state === 'running';
   const paused = Boolean(t.entry.paused);
   const pause = $('#pause');
-  pause.disabled = !controllable;
+  pause.disabled = !running;
   pause.textContent = paused ? '▶ Resume' : '❚❚ Pause';
   pause.classList.toggle('active', paused);
-  $('#step').disabled = !controllable || !paused;
+  $('#step').disabled = !running || !paused;
   const pace = $('#pace');
-  pace.disabled = !controllable;
+  pace.disabled = !running;
   const value = t.entry.pace_rounds_per_s == null ? '' : String(t.entry.pace_rounds_per_s);
   if (document.activeElement !== pace) {
     if (![...pace.options].some((o) => o.value === value)) pace.add(new Option(`${value} rounds/s`, value));
@@ -655,7 +655,7 @@ function renderAgents(t) {
     $('.move', tr).textContent = a.last_move || '–';
     $('.fobj', tr).textContent = fmt(a.last_f_obj_mm, 3);
     $('.won', tr).textContent = `${a.won}/${a.proposals}`;
-    $('.break', tr).disabled = !running || a.state === 'failed' || t.body.runtime !== 'direct';
+    $('.break', tr).disabled = !running || a.state === 'failed';
   });
 }
 
