@@ -165,14 +165,14 @@ def test_the_report_reads_the_sweeps_runs_and_traces_instead_of_running_them(rep
               bool(FAULTS[r["fault"]].request_fields.get("fail_base", False)), settings["compat"],
               settings["tolerance_mm"], settings["max_iterations"]) for r in rows}
     ran = []
-    run_direct = momas.api._run_direct  # every direct run of momas.api.run_task goes through it
+    run = momas.api._run  # every run of momas.api.run_task goes through it
 
     def counting(task, *args):
         ran.append((task.scenario, tuple(task.steps_given), tuple(sorted(j + 1 for j in task.failed_joints)),
                     task.base_failed, task.mode.compat, task.tolerance_mm, task.max_rounds))
-        return run_direct(task, *args)
+        return run(task, *args)
 
-    monkeypatch.setattr(momas.api, "_run_direct", counting)
+    monkeypatch.setattr(momas.api, "_run", counting)
     choice = read_csv(folder / "tables" / "selection_final_choice.csv")
     steps = next(r["steps J,T,R"] for r in choice if r["retained"] == "yes")
     retained = next(r for r in rows if r["scenario"] == "4" and r["fault"] == "none" and ",".join(
