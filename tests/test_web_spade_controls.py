@@ -18,7 +18,7 @@ pytestmark = pytest.mark.spade
 def test_pause_step_fault_pace_stop_on_a_spade_task_give_the_direct_result(client):
     task_id = start(client, scenario=2, compat="thesis", runtime="spade", pace_rounds_per_s=20)
     answer = client.post(f"/api/tasks/{task_id}/pause")
-    assert answer.status_code == 200 and answer.json()["paused"] is True  # 422 "direct runtime only" before
+    assert answer.status_code == 200 and answer.json()["paused"] is True  # before: 422, "available with the direct runtime only"
     paused = held_at(client, task_id)
     agents = client.get(f"/api/tasks/{task_id}/agents").json()
     assert client.get(f"/api/tasks/{task_id}").json()["round"] == paused  # held: the count cannot change
