@@ -9,10 +9,18 @@ momas.api.run_task, which calls it for every runtime).
 from __future__ import annotations
 
 RUNTIMES = ("direct", "spade")
+_runners: dict = {}  # name -> its runner, once imported
 
 
 def runner(name: str):
     """The task runner of runtime `name` (imported on demand: SPADE is only loaded when used)."""
+    run = _runners.get(name)
+    if run is None:
+        run = _runners[name] = _import_runner(name)
+    return run
+
+
+def _import_runner(name: str):
     if name == "direct":
         from momas.runtime.direct import run_direct_task
 
