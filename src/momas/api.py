@@ -183,9 +183,6 @@ def _check_initial_clearance(task: Task) -> None:
             raise InvalidInput("joints_deg", "the initial joints bring two bodies of the robot into contact")
 
 
-_DEFAULT_OPTIONS = RuntimeOptions()
-
-
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,
              options: RuntimeOptions | None = None, robot_backend: str = DEFAULT_ROBOT_BACKEND,
              on_supervisor=None, trace: TraceLog | None = None, outputs: Iterable[OutputSink] = (),
@@ -212,7 +209,7 @@ def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None
     """
     task = resolve(request) if isinstance(request, TaskRequest) else request
     if options is None:
-        options = _DEFAULT_OPTIONS  # valid as made (a warm Controller's solves skip the checks)
+        options = RuntimeOptions()  # valid as made (a warm Controller's solves skip the checks)
     else:
         check_options(options)
     if runtime == "direct" and (options.xmpp is not None or options.remote_agents):
