@@ -93,3 +93,11 @@ def test_stop_releases_an_async_wait():
 
     asyncio.run(main())
     assert not control.held
+
+
+def test_momas_run_takes_a_control_too():
+    import momas
+
+    control = RunControl(contractor_roster(resolve(REQUEST).model))
+    control.stop()
+    assert momas.run(scenario=2, compat="thesis", control=control).status == "stopped"

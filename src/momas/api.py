@@ -246,9 +246,10 @@ def _run(task: Task, runtime: str, observer, options: RuntimeOptions, robot_back
 
 async def run_task_async(request: TaskRequest | Task, runtime: str = "direct", observer=None,
                          options: RuntimeOptions | None = None,
-                         robot_backend: str = DEFAULT_ROBOT_BACKEND) -> TaskResult:
+                         robot_backend: str = DEFAULT_ROBOT_BACKEND, control: RunControl | None = None) -> TaskResult:
     """`run_task` for a coroutine (a notebook cell, a web handler): `await run_task_async(...)`.
 
     The task runs in a worker thread (the spade runtime's agents on their own loop): the caller's
-    event loop goes on meanwhile; `observer` is called from that thread."""
-    return await asyncio.to_thread(run_task, request, runtime, observer, options, robot_backend)
+    event loop goes on meanwhile (and may pause, step or stop the task through `control`);
+    `observer` is called from that thread."""
+    return await asyncio.to_thread(run_task, request, runtime, observer, options, robot_backend, control=control)

@@ -33,6 +33,7 @@ from momas.optional import require
 from momas.outputs import OutputSink
 from momas.result import result_json
 from momas.runtime.options import RuntimeOptions
+from momas.runtime.run_control import RunControl
 from momas.robot.catalog import DEFAULT_ROBOT
 from momas.schema import FIELDS, TaskRequest
 from momas.sim import DEFAULT_ROBOT_BACKEND
@@ -100,13 +101,14 @@ class RunResult(TaskResult):
 
 
 def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, observer=None,
-        options: RuntimeOptions | None = None, outputs: Iterable[OutputSink] = (), **fields: Any) -> RunResult:
+        options: RuntimeOptions | None = None, outputs: Iterable[OutputSink] = (), control: RunControl | None = None,
+        **fields: Any) -> RunResult:
     """Run one task to its end and return its RunResult.
 
     fields: the task, as the keywords of momas.schema.TaskRequest (`momas schema` lists them with
     their units and ranges), e.g. run(scenario=1, compat="thesis") or
     run(target_mm=(600, 0, 900), robot="planar3"). Bad input raises momas.errors.InvalidInput
-    "field: why". runtime, robot_backend, observer, options, outputs: as momas.api.run_task (outputs:
+    "field: why". runtime, robot_backend, observer, options, outputs, control: as momas.api.run_task (outputs:
     the files to write, momas.outputs sinks, e.g. [TraceSink("t.tsv"), TimedTrajectorySink("t.json")];
     what they report is in `to_json()`).
 
@@ -117,7 +119,7 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.
     """
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
-                      robot_backend=robot_backend, outputs=outputs)
+                      robot_backend=robot_backend, outputs=outputs, control=control)
     return RunResult.of(result)
 
 
