@@ -4,8 +4,9 @@ An `OutputSink` is one output of a run: the trace (TSV, `--trace`), the sniff (J
 `--sniff`), the timed trajectory (JSON, `--timed-trajectory`; with the MuJoCo backend also executed
 and its tracking error reported), the ROS 2 bag (MCAP, `--rosbag`) and the result JSON (`--json`).
 The CLI (`momas run`), the web app's tasks, `momas.run` (the facade) and the sweep's runs hand
-their sinks to `momas.api.run_task(..., outputs=[...])` (or, driving the supervisor themselves, to
-an `OutputRun`); nothing else wires an output in.
+their sinks to `momas.api.run_task(..., outputs=[...])` (which attaches them through an
+`OutputRun`; the web app also checks them with one when a task is created: a 422 before it
+starts); nothing else wires an output in.
 
 A sink's life, in order: `check(task)` before the run (an output path, the robot's limits:
 InvalidInput naming the field); during the run, `on_row` sees every trace row and `on_message` every
