@@ -21,7 +21,6 @@ from momas.control.moves import Footsteps
 from momas.control.collision import task_checker
 from momas.control.obstacle_kinds import Obstacle, parse_obstacles
 from momas.control.obstacles import covering_start
-from momas.runtime.run_control import RunControl
 from momas.control.task_agents import build_agents  # noqa: F401 (momas.api.build_agents: the public API)
 from momas.control.trajectory import parse_trajectory
 from momas.control.task import Task, TaskResult
@@ -35,6 +34,7 @@ from momas.robot.model import RobotModel
 from momas.robot.state import RobotState
 from momas.runtime import runner
 from momas.runtime.options import RuntimeOptions, check_options
+from momas.runtime.run_control import RunControl
 from momas.scenarios import thesis_scenario
 from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
                           DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEP_POLICY, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM,

@@ -18,7 +18,6 @@ from typing import Any
 from momas.api import resolve, run_task
 from momas.control.contract_terms import contractor_roster
 from momas.control.task import Task, TaskResult
-from momas.errors import InvalidInput
 from momas.limits import DEFAULT_MAX_RUNNING_TASKS
 from momas.optional import require
 from momas.outputs import OutputRun
