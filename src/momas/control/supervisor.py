@@ -77,6 +77,7 @@ class Supervisor:
     the runtime that runs the supervisor makes its waits (None: no pause nor pace)."""
 
     name = SUPERVISOR
+    control = None  # the run control, if the task has one (see __init__)
 
     def __init__(self, task: Task, roster: tuple[str, ...], kinematics: IncrementalKinematics,
                  conversation_id: str, deadline_s: float | None = None, robot: RobotBackend | None = None,
@@ -136,8 +137,8 @@ class Supervisor:
         self._call_id: str | None = None
         self._phase = _IDLE
         self._f_obj_mm = 0.0
-        self.control = control
-        if control is not None:
+        if control is not None:  # else the class's None: the instance's attributes stay those of the thesis's run
+            self.control = control
             control.attach(self)  # the stop and faults asked before the task began apply from round 1
 
     @property
