@@ -265,6 +265,8 @@ class OutputRun:
 
     def observer(self, first=None):
         """One observer calling `first` (if any), then each sink's (None for none)."""
+        if not self.sinks:
+            return first
         observers = [o for o in (first, *(sink.on_message for sink in self.sinks)) if o is not None]
         if len(observers) < 2:
             return observers[0] if observers else None
