@@ -31,7 +31,7 @@ MOMAS = [sys.executable, "-m", "momas"]
 ROOT = Path(__file__).resolve().parents[1]
 CASE_TIMEOUT_S = 300
 LONG_RUN = ["--target", "2000,0,900", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
-            "--max-iterations", "10000000"]
+            "--max-rounds", "10000000"]
 SMALL_SWEEP = ["--scenarios", "2", "--steps-set", "1,5", "--faults", "none", "--no-progress", "--jobs", "2"]
 CYCLIC_URDF = ('<robot name="c"><link name="a"/><link name="b"/>'
                '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
@@ -176,8 +176,8 @@ def bad_input_cases() -> list[Case]:
             kind = "array-" + value.get("items", {}).get("type", "number")
         where = [] if option in ("--scenario", "--target") else ["--scenario", "1"]
         for text in bad_values.get(kind, []):
-            cases.append(Case("bad input", f"{option} {text!r}", refused([*where, option, text, "--max-iterations", "2"]
-                                                                         if option != "--max-iterations"
+            cases.append(Case("bad input", f"{option} {text!r}", refused([*where, option, text, "--max-rounds", "2"]
+                                                                         if option != "--max-rounds"
                                                                          else [*where, option, text], option)))
     cases += [
         Case("bad input", "--fail-joints 3,3", refused(["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints")),
@@ -265,10 +265,10 @@ def input_cases() -> list[Case]:
         file_case("nested lists 5000 deep", f"scenario: 1\ntarget_mm: {DEEP}\n", ("nested deeper than 32",)),
         file_case("nested maps 5000 deep", f"scenario: 1\nbase: {DEEP_MAP}\n", ("nested deeper than 32",)),
         robot_case("robot file nested 5000 deep", DH_ROBOT + f"extra: {DEEP}\n", ("nested deeper than 32",)),
-        file_case("5000-digit max_iterations", f"scenario: 1\nmax_iterations: {NINES}\n", ("at most 30",)),
+        file_case("5000-digit max_rounds", f"scenario: 1\nmax_rounds: {NINES}\n", ("at most 30",)),
         file_case("5000-digit seed", f"scenario: 1\nseed: {NINES}\n", ("at most 30",)),
-        option_case("--max-iterations of 5000 digits", ["--scenario", "1", "--max-iterations", NINES],
-                    ("--max-iterations", "at most 30")),
+        option_case("--max-rounds of 5000 digits", ["--scenario", "1", "--max-rounds", NINES],
+                    ("--max-rounds", "at most 30")),
         option_case("--trajectory-params period=1e-320", ["--target", "600,0,900", "--trajectory", "sine",
                                                           "--trajectory-params", "period=1e-320"], ("period", "1..")),
         file_case("file trajectory period 1e-320", "target_mm: [600, 0, 900]\ntrajectory: {type: sine, period: 1.0e-320}\n",
@@ -296,7 +296,7 @@ def input_cases() -> list[Case]:
         file_case("target NaN", "target_mm: [.nan, 0, 900]\n", ("target_mm", "finite")),
     ]
     past = {"faults.at_round": "faults: {joints: [3], at_round: 10000001}", "escapes": "escapes: 1000001",
-            "seed": "seed: 18446744073709551616", "max_iterations": "max_iterations: 10000001",
+            "seed": "seed: 18446744073709551616", "max_rounds": "max_rounds: 10000001",
             "base": "base: {x_mm: 1.0e+300}", "steps": "steps: [1, 1.0e+300, 1]",
             "orientation_weight_mm_per_deg": "orientation_weight_mm_per_deg: 1.0e+300",
             "tolerance_mm": "tolerance_mm: 1.0e+300"}
@@ -309,7 +309,7 @@ def input_cases() -> list[Case]:
     cases += [option_case(f"{option} past its maximum", ["--scenario", "1", option, value, *more], (option, bound))
               for option, value, more, bound in (
                   ("--fault-at", "10000001", ["--fail-joints", "3"], "1..10000000"), ("--escapes", "1000001", [], ".."),
-                  ("--seed", "18446744073709551616", [], ".."), ("--max-iterations", "10000001", [], ".."),
+                  ("--seed", "18446744073709551616", [], ".."), ("--max-rounds", "10000001", [], ".."),
                   ("--base", "1e300,0,0", [], "<= 100000"), ("--steps", "1,1e300,1", [], "<= 100000"),
                   ("--orientation-weight", "1e300", [], "<= 100000"))]
     robot_changes = (("a", ("a: 300", "a: 1.0e+300"), "chain[1].a"), ("d", ("d: 100", "d: 1.0e+300"), "chain[0].d"),
@@ -351,7 +351,7 @@ def web_input_cases() -> list[Case]:
         ("steps 1e300", {"scenario": 1, "steps": [1, 1e300, 1]}, "steps"),
         ("orientation weight 1e300", {"scenario": 1, "orientation_weight_mm_per_deg": 1e300},
          "orientation_weight_mm_per_deg"),
-        ("max_iterations past its maximum", {"scenario": 1, "max_iterations": MAX_ROUNDS + 1}, "max_iterations"),
+        ("max_rounds past its maximum", {"scenario": 1, "max_rounds": MAX_ROUNDS + 1}, "max_rounds"),
         ("seed past its maximum", {"scenario": 1, "seed": MAX_SEED + 1}, "seed"),
         ("escapes past their maximum", {"scenario": 1, "escapes": MAX_ESCAPES + 1}, "escapes"),
         ("fault_at_round past its maximum", {"scenario": 1, "fail_joints": [3], "fault_at_round": MAX_ROUNDS + 1},
@@ -403,7 +403,7 @@ def on_tmpfs(option: str) -> Callable:
 
 def file_mode_cases() -> list[Case]:
     def trace_mode(folder: Path) -> None:
-        proc = momas("run", "--scenario", "1", "--max-iterations", "2", "--trace", str(folder / "t.tsv"))
+        proc = momas("run", "--scenario", "1", "--max-rounds", "2", "--trace", str(folder / "t.tsv"))
         check(proc.returncode == 0, proc.stderr)
         mask = os.umask(0)
         os.umask(mask)
@@ -460,12 +460,12 @@ def killed_run(folder: Path) -> None:
     wait_for(lambda: sniff_lines(folder) >= 50, proc, "sniff lines")
     proc.kill()
     proc.wait(timeout=60)
-    check(momas("run", "--scenario", "1", "--max-iterations", "2", "--sniff", str(sniff)).returncode == 0, "rerun")
+    check(momas("run", "--scenario", "1", "--max-rounds", "2", "--sniff", str(sniff)).returncode == 0, "rerun")
     no_temp_files(folder)
 
 
 def closed_stdout(folder: Path) -> None:
-    proc = subprocess.Popen([*MOMAS, "run", "--scenario", "1", "--max-iterations", "5"], stdout=subprocess.PIPE,
+    proc = subprocess.Popen([*MOMAS, "run", "--scenario", "1", "--max-rounds", "5"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, preexec_fn=capped)
     proc.stdout.close()
     check(proc.wait(timeout=CASE_TIMEOUT_S) == 141, f"exit {proc.returncode}")

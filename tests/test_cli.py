@@ -48,15 +48,15 @@ def test_target_form_and_defaults_equal_the_scenario_form():
     assert by_target == by_scenario
 
 
-def test_max_iterations_zero_reports_the_initial_state(table1):
-    code, data = run_json("--scenario", "3", "--max-iterations", "0")
+def test_max_rounds_zero_reports_the_initial_state(table1):
+    code, data = run_json("--scenario", "3", "--max-rounds", "0")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 0
     assert data["error_mm"] == data["initial_error_mm"] == pytest.approx(table1["scenarios"][2]["initial_distance_mm"], abs=1e-4)
     assert data["joints_deg"] == pytest.approx([0, 60, 0, 0, 32, 0])
 
 
 def test_round_limit():
-    code, data = run_json("--scenario", "2", "--step-policy", "fixed", "--max-iterations", "17")
+    code, data = run_json("--scenario", "2", "--step-policy", "fixed", "--max-rounds", "17")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 17
 
 
@@ -92,7 +92,7 @@ def test_unreachable_exits_3():
     (["--scenario", "1", "--fail-joints", "two"], "--fail-joints"),
     (["--scenario", "1", "--tolerance", "0"], "--tolerance"),
     (["--scenario", "1", "--tolerance", "nan"], "--tolerance"),
-    (["--scenario", "1", "--max-iterations", "-1"], "--max-iterations"),
+    (["--scenario", "1", "--max-rounds", "-1"], "--max-rounds"),
     (["--scenario", "1", "--compat", "jade"], "--compat"),
     (["--scenario", "1", "--no-such-option"], "--no-such-option"),
     (["--scenario", "1", "--target", "1,2,3"], "--target"),
@@ -111,7 +111,7 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(args, field, tmp_path)
 @pytest.mark.slow
 def test_joint_limits_depend_on_the_mode():
     # Joint 2 may start at 88 deg in normal mode but not in thesis-compatible mode (max 87).
-    assert momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-iterations", "0").returncode == 0
+    assert momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-rounds", "0").returncode == 0
     proc = momas("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--compat", "thesis")
     assert proc.returncode == 2 and "[-24, 87]" in proc.stderr
 

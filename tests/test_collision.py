@@ -205,7 +205,7 @@ def test_pybullet_sees_no_penetration_with_the_table_and_one_without(table_reach
 def test_escapes_and_adaptive_steps_keep_the_clearance(changes):
     """From the home configuration the arm hangs in front of the table and the descent stalls
     there; restarts along free lines get it out."""
-    request = replace(load_scenario_file(TABLE_REACH), max_iterations=1500, **changes)
+    request = replace(load_scenario_file(TABLE_REACH), max_rounds=1500, **changes)
     out = result_json(run_task(request))
     assert out["status"] == "reached" and out["error_mm"] < 1.0
     assert out.get("escapes", {"tried": 1})["tried"] >= 1

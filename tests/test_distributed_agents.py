@@ -132,7 +132,7 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
             agents[0] = AgentsProcess(xmpp, first.names)
 
     with caplog.at_level(logging.INFO, logger="momas"):
-        result = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150), "spade", observer,
+        result = run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=150), "spade", observer,
                           remote_options(xmpp, deadline_ms=1500))
     conversation = None
     for name in CONTRACTORS:
@@ -159,7 +159,7 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     # ... and used again after (joint 3 goes on rising towards the target, as in the direct run).
     later = {key[3:6] for i, key in by_round.items() if i > 60}
     assert later - stuck
-    direct = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150))
+    direct = run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=150))
     assert {r.state_key[5] for r in direct.trace[19:60]} != {by_round[19][5]}
     assert math.isfinite(result.final.error_mm)
 

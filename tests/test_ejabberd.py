@@ -39,7 +39,7 @@ def test_ejabberd_serves_the_agents_of_other_processes_with_the_direct_result(ej
     assert json.loads((ejabberd["folder"] / "deployment.json").read_text())["port"] == ejabberd["port"]
     agents = AgentsProcess(ejabberd, CONTRACTORS)
     try:
-        task = ["--scenario", "2", "--compat", "thesis", "--max-iterations", "120"]
+        task = ["--scenario", "2", "--compat", "thesis", "--max-rounds", "120"]
         direct = momas("run", *task, "--json", "--trace", str(tmp_path / "direct.tsv"), check=True)
         spade = momas("run", *task, "--json", "--trace", str(tmp_path / "spade.tsv"), "--runtime", "spade",
                       "--xmpp", ejabberd["xmpp"], "--deployment", ejabberd["deployment"],

@@ -72,7 +72,7 @@ def test_every_schema_field_is_labelled_stable_or_experimental():
 
 
 def test_to_pandas_names_a_prismatic_joint_in_mm_and_a_heading_in_deg():
-    result = momas.run(robot=str(ROBOTS / "user_dh_prismatic.yaml"), target_mm=(900, 300, 700), max_iterations=30)
+    result = momas.run(robot=str(ROBOTS / "user_dh_prismatic.yaml"), target_mm=(900, 300, 700), max_rounds=30)
     frame = result.to_pandas()
     assert list(frame.columns[1:5]) == ["q1_deg", "q2_mm", "q3_deg", "base_x_mm"]
     assert "base_theta_deg" in frame.columns
@@ -82,7 +82,7 @@ def test_to_pandas_names_a_prismatic_joint_in_mm_and_a_heading_in_deg():
 
 
 def test_to_pandas_adds_the_moving_target():
-    result = momas.run(scenario=1, trajectory="line", max_iterations=20)
+    result = momas.run(scenario=1, trajectory="line", max_rounds=20)
     assert list(result.to_pandas().columns[-3:]) == ["target_x_mm", "target_y_mm", "target_z_mm"]
 
 

@@ -94,7 +94,7 @@ def test_deep_nesting_is_refused(tmp_path, opening, closing):
     assert "nested deeper than" in message
 
 
-@pytest.mark.parametrize("key", ["seed", "max_iterations", "escapes"])
+@pytest.mark.parametrize("key", ["seed", "max_rounds", "escapes"])
 def test_a_5000_digit_integer_is_refused(tmp_path, key):
     message = scenario_error(tmp_path, f"scenario: 1\n{key}: {'9' * 5000}\n")
     assert "digits" in message and len(message) < 300
@@ -128,7 +128,7 @@ def test_user_yaml_files_shipped_still_load():
     ("scenario: 1\ntarget_orientation_deg: [1.0e+300, 0, 0]", "target_orientation_deg"),
     ("scenario: 1\ntolerance_mm: 1.0e+300", "tolerance_mm"),
     ("scenario: 1\njoints_deg: [1.0e+300, 0, 0, 0, 0, 0]", "joints_deg"),
-    ("scenario: 1\nmax_iterations: 100000001", "max_iterations"),
+    ("scenario: 1\nmax_rounds: 100000001", "max_rounds"),
     ("scenario: 1\nseed: 18446744073709551616", "seed"),
     ("scenario: 1\nescapes: 100000001", "escapes"),
     ("scenario: 1\nfaults: {joints: [3], at_round: 100000001}", "faults.at_round"),
@@ -184,7 +184,7 @@ def test_every_joint_and_the_base_broken_is_refused_as_nothing_can_move(tmp_path
 
 def test_the_bounds_are_in_the_schema():
     props = task_json_schema()["properties"]
-    assert props["max_iterations"]["maximum"] == MAX_ROUNDS
+    assert props["max_rounds"]["maximum"] == MAX_ROUNDS
     target = props["target_mm"]["anyOf"][0]["items"]
     assert target["minimum"] == -MAX_LENGTH_MM and target["maximum"] == MAX_LENGTH_MM
     assert "maximum" in props["steps"]["items"] and "maximum" in props["seed"]
@@ -194,7 +194,7 @@ def test_the_bounds_are_in_the_schema():
 def test_the_thesis_bounds_leave_the_thesis_scenarios_unchanged():
     for number in range(1, 6):
         make_task(scenario=number, compat="thesis")
-        resolve(replace(TaskRequest(scenario=number), max_iterations=MAX_ROUNDS, seed=2 ** 32 - 1))
+        resolve(replace(TaskRequest(scenario=number), max_rounds=MAX_ROUNDS, seed=2 ** 32 - 1))
 
 
 # --- Robot files -----------------------------------------------------------------------------------
@@ -271,7 +271,7 @@ def test_robot_numbers_out_of_their_range_are_refused(tmp_path, change, key):
 @pytest.mark.parametrize("args, option", [
     (["--target", "600,0,900", "--trajectory", "sine", "--trajectory-params", "period=1e-320"], "period"),
     (["--target", "1e300,0,900"], "--target"),
-    (["--scenario", "1", "--max-iterations", "9" * 5000], "--max-iterations"),
+    (["--scenario", "1", "--max-rounds", "9" * 5000], "--max-rounds"),
     (["--scenario", "1", "--fault-at", "100000001", "--fail-joints", "3"], "--fault-at"),
     (["--scenario", "1", "--orientation-weight", "1e300"], "--orientation-weight"),
 ])
@@ -287,7 +287,7 @@ def test_command_line_answers_one_line_exit_2(capsys, args, option):
 
 @pytest.mark.parametrize("body, field", [
     ({"target_mm": [1e300, 0, 900]}, "target_mm"),
-    ({"scenario": 1, "max_iterations": MAX_ROUNDS + 1}, "max_iterations"),
+    ({"scenario": 1, "max_rounds": MAX_ROUNDS + 1}, "max_rounds"),
     ({"scenario": 1, "seed": 2 ** 64}, "seed"),
     ({"scenario": 1, "fail_joints": [3], "fault_at_round": MAX_ROUNDS + 1}, "fault_at_round"),
     ({"scenario": 1, "obstacles": [{"circle": {"centre_mm": [2000, 0], "radius_mm": 3, "colour": "red"}}]},

@@ -40,7 +40,7 @@ def no_temp_files(folder: Path) -> bool:
 
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_an_output_path_that_is_a_folder_is_one_line(option, tmp_path):
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(tmp_path))
+    proc = momas("run", "--scenario", "1", "--max-rounds", "3", option, str(tmp_path))
     assert "folder" in assert_one_line_error(proc, option)
     assert list(tmp_path.iterdir()) == []
 
@@ -48,7 +48,7 @@ def test_an_output_path_that_is_a_folder_is_one_line(option, tmp_path):
 @pytest.mark.parametrize("option", ["--sniff", "--trace"])
 def test_an_output_path_in_an_unwritable_folder_is_one_line(option, tmp_path):
     # /proc refuses new files even to root (a chmod-ed folder would not stop root).
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, "/proc/momas-test.out")
+    proc = momas("run", "--scenario", "1", "--max-rounds", "3", option, "/proc/momas-test.out")
     assert_one_line_error(proc, option)
 
 
@@ -58,7 +58,7 @@ def test_an_output_path_that_is_not_a_regular_file_is_refused(option, tmp_path):
     # of the test's own stands for the device: code that renamed over it breaks nothing outside.
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
-    proc = momas("run", "--scenario", "1", "--max-iterations", "3", option, str(fifo))
+    proc = momas("run", "--scenario", "1", "--max-rounds", "3", option, str(fifo))
     assert "not a regular file" in assert_one_line_error(proc, option)
     assert fifo.is_fifo()
 
@@ -113,7 +113,7 @@ def test_a_malformed_urdf_is_one_line(tmp_path):
 def test_a_reader_closing_stdout_ends_the_run_quietly():
     # `momas run ... | head -2` once printed a BrokenPipeError traceback: the reader is gone before
     # the summary is written; the shell's status of a tool SIGPIPE ended, and nothing on stderr.
-    proc = subprocess.Popen([MOMAS, "run", "--scenario", "1", "--max-iterations", "5"], stdout=subprocess.PIPE,
+    proc = subprocess.Popen([MOMAS, "run", "--scenario", "1", "--max-rounds", "5"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE)
     proc.stdout.close()
     assert proc.wait(timeout=300) == 128 + signal.SIGPIPE
@@ -123,14 +123,14 @@ def test_a_reader_closing_stdout_ends_the_run_quietly():
 @pytest.mark.parametrize("args, option", [
     (["--target", "١٢٣,0,900"], "--target"),  # Arabic-Indic digits: float() reads them as 123
     (["--scenario", "٢"], "--scenario"),
-    (["--scenario", "1", "--max-iterations", "٥"], "--max-iterations"),
+    (["--scenario", "1", "--max-rounds", "٥"], "--max-rounds"),
     (["--scenario", "1", "--steps", "１,5,1"], "--steps"),  # a full-width digit one
     (["--scenario", "1", "--fail-joints", "٣"], "--fail-joints"),
     (["--target", "100,0,900", "--trajectory", "circle", "--trajectory-params", "radius=٢٠٠"], "--trajectory-params"),
     (["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints"),
 ])
 def test_values_accepted_once_although_invalid_are_refused(args, option):
-    proc = momas_in_process("run", *args, *([] if "--max-iterations" in args else ["--max-iterations", "2"]))
+    proc = momas_in_process("run", *args, *([] if "--max-rounds" in args else ["--max-rounds", "2"]))
     assert_one_line_error(proc, option)
     assert proc.stdout == ""
 
@@ -153,7 +153,7 @@ def test_duplicate_broken_joints_are_refused_on_every_surface(tmp_path):
 # A run that lasts: a far target in tiny fixed footsteps (hundreds of thousands of rounds; the
 # default policy's exact moves would reach it in a handful).
 LONG_RUN = ["--target", "2000,0,900", "--step-policy", "fixed", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
-            "--max-iterations", "10000000"]
+            "--max-rounds", "10000000"]
 
 
 def wait_for(condition, proc, what: str, timeout_s: float = 120.0):
@@ -240,5 +240,5 @@ def test_a_run_killed_outright_leaves_a_temporary_file_the_next_start_removes(tm
     proc.communicate(timeout=60)
     stale = [p for p in tmp_path.iterdir() if p.name.startswith(".s.jsonl.")]
     assert len(stale) == 1 and not sniff.exists()  # SIGKILL: nothing can clean up
-    assert momas("run", "--scenario", "1", "--max-iterations", "3", "--sniff", str(sniff)).returncode == 0
+    assert momas("run", "--scenario", "1", "--max-rounds", "3", "--sniff", str(sniff)).returncode == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == [other.name, "s.jsonl"]

@@ -48,7 +48,7 @@ def test_scenario_file_from_a_device_is_read_up_to_the_limit_only(monkeypatch):
 
 def test_a_scenario_file_over_the_limit_exits_2(monkeypatch, tmp_path):
     path = tmp_path / "long.yaml"
-    path.write_text(padded("scenario: 1\nmax_iterations: 0\n", 5000))
+    path.write_text(padded("scenario: 1\nmax_rounds: 0\n", 5000))
     assert momas("run", "--scenario-file", str(path)).returncode == 0  # under the default limit
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", "4096")
     one_line_error(momas("run", "--scenario-file", str(path)), "--scenario-file", "4096")
@@ -59,7 +59,7 @@ def test_robot_files_over_the_limit_exit_2(monkeypatch, tmp_path, name):
     path = tmp_path / name
     text = (ROBOTS / name).read_text()
     path.write_text(padded(text, len(text) + 5000))
-    assert momas("run", "--robot", str(path), "--target", "100,0,100", "--max-iterations", "0").returncode in (0, 3)
+    assert momas("run", "--robot", str(path), "--target", "100,0,100", "--max-rounds", "0").returncode in (0, 3)
     monkeypatch.setenv("MOMAS_MAX_FILE_BYTES", str(len(text) + 100))
     one_line_error(momas("run", "--robot", str(path), "--target", "100,0,100"), "--robot", str(len(text) + 100))
 
@@ -90,12 +90,12 @@ def test_the_schema_states_the_task_bounds():
 
 
 def test_a_body_over_the_limit_gets_413_naming_the_limit(tmp_path):
-    body = json.dumps({"scenario": 1, "max_iterations": 0, "seed": 0, "escapes": 0})
+    body = json.dumps({"scenario": 1, "max_rounds": 0, "seed": 0, "escapes": 0})
     small, as_json = len(body) - 1, {"content-type": "application/json"}
     with web_client(web_app(tmp_path, max_body_bytes=small)) as limited:
         response = limited.post("/api/tasks", content=body, headers=as_json)
         assert response.status_code == 413 and str(small) in response.json()["detail"]
-        chunks = iter([b'{"scenario": 1, ', b'"max_iterations": 0, "seed": 0, "escapes": 0}'])  # no Content-Length
+        chunks = iter([b'{"scenario": 1, ', b'"max_rounds": 0, "seed": 0, "escapes": 0}'])  # no Content-Length
         response = limited.post("/api/tasks", content=chunks, headers=as_json)
         assert response.status_code == 413
         assert limited.get("/api/tasks").json() == []
@@ -123,7 +123,7 @@ def test_json_nested_too_deep_gets_422_naming_the_body(client, depth):
 
 
 def test_json_strings_with_brackets_are_not_nesting(client):
-    body = {"scenario": 1, "max_iterations": 0, "robot": "[" * 100}
+    body = {"scenario": 1, "max_rounds": 0, "robot": "[" * 100}
     response = client.post("/api/tasks", json=body)
     assert response.status_code == 422 and response.json()["detail"][0]["loc"][:2] == ["body", "robot"]
 
@@ -142,7 +142,7 @@ def test_health_answers_while_a_heavy_body_is_validated(client, monkeypatch):
 
     monkeypatch.setattr(web_tasks, "resolve", held_resolve)
     far = {"circle": {"centre_mm": [50_000, 50_000], "radius_mm": 10}}
-    body = {"scenario": 1, "max_iterations": 0, "obstacles": [far] * DOCUMENTED_MAX_OBSTACLES}
+    body = {"scenario": 1, "max_rounds": 0, "obstacles": [far] * DOCUMENTED_MAX_OBSTACLES}
     responses = []
     poster = threading.Thread(target=lambda: responses.append(client.post("/api/tasks", json=body)))
     poster.start()
@@ -189,7 +189,7 @@ def test_a_long_run_keeps_two_rows_and_streams_the_same_trace(tmp_path):
     rounds = 3000
     # A target 90 m away (inside the input ranges) in tiny fixed footsteps: every round moves.
     request = TaskRequest(target_mm=(9.0e4, 0.0, 1000.0), step_policy="fixed", steps=(1e-4, 0.05, 1e-4),
-                          max_iterations=rounds)
+                          max_rounds=rounds)
     whole = run_task(request)
     task = resolve(request)
     streamed = TraceFile(tmp_path / "streamed.tsv", task)

@@ -48,7 +48,7 @@ def test_a_composed_round_accepts_each_moving_proposer_and_rejects_the_others():
 
 def test_the_proposals_columns_are_the_effector_sensitivities():
     model = load_robot()
-    _, seen = _exchange(TaskRequest(scenario=2, step_policy="composed", max_iterations=1))
+    _, seen = _exchange(TaskRequest(scenario=2, step_policy="composed", max_rounds=1))
     inform = next(m for m in seen if m.performative is Performative.INFORM)
     key = tuple(inform.content["state"])
     x, y, theta = key[:3]
@@ -79,7 +79,7 @@ def test_no_composed_round_in_thesis_mode_nor_with_an_orientation_target():
     assert composition_for(make_task(scenario=1, compat="thesis", step_policy="composed"),
                            (), IncrementalKinematics(load_robot())) is None
     result, seen = _exchange(TaskRequest(scenario=1, step_policy="composed", target_orientation_deg=(90, 90, 90),
-                                         max_iterations=200))
+                                         max_rounds=200))
     assert all(len(ms) == 1 for ms in _rounds(seen, Performative.ACCEPT_PROPOSAL).values())
 
 

@@ -78,7 +78,7 @@ def test_the_base_agent_answers_once_a_round_whatever_the_order_of_the_reading()
 
     from momas.runtime.direct import run_direct
 
-    task = resolve(replace(load_scenario_file(BLOCKED), max_iterations=25))
+    task = resolve(replace(load_scenario_file(BLOCKED), max_rounds=25))
     seen = []
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, seen.append)

@@ -21,7 +21,7 @@ DEADLINE_S = 5.0  # the issue's bound, from the SIGKILL
 START_DEADLINE_S = 240.0  # bounds a broken case only (a loaded machine imports SPADE slowly)
 MOMAS = str(Path(sys.executable).with_name("momas"))
 LONG_RUN = ["--target", "2000,0,900", "--steps", "0.001,0.01,0.001", "--tolerance", "0.0001",
-            "--max-iterations", "10000000"]
+            "--max-rounds", "10000000"]
 
 
 def descendants(pid: int) -> set[int]:

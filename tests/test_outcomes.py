@@ -40,8 +40,8 @@ class SilentInRounds:
         return [] if message.content.get("round") in self.rounds else replies
 
 
-def run_with_silent(name, rounds, max_iterations=20):
-    supervisor, agents = build_agents(resolve(TaskRequest(scenario=1, step_policy="fixed", max_iterations=max_iterations)))
+def run_with_silent(name, rounds, max_rounds=20):
+    supervisor, agents = build_agents(resolve(TaskRequest(scenario=1, step_policy="fixed", max_rounds=max_rounds)))
     agents = [SilentInRounds(a, rounds) if a.name == name else a for a in agents]
     run_direct(supervisor, agents)
     return supervisor.result("direct")

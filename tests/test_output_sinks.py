@@ -18,8 +18,8 @@ from momas.result import result_json
 from momas.ros_bag import TOPICS
 from momas.schema import DEFAULT_STEP_POLICY
 
-TASK = {"scenario": 2, "max_iterations": 60, "steps": (3.0, 20.0, 3.0)}
-CLI_TASK = ["--scenario", "2", "--max-iterations", "60", "--steps", "3,20,3"]
+TASK = {"scenario": 2, "max_rounds": 60, "steps": (3.0, 20.0, 3.0)}
+CLI_TASK = ["--scenario", "2", "--max-rounds", "60", "--steps", "3,20,3"]
 RANDOM_PER_RUN = ("t_s", "conversation_id")  # a sniff record's wall-clock time, the task's random conversation id
 
 
@@ -96,7 +96,7 @@ def test_the_facade_and_the_sweep_attach_the_trace_the_same_way(cli_outputs, tmp
     run_task(TaskRequest(**TASK), outputs=[kept])
     assert kept.text == (cli / "t.tsv").read_text()
     spec = RunSpec(target_id="s2", scenario=2, target_mm=None, steps=(3.0, 20.0, 3.0), fault="none",
-                   max_iterations=60, step_policy=DEFAULT_STEP_POLICY)  # a sweep's run: the thesis's footsteps unless told
+                   max_rounds=60, step_policy=DEFAULT_STEP_POLICY)  # a sweep's run: the thesis's footsteps unless told
     assert execute_run(spec)[1] == (cli / "t.tsv").read_text()
 
 

@@ -163,7 +163,7 @@ def test_the_report_reads_the_sweeps_runs_and_traces_instead_of_running_them(rep
                                    float(r["base_rotation_step"])),
               tuple(FAULTS[r["fault"]].request_fields.get("fail_joints", ())),
               bool(FAULTS[r["fault"]].request_fields.get("fail_base", False)), settings["compat"],
-              settings["tolerance_mm"], settings["max_iterations"]) for r in rows}
+              settings["tolerance_mm"], settings["max_rounds"]) for r in rows}
     ran = []
     run_direct = momas.api._run_direct  # every direct run of momas.api.run_task goes through it
 

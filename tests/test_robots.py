@@ -207,7 +207,7 @@ def test_scenario_1_solved_on_other_robots(robot, steps):
 
 def test_prismatic_joint_moves_by_the_translation_step():
     result = run_task(TaskRequest(target_mm=(500.0, 300.0, 650.0), robot=str(USER_YAML), steps=(1.0, 2.0, 1.0),
-                                  joints_deg=(0.0, 100.0, 0.0), max_iterations=300, step_policy="fixed"))
+                                  joints_deg=(0.0, 100.0, 0.0), max_rounds=300, step_policy="fixed"))
     lifts = sorted({round(row.state_key[4], 9) for row in result.trace})
     assert len(lifts) > 1 and all(abs((v - 100.0) / 2.0 - round((v - 100.0) / 2.0)) < 1e-6 for v in lifts)
     assert result_json(result)["joint_units"] == ["deg", "mm", "deg"]

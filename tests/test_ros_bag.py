@@ -101,7 +101,7 @@ def check_bag(bag, trace_path, sniff_path, trajectory=None) -> None:
 
 
 def test_untimed_bag_matches_trace_and_sniff(tmp_path):
-    task = resolve(TaskRequest(scenario=3, max_iterations=40))
+    task = resolve(TaskRequest(scenario=3, max_rounds=40))
     recorder = RunRecorder()
     trace_file = TraceFile(tmp_path / "t.tsv", task)
     trace = TraceLog(listeners=[trace_file, recorder.row])

@@ -66,7 +66,7 @@ def test_a_silent_contractor_closes_each_round_at_the_deadline():
         def handle(self, message):
             return []
 
-    supervisor, agents = make_agents(scenario=1, max_iterations=3)
+    supervisor, agents = make_agents(scenario=1, max_rounds=3)
     agents = [Silent() if agent.name == "joint1" else agent for agent in agents]
     run_direct(supervisor, agents)
     assert supervisor.silent_agents == ["joint1"] and supervisor.rounds == 3 and supervisor.finished

@@ -18,7 +18,7 @@ PRISMATIC_ROBOT = Path(__file__).with_name("robots") / "user_dh_prismatic.yaml" 
 @pytest.fixture(scope="module")
 def prismatic_run():
     return run_task(TaskRequest(target_mm=(500.0, 300.0, 650.0), robot=str(PRISMATIC_ROBOT), steps=(1.0, 2.0, 1.0),
-                                joints_deg=(0.0, 100.0, 0.0), max_iterations=300))
+                                joints_deg=(0.0, 100.0, 0.0), max_rounds=300))
 
 
 def test_a_prismatic_joint_is_plotted_in_mm_on_its_own_axis(prismatic_run):
@@ -40,7 +40,7 @@ def test_a_prismatic_joint_is_plotted_in_mm_on_its_own_axis(prismatic_run):
 def test_an_all_revolute_robot_has_one_joint_axis_in_deg():
     from momas.present.run_figures import run_figure, trace_columns  # matplotlib: imported when used
 
-    figure = run_figure(trace_columns(run_task(TaskRequest(scenario=1, max_iterations=30))), "joints", "test")
+    figure = run_figure(trace_columns(run_task(TaskRequest(scenario=1, max_rounds=30))), "joints", "test")
     (axes,) = figure.axes
     assert axes.get_ylabel() == "joint angle (deg)" and len(axes.get_lines()) == 6
 

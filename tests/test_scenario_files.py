@@ -19,7 +19,7 @@ steps: [8, 100, 8]
 step_policy: halving
 min_steps: [0.001, 0.01, 0.001]
 tolerance_mm: 0.01
-max_iterations: 400
+max_rounds: 400
 escapes: 1
 seed: 2
 faults: {joints: [2], at_round: 5, silent: true}
@@ -34,8 +34,8 @@ def run_json(*args):
 def test_the_thesis_files_are_scenario_files():
     for number in (1, 2, 3, 4, 5):
         path = resources.files("momas.scenarios").joinpath(f"scenario{number}.yaml")
-        by_file = replace(load_scenario_file(path), compat="thesis", max_iterations=50)
-        by_number = TaskRequest(scenario=number, compat="thesis", max_iterations=50)
+        by_file = replace(load_scenario_file(path), compat="thesis", max_rounds=50)
+        by_number = TaskRequest(scenario=number, compat="thesis", max_rounds=50)
         assert result_json(run_task(by_file)) == result_json(run_task(by_number))
     _, data = run_json("--scenario-file", str(resources.files("momas.scenarios").joinpath("scenario1.yaml")),
                        "--compat", "thesis")
@@ -56,10 +56,10 @@ def test_a_file_with_everything(tmp_path):
     assert "orientation_error_deg" not in data and data["escapes"]["tried"] <= 1
     assert data["rounds"] <= 400
     # Options given on the command line override the file.
-    code, data = run_json("--scenario-file", str(path), "--step-policy", "fuzzy", "--max-iterations", "7")
+    code, data = run_json("--scenario-file", str(path), "--step-policy", "fuzzy", "--max-rounds", "7")
     assert data["step_policy"] == "fuzzy" and data["rounds"] == 7
     path.write_text(EVERYTHING.replace("step_policy: halving", "step_policy: adaptive"))
-    code, data = run_json("--scenario-file", str(path), "--max-iterations", "7")
+    code, data = run_json("--scenario-file", str(path), "--max-rounds", "7")
     assert code == 0 and data["step_policy"] == "adaptive" and data["rounds"] == 7
 
 
@@ -99,7 +99,7 @@ def test_options_given_override_the_file_even_at_their_default_values(tmp_path):
     path = tmp_path / "everything.yaml"
     path.write_text(EVERYTHING)
     rc, data = run_json("--scenario-file", str(path), "--steps", "1,5,1", "--step-policy", "fixed",
-                        "--tolerance", "1", "--escapes", "0", "--seed", "0", "--max-iterations", "50")
+                        "--tolerance", "1", "--escapes", "0", "--seed", "0", "--max-rounds", "50")
     assert rc == 0, data
     assert data["steps"] == [1.0, 5.0, 1.0] and "step_policy" not in data and "escapes" not in data
     assert data["tolerance_mm"] == 1.0 and data["rounds"] <= 50

@@ -19,7 +19,7 @@ from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fix
 # The option names of the command line's contract (issue 2): they must not change.
 CLI_OPTIONS = {"scenario": "--scenario", "target_mm": "--target", "base": "--base", "joints_deg": "--joints",
                "steps": "--steps", "fail_joints": "--fail-joints", "fail_base": "--fail-base", "compat": "--compat",
-               "tolerance_mm": "--tolerance", "max_iterations": "--max-iterations", "robot": "--robot",
+               "tolerance_mm": "--tolerance", "max_rounds": "--max-rounds", "robot": "--robot",
                "step_policy": "--step-policy", "min_steps": "--min-steps", "escapes": "--escapes", "seed": "--seed",
                "fault_at_round": "--fault-at", "silent_fault": "--silent-fault",
                "target_orientation_deg": "--target-orientation", "orientation_weight_mm_per_deg": "--orientation-weight",
@@ -97,9 +97,9 @@ def test_the_schema_defaults_are_what_momas_run_uses(schema, client):
     plain = cli_json("--scenario", "2")
     assert cli_json("--scenario", "2", *given) == plain
     # The web API with a body of every default runs as the command line.
-    # (max_iterations aside: a web task's round limit is at most MAX_WEB_ROUNDS, below the CLI's default)
+    # (max_rounds aside: a web task's round limit is at most MAX_WEB_ROUNDS, below the CLI's default)
     body = {name: prop["default"] for name, prop in schema["properties"].items()
-            if "default" in prop and name != "max_iterations"}
+            if "default" in prop and name != "max_rounds"}
     status = wait_done(client, client.post("/api/tasks", json={**body, "scenario": 2}).json()["id"])
     assert status["result"] == plain
     assert plain["status"] == "reached" and plain["step_policy"] == "composed"  # normal mode's default (issue 20)
@@ -109,7 +109,7 @@ def test_the_schema_defaults_are_what_momas_run_uses(schema, client):
 
 def test_the_old_web_names_are_still_accepted(client):
     old = {"target": [-330, -630, 1080], "joints": [0, 10, 20, 0, 0, 0], "tolerance": 2.5,
-           "target_orientation": [0, 90, 0], "orientation_weight": 2, "max_iterations": 40}
+           "target_orientation": [0, 90, 0], "orientation_weight": 2, "max_rounds": 40}
     new = {OLD_WEB_NAMES.get(k, k): v for k, v in old.items()}
     assert TaskRequest(**old) == TaskRequest(**new)
     results = [wait_done(client, client.post("/api/tasks", json=body).json()["id"])["result"] for body in (old, new)]
@@ -119,7 +119,7 @@ def test_the_old_web_names_are_still_accepted(client):
 @pytest.mark.parametrize("field, option, value, file_key, file_text", [
     ("tolerance_mm", "--tolerance", "0", "tolerance_mm", "tolerance_mm: 0"),
     ("fault_at_round", "--fault-at", "0", "faults.at_round", "faults: {joints: [2], at_round: 0}"),
-    ("max_iterations", "--max-iterations", "-1", "max_iterations", "max_iterations: -1"),
+    ("max_rounds", "--max-rounds", "-1", "max_rounds", "max_rounds: -1"),
     ("steps", "--steps", "1,0,1", "steps", "steps: [1, 0, 1]"),
 ])
 def test_a_bad_value_is_named_as_each_surface_calls_the_field(client, tmp_path, field, option, value, file_key,
@@ -159,5 +159,5 @@ def test_construction_checks_each_field_and_names_it():
         TaskRequest(scenario=1, fail_joints=(True,))
     with pytest.raises(InvalidInput, match="^colour: unknown field"):
         TaskRequest(scenario=1, colour="red")
-    with pytest.raises(InvalidInput, match="^max_iterations: "):
-        dataclasses.replace(TaskRequest(scenario=1), max_iterations=-1)  # replace validates too
+    with pytest.raises(InvalidInput, match="^max_rounds: "):
+        dataclasses.replace(TaskRequest(scenario=1), max_rounds=-1)  # replace validates too

@@ -40,6 +40,6 @@ def test_the_locked_kuka_arm_does_not_crawl_one_joint_at_a_time():
     targets, _, _ = random_reachable_targets(robot.model, 100, 0, locked={2: start[5], 3: start[6]})
     result = run_task(TaskRequest(robot=robot.source, target_mm=tuple(float(v) for v in targets[84]),
                                   base=(0.0, 0.0, 0.0), joints_deg=(0.0,) * 7, fail_joints=(3, 4),
-                                  tolerance_mm=0.01, max_iterations=5000))
+                                  tolerance_mm=0.01, max_rounds=5000))
     assert result.status == "reached" and result.final.error_mm < 0.01
     assert result.rounds < 100

@@ -46,7 +46,7 @@ def test_scenario_1_in_the_simulator_reaches_the_kinematic_result(kinematic, bac
 
 def test_fixed_base_arm_in_mujoco():
     request = TaskRequest(target_mm=(150.0, 250.0, 450.0), robot="tests/robots/user_arm.urdf",
-                          base=(100.0, -50.0, 30.0), steps=(1.0, 2.0, 1.0), max_iterations=400)
+                          base=(100.0, -50.0, 30.0), steps=(1.0, 2.0, 1.0), max_rounds=400)
     kin, sim = run_task(request), run_task(request, robot_backend="mujoco")
     assert sim.moves == kin.moves > 0
     report = sim.simulator

@@ -94,5 +94,5 @@ def test_a_spade_task_from_an_observer_is_refused_not_a_deadlock():
             except RuntimeError as exc:
                 refused.append(str(exc))
 
-    result = run_task(TaskRequest(scenario=1, compat="thesis", max_iterations=3), "spade", observer)
+    result = run_task(TaskRequest(scenario=1, compat="thesis", max_rounds=3), "spade", observer)
     assert result.rounds == 3 and refused and "await the coroutine instead" in refused[0]

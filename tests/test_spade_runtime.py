@@ -39,7 +39,7 @@ def test_the_15_thesis_cases_give_the_direct_results(compat):
 
 @pytest.mark.spade
 def test_cfp_carries_the_task_terms_and_messages_match_direct():
-    request = TaskRequest(scenario=3, compat="thesis", max_iterations=4)
+    request = TaskRequest(scenario=3, compat="thesis", max_rounds=4)
     seen = {"direct": [], "spade": []}
     run_task(request, observer=seen["direct"].append)
     run_task(request, "spade", seen["spade"].append, PATIENT)
@@ -73,7 +73,7 @@ def test_sniffer_with_both_runtimes(tmp_path):
     records = {}
     for runtime in ("direct", "spade"):
         path = tmp_path / f"{runtime}.jsonl"
-        proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-iterations", "5", "--runtime", runtime,
+        proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-rounds", "5", "--runtime", runtime,
                      "--sniff", str(path), "--json")
         assert proc.returncode == 0, proc.stderr
         assert json.loads(proc.stdout)["runtime"] == runtime
@@ -128,7 +128,7 @@ def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
     from momas.control.contract_terms import KinematicsPool
     from momas.runtime.spade.desks import ContractorDesk
 
-    task = resolve(TaskRequest(scenario=1, compat="thesis", max_iterations=3))
+    task = resolve(TaskRequest(scenario=1, compat="thesis", max_rounds=3))
     supervisor, _ = build_agents(task)
     inform, cfp = supervisor.start()
     desk = ContractorDesk("joint2", KinematicsPool())

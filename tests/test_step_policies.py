@@ -50,14 +50,14 @@ def test_escape_finds_the_better_minimum_with_the_base_failed():
 
 def test_halving_on_a_sample_of_random_reachable_targets():
     targets, _, _ = random_reachable_targets(load_robot(), 60, seed=3)
-    solved = sum(run_task(TaskRequest(target_mm=tuple(map(float, t)), step_policy="halving", max_iterations=3000,
+    solved = sum(run_task(TaskRequest(target_mm=tuple(map(float, t)), step_policy="halving", max_rounds=3000,
                                       **ADAPTIVE)).final.error_mm < 0.01 for t in targets)
     assert solved >= 58
 
 
 def test_fixed_policy_sends_no_steps_and_halving_sends_the_halved_steps():
     seen = []
-    supervisor, contractors = make_agents(scenario=1, max_iterations=3)
+    supervisor, contractors = make_agents(scenario=1, max_rounds=3)
     run_direct(supervisor, contractors, seen.append)
     assert all("steps" not in m.content for m in seen if m.performative is Performative.INFORM)
 

@@ -83,7 +83,7 @@ def test_answers_from_outside_the_roster_are_ignored():
 
 def test_message_sequence_of_a_round():
     seen = []
-    task = make_task(scenario=1, compat="thesis", max_iterations=2)
+    task = make_task(scenario=1, compat="thesis", max_rounds=2)
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, seen.append)
     kinds = [m.performative for m in seen]
@@ -107,7 +107,7 @@ def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
 
 
 def test_silent_fault_is_not_reported_but_the_part_does_not_move():
-    task = make_task(scenario=2, compat="thesis", max_iterations=30)
+    task = make_task(scenario=2, compat="thesis", max_rounds=30)
     supervisor, contractors = build_agents(task)
     supervisor.inject_fault("base", silent=True)
     seen = []

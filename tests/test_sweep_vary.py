@@ -18,7 +18,7 @@ from sweep_helpers import read_csv
 
 POLICIES = ("fixed", "halving")
 TOLERANCES_MM = ("1", "0.5")
-VARY = ("--scenarios", "2", "--faults", "none,joints34", "--steps-set", "5", "--max-iterations", "300",
+VARY = ("--scenarios", "2", "--faults", "none,joints34", "--steps-set", "5", "--max-rounds", "300",
         "--vary", f"step_policy={','.join(POLICIES)}", "--vary", f"tolerance_mm={','.join(TOLERANCES_MM)}",
         "--no-progress")
 VARY_RUNS = 2 * 2 * 2  # fault cases x step policies x tolerances (one target, one step triple)
@@ -47,7 +47,7 @@ def test_a_varied_row_equals_momas_run_with_the_same_fields(vary_sweep, policy, 
     row = next(r for r in read_csv(vary_sweep / "results.csv") if r["fault"] == "joints34"
                and r["step_policy"] == policy and float(r["tolerance_mm"]) == float(tolerance))
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", "2", "--steps", "5,5,5", "--fail-joints", "3,4", "--max-iterations", "300",
+    proc = momas("run", "--scenario", "2", "--steps", "5,5,5", "--fail-joints", "3,4", "--max-rounds", "300",
                  "--step-policy", policy, "--tolerance", tolerance, "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
     assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
@@ -97,7 +97,7 @@ def test_a_bad_value_is_refused_as_momas_run_refuses_it(vary, run_option, tmp_pa
     ("bogus=1", "--vary: unknown field 'bogus'"),
     ("robot=planar3", "--vary: unknown field 'robot'"),
     ("tolerance_mm", "--vary: expected FIELD=V1,V2,..."),
-    ("max_iterations=abc", "--vary max_iterations: expected an integer, got 'abc'"),
+    ("max_rounds=abc", "--vary max_rounds: expected an integer, got 'abc'"),
     ("fail_joints=7", "--vary fail_joints: joint numbers must be integers in 1..6, got 7"),
     ("fail_base=yes", "--vary fail_base: expected true or false, got 'yes'"),
     ("step_policy=fixed,sideways", "--vary step_policy: must be one of fixed, halving, fuzzy, adaptive, exact, "

@@ -38,7 +38,7 @@ def run_states(request: TaskRequest):
 @pytest.fixture(scope="module")
 def scenario2():
     """Scenario 2's first 120 rounds with the thesis's fixed footsteps (joint and base moves, both directions) and their trajectory JSON."""
-    task, states = run_states(TaskRequest(scenario=2, max_iterations=120, steps=(3.0, 20.0, 3.0), step_policy="fixed"))
+    task, states = run_states(TaskRequest(scenario=2, max_rounds=120, steps=(3.0, 20.0, 3.0), step_policy="fixed"))
     return task, states, trajectory_json(timed_trajectory(task.model, states, 100.0))
 
 
@@ -163,7 +163,7 @@ def test_malformed_motion_limits_name_the_key(block, message):
 def test_mujoco_executes_the_trajectory_and_reports_the_tracking_error():
     from momas.sim.mujoco_robot import track_trajectory
 
-    task, states = run_states(TaskRequest(scenario=1, max_iterations=25, steps=(3.0, 20.0, 3.0)))
+    task, states = run_states(TaskRequest(scenario=1, max_rounds=25, steps=(3.0, 20.0, 3.0)))
     trajectory = timed_trajectory(task.model, states, 100.0)
     report = track_trajectory(trajectory)
     error = report["tracking_error_mm"]
@@ -188,14 +188,14 @@ def test_run_writes_trajectory_and_bag_with_the_trace(tmp_path):
     from test_ros_bag import check_bag
 
     paths = {name: tmp_path / name for name in ("t.json", "bag", "s.jsonl", "t.tsv")}
-    done = momas("run", "--scenario", "2", "--max-iterations", "60", "--steps", "3,20,3", "--json",
+    done = momas("run", "--scenario", "2", "--max-rounds", "60", "--steps", "3,20,3", "--json",
                  "--timed-trajectory", str(paths["t.json"]), "--rosbag", str(paths["bag"]),
                  "--sniff", str(paths["s.jsonl"]), "--trace", str(paths["t.tsv"]))
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     data = json.loads(paths["t.json"].read_text())
     assert result["timed_trajectory"]["samples"] == len(data["t_s"]) and result["rosbag"]["storage"] == "mcap"
-    task, states = run_states(TaskRequest(scenario=2, max_iterations=60, steps=(3.0, 20.0, 3.0)))
+    task, states = run_states(TaskRequest(scenario=2, max_rounds=60, steps=(3.0, 20.0, 3.0)))
     check_trajectory(data, states, task.model, file_limits("robuter_ulm"))
     check_bag(paths["bag"], paths["t.tsv"], paths["s.jsonl"], data)
 

@@ -39,7 +39,7 @@ def test_trace_gains_target_columns_only_when_the_target_moves():
     moving = run_task(TaskRequest(target_mm=(700, 0, 900), trajectory="sine", trajectory_params={"rounds": 3}))
     header = trace_text(moving).splitlines()[0].split("\t")
     assert header[-4:] == ["Error_mm", "X_T", "Y_T", "Z_T"]
-    still = run_task(TaskRequest(scenario=1, max_iterations=3))
+    still = run_task(TaskRequest(scenario=1, max_rounds=3))
     assert trace_text(still).splitlines()[0].split("\t")[-1] == "Error_mm"
 
 

@@ -29,10 +29,10 @@ def test_scenario_result_equals_the_command_line(client):
 
 def test_target_form_equals_the_command_line(client):
     body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_deg=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
-                tolerance_mm=2.5, max_iterations=300)
+                tolerance_mm=2.5, max_rounds=300)
     status = wait_done(client, start(client, **body))
     assert status["result"] == cli_json("--target", "-330,-630,1080", "--base", "10,-20,5", "--joints", "0,10,20,0,0,0",
-                                        "--steps", "2,5,2", "--tolerance", "2.5", "--max-iterations", "300")
+                                        "--steps", "2,5,2", "--tolerance", "2.5", "--max-rounds", "300")
 
 
 def test_trace_download_equals_the_command_line_trace(client, tmp_path):
@@ -46,7 +46,7 @@ def test_trace_download_equals_the_command_line_trace(client, tmp_path):
 
 
 def test_figures_are_png_and_named_from_a_fixed_list(client):
-    task_id = wait_done(client, start(client, scenario=1, max_iterations=40))["id"]
+    task_id = wait_done(client, start(client, scenario=1, max_rounds=40))["id"]
     for name in ("error", "joints", "base", "path3d"):
         response = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
         assert response.status_code == 200 and response.content[:8] == b"\x89PNG\r\n\x1a\n"
@@ -60,7 +60,7 @@ def test_figures_are_png_and_named_from_a_fixed_list(client):
     ({"scenario": 1, "joints_deg": [0, 0, 170, 0, 0, 0]}, "joints_deg"),
     ({"scenario": 1, "fail_joints": [7]}, "fail_joints"),
     ({"scenario": 1, "tolerance_mm": 0}, "tolerance_mm"),
-    ({"scenario": 1, "max_iterations": -1}, "max_iterations"),
+    ({"scenario": 1, "max_rounds": -1}, "max_rounds"),
     ({"scenario": 1, "compat": "jade"}, "compat"),
     ({"scenario": 1, "runtime": "threads"}, "runtime"),
     ({"scenario": 1, "pace_rounds_per_s": 0}, "pace_rounds_per_s"),
@@ -127,7 +127,7 @@ def test_agents_and_sniffer_views_follow_the_messages(client):
 
 def test_trajectory_points_are_the_mdh_frames(client, table1):
     # the fixed footsteps: 5 rounds whatever the default policy (composed reaches in fewer)
-    task_id = wait_done(client, start(client, scenario=2, max_iterations=5, step_policy="fixed"))["id"]
+    task_id = wait_done(client, start(client, scenario=2, max_rounds=5, step_policy="fixed"))["id"]
     rows = client.get(f"/api/tasks/{task_id}/trajectory").json()
     assert rows["points_mm"][0][0] == [30.0, 0.0, 640.0]  # R_M: the mount offset (docs/spec.md section 1)
     assert rows["points_mm"][0][-1] == pytest.approx([432, -108.49, 434], abs=0.06)  # all joints at 0

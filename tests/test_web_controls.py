@@ -101,7 +101,7 @@ def test_downloads_are_named_for_what_they_are(client):
     assert trace == f'attachment; filename="momas-scenario1-thesis-reached-trace-{task_id}.tsv"'
     figure = client.get(f"/api/tasks/{task_id}/figures/error.png").headers["content-disposition"]
     assert figure == f'attachment; filename="momas-scenario1-thesis-reached-error-figure-{task_id}.png"'
-    other = wait_done(client, start(client, robot="planar3", target_mm=[500, 200, 300], max_iterations=5,
+    other = wait_done(client, start(client, robot="planar3", target_mm=[500, 200, 300], max_rounds=5,
                                     step_policy="fixed"))["id"]
     assert client.get(f"/api/tasks/{other}/trace.tsv").headers["content-disposition"] == \
         f'attachment; filename="momas-planar3-target500_200_300-normal-max_iterations-trace-{other}.tsv"'

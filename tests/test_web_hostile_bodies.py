@@ -18,7 +18,7 @@ def start(client, **body) -> str:
     return response.json()["id"]
 
 
-@pytest.mark.parametrize("field", ["max_iterations", "seed"])
+@pytest.mark.parametrize("field", ["max_rounds", "seed"])
 def test_an_integer_of_more_than_4300_digits_is_422(client, field):
     body = b'{"scenario": 1, "%s": %s}' % (field.encode(), b"9" * 5000)
     response = client.post("/api/tasks", content=body)

@@ -202,7 +202,7 @@ def normalised(text: str) -> list[str]:
 def test_the_sniffer_filters_saves_as_momas_run_sniff_and_loads_a_file(browser, server, tmp_path):  # noqa: F811
     rounds = 30
     cli_file = tmp_path / "cli.jsonl"
-    proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-iterations", str(rounds), "--sniff", str(cli_file))
+    proc = momas("run", "--scenario", "1", "--compat", "thesis", "--max-rounds", str(rounds), "--sniff", str(cli_file))
     assert proc.returncode == 0, proc.stderr
     cli = cli_file.read_text()
     records = [json.loads(line) for line in cli.splitlines()]
@@ -210,7 +210,7 @@ def test_the_sniffer_filters_saves_as_momas_run_sniff_and_loads_a_file(browser, 
     page.select_option("select[name=pace]", "")
     page.select_option("select[name=compat]", "thesis")
     page.select_option("#f-scenario", "1")
-    page.fill("input[name=max_iterations]", str(rounds))
+    page.fill("input[name=max_rounds]", str(rounds))
     start_and_select(page)
     wait_finished(page)
     page.fill("#sn-first", "1")

@@ -23,9 +23,9 @@ def test_a_web_task_over_the_rounds_limit_is_refused_naming_the_field(tmp_path):
 
     with TestClient(create_app(tmp_path / "data"), base_url="http://127.0.0.1") as client:
         for rounds in (MAX_WEB_ROUNDS + 1, 10 ** 12):
-            response = client.post("/api/tasks", json={"scenario": 1, "max_iterations": rounds})
-            assert response.status_code == 422 and "max_iterations" in response.text, response.text
-        assert client.post("/api/tasks", json={"scenario": 1, "max_iterations": MAX_WEB_ROUNDS}).status_code == 201
+            response = client.post("/api/tasks", json={"scenario": 1, "max_rounds": rounds})
+            assert response.status_code == 422 and "max_rounds" in response.text, response.text
+        assert client.post("/api/tasks", json={"scenario": 1, "max_rounds": MAX_WEB_ROUNDS}).status_code == 201
 
 
 def test_only_the_last_ended_tasks_stay_whole_and_the_others_are_read_back_from_disk(tmp_path):
@@ -33,7 +33,7 @@ def test_only_the_last_ended_tasks_stay_whole_and_the_others_are_read_back_from_
     manager = TaskManager(store)
     ids, whole_status, whole_trajectory = [], {}, {}
     for n in range(TASKS):  # one after the other: the order of their ends is the order of their ids
-        task = manager.create(TaskBody(scenario=1, max_iterations=5 + n, pace_rounds_per_s=None))
+        task = manager.create(TaskBody(scenario=1, max_rounds=5 + n, pace_rounds_per_s=None))
         assert task.finished.wait(60), "a 5-round task did not end"
         ids.append(task.id)
         whole_status[task.id] = task.record()["status"]  # what it stores

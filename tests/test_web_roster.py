@@ -19,7 +19,7 @@ TARGET = "-330,-630,1080"
 
 def web_task(robot: str, runtime: str, folder: Path) -> WebTask:
     """A web task as TaskManager.create makes one (not started), on any robot file; its outputs in `folder`."""
-    task = resolve(TaskRequest(robot=robot, target_mm=tuple(map(float, TARGET.split(","))), max_iterations=5))
+    task = resolve(TaskRequest(robot=robot, target_mm=tuple(map(float, TARGET.split(","))), max_rounds=5))
     return WebTask("roster", 1, TaskBody(runtime=runtime), task, folder)
 
 
@@ -31,7 +31,7 @@ def test_a_web_task_on_a_fixed_base_robot_has_no_base_agent(tmp_path):
     task = web_task(fixed, "direct", tmp_path)
     task.run()
     assert [agent["name"] for agent in task.recorder.agents_snapshot()] == JOINTS
-    assert task.result_json == cli_json("--robot", fixed, "--target", TARGET, "--max-iterations", "5")
+    assert task.result_json == cli_json("--robot", fixed, "--target", TARGET, "--max-rounds", "5")
 
 
 @pytest.mark.spade

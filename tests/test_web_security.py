@@ -60,10 +60,10 @@ def test_a_cross_site_post_is_refused_and_starts_nothing(client, path, headers, 
 
 def test_the_pages_own_requests_are_accepted(client):
     same_origin = {"Origin": "http://127.0.0.1", "Sec-Fetch-Site": "same-origin", "Content-Type": "application/json"}
-    response = client.post("/api/tasks", json={"scenario": 1, "max_iterations": 5}, headers=same_origin)
+    response = client.post("/api/tasks", json={"scenario": 1, "max_rounds": 5}, headers=same_origin)
     assert response.status_code == 201, response.text
     charset = {**same_origin, "Content-Type": "application/json; charset=utf-8"}
-    assert client.post("/api/tasks", content=b'{"scenario": 1, "max_iterations": 5}', headers=charset).status_code == 201
+    assert client.post("/api/tasks", content=b'{"scenario": 1, "max_rounds": 5}', headers=charset).status_code == 201
 
 
 class _InlineScripts(HTMLParser):

@@ -16,7 +16,7 @@ def start_thesis_scenario2(page, rounds: int = ROUNDS) -> str:
     page.select_option("select[name=pace]", "")
     page.select_option("select[name=compat]", "thesis")
     page.select_option("#f-scenario", "2")
-    page.fill("input[name=max_iterations]", str(rounds))
+    page.fill("input[name=max_rounds]", str(rounds))
     task_id = start_and_select(page)
     wait_finished(page)
     return task_id
@@ -33,7 +33,7 @@ def show_five_rounds(page) -> None:
 
 def test_the_whole_run_is_saved_as_momas_run_sniff_writes_it(page, tmp_path, monkeypatch):  # noqa: F811 (the fixture)
     cli_file = tmp_path / "cli.jsonl"
-    proc = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", str(ROUNDS), "--sniff", str(cli_file))
+    proc = momas("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", str(ROUNDS), "--sniff", str(cli_file))
     assert proc.returncode == 0, proc.stderr
     task_id = start_thesis_scenario2(page)
     expect(page.locator("#sn-save-run")).to_have_attribute("aria-disabled", "false")

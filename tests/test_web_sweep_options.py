@@ -51,8 +51,8 @@ def test_the_options_are_the_command_lines(tmp_path):
     ({"steps_set": [0]}, "steps_set"),
     ({"step_policy": "random"}, "step_policy"),
     ({"robot": "my_robot.yaml"}, "robot"),  # no path ever comes from a request
-    ({"max_iterations": 20_001}, "max_iterations"),  # a web task's cap (MAX_WEB_ROUNDS), per run
-    ({"max_iterations": 10**12}, "max_iterations"),
+    ({"max_rounds": 20_001}, "max_rounds"),  # a web task's cap (MAX_WEB_ROUNDS), per run
+    ({"max_rounds": 10**12}, "max_rounds"),
 ])
 def test_bad_options_are_refused_naming_the_field_and_start_nothing(tmp_path, body, field):
     with web_client(web_app(tmp_path / "data")) as client:
@@ -115,22 +115,22 @@ def test_a_repeated_step_value_counts_once_as_on_the_command_line(tmp_path):
     assert status["total"] == 2  # 1 scenario x 2 fault cases x one step triple, as momas sweep --steps-set 5,5 plans
 
 
-@pytest.mark.parametrize("body, rounds", [({}, MAX_WEB_ROUNDS), ({"max_iterations": 50}, 50)])
+@pytest.mark.parametrize("body, rounds", [({}, MAX_WEB_ROUNDS), ({"max_rounds": 50}, 50)])
 def test_a_web_sweeps_runs_have_a_web_tasks_rounds_cap(tmp_path, body, rounds):
     """Each run of a web sweep stops after at most MAX_WEB_ROUNDS rounds, also its default there
     (`momas sweep` has no cap, default 100,000): the limit of a web task (docs/limits.md)."""
     assert MAX_WEB_ROUNDS == 20_000  # the documented value
     data = tmp_path / "data"
     with web_client(web_app(data)) as client:
-        over = client.post("/api/sweeps", json={**SMALL, "max_iterations": MAX_WEB_ROUNDS + 1})
-        assert over.status_code == 422 and over.json()["detail"][0]["loc"] == ["body", "max_iterations"], over.text
+        over = client.post("/api/sweeps", json={**SMALL, "max_rounds": MAX_WEB_ROUNDS + 1})
+        assert over.status_code == 422 and over.json()["detail"][0]["loc"] == ["body", "max_rounds"], over.text
         response = client.post("/api/sweeps", json={**SMALL, **body})
         assert response.status_code == 201, response.text
         sweep_id = response.json()["id"]
         stored = data / "sweeps" / sweep_id / "sweep.json"
         settings = wait_for(lambda: stored.is_file() and json.loads(stored.read_text()), "sweep.json", timeout_s=120)
         client.post(f"/api/sweeps/{sweep_id}/cancel")
-    assert settings["max_iterations"] == rounds
+    assert settings["max_rounds"] == rounds
 
 
 def _group_of_command_with(text: str) -> int:

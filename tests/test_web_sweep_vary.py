@@ -41,9 +41,9 @@ def test_a_malformed_vary_is_a_422(vary, tmp_path):
 
 def test_the_page_keeps_its_cap_on_rounds(tmp_path):
     with web_client(web_app(tmp_path / "data")) as client:
-        response = client.post("/api/sweeps", json={"vary": {"max_iterations": [100, MAX_WEB_ROUNDS + 1]}})
+        response = client.post("/api/sweeps", json={"vary": {"max_rounds": [100, MAX_WEB_ROUNDS + 1]}})
     assert response.status_code == 422
-    assert response.json()["detail"][0]["loc"] == ["body", "vary", "max_iterations"]
+    assert response.json()["detail"][0]["loc"] == ["body", "vary", "max_rounds"]
     assert f"0..{MAX_WEB_ROUNDS}" in response.json()["detail"][0]["msg"]
 
 

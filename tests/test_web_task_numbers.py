@@ -9,7 +9,7 @@ from urllib.parse import urljoin
 from test_web_e2e import browser, page, server, start_from_form  # noqa: F401 (fixtures)
 from web_helpers import expect, wait_done, web_app, web_client
 
-QUICK = {"target_mm": [700, 200, 900], "max_iterations": 5}
+QUICK = {"target_mm": [700, 200, 900], "max_rounds": 5}
 
 
 def test_numbers_follow_the_order_started_and_survive_a_restart(tmp_path):

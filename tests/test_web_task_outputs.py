@@ -17,7 +17,7 @@ from test_output_sinks import CLI_TASK, bag_contents
 from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
 from web_helpers import client, expect, wait_done  # noqa: F401 (client: a fixture)
 
-BODY = {"scenario": 2, "max_iterations": 60, "steps": [3, 20, 3]}
+BODY = {"scenario": 2, "max_rounds": 60, "steps": [3, 20, 3]}
 
 
 def test_a_web_tasks_timed_trajectory_and_bag_are_the_command_lines(client, tmp_path):

@@ -21,7 +21,7 @@ def start(client, **body) -> str:
 
 def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
     with web_client(web_app(tmp_path / "data")) as client:
-        ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(55)]
+        ids = [wait_done(client, start(client, scenario=1, max_rounds=0))["id"] for _ in range(55)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids
         for task_id in ids:  # with 50 kept, the 5 oldest answered 404
             status = client.get(f"/api/tasks/{task_id}")
@@ -32,8 +32,8 @@ def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
 def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data)) as client:
-        task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_iterations=60))["id"]
-        failed_id = wait_done(client, start(client, scenario=1, max_iterations=3, fail_base=True))["id"]
+        task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_rounds=60))["id"]
+        failed_id = wait_done(client, start(client, scenario=1, max_rounds=3, fail_base=True))["id"]
         before = {path: client.get(path) for path in (
             "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
             f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{task_id}/agents",
@@ -43,7 +43,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
             again = client.get(path)
             assert again.status_code == 200 and again.content == response.content, path
         status = client.get(f"/api/tasks/{task_id}").json()
-        cli = momas("run", "--scenario", "2", "--compat", "thesis", "--max-iterations", "60", "--json")
+        cli = momas("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "60", "--json")
         assert json.dumps(status["result"]) == cli.stdout.strip()  # byte for byte
         for name in ("error", "joints", "base", "path3d"):
             png = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
@@ -62,7 +62,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
 def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data, keep_tasks=2)) as client:
-        ids = [wait_done(client, start(client, scenario=1, max_iterations=0))["id"] for _ in range(4)]
+        ids = [wait_done(client, start(client, scenario=1, max_rounds=0))["id"] for _ in range(4)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids[2:]
         gone = client.get(f"/api/tasks/{ids[0]}")
         assert gone.status_code == 410 and "--keep-tasks" in gone.json()["detail"]

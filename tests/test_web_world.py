@@ -113,7 +113,7 @@ def test_the_sniffer_shows_the_system_agents_messages(client):
     messages = client.get(f"/api/tasks/{status['id']}/messages", params={"first_round": 2, "last_round": 2}).json()
     labels = [(m["label"], m["sender"]) for m in messages["messages"]]
     assert labels[:2] == [("REQUEST", "supervisor"), ("INFORM", "target-localisation")]
-    status = run(client, {**BLOCKED, "obstacles": [PILLAR], "max_iterations": 3})
+    status = run(client, {**BLOCKED, "obstacles": [PILLAR], "max_rounds": 3})
     messages = client.get(f"/api/tasks/{status['id']}/messages", params={"first_round": 1, "last_round": 1}).json()
     perception = [m for m in messages["messages"] if m["sender"] == "perception"]
     assert len(perception) == 1 and perception[0]["receivers"] == ["base"]

@@ -174,7 +174,7 @@ def task_across_hosts(rig: Rig, xmpp: list[str], name: str, task: tuple[str, ...
 
 def timed(rig: Rig, rounds: int, deadline_ms: float = float(DEADLINE_MS)) -> dict:
     """Scenario 2 for `rounds` rounds in the timed-task session on the supervisor's host."""
-    rig.session.send({"max_iterations": rounds, "deadline_ms": deadline_ms})
+    rig.session.send({"max_rounds": rounds, "deadline_ms": deadline_ms})
     return summary_of(rig.session.receive(TASK_TIMEOUT_S))
 
 
@@ -219,7 +219,7 @@ def network_runs(rig: Rig, xmpp: list[str]) -> dict[str, bool]:
 def partition(rig: Rig) -> dict:
     """agents-a cut off (nothing in, nothing out) for PARTITION_S from round PARTITION_ROUND, the
     round deadline PARTITION_DEADLINE_MS: does the task complete, and how?"""
-    rig.session.send({"max_iterations": rig.size.partition_rounds, "deadline_ms": PARTITION_DEADLINE_MS,
+    rig.session.send({"max_rounds": rig.size.partition_rounds, "deadline_ms": PARTITION_DEADLINE_MS,
                       "mark_round": PARTITION_ROUND})
     entry = {"host": "agents-a", "cut_s": PARTITION_S, "from_round": PARTITION_ROUND,
              "deadline_ms": PARTITION_DEADLINE_MS}
@@ -242,7 +242,7 @@ def server_restart(rig: Rig) -> dict:
     when the supervisor announces round PARTITION_ROUND: the task completes, or fails with one line
     and exit 4, within TASK_TIMEOUT_S; the agents log in again; the supervisor's next task gives the
     direct result."""
-    rig.session.send({"max_iterations": RESTART_ROUNDS, "deadline_ms": PARTITION_DEADLINE_MS,
+    rig.session.send({"max_rounds": RESTART_ROUNDS, "deadline_ms": PARTITION_DEADLINE_MS,
                       "mark_round": PARTITION_ROUND})
     rig.session.receive(TASK_TIMEOUT_S)  # {"mark": round}
     restart = EjabberdServer(rig.xmpp_folder, XMPP_PORT, XMPP_DOMAIN)._ctl("restart")  # the folder's own node

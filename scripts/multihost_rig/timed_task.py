@@ -3,7 +3,7 @@
     python -m multihost_rig.timed_task --xmpp HOST:PORT --deployment FILE --remote joint1,...
 
 Logs the platform in once (a 2-round task), prints {"ready": true}, then for each line read on stdin,
-a JSON object {"max_iterations": N, "deadline_ms": D, "mark_round": K or null}, times scenario 2 and
+a JSON object {"max_rounds": N, "deadline_ms": D, "mark_round": K or null}, times scenario 2 and
 prints one line {"rounds", "wall_s", "ms_per_round", "spade": result, "direct": the direct runtime's
 result}, or {"error": the one line, "exit_code": N} when the task fails as `momas run` would. With mark_round, it first prints {"mark": K} (flushed) when the supervisor announces round K,
 so that the rig can act on the network mid-task. Ends at the end of stdin.
@@ -29,10 +29,10 @@ def say(data: dict) -> None:
     print(json.dumps(data), flush=True)
 
 
-def timed(options: RuntimeOptions, max_iterations: int, mark_round: int | None) -> dict:
-    # The thesis's fixed footsteps: the task runs its max_iterations rounds (the default policy's
+def timed(options: RuntimeOptions, max_rounds: int, mark_round: int | None) -> dict:
+    # The thesis's fixed footsteps: the task runs its max_rounds rounds (the default policy's
     # exact moves reach in a handful), so the rounds are timed and the rig can act mid-task.
-    request = TaskRequest(scenario=SCENARIO, step_policy="fixed", max_iterations=max_iterations)
+    request = TaskRequest(scenario=SCENARIO, step_policy="fixed", max_rounds=max_rounds)
 
     def mark(message) -> None:
         if (message.performative is Performative.INFORM and message.sender == "supervisor"
@@ -58,12 +58,12 @@ def main() -> None:
                               remote_agents=tuple(args.remote.split(",")))
 
     try:
-        run_task(TaskRequest(scenario=SCENARIO, max_iterations=2), "spade", None, options(20_000))
+        run_task(TaskRequest(scenario=SCENARIO, max_rounds=2), "spade", None, options(20_000))
         say({"ready": True})
         for line in sys.stdin:
             ask = json.loads(line)
             try:
-                say(timed(options(ask["deadline_ms"]), ask["max_iterations"], ask.get("mark_round")))
+                say(timed(options(ask["deadline_ms"]), ask["max_rounds"], ask.get("mark_round")))
             except MomasError as exc:  # e.g. the server went away mid-task: what `momas run` says, and exits with
                 say({"error": str(exc), "exit_code": exc.exit_code})
     finally:

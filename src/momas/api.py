@@ -41,7 +41,7 @@ from momas.runtime import runner
 from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions, check_options
 from momas.scenarios import thesis_scenario
-from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
+from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ROUNDS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
                           DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEP_POLICY, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM,
                           TaskRequest)
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
@@ -94,7 +94,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         failed_joints=frozenset(failed),
         base_failed=bool(request.fail_base),
         tolerance_mm=request.tolerance_mm,
-        max_rounds=request.max_iterations,
+        max_rounds=request.max_rounds,
         mode=mode,
         scenario=request.scenario,
         **extras,

@@ -258,7 +258,7 @@ def long_run_args(rounds: int, trace_path: str | None) -> list[str]:
     """`momas run` arguments of a task that improves every round for `rounds` rounds (a target
     10 km away, base steps of 0.05 mm), with a trace file or not."""
     target, steps = (",".join(f"{v:g}" for v in vector) for vector in (LONG_RUN_TARGET_MM, LONG_RUN_STEPS))
-    return ["run", "--target", target, "--steps", steps, "--max-iterations", str(rounds), "--json",
+    return ["run", "--target", target, "--steps", steps, "--max-rounds", str(rounds), "--json",
             *(["--trace", trace_path] if trace_path else [])]
 
 

@@ -50,7 +50,7 @@ AGENTS_START_S = 60.0
 
 def load_requests(tasks: int, rounds: int) -> list[TaskRequest]:
     """The `tasks` task requests of a load run: scenarios 2, 3, 4, 5 in turn, at most `rounds` rounds."""
-    return [TaskRequest(scenario=LOAD_SCENARIOS[k % len(LOAD_SCENARIOS)], compat="thesis", max_iterations=rounds)
+    return [TaskRequest(scenario=LOAD_SCENARIOS[k % len(LOAD_SCENARIOS)], compat="thesis", max_rounds=rounds)
             for k in range(tasks)]
 
 

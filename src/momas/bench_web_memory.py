@@ -84,7 +84,7 @@ def _seed_ended_tasks(data: Path, count: int) -> None:
     """`count` ended tasks in data/tasks, as a server stored them: one real task, copied with new ids."""
     server = ServeProcess(data)
     try:
-        task_id = server.call("POST", "/api/tasks", {"scenario": 2, "max_iterations": 2000})["id"]
+        task_id = server.call("POST", "/api/tasks", {"scenario": 2, "max_rounds": 2000})["id"]
         wait_until(lambda: server.ended(task_id), "the seed task did not end")
     finally:
         server.stop()
@@ -109,7 +109,7 @@ def bench_web_memory(ended_tasks: int = ENDED_TASKS, running_tasks: int = DEFAUL
         server = ServeProcess(data)
         try:
             listed = len(server.call("GET", "/api/tasks"))
-            ids = [server.call("POST", "/api/tasks", {**UNREACHABLE, "max_iterations": rounds})["id"]
+            ids = [server.call("POST", "/api/tasks", {**UNREACHABLE, "max_rounds": rounds})["id"]
                    for _ in range(running_tasks)]
             wait_until(lambda: all(server.ended(i) for i in ids), "the tasks did not end")
             done = sorted({server.call("GET", f"/api/tasks/{i}")["round"] for i in ids})

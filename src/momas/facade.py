@@ -43,7 +43,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "fail_joints", "fail_base", "compat",
-                 "tolerance_mm", "max_iterations", "robot")
+                 "tolerance_mm", "max_rounds", "robot")
 EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
 
 # Trace columns (momas.trace) -> DataFrame columns; the joints' and the heading's names take their unit.
@@ -111,7 +111,7 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     what they report is in `to_json()`).
 
     Stable: scenario, target_mm, base, joints_deg, steps, fail_joints, fail_base, compat,
-    tolerance_mm, max_iterations, robot.
+    tolerance_mm, max_rounds, robot.
     Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
     fault_at_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
     trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.

@@ -13,10 +13,10 @@ or one file cannot exhaust the machine:
 - MAX_TRAJECTORY_SAMPLES: samples of a timed trajectory (`momas run --timed-trajectory`: its
   duration times --sample-hz); a longer one is refused before anything is written.
 - The web API's request bodies: DEFAULT_MAX_BODY_BYTES (`momas serve --max-body-bytes`), JSON
-  nested at most MAX_JSON_DEPTH deep; a web task's rounds (max_iterations) at most MAX_WEB_ROUNDS.
+  nested at most MAX_JSON_DEPTH deep; a web task's rounds (max_rounds) at most MAX_WEB_ROUNDS.
 
 - The numbers of a task and of a robot file (docs/limits.md, "Ranges"): lengths within
-  +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_iterations, fault_at_round, a
+  +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_rounds, fault_at_round, a
   trajectory's rounds and period) at most MAX_ROUNDS, escapes at most MAX_ESCAPES, seeds at most
   MAX_SEED, sizes of 3-D obstacles at least MIN_SIZE_MM. The task schema states them (`momas schema`).
 - MAX_SWEEP_RUNS: runs of one `momas sweep` (targets x fault cases x step triples x the values of
@@ -43,7 +43,7 @@ DEFAULT_MAX_FILE_BYTES = 256 * 1024  # YAML parses at roughly 100 KB a second: a
 MAX_FILE_BYTES_ENV = "MOMAS_MAX_FILE_BYTES"
 DEFAULT_MAX_BODY_BYTES = 1024 * 1024
 DEFAULT_MAX_RUNNING_TASKS = 20  # momas serve --max-tasks: the page has one live connection whatever the count
-MAX_WEB_ROUNDS = 20_000  # max_iterations of a web task (the CLI has no cap); bounds a task's memory, and pace x time
+MAX_WEB_ROUNDS = 20_000  # max_rounds of a web task (the CLI has no cap); bounds a task's memory, and pace x time
 MAX_JSON_DEPTH = 32
 MAX_SWEEP_RUNS = 100_000  # the thesis sweep has 405; at a few runs a second per core, about a day on 2 cores
 MAX_YAML_DEPTH = 32  # the shipped files nest 4 deep

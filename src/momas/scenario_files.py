@@ -14,7 +14,7 @@ key is optional except a target (`target_mm`, or `scenario: N` for a thesis scen
     escapes: 4                           # restarts from local minima
     seed: 0
     tolerance_mm: 0.01
-    max_iterations: 2000
+    max_rounds: 2000
     compat: null                         # or thesis
     robot: robuter_ulm                   # a built-in robot, synthetic:N or a robot file
     faults: {joints: [3, 4], base: false, at_round: 20, silent: true}

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import warnings
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
@@ -44,7 +45,7 @@ JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 DEFAULT_STEPS = (1.0, 5.0, 1.0)
 DEFAULT_STEP_POLICY = "composed"  # normal mode's (compat thesis: "fixed"); measured in docs/performance.md
 DEFAULT_TOLERANCE_MM = 1.0
-DEFAULT_MAX_ITERATIONS = 100_000
+DEFAULT_MAX_ROUNDS = 100_000
 COMPAT_MODES = ("thesis",)
 DEFAULT_MIN_STEPS = (1e-4, 1e-3, 1e-4)  # joint deg, translation mm, rotation deg: ~2 um at the effector
 DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG = 5.0
@@ -76,12 +77,14 @@ Distinct = (AfterValidator(_distinct), Field(json_schema_extra={"uniqueItems": T
 
 
 def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cli: str | None = None,
-           metavar: str | None = None, renamed: tuple[str, str] | None = None, allowed: str | None = None,
-           items: dict[str, Any] | None = None) -> Any:
+           metavar: str | None = None, renamed: tuple[str, ...] | None = None, old_cli: tuple[str, ...] = (),
+           allowed: str | None = None, items: dict[str, Any] | None = None) -> Any:
     """A schema field: `help` (surface-neutral), one `example`, its `unit`, its CLI option (None: no
-    option) with `metavar`; `renamed`: (the field's name, its deprecated web name, still accepted);
-    `allowed`: the allowed values in words where JSON Schema cannot say them (x-allowed); `items`: the
-    JSON Schema of a list's items where the field's type leaves them open (their checks are elsewhere)."""
+    option) with `metavar`; `renamed`: (the field's name, its deprecated names...), still accepted with
+    a DeprecationWarning (x-deprecated-names); `old_cli`: its deprecated CLI options, still accepted with
+    a warning (x-deprecated-cli-options); `allowed`: the allowed values in words where JSON Schema
+    cannot say them (x-allowed); `items`: the JSON Schema of a list's items where the field's type
+    leaves them open (their checks are elsewhere). The words: docs/cli.md, Vocabulary."""
     extra: dict[str, Any] = {}
     if items:
         extra["items"] = items
@@ -94,7 +97,9 @@ def _field(default: Any, help: str, example: Any, *, unit: str | None = None, cl
     if metavar:
         extra["x-cli-metavar"] = metavar
     if renamed:
-        extra["x-deprecated-names"] = [renamed[1]]
+        extra["x-deprecated-names"] = list(renamed[1:])
+    if old_cli:
+        extra["x-deprecated-cli-options"] = list(old_cli)
     return Field(default, description=help, examples=[example], json_schema_extra=extra or None,
                  validation_alias=None if renamed is None else AliasChoices(*renamed))
 
@@ -104,8 +109,9 @@ class TaskRequest:
     """A task as the user states it, in surface units (mm, deg, joints from 1); the features beyond
     the thesis are all off by default. Example: TaskRequest(scenario=1, compat="thesis").
 
-    Deprecated names, still accepted (the web API's before they carried their unit): target,
-    joints, tolerance, target_orientation, orientation_weight (each property's x-deprecated-names)."""
+    Deprecated names, still accepted with a DeprecationWarning naming the new one (each property's
+    x-deprecated-names; docs/cli.md, Vocabulary): the web API's before they carried their unit (target,
+    joints, tolerance, target_orientation, orientation_weight), and the words before the vocabulary."""
 
     scenario: Annotated[Integer, Field(ge=min(THESIS_SCENARIOS), le=max(THESIS_SCENARIOS))] | None = _field(
         None, "a thesis scenario: fills target, base and joints unless those are given", 2, cli="--scenario",
@@ -134,8 +140,9 @@ class TaskRequest:
     tolerance_mm: Positive = _field(
         DEFAULT_TOLERANCE_MM, "the task is reached when the error is below this (mm)", 0.01, unit="mm",
         cli="--tolerance", metavar="MM", renamed=("tolerance_mm", "tolerance"))
-    max_iterations: Rounds = _field(
-        DEFAULT_MAX_ITERATIONS, "round limit", 2000, unit="rounds", cli="--max-iterations", metavar="N")
+    max_rounds: Rounds = _field(
+        DEFAULT_MAX_ROUNDS, "round limit", 2000, unit="rounds", cli="--max-rounds", metavar="N",
+        renamed=("max_rounds", "max_iterations"), old_cli=("--max-iterations",))
     robot: str = _field(
         DEFAULT_ROBOT, f"built-in robot ({', '.join(BUILTIN_ROBOTS)}), synthetic:N (a snake of N joints), or a "
                        "robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
@@ -189,7 +196,9 @@ class TaskRequest:
     @model_validator(mode="wrap")
     @classmethod
     def _one_line_errors(cls, values: Any, handler: Any) -> Any:
-        """Every construction is validated; the first problem becomes InvalidInput("field", "why")."""
+        """Every construction is validated; the first problem becomes InvalidInput("field", "why"). A
+        deprecated name given warns (DeprecationWarning), naming the field's name."""
+        warn_deprecated_names(getattr(values, "kwargs", values), cls)
         try:
             return handler(values)
         except ValidationError as exc:
@@ -197,6 +206,38 @@ class TaskRequest:
 
 
 FIELDS: tuple[str, ...] = tuple(TaskRequest.__dataclass_fields__)
+
+
+def deprecated_names(model: type = TaskRequest) -> dict[str, str]:
+    """Each deprecated name of a field of `model` -> the field's name ("target" -> "target_mm")."""
+    return {old: name for name, prop in _json_schema(model)["properties"].items()
+            for old in prop.get("x-deprecated-names", ())}
+
+
+def warn_deprecated_names(given: Any, model: type = TaskRequest) -> None:
+    """One DeprecationWarning per deprecated name among the keys of `given` (a mapping; anything else
+    is left alone), naming the new one; attributed to the caller of the construction."""
+    if isinstance(given, Mapping):
+        renamed = deprecated_names(model)
+        for key in given:
+            if key in renamed:
+                warn_renamed(key, renamed[key], stacklevel=5)
+
+
+def warn_renamed(old: str, new: str, stacklevel: int = 3) -> None:
+    """The DeprecationWarning of a deprecated name `old` given for `new` (docs/cli.md, Vocabulary);
+    `stacklevel` as warnings.warn's, counted from the caller of this function (3: its caller's caller)."""
+    warnings.warn(f"{old} is deprecated: use {new} (docs/cli.md, Vocabulary)", DeprecationWarning,
+                  stacklevel=stacklevel)
+
+
+def canonical_name(name: str, model: type = TaskRequest) -> str:
+    """The field's name of `name`, a field's name or a deprecated one (this one warns)."""
+    new = deprecated_names(model).get(name)
+    if new is None:
+        return name
+    warn_renamed(name, new)
+    return new
 
 
 def default_of(name: str) -> Any:
@@ -265,7 +306,7 @@ def input_error(error: Mapping[str, Any], model: type = TaskRequest) -> InvalidI
     """The InvalidInput ("field: why", one line) of a pydantic error on `model` (TaskRequest or an
     extension of it), `allowed` the field's allowed values (allowed_text; the fields, for an unknown one)."""
     props = _json_schema(model)["properties"]
-    new_name = {old: name for name, prop in props.items() for old in prop.get("x-deprecated-names", ())}
+    new_name = deprecated_names(model)
     loc = error.get("loc") or ("<body>",)
     name = new_name.get(str(loc[0]), str(loc[0]))
     got = shown(error.get("input"))

@@ -110,7 +110,7 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
     fields = {"step_policy": args.policy} if args.policy else {}
     if args.fail_joints:
         fields.update(fail_joints=tuple(args.fail_joints), silent_fault=True)
-    controller = Controller(args.robot, tolerance_mm=SOLVE_TOLERANCE_MM, max_iterations=SOLVE_MAX_ROUNDS, **fields)
+    controller = Controller(args.robot, tolerance_mm=SOLVE_TOLERANCE_MM, max_rounds=SOLVE_MAX_ROUNDS, **fields)
     # With broken joints: reachable with them locked at their start (0).
     targets, _, _ = random_reachable_targets(model, args.solve, 0, locked={j - 1: 0.0 for j in args.fail_joints})
     controller.solve(tuple(float(v) for v in targets[0]))  # warms the caches (vertical reach)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM
+from momas.api import DEFAULT_MAX_ROUNDS, DEFAULT_TOLERANCE_MM
+from momas.cli.renamed import add_renamed_option
 from momas.cli.args import finite, floats
 from momas.cli.robot_options import add_robot_option
 from momas.cli.runtime_args import add_runtime_options, runtime_options
@@ -39,8 +40,8 @@ def register(commands) -> None:
                        help="random targets: do not run the classical IK baselines on them")
     sweep.add_argument("--tolerance", type=finite, default=DEFAULT_TOLERANCE_MM, metavar="MM",
                        help=f"stop when the error is below this (mm); default {DEFAULT_TOLERANCE_MM:g}")
-    sweep.add_argument("--max-iterations", type=int, default=DEFAULT_MAX_ITERATIONS, metavar="N",
-                       help=f"round limit per run; default {DEFAULT_MAX_ITERATIONS}")
+    add_renamed_option(sweep, "--max-rounds", ("--max-iterations",), type=int, default=DEFAULT_MAX_ROUNDS,
+                       metavar="N", help=f"round limit per run; default {DEFAULT_MAX_ROUNDS}")
     sweep.add_argument("--vary", action="append", default=[], metavar="FIELD=V1,V2,...",
                        help="also run every value of task field FIELD (any `momas run` option's field: "
                             "step_policy, tolerance_mm, fail_joints, seed...; a list's items joined by ':', "
@@ -95,7 +96,7 @@ def _sweep(args: argparse.Namespace) -> int:
              "steps_set": args.steps_set is not CHOICES["steps_set"].default}  # argparse's default: the object itself
     check_axis_options(vary, (option for option, yes in given.items() if yes))
     settings = SweepSettings(
-        compat=args.compat, tolerance_mm=args.tolerance, max_iterations=args.max_iterations,
+        compat=args.compat, tolerance_mm=args.tolerance, max_rounds=args.max_rounds,
         random_targets=args.random_targets,
         seed=args.seed if args.random_targets is not None else None,
         base_radius_mm=args.base_radius, robot=args.robot, step_policy=args.step_policy,

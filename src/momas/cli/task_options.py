@@ -14,6 +14,7 @@ from typing import Any
 
 from momas.api import resolve
 from momas.cli.args import finite, floats, integer, ints
+from momas.cli.renamed import add_renamed_option
 from momas.control.trajectory import parse_params_text
 from momas.errors import InvalidInput
 from momas.scenario_files import load_scenario_file, scenario_file_error
@@ -30,9 +31,9 @@ def add_field_option(parser, name: str, default: Any = None) -> None:
     help_text = prop["description"]
     if prop.get("default") not in (None, [], False):
         help_text += f"; default {shown(prop['default'])}"
-    option = prop["x-cli-option"]
+    option, old = prop["x-cli-option"], prop.get("x-deprecated-cli-options", ())
     if value.get("type") == "boolean":
-        parser.add_argument(option, dest=name, action="store_true", default=default, help=help_text)
+        add_renamed_option(parser, option, old, dest=name, action="store_true", default=default, help=help_text)
         return
     choices = value.get("enum") or ([value["const"]] if "const" in value else None)
     kwargs: dict[str, Any] = {"dest": name, "default": default, "help": help_text}
@@ -43,7 +44,7 @@ def add_field_option(parser, name: str, default: Any = None) -> None:
         kwargs["type"] = _parser_of(value)
         if value.get("type") == "object":
             kwargs.update(nargs="+", type=str)
-    parser.add_argument(option, **kwargs)
+    add_renamed_option(parser, option, old, **kwargs)
 
 
 def shown(value: Any) -> str:

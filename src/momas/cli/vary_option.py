@@ -15,6 +15,7 @@ from typing import Any
 
 from momas.cli.args import finite, integer
 from momas.errors import InvalidInput, shown
+from momas.schema import canonical_name
 from momas.experiments.vary import MAX_VARY_CHARS, VARIABLE_FIELDS, field_kind, unknown_field
 
 _SCALARS = {"integer": integer, "number": finite}
@@ -25,7 +26,7 @@ def vary_text(text: str) -> tuple[str, tuple[Any, ...]]:
     if len(text) > MAX_VARY_CHARS:
         raise InvalidInput("vary", f"at most {MAX_VARY_CHARS} characters, got {len(text)}")
     name, equals, values = text.partition("=")
-    name = name.strip()
+    name = canonical_name(name.strip())
     if not equals or not values:
         raise InvalidInput("vary", f"expected FIELD=V1,V2,... got {shown(text, 60)}", "FIELD=V1,V2,...")
     if name not in VARIABLE_FIELDS:

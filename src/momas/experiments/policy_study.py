@@ -83,13 +83,13 @@ def policy_table_markdown(rows: list[dict[str, Any]]) -> str:
 
 
 def random_target_study(model, n: int = 1000, seed: int = 0, policy: str = "halving",
-                        max_iterations: int = 5000, progress=None) -> dict[str, Any]:
+                        max_rounds: int = 5000, progress=None) -> dict[str, Any]:
     """`policy` from (8, 100, 8) on `n` random reachable targets, arm and base starting at zero."""
     targets, _, _ = random_reachable_targets(model, n, seed)
     rounds, solved = [], 0
     for target in targets:
         result = run_task(TaskRequest(target_mm=tuple(float(v) for v in target), steps=ADAPTIVE_STEPS,
-                                      step_policy=policy, tolerance_mm=GOAL_MM, max_iterations=max_iterations))
+                                      step_policy=policy, tolerance_mm=GOAL_MM, max_rounds=max_rounds))
         rounds.append(result.rounds)
         solved += result.final.error_mm < GOAL_MM
         if progress is not None:
@@ -113,7 +113,7 @@ def orientation_request(number: int, policy: str = "adaptive", escapes: int = OR
     tolerance 0.01, seed 0."""
     return TaskRequest(scenario=number, steps=ADAPTIVE_STEPS, step_policy=policy, tolerance_mm=GOAL_MM,
                        target_orientation_deg=tuple(orientation_deg), escapes=escapes,
-                       max_iterations=ORIENTATION_ROUNDS)
+                       max_rounds=ORIENTATION_ROUNDS)
 
 
 def orientation_study(scenarios=THESIS_SCENARIOS, runs=ORIENTATION_RUNS,

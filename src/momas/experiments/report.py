@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from momas import __version__
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, run_task
+from momas.api import DEFAULT_MAX_ROUNDS, DEFAULT_TOLERANCE_MM, TaskRequest, run_task
 from momas.errors import InvalidInput
 from momas.result import result_json
 from momas.experiments import figures
@@ -241,9 +241,9 @@ class SweptRuns:
                     "solve_s": row.runtime_s}
         if compat == self.compat:
             self.made_here.append(f"scenario {scenario}, {FAULTS[fault].title}")
+        rounds = self.settings.get("max_rounds", self.settings.get("max_iterations", DEFAULT_MAX_ROUNDS))  # older sweeps'
         request = TaskRequest(scenario=scenario, steps=self.steps, step_policy="fixed", compat=compat, robot=self.robot,
-                              tolerance_mm=self.settings.get("tolerance_mm", DEFAULT_TOLERANCE_MM),
-                              max_iterations=self.settings.get("max_iterations", DEFAULT_MAX_ITERATIONS),
+                              tolerance_mm=self.settings.get("tolerance_mm", DEFAULT_TOLERANCE_MM), max_rounds=rounds,
                               **FAULTS[fault].request_fields)
         start = time.perf_counter()
         data = result_json(run_task(request))

@@ -77,7 +77,7 @@ class RunSpec:
     compat: str | None = None
     method: str = AGENTS
     tolerance_mm: float = default_of("tolerance_mm")
-    max_iterations: int = default_of("max_iterations")
+    max_rounds: int = default_of("max_rounds")
     robot: str = default_of("robot")
     step_policy: str = "fixed"  # a sweep compares footsteps: the thesis's fixed ones unless told
     runtime: str = "direct"
@@ -97,7 +97,7 @@ class RunSpec:
         """The task this run solves, checked by the task schema (for classical methods the steps are
         irrelevant: the schema's default)."""
         fields = {"scenario": self.scenario, "target_mm": self.target_mm, "steps": self.steps or DEFAULT_STEPS,
-                  "compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_iterations": self.max_iterations,
+                  "compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_rounds": self.max_rounds,
                   "robot": self.robot, "step_policy": self.step_policy, **FAULTS[self.fault].request_fields}
         return TaskRequest(**{**fields, **dict(self.varied)})
 

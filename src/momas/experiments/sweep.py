@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from momas.api import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
+from momas.api import DEFAULT_MAX_ROUNDS, DEFAULT_TOLERANCE_MM, TaskRequest, resolve
 from momas.errors import InvalidInput, MomasError, must_be
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.fault_cases import FAULT_KEYS, check_fault_keys
@@ -69,7 +69,7 @@ class SweepSettings:
 
     compat: str | None = None
     tolerance_mm: float = DEFAULT_TOLERANCE_MM
-    max_iterations: int = DEFAULT_MAX_ITERATIONS
+    max_rounds: int = DEFAULT_MAX_ROUNDS
     random_targets: int | None = None
     seed: int | None = None
     base_radius_mm: float = DEFAULT_BASE_RADIUS_MM
@@ -83,7 +83,7 @@ class SweepSettings:
         varied = {"varied": [name for name, _ in self.vary]} if self.vary else {}
         return {**varied, "robot": self.robot, "runtime": self.runtime, "step_policy": self.step_policy,
                 "compat": self.compat, "tolerance_mm": self.tolerance_mm,
-                "max_iterations": self.max_iterations, "random_targets": self.random_targets, "seed": self.seed,
+                "max_rounds": self.max_rounds, "random_targets": self.random_targets, "seed": self.seed,
                 "base_radius_mm": self.base_radius_mm}
 
 
@@ -131,7 +131,7 @@ def plan_sweep(settings: SweepSettings, step_values: Iterable[float] = DEFAULT_S
         triples = list(itertools.product(step_values, repeat=3))
     faults = check_fault_keys(faults)
     common = {"compat": settings.compat, "tolerance_mm": settings.tolerance_mm,
-              "max_iterations": settings.max_iterations, "robot": settings.robot}
+              "max_rounds": settings.max_rounds, "robot": settings.robot}
     agents = {"runtime": settings.runtime, "runtime_options": settings.runtime_options,
               "step_policy": settings.step_policy}
     if settings.random_targets is None:

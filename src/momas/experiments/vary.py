@@ -22,7 +22,7 @@ from typing import Any
 
 from momas.errors import InvalidInput, shown
 from momas.limits import MAX_SWEEP_RUNS
-from momas.schema import FIELDS, TaskRequest, properties, value_schema
+from momas.schema import FIELDS, TaskRequest, canonical_name, properties, value_schema
 
 Vary = tuple[tuple[str, tuple[Any, ...]], ...]
 
@@ -50,6 +50,7 @@ def check_vary(vary: Iterable[tuple[str, Iterable[Any]]]) -> Vary:
     an unknown field), with the schema's own message and allowed values."""
     out: dict[str, tuple[Any, ...]] = {}
     for name, values in vary:
+        name = canonical_name(name)  # a deprecated name warns (docs/cli.md, Vocabulary)
         if name not in VARIABLE_FIELDS:
             raise unknown_field(name)
         if name in out:

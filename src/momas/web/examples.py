@@ -34,5 +34,5 @@ def request_body(request: TaskRequest) -> dict[str, Any]:
     """The TaskBody JSON (defaults left out) of a task; its round limit at most a web task's
     (MAX_WEB_ROUNDS: a file that leaves it out has the command line's larger default)."""
     fields = dataclasses.asdict(request)
-    fields["max_iterations"] = min(fields["max_iterations"], MAX_WEB_ROUNDS)
+    fields["max_rounds"] = min(fields["max_rounds"], MAX_WEB_ROUNDS)
     return body_json(TaskBody(**fields), exclude_defaults=True)

@@ -7,7 +7,7 @@ import json
 from typing import Annotated, Any, Literal
 
 from fastapi.exceptions import RequestValidationError
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+from pydantic import AliasChoices, BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 from pydantic.dataclasses import dataclass
 
 from momas.control.step_policy import STEP_POLICIES
@@ -19,7 +19,7 @@ from momas.robot.timed_trajectory import MAX_SAMPLE_HZ, MIN_SAMPLE_HZ
 from momas.scenarios import THESIS_SCENARIOS
 from momas.limits import MAX_WEB_ROUNDS
 from momas.optional import installed
-from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Flag, Integer, Number, TaskRequest, _field
+from momas.schema import COMPAT_MODES, JSON_SCHEMA_DIALECT, Flag, Integer, Number, TaskRequest, _field, warn_renamed
 from momas.sim import DEFAULT_ROBOT_BACKEND, ROBOT_BACKENDS
 
 
@@ -35,9 +35,10 @@ class TaskBody(TaskRequest):
     robot: Literal[BUILTIN_ROBOTS] = Field(DEFAULT_ROBOT, description="a built-in robot (`momas robots` lists them)",
                                            examples=["planar3"])
     runtime: Literal["direct", "spade"] = Field("direct", description="how the agents are executed")
-    max_iterations: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] = _field(
+    max_rounds: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] = _field(
         MAX_WEB_ROUNDS, f"round limit (a web task's: at most {MAX_WEB_ROUNDS}, its default; docs/limits.md)", 2000,
-        unit="rounds", cli="--max-iterations", metavar="N")
+        unit="rounds", cli="--max-rounds", metavar="N", renamed=("max_rounds", "max_iterations"),
+        old_cli=("--max-iterations",))
     pace_rounds_per_s: float | None = Field(
         None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
         description="slow the run down to this many rounds per second to watch it (null: full speed; direct runtime)")
@@ -61,7 +62,7 @@ class TaskBody(TaskRequest):
 _BODY = TypeAdapter(TaskBody)
 TASK_BODY_SCHEMA = _BODY.json_schema()
 # What a web task accepts (GET /api/schema/task-body: the page's defaults and ranges): the task
-# schema of `momas schema --json` with a web task's fields (robot: built-ins only; max_iterations: at
+# schema of `momas schema --json` with a web task's fields (robot: built-ins only; max_rounds: at
 # most MAX_WEB_ROUNDS, its default; runtime; pace_rounds_per_s).
 WEB_TASK_SCHEMA = {"$schema": JSON_SCHEMA_DIALECT, **TASK_BODY_SCHEMA, "title": "momas web task"}
 # The robot backends installed here (the page offers only these; another is refused, 422).
@@ -162,6 +163,14 @@ class SweepBody(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _warn_deprecated(cls, values: Any) -> Any:
+        """max_iterations, the deprecated name of max_rounds, warns (docs/cli.md, Vocabulary)."""
+        if isinstance(values, dict) and "max_iterations" in values:
+            warn_renamed("max_iterations", "max_rounds")
+        return values
+
     compat: Literal[COMPAT_MODES] | None = Field(None, description=CHOICES["compat"].help)
     scenarios: list[Literal[THESIS_SCENARIOS]] | None = Field(
         None, min_length=1, max_length=len(THESIS_SCENARIOS), description=CHOICES["scenarios"].help)
@@ -171,8 +180,8 @@ class SweepBody(BaseModel):
     # values, a repeated one counted once), with its one-line refusal; the length bounds the body only.
     steps_set: list[float] | None = Field(None, max_length=MAX_STEP_LIST_LENGTH, description=CHOICES["steps_set"].help)
     step_policy: Literal[STEP_POLICIES] | None = Field(None, description=CHOICES["step_policy"].help)
-    max_iterations: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] | None = Field(
-        None, description=f"round limit per run (null: {MAX_WEB_ROUNDS}, a web task's cap and default; docs/limits.md)")
+    max_rounds: Annotated[Integer, Field(ge=0, le=MAX_WEB_ROUNDS)] | None = Field(
+        None, validation_alias=AliasChoices("max_rounds", "max_iterations"), description=f"round limit per run (null: {MAX_WEB_ROUNDS}, a web task's cap and default; docs/limits.md)")
     # `momas sweep --vary`: the fields and their values, checked as the command line checks them
     # (momas.experiments.vary.check_vary: the task schema's validators); the lengths bound the body only.
     vary: dict[str, Annotated[list[Any], Field(min_length=1, max_length=MAX_VARY_CHARS // 2)]] | None = Field(

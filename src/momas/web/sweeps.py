@@ -53,9 +53,9 @@ def check_sweep_options(options: dict[str, Any]) -> None:
     values = {**default, **options}
     vary = check_vary((options.get("vary") or {}).items())
     vary_argv(vary)  # what the command line would refuse (a too long --vary)
-    for rounds in dict(vary).get("max_iterations", ()):
+    for rounds in dict(vary).get("max_rounds", ()):
         if rounds > MAX_WEB_ROUNDS:  # the web's cap on a run's rounds (docs/limits.md)
-            raise must_be("vary.max_iterations", f"an integer in 0..{MAX_WEB_ROUNDS} on the web", f"{rounds}")
+            raise must_be("vary.max_rounds", f"an integer in 0..{MAX_WEB_ROUNDS} on the web", f"{rounds}")
     check_axis_options(vary, options)
     plan_sweep(SweepSettings(compat=values["compat"], step_policy=values["step_policy"], vary=vary),
                values["steps_set"], values["scenarios"], values["faults"])
@@ -95,9 +95,9 @@ class SweepRun:
 
     def _run(self) -> None:
         with open(self.folder.parent / f"{self.id}.{LOG_NAME}", "w") as log:
-            rounds = self.options.get("max_iterations", MAX_WEB_ROUNDS)  # a web task's cap, per run
+            rounds = self.options.get("max_rounds", MAX_WEB_ROUNDS)  # a web task's cap, per run
             for state, args in (("running", ["sweep", "--out", str(self.folder), "--no-progress",
-                                             "--max-iterations", str(rounds), *sweep_argv(self.options)]),
+                                             "--max-rounds", str(rounds), *sweep_argv(self.options)]),
                                 ("reporting", ["report", str(self.folder)])):
                 with self._lock:
                     if self._terminated:  # cancelled, or the server is stopping: no next command

@@ -53,7 +53,7 @@ class MomasPolicy:
         broken = tuple(j + 1 for j in sorted(problem.broken))
         return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_deg": joints,
                 "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
-                "max_iterations": MAX_ROUNDS, "fail_joints": broken, "silent_fault": bool(broken) and not problem.locked}
+                "max_rounds": MAX_ROUNDS, "fail_joints": broken, "silent_fault": bool(broken) and not problem.locked}
 
     def solve(self, problem: Problem, execute) -> tuple[tuple[float, ...], int]:
         if self.controller is not None and self._sources.get(problem.model) is not None:

@@ -8,7 +8,7 @@ joints_deg: [0, 30, 30, 0, 0, 0]
 steps: [8, 100, 8]
 step_policy: halving
 tolerance_mm: 0.5
-max_iterations: 5000
+max_rounds: 5000
 clearance_mm: 20
 obstacles:
   - box: {centre_mm: [1250, 0, 360], size_mm: [500, 1000, 720], yaw_deg: 0}   # x 1000..1500, top at z = 720 mm

@@ -47,7 +47,7 @@ async def task_schema():
 
 @router.get("/api/schema/task-body", tags=["app"],
             summary="What POST /api/tasks accepts (JSON Schema draft 2020-12): the task schema with a web task's "
-                    f"defaults and ranges (max_iterations at most {MAX_WEB_ROUNDS}, its default; built-in robots)")
+                    f"defaults and ranges (max_rounds at most {MAX_WEB_ROUNDS}, its default; built-in robots)")
 async def task_body_schema():
     return WEB_TASK_SCHEMA
 

@@ -20,7 +20,7 @@ let live = null;
 // task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
   sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
-  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
+  tolerance_mm: ['tolerance_mm'], max_rounds: ['max_rounds'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
   mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
   orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
@@ -171,7 +171,7 @@ function fillFromBody(body) {
   if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
   f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
   for (const name of ['fail_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
-  for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
+  for (const name of ['tolerance_mm', 'max_rounds', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
     'fault_at_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
@@ -204,7 +204,7 @@ function formBody() {
   const minSteps = triple(['mj', 'mt', 'mr']), orientation = triple(['op', 'ot', 'of']);
   if (minSteps) body.min_steps = minSteps;
   if (orientation) body.target_orientation_deg = orientation;
-  if (f.max_iterations.value.trim() !== '') body.max_iterations = num('max_iterations');
+  if (f.max_rounds.value.trim() !== '') body.max_rounds = num('max_rounds');
   if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);

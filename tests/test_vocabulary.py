@@ -1,0 +1,74 @@
+"""The vocabulary of docs/cli.md: the deprecated names still work, each warning once, naming the new
+word (a DeprecationWarning in Python, one stderr line on the command line), and give the same task
+as the new name."""
+
+import json
+
+import pytest
+
+from conftest import momas_in_process
+
+from momas.cli.main import build_parser
+from momas.experiments.vary import check_vary
+from momas.schema import TaskRequest, task_json_schema
+from momas.web.schemas import SweepBody, TaskBody
+
+# (deprecated keyword, its field, a value): the Python keywords / web and file fields.
+RENAMED_FIELDS = [
+    ("max_iterations", "max_rounds", 7),
+]
+# (deprecated option, its option, its value or None for a flag, the field).
+RENAMED_OPTIONS = [
+    ("--max-iterations", "--max-rounds", "0", "max_rounds"),
+]
+
+
+@pytest.mark.parametrize("old, new, value", RENAMED_FIELDS)
+def test_a_deprecated_keyword_warns_and_sets_its_field(old, new, value):
+    with pytest.warns(DeprecationWarning, match=f"^{old} is deprecated: use {new} ") as caught:
+        request = TaskRequest(scenario=1, **{old: value})
+    assert len([w for w in caught if issubclass(w.category, DeprecationWarning)]) == 1
+    assert request == TaskRequest(scenario=1, **{new: value})
+
+
+@pytest.mark.parametrize("old, new, value", RENAMED_FIELDS)
+def test_a_deprecated_web_field_warns_and_sets_its_field(old, new, value):
+    with pytest.warns(DeprecationWarning, match=f"^{old} is deprecated: use {new} "):
+        body = TaskBody(scenario=1, **{old: value})
+    assert getattr(body, new) == value
+
+
+@pytest.mark.parametrize("old, new, value", RENAMED_FIELDS)
+def test_the_json_schema_lists_the_deprecated_name(old, new, value):
+    properties = task_json_schema()["properties"]
+    assert old not in properties and old in properties[new]["x-deprecated-names"]
+
+
+@pytest.mark.parametrize("old, new, value, field", RENAMED_OPTIONS)
+def test_a_deprecated_run_option_warns_once_on_stderr(old, new, value, field):
+    args = [old] if value is None else [old, value]
+    proc = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "3", *args, "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.splitlines() == [f"momas: warning: {old} is deprecated: use {new} (docs/cli.md, Vocabulary)"]
+    new_args = [new] if value is None else [new, value]
+    same = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "3", *new_args, "--json")
+    assert same.stderr == "" and json.loads(same.stdout) == json.loads(proc.stdout)
+
+
+def test_the_sweep_takes_max_iterations_with_a_warning(capsys):
+    args = build_parser().parse_args(["sweep", "--out", "x", "--max-iterations", "12"])
+    assert args.max_rounds == 12
+    assert "--max-iterations is deprecated: use --max-rounds" in capsys.readouterr().err
+
+
+def test_the_web_sweep_takes_max_iterations_with_a_warning():
+    with pytest.warns(DeprecationWarning, match="^max_iterations is deprecated: use max_rounds "):
+        body = SweepBody(max_iterations=30)
+    assert body.max_rounds == 30
+
+
+@pytest.mark.parametrize("old, new, value", RENAMED_FIELDS)
+def test_a_sweep_varies_a_deprecated_field_under_its_new_name(old, new, value):
+    with pytest.warns(DeprecationWarning, match=f"^{old} is deprecated: use {new} "):
+        vary = check_vary([(old, [value])])
+    assert vary == ((new, (value,)),)
