@@ -180,7 +180,7 @@ def bad_input_cases() -> list[Case]:
                                                                          if option != "--max-rounds"
                                                                          else [*where, option, text], option)))
     cases += [
-        Case("bad input", "--fail-joints 3,3", refused(["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints")),
+        Case("bad input", "--broken-joints 3,3", refused(["--scenario", "1", "--broken-joints", "3,3"], "--broken-joints")),
         Case("bad input", "--trace ''", refused(["--scenario", "1", "--trace", ""], "--trace")),
         Case("bad input", "--sniff ''", refused(["--scenario", "1", "--sniff", ""], "--sniff")),
         Case("bad input", "--sniff to a folder", refused(["--scenario", "1", "--sniff", "{}"], "--sniff")),
@@ -295,7 +295,7 @@ def input_cases() -> list[Case]:
                   "size_mm: [1.0e-300, 1, 1]}}]\n", ("box.size_mm", "0.001..")),
         file_case("target NaN", "target_mm: [.nan, 0, 900]\n", ("target_mm", "finite")),
     ]
-    past = {"faults.at_round": "faults: {joints: [3], at_round: 10000001}", "escapes": "escapes: 1000001",
+    past = {"faults.round": "faults: {joints: [3], round: 10000001}", "escapes": "escapes: 1000001",
             "seed": "seed: 18446744073709551616", "max_rounds": "max_rounds: 10000001",
             "base": "base: {x_mm: 1.0e+300}", "steps": "steps: [1, 1.0e+300, 1]",
             "orientation_weight_mm_per_deg": "orientation_weight_mm_per_deg: 1.0e+300",
@@ -308,7 +308,7 @@ def input_cases() -> list[Case]:
         ("speed", "1.0e+300"), ("radius", "1.0e+300"), ("direction", "[1.0e+300, 0, 0]"))]
     cases += [option_case(f"{option} past its maximum", ["--scenario", "1", option, value, *more], (option, bound))
               for option, value, more, bound in (
-                  ("--fault-at", "10000001", ["--fail-joints", "3"], "1..10000000"), ("--escapes", "1000001", [], ".."),
+                  ("--fault-round", "10000001", ["--broken-joints", "3"], "1..10000000"), ("--escapes", "1000001", [], ".."),
                   ("--seed", "18446744073709551616", [], ".."), ("--max-rounds", "10000001", [], ".."),
                   ("--base", "1e300,0,0", [], "<= 100000"), ("--steps", "1,1e300,1", [], "<= 100000"),
                   ("--orientation-weight", "1e300", [], "<= 100000"))]
@@ -354,10 +354,10 @@ def web_input_cases() -> list[Case]:
         ("max_rounds past its maximum", {"scenario": 1, "max_rounds": MAX_ROUNDS + 1}, "max_rounds"),
         ("seed past its maximum", {"scenario": 1, "seed": MAX_SEED + 1}, "seed"),
         ("escapes past their maximum", {"scenario": 1, "escapes": MAX_ESCAPES + 1}, "escapes"),
-        ("fault_at_round past its maximum", {"scenario": 1, "fail_joints": [3], "fault_at_round": MAX_ROUNDS + 1},
-         "fault_at_round"),
-        ("every joint and the base broken", {"scenario": 1, "fail_joints": [1, 2, 3, 4, 5, 6], "fail_base": True},
-         "fail_joints"),
+        ("fault_round past its maximum", {"scenario": 1, "broken_joints": [3], "fault_round": MAX_ROUNDS + 1},
+         "fault_round"),
+        ("every joint and the base broken", {"scenario": 1, "broken_joints": [1, 2, 3, 4, 5, 6], "broken_base": True},
+         "broken_joints"),
         ("circle with an unknown key", {"scenario": 1, "obstacles": [
             {"circle": {"centre_mm": [2000, 0], "radius_mm": 300, "colour": "red"}}]}, "obstacles"),
         ("circle near 1e300", {"scenario": 1, "obstacles": [

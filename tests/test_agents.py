@@ -53,11 +53,11 @@ def test_every_run_respects_the_joint_limits():
                 assert spec.min_rad - 1e-9 <= q <= spec.max_rad + 1e-9
 
 
-def test_failed_joints_and_base_never_move():
-    result = run_task(TaskRequest(scenario=2, fail_joints=(3, 4), compat="thesis"))
+def test_broken_joints_and_base_never_move():
+    result = run_task(TaskRequest(scenario=2, broken_joints=(3, 4), compat="thesis"))
     assert {row.state_key[5] for row in result.trace} == {0.0}
     assert {row.state_key[6] for row in result.trace} == {0.0}
-    result = run_task(TaskRequest(scenario=1, fail_base=True))
+    result = run_task(TaskRequest(scenario=1, broken_base=True))
     assert {row.state_key[:3] for row in result.trace} == {(0.0, 0.0, 0.0)}
 
 

@@ -130,7 +130,7 @@ def test_a_known_fault_refuses_and_a_silent_one_does_not_move_yet_the_task_reach
         if target[2] < 0:
             continue
         for silent in (False, True):
-            request = TaskRequest(target_mm=tuple(target), fail_joints=(3, 4), silent_fault=silent,
+            request = TaskRequest(target_mm=tuple(target), broken_joints=(3, 4), silent_fault=silent,
                                   step_policy=policy, tolerance_mm=0.01)
             result, seen = _exchange(request)
             assert result.status == "reached", (target, silent)

@@ -22,7 +22,7 @@ def run_json(*args):
 
 
 def test_json_schema():
-    code, data = run_json("--scenario", "1", "--fail-joints", "3,4")
+    code, data = run_json("--scenario", "1", "--broken-joints", "3,4")
     assert code == 0
     assert JSON_KEYS <= set(data)
     assert data["scenario"] == 1 and data["status"] in ("reached", "stalled", "max_iterations")
@@ -72,7 +72,7 @@ def test_unreachable_exits_3():
     # Below the floor, too.
     assert run_json("--target", "0,0,-10")[0] == 3
     # With a failed base the supervisor does not know: it tries (minimum service).
-    code, data = run_json("--target", "3000,0,900", "--fail-base")
+    code, data = run_json("--target", "3000,0,900", "--broken-base")
     assert code == 0 and data["status"] == "stalled" and data["error_mm"] > 1000
 
 
@@ -88,8 +88,8 @@ def test_unreachable_exits_3():
     (["--scenario", "1", "--steps", "1,inf,1"], "--steps"),
     (["--scenario", "1", "--joints", "0,89,0,0,0,0"], "--joints"),
     (["--scenario", "1", "--joints", "0,0,0"], "--joints"),
-    (["--scenario", "1", "--fail-joints", "7"], "--fail-joints"),
-    (["--scenario", "1", "--fail-joints", "two"], "--fail-joints"),
+    (["--scenario", "1", "--broken-joints", "7"], "--broken-joints"),
+    (["--scenario", "1", "--broken-joints", "two"], "--broken-joints"),
     (["--scenario", "1", "--tolerance", "0"], "--tolerance"),
     (["--scenario", "1", "--tolerance", "nan"], "--tolerance"),
     (["--scenario", "1", "--max-rounds", "-1"], "--max-rounds"),

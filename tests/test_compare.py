@@ -61,7 +61,7 @@ def test_classical_methods_respect_limits_and_locked_parts(comparison):
 
 def test_agents_rows_equal_momas_run(comparison):
     row = next(r for r in comparison["rows"] if r["method"] == "agents" and r["scenario"] == 2 and r["fault"] == "base")
-    data = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--fail-base", "--json").stdout)
+    data = json.loads(momas("run", "--scenario", "2", "--compat", "thesis", "--broken-base", "--json").stdout)
     assert (row["iterations"], row["error_mm"], row["joints_deg"]) == (data["iterations"], data["error_mm"],
                                                                         data["joints_deg"])
 

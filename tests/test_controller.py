@@ -12,7 +12,7 @@ TARGETS = ((-330.0, -630.0, 1080.0), (1500.0, 400.0, 700.0), (600.0, 0.0, 900.0)
 
 @pytest.mark.parametrize("fields", [{}, {"step_policy": "fixed", "steps": (2, 10, 2)},
                                     {"step_policy": "adaptive", "steps": (8, 100, 8)},
-                                    {"fail_joints": (3, 4), "silent_fault": True}])
+                                    {"broken_joints": (3, 4), "silent_fault": True}])
 def test_a_warm_controller_gives_the_results_of_fresh_runs(fields):
     controller = momas.Controller(tolerance_mm=0.01, max_rounds=3000, **fields)
     for target in TARGETS:

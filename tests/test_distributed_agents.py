@@ -88,7 +88,7 @@ def test_supervisor_and_agents_in_four_processes_give_the_direct_result(xmpp, ag
         for name in process.names:
             assert listed[name]["up"] and listed[name]["pid"] == process.pid and listed[name]["doing"] == "idle"
     assert not listed["rogue"]["up"]
-    task = ["--scenario", "1", "--fail-joints", "3,4", "--compat", "thesis"]
+    task = ["--scenario", "1", "--broken-joints", "3,4", "--compat", "thesis"]
     a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, CONTRACTORS, tmp_path)
     assert a == b
     assert spade_trace == direct_trace

@@ -27,7 +27,7 @@ FILES = {
                       "  - circle: {centre_mm: [2000, 0], radius_mm: 100}\n"
                       "  - circle: {centre_mm: [0, 0], radius_mm: -5}\n",
     "solid.yaml": "target_mm: [600, 0, 900]\nobstacles:\n  - box: {centre_mm: [0, 0, 0], size_mm: [1, 2], yaw_deg: 0}\n",
-    "fault.yaml": "scenario: 1\nfaults: {at_round: 3}\n",
+    "fault.yaml": "scenario: 1\nfaults: {round: 3}\n",
     "unknown.yaml": "scenario: 1\nfaults: {joint: [2]}\n",
     "trajectory.yaml": "target_mm: [600, 0, 900]\ntrajectory: {type: circle, radius: -1}\n",
     "list.yaml": "- 1\n- 2\n",
@@ -56,8 +56,8 @@ def raised(make) -> InvalidInput:
      "target_mm: must be 3 finite numbers >= -100000 and <= 100000 (mm), got 2"),
     (lambda: TaskRequest(scenario=1, step_policy="wild"), "step_policy",
      "step_policy: must be one of fixed, halving, fuzzy, adaptive, exact, composed, got 'wild'"),
-    (lambda: resolve(TaskRequest(scenario=1, fault_at_round=3)), "fault_at_round",
-     "fault_at_round: name the broken parts with fail_joints and/or fail_base"),
+    (lambda: resolve(TaskRequest(scenario=1, fault_round=3)), "fault_round",
+     "fault_round: name the broken parts with broken_joints and/or broken_base"),
     (lambda: resolve(TaskRequest(target_mm=(600, 0, 900),
                                  obstacles=({"circle": {"centre_mm": [0, 0], "radius_mm": -1}},))),
      "obstacles[0].circle", f"obstacles[0].circle: needs centre_mm [x, y] {LIMITS}"),
@@ -93,8 +93,8 @@ def test_a_schema_error_carries_the_allowed_values():
 @pytest.mark.parametrize("name, field, rest", [
     ("obstacles.yaml", "obstacles[1].circle", f"needs centre_mm [x, y] {LIMITS}"),
     ("solid.yaml", "obstacles[0].box.size_mm", "must be three numbers in 0.001..100000 mm [lx, ly, lz]"),
-    ("fault.yaml", "faults.at_round", "name the broken parts with fail_joints and/or fail_base"),  # fault_at_round
-    ("unknown.yaml", "faults.joint", "unknown key (allowed: joints, base, at_round, silent)"),
+    ("fault.yaml", "faults.round", "name the broken parts with broken_joints and/or broken_base"),  # fault_round
+    ("unknown.yaml", "faults.joint", "unknown key (allowed: joints, base, round, silent)"),
     ("trajectory.yaml", "trajectory", "radius: must be a number in (0, 100000] (mm), got -1"),  # trajectory_params
     ("list.yaml", "<top>", "must be a mapping of keys to values"),
     ("broken.yaml", None, "not valid YAML: line 2: expected ',' or ']', but got '<stream end>'"),
@@ -120,7 +120,7 @@ def test_a_robot_file_error_names_the_key_in_the_file(files):
 
 @pytest.mark.parametrize("args, line", [
     (("run", "--scenario", "9"), "--scenario: must be an integer in 1..5, got 9"),
-    (("run", "--scenario", "1", "--fault-at", "3"), "--fault-at: name the broken parts with fail_joints and/or fail_base"),
+    (("run", "--scenario", "1", "--fault-round", "3"), "--fault-round: name the broken parts with broken_joints and/or broken_base"),
     (("run", "--target", "1,2,1e9"),
      "--target: must be 3 finite numbers >= -100000 and <= 100000 (mm), got 1000000000.0 (value 3)"),
     (("run", "--scenario", "1", "--trajectory", "circle", "--trajectory-params", "radius=-1"),

@@ -51,7 +51,7 @@ def test_run_reproduces_the_published_annex_b_trace(annex_b):
 
 
 def test_run_takes_the_schema_keywords_and_gives_the_result_of_run_task():
-    fields = dict(scenario=2, steps=(2, 10, 2), fail_joints=(3, 4))
+    fields = dict(scenario=2, steps=(2, 10, 2), broken_joints=(3, 4))
     assert momas.run(**fields).to_json() | {"runtime": None} == result_json(run_task(TaskRequest(**fields))) | {
         "runtime": None}
 

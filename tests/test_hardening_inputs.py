@@ -131,7 +131,7 @@ def test_user_yaml_files_shipped_still_load():
     ("scenario: 1\nmax_rounds: 100000001", "max_rounds"),
     ("scenario: 1\nseed: 18446744073709551616", "seed"),
     ("scenario: 1\nescapes: 100000001", "escapes"),
-    ("scenario: 1\nfaults: {joints: [3], at_round: 100000001}", "faults.at_round"),
+    ("scenario: 1\nfaults: {joints: [3], round: 100000001}", "faults.round"),
     ("target_mm: [.nan, 0, 0]", "target_mm"),
     ("scenario: 1\nsteps: [1, .inf, 1]", "steps"),
 ])
@@ -172,14 +172,14 @@ def test_bad_obstacles_are_refused(tmp_path, obstacle, where):
 
 def test_every_joint_and_the_base_broken_is_refused_as_nothing_can_move(tmp_path):
     message = scenario_error(tmp_path, "scenario: 1\nfaults: {joints: [1, 2, 3, 4, 5, 6], base: true}\n")
-    assert "fail_joints" in message and "nothing can move" in message
+    assert "broken_joints" in message and "nothing can move" in message
     # a fault later in the run, or one part left, is still a valid task
-    make_task(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6), fail_base=True, fault_at_round=5)
-    make_task(scenario=1, fail_joints=(1, 2, 3, 4, 5, 6))
+    make_task(scenario=1, broken_joints=(1, 2, 3, 4, 5, 6), broken_base=True, fault_round=5)
+    make_task(scenario=1, broken_joints=(1, 2, 3, 4, 5, 6))
     arm = str(ROBOTS / "user_arm.urdf")  # a fixed base
     every_joint = tuple(range(1, load_robot(arm).n_joints + 1))
     with pytest.raises(InvalidInput, match="nothing can move"):
-        make_task(target_mm=(300, 0, 300), robot=arm, fail_joints=every_joint)
+        make_task(target_mm=(300, 0, 300), robot=arm, broken_joints=every_joint)
 
 
 def test_the_bounds_are_in_the_schema():
@@ -272,7 +272,7 @@ def test_robot_numbers_out_of_their_range_are_refused(tmp_path, change, key):
     (["--target", "600,0,900", "--trajectory", "sine", "--trajectory-params", "period=1e-320"], "period"),
     (["--target", "1e300,0,900"], "--target"),
     (["--scenario", "1", "--max-rounds", "9" * 5000], "--max-rounds"),
-    (["--scenario", "1", "--fault-at", "100000001", "--fail-joints", "3"], "--fault-at"),
+    (["--scenario", "1", "--fault-round", "100000001", "--broken-joints", "3"], "--fault-round"),
     (["--scenario", "1", "--orientation-weight", "1e300"], "--orientation-weight"),
 ])
 def test_command_line_answers_one_line_exit_2(capsys, args, option):
@@ -289,12 +289,12 @@ def test_command_line_answers_one_line_exit_2(capsys, args, option):
     ({"target_mm": [1e300, 0, 900]}, "target_mm"),
     ({"scenario": 1, "max_rounds": MAX_ROUNDS + 1}, "max_rounds"),
     ({"scenario": 1, "seed": 2 ** 64}, "seed"),
-    ({"scenario": 1, "fail_joints": [3], "fault_at_round": MAX_ROUNDS + 1}, "fault_at_round"),
+    ({"scenario": 1, "broken_joints": [3], "fault_round": MAX_ROUNDS + 1}, "fault_round"),
     ({"scenario": 1, "obstacles": [{"circle": {"centre_mm": [2000, 0], "radius_mm": 3, "colour": "red"}}]},
      "obstacles"),
     ({"target_mm": [600, 0, 900], "trajectory": "sine", "trajectory_params": {"period": 1e-320}},
      "trajectory_params"),
-    ({"scenario": 1, "fail_joints": [1, 2, 3, 4, 5, 6], "fail_base": True}, "fail_joints"),
+    ({"scenario": 1, "broken_joints": [1, 2, 3, 4, 5, 6], "broken_base": True}, "broken_joints"),
 ])
 def test_web_api_answers_422_naming_the_field(client, body, field):  # noqa: F811 (the fixture)
     response = client.post("/api/tasks", json=body)

@@ -125,9 +125,9 @@ def test_a_reader_closing_stdout_ends_the_run_quietly():
     (["--scenario", "٢"], "--scenario"),
     (["--scenario", "1", "--max-rounds", "٥"], "--max-rounds"),
     (["--scenario", "1", "--steps", "１,5,1"], "--steps"),  # a full-width digit one
-    (["--scenario", "1", "--fail-joints", "٣"], "--fail-joints"),
+    (["--scenario", "1", "--broken-joints", "٣"], "--broken-joints"),
     (["--target", "100,0,900", "--trajectory", "circle", "--trajectory-params", "radius=٢٠٠"], "--trajectory-params"),
-    (["--scenario", "1", "--fail-joints", "3,3"], "--fail-joints"),
+    (["--scenario", "1", "--broken-joints", "3,3"], "--broken-joints"),
 ])
 def test_values_accepted_once_although_invalid_are_refused(args, option):
     proc = momas_in_process("run", *args, *([] if "--max-rounds" in args else ["--max-rounds", "2"]))
@@ -140,14 +140,14 @@ def test_duplicate_broken_joints_are_refused_on_every_surface(tmp_path):
     from momas.scenario_files import load_scenario_file
     from momas.schema import TaskRequest, task_json_schema
 
-    with pytest.raises(InvalidInput, match=r"^fail_joints: .*at most once"):
-        TaskRequest(scenario=1, fail_joints=(3, 3))
+    with pytest.raises(InvalidInput, match=r"^broken_joints: .*at most once"):
+        TaskRequest(scenario=1, broken_joints=(3, 3))
     path = tmp_path / "s.yaml"
     path.write_text("scenario: 1\nfaults: {joints: [4, 3, 4]}\n")
     with pytest.raises(InvalidInput, match=r"faults\.joints: .*at most once"):
         load_scenario_file(path)
-    assert task_json_schema()["properties"]["fail_joints"]["uniqueItems"] is True
-    assert TaskRequest(scenario=1, fail_joints=(4, 3)).fail_joints == (4, 3)
+    assert task_json_schema()["properties"]["broken_joints"]["uniqueItems"] is True
+    assert TaskRequest(scenario=1, broken_joints=(4, 3)).broken_joints == (4, 3)
 
 
 # A run that lasts: a far target in tiny fixed footsteps (hundreds of thousands of rounds; the

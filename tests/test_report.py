@@ -161,15 +161,15 @@ def test_the_report_reads_the_sweeps_runs_and_traces_instead_of_running_them(rep
     rows = [r for r in read_csv(folder / "results.csv") if r["method"] == "agents"]
     swept = {(int(r["scenario"]), (float(r["joint_step"]), float(r["base_translation_step"]),
                                    float(r["base_rotation_step"])),
-              tuple(FAULTS[r["fault"]].request_fields.get("fail_joints", ())),
-              bool(FAULTS[r["fault"]].request_fields.get("fail_base", False)), settings["compat"],
+              tuple(FAULTS[r["fault"]].request_fields.get("broken_joints", ())),
+              bool(FAULTS[r["fault"]].request_fields.get("broken_base", False)), settings["compat"],
               settings["tolerance_mm"], settings["max_rounds"]) for r in rows}
     ran = []
     run_direct = momas.api._run_direct  # every direct run of momas.api.run_task goes through it
 
     def counting(task, *args):
-        ran.append((task.scenario, tuple(task.steps_given), tuple(sorted(j + 1 for j in task.failed_joints)),
-                    task.base_failed, task.mode.compat, task.tolerance_mm, task.max_rounds))
+        ran.append((task.scenario, tuple(task.steps_given), tuple(sorted(j + 1 for j in task.broken_joints)),
+                    task.base_broken, task.mode.compat, task.tolerance_mm, task.max_rounds))
         return run_direct(task, *args)
 
     monkeypatch.setattr(momas.api, "_run_direct", counting)

@@ -179,8 +179,8 @@ def test_one_agent_per_actuated_joint_and_no_base_agent_for_a_fixed_base():
     assert [a.name for a in contractors] == ["joint1", "joint2", "joint3", "joint4", "joint5"]
     _, contractors = make_agents(scenario=1, robot="synthetic:12")
     assert [a.name for a in contractors][-1] == "base" and len(contractors) == 13
-    with pytest.raises(InvalidInput, match="fail_base"):
-        make_task(target_mm=(300, 100, 500), robot=str(USER_URDF), fail_base=True)
+    with pytest.raises(InvalidInput, match="broken_base"):
+        make_task(target_mm=(300, 100, 500), robot=str(USER_URDF), broken_base=True)
 
 
 def test_thesis_scenarios_on_other_robots():

@@ -85,7 +85,7 @@ def rounds_of(log):
 
 
 @pytest.mark.parametrize("request_", [
-    TaskRequest(scenario=1, fail_joints=(3, 4), compat="thesis"),  # broken parts REFUSE ("failed")
+    TaskRequest(scenario=1, broken_joints=(3, 4), compat="thesis"),  # broken parts REFUSE ("failed")
     TaskRequest(scenario=2, steps=(1, 5, 1), compat="thesis"),     # joints at their limits REFUSE
 ], ids=["failed joints", "joint limits"])
 def test_rejects_go_to_the_other_proposers_only(request_):
@@ -105,7 +105,7 @@ def test_rejects_go_to_the_other_proposers_only(request_):
         refusals += bool(refusers)
         lone_winners += len(proposers) == 1
     assert refusals > 0  # the case in question happened
-    if request_.fail_joints:
+    if request_.broken_joints:
         assert all({"joint3", "joint4"} <= set(sent[Performative.REFUSE]) for sent in rounds.values())
     else:
         assert lone_winners > 0  # a winner alone gets no company: no REJECT at all
@@ -221,7 +221,7 @@ class FixedRobot:
 
 
 def test_escapes_restart_the_working_parts_and_backtrack_to_the_best_minimum():
-    task = make_task(scenario=1, fail_base=True, fail_joints=(2,), escapes=2)
+    task = make_task(scenario=1, broken_base=True, broken_joints=(2,), escapes=2)
     robot = VirtualRobot(task.initial.key(), task.steps, frozenset({BASE_AGENT, "joint2"}))
     escapes = Escapes(2, task.model, task.tolerance_mm, seed=3, robot=robot)
     start = robot.key
@@ -250,13 +250,13 @@ def test_a_crawling_descent_is_noticed_every_stagnation_period():
 
 def test_escapes_on_a_backend_that_cannot_jump_are_never_tried():
     # The exact policy: the composed one escapes at least COMPOSED_ESCAPES times (tested apart).
-    request = TaskRequest(scenario=1, fail_base=True, escapes=3, seed=7, tolerance_mm=0.001, step_policy="exact")
+    request = TaskRequest(scenario=1, broken_base=True, escapes=3, seed=7, tolerance_mm=0.001, step_policy="exact")
     task = resolve(request)
     robot = FixedRobot(task.initial.key(), task.steps)
     assert isinstance(robot, RobotBackend) and not isinstance(robot, JumpingRobot)
     supervisor, agents = build_agents(task, robot)
     run_direct(supervisor, agents)
-    plain = run_task(TaskRequest(scenario=1, fail_base=True, tolerance_mm=0.001, step_policy="exact"))
+    plain = run_task(TaskRequest(scenario=1, broken_base=True, tolerance_mm=0.001, step_policy="exact"))
     result = supervisor.result("direct")
     assert result.escapes == {"tried": 0, "improved": 0, "backtracked": 0}
     assert result.status == plain.status == "stalled"

@@ -22,7 +22,7 @@ tolerance_mm: 0.01
 max_rounds: 400
 escapes: 1
 seed: 2
-faults: {joints: [2], at_round: 5, silent: true}
+faults: {joints: [2], round: 5, silent: true}
 """
 
 
@@ -49,7 +49,7 @@ def test_a_file_with_everything(tmp_path):
     code, data = run_json("--scenario-file", str(path))
     assert code == 0, data
     assert data["step_policy"] == "halving" and data["min_steps"] == [0.001, 0.01, 0.001]
-    assert data["fault_timing"]["at_round"] == 5 and data["fault_timing"]["silent"] is True
+    assert data["fault_timing"]["round"] == 5 and data["fault_timing"]["silent"] is True
     assert data["faults"]["joints"] == [2] and data["faults"]["base"] is False
     assert data["faults"]["events"] == [{"part": "joint2", "round": 5, "silent": True, "source": "scheduled"}]
     assert data["faults"]["detected"] == data["fault_timing"]["detected"]
@@ -75,7 +75,7 @@ def test_a_trajectory_file(tmp_path):
     ("target_mm: [1, 2, 3]\nspeed: 3\n", "speed: unknown key"),
     ("target_mm: [1, 2]\n", "target_mm"),
     ("base: {x_mm: 0}\n", "target_mm: missing"),
-    ("target_mm: [-330, -630, 1080]\nfaults: {joints: [3], at_round: 0}\n", "faults.at_round"),
+    ("target_mm: [-330, -630, 1080]\nfaults: {joints: [3], round: 0}\n", "faults.round"),
     ("target_mm: [-330, -630, 1080]\nfaults: {joint: [3]}\n", "faults.joint"),
     ("target_mm: [-330, -630, 1080]\nstep_policy: bisect\n", "step_policy"),
     ("target_mm: [-330, -630, 1080]\ntrajectory: {type: spiral}\n", "trajectory"),

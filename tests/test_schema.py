@@ -18,10 +18,10 @@ from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fix
 
 # The option names of the command line's contract (issue 2): they must not change.
 CLI_OPTIONS = {"scenario": "--scenario", "target_mm": "--target", "base": "--base", "joints_deg": "--joints",
-               "steps": "--steps", "fail_joints": "--fail-joints", "fail_base": "--fail-base", "compat": "--compat",
+               "steps": "--steps", "broken_joints": "--broken-joints", "broken_base": "--broken-base", "compat": "--compat",
                "tolerance_mm": "--tolerance", "max_rounds": "--max-rounds", "robot": "--robot",
                "step_policy": "--step-policy", "min_steps": "--min-steps", "escapes": "--escapes", "seed": "--seed",
-               "fault_at_round": "--fault-at", "silent_fault": "--silent-fault",
+               "fault_round": "--fault-round", "silent_fault": "--silent-fault",
                "target_orientation_deg": "--target-orientation", "orientation_weight_mm_per_deg": "--orientation-weight",
                "trajectory": "--trajectory", "trajectory_params": "--trajectory-params", "clearance_mm": "--clearance-mm"}
 OLD_WEB_NAMES = {"target": "target_mm", "joints": "joints_deg", "tolerance": "tolerance_mm",
@@ -82,7 +82,7 @@ def test_momas_schema_prints_a_table_of_the_fields(schema):
     assert lines[0].split()[:2] == ["field", "(web"]
     rows = {line.split()[0]: line.split() for line in lines[1:] if line.strip() and not line.startswith("deprecated")}
     assert list(rows) == list(schema["properties"])
-    assert rows["fault_at_round"][1:3] == ["--fault-at", "faults.at_round"]
+    assert rows["fault_round"][1:3] == ["--fault-round", "faults.round"]
     assert rows["tolerance_mm"][1:5] == ["--tolerance", "tolerance_mm", "mm", "1"]
     assert "tolerance -> tolerance_mm" in lines[-1]
 
@@ -118,17 +118,17 @@ def test_the_old_web_names_are_still_accepted(client):
 
 @pytest.mark.parametrize("field, option, value, file_key, file_text", [
     ("tolerance_mm", "--tolerance", "0", "tolerance_mm", "tolerance_mm: 0"),
-    ("fault_at_round", "--fault-at", "0", "faults.at_round", "faults: {joints: [2], at_round: 0}"),
+    ("fault_round", "--fault-round", "0", "faults.round", "faults: {joints: [2], round: 0}"),
     ("max_rounds", "--max-rounds", "-1", "max_rounds", "max_rounds: -1"),
     ("steps", "--steps", "1,0,1", "steps", "steps: [1, 0, 1]"),
 ])
 def test_a_bad_value_is_named_as_each_surface_calls_the_field(client, tmp_path, field, option, value, file_key,
                                                               file_text):
-    extra = ["--fail-joints", "2"] if field == "fault_at_round" else []
+    extra = ["--broken-joints", "2"] if field == "fault_round" else []
     proc = momas_in_process("run", "--scenario", "1", option, value, *extra)
     assert proc.returncode == 2 and proc.stderr.startswith(f"momas run: error: {option}: must be "), proc.stderr
     body = {"scenario": 1, field: [float(v) for v in value.split(",")] if "," in value else int(value)}
-    detail = client.post("/api/tasks", json={**body, "fail_joints": [2]}).json()["detail"][0]
+    detail = client.post("/api/tasks", json={**body, "broken_joints": [2]}).json()["detail"][0]
     assert detail["loc"] == ["body", field] and detail["msg"].startswith(f"{field}: must be ")
     path = tmp_path / "bad.yaml"
     path.write_text(f"scenario: 1\n{file_text}\n")
@@ -139,9 +139,9 @@ def test_a_bad_value_is_named_as_each_surface_calls_the_field(client, tmp_path, 
 
 def test_a_cross_field_error_of_a_file_names_its_key(tmp_path):
     path = tmp_path / "bad.yaml"
-    path.write_text("scenario: 1\nfaults: {at_round: 5}\n")
+    path.write_text("scenario: 1\nfaults: {round: 5}\n")
     proc = momas("run", "--scenario-file", str(path))
-    assert proc.returncode == 2 and f"{path}: faults.at_round: name the broken parts" in proc.stderr, proc.stderr
+    assert proc.returncode == 2 and f"{path}: faults.round: name the broken parts" in proc.stderr, proc.stderr
 
 
 @pytest.mark.parametrize("path", SCENARIO_FILES, ids=lambda p: p.name)
@@ -155,8 +155,8 @@ def test_every_shipped_scenario_file_validates(schema, path):
 def test_construction_checks_each_field_and_names_it():
     with pytest.raises(InvalidInput, match=r"^scenario: must be an integer in 1\.\.5, got 9$"):
         TaskRequest(scenario=9)
-    with pytest.raises(InvalidInput, match="^fail_joints: "):
-        TaskRequest(scenario=1, fail_joints=(True,))
+    with pytest.raises(InvalidInput, match="^broken_joints: "):
+        TaskRequest(scenario=1, broken_joints=(True,))
     with pytest.raises(InvalidInput, match="^colour: unknown field"):
         TaskRequest(scenario=1, colour="red")
     with pytest.raises(InvalidInput, match="^max_rounds: "):

@@ -27,7 +27,7 @@ def test_adaptive_steps_reach_a_hundredth_of_a_mm_on_the_five_scenarios(policy):
 
 def test_with_joints_3_4_failed_halving_reaches_or_stops_at_what_is_reachable():
     for scenario in (1, 2, 3, 4, 5):
-        request = TaskRequest(scenario=scenario, step_policy="halving", fail_joints=(3, 4), **ADAPTIVE)
+        request = TaskRequest(scenario=scenario, step_policy="halving", broken_joints=(3, 4), **ADAPTIVE)
         result = run_task(request)
         assert {row.state_key[5:7] for row in result.trace} == {(0.0, 0.0)}
         if result.final.error_mm >= 0.01:
@@ -36,11 +36,11 @@ def test_with_joints_3_4_failed_halving_reaches_or_stops_at_what_is_reachable():
             assert reachable > 0.01 and result.final.error_mm < reachable + 0.01
 
 
-def test_escape_finds_the_better_minimum_with_the_base_failed():
+def test_escape_finds_the_better_minimum_with_the_base_broken():
     # Scenario 1, base failed: the thesis stops at 54.06 mm; scipy's bounded IK finds 34.07 mm.
-    plain = run_task(TaskRequest(scenario=1, fail_base=True, step_policy="halving", **ADAPTIVE))
+    plain = run_task(TaskRequest(scenario=1, broken_base=True, step_policy="halving", **ADAPTIVE))
     assert plain.final.error_mm > 50
-    request = TaskRequest(scenario=1, fail_base=True, step_policy="halving", escapes=10, **ADAPTIVE)
+    request = TaskRequest(scenario=1, broken_base=True, step_policy="halving", escapes=10, **ADAPTIVE)
     escaped = run_task(request)
     reachable = solve_classical("whole_body", request).error_mm
     assert reachable < 35

@@ -47,7 +47,7 @@ def test_a_varied_row_equals_momas_run_with_the_same_fields(vary_sweep, policy, 
     row = next(r for r in read_csv(vary_sweep / "results.csv") if r["fault"] == "joints34"
                and r["step_policy"] == policy and float(r["tolerance_mm"]) == float(tolerance))
     trace = tmp_path / "run.tsv"
-    proc = momas("run", "--scenario", "2", "--steps", "5,5,5", "--fail-joints", "3,4", "--max-rounds", "300",
+    proc = momas("run", "--scenario", "2", "--steps", "5,5,5", "--broken-joints", "3,4", "--max-rounds", "300",
                  "--step-policy", policy, "--tolerance", tolerance, "--json", "--trace", str(trace))
     data = json.loads(proc.stdout)
     assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
@@ -79,7 +79,7 @@ def test_vary_scenario_and_steps_are_the_sweeps_own_axes(tmp_path):
 @pytest.mark.parametrize(("vary", "run_option"), [
     ("tolerance_mm=1,-1", ("--tolerance", "-1")),
     ("scenario=2,9", ("--scenario", "9")),
-    ("fault_at_round=0", ("--fault-at", "0")),
+    ("fault_round=0", ("--fault-round", "0")),
 ])
 def test_a_bad_value_is_refused_as_momas_run_refuses_it(vary, run_option, tmp_path):
     """The same line as `momas run` gives for the value, --vary FIELD in place of the run's option."""
@@ -98,8 +98,8 @@ def test_a_bad_value_is_refused_as_momas_run_refuses_it(vary, run_option, tmp_pa
     ("robot=planar3", "--vary: unknown field 'robot'"),
     ("tolerance_mm", "--vary: expected FIELD=V1,V2,..."),
     ("max_rounds=abc", "--vary max_rounds: expected an integer, got 'abc'"),
-    ("fail_joints=7", "--vary fail_joints: joint numbers must be integers in 1..6, got 7"),
-    ("fail_base=yes", "--vary fail_base: expected true or false, got 'yes'"),
+    ("broken_joints=7", "--vary broken_joints: joint numbers must be integers in 1..6, got 7"),
+    ("broken_base=yes", "--vary broken_base: expected true or false, got 'yes'"),
     ("step_policy=fixed,sideways", "--vary step_policy: must be one of fixed, halving, fuzzy, adaptive, exact, "
                                    "composed, got 'sideways'"),  # the schema's line (momas run: argparse's)
 ])
@@ -125,8 +125,8 @@ def test_vary_and_the_option_of_the_same_axis_are_refused_together(tmp_path):
 
 
 def test_a_list_field_reads_none_and_colon_separated_items(tmp_path):
-    plan = plan_sweep(SweepSettings(vary=check_vary([("fail_joints", ((), (3,), (3, 4)))])), (5,), (1,), ("none",))
-    assert [r.run_id for r in plan.runs] == ["s1_j5_t5_r5_none_fail_joints-none", "s1_j5_t5_r5_none_fail_joints-3",
-                                             "s1_j5_t5_r5_none_fail_joints-3:4"]
-    assert [r.request().fail_joints for r in plan.runs] == [(), (3,), (3, 4)]
-    assert plan.columns[-1] == "fail_joints"
+    plan = plan_sweep(SweepSettings(vary=check_vary([("broken_joints", ((), (3,), (3, 4)))])), (5,), (1,), ("none",))
+    assert [r.run_id for r in plan.runs] == ["s1_j5_t5_r5_none_broken_joints-none", "s1_j5_t5_r5_none_broken_joints-3",
+                                             "s1_j5_t5_r5_none_broken_joints-3:4"]
+    assert [r.request().broken_joints for r in plan.runs] == [(), (3,), (3, 4)]
+    assert plan.columns[-1] == "broken_joints"

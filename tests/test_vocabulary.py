@@ -8,7 +8,10 @@ import pytest
 
 from conftest import momas_in_process
 
+from momas.api import run_task
 from momas.cli.main import build_parser
+from momas.result import result_json
+from momas.scenario_files import load_scenario_file
 from momas.experiments.vary import check_vary
 from momas.schema import TaskRequest, task_json_schema
 from momas.web.schemas import SweepBody, TaskBody
@@ -16,10 +19,16 @@ from momas.web.schemas import SweepBody, TaskBody
 # (deprecated keyword, its field, a value): the Python keywords / web and file fields.
 RENAMED_FIELDS = [
     ("max_iterations", "max_rounds", 7),
+    ("fail_joints", "broken_joints", (3, 4)),
+    ("fail_base", "broken_base", True),
+    ("fault_at_round", "fault_round", 20),
 ]
 # (deprecated option, its option, its value or None for a flag, the field).
 RENAMED_OPTIONS = [
     ("--max-iterations", "--max-rounds", "0", "max_rounds"),
+    ("--fail-joints", "--broken-joints", "3,4", "broken_joints"),
+    ("--fail-base", "--broken-base", None, "broken_base"),
+    ("--fault-at", "--fault-round", "2", "fault_round"),
 ]
 
 
@@ -47,10 +56,13 @@ def test_the_json_schema_lists_the_deprecated_name(old, new, value):
 @pytest.mark.parametrize("old, new, value, field", RENAMED_OPTIONS)
 def test_a_deprecated_run_option_warns_once_on_stderr(old, new, value, field):
     args = [old] if value is None else [old, value]
+    if field == "fault_round":  # a fault round needs a broken part
+        args += ["--broken-joints", "3"]
     proc = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "3", *args, "--json")
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.splitlines() == [f"momas: warning: {old} is deprecated: use {new} (docs/cli.md, Vocabulary)"]
     new_args = [new] if value is None else [new, value]
+    new_args += args[2:]
     same = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "3", *new_args, "--json")
     assert same.stderr == "" and json.loads(same.stdout) == json.loads(proc.stdout)
 
@@ -59,6 +71,12 @@ def test_the_sweep_takes_max_iterations_with_a_warning(capsys):
     args = build_parser().parse_args(["sweep", "--out", "x", "--max-iterations", "12"])
     assert args.max_rounds == 12
     assert "--max-iterations is deprecated: use --max-rounds" in capsys.readouterr().err
+
+
+def test_bench_takes_fail_joints_with_a_warning(capsys):
+    args = build_parser().parse_args(["bench", "--solve", "2", "--fail-joints", "3"])
+    assert args.broken_joints == (3,)
+    assert "--fail-joints is deprecated: use --broken-joints" in capsys.readouterr().err
 
 
 def test_the_web_sweep_takes_max_iterations_with_a_warning():
@@ -72,3 +90,18 @@ def test_a_sweep_varies_a_deprecated_field_under_its_new_name(old, new, value):
     with pytest.warns(DeprecationWarning, match=f"^{old} is deprecated: use {new} "):
         vary = check_vary([(old, [value])])
     assert vary == ((new, (value,)),)
+
+
+def test_a_scenario_file_takes_faults_at_round_with_a_warning(tmp_path):
+    path = tmp_path / "old.yaml"
+    path.write_text("scenario: 1\nfaults: {joints: [3], at_round: 5}\n")
+    with pytest.warns(DeprecationWarning, match="^faults.at_round is deprecated: use faults.round "):
+        request = load_scenario_file(path)
+    assert request.fault_round == 5 and request.broken_joints == (3,)
+
+
+def test_the_result_keeps_the_deprecated_fault_round_key_beside_the_new_one():
+    data = result_json(run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=8, broken_joints=(3,),
+                                            fault_round=4)))
+    assert data["fault_timing"]["round"] == data["fault_timing"]["at_round"] == 4
+    assert data["faults"]["events"] == [{"part": "joint3", "round": 4, "silent": False, "source": "scheduled"}]

@@ -20,11 +20,11 @@ def test_health(client):
 
 
 def test_scenario_result_equals_the_command_line(client):
-    task_id = start(client, scenario=2, steps=[1, 5, 1], compat="thesis", fail_joints=[3, 4], fail_base=False,
+    task_id = start(client, scenario=2, steps=[1, 5, 1], compat="thesis", broken_joints=[3, 4], broken_base=False,
                     runtime="direct")
     status = wait_done(client, task_id)
     assert status["state"] == "done" and status["status"] == status["result"]["status"]
-    assert status["result"] == cli_json("--scenario", "2", "--steps", "1,5,1", "--compat", "thesis", "--fail-joints", "3,4")
+    assert status["result"] == cli_json("--scenario", "2", "--steps", "1,5,1", "--compat", "thesis", "--broken-joints", "3,4")
 
 
 def test_target_form_equals_the_command_line(client):
@@ -58,7 +58,7 @@ def test_figures_are_png_and_named_from_a_fixed_list(client):
     ({"scenario": 1, "steps": [1, -5, 1]}, "steps"),
     ({"scenario": 1, "steps": [1, 5]}, "steps"),
     ({"scenario": 1, "joints_deg": [0, 0, 170, 0, 0, 0]}, "joints_deg"),
-    ({"scenario": 1, "fail_joints": [7]}, "fail_joints"),
+    ({"scenario": 1, "broken_joints": [7]}, "broken_joints"),
     ({"scenario": 1, "tolerance_mm": 0}, "tolerance_mm"),
     ({"scenario": 1, "max_rounds": -1}, "max_rounds"),
     ({"scenario": 1, "compat": "jade"}, "compat"),
@@ -139,11 +139,11 @@ def test_trajectory_points_are_the_mdh_frames(client, table1):
 
 @pytest.mark.slow
 def test_four_tasks_at_once_stay_independent(client):
-    requests = {1: ["--fail-base"], 3: [], 4: ["--fail-joints", "3,4"], 5: []}
+    requests = {1: ["--broken-base"], 3: [], 4: ["--broken-joints", "3,4"], 5: []}
     ids = {}
     for scenario, extra in requests.items():
-        ids[scenario] = start(client, scenario=scenario, compat="thesis", fail_base="--fail-base" in extra,
-                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=10)
+        ids[scenario] = start(client, scenario=scenario, compat="thesis", broken_base="--broken-base" in extra,
+                              broken_joints=[3, 4] if extra[:1] == ["--broken-joints"] else [], pace_rounds_per_s=10)
     assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) == 4  # at 10 rounds/s: 7 s at least
     for task_id in ids.values():
         client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": None})

@@ -216,7 +216,7 @@ def test_four_tasks_at_once_complete_and_stay_independent(page):
 def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line(page):
     page.select_option("#f-robot", "planar3")
     expect(page.locator("#joint-inputs input")).to_have_count(3)
-    expect(page.locator("#fail-joints input")).to_have_count(3)
+    expect(page.locator("#broken-joints input")).to_have_count(3)
     page.locator("#beyond summary").click()
     page.select_option("select[name=step_policy]", "halving")
     start_from_form(page, 1, compat="", pace="")

@@ -14,7 +14,7 @@ from web_helpers import web_app, web_client
 @pytest.mark.parametrize(("vary", "cli"), [
     ({"tolerance_mm": [1.0, -1.0]}, "tolerance_mm=1,-1"),
     ({"scenario": [9]}, "scenario=9"),
-    ({"fail_joints": [[7]]}, "fail_joints=7"),
+    ({"broken_joints": [[7]]}, "broken_joints=7"),
     ({"step_policy": ["sideways"]}, "step_policy=sideways"),
     ({"bogus": [1]}, "bogus=1"),
     ({"seed": list(range(100)), "escapes": [0, 1, 2]}, f"seed={','.join(map(str, range(100)))}"),
@@ -54,5 +54,5 @@ def test_the_page_and_the_axis_option_together_are_refused(tmp_path):
 
 
 def test_vary_runs_as_the_command_lines_options():
-    assert sweep_argv({"vary": {"fail_joints": [[], [3, 4]], "tolerance_mm": [1, 0.5]}, "scenarios": [1]}) == [
-        "--vary", "fail_joints=none,3:4", "--vary", "tolerance_mm=1,0.5", "--scenarios", "1"]
+    assert sweep_argv({"vary": {"broken_joints": [[], [3, 4]], "tolerance_mm": [1, 0.5]}, "scenarios": [1]}) == [
+        "--vary", "broken_joints=none,3:4", "--vary", "tolerance_mm=1,0.5", "--scenarios", "1"]

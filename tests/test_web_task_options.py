@@ -25,13 +25,13 @@ def test_adaptive_footsteps_equal_the_command_line(client, policy):
 @pytest.mark.slow
 def test_policy_escapes_timed_silent_fault_and_orientation_equal_the_command_line(client):
     status = run(client, scenario=1, step_policy="halving", min_steps=[0.01, 0.1, 0.01], escapes=2, seed=3,
-                 fail_joints=[3], fault_at_round=20, silent_fault=True, target_orientation_deg=[0, 90, 0],
+                 broken_joints=[3], fault_round=20, silent_fault=True, target_orientation_deg=[0, 90, 0],
                  orientation_weight_mm_per_deg=2)
     result = status["result"]
-    assert result["fault_timing"]["silent"] and result["fault_timing"]["at_round"] == 20
+    assert result["fault_timing"]["silent"] and result["fault_timing"]["round"] == 20
     assert result["target_orientation_deg"] == [0, 90, 0] and result["escapes"]["tried"] == 2
     assert result == cli_json("--scenario", "1", "--step-policy", "halving", "--min-steps", "0.01,0.1,0.01",
-                              "--escapes", "2", "--seed", "3", "--fail-joints", "3", "--fault-at", "20",
+                              "--escapes", "2", "--seed", "3", "--broken-joints", "3", "--fault-round", "20",
                               "--silent-fault", "--target-orientation", "0,90,0", "--orientation-weight", "2")
 
 
@@ -69,8 +69,8 @@ def test_robot_list_names_the_built_ins(client):
     ({"scenario": 1, "step_policy": "bisect"}, "step_policy"),
     ({"scenario": 1, "step_policy": "halving", "min_steps": [2, 0.1, 0.1]}, "min_steps"),
     ({"scenario": 1, "escapes": -1}, "escapes"),
-    ({"scenario": 1, "fault_at_round": 10}, "fault_at_round"),
-    ({"scenario": 1, "fail_joints": [2], "fault_at_round": 0}, "fault_at_round"),
+    ({"scenario": 1, "fault_round": 10}, "fault_round"),
+    ({"scenario": 1, "broken_joints": [2], "fault_round": 0}, "fault_round"),
     ({"scenario": 1, "target_orientation_deg": [0, 90]}, "target_orientation_deg"),
     ({"scenario": 1, "target_orientation_deg": [0, 90, 0], "orientation_weight_mm_per_deg": 0},
      "orientation_weight_mm_per_deg"),
@@ -79,7 +79,7 @@ def test_robot_list_names_the_built_ins(client):
     ({"scenario": 1, "trajectory": "circle", "trajectory_params": {"radius": -1}}, "trajectory_params"),
     ({"scenario": 1, "robot": "/etc/passwd"}, "robot"),
     ({"scenario": 3, "robot": "planar3"}, "joints_deg"),
-    ({"scenario": 1, "robot": "planar3", "fail_joints": [4]}, "fail_joints"),
+    ({"scenario": 1, "robot": "planar3", "broken_joints": [4]}, "broken_joints"),
 ])
 def test_bad_options_are_422_naming_the_field(client, body, field):
     response = client.post("/api/tasks", json=body)

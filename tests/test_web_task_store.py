@@ -33,7 +33,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data)) as client:
         task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_rounds=60))["id"]
-        failed_id = wait_done(client, start(client, scenario=1, max_rounds=3, fail_base=True))["id"]
+        failed_id = wait_done(client, start(client, scenario=1, max_rounds=3, broken_base=True))["id"]
         before = {path: client.get(path) for path in (
             "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
             f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{task_id}/agents",

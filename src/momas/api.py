@@ -72,17 +72,17 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     joints = tuple(joints) if joints is not None else (0.0,) * n
     steps = request.steps
     initial = initial_state(model, mode, base, joints)
-    if request.fail_base and not model.base.mobile:
-        raise InvalidInput("fail_base", f"robot {model.name} has a fixed base (no base agent)")
-    for j in request.fail_joints:
+    if request.broken_base and not model.base.mobile:
+        raise InvalidInput("broken_base", f"robot {model.name} has a fixed base (no base agent)")
+    for j in request.broken_joints:
         if j > n:
-            raise InvalidInput("fail_joints", f"joint numbers must be integers in 1..{n}, got {j!r}")
-    failed = {j - 1 for j in request.fail_joints}
-    if len(failed) == n and (request.fail_base or not model.base.mobile) and request.fault_at_round is None:
+            raise InvalidInput("broken_joints", f"joint numbers must be integers in 1..{n}, got {j!r}")
+    failed = {j - 1 for j in request.broken_joints}
+    if len(failed) == n and (request.broken_base or not model.base.mobile) and request.fault_round is None:
         broken = "every joint and the base are" if model.base.mobile else "every joint is (the base is fixed)"
-        raise InvalidInput("fail_joints", f"{broken} broken from the start: nothing can move (leave one part "
-                           "working, or give fault_at_round)")
-    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
+        raise InvalidInput("broken_joints", f"{broken} broken from the start: nothing can move (leave one part "
+                           "working, or give fault_round)")
+    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.broken_base), target,
                              model.prismatic_joints)
     _check_start_is_free(extras.get("obstacles", ()), model, mode, base)
     task = Task(
@@ -91,8 +91,8 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         initial=initial,
         steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
-        failed_joints=frozenset(failed),
-        base_failed=bool(request.fail_base),
+        broken_joints=frozenset(failed),
+        base_broken=bool(request.broken_base),
         tolerance_mm=request.tolerance_mm,
         max_rounds=request.max_rounds,
         mode=mode,
@@ -155,11 +155,11 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
                 raise InvalidInput("min_steps", f"the {name} step must be in (0, {high:g}] (the step), got {low:g}")
         extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]),
                                         prismatic)
-    if request.fault_at_round is not None or request.silent_fault:
+    if request.fault_round is not None or request.silent_fault:
         if not has_faults:
-            raise InvalidInput("fault_at_round", "name the broken parts with fail_joints and/or fail_base")
-        if request.fault_at_round is not None:
-            extras["fault_round"] = request.fault_at_round
+            raise InvalidInput("fault_round", "name the broken parts with broken_joints and/or broken_base")
+        if request.fault_round is not None:
+            extras["fault_round"] = request.fault_round
         extras["silent_fault"] = request.silent_fault
     if request.target_orientation_deg is not None:
         orientation = request.target_orientation_deg

@@ -43,7 +43,7 @@ class InvalidInput(MomasError):
     - `file`: the file (or document) the field is a key of (a robot file's path), when it is one.
 
     `str(exc)` is the one line users see: "field: message", after the places around the field
-    (`exc.within`, outermost first: "scenario_file: PATH: faults.at_round: why"). `under(parent)`
+    (`exc.within`, outermost first: "scenario_file: PATH: faults.round: why"). `under(parent)`
     re-roots the field, `in_file(path, given_by)` places the error in a file: read these
     attributes, never the text back (tests/test_errors_carry_field.py holds that rule).
     """
@@ -91,7 +91,7 @@ def unknown_key(field: str, keys) -> InvalidInput:
 
 
 def is_name(text: str | None) -> bool:
-    """Whether `text` is a plain field name (lower-case letters and "_": "fault_at_round", not
+    """Whether `text` is a plain field name (lower-case letters and "_": "fault_round", not
     "obstacles[0]", "--host" or a path)."""
     return bool(text) and set(text) <= _NAME_CHARS
 

@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
 
-STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "fail_joints", "fail_base", "compat",
+STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "broken_joints", "broken_base", "compat",
                  "tolerance_mm", "max_rounds", "robot")
 EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
 
@@ -110,10 +110,10 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     the files to write, momas.outputs sinks, e.g. [TraceSink("t.tsv"), TimedTrajectorySink("t.json")];
     what they report is in `to_json()`).
 
-    Stable: scenario, target_mm, base, joints_deg, steps, fail_joints, fail_base, compat,
+    Stable: scenario, target_mm, base, joints_deg, steps, broken_joints, broken_base, compat,
     tolerance_mm, max_rounds, robot.
     Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
-    fault_at_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
+    fault_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
     trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.
     """
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,

@@ -16,7 +16,7 @@ or one file cannot exhaust the machine:
   nested at most MAX_JSON_DEPTH deep; a web task's rounds (max_rounds) at most MAX_WEB_ROUNDS.
 
 - The numbers of a task and of a robot file (docs/limits.md, "Ranges"): lengths within
-  +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_rounds, fault_at_round, a
+  +-MAX_LENGTH_MM (a prismatic joint's limits within +-MAX_TRAVEL_MM), angles within +-MAX_ANGLE_DEG, rounds (max_rounds, fault_round, a
   trajectory's rounds and period) at most MAX_ROUNDS, escapes at most MAX_ESCAPES, seeds at most
   MAX_SEED, sizes of 3-D obstacles at least MIN_SIZE_MM. The task schema states them (`momas schema`).
 - MAX_SWEEP_RUNS: runs of one `momas sweep` (targets x fault cases x step triples x the values of

@@ -5,15 +5,16 @@ Surface units (as momas.api): lengths in mm, joint values in each joint's surfac
 a prismatic joint: `joint_units`), joints numbered from 1, the base heading in deg (thesis units in
 thesis-compatible mode: `base.theta_unit`). Floats are unrounded.
 
-Faults, whatever broke the part (broken from the start, at `fault_at_round`, or by the operator
+Faults, whatever broke the part (broken from the start, at `fault_round`, or by the operator
 through `Supervisor.inject_fault`: the web panel, the API):
 - `faults.joints` (numbers from 1) and `faults.base`: the parts the task breaks (from the start or
   at its fault round) and the parts the operator broke;
 - `faults.events`: one {"part", "round", "silent", "source"} per fault applied, in order (round 0:
   from the start; source "start" | "scheduled" | "operator");
 - `faults.detected`: {"part", "round"} per silent fault the supervisor noticed;
-- `fault_timing` (only with `fault_at_round` or `silent_fault`): the task's schedule, and the same
-  detected list.
+- `fault_timing` (only with `fault_round` or `silent_fault`): the task's schedule ({"round",
+  "silent", "detected"}: the fault round, and the same detected list; "at_round", the fault round's
+  deprecated key, beside "round").
 `lost_agents`: one {"name", "round_lost", "round_back"} per loss of a contractor that missed a
 round's deadline and was carried on without (spade runtime; `round_back` null if it never came
 back); `degraded`: true when the task ran without some of its agents for a while (docs/failures.md).
@@ -95,10 +96,10 @@ def faults_json(result: TaskResult) -> dict[str, Any]:
     """The `faults` object: the broken parts from any source, the events, the detections."""
     task, events = result.task, result.fault_events
     joint_names = {joint_agent_name(j): j + 1 for j in range(task.model.n_joints)}
-    joints = {j + 1 for j in task.failed_joints} | {joint_names[e.part] for e in events if e.part in joint_names}
+    joints = {j + 1 for j in task.broken_joints} | {joint_names[e.part] for e in events if e.part in joint_names}
     return {
         "joints": sorted(joints),
-        "base": task.base_failed or any(e.part == BASE_AGENT for e in events),
+        "base": task.base_broken or any(e.part == BASE_AGENT for e in events),
         "events": [{"part": e.part, "round": e.round, "silent": e.silent, "source": e.source} for e in events],
         "detected": _detected_json(result),
     }
@@ -118,7 +119,8 @@ def _extras_json(result: TaskResult) -> dict[str, Any]:
     if task.escapes or (result.escapes and result.escapes["tried"]):  # asked for, or the composed policy's own
         out["escapes"] = result.escapes
     if task.fault_round is not None or task.silent_fault:
-        out["fault_timing"] = {"at_round": task.fault_round, "silent": task.silent_fault,
+        out["fault_timing"] = {"round": task.fault_round, "at_round": task.fault_round,  # at_round: deprecated
+                               "silent": task.silent_fault,
                                "detected": _detected_json(result)}
     if task.target_orientation_deg is not None:
         out["target_orientation_deg"] = list(task.target_orientation_deg)

@@ -17,7 +17,7 @@ key is optional except a target (`target_mm`, or `scenario: N` for a thesis scen
     max_rounds: 2000
     compat: null                         # or thesis
     robot: robuter_ulm                   # a built-in robot, synthetic:N or a robot file
-    faults: {joints: [3, 4], base: false, at_round: 20, silent: true}
+    faults: {joints: [3, 4], base: false, round: 20, silent: true}   # round: the fault round
     target_orientation_deg: [0, 90, 0]   # psi, theta, phi (world frame, Euler z-x-z)
     orientation_weight_mm_per_deg: 5
     trajectory: {type: circle, centre: [600, 0, 900], radius: 200, speed: 2, rounds: 300}
@@ -41,16 +41,18 @@ from typing import Any
 from momas.errors import InvalidInput, split_field
 from momas.input_files import load_yaml, read_text_file
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
-from momas.schema import FIELDS, TaskRequest
+from momas.schema import FIELDS, TaskRequest, warn_renamed
 
 # The file's nested spellings of schema fields: file key -> (field, what goes there). "x_mm" etc.: an
 # element of the field's vector; "*": every other key of the nest, as a mapping.
 FILE_SPELLINGS = {
     "base": {"x_mm": ("base", 0), "y_mm": ("base", 1), "theta": ("base", 2)},
-    "faults": {"joints": ("fail_joints", None), "base": ("fail_base", None), "at_round": ("fault_at_round", None),
+    "faults": {"joints": ("broken_joints", None), "base": ("broken_base", None), "round": ("fault_round", None),
                "silent": ("silent_fault", None)},
     "trajectory": {"type": ("trajectory", None), "*": ("trajectory_params", None)},
 }
+# Deprecated keys of a nest, still read with a DeprecationWarning: nest -> {old key: key} (docs/cli.md, Vocabulary).
+OLD_FILE_KEYS = {"faults": {"at_round": "round"}}
 _NESTED = {field for nest in FILE_SPELLINGS.values() for field, _ in nest.values()}
 KEYS = tuple(dict.fromkeys([*(f for f in FIELDS if f not in _NESTED or f in FILE_SPELLINGS), *FILE_SPELLINGS]))
 _FILE_KEY = {field: f"{nest}.{key}" if key != "*" else nest
@@ -95,6 +97,10 @@ def _unnest(nest: str, value: Any, fail) -> dict[str, Any]:
         return {"base": value}
     if not isinstance(value, dict):
         raise fail(nest, f"must be a mapping with keys {', '.join(spelling)}")
+    for old, key in OLD_FILE_KEYS.get(nest, {}).items():
+        if old in value and key not in value:
+            warn_renamed(f"{nest}.{old}", f"{nest}.{key}")
+            value = {(key if k == old else k): v for k, v in value.items()}
     if nest == "trajectory" and "type" not in value:
         raise fail(nest, "must be a mapping with a type (line, zigzag, circle, sine) and parameters")
     bad = [k for k in value if k not in spelling and "*" not in spelling]
@@ -116,14 +122,14 @@ def _unnest(nest: str, value: Any, fail) -> dict[str, Any]:
 
 
 def file_key(field: str) -> str:
-    """The key of schema field `field` in a scenario file ("fault_at_round" -> "faults.at_round")."""
+    """The key of schema field `field` in a scenario file ("fault_round" -> "faults.round")."""
     return _FILE_KEY.get(field, field)
 
 
 def scenario_file_error(source: str | Path, exc: InvalidInput) -> InvalidInput:
     """An error about a file's task as one naming the file and the file's key: its field re-rooted
-    under the key ("fault_at_round" -> "faults.at_round", "obstacles[0].circle" unchanged), its text
-    "scenario_file: PATH: faults.at_round: why"."""
+    under the key ("fault_round" -> "faults.round", "obstacles[0].circle" unchanged), its text
+    "scenario_file: PATH: faults.round: why"."""
     if exc.field is not None and not exc.within:  # a task field (not a key of a robot file the task names)
         root, rest = split_field(exc.field)
         exc = exc.replaced(field=rest.removeprefix(".") or None).under(file_key(root))

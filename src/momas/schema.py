@@ -14,7 +14,7 @@ here covers what one field says alone (types, finite numbers, counts, ranges, ch
 that need several fields or the robot (joint limits and count, min_steps <= steps, fault timing
 needs broken parts, trajectories, obstacles) stay in momas.api.resolve. Both raise InvalidInput
 (field, why), with the field's name of this schema in `exc.field`; each surface renames it from
-there (CLI: `--fault-at`, web: 422 with `loc`, scenario file: `faults.at_round`).
+there (CLI: `--fault-round`, web: 422 with `loc`, scenario file: `faults.round`).
 
 Surface units: lengths in mm, angles in deg, joints numbered from 1, headings in deg (the original
 program's units with compat "thesis").
@@ -130,10 +130,11 @@ class TaskRequest:
         DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg); the exact and composed "
                        "policies size their own moves", [1, 5, 1],
         unit="deg, mm, deg", cli="--steps", metavar="J,T,R")
-    fail_joints: Annotated[tuple[Annotated[Integer, Field(ge=1, le=MAX_JOINTS)], ...], *Distinct] = _field(
-        (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--fail-joints",
-        metavar="I[,J...]")
-    fail_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--fail-base")
+    broken_joints: Annotated[tuple[Annotated[Integer, Field(ge=1, le=MAX_JOINTS)], ...], *Distinct] = _field(
+        (), "joints (numbered from 1) broken from the start: stuck at their angle", [3, 4], cli="--broken-joints",
+        metavar="I[,J...]", renamed=("broken_joints", "fail_joints"), old_cli=("--fail-joints",))
+    broken_base: Flag = _field(False, "the mobile base is broken: it stays where it is", True, cli="--broken-base",
+                               renamed=("broken_base", "fail_base"), old_cli=("--fail-base",))
     compat: Literal[COMPAT_MODES] | None = _field(
         None, "thesis: reproduce the original program, its unit slip included (docs/spec.md section 8); "
               "not given: normal mode", "thesis", cli="--compat")
@@ -163,9 +164,10 @@ class TaskRequest:
         metavar="N")
     seed: Annotated[Integer, Field(ge=0, le=MAX_SEED)] = _field(0, "seed of the escapes' perturbations", 7, cli="--seed",
                                                    metavar="N")
-    fault_at_round: Annotated[Integer, Field(ge=1, le=MAX_ROUNDS)] | None = _field(
-        None, "the parts of fail_joints/fail_base break when this round opens (not given: from the start)", 20,
-        unit="round", cli="--fault-at", metavar="ROUND")
+    fault_round: Annotated[Integer, Field(ge=1, le=MAX_ROUNDS)] | None = _field(
+        None, "the parts of broken_joints/broken_base break when this round opens (not given: from the start)", 20,
+        unit="round", cli="--fault-round", metavar="ROUND", renamed=("fault_round", "fault_at_round"),
+        old_cli=("--fault-at",))
     silent_fault: Flag = _field(
         False, "the broken parts are not reported: the supervisor detects them from the state feedback", True,
         cli="--silent-fault")
@@ -263,7 +265,7 @@ def properties() -> dict[str, dict[str, Any]]:
 
 
 def cli_option(name: str) -> str | None:
-    """The `momas run` option of field `name` ("fault_at_round" -> "--fault-at"), None if it has none."""
+    """The `momas run` option of field `name` ("fault_round" -> "--fault-round"), None if it has none."""
     return properties().get(name, {}).get("x-cli-option")
 
 

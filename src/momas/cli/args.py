@@ -100,8 +100,8 @@ def join_negative_values(argv: Sequence[str], value_options: set[str]) -> list[s
 
 def option_name(exc: MomasError) -> str:
     """The error's line with its outermost field named as the CLI option it comes from: a task field
-    by its schema option ("fault_at_round: ..." -> "--fault-at: ..."), any other plain name by itself
-    ("fail_joints" -> "--fail-joints"); a path ("obstacles[0]"), a file or an option ("--host") as it is."""
+    by its schema option ("fault_round: ..." -> "--fault-round: ..."), any other plain name by itself
+    ("broken_joints" -> "--broken-joints"); a path ("obstacles[0]"), a file or an option ("--host") as it is."""
     name = exc.outermost
     if not is_name(name):
         return str(exc)

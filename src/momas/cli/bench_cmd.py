@@ -6,6 +6,7 @@ import argparse
 import json
 
 from momas.cli.args import integer, ints
+from momas.cli.renamed import add_renamed_option
 from momas.cli.robot_options import add_robot_option
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options
@@ -35,7 +36,7 @@ def register(commands) -> None:
                             "reachable targets (base within 5 m), tolerance 0.01 mm: success, CPU time per target")
     bench.add_argument("--policy", choices=STEP_POLICIES, default=None,
                        help="with --solve: the step policy (default: the default)")
-    bench.add_argument("--fail-joints", type=ints, default=(), metavar="I[,J...]",
+    add_renamed_option(bench, "--broken-joints", ("--fail-joints",), type=ints, default=(), metavar="I[,J...]",
                        help="with --solve: these joints broken silently; the targets are reachable with them locked")
     bench.add_argument("--web-memory", action="store_true",
                        help="memory: peak resident memory of `momas serve` with 500 ended tasks and 20 tasks of "
@@ -108,11 +109,11 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
         raise must_be("solve", "an integer >= 1", f"{args.solve}")
     model = load_robot(args.robot)
     fields = {"step_policy": args.policy} if args.policy else {}
-    if args.fail_joints:
-        fields.update(fail_joints=tuple(args.fail_joints), silent_fault=True)
+    if args.broken_joints:
+        fields.update(broken_joints=tuple(args.broken_joints), silent_fault=True)
     controller = Controller(args.robot, tolerance_mm=SOLVE_TOLERANCE_MM, max_rounds=SOLVE_MAX_ROUNDS, **fields)
     # With broken joints: reachable with them locked at their start (0).
-    targets, _, _ = random_reachable_targets(model, args.solve, 0, locked={j - 1: 0.0 for j in args.fail_joints})
+    targets, _, _ = random_reachable_targets(model, args.solve, 0, locked={j - 1: 0.0 for j in args.broken_joints})
     controller.solve(tuple(float(v) for v in targets[0]))  # warms the caches (vertical reach)
     times_ms, rounds, reached = [], [], 0
     for target in targets:
@@ -124,14 +125,15 @@ def _bench_solve(args: argparse.Namespace) -> tuple[dict, list[str]]:
     ordered = sorted(times_ms)
     data = {"benchmark": f"warm controller, {model.name}, {args.solve} random reachable targets, "
                          f"{SOLVE_TOLERANCE_MM:g} mm", "policy": controller.task.step_policy,
-            "fail_joints": list(args.fail_joints), "targets": args.solve, "reached": reached,
+            "broken_joints": list(args.broken_joints), "fail_joints": list(args.broken_joints),  # deprecated name
+            "targets": args.solve, "reached": reached,
             "reached_fraction": reached / args.solve, "median_cpu_ms": statistics.median(times_ms),
             "p90_cpu_ms": ordered[min(len(ordered) - 1, int(0.9 * len(ordered)))],
             "median_rounds": statistics.median(rounds), "max_rounds": max(rounds),
             "us_per_round": sum(times_ms) * 1000.0 / max(sum(rounds), 1)}
     return data, [
         f"{data['benchmark']}, policy {data['policy']}"
-        + (f", joints {','.join(map(str, args.fail_joints))} broken silently" if args.fail_joints else "") + ":",
+        + (f", joints {','.join(map(str, args.broken_joints))} broken silently" if args.broken_joints else "") + ":",
         f"  reached {reached}/{args.solve} ({100 * data['reached_fraction']:.1f} %), median {data['median_cpu_ms']:.3f} ms"
         f" CPU per target (p90 {data['p90_cpu_ms']:.3f} ms), median {data['median_rounds']:g} rounds"
         f" (max {data['max_rounds']}), {data['us_per_round']:.1f} us per round",

@@ -44,7 +44,7 @@ def register(commands) -> None:
                        metavar="N", help=f"round limit per run; default {DEFAULT_MAX_ROUNDS}")
     sweep.add_argument("--vary", action="append", default=[], metavar="FIELD=V1,V2,...",
                        help="also run every value of task field FIELD (any `momas run` option's field: "
-                            "step_policy, tolerance_mm, fail_joints, seed...; a list's items joined by ':', "
+                            "step_policy, tolerance_mm, broken_joints, seed...; a list's items joined by ':', "
                             "none: not given); repeat it for a product; docs/thesis.md, Sweeping any task field")
     sweep.add_argument("--executor", choices=["process", "dask"], default="process",
                        help="local processes (default) or a Dask distributed cluster")

@@ -1,8 +1,8 @@
 """`momas sweep --vary FIELD=V1,V2,...`: the text of one --vary read into (field, values).
 
-Values are comma-separated; a list value (steps, fail_joints, min_steps...) writes its items
-separated by ":" (`--vary steps=1:5:1,2:10:1`, `--vary fail_joints=none,3,3:4`); "none" is a field's
-"not given" (compat normal mode, no fault_at_round) or, for a list, the empty list. Each value is
+Values are comma-separated; a list value (steps, broken_joints, min_steps...) writes its items
+separated by ":" (`--vary steps=1:5:1,2:10:1`, `--vary broken_joints=none,3,3:4`); "none" is a field's
+"not given" (compat normal mode, no fault_round) or, for a list, the empty list. Each value is
 read as `momas run` reads the field's option (cli.args) and then checked by the task schema
 (momas.experiments.vary.check_vary); errors name "vary.FIELD", which `momas sweep` prints as
 `--vary FIELD`.

@@ -84,13 +84,13 @@ class Supervisor:
         self.conversation_id = conversation_id
         self.deadline_s = deadline_s
         faulty = frozenset(
-            {joint_agent_name(j) for j in task.failed_joints} | ({BASE_AGENT} if task.base_failed else set()))
+            {joint_agent_name(j) for j in task.broken_joints} | ({BASE_AGENT} if task.base_broken else set()))
         self._scheduled_faults = tuple(n for n in roster if n in faulty) if task.fault_round is not None else ()
         initially_broken = faulty if task.fault_round is None else frozenset()
         self.robot: RobotBackend = robot if robot is not None else VirtualRobot(task.initial.key(), task.steps)
         for part in initially_broken:
             self.robot.break_part(part)
-        self.known_failed: tuple[str, ...] = tuple(
+        self.known_broken: tuple[str, ...] = tuple(
             n for n in roster if n in initially_broken and not task.silent_fault)
         self._pending_faults: deque[tuple[str, bool, str]] = deque()  # (part, silent, source)
         self.detected_faults: list[tuple[str, int]] = []
@@ -182,7 +182,7 @@ class Supervisor:
     def start(self) -> list[ACLMessage]:
         """Check reachability, record the initial state and open the first round."""
         self._record(0)
-        if not self.task.base_failed and not self.target_reachable():
+        if not self.task.base_broken and not self.target_reachable():
             return self._finish("unreachable")
         return self._next_round()
 
@@ -217,8 +217,8 @@ class Supervisor:
             if part not in self.robot.broken:
                 self.fault_events.append(FaultEvent(part, self.rounds + 1, silent, source))
             self.robot.break_part(part)
-            if not silent and part not in self.known_failed:
-                self.known_failed = tuple(n for n in self.roster if n in self.known_failed or n == part)
+            if not silent and part not in self.known_broken:
+                self.known_broken = tuple(n for n in self.roster if n in self.known_broken or n == part)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
         """Collect one contractor's answer; close the round when everyone has answered."""
@@ -355,8 +355,8 @@ class Supervisor:
 
     def _mark_failed(self, part: str, round_no: int) -> None:
         """A part that did not execute its accepted move is broken: list it and stop accepting it."""
-        if part not in self.known_failed:
-            self.known_failed = tuple(n for n in self.roster if n in self.known_failed or n == part)
+        if part not in self.known_broken:
+            self.known_broken = tuple(n for n in self.roster if n in self.known_broken or n == part)
             self.detected_faults.append((part, round_no))
 
     def _escape(self) -> bool:
@@ -397,7 +397,7 @@ class Supervisor:
         self._phase = _AWAITING_PROPOSALS
         call, round_no = self._call_id, self.rounds
         content = {"round": round_no, "state": self.robot.key, "f_obj_mm": self._f_obj_mm,
-                   "failed": self.known_failed}
+                   "failed": self.known_broken}
         for add_terms in self._inform_terms:
             add_terms(content, round_no)
         out = [ACLMessage(Performative.INFORM, SUPERVISOR, self._inform_receivers, self.conversation_id, content,

@@ -28,8 +28,8 @@ class Task:
     initial: RobotState
     steps: Footsteps
     steps_given: tuple[float, float, float]
-    failed_joints: frozenset[int]
-    base_failed: bool
+    broken_joints: frozenset[int]
+    base_broken: bool
     tolerance_mm: float
     max_rounds: int
     mode: Mode

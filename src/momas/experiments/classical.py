@@ -108,7 +108,7 @@ def solve_classical(method: str, request: TaskRequest | Task) -> ClassicalResult
     else:
         final, iterations = _base_then_arm(task)
     solve_s = time.perf_counter() - start
-    locked = tuple(f"q{j + 1}" for j in sorted(task.failed_joints)) + (("base",) if task.base_failed else ())
+    locked = tuple(f"q{j + 1}" for j in sorted(task.broken_joints)) + (("base",) if task.base_broken else ())
     return ClassicalResult(method, task, final, _error_mm(task, final), _error_mm(task, task.initial),
                            iterations, solve_s, locked, _orientation_error_deg(task, final))
 
@@ -127,7 +127,7 @@ def _orientation_error_deg(task: Task, state: RobotState) -> float | None:
 
 
 def _base_moves(task: Task) -> bool:
-    return task.model.base.mobile and not task.base_failed
+    return task.model.base.mobile and not task.base_broken
 
 
 def _base_then_arm(task: Task) -> tuple[RobotState, int]:
@@ -177,13 +177,13 @@ def _solve(task: Task, initial: RobotState, free_base: bool, restarts: int = RES
     `initial` and seeded restarts.
 
     The coordinates solved are the base (x, y in m, heading in rad) when `free_base`, and the
-    joints not in task.failed_joints (rad, or m if prismatic); everything else stays at its value
+    joints not in task.broken_joints (rad, or m if prismatic); everything else stays at its value
     in `initial`. Returns the best state found and the solver iterations (Jacobian evaluations) spent.
     """
     model = task.model
     to_solver = np.array([1e-3, 1e-3, 1.0] + [1e-3 if j.prismatic else 1.0 for j in model.joints])  # mm -> m
     key = np.array(initial.key(), dtype=float) * to_solver
-    free = np.array([free_base] * BASE_LEN + [j not in task.failed_joints for j in range(model.n_joints)])
+    free = np.array([free_base] * BASE_LEN + [j not in task.broken_joints for j in range(model.n_joints)])
     chain = solver_chain(model, tuple(free), tuple(np.where(free, 0.0, key)))
     target_m = np.asarray(task.target_mm) / 1000.0
     lows = (np.concatenate([[-np.inf] * BASE_LEN, model.lower_limits]) * to_solver)[free]

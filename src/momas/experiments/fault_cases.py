@@ -29,8 +29,8 @@ class FaultCase:
 
 FAULT_CASES = (
     FaultCase("none", MappingProxyType({}), "no fault", ()),
-    FaultCase("joints34", MappingProxyType({"fail_joints": (3, 4)}), "joints 3-4 broken", ("--fail-joints", "3,4")),
-    FaultCase("base", MappingProxyType({"fail_base": True}), "base broken", ("--fail-base",)),
+    FaultCase("joints34", MappingProxyType({"broken_joints": (3, 4)}), "joints 3-4 broken", ("--broken-joints", "3,4")),
+    FaultCase("base", MappingProxyType({"broken_base": True}), "base broken", ("--broken-base",)),
 )
 FAULTS: Mapping[str, FaultCase] = MappingProxyType({case.key: case for case in FAULT_CASES})
 FAULT_KEYS = tuple(FAULTS)

@@ -110,8 +110,8 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
     fault case (its parts exist). Raises InvalidInput naming the field, for a case that does not
     apply the option (scenarios, faults) and the cases that do.
     """
-    shared = replace(request, scenario=None, target_mm=request.target_mm or (0.0, 0.0, 0.0), fail_joints=(),
-                     fail_base=False)
+    shared = replace(request, scenario=None, target_mm=request.target_mm or (0.0, 0.0, 0.0), broken_joints=(),
+                     broken_base=False)
     model = resolve(shared).model
 
     def applies(**fields) -> str | None:

@@ -84,7 +84,7 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
         lines.append(f"  escapes    {e['tried']} tried, {e['improved']} improved, {e['backtracked']} backtracked")
     if "fault_timing" in data:
         t = data["fault_timing"]
-        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; "
+        lines.append(f"  fault at   round {t['round'] or 0}{' (silent)' if t['silent'] else ''}; "
                      f"detected: {_detected_text(t['detected'])}")
     elif data["faults"].get("detected"):  # silent faults injected by the operator
         lines.append(f"  detected   {_detected_text(data['faults']['detected'])}")

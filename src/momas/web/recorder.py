@@ -66,7 +66,7 @@ class TaskRecorder:
         # (round, [(t_s, sniff file round, message)]): t_s when observed (s since the epoch), as momas run --sniff
         self._rounds: deque[tuple[int, list[tuple[float, int, ACLMessage]]]] = deque(maxlen=SNIFFER_ROUNDS)
         self._sniff_round = 0
-        self._known_failed: tuple[str, ...] = ()
+        self._known_broken: tuple[str, ...] = ()
 
     def log(self, line: str) -> None:
         with self._lock:
@@ -111,9 +111,9 @@ class TaskRecorder:
         self.targets_mm.append(self._target_mm)
         failed = tuple(content.get("failed", ()))
         for name in failed:
-            if name not in self._known_failed:
+            if name not in self._known_broken:
                 self.console.append(f"round {round_no}: {name} reported broken")
-        self._known_failed = failed
+        self._known_broken = failed
         for name, agent in self.agents.items():
             agent.state = "failed" if name in failed else "evaluating"
         if round_no == 1 or round_no % LOG_EVERY_ROUNDS == 0:

@@ -187,7 +187,7 @@ class SweepBody(BaseModel):
     vary: dict[str, Annotated[list[Any], Field(min_length=1, max_length=MAX_VARY_CHARS // 2)]] | None = Field(
         None, max_length=len(VARIABLE_FIELDS), description="task fields and the values each takes in turn, "
         "the runs their product (`momas sweep --vary FIELD=V1,V2`): {\"step_policy\": [\"fixed\", \"exact\"], "
-        "\"fail_joints\": [[], [3, 4]]}; docs/thesis.md, Sweeping any task field", examples=[{"step_policy": ["fixed", "exact"]}])
+        "\"broken_joints\": [[], [3, 4]]}; docs/thesis.md, Sweeping any task field", examples=[{"step_policy": ["fixed", "exact"]}])
 
 
 class SweepCreated(BaseModel):

@@ -294,9 +294,9 @@ def describe(body: TaskBody) -> str:
         parts.insert(0, f"robot {body.robot}")
     if body.step_policy not in (None, "fixed"):
         parts.append(f"{body.step_policy} footsteps")
-    if body.fail_joints:
-        parts.append("joints " + ",".join(map(str, body.fail_joints)) + " broken")
-    if body.fail_base:
+    if body.broken_joints:
+        parts.append("joints " + ",".join(map(str, body.broken_joints)) + " broken")
+    if body.broken_base:
         parts.append("base broken")
     parts.append("thesis-compatible" if body.compat else "normal mode")
     parts.append(f"{body.runtime} runtime")

@@ -1,7 +1,7 @@
 """momas itself, one adapter per step policy of the registry (momas.control.step_policy.STEP_POLICIES).
 
 A task per target in normal mode: the problem's start and target, tolerance = the goal, the broken
-joints as `fail_joints` (told: the robot reports them; not told: `silent_fault`, the supervisor must
+joints as `broken_joints` (told: the robot reports them; not told: `silent_fault`, the supervisor must
 notice). momas always runs closed loop: every accepted move is executed on the (virtual, broken)
 robot and the next round starts from it. Steps: the thesis's (1, 5, 1) for `fixed`, (8, 100, 8) for
 halving, fuzzy and adaptive (as in `momas evaluate policies`), the task's default steps for any other
@@ -53,7 +53,7 @@ class MomasPolicy:
         broken = tuple(j + 1 for j in sorted(problem.broken))
         return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_deg": joints,
                 "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
-                "max_rounds": MAX_ROUNDS, "fail_joints": broken, "silent_fault": bool(broken) and not problem.locked}
+                "max_rounds": MAX_ROUNDS, "broken_joints": broken, "silent_fault": bool(broken) and not problem.locked}
 
     def solve(self, problem: Problem, execute) -> tuple[tuple[float, ...], int]:
         if self.controller is not None and self._sources.get(problem.model) is not None:

@@ -19,11 +19,11 @@ let live = null;
 // defaults, ranges, help and choices come from the web task's schema: the command line's, but a web
 // task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
-  sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
+  sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], broken_base: ['broken_base'], compat: ['compat'],
   tolerance_mm: ['tolerance_mm'], max_rounds: ['max_rounds'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
   mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
-  orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
+  orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_round: ['fault_round'],
   silent_fault: ['silent_fault'], trajectory: ['trajectory'], trajectory_params: ['trajectory_params'], obstacles: ['obstacles'],
   robot_backend: ['robot_backend'], timed_trajectory: ['timed_trajectory'], sample_hz: ['sample_hz'], rosbag: ['rosbag'],
 };
@@ -88,7 +88,7 @@ function fillScenario() {
 /** The joint inputs and the fail-joint checkboxes of the robot chosen in the form. */
 function fillRobot() {
   const form = $('#task-form'), robot = robots[form.robot.value];
-  const inputs = $('#joint-inputs'), checks = $('#fail-joints');
+  const inputs = $('#joint-inputs'), checks = $('#broken-joints');
   const before = [...inputs.querySelectorAll('input')].map((i) => i.value.trim());
   inputs.querySelectorAll('input').forEach((i) => i.remove());
   checks.innerHTML = '';
@@ -104,7 +104,7 @@ function fillRobot() {
     inputs.appendChild(input);
     const label = document.createElement('label');
     label.className = 'check';
-    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}" aria-label="joint ${k + 1} broken"> ${k + 1}`;
+    label.innerHTML = `<input type="checkbox" name="broken_joint" value="${k + 1}" aria-label="joint ${k + 1} broken"> ${k + 1}`;
     checks.appendChild(label);
   });
   fillScenario();
@@ -169,10 +169,10 @@ function fillFromBody(body) {
   put(['mj', 'mt', 'mr'], body.min_steps);
   put(['op', 'ot', 'of'], body.target_orientation_deg);
   if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
-  f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
-  for (const name of ['fail_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
+  f.querySelectorAll('input[name=broken_joint]').forEach((c) => { c.checked = (body.broken_joints || []).includes(Number(c.value)); });
+  for (const name of ['broken_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_rounds', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
-    'fault_at_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
+    'fault_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -189,8 +189,8 @@ function formBody() {
     base: ['bx', 'by', 'bt'].map(num),
     joints_deg: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
     steps: ['sj', 'st', 'sr'].map(num),
-    fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
-    fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
+    broken_joints: [...f.querySelectorAll('input[name=broken_joint]:checked')].map((c) => Number(c.value)),
+    broken_base: f.broken_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
     tolerance_mm: num('tolerance_mm'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
@@ -205,7 +205,7 @@ function formBody() {
   if (minSteps) body.min_steps = minSteps;
   if (orientation) body.target_orientation_deg = orientation;
   if (f.max_rounds.value.trim() !== '') body.max_rounds = num('max_rounds');
-  if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
+  if (f.fault_round.value.trim() !== '') body.fault_round = num('fault_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
   const obstacles = formObstacles();
@@ -266,12 +266,12 @@ function taskTags(body) {
   if (body.step_policy && body.step_policy !== 'fixed') tags.push(body.step_policy);
   if (body.escapes) tags.push(`${body.escapes} escapes`);
   if (body.target_orientation_deg) tags.push(`orientation ${body.target_orientation_deg.join(',')}`);
-  if (body.fault_at_round != null) tags.push(`faults at round ${body.fault_at_round}`);
+  if (body.fault_round != null) tags.push(`faults at round ${body.fault_round}`);
   if (body.silent_fault) tags.push('silent fault');
   if (body.trajectory) tags.push(`${body.trajectory} trajectory`);
   if (body.obstacles && body.obstacles.length) tags.push(`${body.obstacles.length} obstacle${body.obstacles.length > 1 ? 's' : ''}`);
-  if (body.fail_joints && body.fail_joints.length) tags.push(`joints ${body.fail_joints.join(',')} broken`);
-  if (body.fail_base) tags.push('base broken');
+  if (body.broken_joints && body.broken_joints.length) tags.push(`joints ${body.broken_joints.join(',')} broken`);
+  if (body.broken_base) tags.push('base broken');
   if (body.runtime !== 'direct') tags.push(body.runtime);
   tags.push(body.pace_rounds_per_s ? `${body.pace_rounds_per_s} rounds/s` : 'full speed');
   return tags.join(' · ');
