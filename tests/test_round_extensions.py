@@ -69,7 +69,7 @@ def test_a_silent_contractor_closes_each_round_at_the_deadline():
     supervisor, agents = make_agents(scenario=1, max_rounds=3)
     agents = [Silent() if agent.name == "joint1" else agent for agent in agents]
     run_direct(supervisor, agents)
-    assert supervisor.silent_agents == ["joint1"] and supervisor.rounds == 3 and supervisor.finished
+    assert supervisor.lost_agent_names == ["joint1"] and supervisor.rounds == 3 and supervisor.finished
 
 
 # FIPA Contract-Net: REJECT_PROPOSAL only to the other proposers -----------------------------------
@@ -127,7 +127,7 @@ def test_silent_and_refusing_contractors_are_not_rejected():
     by_kind = {m.performative: m.receivers for m in out}
     assert by_kind[Performative.ACCEPT_PROPOSAL] == ("joint3",)
     assert by_kind[Performative.REJECT_PROPOSAL] == ("joint1", "base")  # roster order
-    assert supervisor.silent_agents == ["joint4", "joint5", "joint6"]
+    assert supervisor.lost_agent_names == ["joint4", "joint5", "joint6"]
 
 
 # Target sources ---------------------------------------------------------------------------------

@@ -64,7 +64,7 @@ def test_a_non_answering_agent_is_skipped():
     run_direct(supervisor, contractors)
     result = supervisor.result("direct")
     assert result.status in ("reached", "stalled")
-    assert supervisor.silent_agents == ["joint3"]
+    assert supervisor.lost_agent_names == ["joint3"]
     assert silent.received > 10
     assert {row.state_key[5] for row in result.trace} == {0.0}  # joint 3 never moved
     # ... and the outcome is that of a broken joint 3.

@@ -152,7 +152,7 @@ class Supervisor:
         return self._answers.keys()
 
     @property
-    def silent_agents(self) -> list[str]:
+    def lost_agent_names(self) -> list[str]:
         """The contractors that missed a deadline at least once, in order of first loss."""
         return list(dict.fromkeys(lost.name for lost in self.lost_agents))
 
