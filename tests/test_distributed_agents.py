@@ -142,11 +142,11 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     assert result.status == "max_iterations" and result.rounds == 150
     # The trace is complete and consistent: one row per move, each a single agent's move.
     trace = result.trace
-    assert [row.iteration for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
+    assert [row.round for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
     for before, after in zip(trace, trace[1:]):
         changed = {i for i in range(9) if before.state_key[i] != after.state_key[i]}
         assert changed and (len(changed) == 1 or changed <= {0, 1, 2}) and after.error_mm < before.error_mm
-    by_round = {row.iteration: row.state_key for row in trace}
+    by_round = {row.round: row.state_key for row in trace}
     # Lost from round 20 (logged once, not again while it is down), joints 1-3 stuck until the agents
     # came back ... (whether a restarted agent misses a later deadline on a loaded machine is not asserted)
     for name in first.names:
@@ -260,8 +260,8 @@ def test_a_restarted_target_localisation_agent_answers_again(xmpp, agents, syste
     missed_rounds = [int(re.search(r"did not answer round (\d+)", line).group(1)) for line in missed]
     assert missed_rounds[:1] == [8] and 8 not in missed_rounds[1:]  # the round of the kill, logged once
     trajectory = resolve(request).trajectory
-    answered = [row for row in result.trace if row.iteration > 8 and row.iteration not in missed_rounds]
-    assert answered and all(row.target_mm == trajectory.target_mm(row.iteration) for row in answered)
+    answered = [row for row in result.trace if row.round > 8 and row.round not in missed_rounds]
+    assert answered and all(row.target_mm == trajectory.target_mm(row.round) for row in answered)
 
 
 def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_agents):

@@ -41,9 +41,11 @@ def test_run_reproduces_the_published_annex_b_trace(annex_b):
     result = momas.run(scenario=1, compat="thesis")
     assert (result.status, result.iterations) == ("reached", 75)
     frame = result.to_pandas()
-    assert list(frame.columns) == ["iteration", *(f"q{k}_deg" for k in range(1, 7)), "base_x_mm", "base_y_mm",
-                                   "base_theta_rad", "effector_x_mm", "effector_y_mm", "effector_z_mm", "error_mm"]
-    by_iteration = frame.set_index("iteration")
+    assert list(frame.columns) == ["round", "iteration", *(f"q{k}_deg" for k in range(1, 7)), "base_x_mm",
+                                   "base_y_mm", "base_theta_rad", "effector_x_mm", "effector_y_mm", "effector_z_mm",
+                                   "error_mm"]  # iteration: the deprecated name of round, the same values
+    assert frame["iteration"].equals(frame["round"])
+    by_iteration = frame.drop(columns="iteration").set_index("round")
     for row in rows:
         published = np.array(row[1:], dtype=float)
         ours = by_iteration.loc[int(row[0])].to_numpy()
@@ -74,7 +76,7 @@ def test_every_schema_field_is_labelled_stable_or_experimental():
 def test_to_pandas_names_a_prismatic_joint_in_mm_and_a_heading_in_deg():
     result = momas.run(robot=str(ROBOTS / "user_dh_prismatic.yaml"), target_mm=(900, 300, 700), max_rounds=30)
     frame = result.to_pandas()
-    assert list(frame.columns[1:5]) == ["q1_deg", "q2_mm", "q3_deg", "base_x_mm"]
+    assert list(frame.columns[2:6]) == ["q1_deg", "q2_mm", "q3_deg", "base_x_mm"]
     assert "base_theta_deg" in frame.columns
     last = result.to_json()
     assert frame["q2_mm"].iloc[-1] == last["joints_deg"][1] and last["joint_units"][1] == "mm"

@@ -35,7 +35,7 @@ def test_the_blocked_path_scenario_reaches_the_target_without_any_collision():
     result = run_task(request)
     assert result.status == "reached" and result.final.error_mm < 0.01
     for row in result.trace:
-        assert not footprint(*row.state_key[:3]).intersects(pillar), row.iteration
+        assert not footprint(*row.state_key[:3]).intersects(pillar), row.round
     assert result_json(result)["obstacles"] == {"count": 1, "collisions": 0}
 
 

@@ -127,12 +127,12 @@ def test_a_mid_run_fault_freezes_exactly_that_joint_from_that_round():
     free = run_task(TaskRequest(scenario=1, compat="thesis"))
     result = run_task(TaskRequest(scenario=1, compat="thesis", broken_joints=(2,), fault_round=20))
     # Up to round 19 the run is the fault-free one.
-    assert [r.state_key for r in result.trace if r.iteration < 20] == [r.state_key for r in free.trace if r.iteration < 20]
-    q2_at_fault = [r for r in result.trace if r.iteration < 20][-1].state_key[4]
-    after = [r for r in result.trace if r.iteration >= 20]
+    assert [r.state_key for r in result.trace if r.round < 20] == [r.state_key for r in free.trace if r.round < 20]
+    q2_at_fault = [r for r in result.trace if r.round < 20][-1].state_key[4]
+    after = [r for r in result.trace if r.round >= 20]
     assert {r.state_key[4] for r in after} == {q2_at_fault}
     assert len({r.state_key[3] for r in after}) > 1  # the others keep working
-    assert any(r.state_key[4] != 0.0 for r in free.trace if r.iteration >= 20)
+    assert any(r.state_key[4] != 0.0 for r in free.trace if r.round >= 20)
 
 
 def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_loop():
@@ -152,7 +152,7 @@ def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_
                 if m.performative is Performative.ACCEPT_PROPOSAL and m.receivers == ("base",)]
     first = min(r for r in accepted if r >= 10)
     assert supervisor.detected_faults == [("base", first)] and detected["round"] == first
-    assert supervisor.trace[-1].state_key[:3] == [r for r in supervisor.trace if r.iteration < 10][-1].state_key[:3]
+    assert supervisor.trace[-1].state_key[:3] == [r for r in supervisor.trace if r.round < 10][-1].state_key[:3]
     # ... listed from the next round on, and the base agent stops proposing: no endless loop.
     informs = [m for m in seen if m.performative is Performative.INFORM]
     assert all(m.content["failed"] == () for m in informs[:first])

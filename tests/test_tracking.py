@@ -17,7 +17,7 @@ def test_circle_is_tracked_within_a_few_mm():
     # Each round's error is measured against that round's target.
     trajectory = result.task.trajectory
     for row in result.trace[1:]:
-        assert row.target_mm == trajectory.target_mm(row.iteration)
+        assert row.target_mm == trajectory.target_mm(row.round)
         assert math.dist(row.effector_mm, row.target_mm) == row.error_mm or \
             abs(math.dist(row.effector_mm, row.target_mm) - row.error_mm) < 1e-9
 

@@ -134,7 +134,7 @@ def test_trajectory_points_are_the_mdh_frames(client, table1):
     assert rows["error_mm"][0] == pytest.approx(table1["scenarios"][1]["initial_distance_mm"], abs=1e-4)
     final = client.get(f"/api/tasks/{task_id}").json()["result"]
     assert rows["points_mm"][-1][-1] == pytest.approx(final["effector_mm"], abs=0.06)
-    assert rows["iteration"] == list(range(6))
+    assert rows["round"] == list(range(6))
 
 
 @pytest.mark.slow

@@ -129,8 +129,8 @@ def test_one_live_connection_carries_every_task_and_the_watched_ones_states(clie
         rows = [f["watched"]["rows"] for f in got if "rows" in f["watched"]]
         from momas.web.live import LIVE_ROWS_PER_UPDATE
 
-        assert all(len(r["iteration"]) <= LIVE_ROWS_PER_UPDATE for r in rows)
-        seen = [i for r in rows for i in r["iteration"]]
+        assert all(len(r["round"]) <= LIVE_ROWS_PER_UPDATE for r in rows)
+        seen = [i for r in rows for i in r["round"]]
         assert seen == sorted(seen) and len(set(seen)) == len(seen) and seen[0] == 0  # each state once, in order
         assert [f["watched"]["id"] for f in got] == [running] * len(got)
         ended = [t for f in got for t in f.get("tasks", []) if t["id"] == running and t["state"] == "done"]

@@ -96,7 +96,7 @@ def held_marker(page, after_round: int = -1) -> tuple[int, list[float]]:
     shows the last state before it, the target marker where that state's row puts it; the round
     and the marker (mm)."""
     shown = """() => [document.querySelector('#sel-metrics').textContent, document.querySelector('#slider').value,
-        document.querySelector('#slider').max, window.momasView.rows && window.momasView.rows.iteration.slice(-3),
+        document.querySelector('#slider').max, window.momasView.rows && window.momasView.rows.round.slice(-3),
         window.momasView.targetMm()]"""
     try:
         return held_state(page, after_round)
@@ -110,7 +110,7 @@ def held_state(page, after_round):
         const round = m ? Number(m[1]) : -1, slider = document.querySelector('#slider'), rows = window.momasView.rows;
         // Held at the round it opened: the page has the states of the rounds before it and shows the last.
         if (round <= after || Number(slider.max) !== round || Number(slider.value) !== round) return false;
-        if (!rows || rows.iteration.length !== round) return false;
+        if (!rows || rows.round.length !== round) return false;
         const marker = window.momasView.targetMm(), row = rows.target_mm[round - 1];
         return marker.every((v, k) => Math.abs(v - row[k]) < 0.01) && [round, marker]; }""",
                                          arg=after_round, timeout=60_000).json_value())

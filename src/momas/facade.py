@@ -47,7 +47,7 @@ STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "broken
 EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
 
 # Trace columns (momas.trace) -> DataFrame columns; the joints' and the heading's names take their unit.
-_FRAME_NAMES = {"X_Base": "base_x_mm", "Y_Base": "base_y_mm", "X_E": "effector_x_mm", "Y_E": "effector_y_mm",
+_FRAME_NAMES = {"iteration": "round", "X_Base": "base_x_mm", "Y_Base": "base_y_mm", "X_E": "effector_x_mm", "Y_E": "effector_y_mm",
                 "Z_E": "effector_z_mm", "Error_mm": "error_mm",
                 **{name: f"target_{name[0].lower()}_mm" for name in TARGET_COLUMNS}}
 
@@ -71,15 +71,18 @@ class RunResult(TaskResult):
     def to_pandas(self) -> "pandas.DataFrame":
         """The trace as a DataFrame, one row per accepted move (row 0: the initial state).
 
-        Columns: iteration; q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
+        Columns: round (the round of the row's move); iteration, its deprecated name (the same values;
+        docs/cli.md, Vocabulary); q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
         base_theta_deg (base_theta_rad with compat="thesis"); effector_x_mm, effector_y_mm,
         effector_z_mm (world frame); error_mm; and target_x_mm.. with a moving target."""
         require("pandas", "to_pandas")
         import pandas
 
         header = trace_header(self.task.model.n_joints, self.task.trajectory is not None)
-        rows = [[row.iteration, *values] for row, values in zip(self.trace, surface_values(self))]
-        return pandas.DataFrame(rows, columns=[self._column(name) for name in header])
+        rows = [[row.round, *values] for row, values in zip(self.trace, surface_values(self))]
+        frame = pandas.DataFrame(rows, columns=[self._column(name) for name in header])
+        frame.insert(1, "iteration", frame["round"])  # deprecated: round
+        return frame
 
     def _column(self, trace_name: str) -> str:
         if trace_name.startswith("Q"):

@@ -56,7 +56,7 @@ def row_cells(task: Task, row: TraceRow) -> list[str]:
         cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
     else:
         cells = [repr(float(v)) for v in values]
-    return [str(row.iteration), *cells]
+    return [str(row.round), *cells]
 
 
 def trace_rows(result: TaskResult) -> list[list[str]]:

@@ -338,7 +338,7 @@ class Supervisor:
         return [ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, tuple(proposers), self.conversation_id,
                            {"round": round_no}, in_reply_to=call)]
 
-    def _record(self, iteration: int) -> None:
+    def _record(self, round_no: int) -> None:
         """Append the robot's state to the trace; f_obj of that state."""
         key, target = self.robot.key, self.target
         evaluated = self._evaluate(key, target.target_mm)
@@ -346,7 +346,7 @@ class Supervisor:
         if self._obstacles is not None:
             f_obj_mm += self._obstacles.detour_mm
         self._f_obj_mm = f_obj_mm
-        self._append_row(TraceRow(iteration, key, evaluated.effector_mm, evaluated.position_error_mm,
+        self._append_row(TraceRow(round_no, key, evaluated.effector_mm, evaluated.position_error_mm,
                                    target.trace_target_mm))
 
     def _track(self) -> None:

@@ -62,9 +62,10 @@ class Task:
 
 @dataclass(frozen=True, slots=True)
 class TraceRow:
-    """One row of the trace: the state after the move accepted in round `iteration` (0: initial)."""
+    """One row of the trace: the state after the move accepted in round `round` (0: initial); the
+    trace file's `iteration` column (the thesis's word, docs/cli.md Vocabulary)."""
 
-    iteration: int
+    round: int
     state_key: tuple[float, ...]
     effector_mm: tuple[float, float, float]
     error_mm: float

@@ -48,7 +48,7 @@ def trace_columns(result: TaskResult) -> RunColumns:
     """The columns of `result`'s trace, in the units of its trace file (momas.trace)."""
     task = result.task
     names = trace_header(task.model.n_joints, task.trajectory is not None)
-    data = np.array([[row.iteration, *values] for row, values in zip(result.trace, surface_values(result))])
+    data = np.array([[row.round, *values] for row, values in zip(result.trace, surface_values(result))])
     return RunColumns({name: data[:, i] for i, name in enumerate(names)},
                       tuple(spec.surface_unit for spec in task.model.joints), task.mode.theta_unit,
                       tuple(task.target_mm))

@@ -48,16 +48,17 @@ def task_world(task: Task) -> dict[str, Any]:
             "footprint_mm": list(task.model.base.footprint_mm)}
 
 
-def states_payload(model: RobotModel, mode: Mode, iterations: list[int], keys: list[tuple[float, ...]],
+def states_payload(model: RobotModel, mode: Mode, rounds: list[int], keys: list[tuple[float, ...]],
                    errors_mm: list[float], targets_mm: list[tuple[float, ...]]) -> dict[str, Any]:
-    """Column arrays for a list of states (x_mm, y_mm, theta_rad, q_rad...), rounded for transfer.
+    """Column arrays for a list of states (x_mm, y_mm, theta_rad, q_rad...), rounded for transfer;
+    round[i]: the round of state i (iteration[i]: the same, its deprecated name).
 
     points_mm[i]: R_M then every chain frame origin (the last is the effector); gripper[i]: the
     effector frame's z axis (approach) then x axis, unit vectors in the world frame; target_mm[i]:
     the target of that state's round (it moves with a trajectory).
     """
     if not keys:
-        return {"iteration": [], "joints_deg": [], "base": [], "theta_rad": [], "effector_mm": [],
+        return {"round": [], "iteration": [], "joints_deg": [], "base": [], "theta_rad": [], "effector_mm": [],
                 "error_mm": [], "points_mm": [], "gripper": [], "target_mm": []}
     array = np.asarray(keys, dtype=float)
     poses = chain_frame_poses(model, array[:, :3], array[:, 3:])
@@ -66,7 +67,8 @@ def states_payload(model: RobotModel, mode: Mode, iterations: list[int], keys: l
     gripper = np.round(np.concatenate([effector[:, :3, 2], effector[:, :3, 0]], axis=1), 4)
     surface_theta = [mode.heading_from_rad(t) for t in array[:, 2]]
     return {
-        "iteration": list(iterations),
+        "round": list(rounds),
+        "iteration": list(rounds),  # deprecated: round (docs/cli.md, Vocabulary)
         "joints_deg": np.round(np.degrees(array[:, 3:]), 4).tolist(),
         "base": np.round(np.column_stack([array[:, 0], array[:, 1], surface_theta]), 4).tolist(),
         "theta_rad": np.round(array[:, 2], 6).tolist(),

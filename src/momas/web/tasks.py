@@ -206,14 +206,14 @@ class WebTask:
         return self.supervisor
 
     def rows(self, start: int) -> tuple[list[int], list[tuple[float, ...]], list[float], list[tuple[float, ...]]]:
-        """Iterations, state keys, errors and targets (mm) of the states from index `start`.
+        """Rounds, state keys, errors and targets (mm) of the states from index `start`.
 
-        While running: the states the supervisor sent in its INFORMs (row i is iteration i) with
+        While running: the states the supervisor sent in its INFORMs (row i is state i) with
         their round's target; once done: the trace (a static target's rows carry the task's target).
         """
         if self.result is not None:
             trace, static = self.result.trace[start:], self.task.target_mm
-            return ([r.iteration for r in trace], [r.state_key for r in trace], [r.error_mm for r in trace],
+            return ([r.round for r in trace], [r.state_key for r in trace], [r.error_mm for r in trace],
                     [r.target_mm or static for r in trace])
         recorder = self.recorder
         states, errors, targets = recorder.states[start:], recorder.errors_mm[start:], recorder.targets_mm[start:]

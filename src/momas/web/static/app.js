@@ -28,7 +28,7 @@ const SCHEMA_INPUTS = {
   robot_backend: ['robot_backend'], timed_trajectory: ['timed_trajectory'], sample_hz: ['sample_hz'], rosbag: ['rosbag'],
 };
 
-const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
+const emptyRows = () => ({ round: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
   gripper: [], target_mm: [] });
 
 async function api(path, options = {}) {
@@ -538,10 +538,10 @@ function renderSelected(full) {
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
   showRefusal(t);
-  if (full || (!t.framed && t.target && t.rows.iteration.length)) {
+  if (full || (!t.framed && t.target && t.rows.round.length)) {
     view.frameTarget = t.status !== 'unreachable';
     view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
-    t.framed = Boolean(t.target && t.rows.iteration.length);
+    t.framed = Boolean(t.target && t.rows.round.length);
   }
   plots.setRows(t.rows, t.id);
   if (full) {
@@ -549,7 +549,7 @@ function renderSelected(full) {
     $('#base-hint').textContent = `x, y (mm) · heading θ (${headingUnit(t)}, right axis)`;
   }
   const slider = $('#slider');  // rounds 0..the task's round (the header's count)
-  const its = t.rows.iteration;
+  const its = t.rows.round;
   slider.max = Math.max(t.round, its.length ? its[its.length - 1] : 0);
   const following = $('#follow').checked;
   if (following || full) slider.value = slider.max;
@@ -628,7 +628,7 @@ function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }
 function renderAgents(t) {
   const body = $('#agents-table tbody');
   const running = t.state === 'running';
-  const n = t.rows.iteration.length;
+  const n = t.rows.round.length;
   if (body.children.length !== t.agents.length) {
     body.innerHTML = '';
     for (const a of t.agents) {
@@ -667,9 +667,9 @@ async function breakPart(part) {
   }
 }
 
-/** The index of the last state kept at or before `round` (states are at the iteration of their round). */
+/** The index of the last state kept at or before `round` (states are at their round). */
 function rowAt(t, round) {
-  const its = t.rows.iteration;
+  const its = t.rows.round;
   let lo = 0, hi = its.length - 1;
   while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (its[mid] <= round) lo = mid; else hi = mid - 1; }
   return lo;
@@ -683,7 +683,7 @@ function headingUnit(t) { return t.body.compat ? 'rad, thesis units' : '°'; }
 function showFrame(round, live = false) {
   const t = tasks.get(selected);
   if (!t) return;
-  const n = t.rows.iteration.length;
+  const n = t.rows.round.length;
   if (!n) { view.show(0); $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
   const i = rowAt(t, round);
   view.show(i, live);
@@ -696,13 +696,13 @@ function showFrame(round, live = false) {
   plots.setMarker(round, live);
 }
 
-/** Show the state of `iteration` (a plot's point: a kept state's round) in the 3-D view. */
-function pickIteration(iteration) {
+/** Show the state of `round` (a plot's point: a kept state's round) in the 3-D view. */
+function pickRound(round) {
   const t = tasks.get(selected);
-  if (!t || !t.rows.iteration.length) return;
+  if (!t || !t.rows.round.length) return;
   $('#follow').checked = false;
   stopPlaying();
-  $('#slider').value = iteration;
+  $('#slider').value = round;
   showFrame(Number($('#slider').value));
 }
 
@@ -800,7 +800,7 @@ async function main() {
   view = new RobotView($('#scene'), robots.robuter_ulm);
   view.setTask([-330, -630, 1080], emptyRows(), []);
   window.momasView = view;  // for the end-to-end tests: the marker's position, screen points
-  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
+  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickRound);
   window.momasPlots = plots;  // for the end-to-end tests: the plots' scales
   const form = $('#task-form');
   schemaChoices(form.step_policy, 'step_policy');

@@ -1,5 +1,5 @@
-// Live plots (uPlot): error, joint angles, base x / y / heading vs iteration, with a marker at the
-// iteration the 3-D view shows. Each plot shows a thinned history (MinMaxHistory: at most
+// Live plots (uPlot): error, joint angles, base x / y / heading vs round, with a marker at the
+// round the 3-D view shows. Each plot shows a thinned history (MinMaxHistory: at most
 // MAX_POINTS points per series whatever the run's length), updated with the states added since the
 // last update only, and is not redrawn while it is off the screen. Another ended run can be drawn
 // on the error and joint plots, dashed (setComparison), its rounds joined to the shown run's.
@@ -13,7 +13,7 @@ const jointSeries = (k) => ({ label: `q${k + 1}`, stroke: JOINT_COLORS[k % JOINT
 const Y_AXIS_PX = 66;  // room for "100,000" (the error's log scale)
 const AXIS = { stroke: '#8d99b3', grid: { stroke: '#222b40' }, ticks: { stroke: '#2a3550' } };
 
-/** A run's history of a few series against the iteration, thinned by min/max decimation: the states
+/** A run's history of a few series against the round, thinned by min/max decimation: the states
  * are grouped in buckets of `per` consecutive ones (1 at first: every state, as it is), each shown by
  * its extremes in the order they came (so a spike is never lost); when there are more than
  * MAX_BUCKETS buckets, pairs are merged and `per` doubles. Adding a state costs the same whatever the
@@ -104,7 +104,7 @@ function zoomPlugin(plots) {
   };
 }
 
-/** A click (not the end of a zoom's drag) picks the iteration under the cursor. */
+/** A click (not the end of a zoom's drag) picks the round under the cursor. */
 function pickPlugin(onPick) {
   return {
     hooks: {
@@ -120,7 +120,7 @@ function pickPlugin(onPick) {
 }
 
 export class Plots {
-  /** `onPick(iteration)` is called when a plot is clicked. */
+  /** `onPick(round)` is called when a plot is clicked. */
   constructor(elements, onPick) {
     this.marker = null;
     this.zoomed = new Set();  // charts zoomed by a drag (zoomPlugin)
@@ -174,7 +174,7 @@ export class Plots {
    * since the last call: only the new states are added to the histories (drawn at most every
    * LIVE_DRAW_MS). */
   setRows(rows, taskId = null) {
-    const n = rows ? rows.iteration.length : 0;
+    const n = rows ? rows.round.length : 0;
     const joints = n ? rows.joints_deg[0].length : null;  // the task's robot's, known from its first state
     // Another task, its states fetched again, or its first state (its joint count): start over.
     if (rows !== this.rows || n < this.shown || (joints !== null && joints !== this.history.get(this.joints).count)) {
@@ -197,7 +197,7 @@ export class Plots {
     }
     if (n === this.shown) return;
     for (let i = this.shown; i < n; i++) {
-      const x = rows.iteration[i];
+      const x = rows.round[i];
       this.history.get(this.error).add(x, [Math.max(rows.error_mm[i], 1e-4)]);
       this.history.get(this.joints).add(x, rows.joints_deg[i]);
       this.history.get(this.base).add(x, rows.base[i]);
@@ -244,9 +244,9 @@ export class Plots {
       for (const [chart, count] of this.comparison.series) for (let k = 0; k < count; k++) chart.delSeries(chart.series.length - 1);
       this.comparison = null;
     }
-    if (rows && rows.iteration.length) {
+    if (rows && rows.round.length) {
       const error = new MinMaxHistory(1), joints = new MinMaxHistory(rows.joints_deg[0].length);
-      rows.iteration.forEach((x, i) => { error.add(x, [Math.max(rows.error_mm[i], 1e-4)]); joints.add(x, rows.joints_deg[i]); });
+      rows.round.forEach((x, i) => { error.add(x, [Math.max(rows.error_mm[i], 1e-4)]); joints.add(x, rows.joints_deg[i]); });
       const dashed = (series) => ({ ...series, label: `${series.label} ${tag}`, dash: [6, 4], width: 1.5 });
       this.error.addSeries(dashed({ label: 'error (mm)', stroke: '#f0b429' }), this.error.series.length);
       for (let k = 0; k < joints.count; k++) this.joints.addSeries(dashed(jointSeries(k)), this.joints.series.length);
@@ -267,10 +267,10 @@ export class Plots {
     if (legend) legend.textContent = label;
   }
 
-  /** The marker at `iteration`; `live`: a live run's newest state (drawn with its data). */
-  setMarker(iteration, live = false) {
-    if (this.marker === iteration) return;
-    this.marker = iteration;
+  /** The marker at `round`; `live`: a live run's newest state (drawn with its data). */
+  setMarker(round, live = false) {
+    if (this.marker === round) return;
+    this.marker = round;
     this.charts.forEach((c) => this.unmarked.add(c));
     this._flushSoon(live);
   }

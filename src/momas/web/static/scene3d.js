@@ -296,7 +296,7 @@ export class RobotView {
    * MAX_PATH_POINTS are used, every other point is dropped and the stride doubles): only the states
    * added since the last call are written, so that a long run costs what a short one does. */
   _setPaths() {
-    const rows = this.rows, n = rows.iteration.length;
+    const rows = this.rows, n = rows.round.length;
     const eff = this.effectorPath.geometry.attributes.position, base = this.basePath.geometry.attributes.position;
     if (rows !== this.pathRows || n < this.pathNext) {
       Object.assign(this, { pathRows: rows, pathCount: 0, pathStride: 1, pathNext: 0 });
@@ -338,10 +338,10 @@ export class RobotView {
    * state (drawn at most every LIVE_FRAME_MS), not a user's choice. */
   show(i, live = false) {
     const rows = this.rows;
-    const drawn = Boolean(rows && rows.iteration.length);  // nothing to draw before the first state
+    const drawn = Boolean(rows && rows.round.length);  // nothing to draw before the first state
     for (const part of [this.base, this.gripper, ...this.links, ...this.joints]) part.visible = drawn;
     if (!drawn) return this.render();
-    i = Math.max(0, Math.min(i, rows.iteration.length - 1));
+    i = Math.max(0, Math.min(i, rows.round.length - 1));
     if (rows.target_mm && rows.target_mm[i]) this._placeTarget(rows.target_mm[i]);  // a moving target moves
     const pts = rows.points_mm[i].map((p) => new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
     this.base.position.set(rows.base[i][0] * MM, rows.base[i][1] * MM, 0);
@@ -374,8 +374,8 @@ export class RobotView {
     const box = new THREE.Box3().setFromObject(this.obstacles);
     if (this.frameTarget) box.union(new THREE.Box3().setFromObject(this.target));
     if (this.targetPath.visible) box.union(new THREE.Box3().setFromObject(this.targetPath));
-    if (this.rows && this.rows.iteration.length) {
-      for (const i of [0, this.rows.iteration.length - 1]) {
+    if (this.rows && this.rows.round.length) {
+      for (const i of [0, this.rows.round.length - 1]) {
         for (const p of this.rows.points_mm[i]) box.expandByPoint(new THREE.Vector3(p[0] * MM, p[1] * MM, p[2] * MM));
         const b = this.rows.base[i];
         box.expandByPoint(new THREE.Vector3(b[0] * MM, b[1] * MM, 0));
