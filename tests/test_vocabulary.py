@@ -100,6 +100,20 @@ def test_a_scenario_file_takes_faults_at_round_with_a_warning(tmp_path):
     assert request.fault_round == 5 and request.broken_joints == (3,)
 
 
+# The scenario file's top-level keys (the fault fields are the `faults` nest's: faults.round below).
+FILE_KEYS_RENAMED = [field for field in RENAMED_FIELDS if field[1] not in ("broken_joints", "broken_base", "fault_round")]
+
+
+@pytest.mark.parametrize("old, new, value", FILE_KEYS_RENAMED)
+def test_a_scenario_file_takes_a_deprecated_key_with_a_warning(tmp_path, old, new, value):
+    path = tmp_path / "old.yaml"
+    given = list(value) if isinstance(value, tuple) else value
+    path.write_text(f"scenario: 1\n{old}: {json.dumps(given)}\n")
+    with pytest.warns(DeprecationWarning, match=f"^{old} is deprecated: use {new} "):
+        request = load_scenario_file(path)
+    assert getattr(request, new) == value
+
+
 def test_the_result_keeps_the_deprecated_fault_round_key_beside_the_new_one():
     data = result_json(run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=8, broken_joints=(3,),
                                             fault_round=4)))

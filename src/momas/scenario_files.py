@@ -41,7 +41,7 @@ from typing import Any
 from momas.errors import InvalidInput, split_field
 from momas.input_files import load_yaml, read_text_file
 from momas.scenarios import THESIS_SCENARIOS, thesis_scenario
-from momas.schema import FIELDS, TaskRequest, warn_renamed
+from momas.schema import FIELDS, TaskRequest, deprecated_names, warn_renamed
 
 # The file's nested spellings of schema fields: file key -> (field, what goes there). "x_mm" etc.: an
 # element of the field's vector; "*": every other key of the nest, as a mapping.
@@ -70,7 +70,7 @@ def load_scenario_file(path: str | Path) -> TaskRequest:
 
     if not isinstance(data, dict):
         raise fail("<top>", "must be a mapping of keys to values")
-    unknown = [k for k in data if k not in KEYS]
+    unknown = [k for k in data if k not in KEYS and deprecated_names().get(k) not in KEYS]  # an old name warns
     if unknown:
         raise fail(str(unknown[0]), f"unknown key (allowed: {', '.join(KEYS)})")
     fields = {key: value for key, value in data.items() if key not in FILE_SPELLINGS}
