@@ -73,7 +73,7 @@ def test_the_classical_pose_ik_reaches_every_thesis_target_with_the_study_orient
                               * Rotation.from_matrix(pose[:3, :3])).magnitude())
     assert np.linalg.norm(pose[:3, 3] - solved.task.target_mm) < 1e-6 and angle_deg < 1e-6
     assert solved.orientation_error_deg == pytest.approx(angle_deg, abs=1e-6)
-    joints = np.array(solved.final.joints_rad)
+    joints = np.array(solved.final.q)
     assert np.all(joints >= MODEL.lower_limits - 1e-12) and np.all(joints <= MODEL.upper_limits + 1e-12)
 
 

@@ -185,7 +185,7 @@ def test_one_agent_per_actuated_joint_and_no_base_agent_for_a_fixed_base():
 
 def test_thesis_scenarios_on_other_robots():
     # The home pose carries over; scenario 3's RobuTER configuration does not.
-    assert make_task(scenario=2, robot="planar3").initial.joints_rad == (0.0, 0.0, 0.0)
+    assert make_task(scenario=2, robot="planar3").initial.q == (0.0, 0.0, 0.0)
     with pytest.raises(InvalidInput, match="joints_deg: scenario 3"):
         make_task(scenario=3, robot="planar3")
     # The thesis's joint 2 limit of 87 deg is a RobuTER quirk only.

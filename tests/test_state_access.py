@@ -83,7 +83,7 @@ def test_with_joint_and_with_base_change_only_their_part():
 def test_robot_state_round_trips_its_key():
     state = RobotState.from_key(KEY)
     assert (state.base_x_mm, state.base_y_mm, state.base_theta_rad) == state.base_pose == (120.0, -40.0, 0.5)
-    assert state.joints_rad == (0.1, 250.0, -0.3)
+    assert state.q == (0.1, 250.0, -0.3)
     assert state.key() == KEY
     assert RobotState.from_key(list(KEY)) == state
 

@@ -164,7 +164,7 @@ class Controller:
                                     tuple(base) if base is not None else
                                     (state.base_x_mm, state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad)),
                                     tuple(joints_deg) if joints_deg is not None else
-                                    tuple(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)))
+                                    tuple(spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)))
         task = dataclasses.replace(task, target_mm=tuple(float(v) for v in target), initial=initial)
         for agent in self._contractors:
             agent.reset()

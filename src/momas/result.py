@@ -59,7 +59,7 @@ def check_finite(value: Any, where: str = "result") -> None:
 def _result_json(result: TaskResult) -> dict[str, Any]:
     task, final = result.task, result.final
     state = final.state
-    psi, theta, phi = euler_angles_rad(task.model.fkine(state.joints_rad))
+    psi, theta, phi = euler_angles_rad(task.model.fkine(state.q))
     return {
         "scenario": task.scenario,
         "status": result.status,
@@ -67,7 +67,7 @@ def _result_json(result: TaskResult) -> dict[str, Any]:
         "rounds": result.rounds,
         "moves": result.moves,
         "error_mm": final.error_mm,
-        "joints_deg": [spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)],
+        "joints_deg": [spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)],
         "joint_units": [spec.surface_unit for spec in task.model.joints],
         "base": {"x_mm": state.base_x_mm, "y_mm": state.base_y_mm,
                  "theta": task.mode.heading_from_rad(state.base_theta_rad),

@@ -42,7 +42,7 @@ def surface_values(result: TaskResult) -> list[list[float]]:
 def row_values(task: Task, row: TraceRow) -> list[float]:
     """One row's numbers in surface units (the columns of trace_header after `iteration`)."""
     state = row.state
-    return [*(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)), state.base_x_mm,
+    return [*(spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)), state.base_x_mm,
             state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad), *row.effector_mm, row.error_mm,
             *(row.target_mm or ())]
 
@@ -51,7 +51,7 @@ def row_cells(task: Task, row: TraceRow) -> list[str]:
     """One row of the trace file as strings: the iteration, then the numbers as the mode prints them."""
     values = row_values(task, row)
     if task.mode.thesis:
-        n = len(row.state.joints_rad)
+        n = len(row.state.q)
         decimals = [4] * n + [2, 2] + [4] * (len(values) - n - 2)
         cells = [thesis_number(v, d) for v, d in zip(values, decimals)]
     else:

@@ -89,7 +89,7 @@ class ClassicalResult:
         return {
             "method": self.method, "status": self.status, "iterations": self.iterations,
             "rounds": None, "moves": None, "error_mm": self.error_mm, "initial_error_mm": self.initial_error_mm,
-            "joints_deg": [spec.to_surface(q) for q, spec in zip(self.final.joints_rad, self.task.model.joints)],
+            "joints_deg": [spec.to_surface(q) for q, spec in zip(self.final.q, self.task.model.joints)],
             "base": {"x_mm": self.final.base_x_mm, "y_mm": self.final.base_y_mm,
                      "theta": mode.heading_from_rad(self.final.base_theta_rad), "theta_unit": mode.theta_unit},
             "target_mm": list(self.task.target_mm), "solve_s": self.solve_s, "locked": list(self.locked),
@@ -147,7 +147,7 @@ def _base_then_arm(task: Task) -> tuple[RobotState, int]:
     while True:
         bx = tx - (d + mount_x) * math.cos(heading)
         by = ty - (d + mount_x) * math.sin(heading)
-        stop = RobotState(bx, by, heading, task.initial.joints_rad)
+        stop = RobotState(bx, by, heading, task.initial.q)
         state, its = _solve(task, stop, free_base=False, restarts=RESTARTS_PER_STOP if d > 0.0 else RESTARTS)
         iterations += its
         error = _error_mm(task, state)

@@ -25,7 +25,7 @@ MAX_DRAWS = 100  # batches of n configurations drawn at most to find n above the
 def random_reachable_targets(model: RobotModel, n: int, seed: int,
                              base_radius_mm: float = 5000.0,
                              locked: dict[int, float] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(targets_mm (n, 3), bases (n, 3) as x_mm, y_mm, theta_rad, joints_rad (n, n_joints)).
+    """(targets_mm (n, 3), bases (n, 3) as x_mm, y_mm, theta_rad, joints_q (n, n_joints): rad, mm if prismatic).
 
     locked: {0-based joint: value (rad, mm if prismatic)} for joints that do not move. The same
     (model, n, seed, base_radius_mm, locked) always gives the same targets.

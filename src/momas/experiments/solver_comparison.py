@@ -166,11 +166,11 @@ def verify(problem: Problem, key: Sequence[float]) -> Verdict:
     executed = RobotState.from_key(problem.execute(key))
     commanded, start = RobotState.from_key(key), RobotState.from_key(problem.start)
     error_mm = float(np.linalg.norm(effector_position(model, executed) - np.asarray(problem.target_mm)))
-    joints = np.asarray(executed.joints_rad)
+    joints = np.asarray(executed.q)
     violation = None
     if np.any(joints < model.lower_limits - LIMIT_SLACK) or np.any(joints > model.upper_limits + LIMIT_SLACK):
         violation = "limits"
-    elif any(abs(commanded.joints_rad[j] - start.joints_rad[j]) > LIMIT_SLACK for j in problem.locked):
+    elif any(abs(commanded.q[j] - start.q[j]) > LIMIT_SLACK for j in problem.locked):
         violation = "locked joint moved"
     elif not model.base.mobile and any(abs(a - b) > LIMIT_SLACK for a, b in zip(commanded.base_pose, start.base_pose)):
         violation = "base moved"

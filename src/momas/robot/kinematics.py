@@ -19,7 +19,7 @@ from momas.robot.state import RobotState
 
 def effector_pose(model: RobotModel, state: RobotState) -> np.ndarray:
     """A_T_E: the effector frame in the world frame (4x4, mm)."""
-    return model.fkine(state.joints_rad, base=(state.base_x_mm, state.base_y_mm, state.base_theta_rad))
+    return model.fkine(state.q, base=(state.base_x_mm, state.base_y_mm, state.base_theta_rad))
 
 
 def effector_position(model: RobotModel, state: RobotState) -> np.ndarray:
@@ -27,31 +27,31 @@ def effector_position(model: RobotModel, state: RobotState) -> np.ndarray:
     return effector_pose(model, state)[:3, 3]
 
 
-def effector_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
-    """A_T_E for a batch: `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n) in the
+def effector_poses(model: RobotModel, bases: np.ndarray, joints_q: np.ndarray) -> np.ndarray:
+    """A_T_E for a batch: `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_q` (N, n), joint values q in the
     joints' internal units (rad; mm for prismatic joints).
 
     Returns an (N, 4, 4) array. One vectorised pass over the chain, whatever N.
     """
-    for t in _chain_poses(model, bases, joints_rad):
+    for t in _chain_poses(model, bases, joints_q):
         pass
     return t
 
 
-def chain_frame_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray) -> np.ndarray:
+def chain_frame_poses(model: RobotModel, bases: np.ndarray, joints_q: np.ndarray) -> np.ndarray:
     """World poses of the arm base R_M and of every chain frame, for a batch of states.
 
-    `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_rad` (N, n). Returns (N, len(frames) + 1, 4, 4)
+    `bases` (N, 3) as (x_mm, y_mm, theta_rad), `joints_q` (N, n). Returns (N, len(frames) + 1, 4, 4)
     in mm: index 0 is R_M (A_T_B * B_T_M), index k the frame after the k-th chain frame (and its joint
     motion, if any); the last is R_E.
     """
-    return np.stack(list(_chain_poses(model, bases, joints_rad)), axis=1)
+    return np.stack(list(_chain_poses(model, bases, joints_q)), axis=1)
 
 
-def _chain_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray):
+def _chain_poses(model: RobotModel, bases: np.ndarray, joints_q: np.ndarray):
     """Yield the (N, 4, 4) world pose of R_M, then of each chain frame in turn."""
     bases = np.asarray(bases, dtype=float).reshape(-1, 3)
-    joints_rad = np.asarray(joints_rad, dtype=float).reshape(len(bases), model.n_joints)
+    joints_q = np.asarray(joints_q, dtype=float).reshape(len(bases), model.n_joints)
     n = len(bases)
     c, s = np.cos(bases[:, 2]), np.sin(bases[:, 2])
     mx, my, mz = model.mount_mm
@@ -66,7 +66,7 @@ def _chain_poses(model: RobotModel, bases: np.ndarray, joints_rad: np.ndarray):
     for frame in model.frames:
         t = t @ frame.matrix()
         if frame.joint is not None:
-            q = joints_rad[:, frame.joint]
+            q = joints_q[:, frame.joint]
             step = np.zeros((n, 4, 4))
             step[:, 0, 0] = step[:, 1, 1] = step[:, 2, 2] = step[:, 3, 3] = 1.0
             if model.joints[frame.joint].prismatic:

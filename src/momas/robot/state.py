@@ -14,13 +14,13 @@ from momas.robot.state_key import base_of, joints_of, make_key
 
 @dataclass(frozen=True, slots=True)
 class RobotState:
-    """Base pose (x, y in mm, heading in rad, world frame R_A) and joint values in chain order
-    (rad for a revolute joint, mm for a prismatic one, despite the field's name)."""
+    """Base pose (x, y in mm, heading in rad, world frame R_A) and the joint values q in chain order
+    (rad for a revolute joint, mm for a prismatic one: a neutral name, docs/cli.md Vocabulary)."""
 
     base_x_mm: float
     base_y_mm: float
     base_theta_rad: float
-    joints_rad: tuple[float, ...]
+    q: tuple[float, ...]
 
     @property
     def base_pose(self) -> tuple[float, float, float]:
@@ -29,7 +29,7 @@ class RobotState:
 
     def key(self) -> tuple[float, ...]:
         """The hashable flat state key (x_mm, y_mm, theta_rad, q1, ..., qn) (see state_key)."""
-        return make_key(self.base_pose, self.joints_rad)
+        return make_key(self.base_pose, self.q)
 
     @classmethod
     def from_key(cls, key: Sequence[float]) -> "RobotState":

@@ -49,7 +49,7 @@ class MomasPolicy:
     def fields(self, problem: Problem) -> dict:
         """The task fields of `problem` but its target, in surface units (mm, deg; joints numbered from 1)."""
         start = RobotState.from_key(problem.start)
-        joints = tuple(spec.to_surface(q) for q, spec in zip(start.joints_rad, problem.model.joints))
+        joints = tuple(spec.to_surface(q) for q, spec in zip(start.q, problem.model.joints))
         broken = tuple(j + 1 for j in sorted(problem.broken))
         return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_deg": joints,
                 "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
