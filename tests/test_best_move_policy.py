@@ -93,7 +93,7 @@ def _exchange(request):
 
 def test_exact_proposals_respect_the_limits_and_the_largest_move():
     # Joint 2 of the RobuTER starts at its upper limit (88 deg): it never proposes beyond it.
-    request = TaskRequest(target_mm=(2500, -800, 600), joints_deg=(0, 88, 0, 0, 0, 0), step_policy="exact",
+    request = TaskRequest(target_mm=(2500, -800, 600), joints_q=(0, 88, 0, 0, 0, 0), step_policy="exact",
                           tolerance_mm=0.01)
     result, seen = _exchange(request)
     assert result.status == "reached"

@@ -11,7 +11,7 @@ from momas.acl.message import Performative
 from momas.api import run_task
 from momas.bench import BENCH_REQUEST
 
-JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_deg", "base", "effector_mm",
+JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_q", "base", "effector_mm",
              "initial_error_mm", "steps", "faults", "runtime", "compat"}
 
 
@@ -27,7 +27,7 @@ def test_json_schema():
     assert JSON_KEYS <= set(data)
     assert data["scenario"] == 1 and data["status"] in ("reached", "stalled", "max_iterations")
     assert isinstance(data["iterations"], int)
-    assert len(data["joints_deg"]) == 6 and all(isinstance(v, float) for v in data["joints_deg"])
+    assert len(data["joints_q"]) == 6 and all(isinstance(v, float) for v in data["joints_q"])
     assert set(data["base"]) == {"x_mm", "y_mm", "theta", "theta_unit"} and data["base"]["theta_unit"] == "deg"
     assert len(data["effector_mm"]) == 3
     assert data["steps"] == [1, 5, 1]
@@ -36,7 +36,7 @@ def test_json_schema():
                                          for j in (3, 4)]}
     assert data["lost_agents"] == []
     assert data["runtime"] == "direct" and data["compat"] is None
-    assert data["joints_deg"][2] == 0.0 and data["joints_deg"][3] == 0.0
+    assert data["joints_q"][2] == 0.0 and data["joints_q"][3] == 0.0
 
 
 @pytest.mark.slow
@@ -52,7 +52,7 @@ def test_max_rounds_zero_reports_the_initial_state(table1):
     code, data = run_json("--scenario", "3", "--max-rounds", "0")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 0
     assert data["error_mm"] == data["initial_error_mm"] == pytest.approx(table1["scenarios"][2]["initial_distance_mm"], abs=1e-4)
-    assert data["joints_deg"] == pytest.approx([0, 60, 0, 0, 32, 0])
+    assert data["joints_q"] == pytest.approx([0, 60, 0, 0, 32, 0])
 
 
 def test_round_limit():
@@ -127,7 +127,7 @@ def test_trace_file(tmp_path, table1):
     assert len(rows) == data["moves"] + 1
     assert rows[0][-1] == pytest.approx(table1["scenarios"][1]["initial_distance_mm"], abs=1e-4)
     assert rows[-1][-1] == data["error_mm"]
-    assert rows[-1][1:7] == data["joints_deg"]
+    assert rows[-1][1:7] == data["joints_q"]
     # Each row differs from the previous in exactly one agent's coordinates.
     for before, after in zip(rows, rows[1:]):
         changed = [i for i in range(1, 10) if before[i] != after[i]]

@@ -200,7 +200,7 @@ def test_pybullet_sees_no_penetration_with_the_table_and_one_without(table_reach
         pybullet.disconnect(physicsClientId=client)
 
 
-@pytest.mark.parametrize("changes", [{"joints_deg": (0, 0, 0, 0, 0, 0), "escapes": 20, "seed": 1},
+@pytest.mark.parametrize("changes", [{"joints_q": (0, 0, 0, 0, 0, 0), "escapes": 20, "seed": 1},
                                      {"step_policy": "adaptive"}])
 def test_escapes_and_adaptive_steps_keep_the_clearance(changes):
     """From the home configuration the arm hangs in front of the table and the descent stalls

@@ -30,7 +30,7 @@ def _targets(robot: str, n: int, broken: tuple[int, ...] = ()):
 
 def _solve(model, target, broken: tuple[int, ...] = ()):
     request = TaskRequest(target_mm=tuple(float(v) for v in target), tolerance_mm=GOAL_MM, max_rounds=5000,
-                          base=(0, 0, 0), joints_deg=(0,) * model.n_joints, broken_joints=broken,
+                          base=(0, 0, 0), joints_q=(0,) * model.n_joints, broken_joints=broken,
                           silent_fault=bool(broken))
     return run_task(resolve(request, robot=model))
 

@@ -26,8 +26,8 @@ def test_a_warm_controller_gives_the_results_of_fresh_runs(fields):
 def test_solve_from_another_start_and_on_another_robot():
     controller = momas.Controller("kuka_iiwa14", tolerance_mm=0.01)
     start = (10, 20, 30, -40, 50, 20, 0)
-    warm = controller.solve((400, 200, 700), joints_deg=start)
-    fresh = run_task(TaskRequest(robot="kuka_iiwa14", target_mm=(400, 200, 700), joints_deg=start, tolerance_mm=0.01))
+    warm = controller.solve((400, 200, 700), joints_q=start)
+    fresh = run_task(TaskRequest(robot="kuka_iiwa14", target_mm=(400, 200, 700), joints_q=start, tolerance_mm=0.01))
     assert warm.status == "reached" and trace_text(warm) == trace_text(fresh)
 
 
@@ -37,5 +37,5 @@ def test_bad_input_names_the_field():
     controller = momas.Controller()
     with pytest.raises(InvalidInput, match="^target_mm: must be 3 finite numbers"):
         controller.solve((1.0, float("nan"), 3.0))
-    with pytest.raises(InvalidInput, match="^joints_deg: q2 = 100 deg is outside its limits"):
-        controller.solve((1.0, 2.0, 900.0), joints_deg=(0, 100, 0, 0, 0, 0))
+    with pytest.raises(InvalidInput, match="^joints_q: q2 = 100 deg is outside its limits"):
+        controller.solve((1.0, 2.0, 900.0), joints_q=(0, 100, 0, 0, 0, 0))

@@ -79,7 +79,7 @@ def test_to_pandas_names_a_prismatic_joint_in_mm_and_a_heading_in_deg():
     assert list(frame.columns[2:6]) == ["q1_deg", "q2_mm", "q3_deg", "base_x_mm"]
     assert "base_theta_deg" in frame.columns
     last = result.to_json()
-    assert frame["q2_mm"].iloc[-1] == last["joints_deg"][1] and last["joint_units"][1] == "mm"
+    assert frame["q2_mm"].iloc[-1] == last["joints_q"][1] and last["joint_units"][1] == "mm"
     assert frame["error_mm"].iloc[-1] == last["error_mm"] and len(frame) == result.moves + 1
 
 

@@ -127,7 +127,7 @@ def test_user_yaml_files_shipped_still_load():
     ("scenario: 1\norientation_weight_mm_per_deg: 1.0e+300", "orientation_weight_mm_per_deg"),
     ("scenario: 1\ntarget_orientation_deg: [1.0e+300, 0, 0]", "target_orientation_deg"),
     ("scenario: 1\ntolerance_mm: 1.0e+300", "tolerance_mm"),
-    ("scenario: 1\njoints_deg: [1.0e+300, 0, 0, 0, 0, 0]", "joints_deg"),
+    ("scenario: 1\njoints_q: [1.0e+300, 0, 0, 0, 0, 0]", "joints_q"),
     ("scenario: 1\nmax_rounds: 100000001", "max_rounds"),
     ("scenario: 1\nseed: 18446744073709551616", "seed"),
     ("scenario: 1\nescapes: 100000001", "escapes"),

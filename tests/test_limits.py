@@ -83,7 +83,7 @@ def test_a_robot_with_more_joints_than_the_limit_exits_2(tmp_path):
 def test_the_schema_states_the_task_bounds():
     properties = json.loads(momas("schema", "--json", check=True).stdout)["properties"]
     assert properties["obstacles"]["maxItems"] == DOCUMENTED_MAX_OBSTACLES
-    joints = next(s for s in properties["joints_deg"]["anyOf"] if s.get("type") == "array")
+    joints = next(s for s in properties["joints_q"]["anyOf"] if s.get("type") == "array")
     assert joints["maxItems"] == DOCUMENTED_MAX_JOINTS
     table = momas("schema", check=True).stdout
     assert f"at most {DOCUMENTED_MAX_OBSTACLES} items" in table

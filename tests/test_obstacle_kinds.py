@@ -82,7 +82,7 @@ def test_a_task_holds_its_obstacles_typed_in_order_and_split_by_dimension():
     far = [{"circle": {"centre_mm": [-5000, 0], "radius_mm": 300}},
            {"polygon": {"points_mm": [[-5000, 2000], [-4000, 2000], [-4000, 3000]]}}]
     task = make_task(target_mm=(600, 0, 900), obstacles=(items[0], far[0], *items[1:], far[1]),
-                     joints_deg=(0, 30, 30, 0, 0, 0))
+                     joints_q=(0, 30, 30, 0, 0, 0))
     assert [o.KIND for o in task.obstacles] == ["box", "circle", "cylinder", "sphere", "capsule", "polygon"]
     assert [o.KIND for o in task.floor_obstacles] == ["circle", "polygon"]
     assert [o.KIND for o in task.solids] == ["box", "cylinder", "sphere", "capsule"]

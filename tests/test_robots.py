@@ -186,7 +186,7 @@ def test_one_agent_per_actuated_joint_and_no_base_agent_for_a_fixed_base():
 def test_thesis_scenarios_on_other_robots():
     # The home pose carries over; scenario 3's RobuTER configuration does not.
     assert make_task(scenario=2, robot="planar3").initial.q == (0.0, 0.0, 0.0)
-    with pytest.raises(InvalidInput, match="joints_deg: scenario 3"):
+    with pytest.raises(InvalidInput, match="joints_q: scenario 3"):
         make_task(scenario=3, robot="planar3")
     # The thesis's joint 2 limit of 87 deg is a RobuTER quirk only.
     planar = make_task(scenario=1, robot="planar3", compat="thesis").model
@@ -198,7 +198,7 @@ def test_scenario_1_solved_on_other_robots(robot, steps):
     result = run_task(TaskRequest(scenario=1, robot=robot, steps=steps))
     data = result_json(result)
     assert data["status"] == "reached" and data["error_mm"] < 1.0 and data["robot"] == robot
-    assert len(data["joints_deg"]) == load_robot(robot).n_joints
+    assert len(data["joints_q"]) == load_robot(robot).n_joints
     # The final state, recomputed by an independent chain, is at the target.
     final = result.final.state_key
     assert np.linalg.norm(effector_position(result.task.model, RobotState.from_key(final))
@@ -207,7 +207,7 @@ def test_scenario_1_solved_on_other_robots(robot, steps):
 
 def test_prismatic_joint_moves_by_the_translation_step():
     result = run_task(TaskRequest(target_mm=(500.0, 300.0, 650.0), robot=str(USER_YAML), steps=(1.0, 2.0, 1.0),
-                                  joints_deg=(0.0, 100.0, 0.0), max_rounds=300, step_policy="fixed"))
+                                  joints_q=(0.0, 100.0, 0.0), max_rounds=300, step_policy="fixed"))
     lifts = sorted({round(row.state_key[4], 9) for row in result.trace})
     assert len(lifts) > 1 and all(abs((v - 100.0) / 2.0 - round((v - 100.0) / 2.0)) < 1e-6 for v in lifts)
     assert result_json(result)["joint_units"] == ["deg", "mm", "deg"]

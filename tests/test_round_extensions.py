@@ -161,7 +161,7 @@ def test_a_moving_target_is_requested_every_round_and_ends_tracked():
 # Objectives ------------------------------------------------------------------------------------
 
 def test_the_position_objective_is_the_distance_to_the_target():
-    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6)
+    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_q=(0,) * 6)
     objective = PositionObjective(IncrementalKinematics(task.model))
     evaluated = objective.evaluate(task.initial.key(), task.target_mm)
     assert evaluated.distance_mm == pytest.approx(math.dist(ZERO_EFFECTOR_MM, task.target_mm), abs=1e-9)
@@ -187,7 +187,7 @@ def test_the_agents_rebuild_the_supervisors_pose_objective_from_the_cfp():
 
 
 def test_a_pose_objective_with_no_weight_is_the_position_objective():
-    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_deg=(0,) * 6)
+    task = make_task(target_mm=(100.0, 200.0, 300.0), joints_q=(0,) * 6)
     kinematics = IncrementalKinematics(task.model)
     pose = PoseObjective(kinematics, rotation_from_euler_rad(0.3, 1.0, -0.2), 0.0)
     evaluated = pose.evaluate(task.initial.key(), task.target_mm)

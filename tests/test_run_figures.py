@@ -18,7 +18,7 @@ PRISMATIC_ROBOT = Path(__file__).with_name("robots") / "user_dh_prismatic.yaml" 
 @pytest.fixture(scope="module")
 def prismatic_run():
     return run_task(TaskRequest(target_mm=(500.0, 300.0, 650.0), robot=str(PRISMATIC_ROBOT), steps=(1.0, 2.0, 1.0),
-                                joints_deg=(0.0, 100.0, 0.0), max_rounds=300))
+                                joints_q=(0.0, 100.0, 0.0), max_rounds=300))
 
 
 def test_a_prismatic_joint_is_plotted_in_mm_on_its_own_axis(prismatic_run):

@@ -14,7 +14,7 @@ from momas.scenario_files import load_scenario_file
 EVERYTHING = """
 target_mm: [-330, -630, 1080]
 base: {x_mm: 0, y_mm: 0, theta: 0}
-joints_deg: [0, 0, 0, 0, 0, 0]
+joints_q: [0, 0, 0, 0, 0, 0]
 steps: [8, 100, 8]
 step_policy: halving
 min_steps: [0.001, 0.01, 0.001]

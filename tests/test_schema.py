@@ -17,14 +17,14 @@ from momas.schema import TaskRequest, task_json_schema
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
 # The option names of the command line's contract (issue 2): they must not change.
-CLI_OPTIONS = {"scenario": "--scenario", "target_mm": "--target", "base": "--base", "joints_deg": "--joints",
+CLI_OPTIONS = {"scenario": "--scenario", "target_mm": "--target", "base": "--base", "joints_q": "--joints",
                "steps": "--steps", "broken_joints": "--broken-joints", "broken_base": "--broken-base", "compat": "--compat",
                "tolerance_mm": "--tolerance", "max_rounds": "--max-rounds", "robot": "--robot",
                "step_policy": "--step-policy", "min_steps": "--min-steps", "escapes": "--escapes", "seed": "--seed",
                "fault_round": "--fault-round", "silent_fault": "--silent-fault",
                "target_orientation_deg": "--target-orientation", "orientation_weight_mm_per_deg": "--orientation-weight",
                "trajectory": "--trajectory", "trajectory_params": "--trajectory-params", "clearance_mm": "--clearance-mm"}
-OLD_WEB_NAMES = {"target": "target_mm", "joints": "joints_deg", "tolerance": "tolerance_mm",
+OLD_WEB_NAMES = {"target": "target_mm", "joints": "joints_q", "tolerance": "tolerance_mm",
                  "target_orientation": "target_orientation_deg", "orientation_weight": "orientation_weight_mm_per_deg"}
 SCENARIO_FILES = sorted(p for folder in (resources.files("momas.scenarios"),
                                          resources.files("momas.scenarios").joinpath("examples"))
@@ -84,7 +84,7 @@ def test_momas_schema_prints_a_table_of_the_fields(schema):
     assert list(rows) == list(schema["properties"])
     assert rows["fault_round"][1:3] == ["--fault-round", "faults.round"]
     assert rows["tolerance_mm"][1:5] == ["--tolerance", "tolerance_mm", "mm", "1"]
-    assert "tolerance -> tolerance_mm" in lines[-1]
+    assert "tolerance -> tolerance_mm" in lines[-2] and "--max-iterations -> --max-rounds" in lines[-1]
 
 
 def test_the_schema_defaults_are_what_momas_run_uses(schema, client):

@@ -39,7 +39,7 @@ def test_the_locked_kuka_arm_does_not_crawl_one_joint_at_a_time():
     start = start_key(robot.model)
     targets, _, _ = random_reachable_targets(robot.model, 100, 0, locked={2: start[5], 3: start[6]})
     result = run_task(TaskRequest(robot=robot.source, target_mm=tuple(float(v) for v in targets[84]),
-                                  base=(0.0, 0.0, 0.0), joints_deg=(0.0,) * 7, broken_joints=(3, 4),
+                                  base=(0.0, 0.0, 0.0), joints_q=(0.0,) * 7, broken_joints=(3, 4),
                                   tolerance_mm=0.01, max_rounds=5000))
     assert result.status == "reached" and result.final.error_mm < 0.01
     assert result.rounds < 100

@@ -153,7 +153,7 @@ def test_a_contractor_that_missed_the_cfp_says_so_and_serves_once_it_has_it():
 @pytest.mark.spade
 def test_moving_target_and_obstacles_give_the_direct_results():
     """The system agents (target localisation, perception) run on the spade runtime too."""
-    cases = {"circle": TaskRequest(target_mm=(700, 0, 900), joints_deg=(0, 45, 45, 0, 0, 0), trajectory="circle",
+    cases = {"circle": TaskRequest(target_mm=(700, 0, 900), joints_q=(0, 45, 45, 0, 0, 0), trajectory="circle",
                                    trajectory_params={"radius": 200, "speed": 5, "rounds": 30}),
              "blocked path": load_scenario_file(BLOCKED),
              "table reach": load_scenario_file(BLOCKED.with_name("table_reach.yaml"))}

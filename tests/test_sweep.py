@@ -77,7 +77,7 @@ def _assert_row_equals_momas_run(sweep: Path, scenario: str, fault: str, steps: 
     assert row["status"] == data["status"] and row["robot"] == data["robot"]
     assert int(row["iterations"]) == data["iterations"] and int(row["rounds"]) == data["rounds"]
     assert float(row["error_mm"]) == data["error_mm"]
-    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_deg"]) + 1)] == data["joints_deg"]
+    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_q"]) + 1)] == data["joints_q"]
     assert (float(row["base_x_mm"]), float(row["base_y_mm"]), float(row["base_theta"])) == (
         data["base"]["x_mm"], data["base"]["y_mm"], data["base"]["theta"])
     assert (sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()

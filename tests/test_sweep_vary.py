@@ -52,7 +52,7 @@ def test_a_varied_row_equals_momas_run_with_the_same_fields(vary_sweep, policy, 
     data = json.loads(proc.stdout)
     assert (row["status"], int(row["iterations"]), float(row["error_mm"])) == (
         data["status"], data["iterations"], data["error_mm"])
-    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_deg"]) + 1)] == data["joints_deg"]
+    assert [float(row[f"q{k}"]) for k in range(1, len(data["joints_q"]) + 1)] == data["joints_q"]
     assert (vary_sweep / "traces" / f"{row['run_id']}.tsv").read_text() == trace.read_text()
 
 

@@ -3,8 +3,11 @@ word (a DeprecationWarning in Python, one stderr line on the command line), and 
 as the new name."""
 
 import json
+from pathlib import Path
 
 import pytest
+
+import momas
 
 from conftest import momas_in_process
 
@@ -16,12 +19,15 @@ from momas.experiments.vary import check_vary
 from momas.schema import TaskRequest, task_json_schema
 from momas.web.schemas import SweepBody, TaskBody
 
+ROBOTS = Path(__file__).parent / "robots"
+
 # (deprecated keyword, its field, a value): the Python keywords / web and file fields.
 RENAMED_FIELDS = [
     ("max_iterations", "max_rounds", 7),
     ("fail_joints", "broken_joints", (3, 4)),
     ("fail_base", "broken_base", True),
     ("fault_at_round", "fault_round", 20),
+    ("joints_deg", "joints_q", (0, 10, 20, 0, 0, 0)),
 ]
 # (deprecated option, its option, its value or None for a flag, the field).
 RENAMED_OPTIONS = [
@@ -119,3 +125,16 @@ def test_the_result_keeps_the_deprecated_fault_round_key_beside_the_new_one():
                                             fault_round=4)))
     assert data["fault_timing"]["round"] == data["fault_timing"]["at_round"] == 4
     assert data["faults"]["events"] == [{"part": "joint3", "round": 4, "silent": False, "source": "scheduled"}]
+
+
+def test_the_result_keeps_joints_deg_beside_joints_q_and_the_units_say_which():
+    data = momas.run(robot=str(ROBOTS / "user_dh_prismatic.yaml"), target_mm=(900, 300, 700), max_rounds=30).to_json()
+    assert data["joints_deg"] == data["joints_q"] and data["joint_units"] == ["deg", "mm", "deg"]
+
+
+def test_controller_solve_takes_joints_deg_with_a_warning():
+    controller = momas.Controller("planar3", max_rounds=40)
+    with pytest.warns(DeprecationWarning, match="^joints_deg is deprecated: use joints_q "):
+        old = controller.solve((500, 200, 300), joints_deg=(10, 20, 30))
+    new = controller.solve((500, 200, 300), joints_q=(10, 20, 30))
+    assert old.to_json() == new.to_json() and old.to_json()["joints_q"] != [10, 20, 30]

@@ -28,7 +28,7 @@ def test_scenario_result_equals_the_command_line(client):
 
 
 def test_target_form_equals_the_command_line(client):
-    body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_deg=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
+    body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_q=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
                 tolerance_mm=2.5, max_rounds=300)
     status = wait_done(client, start(client, **body))
     assert status["result"] == cli_json("--target", "-330,-630,1080", "--base", "10,-20,5", "--joints", "0,10,20,0,0,0",
@@ -57,7 +57,7 @@ def test_figures_are_png_and_named_from_a_fixed_list(client):
     ({"scenario": 9}, "scenario"),
     ({"scenario": 1, "steps": [1, -5, 1]}, "steps"),
     ({"scenario": 1, "steps": [1, 5]}, "steps"),
-    ({"scenario": 1, "joints_deg": [0, 0, 170, 0, 0, 0]}, "joints_deg"),
+    ({"scenario": 1, "joints_q": [0, 0, 170, 0, 0, 0]}, "joints_q"),
     ({"scenario": 1, "broken_joints": [7]}, "broken_joints"),
     ({"scenario": 1, "tolerance_mm": 0}, "tolerance_mm"),
     ({"scenario": 1, "max_rounds": -1}, "max_rounds"),

@@ -47,7 +47,7 @@ def test_moving_target_equals_the_command_line(client):
 @pytest.mark.slow
 def test_planar3_result_and_3d_states_are_those_of_the_planar_robot(client):
     status = run(client, scenario=1, robot="planar3", step_policy="halving")
-    assert status["result"]["robot"] == "planar3" and len(status["result"]["joints_deg"]) == 3
+    assert status["result"]["robot"] == "planar3" and len(status["result"]["joints_q"]) == 3
     assert status["result"] == cli_json("--scenario", "1", "--robot", "planar3", "--step-policy", "halving")
     geometry = client.get("/api/robot", params={"name": "planar3"}).json()
     assert [j["name"] for j in geometry["joints"]] == ["shoulder", "elbow", "wrist"]
@@ -78,7 +78,7 @@ def test_robot_list_names_the_built_ins(client):
     ({"scenario": 1, "trajectory_params": {"radius": 100}}, "trajectory_params"),
     ({"scenario": 1, "trajectory": "circle", "trajectory_params": {"radius": -1}}, "trajectory_params"),
     ({"scenario": 1, "robot": "/etc/passwd"}, "robot"),
-    ({"scenario": 3, "robot": "planar3"}, "joints_deg"),
+    ({"scenario": 3, "robot": "planar3"}, "joints_q"),
     ({"scenario": 1, "robot": "planar3", "broken_joints": [4]}, "broken_joints"),
 ])
 def test_bad_options_are_422_naming_the_field(client, body, field):

@@ -124,7 +124,7 @@ def test_3d_obstacles_in_the_body_are_kept_clear(client):
     """The web body takes the table of table_reach.yaml as the scenario file does (one schema)."""
     pytest.importorskip("coal")
     table = {"box": {"centre_mm": [1250, 0, 360], "size_mm": [500, 1000, 720], "yaw_deg": 0}}
-    body = {"target_mm": [1400, 0, 800], "joints_deg": [0, 30, 30, 0, 0, 0], "steps": [8, 100, 8],
+    body = {"target_mm": [1400, 0, 800], "joints_q": [0, 30, 30, 0, 0, 0], "steps": [8, 100, 8],
             "step_policy": "halving", "tolerance_mm": 0.5, "clearance_mm": 20, "obstacles": [table]}
     status = run(client, body)
     result = status["result"]

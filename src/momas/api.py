@@ -58,7 +58,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     model = mode.robot(robot if robot is not None else load_robot(request.robot))
     n = model.n_joints
 
-    target, base, joints = request.target_mm, request.base, request.joints_deg
+    target, base, joints = request.target_mm, request.base, request.joints_q
     if request.scenario is not None:
         if request.target_mm is not None:
             raise InvalidInput("scenario", "give either a scenario or a target, not both")
@@ -105,13 +105,13 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
 
 def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tuple[float, ...]) -> RobotState:
     """The initial state from surface units (base x, y mm and heading; joints deg, mm if prismatic),
-    each joint within its limits (InvalidInput "joints_deg: ..." otherwise)."""
+    each joint within its limits (InvalidInput "joints_q: ..." otherwise)."""
     if len(joints) != model.n_joints:
-        raise InvalidInput("joints_deg", f"expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
+        raise InvalidInput("joints_q", f"expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
         lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput("joints_deg", f"q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+            raise InvalidInput("joints_q", f"q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
     return RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
                       tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
@@ -139,7 +139,7 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
         return scenario.joints_deg
     if not any(scenario.joints_deg):
         return (0.0,) * model.n_joints
-    raise InvalidInput("joints_deg", f"scenario {scenario.number}'s initial joints are for 6 joints; robot "
+    raise InvalidInput("joints_q", f"scenario {scenario.number}'s initial joints are for 6 joints; robot "
                        f"{model.name} has {model.n_joints}: give --joints")
 
 
@@ -185,7 +185,7 @@ def _check_initial_clearance(task: Task) -> None:
             raise InvalidInput("obstacles", f"the initial state is {obstacle_mm:.1f} mm from an obstacle, closer than "
                                f"clearance_mm {task.clearance_mm:g} mm: move the robot or the obstacle")
         if own_mm < 0:
-            raise InvalidInput("joints_deg", "the initial joints bring two bodies of the robot into contact")
+            raise InvalidInput("joints_q", "the initial joints bring two bodies of the robot into contact")
 
 
 def build_agents(task: Task, robot: RobotBackend | None = None,

@@ -34,7 +34,7 @@ from momas.result import result_json
 from momas.runtime.direct import run_direct
 from momas.runtime.options import RuntimeOptions
 from momas.robot.catalog import DEFAULT_ROBOT
-from momas.schema import FIELDS, TaskRequest
+from momas.schema import FIELDS, TaskRequest, warn_renamed
 from momas.sim import DEFAULT_ROBOT_BACKEND
 from momas.trace import TARGET_COLUMNS, surface_values, trace_header
 
@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
 
-STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "broken_joints", "broken_base", "compat",
+STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_q", "steps", "broken_joints", "broken_base", "compat",
                  "tolerance_mm", "max_rounds", "robot")
 EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
 
@@ -113,7 +113,7 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     the files to write, momas.outputs sinks, e.g. [TraceSink("t.tsv"), TimedTrajectorySink("t.json")];
     what they report is in `to_json()`).
 
-    Stable: scenario, target_mm, base, joints_deg, steps, broken_joints, broken_base, compat,
+    Stable: scenario, target_mm, base, joints_q, steps, broken_joints, broken_base, compat,
     tolerance_mm, max_rounds, robot.
     Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
     fault_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
@@ -135,7 +135,7 @@ class Controller:
     surface units) except scenario, target_mm and the trajectory ones; they are checked and resolved
     once, the agents, their kinematics and the supervisor's set-up built once. `solve(target_mm)`
     runs one task to that target (direct runtime, kinematic robot) from the controller's initial
-    state, or from `base` / `joints_deg` if given (surface units), and returns its RunResult, the
+    state, or from `base` / `joints_q` if given (surface units), and returns its RunResult, the
     same as momas.run with the same fields. Not thread-safe: one solve at a time.
     """
 
@@ -150,20 +150,24 @@ class Controller:
         self._roster, self._kinematics = supervisor.roster, supervisor.kinematics
         self._contractors = [agent for agent in agents if agent.name in self._roster]
 
-    def solve(self, target_mm, *, base=None, joints_deg=None) -> RunResult:
-        """Run the task to `target_mm` (X, Y, Z, world frame, mm); returns its RunResult."""
+    def solve(self, target_mm, *, base=None, joints_q=None, joints_deg=None) -> RunResult:
+        """Run the task to `target_mm` (X, Y, Z, world frame, mm); returns its RunResult. `joints_deg`:
+        the deprecated name of `joints_q` (a DeprecationWarning; docs/cli.md, Vocabulary)."""
+        if joints_deg is not None:
+            warn_renamed("joints_deg", "joints_q")
+            joints_q = joints_deg if joints_q is None else joints_q
         target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
         if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                         for v in target):
             raise must_be("target_mm", "3 finite numbers (mm)", f"{target_mm!r}")
         task = self.task
         initial = task.initial
-        if base is not None or joints_deg is not None:
+        if base is not None or joints_q is not None:
             state = initial
             initial = initial_state(task.model, task.mode,
                                     tuple(base) if base is not None else
                                     (state.base_x_mm, state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad)),
-                                    tuple(joints_deg) if joints_deg is not None else
+                                    tuple(joints_q) if joints_q is not None else
                                     tuple(spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)))
         task = dataclasses.replace(task, target_mm=tuple(float(v) for v in target), initial=initial)
         for agent in self._contractors:

@@ -2,7 +2,7 @@
 results and downloads, and of the rows the sweep, compare and the report read.
 
 Surface units (as momas.api): lengths in mm, joint values in each joint's surface unit (deg, mm for
-a prismatic joint: `joint_units`), joints numbered from 1, the base heading in deg (thesis units in
+a prismatic joint: `joint_units`; `joints_q`, and `joints_deg` its deprecated name beside it), joints numbered from 1, the base heading in deg (thesis units in
 thesis-compatible mode: `base.theta_unit`). Floats are unrounded.
 
 Faults, whatever broke the part (broken from the start, at `fault_round`, or by the operator
@@ -67,7 +67,8 @@ def _result_json(result: TaskResult) -> dict[str, Any]:
         "rounds": result.rounds,
         "moves": result.moves,
         "error_mm": final.error_mm,
-        "joints_deg": [spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)],
+        "joints_q": [spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)],
+        "joints_deg": [spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)],  # deprecated: joints_q
         "joint_units": [spec.surface_unit for spec in task.model.joints],
         "base": {"x_mm": state.base_x_mm, "y_mm": state.base_y_mm,
                  "theta": task.mode.heading_from_rad(state.base_theta_rad),

@@ -7,7 +7,7 @@ key is optional except a target (`target_mm`, or `scenario: N` for a thesis scen
     scenario: 1                          # start from thesis scenario N (its target, base, joints)
     target_mm: [-330, -630, 1080]        # world frame
     base: {x_mm: 0, y_mm: 0, theta: 0}   # theta in deg (thesis units with compat: thesis)
-    joints_deg: [0, 0, 0, 0, 0, 0]
+    joints_q: [0, 0, 0, 0, 0, 0]
     steps: [8, 100, 8]                   # joint deg, translation mm, rotation deg
     step_policy: halving                 # fixed | halving | fuzzy | adaptive
     min_steps: [0.0001, 0.001, 0.0001]

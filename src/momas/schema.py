@@ -111,7 +111,9 @@ class TaskRequest:
 
     Deprecated names, still accepted with a DeprecationWarning naming the new one (each property's
     x-deprecated-names; docs/cli.md, Vocabulary): the web API's before they carried their unit (target,
-    joints, tolerance, target_orientation, orientation_weight), and the words before the vocabulary."""
+    joints, tolerance, target_orientation, orientation_weight), and the words before the vocabulary
+    (max_iterations, fail_joints, fail_base, fault_at_round, joints_deg: joints_q is a joint value q in
+    its joint's unit, deg or mm)."""
 
     scenario: Annotated[Integer, Field(ge=min(THESIS_SCENARIOS), le=max(THESIS_SCENARIOS))] | None = _field(
         None, "a thesis scenario: fills target, base and joints unless those are given", 2, cli="--scenario",
@@ -122,10 +124,10 @@ class TaskRequest:
     base: Triple | None = _field(
         None, "initial base x, y (mm) and heading theta (deg; the thesis units with compat thesis); "
               "default 0,0,0 or the scenario's", [0, 0, 0], unit="mm, mm, deg", cli="--base", metavar="X,Y,THETA")
-    joints_deg: Annotated[tuple[Length, ...], Len(0, MAX_JOINTS)] | None = _field(
+    joints_q: Annotated[tuple[Length, ...], Len(0, MAX_JOINTS)] | None = _field(
         None, "initial joints q1..qn, one per joint within its limits (deg; mm for prismatic joints); "
               "default all 0 or the scenario's", [0, 0, 0, 0, 0, 0], unit="deg; mm if prismatic",
-        cli="--joints", metavar="Q1,...,Qn", renamed=("joints_deg", "joints"))
+        cli="--joints", metavar="Q1,...,Qn", renamed=("joints_q", "joints_deg", "joints"))
     steps: PositiveTriple = _field(
         DEFAULT_STEPS, "footsteps: joint (deg), base translation (mm), base rotation (deg); the exact and composed "
                        "policies size their own moves", [1, 5, 1],

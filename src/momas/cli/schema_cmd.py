@@ -27,13 +27,16 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 def schema_table(schema: dict) -> str:
     """One line per field: its name (the web API's), CLI option, scenario-file key, unit, default and
-    allowed values; then the deprecated web names."""
-    rows, renamed = [COLUMNS], []
+    allowed values; then the deprecated names and options, still accepted with a warning
+    (docs/cli.md, Vocabulary)."""
+    rows, renamed, options = [COLUMNS], [], []
     for name, prop in schema["properties"].items():
         default = prop.get("default")
         rows.append((name, prop.get("x-cli-option", "-"), file_key(name), prop.get("x-unit", "-"),
                      "-" if default in (None, []) else shown(default), allowed_text(prop)))
         renamed += [f"{old} -> {name}" for old in prop.get("x-deprecated-names", ())]
+        options += [f"{old} -> {prop['x-cli-option']}" for old in prop.get("x-deprecated-cli-options", ())]
     widths = [max(len(row[k]) for row in rows) for k in range(len(COLUMNS) - 1)]
     lines = ["  ".join(cell.ljust(width) for cell, width in zip(row, widths)) + "  " + row[-1] for row in rows]
-    return "\n".join([*lines, "", "deprecated web names, still accepted: " + ", ".join(renamed)])
+    return "\n".join([*lines, "", "deprecated names, still accepted with a warning: " + ", ".join(renamed),
+                      "deprecated options, still accepted with a warning: " + ", ".join(options)])

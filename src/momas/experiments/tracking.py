@@ -30,7 +30,7 @@ def tracking_request(kind: str, policy: str = "fuzzy") -> TaskRequest:
     x_mm, y_mm, z_mm = (float(v) for v in start_mm)
     # A circle starts at centre + (radius, 0, 0); the other kinds start at the centre.
     centre = (x_mm - TRACKING_PARAMS["radius"], y_mm, z_mm) if kind == "circle" else (x_mm, y_mm, z_mm)
-    return TaskRequest(target_mm=centre, joints_deg=TRACKING_JOINTS_DEG, steps=TRACKING_STEPS,
+    return TaskRequest(target_mm=centre, joints_q=TRACKING_JOINTS_DEG, steps=TRACKING_STEPS,
                        step_policy=policy, trajectory=kind, trajectory_params=dict(TRACKING_PARAMS))
 
 

@@ -30,5 +30,5 @@ def thesis_scenario(number: int) -> Scenario:
         number=int(data["scenario"]),
         target_mm=tuple(float(v) for v in data["target_mm"]),
         base=(float(base["x_mm"]), float(base["y_mm"]), float(base["theta"])),
-        joints_deg=tuple(float(v) for v in data["joints_deg"]),
+        joints_deg=tuple(float(v) for v in data["joints_q"]),
     )

@@ -2,4 +2,4 @@
 scenario: 4
 target_mm: [-2400, -63, 1325]
 base: {x_mm: 0, y_mm: 0, theta: 0}   # theta in deg (thesis units with --compat thesis)
-joints_deg: [0, 87, 0, 0, 5, 0]
+joints_q: [0, 87, 0, 0, 5, 0]

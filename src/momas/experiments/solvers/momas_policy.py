@@ -51,7 +51,7 @@ class MomasPolicy:
         start = RobotState.from_key(problem.start)
         joints = tuple(spec.to_surface(q) for q, spec in zip(start.q, problem.model.joints))
         broken = tuple(j + 1 for j in sorted(problem.broken))
-        return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_deg": joints,
+        return {"base": (start.base_x_mm, start.base_y_mm, math.degrees(start.base_theta_rad)), "joints_q": joints,
                 "tolerance_mm": problem.goal_mm, "step_policy": self.policy, "steps": self.steps,
                 "max_rounds": MAX_ROUNDS, "broken_joints": broken, "silent_fault": bool(broken) and not problem.locked}
 

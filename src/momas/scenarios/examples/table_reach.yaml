@@ -4,7 +4,7 @@
 # (tests/test_collision.py shows both; docs/features/geometry.md).
 target_mm: [1400, 0, 800]
 base: {x_mm: 0, y_mm: 0, theta: 0}
-joints_deg: [0, 30, 30, 0, 0, 0]
+joints_q: [0, 30, 30, 0, 0, 0]
 steps: [8, 100, 8]
 step_policy: halving
 tolerance_mm: 0.5

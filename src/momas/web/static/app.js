@@ -168,7 +168,7 @@ function fillFromBody(body) {
   put(['sj', 'st', 'sr'], body.steps);
   put(['mj', 'mt', 'mr'], body.min_steps);
   put(['op', 'ot', 'of'], body.target_orientation_deg);
-  if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
+  if (body.joints_q) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_q[k]; });
   f.querySelectorAll('input[name=broken_joint]').forEach((c) => { c.checked = (body.broken_joints || []).includes(Number(c.value)); });
   for (const name of ['broken_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_rounds', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
@@ -187,7 +187,7 @@ function formBody() {
   const body = {
     robot: f.robot.value,
     base: ['bx', 'by', 'bt'].map(num),
-    joints_deg: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
+    joints_q: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
     steps: ['sj', 'st', 'sr'].map(num),
     broken_joints: [...f.querySelectorAll('input[name=broken_joint]:checked')].map((c) => Number(c.value)),
     broken_base: f.broken_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
