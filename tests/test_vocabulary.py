@@ -15,6 +15,7 @@ from momas.api import run_task
 from momas.cli.main import build_parser
 from momas.result import result_json
 from momas.scenario_files import load_scenario_file
+from momas.errors import InvalidInput
 from momas.experiments.vary import check_vary
 from momas.schema import TaskRequest, task_json_schema
 from momas.web.schemas import SweepBody, TaskBody
@@ -138,3 +139,22 @@ def test_controller_solve_takes_joints_deg_with_a_warning():
         old = controller.solve((500, 200, 300), joints_deg=(10, 20, 30))
     new = controller.solve((500, 200, 300), joints_q=(10, 20, 30))
     assert old.to_json() == new.to_json() and old.to_json()["joints_q"] != [10, 20, 30]
+
+
+def test_the_summary_counts_moves_in_normal_mode_and_the_thesis_iterations_in_thesis_mode():
+    normal = momas_in_process("run", "--scenario", "2", "--step-policy", "fixed", "--max-rounds", "17")
+    thesis = momas_in_process("run", "--scenario", "2", "--compat", "thesis", "--max-rounds", "17")
+    assert normal.stdout.splitlines()[0] == "scenario 2: max_iterations after 17 moves"
+    assert thesis.stdout.splitlines()[0] == "scenario 2 (thesis-compatible): max_iterations after 17 iterations"
+
+
+def test_a_sweep_folder_from_before_the_vocabulary_is_resumed(tmp_path):
+    from momas.experiments.sweep import SweepSettings, _check_settings
+
+    settings = SweepSettings(compat="thesis")
+    old = {("max_iterations" if key == "max_rounds" else key): value for key, value in settings.to_json().items()}
+    (tmp_path / "sweep.json").write_text(json.dumps(old))
+    _check_settings(tmp_path, settings)  # the same settings under the old name: no refusal
+    (tmp_path / "sweep.json").write_text(json.dumps({**old, "max_iterations": 5}))
+    with pytest.raises(InvalidInput, match="max_rounds=5"):
+        _check_settings(tmp_path, settings)

@@ -85,7 +85,7 @@ def _row(scenario: int, fault: str, method: str, data: dict, times: list[float])
         "scenario": scenario, "fault": fault, "method": method, "fault_knowledge": knowledge,
         "status": data["status"], "error_mm": data["error_mm"], "iterations": data["iterations"],
         "median_solve_s": statistics.median(times),
-        "base": data["base"], "joints_deg": data["joints_q"],
+        "base": data["base"], "joints_deg": data["joints_deg"],
     }
 
 

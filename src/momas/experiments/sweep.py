@@ -240,6 +240,8 @@ def _check_settings(out_dir: Path, settings: SweepSettings) -> None:
     if path.is_file():
         stored = {"robot": DEFAULT_ROBOT, "runtime": "direct", "step_policy": "fixed",  # from before those options
                   "varied": [], **json.loads(path.read_text())}
+        if "max_iterations" in stored:  # a sweep from before the vocabulary (docs/cli.md): the same round limit
+            stored.setdefault("max_rounds", stored.pop("max_iterations"))
         for key, value in {"varied": [], **wanted}.items():
             if stored.get(key) != value:
                 raise InvalidInput("out", f"{out_dir} holds a sweep with {key}={stored.get(key)!r}, "

@@ -41,7 +41,7 @@ def summary_text(data: dict) -> str:
         faults.append("base")
     j, t, r = data["steps"]
     lines = [
-        f"{title}{mode}: {data['status']} after {data['iterations']} iterations",
+        f"{title}{mode}: {data['status']} after {_count_text(data)}",
         f"  error      {data['error_mm']:.4f} mm (initial {data['initial_error_mm']:.4f} mm, tolerance {data['tolerance_mm']:g} mm)",
         f"  target     ({', '.join(f'{v:g}' for v in data['target_mm'])}) mm",
         f"  effector   ({', '.join(f'{v:.4f}' for v in data['effector_mm'])}) mm",
@@ -117,3 +117,11 @@ def _detected_text(detected: list[dict]) -> str:
 def _max_move_text() -> str:
     return (f"{math.degrees(MAX_MOVE.joint_rad):.3g} deg a joint, {MAX_MOVE.base_translation_mm:g} mm, "
             f"{math.degrees(MAX_MOVE.base_rotation_rad):.3g} deg a turn")
+
+
+def _count_text(data: dict) -> str:
+    """"N moves" (normal mode), or "N iterations" in thesis mode: the thesis's count of rounds
+    (docs/cli.md, Vocabulary)."""
+    if data.get("compat") == "thesis":
+        return f"{data['iterations']} iterations"
+    return f"{data['moves']} moves"

@@ -426,7 +426,7 @@ function lastError(t) {
 }
 
 /** "round 1085 · 1084 moves": the round (the JSON's `rounds` once ended) and, once ended, the moves
- * made (its `moves`; in normal mode also its `iterations`, the summary's count: docs/cli.md). */
+ * made (its `moves`, the summary's count in normal mode: docs/cli.md, Vocabulary). */
 function countsText(t) {
   const moves = t.result ? t.result.moves : t.entry.moves;
   return `round ${t.round}` + (moves != null ? ` · ${moves} move${moves === 1 ? '' : 's'}` : '');
@@ -511,7 +511,7 @@ function renderSelected(full) {
   badge.textContent = label;
   const err = t.result ? t.result.error_mm : lastError(t);
   // The round count, as the slider counts, and the moves once ended (the summary below says the
-  // mode's iterations: the moves in normal mode, the rounds in thesis mode).
+  // moves in normal mode, the thesis's iterations in thesis mode).
   $('#sel-metrics').textContent = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
