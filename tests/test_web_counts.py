@@ -31,7 +31,7 @@ def test_a_normal_run_says_its_rounds_and_its_moves_as_the_json_does(page):  # n
     expect(page.locator("#sel-metrics")).to_contain_text(words)
     header, card, last_round = counts_shown(page, task_id)
     assert header.startswith(words) and card.startswith(words) and last_round == result["rounds"]
-    assert f"after {result['iterations']} iterations" in page.locator("#summary").inner_text()
+    assert f"after {result['moves']} moves" in page.locator("#summary").inner_text()
 
 
 def test_a_thesis_run_says_its_rounds_and_its_moves_as_the_json_does(page):  # noqa: F811

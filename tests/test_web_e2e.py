@@ -8,6 +8,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 from importlib import resources
 from urllib.parse import urljoin
 
@@ -73,7 +74,8 @@ def start_and_select(page) -> str:
 
 def wait_finished(page, timeout_ms: int = 120_000) -> None:
     expect(page.locator("#sel-state")).not_to_have_text("running", timeout=timeout_ms)
-    expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
+    # The summary's count: moves in normal mode, the thesis's iterations in thesis mode (docs/cli.md).
+    expect(page.locator("#summary")).to_contain_text(re.compile(r" after \d+ (moves|iterations)"), timeout=timeout_ms)
 
 
 def ended_result(page, task_id: str) -> dict:
