@@ -212,7 +212,7 @@ def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]
         "iterations": data["iterations"], "rounds": data.get("rounds"), "moves": data.get("moves"),
         "initial_error_mm": data["initial_error_mm"], "error_mm": data["error_mm"],
     }
-    for k, q in enumerate(data["joints_q"]):
+    for k, q in enumerate(data["joints_deg"]):  # the result JSON and the classical solvers both give joints_deg
         row[f"q{k + 1}"] = q
     base = data["base"]
     row.update(base_x_mm=base["x_mm"], base_y_mm=base["y_mm"], base_theta=base["theta"],

@@ -45,7 +45,7 @@ def summary_text(data: dict) -> str:
         f"  error      {data['error_mm']:.4f} mm (initial {data['initial_error_mm']:.4f} mm, tolerance {data['tolerance_mm']:g} mm)",
         f"  target     ({', '.join(f'{v:g}' for v in data['target_mm'])}) mm",
         f"  effector   ({', '.join(f'{v:.4f}' for v in data['effector_mm'])}) mm",
-        f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_q'])}) "
+        f"  joints     ({', '.join(f'{v:.4g}' for v in data.get('joints_q', data.get('joints_deg')))}) "
         f"{'deg' if set(data.get('joint_units', ['deg'])) == {'deg'} else '(' + ', '.join(data['joint_units']) + ')'}",
         f"  base       x {data['base']['x_mm']:.2f} mm, y {data['base']['y_mm']:.2f} mm, theta {data['base']['theta']:.4g} {unit}",
         # The exact policies size their own moves: the footsteps are not used, the largest move is.
