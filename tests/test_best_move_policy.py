@@ -118,7 +118,7 @@ def _exchange(request):
 
 def test_exact_proposals_respect_the_limits_and_the_largest_move():
     # Joint 2 of the RobuTER starts at its upper limit (88 deg): it never proposes beyond it.
-    request = TaskRequest(target_mm=(2500, -800, 600), joints_deg=(0, 88, 0, 0, 0, 0), step_policy="exact",
+    request = TaskRequest(target_mm=(2500, -800, 600), joints_q=(0, 88, 0, 0, 0, 0), step_policy="exact",
                           tolerance_mm=0.01)
     result, seen = _exchange(request)
     assert result.status == "reached"
@@ -153,7 +153,7 @@ def test_a_proposal_of_two_parts_is_accepted_with_them_and_executed_in_order():
     after = informs[round_no].content["state"]
     assert after[:3] == pytest.approx((x + s * math.cos(phi), y + s * math.sin(phi), phi), abs=1e-9)
 
-    broken = run_task(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01, fail_base=True,
+    broken = run_task(TaskRequest(target_mm=far, step_policy="exact", tolerance_mm=0.01, broken_base=True,
                                   silent_fault=True))
     assert ("base", 1) in broken.detected_faults
     assert all(row.state_key[:3] == broken.trace[0].state_key[:3] for row in broken.trace)
@@ -179,7 +179,7 @@ def test_a_known_fault_refuses_and_a_silent_one_does_not_move_yet_the_task_reach
         if target[2] < 0:
             continue
         for silent in (False, True):
-            request = TaskRequest(target_mm=tuple(target), fail_joints=(3, 4), silent_fault=silent,
+            request = TaskRequest(target_mm=tuple(target), broken_joints=(3, 4), silent_fault=silent,
                                   step_policy=policy, tolerance_mm=0.01)
             result, seen = _exchange(request)
             assert result.status == "reached", (target, silent)

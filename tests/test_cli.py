@@ -11,7 +11,7 @@ from momas.acl.message import Performative
 from momas.api import run_task
 from momas.bench import BENCH_REQUEST
 
-JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_deg", "base", "effector_mm",
+JSON_KEYS = {"scenario", "status", "iterations", "error_mm", "joints_q", "base", "effector_mm",
              "initial_error_mm", "steps", "faults", "runtime", "compat"}
 
 
@@ -22,12 +22,12 @@ def run_json(*args):
 
 
 def test_json_schema():
-    code, data = run_json("--scenario", "1", "--fail-joints", "3,4")
+    code, data = run_json("--scenario", "1", "--broken-joints", "3,4")
     assert code == 0
     assert JSON_KEYS <= set(data)
     assert data["scenario"] == 1 and data["status"] in ("reached", "stalled", "max_iterations")
     assert isinstance(data["iterations"], int)
-    assert len(data["joints_deg"]) == 6 and all(isinstance(v, float) for v in data["joints_deg"])
+    assert len(data["joints_q"]) == 6 and all(isinstance(v, float) for v in data["joints_q"])
     assert set(data["base"]) == {"x_mm", "y_mm", "theta", "theta_unit"} and data["base"]["theta_unit"] == "deg"
     assert len(data["effector_mm"]) == 3
     assert data["steps"] == [1, 5, 1]
@@ -36,7 +36,7 @@ def test_json_schema():
                                          for j in (3, 4)]}
     assert data["lost_agents"] == []
     assert data["runtime"] == "direct" and data["compat"] is None
-    assert data["joints_deg"][2] == 0.0 and data["joints_deg"][3] == 0.0
+    assert data["joints_q"][2] == 0.0 and data["joints_q"][3] == 0.0
 
 
 @pytest.mark.slow
@@ -48,15 +48,15 @@ def test_target_form_and_defaults_equal_the_scenario_form():
     assert by_target == by_scenario
 
 
-def test_max_iterations_zero_reports_the_initial_state(table1):
-    code, data = run_json("--scenario", "3", "--max-iterations", "0")
+def test_max_rounds_zero_reports_the_initial_state(table1):
+    code, data = run_json("--scenario", "3", "--max-rounds", "0")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 0
     assert data["error_mm"] == data["initial_error_mm"] == pytest.approx(table1["scenarios"][2]["initial_distance_mm"], abs=1e-4)
-    assert data["joints_deg"] == pytest.approx([0, 60, 0, 0, 32, 0])
+    assert data["joints_q"] == pytest.approx([0, 60, 0, 0, 32, 0])
 
 
 def test_round_limit():
-    code, data = run_json("--scenario", "2", "--step-policy", "fixed", "--max-iterations", "17")
+    code, data = run_json("--scenario", "2", "--step-policy", "fixed", "--max-rounds", "17")
     assert code == 0 and data["status"] == "max_iterations" and data["iterations"] == 17
 
 
@@ -72,7 +72,7 @@ def test_unreachable_exits_3():
     # Below the floor, too.
     assert run_json("--target", "0,0,-10")[0] == 3
     # With a failed base the supervisor does not know: it tries (minimum service).
-    code, data = run_json("--target", "3000,0,900", "--fail-base")
+    code, data = run_json("--target", "3000,0,900", "--broken-base")
     assert code == 0 and data["status"] == "stalled" and data["error_mm"] > 1000
 
 
@@ -88,11 +88,11 @@ def test_unreachable_exits_3():
     (["--scenario", "1", "--steps", "1,inf,1"], "--steps"),
     (["--scenario", "1", "--joints", "0,89,0,0,0,0"], "--joints"),
     (["--scenario", "1", "--joints", "0,0,0"], "--joints"),
-    (["--scenario", "1", "--fail-joints", "7"], "--fail-joints"),
-    (["--scenario", "1", "--fail-joints", "two"], "--fail-joints"),
+    (["--scenario", "1", "--broken-joints", "7"], "--broken-joints"),
+    (["--scenario", "1", "--broken-joints", "two"], "--broken-joints"),
     (["--scenario", "1", "--tolerance", "0"], "--tolerance"),
     (["--scenario", "1", "--tolerance", "nan"], "--tolerance"),
-    (["--scenario", "1", "--max-iterations", "-1"], "--max-iterations"),
+    (["--scenario", "1", "--max-rounds", "-1"], "--max-rounds"),
     (["--scenario", "1", "--compat", "jade"], "--compat"),
     (["--scenario", "1", "--no-such-option"], "--no-such-option"),
     (["--scenario", "1", "--target", "1,2,3"], "--target"),
@@ -111,7 +111,7 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(args, field, tmp_path)
 @pytest.mark.slow
 def test_joint_limits_depend_on_the_mode():
     # Joint 2 may start at 88 deg in normal mode but not in thesis-compatible mode (max 87).
-    assert momas_in_process("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-iterations", "0").returncode == 0
+    assert momas_in_process("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--max-rounds", "0").returncode == 0
     proc = momas_in_process("run", "--scenario", "1", "--joints", "0,88,0,0,0,0", "--compat", "thesis")
     assert proc.returncode == 2 and "[-24, 87]" in proc.stderr
 
@@ -127,7 +127,7 @@ def test_trace_file(tmp_path, table1):
     assert len(rows) == data["moves"] + 1
     assert rows[0][-1] == pytest.approx(table1["scenarios"][1]["initial_distance_mm"], abs=1e-4)
     assert rows[-1][-1] == data["error_mm"]
-    assert rows[-1][1:7] == data["joints_deg"]
+    assert rows[-1][1:7] == data["joints_q"]
     # Each row differs from the previous in exactly one agent's coordinates.
     for before, after in zip(rows, rows[1:]):
         changed = [i for i in range(1, 10) if before[i] != after[i]]

@@ -89,7 +89,7 @@ def test_supervisor_and_agents_in_four_processes_give_the_direct_result(xmpp, ag
         for name in process.names:
             assert listed[name]["up"] and listed[name]["pid"] == process.pid and listed[name]["doing"] == "idle"
     assert not listed["rogue"]["up"]
-    task = ["--scenario", "1", "--fail-joints", "3,4", "--compat", "thesis"]
+    task = ["--scenario", "1", "--broken-joints", "3,4", "--compat", "thesis"]
     a, b, direct_trace, spade_trace = run_direct_and_remote(xmpp, task, CONTRACTORS, tmp_path)
     assert a == b
     assert spade_trace == direct_trace
@@ -133,7 +133,7 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
             agents[0] = AgentsProcess(xmpp, first.names)
 
     with caplog.at_level(logging.INFO, logger="momas"):
-        result = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150), "spade", observer,
+        result = run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=150), "spade", observer,
                           remote_options(xmpp, deadline_ms=1500))
     conversation = None
     for name in CONTRACTORS:
@@ -143,11 +143,11 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     assert result.status == "max_iterations" and result.rounds == 150
     # The trace is complete and consistent: one row per move, each a single agent's move.
     trace = result.trace
-    assert [row.iteration for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
+    assert [row.round for row in trace][:2] == [0, 1] and len(trace) == result.moves + 1
     for before, after in zip(trace, trace[1:]):
         changed = {i for i in range(9) if before.state_key[i] != after.state_key[i]}
         assert changed and (len(changed) == 1 or changed <= {0, 1, 2}) and after.error_mm < before.error_mm
-    by_round = {row.iteration: row.state_key for row in trace}
+    by_round = {row.round: row.state_key for row in trace}
     # Lost from round 20 (logged once, not again while it is down), joints 1-3 stuck until the agents
     # came back ... (whether a restarted agent misses a later deadline on a loaded machine is not asserted)
     for name in first.names:
@@ -160,7 +160,7 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
     # ... and used again after (joint 3 goes on rising towards the target, as in the direct run).
     later = {key[3:6] for i, key in by_round.items() if i > 60}
     assert later - stuck
-    direct = run_task(TaskRequest(scenario=2, compat="thesis", max_iterations=150))
+    direct = run_task(TaskRequest(scenario=2, compat="thesis", max_rounds=150))
     assert {r.state_key[5] for r in direct.trace[19:60]} != {by_round[19][5]}
     assert math.isfinite(result.final.error_mm)
 
@@ -261,8 +261,8 @@ def test_a_restarted_target_localisation_agent_answers_again(xmpp, agents, syste
     missed_rounds = [int(re.search(r"did not answer round (\d+)", line).group(1)) for line in missed]
     assert missed_rounds[:1] == [8] and 8 not in missed_rounds[1:]  # the round of the kill, logged once
     trajectory = resolve(request).trajectory
-    answered = [row for row in result.trace if row.iteration > 8 and row.iteration not in missed_rounds]
-    assert answered and all(row.target_mm == trajectory.target_mm(row.iteration) for row in answered)
+    answered = [row for row in result.trace if row.round > 8 and row.round not in missed_rounds]
+    assert answered and all(row.target_mm == trajectory.target_mm(row.round) for row in answered)
 
 
 def test_a_restarted_perception_agent_gets_its_terms_again(xmpp, agents, system_agents):

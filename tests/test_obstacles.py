@@ -35,7 +35,7 @@ def test_the_blocked_path_scenario_reaches_the_target_without_any_collision():
     result = run_task(request)
     assert result.status == "reached" and result.final.error_mm < 0.01
     for row in result.trace:
-        assert not footprint(*row.state_key[:3]).intersects(pillar), row.iteration
+        assert not footprint(*row.state_key[:3]).intersects(pillar), row.round
     assert result_json(result)["obstacles"] == {"count": 1, "collisions": 0}
 
 
@@ -78,7 +78,7 @@ def test_the_base_agent_answers_once_a_round_whatever_the_order_of_the_reading()
 
     from momas.runtime.direct import run_direct
 
-    task = resolve(replace(load_scenario_file(BLOCKED), max_iterations=25))
+    task = resolve(replace(load_scenario_file(BLOCKED), max_rounds=25))
     seen = []
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, seen.append)

@@ -1,6 +1,6 @@
 """The supervisor (momas.control.supervisor): a round's messages, the choice among the proposals,
 agents that do not answer or are not on the roster, faults it is told of or detects, and a stop
-asked from outside the round loop (Supervisor.request_stop); faults during a run (--fault-at) and
+asked from outside the round loop (Supervisor.request_stop); faults during a run (--fault-round) and
 silent faults (--silent-fault) it detects. The contractors' side: test_agents.py."""
 
 from conftest import momas_in_process, run_acting_at_round
@@ -64,11 +64,11 @@ def test_a_non_answering_agent_is_skipped():
     run_direct(supervisor, contractors)
     result = supervisor.result("direct")
     assert result.status in ("reached", "stalled")
-    assert supervisor.silent_agents == ["joint3"]
+    assert supervisor.lost_agent_names == ["joint3"]
     assert silent.received > 10
     assert {row.state_key[5] for row in result.trace} == {0.0}  # joint 3 never moved
     # ... and the outcome is that of a broken joint 3.
-    broken = run_task(TaskRequest(scenario=1, compat="thesis", fail_joints=(3,)))
+    broken = run_task(TaskRequest(scenario=1, compat="thesis", broken_joints=(3,)))
     assert [r.state_key for r in result.trace] == [r.state_key for r in broken.trace]
 
 
@@ -83,7 +83,7 @@ def test_answers_from_outside_the_roster_are_ignored():
 
 def test_message_sequence_of_a_round():
     seen = []
-    task = make_task(scenario=1, compat="thesis", max_iterations=2)
+    task = make_task(scenario=1, compat="thesis", max_rounds=2)
     supervisor, contractors = build_agents(task)
     run_direct(supervisor, contractors, seen.append)
     kinds = [m.performative for m in seen]
@@ -107,7 +107,7 @@ def test_fault_injected_during_a_run_freezes_that_part_from_the_next_round():
 
 
 def test_silent_fault_is_not_reported_but_the_part_does_not_move():
-    task = make_task(scenario=2, compat="thesis", max_iterations=30)
+    task = make_task(scenario=2, compat="thesis", max_rounds=30)
     supervisor, contractors = build_agents(task)
     supervisor.inject_fault("base", silent=True)
     seen = []
@@ -125,26 +125,26 @@ def test_silent_fault_is_not_reported_but_the_part_does_not_move():
 
 def test_a_mid_run_fault_freezes_exactly_that_joint_from_that_round():
     free = run_task(TaskRequest(scenario=1, compat="thesis"))
-    result = run_task(TaskRequest(scenario=1, compat="thesis", fail_joints=(2,), fault_at_round=20))
+    result = run_task(TaskRequest(scenario=1, compat="thesis", broken_joints=(2,), fault_round=20))
     # Up to round 19 the run is the fault-free one.
-    assert [r.state_key for r in result.trace if r.iteration < 20] == [r.state_key for r in free.trace if r.iteration < 20]
-    q2_at_fault = [r for r in result.trace if r.iteration < 20][-1].state_key[4]
-    after = [r for r in result.trace if r.iteration >= 20]
+    assert [r.state_key for r in result.trace if r.round < 20] == [r.state_key for r in free.trace if r.round < 20]
+    q2_at_fault = [r for r in result.trace if r.round < 20][-1].state_key[4]
+    after = [r for r in result.trace if r.round >= 20]
     assert {r.state_key[4] for r in after} == {q2_at_fault}
     assert len({r.state_key[3] for r in after}) > 1  # the others keep working
-    assert any(r.state_key[4] != 0.0 for r in free.trace if r.iteration >= 20)
+    assert any(r.state_key[4] != 0.0 for r in free.trace if r.round >= 20)
 
 
 def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_loop():
     # A far target: the base is the agent that wins the rounds.
-    data = cli_json("--target", "4000,0,900", "--fail-base", "--fault-at", "10", "--silent-fault", "--step-policy", "fixed")
+    data = cli_json("--target", "4000,0,900", "--broken-base", "--fault-round", "10", "--silent-fault", "--step-policy", "fixed")
     (detected,) = data["fault_timing"]["detected"]
     assert detected["part"] == "base"
-    assert data["fault_timing"] == {"at_round": 10, "silent": True, "detected": [detected]}
+    assert data["fault_timing"] == {"round": 10, "at_round": 10, "silent": True, "detected": [detected]}
     assert data["status"] in ("reached", "stalled") and data["rounds"] < 5000
     # The base stayed where it was when the fault came; the arm went on alone.
     seen = []
-    supervisor, contractors = make_agents(target_mm=(4000, 0, 900), fail_base=True, fault_at_round=10,
+    supervisor, contractors = make_agents(target_mm=(4000, 0, 900), broken_base=True, fault_round=10,
                                             silent_fault=True, step_policy="fixed")
     run_direct(supervisor, contractors, seen.append)
     # Detected in the first round from 10 on in which a base move was accepted (and had no effect) ...
@@ -152,7 +152,7 @@ def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_
                 if m.performative is Performative.ACCEPT_PROPOSAL and m.receivers == ("base",)]
     first = min(r for r in accepted if r >= 10)
     assert supervisor.detected_faults == [("base", first)] and detected["round"] == first
-    assert supervisor.trace[-1].state_key[:3] == [r for r in supervisor.trace if r.iteration < 10][-1].state_key[:3]
+    assert supervisor.trace[-1].state_key[:3] == [r for r in supervisor.trace if r.round < 10][-1].state_key[:3]
     # ... listed from the next round on, and the base agent stops proposing: no endless loop.
     informs = [m for m in seen if m.performative is Performative.INFORM]
     assert all(m.content["failed"] == () for m in informs[:first])
@@ -162,12 +162,12 @@ def test_silent_fault_is_detected_at_the_first_move_without_effect_and_does_not_
 
 
 def test_silent_joint_fault_from_the_start():
-    result = run_task(TaskRequest(scenario=1, fail_joints=(1,), silent_fault=True))
+    result = run_task(TaskRequest(scenario=1, broken_joints=(1,), silent_fault=True))
     assert [part for part, _ in result.detected_faults] == ["joint1"]
     assert {r.state_key[3] for r in result.trace} == {0.0}
     assert result.status in ("reached", "stalled")
 
 
 def test_fault_options_need_a_part():
-    proc = momas_in_process("run", "--scenario", "1", "--fault-at", "5")
-    assert proc.returncode == 2 and proc.stderr.startswith("momas run: error: --fault-at: name the broken parts")
+    proc = momas_in_process("run", "--scenario", "1", "--fault-round", "5")
+    assert proc.returncode == 2 and proc.stderr.startswith("momas run: error: --fault-round: name the broken parts")

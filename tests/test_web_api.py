@@ -20,19 +20,19 @@ def test_health(client):
 
 
 def test_scenario_result_equals_the_command_line(client):
-    task_id = start(client, scenario=2, steps=[1, 5, 1], compat="thesis", fail_joints=[3, 4], fail_base=False,
+    task_id = start(client, scenario=2, steps=[1, 5, 1], compat="thesis", broken_joints=[3, 4], broken_base=False,
                     runtime="direct")
     status = wait_done(client, task_id)
     assert status["state"] == "done" and status["status"] == status["result"]["status"]
-    assert status["result"] == cli_json("--scenario", "2", "--steps", "1,5,1", "--compat", "thesis", "--fail-joints", "3,4")
+    assert status["result"] == cli_json("--scenario", "2", "--steps", "1,5,1", "--compat", "thesis", "--broken-joints", "3,4")
 
 
 def test_target_form_equals_the_command_line(client):
-    body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_deg=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
-                tolerance_mm=2.5, max_iterations=300)
+    body = dict(target_mm=[-330, -630, 1080], base=[10, -20, 5], joints_q=[0, 10, 20, 0, 0, 0], steps=[2, 5, 2],
+                tolerance_mm=2.5, max_rounds=300)
     status = wait_done(client, start(client, **body))
     assert status["result"] == cli_json("--target", "-330,-630,1080", "--base", "10,-20,5", "--joints", "0,10,20,0,0,0",
-                                        "--steps", "2,5,2", "--tolerance", "2.5", "--max-iterations", "300")
+                                        "--steps", "2,5,2", "--tolerance", "2.5", "--max-rounds", "300")
 
 
 def test_trace_download_equals_the_command_line_trace(client, tmp_path):
@@ -46,7 +46,7 @@ def test_trace_download_equals_the_command_line_trace(client, tmp_path):
 
 
 def test_figures_are_png_and_named_from_a_fixed_list(client):
-    task_id = wait_done(client, start(client, scenario=1, max_iterations=40))["id"]
+    task_id = wait_done(client, start(client, scenario=1, max_rounds=40))["id"]
     for name in ("error", "joints", "base", "path3d"):
         response = client.get(f"/api/tasks/{task_id}/figures/{name}.png")
         assert response.status_code == 200 and response.content[:8] == b"\x89PNG\r\n\x1a\n"
@@ -57,10 +57,10 @@ def test_figures_are_png_and_named_from_a_fixed_list(client):
     ({"scenario": 9}, "scenario"),
     ({"scenario": 1, "steps": [1, -5, 1]}, "steps"),
     ({"scenario": 1, "steps": [1, 5]}, "steps"),
-    ({"scenario": 1, "joints_deg": [0, 0, 170, 0, 0, 0]}, "joints_deg"),
-    ({"scenario": 1, "fail_joints": [7]}, "fail_joints"),
+    ({"scenario": 1, "joints_q": [0, 0, 170, 0, 0, 0]}, "joints_q"),
+    ({"scenario": 1, "broken_joints": [7]}, "broken_joints"),
     ({"scenario": 1, "tolerance_mm": 0}, "tolerance_mm"),
-    ({"scenario": 1, "max_iterations": -1}, "max_iterations"),
+    ({"scenario": 1, "max_rounds": -1}, "max_rounds"),
     ({"scenario": 1, "compat": "jade"}, "compat"),
     ({"scenario": 1, "runtime": "threads"}, "runtime"),
     ({"scenario": 1, "pace_rounds_per_s": 0}, "pace_rounds_per_s"),
@@ -127,23 +127,23 @@ def test_agents_and_sniffer_views_follow_the_messages(client):
 
 def test_trajectory_points_are_the_mdh_frames(client, table1):
     # the fixed footsteps: 5 rounds whatever the default policy (composed reaches in fewer)
-    task_id = wait_done(client, start(client, scenario=2, max_iterations=5, step_policy="fixed"))["id"]
+    task_id = wait_done(client, start(client, scenario=2, max_rounds=5, step_policy="fixed"))["id"]
     rows = client.get(f"/api/tasks/{task_id}/trajectory").json()
     assert rows["points_mm"][0][0] == [30.0, 0.0, 640.0]  # R_M: the mount offset (docs/spec.md section 1)
     assert rows["points_mm"][0][-1] == pytest.approx([432, -108.49, 434], abs=0.06)  # all joints at 0
     assert rows["error_mm"][0] == pytest.approx(table1["scenarios"][1]["initial_distance_mm"], abs=1e-4)
     final = client.get(f"/api/tasks/{task_id}").json()["result"]
     assert rows["points_mm"][-1][-1] == pytest.approx(final["effector_mm"], abs=0.06)
-    assert rows["iteration"] == list(range(6))
+    assert rows["round"] == list(range(6))
 
 
 @pytest.mark.slow
 def test_four_tasks_at_once_stay_independent(client):
-    requests = {1: ["--fail-base"], 3: [], 4: ["--fail-joints", "3,4"], 5: []}
+    requests = {1: ["--broken-base"], 3: [], 4: ["--broken-joints", "3,4"], 5: []}
     ids = {}
     for scenario, extra in requests.items():
-        ids[scenario] = start(client, scenario=scenario, compat="thesis", fail_base="--fail-base" in extra,
-                              fail_joints=[3, 4] if extra[:1] == ["--fail-joints"] else [], pace_rounds_per_s=10)
+        ids[scenario] = start(client, scenario=scenario, compat="thesis", broken_base="--broken-base" in extra,
+                              broken_joints=[3, 4] if extra[:1] == ["--broken-joints"] else [], pace_rounds_per_s=10)
     assert sum(t["state"] == "running" for t in client.get("/api/tasks").json()) == 4  # at 10 rounds/s: 7 s at least
     for task_id in ids.values():
         client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": None})

@@ -8,6 +8,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 from importlib import resources
 from urllib.parse import urljoin
 
@@ -73,7 +74,8 @@ def start_and_select(page) -> str:
 
 def wait_finished(page, timeout_ms: int = 120_000) -> None:
     expect(page.locator("#sel-state")).not_to_have_text("running", timeout=timeout_ms)
-    expect(page.locator("#summary")).to_contain_text("iterations", timeout=timeout_ms)
+    # The summary's count: moves in normal mode, the thesis's iterations in thesis mode (docs/cli.md).
+    expect(page.locator("#summary")).to_contain_text(re.compile(r" after \d+ (moves|iterations)"), timeout=timeout_ms)
 
 
 def ended_result(page, task_id: str) -> dict:
@@ -96,7 +98,7 @@ def held_marker(page, after_round: int = -1) -> tuple[int, list[float]]:
     shows the last state before it, the target marker where that state's row puts it; the round
     and the marker (mm)."""
     shown = """() => [document.querySelector('#sel-metrics').textContent, document.querySelector('#slider').value,
-        document.querySelector('#slider').max, window.momasView.rows && window.momasView.rows.iteration.slice(-3),
+        document.querySelector('#slider').max, window.momasView.rows && window.momasView.rows.round.slice(-3),
         window.momasView.targetMm()]"""
     try:
         return held_state(page, after_round)
@@ -110,7 +112,7 @@ def held_state(page, after_round):
         const round = m ? Number(m[1]) : -1, slider = document.querySelector('#slider'), rows = window.momasView.rows;
         // Held at the round it opened: the page has the states of the rounds before it and shows the last.
         if (round <= after || Number(slider.max) !== round || Number(slider.value) !== round) return false;
-        if (!rows || rows.iteration.length !== round) return false;
+        if (!rows || rows.round.length !== round) return false;
         const marker = window.momasView.targetMm(), row = rows.target_mm[round - 1];
         return marker.every((v, k) => Math.abs(v - row[k]) < 0.01) && [round, marker]; }""",
                                          arg=after_round, timeout=60_000).json_value())
@@ -216,7 +218,7 @@ def test_four_tasks_at_once_complete_and_stay_independent(page):
 def test_planar3_with_halving_from_the_form_is_drawn_and_equals_the_command_line(page):
     page.select_option("#f-robot", "planar3")
     expect(page.locator("#joint-inputs input")).to_have_count(3)
-    expect(page.locator("#fail-joints input")).to_have_count(3)
+    expect(page.locator("#broken-joints input")).to_have_count(3)
     page.locator("#beyond summary").click()
     page.select_option("select[name=step_policy]", "halving")
     start_from_form(page, 1, compat="", pace="")

@@ -36,7 +36,7 @@ from momas.runtime import runner
 from momas.runtime.options import RuntimeOptions, check_options
 from momas.runtime.run_control import RunControl
 from momas.scenarios import thesis_scenario
-from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ITERATIONS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
+from momas.schema import (COMPAT_MODES, DEFAULT_MAX_ROUNDS, DEFAULT_MIN_STEPS,  # noqa: F401 (re-exported)
                           DEFAULT_ORIENTATION_WEIGHT_MM_PER_DEG, DEFAULT_STEP_POLICY, DEFAULT_STEPS, DEFAULT_TOLERANCE_MM,
                           TaskRequest)
 from momas.sim import DEFAULT_ROBOT_BACKEND, make_robot
@@ -53,7 +53,7 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     model = mode.robot(robot if robot is not None else load_robot(request.robot))
     n = model.n_joints
 
-    target, base, joints = request.target_mm, request.base, request.joints_deg
+    target, base, joints = request.target_mm, request.base, request.joints_q
     if request.scenario is not None:
         if request.target_mm is not None:
             raise InvalidInput("scenario", "give either a scenario or a target, not both")
@@ -67,17 +67,17 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
     joints = tuple(joints) if joints is not None else (0.0,) * n
     steps = request.steps
     initial = initial_state(model, mode, base, joints)
-    if request.fail_base and not model.base.mobile:
-        raise InvalidInput("fail_base", f"robot {model.name} has a fixed base (no base agent)")
-    for j in request.fail_joints:
+    if request.broken_base and not model.base.mobile:
+        raise InvalidInput("broken_base", f"robot {model.name} has a fixed base (no base agent)")
+    for j in request.broken_joints:
         if j > n:
-            raise InvalidInput("fail_joints", f"joint numbers must be integers in 1..{n}, got {j!r}")
-    failed = {j - 1 for j in request.fail_joints}
-    if len(failed) == n and (request.fail_base or not model.base.mobile) and request.fault_at_round is None:
+            raise InvalidInput("broken_joints", f"joint numbers must be integers in 1..{n}, got {j!r}")
+    failed = {j - 1 for j in request.broken_joints}
+    if len(failed) == n and (request.broken_base or not model.base.mobile) and request.fault_round is None:
         broken = "every joint and the base are" if model.base.mobile else "every joint is (the base is fixed)"
-        raise InvalidInput("fail_joints", f"{broken} broken from the start: nothing can move (leave one part "
-                           "working, or give fault_at_round)")
-    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.fail_base), target,
+        raise InvalidInput("broken_joints", f"{broken} broken from the start: nothing can move (leave one part "
+                           "working, or give fault_round)")
+    extras = _resolve_extras(request, mode, steps, bool(failed) or bool(request.broken_base), target,
                              model.prismatic_joints)
     _check_start_is_free(extras.get("obstacles", ()), model, mode, base)
     task = Task(
@@ -86,10 +86,10 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
         initial=initial,
         steps=Footsteps(math.radians(steps[0]), steps[1], mode.heading_to_rad(steps[2]), model.prismatic_joints),
         steps_given=steps,
-        failed_joints=frozenset(failed),
-        base_failed=bool(request.fail_base),
+        broken_joints=frozenset(failed),
+        base_broken=bool(request.broken_base),
         tolerance_mm=request.tolerance_mm,
-        max_rounds=request.max_iterations,
+        max_rounds=request.max_rounds,
         mode=mode,
         scenario=request.scenario,
         **extras,
@@ -100,13 +100,13 @@ def resolve(request: TaskRequest, robot: RobotModel | None = None) -> Task:
 
 def initial_state(model: RobotModel, mode, base: tuple[float, ...], joints: tuple[float, ...]) -> RobotState:
     """The initial state from surface units (base x, y mm and heading; joints deg, mm if prismatic),
-    each joint within its limits (InvalidInput "joints_deg: ..." otherwise)."""
+    each joint within its limits (InvalidInput "joints_q: ..." otherwise)."""
     if len(joints) != model.n_joints:
-        raise InvalidInput("joints_deg", f"expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
+        raise InvalidInput("joints_q", f"expected {model.n_joints} numbers (robot {model.name}), got {len(joints)}")
     for k, (q, spec) in enumerate(zip(joints, model.joints)):
         lo, hi, unit = spec.to_surface(spec.lower), spec.to_surface(spec.upper), spec.surface_unit
         if not lo - 1e-9 <= q <= hi + 1e-9:
-            raise InvalidInput("joints_deg", f"q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
+            raise InvalidInput("joints_q", f"q{k + 1} = {q:g} {unit} is outside its limits [{lo:g}, {hi:g}] {unit}")
     return RobotState(base[0], base[1], mode.heading_to_rad(base[2]),
                       tuple(spec.from_surface(q) for q, spec in zip(joints, model.joints)))
 
@@ -134,7 +134,7 @@ def _scenario_joints(scenario, model: RobotModel) -> tuple[float, ...]:
         return scenario.joints_deg
     if not any(scenario.joints_deg):
         return (0.0,) * model.n_joints
-    raise InvalidInput("joints_deg", f"scenario {scenario.number}'s initial joints are for 6 joints; robot "
+    raise InvalidInput("joints_q", f"scenario {scenario.number}'s initial joints are for 6 joints; robot "
                        f"{model.name} has {model.n_joints}: give --joints")
 
 
@@ -150,11 +150,11 @@ def _resolve_extras(request: TaskRequest, mode, steps: tuple[float, ...], has_fa
                 raise InvalidInput("min_steps", f"the {name} step must be in (0, {high:g}] (the step), got {low:g}")
         extras["min_steps"] = Footsteps(math.radians(minimum[0]), minimum[1], mode.heading_to_rad(minimum[2]),
                                         prismatic)
-    if request.fault_at_round is not None or request.silent_fault:
+    if request.fault_round is not None or request.silent_fault:
         if not has_faults:
-            raise InvalidInput("fault_at_round", "name the broken parts with fail_joints and/or fail_base")
-        if request.fault_at_round is not None:
-            extras["fault_round"] = request.fault_at_round
+            raise InvalidInput("fault_round", "name the broken parts with broken_joints and/or broken_base")
+        if request.fault_round is not None:
+            extras["fault_round"] = request.fault_round
         extras["silent_fault"] = request.silent_fault
     if request.target_orientation_deg is not None:
         orientation = request.target_orientation_deg
@@ -180,7 +180,7 @@ def _check_initial_clearance(task: Task) -> None:
             raise InvalidInput("obstacles", f"the initial state is {obstacle_mm:.1f} mm from an obstacle, closer than "
                                f"clearance_mm {task.clearance_mm:g} mm: move the robot or the obstacle")
         if own_mm < 0:
-            raise InvalidInput("joints_deg", "the initial joints bring two bodies of the robot into contact")
+            raise InvalidInput("joints_q", "the initial joints bring two bodies of the robot into contact")
 
 
 def run_task(request: TaskRequest | Task, runtime: str = "direct", observer=None,

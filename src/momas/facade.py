@@ -35,7 +35,7 @@ from momas.result import result_json
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.run_control import RunControl
 from momas.robot.catalog import DEFAULT_ROBOT
-from momas.schema import FIELDS, TaskRequest
+from momas.schema import FIELDS, TaskRequest, warn_renamed
 from momas.sim import DEFAULT_ROBOT_BACKEND
 from momas.trace import TARGET_COLUMNS, surface_values, trace_header
 
@@ -43,12 +43,12 @@ if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
 
-STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_deg", "steps", "fail_joints", "fail_base", "compat",
-                 "tolerance_mm", "max_iterations", "robot")
+STABLE_FIELDS = ("scenario", "target_mm", "base", "joints_q", "steps", "broken_joints", "broken_base", "compat",
+                 "tolerance_mm", "max_rounds", "robot")
 EXPERIMENTAL_FIELDS = tuple(name for name in FIELDS if name not in STABLE_FIELDS)
 
 # Trace columns (momas.trace) -> DataFrame columns; the joints' and the heading's names take their unit.
-_FRAME_NAMES = {"X_Base": "base_x_mm", "Y_Base": "base_y_mm", "X_E": "effector_x_mm", "Y_E": "effector_y_mm",
+_FRAME_NAMES = {"iteration": "round", "X_Base": "base_x_mm", "Y_Base": "base_y_mm", "X_E": "effector_x_mm", "Y_E": "effector_y_mm",
                 "Z_E": "effector_z_mm", "Error_mm": "error_mm",
                 **{name: f"target_{name[0].lower()}_mm" for name in TARGET_COLUMNS}}
 
@@ -72,15 +72,18 @@ class RunResult(TaskResult):
     def to_pandas(self) -> "pandas.DataFrame":
         """The trace as a DataFrame, one row per accepted move (row 0: the initial state).
 
-        Columns: iteration; q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
+        Columns: round (the round of the row's move); iteration, its deprecated name (the same values;
+        docs/cli.md, Vocabulary); q1_deg..qn_deg (q3_mm for a prismatic joint 3); base_x_mm, base_y_mm,
         base_theta_deg (base_theta_rad with compat="thesis"); effector_x_mm, effector_y_mm,
         effector_z_mm (world frame); error_mm; and target_x_mm.. with a moving target."""
         require("pandas", "to_pandas")
         import pandas
 
         header = trace_header(self.task.model.n_joints, self.task.trajectory is not None)
-        rows = [[row.iteration, *values] for row, values in zip(self.trace, surface_values(self))]
-        return pandas.DataFrame(rows, columns=[self._column(name) for name in header])
+        rows = [[row.round, *values] for row, values in zip(self.trace, surface_values(self))]
+        frame = pandas.DataFrame(rows, columns=[self._column(name) for name in header])
+        frame.insert(1, "iteration", frame["round"])  # deprecated: round
+        return frame
 
     def _column(self, trace_name: str) -> str:
         if trace_name.startswith("Q"):
@@ -112,10 +115,10 @@ def run(*, runtime: str = "direct", robot_backend: str = DEFAULT_ROBOT_BACKEND, 
     the files to write, momas.outputs sinks, e.g. [TraceSink("t.tsv"), TimedTrajectorySink("t.json")];
     what they report is in `to_json()`).
 
-    Stable: scenario, target_mm, base, joints_deg, steps, fail_joints, fail_base, compat,
-    tolerance_mm, max_iterations, robot.
+    Stable: scenario, target_mm, base, joints_q, steps, broken_joints, broken_base, compat,
+    tolerance_mm, max_rounds, robot.
     Experimental (beyond the thesis; may change): step_policy, min_steps, escapes, seed,
-    fault_at_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
+    fault_round, silent_fault, target_orientation_deg, orientation_weight_mm_per_deg,
     trajectory, trajectory_params, obstacles, clearance_mm; runtime "spade" and the simulator robot backends.
     """
     result = run_task(TaskRequest(**fields), runtime=runtime, observer=observer, options=options,
@@ -134,7 +137,7 @@ class Controller:
     surface units) except scenario, target_mm and the trajectory ones; they are checked and resolved
     once, the agents, their kinematics and the supervisor's set-up built once. `solve(target_mm)`
     runs one task to that target (direct runtime, kinematic robot) from the controller's initial
-    state, or from `base` / `joints_deg` if given (surface units), and returns its RunResult, the
+    state, or from `base` / `joints_q` if given (surface units), and returns its RunResult, the
     same as momas.run with the same fields. Not thread-safe: one solve at a time.
     """
 
@@ -149,21 +152,25 @@ class Controller:
         self._roster, self._kinematics = supervisor.roster, supervisor.kinematics
         self._contractors = [agent for agent in agents if agent.name in self._roster]
 
-    def solve(self, target_mm, *, base=None, joints_deg=None) -> RunResult:
-        """Run the task to `target_mm` (X, Y, Z, world frame, mm); returns its RunResult."""
+    def solve(self, target_mm, *, base=None, joints_q=None, joints_deg=None) -> RunResult:
+        """Run the task to `target_mm` (X, Y, Z, world frame, mm); returns its RunResult. `joints_deg`:
+        the deprecated name of `joints_q` (a DeprecationWarning; docs/cli.md, Vocabulary)."""
+        if joints_deg is not None:
+            warn_renamed("joints_deg", "joints_q")
+            joints_q = joints_deg if joints_q is None else joints_q
         target = tuple(target_mm) if isinstance(target_mm, (tuple, list)) else ()
         if len(target) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                         for v in target):
             raise must_be("target_mm", "3 finite numbers (mm)", f"{target_mm!r}")
         task = self.task
         initial = task.initial
-        if base is not None or joints_deg is not None:
+        if base is not None or joints_q is not None:
             state = initial
             initial = initial_state(task.model, task.mode,
                                     tuple(base) if base is not None else
                                     (state.base_x_mm, state.base_y_mm, task.mode.heading_from_rad(state.base_theta_rad)),
-                                    tuple(joints_deg) if joints_deg is not None else
-                                    tuple(spec.to_surface(q) for q, spec in zip(state.joints_rad, task.model.joints)))
+                                    tuple(joints_q) if joints_q is not None else
+                                    tuple(spec.to_surface(q) for q, spec in zip(state.q, task.model.joints)))
         task = dataclasses.replace(task, target_mm=tuple(float(v) for v in target), initial=initial)
         return RunResult.of(run_task(task, agents=self._warm_agents))
 

@@ -77,7 +77,7 @@ class RunSpec:
     compat: str | None = None
     method: str = AGENTS
     tolerance_mm: float = default_of("tolerance_mm")
-    max_iterations: int = default_of("max_iterations")
+    max_rounds: int = default_of("max_rounds")
     robot: str = default_of("robot")
     step_policy: str = "fixed"  # a sweep compares footsteps: the thesis's fixed ones unless told
     runtime: str = "direct"
@@ -97,7 +97,7 @@ class RunSpec:
         """The task this run solves, checked by the task schema (for classical methods the steps are
         irrelevant: the schema's default)."""
         fields = {"scenario": self.scenario, "target_mm": self.target_mm, "steps": self.steps or DEFAULT_STEPS,
-                  "compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_iterations": self.max_iterations,
+                  "compat": self.compat, "tolerance_mm": self.tolerance_mm, "max_rounds": self.max_rounds,
                   "robot": self.robot, "step_policy": self.step_policy, **FAULTS[self.fault].request_fields}
         return TaskRequest(**{**fields, **dict(self.varied)})
 
@@ -110,8 +110,8 @@ def check_cases(request: TaskRequest, scenarios: tuple[int, ...], faults: tuple[
     fault case (its parts exist). Raises InvalidInput naming the field, for a case that does not
     apply the option (scenarios, faults) and the cases that do.
     """
-    shared = replace(request, scenario=None, target_mm=request.target_mm or (0.0, 0.0, 0.0), fail_joints=(),
-                     fail_base=False)
+    shared = replace(request, scenario=None, target_mm=request.target_mm or (0.0, 0.0, 0.0), broken_joints=(),
+                     broken_base=False)
     model = resolve(shared).model
 
     def applies(**fields) -> str | None:
@@ -212,7 +212,7 @@ def result_row(spec: RunSpec, data: dict, runtime_s: float) -> dict[str, object]
         "iterations": data["iterations"], "rounds": data.get("rounds"), "moves": data.get("moves"),
         "initial_error_mm": data["initial_error_mm"], "error_mm": data["error_mm"],
     }
-    for k, q in enumerate(data["joints_deg"]):
+    for k, q in enumerate(data["joints_deg"]):  # the result JSON and the classical solvers both give joints_deg
         row[f"q{k + 1}"] = q
     base = data["base"]
     row.update(base_x_mm=base["x_mm"], base_y_mm=base["y_mm"], base_theta=base["theta"],

@@ -41,11 +41,11 @@ def summary_text(data: dict) -> str:
         faults.append("base")
     j, t, r = data["steps"]
     lines = [
-        f"{title}{mode}: {data['status']} after {data['iterations']} iterations",
+        f"{title}{mode}: {data['status']} after {_count_text(data)}",
         f"  error      {data['error_mm']:.4f} mm (initial {data['initial_error_mm']:.4f} mm, tolerance {data['tolerance_mm']:g} mm)",
         f"  target     ({', '.join(f'{v:g}' for v in data['target_mm'])}) mm",
         f"  effector   ({', '.join(f'{v:.4f}' for v in data['effector_mm'])}) mm",
-        f"  joints     ({', '.join(f'{v:.4g}' for v in data['joints_deg'])}) "
+        f"  joints     ({', '.join(f'{v:.4g}' for v in data.get('joints_q', data.get('joints_deg')))}) "
         f"{'deg' if set(data.get('joint_units', ['deg'])) == {'deg'} else '(' + ', '.join(data['joint_units']) + ')'}",
         f"  base       x {data['base']['x_mm']:.2f} mm, y {data['base']['y_mm']:.2f} mm, theta {data['base']['theta']:.4g} {unit}",
         # The exact policies size their own moves: the footsteps are not used, the largest move is.
@@ -84,7 +84,7 @@ def _beyond_thesis_lines(data: dict) -> list[str]:
         lines.append(f"  escapes    {e['tried']} tried, {e['improved']} improved, {e['backtracked']} backtracked")
     if "fault_timing" in data:
         t = data["fault_timing"]
-        lines.append(f"  fault at   round {t['at_round'] or 0}{' (silent)' if t['silent'] else ''}; "
+        lines.append(f"  fault at   round {t['round'] or 0}{' (silent)' if t['silent'] else ''}; "
                      f"detected: {_detected_text(t['detected'])}")
     elif data["faults"].get("detected"):  # silent faults injected by the operator
         lines.append(f"  detected   {_detected_text(data['faults']['detected'])}")
@@ -117,3 +117,11 @@ def _detected_text(detected: list[dict]) -> str:
 def _max_move_text() -> str:
     return (f"{math.degrees(MAX_MOVE.joint_rad):.3g} deg a joint, {MAX_MOVE.base_translation_mm:g} mm, "
             f"{math.degrees(MAX_MOVE.base_rotation_rad):.3g} deg a turn")
+
+
+def _count_text(data: dict) -> str:
+    """"N moves" (normal mode), or "N iterations" in thesis mode: the thesis's count of rounds
+    (docs/cli.md, Vocabulary)."""
+    if data.get("compat") == "thesis":
+        return f"{data['iterations']} iterations"
+    return f"{data['moves']} moves"

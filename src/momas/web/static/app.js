@@ -19,16 +19,16 @@ let live = null;
 // defaults, ranges, help and choices come from the web task's schema: the command line's, but a web
 // task's round limit (at most MAX_WEB_ROUNDS, its default).
 const SCHEMA_INPUTS = {
-  sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], fail_base: ['fail_base'], compat: ['compat'],
-  tolerance_mm: ['tolerance_mm'], max_iterations: ['max_iterations'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
+  sj: ['steps', 0], st: ['steps', 1], sr: ['steps', 2], broken_base: ['broken_base'], compat: ['compat'],
+  tolerance_mm: ['tolerance_mm'], max_rounds: ['max_rounds'], clearance_mm: ['clearance_mm'], step_policy: ['step_policy'], escapes: ['escapes'],
   mj: ['min_steps', 0], mt: ['min_steps', 1], mr: ['min_steps', 2],
   op: ['target_orientation_deg', 0], ot: ['target_orientation_deg', 1], of: ['target_orientation_deg', 2],
-  orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_at_round: ['fault_at_round'],
+  orientation_weight_mm_per_deg: ['orientation_weight_mm_per_deg'], seed: ['seed'], fault_round: ['fault_round'],
   silent_fault: ['silent_fault'], trajectory: ['trajectory'], trajectory_params: ['trajectory_params'], obstacles: ['obstacles'],
   robot_backend: ['robot_backend'], timed_trajectory: ['timed_trajectory'], sample_hz: ['sample_hz'], rosbag: ['rosbag'],
 };
 
-const emptyRows = () => ({ iteration: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
+const emptyRows = () => ({ round: [], joints_deg: [], base: [], theta_rad: [], effector_mm: [], error_mm: [], points_mm: [],
   gripper: [], target_mm: [] });
 
 async function api(path, options = {}) {
@@ -88,7 +88,7 @@ function fillScenario() {
 /** The joint inputs and the fail-joint checkboxes of the robot chosen in the form. */
 function fillRobot() {
   const form = $('#task-form'), robot = robots[form.robot.value];
-  const inputs = $('#joint-inputs'), checks = $('#fail-joints');
+  const inputs = $('#joint-inputs'), checks = $('#broken-joints');
   const before = [...inputs.querySelectorAll('input')].map((i) => i.value.trim());
   inputs.querySelectorAll('input').forEach((i) => i.remove());
   checks.innerHTML = '';
@@ -104,7 +104,7 @@ function fillRobot() {
     inputs.appendChild(input);
     const label = document.createElement('label');
     label.className = 'check';
-    label.innerHTML = `<input type="checkbox" name="fail_joint" value="${k + 1}" aria-label="joint ${k + 1} broken"> ${k + 1}`;
+    label.innerHTML = `<input type="checkbox" name="broken_joint" value="${k + 1}" aria-label="joint ${k + 1} broken"> ${k + 1}`;
     checks.appendChild(label);
   });
   fillScenario();
@@ -168,11 +168,11 @@ function fillFromBody(body) {
   put(['sj', 'st', 'sr'], body.steps);
   put(['mj', 'mt', 'mr'], body.min_steps);
   put(['op', 'ot', 'of'], body.target_orientation_deg);
-  if (body.joints_deg) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_deg[k]; });
-  f.querySelectorAll('input[name=fail_joint]').forEach((c) => { c.checked = (body.fail_joints || []).includes(Number(c.value)); });
-  for (const name of ['fail_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
-  for (const name of ['tolerance_mm', 'max_iterations', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
-    'fault_at_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
+  if (body.joints_q) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_q[k]; });
+  f.querySelectorAll('input[name=broken_joint]').forEach((c) => { c.checked = (body.broken_joints || []).includes(Number(c.value)); });
+  for (const name of ['broken_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
+  for (const name of ['tolerance_mm', 'max_rounds', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
+    'fault_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
     .map(([k, v]) => `${k}=${Array.isArray(v) ? v.join(',') : v}`).join(' ');
   f.obstacles.value = body.obstacles && body.obstacles.length ? JSON.stringify(body.obstacles) : '';
@@ -187,10 +187,10 @@ function formBody() {
   const body = {
     robot: f.robot.value,
     base: ['bx', 'by', 'bt'].map(num),
-    joints_deg: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
+    joints_q: [...f.querySelectorAll('input[name=joint]')].map((i) => (i.value.trim() === '' ? NaN : Number(i.value))),
     steps: ['sj', 'st', 'sr'].map(num),
-    fail_joints: [...f.querySelectorAll('input[name=fail_joint]:checked')].map((c) => Number(c.value)),
-    fail_base: f.fail_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
+    broken_joints: [...f.querySelectorAll('input[name=broken_joint]:checked')].map((c) => Number(c.value)),
+    broken_base: f.broken_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
     tolerance_mm: num('tolerance_mm'),
     pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
@@ -204,8 +204,8 @@ function formBody() {
   const minSteps = triple(['mj', 'mt', 'mr']), orientation = triple(['op', 'ot', 'of']);
   if (minSteps) body.min_steps = minSteps;
   if (orientation) body.target_orientation_deg = orientation;
-  if (f.max_iterations.value.trim() !== '') body.max_iterations = num('max_iterations');
-  if (f.fault_at_round.value.trim() !== '') body.fault_at_round = num('fault_at_round');
+  if (f.max_rounds.value.trim() !== '') body.max_rounds = num('max_rounds');
+  if (f.fault_round.value.trim() !== '') body.fault_round = num('fault_round');
   if (f.trajectory.value) body.trajectory = f.trajectory.value;
   if (f.trajectory_params.value.trim()) body.trajectory_params = trajectoryParams(f.trajectory_params.value);
   const obstacles = formObstacles();
@@ -266,12 +266,12 @@ function taskTags(body) {
   if (body.step_policy && body.step_policy !== 'fixed') tags.push(body.step_policy);
   if (body.escapes) tags.push(`${body.escapes} escapes`);
   if (body.target_orientation_deg) tags.push(`orientation ${body.target_orientation_deg.join(',')}`);
-  if (body.fault_at_round != null) tags.push(`faults at round ${body.fault_at_round}`);
+  if (body.fault_round != null) tags.push(`faults at round ${body.fault_round}`);
   if (body.silent_fault) tags.push('silent fault');
   if (body.trajectory) tags.push(`${body.trajectory} trajectory`);
   if (body.obstacles && body.obstacles.length) tags.push(`${body.obstacles.length} obstacle${body.obstacles.length > 1 ? 's' : ''}`);
-  if (body.fail_joints && body.fail_joints.length) tags.push(`joints ${body.fail_joints.join(',')} broken`);
-  if (body.fail_base) tags.push('base broken');
+  if (body.broken_joints && body.broken_joints.length) tags.push(`joints ${body.broken_joints.join(',')} broken`);
+  if (body.broken_base) tags.push('base broken');
   if (body.runtime !== 'direct') tags.push(body.runtime);
   tags.push(body.pace_rounds_per_s ? `${body.pace_rounds_per_s} rounds/s` : 'full speed');
   return tags.join(' · ');
@@ -426,7 +426,7 @@ function lastError(t) {
 }
 
 /** "round 1085 · 1084 moves": the round (the JSON's `rounds` once ended) and, once ended, the moves
- * made (its `moves`; in normal mode also its `iterations`, the summary's count: docs/cli.md). */
+ * made (its `moves`, the summary's count in normal mode: docs/cli.md, Vocabulary). */
 function countsText(t) {
   const moves = t.result ? t.result.moves : t.entry.moves;
   return `round ${t.round}` + (moves != null ? ` · ${moves} move${moves === 1 ? '' : 's'}` : '');
@@ -511,7 +511,7 @@ function renderSelected(full) {
   badge.textContent = label;
   const err = t.result ? t.result.error_mm : lastError(t);
   // The round count, as the slider counts, and the moves once ended (the summary below says the
-  // mode's iterations: the moves in normal mode, the rounds in thesis mode).
+  // moves in normal mode, the thesis's iterations in thesis mode).
   $('#sel-metrics').textContent = countsText(t) + (err != null ? ` · error ${err.toFixed(4)} mm` : '') +
     (running && t.entry.held ? ' · paused' : '');
   renderControls(t);
@@ -538,10 +538,10 @@ function renderSelected(full) {
   renderAgents(t);
   view.setRows(t.rows, failedParts(t));
   showRefusal(t);
-  if (full || (!t.framed && t.target && t.rows.iteration.length)) {
+  if (full || (!t.framed && t.target && t.rows.round.length)) {
     view.frameTarget = t.status !== 'unreachable';
     view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t));
-    t.framed = Boolean(t.target && t.rows.iteration.length);
+    t.framed = Boolean(t.target && t.rows.round.length);
   }
   plots.setRows(t.rows, t.id);
   if (full) {
@@ -549,7 +549,7 @@ function renderSelected(full) {
     $('#base-hint').textContent = `x, y (mm) · heading θ (${headingUnit(t)}, right axis)`;
   }
   const slider = $('#slider');  // rounds 0..the task's round (the header's count)
-  const its = t.rows.iteration;
+  const its = t.rows.round;
   slider.max = Math.max(t.round, its.length ? its[its.length - 1] : 0);
   const following = $('#follow').checked;
   if (following || full) slider.value = slider.max;
@@ -628,7 +628,7 @@ function fmt(v, d = 2) { return v == null ? '–' : Number(v).toFixed(d); }
 function renderAgents(t) {
   const body = $('#agents-table tbody');
   const running = t.state === 'running';
-  const n = t.rows.iteration.length;
+  const n = t.rows.round.length;
   if (body.children.length !== t.agents.length) {
     body.innerHTML = '';
     for (const a of t.agents) {
@@ -667,9 +667,9 @@ async function breakPart(part) {
   }
 }
 
-/** The index of the last state kept at or before `round` (states are at the iteration of their round). */
+/** The index of the last state kept at or before `round` (states are at their round). */
 function rowAt(t, round) {
-  const its = t.rows.iteration;
+  const its = t.rows.round;
   let lo = 0, hi = its.length - 1;
   while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (its[mid] <= round) lo = mid; else hi = mid - 1; }
   return lo;
@@ -683,7 +683,7 @@ function headingUnit(t) { return t.body.compat ? 'rad, thesis units' : '°'; }
 function showFrame(round, live = false) {
   const t = tasks.get(selected);
   if (!t) return;
-  const n = t.rows.iteration.length;
+  const n = t.rows.round.length;
   if (!n) { view.show(0); $('#slider-label').textContent = '–'; $('#overlay').textContent = ''; return; }
   const i = rowAt(t, round);
   view.show(i, live);
@@ -696,13 +696,13 @@ function showFrame(round, live = false) {
   plots.setMarker(round, live);
 }
 
-/** Show the state of `iteration` (a plot's point: a kept state's round) in the 3-D view. */
-function pickIteration(iteration) {
+/** Show the state of `round` (a plot's point: a kept state's round) in the 3-D view. */
+function pickRound(round) {
   const t = tasks.get(selected);
-  if (!t || !t.rows.iteration.length) return;
+  if (!t || !t.rows.round.length) return;
   $('#follow').checked = false;
   stopPlaying();
-  $('#slider').value = iteration;
+  $('#slider').value = round;
   showFrame(Number($('#slider').value));
 }
 
@@ -800,7 +800,7 @@ async function main() {
   view = new RobotView($('#scene'), robots.robuter_ulm);
   view.setTask([-330, -630, 1080], emptyRows(), []);
   window.momasView = view;  // for the end-to-end tests: the marker's position, screen points
-  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickIteration);
+  plots = new Plots({ error: $('#plot-error'), joints: $('#plot-joints'), base: $('#plot-base') }, pickRound);
   window.momasPlots = plots;  // for the end-to-end tests: the plots' scales
   const form = $('#task-form');
   schemaChoices(form.step_policy, 'step_policy');
