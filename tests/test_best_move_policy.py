@@ -203,3 +203,24 @@ def test_spade_gives_the_direct_results_with_the_exact_and_composed_policies():
         data_direct.pop("runtime"), data_spade.pop("runtime")
         assert data_spade == data_direct, policy
         assert trace_text(spade) == trace_text(direct), policy
+
+
+def test_a_joint_at_its_limit_proposes_no_move_into_the_limits_slack():
+    """The exact minimiser is clamped to the joint's limits themselves: a joint at its upper limit
+    whose best value lies beyond it stays (it proposed 1e-9 rad into the checks' rounding slack,
+    a round's worth of nothing, again and again)."""
+    from momas.api import build_agents, resolve
+
+    model = load_robot("kuka_iiwa14")
+    upper_deg = math.degrees(model.joints[1].upper)
+    beyond = model.fkine([0.0, math.radians(upper_deg + 10), 0.0, 0.5, 0.0, 0.5, 0.0], base=(0.0, 0.0, 0.0))[:3, 3]
+    task = resolve(TaskRequest(robot="kuka_iiwa14", target_mm=tuple(float(v) for v in beyond),
+                               joints_q=(0, upper_deg, 0, math.degrees(0.5), 0, math.degrees(0.5), 0),
+                               step_policy="exact", tolerance_mm=0.01))
+    supervisor, agents = build_agents(task)
+    joint2 = next(agent for agent in agents if agent.name == "joint2")
+    answers = [answer for message in supervisor.start() for answer in joint2.handle(message)]
+    assert len(answers) == 1
+    content = answers[0].content
+    if answers[0].performative is Performative.PROPOSE and content["move"] == "MoveUp":
+        assert task.initial.key()[4] + content["step"] <= model.joints[1].upper

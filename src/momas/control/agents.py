@@ -190,6 +190,7 @@ class JointAgent(ContractorAgent):
         self.joint = joint
         self.lower = spec.lower - LIMIT_SLACK_RAD
         self.upper = spec.upper + LIMIT_SLACK_RAD
+        self.limits = (spec.lower, spec.upper)  # an exact move goes to a limit, not into its slack
         self.step = steps.joint_step(joint)
 
     def use_steps(self, steps: Footsteps) -> None:
@@ -217,7 +218,7 @@ class JointAgent(ContractorAgent):
         pose_objective = chain.__class__ is not ChainPass
         _, b, c, prismatic = (chain.position if pose_objective else chain).joint_terms[joint]
         reach = self._max_move[1] if prismatic else self._max_move[0]  # type: ignore[index]
-        low, high = max(self.lower, angle - reach), min(self.upper, angle + reach)
+        low, high = max(self.limits[0], angle - reach), min(self.limits[1], angle + reach)
         if low > high:
             return None
         if pose_objective:  # no closed form
