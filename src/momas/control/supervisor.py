@@ -297,7 +297,7 @@ class Supervisor:
             after = self.robot.execute(winner, move, self.policy.move_steps(best))
         else:  # a move of several parts (exact moves), in order
             for part, size in parts:
-                after = self.robot.execute(winner, part, sized(size, self.task.model.prismatic_joints))
+                after = self.robot.execute(winner, part, sized(size, self.task.steps.prismatic_joints))
         if self._obstacles is not None:
             self._obstacles.after_move(best.content)
         if after == before:
