@@ -8,8 +8,10 @@ import os
 import pytest
 
 import momas.api
-from momas.api import TaskRequest, result_json, run_task, run_task_async
+from momas.api import TaskRequest, resolve, result_json, run_task, run_task_async
+from momas.control.contract_terms import contractor_roster
 from momas.runtime.options import RuntimeOptions
+from momas.runtime.run_control import RunControl
 from web_helpers import cli_json, client, wait_done  # noqa: F401 (client: a fixture)
 
 pytestmark = pytest.mark.spade
@@ -64,23 +66,26 @@ def test_the_sync_api_from_inside_a_running_event_loop():
 
 
 def test_run_task_async_lets_the_callers_loop_go_on():
+    """The caller's loop acts while the task is in progress: it sees the (paused) task held at
+    round 1, lets it go, and only then does the task end, with the direct result."""
+    request = TaskRequest(scenario=2, compat="thesis")
+    control = RunControl(contractor_roster(resolve(request).model))
+    control.pause()
+
     async def main():
-        ticks = 0
+        running = asyncio.create_task(run_task_async(request, "spade", options=PATIENT, control=control))
+        deadline = asyncio.get_running_loop().time() + 120  # a bound on a broken test only
+        while not control.held:
+            assert not running.done(), running.exception()
+            assert asyncio.get_running_loop().time() < deadline, "the task was never held at round 1"
+            await asyncio.sleep(0.01)
+        held_while_running = not running.done()
+        control.resume()
+        return await running, held_while_running
 
-        async def ticker():
-            nonlocal ticks
-            while True:
-                ticks += 1
-                await asyncio.sleep(0)
-
-        ticking = asyncio.create_task(ticker())
-        result = await run_task_async(TaskRequest(scenario=2, compat="thesis"), "spade", options=PATIENT)
-        ticking.cancel()
-        return result, ticks
-
-    result, ticks = asyncio.run(main())
-    assert ticks > result.rounds  # the loop ran while the task did
-    direct = run_task(TaskRequest(scenario=2, compat="thesis"))
+    result, held_while_running = asyncio.run(main())
+    assert held_while_running  # the loop ran (and controlled the task) while the task did
+    direct = run_task(request)
     assert without_runtime(result_json(result)) == without_runtime(result_json(direct))
 
 
