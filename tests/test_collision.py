@@ -15,7 +15,8 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from momas.api import resolve, result_json, run_task
+from momas.acl.message import Performative
+from momas.api import build_agents, resolve, result_json, run_task
 from momas.control.collision import SWEEP_RESOLUTION_MM, CollisionChecker, task_checker
 from momas.control.obstacle_kinds import parse_obstacles
 from momas.errors import InvalidInput, RobotFileError
@@ -214,13 +215,17 @@ def test_escapes_and_adaptive_steps_keep_the_clearance(changes):
 
 
 def test_an_agent_in_another_process_gets_the_shapes_and_the_scene():
-    """What travels in the round-1 CFP (JSON) is enough to rebuild the agents' collision checks."""
-    from momas.control.contract_terms import KinematicsPool, contract_terms, contractor_from_terms
-    from momas.control.collision import checker_for, scene_terms
+    """What travels in the round-1 CFP's contract terms (JSON) is enough to rebuild the agents'
+    collision checks; the scene travels there once, not in every CFP."""
+    from momas.control.contract_terms import KinematicsPool, contractor_from_terms
+    from momas.control.collision import checker_for
 
     task = resolve(load_scenario_file(TABLE_REACH))
-    terms = json.loads(json.dumps({"task": contract_terms(task), **scene_terms(task)}))
-    agent = contractor_from_terms("joint3", terms["task"], KinematicsPool())
+    supervisor, _ = build_agents(task)
+    cfp = next(m for m in supervisor.start() if m.performative is Performative.CFP)
+    terms = json.loads(json.dumps(cfp.content["task"]))
+    assert "scene" not in cfp.content and terms["scene"]["clearance_mm"] == task.clearance_mm
+    agent = contractor_from_terms("joint3", terms, KinematicsPool())
     remote = checker_for(agent.kinematics.model, terms["scene"])
     assert agent.kinematics.model.geometry == task.model.geometry
     key = task.initial.key()

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from momas.acl.message import Performative
-from momas.api import TaskRequest, run_task
-from momas.control.round_extensions import composition_for
+from momas.api import TaskRequest, build_agents, run_task
+from momas.control.composition import Composition
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
 from factories import make_task
@@ -76,8 +76,8 @@ def test_the_proposals_columns_are_the_effector_sensitivities():
 
 
 def test_no_composed_round_in_thesis_mode_nor_with_an_orientation_target():
-    assert composition_for(make_task(scenario=1, compat="thesis", step_policy="composed"),
-                           (), IncrementalKinematics(load_robot())) is None
+    supervisor, _ = build_agents(make_task(scenario=1, compat="thesis", step_policy="composed"))
+    assert not any(isinstance(part, Composition) for part in supervisor.parts)
     result, seen = _exchange(TaskRequest(scenario=1, step_policy="composed", target_orientation_deg=(90, 90, 90),
                                          max_rounds=200))
     assert all(len(ms) == 1 for ms in _rounds(seen, Performative.ACCEPT_PROPOSAL).values())

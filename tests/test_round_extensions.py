@@ -134,7 +134,7 @@ def test_silent_and_refusing_contractors_are_not_rejected():
 
 def test_a_static_target_is_reached_below_the_tolerance():
     target = StaticTarget((1.0, 2.0, 3.0), tolerance_mm=1.0)
-    assert target.standing and not target.tracks and target.trace_target_mm is None
+    assert target.standing and target.round_closed is None and target.trace_target_mm is None
     assert target.status(5, 0.999) == "reached" and target.status(5, 1.0) is None
     assert target.request(1, "round-1", "c") is None
     inform = to_supervisor(Performative.INFORM, TARGET_LOCALISATION, {"target_mm": [0, 0, 0]})
@@ -144,7 +144,7 @@ def test_a_static_target_is_reached_below_the_tolerance():
 def test_a_moving_target_is_requested_every_round_and_ends_tracked():
     trajectory = Trajectory("line", (100.0, 0.0, 500.0), speed_mm_per_round=2.0, rounds=4)
     target = MovingTarget(trajectory, {"trajectory": {"kind": "line"}})
-    assert not target.standing and target.tracks and target.target_mm == (100.0, 0.0, 500.0)
+    assert not target.standing and target.target_mm == (100.0, 0.0, 500.0)
     request = target.request(3, "round-3", "c")
     assert request.performative is Performative.REQUEST and request.receivers == (TARGET_LOCALISATION,)
     assert request.reply_with == "round-3" and request.content["round"] == 3
@@ -154,8 +154,12 @@ def test_a_moving_target_is_requested_every_round_and_ends_tracked():
     assert target.take(to_supervisor(Performative.INFORM, TARGET_LOCALISATION, {"round": 3, "target_mm": [106.0, 0.0, 500.0]}))
     assert target.target_mm == target.trace_target_mm == (106.0, 0.0, 500.0)
     assert target.status(3, 0.0) is None and target.status(4, 1e6) == "tracked"
-    target.track(2.5)
-    assert target.tracking_errors_mm == [2.5]
+    class Run:  # the supervisor's view a hook gets: the position error after the round
+        def evaluated(self):
+            return type("Pass", (), {"position_error_mm": 2.5})()
+
+    assert target.round_closed(Run(), False, False)  # a round without a move does not stall
+    assert target.tracking_errors_mm == [2.5] and target.result_fields(Run()) == {"tracking_errors_mm": [2.5]}
 
 
 # Objectives ------------------------------------------------------------------------------------
@@ -166,7 +170,7 @@ def test_the_position_objective_is_the_distance_to_the_target():
     evaluated = objective.evaluate(task.initial.key(), task.target_mm)
     assert evaluated.distance_mm == pytest.approx(math.dist(ZERO_EFFECTOR_MM, task.target_mm), abs=1e-9)
     assert evaluated.position_error_mm == evaluated.distance_mm
-    assert objective.cfp_terms() == {} and objective.orientation_error_deg(task.initial.key(), task.target_mm) is None
+    assert objective.cfp_terms() == {} and objective.result_fields(None) == {}
 
 
 def test_the_agents_rebuild_the_supervisors_pose_objective_from_the_cfp():
@@ -269,7 +273,7 @@ def test_escapes_on_a_backend_that_cannot_jump_are_never_tried():
 
 def test_obstacle_awareness_adds_perception_the_detour_and_the_footprint():
     awareness = ObstacleAwareness((1000.0, 700.0), {"obstacles": []})
-    assert awareness.inform_receivers(("joint1", "base")) == ("joint1", "base", PERCEPTION)
+    assert awareness.inform_receivers == (PERCEPTION,) and awareness.system_agent == PERCEPTION
     first, later = {}, {}
     awareness.add_inform_terms(first, 1)
     awareness.add_inform_terms(later, 2)
@@ -277,7 +281,27 @@ def test_obstacle_awareness_adds_perception_the_detour_and_the_footprint():
     assert awareness.cfp_terms() == {"footprint_mm": (1000.0, 700.0)}
     awareness.after_move({"move": "Forward", "f_obj_mm": 10.0, "detour_mm": 42.0})  # the base's
     awareness.after_move({"move": "MoveUp", "f_obj_mm": 9.0})  # a joint's: the detour stays
-    assert awareness.detour_mm == 42.0
+    assert awareness.detour_mm == awareness.f_obj_extra_mm() == 42.0
+
+
+def test_a_restarted_perception_agent_gets_the_open_rounds_inform_with_its_terms_once():
+    from importlib import resources
+
+    from momas.runtime.run_control import opens_round
+    from momas.scenario_files import load_scenario_file
+
+    blocked = resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")
+    supervisor, _ = build_agents(resolve(load_scenario_file(blocked)))
+    opening = supervisor.start()[0]
+    assert opening.receivers[-1] == PERCEPTION and "task" in opening.content and opens_round(opening)
+    restarted = to_supervisor(Performative.NOT_UNDERSTOOD, PERCEPTION, {"round": 1, "reason": "unknown-task"},
+                              supervisor.conversation_id, in_reply_to=supervisor.call_id)
+    (again,) = supervisor.handle(restarted)
+    assert again.receivers == (PERCEPTION,) and again.reply_with == supervisor.call_id
+    assert again.content == {**opening.content, "task": supervisor.system_terms[PERCEPTION]}
+    assert not opens_round(again)  # a brief, not a new round: no pace nor pause around it
+    assert supervisor.handle(restarted) == []  # once a round
+    assert supervisor.handle(to_supervisor(Performative.INFORM, PERCEPTION, {"round": 1})) == []
 
 
 def test_only_an_adaptive_policy_puts_steps_in_the_inform():
@@ -286,7 +310,8 @@ def test_only_an_adaptive_policy_puts_steps_in_the_inform():
     halving = step_policy("halving", task.steps, task.steps, roster)
     content = {}
     halving.add_inform_terms(content, 1)
-    assert halving.adaptive and set(content["steps"]) == set(roster)
+    assert set(content["steps"]) == set(roster)
+    assert step_policy("fixed", task.steps, task.steps, roster).add_inform_terms is None
     supervisor, _ = build_agents(task)
     assert "steps" not in supervisor.start()[0].content
 

@@ -10,10 +10,10 @@ under every runtime.
 Optional content (absent in the thesis's protocol): an INFORM may carry `"steps"` (the current
 footsteps per agent, see control/step_policy.py); a CFP may carry `"target_rotation"` (3x3, world
 frame) and `"orientation_weight_mm_per_deg"`, which turn f_obj into the weighted pose error (the
-objective, control/objective.py, the same code as the supervisor's); a CFP may carry `"scene"` (3-D
-obstacles and the clearance, control/collision.py): then a move whose swept volume would come
-closer than the clearance to an obstacle, or bring two bodies of the robot into contact, is not
-proposed (the agent proposes its best free move, or REFUSEs).
+objective, control/objective.py, the same code as the supervisor's); the round-1 CFP's contract
+terms may carry `"scene"` (3-D obstacles and the clearance, control/solid_obstacles.py): then a move
+whose swept volume would come closer than the clearance to an obstacle, or bring two bodies of the
+robot into contact, is not proposed (the agent proposes its best free move, or REFUSEs).
 
 A CFP may carry `"moves": "exact"` (the exact and composed step policies, control/step_policy.py)
 and `"max_move"` ([joint rad, translation mm, rotation rad]): then an agent proposes, instead of a
@@ -80,6 +80,7 @@ class ContractorAgent:
         """Forget the last task (a warm controller reuses the agent for the next one)."""
         self.ended = False
         self._inform = self._cfp = None
+        self._collision = None
         self.use_steps(self._initial_steps)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
@@ -98,7 +99,9 @@ class ContractorAgent:
             content = message.content
             self._target_mm = tuple(content["target_mm"])
             self._objective = objective_from_cfp(content, self.kinematics, self._position)
-            self._collision = checker_for(self.kinematics.model, content.get("scene"))
+            terms = content.get("task")
+            if terms is not None:  # the round-1 CFP (again, to a restarted agent): the task's scene, once
+                self._collision = checker_for(self.kinematics.model, terms.get("scene"))
             exact = content.get("moves") == "exact"
             self._max_move = tuple(content["max_move"]) if exact else None
             self._columns = exact and bool(content.get("columns"))

@@ -220,25 +220,23 @@ def _reach_bounds(model: RobotModel) -> tuple[float, np.ndarray]:
     return base, joints
 
 
-def scene_terms(task) -> dict[str, Any]:
-    """The CFP's terms for the 3-D obstacles of `task` (a Task): {"scene": {"obstacles": [...],
-    "clearance_mm": c}} (world frame, mm), or {} without them."""
-    if not task.solids:
-        return {}
-    return {"scene": {"obstacles": documents(task.solids), "clearance_mm": task.clearance_mm}}
+def scene_document(solids: tuple[Solid, ...], clearance_mm: float) -> dict[str, Any]:
+    """The scene the contract terms carry (control/solid_obstacles.py): {"obstacles": [...],
+    "clearance_mm": c} (world frame, mm)."""
+    return {"obstacles": documents(solids), "clearance_mm": clearance_mm}
 
 
 def task_checker(task) -> CollisionChecker | None:
     """The collision checker of `task`'s robot and 3-D obstacles, None without them."""
-    return checker_for(task.model, scene_terms(task).get("scene"))
+    return checker_for(task.model, scene_document(task.solids, task.clearance_mm)) if task.solids else None
 
 
 _CHECKERS: dict[tuple[int, str], tuple[RobotModel, CollisionChecker]] = {}
 
 
 def checker_for(model: RobotModel, scene: dict | None) -> CollisionChecker | None:
-    """The checker of a CFP's "scene" for `model`, shared by the agents of a process (and by the
-    supervisor: one margin cache); None when the CFP has no scene."""
+    """The checker of a task's scene (its contract terms' "scene") for `model`, shared by the agents
+    of a process (and by the supervisor: one margin cache); None when the task has no scene."""
     if scene is None:
         return None
     key = (id(model), repr(scene))

@@ -35,11 +35,12 @@ from functools import lru_cache
 from momas.acl.message import ACLMessage
 from momas.control.agents import FREE_HALVINGS, IMPROVEMENT_MM, LIMIT_SLACK_RAD
 from momas.control.collision import CollisionChecker
-from momas.control.moves import BASE_AGENT, Footsteps
+from momas.control.moves import BASE_AGENT
+from momas.control.round_extension import RoundExtension
 from momas.control.step_policy import MAX_MOVE
 from momas.robot.incremental import IncrementalKinematics
 from momas.robot.model import RobotModel
-from momas.robot.state_key import BASE_LEN, base_of, joint_index
+from momas.robot.state_key import base_of, joint_index
 
 # One unit of a translation in the least-squares problem (mm), so that the base's metre weighs about
 # as much as a joint's radian (measured with MAX_MOVE, 300 random RobuTER targets: 200 mm takes 2,950
@@ -67,18 +68,28 @@ class ComposedMove:
     f_obj_mm: float
 
 
-class Composition:
-    """Composes, checks and adapts the damped least-squares move of a round (see the module docstring)."""
+class Composition(RoundExtension):
+    """Composes, checks and adapts the damped least-squares move of a round (see the module docstring):
+    a part of the supervisor (control/round_extension.py), its hook `compose_round`."""
 
     def __init__(self, kinematics: IncrementalKinematics, roster: tuple[str, ...], checker: CollisionChecker | None):
         self.kinematics = kinematics
-        self._prismatic = kinematics.model.prismatic_joints
-        self._coordinates, self._joint_index, self.where = _coordinate_table(kinematics.model, roster)
+        self._coordinates, self._joint_index = _coordinate_table(kinematics.model, roster)
         self._checker = checker
         self.lambda2 = LAMBDA2_START
 
     def reset(self) -> None:
         self.lambda2 = LAMBDA2_START
+
+    def compose_round(self, run, answers: dict[str, ACLMessage], proposers: list[str],
+                      best: ACLMessage | None) -> ComposedMove | None:
+        """The round's composed move, if it beats `best` (the best single proposal, or None: the
+        current f_obj); two columns proposed at least (two proposers, or the base's two)."""
+        if len(proposers) < 2 and BASE_AGENT not in proposers:
+            return None
+        single_mm = best.content["f_obj_mm"] if best is not None else run.f_obj_mm
+        return self.compose(run.robot.key, run.target.target_mm, answers, proposers, run.f_obj_mm,
+                            single_mm - IMPROVEMENT_MM)
 
     def compose(self, key: tuple[float, ...], target_mm: tuple[float, float, float],
                 answers: dict[str, ACLMessage], proposers: list[str], f_obj_mm: float,
@@ -205,18 +216,14 @@ class Composition:
                 new[joint_index[name]] += size if move == "MoveUp" else -size
         return tuple(new)
 
-    def sized(self, size: float) -> Footsteps:
-        return Footsteps(size, size, size, self._prismatic)
-
-
 @lru_cache(maxsize=16)
 def _coordinate_table(model: RobotModel, roster: tuple[str, ...]
-                      ) -> tuple[dict[str, tuple[tuple, ...]], dict[str, int], dict[str, slice]]:
+                      ) -> tuple[dict[str, tuple[tuple, ...]], dict[str, int]]:
     """Per agent, per column it proposes: (agent, state index or None for the base, the unit of the
     coordinate in the least-squares problem (a translation, the base's or a prismatic joint's, counts
     in TRANSLATION_UNIT_MM, so that it weighs like a joint's radian), its largest move, its limits
-    (a joint's), (positive move, negative move)); per joint agent its index in the state key; per agent
-    where its coordinates are in a state key (`where`). Built once per robot and roster (shared, read-only)."""
+    (a joint's), (positive move, negative move)); per joint agent its index in the state key. Built once
+    per robot and roster (shared, read-only)."""
     coordinates: dict[str, tuple[tuple, ...]] = {
         name: ((name, joint_index(k), TRANSLATION_UNIT_MM if spec.prismatic else 1.0,
                 MAX_MOVE.base_translation_mm if spec.prismatic else MAX_MOVE.joint_rad,
@@ -226,9 +233,7 @@ def _coordinate_table(model: RobotModel, roster: tuple[str, ...]
         (BASE_AGENT, None, TRANSLATION_UNIT_MM, MAX_MOVE.base_translation_mm, 0.0, 0.0, _BASE_MOVES[0]),
         (BASE_AGENT, None, 1.0, MAX_MOVE.base_rotation_rad, 0.0, 0.0, _BASE_MOVES[1]))
     joints = {name: joint_index(k) for k, name in enumerate(roster[:model.n_joints])}
-    where = {name: slice(index, index + 1) for name, index in joints.items()}
-    where[BASE_AGENT] = slice(0, BASE_LEN)
-    return coordinates, joints, where
+    return coordinates, joints
 
 
 def _damped_least_squares(columns: list, error: tuple[float, float, float], lambda2: float) -> list[float]:

@@ -8,7 +8,9 @@ used up, the supervisor backtracks to the best minimum it found. With 3-D obstac
 (control/collision.py) a restart, and the way back to the best minimum, must be free along the
 straight line in the state space (else up to FREE_DRAWS draws; no restart, or no backtrack, if none is). The perturbation is drawn from a
 seeded generator: the same task and seed give the same run. `Escapes` keeps the budget, the best
-minimum and the counters of one task: a round extension of the supervisor.
+minimum and the counters of one task: a part of the supervisor (control/round_extension.py: its
+hooks `round_closed`, `on_finish`, `result_fields`). It escapes only from a round no other part
+keeps going (a moving target's rounds never stall).
 
 A descent that crawls counts as stopped too: when f_obj has fallen by less than
 (1 - STAGNATION_RATIO) over the last STAGNATION_ROUNDS rounds (a narrow valley or the slope of a
@@ -28,6 +30,7 @@ from momas.control.agents import IMPROVEMENT_MM
 from momas.control.collision import CollisionChecker, task_checker
 from momas.control.moves import BASE_AGENT, joint_agent_name
 from momas.control.robot_backend import JumpingRobot, RobotBackend, can_jump
+from momas.control.round_extension import RoundExtension
 from momas.robot.model import RobotModel
 from momas.robot.state_key import base_of, heading_of, joints_of, make_key
 
@@ -48,7 +51,7 @@ def perturbed_key(key: tuple[float, ...], model: RobotModel, broken: Collection[
     return make_key((x_mm, y_mm, theta), joints)
 
 
-class Escapes:
+class Escapes(RoundExtension):
     """The escapes of one task: their budget, the best minimum seen, and the counters.
 
     `budget` restarts; the perturbations drawn from `seed` (see `perturbed_key`). counts: "tried"
@@ -69,6 +72,35 @@ class Escapes:
         self._best: tuple[float, tuple[float, ...]] | None = None  # (f_obj, state) of the best minimum
         self._next_check_round = STAGNATION_ROUNDS
         self._f_obj_at_check_mm = math.inf
+
+    def round_closed(self, run, moved: bool, settled: bool) -> bool:
+        """After a move: escape from a crawling descent; after a round without one: escape from the
+        local minimum (True: the task goes on); nothing when another part keeps the task going."""
+        if settled:
+            return True
+        if moved:
+            if self.crawling(run.rounds, run.f_obj_mm):
+                self._escape(run)
+            return True
+        return self._escape(run)
+
+    def on_finish(self, run, status: str) -> None:
+        """A stalled task, or one at its round limit, goes back to the best minimum seen."""
+        if status in ("stalled", "max_iterations") and self.backtrack(run.f_obj_mm):
+            run.record(run.rounds)
+
+    def result_fields(self, run) -> dict:
+        return {"escapes": dict(self.counts)}
+
+    def _escape(self, run) -> bool:
+        """Restart from a perturbed configuration, with the initial steps; False if no escape is
+        left, or if every contractor is lost (nobody would move the robot on from there)."""
+        if all(name in run.lost_now for name in run.roster) or not self.restart(run.f_obj_mm):
+            return False
+        run.policy.reset()
+        run.record(run.rounds)
+        self.watch(run.rounds, run.f_obj_mm)
+        return True
 
     def crawling(self, rounds: int, f_obj_mm: float) -> bool:
         """After an accepted move: the descent crawls (checked every STAGNATION_ROUNDS rounds while

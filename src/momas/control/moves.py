@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from momas.robot.state_key import BASE_LEN, joint_of, with_joint
+from momas.robot.state_key import BASE_LEN, joint_index, joint_of, with_joint
 
 JOINT_MOVES = ("MoveUp", "MoveDown")
 BASE_MOVES = ("Forward", "Backward", "TurnRight", "TurnLeft")
@@ -21,6 +21,15 @@ SUPERVISOR = "supervisor"
 def joint_agent_name(joint: int) -> str:
     """The name of the agent of joint `joint` (0-based): joint1, joint2, ..."""
     return f"joint{joint + 1}"
+
+
+def state_slice(agent: str) -> slice:
+    """Where the coordinates that agent `agent` moves are in a state key: the base's (x, y, theta),
+    a joint agent's q."""
+    if agent == BASE_AGENT:
+        return slice(0, BASE_LEN)
+    index = joint_index(int(agent.removeprefix("joint")) - 1)
+    return slice(index, index + 1)
 
 
 @dataclass(frozen=True, slots=True)

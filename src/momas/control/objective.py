@@ -17,12 +17,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from momas.control.round_extension import RoundExtension
 from momas.robot.incremental import ChainPass, IncrementalKinematics, PosePass
 
 Rotation = tuple[tuple[float, ...], ...]
 
 
-class PositionObjective:
+class PositionObjective(RoundExtension):
     """f_obj = the effector's distance to the target position (mm)."""
 
     __slots__ = ("evaluate",)
@@ -31,15 +32,8 @@ class PositionObjective:
         # evaluate(key, target_mm) -> ChainPass: the kinematics' own (cached) pass, no extra call.
         self.evaluate = kinematics.chain_pass
 
-    def cfp_terms(self) -> dict[str, Any]:
-        """What the CFP carries for this objective: nothing (the thesis's CFP)."""
-        return {}
 
-    def orientation_error_deg(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> float | None:
-        return None
-
-
-class PoseObjective:
+class PoseObjective(RoundExtension):
     """f_obj = sqrt(position error^2 + (weight_mm_per_deg * orientation error in deg)^2) (mm).
 
     target_rotation: the target orientation of the effector, 3x3, world frame R_A."""
@@ -60,6 +54,9 @@ class PoseObjective:
     def orientation_error_deg(self, key: tuple[float, ...], target_mm: tuple[float, float, float]) -> float | None:
         """The angle between the effector's and the target's orientation (deg)."""
         return self.evaluate(key, target_mm).orientation_error_deg
+
+    def result_fields(self, run) -> dict[str, Any]:
+        return {"orientation_error_deg": self.orientation_error_deg(run.robot.key, run.target.target_mm)}
 
 
 Objective = PositionObjective | PoseObjective

@@ -34,6 +34,7 @@ from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
+from momas.control.round_extension import RoundExtension
 
 STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
@@ -60,18 +61,18 @@ def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
             and steps.base_rotation_rad <= minimum.base_rotation_rad)
 
 
-class StepPolicy:
-    """The fixed policy, and the interface of the adaptive ones.
+class StepPolicy(RoundExtension):
+    """The fixed policy, and the interface of the others (a part of the supervisor:
+    control/round_extension.py).
 
-    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps;
-    `add_inform_terms` puts it there: the supervisor calls it only for an adaptive policy);
-    `steps_of(agent)` the steps the virtual robot executes an accepted move with;
-    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
-    returns True when a round without improvement is worth repeating with the new steps.
+    `content()` is what an adaptive policy's `add_inform_terms` puts in the INFORM (the fixed policy
+    has no such hook: the agents keep their own steps); `steps_of(agent)` the steps the virtual robot
+    executes an accepted move with; `after_round(answers, f_obj_mm, improved)` updates the steps once
+    a round is decided and returns True when a round without improvement is worth repeating with
+    the new steps.
     """
 
     name = "fixed"
-    adaptive = False
 
     def __init__(self, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]):
         self.initial = initial
@@ -84,15 +85,12 @@ class StepPolicy:
         self._steps = {name: self.initial for name in self.roster}
         self._content = None
 
-    def content(self) -> dict[str, list[float]] | None:
-        if self.adaptive and self._content is None:
+    def content(self) -> dict[str, list[float]]:
+        """The current steps per agent, as the INFORM carries them (see the module docstring)."""
+        if self._content is None:
             self._content = {name: [s.joint_rad, s.base_translation_mm, s.base_rotation_rad]
                              for name, s in self._steps.items()}
         return self._content
-
-    def add_inform_terms(self, content: dict, round_no: int) -> None:
-        """An adaptive policy's part of the INFORM: the current steps (see the module docstring)."""
-        content["steps"] = self.content()
 
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]
@@ -109,11 +107,17 @@ class StepPolicy:
         return False
 
 
-class HalvingPolicy(StepPolicy):
+class AdaptingPolicy(StepPolicy):
+    """A policy whose steps change during the task: the INFORM carries them."""
+
+    def add_inform_terms(self, content: dict, round_no: int) -> None:
+        content["steps"] = self.content()
+
+
+class HalvingPolicy(AdaptingPolicy):
     """Halve every step when no agent can improve, down to the minimum steps."""
 
     name = "halving"
-    adaptive = True
 
     def after_round(self, answers, f_obj_mm, improved):
         if improved:
@@ -127,7 +131,7 @@ class HalvingPolicy(StepPolicy):
         return True
 
 
-class FuzzyPolicy(StepPolicy):
+class FuzzyPolicy(AdaptingPolicy):
     """Each agent's step scaled every round by a fuzzy rule base (simpful, Mamdani inference).
 
     Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the agent's recent
@@ -139,7 +143,6 @@ class FuzzyPolicy(StepPolicy):
     """
 
     name = "fuzzy"
-    adaptive = True
 
     def reset(self) -> None:
         super().reset()
@@ -183,7 +186,7 @@ _MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm"
               "TurnRight": "base_rotation_rad", "TurnLeft": "base_rotation_rad"}
 
 
-class AdaptivePolicy(StepPolicy):
+class AdaptivePolicy(AdaptingPolicy):
     """Rprop-like steps: grow on a repeated proposal, halve on a reversal or a refusal.
 
     Rprop (Riedmiller and Braun, 1993) adapts each coordinate's step from the sign of its partial
@@ -198,7 +201,6 @@ class AdaptivePolicy(StepPolicy):
     """
 
     name = "adaptive"
-    adaptive = True
 
     def reset(self) -> None:
         super().reset()

@@ -14,11 +14,12 @@ stop requested by the operator (`request_stop`: "stopped") or by a signal ("inte
 contractor and system agent. `phase` (control/round_phase.py) says where the round stands. No I/O,
 no clock.
 
-The features beyond the thesis are round extensions chosen when the supervisor is built
-(control/round_extensions.py): where the target comes from (static, or moving: REQUESTed from the
-target-localisation agent every round), the objective (position or pose, shared with the agents),
-the step policy, the escapes from local minima, the obstacle awareness. The core knows none of
-them beyond their interfaces.
+Everything beyond that core is a part chosen when the supervisor is built (the registry
+control/round_extensions.py), each implementing the hooks of control/round_extension.py: where the
+target comes from (static, or moving: REQUESTed from the target-localisation agent every round),
+the objective (position or pose, shared with the agents), the step policy, and the features the
+task asks for (obstacle awareness, 3-D obstacles, composed rounds, escapes). The core names none
+of them: it calls the hooks the parts fill in, in the registry's order.
 
 Faults: a part (joint1..jointn, base) broken from the start, or injected during the run with
 `inject_fault` (applied when the next round opens; safe to call from another thread), stops
@@ -39,12 +40,12 @@ from collections import deque
 
 from momas.acl.message import END, ACLMessage, Performative
 from momas.control.agents import IMPROVEMENT_MM
-from momas.control.collision import scene_terms
 from momas.control.contract_terms import contract_terms
-from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name
+from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name, state_slice
 from momas.control.robot_backend import RobotBackend
 from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
+from momas.control.round_extension import RoundExtension
 from momas.control.step_policy import sized
 from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
@@ -64,7 +65,7 @@ class Supervisor:
     """Runs one task over a roster of contractor names (in tie-breaking order).
 
     robot: the backend that executes the accepted moves (default: the kinematic virtual robot);
-    extensions: the round extensions (default: those the task asks for); trace: where the trace rows
+    extensions: its parts (default: those the task asks for, control/round_extensions.py); trace: where the trace rows
     go (default: a TraceLog keeping every row; control/trace_log.py); control: the operator's
     controls of the task (runtime/run_control.py: pause, step, pace, stop, faults), attached here;
     the runtime that runs the supervisor makes its waits (None: no pause nor pace)."""
@@ -96,8 +97,8 @@ class Supervisor:
         self.fault_events: list[FaultEvent] = [
             FaultEvent(n, 0, task.silent_fault, "start") for n in roster if n in initially_broken]
         self._fault_round = task.fault_round
-        # The system agents' terms (they may run in another process): carried by the extensions'
-        # messages (target source, obstacle awareness).
+        # The system agents' terms (they may run in another process): carried by the parts'
+        # messages (the moving target's REQUEST, the obstacle awareness's INFORM).
         self.system_terms = system_terms(task)
         self._end_receivers = (*roster, *self.system_terms)
 
@@ -105,17 +106,21 @@ class Supervisor:
         self.target = ext.target
         self.objective = ext.objective
         self.policy = ext.policy
-        self._adaptive = self.policy.adaptive
-        self._escapes = ext.escapes
-        self._obstacles = obstacles = ext.obstacles
+        self._parts = parts = ext.parts
         self._evaluate = self.objective.evaluate  # (key, target_mm) -> the pass: distance_mm is f_obj
-        # What the extensions add to the round's messages: nothing for the thesis's task.
-        self._inform_terms = tuple(add for add in (self.policy.add_inform_terms if self._adaptive else None,
-                                                   obstacles.add_inform_terms if obstacles else None) if add)
-        self._cfp_terms = {**self.objective.cfp_terms(), **(obstacles.cfp_terms() if obstacles else {}),
-                           **scene_terms(task), **self.policy.cfp_terms()}
-        self._composition = ext.composition
-        self._inform_receivers = obstacles.inform_receivers(roster) if obstacles else roster
+        # The parts' hooks (control/round_extension.py), those filled in, in order: none but the
+        # terms for the thesis's task.
+        self._cfp_terms = {key: value for part in parts for key, value in part.cfp_terms().items()}
+        self._task_terms = {**contract_terms(task), **{key: value for part in parts for key, value in part.task_terms().items()}}
+        self._inform_receivers = (*roster, *(name for part in parts for name in part.inform_receivers))
+        self._inform_terms = _hooks(parts, "add_inform_terms")
+        self._f_obj_extras = _hooks(parts, "f_obj_extra_mm")
+        self._composers = _hooks(parts, "compose_round")
+        self._after_moves = _hooks(parts, "after_move")
+        self._round_closers = _hooks(parts, "round_closed")
+        self._finishers = _hooks(parts, "on_finish")
+        self._system_handlers = {part.system_agent: part.on_system_message for part in parts
+                                 if part.system_agent is not None and part.on_system_message is not None}
 
         self._stop_status: str | None = None  # set by request_stop: the status the task ends with
         self.rounds = 0
@@ -142,6 +147,20 @@ class Supervisor:
     @property
     def finished(self) -> bool:
         return self._phase is _FINISHED
+
+    @property
+    def parts(self) -> tuple:
+        """The supervisor's parts, in the order their hooks are called (control/round_extensions.py)."""
+        return self._parts
+
+    @property
+    def f_obj_mm(self) -> float:
+        """f_obj of the robot's current state (mm): the objective's distance, plus what parts add."""
+        return self._f_obj_mm
+
+    def evaluated(self):
+        """The objective's pass at the robot's current state and target (control/objective.py)."""
+        return self._evaluate(self.robot.key, self.target.target_mm)
 
     @property
     def call_id(self) -> str | None:
@@ -171,19 +190,16 @@ class Supervisor:
             lost.round_back = self.rounds
 
     def result(self, runtime: str) -> TaskResult:
-        target_mm = self.target.target_mm
+        fields = {key: value for part in self._parts for key, value in part.result_fields(self).items()}
         return TaskResult(self.task, self.status or "running", self.rounds, self.trace, runtime,
                           [LostAgent(a.name, a.round_lost, a.round_back) for a in self.lost_agents],
                           detected_faults=list(self.detected_faults),
                           fault_events=list(self.fault_events),
-                          tracking_errors_mm=list(self.target.tracking_errors_mm),
-                          escapes=dict(self._escapes.counts) if self._escapes is not None else None,
-                          orientation_error_deg=self.objective.orientation_error_deg(self.robot.key, target_mm),
-                          trace_rows=self.trace_log.count)
+                          trace_rows=self.trace_log.count, **fields)
 
     def start(self) -> list[ACLMessage]:
         """Check reachability, record the initial state and open the first round."""
-        self._record(0)
+        self.record(0)
         if not self.task.base_broken and not self.target_reachable():
             return self._finish("unreachable")
         return self._next_round()
@@ -223,14 +239,16 @@ class Supervisor:
                 self.known_broken = tuple(n for n in self.roster if n in self.known_broken or n == part)
 
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
-        """Collect one contractor's answer; close the round when everyone has answered."""
+        """Collect one contractor's answer; close the round when everyone has answered. A system
+        agent's message goes to the part that answers that agent (control/round_extension.py)."""
         if message.performative not in _ANSWERS:
             # The round's target (a moving target): the round's call for proposals goes out.
             if self._phase is _AWAITING_TARGET and message.in_reply_to == self._call_id \
                     and self.target.take(message):
-                self._f_obj_mm = self._evaluate(self.robot.key, self.target.target_mm).distance_mm
+                self._f_obj_mm = self.evaluated().distance_mm
                 return self._call_for_proposals()
-            return []
+            handler = self._system_handlers.get(message.sender)
+            return handler(self, message) if handler is not None else []
         if message.sender not in self._roster_set or message.in_reply_to != self._call_id:
             self.ignored.append(message)
             return []
@@ -268,23 +286,17 @@ class Supervisor:
             f = answer.content["f_obj_mm"]
             if f < bar:
                 best, bar = answer, f - IMPROVEMENT_MM
-        composition = self._composition
-        if composition is not None and (len(proposers) > 1 or BASE_AGENT in proposers):  # two columns at least
-            single_mm = best.content["f_obj_mm"] if best is not None else self._f_obj_mm
-            composed = composition.compose(self.robot.key, self.target.target_mm, answers, proposers,
-                                           self._f_obj_mm, single_mm - IMPROVEMENT_MM)
+        for compose in self._composers:  # a move of several proposers
+            composed = compose(self, answers, proposers, best)
             if composed is not None:
-                return self._accept_composed(composed, proposers, answers, round_no, call)
+                return self._accept_several(composed, proposers, round_no, call)
         if best is None:
-            # Composed rounds: the shares proposed (no single improving move) are rejected (FIPA).
-            out = self._rejections(proposers, round_no, call) if composition is not None else []
-            repeat = self.policy.after_round(answers, self._f_obj_mm, False)  # smaller steps may improve
-            if self.target.tracks:  # the target moves: a round without improvement does not stall
-                self._track()
-                return out + self._next_round()
-            if repeat or self._escape():
-                return out + self._next_round()
-            return out + self._finish("stalled")
+            # Proposals that do not improve (a composed round's shares) are rejected (FIPA).
+            out = self._rejections(proposers, round_no, call)
+            settled = self.policy.after_round(answers, self._f_obj_mm, False)  # smaller steps may improve
+            for closed in self._round_closers:  # a moving target, an escape: the task goes on
+                settled = closed(self, False, settled)
+            return out + (self._next_round() if settled else self._finish("stalled"))
         winner, move, parts = best.sender, best.content["move"], best.content.get("moves")
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (winner,), self.conversation_id,
                           {"round": round_no, "move": move} if parts is None else {"round": round_no, "moves": parts},
@@ -298,45 +310,43 @@ class Supervisor:
         else:  # a move of several parts (exact moves), in order
             for part, size in parts:
                 after = self.robot.execute(winner, part, sized(size, self.task.steps.prismatic_joints))
-        if self._obstacles is not None:
-            self._obstacles.after_move(best.content)
+        for after_move in self._after_moves:
+            after_move(best.content)
         if after == before:
             self._mark_failed(winner, round_no)  # the state feedback shows that nothing moved
         else:
-            self._record(round_no)
-        if self._adaptive:
-            self.policy.after_round(answers, f_before_mm, True)
+            self.record(round_no)
+        self.policy.after_round(answers, f_before_mm, True)
         return self._after_move(out)
 
     def _after_move(self, out: list[ACLMessage]) -> list[ACLMessage]:
-        """After an executed move: the tracking or escape bookkeeping, then the next round."""
-        if self.target.tracks:
-            self._track()
-        elif self._escapes is not None and self._escapes.crawling(self.rounds, self._f_obj_mm):
-            self._escape()
+        """After an accepted move: the parts' bookkeeping (a moving target's tracking, an escape from
+        a crawling descent), then the next round."""
+        settled = False
+        for closed in self._round_closers:
+            settled = closed(self, True, settled)
         out.extend(self._next_round())
         return out
 
-    def _accept_composed(self, composed, proposers: list[str], answers: dict[str, ACLMessage], round_no: int,
-                         call: str | None) -> list[ACLMessage]:
-        """A composed move (control/composition.py): ACCEPT_PROPOSAL to each proposer that moves, with
-        its moves, REJECT_PROPOSAL to the other proposers; the robot executes the moves in order."""
+    def _accept_several(self, composed, proposers: list[str], round_no: int, call: str | None) -> list[ACLMessage]:
+        """A move of several proposers (control/composition.py ComposedMove): ACCEPT_PROPOSAL to each
+        proposer that moves, with its moves, REJECT_PROPOSAL to the other proposers; the robot executes
+        the moves in order."""
         moves = composed.moves
         out = [ACLMessage(Performative.ACCEPT_PROPOSAL, SUPERVISOR, (name,), self.conversation_id,
                           {"round": round_no, "moves": moves[name]}, in_reply_to=call)
                for name in proposers if name in moves]
         out.extend(self._rejections([name for name in proposers if name not in moves], round_no, call))
-        sized = self._composition.sized  # type: ignore[union-attr]
-        start, predicted, coordinates = self.robot.key, composed.key, self._composition.where  # type: ignore[union-attr]
+        start, predicted, prismatic = self.robot.key, composed.key, self.task.steps.prismatic_joints
         for name, parts in moves.items():
             for move, size in parts:
-                after = self.robot.execute(name, move, sized(size))
+                after = self.robot.execute(name, move, sized(size, prismatic))
             # Each part moves its own coordinates: composed.key has them as predicted.
-            where = coordinates[name]
+            where = state_slice(name)
             if after[where] == start[where] != predicted[where]:
                 self._mark_failed(name, round_no)  # the state feedback shows that this part did not move
         if self.robot.key != start:
-            self._record(round_no)
+            self.record(round_no)
         return self._after_move(out)
 
     def _rejections(self, proposers: list[str], round_no: int, call: str | None) -> list[ACLMessage]:
@@ -346,40 +356,22 @@ class Supervisor:
         return [ACLMessage(Performative.REJECT_PROPOSAL, SUPERVISOR, tuple(proposers), self.conversation_id,
                            {"round": round_no}, in_reply_to=call)]
 
-    def _record(self, round_no: int) -> None:
-        """Append the robot's state to the trace; f_obj of that state."""
+    def record(self, round_no: int) -> None:
+        """Append the robot's state to the trace as round `round_no`'s; f_obj of that state."""
         key, target = self.robot.key, self.target
         evaluated = self._evaluate(key, target.target_mm)
         f_obj_mm = evaluated.distance_mm
-        if self._obstacles is not None:
-            f_obj_mm += self._obstacles.detour_mm
+        for extra in self._f_obj_extras:
+            f_obj_mm += extra()
         self._f_obj_mm = f_obj_mm
         self._append_row(TraceRow(round_no, key, evaluated.effector_mm, evaluated.position_error_mm,
                                    target.trace_target_mm))
-
-    def _track(self) -> None:
-        """Record the round's tracking error (moving target): the position error after the round."""
-        self.target.track(self._evaluate(self.robot.key, self.target.target_mm).position_error_mm)
 
     def _mark_failed(self, part: str, round_no: int) -> None:
         """A part that did not execute its accepted move is broken: list it and stop accepting it."""
         if part not in self.known_broken:
             self.known_broken = tuple(n for n in self.roster if n in self.known_broken or n == part)
             self.detected_faults.append((part, round_no))
-
-    def _escape(self) -> bool:
-        """At a local minimum or a crawling descent: restart from a perturbed configuration, with
-        the initial steps (control/escape.py); False if no escape is left, or if every contractor
-        is lost (nobody would move the robot on from the new configuration)."""
-        escapes = self._escapes
-        if escapes is None or all(name in self._lost_now for name in self.roster):
-            return False
-        if not escapes.restart(self._f_obj_mm):
-            return False
-        self.policy.reset()
-        self._record(self.rounds)
-        escapes.watch(self.rounds, self._f_obj_mm)
-        return True
 
     def _next_round(self) -> list[ACLMessage]:
         status = self.target.status(self.rounds, self._f_obj_mm)
@@ -414,14 +406,18 @@ class Supervisor:
         if round_no == 1 or not standing:
             out.append(ACLMessage(Performative.CFP, SUPERVISOR, self.roster, self.conversation_id,
                                   {"round": round_no, "target_mm": self.target.target_mm, "standing": standing,
-                                   **self._cfp_terms, **({"task": contract_terms(self.task)} if round_no == 1 else {})},
+                                   **self._cfp_terms, **({"task": self._task_terms} if round_no == 1 else {})},
                                   reply_with=call, reply_by_s=self.deadline_s))
         return out
 
     def _finish(self, status: str) -> list[ACLMessage]:
-        escapes = self._escapes
-        if status in ("stalled", "max_iterations") and escapes is not None and escapes.backtrack(self._f_obj_mm):
-            self._record(self.rounds)  # back at the best minimum
+        for on_finish in self._finishers:  # e.g. back to the best minimum (escapes)
+            on_finish(self, status)
         self.status = status
         self._phase = _FINISHED
         return [ACLMessage(END, SUPERVISOR, self._end_receivers, self.conversation_id, {"status": status})]
+
+
+def _hooks(parts: tuple[RoundExtension, ...], hook: str) -> tuple:
+    """The parts' `hook` methods, those filled in (not None), in the parts' order."""
+    return tuple(method for part in parts if (method := getattr(part, hook)) is not None)

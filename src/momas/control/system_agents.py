@@ -27,6 +27,13 @@ from momas.robot.state_key import base_of
 TARGET_LOCALISATION = "target-localisation"
 PERCEPTION = "perception"
 SYSTEM_AGENTS = (TARGET_LOCALISATION, PERCEPTION)
+# The contractors each system agent sends to (besides the supervisor): perception's readings, the base.
+_INFORMED = {PERCEPTION: (BASE_AGENT,)}
+
+
+def informants_of(contractor: str) -> tuple[str, ...]:
+    """The system agents whose messages `contractor` takes (besides the supervisor's)."""
+    return tuple(name for name, informed in _INFORMED.items() if contractor in informed)
 
 
 def system_terms(task) -> dict[str, dict[str, Any]]:

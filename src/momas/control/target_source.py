@@ -1,4 +1,5 @@
-"""Where the supervisor's target comes from, round by round: a round extension of the supervisor.
+"""Where the supervisor's target comes from, round by round: a part of the supervisor
+(control/round_extension.py).
 
 - `StaticTarget` (the thesis): the operator's target, sent once; the round-1 CFP stands for the
   whole task (docs/spec.md section 2). The task ends "reached" when f_obj is below the tolerance,
@@ -12,8 +13,9 @@
 Both have the same interface: `target_mm` (the current target, world frame, mm), `trace_target_mm`
 (what a trace row records of it: None for a static target), `standing`, `status(rounds, f_obj_mm)`
 (the end status before a round opens, or None), `request(round_no, call, conversation_id)` (the
-message that opens a round, or None), `take(message)` (the INFORM with the round's target: True if
-it was one), `tracks` and `track(error_mm)`.
+message that opens a round, or None) and `take(message)` (the INFORM with the round's target: True
+if it was one). The moving target's `round_closed` hook records the tracking error and keeps the
+task going.
 """
 
 from __future__ import annotations
@@ -22,19 +24,18 @@ from typing import Any
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
+from momas.control.round_extension import RoundExtension
 from momas.control.system_agents import TARGET_LOCALISATION
 from momas.control.trajectory import Trajectory
 
 Target = tuple[float, float, float]
 
 
-class StaticTarget:
+class StaticTarget(RoundExtension):
     """The operator's target, for the whole task; reached below `tolerance_mm`."""
 
     standing = True
-    tracks = False  # a round without improvement stalls the task
     trace_target_mm = None
-    tracking_errors_mm: tuple[float, ...] = ()
 
     def __init__(self, target_mm: Target, tolerance_mm: float):
         self.target_mm = target_mm
@@ -49,15 +50,11 @@ class StaticTarget:
     def take(self, message: ACLMessage) -> bool:
         return False
 
-    def track(self, error_mm: float) -> None:
-        raise AssertionError("a static target is not tracked")
 
-
-class MovingTarget:
+class MovingTarget(RoundExtension):
     """A target read from the target-localisation agent every round (`terms`: its task terms)."""
 
     standing = False
-    tracks = True  # a round without improvement goes on: the target moves
 
     def __init__(self, trajectory: Trajectory, terms: dict[str, Any]):
         self.trajectory = trajectory
@@ -85,8 +82,14 @@ class MovingTarget:
         self.target_mm = (x, y, z)
         return True
 
-    def track(self, error_mm: float) -> None:
-        self.tracking_errors_mm.append(error_mm)
+    def round_closed(self, run, moved: bool, settled: bool) -> bool:
+        """Record the round's tracking error (the position error after it); a round without
+        improvement does not stall the task: the target moves."""
+        self.tracking_errors_mm.append(run.evaluated().position_error_mm)
+        return True
+
+    def result_fields(self, run) -> dict[str, Any]:
+        return {"tracking_errors_mm": list(self.tracking_errors_mm)}
 
 
 TargetSource = StaticTarget | MovingTarget

@@ -31,6 +31,7 @@ from collections.abc import Callable
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import SUPERVISOR
+from momas.control.system_agents import SYSTEM_AGENTS
 from momas.errors import must_be
 
 _INFORM = Performative.INFORM
@@ -38,8 +39,10 @@ _GO = None  # a wait's decision: go on (else the seconds to wait, math.inf: unti
 
 
 def opens_round(message: ACLMessage) -> bool:
-    """The supervisor's INFORM that opens a round (its number and the state the round starts from)."""
-    return message.performative is _INFORM and message.sender == SUPERVISOR
+    """The supervisor's INFORM that opens a round (its number and the state the round starts from):
+    to the contractors (an INFORM to system agents alone briefs a restarted one again)."""
+    return message.performative is _INFORM and message.sender == SUPERVISOR \
+        and not all(name in SYSTEM_AGENTS for name in message.receivers)
 
 
 class RunControl:

@@ -19,9 +19,9 @@ from spade.template import Template
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.contract_terms import KinematicsPool
-from momas.control.moves import BASE_AGENT, SUPERVISOR
+from momas.control.moves import SUPERVISOR
 from momas.control.supervisor import Supervisor
-from momas.control.system_agents import PERCEPTION
+from momas.control.system_agents import informants_of
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.deployment import Deployment
 from momas.runtime.spade.desks import ContractorDesk, SystemDesk
@@ -45,8 +45,8 @@ class ContractorHost(AclAgent):
         self.desk = desk or ContractorDesk(name, pool)
         self.supervisor_jid = deployment.jid(SUPERVISOR)
         self.peers = {self.supervisor_jid: SUPERVISOR}  # bare address -> agent name
-        if name == BASE_AGENT:
-            self.peers[deployment.jid(PERCEPTION)] = PERCEPTION
+        for informant in informants_of(name):  # the base: the perception agent
+            self.peers[deployment.jid(informant)] = informant
         self.supervisor_of: dict[str, str] = {}  # conversation id -> the supervisor's full address
         self._warned: set[str] = set()
 

@@ -7,7 +7,8 @@ its own). The round's state is the supervisor's `phase`. A contractor that misse
 lost (logged once): the supervisor invites it every round but no longer waits for it, until a
 message from it shows it is back. Senders are named from their authenticated XMPP address: an
 answer from outside the task's roster is ignored and logged. A restarted contractor gets the
-task's CFP again, a restarted perception agent the round's INFORM with its terms. Pace and pause
+task's CFP again; a system agent's message goes to the supervisor, whose part for that agent
+answers (the round's target; a restarted perception agent's terms again). Pace and pause
 (the supervisor's run control) are awaited between rounds, on the loop, as the direct runtime waits.
 """
 
@@ -23,14 +24,14 @@ from momas.control.moves import SUPERVISOR
 from momas.control.round_phase import RoundPhase
 from momas.runtime.run_control import opens_round
 from momas.control.supervisor import Supervisor
-from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
+from momas.control.system_agents import SYSTEM_AGENTS, TARGET_LOCALISATION
 from momas.errors import PlatformError
 from momas.runtime.spade.bridge import from_spade
 from momas.runtime.spade.lean_path import LeanMessaging
 
 log = logging.getLogger("momas.runtime.spade")
 
-_INFORM, _CFP = Performative.INFORM, Performative.CFP
+_CFP = Performative.CFP
 _ANSWERS = (Performative.PROPOSE, Performative.REFUSE)
 
 
@@ -61,8 +62,6 @@ class RunTask(LeanMessaging, OneShotBehaviour):
         self._deadline = 0.0
         self._timed: tuple[int, RoundPhase] = (0, RoundPhase.IDLE)  # the (round, phase) the deadline is for
         self._cfp: ACLMessage | None = None
-        self._inform: ACLMessage | None = None  # the current round's INFORM
-        self._briefed: ACLMessage | None = None  # the INFORM last sent again to perception with its terms
 
     async def run(self) -> None:
         try:
@@ -73,8 +72,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
     async def _run_task(self) -> None:
         supervisor, host = self.supervisor, self.agent
         loop = asyncio.get_running_loop()
-        names = {host.deployment.jid(name): name for name in (*supervisor.roster, TARGET_LOCALISATION, PERCEPTION)}
-        roster = frozenset(supervisor.roster)
+        names = {host.deployment.jid(name): name for name in (*supervisor.roster, *SYSTEM_AGENTS)}
+        roster, system_agents = frozenset(supervisor.roster), frozenset(SYSTEM_AGENTS)
         observer = self.observer
         await self._send(supervisor.start())
         while not supervisor.finished:
@@ -94,12 +93,8 @@ class RunTask(LeanMessaging, OneShotBehaviour):
             if observer is not None:
                 observer(acl)
             name = acl.sender
-            if name == TARGET_LOCALISATION:  # the round's target: the supervisor opens the call
+            if name in system_agents:  # e.g. the round's target: the supervisor opens the call
                 await self._send(supervisor.handle(acl))
-                continue
-            if name == PERCEPTION:
-                if acl.performative is Performative.NOT_UNDERSTOOD:
-                    await self._brief_perception_again()
                 continue
             if name not in roster:
                 log.warning("%s: ignored a %s from %s: not in the task's roster",
@@ -160,21 +155,6 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                                      {**cfp.content, "round": supervisor.rounds}, reply_with=supervisor.call_id,
                                      reply_by_s=cfp.reply_by_s)])
 
-    async def _brief_perception_again(self) -> None:
-        """A restarted perception agent missed the round-1 INFORM and its terms: send it the current
-        round's INFORM with them."""
-        inform, supervisor = self._inform, self.supervisor
-        if inform is None or supervisor.finished or PERCEPTION not in supervisor.system_terms \
-                or inform is self._briefed:
-            return
-        self._briefed = inform  # once a round (it may have missed several)
-        message = ACLMessage(_INFORM, SUPERVISOR, (PERCEPTION,), inform.conversation_id,
-                             {**inform.content, "task": supervisor.system_terms[PERCEPTION]},
-                             reply_with=inform.reply_with, reply_by_s=inform.reply_by_s)
-        if self.observer is not None:
-            self.observer(message)
-        await self.agent.send_acl(self, message, self.agent.deployment.jid)
-
     def _address(self, name: str) -> str:
         """A contractor's full address in another process once known, else NAME@DOMAIN."""
         return self._full_jids.get(name) or self.agent.deployment.jid(name)
@@ -194,9 +174,7 @@ class RunTask(LeanMessaging, OneShotBehaviour):
                 observer(message)
             if opens:  # a paused task is held here: its round open, its agents not asked yet
                 await control.at_round_async()
-            if message.performative is _INFORM:
-                self._inform = message  # kept to brief a restarted perception agent again
-            elif message.performative is _CFP and "task" in message.content and self._cfp is None:
+            if message.performative is _CFP and "task" in message.content and self._cfp is None:
                 self._cfp = message  # kept for a restarted contractor
             await host.send_acl(self, message, self._address)
         timed = (supervisor.rounds, supervisor.phase)
