@@ -33,20 +33,17 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from momas.acl.message import ACLMessage, Performative
 from momas.control.best_move import (base_drive, base_translation_mm, base_turn_rad, golden_minimiser, prismatic_minimiser,
                                      revolute_minimiser)
-from momas.control.collision import CollisionChecker, checker_for
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
-from momas.control.obstacles import SAFETY_MARGIN_MM, DetourField, footprint_hits
-from momas.control.system_agents import PERCEPTION
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
                                  base_target, joint_agent_name, joint_target_rad)
+from momas.control.proposal_part import ProposalPart, hooks
+from momas.control.proposal_parts import proposal_parts
 from momas.robot.incremental import ChainPass, IncrementalKinematics
 from momas.robot.model import JointSpec
-from momas.robot.state_key import BASE_LEN, base_of, joints_of, with_joint
+from momas.robot.state_key import BASE_LEN, joints_of, with_joint
 
 # A move improves only when it lowers f_obj by more than this (mm); below it, two values are a tie
 # broken by the order of docs/spec.md section 8, whatever the floating-point noise.
@@ -72,19 +69,68 @@ class ContractorAgent:
         self._target_mm: tuple[float, float, float] | None = None
         self._position = PositionObjective(kinematics)
         self._objective: Objective = self._position  # what the CFP states (control/objective.py)
-        self._collision: CollisionChecker | None = None  # the CFP's 3-D obstacles (control/collision.py)
         self._max_move: tuple[float, float, float] | None = None  # exact moves: the CFP's largest move, else None
         self._columns = False  # exact moves: PROPOSE carries the agent's Jacobian columns
+        self._use_parts(())
 
     def reset(self) -> None:
         """Forget the last task (a warm controller reuses the agent for the next one)."""
         self.ended = False
         self._inform = self._cfp = None
-        self._collision = None
+        self._use_parts(())
         self.use_steps(self._initial_steps)
 
+    def _use_parts(self, parts: tuple[ProposalPart, ...]) -> None:
+        """The task's parts (control/proposal_parts.py) and their hooks, each None or one callable."""
+        self._parts = parts
+        self._early: dict[str, ACLMessage] = {}  # the last message of each other sender before the parts
+        self._intercept = _one(hooks(parts, "handle"))
+        self._offsets = hooks(parts, "f_obj_offset_mm")
+        self._move_free = _all(hooks(parts, "move_free"))
+        self._pose_extra = _one(hooks(parts, "pose_extra_mm"))
+        self._pose_free = _all(hooks(parts, "pose_free"))
+        self._chose = _one(hooks(parts, "chose"))
+
+    @property
+    def inform_round(self) -> int:
+        """The round of the supervisor's last INFORM."""
+        return self._inform.content["round"]  # type: ignore[union-attr]
+
+    @property
+    def inform_state(self) -> tuple[float, ...]:
+        """The robot's state in the supervisor's last INFORM (state key)."""
+        return self._inform.content["state"]  # type: ignore[union-attr]
+
+    @property
+    def target_mm(self) -> tuple[float, float, float] | None:
+        """The target of the last CFP (world frame, mm)."""
+        return self._target_mm
+
+    def has_round(self, round_no: int) -> bool:
+        """The supervisor's INFORM and CFP of round `round_no` are in (a runtime over a network may
+        deliver another agent's message of that round before them)."""
+        inform, cfp = self._inform, self._cfp
+        return inform is not None and cfp is not None and inform.content["round"] == round_no \
+            and (cfp.content["standing"] or cfp.content["round"] == round_no)
+
     def handle(self, message: ACLMessage) -> list[ACLMessage]:
-        """React to one message from the supervisor; returns the messages to send."""
+        """React to one message (the supervisor's, or one a part reads); returns the messages to send."""
+        intercept = self._intercept
+        if intercept is not None:
+            return intercept(self, message, self._handle)
+        if message.sender != SUPERVISOR:
+            if self._cfp is None:  # a part of the task may read it, once the CFP has chosen them
+                self._early[message.sender] = message
+            return []
+        out = self._handle(message)
+        if self._early and self._intercept is not None:  # the CFP chose a part that reads them
+            early, self._early = self._early, {}
+            for other in early.values():
+                out += self._intercept(self, other, self._handle)
+        return out
+
+    def _handle(self, message: ACLMessage) -> list[ACLMessage]:
+        """React to one message from the supervisor."""
         performative = message.performative
         if performative is _INFORM:
             self._inform = message
@@ -93,27 +139,29 @@ class ContractorAgent:
                 self.use_steps(Footsteps(*steps[self.name], self.steps.prismatic_joints))
             cfp = self._cfp
             if cfp is not None and (cfp.content["standing"] or cfp.content["round"] == message.content["round"]):
-                return [self._answer()]
+                return [self.answer()]
         elif performative is _CFP:
             self._cfp = message
             content = message.content
             self._target_mm = tuple(content["target_mm"])
             self._objective = objective_from_cfp(content, self.kinematics, self._position)
-            terms = content.get("task")
-            if terms is not None:  # the round-1 CFP (again, to a restarted agent): the task's scene, once
-                self._collision = checker_for(self.kinematics.model, terms.get("scene"))
             exact = content.get("moves") == "exact"
             self._max_move = tuple(content["max_move"]) if exact else None
             self._columns = exact and bool(content.get("columns"))
-            self._handle_cfp_extra(content)
+            if "task" in content:  # the round-1 CFP (again, to a restarted agent): the task's parts, once
+                early = self._early
+                self._use_parts(proposal_parts(self, content))
+                self._early = early
             inform = self._inform
             if inform is not None and inform.content["round"] == message.content["round"]:
-                return [self._answer()]
+                return [self.answer()]
         elif performative is _CANCEL:
             self.ended = True
         return []
 
-    def _answer(self) -> ACLMessage:
+    def answer(self) -> ACLMessage:
+        """The answer to the open round: PROPOSE the best improving move, else REFUSE (see the module
+        docstring)."""
         inform = self._inform.content  # type: ignore[union-attr]
         round_no = inform["round"]
         call = self._inform.reply_with  # type: ignore[union-attr]
@@ -123,12 +171,14 @@ class ContractorAgent:
                               {"round": round_no, "reason": "failed"}, in_reply_to=call)
         key = tuple(inform["state"])
         chain = self._objective.evaluate(key, self._target_mm)  # type: ignore[arg-type]
-        if "detour_mm" not in inform:
+        if not self._offsets:
             best = self.best_move(chain, key, inform["f_obj_mm"])
-            detour = None
-        else:  # with obstacles: f_obj = distance + the base's detour
-            detour = inform["detour_mm"]
-            best = self.best_move(chain, key, inform["f_obj_mm"] - detour)
+            offset = None
+        else:  # f_obj = the distance + what the parts add (the base's detour)
+            offset = 0.0
+            for offset_of in self._offsets:
+                offset += offset_of(inform)
+            best = self.best_move(chain, key, inform["f_obj_mm"] - offset)
         if best is None:
             if self._columns:  # no improving move of its own, yet its share of a composed move may be one
                 return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation,
@@ -137,10 +187,12 @@ class ContractorAgent:
             return ACLMessage(Performative.REFUSE, self.name, (SUPERVISOR,), conversation,
                               {"round": round_no, "reason": "no-improvement"}, in_reply_to=call)
         move, f_obj = best[0], best[1]
-        if detour is None:
+        if offset is None:
             content = {"round": round_no, "move": move, "f_obj_mm": f_obj}
         else:
-            content = {"round": round_no, "move": move, "f_obj_mm": f_obj + detour, **self.proposal_extra()}
+            content = {"round": round_no, "move": move, "f_obj_mm": f_obj + offset}
+            for part in self._parts:
+                content.update(part.proposal_terms())
         if self._max_move is not None:
             content["step"] = best[2]
             if len(best) > 3:  # a move of several parts (the base's turn then drive): [[move, size], ...]
@@ -149,16 +201,9 @@ class ContractorAgent:
                 content["columns"] = self.columns(key)
         return ACLMessage(Performative.PROPOSE, self.name, (SUPERVISOR,), conversation, content, in_reply_to=call)
 
-    def proposal_extra(self) -> dict:
-        """Agent-specific PROPOSE content with obstacles (the base agent: its detour after the move)."""
-        return {}
-
     def use_steps(self, steps: Footsteps) -> None:
         """Move by `steps` from now on (an adaptive step policy's INFORM)."""
         self.steps = steps
-
-    def _handle_cfp_extra(self, content: dict) -> None:
-        """Read agent-specific CFP content (the base agent: the footprint for obstacles)."""
 
     def best_move(self, chain: ChainPass, key: tuple[float, ...], f_obj_mm: float) -> tuple | None:
         """The agent's best improving move and its f_obj (mm) (exact moves: and the move's size; for a
@@ -172,12 +217,13 @@ class ContractorAgent:
 
     def _free_size(self, key: tuple[float, ...], size: float, moved, f, bar: float) -> tuple[float, float] | None:
         """The exact move of signed `size` (`moved(size)`: the state after it; `f(size)`: f_obj there),
-        halved until the collision check lets it through; (size, f) if it improves on `bar`, else None."""
+        halved until the parts' `move_free` lets it through; (size, f) if it improves on `bar`, else None."""
+        move_free = self._move_free
         for _ in range(FREE_HALVINGS + 1):
             value = f(size)
             if value >= bar:
                 return None
-            if self._collision is None or self._collision.move_free(key, moved(size)):
+            if move_free is None or move_free(key, moved(size)):
                 return size, value
             size *= 0.5
         return None
@@ -206,12 +252,12 @@ class JointAgent(ContractorAgent):
         angle = key[BASE_LEN + self.joint]
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
-        collision = self._collision
+        move_free = self._move_free
         for move in JOINT_MOVES:
             new_angle = joint_target_rad(angle, move, self.step)
             if self.lower <= new_angle <= self.upper:
                 f = chain.joint_distance_mm(self.joint, new_angle)
-                if f < bar and (collision is None or collision.move_free(key, with_joint(key, self.joint, new_angle))):
+                if f < bar and (move_free is None or move_free(key, with_joint(key, self.joint, new_angle))):
                     best, bar = (move, f), f - IMPROVEMENT_MM
         return best
 
@@ -230,7 +276,7 @@ class JointAgent(ContractorAgent):
             value = prismatic_minimiser(b, low, high)
         else:
             value = revolute_minimiser(b, c, angle, low, high)
-        if self._collision is None:  # the common case, without the closures
+        if self._move_free is None:  # the common case, without the closures
             size, f = value - angle, chain.joint_distance_mm(joint, value)
             if f >= f_obj_mm - IMPROVEMENT_MM:
                 return None
@@ -251,115 +297,43 @@ class JointAgent(ContractorAgent):
 class BaseAgent(ContractorAgent):
     """The base agent: Forward / Backward along the heading, TurnRight / TurnLeft in place.
 
-    With obstacles (the CFP's "footprint_mm"), it waits each round for the perception agent's
-    INFORM, keeps every sensed point as its local obstacle estimate, and rejects a virtual move
-    whose footprint (grown by a safety margin), at the end or half-way, would contain one. It also
-    plans on that estimate (obstacles.DetourField): f_obj becomes the distance plus the detour the
-    base would have to make around what it has seen; the INFORM carries the current detour
-    ("detour_mm") and its PROPOSE the detour after its move, so that a way around an obstacle
-    counts as progress.
-    """
+    Its parts may weigh and forbid candidate poses (control/proposal_part.py `pose_extra_mm`,
+    `pose_free`, `chose`: with floor obstacles, the detour around what it has sensed and its
+    footprint; control/floor_sensing.py)."""
 
     def __init__(self, kinematics: IncrementalKinematics, steps: Footsteps):
         super().__init__(BASE_AGENT, kinematics, steps)
-        self._reset_obstacles()
-
-    def reset(self) -> None:
-        super().reset()
-        self._reset_obstacles()
-
-    def _reset_obstacles(self) -> None:
-        self._footprint_mm: tuple[float, float] | None = None
-        self._points: dict[tuple[int, int], tuple[float, float]] = {}
-        self._obstacles_mm = np.zeros((0, 2))
-        self._percept_round = 0
-        self._percept: ACLMessage | None = None  # a reading that came before its round's INFORM/CFP
-        self._withheld_round = 0  # the round whose answer waits for the reading
-        self._detour: DetourField | None = None
-        self._proposed_detour_mm = 0.0
-
-    def handle(self, message):
-        if self._footprint_mm is None and self._percept is None and message.sender != PERCEPTION:
-            return ContractorAgent.handle(self, message)
-        if message.sender == PERCEPTION:
-            self._percept, out = message, []
-        else:
-            waits = self._footprint_mm is not None  # known from the round-1 CFP on
-            out = super().handle(message)
-            if out and waits and self._percept_round != self._inform.content["round"]:  # type: ignore[union-attr]
-                self._withheld_round, out = self._inform.content["round"], []  # wait for the sensor reading
-        percept = self._percept
-        if percept is not None and self._has_round(percept.content["round"]):
-            self._percept = None
-            self._sense(percept)
-            if self._withheld_round == self._percept_round:
-                out = [self._answer()]
-        return out
-
-    def _has_round(self, round_no: int) -> bool:
-        """The supervisor's INFORM and CFP of round `round_no` are in: a reading of that round can be
-        used (a runtime over a network may deliver the perception agent's INFORM before them)."""
-        inform, cfp = self._inform, self._cfp
-        return inform is not None and cfp is not None and inform.content["round"] == round_no \
-            and (cfp.content["standing"] or cfp.content["round"] == round_no)
-
-    def _sense(self, percept: ACLMessage) -> None:
-        """Add the sensed points to the local obstacle estimate (10 mm grid: no duplicates)."""
-        before = len(self._points)
-        for x, y in percept.content["obstacle_points_mm"]:
-            self._points.setdefault((round(x / 10.0), round(y / 10.0)), (x, y))
-        self._percept_round = percept.content["round"]
-        if len(self._points) != before or self._detour is None:
-            self._obstacles_mm = np.array(list(self._points.values())).reshape(-1, 2)
-            x_mm, y_mm, _ = base_of(self._inform.content["state"])  # type: ignore[union-attr]
-            self._detour = DetourField(self._obstacles_mm, self._target_mm[:2], (x_mm, y_mm),  # type: ignore[index]
-                                       self._footprint_mm[1] / 2 + SAFETY_MARGIN_MM)  # type: ignore[index]
-
-    def _handle_cfp_extra(self, content) -> None:
-        footprint = content.get("footprint_mm")
-        self._footprint_mm = None if footprint is None else tuple(footprint)
-
-    def proposal_extra(self) -> dict:
-        return {"detour_mm": self._proposed_detour_mm}
 
     def best_move(self, chain, key, f_obj_mm):
         if self._max_move is not None:
             return self._exact_move(chain, key, f_obj_mm)
         best = None
         bar = f_obj_mm - IMPROVEMENT_MM
-        detour = self._detour
+        pose_extra, pose_free, move_free = self._pose_extra, self._pose_free, self._move_free
         x, y, theta = key[:BASE_LEN]
-        current = detour.detour_ahead_mm(x, y, theta) if detour is not None else 0.0
+        current = pose_extra((x, y, theta)) if pose_extra is not None else 0.0
         for move in BASE_MOVES:
             pose = base_target(x, y, theta, move, self.steps)
             f = chain.base_distance_mm(*pose)
-            if detour is not None:
-                extra = detour.detour_ahead_mm(*pose)
-                f += extra - current  # relative to the current detour, which the caller adds back
-            if f < bar and (self._footprint_mm is None or self._free(key, pose)) \
-                    and (self._collision is None or self._collision.move_free(key, (*pose, *joints_of(key)))):
+            if pose_extra is not None:
+                f += pose_extra(pose) - current  # relative to the current extra, which the caller adds back
+            if f < bar and (pose_free is None or pose_free(key, pose)) \
+                    and (move_free is None or move_free(key, (*pose, *joints_of(key)))):
                 best, bar = (move, f), f - IMPROVEMENT_MM
-                if detour is not None:
-                    self._proposed_detour_mm = extra
+                if self._chose is not None:
+                    self._chose(pose)
         return best
-
-    def _free(self, key, pose) -> bool:
-        """No sensed point in the footprint at `pose` nor half-way there."""
-        x, y, theta = key[:BASE_LEN]
-        half = ((x + pose[0]) / 2, (y + pose[1]) / 2, (theta + pose[2]) / 2)  # per proposal: no generator
-        return not any(footprint_hits(self._obstacles_mm, *p, self._footprint_mm) for p in (pose, half))
 
     def _exact_move(self, chain, key, f_obj_mm):
         """The better of the best translation along the heading and the best turn in place, each
-        within the largest move; with obstacles, f_obj counts the detour (see best_move). On an open
-        floor (no obstacles, the position objective), `_open_floor_move`."""
-        if chain.__class__ is ChainPass and self._detour is None and self._collision is None \
-                and self._footprint_mm is None:
+        within the largest move; the parts may weigh and forbid poses (see best_move). On an open
+        floor (no part does, the position objective), `_open_floor_move`."""
+        pose_extra, pose_free = self._pose_extra, self._pose_free
+        if chain.__class__ is ChainPass and pose_extra is None and pose_free is None and self._move_free is None:
             return self._open_floor_move(chain, key, f_obj_mm)
         x, y, theta = key[:BASE_LEN]
         _, max_mm, max_rad = self._max_move  # type: ignore[misc]
-        detour = self._detour
-        current = detour.detour_ahead_mm(x, y, theta) if detour is not None else 0.0
+        current = pose_extra((x, y, theta)) if pose_extra is not None else 0.0
         cos_t, sin_t = math.cos(theta), math.sin(theta)
 
         def translated(s):
@@ -382,16 +356,16 @@ class BaseAgent(ContractorAgent):
             def f(d, pose_of=pose_of):
                 pose = pose_of(d)
                 value = chain.base_distance_mm(*pose)
-                return value if detour is None else value + detour.detour_ahead_mm(*pose) - current
+                return value if pose_extra is None else value + pose_extra(pose) - current
 
             def moved(d, pose_of=pose_of):
                 return (*pose_of(d), *joints_of(key))
 
             found = None if size == 0.0 else self._free_size(key, size, moved, f, bar)
-            if found is not None and (self._footprint_mm is None or self._free(key, pose_of(found[0]))):
+            if found is not None and (pose_free is None or pose_free(key, pose_of(found[0]))):
                 best, bar = (moves[0] if found[0] > 0 else moves[1], found[1], abs(found[0])), found[1] - IMPROVEMENT_MM
-                if detour is not None:
-                    self._proposed_detour_mm = detour.detour_ahead_mm(*pose_of(found[0]))
+                if self._chose is not None:
+                    self._chose(pose_of(found[0]))
         return best
 
     def _open_floor_move(self, chain, key, f_obj_mm):
@@ -430,3 +404,17 @@ class BaseAgent(ContractorAgent):
     def columns(self, key):
         columns = self.kinematics.columns(key)
         return columns[-2], columns[-1]
+
+
+def _one(methods: tuple):
+    """The one part's hook, None for none (two parts cannot both fill it)."""
+    if len(methods) > 1:
+        raise ValueError(f"two parts fill the same hook: {methods}")
+    return methods[0] if methods else None
+
+
+def _all(checks: tuple):
+    """One check that every part's check passes, None for none."""
+    if len(checks) <= 1:
+        return checks[0] if checks else None
+    return lambda *args: all(check(*args) for check in checks)
