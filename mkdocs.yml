@@ -90,6 +90,7 @@ nav:
       - Link geometry and 3-D obstacles: features/geometry.md
   - Design:
       - Architecture: architecture.md
+      - How to add a feature: extending.md
       - The system specification: spec.md
   - API reference:
       - momas.api: reference/api.md

@@ -5,7 +5,8 @@ import pytest
 from momas.acl.message import ACLMessage, Performative
 from momas.api import TaskRequest, run_task
 from momas.control.moves import Footsteps
-from momas.control.step_policy import GROW_FACTOR, SHRINK_FACTOR, step_policy
+from momas.control.step_policies import step_policy
+from momas.control.step_policy import GROW_FACTOR, SHRINK_FACTOR
 from momas.experiments.tracking import tracking_request, tracking_stats
 from factories import proposal, refusal
 

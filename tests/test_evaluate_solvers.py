@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import momas, momas_in_process
 
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.experiments import solver_comparison as study
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.solvers import EXTERNAL_SOLVERS, Problem, load_adapter

@@ -13,7 +13,7 @@ from momas.control.objective import PoseObjective, PositionObjective, objective_
 from momas.control.obstacle_awareness import ObstacleAwareness
 from momas.control.robot_backend import JumpingRobot, RobotBackend
 from momas.control.round_phase import RoundPhase
-from momas.control.step_policy import step_policy
+from momas.control.step_policies import step_policy
 from momas.control.system_agents import PERCEPTION, TARGET_LOCALISATION
 from momas.control.target_source import MovingTarget, StaticTarget
 from momas.control.trajectory import Trajectory

@@ -63,10 +63,13 @@ def test_each_property_example_validates_against_the_schema(schema):
 
 def test_the_cli_options_keep_their_names_and_take_their_help_from_the_schema(schema):
     assert {name: p["x-cli-option"] for name, p in schema["properties"].items() if "x-cli-option" in p} == CLI_OPTIONS
-    words = " ".join(momas_in_process("run", "--help").stdout.split())
+    def words(text: str) -> str:  # argparse wraps lines at spaces and after hyphens ("success-" "rule")
+        return re.sub(r"-\s+", "-", " ".join(text.split()))
+
+    usage = words(momas_in_process("run", "--help").stdout)
     for name, option in CLI_OPTIONS.items():
-        assert option in words
-        assert " ".join(schema["properties"][name]["description"].split()) in words, name
+        assert option in usage
+        assert words(schema["properties"][name]["description"]) in usage, name
 
 
 def test_momas_schema_json_is_what_the_web_api_serves(client):

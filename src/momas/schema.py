@@ -33,7 +33,7 @@ from pydantic import AfterValidator, AliasChoices, ConfigDict, Field, Strict, Ty
 from pydantic.dataclasses import dataclass
 
 from momas.control.obstacle_kinds import items_json_schema, kinds_text
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import ADAPTING_POLICIES, STEP_POLICIES, policies_help
 from momas.control.trajectory import TRAJECTORY_KINDS
 from momas.errors import InvalidInput, shown
 from momas.limits import (MAX_ANGLE_DEG, MAX_ESCAPES, MAX_JOINTS, MAX_LENGTH_MM, MAX_OBSTACLES, MAX_ROUNDS,
@@ -151,14 +151,11 @@ class TaskRequest:
                        "robot file (.yaml: DH/MDH rows or a urdf reference; .urdf: a fixed-base arm); "
                        f"at most {MAX_JOINTS} joints; `momas robots` lists them", "planar3", cli="--robot", metavar="NAME|PATH")
     step_policy: Literal[STEP_POLICIES] | None = _field(
-        None, "how the agents size their moves: fixed footsteps (the thesis), halving when no agent improves, fuzzy "
-              "per agent, adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals), exact (each "
-              "agent proposes the exact best move along its own coordinate), or composed (exact proposals, and "
-              "rounds that may accept a damped least-squares move of several agents); not given: "
+        None, f"how the agents size their moves: {policies_help()}; not given: "
               f"{DEFAULT_STEP_POLICY} in normal mode, fixed with compat thesis", "halving",
         cli="--step-policy")
     min_steps: PositiveTriple | None = _field(
-        None, "smallest footsteps of halving/fuzzy/adaptive, each at most its step: joint (deg), translation "
+        None, f"smallest footsteps of {'/'.join(ADAPTING_POLICIES)}, each at most its step: joint (deg), translation "
               f"(mm), rotation (deg); default {','.join(f'{v:g}' for v in DEFAULT_MIN_STEPS)}",
         [0.001, 0.01, 0.001], unit="deg, mm, deg", cli="--min-steps", metavar="J,T,R")
     escapes: Annotated[Integer, Field(ge=0, le=MAX_ESCAPES)] = _field(

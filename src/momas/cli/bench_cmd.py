@@ -10,7 +10,7 @@ from momas.cli.renamed import add_renamed_option
 from momas.cli.robot_options import add_robot_option
 from momas.cli.log_level import runtime_reports
 from momas.cli.runtime_args import add_xmpp_options
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.errors import InvalidInput, must_be
 
 

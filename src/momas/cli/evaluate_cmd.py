@@ -7,7 +7,7 @@ import json
 import sys
 
 from momas.cli.args import floats, integer
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.errors import InvalidInput, must_be
 
 

@@ -18,7 +18,8 @@ from momas.cli.runtime_args import add_runtime_options, runtime_options
 from momas.cli.task_options import add_field_option, add_task_options, request_from_args, value_options
 from momas.control.trace_log import TraceLog
 from momas.io_atomic import check_output_path
-from momas.outputs import ResultJsonSink, SniffSink, TraceSink, motion_sinks
+from momas.output_formats import PATH_OUTPUTS
+from momas.outputs import ResultJsonSink, motion_sinks
 from momas.present.summary import result_summary
 from momas.result import result_json
 
@@ -36,26 +37,26 @@ def register(commands) -> None:
     where.add_argument("--scenario-file", metavar="PATH.yaml",
                        help="a scenario file (target, pose, steps, policy, faults, trajectory...); options given override it")
     add_task_options(run)
-    run.add_argument("--trace", metavar="PATH", help="write the trace (TSV) here")
+    for output in PATH_OUTPUTS:
+        run.add_argument(output.option, metavar=output.metavar, help=output.help)
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     add_robot_backend_option(run)
     add_runtime_options(run)
     run.add_argument("--accept-degraded", action="store_true",
                      help=f"exit 0 (not {EXIT_DEGRADED}) when agents were lost during the run (\"degraded\": true)")
-    run.add_argument("--sniff", metavar="PATH", help="record every ACL message here (JSON lines; see momas sniff)")
     add_motion_output_options(run)
     run.set_defaults(handler=cmd_run)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     request = request_from_args(args)
-    if args.trace is not None:
-        check_output_path("trace", args.trace)  # before the robot is loaded; the sink opens it
+    paths = [(output, getattr(args, output.field)) for output in PATH_OUTPUTS if getattr(args, output.field) is not None]
+    for output, path in paths:
+        check_output_path(output.field, path)  # before the robot is loaded; the sink opens it
     runtime_reports(args.log_level)
     task = resolve(request)
     outputs = [*motion_sinks(args.timed_trajectory, args.sample_hz, args.rosbag, args.robot_backend),
-               *([TraceSink(args.trace)] if args.trace is not None else []),
-               *([SniffSink(args.sniff)] if args.sniff is not None else []),
+               *(output.sink(path) for output, path in paths),
                *([ResultJsonSink(sys.stdout)] if args.json else [])]
     # Only the first and last rows are kept (memory flat in a long run); the trace file gets every
     # row as it comes. A task with obstacles keeps every row: its result counts the collisions; so
@@ -68,7 +69,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print("\n".join(filter(None, (result_summary(result, result_json(result)),
                                       motion_outputs_text(result.outputs)))))
     if result.status == "interrupted":
-        written = [what for what, path in (("the trace", args.trace), ("the sniff", args.sniff)) if path is not None]
+        written = [output.noun for output, _ in paths]
         print(f"momas run: interrupted by {signal.Signals(stop.signum).name} after {result.rounds} rounds"
               f"{'; wrote ' + ' and '.join(written) + ' of the rounds done' if written else ''}", file=sys.stderr)
         return exit_code(stop.signum)

@@ -4,7 +4,7 @@ The supervisor (control/supervisor.py) is a Contract-Net core that names no feat
 implements the hooks of control/round_extension.py. Every task has one of each of these three:
   target      control/target_source.py       StaticTarget | MovingTarget
   objective   control/objective.py           PositionObjective | PoseObjective (shared with the agents)
-  policy      control/step_policy.py         fixed | halving | fuzzy | adaptive | exact | composed
+  policy      control/step_policies.py       fixed | halving | fuzzy | adaptive | exact | composed (control/step_policy.py)
 and the features, each when the task asks for it, in this order (the order their hooks are called):
   control/obstacle_awareness.py  ObstacleAwareness   floor obstacles (the perception agent, the detour)
   control/solid_obstacles.py     SolidObstacles      3-D obstacles (the scene in the contract terms)
@@ -28,7 +28,8 @@ from momas.control.obstacle_awareness import obstacle_awareness
 from momas.control.robot_backend import RobotBackend
 from momas.control.round_extension import RoundExtension
 from momas.control.solid_obstacles import solid_obstacles
-from momas.control.step_policy import StepPolicy, step_policy
+from momas.control.step_policies import step_policy
+from momas.control.step_policy import StepPolicy
 from momas.control.target_source import TargetSource, target_source
 from momas.control.task import Task
 from momas.robot.incremental import IncrementalKinematics

@@ -36,19 +36,17 @@ from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
 from momas.control.round_extension import RoundExtension
 
-STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
 # Measured (composed, 300 random RobuTER targets, base free): 1.5 rad, 5000 mm, 1.5 rad take a median 7
 # rounds, 2,950 in all, where 1 rad, 2000 mm, 1 rad took 8 and 4,726. A bracket of twice 1.5 rad is
 # shorter than a half turn: f_obj along it stays unimodal for the golden-section search (best_move.py).
 MAX_MOVE = Footsteps(1.5, 5000.0, 1.5)
-EXACT_POLICIES = ("exact", "composed")  # the policies whose agents size their own moves
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 _INFERENCE_LOCK = threading.Lock()
 
 
-def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+def scaled_steps(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
     """`steps` times `factor`, each step clamped to [low, high]."""
     return Footsteps(min(max(steps.joint_rad * factor, low.joint_rad), high.joint_rad),
                      min(max(steps.base_translation_mm * factor, low.base_translation_mm), high.base_translation_mm),
@@ -56,7 +54,7 @@ def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) ->
                      steps.prismatic_joints)
 
 
-def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
+def at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
     return (steps.joint_rad <= minimum.joint_rad and steps.base_translation_mm <= minimum.base_translation_mm
             and steps.base_rotation_rad <= minimum.base_rotation_rad)
 
@@ -73,6 +71,8 @@ class StepPolicy(RoundExtension):
     """
 
     name = "fixed"
+    help = "fixed footsteps (the thesis)"  # the schema's words for it (control/step_policies.py)
+    exact = False  # the agents size their own moves (no footsteps)
 
     def __init__(self, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]):
         self.initial = initial
@@ -118,14 +118,15 @@ class HalvingPolicy(AdaptingPolicy):
     """Halve every step when no agent can improve, down to the minimum steps."""
 
     name = "halving"
+    help = "halving when no agent improves"
 
     def after_round(self, answers, f_obj_mm, improved):
         if improved:
             return False
         current = self._steps[self.roster[0]]
-        if _at_minimum(current, self.minimum):
+        if at_minimum(current, self.minimum):
             return False
-        halved = _scaled(current, 0.5, self.minimum, self.initial)
+        halved = scaled_steps(current, 0.5, self.minimum, self.initial)
         self._steps = {name: halved for name in self.roster}
         self._content = None
         return True
@@ -143,6 +144,7 @@ class FuzzyPolicy(AdaptingPolicy):
     """
 
     name = "fuzzy"
+    help = "fuzzy per agent"
 
     def reset(self) -> None:
         super().reset()
@@ -165,7 +167,7 @@ class FuzzyPolicy(AdaptingPolicy):
         return factor
 
     def after_round(self, answers, f_obj_mm, improved):
-        if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
+        if not improved and all(at_minimum(s, self.minimum) for s in self._steps.values()):
             return False
         new = {}
         for name, steps in self._steps.items():
@@ -173,7 +175,7 @@ class FuzzyPolicy(AdaptingPolicy):
             success = 1.0 if answer is not None and answer.performative is Performative.PROPOSE else 0.0
             progress = self._progress[name] = 0.5 * self._progress[name] + 0.5 * success
             factor = self.scale(f_obj_mm, progress) if improved else 0.5
-            new[name] = _scaled(steps, factor, self.minimum, self.initial)
+            new[name] = scaled_steps(steps, factor, self.minimum, self.initial)
         self._steps = new
         self._content = None
         return not improved
@@ -201,6 +203,7 @@ class AdaptivePolicy(AdaptingPolicy):
     """
 
     name = "adaptive"
+    help = "adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals)"
 
     def reset(self) -> None:
         super().reset()
@@ -209,9 +212,9 @@ class AdaptivePolicy(AdaptingPolicy):
     def after_round(self, answers, f_obj_mm, improved):
         steps, low, high = self._steps, self.minimum, self.initial
         if not improved:
-            if all(_at_minimum(s, low) for s in steps.values()):
+            if all(at_minimum(s, low) for s in steps.values()):
                 return False
-            self._steps = {name: _scaled(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
+            self._steps = {name: scaled_steps(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
             self._content = None
             return True
         new = dict(steps)
@@ -222,11 +225,11 @@ class AdaptivePolicy(AdaptingPolicy):
                 last = self._last_move.get((name, field))
                 if last is not None:
                     factor = GROW_FACTOR if last == move else SHRINK_FACTOR
-                    new[name] = (_scaled(steps[name], factor, low, high) if field is None
+                    new[name] = (scaled_steps(steps[name], factor, low, high) if field is None
                                  else _scaled_field(steps[name], field, factor, low, high))
                 self._last_move[(name, field)] = move
             elif answer.performative is Performative.REFUSE and answer.content.get("reason") == "no-improvement":
-                new[name] = _scaled(steps[name], SHRINK_FACTOR, low, high)
+                new[name] = scaled_steps(steps[name], SHRINK_FACTOR, low, high)
         self._steps = new
         self._content = None
         return False
@@ -236,6 +239,8 @@ class ExactPolicy(StepPolicy):
     """No footsteps: every proposal carries its own size (the exact minimiser along the agent's coordinate)."""
 
     name = "exact"
+    help = "exact (each agent proposes the exact best move along its own coordinate)"
+    exact = True
     columns = False
 
     def move_steps(self, proposal):
@@ -253,6 +258,7 @@ class ComposedPolicy(ExactPolicy):
     """The exact proposals with the agents' Jacobian columns, for the composed rounds (control/composition.py)."""
 
     name = "composed"
+    help = "composed (exact proposals, and rounds that may accept a damped least-squares move of several agents)"
     columns = True
 
 
@@ -295,10 +301,3 @@ def _fuzzy_system():
         "IF (progress IS good) AND (NOT (error IS small)) THEN (scale IS grow)",
     ])
     return system
-
-
-def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
-    """The policy called `name` (one of STEP_POLICIES)."""
-    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy,
-             "exact": ExactPolicy, "composed": ComposedPolicy}
-    return kinds[name](initial, minimum, roster)

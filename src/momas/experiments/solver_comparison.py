@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.errors import InvalidInput, must_be
 from momas.experiments.random_targets import random_reachable_targets
 from momas.experiments.solvers import EXTERNAL_SOLVERS, Problem, load_adapter

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_CASES, FAULT_KEYS, fault_keys_help
 from momas.experiments.vary import check_vary, vary_argv
 from momas.schema import COMPAT_MODES, properties

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 
-from momas.control.step_policy import EXACT_POLICIES, MAX_MOVE
+from momas.control.step_policies import EXACT_POLICIES
+from momas.control.step_policy import MAX_MOVE
 from momas.control.task import TaskResult
 from momas.result import result_json
 from momas.robot.catalog import DEFAULT_ROBOT

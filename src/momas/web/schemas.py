@@ -10,7 +10,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import AliasChoices, BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 from pydantic.dataclasses import dataclass
 
-from momas.control.step_policy import STEP_POLICIES
+from momas.control.step_policies import STEP_POLICIES
 from momas.experiments.fault_cases import FAULT_KEYS
 from momas.experiments.sweep_options import CHOICES
 from momas.experiments.vary import MAX_VARY_CHARS, VARIABLE_FIELDS

@@ -1,4 +1,4 @@
-"""momas itself, one adapter per step policy of the registry (momas.control.step_policy.STEP_POLICIES).
+"""momas itself, one adapter per step policy of the registry (momas.control.step_policies.STEP_POLICIES).
 
 A task per target in normal mode: the problem's start and target, tolerance = the goal, the broken
 joints as `broken_joints` (told: the robot reports them; not told: `silent_fault`, the supervisor must
