@@ -8,7 +8,8 @@ from importlib import resources
 from momas.acl.message import Performative
 from momas.api import resolve
 from momas.control.obstacles import ObstacleMap
-from momas.control.system_agents import PERCEPTION, PerceptionAgent, TARGET_LOCALISATION, system_agent_from_terms, system_terms
+from momas.control.system_agents import (PERCEPTION, SYSTEM_AGENTS, PerceptionAgent, TARGET_LOCALISATION, informants_of,
+                                         system_agent_from_terms, system_terms)
 from momas.scenario_files import load_scenario_file
 from factories import from_supervisor, make_task
 
@@ -21,6 +22,16 @@ def through_json(terms):
 
 def test_a_thesis_task_needs_no_system_agent():
     assert system_terms(make_task(scenario=1, compat="thesis")) == {}
+
+
+def test_every_system_agent_is_built_from_the_terms_of_a_task_that_needs_it():
+    task = resolve(load_scenario_file(BLOCKED_PATH))
+    moving = make_task(scenario=2, trajectory="circle")
+    terms = {**system_terms(task), **system_terms(moving)}
+    assert set(terms) == set(SYSTEM_AGENTS) == {TARGET_LOCALISATION, PERCEPTION}
+    for name in SYSTEM_AGENTS:
+        assert system_agent_from_terms(name, through_json(terms[name])).name == name
+    assert informants_of("base") == (PERCEPTION,) and informants_of("joint1") == ()
 
 
 def test_the_trajectory_terms_rebuild_the_same_targets():
