@@ -95,7 +95,7 @@ def test_the_layout_fits_a_phone_and_a_laptop(browser, server):  # noqa: F811
     assert box(phone, "#start")[1] > box(phone, ".topbar")[3]  # the header covers nothing
     # Start answers where the phone shows it; with more tasks the list stays compact: one line per
     # task but the open one, the list in at most half the screen, the open task's toolbar right after.
-    expect(phone.locator("#form-note")).to_contain_text("started #1")
+    expect(phone.locator("#form-note")).to_contain_text(re.compile(r"started #\d+ scenario 1"))  # the server's own count
     for _ in range(6):
         start_and_select(phone)
     expect(phone.locator("#form-note")).to_contain_text("started #7")
