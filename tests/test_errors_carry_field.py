@@ -55,7 +55,7 @@ def raised(make) -> InvalidInput:
     (lambda: TaskRequest(target_mm=(1, 2)), "target_mm",
      "target_mm: must be 3 finite numbers >= -100000 and <= 100000 (mm), got 2"),
     (lambda: TaskRequest(scenario=1, step_policy="wild"), "step_policy",
-     "step_policy: must be one of fixed, halving, fuzzy, adaptive, exact, composed, got 'wild'"),
+     "step_policy: must be one of fixed, halving, fuzzy, adaptive, success-rule, exact, composed, got 'wild'"),
     (lambda: resolve(TaskRequest(scenario=1, fault_round=3)), "fault_round",
      "fault_round: name the broken parts with broken_joints and/or broken_base"),
     (lambda: resolve(TaskRequest(target_mm=(600, 0, 900),

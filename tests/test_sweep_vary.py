@@ -100,8 +100,8 @@ def test_a_bad_value_is_refused_as_momas_run_refuses_it(vary, run_option, tmp_pa
     ("max_rounds=abc", "--vary max_rounds: expected an integer, got 'abc'"),
     ("broken_joints=7", "--vary broken_joints: joint numbers must be integers in 1..6, got 7"),
     ("broken_base=yes", "--vary broken_base: expected true or false, got 'yes'"),
-    ("step_policy=fixed,sideways", "--vary step_policy: must be one of fixed, halving, fuzzy, adaptive, exact, "
-                                   "composed, got 'sideways'"),  # the schema's line (momas run: argparse's)
+    ("step_policy=fixed,sideways", "--vary step_policy: must be one of fixed, halving, fuzzy, adaptive, success-rule, "
+                                   "exact, composed, got 'sideways'"),  # the schema's line (momas run: argparse's)
 ])
 def test_a_bad_field_or_value_is_refused_naming_it(vary, names, tmp_path):
     proc = momas_in_process("sweep", "--out", str(tmp_path / "x"), "--vary", vary)
