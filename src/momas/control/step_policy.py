@@ -34,20 +34,19 @@ from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
 from momas.control.moves import Footsteps
+from momas.control.round_extension import RoundExtension
 
-STEP_POLICIES = ("fixed", "halving", "fuzzy", "adaptive", "exact", "composed")
 # The exact moves' largest move per round: joint (rad), translation (mm; prismatic joints too), rotation (rad).
 # Measured (composed, 300 random RobuTER targets, base free): 1.5 rad, 5000 mm, 1.5 rad take a median 7
 # rounds, 2,950 in all, where 1 rad, 2000 mm, 1 rad took 8 and 4,726. A bracket of twice 1.5 rad is
 # shorter than a half turn: f_obj along it stays unimodal for the golden-section search (best_move.py).
 MAX_MOVE = Footsteps(1.5, 5000.0, 1.5)
-EXACT_POLICIES = ("exact", "composed")  # the policies whose agents size their own moves
 FUZZY_SUBDIVISIONS = 100  # samples of the output universe for the centroid
 _SCALE_CACHE: dict[tuple[float, float], float] = {}
 _INFERENCE_LOCK = threading.Lock()
 
 
-def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
+def scaled_steps(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) -> Footsteps:
     """`steps` times `factor`, each step clamped to [low, high]."""
     return Footsteps(min(max(steps.joint_rad * factor, low.joint_rad), high.joint_rad),
                      min(max(steps.base_translation_mm * factor, low.base_translation_mm), high.base_translation_mm),
@@ -55,23 +54,25 @@ def _scaled(steps: Footsteps, factor: float, low: Footsteps, high: Footsteps) ->
                      steps.prismatic_joints)
 
 
-def _at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
+def at_minimum(steps: Footsteps, minimum: Footsteps) -> bool:
     return (steps.joint_rad <= minimum.joint_rad and steps.base_translation_mm <= minimum.base_translation_mm
             and steps.base_rotation_rad <= minimum.base_rotation_rad)
 
 
-class StepPolicy:
-    """The fixed policy, and the interface of the adaptive ones.
+class StepPolicy(RoundExtension):
+    """The fixed policy, and the interface of the others (a part of the supervisor:
+    control/round_extension.py).
 
-    `content()` is what goes into the INFORM (None: nothing, the agents keep their own steps;
-    `add_inform_terms` puts it there: the supervisor calls it only for an adaptive policy);
-    `steps_of(agent)` the steps the virtual robot executes an accepted move with;
-    `after_round(answers, f_obj_mm, improved)` updates the steps once a round is decided and
-    returns True when a round without improvement is worth repeating with the new steps.
+    `content()` is what an adaptive policy's `add_inform_terms` puts in the INFORM (the fixed policy
+    has no such hook: the agents keep their own steps); `steps_of(agent)` the steps the virtual robot
+    executes an accepted move with; `after_round(answers, f_obj_mm, improved)` updates the steps once
+    a round is decided and returns True when a round without improvement is worth repeating with
+    the new steps.
     """
 
     name = "fixed"
-    adaptive = False
+    help = "fixed footsteps (the thesis)"  # the schema's words for it (control/step_policies.py)
+    exact = False  # the agents size their own moves (no footsteps)
 
     def __init__(self, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]):
         self.initial = initial
@@ -84,15 +85,12 @@ class StepPolicy:
         self._steps = {name: self.initial for name in self.roster}
         self._content = None
 
-    def content(self) -> dict[str, list[float]] | None:
-        if self.adaptive and self._content is None:
+    def content(self) -> dict[str, list[float]]:
+        """The current steps per agent, as the INFORM carries them (see the module docstring)."""
+        if self._content is None:
             self._content = {name: [s.joint_rad, s.base_translation_mm, s.base_rotation_rad]
                              for name, s in self._steps.items()}
         return self._content
-
-    def add_inform_terms(self, content: dict, round_no: int) -> None:
-        """An adaptive policy's part of the INFORM: the current steps (see the module docstring)."""
-        content["steps"] = self.content()
 
     def steps_of(self, agent: str) -> Footsteps:
         return self._steps[agent]
@@ -109,25 +107,32 @@ class StepPolicy:
         return False
 
 
-class HalvingPolicy(StepPolicy):
+class AdaptingPolicy(StepPolicy):
+    """A policy whose steps change during the task: the INFORM carries them."""
+
+    def add_inform_terms(self, content: dict, round_no: int) -> None:
+        content["steps"] = self.content()
+
+
+class HalvingPolicy(AdaptingPolicy):
     """Halve every step when no agent can improve, down to the minimum steps."""
 
     name = "halving"
-    adaptive = True
+    help = "halving when no agent improves"
 
     def after_round(self, answers, f_obj_mm, improved):
         if improved:
             return False
         current = self._steps[self.roster[0]]
-        if _at_minimum(current, self.minimum):
+        if at_minimum(current, self.minimum):
             return False
-        halved = _scaled(current, 0.5, self.minimum, self.initial)
+        halved = scaled_steps(current, 0.5, self.minimum, self.initial)
         self._steps = {name: halved for name in self.roster}
         self._content = None
         return True
 
 
-class FuzzyPolicy(StepPolicy):
+class FuzzyPolicy(AdaptingPolicy):
     """Each agent's step scaled every round by a fuzzy rule base (simpful, Mamdani inference).
 
     Inputs: `error` = log10 of the current f_obj (mm), in [-3, 4]; `progress` = the agent's recent
@@ -139,7 +144,7 @@ class FuzzyPolicy(StepPolicy):
     """
 
     name = "fuzzy"
-    adaptive = True
+    help = "fuzzy per agent"
 
     def reset(self) -> None:
         super().reset()
@@ -162,7 +167,7 @@ class FuzzyPolicy(StepPolicy):
         return factor
 
     def after_round(self, answers, f_obj_mm, improved):
-        if not improved and all(_at_minimum(s, self.minimum) for s in self._steps.values()):
+        if not improved and all(at_minimum(s, self.minimum) for s in self._steps.values()):
             return False
         new = {}
         for name, steps in self._steps.items():
@@ -170,7 +175,7 @@ class FuzzyPolicy(StepPolicy):
             success = 1.0 if answer is not None and answer.performative is Performative.PROPOSE else 0.0
             progress = self._progress[name] = 0.5 * self._progress[name] + 0.5 * success
             factor = self.scale(f_obj_mm, progress) if improved else 0.5
-            new[name] = _scaled(steps, factor, self.minimum, self.initial)
+            new[name] = scaled_steps(steps, factor, self.minimum, self.initial)
         self._steps = new
         self._content = None
         return not improved
@@ -183,7 +188,7 @@ _MOVE_STEP = {"MoveUp": None, "MoveDown": None, "Forward": "base_translation_mm"
               "TurnRight": "base_rotation_rad", "TurnLeft": "base_rotation_rad"}
 
 
-class AdaptivePolicy(StepPolicy):
+class AdaptivePolicy(AdaptingPolicy):
     """Rprop-like steps: grow on a repeated proposal, halve on a reversal or a refusal.
 
     Rprop (Riedmiller and Braun, 1993) adapts each coordinate's step from the sign of its partial
@@ -198,7 +203,7 @@ class AdaptivePolicy(StepPolicy):
     """
 
     name = "adaptive"
-    adaptive = True
+    help = "adaptive (Rprop-like per agent: grow on repeated wins, halve on reversals)"
 
     def reset(self) -> None:
         super().reset()
@@ -207,9 +212,9 @@ class AdaptivePolicy(StepPolicy):
     def after_round(self, answers, f_obj_mm, improved):
         steps, low, high = self._steps, self.minimum, self.initial
         if not improved:
-            if all(_at_minimum(s, low) for s in steps.values()):
+            if all(at_minimum(s, low) for s in steps.values()):
                 return False
-            self._steps = {name: _scaled(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
+            self._steps = {name: scaled_steps(s, SHRINK_FACTOR, low, high) for name, s in steps.items()}
             self._content = None
             return True
         new = dict(steps)
@@ -220,11 +225,11 @@ class AdaptivePolicy(StepPolicy):
                 last = self._last_move.get((name, field))
                 if last is not None:
                     factor = GROW_FACTOR if last == move else SHRINK_FACTOR
-                    new[name] = (_scaled(steps[name], factor, low, high) if field is None
+                    new[name] = (scaled_steps(steps[name], factor, low, high) if field is None
                                  else _scaled_field(steps[name], field, factor, low, high))
                 self._last_move[(name, field)] = move
             elif answer.performative is Performative.REFUSE and answer.content.get("reason") == "no-improvement":
-                new[name] = _scaled(steps[name], SHRINK_FACTOR, low, high)
+                new[name] = scaled_steps(steps[name], SHRINK_FACTOR, low, high)
         self._steps = new
         self._content = None
         return False
@@ -234,6 +239,8 @@ class ExactPolicy(StepPolicy):
     """No footsteps: every proposal carries its own size (the exact minimiser along the agent's coordinate)."""
 
     name = "exact"
+    help = "exact (each agent proposes the exact best move along its own coordinate)"
+    exact = True
     columns = False
 
     def move_steps(self, proposal):
@@ -251,6 +258,7 @@ class ComposedPolicy(ExactPolicy):
     """The exact proposals with the agents' Jacobian columns, for the composed rounds (control/composition.py)."""
 
     name = "composed"
+    help = "composed (exact proposals, and rounds that may accept a damped least-squares move of several agents)"
     columns = True
 
 
@@ -293,10 +301,3 @@ def _fuzzy_system():
         "IF (progress IS good) AND (NOT (error IS small)) THEN (scale IS grow)",
     ])
     return system
-
-
-def step_policy(name: str, initial: Footsteps, minimum: Footsteps, roster: tuple[str, ...]) -> StepPolicy:
-    """The policy called `name` (one of STEP_POLICIES)."""
-    kinds = {"fixed": StepPolicy, "halving": HalvingPolicy, "fuzzy": FuzzyPolicy, "adaptive": AdaptivePolicy,
-             "exact": ExactPolicy, "composed": ComposedPolicy}
-    return kinds[name](initial, minimum, roster)
