@@ -31,6 +31,7 @@ None`, the INFORM's f_obj, its columns (never accepted alone).
 
 from __future__ import annotations
 
+import functools
 import math
 
 from momas.acl.message import ACLMessage, Performative
@@ -39,7 +40,8 @@ from momas.control.best_move import (base_drive, base_translation_mm, base_turn_
 from momas.control.objective import Objective, PositionObjective, objective_from_cfp
 from momas.control.moves import (BASE_AGENT, BASE_MOVES, JOINT_MOVES, SUPERVISOR, Footsteps,
                                  base_target, joint_agent_name, joint_target_rad)
-from momas.control.proposal_part import ProposalPart, hooks
+from momas.control.hooks import hooks
+from momas.control.proposal_part import ProposalPart
 from momas.control.proposal_parts import proposal_parts
 from momas.robot.incremental import ChainPass, IncrementalKinematics
 from momas.robot.model import JointSpec
@@ -82,9 +84,12 @@ class ContractorAgent:
 
     def _use_parts(self, parts: tuple[ProposalPart, ...]) -> None:
         """The task's parts (control/proposal_parts.py) and their hooks, each None or one callable."""
-        self._parts = parts
         self._early: dict[str, ACLMessage] = {}  # the last message of each other sender before the parts
-        self._intercept = _one(hooks(parts, "handle"))
+        if not parts and not getattr(self, "_parts", True):  # none before, none now (a thesis task)
+            return
+        self._parts = parts
+        self._intercept = _one(hooks(parts, "handle"))  # sees every message first
+        self._own_handle = functools.partial(self.handle, own=True)  # the `inner` it is given
         self._offsets = hooks(parts, "f_obj_offset_mm")
         self._move_free = _all(hooks(parts, "move_free"))
         self._pose_extra = _one(hooks(parts, "pose_extra_mm"))
@@ -113,24 +118,17 @@ class ContractorAgent:
         return inform is not None and cfp is not None and inform.content["round"] == round_no \
             and (cfp.content["standing"] or cfp.content["round"] == round_no)
 
-    def handle(self, message: ACLMessage) -> list[ACLMessage]:
-        """React to one message (the supervisor's, or one a part reads); returns the messages to send."""
-        intercept = self._intercept
-        if intercept is not None:
-            return intercept(self, message, self._handle)
+    def handle(self, message: ACLMessage, own: bool = False) -> list[ACLMessage]:
+        """React to one message from the supervisor; returns the messages to send. Another sender's
+        message is kept until the round-1 CFP has chosen the task's parts: a part that reads such
+        messages (its `handle` hook) then sees it, and every message after it first, and calls this
+        with `own` True for the agent's own handling."""
+        if self._intercept is not None and not own:
+            return self._intercept(self, message, self._own_handle)
         if message.sender != SUPERVISOR:
             if self._cfp is None:  # a part of the task may read it, once the CFP has chosen them
                 self._early[message.sender] = message
             return []
-        out = self._handle(message)
-        if self._early and self._intercept is not None:  # the CFP chose a part that reads them
-            early, self._early = self._early, {}
-            for other in early.values():
-                out += self._intercept(self, other, self._handle)
-        return out
-
-    def _handle(self, message: ACLMessage) -> list[ACLMessage]:
-        """React to one message from the supervisor."""
         performative = message.performative
         if performative is _INFORM:
             self._inform = message
@@ -148,13 +146,15 @@ class ContractorAgent:
             exact = content.get("moves") == "exact"
             self._max_move = tuple(content["max_move"]) if exact else None
             self._columns = exact and bool(content.get("columns"))
+            early = self._early
             if "task" in content:  # the round-1 CFP (again, to a restarted agent): the task's parts, once
-                early = self._early
                 self._use_parts(proposal_parts(self, content))
-                self._early = early
             inform = self._inform
-            if inform is not None and inform.content["round"] == message.content["round"]:
-                return [self.answer()]
+            out = [self.answer()] if inform is not None and inform.content["round"] == content["round"] else []
+            if early and self._intercept is not None:  # the messages that came before the part that reads them
+                for other in early.values():
+                    out += self._intercept(self, other, self._own_handle)
+            return out
         elif performative is _CANCEL:
             self.ended = True
         return []

@@ -6,6 +6,7 @@ Orders matter: they are the tie-breaking order of docs/spec.md section 8.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -23,6 +24,7 @@ def joint_agent_name(joint: int) -> str:
     return f"joint{joint + 1}"
 
 
+@functools.cache
 def state_slice(agent: str) -> slice:
     """Where the coordinates that agent `agent` moves are in a state key: the base's (x, y, theta),
     a joint agent's q."""

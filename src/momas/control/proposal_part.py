@@ -40,8 +40,3 @@ class ProposalPart:
 
     def proposal_terms(self) -> dict[str, Any]:
         return {}
-
-
-def hooks(parts: tuple[ProposalPart, ...], hook: str) -> tuple:
-    """The parts' `hook` methods, those filled in (not None), in the parts' order."""
-    return tuple(method for part in parts if (method := getattr(part, hook)) is not None)

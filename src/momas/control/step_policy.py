@@ -30,6 +30,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import replace
 
 from momas.acl.message import ACLMessage, Performative
@@ -65,9 +66,9 @@ class StepPolicy(RoundExtension):
 
     `content()` is what an adaptive policy's `add_inform_terms` puts in the INFORM (the fixed policy
     has no such hook: the agents keep their own steps); `steps_of(agent)` the steps the virtual robot
-    executes an accepted move with; `after_round(answers, f_obj_mm, improved)` updates the steps once
-    a round is decided and returns True when a round without improvement is worth repeating with
-    the new steps.
+    executes an accepted move with; `after_round(answers, f_obj_mm, improved)` (a policy whose steps
+    change: the fixed and exact policies have none) updates the steps once a round is decided and
+    returns True when a round without improvement is worth repeating with the new steps.
     """
 
     name = "fixed"
@@ -103,8 +104,10 @@ class StepPolicy(RoundExtension):
         """What the CFP carries for this policy: nothing (the thesis's CFP)."""
         return {}
 
-    def after_round(self, answers: dict[str, ACLMessage], f_obj_mm: float, improved: bool) -> bool:
-        return False
+    # after_round(answers, f_obj_mm, improved) -> bool: a policy whose steps change sets them once a
+    # round is decided, and says whether a round without improvement is worth repeating; None for
+    # one whose steps do not change (the fixed and the exact policies: the supervisor calls nothing).
+    after_round: Callable[[dict[str, ACLMessage], float, bool], bool] | None = None
 
 
 class AdaptingPolicy(StepPolicy):

@@ -45,7 +45,7 @@ from momas.control.moves import BASE_AGENT, SUPERVISOR, joint_agent_name, state_
 from momas.control.robot_backend import RobotBackend
 from momas.control.round_extensions import RoundExtensions, round_extensions
 from momas.control.round_phase import RoundPhase
-from momas.control.round_extension import RoundExtension
+from momas.control.hooks import hooks
 from momas.control.step_policy import sized
 from momas.control.system_agents import system_terms
 from momas.control.task import FaultEvent, LostAgent, Task, TaskResult, TraceRow
@@ -107,18 +107,19 @@ class Supervisor:
         self.objective = ext.objective
         self.policy = ext.policy
         self._parts = parts = ext.parts
+        self._after_round = self.policy.after_round  # None: steps that do not change
         self._evaluate = self.objective.evaluate  # (key, target_mm) -> the pass: distance_mm is f_obj
         # The parts' hooks (control/round_extension.py), those filled in, in order: none but the
         # terms for the thesis's task.
         self._cfp_terms = {key: value for part in parts for key, value in part.cfp_terms().items()}
         self._task_terms = {**contract_terms(task), **{key: value for part in parts for key, value in part.task_terms().items()}}
         self._inform_receivers = (*roster, *(name for part in parts for name in part.inform_receivers))
-        self._inform_terms = _hooks(parts, "add_inform_terms")
-        self._f_obj_extras = _hooks(parts, "f_obj_extra_mm")
-        self._composers = _hooks(parts, "compose_round")
-        self._after_moves = _hooks(parts, "after_move")
-        self._round_closers = _hooks(parts, "round_closed")
-        self._finishers = _hooks(parts, "on_finish")
+        self._inform_terms = hooks(parts, "add_inform_terms")
+        self._f_obj_extras = hooks(parts, "f_obj_extra_mm")
+        self._composers = hooks(parts, "compose_round")
+        self._after_moves = hooks(parts, "after_move")
+        self._round_closers = hooks(parts, "round_closed")
+        self._finishers = hooks(parts, "on_finish")
         self._system_handlers = {part.system_agent: part.on_system_message for part in parts
                                  if part.system_agent is not None and part.on_system_message is not None}
 
@@ -293,7 +294,8 @@ class Supervisor:
         if best is None:
             # Proposals that do not improve (a composed round's shares) are rejected (FIPA).
             out = self._rejections(proposers, round_no, call)
-            settled = self.policy.after_round(answers, self._f_obj_mm, False)  # smaller steps may improve
+            after_round = self._after_round  # smaller steps may improve
+            settled = after_round is not None and after_round(answers, self._f_obj_mm, False)
             for closed in self._round_closers:  # a moving target, an escape: the task goes on
                 settled = closed(self, False, settled)
             return out + (self._next_round() if settled else self._finish("stalled"))
@@ -316,7 +318,8 @@ class Supervisor:
             self._mark_failed(winner, round_no)  # the state feedback shows that nothing moved
         else:
             self.record(round_no)
-        self.policy.after_round(answers, f_before_mm, True)
+        if self._after_round is not None:
+            self._after_round(answers, f_before_mm, True)
         return self._after_move(out)
 
     def _after_move(self, out: list[ACLMessage]) -> list[ACLMessage]:
@@ -416,8 +419,3 @@ class Supervisor:
         self.status = status
         self._phase = _FINISHED
         return [ACLMessage(END, SUPERVISOR, self._end_receivers, self.conversation_id, {"status": status})]
-
-
-def _hooks(parts: tuple[RoundExtension, ...], hook: str) -> tuple:
-    """The parts' `hook` methods, those filled in (not None), in the parts' order."""
-    return tuple(method for part in parts if (method := getattr(part, hook)) is not None)
