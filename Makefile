@@ -89,10 +89,15 @@ deps: $(STAMP) $(VENDOR)/.built browser xmpp
 run: $(STAMP) $(VENDOR)/.built
 	$(BIN)/momas run --scenario 1
 
+# Two pytest processes (one per core); a test file stays on one process. The files are handed out in
+# the order tests/conftest.py gives them (the longest first, tests/baselines/file-durations.json):
+# xdist's own reordering (by the number of tests of a file) would leave long files of few tests last.
+XDIST := -n 2 --dist loadfile --no-loadscope-reorder
+
 # Everything: the import contracts (pyproject.toml [tool.importlinter]), then every test but the
 # response-time ones, two pytest processes (one per core; a test file stays on one process).
 test: deps lint-imports
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not timing"
+	$(BIN)/python -m pytest -q $(XDIST) -m "not timing"
 
 # The tests that assert a response time (marker `timing`), alone: run them on an idle machine.
 test-timing: deps
@@ -102,7 +107,7 @@ test-timing: deps
 # venv only, no apt-get, no npm; two pytest processes (one per core); a few minutes.
 FAST := not slow and not spade and not web and not xmpp and not timing
 test-fast: $(STAMP) lint-imports
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "$(FAST)"
+	$(BIN)/python -m pytest -q $(XDIST) -m "$(FAST)"
 
 # test-fast on each supported Python, a venv each (.venv-3.12...). With pyenv, make them visible first:
 # PYENV_VERSION=3.11.7:3.12.1:3.13.0 make test-pythons
@@ -118,7 +123,7 @@ COVERAGE_DIR := $(CURDIR)/.cache/coverage
 coverage: deps
 	rm -rf $(COVERAGE_DIR) && mkdir -p $(COVERAGE_DIR)
 	export COVERAGE_FILE=$(COVERAGE_DIR)/data; \
-	$(BIN)/coverage run -m pytest -q -n 2 --dist loadfile -m "not timing" --durations=60 $(PYTEST_ARGS); status=$$?; \
+	$(BIN)/coverage run -m pytest -q $(XDIST) -m "not timing" --durations=60 $(PYTEST_ARGS); status=$$?; \
 	$(BIN)/coverage combine --quiet $(COVERAGE_DIR) && $(BIN)/coverage json --quiet -o $(COVERAGE_DIR)/coverage.json && \
 	$(BIN)/coverage report > $(COVERAGE_DIR)/report.txt && tail -1 $(COVERAGE_DIR)/report.txt && exit $$status
 

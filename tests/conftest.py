@@ -19,6 +19,13 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("MOMAS_SHARED", ROOT.parent / "shared"))
 VECTORS = SHARED / "vectors"
 
+# The suite starts hundreds of Python processes (xdist workers, momas commands, agents, servers, sweep
+# workers); under PYTHONDONTWRITEBYTECODE each one compiled every module it imports from source, each
+# time (about 2 s of CPU for the web app and SPADE; the lock's install writes no bytecode). The tests
+# let Python keep its bytecode (the gitignored __pycache__ folders) for this process and its children.
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
+
 # The suite started in the background by a shell (`make test &`, nohup, a hunt run from a script)
 # inherits SIGINT ignored, and so would every momas it starts: Python keeps an ignored SIGINT, and
 # the tests that send SIGINT saw exit 0. The commands the tests start get SIGINT's default.
