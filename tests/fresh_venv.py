@@ -6,7 +6,6 @@ wheel, never editable."""
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -64,12 +63,6 @@ def clean_env() -> dict[str, str]:
 def momas(bin_dir: Path, *args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([str(bin_dir / "momas"), *args], capture_output=True, text=True, cwd=cwd,
                           env=clean_env(), timeout=300)
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def wait_for_http(url: str, process: subprocess.Popen) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import AgentsProcess, momas, momas_in_process
+from conftest import AgentsProcess, free_port, momas, momas_in_process
 from momas.acl.message import Performative
 from momas.api import TaskRequest, resolve, result_json, run_task
 from momas.control.moves import SUPERVISOR
@@ -34,7 +34,7 @@ def xmpp():
     """A Prosody started for these tests (as scripts/xmpp-server does), with a rogue account too.
     Its folder is not under pytest's private tmp (the prosody user must reach it)."""
     from momas.runtime.spade.prosody import ProsodyServer
-    from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
+    from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS
 
     folder = Path(tempfile.mkdtemp(prefix="momas-test-xmpp-"))
     server = ProsodyServer(folder, free_port())
@@ -166,7 +166,6 @@ def test_a_killed_agent_process_is_carried_on_without_and_used_again_when_back(x
 
 
 def test_no_server_at_the_given_address_is_one_line_and_exit_4(xmpp):
-    from momas.runtime.spade.xmpp_server import free_port
 
     proc = momas("run", "--scenario", "1", "--runtime", "spade", "--xmpp", f"localhost:{free_port()}",
                  "--deployment", xmpp["deployment"])

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas, momas_in_process
-from momas.runtime.spade.xmpp_server import free_port, port_open
+from conftest import ROOT, AgentsProcess, free_port, momas, momas_in_process
+from momas.runtime.spade.xmpp_server import port_open
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 

@@ -9,7 +9,8 @@ import subprocess
 import urllib.request
 
 import pytest
-from fresh_venv import INSTALL_TIMEOUT_S, ROOT, clean_env, free_port, wait_for_http
+from conftest import free_port
+from fresh_venv import INSTALL_TIMEOUT_S, ROOT, clean_env, wait_for_http
 from test_install_wheel import page_imports
 
 from momas.web.assets import DOCS_VIEWER_FILES, missing_vendor_files, vendor_files

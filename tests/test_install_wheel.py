@@ -9,7 +9,8 @@ import zipfile
 from urllib.parse import urljoin
 
 import pytest
-from fresh_venv import build_wheel, clean_env, free_port, fresh_venv, momas, thesis_result, truncated, wait_for_http
+from conftest import free_port
+from fresh_venv import build_wheel, clean_env, fresh_venv, momas, thesis_result, truncated, wait_for_http
 
 pytestmark = pytest.mark.slow
 

@@ -16,14 +16,14 @@ from pathlib import Path
 
 import pytest
 
-from conftest import AgentsProcess, momas, momas_in_process
+from conftest import AgentsProcess, free_port, momas, momas_in_process
 from momas.acl.message import Performative
 from momas.api import TaskRequest, build_agents, resolve
 from momas.present.summary import result_summary
 from momas.result import result_json
 from momas.runtime.direct import run_direct
 from momas.runtime.spade.prosody import ProsodyServer
-from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
+from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 WAIT_S = 120.0  # the longest any condition below is waited for before the test fails

@@ -13,10 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, free_port
 from momas.io_atomic import SECRET_MODE, write_text_atomic
 from momas.runtime.spade.deployment import Deployment, load_deployment
-from momas.runtime.spade.xmpp_server import free_port
 
 
 def mode(path: Path) -> int:

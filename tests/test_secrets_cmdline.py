@@ -13,8 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, momas
-from momas.runtime.spade.xmpp_server import free_port
+from conftest import ROOT, free_port, momas
 from secret_poller import Poller
 
 

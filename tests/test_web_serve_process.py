@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import signal
-import socket
 import subprocess
 import sys
 import urllib.error
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import free_port
 from web_helpers import wait_for
 
 pytestmark = pytest.mark.slow  # a server process and a sweep's workers
@@ -57,9 +57,7 @@ def running(pids: set[int]) -> set[int]:
 
 @pytest.fixture()
 def server(tmp_path):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()
     exe = Path(sys.executable).with_name("momas")
     proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(tmp_path / "data"),
                              "--allowed-host", "robot.lan"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

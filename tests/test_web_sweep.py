@@ -43,12 +43,14 @@ def test_sweep_runs_reports_and_serves_its_figures(tmp_path):
         assert status["total"] > 0 and status["done"] == status["total"]
         assert (data / "sweeps" / sweep_id / "results.csv").is_file()
         assert status["figures"] and status["report"]
-        # Progress through the report: its parts in order (the page shows "report k / n: stage").
+        # Progress through the report: its parts in order (the page shows "report k / n: stage"). Which
+        # parts a poll every 0.5 s sees depends on the machine's pace (a fast one may pass a part between
+        # two polls): only their order is checked, not how many were seen.
         steps = status["report_progress"]["steps"]
         assert status["report_progress"] == {"stage": "done", "step": steps, "steps": steps} and steps == 7
         order = ["footstep study", "retained steps", "modes side by side", "classical comparison", "step policies",
                  "tracking", "page"]
-        assert len(stages) >= 3 and [s for s in order if s in stages] == [s for s in stages if s not in (None, "done")]
+        assert [s for s in order if s in stages] == [s for s in stages if s not in (None, "done")]
         assert status["options"] == SMALL and client.get("/api/sweeps").json()[0]["id"] == sweep_id
         for name in status["figures"]:
             png = client.get(f"/api/sweeps/{sweep_id}/figures/{name}")

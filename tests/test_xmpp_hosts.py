@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas, momas_in_process
+from conftest import ROOT, AgentsProcess, free_port, momas, momas_in_process
 from momas.errors import InvalidInput
 from momas.runtime.options import RuntimeOptions
 from momas.runtime.spade.certificates import make_ca
@@ -22,7 +22,7 @@ from momas.runtime.spade.credentials import accounts_by_host
 from momas.runtime.spade.deployment import Deployment, read_deployment
 from momas.runtime.spade.prosody import ProsodyServer
 from momas.runtime.spade.servers import main
-from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS, free_port
+from momas.runtime.spade.xmpp_server import DEFAULT_ACCOUNTS
 
 UNRESOLVABLE_DOMAIN = "momas.test"  # RFC 6761: a name reserved for tests, never in the DNS
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")

@@ -13,8 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, AgentsProcess, momas, momas_in_process
-from momas.runtime.spade.xmpp_server import free_port
+from conftest import ROOT, AgentsProcess, free_port, momas, momas_in_process
 
 CONTRACTORS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "base")
 LOGIN_DEADLINE_S = 240  # bounds a broken case only

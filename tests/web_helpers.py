@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
 import time
@@ -116,9 +115,9 @@ def cli_summary(*args: str) -> str:
 def momas_serve(data_dir: Path, *options: str):
     """`momas serve --data DATA_DIR OPTIONS` on a free port of 127.0.0.1 in a subprocess, until it
     answers; yields its URL."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    from conftest import free_port
+
+    port = free_port()
     exe = Path(sys.executable).with_name("momas")
     proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir), *options],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
