@@ -104,9 +104,10 @@ test-timing: deps
 	$(BIN)/python -m pytest -q -m timing
 
 # The tests that need no XMPP server, no browser and no long run (markers in pyproject.toml): the
-# venv only, no apt-get, no npm; two pytest processes (one per core); a few minutes.
+# venv and the page's browser libraries (`make vendor`: npm ci once; the API docs page and momas
+# serve's checks need them), no apt-get; two pytest processes (one per core); under a minute.
 FAST := not slow and not spade and not web and not xmpp and not timing
-test-fast: $(STAMP) lint-imports
+test-fast: $(STAMP) $(VENDOR)/.built lint-imports
 	$(BIN)/python -m pytest -q $(XDIST) -m "$(FAST)"
 
 # test-fast on each supported Python, a venv each (.venv-3.12...). With pyenv, make them visible first:

@@ -9,7 +9,7 @@ from urllib.parse import urljoin
 
 import pytest
 
-from test_web_e2e import browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
+from test_web_e2e import ARTIFACTS, browser, page, server, start_and_select, wait_finished  # noqa: F401 (fixtures)
 from web_helpers import cli_json, expect
 
 SVG = "{http://www.w3.org/2000/svg}svg"
@@ -77,7 +77,7 @@ def test_another_ended_run_is_drawn_on_the_error_and_joint_plots(page):  # noqa:
     assert rounds[-1] == max(other["moves"], shown["moves"])  # the states' rounds of both runs, joined
     final_joints = page.evaluate("momasPlots.joints.data.slice(7).map((s) => s.filter((v) => v != null).at(-1))")
     assert final_joints == pytest.approx(other["joints_deg"], abs=1e-3)
-    page.screenshot(path="artifacts/web_compare.png")
+    page.screenshot(path=str(ARTIFACTS / "web_compare.png"))
     page.select_option("#compare", "")
     assert page.evaluate("[momasPlots.error.series.length, momasPlots.joints.series.length]") == [2, 7]
 
