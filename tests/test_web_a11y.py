@@ -10,11 +10,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from playwright.sync_api import expect
 
 from conftest import ROOT
 from test_web_e2e import ARTIFACTS, browser, start_and_select, wait_finished  # noqa: F401 (a fixture)
-from web_helpers import momas_serve
+from web_helpers import expect, momas_serve
 
 AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 SERIOUS = ("serious", "critical")

@@ -182,17 +182,17 @@ def test_the_forms_default_run_is_the_command_lines(page):
 def test_breaking_joint3_mid_run_shows_it_failed_and_freezes_its_angle(page):
     start_from_form(page, 2, pace="10")
     row = page.locator("#agents-table tr[data-agent=joint3]")
-    expect(page.locator("#sel-metrics")).to_contain_text("round 1", timeout=20_000)
+    expect(page.locator("#sel-metrics")).to_contain_text("round 1")
     wait_iterations(page, 8)
     row.locator("button.break").click()
-    expect(row.locator(".st")).to_have_text("failed", timeout=10_000)
+    expect(row.locator(".st")).to_have_text("failed")
     frozen = row.locator(".pos").inner_text()
     wait_iterations(page, shown_iterations(page) + 15)  # 15 more rounds
     assert row.locator(".pos").inner_text() == frozen
     assert 0 < float(frozen.rstrip("°")) < 61  # without the fault joint 3 goes on to 61 deg
     page.screenshot(path=str(ARTIFACTS / "e2e_joint3_broken.png"), full_page=True)
     page.click("#stop")
-    expect(page.locator("#sel-state")).to_have_text("stopped", timeout=10_000)
+    expect(page.locator("#sel-state")).to_have_text("stopped")
     assert row.locator(".pos").inner_text() == frozen
     expect(row.locator(".st")).to_have_text("failed")
 

@@ -18,7 +18,7 @@ def test_pause_step_break_and_stop_a_spade_task_from_the_page(page):
     page.select_option("select[name=runtime]", "spade")
     page.select_option("select[name=pace]", "10")
     start_and_select(page)
-    expect(page.locator("#pause")).to_be_enabled(timeout=20_000)  # disabled for spade tasks before
+    expect(page.locator("#pause")).to_be_enabled()  # disabled for spade tasks before
     page.click("#pause")
     paused, _ = held_marker(page)
     row = page.locator("#agents-table tr[data-agent=joint3]")
@@ -27,7 +27,7 @@ def test_pause_step_break_and_stop_a_spade_task_from_the_page(page):
     expect(page.locator("#step")).to_be_enabled()
     page.click("#step")  # the fault applies when the next round opens
     assert held_marker(page, after_round=paused)[0] == paused + 1
-    expect(row.locator(".st")).to_have_text("failed", timeout=10_000)
+    expect(row.locator(".st")).to_have_text("failed")
     page.click("#stop")
     expect(page.locator("#sel-state")).to_have_text("stopped", timeout=30_000)
     expect(page.locator("#sel-metrics")).to_contain_text(f"round {paused + 1}")

@@ -24,10 +24,18 @@ def web_client(app):
     return TestClient(app, base_url="http://127.0.0.1", headers={"Content-Type": "application/json"})
 
 
+# How long a browser assertion waits for the page by default (Playwright's own: 5 s): a bound on a
+# broken test, not a pace. A loaded machine renders the page at a few frames a second, with long tasks
+# of hundreds of ms back to back: a change the page shows in a second when idle took more than 5 s.
+EXPECT_TIMEOUT_MS = 30_000
+
+
 def expect(*args, **kwargs):
-    """playwright.sync_api.expect, imported when a browser test first asserts, not at collection."""
+    """playwright.sync_api.expect, imported when a browser test first asserts, not at collection;
+    its assertions wait up to EXPECT_TIMEOUT_MS unless given a timeout."""
     from playwright.sync_api import expect as playwright_expect
 
+    playwright_expect.set_options(timeout=EXPECT_TIMEOUT_MS)
     return playwright_expect(*args, **kwargs)
 
 
