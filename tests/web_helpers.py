@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
 import time
@@ -25,10 +24,18 @@ def web_client(app):
     return TestClient(app, base_url="http://127.0.0.1", headers={"Content-Type": "application/json"})
 
 
+# How long a browser assertion waits for the page by default (Playwright's own: 5 s): a bound on a
+# broken test, not a pace. A loaded machine renders the page at a few frames a second, with long tasks
+# of hundreds of ms back to back: a change the page shows in a second when idle took more than 5 s.
+EXPECT_TIMEOUT_MS = 30_000
+
+
 def expect(*args, **kwargs):
-    """playwright.sync_api.expect, imported when a browser test first asserts, not at collection."""
+    """playwright.sync_api.expect, imported when a browser test first asserts, not at collection;
+    its assertions wait up to EXPECT_TIMEOUT_MS unless given a timeout."""
     from playwright.sync_api import expect as playwright_expect
 
+    playwright_expect.set_options(timeout=EXPECT_TIMEOUT_MS)
     return playwright_expect(*args, **kwargs)
 
 
@@ -116,9 +123,9 @@ def cli_summary(*args: str) -> str:
 def momas_serve(data_dir: Path, *options: str):
     """`momas serve --data DATA_DIR OPTIONS` on a free port of 127.0.0.1 in a subprocess, until it
     answers; yields its URL."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    from conftest import free_port
+
+    port = free_port()
     exe = Path(sys.executable).with_name("momas")
     proc = subprocess.Popen([str(exe), "serve", "--port", str(port), "--data", str(data_dir), *options],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
