@@ -22,6 +22,7 @@ from __future__ import annotations
 import asyncio
 import atexit
 import concurrent.futures
+import contextlib
 import logging
 import multiprocessing.util
 import os
@@ -214,7 +215,20 @@ class SpadePlatform:
                 await asyncio.wait_for(agent.stop(), STOP_TIMEOUT_S)
             except Exception:  # the server may be gone already
                 pass
+            await _end_filter_task(agent.client)
             agent.container.unregister(agent.jid)
+
+
+async def _end_filter_task(client) -> None:
+    """Cancel and await, on this loop, the task in which slixmpp runs a client's stanza filters
+    (`XMLStream._run_out_filters`, alive across reconnections). Left to the client's `__del__`, it
+    is cancelled from whichever thread drops the client, and asyncio prints "Task was destroyed but
+    it is pending!" on stderr (seen after `momas agents` lost its server and logged in again)."""
+    task = getattr(client, "_run_out_filters", None)
+    if task is not None and not task.done():
+        task.cancel()
+        with contextlib.suppress(asyncio.CancelledError, Exception):
+            await task
 
 
 EMBEDDED_PREFIX = "momas-xmpp-"
