@@ -121,6 +121,12 @@ def run_on_loop(coroutine):
         raise
 
 
+# How long the check that a server listens waits for it to accept (s): a refused connection answers
+# at once, but a server busy on a loaded machine, or behind a slow link, may take more than 0.5 s to
+# accept (it did in the multihost rig, just after an ejabberd restart: "no XMPP server listening").
+LISTEN_PROBE_S = 5.0
+
+
 class SpadePlatform:
     """The agents of this process on one XMPP server: optionally the supervisor, and contractors and
     system agents (`remote`: the names that other processes serve)."""
@@ -148,7 +154,7 @@ class SpadePlatform:
 
     async def _connect(self, agents) -> None:
         d = self.deployment
-        if not port_open(d.host, d.port):
+        if not port_open(d.host, d.port, LISTEN_PROBE_S):
             raise PlatformError("xmpp", f"no XMPP server listening at {d.address} "
                                 f"(start one with scripts/xmpp-server start)")
         try:

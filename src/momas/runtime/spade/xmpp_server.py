@@ -55,9 +55,11 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def port_open(host: str, port: int) -> bool:
+def port_open(host: str, port: int, timeout_s: float = 0.5) -> bool:
+    """Something accepts TCP connections at host:port within `timeout_s` (a refused connection
+    answers at once; the timeout only bounds a host that does not answer)."""
     try:
-        with socket.create_connection((host, port), timeout=0.5):
+        with socket.create_connection((host, port), timeout=timeout_s):
             return True
     except OSError:
         return False
