@@ -40,6 +40,8 @@ PARTITION_S = 3.0
 PARTITION_ROUND = 5
 PARTITION_DEADLINE_MS = 1500.0
 RESTART_ROUNDS = 2000  # scenario 2 stalls after 1085: long enough for the restart to come mid-task
+LOGGED_IN_AGAIN = "logged in again"  # what `momas agents` says once the server is back (runtime/spade/serve.py)
+LOST_SERVER = "lost the XMPP server"  # and when it loses it
 READY_TIMEOUT_S = 60.0
 TASK_TIMEOUT_S = 300.0
 ROBOT_COPY = Path("robots") / "my_robuter.yaml"  # the sweep's --robot, relative to the supervisor's folder
@@ -245,13 +247,19 @@ def server_restart(rig: Rig) -> dict:
     rig.session.send({"max_rounds": RESTART_ROUNDS, "deadline_ms": PARTITION_DEADLINE_MS,
                       "mark_round": PARTITION_ROUND})
     rig.session.receive(TASK_TIMEOUT_S)  # {"mark": round}
-    restart = EjabberdServer(rig.xmpp_folder, XMPP_PORT, XMPP_DOMAIN)._ctl("restart")  # the folder's own node
-    entry = {"at_round": PARTITION_ROUND, "restart_exit": run(HOSTS["xmpp"], restart, 120).returncode}
+    agents = [process for process in rig.background if process.name.startswith("agents-")]
+    logins = {process.name: process.matches(LOGGED_IN_AGAIN) for process in agents}  # the partition's count
+    server = EjabberdServer(rig.xmpp_folder, XMPP_PORT, XMPP_DOMAIN)  # the folder's own node
+    entry = {"at_round": PARTITION_ROUND, "restart_exit": run(HOSTS["xmpp"], server._ctl("restart"), 120).returncode}
     try:
         entry["during"] = summary_of(rig.session.receive(TASK_TIMEOUT_S))
-        for process in rig.background:
-            if process.name.startswith("agents-"):
-                process.wait_for("logged in again", READY_TIMEOUT_S)
+        # `ejabberdctl restart` returns before the node has restarted, which may drop the clients
+        # more than once: wait until it says it is started, then until each agents process has
+        # logged in again since the restart and is logged in (its last word).
+        entry["started_exit"] = run(HOSTS["xmpp"], server._ctl("started"), 120).returncode
+        for process in agents:
+            process.wait_for(LOGGED_IN_AGAIN, READY_TIMEOUT_S, after=logins[process.name],
+                             last_of=f"{LOGGED_IN_AGAIN}|{LOST_SERVER}")
         entry["next_task"] = timed(rig, rig.size.partition_rounds)
     except RigError as exc:
         return {**entry, "ok": False, "error": str(exc)}

@@ -44,13 +44,22 @@ class Background:
                                             stdout=out, stderr=subprocess.STDOUT, cwd=cwd, env=environment(),
                                             start_new_session=True)
 
-    def wait_for(self, pattern: str, timeout_s: float) -> str:
-        """Wait until the output has a line matching `pattern` (regex); that line."""
+    def matches(self, pattern: str) -> int:
+        """How many lines of the output so far match `pattern` (regex)."""
+        return len(re.findall(f"^.*{pattern}.*$", self.log.read_text(errors="replace"), re.MULTILINE))
+
+    def wait_for(self, pattern: str, timeout_s: float, after: int = 0, last_of: str | None = None) -> str:
+        """Wait until the output has more than `after` lines matching `pattern` (regex: `after` is
+        `matches(pattern)` before the event awaited, so that an earlier line does not count) and,
+        with `last_of` (a regex matching `pattern`'s lines and others), its last line matching
+        `last_of` matches `pattern` (the state the lines tell is the one awaited); that line."""
         deadline = time.monotonic() + timeout_s
         while True:
             text = self.log.read_text(errors="replace")
-            if (match := re.search(f"^.*{pattern}.*$", text, re.MULTILINE)) is not None:
-                return match.group(0)
+            found = re.findall(f"^.*{pattern}.*$", text, re.MULTILINE)
+            latest = re.findall(f"^.*(?:{last_of}).*$", text, re.MULTILINE)[-1:] if last_of else found[-1:]
+            if len(found) > after and latest and re.search(pattern, latest[0]):
+                return found[-1]
             if self.process.poll() is not None:
                 raise RigError(f"{self.name} ended (exit {self.process.returncode}) before it was ready; "
                                f"see {self.log}: {text.strip().splitlines()[-1:]}")
