@@ -22,9 +22,7 @@ from test_outcomes import CONTRACTORS, WAIT_S, Server, stderr_lines, wait_for
 
 GROUP_A, GROUP_B = CONTRACTORS[:3], CONTRACTORS[3:]  # the multi-host rig's agents-a and agents-b
 PARTITION_ROUND = 20
-PARTITION_S = 3.0  # how long the agents process is cut off (the fault itself, not a wait) ...
-PARTITION_MAX_ROUNDS = 40  # ... or until this many rounds went on without it (a fast machine), if sooner
-DEADLINE_MS = 2500  # most of the partition is the lost round's wait on a fast machine
+DEADLINE_MS = 2500  # the lost round's wait: the partition lasts at least this long
 
 
 @pytest.fixture
@@ -36,33 +34,26 @@ def server():
 
 class Partition:
     """An observer that cuts the agents process `pid` off (SIGSTOP) when round PARTITION_ROUND's
-    INFORM goes out, and lets it go on (SIGCONT) PARTITION_S later or when round PARTITION_ROUND +
-    PARTITION_MAX_ROUNDS opens, whichever comes first (the task must outlast the partition); it
-    notes the round open then."""
+    INFORM goes out, and lets it go on (SIGCONT) when the next round's goes out: the supervisor has
+    then decided round PARTITION_ROUND without its agents (its deadline passed). A condition of the
+    protocol, not a time: with a timer, a loaded machine that sent the round late let the process
+    back before the deadline, and some of its agents answered in time. It notes the round open then."""
 
     def __init__(self, pid: int):
         self.pid, self.round, self.resumed_in_round = pid, 0, None
-        self._timer = threading.Timer(PARTITION_S, self._resume)
-        self._lock = threading.Lock()
+        self._stopped = False
 
     def __call__(self, message) -> None:
         if message.performative is Performative.INFORM and message.sender == "supervisor":
             self.round = message.content["round"]
-            if self.round == PARTITION_ROUND and not self._timer.is_alive() and self.resumed_in_round is None:
+            if self.round == PARTITION_ROUND and not self._stopped:
+                self._stopped = True
                 os.kill(self.pid, signal.SIGSTOP)
-                self._timer.start()
-            elif self.round == PARTITION_ROUND + PARTITION_MAX_ROUNDS:
-                self._resume()
-
-    def _resume(self) -> None:
-        with self._lock:
-            if self.resumed_in_round is None:
-                self._timer.cancel()
+            elif self._stopped and self.resumed_in_round is None:
                 self.resumed_in_round = self.round
                 os.kill(self.pid, signal.SIGCONT)
 
     def close(self) -> None:
-        self._timer.cancel()
         os.kill(self.pid, signal.SIGCONT)
 
 
@@ -91,7 +82,7 @@ def test_only_an_answer_to_the_open_round_shows_a_lost_agent_is_back():
 
 @pytest.mark.spade
 @pytest.mark.slow
-def test_an_agents_process_cut_off_for_3_s_mid_task_is_lost_once_and_back(server, caplog):
+def test_an_agents_process_cut_off_for_a_round_mid_task_is_lost_once_and_back(server, caplog):
     a, b = AgentsProcess(server.options, GROUP_A), AgentsProcess(server.options, GROUP_B)
     partition = Partition(a.pid)
     options = RuntimeOptions(deadline_ms=DEADLINE_MS, xmpp=server.options["xmpp"],
