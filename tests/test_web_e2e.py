@@ -15,7 +15,7 @@ from urllib.parse import urljoin
 import pytest
 
 from conftest import ROOT
-from web_helpers import cli_json, cli_summary, expect, momas_serve
+from web_helpers import EXPECT_TIMEOUT_MS, cli_json, cli_summary, expect, momas_serve
 
 ARTIFACTS = ROOT / "artifacts"
 CHROMIUM = "/usr/bin/chromium"
@@ -304,9 +304,14 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     summary = page.locator("#summary").inner_text().strip()
     assert summary == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
     assert page.evaluate("window.momasView.targetPath.geometry.attributes.position.count") == 401  # rounds 0..400
-    page.locator("#slider").fill("0")
     start = [centre[0] + radius, centre[1], centre[2]]  # round 0: the circle's angle 0
+    page.locator("#slider").fill("0")
+    # The view follows the slider on its next frame: wait for the marker (a bound on a broken page).
+    page.wait_for_function("p => window.momasView.targetMm().every((c, i) => Math.abs(c - p[i]) < 0.01)", arg=start,
+                           timeout=EXPECT_TIMEOUT_MS)
     assert page.evaluate("window.momasView.targetMm()") == pytest.approx(start, abs=0.01)
     page.locator("#slider").fill("200")
+    page.wait_for_function("p => Math.hypot(...window.momasView.targetMm().map((c, i) => c - p[i])) > 20", arg=start,
+                           timeout=EXPECT_TIMEOUT_MS)
     halfway = page.evaluate("window.momasView.targetMm()")
     assert on_circle(halfway) and math.dist(halfway, start) > 20
