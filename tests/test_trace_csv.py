@@ -28,7 +28,7 @@ def test_the_csv_trace_has_the_tsv_traces_cells(tmp_path):
 
 
 def test_pandas_reads_a_moving_targets_csv_trace(tmp_path):
-    pandas = pytest.importorskip("pandas")
+    import pandas  # the test extra (requirements/all.txt)
     path = tmp_path / "t.csv"
     result = momas.run(scenario=2, trajectory="circle", max_rounds=30, outputs=[TraceCsvSink(path)])
     frame = pandas.read_csv(path)
