@@ -50,7 +50,7 @@ from momas.runtime.spade.deployment import Deployment, load_deployment
 from momas.runtime.spade.desks import SystemDesk
 from momas.runtime.spade.hosts import ContractorHost, SupervisorHost
 from momas.runtime.spade.prosody import ProsodyServer
-from momas.runtime.spade.xmpp_server import XmppServerError, free_port, port_open
+from momas.runtime.spade.xmpp_server import PortInUse, XmppServerError, free_port, port_open
 
 log = logging.getLogger("momas.runtime.spade")
 CONNECT_TIMEOUT_S = 30.0
@@ -238,6 +238,7 @@ async def _end_filter_task(client) -> None:
 
 
 EMBEDDED_PREFIX = "momas-xmpp-"
+EMBEDDED_PORT_TRIES = 3  # ports picked for the embedded server, each taken by another program at once
 OWNER_FILE = "owner"  # in an embedded server's folder: the pid of the process it serves (not *.pid: a server's)
 
 
@@ -250,12 +251,25 @@ class EmbeddedServer:
         sweep_embedded_folders()
         self.folder = Path(tempfile.mkdtemp(prefix=EMBEDDED_PREFIX))
         (self.folder / OWNER_FILE).write_text(f"{os.getpid()}\n")
-        self.server = ProsodyServer(self.folder, free_port(), allow_registration=True)
         try:
-            self.server.start(watchdog=True)
+            self.server = self._started_server()
         except XmppServerError as exc:
             shutil.rmtree(self.folder, ignore_errors=True)
             raise PlatformError("runtime", f"cannot start the embedded XMPP server: {exc}") from None
+
+    def _started_server(self) -> ProsodyServer:
+        """Prosody started on a free port; on another one when a program took that port between
+        the pick and Prosody's bind (EMBEDDED_PORT_TRIES picks in all)."""
+        tries_left = EMBEDDED_PORT_TRIES
+        while True:
+            server = ProsodyServer(self.folder, free_port(), allow_registration=True)
+            try:
+                server.start(watchdog=True)
+                return server
+            except PortInUse:
+                tries_left -= 1
+                if not tries_left:
+                    raise
 
     def deployment(self) -> Deployment:
         deployment = self.server.deployment()

@@ -39,6 +39,7 @@ DEFAULT_FOLDER = Path("var/xmpp")
 DEFAULT_PORT = 5222
 DEFAULT_ACCOUNTS = (SUPERVISOR, *(joint_agent_name(j) for j in range(6)), BASE_AGENT, *SYSTEM_AGENTS)
 START_TIMEOUT_S = 30.0
+TCP_LISTEN = "0A"  # the state column of /proc/net/tcp for a listening socket
 STOP_TIMEOUT_S = 10.0
 WATCHDOG = Path(__file__).with_name("watchdog.py")
 PRIVATE_FOLDER_MODE = 0o700
@@ -49,10 +50,34 @@ class XmppServerError(RuntimeError):
     pass
 
 
+class PortInUse(XmppServerError):
+    """Another program listens on the server's port: the server could not bind it."""
+
+
+EPHEMERAL_RANGE_FILE = Path("/proc/sys/net/ipv4/ip_local_port_range")
+PRIVATE_PORTS_FLOOR = 30000  # a server this process starts for itself listens at or above this port
+
+
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A TCP port of 127.0.0.1 that nothing listens on now, for a server of this process: picked at
+    random below the kernel's ephemeral range (the ports the kernel gives outgoing connections, so
+    that none can take it before the server binds it), from PRIVATE_PORTS_FLOOR up (the test
+    suite's own servers use lower ones); the kernel's pick (bind to port 0) when that range is empty."""
+    try:
+        ephemeral_low = int(EPHEMERAL_RANGE_FILE.read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        ephemeral_low = 0
+    candidates = range(PRIVATE_PORTS_FLOOR, ephemeral_low)
+    for port in secrets.SystemRandom().sample(candidates, min(200, len(candidates))):
+        with socket.socket() as sock:
+            try:
+                sock.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
 
 
 def port_open(host: str, port: int, timeout_s: float = 0.5) -> bool:
@@ -62,6 +87,25 @@ def port_open(host: str, port: int, timeout_s: float = 0.5) -> bool:
         with socket.create_connection((host, port), timeout=timeout_s):
             return True
     except OSError:
+        return False
+
+
+def listens_on(pid: int, port: int) -> bool:
+    """Process `pid` holds a listening TCP socket on `port` (any address): the sockets of its
+    network namespace's tables (/proc/PID/net/tcp, tcp6) in state LISTEN, matched to its open files."""
+    listening = set()
+    for table in ("tcp", "tcp6"):
+        try:
+            rows = Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for row in rows:
+            fields = row.split()  # sl local_address rem_address st ... inode
+            if fields[3] == TCP_LISTEN and int(fields[1].rsplit(":", 1)[1], 16) == port:
+                listening.add(f"socket:[{fields[9]}]")
+    try:
+        return any(os.readlink(f"/proc/{pid}/fd/{fd}") in listening for fd in os.listdir(f"/proc/{pid}/fd"))
+    except OSError:  # it ended
         return False
 
 
@@ -170,6 +214,8 @@ class XmppServer:
         for pidfile in sorted(self.folder.glob("*.pid")):  # a server of any kind: KIND.pid
             if (pid := _running_pid(pidfile)) is not None:
                 raise XmppServerError(f"a {pidfile.stem} server is already running from {self.folder} (pid {pid})")
+        if port_open(self.interface, self.port):
+            raise PortInUse(self._port_in_use())
         self._write_files()
         log = open(os.open(self.folder / f"{self.kind}.out", os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600), "ab")
         self._process = subprocess.Popen(self._command(), stdin=subprocess.DEVNULL, stdout=log, stderr=log,
@@ -179,11 +225,19 @@ class XmppServer:
             self._watchdog = subprocess.Popen([sys.executable, "-I", str(WATCHDOG), str(self._process.pid), str(self.folder)],
                                               stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, start_new_session=True)
         deadline = time.monotonic() + START_TIMEOUT_S
-        while not (port_open(self.interface, self.port) and self.pid() is not None):
+        # Ready when this server itself listens on the port: a program that took the port after the
+        # check above would answer a connection too (and Prosody runs on without its port).
+        while (pid := self.pid()) is None or not listens_on(pid, self.port):
             if self._process.poll() is not None or time.monotonic() > deadline:
                 self.stop()
+                if port_open(self.interface, self.port):
+                    raise PortInUse(self._port_in_use())
                 raise XmppServerError(f"{self.kind} did not start on port {self.port} (see {self.folder}/{self.kind}.*)")
             time.sleep(0.05)
+
+    def _port_in_use(self) -> str:
+        return (f"port {self.port} on {self.interface} is in use by another program: stop it, or choose "
+                f"another port (--port, 1-65535)")
 
     def stop(self) -> None:
         """Stop the server of this folder (SIGTERM, then SIGKILL after STOP_TIMEOUT_S)."""
