@@ -7,27 +7,14 @@ import json
 
 import pytest
 
-from web_helpers import cli_json, client, wait_done, wait_for, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
+from web_helpers import cli_json, client, held_at, start_task, wait_done, wait_round, web_app, web_client  # noqa: F401 (client: a fixture)
 
 LIVE = "ws://127.0.0.1/api/live"  # the page's address: Host 127.0.0.1
 
 
-def start(client, **body) -> str:
-    response = client.post("/api/tasks", json=body)
-    assert response.status_code == 201, response.text
-    return response.json()["id"]
-
-
-def held_at(client, task_id: str, after_round: int = -1) -> int:
-    """Wait until the task is held at a round beyond `after_round`; that round."""
-    status = wait_for(lambda: (s := client.get(f"/api/tasks/{task_id}").json())["held"]
-                      and s["round"] > after_round and s, f"task {task_id} held after round {after_round}")
-    return status["round"]
-
-
 @pytest.mark.slow  # the command line's run, in a subprocess
 def test_pause_holds_the_round_step_adds_exactly_one_and_the_result_is_the_command_lines(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=20)  # 40 s to its end: paused long before
+    task_id = start_task(client, scenario=2, compat="thesis", pace_rounds_per_s=20)  # 40 s to its end: paused long before
     wait_round(client, task_id, 3)
     answer = client.post(f"/api/tasks/{task_id}/pause").json()
     assert answer["paused"] is True and answer["pace_rounds_per_s"] == 20
@@ -47,8 +34,22 @@ def test_pause_holds_the_round_step_adds_exactly_one_and_the_result_is_the_comma
     assert client.post(f"/api/tasks/{task_id}/pace", json={"rounds_per_s": 10}).status_code == 409
 
 
+def test_a_task_started_paused_is_held_before_round_1_and_steps_from_there(client):
+    task_id = start_task(client, scenario=1, compat="thesis", paused=True)  # full speed once resumed
+    assert held_at(client, task_id) == 1  # held when round 1 opens: no agent asked yet
+    assert client.get(f"/api/tasks/{task_id}").json()["paused"] is True
+    for k in (1, 2):
+        assert client.post(f"/api/tasks/{task_id}/step").status_code == 200
+        assert held_at(client, task_id, k) == k + 1
+    assert client.post(f"/api/tasks/{task_id}/resume").json()["paused"] is False
+    status = wait_done(client, task_id)
+    assert status["result"] == cli_json("--scenario", "1", "--compat", "thesis")
+    listed = next(t for t in client.get("/api/tasks").json() if t["id"] == task_id)
+    assert listed["request"]["paused"] is True and not listed["paused"]  # as asked; not paused once ended
+
+
 def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_round(client):
-    task_id = start(client, scenario=2, compat="thesis", pace_rounds_per_s=50)
+    task_id = start_task(client, scenario=2, compat="thesis", pace_rounds_per_s=50)
     response = client.post(f"/api/tasks/{task_id}/step")
     assert response.status_code == 409 and "not paused" in response.json()["detail"]
     for bad, field in (({"rounds_per_s": 0}, "rounds_per_s"), ({"rounds_per_s": 1e9}, "rounds_per_s"),
@@ -68,9 +69,8 @@ def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_r
 
 def test_the_list_shows_every_task_and_delete_removes_it_and_its_files(tmp_path):
     with web_client(web_app(tmp_path, max_tasks=4)) as client:
-        running = start(client, scenario=2, pace_rounds_per_s=20)
-        client.post(f"/api/tasks/{running}/pause")  # held: it runs until stopped, however slow the machine is
-        ended = wait_done(client, start(client, scenario=1, compat="thesis"))
+        running = start_task(client, scenario=2, paused=True)  # held: it runs until stopped, however slow the machine is
+        ended = wait_done(client, start_task(client, scenario=1, compat="thesis"))
         listed = {t["id"]: t for t in client.get("/api/tasks").json()}
         assert set(listed) == {running, ended["id"]}
         entry = listed[ended["id"]]
@@ -96,12 +96,12 @@ def test_the_list_shows_every_task_and_delete_removes_it_and_its_files(tmp_path)
 
 
 def test_downloads_are_named_for_what_they_are(client):
-    task_id = wait_done(client, start(client, scenario=1, compat="thesis"))["id"]
+    task_id = wait_done(client, start_task(client, scenario=1, compat="thesis"))["id"]
     trace = client.get(f"/api/tasks/{task_id}/trace.tsv").headers["content-disposition"]
     assert trace == f'attachment; filename="momas-scenario1-thesis-reached-trace-{task_id}.tsv"'
     figure = client.get(f"/api/tasks/{task_id}/figures/error.png").headers["content-disposition"]
     assert figure == f'attachment; filename="momas-scenario1-thesis-reached-error-figure-{task_id}.png"'
-    other = wait_done(client, start(client, robot="planar3", target_mm=[500, 200, 300], max_rounds=5,
+    other = wait_done(client, start_task(client, robot="planar3", target_mm=[500, 200, 300], max_rounds=5,
                                     step_policy="fixed"))["id"]
     assert client.get(f"/api/tasks/{other}/trace.tsv").headers["content-disposition"] == \
         f'attachment; filename="momas-planar3-target500_200_300-normal-max_iterations-trace-{other}.tsv"'
@@ -117,12 +117,12 @@ def frames(ws, until, limit: int = 400) -> list[dict]:
 
 
 def test_one_live_connection_carries_every_task_and_the_watched_ones_states(client):
-    done = wait_done(client, start(client, scenario=1, compat="thesis"))["id"]
+    done = wait_done(client, start_task(client, scenario=1, compat="thesis"))["id"]
     with client.websocket_connect(LIVE) as ws:
         first = json.loads(ws.receive_text())  # the whole list at once, whoever started the tasks
         assert set(first["requests"]) == {done} and [t["id"] for t in first["tasks"]] == [done]
         assert first["console"][done][0].startswith("started: scenario 1") and "watched" not in first
-        running = start(client, scenario=2, compat="thesis", pace_rounds_per_s=400)  # another client's task
+        running = start_task(client, scenario=2, compat="thesis", pace_rounds_per_s=400)  # another client's task
         ws.send_text(json.dumps({"watch": running, "next": 0}))
         got = frames(ws, lambda fs: any(f.get("watched", {}).get("state") == "done" for f in fs))
         assert any(running in f.get("requests", {}) for f in got)

@@ -285,12 +285,12 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     def on_circle(p):
         return abs(math.hypot(p[0] - centre[0], p[1] - centre[1]) - radius) < 0.1 and p[2] == centre[2]
 
-    # Driven by the page's own controls, not by the pace: paused, then 10 single rounds (+1 round).
+    # Driven by the page's own controls, not by the pace: started paused, then 10 single rounds (+1 round).
     page.select_option("#f-example", "circle_tracking")
-    page.select_option("select[name=pace]", "10")  # its 400 rounds cannot end before the pause below
+    page.check("input[name=paused]")  # after the example, which sets the whole form
     start_and_select(page)
     expect(page.locator("#sel-title")).to_contain_text("target (900, -108, 800)")
-    page.click("#pause")
+    expect(page.locator("#pause")).to_have_text("▶ Resume")
     first_round, first = held_marker(page)
     for _ in range(10):
         page.click("#step")

@@ -7,15 +7,9 @@ import json
 
 import pytest
 
-from web_helpers import client, wait_done  # noqa: F401 (client: a fixture)
+from web_helpers import client, start_task, wait_done  # noqa: F401 (client: a fixture)
 
 LIVE = "ws://127.0.0.1/api/live"
-
-
-def start(client, **body) -> str:
-    response = client.post("/api/tasks", json=body)
-    assert response.status_code == 201, response.text
-    return response.json()["id"]
 
 
 @pytest.mark.parametrize("field", ["max_rounds", "seed"])
@@ -33,7 +27,7 @@ def test_a_deep_body_is_422_whatever_the_case_of_its_content_type(client, depth,
 
 
 def test_a_deep_message_on_the_live_connection_is_ignored_and_the_connection_goes_on(client):
-    done = wait_done(client, start(client, scenario=1, compat="thesis"))["id"]
+    done = wait_done(client, start_task(client, scenario=1, compat="thesis"))["id"]
     with client.websocket_connect(LIVE) as ws:
         assert [t["id"] for t in json.loads(ws.receive_text())["tasks"]] == [done]
         ws.send_text("[" * 1000)  # 1,000 bytes, under the message limit

@@ -9,14 +9,13 @@ import pytest
 
 from momas.api import TaskRequest
 from run_control_helpers import ControlledRun
-from test_web_controls import held_at, start
-from web_helpers import client, wait_done  # noqa: F401 (client: a fixture)
+from web_helpers import client, held_at, start_task, wait_done  # noqa: F401 (client: a fixture)
 
 pytestmark = pytest.mark.spade
 
 
 def test_pause_step_fault_pace_stop_on_a_spade_task_give_the_direct_result(client):
-    task_id = start(client, scenario=2, compat="thesis", runtime="spade", pace_rounds_per_s=20)
+    task_id = start_task(client, scenario=2, compat="thesis", runtime="spade", pace_rounds_per_s=20)
     answer = client.post(f"/api/tasks/{task_id}/pause")
     assert answer.status_code == 200 and answer.json()["paused"] is True  # before: 422, "available with the direct runtime only"
     paused = held_at(client, task_id)

@@ -95,15 +95,18 @@ def test_the_mujoco_backend_executes_the_timed_trajectory(client):
 
 def test_the_page_offers_the_outputs_once_the_task_has_ended(page):  # noqa: F811 (the fixture)
     page.select_option("#f-scenario", "2")
-    page.select_option("select[name=pace]", "50")
+    page.check("input[name=paused]")  # held before round 1: running until resumed, whatever the machine's speed
     page.locator("#beyond summary").click()
     page.check("input[name=timed_trajectory]")
     page.check("input[name=rosbag]")
     page.fill("input[name=sample_hz]", "20")
     task_id = start_and_select(page)
+    expect(page.locator("#sel-metrics")).to_contain_text("paused")
     for selector in ("#dl-timed", "#dl-bag"):  # shown while it runs, not yet a link
         expect(page.locator(selector)).to_be_visible()
         expect(page.locator(selector)).to_have_attribute("aria-disabled", "true")
+    expect(page.locator("#pause")).to_have_text("▶ Resume")
+    page.click("#pause")
     wait_finished(page)
     for selector, name in (("#dl-timed", "timed-trajectory.json"), ("#dl-bag", "rosbag.zip")):
         link = page.locator(selector)
@@ -114,6 +117,7 @@ def test_the_page_offers_the_outputs_once_the_task_has_ended(page):  # noqa: F81
     timed = page.request.get(urljoin(page.url, f"/api/tasks/{task_id}/outputs/timed-trajectory.json")).json()
     assert timed["t_s"][1] - timed["t_s"][0] == pytest.approx(1 / 20)  # the rate asked for
     page.select_option("#f-scenario", "1")
+    page.uncheck("input[name=paused]")
     page.uncheck("input[name=timed_trajectory]")
     page.uncheck("input[name=rosbag]")
     page.fill("input[name=sample_hz]", "")

@@ -7,21 +7,15 @@ import json
 import pytest
 
 from conftest import momas_in_process
-from web_helpers import wait_done, web_app, web_client
+from web_helpers import start_task, wait_done, web_app, web_client
 
 # Subprocesses of momas, each a second or two: in `make test`, not in `make test-fast`.
 pytestmark = pytest.mark.slow
 
 
-def start(client, **body) -> str:
-    response = client.post("/api/tasks", json=body)
-    assert response.status_code == 201, response.text
-    return response.json()["id"]
-
-
 def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
     with web_client(web_app(tmp_path / "data")) as client:
-        ids = [wait_done(client, start(client, scenario=1, max_rounds=0))["id"] for _ in range(55)]
+        ids = [wait_done(client, start_task(client, scenario=1, max_rounds=0))["id"] for _ in range(55)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids
         for task_id in ids:  # with 50 kept, the 5 oldest answered 404
             status = client.get(f"/api/tasks/{task_id}")
@@ -32,8 +26,8 @@ def test_more_tasks_than_were_kept_in_memory_all_stay_reachable(tmp_path):
 def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data)) as client:
-        task_id = wait_done(client, start(client, scenario=2, compat="thesis", max_rounds=60))["id"]
-        failed_id = wait_done(client, start(client, scenario=1, max_rounds=3, broken_base=True))["id"]
+        task_id = wait_done(client, start_task(client, scenario=2, compat="thesis", max_rounds=60))["id"]
+        failed_id = wait_done(client, start_task(client, scenario=1, max_rounds=3, broken_base=True))["id"]
         before = {path: client.get(path) for path in (
             "/api/tasks", f"/api/tasks/{task_id}", f"/api/tasks/{task_id}/trace.tsv",
             f"/api/tasks/{task_id}/world", f"/api/tasks/{task_id}/trajectory", f"/api/tasks/{task_id}/agents",
@@ -62,7 +56,7 @@ def test_ended_tasks_survive_a_restart_with_the_command_lines_result(tmp_path):
 def test_the_retention_deletes_the_oldest_and_they_answer_410(tmp_path):
     data = tmp_path / "data"
     with web_client(web_app(data, keep_tasks=2)) as client:
-        ids = [wait_done(client, start(client, scenario=1, max_rounds=0))["id"] for _ in range(4)]
+        ids = [wait_done(client, start_task(client, scenario=1, max_rounds=0))["id"] for _ in range(4)]
         assert [t["id"] for t in client.get("/api/tasks").json()] == ids[2:]
         gone = client.get(f"/api/tasks/{ids[0]}")
         assert gone.status_code == 410 and "--keep-tasks" in gone.json()["detail"]

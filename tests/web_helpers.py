@@ -64,6 +64,28 @@ def wait_done(client, task_id: str, timeout_s: float = 120.0) -> dict:
     raise AssertionError(f"task {task_id} still running after {timeout_s} s")
 
 
+def start_task(client, **body) -> str:
+    """POST /api/tasks with this body (201 expected); the new task's id."""
+    response = client.post("/api/tasks", json=body)
+    assert response.status_code == 201, response.text
+    return response.json()["id"]
+
+
+def held_at(client, task_id: str, after_round: int = -1) -> int:
+    """Wait until the task is held (paused) at a round beyond `after_round`; that round."""
+    status = wait_for(lambda: (s := client.get(f"/api/tasks/{task_id}").json())["held"]
+                      and s["round"] > after_round and s, f"task {task_id} held after round {after_round}")
+    return status["round"]
+
+
+def step_to(client, task_id: str, round_no: int) -> None:
+    """Take a paused task to `round_no` one round at a time (+1 round), held there."""
+    held = held_at(client, task_id)
+    while held < round_no:
+        assert client.post(f"/api/tasks/{task_id}/step").status_code == 200
+        held = held_at(client, task_id, held)
+
+
 def wait_round(client, task_id: str, round_no: int, timeout_s: float = 60.0) -> dict:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:

@@ -51,8 +51,8 @@ class AgentView:
 
 class TaskRecorder:
     """Agent states, the message log by round, the states sent in INFORMs (with the round's target), and
-    console lines. `target_mm`: the task's target until a CFP says otherwise (a moving target's CFPs
-    carry the round's target)."""
+    console lines. `target_mm` (world frame, mm): the target at round 0 (a moving target's start), until a
+    CFP says otherwise (a moving target's CFPs carry the round's target)."""
 
     def __init__(self, roster: tuple[str, ...], target_mm: tuple[float, ...]):
         self._lock = threading.Lock()

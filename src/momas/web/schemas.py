@@ -42,6 +42,8 @@ class TaskBody(TaskRequest):
     pace_rounds_per_s: float | None = Field(
         None, gt=0, le=MAX_PACE_ROUNDS_PER_S,
         description="slow the run down to this many rounds per second to watch it (null: full speed)")
+    paused: Flag = Field(False, description="start paused: held before its first round (its agents not asked yet) "
+                                            "until POST .../resume, or one round per POST .../step")
     robot_backend: Literal[ROBOT_BACKENDS] = Field(
         DEFAULT_ROBOT_BACKEND, description="who executes the accepted moves: kinematic (exact), or the physics "
         "simulator mujoco or pybullet where installed (`momas run --robot-backend`; docs/robots.md)")
@@ -63,7 +65,7 @@ _BODY = TypeAdapter(TaskBody)
 TASK_BODY_SCHEMA = _BODY.json_schema()
 # What a web task accepts (GET /api/schema/task-body: the page's defaults and ranges): the task
 # schema of `momas schema --json` with a web task's fields (robot: built-ins only; max_rounds: at
-# most MAX_WEB_ROUNDS, its default; runtime; pace_rounds_per_s).
+# most MAX_WEB_ROUNDS, its default; runtime; pace_rounds_per_s; paused).
 WEB_TASK_SCHEMA = {"$schema": JSON_SCHEMA_DIALECT, **TASK_BODY_SCHEMA, "title": "momas web task"}
 # The robot backends installed here (the page offers only these; another is refused, 422).
 TASK_BODY_SCHEMA["properties"]["robot_backend"]["x-installed"] = [

@@ -83,10 +83,13 @@ class WebTask:
         if body.robot_backend != DEFAULT_ROBOT_BACKEND:
             require(body.robot_backend, "robot_backend")
         roster = contractor_roster(task.model)  # as every runtime's
-        self.recorder = TaskRecorder(roster, task.target_mm)
+        # The target shown until round 1's CFP says it: a moving target's position at round 0.
+        self.recorder = TaskRecorder(roster, task.target_mm if task.trajectory is None else task.trajectory.target_mm(0))
         # The browser's controls, on either runtime: the runtime waits at the rounds (run_control.py).
         self.control = RunControl(roster, body.pace_rounds_per_s, on_hold=lambda: self.recorder.log(
             f"round {self.recorder.round}: paused (its agents not asked yet)"))
+        if body.paused:
+            self.control.pause()  # held when round 1 opens
         self.supervisor = None  # the running task's, once its agents are built (run_task's on_supervisor)
         self.recorder.log(f"started: {describe(body)}")
 
@@ -264,6 +267,8 @@ def describe(body: TaskBody) -> str:
         parts.append(f"{body.robot_backend} backend")
     if body.pace_rounds_per_s:
         parts.append(f"{body.pace_rounds_per_s:g} rounds/s")
+    if body.paused:
+        parts.append("paused before round 1")
     return ", ".join(parts)
 
 

@@ -170,7 +170,7 @@ function fillFromBody(body) {
   put(['op', 'ot', 'of'], body.target_orientation_deg);
   if (body.joints_q) f.querySelectorAll('input[name=joint]').forEach((input, k) => { input.value = body.joints_q[k]; });
   f.querySelectorAll('input[name=broken_joint]').forEach((c) => { c.checked = (body.broken_joints || []).includes(Number(c.value)); });
-  for (const name of ['broken_base', 'silent_fault', 'timed_trajectory', 'rosbag']) f[name].checked = Boolean(body[name]);
+  for (const name of ['broken_base', 'silent_fault', 'timed_trajectory', 'rosbag', 'paused']) f[name].checked = Boolean(body[name]);
   for (const name of ['tolerance_mm', 'max_rounds', 'step_policy', 'escapes', 'seed', 'orientation_weight_mm_per_deg',
     'fault_round', 'trajectory', 'clearance_mm', 'robot_backend', 'sample_hz']) if (body[name] != null) f[name].value = body[name];
   f.trajectory_params.value = Object.entries(body.trajectory_params || {})
@@ -192,7 +192,7 @@ function formBody() {
     broken_joints: [...f.querySelectorAll('input[name=broken_joint]:checked')].map((c) => Number(c.value)),
     broken_base: f.broken_base.checked, compat: f.compat.value || null, runtime: f.runtime.value,
     tolerance_mm: num('tolerance_mm'),
-    pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null,
+    pace_rounds_per_s: f.pace.value ? Number(f.pace.value) : null, paused: f.paused.checked,
     step_policy: f.step_policy.value || null, escapes: num('escapes'), seed: num('seed'),
     silent_fault: f.silent_fault.checked, orientation_weight_mm_per_deg: num('orientation_weight_mm_per_deg'),
     clearance_mm: num('clearance_mm'),
@@ -274,6 +274,7 @@ function taskTags(body) {
   if (body.broken_base) tags.push('base broken');
   if (body.runtime !== 'direct') tags.push(body.runtime);
   tags.push(body.pace_rounds_per_s ? `${body.pace_rounds_per_s} rounds/s` : 'full speed');
+  if (body.paused) tags.push('started paused');
   return tags.join(' · ');
 }
 
