@@ -49,7 +49,7 @@ def test_a_task_started_paused_is_held_before_round_1_and_steps_from_there(clien
 
 
 def test_step_needs_a_pause_pace_is_checked_and_stop_ends_a_paused_task_at_its_round(client):
-    task_id = start_task(client, scenario=2, compat="thesis", pace_rounds_per_s=50)
+    task_id = start_task(client, scenario=2, compat="thesis", pace_rounds_per_s=10)  # 81 s to its end
     response = client.post(f"/api/tasks/{task_id}/step")
     assert response.status_code == 409 and "not paused" in response.json()["detail"]
     for bad, field in (({"rounds_per_s": 0}, "rounds_per_s"), ({"rounds_per_s": 1e9}, "rounds_per_s"),
