@@ -107,30 +107,19 @@ def annex_b() -> tuple[list[str], list[list[str]]]:
     return read_published_trace(VECTORS / "annexB_scenario1.tsv")
 
 
-# The ports the kernel hands to outgoing connections (and to bind(port 0)): a port picked there and
-# closed again can be taken as the source port of any connection (an XMPP client, a health poll, the
-# browser) before the server the test starts binds it; and a port freed by one xdist worker can be
-# handed to the other's next bind(0). Tests pick their servers' ports below that range.
-EPHEMERAL_PORTS = tuple(int(n) for n in Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()) \
-    if Path("/proc/sys/net/ipv4/ip_local_port_range").is_file() else (32768, 60999)
-TEST_PORTS = range(20000, min(EPHEMERAL_PORTS[0], 30000))
+TEST_PORTS_FLOOR = 20000
 
 
 def free_port() -> int:
-    """A TCP port of 127.0.0.1 that nothing listens on now, outside the kernel's ephemeral range (so
-    that no outgoing connection can take it before the test's server binds it), picked at random so
-    that the two xdist workers do not try the same ones in turn."""
-    import random
-    import socket
+    """A TCP port of 127.0.0.1 that nothing listens on now, for a server a test starts: at random
+    (the app's picker, `xmpp_server.free_port`) from TEST_PORTS_FLOOR up to the ports the app picks
+    for its own servers, and below the kernel's ephemeral range (a port picked there and closed
+    again can be taken as the source port of any connection, or handed to the other xdist worker's
+    next bind(0), before the test's server binds it)."""
+    from momas.runtime.spade.xmpp_server import PRIVATE_PORTS_FLOOR, ephemeral_ports
+    from momas.runtime.spade.xmpp_server import free_port as pick
 
-    for port in random.SystemRandom().sample(TEST_PORTS, 200):
-        with socket.socket() as sock:
-            try:
-                sock.bind(("127.0.0.1", port))
-            except OSError:
-                continue
-            return port
-    raise AssertionError(f"no free port in {TEST_PORTS.start}..{TEST_PORTS.stop - 1}")
+    return pick(range(TEST_PORTS_FLOOR, min(ephemeral_ports().start, PRIVATE_PORTS_FLOOR)))
 
 
 def momas(*args: str, check: bool = False) -> subprocess.CompletedProcess:

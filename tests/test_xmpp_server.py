@@ -96,3 +96,10 @@ def test_a_port_for_a_server_of_this_process_is_below_the_ephemeral_range():
     ports = {server_port() for _ in range(20)}
     assert all(PRIVATE_PORTS_FLOOR <= port < ephemeral_low for port in ports)
     assert len(ports) > 1  # at random: two processes starting at once do not try the same ports in turn
+
+
+def test_a_range_with_no_free_port_is_an_error_naming_it(held_port):
+    from momas.runtime.spade.xmpp_server import XmppServerError, free_port as server_port
+
+    with pytest.raises(XmppServerError, match=f"no free port in {held_port}..{held_port}"):
+        server_port(range(held_port, held_port + 1))

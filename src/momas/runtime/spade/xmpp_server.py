@@ -58,16 +58,25 @@ EPHEMERAL_RANGE_FILE = Path("/proc/sys/net/ipv4/ip_local_port_range")
 PRIVATE_PORTS_FLOOR = 30000  # a server this process starts for itself listens at or above this port
 
 
-def free_port() -> int:
-    """A TCP port of 127.0.0.1 that nothing listens on now, for a server of this process: picked at
-    random below the kernel's ephemeral range (the ports the kernel gives outgoing connections, so
-    that none can take it before the server binds it), from PRIVATE_PORTS_FLOOR up (the test
-    suite's own servers use lower ones); the kernel's pick (bind to port 0) when that range is empty."""
+def ephemeral_ports() -> range:
+    """The ports the kernel gives outgoing connections (and bind to port 0): a port picked there
+    and closed again can be taken by any connection before a server binds it."""
     try:
-        ephemeral_low = int(EPHEMERAL_RANGE_FILE.read_text().split()[0])
-    except (OSError, ValueError, IndexError):
-        ephemeral_low = 0
-    candidates = range(PRIVATE_PORTS_FLOOR, ephemeral_low)
+        low, high = (int(n) for n in EPHEMERAL_RANGE_FILE.read_text().split())
+    except (OSError, ValueError):
+        low, high = 32768, 60999  # Linux's default
+    return range(low, high + 1)
+
+
+def free_port(candidates: range | None = None) -> int:
+    """A TCP port of 127.0.0.1 that nothing listens on now, picked at random from `candidates`
+    (so that processes starting at once do not try the same ones in turn). Default: for a server
+    of this process, from PRIVATE_PORTS_FLOOR up to the kernel's ephemeral range, so that no
+    outgoing connection can take it before the server binds it (the test suite's own servers use
+    lower ones); the kernel's pick (bind to port 0) when that range is empty."""
+    default = candidates is None
+    if default:
+        candidates = range(PRIVATE_PORTS_FLOOR, ephemeral_ports().start)
     for port in secrets.SystemRandom().sample(candidates, min(200, len(candidates))):
         with socket.socket() as sock:
             try:
@@ -75,6 +84,8 @@ def free_port() -> int:
             except OSError:
                 continue
             return port
+    if not default or candidates:
+        raise XmppServerError(f"no free port in {candidates.start}..{candidates.stop - 1}")
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         return sock.getsockname()[1]
