@@ -8,6 +8,7 @@ from momas.acl.message import Performative
 from momas.api import TaskRequest, run_task
 from momas.control.agents import BaseAgent, JointAgent
 from momas.control.moves import Footsteps
+from momas.control.proposal_part import ProposalPart
 from momas.robot.catalog import load_robot
 from momas.robot.incremental import IncrementalKinematics
 from factories import from_supervisor
@@ -94,3 +95,59 @@ def test_ties_within_an_agent_go_to_moveup_and_forward():
     forward = chain.base_distance_mm(5.0, 0.0, 0.0)
     assert forward == pytest.approx(chain.base_distance_mm(-5.0, 0.0, 0.0), abs=1e-9)
     assert base.best_move(chain, state, forward + 1.0)[0] == "Forward"
+
+
+class NorthOnly(ProposalPart):
+    """A user's feature (docs/extending.md): the base keeps to y >= 0 (world frame, mm)."""
+
+    __slots__ = ()
+
+    def pose_free(self, key, pose):
+        return pose[1] >= 0.0
+
+
+class Toll(ProposalPart):
+    """A user's feature that weighs the base's poses, as floor sensing does."""
+
+    __slots__ = ()
+
+    def pose_extra_mm(self, pose):
+        return 0.0
+
+
+def with_user_part(monkeypatch, part):
+    """Register `part` for the base agent after the built-in parts (control/proposal_parts.py)."""
+    from momas.control import proposal_parts
+
+    monkeypatch.setattr(proposal_parts, "_PARTS", (*proposal_parts._PARTS,
+                                                   lambda agent, cfp: part if isinstance(agent, BaseAgent) else None))
+
+
+def test_two_parts_that_check_the_base_poses_are_both_obeyed(monkeypatch):
+    from importlib import resources
+
+    from shapely.geometry import Point
+
+    from momas.scenario_files import load_scenario_file
+    from test_obstacles import footprint
+
+    request = load_scenario_file(resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml"))
+    (circle,) = [o["circle"] for o in request.obstacles]
+    pillar = Point(circle["centre_mm"]).buffer(circle["radius_mm"], quad_segs=64)
+    south = run_task(request)
+    assert min(row.state_key[1] for row in south.trace) < -100  # alone, floor sensing goes round it to the south
+    with_user_part(monkeypatch, NorthOnly())
+    north = run_task(request)  # it stalls before the pillar: the way round to the north is not found
+    assert max(row.state_key[0] for row in north.trace) > 300  # it drove towards it
+    assert all(row.state_key[1] >= 0.0 for row in north.trace)  # the user's part's check
+    assert not any(footprint(*row.state_key[:3]).intersects(pillar) for row in north.trace)  # floor sensing's
+
+
+def test_two_parts_that_fill_a_hook_only_one_may_fill_are_refused(monkeypatch):
+    from importlib import resources
+
+    from momas.scenario_files import load_scenario_file
+
+    with_user_part(monkeypatch, Toll())  # floor sensing weighs the poses too
+    with pytest.raises(ValueError, match="two parts fill the same hook"):
+        run_task(load_scenario_file(resources.files("momas.scenarios").joinpath("examples/blocked_path.yaml")))

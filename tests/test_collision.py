@@ -233,8 +233,11 @@ def test_an_agent_in_another_process_gets_the_shapes_and_the_scene():
 
 
 def test_a_task_without_3d_obstacles_has_no_scene_and_no_new_keys():
+    from momas.control.collision import checker_for
+
     task = make_task(scenario=2)
     assert task_checker(task) is None and task.solids == ()
+    assert checker_for(task.model, None) is None  # what an agent gets from terms without a scene
     assert not {"min_clearance_mm", "collisions", "clearance_mm"} & result_json(run_task(task)).keys()
 
 

@@ -75,7 +75,10 @@ def test_a_full_disk_is_one_line_and_leaves_nothing(option, tmp_path):
     out = tmp_path / "out"
     # Fixed footsteps: scenario 1's thesis run writes far more than 4 KiB (the default policy's
     # handful of rounds fits in it).
-    proc = subprocess.run([MOMAS, "run", "--scenario", "1", "--step-policy", "fixed", option, str(out)],
+    # Not measured under `make coverage`: coverage.py's data file, written when the process ends, may
+    # not grow past the limit either (it would fail, and say so on stderr).
+    unmeasured = {name: value for name, value in os.environ.items() if not name.startswith("COVERAGE_")}
+    proc = subprocess.run([MOMAS, "run", "--scenario", "1", "--step-policy", "fixed", option, str(out)], env=unmeasured,
                           capture_output=True, text=True, timeout=300, preexec_fn=_small_file_size_limit)
     assert "cannot write" in assert_one_line_error(proc, option)
     assert list(tmp_path.iterdir()) == []

@@ -34,3 +34,10 @@ def test_the_xmpp_server_is_named_with_its_version():
     named = software_versions("prosody")["xmpp_server"]
     assert named.startswith(f"prosody {version}")  # the Debian package's version: 0.12.3-1+deb12u1
     assert xmpp_server_version("no-such-server") is None
+
+
+def test_a_package_that_is_not_installed_has_no_version():
+    from momas.versions import _package
+
+    assert _package("numpy") == numpy.__version__
+    assert _package("momas-no-such-distribution") is None  # an extra left out: not named, no error
