@@ -4,11 +4,13 @@ what it did, temporary files never left behind. docs/interrupts.md."""
 
 from __future__ import annotations
 
+import errno
 import os
 import resource
 import signal
 import subprocess
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -230,6 +232,37 @@ def test_a_failed_atomic_write_leaves_no_temporary_file(tmp_path):
     out.file.write("half")
     out.discard()
     assert list(tmp_path.iterdir()) == []
+
+
+@contextmanager
+def full_disk_in_this_process(limit_bytes: int = 4096):
+    """The kernel refuses to let this process's files grow beyond `limit_bytes` (EFBIG, as a full disk
+    refuses with ENOSPC) until the block ends: the soft limit only, SIGXFSZ ignored meanwhile."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    handler = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+        signal.signal(signal.SIGXFSZ, handler)
+
+
+def test_an_atomic_write_that_meets_a_full_disk_raises_and_leaves_nothing(tmp_path):
+    """The write itself fails (more than the buffer at once), or the flush at commit (small pieces,
+    buffered: the close of the discard fails again, and is not raised twice). Without the child
+    process of test_a_full_disk_is_one_line_and_leaves_nothing, so that `make coverage` sees it."""
+    from momas.io_atomic import AtomicFile, write_bytes_atomic
+
+    with full_disk_in_this_process(), pytest.raises(OSError) as at_write:
+        write_bytes_atomic(tmp_path / "whole.bin", b"x" * 65536)
+    out = AtomicFile(tmp_path / "pieces.txt")
+    with full_disk_in_this_process(), pytest.raises(OSError) as at_commit:
+        for _ in range(6):
+            out.file.write("y" * 1000)  # 6 KB in the buffer, past the limit
+        out.commit()
+    assert {at_write.value.errno, at_commit.value.errno} == {errno.EFBIG}
+    assert list(tmp_path.iterdir()) == []  # no file, no temporary file
 
 
 def test_a_run_killed_outright_leaves_a_temporary_file_the_next_start_removes(tmp_path):
