@@ -51,10 +51,8 @@ def test_every_page_has_no_serious_or_critical_accessibility_violation(page, ser
     page.select_option("select[name=pace]", "")
     start_and_select(page)  # an ended task
     wait_finished(page)
-    page.select_option("select[name=pace]", "10")
-    page.locator("#beyond").evaluate("d => { d.open = true; }")
-    page.select_option("select[name=step_policy]", "fixed")  # composed, the default, ends in a few rounds
-    start_and_select(page)  # a running one
+    page.check("input[name=paused]")
+    start_and_select(page)  # a running one: held before round 1 until stopped
     found = {"tasks page": violations(page)}
     page.locator("#sniffer .msg").first.hover()  # the sniffer's tooltip
     expect(page.locator("#tooltip")).to_be_visible()

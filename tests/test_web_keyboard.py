@@ -56,9 +56,8 @@ def test_tab_reaches_every_control_of_the_tasks_page(page):
     start_and_select(page)
     wait_finished(page)  # an ended task: its downloads are links
     page.locator("#beyond").evaluate("d => { d.open = true; }")
-    page.select_option("select[name=pace]", "10")
-    page.select_option("select[name=step_policy]", "fixed")
-    start_and_select(page)  # a running one: its controls are enabled
+    page.check("input[name=paused]")
+    start_and_select(page)  # a running one, held before round 1: its controls are enabled
     expect(page.locator("#pause")).to_be_enabled()
     stops = tab_through(page)
     missing = [c for c in page.evaluate(CONTROLS) if c not in stops]

@@ -16,10 +16,10 @@ def test_pause_step_break_and_stop_a_spade_task_from_the_page(page):
     page.select_option("#f-scenario", "2")
     page.select_option("select[name=compat]", "thesis")
     page.select_option("select[name=runtime]", "spade")
-    page.select_option("select[name=pace]", "10")
+    page.check("input[name=paused]")  # held before round 1: driven by +1 round, not by the pace
     start_and_select(page)
     expect(page.locator("#pause")).to_be_enabled()  # disabled for spade tasks before
-    page.click("#pause")
+    expect(page.locator("#pause")).to_have_text("▶ Resume")
     paused, _ = held_marker(page)
     row = page.locator("#agents-table tr[data-agent=joint3]")
     expect(row.locator("button.break")).to_be_enabled()
