@@ -9,6 +9,7 @@ import io
 import json
 import math
 import re
+import time
 from importlib import resources
 from urllib.parse import urljoin
 
@@ -298,6 +299,11 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     assert second_round == first_round + 10
     assert on_circle(first) and on_circle(second) and math.dist(first, second) > 20  # speed 3 mm a round
     page.screenshot(path=str(ARTIFACTS / "e2e_circle_tracking_live.png"), full_page=True)
+    # The ended task's states (GET .../trajectory) are held back until the user has moved the slider:
+    # when they come, the round shown must stay the user's (a fresh-clone run saw the view jump to
+    # the end, the states arriving after the slider moved).
+    held_states = []
+    page.route("**/api/tasks/*/trajectory", held_states.append)
     page.select_option("#pace", "")  # the rest at full speed
     page.click("#pause")  # resume
     wait_finished(page)
@@ -307,8 +313,18 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     start = [centre[0] + radius, centre[1], centre[2]]  # round 0: the circle's angle 0
     page.locator("#slider").fill("0")
     # The view follows the slider on its next frame: wait for the marker (a bound on a broken page).
-    page.wait_for_function("p => window.momasView.targetMm().every((c, i) => Math.abs(c - p[i]) < 0.01)", arg=start,
-                           timeout=EXPECT_TIMEOUT_MS)
+    marker_at_start = "p => window.momasView.targetMm().every((c, i) => Math.abs(c - p[i]) < 0.01)"
+    page.wait_for_function(marker_at_start, arg=start, timeout=EXPECT_TIMEOUT_MS)
+    deadline = time.monotonic() + EXPECT_TIMEOUT_MS / 1000
+    while not held_states and time.monotonic() < deadline:  # the page asks for them once it has the status
+        page.wait_for_timeout(50)
+    assert held_states, "the page did not ask for the ended task's states"
+    page.evaluate("window.momasView.rows.live = true")  # the rows the view has now
+    for route in held_states:
+        route.continue_()
+    page.unroute("**/api/tasks/*/trajectory")
+    page.wait_for_function("() => !window.momasView.rows.live", timeout=EXPECT_TIMEOUT_MS)  # the loaded ones
+    page.evaluate("() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done)))")
     assert page.evaluate("window.momasView.targetMm()") == pytest.approx(start, abs=0.01)
     page.locator("#slider").fill("200")
     page.wait_for_function("p => Math.hypot(...window.momasView.targetMm().map((c, i) => c - p[i])) > 20", arg=start,

@@ -394,7 +394,8 @@ async function loadEnded(t) {
     }
     t.loaded = true;
     renderCard(t);
-    if (selected === t.id) { view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t)); renderSelected(true); }
+    // The round the slider shows stays where the user put it (Follow off) while these were on their way.
+    if (selected === t.id) { view.setTask(t.target || t.body.target_mm || [0, 0, 0], t.rows, failedParts(t)); renderSelected(true, !$('#follow').checked); }
   } catch (e) {
     if (selected === t.id) $('#sel-message').textContent = e.message;
   } finally {
@@ -501,7 +502,9 @@ function failedParts(t) {
 }
 
 // ---- the selected task's views --------------------------------------------------------------
-function renderSelected(full) {
+/** Draw the shown task. full: everything (a task opened, or its ended states loaded), the slider at
+ * the last round unless keepRound (the user moved it meanwhile). */
+function renderSelected(full, keepRound = false) {
   const t = tasks.get(selected);
   if (!t) return;
   const running = t.state === 'running';
@@ -553,7 +556,7 @@ function renderSelected(full) {
   const its = t.rows.round;
   slider.max = Math.max(t.round, its.length ? its[its.length - 1] : 0);
   const following = $('#follow').checked;
-  if (following || full) slider.value = slider.max;
+  if (following || (full && !keepRound)) slider.value = slider.max;
   showFrame(Number(slider.value), following && !full);
   const sniffEmpty = !$('#sniffer .msg');
   const since = Date.now() - sniffedAt;
