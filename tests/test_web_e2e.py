@@ -306,26 +306,26 @@ def test_scenario_files_from_the_form_draw_the_obstacles_and_a_target_that_moves
     page.route("**/api/tasks/*/trajectory", held_states.append)
     page.select_option("#pace", "")  # the rest at full speed
     page.click("#pause")  # resume
-    wait_finished(page)
-    summary = page.locator("#summary").inner_text().strip()
-    assert summary == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
-    assert page.evaluate("window.momasView.targetPath.geometry.attributes.position.count") == 401  # rounds 0..400
+    deadline = time.monotonic() + 120
+    while not held_states and time.monotonic() < deadline:  # the page asks for them once the task has ended
+        page.wait_for_timeout(50)
+    assert held_states, "the page did not ask for the ended task's states"
     start = [centre[0] + radius, centre[1], centre[2]]  # round 0: the circle's angle 0
     page.locator("#slider").fill("0")
     # The view follows the slider on its next frame: wait for the marker (a bound on a broken page).
     marker_at_start = "p => window.momasView.targetMm().every((c, i) => Math.abs(c - p[i]) < 0.01)"
     page.wait_for_function(marker_at_start, arg=start, timeout=EXPECT_TIMEOUT_MS)
-    deadline = time.monotonic() + EXPECT_TIMEOUT_MS / 1000
-    while not held_states and time.monotonic() < deadline:  # the page asks for them once it has the status
-        page.wait_for_timeout(50)
-    assert held_states, "the page did not ask for the ended task's states"
     page.evaluate("window.momasView.rows.live = true")  # the rows the view has now
     for route in held_states:
         route.continue_()
     page.unroute("**/api/tasks/*/trajectory")
-    page.wait_for_function("() => !window.momasView.rows.live", timeout=EXPECT_TIMEOUT_MS)  # the loaded ones
+    wait_finished(page)  # the summary comes with the ended task's states
+    assert not page.evaluate("window.momasView.rows.live")  # the view has the loaded ones
     page.evaluate("() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done)))")
     assert page.evaluate("window.momasView.targetMm()") == pytest.approx(start, abs=0.01)
+    summary = page.locator("#summary").inner_text().strip()
+    assert summary == cli_summary("--scenario-file", str(examples / "circle_tracking.yaml"))
+    assert page.evaluate("window.momasView.targetPath.geometry.attributes.position.count") == 401  # rounds 0..400
     page.locator("#slider").fill("200")
     page.wait_for_function("p => Math.hypot(...window.momasView.targetMm().map((c, i) => c - p[i])) > 20", arg=start,
                            timeout=EXPECT_TIMEOUT_MS)

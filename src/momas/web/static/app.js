@@ -385,13 +385,12 @@ async function loadEnded(t) {
   if (t.loading) return;
   t.loading = true;
   try {
+    // Both before either is shown: the summary never shows beside the live states' partial plots.
     const status = await api(`/api/tasks/${t.id}`);
+    const rows = status.state === 'done' ? await api(`/api/tasks/${t.id}/trajectory`) : null;
     Object.assign(t, { state: status.state, status: status.status, round: status.round, result: status.result,
       summary: status.summary, error: status.error });
-    if (status.state === 'done') {
-      t.rows = await api(`/api/tasks/${t.id}/trajectory`);
-      t.next = t.rows.next;
-    }
+    if (rows) Object.assign(t, { rows, next: rows.next });
     t.loaded = true;
     renderCard(t);
     // The round the slider shows stays where the user put it (Follow off) while these were on their way.
