@@ -48,7 +48,7 @@ class FloorSensing(FloorDetour):
         self._percept: ACLMessage | None = None  # a reading that came before its round's INFORM/CFP
         self._withheld_round = 0  # the round whose answer waits for the reading
         self._detour: DetourField | None = None
-        self._proposed_detour_mm = 0.0
+        self._chosen: Pose | None = None  # the pose of the move the base agent proposes
 
     def handle(self, agent, message: ACLMessage, inner) -> list[ACLMessage]:
         """A reading is kept until the agent has its round's INFORM and CFP; the agent's answer to a
@@ -91,11 +91,10 @@ class FloorSensing(FloorDetour):
         return not any(footprint_hits(self._obstacles_mm, *p, self.footprint_mm) for p in (pose, half))
 
     def chose(self, pose: Pose) -> None:
-        if self._detour is not None:
-            self._proposed_detour_mm = self._detour.detour_ahead_mm(*pose)
+        self._chosen = pose  # called at each better candidate: the detour is computed once, for the PROPOSE
 
     def proposal_terms(self) -> dict[str, Any]:
-        return {"detour_mm": self._proposed_detour_mm}
+        return {"detour_mm": self.pose_extra_mm(self._chosen) if self._chosen is not None else 0.0}
 
 
 def floor_sensing(agent, cfp: dict[str, Any]) -> FloorDetour | None:
