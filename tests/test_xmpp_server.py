@@ -53,7 +53,7 @@ def test_a_port_taken_after_the_check_is_not_mistaken_for_the_server(folder, hel
 
     checks = iter([False])  # the check before the start sees a free port; later probes are real
     monkeypatch.setattr(xmpp_server, "port_open", lambda host, port, timeout_s=0.5: next(checks, True))
-    monkeypatch.setattr(xmpp_server, "START_TIMEOUT_S", 5.0)
+    monkeypatch.setattr(xmpp_server, "START_TIMEOUT_S", 1.0)  # waited out: the server never gets its port
     server = ProsodyServer(folder, held_port)
     with pytest.raises(xmpp_server.PortInUse, match=f"port {held_port}"):
         server.start()

@@ -74,9 +74,12 @@ def free_port(candidates: range | None = None) -> int:
     of this process, from PRIVATE_PORTS_FLOOR up to the kernel's ephemeral range, so that no
     outgoing connection can take it before the server binds it (the test suite's own servers use
     lower ones); the kernel's pick (bind to port 0) when that range is empty."""
-    default = candidates is None
-    if default:
+    if candidates is None:
         candidates = range(PRIVATE_PORTS_FLOOR, ephemeral_ports().start)
+        if not candidates:  # the kernel's range starts lower: its pick
+            with socket.socket() as sock:
+                sock.bind(("127.0.0.1", 0))
+                return sock.getsockname()[1]
     for port in secrets.SystemRandom().sample(candidates, min(200, len(candidates))):
         with socket.socket() as sock:
             try:
@@ -84,11 +87,7 @@ def free_port(candidates: range | None = None) -> int:
             except OSError:
                 continue
             return port
-    if not default or candidates:
-        raise XmppServerError(f"no free port in {candidates.start}..{candidates.stop - 1}")
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
+    raise XmppServerError(f"no free port in {candidates.start}..{candidates.stop - 1}")
 
 
 def port_open(host: str, port: int, timeout_s: float = 0.5) -> bool:
